@@ -21,7 +21,13 @@ from teleoplab.haptics import (
     RobotGripperPD,
     RobotSensors,
 )
-from teleoplab.sim import mjcf
+from teleoplab.sim import (
+    NOT_TOUCHING,
+    drive_lag_step,
+    held,
+    mjcf,
+    start_contact_transients,
+)
 from teleoplab.sim.device import DevicePlant
 from teleoplab.sim.scene import PickPlaceScene
 from teleoplab.sim.sensors import PlatformSensors, PressureArrays, WristAccelerometer
@@ -30,13 +36,6 @@ GRIP_CONTROLLERS = {
     "switching": GainSwitchingGripController,
     "scheduling": GainScheduledGripController,
 }
-#: The PR2 gripper's drive (brushless motor, current loop, geared transmission) cannot deliver a
-#: 1 ms effort spike; a first-order lag models its bandwidth (≈ 10 Hz). Without it the PR2 PD's
-#: derivative of a set point that follows a quantised device encoder (0.08 mm per count, so one
-#: count in one tick is 0.08 m/s) makes the jaws chatter on a rigid object.
-GRIPPER_DRIVE_TAU_S = 0.015
-_UP = np.array([0.0, 0.0, 1.0])
-_SIDEWAYS = np.array([0.0, 1.0, 0.0])
 
 
 class PickPlaceWorld:
@@ -67,7 +66,7 @@ class PickPlaceWorld:
         )
         self._frame = self.pressure.frame
         self._stamp = 0.0
-        self._prev_contact = (False, False, False)  # left pad, right pad, object base
+        self._touching = NOT_TOUCHING  # left pad, right pad, object base
         self.out: HapticOutput | None = None
         self._effort_n = 0.0
         a, v = self.scene.act_hand, self.scene.vadr_hand
@@ -88,27 +87,8 @@ class PickPlaceWorld:
         for _ in range(int(settle_s / self.scene.dt_s)):
             self.tick(hand, mjcf.MAX_APERTURE_M - 0.006)
 
-    def _impacts(self) -> None:
-        """Start an accelerometer transient at each contact onset (Okamura et al. 2001)."""
-        sc, sd = self.scene, self.scene.data.sensordata
-        pads = sd[sc.sensors.pads]
-        # plain bools, not a 3-element array: this runs at 1 kHz and onsets are rare
-        left, right = bool(np.count_nonzero(pads[:22])), bool(np.count_nonzero(pads[22:]))
-        now = (left, right, bool(sd[sc.sensors.object_base] > 0.0))
-        before, self._prev_contact = self._prev_contact, now
-        if now == before:
-            return
-        pad_onset = (now[0] and not before[0]) or (now[1] and not before[1])
-        if pad_onset:
-            speed = abs(float(sd[sc.sensors.aperture_rate])) / 2
-            self.wrist.impact(speed, _SIDEWAYS, sc.object.transient_coupling)
-        if now[2] and not before[2] and self.held():
-            vz = float(sc.object_velocity()[2])
-            self.wrist.impact(vz, _UP, sc.object.transient_coupling)
-
     def held(self) -> bool:
-        left, right = self.scene.finger_forces_n()
-        return min(left, right) > 0.3
+        return held(self.scene)
 
     def tick(self, hand_target_m: np.ndarray, intended_aperture_m: float) -> HapticOutput:
         """One 1 kHz tick of the whole loop; returns what the renderer did."""
@@ -120,7 +100,7 @@ class PickPlaceWorld:
         frame = self.pressure.sample(t, sd[sc.sensors.pads])
         if frame is not None:
             self._frame, self._stamp = frame, t
-        self._impacts()
+        self._touching, _ = start_contact_transients(sc, self.wrist, self._touching)
         qv, i = d.qvel, self._hand_dof0
         hand_speed = abs(float(qv[i])) + abs(float(qv[i + 1])) + abs(float(qv[i + 2]))
         rate = float(sd[sc.sensors.aperture_rate])
@@ -135,7 +115,7 @@ class PickPlaceWorld:
             rate,
         )
         out = self.renderer.step(sensors, self.device.encoder_counts())
-        self._effort_n += (out.robot_effort_n - self._effort_n) * (sc.dt_s / GRIPPER_DRIVE_TAU_S)
+        self._effort_n = drive_lag_step(self._effort_n, out.robot_effort_n, sc.dt_s)
         d.ctrl[sc.act_gripper] = self._effort_n
         self.device.command_fast(out.motor_torque_nm, out.coil_index_n, out.coil_thumb_n)
         sc.step(1)

@@ -14,3 +14,25 @@ reads it when first imported, hence here.
 import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+
+# The shared gripper rules (pure numpy; importing them does not import mujoco).
+from teleoplab.sim.contact_transients import (
+    HELD_FORCE_N,
+    NOT_TOUCHING,
+    Touching,
+    held,
+    start_contact_transients,
+    touching,
+)
+from teleoplab.sim.gripper_drive import GRIPPER_DRIVE_TAU_S, drive_lag_step
+
+__all__ = [
+    "GRIPPER_DRIVE_TAU_S",
+    "HELD_FORCE_N",
+    "NOT_TOUCHING",
+    "Touching",
+    "drive_lag_step",
+    "held",
+    "start_contact_transients",
+    "touching",
+]

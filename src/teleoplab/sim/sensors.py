@@ -131,11 +131,13 @@ class WristAccelerometer:
         self._tone = tone * np.array([0.0, 1.0, 0.5])
         self._at = 0
 
-    def impact(self, speed_m_s: float, direction: np.ndarray, coupling: float = 1.0) -> None:
-        """A contact transient starting with the next sample (speed in m/s, unit direction)."""
+    def impact(self, speed_m_s: float, direction: np.ndarray, coupling: float = 1.0) -> float:
+        """A contact transient starting with the next sample (speed in m/s, unit direction);
+        returns its amplitude (m/s²; below 1e-3 m/s² nothing is added)."""
         amp = self.transient.gain_m_s2_per_m_s * abs(speed_m_s) * coupling
         if amp > 1e-3:
             self._active.append((0, amp, np.asarray(direction, dtype=float)))
+        return amp
 
     def packet(
         self, rigid_m_s2: np.ndarray, aperture_rate_m_s: float, hand_speed_m_s: float
