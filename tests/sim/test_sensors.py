@@ -100,6 +100,7 @@ def test_transient_appears_within_a_few_ms_of_an_impact() -> None:
         if on_table and impact_t is None:
             impact_t = float(sc.data.time)
         world.tick(target, 0.02)
+        world.flush()  # the packet of this tick
         samples.append((float(sc.data.time), world.wrist.last_packet[:, 2].copy()))
         if impact_t is None:
             rest.append(world.wrist.last_packet[:, 2])

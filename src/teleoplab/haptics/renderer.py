@@ -12,6 +12,14 @@ zero-mean vibration, clipped at the coil's 6.7 N and limited by its I²t thermal
 command is produced at the accelerometer's 3 kHz (three samples per tick) so the 150–750 Hz
 vibration is not aliased; ``coil_*_n`` is the last of the three.
 
+The coil side of a tick (vibrotactile pipeline, contact map, thermal limiters) is open loop:
+nothing it computes feeds back into the device joint or the robot, it only reaches the
+operator's skin. A simulation may therefore split :meth:`HapticRenderer.step` in two:
+:meth:`~HapticRenderer.control` every tick (encoder, pressure, grip and robot loops: what the
+physics needs now) and :meth:`~HapticRenderer.render_coils` for the queued ticks whenever the
+coils' output is wanted (the simulated person perceives at 100 Hz). The pair gives the numbers
+``step`` gives, tick for tick (tests/haptics/test_blocks.py), at a fraction of the cost.
+
 Safe fallbacks (each flagged in the output): a pressure stream silent for > 100 ms retracts both
 platforms and holds the grip controller's last force; an encoder jump sends zero motor torque for
 50 ms; non-finite robot gripper readings send zero motor torque and hold the robot set point.
@@ -20,6 +28,7 @@ platforms and holds the grip controller's last force; an encoder jump sends zero
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -27,12 +36,17 @@ from numpy.typing import NDArray
 from teleoplab.haptics.contact import ContactPressureMap
 from teleoplab.haptics.device import PAPER_DEVICE, DeviceSpec
 from teleoplab.haptics.encoder import DeviceEncoder
-from teleoplab.haptics.grip import DeviceGripController, GainSwitchingGripController, GripState
+from teleoplab.haptics.grip import (
+    DeviceGripController,
+    GainSwitchingGripController,
+    GripCommand,
+    GripState,
+)
 from teleoplab.haptics.interface import HapticModes, HapticOutput, RobotSensors
 from teleoplab.haptics.pressure import PadForceProcessor
 from teleoplab.haptics.robot_gripper import RobotGripperPD
 from teleoplab.haptics.thermal import CoilThermalLimiter
-from teleoplab.haptics.vibrotactile import VibrationGains, VibrotactilePipeline
+from teleoplab.haptics.vibrotactile import VibrationBlock, VibrationGains, VibrotactilePipeline
 
 FloatArray = NDArray[np.float64]
 SAMPLES_PER_TICK = 3
@@ -44,6 +58,28 @@ class _Finger:
     def __init__(self, pressure: PadForceProcessor, limiter: CoilThermalLimiter) -> None:
         self.pressure, self.limiter = pressure, limiter
         self.samples = np.zeros(SAMPLES_PER_TICK)
+
+
+@dataclass(slots=True)
+class _QueuedTick:
+    """What :meth:`HapticRenderer.control` decided and the coils will need."""
+
+    t_s: float
+    motor_torque_nm: float
+    robot_setpoint_m: float
+    robot_effort_n: float
+    grip: GripCommand
+    device_aperture_m: float
+    device_velocity_m_s: float
+    grip_force_n: float
+    f_index_n: float
+    f_thumb_n: float
+    stale: bool
+    moving: bool
+    index_is_left: bool
+    encoder_fault: bool
+    robot_fault: bool
+    tank_j: float
 
 
 class HapticRenderer:
@@ -91,6 +127,9 @@ class HapticRenderer:
         }
         self._grip_state = GripState()
         self._last_robot = (0.0, 0.0)
+        # ticks controlled but not yet rendered on the coils (control / render_coils)
+        self._queued: list[_QueuedTick] = []
+        self.last_output: HapticOutput | None = None
 
     def set_modes(self, modes: HapticModes) -> None:
         """Switch condition between trials (5.3); state carries on."""
@@ -98,6 +137,7 @@ class HapticRenderer:
 
     def reset(self) -> None:
         """Forget all state (tare, gains, filters, thermal budget) before a new session."""
+        self._queued.clear()
         self.encoder.reset()
         self.robot.reset()
         self.vibrotactile.reset()
@@ -181,6 +221,195 @@ class HapticRenderer:
             index.samples.copy(),
             thumb.samples.copy(),
             vib_tick,
+        )
+
+    # -- the same tick in two halves --------------------------------------------------
+    def control(self, sensors: RobotSensors, encoder_counts: int) -> _QueuedTick:
+        """The closed-loop half of :meth:`step`: returns the motor torque and the robot
+        gripper's command for this tick and queues the tick for :meth:`render_coils`
+        (``sensors.accel_m_s2`` is not read: the packets come with ``render_coils``)."""
+        t = sensors.t_s
+        left, right = self._fingers["left"], self._fingers["right"]
+        f_left = left.pressure.update(sensors.pressure_left_n, sensors.pressure_stamp_s, t)
+        f_right = right.pressure.update(sensors.pressure_right_n, sensors.pressure_stamp_s, t)
+        stale = left.pressure.stale(t) or right.pressure.stale(t)
+        f_index, f_thumb = (f_left, f_right) if sensors.index_is_left else (f_right, f_left)
+        grip_force = (f_left + f_right) * (0.5 if self.grip_force_mean else 1.0)
+
+        a_dev = self.encoder.update(encoder_counts)
+        robot_ok = math.isfinite(sensors.aperture_m) and math.isfinite(
+            sensors.aperture_velocity_m_s
+        )
+        a_rob, v_rob = (
+            (sensors.aperture_m, sensors.aperture_velocity_m_s) if robot_ok else self._last_robot
+        )
+        self._last_robot = (a_rob, v_rob)
+        moving = abs(v_rob) > self.moving_above_m_s
+
+        gs = self._grip_state
+        gs.device_aperture_m, gs.device_velocity_m_s = a_dev, self.encoder.velocity_m_s
+        gs.robot_aperture_m, gs.robot_velocity_m_s, gs.grip_force_n = a_rob, v_rob, grip_force
+        grip_cmd = self.grip.step(gs, self.dt_s)
+        torque_ok = self.modes.grip and not self.encoder.fault and robot_ok
+        torque = grip_cmd.torque_nm if torque_ok else 0.0
+        robot_cmd = self.robot.step(a_dev, a_rob, v_rob, self.dt_s, self.encoder.velocity_m_s)
+        tick = _QueuedTick(
+            t,
+            torque,
+            robot_cmd.setpoint_m,
+            robot_cmd.effort_n,
+            grip_cmd,
+            a_dev,
+            self.encoder.velocity_m_s,
+            grip_force,
+            f_index,
+            f_thumb,
+            stale,
+            moving,
+            sensors.index_is_left,
+            self.encoder.fault,
+            not robot_ok,
+            getattr(self.grip, "tank_j", math.nan),
+        )
+        self._queued.append(tick)
+        return tick
+
+    def render_coils(self, packets: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """The open-loop half of :meth:`step` for every tick queued by :meth:`control`:
+        ``packets`` ``(n, 3, 3)`` are those ticks' accelerometer packets. Returns the coil
+        samples sent, ``(n, 3)`` for the index and for the thumb; :attr:`last_output` becomes
+        the last tick's full :class:`HapticOutput` (what :meth:`step` would have returned)."""
+        ticks, self._queued = self._queued, []
+        n = len(ticks)
+        if len(packets) != n:
+            raise ValueError(f"{len(packets)} accelerometer packets for {n} queued ticks")
+        index_out, thumb_out = np.empty((n, SAMPLES_PER_TICK)), np.empty((n, SAMPLES_PER_TICK))
+        if n == 0:
+            return index_out, thumb_out
+        vib = self.vibrotactile.process_packets(packets, [q.moving for q in ticks])
+        signal = vib.signal_m_s2
+        if signal.shape != (n, SAMPLES_PER_TICK):
+            signal = np.array([_three_samples(row) for row in signal.reshape(n, -1)])
+        stale = [q.stale for q in ticks]
+        c_index = [
+            self.contact.in_contact(q.f_index_n) and not st
+            for q, st in zip(ticks, stale, strict=True)
+        ]
+        c_thumb = [
+            self.contact.in_contact(q.f_thumb_n) and not st
+            for q, st in zip(ticks, stale, strict=True)
+        ]
+        moving = [q.moving for q in ticks]
+        left, right = self._fingers["left"], self._fingers["right"]
+        g_index, g_thumb = self.vibration_gains
+        sides = {q.index_is_left for q in ticks}
+        if len(sides) == 1:  # the usual case: index and thumb fingers fixed over the block
+            index, thumb = (left, right) if sides.pop() else (right, left)
+            ci, vi, sent_index = self._render_block(
+                index, ticks, "f_index_n", c_index, signal, moving, g_index
+            )
+            ct, vt, sent_thumb = self._render_block(
+                thumb, ticks, "f_thumb_n", c_thumb, signal, moving, g_thumb
+            )
+            index_out[:], thumb_out[:] = sent_index, sent_thumb
+            r_index, r_thumb = (ci, vi), (ct, vt)
+        else:  # the fingers swap within the block: tick by tick
+            for i, q in enumerate(ticks):
+                index, thumb = (left, right) if q.index_is_left else (right, left)
+                v = signal[i].tolist()
+                r_index = self._render_finger(index, q.f_index_n, c_index[i], v, moving[i], g_index)
+                r_thumb = self._render_finger(thumb, q.f_thumb_n, c_thumb[i], v, moving[i], g_thumb)
+                index_out[i], thumb_out[i] = index.samples, thumb.samples
+        q = ticks[-1]
+        index, thumb = (left, right) if q.index_is_left else (right, left)
+        index.samples[:], thumb.samples[:] = index_out[-1], thumb_out[-1]
+        self.last_output = self._output(
+            q, index, thumb, r_index, r_thumb, c_index[-1], c_thumb[-1], vib, signal[-1]
+        )
+        return index_out, thumb_out
+
+    def _render_block(
+        self,
+        finger: _Finger,
+        ticks: list[_QueuedTick],
+        force_field: str,
+        in_contact: list[bool],
+        vibration: FloatArray,
+        moving: list[bool],
+        gains: VibrationGains,
+    ) -> tuple[float, float, FloatArray]:
+        """:meth:`_render_finger` over a block of ticks (same arithmetic, vectorised)."""
+        retract = -self.contact.retract_force_n
+        base, gain, contact_last = [], [], retract
+        for q, touching, mv in zip(ticks, in_contact, moving, strict=True):
+            contact_last = self.contact.force_n(getattr(q, force_field)) if touching else retract
+            pressed = touching and self.modes.contact
+            base.append(contact_last if pressed else retract)
+            gain.append(gains.gain(pressed, mv))
+        peak = self.device.coil_peak_force_n
+        b = np.array(base)[:, None]
+        if self.modes.vibration:
+            demands = b + np.array(gain)[:, None] * vibration
+        else:
+            demands = np.broadcast_to(b + 0.0, vibration.shape)
+        demands = np.minimum(np.maximum(demands, -peak), peak)
+        limiter = finger.limiter
+        if limiter.heat_n2s <= 0.0 and np.abs(demands).max() <= limiter.continuous_force_n:
+            sent = demands  # a cool coil below its continuous force: the limiter passes it
+            limiter.heat_n2s, limiter.limiting = 0.0, False
+        else:
+            sent = np.array(limiter.step_all(demands.ravel().tolist(), self._coil_dt_s))
+        return contact_last, gain[-1] * float(vibration[-1, -1]), sent.reshape(vibration.shape)
+
+    def _output(
+        self,
+        q: _QueuedTick,
+        index: _Finger,
+        thumb: _Finger,
+        r_index: tuple[float, float],
+        r_thumb: tuple[float, float],
+        c_index: bool,
+        c_thumb: bool,
+        vib: VibrationBlock,
+        vib_tick: FloatArray,
+    ) -> HapticOutput:
+        g = q.grip
+        return HapticOutput(
+            q.t_s,
+            q.motor_torque_nm,
+            float(index.samples[-1]),
+            float(thumb.samples[-1]),
+            q.robot_setpoint_m,
+            q.robot_effort_n,
+            g.rendered_torque_nm,
+            r_index[0],
+            r_thumb[0],
+            r_index[1],
+            r_thumb[1],
+            q.device_aperture_m,
+            q.device_velocity_m_s,
+            g.kp_n_per_m,
+            g.gain_high,
+            q.grip_force_n,
+            q.f_index_n,
+            q.f_thumb_n,
+            c_index,
+            c_thumb,
+            q.moving,
+            vib.event,
+            index.limiter.load,
+            thumb.limiter.load,
+            index.limiter.limiting,
+            thumb.limiter.limiting,
+            q.stale,
+            q.encoder_fault,
+            q.robot_fault,
+            vib.bad_samples,
+            vib.saturated_samples,
+            q.tank_j,
+            index.samples.copy(),
+            thumb.samples.copy(),
+            np.array(vib_tick, dtype=np.float64),
         )
 
     def _render_finger(

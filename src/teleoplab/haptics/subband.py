@@ -162,6 +162,44 @@ class SubbandSpectralSubtractor:
         self.gains_ = np.sqrt(g2)
         return bands @ self.gains_
 
+    def process_packets(self, x: FloatArray, moving: list[bool], adapt: list[bool]) -> FloatArray:
+        """:meth:`process` over consecutive packets ``x`` of shape ``(m, 3)`` at once (each
+        packet's ``moving`` and ``adapt``); returns the outputs ``(m, 3)``; ``event_`` and
+        ``gains_`` are the last packet's. The band split and the band powers do not depend on
+        the gains, so they are computed for all packets first; only the envelopes, the noise
+        estimate and the gains are a recursion from packet to packet. Same arithmetic as
+        :meth:`process`, so the same numbers."""
+        m, n = x.shape
+        if n != 3:  # other packet sizes: one by one
+            runs = zip(x, moving, adapt, strict=True)
+            outs = [self.process(xp, moving=mv, adapt=ad) for xp, mv, ad in runs]
+            return np.array(outs).reshape(m, n)
+        bank = self.bank
+        bands = np.empty((m, 3, self.n_bands))
+        for p in range(m):  # the filter's state runs from packet to packet
+            bands[p] = bank.process(x[p])
+        sq = bands * bands
+        band_power = ((sq[:, 0] + sq[:, 1] + sq[:, 2]) / 3).tolist()  # (a*a + b*b + c*c) / 3
+        attack, release, noise_rate = self._rates.get(n) or self._rate(n)
+        power, alpha, floor2 = self._power, self.over_subtraction, self.floor * self.floor
+        g2_rows = []
+        for bp, mv, ad in zip(band_power, moving, adapt, strict=True):
+            for b, p in enumerate(bp):
+                pb = power[b]
+                power[b] = pb + (attack if p > pb else release) * (p - pb)
+            state = int(mv)
+            self._update_noise(state, ad, noise_rate, n)
+            noise = self._noise[state]
+            g2_rows.append(
+                [max(1.0 - alpha * noise[b] / max(pb, 1e-30), floor2) for b, pb in enumerate(power)]
+            )
+        gains = np.sqrt(g2_rows)
+        self.gains_ = gains[-1]
+        out = np.empty((m, 3))
+        for p in range(m):
+            out[p] = bands[p] @ gains[p]
+        return out
+
     def _update_noise(self, state: int, adapt: bool, rate: float, n: int) -> None:
         noise, power = self._noise[state], self._power
         learning = self._learned[state] < self.learn_s * self.fs_hz

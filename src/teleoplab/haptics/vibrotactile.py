@@ -130,6 +130,47 @@ class VibrotactilePipeline:
             y = y + self._ego_gain(moving) * ego
         return VibrationBlock(y, ego, bool(self.subtractor.event_), bad, saturated)
 
+    def process_packets(self, packets: FloatArray, moving: list[bool]) -> VibrationBlock:
+        """:meth:`process` over consecutive packets, shape ``(m, 3, 3)`` (packet, sample,
+        axis), at once: the signal is ``(m, 3)``; ``event``, ``bad_samples`` and
+        ``saturated_samples`` are the last packet's; ``ego_m_s2`` is not kept (empty).
+
+        The usual case (every sample finite and inside the rail, the sum reduction, sub-band
+        subtraction) runs the linear stages over all packets and only the sub-band gains packet
+        by packet; anything else goes packet by packet through :meth:`process`. Both give the
+        numbers :meth:`process` gives (tests/haptics/test_blocks.py).
+        """
+        a = np.asarray(packets, dtype=np.float64)
+        m = a.shape[0]
+        block_ready = (
+            m
+            and a.shape[1:] == (3, 3)
+            and self.reducer.method == "sum"
+            and isinstance(self.subtractor, SubbandSpectralSubtractor)
+            and self.ego_level_m_s2 is None
+            and np.abs(a).max() < self.saturation_m_s2  # False with a NaN
+        )
+        if not block_ready:
+            blocks = [self.process(p, moving=mv) for p, mv in zip(a, moving, strict=True)]
+            signal = np.array([b.signal_m_s2 for b in blocks]).reshape(m, -1)
+            last = blocks[-1] if blocks else VibrationBlock(signal, signal, False, 0, 0)
+            return VibrationBlock(
+                signal, np.zeros(0), last.event, last.bad_samples, last.saturated_samples
+            )
+        assert isinstance(self.subtractor, SubbandSpectralSubtractor)
+        self._last_good = a[-1, -1].copy()
+        reduced = a[:, :, 0] + a[:, :, 1] + a[:, :, 2]  # the axes' sum, as AxisReducer adds
+        band = self.bandpass
+        x = np.empty((m, 3))
+        for p in range(m):  # the band-pass's state runs from packet to packet
+            x[p] = band.process(reduced[p])
+        adapt = []
+        for _ in range(m):  # the noise estimate stays frozen after a saturated packet
+            adapt.append(self._frozen_for == 0)
+            self._frozen_for = max(self._frozen_for - 3, 0)
+        y = self.subtractor.process_packets(x, moving, adapt)
+        return VibrationBlock(y, np.zeros(0), bool(self.subtractor.event_), 0, 0)
+
     def _sanitize(self, accel: FloatArray) -> tuple[FloatArray, int, int]:
         a = np.asarray(accel, dtype=np.float64).reshape(-1, 3)
         rail = self.saturation_m_s2

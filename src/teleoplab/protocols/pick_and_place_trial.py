@@ -124,10 +124,13 @@ class _Felt:
         self.n = 0
 
     def add(self, index: np.ndarray, thumb: np.ndarray) -> None:
-        if self.n + 3 <= self._buf.shape[1]:
-            self._buf[0, self.n : self.n + 3] = index
-            self._buf[1, self.n : self.n + 3] = thumb
-            self.n += 3
+        """The coil samples of some ticks, ``(ticks, 3)`` each (whole ticks while room lasts)."""
+        ticks = min(len(index), (self._buf.shape[1] - self.n) // 3)
+        if ticks > 0:
+            end = self.n + 3 * ticks
+            self._buf[0, self.n : end] = index[:ticks].ravel()
+            self._buf[1, self.n : end] = thumb[:ticks].ravel()
+            self.n = end
 
     def take(self) -> tuple[tuple[float, float], tuple[float, float]]:
         samples = self._buf[:, : max(self.n, 1)]
@@ -208,9 +211,20 @@ def run_trial(
     problem, k, row, lost_at = None, 0, 0, None
     sd, ss = sc.data.sensordata, sc.sensors
     platform_cells = np.r_[ss.loadcell, ss.adxl_a, ss.adxl_b]
+    flushed = 0  # ticks whose coil side has run (PickPlaceWorld.flush)
+
+    def flush() -> None:
+        nonlocal flushed
+        packets, index, thumb = world.flush()
+        felt.add(index, thumb)
+        if wrist is not None:
+            wrist[3 * flushed : 3 * k, 1:] = packets.reshape(-1, 3)
+        flushed = k
+
     while k < n_max:
         t = float(sc.data.time)
         if k % 10 == 0:
+            flush()  # the person perceives what the coils delivered since the last decision
             person_cmd = person.step(_stimuli(world, t, felt))
             cmd_hand, cmd_ap = person_cmd.hand_m, person_cmd.aperture_m
             view = world_view(sc, t)
@@ -224,15 +238,12 @@ def run_trial(
             row += 1
             if person.phase == "done":
                 break
-        out = world.tick(cmd_hand, cmd_ap)
-        felt.add(out.coil_index_samples_n, out.coil_thumb_samples_n)
+        world.tick(cmd_hand, cmd_ap)
         row_k = plat_raw[k]
         row_k[0] = t
         row_k[1:] = sd[platform_cells]  # load cell and both ADXLs in one gather
-        if wrist is not None:
-            wrist[3 * k : 3 * k + 3, 0] = t + np.arange(3) / 3000.0
-            wrist[3 * k : 3 * k + 3, 1:] = world.wrist.last_packet
         k += 1
+    flush()
     tally.finish(world_view(sc, float(sc.data.time)))
     platform = np.column_stack(
         [
@@ -248,7 +259,7 @@ def run_trial(
     platform[:, 0] += t_offset_s
     if wrist is not None:
         wrist = wrist[: 3 * k]
-        wrist[:, 0] += t_offset_s
+        wrist[:, 0] = (plat_raw[:k, 0, None] + np.arange(3) / 3000.0).ravel() + t_offset_s
     record = TrialRecord(
         spec,
         t_offset_s + t0,

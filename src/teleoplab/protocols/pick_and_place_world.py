@@ -1,11 +1,17 @@
 """Everything a pick-and-place trial runs on: the MuJoCo scene with the device plant, the
 robot's sensor models and the haptic renderer, wired for one 1 kHz tick (Fig. 4.5, §5.2).
 
-Per tick: the pressure arrays sample the touch cells (a new frame every 41 ms), the wrist
-accelerometer delivers its packet of three 3 kHz samples (with contact transients triggered by
-contact onsets seen in the physics), the renderer turns robot sensors + device encoder into
-motor torque, coil forces and the robot gripper's effort, and MuJoCo advances robot, scene and
-device together by one step.
+Per tick (:meth:`PickPlaceWorld.tick`): the pressure arrays sample the touch cells (a new frame
+every 41 ms), contact onsets seen in the physics start wrist-accelerometer transients, the
+renderer's closed-loop half turns robot sensors + device encoder into motor torque and the
+robot gripper's effort, and MuJoCo advances robot, scene and device together by one step.
+
+The open-loop half (the accelerometer's three 3 kHz samples, the vibrotactile pipeline, the
+contact map and the coils' thermal limiters) feeds nothing back into the physics: the coils act
+between the device and the fingertips, so only the operator's skin receives them, and the
+simulated operator perceives at 100 Hz. It therefore runs for all queued ticks at once in
+:meth:`PickPlaceWorld.flush`, with the numbers the tick-by-tick chain gives
+(tests/haptics/test_blocks.py) at a fraction of the cost.
 """
 
 from __future__ import annotations
@@ -36,6 +42,9 @@ GRIP_CONTROLLERS = {
     "switching": GainSwitchingGripController,
     "scheduling": GainScheduledGripController,
 }
+
+
+_NO_PACKET = np.zeros((0, 3))  # RobotSensors' packet slot: the packets go to flush()
 
 
 class PickPlaceWorld:
@@ -76,6 +85,7 @@ class PickPlaceWorld:
 
     def start_block(self, modes: HapticModes, object_at: str, settle_s: float = 0.3) -> None:
         """A new block: reset the scene and renderer, let it settle (the tare window)."""
+        self.flush()  # nothing of the last block left queued
         self.scene.reset(object_at)
         self.renderer.reset()
         self.renderer.set_modes(modes)
@@ -86,41 +96,46 @@ class PickPlaceWorld:
         hand = np.asarray(mjcf.HAND_HOME_M)
         for _ in range(int(settle_s / self.scene.dt_s)):
             self.tick(hand, mjcf.MAX_APERTURE_M - 0.006)
+        self.flush()
 
     def held(self) -> bool:
         return held(self.scene)
 
-    def tick(self, hand_target_m: np.ndarray, intended_aperture_m: float) -> HapticOutput:
-        """One 1 kHz tick of the whole loop; returns what the renderer did."""
+    def tick(self, hand_target_m: np.ndarray, intended_aperture_m: float) -> None:
+        """One 1 kHz tick of the closed loop; the coils' side is queued for :meth:`flush`."""
         sc, d = self.scene, self.scene.data
-        sd = d.sensordata
+        sd, ss = d.sensordata, sc.sensors
         d.ctrl[self._hand_ctrl] = hand_target_m
         self.device.intend_aperture(intended_aperture_m)
         t = float(d.time)
-        frame = self.pressure.sample(t, sd[sc.sensors.pads])
+        frame = self.pressure.sample(t, sd[ss.pads])
         if frame is not None:
             self._frame, self._stamp = frame, t
         self._touching, _ = start_contact_transients(sc, self.wrist, self._touching)
         qv, i = d.qvel, self._hand_dof0
         hand_speed = abs(float(qv[i])) + abs(float(qv[i + 1])) + abs(float(qv[i + 2]))
-        rate = float(sd[sc.sensors.aperture_rate])
-        accel = self.wrist.packet(sd[sc.sensors.wrist], rate, hand_speed)
+        rate = float(sd[ss.aperture_rate])
+        self.wrist.queue(sd[ss.wrist], rate, hand_speed)
         sensors = RobotSensors(
-            t,
-            self._frame[0],
-            self._frame[1],
-            self._stamp,
-            accel,
-            float(sd[sc.sensors.aperture]),
-            rate,
+            t, self._frame[0], self._frame[1], self._stamp, _NO_PACKET, float(sd[ss.aperture]), rate
         )
-        out = self.renderer.step(sensors, self.device.encoder_counts())
-        self._effort_n = drive_lag_step(self._effort_n, out.robot_effort_n, sc.dt_s)
+        control = self.renderer.control(sensors, self.device.encoder_counts())
+        self._effort_n = drive_lag_step(self._effort_n, control.robot_effort_n, sc.dt_s)
         d.ctrl[sc.act_gripper] = self._effort_n
-        self.device.command_fast(out.motor_torque_nm, out.coil_index_n, out.coil_thumb_n)
+        self.device.command_motor(control.motor_torque_nm)
         sc.step(1)
-        self.out = out
-        return out
+
+    def flush(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Run the open-loop half for the ticks since the last flush: returns their wrist
+        packets ``(n, 3, 3)`` and the coil samples sent ``(n, 3)`` (index, thumb); :attr:`out`
+        becomes the last tick's full renderer output and the device's coils its forces."""
+        packets = self.wrist.flush()
+        index, thumb = self.renderer.render_coils(packets)
+        if len(packets):
+            self.out = out = self.renderer.last_output
+            assert out is not None
+            self.device.command_coils(out.coil_index_n, out.coil_thumb_n)
+        return packets, index, thumb
 
     def platform_sample(self) -> np.ndarray:
         sc, sd = self.scene, self.scene.data.sensordata

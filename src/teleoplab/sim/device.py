@@ -77,6 +77,16 @@ class DevicePlant:
         )
         np.clip(coil_forces_n, -COIL_PEAK_N, COIL_PEAK_N, out=self.coil_n)
 
+    def command_motor(self, motor_torque_nm: float) -> None:
+        """The motor half of :meth:`command` (scalar, for the 1 kHz loop)."""
+        tau = min(max(motor_torque_nm, -MOTOR_CONTINUOUS_NM), MOTOR_CONTINUOUS_NM)
+        self.scene.data.ctrl[self.scene.act_motor] = tau
+
+    def command_coils(self, coil_index_n: float, coil_thumb_n: float) -> None:
+        """The coils' half of :meth:`command` (they act on the fingertips, not the joint)."""
+        self.coil_n[0] = min(max(coil_index_n, -COIL_PEAK_N), COIL_PEAK_N)
+        self.coil_n[1] = min(max(coil_thumb_n, -COIL_PEAK_N), COIL_PEAK_N)
+
     def command_fast(
         self, motor_torque_nm: float, coil_index_n: float, coil_thumb_n: float
     ) -> None:

@@ -24,6 +24,8 @@ import numpy as np
 from teleoplab.errors import ConfigError
 
 G_M_S2 = 9.80665
+#: Ticks :meth:`WristAccelerometer.queue` has room for at first (it grows when needed).
+QUEUE_START_PACKETS = 64
 PAD_CELLS = slice(7, 22)  # PR2 order: 0 back, 1-6 sides, 7-21 the 3 x 5 pad (sim.mjcf)
 
 
@@ -116,8 +118,15 @@ class WristAccelerometer:
         self._noise = noise_m_s2
         t = np.arange(int(self.fs_hz * np.log(100) / tm.decay_per_s) + 3) / self.fs_hz
         self._kernel = np.exp(-tm.decay_per_s * t) * np.sin(2 * np.pi * tm.frequency_hz * t)
-        self._active: list[tuple[int, float, np.ndarray]] = []  # (kernel offset, A, direction)
-        self._tick = 0
+        #: packets a transient lasts (whole packets of the kernel); its packet j uses row j
+        self._kernel_packets = (len(self._kernel) - 3) // 3 + 1
+        self._kernel_rows = self._kernel[: 3 * self._kernel_packets].reshape(-1, 3)
+        self._active: list[tuple[int, float, np.ndarray]] = []  # (first packet, A, direction)
+        self._tick = 0  # packets delivered so far
+        self._queued_rigid = np.empty((QUEUE_START_PACKETS, 3))
+        self._queued_rate = np.empty(QUEUE_START_PACKETS)
+        self._queued_speed = np.empty(QUEUE_START_PACKETS)
+        self._queued = 0
         self.last_packet = np.zeros((3, 3))
         self._refill(0)
 
@@ -135,14 +144,17 @@ class WristAccelerometer:
         """A contact transient starting with the next sample (speed in m/s, unit direction);
         returns its amplitude (m/s²; below 1e-3 m/s² nothing is added)."""
         amp = self.transient.gain_m_s2_per_m_s * abs(speed_m_s) * coupling
-        if amp > 1e-3:
-            self._active.append((0, amp, np.asarray(direction, dtype=float)))
+        if amp > 1e-3:  # it starts with the first packet not yet delivered (or queued)
+            start = self._tick + self._queued
+            self._active.append((start, amp, np.asarray(direction, dtype=float)))
         return amp
 
     def packet(
         self, rigid_m_s2: np.ndarray, aperture_rate_m_s: float, hand_speed_m_s: float
     ) -> np.ndarray:
         """Three 3 kHz samples (rows) of (x, y, z) in m/s², saturated and quantised."""
+        if self._queued:
+            raise RuntimeError("packet() while ticks are queued: flush() them first")
         if self._at == 1000:
             self._refill(3000 * (self._tick // 1000))
         k = self._at
@@ -167,12 +179,77 @@ class WristAccelerometer:
 
     def _add_transients(self, out: np.ndarray) -> None:
         keep = []
-        n = len(self._kernel)
-        for offset, amp, direction in self._active:
-            out += (amp * self._kernel[offset : offset + 3])[:, None] * direction
-            if offset + 6 <= n:
-                keep.append((offset + 3, amp, direction))
+        for start, amp, direction in self._active:
+            j = self._tick - start
+            out += (amp * self._kernel_rows[j])[:, None] * direction
+            if j + 1 < self._kernel_packets:
+                keep.append((start, amp, direction))
         self._active = keep
+
+    # -- the same packets in blocks -------------------------------------------------------
+    def queue(
+        self, rigid_m_s2: np.ndarray, aperture_rate_m_s: float, hand_speed_m_s: float
+    ) -> None:
+        """Queue one tick's inputs; :meth:`flush` turns the queue into packets.
+
+        The packets depend only on these inputs, the transients started meanwhile
+        (:meth:`impact` between two ``queue`` calls starts with the next queued tick) and the
+        sensor's own noise, so computing them later, many at once, gives exactly the packets
+        that :meth:`packet` would have given tick by tick.
+        """
+        i = self._queued
+        if i == len(self._queued_rate):  # grow: nothing queued is ever dropped
+            self._queued_rigid = np.resize(self._queued_rigid, (2 * i, 3))
+            self._queued_rate = np.resize(self._queued_rate, 2 * i)
+            self._queued_speed = np.resize(self._queued_speed, 2 * i)
+        self._queued_rigid[i] = rigid_m_s2
+        self._queued_rate[i] = aperture_rate_m_s
+        self._queued_speed[i] = hand_speed_m_s
+        self._queued = i + 1
+
+    def flush(self) -> np.ndarray:
+        """The queued ticks' packets, ``(n, 3, 3)`` (tick, sample, axis); empties the queue."""
+        n, done = self._queued, 0
+        out = np.empty((n, 3, 3))
+        while done < n:  # in runs that do not cross a refill of the pre-computed noise
+            if self._at == 1000:
+                self._refill(3000 * (self._tick // 1000))
+            run = min(n - done, 1000 - self._at)
+            self._packets(out[done : done + run], slice(done, done + run))
+            done += run
+        self._queued = 0
+        if n:
+            self.last_packet = out[-1]
+        return out
+
+    def _packets(self, out: np.ndarray, queued: slice) -> None:
+        """:meth:`packet`'s arithmetic, element for element, over a run of queued ticks."""
+        n, k = len(out), self._at
+        np.add(self._base[k : k + n], self._queued_rigid[queued][:, None, :], out=out)
+        speed = self._queued_speed[queued]
+        arm = speed > 1e-3
+        if arm.any():
+            out[arm] += (self._arm_gain * speed[arm])[:, None, None] * self._arm[k : k + n][arm]
+        motor = self._motor_gain * np.abs(self._queued_rate[queued])
+        on = motor > 0.01
+        if on.any():
+            out[on] += motor[on][:, None, None] * self._tone[k : k + n][on]
+        first, keep = self._tick, []
+        for start, amp, direction in self._active:
+            r0, r1 = max(start - first, 0), min(start + self._kernel_packets - first, n)
+            if r0 < r1:
+                rows = self._kernel_rows[first + r0 - start : first + r1 - start]
+                out[r0:r1] += (amp * rows)[:, :, None] * direction
+            if start + self._kernel_packets > first + n:
+                keep.append((start, amp, direction))
+        self._active = keep
+        self._at += n
+        self._tick += n
+        np.minimum(out, self.range_m_s2, out=out)
+        np.maximum(out, -self.range_m_s2, out=out)
+        out *= 1.0 / self.lsb_m_s2
+        np.rint(out, out=out)
+        out *= self.lsb_m_s2
 
 
 class PlatformSensors:
