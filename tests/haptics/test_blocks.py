@@ -56,10 +56,19 @@ def _scenario(seed: int) -> list[tuple[RobotSensors, int]]:
     return ticks
 
 
+#: The block path filters a whole block with one lifted matrix (the per-tick path three
+#: samples at a time): the same linear filter, rounded differently, so the vibration and what
+#: it drives may differ in the last bits. Everything else must match exactly.
+VIBRATION_TOLERANCE = {"rtol": 1e-9, "atol": 1e-9}
+
+
 def _assert_same_output(got: HapticOutput, want: HapticOutput) -> None:
     for f in fields(HapticOutput):
         a, b = getattr(got, f.name), getattr(want, f.name)
-        assert np.array_equal(a, b, equal_nan=True), (f.name, a, b)
+        if isinstance(a, float | np.ndarray):
+            assert np.allclose(a, b, equal_nan=True, **VIBRATION_TOLERANCE), (f.name, a, b)
+        else:
+            assert a == b, (f.name, a, b)
 
 
 @pytest.mark.parametrize(
@@ -90,8 +99,8 @@ def test_control_then_render_coils_equals_step(modes: HapticModes, grip: str) ->
             _assert_same_output(last, outs[-1])
     index = np.concatenate([s[0] for s in samples])
     thumb = np.concatenate([s[1] for s in samples])
-    assert np.array_equal(index, np.array([o.coil_index_samples_n for o in outs]))
-    assert np.array_equal(thumb, np.array([o.coil_thumb_samples_n for o in outs]))
+    np.testing.assert_allclose(index, [o.coil_index_samples_n for o in outs], **VIBRATION_TOLERANCE)
+    np.testing.assert_allclose(thumb, [o.coil_thumb_samples_n for o in outs], **VIBRATION_TOLERANCE)
     assert np.abs(index).max() > 2.7  # the scenario did heat the coils (the limiter's slow path)
 
 
@@ -109,8 +118,8 @@ def test_vibrotactile_packets_equal_process() -> None:
         n = int(rng.integers(1, 25))
         many.append(b.process_packets(packets[k : k + n], moving[k : k + n]).signal_m_s2)
         k += n
-    assert np.array_equal(one, np.concatenate(many))
-    assert np.array_equal(a.subtractor.noise_power_, b.subtractor.noise_power_)
+    np.testing.assert_allclose(np.concatenate(many), one, **VIBRATION_TOLERANCE)
+    np.testing.assert_allclose(b.subtractor.noise_power_, a.subtractor.noise_power_, rtol=1e-9)
 
 
 def test_wrist_queue_and_flush_equal_packet() -> None:

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from teleoplab.haptics.block_kernels import thermal_limit
 from teleoplab.haptics.contact import ContactPressureMap
 from teleoplab.haptics.device import PAPER_DEVICE, DeviceSpec
 from teleoplab.haptics.encoder import DeviceEncoder
@@ -353,12 +354,17 @@ class HapticRenderer:
         else:
             demands = np.broadcast_to(b + 0.0, vibration.shape)
         demands = np.minimum(np.maximum(demands, -peak), peak)
-        limiter = finger.limiter
-        if limiter.heat_n2s <= 0.0 and np.abs(demands).max() <= limiter.continuous_force_n:
-            sent = demands  # a cool coil below its continuous force: the limiter passes it
-            limiter.heat_n2s, limiter.limiting = 0.0, False
-        else:
-            sent = np.array(limiter.step_all(demands.ravel().tolist(), self._coil_dt_s))
+        lim = finger.limiter
+        sent = np.empty(demands.size)
+        lim.heat_n2s, lim.limiting = thermal_limit(
+            demands.ravel(),
+            sent,
+            lim.heat_n2s,
+            lim.peak_force_n,
+            lim.continuous_force_n,
+            lim.budget_n2s,
+            self._coil_dt_s,
+        )
         return contact_last, gain[-1] * float(vibration[-1, -1]), sent.reshape(vibration.shape)
 
     def _output(

@@ -34,6 +34,7 @@ from scipy import signal
 
 from teleoplab.errors import ConfigError
 from teleoplab.haptics.bandpass import ACCEL_RATE_HZ
+from teleoplab.haptics.block_kernels import subband_gains
 from teleoplab.haptics.lifted import LiftedStateSpace
 
 FloatArray = NDArray[np.float64]
@@ -167,38 +168,50 @@ class SubbandSpectralSubtractor:
         packet's ``moving`` and ``adapt``); returns the outputs ``(m, 3)``; ``event_`` and
         ``gains_`` are the last packet's. The band split and the band powers do not depend on
         the gains, so they are computed for all packets first; only the envelopes, the noise
-        estimate and the gains are a recursion from packet to packet. Same arithmetic as
-        :meth:`process`, so the same numbers."""
+        estimate and the gains are a recursion from packet to packet (compiled,
+        :func:`~teleoplab.haptics.block_kernels.subband_gains`). The numbers are
+        :meth:`process`'s up to the rounding of the longer lifted filter block (~1e-13
+        relative; tests/haptics/test_blocks.py)."""
         m, n = x.shape
         if n != 3:  # other packet sizes: one by one
             runs = zip(x, moving, adapt, strict=True)
             outs = [self.process(xp, moving=mv, adapt=ad) for xp, mv, ad in runs]
             return np.array(outs).reshape(m, n)
-        bank = self.bank
-        bands = np.empty((m, 3, self.n_bands))
-        for p in range(m):  # the filter's state runs from packet to packet
-            bands[p] = bank.process(x[p])
+        # the band split over the whole block in one lifted product (the same filter as
+        # packet by packet; only the rounding of its block matrix differs: ~1e-13 relative)
+        bands = self.bank.process(np.ascontiguousarray(x).reshape(-1)).reshape(m, n, -1)
         sq = bands * bands
-        band_power = ((sq[:, 0] + sq[:, 1] + sq[:, 2]) / 3).tolist()  # (a*a + b*b + c*c) / 3
-        attack, release, noise_rate = self._rates.get(n) or self._rate(n)
-        power, alpha, floor2 = self._power, self.over_subtraction, self.floor * self.floor
-        g2_rows = []
-        for bp, mv, ad in zip(band_power, moving, adapt, strict=True):
-            for b, p in enumerate(bp):
-                pb = power[b]
-                power[b] = pb + (attack if p > pb else release) * (p - pb)
-            state = int(mv)
-            self._update_noise(state, ad, noise_rate, n)
-            noise = self._noise[state]
-            g2_rows.append(
-                [max(1.0 - alpha * noise[b] / max(pb, 1e-30), floor2) for b, pb in enumerate(power)]
-            )
-        gains = np.sqrt(g2_rows)
+        band_power = (sq[:, 0] + sq[:, 1] + sq[:, 2]) / 3  # (a*a + b*b + c*c) / 3, per band
+        power = np.array(self._power)
+        noise = np.array(self._noise)
+        learned = np.array(self._learned)
+        gains = np.empty((m, self.n_bands))
+        self.event_ = subband_gains(
+            band_power,
+            np.asarray(moving, dtype=np.bool_),
+            np.asarray(adapt, dtype=np.bool_),
+            power,
+            noise,
+            learned,
+            np.array(self._rates.get(n) or self._rate(n)),
+            np.array(
+                [
+                    self.over_subtraction,
+                    self.floor * self.floor,
+                    self.event_ratio,
+                    self.learn_s * self.fs_hz,
+                    float(n),
+                ]
+            ),
+            gains,
+        )
+        self._power, self._noise, self._learned = (
+            power.tolist(),
+            noise.tolist(),
+            learned.tolist(),
+        )
         self.gains_ = gains[-1]
-        out = np.empty((m, 3))
-        for p in range(m):
-            out[p] = bands[p] @ gains[p]
-        return out
+        return np.einsum("psb,pb->ps", bands, gains)
 
     def _update_noise(self, state: int, adapt: bool, rate: float, n: int) -> None:
         noise, power = self._noise[state], self._power

@@ -138,7 +138,8 @@ class VibrotactilePipeline:
         The usual case (every sample finite and inside the rail, the sum reduction, sub-band
         subtraction) runs the linear stages over all packets and only the sub-band gains packet
         by packet; anything else goes packet by packet through :meth:`process`. Both give the
-        numbers :meth:`process` gives (tests/haptics/test_blocks.py).
+        numbers :meth:`process` gives, the first up to the rounding of a longer lifted filter
+        block (~1e-13 relative; tests/haptics/test_blocks.py).
         """
         a = np.asarray(packets, dtype=np.float64)
         m = a.shape[0]
@@ -160,10 +161,7 @@ class VibrotactilePipeline:
         assert isinstance(self.subtractor, SubbandSpectralSubtractor)
         self._last_good = a[-1, -1].copy()
         reduced = a[:, :, 0] + a[:, :, 1] + a[:, :, 2]  # the axes' sum, as AxisReducer adds
-        band = self.bandpass
-        x = np.empty((m, 3))
-        for p in range(m):  # the band-pass's state runs from packet to packet
-            x[p] = band.process(reduced[p])
+        x = self.bandpass.process(reduced.reshape(-1)).reshape(m, 3)  # one lifted product
         adapt = []
         for _ in range(m):  # the noise estimate stays frozen after a saturated packet
             adapt.append(self._frozen_for == 0)

@@ -97,16 +97,34 @@ class TrialRecord:
     notes: list[str] = field(default_factory=list)
 
 
-def _gaps(world: PickPlaceWorld) -> tuple[float, float]:
+@dataclass(slots=True)
+class _Look:
+    """The scene's state read once per 10 ms decision (the person's stimuli and the
+    experimenter's view both come from it)."""
+
+    hand_m: np.ndarray
+    object_m: np.ndarray
+    tilt_rad: float
+    deflection_m: tuple[float, float]
+    lift_m: float
+
+
+def _look(sc: PickPlaceScene) -> _Look:
+    obj = sc.object_pos_m()
+    lift = float(obj[2] - _support_height(obj[:2]))
+    return _Look(sc.hand_pos_m(), obj, sc.object_tilt_rad(), sc.wall_deflection_m(), lift)
+
+
+def _gaps(world: PickPlaceWorld, look: _Look) -> tuple[float, float]:
     """Finger pad to object surface on each side (m); large when the pads are not beside it."""
     sc = world.scene
-    hand, obj = sc.hand_pos_m(), sc.object_pos_m()
+    hand, obj = look.hand_m, look.object_m
     q = sc.data.qpos
     ql, qr = float(q[sc.qadr_fingers[0]]), float(q[sc.qadr_fingers[1]])
     beside = abs(hand[0] - obj[0]) < 0.045 and 0.0 < hand[2] - obj[2] < sc.object.height_m
-    if not beside or sc.object_tilt_rad() > 0.5:
+    if not beside or look.tilt_rad > 0.5:
         return (1.0, 1.0)
-    dl, dr = sc.wall_deflection_m()
+    dl, dr = look.deflection_m
     hw = sc.object.half_width_m
     return (hand[1] + ql - (obj[1] + hw - dl), obj[1] - hw + dr - (hand[1] - qr))
 
@@ -141,18 +159,17 @@ class _Felt:
         return (float(pressure[0]), float(pressure[1])), (float(rms[0]), float(rms[1]))
 
 
-def _stimuli(world: PickPlaceWorld, t: float, felt: _Felt) -> Stimuli:
-    sc = world.scene
-    obj = sc.object_pos_m()
+def _stimuli(world: PickPlaceWorld, t: float, felt: _Felt, look: _Look | None = None) -> Stimuli:
+    look = look or _look(world.scene)
     pressure, vibration = felt.take()
     return Stimuli(
         t_s=t,
-        hand_m=sc.hand_pos_m(),
-        object_m=obj,
-        object_tilt_rad=sc.object_tilt_rad(),
-        gaps_m=_gaps(world),
-        object_lift_m=float(obj[2] - _support_height(obj[:2])),
-        wall_deflection_m=max(sc.wall_deflection_m()),
+        hand_m=look.hand_m,
+        object_m=look.object_m,
+        object_tilt_rad=look.tilt_rad,
+        gaps_m=_gaps(world, look),
+        object_lift_m=look.lift_m,
+        wall_deflection_m=max(look.deflection_m),
         own_aperture_m=world.device.aperture_m(),
         felt_force_n=world.device.felt_motor_force_n(),
         pressure_n=pressure,
@@ -160,21 +177,21 @@ def _stimuli(world: PickPlaceWorld, t: float, felt: _Felt) -> Stimuli:
     )
 
 
-def world_view(sc: PickPlaceScene, t: float) -> WorldView:
+def world_view(sc: PickPlaceScene, t: float, look: _Look | None = None) -> WorldView:
     """What the experimenter sees of the scene at ``t``."""
-    obj = sc.object_pos_m()
+    look = look or _look(sc)
     hits, _ = sc.hand_contacts()
     return WorldView(
         t_s=t,
-        hand_m=sc.hand_pos_m(),
+        hand_m=look.hand_m,
         aperture_m=sc.aperture_m(),
-        object_m=obj,
-        object_tilt_rad=sc.object_tilt_rad(),
+        object_m=look.object_m,
+        object_tilt_rad=look.tilt_rad,
         finger_forces_n=sc.finger_forces_n(),
-        object_lift_m=float(obj[2] - _support_height(obj[:2])),
+        object_lift_m=look.lift_m,
         on_support=bool(sc.data.sensordata[sc.sensors.object_base] > 0.0),
         hand_hits_support=hits,
-        wall_deflection_m=max(sc.wall_deflection_m()),
+        wall_deflection_m=max(look.deflection_m),
         wall_dent_m=sc.wall_dent_m(),
     )
 
@@ -225,9 +242,10 @@ def run_trial(
         t = float(sc.data.time)
         if k % 10 == 0:
             flush()  # the person perceives what the coils delivered since the last decision
-            person_cmd = person.step(_stimuli(world, t, felt))
+            look = _look(sc)
+            person_cmd = person.step(_stimuli(world, t, felt, look))
             cmd_hand, cmd_ap = person_cmd.hand_m, person_cmd.aperture_m
-            view = world_view(sc, t)
+            view = world_view(sc, t, look)
             tally.observe(view)
             sc.update_cup_plasticity()
             problem = sc.physics_problem()

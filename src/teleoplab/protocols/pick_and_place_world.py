@@ -74,6 +74,8 @@ class PickPlaceWorld:
             robot=RobotGripperPD(max_effort_n=mjcf.STALL_FORCE_N),
         )
         self._frame = self.pressure.frame
+        self._frame_rows = (self._frame[0], self._frame[1])
+        self._sensors = RobotSensors(0.0, *self._frame_rows, 0.0, _NO_PACKET, 0.0, 0.0)
         self._stamp = 0.0
         self._touching = NOT_TOUCHING  # left pad, right pad, object base
         self.out: HapticOutput | None = None
@@ -108,17 +110,20 @@ class PickPlaceWorld:
         d.ctrl[self._hand_ctrl] = hand_target_m
         self.device.intend_aperture(intended_aperture_m)
         t = float(d.time)
-        frame = self.pressure.sample(t, sd[ss.pads])
-        if frame is not None:
-            self._frame, self._stamp = frame, t
+        if t + 1e-9 >= self.pressure.next_frame_s:  # (sample's own test, without the call)
+            frame = self.pressure.sample(t, sd[ss.pads])
+            if frame is not None:
+                self._frame, self._stamp = frame, t
+                self._frame_rows = (frame[0], frame[1])
         self._touching, _ = start_contact_transients(sc, self.wrist, self._touching)
         qv, i = d.qvel, self._hand_dof0
         hand_speed = abs(float(qv[i])) + abs(float(qv[i + 1])) + abs(float(qv[i + 2]))
         rate = float(sd[ss.aperture_rate])
         self.wrist.queue(sd[ss.wrist], rate, hand_speed)
-        sensors = RobotSensors(
-            t, self._frame[0], self._frame[1], self._stamp, _NO_PACKET, float(sd[ss.aperture]), rate
-        )
+        sensors = self._sensors  # one record, refilled each tick
+        sensors.t_s, sensors.pressure_stamp_s = t, self._stamp
+        sensors.pressure_left_n, sensors.pressure_right_n = self._frame_rows
+        sensors.aperture_m, sensors.aperture_velocity_m_s = float(sd[ss.aperture]), rate
         control = self.renderer.control(sensors, self.device.encoder_counts())
         self._effort_n = drive_lag_step(self._effort_n, control.robot_effort_n, sc.dt_s)
         d.ctrl[sc.act_gripper] = self._effort_n

@@ -38,10 +38,12 @@ UP = np.array([0.0, 0.0, 1.0])
 
 def touching(scene: PickPlaceScene) -> Touching:
     """``(left pad, right pad, object base)``: in contact at this physics step."""
-    sd, ss = scene.data.sensordata, scene.sensors
-    pads = sd[ss.pads]
-    # plain bools, not arrays of them: this runs at 1 kHz and onsets are rare
-    return bool(pads[:22].any()), bool(pads[22:].any()), bool(sd[ss.object_base] > 0.0)
+    # count_nonzero on the scene's live views: the cheapest test at 1 kHz (NaN counts, as any)
+    return (
+        bool(np.count_nonzero(scene.pads_left_n)),
+        bool(np.count_nonzero(scene.pads_right_n)),
+        bool(scene.data.sensordata[scene.sensors.object_base] > 0.0),
+    )
 
 
 def held(scene: PickPlaceScene) -> bool:

@@ -7,6 +7,7 @@ tick at a time only because the haptic renderer must see every tick (§4.3, 1 kH
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -93,6 +94,9 @@ class PickPlaceScene:
             aperture=sadr("aperture"),
             aperture_rate=sadr("aperture_rate"),
         )
+        sd = self.data.sensordata  # views into MjData's buffer stay live for its lifetime
+        self.pads_left_n = sd[first_pad : first_pad + 22]
+        self.pads_right_n = sd[first_pad + 22 : first_pad + 44]
         hand_geoms = ["palm", "wrist", "finger_left", "finger_right", "link_left", "link_right"]
         self.geoms_hand = np.array([gid(n) for n in hand_geoms])
         self.geoms_support = np.array([gid("table"), gid("platform")])
@@ -176,9 +180,9 @@ class PickPlaceScene:
 
     def object_tilt_rad(self) -> float:
         """Angle between the object's axis and the vertical."""
-        w, x, y, z = self.data.qpos[self.qadr_object + 3 : self.qadr_object + 7]
+        w, x, y, z = self.data.qpos[self.qadr_object + 3 : self.qadr_object + 7].tolist()
         cos_tilt = 1.0 - 2.0 * (x * x + y * y) / max(w * w + x * x + y * y + z * z, 1e-12)
-        return float(np.arccos(np.clip(cos_tilt, -1.0, 1.0)))
+        return math.acos(min(max(cos_tilt, -1.0), 1.0))
 
     def object_velocity(self) -> np.ndarray:
         return self.data.qvel[self.vadr_object : self.vadr_object + 3].copy()

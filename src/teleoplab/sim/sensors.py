@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from teleoplab.errors import ConfigError
+from teleoplab.sim.sensor_kernels import wrist_packets
 
 G_M_S2 = 9.80665
 #: Ticks :meth:`WristAccelerometer.queue` has room for at first (it grows when needed).
@@ -57,16 +58,16 @@ class PressureArrays:
         self._hyst = (hysteresis_n, hysteresis_share)
         self._play = np.zeros((2, 22))
         self._walk = np.zeros((2, 22))
-        self._next_t = 0.0
+        self.next_frame_s = 0.0  # when the next frame is due (s)
         self._last_t = 0.0
         self.frame = self.offset_n.copy()
 
     def sample(self, t_s: float, cells_n: np.ndarray) -> np.ndarray | None:
         """Feed the true cell forces (44 or (2, 22), N); a new frame every 41 ms, else ``None``."""
-        if t_s + 1e-9 < self._next_t:
+        if t_s + 1e-9 < self.next_frame_s:
             return None
         dt = t_s - self._last_t
-        self._last_t, self._next_t = t_s, self._next_t + 1.0 / self.rate_hz
+        self._last_t, self.next_frame_s = t_s, self.next_frame_s + 1.0 / self.rate_hz
         true = np.asarray(cells_n, dtype=float).reshape(2, 22)
         width = self._hyst[0] + self._hyst[1] * true
         self._play = np.clip(self._play, true - width, true + width)  # play-operator hysteresis
@@ -121,6 +122,9 @@ class WristAccelerometer:
         #: packets a transient lasts (whole packets of the kernel); its packet j uses row j
         self._kernel_packets = (len(self._kernel) - 3) // 3 + 1
         self._kernel_rows = self._kernel[: 3 * self._kernel_packets].reshape(-1, 3)
+        self._kernel_gains = np.array(
+            [arm_m_s2_per_m_s, self._motor_gain, self.range_m_s2, self.lsb_m_s2, 1 / self.lsb_m_s2]
+        )
         self._active: list[tuple[int, float, np.ndarray]] = []  # (first packet, A, direction)
         self._tick = 0  # packets delivered so far
         self._queued_rigid = np.empty((QUEUE_START_PACKETS, 3))
@@ -224,32 +228,27 @@ class WristAccelerometer:
 
     def _packets(self, out: np.ndarray, queued: slice) -> None:
         """:meth:`packet`'s arithmetic, element for element, over a run of queued ticks."""
-        n, k = len(out), self._at
-        np.add(self._base[k : k + n], self._queued_rigid[queued][:, None, :], out=out)
-        speed = self._queued_speed[queued]
-        arm = speed > 1e-3
-        if arm.any():
-            out[arm] += (self._arm_gain * speed[arm])[:, None, None] * self._arm[k : k + n][arm]
-        motor = self._motor_gain * np.abs(self._queued_rate[queued])
-        on = motor > 0.01
-        if on.any():
-            out[on] += motor[on][:, None, None] * self._tone[k : k + n][on]
-        first, keep = self._tick, []
-        for start, amp, direction in self._active:
-            r0, r1 = max(start - first, 0), min(start + self._kernel_packets - first, n)
-            if r0 < r1:
-                rows = self._kernel_rows[first + r0 - start : first + r1 - start]
-                out[r0:r1] += (amp * rows)[:, :, None] * direction
-            if start + self._kernel_packets > first + n:
-                keep.append((start, amp, direction))
-        self._active = keep
+        n, k, first = len(out), self._at, self._tick
+        active = self._active
+        wrist_packets(
+            out,
+            self._base[k : k + n],
+            self._arm[k : k + n],
+            self._tone[k : k + n],
+            self._queued_rigid[queued],
+            self._queued_speed[queued],
+            self._queued_rate[queued],
+            self._kernel_gains,
+            np.array([a[0] for a in active], dtype=np.int64),
+            np.array([a[1] for a in active], dtype=np.float64),
+            np.array([a[2] for a in active], dtype=np.float64).reshape(-1, 3),
+            self._kernel_rows,
+            first,
+        )
+        end = first + n - self._kernel_packets  # transients that started before it are over
+        self._active = [a for a in active if a[0] > end]
         self._at += n
         self._tick += n
-        np.minimum(out, self.range_m_s2, out=out)
-        np.maximum(out, -self.range_m_s2, out=out)
-        out *= 1.0 / self.lsb_m_s2
-        np.rint(out, out=out)
-        out *= self.lsb_m_s2
 
 
 class PlatformSensors:
