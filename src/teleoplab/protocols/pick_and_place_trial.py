@@ -227,7 +227,11 @@ def run_trial(
     cmd_hand, cmd_ap = sc.hand_pos_m(), person.aperture
     problem, k, row, lost_at = None, 0, 0, None
     sd, ss = sc.data.sensordata, sc.sensors
-    platform_cells = np.r_[ss.loadcell, ss.adxl_a, ss.adxl_b]
+    # the platform's sensors as one slice when MuJoCo laid them out side by side (it does:
+    # mjcf lists adxl_a, adxl_b, loadcell in a row), else gathered
+    a0 = ss.adxl_a.start
+    contiguous = ss.adxl_b.start == a0 + 3 and ss.loadcell == a0 + 6
+    platform_cells = slice(a0, a0 + 7) if contiguous else np.r_[ss.adxl_a, ss.adxl_b, ss.loadcell]
     flushed = 0  # ticks whose coil side has run (PickPlaceWorld.flush)
 
     def flush() -> None:
@@ -244,7 +248,7 @@ def run_trial(
             flush()  # the person perceives what the coils delivered since the last decision
             look = _look(sc)
             person_cmd = person.step(_stimuli(world, t, felt, look))
-            cmd_hand, cmd_ap = person_cmd.hand_m, person_cmd.aperture_m
+            cmd_hand, cmd_ap = person_cmd.hand_m, person_cmd.aperture_m  # hold for 10 ticks
             view = world_view(sc, t, look)
             tally.observe(view)
             sc.update_cup_plasticity()
@@ -256,17 +260,20 @@ def run_trial(
             row += 1
             if person.phase == "done":
                 break
-        world.tick(cmd_hand, cmd_ap)
+        if k % 10 == 0:
+            world.tick(cmd_hand, cmd_ap)
+        else:
+            world.tick()  # the same command
         row_k = plat_raw[k]
         row_k[0] = t
-        row_k[1:] = sd[platform_cells]  # load cell and both ADXLs in one gather
+        row_k[1:] = sd[platform_cells]  # both ADXLs and the load cell in one copy
         k += 1
     flush()
     tally.finish(world_view(sc, float(sc.data.time)))
     platform = np.column_stack(
         [
             plat_raw[:k, 0],
-            world.platform.read_block(plat_raw[:k, 1], plat_raw[:k, 2:5], plat_raw[:k, 5:8]),
+            world.platform.read_block(plat_raw[:k, 7], plat_raw[:k, 1:4], plat_raw[:k, 4:7]),
         ]
     )
     events = [(t_offset_s + t, kind, data) for t, kind, data in tally.events]

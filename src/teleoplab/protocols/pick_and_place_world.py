@@ -103,12 +103,20 @@ class PickPlaceWorld:
     def held(self) -> bool:
         return held(self.scene)
 
-    def tick(self, hand_target_m: np.ndarray, intended_aperture_m: float) -> None:
-        """One 1 kHz tick of the closed loop; the coils' side is queued for :meth:`flush`."""
+    def tick(
+        self, hand_target_m: np.ndarray | None = None, intended_aperture_m: float | None = None
+    ) -> None:
+        """One 1 kHz tick of the closed loop; the coils' side is queued for :meth:`flush`.
+
+        The person's hand target and intended aperture hold until given again (the simulated
+        person decides every 10 ms): ``None`` keeps the last.
+        """
         sc, d = self.scene, self.scene.data
         sd, ss = d.sensordata, sc.sensors
-        d.ctrl[self._hand_ctrl] = hand_target_m
-        self.device.intend_aperture(intended_aperture_m)
+        if hand_target_m is not None:
+            d.ctrl[self._hand_ctrl] = hand_target_m
+        if intended_aperture_m is not None:
+            self.device.intend_aperture(intended_aperture_m)
         t = float(d.time)
         if t + 1e-9 >= self.pressure.next_frame_s:  # (sample's own test, without the call)
             frame = self.pressure.sample(t, sd[ss.pads])
