@@ -1,9 +1,10 @@
 """Pick-and-place benchmarks (issue 6).
 
 - one trial (rigid block, all three feedback modes on): simulated time over wall time, and
-  where a 1 kHz tick's time goes (the haptic renderer's step against everything else);
+  where a 1 kHz tick's time goes (the haptic renderer's two halves, ``control`` every tick and
+  ``render_coils`` per 10 ms block, against everything else); the same trial with the cup;
 - the whole 30-subject study (2,400 trials): its wall time on both cores, estimated from the
-  measured per-trial throughput (``--full`` runs it for real instead);
+  measured throughput of the block and the cup trial (``--full`` runs it for real instead);
 - the ``--quick`` study the demo runs (2 subjects x 8 conditions x 1 trial), end to end with
   analysis and figures.
 
@@ -22,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from _harness import emit, parse_args
-from teleoplab.haptics import HapticModes, HapticRenderer
+from teleoplab.haptics import HapticModes
 from teleoplab.operator.grasp_traits import GraspTraits
 from teleoplab.operator.grasping import GraspMemory
 from teleoplab.protocols.pick_and_place_trial import TrialSpec, run_trial
@@ -31,21 +32,24 @@ from teleoplab.protocols.pick_and_place_world import PickPlaceWorld
 STUDY_TRIALS = 30 * 8 * 10
 
 
-def _one_trial() -> tuple[float, float, float, float]:
+def _one_trial(object_name: str = "block") -> tuple[float, float, float, float]:
     """(simulated s, wall s, thread CPU s, renderer share of the wall time) for one trial."""
     modes = HapticModes(True, True, True)
-    world = PickPlaceWorld("block", seed=0)
+    world = PickPlaceWorld(object_name, seed=0)
     world.start_block(modes, "white")
     spent = [0.0]
-    step = HapticRenderer.step
 
-    def timed(self: HapticRenderer, *a: object) -> object:
-        t0 = time.perf_counter()
-        out = step(self, *a)  # type: ignore[arg-type]
-        spent[0] += time.perf_counter() - t0
-        return out
+    def timed(method):  # the renderer's two halves: control every tick, coils per block
+        def run(*a: object) -> object:
+            t0 = time.perf_counter()
+            out = method(*a)
+            spent[0] += time.perf_counter() - t0
+            return out
 
-    world.renderer.step = timed.__get__(world.renderer)  # type: ignore[method-assign]
+        return run
+
+    world.renderer.control = timed(world.renderer.control)  # type: ignore[method-assign]
+    world.renderer.render_coils = timed(world.renderer.render_coils)  # type: ignore[method-assign]
     t0, c0 = time.perf_counter(), time.thread_time()
     rec = run_trial(
         world,
@@ -58,10 +62,10 @@ def _one_trial() -> tuple[float, float, float, float]:
     return rec.t1_s - rec.t0_s, wall, cpu, spent[0] / wall
 
 
-def _best_trial(repeats: int) -> tuple[float, float, float, float]:
+def _best_trial(repeats: int, object_name: str = "block") -> tuple[float, float, float, float]:
     """The fastest of ``repeats`` identical trials: on a shared machine the others' load only
     ever adds time, so the minimum is the closest to the code's own cost."""
-    return min((_one_trial() for _ in range(repeats)), key=lambda r: r[1])
+    return min((_one_trial(object_name) for _ in range(repeats)), key=lambda r: r[1])
 
 
 def _quick_study() -> float:
@@ -91,18 +95,23 @@ def main() -> None:
     extra.add_argument("--repeats", type=int, default=3, help="time the trial this many times")
     args = parse_args(__doc__ or "", extra)
     sim_s, wall_s, cpu_s, renderer_share = _best_trial(max(args.repeats, 1))
+    cup_sim_s, cup_wall_s, _, _ = _best_trial(max(args.repeats, 1), "cup")
     per_core = sim_s / wall_s
+    cup_per_core = cup_sim_s / cup_wall_s
     cores = min(os.cpu_count() or 1, 2)
     ticks = sim_s * 1000
+    # half the subjects handle the cup (its two compliant walls make MuJoCo's step dearer)
+    study_per_core = 2 / (1 / per_core + 1 / cup_per_core)
     figures = {
         "trial_sim_s": sim_s,
         "trial_wall_s": wall_s,
         "trial_realtime_x_per_core": per_core,
+        "cup_trial_realtime_x_per_core": cup_per_core,
         "renderer_share_of_tick_pct": 100 * renderer_share,
         "tick_us": 1e6 * wall_s / ticks,
         "tick_cpu_us": 1e6 * cpu_s / ticks,  # this thread's CPU: excludes preemption
-        "renderer_step_in_loop_us": 1e6 * wall_s * renderer_share / ticks,
-        "study_estimate_min": STUDY_TRIALS * sim_s / (per_core * cores) / 60,
+        "renderer_in_loop_us_per_tick": 1e6 * wall_s * renderer_share / ticks,
+        "study_estimate_min": STUDY_TRIALS * sim_s / (study_per_core * cores) / 60,
     }
     if args.full:
         figures["study_wall_min"] = _full_study() / 60
