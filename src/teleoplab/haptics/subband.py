@@ -95,6 +95,7 @@ class SubbandSpectralSubtractor:
         self.crossovers_hz = np.linspace(low_hz, high_hz, n_bands + 1)[1:-1]
         self.bank = complementary_bank(self.crossovers_hz, fs_hz)
         self._rates: dict[int, tuple[float, float, float]] = {}
+        self._kernel_args: dict[int, tuple[FloatArray, FloatArray]] = {}
         self.reset()
 
     def reset(self) -> None:
@@ -186,6 +187,7 @@ class SubbandSpectralSubtractor:
         noise = np.array(self._noise)
         learned = np.array(self._learned)
         gains = np.empty((m, self.n_bands))
+        rates, settings = self._kernel_constants(n)
         self.event_ = subband_gains(
             band_power,
             np.asarray(moving, dtype=np.bool_),
@@ -193,16 +195,8 @@ class SubbandSpectralSubtractor:
             power,
             noise,
             learned,
-            np.array(self._rates.get(n) or self._rate(n)),
-            np.array(
-                [
-                    self.over_subtraction,
-                    self.floor * self.floor,
-                    self.event_ratio,
-                    self.learn_s * self.fs_hz,
-                    float(n),
-                ]
-            ),
+            rates,
+            settings,
             gains,
         )
         self._power, self._noise, self._learned = (
@@ -212,6 +206,15 @@ class SubbandSpectralSubtractor:
         )
         self.gains_ = gains[-1]
         return np.einsum("psb,pb->ps", bands, gains)
+
+    def _kernel_constants(self, n: int) -> tuple[FloatArray, FloatArray]:
+        """The rates and settings :func:`subband_gains` takes, for ``n``-sample packets."""
+        if n not in self._kernel_args:
+            rates = np.array(self._rates.get(n) or self._rate(n))
+            settings = [self.over_subtraction, self.floor * self.floor, self.event_ratio]
+            settings += [self.learn_s * self.fs_hz, float(n)]
+            self._kernel_args[n] = (rates, np.array(settings))
+        return self._kernel_args[n]
 
     def _update_noise(self, state: int, adapt: bool, rate: float, n: int) -> None:
         noise, power = self._noise[state], self._power

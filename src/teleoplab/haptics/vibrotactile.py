@@ -162,10 +162,11 @@ class VibrotactilePipeline:
         self._last_good = a[-1, -1].copy()
         reduced = a[:, :, 0] + a[:, :, 1] + a[:, :, 2]  # the axes' sum, as AxisReducer adds
         x = self.bandpass.process(reduced.reshape(-1)).reshape(m, 3)  # one lifted product
-        adapt = []
-        for _ in range(m):  # the noise estimate stays frozen after a saturated packet
-            adapt.append(self._frozen_for == 0)
-            self._frozen_for = max(self._frozen_for - 3, 0)
+        # the noise estimate stays frozen after a saturated packet: packet k adapts once the
+        # freeze has run out before it (3 samples a packet)
+        frozen = self._frozen_for
+        adapt = [True] * m if frozen == 0 else [frozen <= 3 * k for k in range(m)]
+        self._frozen_for = max(frozen - 3 * m, 0)
         y = self.subtractor.process_packets(x, moving, adapt)
         return VibrationBlock(y, np.zeros(0), bool(self.subtractor.event_), 0, 0)
 

@@ -230,6 +230,7 @@ class WristAccelerometer:
         """:meth:`packet`'s arithmetic, element for element, over a run of queued ticks."""
         n, k, first = len(out), self._at, self._tick
         active = self._active
+        starts, amplitudes, directions = _transient_arrays(active) if active else _NO_TRANSIENTS
         wrist_packets(
             out,
             self._base[k : k + n],
@@ -239,9 +240,9 @@ class WristAccelerometer:
             self._queued_speed[queued],
             self._queued_rate[queued],
             self._kernel_gains,
-            np.array([a[0] for a in active], dtype=np.int64),
-            np.array([a[1] for a in active], dtype=np.float64),
-            np.array([a[2] for a in active], dtype=np.float64).reshape(-1, 3),
+            starts,
+            amplitudes,
+            directions,
             self._kernel_rows,
             first,
         )
@@ -249,6 +250,20 @@ class WristAccelerometer:
         self._active = [a for a in active if a[0] > end]
         self._at += n
         self._tick += n
+
+
+_NO_TRANSIENTS = (np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros((0, 3)))
+
+
+def _transient_arrays(
+    active: list[tuple[int, float, np.ndarray]],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(first packet, amplitude, direction) of each active transient, as arrays."""
+    return (
+        np.array([a[0] for a in active], dtype=np.int64),
+        np.array([a[1] for a in active], dtype=np.float64),
+        np.array([a[2] for a in active], dtype=np.float64).reshape(-1, 3),
+    )
 
 
 class PlatformSensors:
