@@ -63,6 +63,8 @@ class Runtime:
     ``clock``: :class:`SimClock` (default; deterministic, as fast as possible) or
     :class:`WallClock`. ``watchdog_s``: in real time, a loop that stalls this long e-stops.
     ``on_tick(runtime, t_s)`` is called after each tick (operator inputs, progress).
+    ``rt_priority`` / ``rt_cpu``: in real time, run the loop thread under ``SCHED_FIFO`` and
+    pinned to that core, the process's other threads on the others (:mod:`.realtime`).
     """
 
     def __init__(
@@ -79,6 +81,7 @@ class Runtime:
         watchdog_s: float = 0.05,
         sinks: list[Any] | None = None,
         rt_priority: int | None = None,
+        rt_cpu: int | None = None,
         on_tick: Callable[[Runtime, float], None] | None = None,
     ) -> None:
         if not 1e-4 <= period_s <= 0.1:
@@ -96,6 +99,7 @@ class Runtime:
         self.watchdog_s = float(watchdog_s)
         self.on_tick = on_tick
         self.rt_priority = rt_priority  # SCHED_FIFO priority for wall-clock runs (Linux)
+        self.rt_cpu = rt_cpu  # the core the loop thread gets to itself in wall-clock runs
         self.sinks = list(sinks or [])  # e.g. LslOutlets: publish(t, out, sent, state, haptic)
         self.timing = LoopTiming(self.period_s, deadlines=self.clock.realtime)
         self._e2e: list[float] = []
@@ -134,7 +138,8 @@ class Runtime:
         if (duration_s is None) == (tick_times_s is None):
             raise ConfigError("give either duration_s or tick_times_s")
         realtime = self.clock.realtime
-        with realtime_process(self.rt_priority) if realtime else nullcontext():
+        rt = realtime_process(self.rt_priority, cpu=self.rt_cpu) if realtime else nullcontext()
+        with rt:
             self._start(start_xy_m)
             watchdog = self._wd = self._watchdog()
             try:

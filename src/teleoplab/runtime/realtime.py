@@ -1,40 +1,108 @@
-"""Process settings for a wall-clock loop: no garbage-collector pauses, optional RT priority.
+"""Process settings for a wall-clock loop: no garbage-collector pauses, locked memory,
+optional real-time priority and a core of its own.
 
 CPython's cyclic garbage collector can pause the loop for milliseconds at unpredictable ticks;
 the loop's objects are freed by reference counting, so it is switched off for the run (what
-survives is collected afterwards). With ``priority`` the loop thread runs under ``SCHED_FIFO``
-(Linux; needs root or CAP_SYS_NICE), so other processes on the machine cannot preempt it —
-how a lab machine would run the teleoperator. Threads inherit the policy when they are
-created, so devices connected inside the context (liblsl's receiving threads) run under it
-too. Without permission it says so and carries on. Nested use keeps the outer settings.
+survives is collected afterwards). ``mlockall`` keeps every page resident, so no tick waits
+for a page fault. With ``priority`` the calling thread runs under ``SCHED_FIFO`` (Linux; needs
+root or CAP_SYS_NICE), so other processes on the machine cannot preempt it — how a lab
+machine would run the teleoperator. Threads inherit the policy when they are created, so
+devices connected inside the context (liblsl's receiving threads) run under it too. With
+``cpu`` the calling thread is pinned to that core and the process's other threads (liblsl's,
+the log writer's, the watchdog) to the remaining ones, so nothing of the process competes
+with the loop for its core or wakes it cold. Without permission it says so and carries on.
+Nested use keeps the outer settings.
 """
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import gc
 import os
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 
+_MCL_CURRENT, _MCL_FUTURE = 1, 2  # <sys/mman.h>
+
 
 @contextmanager
-def realtime_process(priority: int | None = None) -> Iterator[bool]:
-    """Yield whether real-time priority was obtained."""
+def realtime_process(
+    priority: int | None = None, *, cpu: int | None = None, lock_memory: bool = True
+) -> Iterator[bool]:
+    """Yield whether real-time priority was obtained (or was already in force)."""
     gc.collect()
     gc.freeze()
     was_enabled = gc.isenabled()
     gc.disable()
     already = _is_fifo()
     previous = _raise_priority(priority) if priority and not already else None
+    locked = lock_memory and _mlockall()
+    affinity = pin_loop_thread(cpu) if cpu is not None else None
     try:
         yield already or previous is not None
     finally:
+        if affinity is not None:
+            _restore_affinity(affinity)
+        if locked:
+            _libc().munlockall()
         if previous is not None:
             os.sched_setscheduler(0, *previous)
         if was_enabled:
             gc.enable()
         gc.unfreeze()
+
+
+def pin_loop_thread(cpu: int) -> dict[int, set[int]] | None:
+    """Pin the calling thread to ``cpu`` and every other thread of the process to the other
+    allowed CPUs; return the previous affinity of each thread (None if not possible)."""
+    allowed = os.sched_getaffinity(0)
+    if cpu not in allowed:
+        warnings.warn(f"CPU {cpu} is not one of {sorted(allowed)}; not pinning", stacklevel=3)
+        return None
+    others = (allowed - {cpu}) or allowed
+    me = _thread_id()
+    previous: dict[int, set[int]] = {}
+    for tid in _thread_ids():
+        try:
+            previous[tid] = os.sched_getaffinity(tid)
+            os.sched_setaffinity(tid, {cpu} if tid == me else others)
+        except OSError:  # the thread ended meanwhile
+            continue
+    return previous
+
+
+def _restore_affinity(previous: dict[int, set[int]]) -> None:
+    for tid, cpus in previous.items():
+        try:
+            os.sched_setaffinity(tid, cpus)
+        except OSError:
+            continue
+
+
+def _thread_id() -> int:
+    import threading
+
+    return threading.get_native_id()
+
+
+def _thread_ids() -> list[int]:
+    try:
+        return [int(t) for t in os.listdir("/proc/self/task")]
+    except OSError:
+        return [_thread_id()]
+
+
+def _libc() -> ctypes.CDLL:
+    return ctypes.CDLL(ctypes.util.find_library("c"), use_errno=True)
+
+
+def _mlockall() -> bool:
+    try:
+        return _libc().mlockall(_MCL_CURRENT | _MCL_FUTURE) == 0
+    except (OSError, AttributeError):  # no libc (not Linux) or no mlockall
+        return False
 
 
 def _is_fifo() -> bool:
@@ -58,4 +126,4 @@ def _raise_priority(priority: int) -> tuple[int, os.sched_param] | None:
     return previous
 
 
-__all__ = ["realtime_process"]
+__all__ = ["pin_loop_thread", "realtime_process"]

@@ -49,6 +49,7 @@ class SessionConfig:
     tracker_rate_hz: float = 120.0
     publish_lsl: bool = False  # LSL outlets for the robot state and haptic commands
     rt_priority: int | None = None  # SCHED_FIFO priority of the loop in wall-clock runs
+    rt_cpu: int | None = None  # its core; None: the last one when rt_priority is set, -1: any
     spin_s: float = 3e-4  # wall clock: spin this long before each deadline instead of sleeping
     flush_interval_s: float = 0.1  # small chunks: each flush costs ~0.1 ms, not ~0.8 ms
     metadata: dict[str, Any] = field(default_factory=dict)
@@ -153,6 +154,7 @@ def run_session(
             on_tick=on_tick,
             sinks=_sinks(config),
             rt_priority=config.rt_priority,
+            rt_cpu=_loop_cpu(config),
         )
         if tick_times_s is not None:
             result = runtime.run(tick_times_s=tick_times_s, start_xy_m=start_xy_m)
@@ -167,6 +169,17 @@ def run_session(
             }
         )
     return result
+
+
+def _loop_cpu(config: SessionConfig) -> int | None:
+    """The loop's own core: the last allowed CPU when real-time priority is asked for on a
+    machine with two or more (the others keep liblsl, the log writer and the rest)."""
+    if config.rt_cpu is not None:
+        return None if config.rt_cpu < 0 else config.rt_cpu
+    import os
+
+    cpus = sorted(os.sched_getaffinity(0))
+    return cpus[-1] if config.rt_priority and len(cpus) > 1 else None
 
 
 def _clock(config: SessionConfig) -> Any:

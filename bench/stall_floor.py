@@ -1,0 +1,146 @@
+"""The machine's own deadline-miss floor for a 1 kHz loop: the runtime's schedule, no runtime.
+
+Runs the runtime's wall-clock schedule (:class:`teleoplab.runtime.clock.WallClock`: sleep,
+then spin the last ``--spin-us``; a tick woken a period or more late skips whole ticks) with
+a stand-in tick that only busy-waits ``--work-us``, under the same scheduling as the
+benchmark (``SCHED_FIFO``, the loop pinned to ``--cpu``), and counts misses with the
+runtime's own :class:`teleoplab.runtime.timing.LoopTiming`. With ``--work-us 0`` every miss
+is the machine's: the hypervisor not running the vCPU, an interrupt storm, a higher-priority
+task. ``--all-cpus`` runs one probe per CPU at once: a stall seen on every vCPU within the
+same millisecond is the whole VM being paused. ``/proc/stat`` steal time is reported too
+(Firecracker guests may report none even when the host is oversubscribed).
+
+``python bench/stall_floor.py --duration 60 --work-us 400`` is the floor under the
+runtime's load; ``--work-us 0`` the bare machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from _harness import emit, parse_args
+
+SRC = Path(__file__).parents[1] / "src"
+sys.path.insert(0, str(SRC))
+
+from teleoplab.runtime.clock import WallClock  # noqa: E402
+from teleoplab.runtime.realtime import realtime_process  # noqa: E402
+from teleoplab.runtime.timing import LoopTiming  # noqa: E402
+
+
+def cpu_times() -> np.ndarray:
+    """``/proc/stat``'s machine-wide jiffies: user nice system idle iowait irq softirq steal."""
+    with open("/proc/stat") as f:
+        return np.array([int(v) for v in f.readline().split()[1:9]])
+
+
+def probe(
+    duration_s: float, work_s: float, spin_s: float, cpu: int | None, priority: int | None
+) -> dict[str, object]:
+    """One probe loop; returns its figures and the wall-clock times (s) of its stalls."""
+    period = 1e-3
+    clock, timing = WallClock(spin_s), LoopTiming(period, capacity=int(duration_s * 1e3) + 16)
+    stall_at: list[float] = []
+    pc = time.perf_counter
+    with realtime_process(priority, cpu=cpu) as granted:
+        before = cpu_times()
+        clock.start()
+        k = 0
+        while k * period < duration_s:
+            lateness = clock.wait_until(k * period)
+            if lateness >= period:  # the runtime's rule (Runtime._run_for)
+                skip = int(lateness // period)
+                k += skip
+                timing.stall(lateness, skip)
+                stall_at.append(time.time())
+                lateness -= skip * period
+            start = pc()
+            while pc() - start < work_s:
+                pass
+            timing.record(lateness, (pc() - start,))
+            k += 1
+        jiffies = cpu_times() - before
+    s = timing.summary()
+    total = max(1, int(jiffies.sum()))
+    return {
+        "cpu": -1 if cpu is None else cpu,
+        "fifo": float(granted),
+        "ticks": s["ticks"],
+        "late_ticks": s["deadline_misses"] - s["skipped_ticks"],
+        "skipped_ticks": s["skipped_ticks"],
+        "stalls": s["stalls"],
+        "longest_stall_ms": s["longest_stall_ms"],
+        "miss_pct": s["miss_pct"],
+        "lateness_p99_ms": s["lateness_p99_ms"],
+        "steal_pct": 100.0 * jiffies[7] / total,
+        "machine_busy_pct": 100.0 * (1 - (jiffies[3] + jiffies[4]) / total),
+        "stall_at": stall_at,
+    }
+
+
+def _simultaneous(a: list[float], b: list[float], within_s: float = 2e-3) -> int:
+    """Stalls of probe ``a`` that probe ``b`` also saw (wake times within ``within_s``)."""
+    if not a or not b:
+        return 0
+    b_sorted = np.sort(np.asarray(b))
+    idx = np.clip(np.searchsorted(b_sorted, a), 1, len(b_sorted) - 1)
+    near = np.minimum(np.abs(b_sorted[idx] - a), np.abs(b_sorted[idx - 1] - a))
+    return int((near <= within_s).sum())
+
+
+def _all_cpus(args: argparse.Namespace) -> list[dict[str, object]]:
+    """One probe process per CPU, started together; each prints its figures as JSON."""
+    cmd = [sys.executable, __file__, "--child", "--duration", str(args.duration)]
+    cmd += ["--work-us", str(args.work_us), "--spin-us", str(args.spin_us)]
+    cmd += ["--rt-priority", str(args.rt_priority)]
+    procs = [
+        subprocess.Popen([*cmd, "--cpu", str(c)], stdout=subprocess.PIPE, text=True)
+        for c in sorted(os.sched_getaffinity(0))
+    ]
+    return [json.loads(p.communicate()[0].splitlines()[-1]) for p in procs]
+
+
+def main() -> None:
+    extra = argparse.ArgumentParser(description=__doc__)
+    extra.add_argument("--duration", type=float, default=60.0, help="seconds of wall clock")
+    extra.add_argument("--work-us", type=float, default=0.0, help="busy work per tick, µs")
+    extra.add_argument("--spin-us", type=float, default=300.0, help="spin before deadline, µs")
+    extra.add_argument("--cpu", type=int, default=1, help="CPU to pin the probe to (-1: none)")
+    extra.add_argument("--rt-priority", type=int, default=50, help="SCHED_FIFO (0: off)")
+    extra.add_argument("--all-cpus", action="store_true", help="one probe per CPU at once")
+    extra.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    args = parse_args(__doc__ or "", extra)
+    if args.all_cpus:
+        results = _all_cpus(args)
+    else:
+        cpu = None if args.cpu < 0 else args.cpu
+        prio = args.rt_priority or None
+        results = [probe(args.duration, args.work_us * 1e-6, args.spin_us * 1e-6, cpu, prio)]
+    if args.child:
+        print(json.dumps(results[0]))
+        return
+    figures: dict[str, float] = {}
+    for r in results:
+        tag = f"cpu{r['cpu']}_" if len(results) > 1 else ""
+        figures |= {tag + k: float(v) for k, v in r.items() if not isinstance(v, list)}  # type: ignore[arg-type]
+    if len(results) == 2:
+        a, b = (r["stall_at"] for r in results)
+        figures["stalls_on_both_cpus"] = float(_simultaneous(a, b))  # type: ignore[arg-type]
+    title = (
+        f"1 kHz schedule floor, {args.duration:.0f} s, work {args.work_us:.0f} µs/tick, "
+        f"spin {args.spin_us:.0f} µs, SCHED_FIFO {args.rt_priority or 'off'}"
+    )
+    targets = {k: "<= 0.1" for k in figures if k.endswith("miss_pct")}
+    emit(title, figures, targets, as_json=args.json)
+
+
+if __name__ == "__main__":
+    main()
