@@ -1,0 +1,91 @@
+"""``teleoplab console``: the operator console in the browser."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from teleoplab.cli._errors import fail
+
+
+def console(
+    port: Annotated[int, typer.Option(help="TCP port (0: any free port).")] = 8765,
+    host: Annotated[
+        str,
+        typer.Option(
+            help="Address to listen on. 127.0.0.1 (default) is this machine only; any other "
+            "address requires a token, printed at start-up."
+        ),
+    ] = "127.0.0.1",
+    out: Annotated[
+        Path, typer.Option(help="Folder for the session logs, figures and results.")
+    ] = Path("console-sessions"),
+    token: Annotated[
+        str | None,
+        typer.Option(
+            help="Token the page must present when --host is not the loopback (default: a "
+            "random one)."
+        ),
+    ] = None,
+    mapping: Annotated[
+        list[Path] | None,
+        typer.Option(
+            help="Saved mapping JSON the person may choose (repeatable; named by file stem)."
+        ),
+    ] = None,
+    open_browser: Annotated[
+        bool, typer.Option("--open/--no-open", help="Open the address in the default browser.")
+    ] = False,
+) -> None:
+    """Start the operator console: a local web server whose page lets a real person
+    calibrate, teleoperate and run the targeting study with a mouse, pen or touch screen
+    (or an LSL hand stream).
+
+    The page only sends pointer samples and draws what the server sends: the server runs the
+    same runtime as `teleoplab run` (mapping, safety supervisor, MuJoCo arm, 1 kHz, wall
+    clock) and writes every activity as a session log under --out. Stop with Ctrl-C.
+    """
+    import asyncio
+
+    from teleoplab.console.server import is_loopback
+
+    if not 0 <= port <= 65535:
+        raise fail(f"--port must be in 0..65535, got {port}")
+    if token is not None and len(token) < 8:
+        raise fail("--token must be at least 8 characters")
+    if is_loopback(host) and token is not None:
+        typer.echo("note: --token is not needed on the loopback; it is checked anyway")
+    try:
+        asyncio.run(_serve(host, port, out, token, mapping or [], open_browser))
+    except KeyboardInterrupt:
+        typer.echo("console stopped")
+    except OSError as exc:
+        raise fail(f"cannot listen on {host}:{port}: {exc.strerror or exc}") from None
+
+
+async def _serve(
+    host: str, port: int, out: Path, token: str | None, mappings: list[Path], open_browser: bool
+) -> None:
+    from teleoplab.console.hub import ConsoleHub
+    from teleoplab.console.server import serve_forever, start_console
+    from teleoplab.mapping import load_mapping
+
+    loaded = {path.stem: load_mapping(path) for path in mappings}
+    out.mkdir(parents=True, exist_ok=True)
+    hub = ConsoleHub(out, mappings=loaded)
+    console = await start_console(hub, host=host, port=port, token=token)
+    if console.security.token is not None and token is None:
+        typer.echo(f"token: {console.security.token}")
+    typer.echo(f"teleoplab console at {console.url}", err=False)
+    typer.echo(f"session logs in {hub.session_dir}")
+    if open_browser:
+        import webbrowser
+
+        webbrowser.open(console.url)
+    await serve_forever(console)
+
+
+def register(parent: typer.Typer) -> None:
+    parent.command("console")(console)

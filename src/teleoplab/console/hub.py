@@ -1,0 +1,346 @@
+"""The console's clients: the single driver, the viewers, message dispatch and broadcast.
+
+One :class:`ConsoleHub` per server. Every WebSocket is a :class:`Client`; the first to say
+``hello`` as ``driver`` drives (its pointer is the hand tracker, it starts and stops
+activities), later ones are viewers (a second driver gets ``error/busy``). Messages from the
+runtime thread arrive through :meth:`ConsoleHub.post` (``call_soon_threadsafe``); a ``state``
+is encoded once and each client keeps only the newest unsent one, so a slow viewer drops
+states instead of queueing them (and never delays the driver).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import itertools
+import json
+import sys
+import time
+import traceback
+from collections import deque
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from aiohttp import WSMsgType, web
+
+from teleoplab.console.activities.base import (
+    ActivityContext,
+    activity_class,
+    available_activities,
+)
+from teleoplab.console.messages import (
+    DRIVER_ONLY,
+    MAX_MESSAGE_BYTES,
+    MAX_SAMPLES,
+    RATE_LIMIT_PER_S,
+    MessageError,
+    RateLimiter,
+    error_message,
+    parse_message,
+)
+from teleoplab.console.pointer import PointerFeed, PointerPad
+from teleoplab.console.runner import ActivityRunner
+from teleoplab.errors import TeleoplabError
+
+MAX_OUTBOX = 1000  # messages waiting for one client; more means it stopped reading
+CLOSE_POLICY = 1008  # WebSocket close code "policy violation"
+# Fig. 3.2 view of the robot: the shoulder at the origin, the arm's forward workspace.
+VIEW_M = (-0.65, 0.75, -0.10, 1.05)
+TARGET_RADIUS_M = 0.02  # drawn size of a target (not given in 3.3.2; assumed)
+
+
+@dataclass(eq=False)
+class Client:
+    ws: web.WebSocketResponse
+    client_id: int
+    role: str | None = None
+    limiter: RateLimiter = field(default_factory=RateLimiter)
+    outbox: deque[str] = field(default_factory=deque)
+    state: str | None = None
+    wake: asyncio.Event = field(default_factory=asyncio.Event)
+
+    def queue(self, text: str) -> None:
+        self.outbox.append(text)
+        self.wake.set()
+
+    def set_state(self, text: str) -> None:
+        self.state = text
+        self.wake.set()
+
+
+class ConsoleHub:
+    """Clients, the driver lock, activities and broadcast; see the module docstring."""
+
+    def __init__(
+        self,
+        out_dir: Path,
+        *,
+        session_id: str | None = None,
+        pad: PointerPad | None = None,
+        mappings: dict[str, Any] | None = None,
+        lost_grace_s: float = 1.0,
+    ) -> None:
+        self.session_id = session_id or time.strftime("console-%Y%m%d-%H%M%S")
+        self.out_dir = Path(out_dir)
+        self.session_dir = self.out_dir / self.session_id
+        self.feed = PointerFeed(pad)
+        self.runner = ActivityRunner(self.feed, self.post, lost_grace_s=lost_grace_s)
+        self.mappings: dict[str, Any] = {"population": _population(), **(mappings or {})}
+        self.clients: set[Client] = set()
+        self.driver: Client | None = None
+        self.last_screen: str | None = None
+        self._ids = itertools.count(1)
+        self._runs: dict[str, int] = {}
+        self._loop: asyncio.AbstractEventLoop | None = None
+
+    # -- from the runtime thread ----------------------------------------------------------------
+    def post(self, msg: dict[str, Any]) -> None:
+        """Send ``msg`` to the clients; safe from any thread."""
+        loop = self._loop
+        if loop is None or loop.is_closed():
+            return
+        with contextlib.suppress(RuntimeError):  # the loop closed meanwhile (shutting down)
+            loop.call_soon_threadsafe(self._deliver, msg)
+
+    def _deliver(self, msg: dict[str, Any]) -> None:
+        text = json.dumps(msg, separators=(",", ":"), allow_nan=False)
+        kind = msg["type"]
+        if kind == "state":
+            for client in self.clients:
+                if client.role is not None:
+                    client.set_state(text)
+            return
+        if kind == "screen":
+            self.last_screen = text
+        elif kind == "activity_ended":
+            self.last_screen = None
+            msg["log_url"] = self._url_of(Path(msg.pop("log")))
+            text = json.dumps(msg, separators=(",", ":"), allow_nan=False)
+        self.broadcast_text(text)
+
+    def _url_of(self, path: Path) -> str | None:
+        try:
+            rel = path.resolve().relative_to(self.out_dir.resolve())
+        except ValueError:
+            return None
+        return "/files/" + rel.as_posix()
+
+    def broadcast_text(self, text: str) -> None:
+        for client in self.clients:
+            if client.role is not None:
+                client.queue(text)
+
+    # -- one WebSocket ----------------------------------------------------------------------------
+    async def serve(self, ws: web.WebSocketResponse) -> None:
+        """Run one prepared WebSocket until it closes."""
+        self._loop = asyncio.get_running_loop()
+        client = Client(ws, next(self._ids))
+        self.clients.add(client)
+        sender = asyncio.create_task(self._send_loop(client))
+        try:
+            async for frame in ws:
+                if frame.type is WSMsgType.TEXT:
+                    await self._receive(client, frame.data)
+                elif frame.type is WSMsgType.BINARY:
+                    self._reply(client, error_message("bad_message", "frames must be JSON text"))
+                if ws.closed:
+                    break
+        finally:
+            sender.cancel()
+            self._left(client)
+
+    async def _send_loop(self, client: Client) -> None:
+        ws = client.ws
+        try:
+            while not ws.closed:
+                await client.wake.wait()
+                client.wake.clear()
+                if len(client.outbox) > MAX_OUTBOX:
+                    await ws.close(code=CLOSE_POLICY, message=b"not reading")
+                    return
+                while client.outbox:
+                    await ws.send_str(client.outbox.popleft())
+                if client.state is not None:
+                    text, client.state = client.state, None
+                    await ws.send_str(text)
+        except (ConnectionError, RuntimeError):
+            pass  # the socket closed under us; serve() cleans up
+
+    async def _receive(self, client: Client, text: str) -> None:
+        verdict = client.limiter.admit(time.monotonic())
+        if verdict == "flood":
+            await client.ws.close(code=CLOSE_POLICY, message=b"rate limit")
+            return
+        if verdict != "ok":
+            if verdict == "limited":
+                self._reply(
+                    client,
+                    error_message("rate_limited", f"more than {RATE_LIMIT_PER_S} messages/s"),
+                )
+            return
+        try:
+            msg = parse_message(text)
+            self._dispatch(client, msg)
+        except MessageError as exc:
+            self._reply(client, exc.reply())
+        except TeleoplabError as exc:
+            self._reply(client, error_message("bad_message", str(exc)))
+
+    def _reply(self, client: Client, msg: dict[str, Any]) -> None:
+        client.queue(json.dumps(msg, separators=(",", ":"), allow_nan=False))
+
+    def _left(self, client: Client) -> None:
+        self.clients.discard(client)
+        if client is not self.driver:
+            return
+        self.driver = None
+        if self.runner.running:
+            self.runner.driver_lost()
+        else:
+            self.feed.forget()
+
+    # -- dispatch -------------------------------------------------------------------------------
+    def _dispatch(self, client: Client, msg: dict[str, Any]) -> None:
+        kind = msg["type"]
+        if client.role is None and kind != "hello":
+            raise MessageError("bad_state", "send hello first")
+        if kind in DRIVER_ONLY and client is not self.driver:
+            raise MessageError("not_driver", f"only the driver may send {kind}")
+        getattr(self, f"_on_{kind}")(client, msg)
+
+    def _on_hello(self, client: Client, msg: dict[str, Any]) -> None:
+        if client.role is not None:
+            raise MessageError("bad_state", "hello was already said")
+        client.role = "viewer"
+        if msg["role"] == "driver":
+            if self.driver is None:
+                client.role, self.driver = "driver", client
+            else:
+                self._reply(client, error_message("busy", "another client drives; you view"))
+        self._reply(client, self.welcome(client.role))
+        if self.last_screen is not None:
+            client.queue(self.last_screen)
+        if self.runner.running:
+            self.runner.event("client_connected", {"client": client.client_id, "role": client.role})
+
+    def _on_ping(self, client: Client, msg: dict[str, Any]) -> None:
+        if client is self.driver:
+            self.feed.heartbeat()
+        self._reply(client, {"type": "pong", "t_ms": msg["t_ms"], "server_s": time.time()})
+
+    def _on_pointer(self, client: Client, msg: dict[str, Any]) -> None:
+        self.feed.push(msg)
+
+    def _on_start(self, client: Client, msg: dict[str, Any]) -> None:
+        if self.runner.running:
+            running = self.runner.activity.name if self.runner.activity is not None else "?"
+            raise MessageError("bad_state", f"activity {running} is running; stop it first")
+        name = msg["activity"]
+        cls = activity_class(name)
+        self._runs[name] = self._runs.get(name, 0) + 1
+        try:
+            activity = cls(msg["options"], self._context(self._runs[name]))
+        except (TeleoplabError, ValueError, TypeError) as exc:
+            self._runs[name] -= 1
+            raise MessageError("bad_message", f"start {name}: {exc}") from None
+        self.runner.start(activity, self.session_dir)
+
+    def _on_stop(self, client: Client, msg: dict[str, Any]) -> None:
+        self._require_running("stop")
+        self.runner.stop("operator")
+
+    def _on_clutch(self, client: Client, msg: dict[str, Any]) -> None:
+        self._require_running("clutch")
+        self.runner.runtime_input("clutch", msg["engaged"])
+
+    def _on_estop(self, client: Client, msg: dict[str, Any]) -> None:
+        self._require_running("estop")
+        self.runner.runtime_input("estop")
+
+    def _on_answer(self, client: Client, msg: dict[str, Any]) -> None:
+        self._to_activity(msg)
+
+    def _on_aperture(self, client: Client, msg: dict[str, Any]) -> None:
+        self._to_activity(msg)
+
+    def _to_activity(self, msg: dict[str, Any]) -> None:
+        activity = self.runner.activity
+        if activity is None:
+            raise MessageError("bad_state", f"no activity is running to take {msg['type']}")
+        try:
+            activity.handle(msg)
+        except (TeleoplabError, ValueError, TypeError) as exc:
+            raise MessageError("bad_message", f"{msg['type']}: {exc}") from None
+        except Exception as exc:
+            traceback.print_exc(file=sys.stderr)
+            raise MessageError("activity_failed", f"{type(exc).__name__}: {exc}") from None
+
+    def _require_running(self, what: str) -> None:
+        if not self.runner.running:
+            raise MessageError("bad_state", f"no activity is running to {what}")
+
+    # -- what clients are told ------------------------------------------------------------------
+    def _context(self, run_index: int) -> ActivityContext:
+        return ActivityContext(
+            out_dir=self.session_dir,
+            files_url=f"/files/{self.session_id}/",
+            run_index=run_index,
+            mappings=self.mappings,
+            scene=self.scene(),
+            on_mappings_changed=lambda: self.post(
+                {"type": "mappings", "mappings": sorted(self.mappings)}
+            ),
+        )
+
+    def scene(self) -> dict[str, Any]:
+        from teleoplab.arm import PR2_RIGHT_ARM
+        from teleoplab.arm.workspace import workspace_boundary
+
+        arm = PR2_RIGHT_ARM
+        return {
+            "frame": "shoulder",
+            "arm_links_m": [arm.upper_arm_m, arm.forearm_m],
+            "view_m": list(VIEW_M),
+            "target_radius_m": TARGET_RADIUS_M,
+            "workspace_m": workspace_boundary(arm, 30).round(4).tolist(),
+            "pad": self.feed.pad.to_json(),
+        }
+
+    def welcome(self, role: str) -> dict[str, Any]:
+        from teleoplab import __version__
+
+        activity = self.runner.activity
+        return {
+            "type": "welcome",
+            "role": role,
+            "scene": self.scene(),
+            "activities": available_activities(),
+            "mappings": sorted(self.mappings),
+            "server_version": __version__,
+            "session": self.session_id,
+            "files_url": f"/files/{self.session_id}/",
+            "running": activity.name if activity is not None else None,
+            "limits": {
+                "max_message_bytes": MAX_MESSAGE_BYTES,
+                "rate_limit_per_s": RATE_LIMIT_PER_S,
+                "max_samples": MAX_SAMPLES,
+            },
+        }
+
+    async def shutdown(self) -> None:
+        """Stop the running activity (log closed) and close every socket."""
+        if self.runner.running:
+            self.runner.stop("server_shutdown")
+            await asyncio.to_thread(self.runner.join, 10.0)
+        for client in list(self.clients):
+            await client.ws.close(code=1001, message=b"server shutting down")
+
+
+def _population() -> Any:
+    from teleoplab.mapping import population_mapping
+
+    return population_mapping()
+
+
+__all__ = ["Client", "ConsoleHub"]

@@ -1,0 +1,299 @@
+"""Runs one console :class:`~teleoplab.console.activities.base.Activity` on the runtime.
+
+The activity's session runs in a worker thread on :func:`teleoplab.runtime.session.run_session`
+with the wall clock (the same runtime, mapping, safety supervisor and session log as
+``teleoplab run``); the hand tracker is the ``console`` backend bound to the server's
+:class:`~teleoplab.console.pointer.PointerFeed`, or ``lsl``. Each tick (runtime thread) the
+runner writes queued console events to the log, runs the activity, forwards its screens, and
+publishes the ``state`` message at most at ``state_rate_hz`` and right after a tick that
+consumed a new sample of the driver (``ack_seq``). ``send`` must be thread-safe (the hub's
+``post``, which hands over to the asyncio loop with ``call_soon_threadsafe``).
+
+A driver that disconnects: the feed goes silent, so the supervisor's dropout path holds the
+command and after 100 ms ramps the robot to a stop; once it has stopped (or after
+``lost_grace_s``) the runner logs ``client_lost`` and ends the run, which closes the log.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+import threading
+import traceback
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from teleoplab.console.activities.base import Activity
+from teleoplab.console.pointer import PointerFeed
+from teleoplab.runtime.devices import HandSample, HandTracker
+from teleoplab.runtime.safety import SafetyState
+from teleoplab.runtime.session import build_devices, run_session
+
+Send = Callable[[dict[str, Any]], None]
+
+# The asyncio thread must hand the GIL back within a fraction of a 1 ms tick, and the loop
+# thread must not hold it long while the server answers: CPython's default switch interval
+# is 5 ms, five ticks.
+SWITCH_INTERVAL_S = 2e-4
+SAFE_STATES = (SafetyState.STOPPED, SafetyState.ESTOP, SafetyState.CLUTCHED)
+
+
+class ObservedTracker(HandTracker):
+    """Any hand tracker, remembering its newest sample (the ``hand_m`` of ``state``)."""
+
+    def __init__(self, inner: HandTracker) -> None:
+        super().__init__()
+        self.inner = inner
+        self.last: HandSample | None = None
+
+    def __getattr__(self, name: str) -> Any:  # received, consumed_seq, operator_inputs...
+        return getattr(self.inner, name)
+
+    def connect(self) -> None:
+        self.inner.connect()
+
+    def close(self) -> None:
+        self.inner.close()
+
+    @property
+    def connected(self) -> bool:
+        return self.inner.connected
+
+    def on_start(self, clock: Any) -> None:
+        self.inner.on_start(clock)
+
+    def advance(self, now_s: float) -> None:
+        self.inner.advance(now_s)
+
+    def read(self, now_s: float) -> HandSample | None:
+        sample = self.inner.read(now_s)
+        if sample is not None:
+            self.last = sample
+        return sample
+
+
+class ActivityRunner:
+    """One activity at a time; see the module docstring."""
+
+    def __init__(
+        self,
+        feed: PointerFeed,
+        send: Send,
+        *,
+        state_rate_hz: float = 60.0,
+        lost_grace_s: float = 1.0,
+        spin_s: float = 0.0,
+    ) -> None:
+        self.feed = feed
+        self.send = send
+        self.state_period_s = 1.0 / state_rate_hz
+        self.lost_grace_s = float(lost_grace_s)
+        # Sleep to each deadline (50-100 us late) instead of spinning: spinning holds the GIL
+        # the server thread needs, and pointer samples come only every ~8 ms anyway.
+        self.spin_s = float(spin_s)
+        self.activity: Activity | None = None
+        self.last_log: Path | None = None
+        self.last_error: str | None = None
+        self._thread: threading.Thread | None = None
+        self._lock = threading.Lock()
+        self._reset_run()
+
+    def _reset_run(self) -> None:
+        self._stop_reason: str | None = None
+        self._lost_at_s: float | None = None
+        self._lost_flag = False
+        self._events: list[tuple[str, dict[str, Any]]] = []
+        self._inputs: list[tuple[str, Any]] = []
+        self._last_pub_s = -math.inf
+        self._ack = -1
+        self._ack_sources: list[Any] = []
+        self._tracker: ObservedTracker | None = None
+
+    # -- server thread --------------------------------------------------------------------------
+    @property
+    def running(self) -> bool:
+        return self._thread is not None and self._thread.is_alive()
+
+    def start(self, activity: Activity, out_dir: Path) -> Path:
+        """Start ``activity`` (its log in ``out_dir``); returns the log's path."""
+        if self.running:
+            raise RuntimeError("an activity is running")
+        self._reset_run()
+        self.activity = activity
+        self.last_error = None
+        log_path = activity.log_path(out_dir)
+        log_path.parent.mkdir(parents=True, exist_ok=True)
+        self.last_log = log_path
+        self._thread = threading.Thread(
+            target=self._run, args=(activity, log_path), name=f"console-{activity.name}"
+        )
+        self._thread.start()
+        return log_path
+
+    def stop(self, reason: str = "operator") -> None:
+        """End the run after the current tick (log closed, robot left where it is held)."""
+        self._stop_reason = reason
+
+    def driver_lost(self) -> None:
+        """The driver disconnected: let the dropout path stop the robot, then end."""
+        self.feed.forget()
+        self._lost_flag = True
+
+    def event(self, kind: str, data: dict[str, Any]) -> None:
+        """A console event for the running session's log (written at the next tick)."""
+        with self._lock:
+            self._events.append((kind, data))
+
+    def runtime_input(self, kind: str, value: Any = None) -> None:
+        """``clutch`` (value: engaged) or ``estop`` for the running session."""
+        with self._lock:
+            self._inputs.append((kind, value))
+
+    def join(self, timeout_s: float | None = None) -> None:
+        if self._thread is not None:
+            self._thread.join(timeout_s)
+
+    # -- runtime thread -----------------------------------------------------------------------
+    def _run(self, activity: Activity, log_path: Path) -> None:
+        result = None
+        try:
+            config = self._config(activity)
+            devices = build_devices(config)
+            self._tracker = ObservedTracker(devices.tracker)
+            devices.tracker = self._tracker
+            self._ack_sources = [d for d in devices.all() if hasattr(d, "consumed_seq")]
+            with _switch_interval(SWITCH_INTERVAL_S):
+                result = run_session(
+                    config,
+                    log_path,
+                    mapping=activity.mapping(),
+                    devices=devices,
+                    on_tick=self._on_tick,
+                )
+        except Exception as exc:
+            self.last_error = f"{type(exc).__name__}: {exc}"
+            traceback.print_exc(file=sys.stderr)
+            self.send({"type": "error", "code": "activity_failed", "message": self.last_error})
+        finally:
+            ended = {
+                "type": "activity_ended",
+                "activity": activity.name,
+                "log": str(log_path),
+                "reason": self._end_reason(result),
+                "ticks": result.ticks if result is not None else 0,
+            }
+            self.activity = None
+            self.send(ended)
+
+    def _end_reason(self, result: Any) -> str:
+        if self.last_error is not None:
+            return "failed"
+        if self._lost_at_s is not None:
+            return "client_lost"
+        return self._stop_reason or "done"
+
+    def _config(self, activity: Activity) -> Any:
+        config = activity.session_config()
+        options = {k: dict(v) for k, v in config.options.items()}
+        if config.tracker == "console":
+            options["tracker"] = {**options.get("tracker", {}), "feed": self.feed}
+        return dataclasses.replace(config, clock="wall", spin_s=self.spin_s, options=options)
+
+    def _on_tick(self, runtime: Any, t_s: float) -> None:
+        activity = self.activity
+        assert activity is not None
+        self._apply_inputs(runtime)
+        self._write_events(runtime, t_s, activity)
+        activity.on_tick(runtime, t_s)
+        for screen in activity.screens():
+            shown = {"id": screen["id"], "kind": screen["kind"]}
+            runtime.recorder.log.event(t_s, "screen_shown", shown)
+            self.send(screen)
+        ack = max((d.consumed_seq for d in self._ack_sources), default=-1)
+        if ack != self._ack or t_s - self._last_pub_s >= self.state_period_s:
+            self._ack = ack
+            self._last_pub_s = t_s
+            self.send(self.state_message(runtime, t_s, activity))
+        self._check_end(runtime, t_s, activity)
+
+    def _apply_inputs(self, runtime: Any) -> None:
+        if not self._inputs:
+            return
+        with self._lock:
+            inputs, self._inputs = self._inputs, []
+        for kind, value in inputs:
+            if kind == "clutch":
+                runtime.clutch(bool(value))
+            elif kind == "estop":
+                runtime.estop("operator")
+
+    def _write_events(self, runtime: Any, t_s: float, activity: Activity) -> None:
+        events = activity.drain_events()
+        if self._events:
+            with self._lock:
+                events, self._events = [*events, *self._events], []
+        for kind, data in events:
+            runtime.recorder.log.event(t_s, kind, data)
+
+    def _check_end(self, runtime: Any, t_s: float, activity: Activity) -> None:
+        if self._lost_flag and self._lost_at_s is None:
+            self._lost_at_s = t_s
+        if self._lost_at_s is not None:
+            state = runtime.safety.state
+            if state in SAFE_STATES or t_s - self._lost_at_s >= self.lost_grace_s:
+                runtime.recorder.log.event(
+                    t_s,
+                    "client_lost",
+                    {"lost_at_s": self._lost_at_s, "safety_state": state.name},
+                )
+                runtime.stop()
+        elif self._stop_reason is not None:
+            runtime.recorder.log.event(t_s, "stop", {"reason": self._stop_reason})
+            runtime.stop()
+        elif activity.done():
+            runtime.stop()
+
+    def state_message(self, runtime: Any, t_s: float, activity: Activity) -> dict[str, Any]:
+        arm = runtime.arm.arm
+        robot = runtime.devices.robot.read(t_s)
+        elbow = (
+            arm.upper_arm_m * math.cos(robot.q0_rad),
+            arm.upper_arm_m * math.sin(robot.q0_rad),
+        )
+        safety = runtime.safety
+        hand = self._tracker.last if self._tracker is not None else None
+        return {
+            "type": "state",
+            "t_s": t_s,
+            "ack_seq": self._ack,
+            "hand_m": [hand.x_m, hand.y_m] if hand is not None else None,
+            "robot": {
+                "joints_m": [[0.0, 0.0], list(elbow), [robot.x_m, robot.y_m]],
+                "command_m": list(safety.cmd),
+            },
+            "safety": {
+                "state": safety.state.name,
+                "estop": safety.state is SafetyState.ESTOP,
+                "clutch": safety.state is SafetyState.CLUTCHED,
+                "dropout": safety.state
+                in (SafetyState.HOLD, SafetyState.STOPPING, SafetyState.STOPPED),
+            },
+            "activity": activity.name,
+            **activity.state(),
+        }
+
+
+@contextmanager
+def _switch_interval(interval_s: float) -> Iterator[None]:
+    previous = sys.getswitchinterval()
+    sys.setswitchinterval(min(previous, interval_s))
+    try:
+        yield
+    finally:
+        sys.setswitchinterval(previous)
+
+
+__all__ = ["ActivityRunner", "ObservedTracker"]

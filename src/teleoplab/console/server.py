@@ -1,0 +1,231 @@
+"""The console's web server (aiohttp): the page, ``/ws``, ``/files/``, token and origin checks.
+
+- ``GET /`` the page (``static/index.html``; a placeholder if the page is not installed),
+  ``GET /static/...`` its files, ``GET /ws`` the WebSocket (:class:`ConsoleHub`),
+  ``GET /files/<session>/<path>`` files of ``--out`` (never a path outside it).
+- Loopback hosts need no token, but the ``Host`` header must name the loopback (a DNS
+  rebinding page cannot reach the console). Any other host requires the token on every
+  request (``?token=``; a correct one sets an HttpOnly cookie, so the page's own
+  ``/static`` files load without it), else 401.
+- The WebSocket handshake's ``Origin`` must be the server's own origin (plus the loopback
+  names on loopback), else 403 before the upgrade. A missing Origin is accepted: browsers
+  always send one, so only non-browser clients omit it, and they cannot be the cross-site
+  page that the check is about.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import hmac
+import ipaddress
+import secrets
+from collections.abc import Awaitable, Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from urllib.parse import urlsplit
+
+from aiohttp import web
+
+from teleoplab.console.hub import ConsoleHub
+from teleoplab.console.messages import MAX_MESSAGE_BYTES
+
+STATIC_DIR = Path(__file__).parent / "static"
+TOKEN_COOKIE = "teleoplab_token"
+LOOPBACK_NAMES = ("127.0.0.1", "localhost", "[::1]")
+# aiohttp closes (1009) above this; frames between 64 KiB and this get error/too_large.
+WS_HARD_LIMIT_BYTES = 4 * MAX_MESSAGE_BYTES
+HUB_KEY = web.AppKey("hub", ConsoleHub)
+SECURITY_KEY = web.AppKey("security", object)
+
+Handler = Callable[[web.Request], Awaitable[web.StreamResponse]]
+
+PLACEHOLDER_PAGE = """<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>teleoplab console</title></head>
+<body style="background:#000;color:#ccc;font-family:sans-serif">
+<h1>teleoplab console</h1>
+<p>The server runs; the console page (static/index.html) is not installed in this build.</p>
+</body></html>
+"""
+
+
+def is_loopback(host: str) -> bool:
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host.strip("[]")).is_loopback
+    except ValueError:
+        return False
+
+
+@dataclass
+class Security:
+    """The server's address and token; ``port`` is filled in once the socket is bound."""
+
+    host: str
+    port: int = 0
+    token: str | None = None
+    extra_origins: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def loopback(self) -> bool:
+        return is_loopback(self.host)
+
+    def allowed_hosts(self) -> set[str]:
+        names = LOOPBACK_NAMES if self.loopback else (_url_host(self.host),)
+        return {f"{name}:{self.port}" for name in names}
+
+    def allowed_origins(self, request: web.Request) -> set[str]:
+        origins = {f"http://{h}" for h in self.allowed_hosts()} | set(self.extra_origins)
+        if _wildcard(self.host):  # 0.0.0.0 / ::: whatever address the page was opened on
+            origins.add(f"http://{request.host}")
+        return origins
+
+    def token_ok(self, request: web.Request) -> bool:
+        if self.token is None:
+            return True
+        given = request.query.get("token") or request.cookies.get(TOKEN_COOKIE) or ""
+        return hmac.compare_digest(given.encode(), self.token.encode())
+
+
+def _url_host(host: str) -> str:
+    return f"[{host}]" if ":" in host and not host.startswith("[") else host
+
+
+def _wildcard(host: str) -> bool:
+    return host in ("0.0.0.0", "::", "[::]", "")
+
+
+def security_for(host: str, token: str | None) -> Security:
+    """Loopback needs no token; any other host gets the given one or a random one."""
+    if token is None and not is_loopback(host):
+        token = secrets.token_urlsafe(16)
+    return Security(host, token=token)
+
+
+@web.middleware
+async def _guard(request: web.Request, handler: Handler) -> web.StreamResponse:
+    sec: Security = request.app[SECURITY_KEY]  # type: ignore[assignment]
+    if sec.loopback and request.host not in sec.allowed_hosts():
+        raise web.HTTPForbidden(text="this console answers only to its loopback address")
+    if not sec.token_ok(request):
+        raise web.HTTPUnauthorized(text="a token is required: open the address printed at start")
+    response = await handler(request)
+    if sec.token is not None and request.query.get("token") and not response.prepared:
+        response.set_cookie(TOKEN_COOKIE, sec.token, httponly=True, samesite="Strict")
+    if not response.prepared:
+        response.headers.setdefault("X-Content-Type-Options", "nosniff")
+        response.headers.setdefault("Cache-Control", "no-store")
+        response.headers.setdefault("X-Frame-Options", "DENY")
+    return response
+
+
+async def _index(request: web.Request) -> web.StreamResponse:
+    page = STATIC_DIR / "index.html"
+    if page.is_file():
+        return web.FileResponse(page)
+    return web.Response(text=PLACEHOLDER_PAGE, content_type="text/html")
+
+
+async def _static(request: web.Request) -> web.StreamResponse:
+    return _file_under(STATIC_DIR, request.match_info["path"])
+
+
+async def _files(request: web.Request) -> web.StreamResponse:
+    hub = request.app[HUB_KEY]
+    return _file_under(hub.out_dir, request.match_info["path"])
+
+
+def _file_under(root: Path, rel: str) -> web.FileResponse:
+    """``root / rel`` if it is a file inside ``root`` (after resolving links and ``..``)."""
+    base = root.resolve()
+    try:
+        target = (base / rel).resolve()
+    except (OSError, RuntimeError, ValueError):
+        raise web.HTTPNotFound() from None
+    if not target.is_relative_to(base) or not target.is_file():
+        raise web.HTTPNotFound()
+    return web.FileResponse(target)
+
+
+async def _websocket(request: web.Request) -> web.StreamResponse:
+    sec: Security = request.app[SECURITY_KEY]  # type: ignore[assignment]
+    origin = request.headers.get("Origin")
+    if origin is not None and _origin_of(origin) not in sec.allowed_origins(request):
+        raise web.HTTPForbidden(text=f"WebSocket from origin {origin!r} refused")
+    ws = web.WebSocketResponse(max_msg_size=WS_HARD_LIMIT_BYTES, heartbeat=None)
+    await ws.prepare(request)
+    await request.app[HUB_KEY].serve(ws)
+    return ws
+
+
+def _origin_of(origin: str) -> str:
+    parts = urlsplit(origin.strip().lower())
+    return f"{parts.scheme}://{parts.netloc}" if parts.scheme and parts.netloc else origin
+
+
+def make_app(hub: ConsoleHub, security: Security) -> web.Application:
+    app = web.Application(middlewares=[_guard], client_max_size=1024**2)
+    app[HUB_KEY] = hub
+    app[SECURITY_KEY] = security
+    app.router.add_get("/", _index)
+    app.router.add_get("/static/{path:.+}", _static)
+    app.router.add_get("/files/{path:.+}", _files)
+    app.router.add_get("/ws", _websocket)
+
+    async def _close(app: web.Application) -> None:
+        await hub.shutdown()
+
+    app.on_shutdown.append(_close)
+    return app
+
+
+@dataclass
+class RunningConsole:
+    """A started server: its address, and how to stop it."""
+
+    runner: web.AppRunner
+    hub: ConsoleHub
+    security: Security
+
+    @property
+    def url(self) -> str:
+        sec = self.security
+        base = f"http://{_url_host(sec.host)}:{sec.port}/"
+        return base + (f"?token={sec.token}" if sec.token else "")
+
+    async def close(self) -> None:
+        await self.runner.cleanup()
+
+
+async def start_console(
+    hub: ConsoleHub, *, host: str = "127.0.0.1", port: int = 0, token: str | None = None
+) -> RunningConsole:
+    """Bind and start serving (port 0: any free port); returns once it accepts connections."""
+    security = security_for(host, token)
+    app = make_app(hub, security)
+    runner = web.AppRunner(app, handle_signals=False, access_log=None)
+    await runner.setup()
+    site = web.TCPSite(runner, host, port)
+    await site.start()
+    security.port = int(runner.addresses[0][1])
+    return RunningConsole(runner, hub, security)
+
+
+async def serve_forever(console: RunningConsole) -> None:
+    try:
+        while True:
+            await asyncio.sleep(3600)
+    finally:
+        await console.close()
+
+
+__all__ = [
+    "PLACEHOLDER_PAGE",
+    "RunningConsole",
+    "Security",
+    "is_loopback",
+    "make_app",
+    "security_for",
+    "serve_forever",
+    "start_console",
+]
