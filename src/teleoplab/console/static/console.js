@@ -1,0 +1,163 @@
+// The operator console page (docs/console-protocol.md): connects to /ws, draws the server's
+// state in the overhead view at the display's rate, sends the pointer's samples once per
+// animation frame, and shows the server's screens. It never computes the mapping or the robot.
+
+import { Connection, nowMs, withToken } from './connection.js';
+import { Controls } from './controls.js';
+import { PointerPad } from './pointer.js';
+import { ScreenHost } from './screens.js';
+import { Traces } from './traces.js';
+import { AudioVibration, GamepadRumble } from './vibration.js';
+import { OverheadView } from './view.js';
+import { StatusBar } from './status.js';
+
+const RECENT = 100;
+const role = new URLSearchParams(location.search).get('role') === 'viewer' ? 'viewer' : 'driver';
+const $ = (testid) => document.querySelector(`[data-testid="${testid}"]`);
+
+function pushRecent(list, value, cap = RECENT) {
+  list.push(value);
+  if (list.length > cap) list.splice(0, list.length - cap);
+}
+
+// The end-to-end tests' window into the page (docs/console-protocol.md, "Page test hooks").
+const hooks = {
+  connected: false, role: null, welcome: null, state: null, screen: null,
+  rtt_ms: [], pointer_rtt_ms: [], seq: 0, samples_sent: 0, frames: 0, errors: [],
+  haptics: null, vibration: null, audio: null, rumble: null, aperture: 1, clutch: false,
+};
+window.teleoplab = hooks;
+
+const view = new OverheadView($('view-canvas'));
+const pad = new PointerPad($('view-canvas'));
+const traces = new Traces($('traces'));
+const audio = new AudioVibration();
+const rumble = new GamepadRumble();
+const status = new StatusBar($);
+const sentAt = new Map(); // seq -> performance.now() when sent, for pointer_rtt_ms
+
+let connection = null;
+
+function send(msg) {
+  return connection !== null && connection.send(msg);
+}
+
+function sendWithSeq(msg) {
+  if (!hooks.connected || hooks.role !== 'driver') return false;
+  hooks.seq += 1;
+  if (!send({ ...msg, seq: hooks.seq })) return false;
+  sentAt.set(hooks.seq, performance.now());
+  if (sentAt.size > 1000) sentAt.delete(sentAt.keys().next().value);
+  return true;
+}
+
+const screens = new ScreenHost(
+  { banner: document.getElementById('banner-slot'), overlay: document.getElementById('overlay-slot') },
+  (id, data) => send({ type: 'answer', screen: id, data }),
+  withToken,
+  (screen) => { hooks.screen = screen; },
+);
+
+const controls = new Controls($, {
+  send,
+  setAperture: (value) => { hooks.aperture = value; apertureDirty = true; },
+  setClutch: (engaged) => {
+    if (engaged === hooks.clutch) return;
+    hooks.clutch = engaged;
+    send({ type: 'clutch', engaged });
+  },
+  setAudio: async (on) => { await audio.setEnabled(on); hooks.audio = audio.status(); },
+  setRumble: (on) => { rumble.enabled = on; hooks.rumble = rumble.status(); },
+  setFullScale: (n) => { audio.fullScaleN = n; rumble.fullScaleN = n; },
+  gripperActive: () => status.gripperShown,
+});
+let apertureDirty = false;
+
+function ackPointer(ackSeq) {
+  if (!Number.isInteger(ackSeq)) return;
+  const now = performance.now();
+  for (const [seq, t] of sentAt) {
+    if (seq > ackSeq) break;
+    pushRecent(hooks.pointer_rtt_ms, now - t);
+    sentAt.delete(seq);
+  }
+}
+
+// One handler per server message type (no if/elif chain).
+const HANDLERS = {
+  welcome(msg) {
+    hooks.welcome = msg;
+    hooks.role = msg.role;
+    hooks.connected = true;
+    view.setScene(msg.scene);
+    controls.setWelcome(msg);
+    status.setRole(msg.role);
+    controls.setEnabled(true, msg.role);
+  },
+  state(msg) {
+    hooks.state = msg;
+    ackPointer(msg.ack_seq);
+    status.setState(msg);
+  },
+  screen(msg) {
+    screens.show(msg);
+  },
+  haptics(msg) {
+    hooks.haptics = msg;
+    traces.push(msg);
+    status.sawHaptics();
+  },
+  vibration(msg) {
+    hooks.vibration = msg;
+    audio.play(msg);
+    rumble.play(msg);
+    hooks.audio = audio.status();
+    hooks.rumble = rumble.status();
+  },
+  error(msg) {
+    pushRecent(hooks.errors, msg, 50);
+    status.showError(msg);
+    if (msg.code === 'busy') status.setRole('viewer (driver busy)');
+  },
+  pong(msg) {
+    if (!Number.isFinite(msg.t_ms)) return;
+    pushRecent(hooks.rtt_ms, nowMs() - msg.t_ms);
+    status.setRtt(hooks.rtt_ms);
+  },
+};
+
+function onStatus(connState) {
+  if (connState !== 'open') {
+    hooks.connected = false;
+    controls.setEnabled(false, hooks.role);
+    controls.releaseClutch();
+  }
+  status.setConnection(connState);
+}
+
+// Display-rate loop: send this frame's pointer samples and aperture, then draw the latest state.
+function frame() {
+  if (hooks.connected && hooks.role === 'driver') {
+    const canvasPx = pad.sizePx();
+    for (const samples of pad.drain()) {
+      if (sendWithSeq({ type: 'pointer', canvas_px: canvasPx, samples })) hooks.samples_sent += samples.length;
+    }
+    if (apertureDirty && sendWithSeq({ type: 'aperture', value: hooks.aperture })) apertureDirty = false;
+  } else {
+    pad.drain();
+  }
+  view.draw(hooks.state);
+  if (status.gripperShown) traces.draw();
+  hooks.frames += 1;
+  requestAnimationFrame(frame);
+}
+
+window.addEventListener('gamepadconnected', () => { hooks.rumble = rumble.status(); controls.setGamepads(rumble.padNames()); });
+window.addEventListener('gamepaddisconnected', () => { hooks.rumble = rumble.status(); controls.setGamepads(rumble.padNames()); });
+
+hooks.audio = audio.status();
+hooks.rumble = rumble.status();
+controls.setEnabled(false, null);
+connection = new Connection(role, (msg) => { const h = HANDLERS[msg.type]; if (h) h(msg); }, onStatus);
+connection.connect();
+requestAnimationFrame(frame);

@@ -1,0 +1,156 @@
+// The operator's controls: start an activity (mapping and hand tracker as `start` options),
+// stop, clutch (held: button, or the C key), e-stop (button or Escape anywhere), the gripper's
+// aperture (slider and mouse wheel over the view) and the vibration outputs' toggles.
+
+const WHEEL_STEP_PER_PX = 1 / 1000; // one 100 px wheel notch = 10 % aperture
+const WHEEL_MODE_PX = [1, 16, 400]; // deltaMode pixel / line / page in px
+
+/** welcome.mappings may be names or {name, label} objects. */
+function mappingOption(m) {
+  const name = typeof m === 'string' ? m : m.name;
+  const label = typeof m === 'string' ? m : (m.label || m.name);
+  const option = document.createElement('option');
+  option.value = name;
+  option.textContent = label;
+  return option;
+}
+
+function isTextEntry(target) {
+  return target instanceof HTMLInputElement && ['text', 'number', 'search'].includes(target.type);
+}
+
+export class Controls {
+  constructor($, actions) {
+    this.$ = $;
+    this.actions = actions;
+    this.mapping = $('mapping-select');
+    this.tracker = $('tracker-select');
+    this.lslStream = $('lsl-stream');
+    this.starts = Array.from(document.querySelectorAll('[data-testid^="start-"]'));
+    this.driverOnly = [...this.starts, $('stop'), $('clutch'), this.mapping, this.tracker, $('aperture-slider')];
+    this.available = null;
+    this.clutchHeld = { button: false, key: false };
+    this.bindActivity();
+    this.bindSafety();
+    this.bindGripper();
+  }
+
+  bindActivity() {
+    for (const button of this.starts) {
+      button.addEventListener('click', () => this.actions.send({
+        type: 'start', activity: button.dataset.activity, options: this.startOptions(),
+      }));
+    }
+    this.$('stop').addEventListener('click', () => this.actions.send({ type: 'stop' }));
+    this.tracker.addEventListener('change', () => this.updateLslInput());
+  }
+
+  startOptions() {
+    const options = { tracker: this.tracker.value };
+    if (this.mapping.value) options.mapping = this.mapping.value;
+    if (this.tracker.value === 'lsl') options.lsl_stream = this.lslStream.value.trim();
+    return options;
+  }
+
+  bindSafety() {
+    const clutch = this.$('clutch');
+    const hold = (on) => (e) => { if (!clutch.disabled) { e.preventDefault(); this.holdClutch('button', on); } };
+    clutch.addEventListener('pointerdown', (e) => { clutch.setPointerCapture(e.pointerId); hold(true)(e); });
+    clutch.addEventListener('pointerup', hold(false));
+    clutch.addEventListener('pointercancel', hold(false));
+    clutch.addEventListener('keydown', (e) => { if ((e.key === ' ' || e.key === 'Enter') && !e.repeat) hold(true)(e); });
+    clutch.addEventListener('keyup', (e) => { if (e.key === ' ' || e.key === 'Enter') hold(false)(e); });
+    this.$('estop').addEventListener('click', () => this.estop());
+    window.addEventListener('keydown', (e) => {
+      if (e.key === 'Escape') { e.preventDefault(); this.estop(); }
+      if ((e.key === 'c' || e.key === 'C') && !e.repeat && !isTextEntry(e.target) && !clutch.disabled) this.holdClutch('key', true);
+    });
+    window.addEventListener('keyup', (e) => { if (e.key === 'c' || e.key === 'C') this.holdClutch('key', false); });
+    window.addEventListener('blur', () => this.releaseClutch()); // a key released elsewhere never arrives
+  }
+
+  estop() {
+    this.actions.send({ type: 'estop' });
+  }
+
+  holdClutch(source, on) {
+    this.clutchHeld[source] = on;
+    const engaged = this.clutchHeld.button || this.clutchHeld.key;
+    this.$('clutch').setAttribute('aria-pressed', String(engaged));
+    this.actions.setClutch(engaged);
+  }
+
+  releaseClutch() {
+    this.holdClutch('button', false);
+    this.holdClutch('key', false);
+  }
+
+  bindGripper() {
+    const slider = this.$('aperture-slider');
+    slider.addEventListener('input', () => this.setAperture(Number(slider.value) / 100));
+    this.$('view-canvas').addEventListener('wheel', (e) => {
+      if (!this.actions.gripperActive() || slider.disabled) return;
+      e.preventDefault();
+      const px = e.deltaY * WHEEL_MODE_PX[e.deltaMode || 0];
+      this.setAperture(Number(slider.value) / 100 - px * WHEEL_STEP_PER_PX);
+    }, { passive: false });
+    this.bindToggle('audio-toggle', 'Audio vibration', (on) => this.actions.setAudio(on));
+    this.bindToggle('rumble-toggle', 'Gamepad rumble', (on) => this.actions.setRumble(on));
+    const fullScale = this.$('audio-full-scale');
+    fullScale.addEventListener('change', () => {
+      const n = Number(fullScale.value);
+      if (n > 0) this.actions.setFullScale(n);
+    });
+  }
+
+  bindToggle(testid, label, apply) {
+    const button = this.$(testid);
+    button.addEventListener('click', async () => {
+      const on = button.getAttribute('aria-pressed') !== 'true';
+      button.setAttribute('aria-pressed', String(on));
+      button.textContent = `${label}: ${on ? 'on' : 'off'}`;
+      await apply(on);
+    });
+  }
+
+  setAperture(value) {
+    const clamped = Math.max(0, Math.min(1, value));
+    const percent = Math.round(clamped * 100);
+    this.$('aperture-slider').value = String(percent);
+    this.$('aperture-value').textContent = String(percent);
+    this.actions.setAperture(clamped);
+  }
+
+  setWelcome(msg) {
+    const previous = this.mapping.value;
+    const mappings = Array.isArray(msg.mappings) ? msg.mappings : [];
+    this.mapping.replaceChildren(...mappings.map(mappingOption));
+    if (mappings.some((m) => (typeof m === 'string' ? m : m.name) === previous)) this.mapping.value = previous;
+    this.available = Array.isArray(msg.activities)
+      ? new Set(msg.activities.map((a) => (typeof a === 'string' ? a : a.name))) : null;
+    const streams = Array.isArray(msg.lsl_streams) ? msg.lsl_streams : [];
+    document.getElementById('lsl-streams').replaceChildren(...streams.map((s) => {
+      const option = document.createElement('option');
+      option.value = typeof s === 'string' ? s : s.name;
+      return option;
+    }));
+  }
+
+  setEnabled(connected, role) {
+    const driver = connected && role === 'driver';
+    for (const node of this.driverOnly) node.disabled = !driver;
+    for (const button of this.starts) {
+      if (this.available && !this.available.has(button.dataset.activity)) button.disabled = true;
+    }
+    this.$('estop').disabled = !connected; // anyone connected may stop the robot
+    this.updateLslInput();
+  }
+
+  updateLslInput() {
+    this.lslStream.disabled = this.tracker.disabled || this.tracker.value !== 'lsl';
+  }
+
+  setGamepads(names) {
+    this.$('gamepad-status').textContent = names.length ? names.join('; ') : 'none (press a button on the pad)';
+  }
+}

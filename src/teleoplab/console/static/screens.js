@@ -1,0 +1,203 @@
+// Server-driven screens (docs/console-protocol.md, "Screen data"): one renderer per `kind`
+// builds the screen's DOM; answers go back through `ctx.answer(data)` as `answer` messages with
+// the screen's id. The calibration progress is a banner above the view (the person must see the
+// robot to mimic it); every other screen is a dialog over the view.
+
+function el(tag, attrs = {}, ...children) {
+  const node = document.createElement(tag);
+  for (const [key, value] of Object.entries(attrs)) {
+    if (key === 'testid') node.dataset.testid = value;
+    else if (key === 'text') node.textContent = value;
+    else if (key.startsWith('on')) node.addEventListener(key.slice(2), value);
+    else if (value !== false && value !== null && value !== undefined) node.setAttribute(key, value === true ? '' : value);
+  }
+  node.append(...children);
+  return node;
+}
+
+function formatValue(v) {
+  if (typeof v === 'number') return Number.isInteger(v) ? String(v) : v.toPrecision(4);
+  if (Array.isArray(v)) return v.map(formatValue).join(', ');
+  if (v === null || v === undefined) return '–';
+  return String(v);
+}
+
+/** Flatten a nested fit report into `[key, value]` rows ("rmse_m", "params.scale"...). */
+function reportRows(report, prefix = '') {
+  const rows = [];
+  for (const [key, value] of Object.entries(report || {})) {
+    const name = prefix ? `${prefix}.${key}` : key;
+    if (value && typeof value === 'object' && !Array.isArray(value)) rows.push(...reportRows(value, name));
+    else rows.push([name, formatValue(value)]);
+  }
+  return rows;
+}
+
+function calibrationProgress(data) {
+  const count = data.count ?? '?';
+  const index = Number.isFinite(data.index) ? data.index + 1 : '?';
+  const fraction = Math.max(0, Math.min(1, Number(data.fraction) || 0));
+  return el('div', { class: 'banner' },
+    el('span', { testid: 'calibration-progress-text',
+      text: `Calibration: follow the robot's hand. Motion ${index} of ${count}: ${data.motion ?? ''}` }),
+    el('progress', { testid: 'calibration-progress', max: '1', value: String(fraction),
+      'aria-label': 'calibration progress' }),
+    el('span', { class: 'small', text: `${Math.round(100 * fraction)} %` }));
+}
+
+function choiceButtons(choices, ctx) {
+  return el('div', { class: 'buttons' }, ...choices.map((choice) => el('button', {
+    type: 'button', testid: `choice-${choice}`, onclick: () => ctx.answer({ choice }),
+    text: choice === 'keep' ? 'Keep this mapping' : choice === 'redo' ? 'Redo calibration' : choice,
+  })));
+}
+
+function calibrationResult(data, ctx) {
+  const rows = reportRows(data.report).map(([k, v]) => el('tr', {}, el('th', { scope: 'row', text: k }), el('td', { text: v })));
+  return el('div', {},
+    el('h2', { text: 'Calibration result' }),
+    data.figure_url ? el('img', { testid: 'calibration-figure', src: ctx.withToken(data.figure_url),
+      alt: 'Your workspace warped by the fitted mapping' }) : '',
+    el('table', { testid: 'calibration-report', class: 'report' },
+      el('caption', { text: 'Fit report' }), el('tbody', {}, ...rows)),
+    choiceButtons(data.choices || ['keep', 'redo'], ctx));
+}
+
+function rest(data, ctx) {
+  const seconds = Math.max(0, Number(data.seconds) || 0);
+  const deadline = performance.now() + 1000 * seconds;
+  const countdown = el('span', { testid: 'rest-countdown', text: String(Math.ceil(seconds)) });
+  const button = el('button', { type: 'button', testid: 'rest-continue', disabled: seconds > 0,
+    onclick: () => ctx.answer({ continue: true }), text: 'Continue' });
+  const tick = () => {
+    const left = Math.max(0, (deadline - performance.now()) / 1000);
+    countdown.textContent = String(Math.ceil(left));
+    if (left <= 0) button.disabled = false;
+    else if (countdown.isConnected) setTimeout(tick, 200);
+  };
+  setTimeout(tick, 0);
+  return el('div', {},
+    el('h2', { text: 'Rest' }),
+    el('p', {}, 'Rest for as long as you like. Time left (s): ', countdown),
+    el('div', { class: 'buttons' }, button));
+}
+
+function tlx(data, ctx) {
+  const ratings = {};
+  const submit = el('button', { type: 'button', testid: 'tlx-submit', disabled: true,
+    onclick: () => ctx.answer({ ratings: { ...ratings } }), text: 'Submit ratings' });
+  const scales = data.scales || [];
+  const items = scales.map((s) => {
+    const id = `tlx-${s.name}`;
+    const output = el('output', { testid: `${id}-value`, for: id, text: 'not rated' });
+    const input = el('input', { id, testid: id, type: 'range', min: '0', max: '100', step: '5',
+      value: '50', 'aria-describedby': `${id}-desc`,
+      oninput: (e) => {
+        ratings[s.name] = Number(e.target.value);
+        output.textContent = e.target.value;
+        submit.disabled = scales.some((x) => !(x.name in ratings));
+      } });
+    return el('div', { class: 'tlx-item' },
+      el('label', { for: id }, el('strong', { text: s.title || s.name }), ' (0–100): ', output),
+      el('p', { id: `${id}-desc`, class: 'small', text: s.description || '' }),
+      input,
+      el('div', { class: 'ends', 'aria-hidden': 'true' }, el('span', { text: s.low || '' }), el('span', { text: s.high || '' })));
+  });
+  return el('div', {},
+    el('h2', {}, 'Workload (NASA-TLX): ', el('span', { testid: 'tlx-mapping', text: data.mapping_label || '' })),
+    el('p', { class: 'small', text: 'Rate the task you just did on each scale (move every slider).' }),
+    ...items, el('div', { class: 'buttons' }, submit));
+}
+
+function preference(data, ctx) {
+  const labels = data.labels || [];
+  const submit = el('button', { type: 'button', testid: 'preference-submit', disabled: true, text: 'Submit' });
+  const options = labels.map((label, i) => el('label', { class: 'option' },
+    el('input', { type: 'radio', name: 'preference', value: label, testid: `preference-option-${i}`,
+      onchange: () => { submit.disabled = false; } }), ` ${label}`));
+  submit.addEventListener('click', () => {
+    const picked = options.map((o) => o.querySelector('input')).find((i) => i.checked);
+    if (picked) ctx.answer({ choice: picked.value });
+  });
+  return el('div', {},
+    el('h2', { text: 'Which motion mapping did you prefer?' }),
+    el('fieldset', {}, el('legend', { text: 'Mappings, in the order you used them' }), ...options),
+    el('div', { class: 'buttons' }, submit));
+}
+
+function results(data, ctx) {
+  const url = ctx.withToken(data.url);
+  return el('div', { class: 'results' },
+    el('h2', { text: 'Your results' }),
+    el('p', {}, el('a', { testid: 'results-link', href: url, target: '_blank', rel: 'noopener', text: 'Open the results page in a new tab' })),
+    el('iframe', { testid: 'results-frame', src: url, title: 'results page' }),
+    el('div', { class: 'buttons' }, el('button', { type: 'button', testid: 'screen-close', onclick: ctx.close, text: 'Close' })));
+}
+
+function message(data, ctx) {
+  return el('div', {},
+    el('p', { testid: 'message-text', class: 'message', text: data.text ?? '' }),
+    el('div', { class: 'buttons' }, el('button', { type: 'button', testid: 'screen-close', onclick: ctx.close, text: 'OK' })));
+}
+
+/** kind -> [renderer, placement] */
+export const SCREENS = {
+  calibration_progress: [calibrationProgress, 'banner'],
+  calibration_result: [calibrationResult, 'overlay'],
+  rest: [rest, 'overlay'],
+  tlx: [tlx, 'overlay'],
+  preference: [preference, 'overlay'],
+  results: [results, 'overlay'],
+  message: [message, 'overlay'],
+};
+
+export class ScreenHost {
+  /**
+   * @param {{banner: HTMLElement, overlay: HTMLElement}} slots where screens go
+   * @param {(id: string, data: object) => void} onAnswer sends an `answer`
+   * @param {(url: string) => string} withToken adds the page's token to a link
+   * @param {(screen: object|null) => void} onChange the current screen changed
+   */
+  constructor(slots, onAnswer, withToken, onChange) {
+    this.slots = slots;
+    this.onAnswer = onAnswer;
+    this.withToken = withToken;
+    this.onChange = onChange;
+    this.current = null;
+  }
+
+  show(screen) {
+    this.clear();
+    const entry = screen && SCREENS[screen.kind];
+    if (!entry) {
+      if (screen && screen.kind && screen.kind !== 'none') console.warn('console: unknown screen kind', screen.kind);
+      return;
+    }
+    const [render, placement] = entry;
+    const ctx = {
+      answer: (data) => { this.onAnswer(screen.id, data); this.clear(); },
+      close: () => this.clear(),
+      withToken: this.withToken,
+    };
+    const body = render(screen.data || {}, ctx);
+    const root = el('section', { testid: `screen-${screen.kind}`, class: `screen ${placement}-screen`,
+      'data-screen-id': screen.id, 'aria-live': placement === 'banner' ? 'polite' : null,
+      role: placement === 'overlay' ? 'dialog' : 'status', 'aria-label': screen.kind.replaceAll('_', ' ') }, body);
+    this.slots[placement].replaceChildren(root);
+    this.current = screen;
+    this.onChange(screen);
+    if (placement === 'overlay') {
+      const first = root.querySelector('button:not([disabled]), input, a, select');
+      if (first) first.focus();
+    }
+  }
+
+  clear() {
+    this.slots.banner.replaceChildren();
+    this.slots.overlay.replaceChildren();
+    if (this.current !== null) {
+      this.current = null;
+      this.onChange(null);
+    }
+  }
+}
