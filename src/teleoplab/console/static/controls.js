@@ -94,8 +94,8 @@ export class Controls {
       const px = e.deltaY * WHEEL_MODE_PX[e.deltaMode || 0];
       this.setAperture(Number(slider.value) / 100 - px * WHEEL_STEP_PER_PX);
     }, { passive: false });
-    this.bindToggle('audio-toggle', 'Audio vibration', (on) => this.actions.setAudio(on));
-    this.bindToggle('rumble-toggle', 'Gamepad rumble', (on) => this.actions.setRumble(on));
+    this.bindToggle('audio-toggle', 'Audio', (on) => this.actions.setAudio(on));
+    this.bindToggle('rumble-toggle', 'Rumble', (on) => this.actions.setRumble(on));
     const fullScale = this.$('audio-full-scale');
     fullScale.addEventListener('change', () => {
       const n = Number(fullScale.value);

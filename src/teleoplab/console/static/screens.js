@@ -3,6 +3,8 @@
 // the screen's id. The calibration progress is a banner above the view (the person must see the
 // robot to mimic it); every other screen is a dialog over the view.
 
+import { fieldLabel } from './units.js';
+
 function el(tag, attrs = {}, ...children) {
   const node = document.createElement(tag);
   for (const [key, value] of Object.entries(attrs)) {
@@ -53,7 +55,7 @@ function choiceButtons(choices, ctx) {
 }
 
 function calibrationResult(data, ctx) {
-  const rows = reportRows(data.report).map(([k, v]) => el('tr', {}, el('th', { scope: 'row', text: k }), el('td', { text: v })));
+  const rows = reportRows(data.report).map(([k, v]) => el('tr', {}, el('th', { scope: 'row', text: fieldLabel(k) }), el('td', { text: v })));
   return el('div', {},
     el('h2', { text: 'Calibration result' }),
     data.figure_url ? el('img', { testid: 'calibration-figure', src: ctx.withToken(data.figure_url),
@@ -91,8 +93,9 @@ function tlx(data, ctx) {
     const id = `tlx-${s.name}`;
     const output = el('output', { testid: `${id}-value`, for: id, text: 'not rated' });
     const input = el('input', { id, testid: id, type: 'range', min: '0', max: '100', step: '5',
-      value: '50', 'aria-describedby': `${id}-desc`,
+      value: '50', 'aria-describedby': `${id}-desc`, class: 'unrated',
       oninput: (e) => {
+        e.target.classList.remove('unrated');
         ratings[s.name] = Number(e.target.value);
         output.textContent = e.target.value;
         submit.disabled = scales.some((x) => !(x.name in ratings));

@@ -3,19 +3,11 @@
 // an array of samples since the previous message, or an array of per-sample arrays (several
 // channels, e.g. one per voice coil); samples are spread evenly up to the message's `t_s`.
 
+import { fieldLabel } from './units.js';
+
 const WINDOW_S = 5;
 const SKIP_FIELDS = new Set(['type', 't_s', 'rate_hz', 'dt_s', 'seq']);
-const UNIT_SUFFIXES = [['_nm', 'N·m'], ['_n', 'N'], ['_mm', 'mm'], ['_m', 'm'], ['_rad', 'rad'],
-  ['_s', 's'], ['_hz', 'Hz'], ['_a', 'A'], ['_v', 'V']];
 const COLORS = ['#38bdf8', '#f59e0b', '#a78bfa', '#f472b6', '#34d399', '#fb7185'];
-
-/** "grip_force_n" -> "grip force (N)". */
-export function fieldLabel(name) {
-  for (const [suffix, unit] of UNIT_SUFFIXES) {
-    if (name.endsWith(suffix)) return `${name.slice(0, -suffix.length).replaceAll('_', ' ')} (${unit})`;
-  }
-  return name.replaceAll('_', ' ');
-}
 
 /** Rows of channel values from one field: number -> [[v]], [v..] -> [[v]..], [[a,b]..] as is. */
 function rowsOf(value) {
