@@ -98,6 +98,10 @@ const HANDLERS = {
     hooks.state = msg;
     ackPointer(msg.ack_seq);
     status.setState(msg);
+    screens.update(msg);
+  },
+  mappings(msg) {
+    controls.setMappings(msg.mappings);
   },
   screen(msg) {
     screens.show(msg);

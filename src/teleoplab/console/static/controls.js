@@ -26,8 +26,9 @@ export class Controls {
     this.mapping = $('mapping-select');
     this.tracker = $('tracker-select');
     this.lslStream = $('lsl-stream');
+    this.armLength = $('arm-length');
     this.starts = Array.from(document.querySelectorAll('[data-testid^="start-"]'));
-    this.driverOnly = [...this.starts, $('stop'), $('clutch'), this.mapping, this.tracker, $('aperture-slider')];
+    this.driverOnly = [...this.starts, $('stop'), $('clutch'), this.mapping, this.tracker, this.armLength, $('aperture-slider')];
     this.available = null;
     this.clutchHeld = { button: false, key: false };
     this.bindActivity();
@@ -37,18 +38,25 @@ export class Controls {
 
   bindActivity() {
     for (const button of this.starts) {
+      const activity = button.dataset.activity;
       button.addEventListener('click', () => this.actions.send({
-        type: 'start', activity: button.dataset.activity, options: this.startOptions(),
+        type: 'start', activity, options: this.startOptions(activity),
       }));
     }
     this.$('stop').addEventListener('click', () => this.actions.send({ type: 'stop' }));
     this.tracker.addEventListener('change', () => this.updateLslInput());
   }
 
-  startOptions() {
-    const options = { tracker: this.tracker.value };
-    if (this.mapping.value) options.mapping = this.mapping.value;
-    if (this.tracker.value === 'lsl') options.lsl_stream = this.lslStream.value.trim();
+  /** Only what the person chose: server defaults stay the server's (docs/console-protocol.md). */
+  startOptions(activity) {
+    const options = {};
+    if (this.tracker.value === 'lsl') {
+      options.tracker = 'lsl';
+      if (this.lslStream.value.trim()) options.lsl_stream = this.lslStream.value.trim();
+    }
+    if (activity === 'free' && this.mapping.value) options.mapping = this.mapping.value;
+    const armLength = Number(this.armLength.value);
+    if (activity === 'calibration' && this.armLength.value !== '' && armLength > 0) options.arm_length_m = armLength;
     return options;
   }
 
@@ -121,11 +129,16 @@ export class Controls {
     this.actions.setAperture(clamped);
   }
 
-  setWelcome(msg) {
+  /** Fill the mapping choice, keeping the current one if it is still offered. */
+  setMappings(list) {
     const previous = this.mapping.value;
-    const mappings = Array.isArray(msg.mappings) ? msg.mappings : [];
+    const mappings = Array.isArray(list) ? list : [];
     this.mapping.replaceChildren(...mappings.map(mappingOption));
     if (mappings.some((m) => (typeof m === 'string' ? m : m.name) === previous)) this.mapping.value = previous;
+  }
+
+  setWelcome(msg) {
+    this.setMappings(msg.mappings);
     this.available = Array.isArray(msg.activities)
       ? new Set(msg.activities.map((a) => (typeof a === 'string' ? a : a.name))) : null;
     const streams = Array.isArray(msg.lsl_streams) ? msg.lsl_streams : [];
@@ -142,7 +155,7 @@ export class Controls {
     for (const button of this.starts) {
       if (this.available && !this.available.has(button.dataset.activity)) button.disabled = true;
     }
-    this.$('estop').disabled = !connected; // anyone connected may stop the robot
+    this.$('estop').disabled = !driver; // the server takes e-stop from the driver only
     this.updateLslInput();
   }
 

@@ -19,32 +19,48 @@ function el(tag, attrs = {}, ...children) {
 
 function formatValue(v) {
   if (typeof v === 'number') return Number.isInteger(v) ? String(v) : v.toPrecision(4);
+  if (typeof v === 'boolean') return v ? 'yes' : 'no';
   if (Array.isArray(v)) return v.map(formatValue).join(', ');
   if (v === null || v === undefined) return '–';
   return String(v);
 }
 
-/** Flatten a nested fit report into `[key, value]` rows ("rmse_m", "params.scale"...). */
+/** A fit report as `[label, value]` rows; nested objects give "heldout error (mm): affine". */
 function reportRows(report, prefix = '') {
   const rows = [];
   for (const [key, value] of Object.entries(report || {})) {
-    const name = prefix ? `${prefix}.${key}` : key;
-    if (value && typeof value === 'object' && !Array.isArray(value)) rows.push(...reportRows(value, name));
-    else rows.push([name, formatValue(value)]);
+    if (REPORT_SHOWN_APART.has(key) && !prefix) continue;
+    const label = prefix ? `${prefix}: ${fieldLabel(key)}` : fieldLabel(key);
+    if (value && typeof value === 'object' && !Array.isArray(value)) rows.push(...reportRows(value, label));
+    else rows.push([label, formatValue(value)]);
   }
   return rows;
 }
+const REPORT_SHOWN_APART = new Set(['lines', 'verdict']);
 
 function calibrationProgress(data) {
-  const count = data.count ?? '?';
+  const fitting = data.motion === null;
   const index = Number.isFinite(data.index) ? data.index + 1 : '?';
+  const repeat = Number.isFinite(data.repeat) ? `, viewing ${data.repeat + 1}` : '';
+  const text = fitting ? 'Calibration: fitting your mapping…'
+    : `Calibration: follow the robot's hand. Motion ${index} of ${data.count ?? '?'}${repeat}: ${data.description || data.motion || ''}`;
   const fraction = Math.max(0, Math.min(1, Number(data.fraction) || 0));
   return el('div', { class: 'banner' },
-    el('span', { testid: 'calibration-progress-text',
-      text: `Calibration: follow the robot's hand. Motion ${index} of ${count}: ${data.motion ?? ''}` }),
+    el('span', { testid: 'calibration-progress-text', text }),
     el('progress', { testid: 'calibration-progress', max: '1', value: String(fraction),
       'aria-label': 'calibration progress' }),
-    el('span', { class: 'small', text: `${Math.round(100 * fraction)} %` }));
+    el('span', { class: 'small', 'data-role': 'percent', text: `${Math.round(100 * fraction)} %` }));
+}
+
+/** While the progress banner shows, the state's `progress` (0..1) moves its bar. */
+function updateCalibrationProgress(root, state) {
+  if (!Number.isFinite(state.progress)) return;
+  const bar = root.querySelector('progress');
+  const fraction = Math.max(0, Math.min(1, state.progress));
+  if (bar && Number(bar.value) !== fraction) {
+    bar.value = fraction;
+    root.querySelector('[data-role="percent"]').textContent = `${Math.round(100 * fraction)} %`;
+  }
 }
 
 function choiceButtons(choices, ctx) {
@@ -55,13 +71,21 @@ function choiceButtons(choices, ctx) {
 }
 
 function calibrationResult(data, ctx) {
-  const rows = reportRows(data.report).map(([k, v]) => el('tr', {}, el('th', { scope: 'row', text: fieldLabel(k) }), el('td', { text: v })));
+  const report = data.report || {};
+  const rows = reportRows(report).map(([k, v]) => el('tr', {}, el('th', { scope: 'row', text: k }), el('td', { text: v })));
+  const verdict = report.verdict ? el('p', { testid: 'calibration-verdict', class: report.go === false ? 'verdict bad' : 'verdict', text: report.verdict }) : '';
+  const printed = Array.isArray(report.lines) ? el('details', {}, el('summary', { text: 'Printed report' }),
+    el('pre', { class: 'printed', text: report.lines.join('\n') })) : '';
   return el('div', {},
     el('h2', { text: 'Calibration result' }),
+    data.error ? el('p', { testid: 'calibration-error', class: 'verdict bad', role: 'alert', text: `The fit failed: ${data.error}` }) : '',
     data.figure_url ? el('img', { testid: 'calibration-figure', src: ctx.withToken(data.figure_url),
       alt: 'Your workspace warped by the fitted mapping' }) : '',
-    el('table', { testid: 'calibration-report', class: 'report' },
-      el('caption', { text: 'Fit report' }), el('tbody', {}, ...rows)),
+    verdict,
+    rows.length ? el('table', { testid: 'calibration-report', class: 'report' },
+      el('caption', { text: 'Fit report' }), el('tbody', {}, ...rows)) : '',
+    printed,
+    data.report_url ? el('p', { class: 'small' }, el('a', { href: ctx.withToken(data.report_url), target: '_blank', rel: 'noopener', text: 'full report (JSON)' })) : '',
     choiceButtons(data.choices || ['keep', 'redo'], ctx));
 }
 
@@ -143,6 +167,9 @@ function message(data, ctx) {
     el('div', { class: 'buttons' }, el('button', { type: 'button', testid: 'screen-close', onclick: ctx.close, text: 'OK' })));
 }
 
+/** kind -> live update from each `state` while that screen shows */
+const UPDATERS = { calibration_progress: updateCalibrationProgress };
+
 /** kind -> [renderer, placement] */
 export const SCREENS = {
   calibration_progress: [calibrationProgress, 'banner'],
@@ -167,6 +194,7 @@ export class ScreenHost {
     this.withToken = withToken;
     this.onChange = onChange;
     this.current = null;
+    this.root = null;
   }
 
   show(screen) {
@@ -187,6 +215,7 @@ export class ScreenHost {
       'data-screen-id': screen.id, 'aria-live': placement === 'banner' ? 'polite' : null,
       role: placement === 'overlay' ? 'dialog' : 'status', 'aria-label': screen.kind.replaceAll('_', ' ') }, body);
     this.slots[placement].replaceChildren(root);
+    this.root = root;
     this.current = screen;
     this.onChange(screen);
     if (placement === 'overlay') {
@@ -195,7 +224,14 @@ export class ScreenHost {
     }
   }
 
+  /** Let the current screen follow the live state (e.g. the calibration's progress). */
+  update(state) {
+    const update = this.current && UPDATERS[this.current.kind];
+    if (update && this.root) update(this.root, state);
+  }
+
   clear() {
+    this.root = null;
     this.slots.banner.replaceChildren();
     this.slots.overlay.replaceChildren();
     if (this.current !== null) {
