@@ -92,6 +92,7 @@ const HANDLERS = {
     view.setScene(msg.scene);
     controls.setWelcome(msg);
     status.setRole(msg.role);
+    status.setActivity(msg.running);
     controls.setEnabled(true, msg.role);
   },
   state(msg) {

@@ -5,6 +5,8 @@
 // clamped to the canvas (pointer capture keeps delivering outside it).
 
 export const MAX_SAMPLES_PER_MESSAGE = 256;
+const KEY_STEP = 0.01; // arrow keys move the hand by 1 % of the pad (Shift: 5 %)
+const KEY_DIRECTIONS = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, -1], ArrowDown: [0, 1] };
 
 function round2(v) {
   return Math.round(v * 100) / 100;
@@ -14,6 +16,7 @@ export class PointerPad {
   constructor(element) {
     this.element = element;
     this.pending = [];
+    this.last = null; // the latest position [x, y] px, for the arrow keys
     this.rect = element.getBoundingClientRect();
     this.bind();
   }
@@ -31,9 +34,28 @@ export class PointerPad {
       this.record(events.length ? events : [e]);
     });
     el.addEventListener('pointerup', (e) => this.record([e]));
+    el.addEventListener('keydown', (e) => this.nudge(e));
     el.addEventListener('pointercancel', (e) => this.record([e]));
     new ResizeObserver(() => { this.rect = el.getBoundingClientRect(); }).observe(el);
     window.addEventListener('scroll', () => { this.rect = el.getBoundingClientRect(); }, { passive: true });
+  }
+
+  /** Keyboard access: with the view focused, arrow keys move the hand from its last position. */
+  nudge(e) {
+    const dir = KEY_DIRECTIONS[e.key];
+    if (!dir) return;
+    e.preventDefault();
+    const { width, height } = this.rect;
+    const step = (e.shiftKey ? 5 : 1) * KEY_STEP * Math.min(width, height);
+    const [x, y] = this.last || [width / 2, height / 2];
+    const nx = Math.min(width, Math.max(0, x + dir[0] * step));
+    const ny = Math.min(height, Math.max(0, y + dir[1] * step));
+    this.push(performance.timeOrigin + e.timeStamp, nx, ny, 0);
+  }
+
+  push(tMs, x, y, buttons) {
+    this.last = [x, y];
+    this.pending.push([tMs, round2(x), round2(y), buttons]);
   }
 
   record(events) {
@@ -41,7 +63,7 @@ export class PointerPad {
     for (const e of events) {
       const x = Math.min(width, Math.max(0, e.clientX - left));
       const y = Math.min(height, Math.max(0, e.clientY - top));
-      this.pending.push([performance.timeOrigin + e.timeStamp, round2(x), round2(y), e.buttons]);
+      this.push(performance.timeOrigin + e.timeStamp, x, y, e.buttons);
     }
   }
 

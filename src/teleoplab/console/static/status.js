@@ -26,6 +26,8 @@ export class StatusBar {
     this.activity = $('activity');
     this.flags = { estop: $('safety-estop'), clutch: $('safety-clutch'), dropout: $('safety-dropout') };
     this.error = $('error-banner');
+    this.supervisor = $('safety-state');
+    this.estopHint = $('safety-hint');
     this.gripperPanel = $('gripper-panel');
     this.errorTimer = null;
     this.activityName = null;
@@ -36,6 +38,13 @@ export class StatusBar {
   setConnection(state) {
     setData(this.conn, 'state', state);
     setText(this.conn, { connecting: 'connecting…', open: 'connected', closed: 'disconnected, retrying' }[state] || state);
+  }
+
+  /** Before any state arrives: the activity `welcome` says is running. */
+  setActivity(name) {
+    this.activityName = name || null;
+    setText(this.activity, this.activityName || 'none');
+    this.updateGripperPanel();
   }
 
   setRole(role) {
@@ -56,6 +65,9 @@ export class StatusBar {
     this.activity.title = typeof msg.phase === 'string' ? `phase: ${msg.phase}` : '';
     const safety = msg.safety || {};
     for (const [key, node] of Object.entries(this.flags)) setData(node, 'active', safety[key] ? 'true' : 'false');
+    setText(this.supervisor, typeof safety.state === 'string' ? safety.state : '–');
+    const estopped = Boolean(safety.estop) && this.activityName !== null;
+    if (this.estopHint.hidden === estopped) this.estopHint.hidden = !estopped;
     this.updateGripperPanel();
   }
 
