@@ -8,10 +8,10 @@ pytestmark = pytest.mark.e2e
 
 
 def test_browser_resolves_nothing_but_loopback(page, serve_html):
-    with pytest.raises(Exception, match="ERR_NAME_NOT_RESOLVED"):
-        page.goto("http://example.com/", timeout=5_000)
     page.goto(serve_html("<title>local</title><p>ok</p>"))
     assert page.title() == "local"
+    with pytest.raises(Exception, match="ERR_NAME_NOT_RESOLVED"):
+        page.goto("http://example.com/", timeout=5_000)
 
 
 def test_page_errors_are_captured(page, serve_html, browser_errors):

@@ -1,0 +1,163 @@
+"""A synthetic person at the console page: sees what the page shows, moves the real pointer.
+
+Everything goes through the browser as a person's input would: `page.mouse.move` (trusted
+pointer events over the view canvas, several steps per move so the page sees a stroke) and
+clicks on the page's controls (docs/console-protocol.md, "Page test hooks"). What the person
+"sees" is read from `window.teleoplab` (the state and screen the page draws). The person
+never uses the server's mapping: to calibrate it mimics the robot hand at a smaller size
+(as people do, 2.2), and to reach a target it corrects by what it sees, like the reaching
+operator of 3.3 (a visual feedback loop with a Jacobian it learns from its own moves).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+# The person's own similarity to the robot while mimicking: hand = MIMIC_SCALE * robot hand
+# (shoulder frames). Chosen so the chapter 3 motions fit in the console's default pad.
+MIMIC_SCALE = 0.72
+# A small rotation so the fitted mapping is not the identity of any mapping the server has.
+MIMIC_ROTATION_RAD = 0.05
+LOOP_PERIOD_S = 1 / 60
+
+SNAPSHOT_JS = """() => {
+  const t = window.teleoplab || {};
+  return {state: t.state || null, screen: t.screen || null, connected: !!t.connected,
+          errors: t.errors || [], welcome: t.welcome || null};
+}"""
+
+
+@dataclass
+class Snapshot:
+    state: dict[str, Any] | None
+    screen: dict[str, Any] | None
+    connected: bool
+    errors: list[dict[str, Any]]
+
+    @property
+    def kind(self) -> str | None:
+        return None if self.screen is None else self.screen.get("kind")
+
+    def robot_hand_m(self) -> np.ndarray | None:
+        if not self.state or not self.state.get("robot"):
+            return None
+        return np.asarray(self.state["robot"]["joints_m"][-1], dtype=float)
+
+    def command_m(self) -> np.ndarray | None:
+        if not self.state or not self.state.get("robot"):
+            return None
+        return np.asarray(self.state["robot"]["command_m"], dtype=float)
+
+
+class PadGeometry:
+    """The page's pointer pad as the protocol states it (scene.pad: region_m, contain, y up).
+
+    The inverse of the server's PointerPad.to_m, written from the contract, so a person can
+    put the hand where they want it; the server alone turns pixels into metres.
+    """
+
+    def __init__(self, pad: dict[str, Any], box: dict[str, float]) -> None:
+        self.x0, self.x1, self.y0, self.y1 = (float(v) for v in pad["region_m"])
+        self.box = box
+        w, h = box["width"], box["height"]
+        self.scale_px_per_m = min(w / (self.x1 - self.x0), h / (self.y1 - self.y0))
+
+    def to_page_px(self, hand_m: np.ndarray) -> tuple[float, float]:
+        w, h = self.box["width"], self.box["height"]
+        x_px = 0.5 * w + (hand_m[0] - 0.5 * (self.x0 + self.x1)) * self.scale_px_per_m
+        y_px = 0.5 * h - (hand_m[1] - 0.5 * (self.y0 + self.y1)) * self.scale_px_per_m
+        return (self.box["x"] + x_px, self.box["y"] + y_px)
+
+    def clip(self, hand_m: np.ndarray) -> np.ndarray:
+        """Keep the hand inside the pad (a person stays on the tablet)."""
+        return np.array(
+            [np.clip(hand_m[0], self.x0, self.x1), np.clip(hand_m[1], self.y0, self.y1)]
+        )
+
+
+class SyntheticPerson:
+    def __init__(self, page: Any) -> None:
+        self.page = page
+        page.wait_for_function("() => window.teleoplab && window.teleoplab.connected === true")
+        welcome = page.evaluate("() => window.teleoplab.welcome")
+        self.scene = welcome["scene"]
+        box = page.get_by_test_id("view-canvas").bounding_box()
+        assert box and box["width"] > 100 and box["height"] > 100, f"view canvas too small: {box}"
+        self.pad = PadGeometry(self.scene["pad"], box)
+        self.hand_m = np.array(
+            [0.5 * (self.pad.x0 + self.pad.x1), 0.5 * (self.pad.y0 + self.pad.y1)]
+        )
+        self.moves = 0
+
+    # -- seeing and acting ------------------------------------------------------------------
+    def look(self) -> Snapshot:
+        snap = self.page.evaluate(SNAPSHOT_JS)
+        return Snapshot(snap["state"], snap["screen"], snap["connected"], snap["errors"])
+
+    def move_hand(self, hand_m: np.ndarray, steps: int = 2) -> None:
+        self.hand_m = self.pad.clip(np.asarray(hand_m, dtype=float))
+        x, y = self.pad.to_page_px(self.hand_m)
+        self.page.mouse.move(x, y, steps=steps)
+        self.moves += 1
+
+    def click(self, test_id: str) -> None:
+        self.page.get_by_test_id(test_id).click()
+
+    def wait_screen(self, kind: str, timeout_s: float = 20.0) -> dict[str, Any]:
+        self.page.wait_for_function(
+            "k => window.teleoplab.screen && window.teleoplab.screen.kind === k",
+            arg=kind,
+            timeout=timeout_s * 1000,
+        )
+        return self.page.evaluate("() => window.teleoplab.screen")
+
+    # -- calibration: mimic the robot hand ---------------------------------------------------
+    def mimic_hand_for(self, robot_hand_m: np.ndarray) -> np.ndarray:
+        c, s = np.cos(MIMIC_ROTATION_RAD), np.sin(MIMIC_ROTATION_RAD)
+        return MIMIC_SCALE * np.array([[c, -s], [s, c]]) @ robot_hand_m
+
+    def mimic_until_screen(self, kinds: tuple[str, ...], timeout_s: float) -> Snapshot:
+        """Follow the robot hand (scaled) until the page shows one of `kinds`."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            snap = self.look()
+            if snap.kind in kinds:
+                return snap
+            robot = snap.robot_hand_m()
+            if robot is not None:
+                self.move_hand(self.mimic_hand_for(robot))
+            time.sleep(LOOP_PERIOD_S)
+        raise AssertionError(f"no {kinds} screen after {timeout_s} s of mimicry: {self.look()}")
+
+    # -- targeting: reach by what the robot does ----------------------------------------------
+    def reach(self, target_m: np.ndarray, radius_m: float, timeout_s: float = 4.0) -> bool:
+        """Move the robot hand onto `target_m` by visual feedback, then hold still.
+
+        The robot's command (the mapping's output, seen at once) is the visual cue; the person
+        learns the local hand->robot Jacobian from its own moves (Broyden's update) and steps
+        toward the target with it, as a person corrects sub-movements (3.3, Meyer et al. 1988).
+        """
+        jac = np.eye(2) * 1.4  # first guess: robot moves a bit more than the hand
+        snap = self.look()
+        robot = snap.command_m()
+        deadline = time.monotonic() + timeout_s
+        while robot is not None and time.monotonic() < deadline:
+            error = target_m - robot
+            if np.linalg.norm(error) < 0.3 * radius_m:
+                return True
+            step = np.linalg.solve(jac, error)
+            step *= min(1.0, 0.08 / max(np.linalg.norm(step), 1e-9))  # at most 8 cm a move
+            before_hand, before_robot = self.hand_m.copy(), robot
+            self.move_hand(self.hand_m + 0.8 * step)
+            time.sleep(LOOP_PERIOD_S)
+            robot = self.look().command_m()
+            if robot is None:
+                break
+            dh, dr = self.hand_m - before_hand, robot - before_robot
+            if np.linalg.norm(dh) > 1e-4:
+                jac += np.outer(dr - jac @ dh, dh) / (dh @ dh)
+        return False
