@@ -140,8 +140,8 @@ class Runtime:
         realtime = self.clock.realtime
         rt = realtime_process(self.rt_priority, cpu=self.rt_cpu) if realtime else nullcontext()
         with rt:
+            watchdog = self._wd = self._watchdog()  # before the clock: a thread takes ms to start
             self._start(start_xy_m)
-            watchdog = self._wd = self._watchdog()
             try:
                 if tick_times_s is not None:
                     for t in tick_times_s:

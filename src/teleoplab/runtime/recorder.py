@@ -8,7 +8,7 @@ them bit for bit.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec
 from teleoplab.runtime.devices import (
@@ -22,6 +22,9 @@ from teleoplab.runtime.devices import (
 )
 from teleoplab.runtime.safety import SafetyOutput
 from teleoplab.runtime.timing import STAGES
+
+if TYPE_CHECKING:
+    from teleoplab.runtime.log_process import ProcessLog
 
 
 def runtime_streams(rate_hz: float, tracker_rate_hz: float) -> list[StreamSpec]:
@@ -147,7 +150,9 @@ def _renderer_fields() -> list[str]:
 class RuntimeRecorder:
     """Writes one tick's data; stream names are fixed by :func:`runtime_streams`."""
 
-    def __init__(self, log: SessionLogWriter, rate_hz: float, tracker_rate_hz: float) -> None:
+    def __init__(
+        self, log: SessionLogWriter | ProcessLog, rate_hz: float, tracker_rate_hz: float
+    ) -> None:
         self.log = log
         for spec in runtime_streams(rate_hz, tracker_rate_hz):
             log.add_stream(spec)

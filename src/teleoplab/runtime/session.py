@@ -51,7 +51,8 @@ class SessionConfig:
     rt_priority: int | None = None  # SCHED_FIFO priority of the loop in wall-clock runs
     rt_cpu: int | None = None  # its core; None: the last one when rt_priority is set, -1: any
     spin_s: float = 3e-4  # wall clock: spin this long before each deadline instead of sleeping
-    flush_interval_s: float = 0.1  # small chunks: each flush costs ~0.1 ms, not ~0.8 ms
+    flush_interval_s: float = 0.1  # the most wall-clock time a crash can lose from the log
+    log_process: bool | None = None  # write the log in a child process; None: in wall-clock runs
     metadata: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -133,11 +134,10 @@ def run_session(
 
     arm = ArmController(PR2_RIGHT_ARM)
     realtime = config.clock == "wall"
+    loop_cpu = _loop_cpu(config) if realtime else None
     with (
+        _open_log(config, log_path, _metadata(config, mapping), loop_cpu) as log,
         realtime_process(config.rt_priority) if realtime else nullcontext(),
-        SessionLogWriter(
-            log_path, _metadata(config, mapping), flush_interval_s=config.flush_interval_s
-        ) as log,
         _Connected(devices),
     ):
         haptics = _haptic_chain(config, devices)
@@ -154,7 +154,7 @@ def run_session(
             on_tick=on_tick,
             sinks=_sinks(config),
             rt_priority=config.rt_priority,
-            rt_cpu=_loop_cpu(config),
+            rt_cpu=loop_cpu,
         )
         if tick_times_s is not None:
             result = runtime.run(tick_times_s=tick_times_s, start_xy_m=start_xy_m)
@@ -169,6 +169,25 @@ def run_session(
             }
         )
     return result
+
+
+def _open_log(
+    config: SessionConfig, path: str | Path, metadata: dict[str, Any], loop_cpu: int | None
+) -> Any:
+    """In real time the log is written by a child process off the loop's core
+    (:mod:`.log_process`); in simulated time, where nothing waits for it, in process."""
+    in_child = config.log_process if config.log_process is not None else config.clock == "wall"
+    if not in_child:
+        return SessionLogWriter(path, metadata, flush_interval_s=config.flush_interval_s)
+    from teleoplab.runtime.log_process import ProcessLog
+
+    return ProcessLog(
+        path,
+        metadata,
+        flush_interval_s=config.flush_interval_s,
+        rate_hz=1.0 / config.period_s,
+        avoid_cpus=None if loop_cpu is None else {loop_cpu},
+    )
 
 
 def _loop_cpu(config: SessionConfig) -> int | None:

@@ -1,0 +1,380 @@
+"""The session log written by a child process, fed from the loop through shared memory.
+
+In a wall-clock run the loop must not spend its slack encoding blocks, LZ4-compressing chunks
+and waiting on the disk (a flush costs ~0.5 ms, and a write can block for tens of ms when the
+kernel throttles dirty pages), nor share the GIL with a thread that does. :class:`ProcessLog`
+has the :class:`~teleoplab.io.sessionlog.SessionLogWriter` interface the runtime and the
+protocols use (``add_stream``, ``write``, ``event``, ``update_metadata``, ``close``), but
+``write`` only copies the sample into a per-stream ring in shared memory (one numpy row and a
+counter, about a microsecond); a child process — ordinary scheduling, on the cores the loop
+does not use — drains the rings every ``drain_interval_s`` into a real ``SessionLogWriter``,
+which flushes every ``flush_interval_s``. The log is the same file a direct writer makes.
+
+Crash safety is better than in-process writing: if the loop's process is killed, the child
+sees its pipe close, drains what the loop wrote up to its last tick and closes the log with
+its summary. If the child dies, the loop loses nothing but the log; :meth:`close` says so.
+Events and metadata go over a pipe (rare, small); the ring's counters are written after the
+row (x86 and ARM keep a single writer's stores to one mapping ordered for the reader that sees
+the counter, and CPython executes the two stores in program order).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from multiprocessing.connection import Connection
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from teleoplab.errors import DeviceError, InputError
+from teleoplab.io.sessionlog import StreamSpec
+
+_INF = float("inf")
+_RESERVED_METADATA = {"format_version", "software_version"}
+_HEADER = 2  # int64: rows written (by the loop), rows drained (by the child)
+
+
+def _ring_dir() -> str | None:
+    """RAM-backed files where there are (Linux), the temp directory elsewhere."""
+    return "/dev/shm" if os.path.isdir("/dev/shm") else None
+
+
+def _map_ring(
+    path: str, capacity: int, k: int, mode: Literal["r+", "w+"]
+) -> tuple[np.ndarray, np.ndarray]:
+    """The counters and the rows of a ring file (``mode``: ``w+`` creates, ``r+`` attaches)."""
+    mapped = np.memmap(path, np.float64, mode, shape=(_HEADER + capacity * (1 + k),))
+    raw = mapped.view(np.ndarray)  # plain views: indexing a memmap subclass costs µs per row
+    head = raw[:_HEADER].view(np.int64)
+    return head, raw[_HEADER:].reshape(capacity, 1 + k)
+
+
+class _Ring:
+    """One stream's ring: ``rows[i % capacity] = (t_s, *values)``, counters in ``head``."""
+
+    def __init__(self, spec: StreamSpec, capacity: int) -> None:
+        self.spec, self.k, self.capacity = spec, len(spec.fields), capacity
+        fd, self.file = tempfile.mkstemp(prefix=f"teleoplab-{spec.name}-", dir=_ring_dir())
+        os.close(fd)
+        self.head, self.rows = _map_ring(self.file, capacity, self.k, "w+")
+        self.head[:] = 0
+        self.n = 0  # rows written, the loop's own copy of head[0]
+        self.last_t_s = -_INF
+        self.dropped = 0  # rows the child had not drained when the ring came round
+
+    def release(self) -> None:
+        del self.head, self.rows
+        with contextlib.suppress(FileNotFoundError):  # the child removes it if we died
+            os.unlink(self.file)
+
+
+class ProcessLog:
+    """A session log at ``path`` written by a child process (see the module docstring).
+
+    ``capacity_s``: seconds of 1 kHz samples each ring holds, the longest the child may fall
+    behind before samples are dropped (counted, and reported as a ``log_overrun`` event).
+    ``avoid_cpus``: cores the child must not run on (the loop's).
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        metadata: dict[str, Any] | None = None,
+        *,
+        flush_interval_s: float = 0.1,
+        drain_interval_s: float = 0.02,
+        capacity_s: float = 4.0,
+        rate_hz: float = 1000.0,
+        avoid_cpus: set[int] | None = None,
+    ) -> None:
+        self.path = Path(path)
+        self._capacity = max(64, int(capacity_s * rate_hz))
+        self._rings: dict[str, _Ring] = {}
+        # A fresh interpreter (not fork: the loop's process has device threads; not
+        # multiprocessing's spawn: it re-imports the caller's __main__), talking over a socket.
+        ours, theirs = socket.socketpair()
+        avoid = ",".join(str(c) for c in sorted(avoid_cpus or ())) or "-"
+        self._proc = subprocess.Popen(
+            [
+                *(sys.executable, "-m", __name__, str(theirs.fileno()), str(self.path)),
+                *(str(flush_interval_s), str(drain_interval_s), avoid),
+            ],
+            pass_fds=[theirs.fileno()],
+            env={**os.environ, "PYTHONPATH": _package_root(os.environ.get("PYTHONPATH"))},
+        )
+        theirs.close()
+        self._conn = Connection(ours.detach())
+        metadata = metadata or {}
+        reserved = set(metadata) & _RESERVED_METADATA
+        if reserved:
+            raise InputError(f"session metadata keys {sorted(reserved)} are set by the writer")
+        self._send(("open", _json_safe(metadata)))
+        self._expect_ack()
+
+    # -- the SessionLogWriter interface --------------------------------------------------------
+    def add_stream(self, spec: StreamSpec) -> None:
+        if spec.name in self._rings:
+            raise InputError(f"stream {spec.name!r} is already declared in {self.path}")
+        ring = _Ring(spec, self._capacity)
+        self._rings[spec.name] = ring
+        self._send(("stream", spec.to_json(), ring.file, self._capacity))
+        self._expect_ack()
+
+    def write(self, name: str, t_s: float, values: Any) -> None:
+        """Copy one sample into the stream's ring (the same checks as the direct writer)."""
+        try:
+            ring = self._rings[name]
+        except KeyError:
+            self._check_open()
+            raise InputError(
+                f"unknown stream {name!r}; declare it with add_stream(StreamSpec(...)) first "
+                f"(declared: {sorted(self._rings)})"
+            ) from None
+        if not ring.last_t_s <= t_s < _INF:
+            raise InputError(
+                f"stream {name!r}: time {t_s} s is before the previous sample "
+                f"({ring.last_t_s} s) or not a number; samples must come in time order"
+            )
+        n = ring.n
+        if n - ring.head[1] >= ring.capacity:  # the child is that far behind: keep its rows
+            ring.dropped += 1
+            return
+        row = ring.rows[n % ring.capacity]
+        try:
+            if ring.k > 1 and isinstance(values, float | int):
+                raise ValueError("one number for several fields")
+            row[1:] = values
+        except (ValueError, TypeError):
+            raise InputError(
+                f"stream {name!r}: expected {ring.k} value(s) {ring.spec.fields}, got {values!r}"
+            ) from None
+        row[0] = t_s
+        ring.last_t_s = t_s
+        ring.n = n + 1
+        ring.head[0] = n + 1  # publish after the row is complete
+
+    def event(self, t_s: float, kind: str, data: dict[str, Any] | None = None) -> None:
+        try:
+            payload = json.dumps([float(t_s), str(kind), data or {}], allow_nan=False)
+        except (TypeError, ValueError) as exc:
+            raise InputError(f"event {kind!r}: data must be JSON-serialisable ({exc})") from None
+        self._send(("event", payload))
+
+    def update_metadata(self, metadata: dict[str, Any]) -> None:
+        """Add or replace session metadata (later records win when read back)."""
+        reserved = set(metadata) & _RESERVED_METADATA
+        if reserved:
+            raise InputError(f"session metadata keys {sorted(reserved)} are set by the writer")
+        self._send(("metadata", _json_safe(metadata)))
+
+    def flush_if_due(self) -> bool:
+        """Nothing for the loop to do: the child flushes on its own clock."""
+        return False
+
+    def close(self) -> None:
+        """Let the child drain every ring and close the log; safe to call twice."""
+        if self._conn.closed:
+            return
+        dropped = {n: r.dropped for n, r in self._rings.items() if r.dropped}
+        if dropped:
+            self.event(max(r.last_t_s for r in self._rings.values()), "log_overrun", dropped)
+        error = None
+        try:
+            self._send(("close",))
+            self._expect_ack(timeout_s=60.0)
+        except DeviceError as exc:
+            error = str(exc)
+        finally:
+            self._conn.close()
+            _wait(self._proc, 10.0)
+            for ring in self._rings.values():
+                ring.release()
+        if error:
+            raise DeviceError(f"session log {self.path}: {error}")
+
+    @property
+    def closed(self) -> bool:
+        return self._conn.closed
+
+    def __enter__(self) -> ProcessLog:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- internals -------------------------------------------------------------------------
+    def _check_open(self) -> None:
+        if self._conn.closed:
+            raise InputError(f"session log {self.path} is closed")
+
+    def _send(self, message: tuple[Any, ...]) -> None:
+        self._check_open()
+        try:
+            self._conn.send(message)
+        except (BrokenPipeError, OSError):
+            raise DeviceError(
+                f"the session-log process for {self.path} has died (exit code "
+                f"{self._proc.poll()}); the log ends at its last flush"
+            ) from None
+
+    def _expect_ack(self, timeout_s: float = 30.0) -> None:
+        """Wait for the child's reply to the last request; raise on its errors."""
+        if not self._conn.poll(timeout_s):
+            raise DeviceError(f"the session-log process for {self.path} does not answer")
+        try:
+            status, detail = self._conn.recv()
+        except EOFError:
+            raise DeviceError(
+                f"the session-log process for {self.path} has died (exit code {self._proc.poll()})"
+            ) from None
+        if status == "error":
+            raise InputError(detail)
+        if status == "failed":
+            raise DeviceError(f"the session-log process failed: {detail}")
+
+
+def _package_root(pythonpath: str | None) -> str:
+    """The child imports the same teleoplab as the loop (a worktree's ``src`` first)."""
+    root = str(Path(__file__).resolve().parents[2])
+    return os.pathsep.join([root, *([pythonpath] if pythonpath else [])])
+
+
+def _wait(proc: subprocess.Popen[bytes], timeout_s: float) -> None:
+    try:
+        proc.wait(timeout_s)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+
+
+def _json_safe(metadata: dict[str, Any]) -> dict[str, Any]:
+    """Refuse non-JSON metadata here, where the caller can see it, not in the child."""
+    try:
+        json.dumps(metadata, allow_nan=False)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"session metadata must be JSON-serialisable: {exc}") from None
+    return metadata
+
+
+# -- the child process ----------------------------------------------------------------------
+class _Drain:
+    """The child's view of one ring."""
+
+    def __init__(self, spec: StreamSpec, file: str, capacity: int) -> None:
+        self.name, self.file, self.capacity = spec.name, file, capacity
+        self.head, self.rows = _map_ring(file, capacity, len(spec.fields), "r+")
+        self.done = int(self.head[1])
+
+    def drain(self, log: Any) -> None:
+        written = int(self.head[0])
+        if written == self.done:
+            return
+        block = self.rows[np.arange(self.done, written) % self.capacity]  # a copy, in order
+        log.write_block(self.name, block[:, 0], block[:, 1:])
+        self.done = written
+        self.head[1] = written
+
+    def release(self, *, remove: bool) -> None:
+        del self.head, self.rows
+        if remove:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(self.file)
+
+
+def _child_main(
+    conn: Connection, path: str, flush_interval_s: float, drain_interval_s: float, avoid: set[int]
+) -> None:
+    _ordinary_scheduling(avoid)
+    from teleoplab.io.sessionlog import SessionLogWriter
+
+    log: SessionLogWriter | None = None
+    drains: list[_Drain] = []
+    try:
+        _, metadata = conn.recv()  # ("open", metadata)
+        log = SessionLogWriter(path, metadata, flush_interval_s=flush_interval_s)
+        conn.send(("ok", None))
+        while _serve(conn, log, drains, drain_interval_s):
+            pass
+        log.close()
+        conn.send(("ok", None))
+    except EOFError:  # the loop's process has gone: keep what it wrote
+        pass
+    except Exception as exc:  # reported to the loop's process, which raises it
+        with contextlib.suppress(OSError):
+            conn.send(("failed", f"{type(exc).__name__}: {exc}"))
+    finally:
+        orphaned = log is not None and not log.closed  # the loop's process died
+        if log is not None and orphaned:
+            for d in drains:
+                d.drain(log)
+            log.close()
+        for d in drains:
+            d.release(remove=orphaned)
+
+
+def _serve(conn: Connection, log: Any, drains: list[_Drain], interval_s: float) -> bool:
+    """Answer the loop's messages for up to ``interval_s``, then drain; False on close."""
+    from teleoplab.io.sessionlog import StreamSpec
+
+    deadline = time.monotonic() + interval_s
+    while conn.poll(max(0.0, deadline - time.monotonic())):
+        message = conn.recv()
+        kind = message[0]
+        if kind == "close":
+            for d in drains:
+                d.drain(log)
+            return False
+        for d in drains:  # keep samples ahead of the events that follow them
+            d.drain(log)
+        if kind == "event":
+            t_s, name, data = json.loads(message[1])
+            log.event(t_s, name, data)
+        elif kind == "metadata":
+            log.update_metadata(message[1])  # checked by the loop's process already
+        elif kind == "stream":
+            spec = StreamSpec.from_json(message[1])
+            _reply(conn, log.add_stream, spec)
+            drains.append(_Drain(spec, message[2], message[3]))
+    for d in drains:
+        d.drain(log)
+    return True
+
+
+def _reply(conn: Connection, call: Any, arg: Any) -> None:
+    try:
+        call(arg)
+    except InputError as exc:
+        conn.send(("error", str(exc)))
+        return
+    conn.send(("ok", None))
+
+
+def _ordinary_scheduling(avoid: set[int]) -> None:
+    """The child does bulk work: never at the loop's real-time priority or on its core."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+        allowed = os.sched_getaffinity(0) - avoid
+        if allowed:
+            os.sched_setaffinity(0, allowed)
+    except (AttributeError, OSError):
+        pass
+
+
+def main(argv: list[str]) -> None:
+    fd, path, flush_s, drain_s, avoid = argv
+    cpus = set() if avoid == "-" else {int(c) for c in avoid.split(",")}
+    _child_main(Connection(int(fd)), path, float(flush_s), float(drain_s), cpus)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
+
+__all__ = ["ProcessLog"]
