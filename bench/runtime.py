@@ -6,7 +6,13 @@ HapticRenderer with grip, contact and vibration feedback, the safety supervisor 
 session log all on. Reported: tick time p50/p99 (the work of one tick), start lateness p99,
 deadline misses (a tick whose work ended after the next deadline, or a skipped tick), the
 end-to-end latency from an LSL sample's timestamp to the robot command that used it, and the
-session log's share of the 1 ms budget.
+session log's share of the 1 ms budget. The loop runs under ``SCHED_FIFO`` on the last core
+(the publisher, liblsl's threads and the session-log process on the others).
+
+``--floor S`` then runs :mod:`stall_floor`'s probe for S seconds: the same schedule, core and
+priority with a stand-in tick that only busy-waits the measured median tick time, so the
+misses the machine itself causes (vCPU preemption by the host, interrupts) are reported next
+to the runtime's (``floor_miss_pct``).
 """
 
 from __future__ import annotations
@@ -22,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from _harness import emit, parse_args
+from stall_floor import probe
 
 SRC = Path(__file__).parents[1] / "src"
 sys.path.insert(0, str(SRC))
@@ -101,9 +108,26 @@ def _log_share(result: object) -> float:
     return float((rows[:, -1].sum() + flush_s) / len(rows) / 1e-3 * 100)
 
 
+def _floor(duration_s: float, work_s: float, priority: int | None) -> dict[str, float]:
+    """The machine's own misses on the loop's core under the same schedule and priority."""
+    cpu = sorted(os.sched_getaffinity(0))[-1]
+    f = probe(duration_s, work_s, 3e-4, cpu, priority)
+    return {
+        "floor_work_ms": work_s * 1e3,
+        "floor_miss_pct": float(f["miss_pct"]),  # type: ignore[arg-type]
+        "floor_skipped_ticks": float(f["skipped_ticks"]),  # type: ignore[arg-type]
+        "floor_late_ticks": float(f["late_ticks"]),  # type: ignore[arg-type]
+        "floor_longest_stall_ms": float(f["longest_stall_ms"]),  # type: ignore[arg-type]
+        "steal_pct": float(f["steal_pct"]),  # type: ignore[arg-type]
+    }
+
+
 def main() -> None:
     extra = argparse.ArgumentParser(description=__doc__)
     extra.add_argument("--duration", type=float, default=60.0, help="seconds of wall clock")
+    extra.add_argument(
+        "--floor", type=float, default=0.0, help="seconds of the machine-floor probe after it"
+    )
     extra.add_argument(
         "--rt-priority",
         type=int,
@@ -113,6 +137,8 @@ def main() -> None:
     args = parse_args(__doc__ or "", extra)
     ensure_lsl_config()
     figures = run(args.duration, args.rt_priority or None)
+    if args.floor > 0:
+        figures |= _floor(args.floor, figures["tick_p50_ms"] * 1e-3, args.rt_priority or None)
     title = (
         f"runtime 1 kHz, {args.duration:.0f} s wall clock, LSL tracker, full haptics and "
         f"logging, SCHED_FIFO {args.rt_priority or 'off'}"
