@@ -14,7 +14,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from types import TracebackType
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Generic, TypeVar
 
 import numpy as np
 
@@ -23,12 +23,14 @@ from teleoplab.errors import DeviceError
 
 @dataclass(frozen=True, slots=True)
 class HandSample:
-    """One hand-tracker sample: the operator's hand in the human shoulder frame [m]."""
+    """One hand-tracker sample: the operator's hand in the human shoulder frame [m] (or, for
+    a Cartesian arm's 3-D trackers, in the table frame with ``z_m`` up)."""
 
     t_s: float  # when it was measured (session clock)
     x_m: float
     y_m: float
     valid: bool = True  # the tracker's own flag (marker occluded, stream gap...)
+    z_m: float = 0.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -49,6 +51,26 @@ class JointCommand:
 
     q0_rad: float
     q1_rad: float
+
+
+@dataclass(frozen=True, slots=True)
+class CartesianState:
+    """A Cartesian arm's hand as measured, table frame [m]."""
+
+    t_s: float
+    x_m: float
+    y_m: float
+    z_m: float
+    valid: bool = True
+
+
+@dataclass(frozen=True, slots=True)
+class CartesianCommand:
+    """A Cartesian arm's hand position target for its position servo, table frame [m]."""
+
+    x_m: float
+    y_m: float
+    z_m: float
 
 
 @dataclass(frozen=True, slots=True)
@@ -165,17 +187,22 @@ class HandTracker(Device):
         """The newest sample that arrived since the last read, or None if none did."""
 
 
-class RobotArm(Device):
-    """The robot arm: joint-position targets in, measured joints and hand out."""
+CommandT = TypeVar("CommandT")
+StateT = TypeVar("StateT")
+
+
+class RobotArm(Device, Generic[CommandT, StateT]):
+    """The robot arm: targets in (joint angles for the planar PR2 arm, :class:`JointCommand`;
+    a hand position for a Cartesian arm, :class:`CartesianCommand`), measured arm out."""
 
     kind = "robot"
 
     @abstractmethod
-    def read(self, now_s: float) -> ArmState: ...
+    def read(self, now_s: float) -> StateT: ...
 
     @abstractmethod
-    def command(self, cmd: JointCommand, now_s: float) -> JointCommand:
-        """Send joint targets; return what was sent (after the joint limits)."""
+    def command(self, cmd: CommandT, now_s: float) -> CommandT:
+        """Send targets; return what was sent (after the arm's limits)."""
 
 
 class Gripper(Device):
@@ -211,6 +238,8 @@ DEVICE_KINDS: dict[str, type[Device]] = {
 __all__ = [
     "DEVICE_KINDS",
     "ArmState",
+    "CartesianCommand",
+    "CartesianState",
     "Device",
     "DeviceState",
     "Gripper",

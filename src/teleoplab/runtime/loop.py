@@ -19,7 +19,6 @@ from typing import Any
 import numpy as np
 
 from teleoplab.errors import ConfigError
-from teleoplab.runtime.arm_control import ArmController
 from teleoplab.runtime.clock import Clock, SimClock
 from teleoplab.runtime.devices import (
     Device,
@@ -40,7 +39,7 @@ from teleoplab.runtime.watchdog import Watchdog
 @dataclass
 class Devices:
     tracker: HandTracker
-    robot: RobotArm
+    robot: RobotArm[Any, Any]
     gripper: Gripper | None = None
     haptic: HapticDevice | None = None
 
@@ -71,7 +70,7 @@ class Runtime:
         self,
         devices: Devices,
         mapping: Any,
-        arm: ArmController,
+        arm: Any,  # an ArmController, or a Cartesian one (backends.sim_cartesian)
         *,
         period_s: float = 1e-3,
         clock: Clock | None = None,
@@ -93,7 +92,12 @@ class Runtime:
         self.arm = arm
         self.period_s = float(period_s)
         self.clock: Clock = clock or SimClock()
-        self.safety = safety or SafetySupervisor(clamp=arm.clamp)
+        self.dims = int(getattr(arm, "dims", 2))  # 2: planar arm (IK); 3: Cartesian arm
+        self.safety = safety or SafetySupervisor(clamp=arm.clamp, dims=self.dims)
+        if self.safety.dims != self.dims:
+            raise ConfigError(
+                f"the supervisor has {self.safety.dims} dimensions, the arm {self.dims}"
+            )
         self.haptics = haptics
         self.recorder = recorder
         self.watchdog_s = float(watchdog_s)
@@ -130,7 +134,7 @@ class Runtime:
         duration_s: float | None = None,
         *,
         tick_times_s: Iterable[float] | None = None,
-        start_xy_m: tuple[float, float] | None = None,
+        start_xy_m: tuple[float, ...] | None = None,
     ) -> RunResult:
         """Run for ``duration_s`` (ticks at ``k * period_s``), or exactly at ``tick_times_s``
         (a replay runs the ticks its log recorded). The supervisor starts from ``start_xy_m``
@@ -162,13 +166,14 @@ class Runtime:
             self.timing.rows.copy(),
         )
 
-    def _start(self, start_xy_m: tuple[float, float] | None) -> None:
+    def _start(self, start_xy_m: tuple[float, ...] | None) -> None:
         self.clock.start()
         for device in [*self.devices.all(), *self.sinks]:
             device.on_start(self.clock)
         if start_xy_m is None:
             state = self.devices.robot.read(0.0)
-            start_xy_m = (state.x_m, state.y_m)
+            planar = self.dims == 2
+            start_xy_m = (state.x_m, state.y_m) if planar else (state.x_m, state.y_m, state.z_m)
         self.safety.reset(start_xy_m, 0.0)
         self.safety.events.append((0.0, "start", {"robot_xy_m": list(start_xy_m)}))
         self._prev_t = 0.0
@@ -229,18 +234,24 @@ class Runtime:
         if self.on_tick is not None:
             self.on_tick(self, t)
 
-    def _map(self, sample: HandSample | None) -> tuple[float, float] | None:
+    def _map(self, sample: HandSample | None) -> tuple[float, ...] | None:
         if sample is None or not sample.valid:
             return None
         if not (math.isfinite(sample.x_m) and math.isfinite(sample.y_m)):
             return None
+        if self.dims == 3:
+            return self.mapping.transform_point(sample.x_m, sample.y_m, sample.z_m)
         return self.mapping.transform_point(sample.x_m, sample.y_m)
 
     def _efferent(self, t: float, out: SafetyOutput) -> None:
         robot = self.devices.robot
         robot.advance(t)
         self._robot_state = robot.read(t)
-        self._joint_sent = robot.command(self.arm.step(out.x_m, out.y_m), t)
+        if self.dims == 3:
+            cmd = self.arm.step(out.x_m, out.y_m, out.z_m)
+        else:
+            cmd = self.arm.step(out.x_m, out.y_m)
+        self._joint_sent = robot.command(cmd, t)
 
     def _afferent(self, t: float, out: SafetyOutput) -> bool:
         gripper, haptic = self.devices.gripper, self.devices.haptic

@@ -12,13 +12,11 @@ from typing import TYPE_CHECKING, Any
 
 from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec
 from teleoplab.runtime.devices import (
-    ArmState,
     DeviceState,
     GripperCommand,
     GripperState,
     HandSample,
     HapticCommand,
-    JointCommand,
 )
 from teleoplab.runtime.safety import SafetyOutput
 from teleoplab.runtime.timing import STAGES
@@ -27,7 +25,13 @@ if TYPE_CHECKING:
     from teleoplab.runtime.log_process import ProcessLog
 
 
-def runtime_streams(rate_hz: float, tracker_rate_hz: float) -> list[StreamSpec]:
+def runtime_streams(rate_hz: float, tracker_rate_hz: float, dims: int = 2) -> list[StreamSpec]:
+    """The streams of a session whose arm is planar (``dims`` 2) or Cartesian (3)."""
+    arm_streams = _planar_streams if dims == 2 else _cartesian_streams
+    return [*arm_streams(rate_hz, tracker_rate_hz), *_haptic_streams(rate_hz)]
+
+
+def _planar_streams(rate_hz: float, tracker_rate_hz: float) -> list[StreamSpec]:
     sh, robot_sh = "shoulder", "robot_shoulder"
     return [
         StreamSpec(
@@ -56,6 +60,42 @@ def runtime_streams(rate_hz: float, tracker_rate_hz: float) -> list[StreamSpec]:
             rate_hz,
             "measured arm",
         ),
+    ]
+
+
+def _cartesian_streams(rate_hz: float, tracker_rate_hz: float) -> list[StreamSpec]:
+    return [
+        StreamSpec(
+            "hand",
+            ("x_m", "y_m", "z_m", "valid", "source_t_s", "mapped_x_m", "mapped_y_m", "mapped_z_m"),
+            ("m", "m", "m", "1", "s", "m", "m", "m"),
+            "table",
+            tracker_rate_hz,
+            "hand samples as read, their measurement time, and the mapping's output; logged "
+            "at the tick that read them",
+        ),
+        StreamSpec(
+            "robot_command",
+            ("x_m", "y_m", "z_m", "state", "clamped"),
+            ("m", "m", "m", "1", "1"),
+            "table",
+            rate_hz,
+            "safety-filtered hand command sent to the Cartesian servos, supervisor state "
+            "(0 running, 1 hold, 2 stopping, 3 stopped, 4 clutched, 5 e-stop)",
+        ),
+        StreamSpec(
+            "robot_hand",
+            ("x_m", "y_m", "z_m", "valid"),
+            ("m", "m", "m", "1"),
+            "table",
+            rate_hz,
+            "measured hand",
+        ),
+    ]
+
+
+def _haptic_streams(rate_hz: float) -> list[StreamSpec]:
+    return [
         StreamSpec(
             "gripper_state",
             ("aperture_m", "velocity_m_s", "effort_n", "valid", *_ACCEL_FIELDS),
@@ -151,18 +191,38 @@ class RuntimeRecorder:
     """Writes one tick's data; stream names are fixed by :func:`runtime_streams`."""
 
     def __init__(
-        self, log: SessionLogWriter | ProcessLog, rate_hz: float, tracker_rate_hz: float
+        self,
+        log: SessionLogWriter | ProcessLog,
+        rate_hz: float,
+        tracker_rate_hz: float,
+        dims: int = 2,
     ) -> None:
         self.log = log
-        for spec in runtime_streams(rate_hz, tracker_rate_hz):
+        for spec in runtime_streams(rate_hz, tracker_rate_hz, dims):
             log.add_stream(spec)
         self._last_stamp = float("nan")
+        if dims == 3:
+            self.hand, self.robot = self._hand3, self._robot3  # type: ignore[method-assign]
 
-    def hand(self, t_s: float, s: HandSample, mapped: tuple[float, float] | None) -> None:
+    def hand(self, t_s: float, s: HandSample, mapped: tuple[float, ...] | None) -> None:
         mx, my = mapped if mapped is not None else (float("nan"), float("nan"))
         self.log.write("hand", t_s, (s.x_m, s.y_m, float(s.valid), s.t_s, mx, my))
 
-    def robot(self, t_s: float, out: SafetyOutput, sent: JointCommand, state: ArmState) -> None:
+    def _hand3(self, t_s: float, s: HandSample, mapped: tuple[float, ...] | None) -> None:
+        mx, my, mz = mapped if mapped is not None else (float("nan"),) * 3
+        self.log.write("hand", t_s, (s.x_m, s.y_m, s.z_m, float(s.valid), s.t_s, mx, my, mz))
+
+    def _robot3(self, t_s: float, out: SafetyOutput, sent: Any, state: Any) -> None:
+        w = self.log.write
+        w(
+            "robot_command",
+            t_s,
+            (sent.x_m, sent.y_m, sent.z_m, float(out.state), float(out.clamped)),
+        )
+        w("robot_hand", t_s, (state.x_m, state.y_m, state.z_m, float(state.valid)))
+
+    def robot(self, t_s: float, out: SafetyOutput, sent: Any, state: Any) -> None:
+        """Planar arm: ``sent`` a :class:`JointCommand`, ``state`` an :class:`ArmState`."""
         w = self.log.write
         w(
             "robot_command",

@@ -22,6 +22,7 @@ Factory = Callable[..., Device]
 _BUILTIN: dict[tuple[str, str], str] = {
     ("tracker", "sim"): "teleoplab.runtime.backends.sim:SimHandTracker",
     ("robot", "sim"): "teleoplab.runtime.backends.sim:SimRobotArm",
+    ("robot", "cartesian"): "teleoplab.runtime.backends.sim_cartesian:SimCartesianArm",
     ("gripper", "sim"): "teleoplab.runtime.backends.sim_grasp:SimGripper",
     ("haptic", "sim"): "teleoplab.runtime.backends.sim_grasp:SimHapticDevice",
     ("tracker", "replay"): "teleoplab.runtime.backends.replay:ReplayHandTracker",

@@ -1,7 +1,9 @@
 """The safety supervisor between the motion mapping and the arm controller; on by default.
 
-Per tick it turns the mapped target of the newest hand sample (robot shoulder frame, m) into
-the robot hand command, and decides whether the haptic device must be in its safe state:
+Per tick it turns the mapped target of the newest hand sample (robot shoulder frame for the
+planar arm, table frame for the Cartesian one; m) into the robot hand command, and decides
+whether the haptic device must be in its safe state. Points have two or three coordinates
+(the arm controller's ``dims``); every rule is the same in both:
 
 - **NaN and jump rejection**: a sample flagged invalid, non-finite, or whose target jumps more
   than ``jump_reject_m`` from the last accepted one is dropped (a marker swap or glitch).
@@ -29,8 +31,8 @@ from typing import Any
 from teleoplab.errors import ConfigError
 from teleoplab.runtime.devices import HandSample
 
-Point = tuple[float, float]
-Clamp = Callable[[float, float], Point]
+Point = tuple[float, ...]  # (x, y) or (x, y, z) [m]
+Clamp = Callable[..., Point]
 
 
 class SafetyState(IntEnum):
@@ -78,32 +80,42 @@ class SafetyOutput:
     haptics_safe: bool
     clamped: bool = False
     rejected: str = ""  # why this tick's sample was dropped ("invalid", "nan", "jump")
+    z_m: float = 0.0  # Cartesian arms only
 
 
 @dataclass
 class SafetySupervisor:
-    """See the module docstring. ``clamp(x, y) -> (x, y)`` projects onto the workspace."""
+    """See the module docstring. ``clamp(*point) -> point`` projects onto the workspace;
+    ``dims``: 2 (planar arm) or 3 (Cartesian arm)."""
 
     limits: SafetyLimits = field(default_factory=SafetyLimits)
     clamp: Clamp | None = None
     events: list[tuple[float, str, dict[str, Any]]] = field(default_factory=list)
+    dims: int = 2
 
     def __post_init__(self) -> None:
-        self.reset((0.0, 0.0), 0.0)
+        if self.dims not in (2, 3):
+            raise ConfigError(f"the supervisor works in 2 or 3 dimensions, got {self.dims}")
+        self.reset((0.0,) * self.dims, 0.0)
 
-    def reset(self, command_xy_m: Point, now_s: float) -> None:
+    def reset(self, command_m: Point, now_s: float) -> None:
         """Start from the robot's current hand position, running, with no offset."""
-        self.cmd = (float(command_xy_m[0]), float(command_xy_m[1]))
+        if len(command_m) != self.dims:
+            raise ConfigError(f"start point {command_m} must have {self.dims} coordinates")
+        self.cmd: Point = tuple(float(c) for c in command_m)
         self.target = self.cmd
-        self.offset = (0.0, 0.0)
+        self.offset: Point = self._zero()
         self.state = SafetyState.RUNNING
-        self.velocity = (0.0, 0.0)
+        self.velocity: Point = self._zero()
         self._last_accept_s = now_s
         self._last_mapped: Point | None = None  # last accepted mapped hand: jumps, re-latching
         self._clutch = False
         self._estop_request: str | None = None
-        self._stop_from: tuple[float, Point] = (now_s, (0.0, 0.0))
+        self._stop_from: tuple[float, Point] = (now_s, self._zero())
         self._prev_s = now_s
+
+    def _zero(self) -> Point:
+        return (0.0,) * self.dims
 
     # -- operator and watchdog inputs (safe to call from another thread) --------------------
     def estop(self, reason: str = "operator") -> None:
@@ -127,22 +139,24 @@ class SafetySupervisor:
         rejected = self._accept(now_s, sample, mapped) if sample is not None else ""
         clamped = False
         if self.state is SafetyState.ESTOP or self._clutch_transition(now_s):
-            self.velocity = (0.0, 0.0)
+            self.velocity = self._zero()
         elif self.state in (SafetyState.RUNNING, SafetyState.HOLD):
             self._check_dropout(now_s)
             clamped = self._follow(dt) if self.state is not SafetyState.STOPPING else False
         if self.state is SafetyState.STOPPING:
             self._ramp(now_s, dt)
         elif self.state in (SafetyState.STOPPED, SafetyState.CLUTCHED):
-            self.velocity = (0.0, 0.0)
+            self.velocity = self._zero()
         haptics_safe = self.state in (SafetyState.STOPPING, SafetyState.STOPPED, SafetyState.ESTOP)
-        return SafetyOutput(self.cmd[0], self.cmd[1], self.state, haptics_safe, clamped, rejected)
+        cmd = self.cmd
+        z = cmd[2] if self.dims == 3 else 0.0
+        return SafetyOutput(cmd[0], cmd[1], self.state, haptics_safe, clamped, rejected, z)
 
     # -- pieces -------------------------------------------------------------------------------
     def _accept(self, now_s: float, sample: HandSample, mapped: Point | None) -> str:
         if not sample.valid:
             return self._reject(now_s, "invalid")
-        if mapped is None or not (math.isfinite(mapped[0]) and math.isfinite(mapped[1])):
+        if mapped is None or not all(math.isfinite(c) for c in mapped):
             return self._reject(now_s, "nan")
         # Jumps are judged on the mapped hand, independent of the clutch offset, against the
         # last accepted sample; after a dropout there is no recent reference to judge by.
@@ -150,7 +164,7 @@ class SafetySupervisor:
         recent = now_s - self._last_accept_s <= self.limits.dropout_timeout_s
         if last is not None and recent and math.dist(mapped, last) > self.limits.jump_reject_m:
             return self._reject(now_s, "jump")
-        target = (mapped[0] + self.offset[0], mapped[1] + self.offset[1])
+        target = tuple(m + o for m, o in zip(mapped, self.offset, strict=True))
         self._last_mapped = mapped
         self._last_accept_s = now_s
         if self.state in (SafetyState.RUNNING, SafetyState.HOLD):
@@ -172,30 +186,28 @@ class SafetySupervisor:
             self._transition(now_s, SafetyState.HOLD, "dropout_hold")
 
     def _follow(self, dt: float) -> bool:
-        tx, ty = self.target
-        if self.clamp is not None:
-            tx, ty = self.clamp(tx, ty)
-        clamped = (tx, ty) != self.target
-        self._move_toward(tx, ty, dt)
+        target = self.clamp(*self.target) if self.clamp is not None else self.target
+        clamped = target != self.target
+        self._move_toward(target, dt)
         return clamped
 
-    def _move_toward(self, tx: float, ty: float, dt: float) -> None:
-        cx, cy = self.cmd
-        dx, dy = tx - cx, ty - cy
-        dist = math.hypot(dx, dy)
+    def _move_toward(self, target: Point, dt: float) -> None:
+        cmd = self.cmd
+        d = tuple(t - c for t, c in zip(target, cmd, strict=True))
+        dist = math.hypot(*d)
         reach = min(self.limits.max_speed_m_s * dt, self.limits.max_step_m)
         if dist > reach:
-            dx, dy = dx * reach / dist, dy * reach / dist
-        self.cmd = (cx + dx, cy + dy)
-        self.velocity = (dx / dt, dy / dt) if dt > 0 else (0.0, 0.0)
+            d = tuple(di * reach / dist for di in d)
+        self.cmd = tuple(c + di for c, di in zip(cmd, d, strict=True))
+        self.velocity = tuple(di / dt for di in d) if dt > 0 else self._zero()
 
     def _ramp(self, now_s: float, dt: float) -> None:
         """Speed falls linearly from its value at the timeout to zero over ``stop_ramp_s``."""
-        t0, (vx, vy) = self._stop_from
+        t0, v0 = self._stop_from
         scale = max(0.0, 1.0 - (now_s - t0) / self.limits.stop_ramp_s)
-        self.velocity = (vx * scale, vy * scale)
-        x, y = self.cmd[0] + self.velocity[0] * dt, self.cmd[1] + self.velocity[1] * dt
-        self.cmd = self.clamp(x, y) if self.clamp is not None else (x, y)
+        self.velocity = tuple(v * scale for v in v0)
+        point = tuple(c + v * dt for c, v in zip(self.cmd, self.velocity, strict=True))
+        self.cmd = self.clamp(*point) if self.clamp is not None else point
         if scale == 0.0:
             self._transition(now_s, SafetyState.STOPPED, "stopped")
 
@@ -211,7 +223,7 @@ class SafetySupervisor:
         mapped = self._last_mapped
         if mapped is None or now_s - self._last_accept_s > self.limits.late_after_s:
             return  # no fresh hand position to latch onto: stay clutched
-        self.offset = (self.cmd[0] - mapped[0], self.cmd[1] - mapped[1])
+        self.offset = tuple(c - m for c, m in zip(self.cmd, mapped, strict=True))
         self.target = self.cmd
         self._transition(
             now_s, SafetyState.RUNNING, "clutch", engaged=False, offset_m=list(self.offset)

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from teleoplab.errors import ConfigError
-from teleoplab.io.sessionlog import SessionLogWriter
+from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec
 from teleoplab.runtime.arm_control import ArmController
 from teleoplab.runtime.clock import CLOCKS, SimClock, WallClock
 from teleoplab.runtime.devices import Device
@@ -98,8 +98,10 @@ def default_mapping() -> Any:
     return population_mapping()
 
 
-def build_devices(config: SessionConfig) -> Devices:
-    context = BackendContext(
+def build_devices(config: SessionConfig, context: BackendContext | None = None) -> Devices:
+    """The session's devices from the registry; ``context`` may carry shared pieces a
+    protocol built (a simulated world), else a fresh one is made."""
+    context = context or BackendContext(
         period_s=config.period_s, seed=config.seed, duration_s=config.duration_s
     )
     opts = config.options
@@ -124,15 +126,22 @@ def run_session(
     mapping: Any = None,
     devices: Devices | None = None,
     tick_times_s: Any = None,
-    start_xy_m: tuple[float, float] | None = None,
+    start_xy_m: tuple[float, ...] | None = None,
     on_tick: Callable[[Runtime, float], None] | None = None,
+    renderer: Any = None,
+    streams: list[StreamSpec] | None = None,
 ) -> RunResult:
-    """Run one session and log it; devices are connected and closed here."""
+    """Run one session and log it; devices are connected and closed here.
+
+    ``renderer``: the :class:`teleoplab.haptics.HapticRenderer` to run (a protocol's, with its
+    grip controller); ``streams``: extra streams a protocol's ``on_tick`` writes to the log.
+    A robot backend with a ``controller()`` (the Cartesian arm) brings its own arm controller;
+    the planar arm gets the PR2 elbow-out IK.
+    """
     mapping = mapping if mapping is not None else default_mapping()
     devices = devices or build_devices(config)
-    from teleoplab.arm import PR2_RIGHT_ARM
-
-    arm = ArmController(PR2_RIGHT_ARM)
+    arm = _arm_controller(devices.robot)
+    dims = int(getattr(arm, "dims", 2))
     realtime = config.clock == "wall"
     loop_cpu = _loop_cpu(config) if realtime else None
     with (
@@ -140,19 +149,21 @@ def run_session(
         realtime_process(config.rt_priority) if realtime else nullcontext(),
         _Connected(devices),
     ):
-        haptics = _haptic_chain(config, devices)
-        recorder = RuntimeRecorder(log, 1.0 / config.period_s, config.tracker_rate_hz)
+        haptics = _haptic_chain(config, devices, renderer)
+        recorder = RuntimeRecorder(log, 1.0 / config.period_s, config.tracker_rate_hz, dims)
+        for spec in streams or ():
+            log.add_stream(spec)
         runtime = Runtime(
             devices,
             mapping,
             arm,
             period_s=config.period_s,
             clock=_clock(config),
-            safety=SafetySupervisor(config.limits, clamp=arm.clamp),
+            safety=SafetySupervisor(config.limits, clamp=arm.clamp, dims=dims),
             haptics=haptics,
             recorder=recorder,
             on_tick=on_tick,
-            sinks=_sinks(config),
+            sinks=_sinks(config, dims),
             rt_priority=config.rt_priority,
             rt_cpu=loop_cpu,
         )
@@ -205,27 +216,39 @@ def _clock(config: SessionConfig) -> Any:
     return WallClock(config.spin_s) if config.clock == "wall" else SimClock()
 
 
-def _sinks(config: SessionConfig) -> list[Any]:
+def _arm_controller(robot: Any) -> Any:
+    controller = getattr(robot, "controller", None)
+    if controller is not None:
+        return controller()
+    from teleoplab.arm import PR2_RIGHT_ARM
+
+    return ArmController(PR2_RIGHT_ARM)
+
+
+def _sinks(config: SessionConfig, dims: int) -> list[Any]:
     if not config.publish_lsl:
         return []
+    if dims != 2:
+        raise ConfigError("the LSL outlets publish the planar arm's joints; not a Cartesian arm")
     from teleoplab.runtime.backends.lsl import LslOutlets
 
     return [LslOutlets(1.0 / config.period_s)]
 
 
-def _haptic_chain(config: SessionConfig, devices: Devices) -> HapticChain | None:
+def _haptic_chain(config: SessionConfig, devices: Devices, renderer: Any) -> HapticChain | None:
     if devices.gripper is None or devices.haptic is None:
         return None
-    return HapticChain(config.modalities, period_s=config.period_s)
+    return HapticChain(config.modalities, renderer=renderer, period_s=config.period_s)
 
 
 def _metadata(config: SessionConfig, mapping: Any) -> dict[str, Any]:
     from teleoplab.mapping.serialization import mapping_to_dict
 
+    to_dict = getattr(mapping, "to_dict", None)  # mappings outside teleoplab.mapping
     return {
         "protocol": "runtime",
         **config.metadata,
-        "mapping": mapping_to_dict(mapping),
+        "mapping": to_dict() if to_dict is not None else mapping_to_dict(mapping),
         "configuration": config.to_json(),
     }
 

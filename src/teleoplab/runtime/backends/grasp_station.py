@@ -4,9 +4,12 @@ The pick-and-place scene of chapter 5 (:class:`teleoplab.sim.scene.PickPlaceScen
 parallel jaw with its 2 x 22 touch cells, the wrist accelerometer site, the block or the cup)
 and the wearable device's joint (:class:`teleoplab.sim.device.DevicePlant`, §4.2.2) are one
 MuJoCo model, so one ``mj_step`` per millisecond integrates robot gripper, object and device
-together. The robot's hand is held at a grasp pose around the object (the jaws straddle it at
-``grasp_height_m`` above its base): the runtime's arm is the planar PR2 arm of chapter 3,
-whose motion reaches the gripper only through the accelerometer's arm-motion noise.
+together. With the planar PR2 arm of chapter 3 as the session's robot, the robot's hand is
+held at a grasp pose around the object (the jaws straddle it at ``grasp_height_m`` above its
+base), and the arm's motion reaches the gripper only through the accelerometer's arm-motion
+noise. With the ``cartesian`` robot (:mod:`.sim_cartesian`) the hand is free: the robot
+moves it through the scene's Cartesian position servos, and the station can be built around a
+scene someone else set up (:meth:`GraspStation.around`: the pick-and-place protocol's world).
 
 After every physics step the robot's sensors are read through the sensor models of
 :mod:`teleoplab.sim.sensors` (pressure arrays at 24.4 Hz with drift and hysteresis, the
@@ -17,6 +20,7 @@ backend hands the renderer exactly what the real sensors would have delivered at
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -50,6 +54,7 @@ class GraspStation:
         seed: int = 0,
         grasp_height_m: float = 0.03,
         settle_s: float = 0.1,
+        parts: tuple[Any, Any, Any, Any] | None = None,
     ) -> None:
         from teleoplab.sim import mjcf
         from teleoplab.sim.device import DevicePlant
@@ -59,10 +64,13 @@ class GraspStation:
         if not 0.0 <= grasp_height_m <= 0.1:
             raise ConfigError(f"grasp_height_m must be in [0, 0.1] m, got {grasp_height_m}")
         self.object_name = object_name
-        self.scene = PickPlaceScene(object_name)
-        self.device = DevicePlant(self.scene)
-        self.pressure = PressureArrays(seed=seed + 1)
-        self.wrist = WristAccelerometer(seed=seed + 2)
+        if parts is None:
+            self.scene = PickPlaceScene(object_name)
+            self.device = DevicePlant(self.scene)
+            self.pressure = PressureArrays(seed=seed + 1)
+            self.wrist = WristAccelerometer(seed=seed + 2)
+        else:
+            self.scene, self.device, self.pressure, self.wrist = parts
         self.stall_force_n = mjcf.STALL_FORCE_N
         self.intended_aperture: Callable[[float], float] | None = None
         self.hand_speed: Callable[[], float] = lambda: 0.0
@@ -72,11 +80,27 @@ class GraspStation:
         self.last_impact: tuple[float, float] | None = None  # (t_s, amplitude m/s^2)
         self._drive_n = 0.0
         self._steps = 0
-        self._grasp_pose(grasp_height_m, settle_s)
+        if parts is None:
+            self._grasp_pose(grasp_height_m, settle_s)
+        else:  # set up by its owner: keep its state, and its clock as session time 0
+            self._drive_n = self.effort_n = float(self.scene.data.ctrl[self.scene.act_gripper])
+        self._t0_s = float(self.scene.data.time)  # scene time at session time 0
         self.frame = self.pressure.frame.copy()
         self.stamp_s = 0.0
         self.packet = np.zeros((3, 3))
         self._touching = (False, False, False)  # left pad, right pad, object base
+
+    @classmethod
+    def around(
+        cls, context: BackendContext, scene: Any, device: Any, pressure: Any, wrist: Any
+    ) -> GraspStation:
+        """The session's station on a scene, device plant and sensor models built and settled
+        by the caller (a protocol's world); its sim gripper, device and Cartesian arm use it."""
+        if _SHARED_KEY in context.shared:
+            raise ConfigError("this session already has a simulated grasp station")
+        station = cls(scene.object.name, parts=(scene, device, pressure, wrist))
+        context.shared[_SHARED_KEY] = station
+        return station
 
     @classmethod
     def shared(cls, context: BackendContext, **settings: object) -> GraspStation:
@@ -104,34 +128,37 @@ class GraspStation:
 
     @property
     def time_s(self) -> float:
-        return self.scene.time_s
+        """Session time of the physics."""
+        return self.scene.time_s - self._t0_s
 
     def advance(self, now_s: float) -> None:
         """Step the physics to ``now_s`` (whole steps), sensing after each step."""
-        dt = self.scene.dt_s
-        while self.scene.data.time < now_s - dt / 2:
-            self._step()
+        dt, end = self.scene.dt_s, self._t0_s + now_s - self.scene.dt_s / 2
+        while self.scene.data.time < end:
+            self._step(dt)
 
-    def _step(self) -> None:
+    def _step(self, dt: float) -> None:
         sc, d = self.scene, self.scene.data
         if self.intended_aperture is not None:
-            self.device.intend_aperture(self.intended_aperture(float(d.time)))
+            self.device.intend_aperture(self.intended_aperture(float(d.time) - self._t0_s))
         self._drive_n += (self.effort_n - self._drive_n) * (sc.dt_s / GRIPPER_DRIVE_TAU_S)
         d.ctrl[sc.act_gripper] = self._drive_n
         t_before = float(d.time)
         sc.step(1)
         if d.time < t_before:  # MuJoCo reset an unstable simulation (its bad-qacc/qvel guard)
             self.physics_problem = self.physics_problem or "MuJoCo reset an unstable simulation"
-            d.time = t_before + sc.dt_s  # keep the session clock; the state is no longer valid
+            d.time = t_before + dt  # keep the session clock; the state is no longer valid
         sc.update_cup_plasticity()
         self._steps += 1
         if self._steps % GUARD_EVERY_STEPS == 0 and self.physics_problem is None:
             self.physics_problem = sc.physics_problem()
-        self._sense(float(d.time))
+        self._sense(float(d.time) - self._t0_s)
 
     def _sense(self, t_s: float) -> None:
         sc, sd = self.scene, self.scene.data.sensordata
-        frame = self.pressure.sample(t_s, sd[sc.sensors.pads])
+        # the arrays' 24.4 Hz schedule runs on the scene's clock (an owner may have sampled
+        # before session time 0); frames are stamped on the session clock
+        frame = self.pressure.sample(t_s + self._t0_s, sd[sc.sensors.pads])
         if frame is not None:
             self.frame, self.stamp_s = frame, t_s
         self._contact_transients()

@@ -137,7 +137,7 @@ class _MimicOperator:
         self.hand = np.vstack((self.hand, track.hand_xy_m))
 
 
-class SimRobotArm(RobotArm):
+class SimRobotArm(RobotArm[JointCommand, ArmState]):
     """The planar PR2 arm under its joint PD (3.2.1).
 
     ``engine="mujoco"`` (default): the MuJoCo twin of :mod:`teleoplab.sim.planar_arm` (PR2

@@ -1,0 +1,113 @@
+"""``cartesian`` robot: the pick-and-place scene's robot hand on its 3-DOF Cartesian base (§5.2).
+
+The chapter 5 robot hand (the PR2 gripper) rides on three slide joints whose position servos
+are the Cartesian controller: the runtime commands a hand position in the table frame (x
+forward, y left, z up, m) and the servos' stiffness, the hand's mass and whatever it touches
+decide where it goes (MuJoCo; :mod:`teleoplab.sim.mjcf`). It shares the session's grasp
+station (:mod:`.grasp_station`) with the ``sim`` gripper and device, so one ``mj_step`` per
+millisecond moves hand, jaws, object and the operator's device together.
+
+:class:`CartesianController` is the efferent chain's arm controller for it (the command is the
+safety-filtered target itself, clamped to the servos' range), and :class:`TableMapping` the
+motion mapping of a person who already works in the table frame (the simulated grasping
+operator of :mod:`teleoplab.operator.grasping`): the identity, checked.
+"""
+
+from __future__ import annotations
+
+import math
+
+from teleoplab.errors import ConfigError
+from teleoplab.runtime.backends.grasp_station import GraspStation
+from teleoplab.runtime.devices import CartesianCommand, CartesianState, RobotArm
+from teleoplab.runtime.registry import BackendContext
+
+Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
+
+
+class SimCartesianArm(RobotArm[CartesianCommand, CartesianState]):
+    """The scene's hand under its Cartesian position servos; targets are clipped to their
+    control range. Reads the measured hand position (``valid`` False once the physics guard
+    trips)."""
+
+    dims = 3
+
+    def __init__(self, context: BackendContext, *, object_name: str = "block") -> None:
+        super().__init__()
+        self.station = GraspStation.shared(context, object_name=object_name)
+        sc = self.station.scene
+        self._ctrl = sc.data.ctrl
+        self._act = list(sc.act_hand)
+        self._vel = [int(v) for v in sc.vadr_hand]
+        lo_hi = sc.model.actuator_ctrlrange[self._act]
+        self.workspace: Box = tuple((float(lo), float(hi)) for lo, hi in lo_hi)  # type: ignore[assignment]
+        self.station.hand_speed = self.hand_speed_m_s  # the accelerometer's arm-motion noise
+
+    def controller(self) -> CartesianController:
+        return CartesianController(self.workspace)
+
+    def hand_speed_m_s(self) -> float:
+        """The same measure as the pick-and-place world's: the sum of the axis speeds."""
+        qv = self.station.scene.data.qvel
+        return sum(abs(float(qv[i])) for i in self._vel)
+
+    def advance(self, now_s: float) -> None:
+        self.station.advance(now_s)
+
+    def read(self, now_s: float) -> CartesianState:
+        x, y, z = (float(v) for v in self.station.scene.hand_pos_m())
+        return CartesianState(now_s, x, y, z, self.station.physics_problem is None)
+
+    def command(self, cmd: CartesianCommand, now_s: float) -> CartesianCommand:
+        self._require_connected()
+        (x0, x1), (y0, y1), (z0, z1) = self.workspace
+        sent = CartesianCommand(
+            min(max(cmd.x_m, x0), x1), min(max(cmd.y_m, y0), y1), min(max(cmd.z_m, z0), z1)
+        )
+        ctrl, a = self._ctrl, self._act
+        ctrl[a[0]], ctrl[a[1]], ctrl[a[2]] = sent.x_m, sent.y_m, sent.z_m
+        return sent
+
+    def _close(self) -> None:
+        pass  # the servos hold the last target: the hand stays where it is
+
+
+class CartesianController:
+    """Hand target -> servo target for a Cartesian arm whose reachable set is the box
+    ``workspace`` ((lo, hi) per axis, m): the supervisor clamps to it, the command is the
+    target."""
+
+    dims = 3
+
+    def __init__(self, workspace: Box) -> None:
+        for lo, hi in workspace:
+            if not lo < hi:
+                raise ConfigError(
+                    f"workspace ranges must be (lo, hi) with lo < hi, got {workspace}"
+                )
+        self.workspace = workspace
+
+    def clamp(self, x_m: float, y_m: float, z_m: float) -> tuple[float, float, float]:
+        (x0, x1), (y0, y1), (z0, z1) = self.workspace
+        return (min(max(x_m, x0), x1), min(max(y_m, y0), y1), min(max(z_m, z0), z1))
+
+    def step(self, x_m: float, y_m: float, z_m: float) -> CartesianCommand:
+        return CartesianCommand(x_m, y_m, z_m)
+
+
+class TableMapping:
+    """The identity from a table-frame hand to a table-frame robot hand (a person who moves
+    the robot's hand directly, as the simulated grasping operator does)."""
+
+    dims = 3
+
+    def transform_point(self, x_m: float, y_m: float, z_m: float) -> tuple[float, float, float]:
+        if not (math.isfinite(x_m) and math.isfinite(y_m) and math.isfinite(z_m)):
+            return (math.nan, math.nan, math.nan)  # the supervisor rejects it
+        return (x_m, y_m, z_m)
+
+    def to_dict(self) -> dict[str, str]:
+        return {"model": "identity", "frame": "table"}
+
+
+__all__ = ["CartesianController", "SimCartesianArm", "TableMapping"]

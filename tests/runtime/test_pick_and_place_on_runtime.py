@@ -1,0 +1,77 @@
+"""Pick-and-place on the runtime: a trial run through run_session is scored by the study's own
+analysis, and matches the same person doing the trial in the study's loop."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from teleoplab.analysis.pick_and_place import _trial_metrics, trial_table
+from teleoplab.haptics import HapticModes
+from teleoplab.io.sessionlog import read_session
+from teleoplab.operator.grasp_traits import draw_grasp_traits
+from teleoplab.operator.grasping import GraspMemory
+from teleoplab.protocols.pick_and_place_trial import GRIPPER_FIELDS, TrialSpec, run_trial
+from teleoplab.protocols.pick_and_place_world import PickPlaceWorld
+from teleoplab.protocols.runtime_pick_and_place import RuntimeTrials, run_pick_and_place_session
+
+GRIP_ONLY = HapticModes(grip=True, contact=False, vibration=False)
+COMPARED = ("closing_speed_m_s", "peak_grip_force_n", "average_grip_force_n")
+TRIAL_S = 5.0  # reach, grasp and lift, then the trial is cut short (keeps the test fast)
+
+
+@pytest.fixture(scope="module")
+def runtime_log(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("pp") / "runtime.mcap"
+    spec = RuntimeTrials(modes=GRIP_ONLY, trials=1, max_trial_s=TRIAL_S, seed=0)
+    result, protocol = run_pick_and_place_session(spec, path)
+    assert protocol.done and result.ticks < 6_000  # the protocol ended the run itself
+    return path
+
+
+def _study_trial(seed: int) -> dict[str, float]:
+    """The same person (traits and world from the same seed) in the study's own loop."""
+    rng = np.random.default_rng(seed)
+    traits = draw_grasp_traits(rng)
+    world = PickPlaceWorld(
+        "block",
+        seed=int(rng.integers(1 << 30)),
+        finger_stiffness_n_per_m=traits.finger_stiffness_n_per_m,
+        finger_damping_ns_per_m=traits.finger_damping_ns_per_m,
+    )
+    world.start_block(GRIP_ONLY, "white")
+    trial = TrialSpec(0, "white", "blue", GRIP_ONLY, TRIAL_S)
+    rec = run_trial(world, traits, rng, trial, GraspMemory())
+    g = {"t": rec.gripper[:, 0], **{f: rec.gripper[:, i + 1] for i, f in enumerate(GRIPPER_FIELDS)}}
+    return _trial_metrics(g, rec.platform[:, 0], rec.platform[:, 1:], "white", "blue", False)
+
+
+def test_the_runtime_session_is_scored_by_the_studys_analysis(runtime_log: Path):
+    s = read_session(runtime_log)
+    assert s.complete and s.metadata["protocol"] == "pick_and_place"
+    gripper, platform = s.streams["gripper"], s.streams["platform"]
+    assert np.median(np.diff(gripper.t_s)) == pytest.approx(0.01)
+    assert np.median(np.diff(platform.t_s)) == pytest.approx(0.001)
+    assert s.streams["robot_command"].fields[:3] == ("x_m", "y_m", "z_m")
+    table = trial_table(s)
+    assert len(table) == 1
+    row = table.iloc[0]
+    assert row["condition"] == "G" and not row["physics_unstable"] and row["to"] == "blue"
+    lifted = s.streams["gripper"].column("object_lift_m").max()
+    assert lifted > 0.02  # the block left the white target in the robot's hand
+    for metric in (*COMPARED, "trial_time_s"):
+        assert np.isfinite(row[metric]) and row[metric] > 0, metric
+    # the robot's hand lifted the block and followed the supervisor's commands
+    state = s.streams["robot_command"].column("state")
+    assert (state == 0).all()  # running throughout: no dropout, no rejected sample
+
+
+def test_the_runtime_trial_matches_the_study_loops(runtime_log: Path):
+    """Not bit-identical (the safety supervisor rate-limits the hand; the person perceives at
+    the tick's start), but the same trial: every compared metric within 10 %."""
+    runtime = trial_table(read_session(runtime_log)).iloc[0]
+    study = _study_trial(seed=0)
+    for metric in COMPARED:
+        assert runtime[metric] == pytest.approx(study[metric], rel=0.10), metric
