@@ -192,6 +192,9 @@ class SafetySupervisor:
         return clamped
 
     def _move_toward(self, target: Point, dt: float) -> None:
+        if self.dims == 2:  # the planar arm's 1 kHz path, unrolled: half the time of the loop
+            self._move_toward_2d(target, dt)
+            return
         cmd = self.cmd
         d = tuple(t - c for t, c in zip(target, cmd, strict=True))
         dist = math.hypot(*d)
@@ -200,6 +203,16 @@ class SafetySupervisor:
             d = tuple(di * reach / dist for di in d)
         self.cmd = tuple(c + di for c, di in zip(cmd, d, strict=True))
         self.velocity = tuple(di / dt for di in d) if dt > 0 else self._zero()
+
+    def _move_toward_2d(self, target: Point, dt: float) -> None:
+        (tx, ty), (cx, cy) = target, self.cmd
+        dx, dy = tx - cx, ty - cy
+        dist = math.hypot(dx, dy)
+        reach = min(self.limits.max_speed_m_s * dt, self.limits.max_step_m)
+        if dist > reach:
+            dx, dy = dx * reach / dist, dy * reach / dist
+        self.cmd = (cx + dx, cy + dy)
+        self.velocity = (dx / dt, dy / dt) if dt > 0 else (0.0, 0.0)
 
     def _ramp(self, now_s: float, dt: float) -> None:
         """Speed falls linearly from its value at the timeout to zero over ``stop_ramp_s``."""
