@@ -26,15 +26,10 @@ import numpy as np
 
 from teleoplab.errors import ConfigError
 from teleoplab.runtime.registry import BackendContext
+from teleoplab.sim import NOT_TOUCHING, drive_lag_step, start_contact_transients
 
-#: The PR2 gripper's drive cannot deliver a 1 ms effort step; a first-order lag of this time
-#: constant is its bandwidth (the value of ``protocols.pick_and_place_world``, which the runtime
-#: may not import: runtime sits below protocols).
-GRIPPER_DRIVE_TAU_S = 0.015
 #: How often the physics guard (NaN, blow-up, deep penetration) looks at the state.
 GUARD_EVERY_STEPS = 10
-_SIDEWAYS = np.array([0.0, 1.0, 0.0])
-_UP = np.array([0.0, 0.0, 1.0])
 _SHARED_KEY = "sim_grasp_station"
 
 
@@ -88,7 +83,7 @@ class GraspStation:
         self.frame = self.pressure.frame.copy()
         self.stamp_s = 0.0
         self.packet = np.zeros((3, 3))
-        self._touching = (False, False, False)  # left pad, right pad, object base
+        self._touching = NOT_TOUCHING  # left pad, right pad, object base
 
     @classmethod
     def around(
@@ -141,7 +136,7 @@ class GraspStation:
         sc, d = self.scene, self.scene.data
         if self.intended_aperture is not None:
             self.device.intend_aperture(self.intended_aperture(float(d.time) - self._t0_s))
-        self._drive_n += (self.effort_n - self._drive_n) * (sc.dt_s / GRIPPER_DRIVE_TAU_S)
+        self._drive_n = drive_lag_step(self._drive_n, self.effort_n, dt)  # the drive's bandwidth
         d.ctrl[sc.act_gripper] = self._drive_n
         t_before = float(d.time)
         sc.step(1)
@@ -166,30 +161,12 @@ class GraspStation:
         self.packet = self.wrist.packet(sd[sc.sensors.wrist], rate, self.hand_speed())
 
     def _contact_transients(self) -> None:
-        """An accelerometer transient at each contact onset, its amplitude growing with the
-        impact speed (Okamura, Cutkosky & Dennerlein 2001): a pad touching the object (the
-        jaws' closing speed), or the held object touching down (its vertical speed). The same
-        rule as the pick-and-place world's (``protocols.pick_and_place_world``)."""
-        sc, sd = self.scene, self.scene.data.sensordata
-        pads = sd[sc.sensors.pads]
-        # Python bools: three flags per physics step cost less than numpy arrays of them
-        now = (bool(pads[:22].any()), bool(pads[22:].any()), bool(sd[sc.sensors.object_base] > 0))
-        was = self._touching
-        onset = (now[0] and not was[0], now[1] and not was[1], now[2] and not was[2])
-        self._touching = now
-        if not (onset[0] or onset[1] or onset[2]):
-            return
-        if onset[0] or onset[1]:
-            self._impact(abs(float(sd[sc.sensors.aperture_rate])) / 2, _SIDEWAYS)
-        if onset[2] and min(sc.finger_forces_n()) > 0.3:  # set down while held
-            self._impact(float(sc.object_velocity()[2]), _UP)
-
-    def _impact(self, speed_m_s: float, direction: np.ndarray) -> None:
-        coupling = self.scene.object.transient_coupling
-        self.wrist.impact(speed_m_s, direction, coupling)
-        amplitude = self.wrist.transient.gain_m_s2_per_m_s * abs(speed_m_s) * coupling
-        self.impacts += 1
-        self.last_impact = (self.time_s, amplitude)
+        """An accelerometer transient at each contact onset: the rule every simulated wrist
+        uses (:func:`teleoplab.sim.start_contact_transients`, Okamura et al. 2001)."""
+        self._touching, started = start_contact_transients(self.scene, self.wrist, self._touching)
+        for amplitude in started:
+            self.impacts += 1
+            self.last_impact = (self.time_s, amplitude)
 
     # -- readings --------------------------------------------------------------------------
     def aperture_m(self) -> float:
@@ -203,4 +180,4 @@ class GraspStation:
         return float(self.scene.data.actuator_force[self.scene.act_gripper])
 
 
-__all__ = ["GRIPPER_DRIVE_TAU_S", "GraspStation"]
+__all__ = ["GraspStation"]
