@@ -59,6 +59,7 @@ class Client:
     outbox: deque[str] = field(default_factory=deque)
     state: str | None = None
     wake: asyncio.Event = field(default_factory=asyncio.Event)
+    closing: tuple[int, bytes] | None = None  # close after what is queued has been sent
 
     def queue(self, text: str) -> None:
         self.outbox.append(text)
@@ -66,6 +67,10 @@ class Client:
 
     def set_state(self, text: str) -> None:
         self.state = text
+        self.wake.set()
+
+    def close_after_sending(self, code: int, reason: bytes) -> None:
+        self.closing = (code, reason)
         self.wake.set()
 
 
@@ -164,13 +169,17 @@ class ConsoleHub:
                 if client.state is not None:
                     text, client.state = client.state, None
                     await ws.send_str(text)
+                if client.closing is not None:
+                    await ws.close(code=client.closing[0], message=client.closing[1])
         except (ConnectionError, RuntimeError):
             pass  # the socket closed under us; serve() cleans up
 
     async def _receive(self, client: Client, text: str) -> None:
+        if client.closing is not None:
+            return
         verdict = client.limiter.admit(time.monotonic())
         if verdict == "flood":
-            await client.ws.close(code=CLOSE_POLICY, message=b"rate limit")
+            client.close_after_sending(CLOSE_POLICY, b"rate limit")
             return
         if verdict != "ok":
             if verdict == "limited":

@@ -54,8 +54,11 @@ def error_message(code: str, message: str) -> dict[str, Any]:
 
 def parse_message(text: str | bytes) -> dict[str, Any]:
     """Decode and validate one client frame; returns the message (a dict with ``type``)."""
-    if len(text) > MAX_MESSAGE_BYTES:
-        raise MessageError("too_large", f"message of {len(text)} bytes > {MAX_MESSAGE_BYTES}")
+    size = len(text)
+    if isinstance(text, str) and 4 * size > MAX_MESSAGE_BYTES:  # UTF-8: up to 4 bytes a char
+        size = len(text.encode("utf-8", "surrogatepass"))
+    if size > MAX_MESSAGE_BYTES:
+        raise MessageError("too_large", f"message of {size} bytes > {MAX_MESSAGE_BYTES}")
     try:
         msg = json.loads(text)
     except (ValueError, UnicodeDecodeError) as exc:

@@ -241,20 +241,20 @@ class ActivityRunner:
     def _check_end(self, runtime: Any, t_s: float, activity: Activity) -> None:
         if self._lost_flag and self._lost_at_s is None:
             self._lost_at_s = t_s
+        log = runtime.recorder.log
         if self._lost_at_s is not None:
             state = runtime.safety.state
-            if state in SAFE_STATES or t_s - self._lost_at_s >= self.lost_grace_s:
-                runtime.recorder.log.event(
-                    t_s,
-                    "client_lost",
-                    {"lost_at_s": self._lost_at_s, "safety_state": state.name},
-                )
-                runtime.stop()
+            if not (state in SAFE_STATES or t_s - self._lost_at_s >= self.lost_grace_s):
+                return
+            log.event(
+                t_s, "client_lost", {"lost_at_s": self._lost_at_s, "safety_state": state.name}
+            )
         elif self._stop_reason is not None:
-            runtime.recorder.log.event(t_s, "stop", {"reason": self._stop_reason})
-            runtime.stop()
-        elif activity.done():
-            runtime.stop()
+            log.event(t_s, "stop", {"reason": self._stop_reason})
+        elif not activity.done():
+            return
+        self.send(self.state_message(runtime, t_s, activity))  # the state it ended in
+        runtime.stop()
 
     def state_message(self, runtime: Any, t_s: float, activity: Activity) -> dict[str, Any]:
         arm = runtime.arm.arm

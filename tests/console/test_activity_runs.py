@@ -1,0 +1,201 @@
+"""Activities on the real runtime behind a real server: the robot follows the pointer under
+the chosen mapping, ``ack_seq`` acknowledges, and every way a run ends leaves a complete log
+(stop, a failing activity, and the driver vanishing mid-run, which the runtime's dropout path
+must turn into a held, then stopped, robot)."""
+
+from __future__ import annotations
+
+import asyncio
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from wsclient import connect, pointer, running_console
+
+from teleoplab.console.activities.free import FreeActivity
+from teleoplab.console.pointer import PointerPad
+from teleoplab.io.sessionlog import read_session
+from teleoplab.mapping import population_mapping
+from teleoplab.mapping.serialization import mapping_to_dict
+
+CANVAS = (700, 600)
+PAD = PointerPad()
+
+
+def run(coro):
+    return asyncio.run(coro)
+
+
+async def start_free(client, **options):
+    await client.send({"type": "start", "activity": "free", "options": options})
+    return await client.wait_for(
+        lambda m: m["type"] == "state" and m["activity"] == "free", timeout_s=10
+    )
+
+
+async def drive(client, path_px, seq0=1, period_s=0.008):
+    """Send one pointer message per point, like a page at ~120 Hz; returns the last seq."""
+    seq = seq0
+    for x, y in path_px:
+        await client.send(pointer(seq, x, y, CANVAS))
+        seq += 1
+        await asyncio.sleep(period_s)
+    return seq - 1
+
+
+async def keep_alive(client, duration_s, period_s=0.05):
+    end = time.monotonic() + duration_s
+    while time.monotonic() < end:
+        await client.send({"type": "ping", "t_ms": time.time() * 1e3})
+        await asyncio.sleep(period_s)
+
+
+def _ended(client, timeout_s=10):
+    return client.wait_for(lambda m: m["type"] == "activity_ended", timeout_s=timeout_s)
+
+
+def _log(tmp_path, ended):
+    path = tmp_path / ended["log_url"].removeprefix("/files/")
+    session = read_session(path)
+    assert session.complete
+    return session
+
+
+def test_the_robot_follows_the_pointer_under_the_chosen_mapping(tmp_path: Path):
+    mapping = population_mapping()
+    a_px, b_px = (300.0, 330.0), (420.0, 260.0)
+    path = [
+        (a_px[0] + (b_px[0] - a_px[0]) * s, a_px[1] + (b_px[1] - a_px[1]) * s)
+        for s in np.linspace(0, 1, 40)
+    ]
+
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as client:
+            await client.hello("driver")
+            first = await start_free(client, mapping=mapping_to_dict(mapping), duration_s=20)
+            last_seq = await drive(client, path)
+            acked = await client.wait_for(
+                lambda m: m["type"] == "state" and m["ack_seq"] == last_seq
+            )
+            await keep_alive(client, 0.5)  # held still: the robot settles on the target
+            settled = client.of_type("state")[-1]
+            await client.send({"type": "stop"})
+            ended = await _ended(client)
+            return first, acked, settled, ended, client.of_type("state")
+
+    first, acked, settled, ended, states = run(scenario())
+    hand_m = PAD.to_m(*b_px, CANVAS)
+    assert acked["hand_m"] == pytest.approx(hand_m)
+    goal = mapping.transform_point(*hand_m)
+    assert math.dist(settled["robot"]["command_m"], goal) < 1e-6
+    assert math.dist(settled["robot"]["joints_m"][2], goal) < 0.01  # the MuJoCo arm got there
+    assert math.dist(first["robot"]["command_m"], goal) > 0.1  # it did move to get there
+    assert settled["safety"]["state"] == "RUNNING" and not settled["safety"]["dropout"]
+    acks = [s["ack_seq"] for s in states]
+    assert acks == sorted(acks) and acks[-1] == len(path)
+    assert ended["reason"] == "operator" and ended["activity"] == "free"
+    session = _log(tmp_path, ended)
+    assert session.metadata["protocol"] == "console.free"
+    kinds = [k for _, k, _ in session.events]
+    assert "stop" in kinds and "dropout_hold" not in kinds
+    hand = session.streams["hand"]
+    assert hand.values[-1, :2] == pytest.approx(hand_m)
+    # held still for 0.5 s: the tracker kept measuring at ~120 Hz
+    held = hand.t_s[hand.t_s > hand.t_s[-1] - 0.4]
+    assert 0.8 * 48 <= len(held) <= 1.2 * 48
+
+
+def test_a_vanished_driver_leaves_the_robot_held_then_stopped_and_the_log_complete(tmp_path):
+    path = [(300.0 + 3 * k, 300.0) for k in range(30)]  # moving when the driver vanishes
+
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as viewer:
+            await viewer.hello("viewer")
+            async with connect(con) as driver:
+                await driver.hello("driver")
+                await start_free(driver, duration_s=20)
+                await drive(driver, path)
+                await driver.ws.close()  # the tab is gone, mid-reach
+            ended = await _ended(viewer)
+            return viewer, ended
+
+    viewer, ended = run(scenario())
+    assert ended["reason"] == "client_lost"
+    seen = [s["safety"]["state"] for s in viewer.of_type("state")]
+    assert seen.index("HOLD") < seen.index("STOPPING") < seen.index("STOPPED")
+    session = _log(tmp_path, ended)
+    events = {k: t for t, k, _ in session.events}
+    assert events["dropout_hold"] < events["dropout_stop"] < events["stopped"]
+    assert events["stopped"] <= events["client_lost"]
+    last_sample_s = session.streams["hand"].t_s[-1]
+    assert events["dropout_stop"] - last_sample_s == pytest.approx(0.100, abs=0.01)
+    cmd = session.streams["robot_command"]
+    after = cmd.values[cmd.t_s >= events["stopped"], :2]
+    assert np.ptp(after, axis=0).max() < 1e-12  # stopped means still
+
+
+def test_a_held_pointer_with_a_live_page_never_drops_out(tmp_path: Path):
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as client:
+            await client.hello("driver")
+            await start_free(client, duration_s=20)
+            await drive(client, [(350.0, 300.0)])
+            await keep_alive(client, 0.4)
+            await client.send({"type": "stop"})
+            return await _ended(client)
+
+    ended = run(scenario())
+    kinds = [k for _, k, _ in _log(tmp_path, ended).events]
+    assert "dropout_hold" not in kinds and "dropout_stop" not in kinds
+
+
+def test_estop_clutch_and_the_running_guard(tmp_path: Path):
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as client:
+            await client.hello("driver")
+            await start_free(client, duration_s=20)
+            await client.send({"type": "start", "activity": "free"})
+            busy = await client.wait_for(lambda m: m["type"] == "error")
+            await client.send({"type": "clutch", "engaged": True})
+            await drive(client, [(350.0, 300.0)] * 3)
+            clutched = await client.wait_for(
+                lambda m: m["type"] == "state" and m["safety"]["clutch"]
+            )
+            await client.send({"type": "estop"})
+            estopped = await client.wait_for(
+                lambda m: m["type"] == "state" and m["safety"]["estop"]
+            )
+            await client.send({"type": "stop"})
+            return busy, clutched, estopped, await _ended(client)
+
+    busy, clutched, estopped, ended = run(scenario())
+    assert busy["code"] == "bad_state"
+    assert clutched["safety"]["state"] == "CLUTCHED" and estopped["safety"]["state"] == "ESTOP"
+    inputs = [d["input"] for _, k, d in _log(tmp_path, ended).events if k == "input"]
+    assert inputs == ["clutch", "estop"]
+
+
+def test_a_failing_activity_is_reported_and_its_log_closed(tmp_path: Path, monkeypatch):
+    def boom(self, runtime, t_s):
+        if t_s > 0.05:
+            raise RuntimeError("activity bug")
+
+    monkeypatch.setattr(FreeActivity, "on_tick", boom)
+
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as client:
+            await client.hello("driver")
+            await client.send({"type": "start", "activity": "free"})
+            error = await client.wait_for(lambda m: m["type"] == "error", timeout_s=10)
+            ended = await _ended(client)
+            await client.send({"type": "start", "activity": "free", "options": {"mapping": "x"}})
+            bad = await client.wait_for(lambda m: m.get("code") == "bad_message")
+            return error, ended, bad
+
+    error, ended, bad = run(scenario())
+    assert error["code"] == "activity_failed" and "activity bug" in error["message"]
+    assert ended["reason"] == "failed"
+    assert _log(tmp_path, ended).streams["robot_command"].t_s[-1] >= 0.05
+    assert "population" in bad["message"]

@@ -1,0 +1,118 @@
+"""The WebSocket protocol on a real server: hello/welcome, ping/pong, the single driver, errors."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+from pathlib import Path
+
+import aiohttp
+from wsclient import connect, pointer, running_console
+
+from teleoplab.console.messages import MAX_MESSAGE_BYTES
+
+
+def run(coro):
+    return asyncio.run(coro)
+
+
+def test_welcome_describes_the_scene_and_pong_echoes(tmp_path: Path):
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as client:
+            welcome = await client.hello("driver")
+            assert welcome["role"] == "driver" and "free" in welcome["activities"]
+            assert welcome["mappings"] == ["population"] and welcome["running"] is None
+            scene = welcome["scene"]
+            assert scene["frame"] == "shoulder" and scene["arm_links_m"] == [0.5, 0.501]
+            assert len(scene["view_m"]) == 4 and scene["pad"]["region_m"]
+            assert len(scene["workspace_m"]) > 10
+            await client.send({"type": "ping", "t_ms": 1234.5})
+            pong = await client.wait_for(lambda m: m["type"] == "pong")
+            assert pong["t_ms"] == 1234.5 and pong["server_s"] > 1.6e9
+
+    run(scenario())
+
+
+def test_a_second_driver_is_busy_and_views(tmp_path: Path):
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as first:
+            await first.hello("driver")
+            async with connect(con) as second:
+                welcome = await second.hello("driver")
+                assert welcome["role"] == "viewer"
+                assert second.of_type("error")[0]["code"] == "busy"
+                for msg in (
+                    pointer(1, 10, 10),
+                    {"type": "start", "activity": "free"},
+                    {"type": "estop"},
+                    {"type": "clutch", "engaged": True},
+                ):
+                    await second.send(msg)
+                errors = await _errors(second, 5)
+                assert [e["code"] for e in errors[1:]] == ["not_driver"] * 4
+            await first.close()
+            async with connect(con) as third:  # the driver left: the next one drives
+                assert (await third.hello("driver"))["role"] == "driver"
+
+    run(scenario())
+
+
+async def _errors(client, n):
+    await client.wait_for(lambda m: len(client.of_type("error")) >= n, timeout_s=3)
+    return client.of_type("error")
+
+
+def test_bad_frames_get_error_codes_and_the_socket_stays_open(tmp_path: Path):
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as client:
+            await client.send(pointer(1, 10, 10))  # before hello
+            await client.hello("driver")
+            await client.send({"type": "hello", "role": "driver"})  # twice
+            await client.ws.send_str("{not json")
+            await client.ws.send_str(json.dumps({"type": "aperture", "seq": 1, "value": 3}))
+            await client.ws.send_str(" " * (MAX_MESSAGE_BYTES + 10))
+            await client.ws.send_bytes(b"\x00\x01")
+            await client.send({"type": "stop"})  # nothing runs
+            await client.send({"type": "start", "activity": "free", "options": {"speed": 2}})
+            codes = [e["code"] for e in await _errors(client, 8)]
+            assert codes == [
+                "bad_state",
+                "bad_state",
+                "bad_message",
+                "bad_message",
+                "too_large",
+                "bad_message",
+                "bad_state",
+                "bad_message",
+            ]
+            assert "speed" in client.of_type("error")[-1]["message"]
+            await client.send({"type": "ping", "t_ms": 1.0})
+            await client.wait_for(lambda m: m["type"] == "pong")
+
+    run(scenario())
+
+
+def test_a_flooding_client_is_told_then_disconnected(tmp_path: Path):
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as client:
+            await client.hello("viewer")
+            text = json.dumps({"type": "ping", "t_ms": 1.0})
+            for _ in range(1100):
+                await client.ws.send_str(text)
+            await asyncio.wait_for(client.closed.wait(), 5)
+            assert client.ws.close_code == 1008
+            assert [e["code"] for e in client.of_type("error")] == ["rate_limited"]
+            assert len(client.of_type("pong")) <= 500
+
+    run(scenario())
+
+
+def test_a_huge_frame_closes_the_socket(tmp_path: Path):
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as client:
+            await client.hello("viewer")
+            await client.ws.send_str("x" * (1024 * 1024))
+            await asyncio.wait_for(client.closed.wait(), 5)
+            assert client.ws.close_code == aiohttp.WSCloseCode.MESSAGE_TOO_BIG
+
+    run(scenario())
