@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 from typing import Annotated
 
@@ -78,8 +79,9 @@ async def _serve(
     console = await start_console(hub, host=host, port=port, token=token)
     if console.security.token is not None and token is None:
         typer.echo(f"token: {console.security.token}")
-    typer.echo(f"teleoplab console at {console.url}", err=False)
+    typer.echo(f"teleoplab console at {console.url}")
     typer.echo(f"session logs in {hub.session_dir}")
+    sys.stdout.flush()  # whoever started us (a script, a test) waits for the address
     if open_browser:
         import webbrowser
 
