@@ -98,7 +98,8 @@ def test_a_held_pointer_repeats_at_rate_while_the_driver_is_heard():
     first = tr.read(0.0)
     ticks = [k * 1e-3 for k in range(1, 70)]
     repeats = [t for t in ticks if tr.read(t) is not None]
-    assert repeats == pytest.approx([0.009, 0.018, 0.027, 0.036, 0.045, 0.054, 0.063])
+    # on the 120 Hz grid (8.33 ms), each at the first 1 ms tick at or after it
+    assert repeats == pytest.approx([0.009, 0.017, 0.025, 0.034, 0.042, 0.050, 0.059, 0.067])
     assert tr.read(0.080) is None  # 80 ms after the last message: silence, no repeat
     feed.heartbeat(now_perf_s=0.081)  # a ping: the driver is still there
     held = tr.read(0.082)

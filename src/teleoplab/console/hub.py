@@ -120,6 +120,7 @@ class ConsoleHub:
             self.last_screen = text
         elif kind == "activity_ended":
             self.last_screen = None
+            self.runner.mark_ended()
             msg["log_url"] = self._url_of(Path(msg.pop("log")))
             text = json.dumps(msg, separators=(",", ":"), allow_nan=False)
         self.broadcast_text(text)

@@ -159,7 +159,7 @@ class PointerTracker(HandTracker):
         self.hold_s = float(hold_s)
         self.consumed_seq = -1
         self._origin = 0.0
-        self._last_t_s = -math.inf
+        self._next_repeat_s = math.inf
 
     @property
     def received(self) -> int:
@@ -177,17 +177,21 @@ class PointerTracker(HandTracker):
         if sample is not None:
             self.consumed_seq = max(self.consumed_seq, sample.seq)
             t_s = min(sample.t_perf_s - self._origin, now_s)
-            self._last_t_s = now_s
+            self._next_repeat_s = now_s + 1.0 / self.rate_hz
             return HandSample(t_s, sample.x_m, sample.y_m, True)
         return self._repeat(now_s)
 
     def _repeat(self, now_s: float) -> HandSample | None:
         latest = self.feed.latest
-        if latest is None or now_s - self._last_t_s < 1.0 / self.rate_hz - 1e-9:
+        if latest is None or now_s < self._next_repeat_s - 1e-9:
             return None
         if now_s + self._origin - self.feed.last_message_perf_s > self.hold_s:
             return None
-        self._last_t_s = now_s
+        # on the rate's grid (ticks are 1 ms apart, so a repeat lands up to 1 ms late), unless
+        # the loop fell a whole period behind
+        period = 1.0 / self.rate_hz
+        late = now_s - self._next_repeat_s >= period
+        self._next_repeat_s = (now_s if late else self._next_repeat_s) + period
         return HandSample(now_s, latest.x_m, latest.y_m, True)
 
 

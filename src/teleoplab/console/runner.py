@@ -98,6 +98,7 @@ class ActivityRunner:
         self.last_log: Path | None = None
         self.last_error: str | None = None
         self._thread: threading.Thread | None = None
+        self._active = False
         self._lock = threading.Lock()
         self._reset_run()
 
@@ -115,13 +116,20 @@ class ActivityRunner:
     # -- server thread --------------------------------------------------------------------------
     @property
     def running(self) -> bool:
-        return self._thread is not None and self._thread.is_alive()
+        """From ``start`` until ``activity_ended`` was delivered (:meth:`mark_ended`), so a
+        client that reacts to ``activity_ended`` can always start the next one."""
+        return self._active
+
+    def mark_ended(self) -> None:
+        """Called by whoever delivers ``activity_ended`` (the hub, in the server thread)."""
+        self._active = False
 
     def start(self, activity: Activity, out_dir: Path) -> Path:
         """Start ``activity`` (its log in ``out_dir``); returns the log's path."""
         if self.running:
             raise RuntimeError("an activity is running")
         self._reset_run()
+        self._active = True
         self.activity = activity
         self.last_error = None
         log_path = activity.log_path(out_dir)
