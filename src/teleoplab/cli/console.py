@@ -36,6 +36,13 @@ def console(
             help="Saved mapping JSON the person may choose (repeatable; named by file stem)."
         ),
     ] = None,
+    rt_priority: Annotated[
+        int | None,
+        typer.Option(
+            help="Run the server and its 1 kHz loop under SCHED_FIFO at this priority (Linux, "
+            "root or CAP_SYS_NICE): on a busy machine they otherwise wait behind other work."
+        ),
+    ] = None,
     open_browser: Annotated[
         bool, typer.Option("--open/--no-open", help="Open the address in the default browser.")
     ] = False,
@@ -58,8 +65,10 @@ def console(
         raise fail("--token must be at least 8 characters")
     if is_loopback(host) and token is not None:
         typer.echo("note: --token is not needed on the loopback; it is checked anyway")
+    if rt_priority:
+        _realtime(rt_priority)
     try:
-        asyncio.run(_serve(host, port, out, token, mapping or [], open_browser))
+        asyncio.run(_serve(host, port, out, token, mapping or [], open_browser, rt_priority))
     except KeyboardInterrupt:
         typer.echo("console stopped")
     except OSError as exc:
@@ -67,7 +76,13 @@ def console(
 
 
 async def _serve(
-    host: str, port: int, out: Path, token: str | None, mappings: list[Path], open_browser: bool
+    host: str,
+    port: int,
+    out: Path,
+    token: str | None,
+    mappings: list[Path],
+    open_browser: bool,
+    rt_priority: int | None,
 ) -> None:
     from teleoplab.console.hub import ConsoleHub
     from teleoplab.console.server import serve_forever, start_console
@@ -75,7 +90,7 @@ async def _serve(
 
     loaded = {path.stem: load_mapping(path) for path in mappings}
     out.mkdir(parents=True, exist_ok=True)
-    hub = ConsoleHub(out, mappings=loaded)
+    hub = ConsoleHub(out, mappings=loaded, rt_priority=rt_priority)
     console = await start_console(hub, host=host, port=port, token=token)
     if console.security.token is not None and token is None:
         typer.echo(f"token: {console.security.token}")
@@ -87,6 +102,19 @@ async def _serve(
 
         webbrowser.open(console.url)
     await serve_forever(console)
+
+
+def _realtime(priority: int) -> None:
+    """The whole server under SCHED_FIFO: the page's samples pass through its asyncio thread
+    on their way to the loop, so on a busy machine it must not wait behind other processes
+    (the loop thread inherits the policy). Nothing in the server spins: both threads sleep
+    between events, and Linux caps real-time threads at 95 % of a core."""
+    import os
+
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except (AttributeError, OSError) as exc:
+        typer.echo(f"warning: real-time priority {priority} not granted ({exc}); running without")
 
 
 def register(parent: typer.Typer) -> None:

@@ -85,12 +85,15 @@ class ConsoleHub:
         pad: PointerPad | None = None,
         mappings: dict[str, Any] | None = None,
         lost_grace_s: float = 1.0,
+        rt_priority: int | None = None,
     ) -> None:
         self.session_id = session_id or time.strftime("console-%Y%m%d-%H%M%S")
         self.out_dir = Path(out_dir)
         self.session_dir = self.out_dir / self.session_id
         self.feed = PointerFeed(pad)
-        self.runner = ActivityRunner(self.feed, self.post, lost_grace_s=lost_grace_s)
+        self.runner = ActivityRunner(
+            self.feed, self.post, lost_grace_s=lost_grace_s, rt_priority=rt_priority
+        )
         self.mappings: dict[str, Any] = {"population": _population(), **(mappings or {})}
         self.clients: set[Client] = set()
         self.driver: Client | None = None

@@ -86,6 +86,7 @@ class ActivityRunner:
         state_rate_hz: float = 60.0,
         lost_grace_s: float = 1.0,
         spin_s: float = 0.0,
+        rt_priority: int | None = None,
     ) -> None:
         self.feed = feed
         self.send = send
@@ -94,6 +95,7 @@ class ActivityRunner:
         # Sleep to each deadline (50-100 us late) instead of spinning: spinning holds the GIL
         # the server thread needs, and pointer samples come only every ~8 ms anyway.
         self.spin_s = float(spin_s)
+        self.rt_priority = rt_priority  # SCHED_FIFO for the loop thread (Linux, root)
         self.activity: Activity | None = None
         self.last_log: Path | None = None
         self.last_error: str | None = None
@@ -208,7 +210,13 @@ class ActivityRunner:
         options = {k: dict(v) for k, v in config.options.items()}
         if config.tracker == "console":
             options["tracker"] = {**options.get("tracker", {}), "feed": self.feed}
-        return dataclasses.replace(config, clock="wall", spin_s=self.spin_s, options=options)
+        return dataclasses.replace(
+            config,
+            clock="wall",
+            spin_s=self.spin_s,
+            options=options,
+            rt_priority=self.rt_priority if self.rt_priority else config.rt_priority,
+        )
 
     def _on_tick(self, runtime: Any, t_s: float) -> None:
         activity = self.activity
