@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from teleoplab.console.activities.base import Activity
-from teleoplab.console.pointer import PointerFeed
+from teleoplab.console.pointer import PointerFeed, PointerTracker
 from teleoplab.runtime.devices import HandSample, HandTracker
 from teleoplab.runtime.safety import SafetyState
 from teleoplab.runtime.session import build_devices, run_session
@@ -148,8 +148,13 @@ class ActivityRunner:
         self._stop_reason = reason
 
     def driver_lost(self) -> None:
-        """The driver disconnected: let the dropout path stop the robot, then end."""
+        """The driver disconnected: with the pointer, the feed goes silent and the dropout
+        path stops the robot; with another tracker (LSL) the hand keeps streaming, so the
+        clutch holds the robot where it is. Then the run ends."""
         self.feed.forget()
+        tracker = self._tracker
+        if tracker is None or not isinstance(tracker.inner, PointerTracker):
+            self.runtime_input("clutch", True)
         self._lost_flag = True
 
     def event(self, kind: str, data: dict[str, Any]) -> None:

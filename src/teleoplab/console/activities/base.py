@@ -62,7 +62,13 @@ class Activity:
     """
 
     name: ClassVar[str] = ""
-    OPTIONS: ClassVar[tuple[str, ...]] = ("tracker", "lsl_stream", "mapping", "duration_s")
+    OPTIONS: ClassVar[tuple[str, ...]] = (
+        "tracker",
+        "lsl_stream",
+        "lsl_timeout_s",
+        "mapping",
+        "duration_s",
+    )
     MAX_DURATION_S: ClassVar[float] = 4 * 3600.0
 
     def __init__(self, options: dict[str, Any], context: ActivityContext) -> None:
@@ -81,7 +87,10 @@ class Activity:
         tracker = self.options.get("tracker", "console")
         options: dict[str, dict[str, Any]] = {"robot": {}}
         if tracker == "lsl":
-            options["tracker"] = {"name": str(self.options.get("lsl_stream", "teleoplab_hand"))}
+            options["tracker"] = {
+                "name": self.options.get("lsl_stream", "teleoplab_hand"),
+                "resolve_timeout_s": self._number("lsl_timeout_s", 5.0, 60.0),
+            }
         return SessionConfig(
             tracker=tracker,
             robot="sim",
@@ -148,14 +157,22 @@ class Activity:
         tracker = self.options.get("tracker", "console")
         if tracker not in TRACKERS:
             raise InputError(f"options.tracker must be one of {list(TRACKERS)}, got {tracker!r}")
+        stream = self.options.get("lsl_stream", "teleoplab_hand")
+        if not (isinstance(stream, str) and 0 < len(stream) <= 200):
+            raise InputError(f"options.lsl_stream must be a stream name, got {stream!r}")
         self.duration_s()
+        self._number("lsl_timeout_s", 5.0, 60.0)
 
     def duration_s(self) -> float:
-        value = self.options.get("duration_s", 3600.0)
+        """``options.duration_s``: the longest the run may last [s]."""
+        return self._number("duration_s", 3600.0, self.MAX_DURATION_S)
+
+    def _number(self, name: str, default: float, high: float) -> float:
+        value = self.options.get(name, default)
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise InputError(f"options.duration_s must be a number, got {value!r}")
-        if not 0 < value <= self.MAX_DURATION_S:
-            raise InputError(f"options.duration_s must be in (0, {self.MAX_DURATION_S}] s")
+            raise InputError(f"options.{name} must be a number, got {value!r}")
+        if not 0 < value <= high:
+            raise InputError(f"options.{name} must be in (0, {high}], got {value!r}")
         return float(value)
 
     def _resolve_mapping(self, spec: Any) -> Any:
