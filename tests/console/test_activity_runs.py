@@ -227,3 +227,26 @@ def test_a_failing_activity_is_reported_and_its_log_closed(tmp_path: Path, monke
     assert ended["reason"] == "failed"
     assert _log(tmp_path, ended).streams["robot_command"].t_s[-1] >= 0.05
     assert "population" in bad["message"]
+
+
+def test_activity_messages_reach_every_client_in_order(tmp_path: Path, monkeypatch):
+    sent = iter(range(1, 6))
+
+    def messages(self):
+        n = next(sent, None)
+        return [] if n is None else [{"type": "haptics", "t_s": 0.0, "n": n}]
+
+    monkeypatch.setattr(FreeActivity, "messages", messages)
+
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as viewer:
+            await viewer.hello("viewer")
+            async with connect(con) as driver:
+                await driver.hello("driver")
+                await start_free(driver, duration_s=20)
+                await viewer.wait_for(lambda m: m["type"] == "haptics" and m["n"] == 5)
+                await driver.send({"type": "stop"})
+                await _ended(driver)
+                return [m["n"] for m in viewer.of_type("haptics")]
+
+    assert run(scenario()) == [1, 2, 3, 4, 5]

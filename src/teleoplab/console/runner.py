@@ -233,6 +233,8 @@ class ActivityRunner:
             shown = {"id": screen["id"], "kind": screen["kind"]}
             runtime.recorder.log.event(t_s, "screen_shown", shown)
             self.send(screen)
+        for msg in activity.messages():
+            self.send(msg)
         ack = max((d.consumed_seq for d in self._ack_sources), default=-1)
         if ack != self._ack or t_s - self._last_pub_s >= self.state_period_s:
             self._ack = ack

@@ -122,6 +122,11 @@ class Activity:
     def done(self) -> bool:
         return False
 
+    def messages(self) -> list[dict[str, Any]]:
+        """Other messages for every client since the last call (drained; runtime thread):
+        gripper mode's ``haptics`` and ``vibration``. Sent as they are, not logged."""
+        return []
+
     # -- helpers for subclasses -----------------------------------------------------------------
     def show(self, kind: str, data: dict[str, Any]) -> str:
         """Queue a screen for the page; returns its id (answers name it)."""
