@@ -59,6 +59,7 @@ class Client:
     outbox: deque[str] = field(default_factory=deque)
     state: str | None = None
     wake: asyncio.Event = field(default_factory=asyncio.Event)
+    closing: tuple[int, bytes] | None = None  # close after what is queued has been sent
 
     def queue(self, text: str) -> None:
         self.outbox.append(text)
@@ -66,6 +67,10 @@ class Client:
 
     def set_state(self, text: str) -> None:
         self.state = text
+        self.wake.set()
+
+    def close_after_sending(self, code: int, reason: bytes) -> None:
+        self.closing = (code, reason)
         self.wake.set()
 
 
@@ -80,12 +85,15 @@ class ConsoleHub:
         pad: PointerPad | None = None,
         mappings: dict[str, Any] | None = None,
         lost_grace_s: float = 1.0,
+        rt_priority: int | None = None,
     ) -> None:
         self.session_id = session_id or time.strftime("console-%Y%m%d-%H%M%S")
         self.out_dir = Path(out_dir)
         self.session_dir = self.out_dir / self.session_id
         self.feed = PointerFeed(pad)
-        self.runner = ActivityRunner(self.feed, self.post, lost_grace_s=lost_grace_s)
+        self.runner = ActivityRunner(
+            self.feed, self.post, lost_grace_s=lost_grace_s, rt_priority=rt_priority
+        )
         self.mappings: dict[str, Any] = {"population": _population(), **(mappings or {})}
         self.clients: set[Client] = set()
         self.driver: Client | None = None
@@ -115,6 +123,7 @@ class ConsoleHub:
             self.last_screen = text
         elif kind == "activity_ended":
             self.last_screen = None
+            self.runner.mark_ended()
             msg["log_url"] = self._url_of(Path(msg.pop("log")))
             text = json.dumps(msg, separators=(",", ":"), allow_nan=False)
         self.broadcast_text(text)
@@ -164,13 +173,17 @@ class ConsoleHub:
                 if client.state is not None:
                     text, client.state = client.state, None
                     await ws.send_str(text)
+                if client.closing is not None:
+                    await ws.close(code=client.closing[0], message=client.closing[1])
         except (ConnectionError, RuntimeError):
             pass  # the socket closed under us; serve() cleans up
 
     async def _receive(self, client: Client, text: str) -> None:
+        if client.closing is not None:
+            return
         verdict = client.limiter.admit(time.monotonic())
         if verdict == "flood":
-            await client.ws.close(code=CLOSE_POLICY, message=b"rate limit")
+            client.close_after_sending(CLOSE_POLICY, b"rate limit")
             return
         if verdict != "ok":
             if verdict == "limited":

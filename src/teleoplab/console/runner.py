@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from teleoplab.console.activities.base import Activity
-from teleoplab.console.pointer import PointerFeed
+from teleoplab.console.pointer import PointerFeed, PointerTracker
 from teleoplab.runtime.devices import HandSample, HandTracker
 from teleoplab.runtime.safety import SafetyState
 from teleoplab.runtime.session import build_devices, run_session
@@ -86,6 +86,7 @@ class ActivityRunner:
         state_rate_hz: float = 60.0,
         lost_grace_s: float = 1.0,
         spin_s: float = 0.0,
+        rt_priority: int | None = None,
     ) -> None:
         self.feed = feed
         self.send = send
@@ -94,10 +95,12 @@ class ActivityRunner:
         # Sleep to each deadline (50-100 us late) instead of spinning: spinning holds the GIL
         # the server thread needs, and pointer samples come only every ~8 ms anyway.
         self.spin_s = float(spin_s)
+        self.rt_priority = rt_priority  # SCHED_FIFO for the loop thread (Linux, root)
         self.activity: Activity | None = None
         self.last_log: Path | None = None
         self.last_error: str | None = None
         self._thread: threading.Thread | None = None
+        self._active = False
         self._lock = threading.Lock()
         self._reset_run()
 
@@ -115,13 +118,20 @@ class ActivityRunner:
     # -- server thread --------------------------------------------------------------------------
     @property
     def running(self) -> bool:
-        return self._thread is not None and self._thread.is_alive()
+        """From ``start`` until ``activity_ended`` was delivered (:meth:`mark_ended`), so a
+        client that reacts to ``activity_ended`` can always start the next one."""
+        return self._active
+
+    def mark_ended(self) -> None:
+        """Called by whoever delivers ``activity_ended`` (the hub, in the server thread)."""
+        self._active = False
 
     def start(self, activity: Activity, out_dir: Path) -> Path:
         """Start ``activity`` (its log in ``out_dir``); returns the log's path."""
         if self.running:
             raise RuntimeError("an activity is running")
         self._reset_run()
+        self._active = True
         self.activity = activity
         self.last_error = None
         log_path = activity.log_path(out_dir)
@@ -138,8 +148,13 @@ class ActivityRunner:
         self._stop_reason = reason
 
     def driver_lost(self) -> None:
-        """The driver disconnected: let the dropout path stop the robot, then end."""
+        """The driver disconnected: with the pointer, the feed goes silent and the dropout
+        path stops the robot; with another tracker (LSL) the hand keeps streaming, so the
+        clutch holds the robot where it is. Then the run ends."""
         self.feed.forget()
+        tracker = self._tracker
+        if tracker is None or not isinstance(tracker.inner, PointerTracker):
+            self.runtime_input("clutch", True)
         self._lost_flag = True
 
     def event(self, kind: str, data: dict[str, Any]) -> None:
@@ -200,7 +215,13 @@ class ActivityRunner:
         options = {k: dict(v) for k, v in config.options.items()}
         if config.tracker == "console":
             options["tracker"] = {**options.get("tracker", {}), "feed": self.feed}
-        return dataclasses.replace(config, clock="wall", spin_s=self.spin_s, options=options)
+        return dataclasses.replace(
+            config,
+            clock="wall",
+            spin_s=self.spin_s,
+            options=options,
+            rt_priority=self.rt_priority if self.rt_priority else config.rt_priority,
+        )
 
     def _on_tick(self, runtime: Any, t_s: float) -> None:
         activity = self.activity
@@ -212,6 +233,8 @@ class ActivityRunner:
             shown = {"id": screen["id"], "kind": screen["kind"]}
             runtime.recorder.log.event(t_s, "screen_shown", shown)
             self.send(screen)
+        for msg in activity.messages():
+            self.send(msg)
         ack = max((d.consumed_seq for d in self._ack_sources), default=-1)
         if ack != self._ack or t_s - self._last_pub_s >= self.state_period_s:
             self._ack = ack
@@ -241,20 +264,20 @@ class ActivityRunner:
     def _check_end(self, runtime: Any, t_s: float, activity: Activity) -> None:
         if self._lost_flag and self._lost_at_s is None:
             self._lost_at_s = t_s
+        log = runtime.recorder.log
         if self._lost_at_s is not None:
             state = runtime.safety.state
-            if state in SAFE_STATES or t_s - self._lost_at_s >= self.lost_grace_s:
-                runtime.recorder.log.event(
-                    t_s,
-                    "client_lost",
-                    {"lost_at_s": self._lost_at_s, "safety_state": state.name},
-                )
-                runtime.stop()
+            if not (state in SAFE_STATES or t_s - self._lost_at_s >= self.lost_grace_s):
+                return
+            log.event(
+                t_s, "client_lost", {"lost_at_s": self._lost_at_s, "safety_state": state.name}
+            )
         elif self._stop_reason is not None:
-            runtime.recorder.log.event(t_s, "stop", {"reason": self._stop_reason})
-            runtime.stop()
-        elif activity.done():
-            runtime.stop()
+            log.event(t_s, "stop", {"reason": self._stop_reason})
+        elif not activity.done():
+            return
+        self.send(self.state_message(runtime, t_s, activity))  # the state it ended in
+        runtime.stop()
 
     def state_message(self, runtime: Any, t_s: float, activity: Activity) -> dict[str, Any]:
         arm = runtime.arm.arm
