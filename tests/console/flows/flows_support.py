@@ -1,0 +1,109 @@
+"""Driving console activities without a browser: synthetic people and a session runner.
+
+The runner is the activity contract of docs/console-protocol.md played by hand: the
+activity's session config on a simulated clock (as fast as the machine goes), its mapping and
+``on_tick``, its screens drained after each tick and answered by a scripted person.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections import deque
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from teleoplab.runtime.devices import HandSample, HandTracker
+from teleoplab.runtime.loop import Devices
+from teleoplab.runtime.registry import BackendContext, create_device
+from teleoplab.runtime.session import run_session
+
+Answer = Callable[[dict[str, Any]], dict[str, Any] | None]
+
+
+@dataclasses.dataclass(frozen=True)
+class Similarity:
+    """robot = s R(theta) hand + offset; the person's own mapping, known to the test."""
+
+    scale: float
+    theta_rad: float
+    offset_m: tuple[float, float]
+
+    def robot_of(self, hand: np.ndarray) -> np.ndarray:
+        c, s = math.cos(self.theta_rad), math.sin(self.theta_rad)
+        rot = np.array([[c, -s], [s, c]])
+        return self.scale * np.asarray(hand) @ rot.T + np.asarray(self.offset_m)
+
+    def hand_of(self, robot: np.ndarray) -> np.ndarray:
+        c, s = math.cos(self.theta_rad), math.sin(self.theta_rad)
+        rot = np.array([[c, -s], [s, c]])
+        return ((np.asarray(robot) - np.asarray(self.offset_m)) / self.scale) @ rot
+
+
+class MimickingPointer(HandTracker):
+    """A person who moves the pointer so that their hand, through ``similarity``, lands where
+    they saw the robot hand ``lag_s`` ago; sampled at ``rate_hz`` like the console's tracker."""
+
+    def __init__(
+        self, robot: Any, similarity: Similarity, *, lag_s: float = 0.25, rate_hz: float = 120.0
+    ) -> None:
+        super().__init__()
+        self.robot, self.sim, self.lag_s, self.rate_hz = robot, similarity, lag_s, rate_hz
+        self.seen: deque[tuple[float, float, float]] = deque()  # (t, x, y), the last second
+        self._next = 0
+
+    def read(self, now_s: float) -> HandSample | None:
+        state = self.robot.read(now_s)
+        self.seen.append((now_s, state.x_m, state.y_m))
+        while self.seen[0][0] < now_s - self.lag_s - 0.5:
+            self.seen.popleft()
+        k = math.floor(now_s * self.rate_hz + 1e-9)
+        if k < self._next:
+            return None
+        self._next = k + 1
+        t = k / self.rate_hz
+        seen = np.array(self.seen)
+        x, y = self.sim.hand_of(
+            np.array([np.interp(t - self.lag_s, seen[:, 0], seen[:, i]) for i in (1, 2)])
+        )
+        return HandSample(t, float(x), float(y), True)
+
+
+def run_activity(
+    activity: Any,
+    out_dir: Path,
+    make_tracker: Callable[[Any], HandTracker],
+    *,
+    answer: Answer,
+    max_s: float = 600.0,
+    wait_for: Callable[[Any], None] | None = None,
+) -> tuple[Path, list[dict[str, Any]]]:
+    """Run ``activity`` to its end on a simulated clock; returns the log and every screen.
+
+    ``answer(screen)`` returns the data of the answer to a screen (or ``None``);
+    ``wait_for(activity)`` is called each tick and may block (e.g. join a worker thread: in
+    simulated time a person simply waits for it)."""
+    config = dataclasses.replace(activity.session_config(), clock="sim", duration_s=max_s)
+    context = BackendContext(period_s=config.period_s, seed=config.seed)
+    robot = create_device("robot", "sim", context, **config.options.get("robot", {}))
+    devices = Devices(tracker=make_tracker(robot), robot=robot)  # type: ignore[arg-type]
+    log_path = activity.log_path(out_dir)
+    shown: list[dict[str, Any]] = []
+
+    def on_tick(runtime: Any, t_s: float) -> None:
+        activity.on_tick(runtime, t_s)
+        for screen in activity.screens():
+            shown.append(screen)
+            data = answer(screen)
+            if data is not None:
+                activity.handle({"type": "answer", "screen": screen["id"], "data": data})
+        if wait_for is not None:
+            wait_for(activity)
+        if activity.done():
+            runtime.stop()
+
+    run_session(config, log_path, mapping=activity.mapping(), devices=devices, on_tick=on_tick)
+    return log_path, shown

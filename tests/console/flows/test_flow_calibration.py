@@ -1,0 +1,75 @@
+"""The console calibration: the robot traces, a person mimics, the fit recovers their mapping."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from flows_support import MimickingPointer, Similarity, run_activity
+
+from teleoplab.arm import PR2_RIGHT_ARM
+from teleoplab.console.activities.calibration import CalibrationActivity, load_calibration
+from teleoplab.io.sessionlog import read_session
+
+SHORT = {
+    "motions": ["ch3/top-right", "ch3/bottom-left"],
+    "viewings": 1,
+    "loops": 2,
+    "loop_period_s": 4.0,
+    "move_s": 1.0,
+    "pause_s": 0.5,
+    "trim_start_s": 1.0,
+    "trim_end_s": 0.5,
+    "max_lag_s": 0.8,  # below a quarter loop: a symmetric shape has no aliased lag
+    "min_data_s": 5.0,
+    "arm_length_m": 0.6,
+    "subject": "p01",
+}
+PERSON = Similarity(scale=1.45, theta_rad=math.radians(12.0), offset_m=(0.03, 0.08))
+
+
+def _wait_for_fit(activity):
+    thread = activity._fit_thread
+    if activity.phase == "fitting" and thread is not None:
+        thread.join()
+
+
+def test_short_calibration_recovers_the_persons_mapping(tmp_path):
+    activity = CalibrationActivity(SHORT)
+    answers = iter(["redo", "keep"])
+
+    def answer(screen):
+        return {"choice": next(answers)} if screen["kind"] == "calibration_result" else None
+
+    log, shown = run_activity(
+        activity,
+        tmp_path,
+        lambda robot: MimickingPointer(robot, PERSON, lag_s=0.3),
+        answer=answer,
+        wait_for=_wait_for_fit,
+    )
+    kinds = [s["kind"] for s in shown]
+    # two passes of 2 motions x 1 viewing, each ending with "fitting" and a result
+    assert kinds.count("calibration_progress") == 2 * (2 + 1)
+    assert kinds.count("calibration_result") == 2
+    result = [s for s in shown if s["kind"] == "calibration_result"][-1]["data"]
+    assert result["error"] is None and result["choices"] == ["keep", "redo"]
+    assert result["figure_url"].startswith(f"/files/{tmp_path.name}/calibration-1/attempt-2/")
+    assert (tmp_path / "calibration-1" / "attempt-2" / "warped_workspace.png").stat().st_size > 0
+    assert result["report"]["bijective"]
+
+    kept = load_calibration(tmp_path)
+    assert kept is not None and kept.arm_length_m == 0.6
+    # the fitted variable similarity is the person's similarity where they moved
+    hands = PERSON.hand_of(np.array([[0.05, 0.70], [0.25, 0.60], [-0.15, 0.75], [0.1, 0.5]]))
+    err = np.hypot(*(kept.individual_vs.transform(hands) - PERSON.robot_of(hands)).T)
+    assert err.max() < 0.01, err
+    # Cartesian scaling: robot/human arm length (2.4.1)
+    assert math.isclose(kept.cartesian.params_.scale, PR2_RIGHT_ARM.reach_m / 0.6)
+
+    session = read_session(log)
+    assert session.complete
+    events = [e.kind for e in session.events]
+    assert events.count("viewing_start") == 4 and events.count("calibration_fit") == 2
+    assert events.count("calibration_redo") == 1 and events.count("calibration_kept") == 1
+    assert len(list((tmp_path / "calibration-1" / "attempt-1").glob("*.mcap"))) == 2
