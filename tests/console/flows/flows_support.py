@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from teleoplab.console.activities.base import ActivityContext
 from teleoplab.runtime.devices import HandSample, HandTracker
 from teleoplab.runtime.loop import Devices
 from teleoplab.runtime.registry import BackendContext, create_device
@@ -72,6 +73,17 @@ class MimickingPointer(HandTracker):
         return HandSample(t, float(x), float(y), True)
 
 
+def context(out_dir: Path) -> ActivityContext:
+    """A console session's context as the hub makes it (the population preset offered)."""
+    from teleoplab.mapping import population_mapping
+
+    return ActivityContext(
+        out_dir=out_dir,
+        files_url=f"/files/{out_dir.name}/",
+        mappings={"population": population_mapping()},
+    )
+
+
 def run_activity(
     activity: Any,
     out_dir: Path,
@@ -94,8 +106,12 @@ def run_activity(
     shown: list[dict[str, Any]] = []
 
     def on_tick(runtime: Any, t_s: float) -> None:
+        log = runtime.recorder.log
+        for kind, data in activity.drain_events():  # as the console's runner does
+            log.event(t_s, kind, data)
         activity.on_tick(runtime, t_s)
         for screen in activity.screens():
+            log.event(t_s, "screen_shown", {"id": screen["id"], "kind": screen["kind"]})
             shown.append(screen)
             data = answer(screen)
             if data is not None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from flows_support import MimickingPointer, Similarity, run_activity
+from flows_support import MimickingPointer, Similarity, context, run_activity
 
 from teleoplab.arm import PR2_RIGHT_ARM
 from teleoplab.console.activities.calibration import CalibrationActivity, load_calibration
@@ -35,7 +35,8 @@ def _wait_for_fit(activity):
 
 
 def test_short_calibration_recovers_the_persons_mapping(tmp_path):
-    activity = CalibrationActivity(SHORT)
+    ctx = context(tmp_path)
+    activity = CalibrationActivity(SHORT, ctx)
     answers = iter(["redo", "keep"])
 
     def answer(screen):
@@ -58,6 +59,7 @@ def test_short_calibration_recovers_the_persons_mapping(tmp_path):
     assert (tmp_path / "calibration-1" / "attempt-2" / "warped_workspace.png").stat().st_size > 0
     assert result["report"]["bijective"]
 
+    assert {"individual_vs", "cartesian", "population"} <= set(ctx.mappings)
     kept = load_calibration(tmp_path)
     assert kept is not None and kept.arm_length_m == 0.6
     # the fitted variable similarity is the person's similarity where they moved

@@ -1,45 +1,29 @@
-"""Small pieces the person-facing activities share: screens, answers, options, file URLs.
+"""Small pieces the person-facing activities share: answers to screens, typed options.
 
-Threads: ``on_tick`` runs in the runtime's thread, ``handle``/``screens``/``state`` in the
-server's. Screens are pushed from the runtime thread and drained by the server; answers arrive
-on the server thread and are taken by the runtime thread at its next tick, so only the runtime
-thread ever writes the session log. Both hand over through :class:`collections.deque`, whose
-``append``/``popleft`` are atomic.
+Threads: answers arrive in ``handle`` on the server's thread and are taken by ``on_tick`` on
+the runtime's at its next tick, so only the runtime thread acts on them and writes the log;
+they hand over through :class:`collections.deque`, whose ``append``/``popleft`` are atomic.
 """
 
 from __future__ import annotations
 
 from collections import deque
 from collections.abc import Iterable
-from pathlib import Path
 from typing import Any
 
 from teleoplab.errors import ConfigError, InputError
 
 
-class ScreenQueue:
-    """Screens to push (``{"id", "kind", "data"}``) and the answers to them."""
+class Answers:
+    """The screens waiting for an answer, and the answers that came (see the module)."""
 
-    def __init__(self, prefix: str) -> None:
-        self.prefix = prefix
-        self._n = 0
-        self._out: deque[dict[str, Any]] = deque()
+    def __init__(self) -> None:
         self._answers: deque[tuple[str, dict[str, Any]]] = deque()
-        self.open: dict[str, str] = {}  # screen id -> kind, for screens that expect an answer
+        self.open: dict[str, str] = {}  # screen id -> kind
 
-    def push(self, kind: str, data: dict[str, Any], *, expects_answer: bool = False) -> str:
-        self._n += 1
-        screen_id = f"{self.prefix}-{kind}-{self._n}"
-        if expects_answer:
-            self.open[screen_id] = kind
-        self._out.append({"id": screen_id, "kind": kind, "data": data})
+    def expect(self, screen_id: str, kind: str) -> str:
+        self.open[screen_id] = kind
         return screen_id
-
-    def drain(self) -> list[dict[str, Any]]:
-        out = []
-        while self._out:
-            out.append(self._out.popleft())
-        return out
 
     def answer(self, msg: dict[str, Any]) -> None:
         """Queue an ``answer`` message (server thread); refuses answers to no open screen."""
@@ -53,8 +37,8 @@ class ScreenQueue:
             raise InputError("an answer's data must be an object")
         self._answers.append((screen_id, data))
 
-    def take_answers(self) -> list[tuple[str, str, dict[str, Any]]]:
-        """(screen id, kind, data) of answers that arrived since the last call (runtime thread)."""
+    def take(self) -> list[tuple[str, str, dict[str, Any]]]:
+        """(screen id, kind, data) of answers that came since the last call (runtime thread)."""
         out = []
         while self._answers:
             screen_id, data = self._answers.popleft()
@@ -62,20 +46,6 @@ class ScreenQueue:
             if kind is not None:  # a second answer to the same screen is ignored
                 out.append((screen_id, kind, data))
         return out
-
-
-def file_url(session_dir: Path, path: Path) -> str:
-    """``/files/<session>/<path>`` of a file under the session folder (console protocol)."""
-    rel = Path(path).resolve().relative_to(Path(session_dir).resolve())
-    return f"/files/{Path(session_dir).name}/{rel.as_posix()}"
-
-
-def next_run_path(out_dir: Path, activity: str) -> Path:
-    """``<out_dir>/<activity>-<n>.mcap`` with the first ``n`` (from 1) not used yet."""
-    n = 1
-    while (out_dir / f"{activity}-{n}.mcap").exists() or (out_dir / f"{activity}-{n}").exists():
-        n += 1
-    return out_dir / f"{activity}-{n}.mcap"
 
 
 class Options:
@@ -124,6 +94,12 @@ class Options:
             )
         return value
 
+    def flag(self, name: str, default: bool) -> bool:
+        value = self.given.get(name, default)
+        if not isinstance(value, bool):
+            raise ConfigError(f"{self.activity}: {name} must be true or false, got {value!r}")
+        return value
+
     def names(self, name: str, default: tuple[str, ...], allowed: Iterable[str]) -> tuple[str, ...]:
         value = self.given.get(name, list(default))
         allowed = tuple(allowed)
@@ -135,4 +111,4 @@ class Options:
         return tuple(dict.fromkeys(value))
 
 
-__all__ = ["Options", "ScreenQueue", "file_url", "next_run_path"]
+__all__ = ["Answers", "Options"]

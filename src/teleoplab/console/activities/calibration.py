@@ -19,6 +19,7 @@ path_m}`` at each viewing's start and when fitting starts (``motion`` null);
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import threading
 from dataclasses import dataclass, replace
@@ -28,7 +29,8 @@ from typing import Any
 from teleoplab.calibration.preprocess import TRIM_CH2, Trim
 from teleoplab.calibration.recording import RecordingMetadata
 from teleoplab.calibration.trajectories import CHAPTER3_MOTIONS, Motion, get_motion
-from teleoplab.console.activities._flow import Options, ScreenQueue, file_url, next_run_path
+from teleoplab.console.activities._flow import Answers, Options
+from teleoplab.console.activities.base import Activity, ActivityContext
 from teleoplab.console.activities.calibration_fit import (
     CalibrationOutcome,
     fit_pass,
@@ -61,7 +63,6 @@ OPTIONS = (
     "min_data_s",  # NO-GO below this much usable data (teleoplab calibrate: 20 s)
     "arm_length_m",  # the person's arm, shoulder to hand (3.3.1)
     "subject",
-    "max_duration_s",  # the session's cap
 )
 
 
@@ -76,11 +77,10 @@ class CalibrationSettings:
     min_data_s: float
     arm_length_m: float
     subject: str
-    max_duration_s: float
 
     @classmethod
     def from_options(cls, given: dict[str, Any] | None) -> CalibrationSettings:
-        o = Options(NAME, given, OPTIONS)
+        o = Options(NAME, given, (*Activity.OPTIONS, *OPTIONS))
         names = o.names("motions", tuple(CHAPTER3_MOTIONS), CHAPTER3_MOTIONS)
         loops = o.optional_integer("loops", low=1, high=20)
         period = o.optional_number("loop_period_s", low=0.5, high=60.0)
@@ -98,7 +98,6 @@ class CalibrationSettings:
             min_data_s=o.number("min_data_s", 20.0, low=0.0, high=600.0),
             arm_length_m=o.number("arm_length_m", DEFAULT_ARM_LENGTH_M, low=0.3, high=1.2),
             subject=o.text("subject", "console"),
-            max_duration_s=o.number("max_duration_s", 3600.0, low=1.0, high=4 * 3600.0),
         )
 
 
@@ -116,12 +115,15 @@ def _retimed(motion: Motion, loops: int | None, period_s: float | None) -> Motio
     return replace(motion, **changes) if changes else motion
 
 
-class CalibrationActivity:
-    """See the module docstring. ``options``: the ``start`` message's options (:data:`OPTIONS`)."""
+class CalibrationActivity(Activity):
+    """See the module docstring. ``options``: the ``start`` message's (:data:`OPTIONS` and the
+    base's); ``context``: the console session's folder and mappings."""
 
     name = NAME
+    OPTIONS = (*Activity.OPTIONS, *OPTIONS)
 
-    def __init__(self, options: dict[str, Any] | None = None) -> None:
+    def __init__(self, options: dict[str, Any], context: ActivityContext) -> None:
+        super().__init__(options, context)
         self.settings = CalibrationSettings.from_options(options)
         self.playback = MotionPlayback(None)
         # the robot starts where the first motion starts, so the first command is no jump
@@ -129,10 +131,9 @@ class CalibrationActivity:
         self.playback.hold_xy_m = self.home_xy_m
         self.pass_schedule = self._schedule(self.home_xy_m, 0.0)  # replaced by each pass
         self.robot = SampleLog(4)  # q0_rad, q1_rad, x_m, y_m of every tick during viewings
-        self.screens_q = ScreenQueue(NAME)
+        self.answers = Answers()
         self.phase = "waiting"
         self.attempt = 0
-        self.session_dir: Path | None = None
         self.folder: Path | None = None
         self._viewing: Viewing | None = None
         self._outcome: CalibrationOutcome | Exception | None = None
@@ -143,17 +144,13 @@ class CalibrationActivity:
 
     # -- the Activity contract (docs/console-protocol.md) -----------------------------------
     def session_config(self) -> Any:
-        from teleoplab.runtime.session import SessionConfig
-
+        base = super().session_config()
         s = self.settings
-        return SessionConfig(
-            tracker="console",
-            gripper="none",
-            haptic="none",
-            clock="wall",
-            duration_s=s.max_duration_s,
-            options={"robot": {"home_xy_m": self.home_xy_m}},
+        return dataclasses.replace(
+            base,
+            options={**base.options, "robot": {"home_xy_m": self.home_xy_m}},
             metadata={
+                **base.metadata,
                 "subject": s.subject,
                 "protocol": "calibration-ch3",
                 "activity": NAME,
@@ -167,8 +164,7 @@ class CalibrationActivity:
         return self.playback
 
     def log_path(self, out_dir: Path) -> Path:
-        path = next_run_path(Path(out_dir), NAME)
-        self.session_dir = Path(out_dir)
+        path = super().log_path(out_dir)
         self.folder = path.with_suffix("")
         return path
 
@@ -188,12 +184,13 @@ class CalibrationActivity:
             self._trace(log, t_s, state)
         elif self.phase == "fitting" and self._outcome is not None:
             self._show_result(log, t_s)
-        for _, _, data in self.screens_q.take_answers():
+        for _, _, data in self.answers.take():
             self._answer(runtime, log, t_s, data)
 
     def handle(self, msg: dict[str, Any]) -> None:
         if msg.get("type") == "answer":
-            self.screens_q.answer(msg)
+            self.answers.answer(msg)
+        super().handle(msg)
 
     def state(self) -> dict[str, Any]:
         v = self._viewing
@@ -203,9 +200,6 @@ class CalibrationActivity:
             "motion": v.motion.name if v is not None else None,
             "viewing": v.index if v is not None else None,
         }
-
-    def screens(self) -> list[dict[str, Any]]:
-        return self.screens_q.drain()
 
     def done(self) -> bool:
         return self._done
@@ -269,7 +263,7 @@ class CalibrationActivity:
                 "fraction": round(v.index / count, 4),
                 "path_m": [[round(float(x), 4), round(float(y), 4)] for x, y in path],
             }
-        self.screens_q.push("calibration_progress", data)
+        self.show("calibration_progress", data)
 
     def _start_fit(self, log: Any, t_s: float) -> None:
         schedule = self.pass_schedule
@@ -341,7 +335,7 @@ class CalibrationActivity:
                 "error": message,
             }
         else:
-            assert outcome is not None and self.session_dir is not None
+            assert outcome is not None
             self._result = outcome
             summary = outcome.summary
             if log is not None:
@@ -350,13 +344,13 @@ class CalibrationActivity:
                     "recordings": [p.name for p in outcome.recordings],
                 })  # fmt: skip
             data = {
-                "figure_url": file_url(self.session_dir, outcome.figure),
-                "report_url": file_url(self.session_dir, outcome.report_json),
+                "figure_url": self.context.url_of(outcome.figure),
+                "report_url": self.context.url_of(outcome.report_json),
                 "report": summary,
                 "choices": ["keep", "redo"],
                 "error": None,
             }
-        self.screens_q.push("calibration_result", data, expects_answer=True)
+        self.answers.expect(self.show("calibration_result", data), "calibration_result")
 
     def _answer(self, runtime: Any, log: Any, t_s: float, data: dict[str, Any]) -> None:
         choice = data.get("choice")
@@ -373,8 +367,7 @@ class CalibrationActivity:
         self._start_pass(log, t_s + runtime.period_s, (state.x_m, state.y_m))
 
     def _keep(self, outcome: CalibrationOutcome) -> dict[str, str]:
-        assert self.session_dir is not None
-        d = self.session_dir
+        d = self.context.out_dir
         individual = save_mapping(d / INDIVIDUAL_FILE, outcome.individual)
         cartesian = save_mapping(d / CARTESIAN_FILE, outcome.cartesian)
         doc = {
@@ -388,6 +381,8 @@ class CalibrationActivity:
             "verdict": outcome.summary["verdict"],
         }
         (d / KEPT_FILE).write_text(json.dumps(doc, indent=2))
+        self.context.add_mapping("individual_vs", outcome.individual)
+        self.context.add_mapping("cartesian", outcome.cartesian)
         return {"individual_vs": individual.name, "cartesian": cartesian.name}
 
 
