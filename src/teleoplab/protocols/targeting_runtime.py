@@ -53,18 +53,39 @@ class OperatorTracker(HandTracker):
 
 
 class TargetingProtocol:
-    """Sets of targets under one mapping, driven from the runtime's ``on_tick``."""
+    """Sets of targets under one mapping, driven from the runtime's ``on_tick``.
+
+    ``operator``: a simulated person (:class:`~teleoplab.operator.reaching.ReachingOperator`),
+    told what happens and asked to decide; ``None`` for a real person, whose hand reaches the
+    runtime through its own tracker (the console, LSL) and who sees the target on a screen:
+    the protocol then only keeps time, draws targets and applies the stillness rule, and
+    ``trial_end`` carries ``corrections: None`` (nobody counts a real person's decisions).
+    ``target_xy_m`` is the target while it is shown (0.25 s, 3.3.2), else ``None``;
+    ``index_offset`` numbers trials on from earlier mappings of the same session.
+    """
 
     def __init__(
-        self, operator: Any, targets: TargetGenerator, config: TargetingConfig, mapping_name: str
+        self,
+        operator: Any,
+        targets: TargetGenerator,
+        config: TargetingConfig,
+        mapping_name: str,
+        *,
+        index_offset: int = 0,
     ) -> None:
         self.op, self.targets, self.cfg, self.mapping = operator, targets, config, mapping_name
-        self.set_number, self.in_set, self.index = 1, 0, 0
+        self.set_number, self.in_set, self.index = 1, 0, index_offset
         self.trial: dict[str, Any] | None = None
         self.rest_until: float | None = None
-        self.n_block = max(1, round(operator.reach.visual_delay_s * config.rate_hz))
+        delay_s = operator.reach.visual_delay_s if operator is not None else 0.0
+        self.n_block = max(1, round(delay_s * config.rate_hz))
         self.samples = 0
         self.done = False
+        self.target_xy_m: tuple[float, float] | None = None
+
+    def end_rest(self) -> None:
+        """The person is ready before the rest is over ("for as long as he or she desired")."""
+        self.rest_until = None
 
     def __call__(self, runtime: Runtime, t_s: float) -> None:
         if self.done:
@@ -110,7 +131,9 @@ class TargetingProtocol:
                     index=self.index, set_number=self.set_number, mapping=self.mapping
                 ),
             )
-        self.op.start_trial(t_s, self.cfg.shown_s, target.xy_m, robot)
+        if self.op is not None:
+            self.op.start_trial(t_s, self.cfg.shown_s, target.xy_m, robot)
+        self.target_xy_m = (float(target.xy_m[0]), float(target.xy_m[1]))
         self.trial = {
             "t_on": t_s,
             "watch": StillnessWatch(self.cfg, robot, t_s),
@@ -125,22 +148,28 @@ class TargetingProtocol:
         assert tr is not None
         tr["robot_t_s"].append(t_s)
         tr["robot_xy_m"].append(robot)
-        self.op.see_robot(np.array([t_s]), robot[None, :])
+        if self.op is not None:
+            self.op.see_robot(np.array([t_s]), robot[None, :])
         if not tr["hidden"] and t_s >= tr["t_on"] + self.cfg.shown_s:
             tr["hidden"] = True
+            self.target_xy_m = None
             if log is not None:
                 log.event(t_s, "target_hidden", {"index": self.index})
         end = tr["watch"].update(np.array([t_s]), robot[None, :])
         tr["n"] += 1
         if end is not None or t_s - tr["t_on"] > self.cfg.trial_timeout_s:
             self._end_trial(log, t_s, end)
-        elif tr["n"] % self.n_block == 0:
+        elif tr["n"] % self.n_block == 0 and self.op is not None:
             self.op.decide(t_s)
 
     def _end_trial(self, log: Any, t_s: float, still_since: float | None) -> None:
         tr = self.trial
         assert tr is not None
-        experience = self.op.end_trial(np.array(tr["robot_t_s"]), np.array(tr["robot_xy_m"]))
+        corrections = None
+        if self.op is not None:
+            robot_t, robot_xy = np.array(tr["robot_t_s"]), np.array(tr["robot_xy_m"])
+            corrections = self.op.end_trial(robot_t, robot_xy).corrections
+        self.target_xy_m = None
         if log is not None:
             if still_since is None:
                 log.event(t_s, "trial_timeout", {"index": self.index})
@@ -150,7 +179,7 @@ class TargetingProtocol:
                 {
                     "index": self.index,
                     "still_since_s": still_since,
-                    "corrections": experience.corrections,
+                    "corrections": corrections,
                 },
             )
         self.trial, self.index, self.in_set = None, self.index + 1, self.in_set + 1
@@ -168,7 +197,8 @@ class TargetingProtocol:
         if log is not None:
             log.event(t_s, "rest", {"duration_s": self.cfg.rest_s})
         self.set_number, self.in_set = self.set_number + 1, 0
-        self.op.rest(self.cfg.rest_s)
+        if self.op is not None:
+            self.op.rest(self.cfg.rest_s)
         self.rest_until = t_s + self.cfg.rest_s
 
 
