@@ -123,3 +123,71 @@ def run_activity(
 
     run_session(config, log_path, mapping=activity.mapping(), devices=devices, on_tick=on_tick)
     return log_path, shown
+
+
+def individual_similarity(sim: Similarity) -> Any:
+    """A person's individually fitted variable similarity that happens to be ``sim`` (its
+    planes flat): the mapping a kept calibration of a ``Similarity`` person gives."""
+    from teleoplab.mapping import VariableSimilarity
+    from teleoplab.mapping.params import VariableSimilarityParams
+
+    params = VariableSimilarityParams(
+        0.0, 0.0, sim.scale, 0.0, 0.0, sim.theta_rad, 0.0, 0.0, sim.offset_m[0], 0.0, 0.0,
+        sim.offset_m[1],
+    )  # fmt: skip
+    return VariableSimilarity.from_params(params)
+
+
+class ReachingPointer(HandTracker):
+    """A person who has learnt the mapping: when a target appears they wait ``reaction_s``,
+    then move the hand in ``reach_s`` (minimum jerk) to where the current mapping sends the
+    robot onto the target, and hold still; sampled at ``rate_hz``."""
+
+    def __init__(
+        self,
+        activity: Any,
+        start_m: tuple[float, float],
+        *,
+        reaction_s: float = 0.2,
+        reach_s: float = 0.5,
+        rate_hz: float = 120.0,
+    ) -> None:
+        super().__init__()
+        self.activity, self.rate_hz = activity, rate_hz
+        self.reaction_s, self.reach_s = reaction_s, reach_s
+        self.hand = np.array(start_m, dtype=float)
+        self._reach: tuple[float, np.ndarray, np.ndarray] | None = None
+        self._last_target: Any = None
+        self._next = 0
+
+    def _mapping(self) -> Any:
+        switch = self.activity.switch
+        return switch.current if switch is not None else self.activity.mapping()
+
+    def _aim(self, target: np.ndarray) -> np.ndarray:
+        """Newton's method on the mapping (its Jacobian) from the current hand."""
+        mapping, h = self._mapping(), self.hand.copy()
+        for _ in range(20):
+            step = np.linalg.solve(mapping.jacobian(h), target - mapping.transform(h))
+            h += step
+            if np.hypot(*step) < 1e-7:
+                break
+        return h
+
+    def read(self, now_s: float) -> HandSample | None:
+        from teleoplab.runtime.backends.sim import minimum_jerk
+
+        protocol = self.activity.protocol
+        target = protocol.target_xy_m if protocol is not None else None
+        if target is not None and target != self._last_target:
+            self._last_target = target
+            self._reach = (now_s + self.reaction_s, self.hand.copy(), self._aim(np.array(target)))
+        k = math.floor(now_s * self.rate_hz + 1e-9)
+        if k < self._next:
+            return None
+        self._next = k + 1
+        t = k / self.rate_hz
+        if self._reach is not None and t >= self._reach[0]:
+            t0, a, b = self._reach
+            self.hand = a + (b - a) * minimum_jerk((t - t0) / self.reach_s)
+        return HandSample(t, float(self.hand[0]), float(self.hand[1]), True)

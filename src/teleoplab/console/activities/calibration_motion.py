@@ -176,6 +176,14 @@ class SampleLog:
     def clear(self) -> None:
         self._t, self._v = array("d"), array("d")
 
+    def drain(self) -> tuple[FloatArray, FloatArray]:
+        """Everything so far (times, values) and start afresh."""
+        t, v = self._t, self._v
+        self.clear()
+        return np.asarray(t, dtype=np.float64), np.asarray(v, dtype=np.float64).reshape(
+            -1, self.width
+        )
+
     def __len__(self) -> int:
         return len(self._t)
 

@@ -1,0 +1,385 @@
+"""``targeting``: the targeting task of 3.3.2 with a real person, then the surveys and results.
+
+The mappings (Cartesian scaling, the population fit of Table 3.1 and, once a calibration was
+kept, the person's individual fit) come in the counterbalanced order of
+:mod:`teleoplab.protocols.mapping_order`, presented only as "mapping 1, 2, 3" (3.3.2: "The
+motion mappings were referred to only by the order in which they were presented"). Under
+each, :class:`~teleoplab.protocols.targeting_runtime.TargetingProtocol` runs the sets of
+targets on the runtime with the person's own hand (no simulated operator): it shows each
+target for 0.25 s, brings the next once the robot hand has been still 0.1 s, and rests between
+sets, the person resting "for as long as he or she desired" (the ``rest`` screen's Continue).
+After each mapping the NASA-TLX (3.3.3), after the last the preference question (3.3.5; 3.3.4's
+washout mimicry is not part of this activity), then the results page (:mod:`..results`).
+
+Between mappings the runtime's mapping is switched with a blend (:mod:`.mapping_switch`). The
+log has the targeting session layout of docs/DEVELOPING.md (the runtime's ``hand``,
+``robot_command``, ``robot_hand`` streams, ``robot_desired``, the protocol's events,
+``survey_tlx``, ``survey_preference``), so
+:func:`teleoplab.analysis.targeting_trials.score_session` scores it.
+
+Without a calibration, Cartesian scaling (2.4.1: robot over human arm length) takes the offset
+that makes the mean of the scaled pointer region land where the population mapping puts it
+(assumed: 2.4.1 takes it from calibration data, which then do not exist).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import threading
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from teleoplab.arm import PR2_RIGHT_ARM
+from teleoplab.console.activities._flow import Answers, Options
+from teleoplab.console.activities.base import Activity, ActivityContext
+from teleoplab.console.activities.calibration import DEFAULT_ARM_LENGTH_M, load_calibration
+from teleoplab.console.activities.mapping_switch import SwitchingMapping
+from teleoplab.console.activities.surveys import check_choice, check_tlx, tlx_scales
+from teleoplab.errors import ConfigError, TeleoplabError
+from teleoplab.io.sessionlog_format import StreamSpec
+from teleoplab.protocols.mapping_order import (
+    CARTESIAN,
+    INDIVIDUAL,
+    MAPPINGS,
+    POPULATION,
+    order_for_subject,
+)
+from teleoplab.protocols.targeting import STREAMS, TargetingConfig
+from teleoplab.protocols.targeting_runtime import TargetingProtocol
+from teleoplab.protocols.targets import TargetGenerator
+
+NAME = "targeting"
+OPTIONS = (
+    "n_sets",
+    "targets_per_set",
+    "rest_s",
+    "trial_timeout_s",
+    "mappings",
+    "order",
+    "subject_index",
+    "subject",
+    "arm_length_m",
+    "seed",
+    "blend_s",
+    "tlx",
+    "preference",
+)
+DESIRED: StreamSpec = next(s for s in STREAMS if s.name == "robot_desired")
+DEFAULT_PAD_REGION_M = (-0.30, 0.40, 0.10, 0.70)  # the console's pointer pad (console.pointer)
+
+
+def label_of(position: int) -> str:
+    """How the person knows a mapping: by its place in their order (3.3.2)."""
+    return f"mapping {position + 1}"
+
+
+@dataclasses.dataclass(frozen=True)
+class TargetingPlan:
+    """Who, which mappings in which order, and the task's settings."""
+
+    subject: str
+    arm_length_m: float
+    order: tuple[str, ...]
+    mappings: dict[str, Any]
+    config: TargetingConfig
+    seed: int
+    blend_s: float
+    ask_tlx: bool
+    ask_preference: bool
+
+
+def plan_targeting(options: dict[str, Any], context: ActivityContext) -> TargetingPlan:
+    """Resolve the options against the session: the kept calibration, the offered mappings."""
+    o = Options(NAME, options, (*Activity.OPTIONS, *OPTIONS))
+    kept = load_calibration(context.out_dir)
+    arm = o.number(
+        "arm_length_m", kept.arm_length_m if kept else DEFAULT_ARM_LENGTH_M, low=0.3, high=1.2
+    )
+    available = _mappings(context, kept, arm)
+    chosen = o.names("mappings", tuple(m for m in MAPPINGS if m in available), MAPPINGS)
+    absent = [m for m in chosen if m not in available]
+    if absent:
+        raise ConfigError(
+            f"{NAME}: no {', '.join(absent)} mapping yet: run and keep a calibration first"
+        )
+    if "order" in o.given:
+        order = o.names("order", chosen, chosen)
+        if sorted(order) != sorted(chosen):
+            raise ConfigError(f"{NAME}: order must name each of {list(chosen)} once")
+    else:
+        index = o.integer("subject_index", 0, low=0, high=1000)
+        order = tuple(m for m in order_for_subject(index) if m in chosen)
+    config = TargetingConfig(
+        n_sets=o.integer("n_sets", 3, low=1, high=10),
+        targets_per_set=o.integer("targets_per_set", 40, low=1, high=200),
+        rest_s=o.number("rest_s", 30.0, low=0.0, high=600.0),
+        trial_timeout_s=o.number("trial_timeout_s", 6.0, low=1.0, high=60.0),
+    )
+    return TargetingPlan(
+        subject=o.text("subject", kept.subject if kept else "console"),
+        arm_length_m=arm,
+        order=order,
+        mappings={m: available[m] for m in order},
+        config=config,
+        seed=o.integer("seed", 0, low=0, high=2**31 - 1),
+        blend_s=o.number("blend_s", 1.0, low=0.1, high=5.0),
+        ask_tlx=o.flag("tlx", True),
+        ask_preference=o.flag("preference", True) and len(order) > 1,
+    )
+
+
+def _mappings(context: ActivityContext, kept: Any, arm_length_m: float) -> dict[str, Any]:
+    from teleoplab.mapping import population_mapping
+
+    population = context.mappings.get("population") or population_mapping()
+    out = {POPULATION: population}
+    individual = context.mappings.get(INDIVIDUAL) or (kept.individual_vs if kept else None)
+    cartesian = context.mappings.get(CARTESIAN) or (kept.cartesian if kept else None)
+    if individual is not None:
+        out[INDIVIDUAL] = individual
+    out[CARTESIAN] = cartesian or _default_cartesian(context, population, arm_length_m)
+    return out
+
+
+def _default_cartesian(context: ActivityContext, population: Any, arm_length_m: float) -> Any:
+    """Cartesian scaling without calibration data (see the module docstring)."""
+    from teleoplab.mapping import CartesianScaling
+
+    region = context.scene.get("pad", {}).get("region_m", DEFAULT_PAD_REGION_M)
+    x0, x1, y0, y1 = (float(v) for v in region)
+    gx, gy = np.meshgrid(np.linspace(x0, x1, 15), np.linspace(y0, y1, 15))
+    human = np.column_stack((gx.ravel(), gy.ravel()))
+    return CartesianScaling(arm_length_m, PR2_RIGHT_ARM.reach_m).fit(
+        human, population.transform(human)
+    )
+
+
+class TargetingActivity(Activity):
+    """See the module docstring; options: :data:`OPTIONS` and the base's."""
+
+    name = NAME
+    OPTIONS = (*Activity.OPTIONS, *OPTIONS)
+
+    def __init__(self, options: dict[str, Any], context: ActivityContext) -> None:
+        super().__init__(options, context)
+        self.plan = plan_targeting(options, context)
+        self.targets = TargetGenerator(PR2_RIGHT_ARM, np.random.default_rng(self.plan.seed))
+        self.answers = Answers()
+        self.phase = "starting"
+        self.position = 0
+        self.protocol: TargetingProtocol | None = None
+        self.switch: SwitchingMapping | None = None
+        self.folder: Path | None = None
+        self.log_file: Path | None = None
+        self._switch_until = 0.0
+        self._rest_from: float | None = None
+        self._results: Any = None
+        self._results_thread: threading.Thread | None = None
+        self._done = False
+        self._trials_done = 0
+
+    # -- the Activity contract ------------------------------------------------------------------
+    def session_config(self) -> Any:
+        base = super().session_config()
+        p = self.plan
+        return dataclasses.replace(
+            base,
+            metadata={
+                **base.metadata,
+                "subject": p.subject,
+                "study_protocol": "targeting-ch3",
+                "task_on": "console",
+                "mapping_order": list(p.order),
+                "human_arm_length_m": p.arm_length_m,
+                "robot_arm_length_m": PR2_RIGHT_ARM.reach_m,
+                "targeting_config": dataclasses.asdict(p.config),
+            },
+        )
+
+    def mapping(self) -> Any:
+        return self.plan.mappings[self.plan.order[0]]
+
+    def log_path(self, out_dir: Path) -> Path:
+        path = self.log_file = super().log_path(out_dir)
+        self.folder = path.with_suffix("")
+        return path
+
+    def handle(self, msg: dict[str, Any]) -> None:
+        if msg.get("type") == "answer":
+            kind = self.answers.open.get(str(msg.get("screen")))
+            data = msg.get("data") or {}
+            if kind == "tlx":
+                check_tlx(data)
+            elif kind == "preference":
+                check_choice(data, self._labels())
+            self.answers.answer(msg)
+        super().handle(msg)
+
+    def state(self) -> dict[str, Any]:
+        protocol = self.protocol
+        target = protocol.target_xy_m if protocol is not None else None
+        return {
+            "phase": self.phase,
+            "target_m": [round(target[0], 5), round(target[1], 5)] if target else None,
+            "mapping_label": label_of(self.position),
+            "mapping_position": self.position + 1,
+            "mappings": len(self.plan.order),
+            "set": protocol.set_number if protocol is not None else None,
+            "trial": protocol.in_set + 1 if protocol is not None else None,
+            "targets_per_set": self.plan.config.targets_per_set,
+        }
+
+    def done(self) -> bool:
+        return self._done
+
+    def on_tick(self, runtime: Any, t_s: float) -> None:
+        if self._done:
+            return
+        log = runtime.recorder.log
+        if self.switch is None:
+            self._bind(runtime, log, t_s)
+        self._write_desired(log)
+        for _, kind, data in self.answers.take():
+            self._answer(log, t_s, kind, data)
+        if self.phase == "switching" and t_s >= self._switch_until:
+            self._start_block()
+        if self.phase in ("targeting", "rest"):
+            self._run_block(runtime, log, t_s)
+        elif self.phase == "results" and self._results is not None:
+            self._show_results(log, t_s)
+            runtime.stop()
+
+    # -- the pieces -----------------------------------------------------------------------------
+    def _bind(self, runtime: Any, log: Any, t_s: float) -> None:
+        """First tick: the switching mapping takes over the runtime's (same first mapping)."""
+        first = self.plan.order[0]
+        self.switch = SwitchingMapping(
+            self.plan.mappings[first], runtime.clock.now_s, self.plan.blend_s
+        )
+        runtime.mapping = self.switch
+        log.add_stream(DESIRED)
+        self._log_switch(log, t_s, first)
+        self._start_block()
+
+    def _log_switch(self, log: Any, t_s: float, name: str) -> None:
+        from teleoplab.mapping.serialization import mapping_to_dict
+
+        mapping = self.plan.mappings[name]
+        log.event(t_s, "mapping_switch", {"mapping": name, "label": label_of(self.position),
+                                          "position": self.position + 1,
+                                          "saved": mapping_to_dict(mapping)})  # fmt: skip
+
+    def _write_desired(self, log: Any) -> None:
+        assert self.switch is not None
+        if len(self.switch.desired):
+            t, xy = self.switch.desired.drain()
+            log.write_block(DESIRED.name, t, xy)
+
+    def _start_block(self) -> None:
+        name = self.plan.order[self.position]
+        self.protocol = TargetingProtocol(None, self.targets, self.plan.config, name,
+                                          index_offset=self._trials_done)  # fmt: skip
+        self.phase = "targeting"
+
+    def _run_block(self, runtime: Any, log: Any, t_s: float) -> None:
+        protocol = self.protocol
+        assert protocol is not None
+        protocol(runtime, t_s)
+        if protocol.rest_until is not None and self._rest_from is None:
+            self._start_rest(protocol, t_s)
+        elif protocol.rest_until is None and self._rest_from is not None:
+            log.event(t_s, "rest_end", {"rested_s": t_s - self._rest_from})
+            self._rest_from, self.phase = None, "targeting"
+        if protocol.done:
+            self._trials_done = protocol.index
+            self._end_block(log, t_s)
+
+    def _start_rest(self, protocol: TargetingProtocol, t_s: float) -> None:
+        """The rest lasts until the person continues (the screen enables it after rest_s)."""
+        self._rest_from, self.phase = t_s, "rest"
+        protocol.rest_until = float("inf")
+        cfg = self.plan.config
+        data = {"until_s": t_s + cfg.rest_s, "seconds": cfg.rest_s, "set": protocol.set_number,
+                "n_sets": cfg.n_sets}  # fmt: skip
+        self.answers.expect(self.show("rest", data), "rest")
+
+    def _end_block(self, log: Any, t_s: float) -> None:
+        self.protocol = None
+        if self.plan.ask_tlx:
+            self.phase = "tlx"
+            data = {"mapping_label": label_of(self.position), "scales": tlx_scales()}
+            self.answers.expect(self.show("tlx", data), "tlx")
+        else:
+            self._next_mapping(log, t_s)
+
+    def _answer(self, log: Any, t_s: float, kind: str, data: dict[str, Any]) -> None:
+        if kind == "rest" and self.protocol is not None:
+            self.protocol.end_rest()
+        elif kind == "tlx":
+            name = self.plan.order[self.position]
+            row = {"subject": self.plan.subject, "mapping": name, "set": self.position + 1,
+                   "label": label_of(self.position), **check_tlx(data)}  # fmt: skip
+            log.event(t_s, "survey_tlx", row)
+            self._next_mapping(log, t_s)
+        elif kind == "preference":
+            label = check_choice(data, self._labels())
+            preferred = self.plan.order[self._labels().index(label)]
+            log.event(t_s, "survey_preference", {"preferred": preferred, "label": label})
+            self._start_results(log, t_s)
+
+    def _next_mapping(self, log: Any, t_s: float) -> None:
+        if self.position + 1 < len(self.plan.order):
+            assert self.switch is not None
+            self.position += 1
+            name = self.plan.order[self.position]
+            self._switch_until = self.switch.switch_to(self.plan.mappings[name], t_s)
+            self._log_switch(log, t_s, name)
+            self.phase = "switching"
+        elif self.plan.ask_preference:
+            self.phase = "preference"
+            self.answers.expect(self.show("preference", {"labels": self._labels()}), "preference")
+        else:
+            self._start_results(log, t_s)
+
+    def _labels(self) -> list[str]:
+        return [label_of(i) for i in range(len(self.plan.order))]
+
+    def _start_results(self, log: Any, t_s: float) -> None:
+        """Flush the log so far and score it in a worker (the runtime keeps ticking)."""
+        self.phase = "results"
+        log.event(t_s, "results_start", {})
+        log.flush()
+        assert self.log_file is not None and self.folder is not None
+        self._results_thread = threading.Thread(
+            target=self._write_results, args=(self.log_file, self.folder / "results"),
+            name="targeting-results", daemon=True,
+        )  # fmt: skip
+        self._results_thread.start()
+
+    def _write_results(self, log_file: Path, out: Path) -> None:
+        from teleoplab.console.results import write_person_results
+
+        try:
+            self._results = write_person_results(
+                log_file, out, mappings=self.plan.mappings, arm_length_m=self.plan.arm_length_m
+            )
+        except (TeleoplabError, ValueError, RuntimeError, KeyError) as exc:
+            self._results = exc
+
+    def _show_results(self, log: Any, t_s: float) -> None:
+        res, self.phase, self._done = self._results, "done", True
+        if isinstance(res, Exception):
+            message = f"the results could not be made: {type(res).__name__}: {res}"
+            log.event(t_s, "results_failed", {"error": message})
+            self.show("message", {"text": message})
+            return
+        figures = [
+            {"url": self.context.url_of(f.path), "sentence": f.sentence} for f in res.figures
+        ]
+        log.event(t_s, "results", {"index": res.index.name, "figures": len(figures)})
+        self.show("results", {"url": self.context.url_of(res.index), "figures": figures})
+
+
+__all__ = ["OPTIONS", "TargetingActivity", "TargetingPlan", "label_of", "plan_targeting"]

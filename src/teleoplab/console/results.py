@@ -1,0 +1,233 @@
+"""One person's targeting results: the study's analysis and figures, and a page to open them.
+
+The same chain as ``teleoplab study targeting`` (:mod:`teleoplab.studies.targeting`): the log
+is cut into trials and scored (:func:`~teleoplab.analysis.targeting_trials.score_session`,
+3.4.1), the statistics run (:func:`~teleoplab.analysis.targeting_stats.analyze_targeting`:
+outliers, per-subject means, TLX, preference, geometry of the individual fit) and the report is
+written (:func:`~teleoplab.analysis.targeting_report.write_targeting_report`: results.json,
+CSVs, figures). With one person the study's between-subject ANOVAs cannot be computed; they
+say so in results.json. What one person's data do support is added beside them: per metric an
+additive ANOVA over this person's kept trials with the factors mapping and set (the set
+number within each mapping, as the TLX's factor in 3.4.2), with Tukey-Kramer between mappings
+when the mapping matters (:func:`~teleoplab.analysis.subject_anova.anova_with_posthoc`, the
+study's own functions), in ``person_tests.json``. ``index.html`` shows it all.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from teleoplab.errors import InputError
+from teleoplab.protocols.mapping_order import INDIVIDUAL, MAPPING_LABELS, MAPPINGS, POPULATION
+from teleoplab.protocols.surveys_targeting import TLX_SCALES
+
+
+@dataclass
+class PersonResults:
+    """Where the page and its parts went."""
+
+    index: Path
+    results_json: Path
+    person_tests_json: Path
+    figures: list[Any] = field(default_factory=list)
+    failures: dict[str, str] = field(default_factory=dict)
+    n_trials: int = 0
+
+
+def survey_tables(session: Any) -> tuple[pd.DataFrame | None, str | None]:
+    """The ``survey_tlx`` rows (subject, mapping, set, six scales) and the preferred mapping."""
+    rows = [dict(e.data) for e in session.events if e.kind == "survey_tlx"]
+    prefs = [e.data.get("preferred") for e in session.events if e.kind == "survey_preference"]
+    tlx = None
+    if rows:
+        tlx = pd.DataFrame(rows)[["subject", "mapping", "set", *TLX_SCALES]]
+    return tlx, (str(prefs[-1]) if prefs and prefs[-1] is not None else None)
+
+
+def write_person_results(
+    log_path: str | Path,
+    out_dir: str | Path,
+    *,
+    mappings: dict[str, Any],
+    arm_length_m: float,
+) -> PersonResults:
+    """Score the targeting log at ``log_path`` and write the person's results into ``out_dir``.
+
+    ``mappings``: the mappings the person used, by name (``individual_vs`` adds Fig. 3.4 and
+    the geometry of 3.5; all three add the common-workspace tests of 3.5.3)."""
+    from teleoplab.analysis.targeting_report import write_targeting_report
+    from teleoplab.analysis.targeting_stats import analyze_targeting
+    from teleoplab.analysis.targeting_trials import cut_trials, score_trials
+    from teleoplab.arm import PR2_RIGHT_ARM
+    from teleoplab.io.sessionlog import read_session
+    from teleoplab.mapping import population_mapping
+    from teleoplab.mapping.geometry import RobotWorkspace
+
+    session = read_session(Path(log_path))
+    subject = str(session.metadata.get("subject", "console"))
+    trials = cut_trials(session)
+    if not trials:
+        raise InputError("the targeting log has no trials to score")
+    table = score_trials(trials)
+    tlx, preferred = survey_tables(session)
+    individual = mappings.get(INDIVIDUAL)
+    fits = {subject: (individual, arm_length_m)} if individual is not None else None
+    results = analyze_targeting(
+        table,
+        tlx=tlx,
+        preferences={subject: preferred} if preferred is not None else None,
+        subject_mappings={subject: mappings} if set(MAPPINGS) <= set(mappings) else None,
+        individual_fits=fits,
+        robot_workspace=RobotWorkspace.from_arm(PR2_RIGHT_ARM),
+        population_fit=mappings.get(POPULATION, population_mapping()) if fits else None,
+    )
+    out = Path(out_dir)
+    report = write_targeting_report(results, out, example_trial=trials[min(5, len(trials) - 1)])
+    tests = person_tests(results.kept_trials, results.mappings)
+    tests_path = out / "person_tests.json"
+    tests_path.write_text(json.dumps(tests, indent=2))
+    index = out / "index.html"
+    index.write_text(_page(subject, session, results, report, tests, tlx, preferred))
+    return PersonResults(
+        index, report.results_json, tests_path, report.figures, report.failures, len(table)
+    )
+
+
+def person_tests(kept: pd.DataFrame, levels: list[str]) -> dict[str, Any]:
+    """Per metric: additive ANOVA over one person's kept trials (mapping, set), Tukey-Kramer
+    between mappings when the mapping matters (see the module docstring)."""
+    from teleoplab.analysis.reach_score import METRIC_NAMES
+    from teleoplab.analysis.results_json import anova_json, clean
+    from teleoplab.analysis.subject_anova import anova_with_posthoc
+
+    factors = ("mapping", "set") if kept["set"].nunique() > 1 else ("mapping",)
+    out: dict[str, Any] = {"unit": "trial", "factors": list(factors), "n_trials": len(kept)}
+    for metric in METRIC_NAMES:
+        try:
+            result: Any = anova_json(anova_with_posthoc(kept, metric, factors, "mapping", levels))
+        except (InputError, ValueError, ZeroDivisionError) as exc:
+            result = f"not computed: {exc}"
+        out[metric] = result
+    return clean(out)
+
+
+def _page(
+    subject: str,
+    session: Any,
+    results: Any,
+    report: Any,
+    tests: dict[str, Any],
+    tlx: pd.DataFrame | None,
+    preferred: str | None,
+) -> str:
+    """index.html: the numbers first (tables), then every figure with its sentence."""
+    esc = html.escape
+    order = list(session.metadata.get("mapping_order", results.mappings))
+    labels = {m: f"mapping {i + 1} ({MAPPING_LABELS.get(m, m)})" for i, m in enumerate(order)}
+    parts = [
+        "<!doctype html><html lang='en'><head><meta charset='utf-8'>",
+        f"<title>Targeting results: {esc(subject)}</title>",
+        "<style>body{font:15px/1.45 system-ui,sans-serif;max-width:62em;margin:1em auto;"
+        "padding:0 1em}table{border-collapse:collapse;margin:.6em 0}td,th{border:1px solid "
+        "#ccc;padding:.2em .5em;text-align:right}th:first-child,td:first-child{text-align:left}"
+        "img{max-width:100%;border:1px solid #ddd}figure{margin:1.4em 0}</style></head><body>",
+        f"<h1>Targeting results: {esc(subject)}</h1>",
+        f"<p>Mappings in the order used: {esc(', '.join(labels[m] for m in order))}. "
+        f"{len(results.trials)} trials, {len(results.kept_trials)} kept after the 1.5 SD "
+        "outlier rule (3.4.1).</p>",
+        "<h2>Means per mapping (kept trials)</h2>",
+        _means_table(results, labels),
+    ]
+    if tlx is not None:
+        parts += ["<h2>NASA-TLX (0-100, lower is less demanding)</h2>", _tlx_table(tlx, labels)]
+    if preferred is not None:
+        parts.append(f"<p>Preferred: <strong>{esc(labels.get(preferred, preferred))}</strong></p>")
+    parts += ["<h2>Tests over this person's trials</h2>", _tests_table(tests)]
+    parts.append("<h2>Figures</h2>")
+    for fig in report.figures:
+        rel = fig.path.relative_to(report.out_dir).as_posix()
+        parts.append(
+            f"<figure><img src='{esc(rel)}' alt='{esc(fig.path.stem)}'>"
+            f"<figcaption>{esc(fig.sentence)}</figcaption></figure>"
+        )
+    for name, why in report.failures.items():
+        parts.append(f"<p>Figure {esc(name)} not drawn: {esc(why)}</p>")
+    parts.append(
+        "<p>Files: <a href='results.json'>results.json</a> (the study's statistics; the "
+        "between-subject tests need more than one person), <a href='person_tests.json'>"
+        "person_tests.json</a>, <a href='trials.csv'>trials.csv</a>.</p></body></html>"
+    )
+    return "\n".join(parts)
+
+
+_SHOWN = (
+    ("final_distance_error_m", "final distance error (mm)", 1000.0),
+    ("initial_direction_error_deg", "initial direction error (deg)", 1.0),
+    ("robot_inefficiency", "robot path inefficiency", 1.0),
+    ("robot_peak_speed_m_s", "robot peak speed (m/s)", 1.0),
+    ("human_peak_speed_m_s", "hand peak speed (m/s)", 1.0),
+)
+
+
+def _means_table(results: Any, labels: dict[str, str]) -> str:
+    means = results.kept_trials.groupby("mapping")
+    cols = [(c, t, k) for c, t, k in _SHOWN if c in results.kept_trials]
+    head = "".join(f"<th>{html.escape(t)}</th>" for _, t, k in cols)
+    rows = []
+    for mapping in results.mappings:
+        if mapping not in means.groups:
+            continue
+        g = means.get_group(mapping)
+        cells = "".join(f"<td>{g[c].mean() * k:.3g}</td>" for c, _, k in cols)
+        rows.append(
+            f"<tr><td>{html.escape(labels.get(mapping, mapping))}</td><td>{len(g)}</td>{cells}</tr>"
+        )
+    return f"<table><tr><th>mapping</th><th>trials</th>{head}</tr>{''.join(rows)}</table>"
+
+
+def _tlx_table(tlx: pd.DataFrame, labels: dict[str, str]) -> str:
+    head = "".join(f"<th>{s.replace('_', ' ')}</th>" for s in TLX_SCALES)
+    rows = [
+        f"<tr><td>{html.escape(labels.get(r['mapping'], r['mapping']))}</td>"
+        + "".join(f"<td>{float(r[s]):.0f}</td>" for s in TLX_SCALES)
+        + "</tr>"
+        for _, r in tlx.iterrows()
+    ]
+    return f"<table><tr><th>mapping</th>{head}</tr>{''.join(rows)}</table>"
+
+
+def _tests_table(tests: dict[str, Any]) -> str:
+    rows = []
+    for metric, result in tests.items():
+        if metric in ("unit", "factors", "n_trials"):
+            continue
+        if not isinstance(result, dict):
+            why = html.escape(str(result))
+            rows.append(f"<tr><td>{html.escape(metric)}</td><td colspan=3>{why}</td></tr>")
+            continue
+        e = result["effects"]["mapping"]
+        pairs = "; ".join(
+            f"{p['a']} vs {p['b']}: p = {p['p']:.3g}"
+            for p in result["tukey_kramer"]
+            if p["p"] is not None
+        )
+        f_text = "n/a" if e["f"] is None else f"{e['f']:.3g}"
+        p_text = "n/a" if e["p"] is None else f"{e['p']:.3g}"
+        rows.append(
+            f"<tr><td>{html.escape(metric)}</td><td>F = {f_text}</td><td>p = {p_text}</td>"
+            f"<td>{html.escape(pairs)}</td></tr>"
+        )
+    return (
+        "<table><tr><th>metric</th><th>mapping effect</th><th></th><th>Tukey-Kramer</th></tr>"
+        + "".join(rows)
+        + "</table>"
+    )
+
+
+__all__ = ["PersonResults", "person_tests", "survey_tables", "write_person_results"]
