@@ -91,19 +91,35 @@ def run_activity(
     *,
     answer: Answer,
     max_s: float = 600.0,
-    wait_for: Callable[[Any], None] | None = None,
+    each_tick: Callable[[Any, Any, float], None] | None = None,
+    messages: list[dict[str, Any]] | None = None,
 ) -> tuple[Path, list[dict[str, Any]]]:
     """Run ``activity`` to its end on a simulated clock; returns the log and every screen.
 
     ``answer(screen)`` returns the data of the answer to a screen (or ``None``);
-    ``wait_for(activity)`` is called each tick and may block (e.g. join a worker thread: in
-    simulated time a person simply waits for it)."""
+    ``each_tick(activity, runtime, t_s)`` is called each tick and may block (e.g. join a
+    worker thread: in simulated time a person simply waits for it); other messages
+    (``activity.messages()``) go to ``messages``."""
     config = dataclasses.replace(activity.session_config(), clock="sim", duration_s=max_s)
     context = BackendContext(period_s=config.period_s, seed=config.seed)
     robot = create_device("robot", "sim", context, **config.options.get("robot", {}))
-    devices = Devices(tracker=make_tracker(robot), robot=robot)  # type: ignore[arg-type]
+
+    def make(kind: str, name: str) -> Any:
+        return (
+            None
+            if name == "none"
+            else create_device(kind, name, context, **config.options.get(kind, {}))
+        )
+
+    devices = Devices(
+        tracker=make_tracker(robot),
+        robot=robot,  # type: ignore[arg-type]
+        gripper=make("gripper", config.gripper),
+        haptic=make("haptic", config.haptic),
+    )
     log_path = activity.log_path(out_dir)
     shown: list[dict[str, Any]] = []
+    sent = [] if messages is None else messages
 
     def on_tick(runtime: Any, t_s: float) -> None:
         log = runtime.recorder.log
@@ -116,8 +132,9 @@ def run_activity(
             data = answer(screen)
             if data is not None:
                 activity.handle({"type": "answer", "screen": screen["id"], "data": data})
-        if wait_for is not None:
-            wait_for(activity)
+        sent.extend(getattr(activity, "messages", list)())
+        if each_tick is not None:
+            each_tick(activity, runtime, t_s)
         if activity.done():
             runtime.stop()
 
@@ -191,3 +208,26 @@ class ReachingPointer(HandTracker):
             t0, a, b = self._reach
             self.hand = a + (b - a) * minimum_jerk((t - t0) / self.reach_s)
         return HandSample(t, float(self.hand[0]), float(self.hand[1]), True)
+
+
+class StillPointer(HandTracker):
+    """A pointer resting at ``xy_m`` (still a measurement at ``rate_hz``); ``each_sample(t)``
+    is called with every sample's time (a test's script of other inputs)."""
+
+    def __init__(
+        self,
+        xy_m: tuple[float, float],
+        each_sample: Callable[[float], None],
+        rate_hz: float = 120.0,
+    ) -> None:
+        super().__init__()
+        self.xy_m, self.each_sample, self.rate_hz = xy_m, each_sample, rate_hz
+        self._next = 0
+
+    def read(self, now_s: float) -> HandSample | None:
+        k = math.floor(now_s * self.rate_hz + 1e-9)
+        if k < self._next:
+            return None
+        self._next = k + 1
+        self.each_sample(k / self.rate_hz)
+        return HandSample(k / self.rate_hz, self.xy_m[0], self.xy_m[1], True)

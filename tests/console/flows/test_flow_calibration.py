@@ -28,7 +28,7 @@ SHORT = {
 PERSON = Similarity(scale=1.45, theta_rad=math.radians(12.0), offset_m=(0.03, 0.08))
 
 
-def _wait_for_fit(activity):
+def _wait_for_fit(activity, runtime, t_s):
     thread = activity._fit_thread
     if activity.phase == "fitting" and thread is not None:
         thread.join()
@@ -47,7 +47,7 @@ def test_short_calibration_recovers_the_persons_mapping(tmp_path):
         tmp_path,
         lambda robot: MimickingPointer(robot, PERSON, lag_s=0.3),
         answer=answer,
-        wait_for=_wait_for_fit,
+        each_tick=_wait_for_fit,
     )
     kinds = [s["kind"] for s in shown]
     # two passes of 2 motions x 1 viewing, each ending with "fitting" and a result

@@ -31,7 +31,7 @@ def _answer(screen):
     return None
 
 
-def _wait_for_results(activity):
+def _wait_for_results(activity, runtime, t_s):
     thread = activity._results_thread
     if thread is not None:
         thread.join()
@@ -48,7 +48,7 @@ def test_short_targeting_run_scores_with_surveys_and_results(tmp_path):
         tmp_path,
         lambda robot: ReachingPointer(activity, (0.05, 0.40)),
         answer=_answer,
-        wait_for=_wait_for_results,
+        each_tick=_wait_for_results,
     )
     kinds = [s["kind"] for s in shown]
     assert kinds.count("rest") == 3 and kinds.count("tlx") == 3
