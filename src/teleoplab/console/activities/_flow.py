@@ -1,0 +1,114 @@
+"""Small pieces the person-facing activities share: answers to screens, typed options.
+
+Threads: answers arrive in ``handle`` on the server's thread and are taken by ``on_tick`` on
+the runtime's at its next tick, so only the runtime thread acts on them and writes the log;
+they hand over through :class:`collections.deque`, whose ``append``/``popleft`` are atomic.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Iterable
+from typing import Any
+
+from teleoplab.errors import ConfigError, InputError
+
+
+class Answers:
+    """The screens waiting for an answer, and the answers that came (see the module)."""
+
+    def __init__(self) -> None:
+        self._answers: deque[tuple[str, dict[str, Any]]] = deque()
+        self.open: dict[str, str] = {}  # screen id -> kind
+
+    def expect(self, screen_id: str, kind: str) -> str:
+        self.open[screen_id] = kind
+        return screen_id
+
+    def answer(self, msg: dict[str, Any]) -> None:
+        """Queue an ``answer`` message (server thread); refuses answers to no open screen."""
+        screen_id, data = msg.get("screen"), msg.get("data")
+        if not isinstance(screen_id, str) or screen_id not in self.open:
+            raise InputError(
+                f"answer to screen {screen_id!r}, which is not waiting for one "
+                f"(open: {sorted(self.open) or 'none'})"
+            )
+        if not isinstance(data, dict):
+            raise InputError("an answer's data must be an object")
+        self._answers.append((screen_id, data))
+
+    def take(self) -> list[tuple[str, str, dict[str, Any]]]:
+        """(screen id, kind, data) of answers that came since the last call (runtime thread)."""
+        out = []
+        while self._answers:
+            screen_id, data = self._answers.popleft()
+            kind = self.open.pop(screen_id, None)
+            if kind is not None:  # a second answer to the same screen is ignored
+                out.append((screen_id, kind, data))
+        return out
+
+
+class Options:
+    """An activity's ``start`` options: typed look-ups with defaults; unknown names refused."""
+
+    def __init__(self, activity: str, given: dict[str, Any] | None, known: Iterable[str]) -> None:
+        self.activity = activity
+        self.given = dict(given or {})
+        unknown = sorted(set(self.given) - set(known))
+        if unknown:
+            raise ConfigError(
+                f"{activity}: unknown option(s) {', '.join(unknown)}; known: {', '.join(known)}"
+            )
+
+    def number(self, name: str, default: float, *, low: float, high: float) -> float:
+        value = self.given.get(name, default)
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int | float)
+            or not low <= value <= high
+        ):
+            raise ConfigError(
+                f"{self.activity}: {name} must be a number in [{low}, {high}], got {value!r}"
+            )
+        return float(value)
+
+    def integer(self, name: str, default: int, *, low: int, high: int) -> int:
+        value = self.given.get(name, default)
+        if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+            raise ConfigError(
+                f"{self.activity}: {name} must be an integer in [{low}, {high}], got {value!r}"
+            )
+        return int(value)
+
+    def optional_integer(self, name: str, *, low: int, high: int) -> int | None:
+        return None if self.given.get(name) is None else self.integer(name, 0, low=low, high=high)
+
+    def optional_number(self, name: str, *, low: float, high: float) -> float | None:
+        return None if self.given.get(name) is None else self.number(name, 0.0, low=low, high=high)
+
+    def text(self, name: str, default: str) -> str:
+        value = self.given.get(name, default)
+        if not isinstance(value, str) or not value or len(value) > 64:
+            raise ConfigError(
+                f"{self.activity}: {name} must be a non-empty string (<= 64), got {value!r}"
+            )
+        return value
+
+    def flag(self, name: str, default: bool) -> bool:
+        value = self.given.get(name, default)
+        if not isinstance(value, bool):
+            raise ConfigError(f"{self.activity}: {name} must be true or false, got {value!r}")
+        return value
+
+    def names(self, name: str, default: tuple[str, ...], allowed: Iterable[str]) -> tuple[str, ...]:
+        value = self.given.get(name, list(default))
+        allowed = tuple(allowed)
+        if not isinstance(value, list | tuple) or not value or not all(v in allowed for v in value):
+            raise ConfigError(
+                f"{self.activity}: {name} must be a non-empty list of "
+                f"{', '.join(allowed)}; got {value!r}"
+            )
+        return tuple(dict.fromkeys(value))
+
+
+__all__ = ["Answers", "Options"]

@@ -1,0 +1,233 @@
+"""Driving console activities without a browser: synthetic people and a session runner.
+
+The runner is the activity contract of docs/console-protocol.md played by hand: the
+activity's session config on a simulated clock (as fast as the machine goes), its mapping and
+``on_tick``, its screens drained after each tick and answered by a scripted person.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections import deque
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from teleoplab.console.activities.base import ActivityContext
+from teleoplab.runtime.devices import HandSample, HandTracker
+from teleoplab.runtime.loop import Devices
+from teleoplab.runtime.registry import BackendContext, create_device
+from teleoplab.runtime.session import run_session
+
+Answer = Callable[[dict[str, Any]], dict[str, Any] | None]
+
+
+@dataclasses.dataclass(frozen=True)
+class Similarity:
+    """robot = s R(theta) hand + offset; the person's own mapping, known to the test."""
+
+    scale: float
+    theta_rad: float
+    offset_m: tuple[float, float]
+
+    def robot_of(self, hand: np.ndarray) -> np.ndarray:
+        c, s = math.cos(self.theta_rad), math.sin(self.theta_rad)
+        rot = np.array([[c, -s], [s, c]])
+        return self.scale * np.asarray(hand) @ rot.T + np.asarray(self.offset_m)
+
+    def hand_of(self, robot: np.ndarray) -> np.ndarray:
+        c, s = math.cos(self.theta_rad), math.sin(self.theta_rad)
+        rot = np.array([[c, -s], [s, c]])
+        return ((np.asarray(robot) - np.asarray(self.offset_m)) / self.scale) @ rot
+
+
+class MimickingPointer(HandTracker):
+    """A person who moves the pointer so that their hand, through ``similarity``, lands where
+    they saw the robot hand ``lag_s`` ago; sampled at ``rate_hz`` like the console's tracker."""
+
+    def __init__(
+        self, robot: Any, similarity: Similarity, *, lag_s: float = 0.25, rate_hz: float = 120.0
+    ) -> None:
+        super().__init__()
+        self.robot, self.sim, self.lag_s, self.rate_hz = robot, similarity, lag_s, rate_hz
+        self.seen: deque[tuple[float, float, float]] = deque()  # (t, x, y), the last second
+        self._next = 0
+
+    def read(self, now_s: float) -> HandSample | None:
+        state = self.robot.read(now_s)
+        self.seen.append((now_s, state.x_m, state.y_m))
+        while self.seen[0][0] < now_s - self.lag_s - 0.5:
+            self.seen.popleft()
+        k = math.floor(now_s * self.rate_hz + 1e-9)
+        if k < self._next:
+            return None
+        self._next = k + 1
+        t = k / self.rate_hz
+        seen = np.array(self.seen)
+        x, y = self.sim.hand_of(
+            np.array([np.interp(t - self.lag_s, seen[:, 0], seen[:, i]) for i in (1, 2)])
+        )
+        return HandSample(t, float(x), float(y), True)
+
+
+def context(out_dir: Path) -> ActivityContext:
+    """A console session's context as the hub makes it (the population preset offered)."""
+    from teleoplab.mapping import population_mapping
+
+    return ActivityContext(
+        out_dir=out_dir,
+        files_url=f"/files/{out_dir.name}/",
+        mappings={"population": population_mapping()},
+    )
+
+
+def run_activity(
+    activity: Any,
+    out_dir: Path,
+    make_tracker: Callable[[Any], HandTracker],
+    *,
+    answer: Answer,
+    max_s: float = 600.0,
+    each_tick: Callable[[Any, Any, float], None] | None = None,
+    messages: list[dict[str, Any]] | None = None,
+) -> tuple[Path, list[dict[str, Any]]]:
+    """Run ``activity`` to its end on a simulated clock; returns the log and every screen.
+
+    ``answer(screen)`` returns the data of the answer to a screen (or ``None``);
+    ``each_tick(activity, runtime, t_s)`` is called each tick and may block (e.g. join a
+    worker thread: in simulated time a person simply waits for it); other messages
+    (``activity.messages()``) go to ``messages``."""
+    config = dataclasses.replace(activity.session_config(), clock="sim", duration_s=max_s)
+    context = BackendContext(period_s=config.period_s, seed=config.seed)
+    robot = create_device("robot", "sim", context, **config.options.get("robot", {}))
+
+    def make(kind: str, name: str) -> Any:
+        return (
+            None
+            if name == "none"
+            else create_device(kind, name, context, **config.options.get(kind, {}))
+        )
+
+    devices = Devices(
+        tracker=make_tracker(robot),
+        robot=robot,  # type: ignore[arg-type]
+        gripper=make("gripper", config.gripper),
+        haptic=make("haptic", config.haptic),
+    )
+    log_path = activity.log_path(out_dir)
+    shown: list[dict[str, Any]] = []
+    sent = [] if messages is None else messages
+
+    def on_tick(runtime: Any, t_s: float) -> None:
+        log = runtime.recorder.log
+        for kind, data in activity.drain_events():  # as the console's runner does
+            log.event(t_s, kind, data)
+        activity.on_tick(runtime, t_s)
+        for screen in activity.screens():
+            log.event(t_s, "screen_shown", {"id": screen["id"], "kind": screen["kind"]})
+            shown.append(screen)
+            data = answer(screen)
+            if data is not None:
+                activity.handle({"type": "answer", "screen": screen["id"], "data": data})
+        sent.extend(getattr(activity, "messages", list)())
+        if each_tick is not None:
+            each_tick(activity, runtime, t_s)
+        if activity.done():
+            runtime.stop()
+
+    run_session(config, log_path, mapping=activity.mapping(), devices=devices, on_tick=on_tick)
+    return log_path, shown
+
+
+def individual_similarity(sim: Similarity) -> Any:
+    """A person's individually fitted variable similarity that happens to be ``sim`` (its
+    planes flat): the mapping a kept calibration of a ``Similarity`` person gives."""
+    from teleoplab.mapping import VariableSimilarity
+    from teleoplab.mapping.params import VariableSimilarityParams
+
+    params = VariableSimilarityParams(
+        0.0, 0.0, sim.scale, 0.0, 0.0, sim.theta_rad, 0.0, 0.0, sim.offset_m[0], 0.0, 0.0,
+        sim.offset_m[1],
+    )  # fmt: skip
+    return VariableSimilarity.from_params(params)
+
+
+class ReachingPointer(HandTracker):
+    """A person who has learnt the mapping: when a target appears they wait ``reaction_s``,
+    then move the hand in ``reach_s`` (minimum jerk) to where the current mapping sends the
+    robot onto the target, and hold still; sampled at ``rate_hz``."""
+
+    def __init__(
+        self,
+        activity: Any,
+        start_m: tuple[float, float],
+        *,
+        reaction_s: float = 0.2,
+        reach_s: float = 0.5,
+        rate_hz: float = 120.0,
+    ) -> None:
+        super().__init__()
+        self.activity, self.rate_hz = activity, rate_hz
+        self.reaction_s, self.reach_s = reaction_s, reach_s
+        self.hand = np.array(start_m, dtype=float)
+        self._reach: tuple[float, np.ndarray, np.ndarray] | None = None
+        self._last_target: Any = None
+        self._next = 0
+
+    def _mapping(self) -> Any:
+        switch = self.activity.switch
+        return switch.current if switch is not None else self.activity.mapping()
+
+    def _aim(self, target: np.ndarray) -> np.ndarray:
+        """Newton's method on the mapping (its Jacobian) from the current hand."""
+        mapping, h = self._mapping(), self.hand.copy()
+        for _ in range(20):
+            step = np.linalg.solve(mapping.jacobian(h), target - mapping.transform(h))
+            h += step
+            if np.hypot(*step) < 1e-7:
+                break
+        return h
+
+    def read(self, now_s: float) -> HandSample | None:
+        from teleoplab.runtime.backends.sim import minimum_jerk
+
+        protocol = self.activity.protocol
+        target = protocol.target_xy_m if protocol is not None else None
+        if target is not None and target != self._last_target:
+            self._last_target = target
+            self._reach = (now_s + self.reaction_s, self.hand.copy(), self._aim(np.array(target)))
+        k = math.floor(now_s * self.rate_hz + 1e-9)
+        if k < self._next:
+            return None
+        self._next = k + 1
+        t = k / self.rate_hz
+        if self._reach is not None and t >= self._reach[0]:
+            t0, a, b = self._reach
+            self.hand = a + (b - a) * minimum_jerk((t - t0) / self.reach_s)
+        return HandSample(t, float(self.hand[0]), float(self.hand[1]), True)
+
+
+class StillPointer(HandTracker):
+    """A pointer resting at ``xy_m`` (still a measurement at ``rate_hz``); ``each_sample(t)``
+    is called with every sample's time (a test's script of other inputs)."""
+
+    def __init__(
+        self,
+        xy_m: tuple[float, float],
+        each_sample: Callable[[float], None],
+        rate_hz: float = 120.0,
+    ) -> None:
+        super().__init__()
+        self.xy_m, self.each_sample, self.rate_hz = xy_m, each_sample, rate_hz
+        self._next = 0
+
+    def read(self, now_s: float) -> HandSample | None:
+        k = math.floor(now_s * self.rate_hz + 1e-9)
+        if k < self._next:
+            return None
+        self._next = k + 1
+        self.each_sample(k / self.rate_hz)
+        return HandSample(k / self.rate_hz, self.xy_m[0], self.xy_m[1], True)
