@@ -15,6 +15,24 @@ const RECENT = 100;
 const role = new URLSearchParams(location.search).get('role') === 'viewer' ? 'viewer' : 'driver';
 const $ = (testid) => document.querySelector(`[data-testid="${testid}"]`);
 
+const STATE_BASE_KEYS = ['type', 't_s', 'ack_seq', 'hand_m', 'robot', 'safety'];
+
+/** The last state without the ended activity's keys (its target is no longer drawn). */
+function idleState(state) {
+  const idle = Object.fromEntries(STATE_BASE_KEYS.filter((k) => k in state).map((k) => [k, state[k]]));
+  return { ...idle, activity: null };
+}
+
+// The server may deliver the ended run's last state after `activity_ended` (it queues states
+// apart from other messages); such a state would bring the ended activity back on screen.
+let endedRun = null;
+function isStaleAfterEnd(msg) {
+  if (endedRun === null) return false;
+  if (msg.activity === endedRun.activity && msg.t_s >= endedRun.t_s) return true;
+  endedRun = null; // a state of a new run (its clock starts again)
+  return false;
+}
+
 function pushRecent(list, value, cap = RECENT) {
   list.push(value);
   if (list.length > cap) list.splice(0, list.length - cap);
@@ -25,6 +43,7 @@ const hooks = {
   connected: false, role: null, welcome: null, state: null, screen: null,
   rtt_ms: [], pointer_rtt_ms: [], seq: 0, samples_sent: 0, frames: 0, errors: [],
   haptics: null, vibration: null, audio: null, rumble: null, aperture: 1, clutch: false,
+  ended: null,
 };
 window.teleoplab = hooks;
 
@@ -96,10 +115,19 @@ const HANDLERS = {
     controls.setEnabled(true, msg.role);
   },
   state(msg) {
+    if (isStaleAfterEnd(msg)) return;
     hooks.state = msg;
     ackPointer(msg.ack_seq);
     status.setState(msg);
     screens.update(msg);
+  },
+  activity_ended(msg) {
+    hooks.ended = msg;
+    endedRun = { activity: msg.activity, t_s: hooks.state ? hooks.state.t_s : -Infinity };
+    if (hooks.state) hooks.state = idleState(hooks.state);
+    status.setActivity(null);
+    status.showEnded(msg, withToken);
+    screens.endActivity();
   },
   mappings(msg) {
     controls.setMappings(msg.mappings);

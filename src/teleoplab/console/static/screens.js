@@ -230,6 +230,11 @@ export class ScreenHost {
     if (update && this.root) update(this.root, state);
   }
 
+  /** The activity ended: its progress banner goes; a dialog (e.g. the results) stays. */
+  endActivity() {
+    if (this.current && SCREENS[this.current.kind][1] === 'banner') this.clear();
+  }
+
   clear() {
     this.root = null;
     this.slots.banner.replaceChildren();

@@ -28,6 +28,7 @@ export class StatusBar {
     this.error = $('error-banner');
     this.supervisor = $('safety-state');
     this.estopHint = $('safety-hint');
+    this.ended = $('activity-ended');
     this.gripperPanel = $('gripper-panel');
     this.errorTimer = null;
     this.activityName = null;
@@ -60,6 +61,7 @@ export class StatusBar {
 
   setState(msg) {
     this.activityName = msg.activity || null;
+    if (this.activityName && !this.ended.hidden) this.ended.hidden = true;
     setText(this.activity, this.activityName || 'none');
     setData(this.activity, 'phase', typeof msg.phase === 'string' ? msg.phase : '');
     this.activity.title = typeof msg.phase === 'string' ? `phase: ${msg.phase}` : '';
@@ -83,6 +85,23 @@ export class StatusBar {
   updateGripperPanel() {
     const hidden = !this.gripperShown;
     if (this.gripperPanel.hidden !== hidden) this.gripperPanel.hidden = hidden;
+  }
+
+  /** "free ended (operator): log" under the activity controls. */
+  showEnded(msg, withToken) {
+    const text = `${msg.activity || 'activity'} ended (${msg.reason || 'done'})`;
+    const nodes = [document.createTextNode(text)];
+    if (msg.log_url) {
+      const link = document.createElement('a');
+      link.href = withToken(msg.log_url);
+      link.textContent = 'session log';
+      link.setAttribute('download', '');
+      nodes.push(document.createTextNode(': '), link);
+    }
+    this.ended.replaceChildren(...nodes);
+    this.ended.dataset.reason = String(msg.reason || '');
+    this.ended.hidden = false;
+    this.estopHint.hidden = true;
   }
 
   showError(msg) {
