@@ -36,7 +36,7 @@ function reportRows(report, prefix = '') {
   }
   return rows;
 }
-const REPORT_SHOWN_APART = new Set(['lines', 'verdict']);
+const REPORT_SHOWN_APART = new Set(['lines', 'verdict', 'go']); // shown as the verdict line
 
 function calibrationProgress(data) {
   const fitting = data.motion === null;

@@ -3,6 +3,11 @@
 // server's last error, and whether the gripper panel is shown. DOM writes only on change.
 
 const ERROR_SHOW_MS = 8000;
+// What the operator does next in the supervisor's stopped states (runtime/safety.py).
+const SAFETY_HINTS = {
+  ESTOP: 'E-stopped: press Stop, then start again.',
+  STOPPED: 'Stopped after a dropout: press and release Clutch (C) to resume.',
+};
 const HAPTICS_FRESH_MS = 2000;
 
 function setText(node, text) {
@@ -68,8 +73,9 @@ export class StatusBar {
     const safety = msg.safety || {};
     for (const [key, node] of Object.entries(this.flags)) setData(node, 'active', safety[key] ? 'true' : 'false');
     setText(this.supervisor, typeof safety.state === 'string' ? safety.state : '–');
-    const estopped = Boolean(safety.estop) && this.activityName !== null;
-    if (this.estopHint.hidden === estopped) this.estopHint.hidden = !estopped;
+    const hint = this.activityName !== null ? SAFETY_HINTS[safety.state] : undefined;
+    setText(this.estopHint, hint || '');
+    if (this.estopHint.hidden === Boolean(hint)) this.estopHint.hidden = !hint;
     this.updateGripperPanel();
   }
 
