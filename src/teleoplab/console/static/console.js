@@ -79,6 +79,7 @@ const screens = new ScreenHost(
 
 const controls = new Controls($, {
   send,
+  started: (activity) => status.setStarting(activity),
   setAperture: (value) => { hooks.aperture = value; apertureDirty = true; },
   setClutch: (engaged) => {
     if (engaged === hooks.clutch) return;
@@ -149,6 +150,7 @@ const HANDLERS = {
   },
   error(msg) {
     pushRecent(hooks.errors, msg, 50);
+    status.setStarting(null);
     status.showError(msg);
     if (msg.code === 'busy') status.setRole('viewer (driver busy)');
   },
@@ -179,7 +181,7 @@ function frame() {
   } else {
     pad.drain();
   }
-  view.draw(hooks.state);
+  view.draw(hooks.state, status.idleText(hooks.connected));
   if (status.gripperShown) traces.draw();
   hooks.frames += 1;
   requestAnimationFrame(frame);

@@ -39,9 +39,9 @@ export class Controls {
   bindActivity() {
     for (const button of this.starts) {
       const activity = button.dataset.activity;
-      button.addEventListener('click', () => this.actions.send({
-        type: 'start', activity, options: this.startOptions(activity),
-      }));
+      button.addEventListener('click', () => {
+        if (this.actions.send({ type: 'start', activity, options: this.startOptions(activity) })) this.actions.started(activity);
+      });
     }
     this.$('stop').addEventListener('click', () => this.actions.send({ type: 'stop' }));
     this.tracker.addEventListener('change', () => this.updateLslInput());

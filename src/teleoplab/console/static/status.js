@@ -39,11 +39,27 @@ export class StatusBar {
     this.activityName = null;
     this.hapticsAt = -Infinity;
     this.lastRttUpdate = 0;
+    this.starting = null;
   }
 
   setConnection(state) {
     setData(this.conn, 'state', state);
     setText(this.conn, { connecting: 'connecting…', open: 'connected', closed: 'disconnected, retrying' }[state] || state);
+  }
+
+  /** Start was sent: say so until the run's first state (the server builds the arm first). */
+  setStarting(name) {
+    this.starting = name;
+    if (name) setText(this.activity, `${name} (starting…)`);
+    else setText(this.activity, this.activityName || 'none');
+  }
+
+  /** What the empty view says (nothing is drawn before an activity runs). */
+  idleText(connected) {
+    if (!connected) return 'Not connected to the console server: retrying…';
+    if (this.starting) return `Starting ${this.starting}…`;
+    if (this.activityName === null) return 'No activity is running: choose one on the right.';
+    return '';
   }
 
   /** Before any state arrives: the activity `welcome` says is running. */
@@ -66,6 +82,7 @@ export class StatusBar {
 
   setState(msg) {
     this.activityName = msg.activity || null;
+    if (this.activityName) this.starting = null;
     if (this.activityName && !this.ended.hidden) this.ended.hidden = true;
     setText(this.activity, this.activityName || 'none');
     setData(this.activity, 'phase', typeof msg.phase === 'string' ? msg.phase : '');
@@ -108,6 +125,7 @@ export class StatusBar {
     this.ended.dataset.reason = String(msg.reason || '');
     this.ended.hidden = false;
     this.estopHint.hidden = true;
+    setText(this.supervisor, '–');
   }
 
   showError(msg) {

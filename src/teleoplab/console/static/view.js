@@ -66,12 +66,17 @@ export class OverheadView {
     };
   }
 
-  draw(state) {
+  /** @param {object|null} state the latest state; @param {string} idleText shown when there is none */
+  draw(state, idleText = '') {
     this.fit();
     const { ctx } = this;
     ctx.fillStyle = '#000';
     ctx.fillRect(0, 0, this.cssW, this.cssH);
-    if (!state) return;
+    if (state) this.drawState(state);
+    if (idleText) this.drawIdle(idleText);
+  }
+
+  drawState(state) {
     const tf = this.transform();
     if (!this.scene || this.scene.frame === 'shoulder') this.drawBody(tf);
     this.drawTargets(state, tf);
@@ -157,6 +162,15 @@ export class OverheadView {
     ctx.moveTo(x, y - 7);
     ctx.lineTo(x, y + 7);
     ctx.stroke();
+  }
+
+  drawIdle(text) {
+    const { ctx } = this;
+    ctx.fillStyle = '#7b8794';
+    ctx.font = '16px system-ui, sans-serif';
+    ctx.textAlign = 'center';
+    ctx.fillText(text, this.cssW / 2, this.cssH - 24);
+    ctx.textAlign = 'start';
   }
 
   drawEstop() {
