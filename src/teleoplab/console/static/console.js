@@ -76,6 +76,7 @@ const screens = new ScreenHost(
   withToken,
   (screen) => { hooks.screen = screen; },
 );
+screens.focusAfter = $('view-canvas');
 
 const controls = new Controls($, {
   send,
@@ -83,6 +84,7 @@ const controls = new Controls($, {
   setAperture: (value) => { hooks.aperture = value; apertureDirty = true; },
   setClutch: (engaged) => {
     if (engaged === hooks.clutch) return;
+    if (engaged && !status.activityName) return; // the runtime's clutch exists only in a run
     hooks.clutch = engaged;
     send({ type: 'clutch', engaged });
   },

@@ -195,6 +195,7 @@ export class ScreenHost {
     this.onChange = onChange;
     this.current = null;
     this.root = null;
+    this.focusAfter = null; // where focus goes when a dialog closes
   }
 
   show(screen) {
@@ -236,7 +237,9 @@ export class ScreenHost {
   }
 
   clear() {
+    const hadFocus = this.slots.overlay.contains(document.activeElement);
     this.root = null;
+    if (hadFocus && this.focusAfter) this.focusAfter.focus(); // keyboard users land on the view
     this.slots.banner.replaceChildren();
     this.slots.overlay.replaceChildren();
     if (this.current !== null) {
