@@ -369,3 +369,23 @@ def test_preference_sends_the_chosen_label(page: Any) -> None:
     page.get_by_test_id("preference-option-1").check()
     page.get_by_test_id("preference-submit").click()
     assert page.evaluate("() => window.answers") == [{"id": "p-1", "data": {"choice": "Mapping 2"}}]
+
+
+def test_results_link_and_figures_carry_the_token(page: Any) -> None:
+    page.evaluate(SETUP_SCREENS)
+    page.evaluate(
+        """() => window.host.show({ id: 'x-1', kind: 'results', data: { url: '/files/s/index.html',
+            figures: [{ url: '/files/s/f1.png', sentence: 'Fig. 3.6: no difference.' }] } })"""
+    )
+    assert (
+        page.get_by_test_id("results-link")
+        .get_attribute("href")
+        .endswith("/files/s/index.html?token=T")
+    )
+    figures = page.get_by_test_id("results-figures")
+    assert figures.locator("img").get_attribute("src").endswith("/files/s/f1.png?token=T")
+    assert figures.locator("figcaption").inner_text() == "Fig. 3.6: no difference."
+    assert page.locator("iframe").count() == 0  # the server forbids framing
+    page.get_by_test_id("screen-close").click()
+    assert page.evaluate("() => window.changes") == ["x-1", None]
+    assert page.evaluate("() => window.answers") == []  # closing is not an answer

@@ -1,8 +1,11 @@
 // The page's WebSocket to the console server (docs/console-protocol.md, "WebSocket /ws"):
-// hello on open, ping every 50 ms (the server's held-pointer rule needs a fresh message every
-// 75 ms), reconnect with exponential backoff.
+// hello on open, a ping at least every 50 ms (the server's held-pointer rule needs a fresh
+// message every 75 ms), reconnect with exponential backoff.
 
-const PING_INTERVAL_MS = 50;
+// Twice the contract's rate: browser timers slip by 30 ms and more on a loaded machine
+// (measured: setInterval(50) gaps up to 83 ms at load 9 on 2 cores), which alone would trip
+// the 75 ms rule and stop the robot; 25 ms keeps three pings inside it (40 messages/s).
+const PING_INTERVAL_MS = 25;
 const BACKOFF_FIRST_MS = 250;
 const BACKOFF_MAX_MS = 5000;
 

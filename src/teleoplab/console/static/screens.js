@@ -104,6 +104,7 @@ function rest(data, ctx) {
   setTimeout(tick, 0);
   return el('div', {},
     el('h2', { text: 'Rest' }),
+    Number.isFinite(data.set) ? el('p', { text: `Set ${data.set}${Number.isFinite(data.n_sets) ? ` of ${data.n_sets}` : ''} is done.` }) : '',
     el('p', {}, 'Rest for as long as you like. Time left (s): ', countdown),
     el('div', { class: 'buttons' }, button));
 }
@@ -152,12 +153,18 @@ function preference(data, ctx) {
     el('div', { class: 'buttons' }, submit));
 }
 
+// The results page opens in its own tab: the server forbids framing (X-Frame-Options: DENY),
+// so its figures are shown here as images, each with the sentence that says what it found.
 function results(data, ctx) {
   const url = ctx.withToken(data.url);
+  const figures = Array.isArray(data.figures) ? data.figures : [];
   return el('div', { class: 'results' },
     el('h2', { text: 'Your results' }),
-    el('p', {}, el('a', { testid: 'results-link', href: url, target: '_blank', rel: 'noopener', text: 'Open the results page in a new tab' })),
-    el('iframe', { testid: 'results-frame', src: url, title: 'results page' }),
+    el('p', {}, el('a', { testid: 'results-link', href: url, target: '_blank', rel: 'noopener', text: 'Open the full results page (new tab)' })),
+    figures.length ? el('div', { testid: 'results-figures', class: 'figures' }, ...figures.map((f) => el('figure', {},
+      el('a', { href: ctx.withToken(f.url), target: '_blank', rel: 'noopener' },
+        el('img', { src: ctx.withToken(f.url), alt: f.sentence || 'results figure' })),
+      el('figcaption', { text: f.sentence || '' })))) : '',
     el('div', { class: 'buttons' }, el('button', { type: 'button', testid: 'screen-close', onclick: ctx.close, text: 'Close' })));
 }
 

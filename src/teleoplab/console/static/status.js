@@ -18,6 +18,23 @@ function setData(node, key, value) {
   if (node.dataset[key] !== value) node.dataset[key] = value;
 }
 
+/** "Mapping 2 (2 of 3) · set 1 · target 5 of 40 · tracing · 34 %" from the state's activity keys. */
+export function progressText(state) {
+  const parts = [];
+  if (state.mapping_label) {
+    const of = Number.isFinite(state.mapping_position) && Number.isFinite(state.mappings)
+      ? ` (${state.mapping_position} of ${state.mappings})` : '';
+    parts.push(`${state.mapping_label}${of}`);
+  }
+  if (Number.isFinite(state.set)) parts.push(`set ${state.set}`);
+  if (Number.isFinite(state.trial)) {
+    parts.push(Number.isFinite(state.targets_per_set) ? `target ${state.trial} of ${state.targets_per_set}` : `target ${state.trial}`);
+  }
+  if (typeof state.phase === 'string') parts.push(state.phase);
+  if (Number.isFinite(state.progress)) parts.push(`${Math.round(100 * state.progress)} %`);
+  return parts.join(' · ');
+}
+
 function median(values) {
   const sorted = [...values].sort((a, b) => a - b);
   return sorted[Math.floor(sorted.length / 2)];
@@ -34,6 +51,7 @@ export class StatusBar {
     this.supervisor = $('safety-state');
     this.estopHint = $('safety-hint');
     this.ended = $('activity-ended');
+    this.progress = $('activity-progress');
     this.gripperPanel = $('gripper-panel');
     this.errorTimer = null;
     this.activityName = null;
@@ -65,6 +83,7 @@ export class StatusBar {
   /** Before any state arrives: the activity `welcome` says is running. */
   setActivity(name) {
     this.activityName = name || null;
+    if (!this.activityName) setText(this.progress, '');
     setText(this.activity, this.activityName || 'none');
     this.updateGripperPanel();
   }
@@ -87,6 +106,7 @@ export class StatusBar {
     setText(this.activity, this.activityName || 'none');
     setData(this.activity, 'phase', typeof msg.phase === 'string' ? msg.phase : '');
     this.activity.title = typeof msg.phase === 'string' ? `phase: ${msg.phase}` : '';
+    setText(this.progress, this.activityName ? progressText(msg) : '');
     const safety = msg.safety || {};
     for (const [key, node] of Object.entries(this.flags)) setData(node, 'active', safety[key] ? 'true' : 'false');
     setText(this.supervisor, typeof safety.state === 'string' ? safety.state : '–');

@@ -83,7 +83,7 @@ export class OverheadView {
     const robot = state.robot || {};
     if (Array.isArray(robot.joints_m)) this.drawArm(robot.joints_m.filter(isPoint), tf);
     if (isPoint(robot.command_m)) this.drawCommand(robot.command_m, tf);
-    if (state.safety && state.safety.estop) this.drawEstop();
+    if (state.activity && state.safety && state.safety.estop) this.drawEstop(); // a run's e-stop, not a past one's
   }
 
   targetRadiusM(state) {
