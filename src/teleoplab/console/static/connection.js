@@ -58,7 +58,6 @@ export class Connection {
       this.failures = 0;
       this.onStatus('open');
       this.send({ type: 'hello', role: this.role });
-      this.pingTimer = setInterval(() => this.send({ type: 'ping', t_ms: nowMs() }), PING_INTERVAL_MS);
     };
     ws.onmessage = (event) => this.dispatch(event.data);
     ws.onclose = () => this.scheduleReconnect(ws);
@@ -73,7 +72,15 @@ export class Connection {
       console.warn('console: unparsable server message', err);
       return;
     }
-    if (msg && typeof msg.type === 'string') this.onMessage(msg);
+    if (!msg || typeof msg.type !== 'string') return;
+    if (msg.type === 'welcome') this.startPinging();
+    this.onMessage(msg);
+  }
+
+  /** From `welcome` on (the server answers pings only after hello is done). */
+  startPinging() {
+    clearInterval(this.pingTimer);
+    this.pingTimer = setInterval(() => this.send({ type: 'ping', t_ms: nowMs() }), PING_INTERVAL_MS);
   }
 
   scheduleReconnect(ws) {

@@ -119,6 +119,8 @@ const HANDLERS = {
   },
   state(msg) {
     if (isStaleAfterEnd(msg)) return;
+    const startedGripper = msg.activity === 'gripper' && (!hooks.state || hooks.state.activity !== 'gripper');
+    if (startedGripper) apertureDirty = true; // the device starts from the slider's aperture
     hooks.state = msg;
     ackPointer(msg.ack_seq);
     status.setState(msg);
