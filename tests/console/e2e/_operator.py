@@ -12,6 +12,7 @@ operator of 3.3 (a visual feedback loop with a Jacobian it learns from its own m
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -120,18 +121,18 @@ class SyntheticPerson:
         c, s = np.cos(MIMIC_ROTATION_RAD), np.sin(MIMIC_ROTATION_RAD)
         return MIMIC_SCALE * np.array([[c, -s], [s, c]]) @ robot_hand_m
 
-    def mimic_until_screen(self, kinds: tuple[str, ...], timeout_s: float) -> Snapshot:
-        """Follow the robot hand (scaled) until the page shows one of `kinds`."""
+    def mimic_until(self, done: Callable[[Snapshot], bool], timeout_s: float) -> Snapshot:
+        """Follow the robot hand (at the person's size) until `done(what the page shows)`."""
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
             snap = self.look()
-            if snap.kind in kinds:
+            if done(snap):
                 return snap
             robot = snap.robot_hand_m()
             if robot is not None:
                 self.move_hand(self.mimic_hand_for(robot))
             time.sleep(LOOP_PERIOD_S)
-        raise AssertionError(f"no {kinds} screen after {timeout_s} s of mimicry: {self.look()}")
+        raise AssertionError(f"mimicry for {timeout_s} s did not end: the page shows {self.look()}")
 
     # -- targeting: reach by what the robot does ----------------------------------------------
     def reach(self, target_m: np.ndarray, radius_m: float, timeout_s: float = 4.0) -> bool:

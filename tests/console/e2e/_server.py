@@ -6,7 +6,6 @@ import os
 import queue
 import re
 import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -24,13 +23,6 @@ SERVER_START_TIMEOUT_S = 30.0
 SERVER_STOP_TIMEOUT_S = 10.0
 _ADDRESS = re.compile(r"http://[0-9A-Za-z.\-]+:\d+/?\S*")
 _SRC = Path(teleoplab.__file__).resolve().parents[1]
-
-
-def free_port() -> int:
-    """A port free on 127.0.0.1 right now (the OS picks it)."""
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
-        sock.bind(("127.0.0.1", 0))
-        return int(sock.getsockname()[1])
 
 
 @dataclass
@@ -67,14 +59,13 @@ def _pump(stream: Any, lines: list[str], q: queue.Queue[str]) -> None:
 
 
 def start_server(out_dir: Path, extra_args: list[str]) -> ConsoleServer:
-    port = free_port()
     env = dict(os.environ)
     # The subprocess must run this checkout's teleoplab, as the tests' pythonpath does.
     env["PYTHONPATH"] = os.pathsep.join([str(_SRC), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
     env.setdefault("MPLBACKEND", "Agg")
     env.setdefault("LSLAPICFG", str(_SRC / "teleoplab" / "runtime" / "lsl_api.cfg"))
     env["PYTHONUNBUFFERED"] = "1"
-    cmd = [sys.executable, "-m", "teleoplab", "console", "--port", str(port)]
+    cmd = [sys.executable, "-m", "teleoplab", "console", "--port", "0"]  # the OS picks
     cmd += ["--out", str(out_dir), *extra_args]
     if "--host" not in extra_args:
         cmd += ["--host", "127.0.0.1"]
@@ -93,13 +84,14 @@ def start_server(out_dir: Path, extra_args: list[str]) -> ConsoleServer:
                 break
             continue
         match = _ADDRESS.search(line)
-        if match and urlsplit(match.group(0)).port == port:
+        if match and urlsplit(match.group(0)).port:
             address = match.group(0)
+            port = int(urlsplit(address).port or 0)
             token = parse_qs(urlsplit(address).query).get("token", [None])[0]
             host = urlsplit(address).hostname or "127.0.0.1"
             return ConsoleServer(proc, address, host, port, out_dir, token, lines)
     stop_server(proc)
-    pytest.fail(f"`{' '.join(cmd)}` printed no address on port {port}:\n{''.join(lines)}")
+    pytest.fail(f"`{' '.join(cmd)}` printed no address:\n{''.join(lines)}")
 
 
 def stop_server(proc: subprocess.Popen[str]) -> int | None:

@@ -14,30 +14,16 @@ from __future__ import annotations
 
 import importlib.util
 import os
-import re
 import threading
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 from typing import Any
 
 import pytest
 
+from ._browser import CHROMIUM, CHROMIUM_ARGS, BrowserErrors, fail_on_errors, open_page
 from ._server import ConsoleServer, start_server, stop_server
-
-CHROMIUM = Path("/usr/bin/chromium")
-# Issue 8: talk to nothing but loopback (no updates, no sync, no DNS except 127.0.0.1).
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--host-resolver-rules=MAP * ~NOTFOUND , EXCLUDE 127.0.0.1",
-]
-VIEWPORT = {"width": 1280, "height": 800}
 
 
 def _missing_browser_reason() -> str | None:
@@ -68,49 +54,20 @@ def chromium() -> Iterator[Any]:
             browser.close()
 
 
-@dataclass
-class BrowserErrors:
-    """Console errors and uncaught exceptions of one page; `expect` allows known ones."""
-
-    messages: list[str] = field(default_factory=list)
-    allowed: list[re.Pattern[str]] = field(default_factory=list)
-
-    def expect(self, pattern: str) -> None:
-        self.allowed.append(re.compile(pattern))
-
-    def unexpected(self) -> list[str]:
-        return [m for m in self.messages if not any(p.search(m) for p in self.allowed)]
-
-
 @pytest.fixture
 def browser_errors() -> BrowserErrors:
     return BrowserErrors()
 
 
-def open_page(browser: Any, errors: BrowserErrors) -> tuple[Any, Any]:
-    """A fresh context (no shared cookies or storage) and page that records its JS errors."""
-    context = browser.new_context(viewport=VIEWPORT)
-    context.set_default_timeout(15_000)
-    new_page = context.new_page()
-
-    def on_console(msg: Any) -> None:
-        if msg.type == "error":
-            errors.messages.append(f"console: {msg.text}")
-
-    new_page.on("console", on_console)
-    new_page.on("pageerror", lambda exc: errors.messages.append(f"pageerror: {exc}"))
-    return context, new_page
-
-
-def fail_on_errors(errors: BrowserErrors) -> None:
-    unexpected = errors.unexpected()
-    if unexpected:
-        pytest.fail("browser reported errors:\n" + "\n".join(unexpected))
-
-
 @pytest.fixture
-def page(chromium: Any, browser_errors: BrowserErrors) -> Iterator[Any]:
-    """A fresh page; the test fails on JS errors it did not `browser_errors.expect`."""
+def page(
+    chromium: Any, browser_errors: BrowserErrors, start_console: Callable[..., ConsoleServer]
+) -> Iterator[Any]:
+    """A fresh page; the test fails on JS errors it did not `browser_errors.expect`.
+
+    It asks for `start_console` so that every server a test starts outlives its page (pytest
+    tears fixtures down in reverse order): a page never sees its server vanish.
+    """
     context, new_page = open_page(chromium, browser_errors)
     try:
         yield new_page
@@ -135,18 +92,29 @@ def start_console(tmp_path: Path) -> Iterator[Callable[..., ConsoleServer]]:
         stop_server(server.proc)
 
 
-@pytest.fixture
-def console(start_console: Callable[..., ConsoleServer]) -> ConsoleServer:
-    """One console on 127.0.0.1 (no token), its logs in tmp_path."""
-    return start_console()
+@pytest.fixture(scope="module")
+def console(chromium: Any, tmp_path_factory: pytest.TempPathFactory) -> Iterator[ConsoleServer]:
+    """One console on 127.0.0.1 (no token) shared by a module's tests, logs in a tmp folder.
+
+    (It asks for `chromium` so that a missing browser skips before a server is started.)
+    """
+    server = start_server(tmp_path_factory.mktemp("console") / "out", [])
+    try:
+        yield server
+    finally:
+        stop_server(server.proc)
 
 
 @pytest.fixture
-def console_page(page: Any, console: ConsoleServer) -> Any:
-    """The console's page, loaded and connected (window.teleoplab.connected)."""
-    page.goto(console.url("/"))
-    page.wait_for_function("() => window.teleoplab && window.teleoplab.connected === true")
-    return page
+def console_page(console: ConsoleServer, page: Any) -> Any:
+    """The console's page, loaded, connected and the driver (window.teleoplab.role)."""
+    for _ in range(3):
+        page.goto(console.url("/"))
+        page.wait_for_function("() => window.teleoplab && window.teleoplab.connected === true")
+        if page.evaluate("() => window.teleoplab.role") == "driver":
+            return page
+        page.wait_for_timeout(300)  # the previous test's page may not have been let go yet
+    raise AssertionError("the console's page could not become the driver")
 
 
 @pytest.fixture

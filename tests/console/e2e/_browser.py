@@ -1,0 +1,58 @@
+"""The browser side of the e2e tests: Debian's Chromium, pages that record their JS errors."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+CHROMIUM = Path("/usr/bin/chromium")
+# Issue 8: talk to nothing but loopback (no updates, no sync, no DNS except 127.0.0.1).
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--host-resolver-rules=MAP * ~NOTFOUND , EXCLUDE 127.0.0.1",
+]
+VIEWPORT = {"width": 1280, "height": 800}
+
+
+@dataclass
+class BrowserErrors:
+    """Console errors and uncaught exceptions of one page; `expect` allows known ones."""
+
+    messages: list[str] = field(default_factory=list)
+    allowed: list[re.Pattern[str]] = field(default_factory=list)
+
+    def expect(self, pattern: str) -> None:
+        self.allowed.append(re.compile(pattern))
+
+    def unexpected(self) -> list[str]:
+        return [m for m in self.messages if not any(p.search(m) for p in self.allowed)]
+
+
+def open_page(browser: Any, errors: BrowserErrors) -> tuple[Any, Any]:
+    """A fresh context (no shared cookies or storage) and page that records its JS errors."""
+    context = browser.new_context(viewport=VIEWPORT)
+    context.set_default_timeout(15_000)
+    new_page = context.new_page()
+
+    def on_console(msg: Any) -> None:
+        if msg.type == "error":
+            errors.messages.append(f"console: {msg.text}")
+
+    new_page.on("console", on_console)
+    new_page.on("pageerror", lambda exc: errors.messages.append(f"pageerror: {exc}"))
+    return context, new_page
+
+
+def fail_on_errors(errors: BrowserErrors) -> None:
+    unexpected = errors.unexpected()
+    if unexpected:
+        pytest.fail("browser reported errors:\n" + "\n".join(unexpected))
