@@ -20,7 +20,7 @@ CHROMIUM_ARGS = [
     "--no-first-run",
     "--host-resolver-rules=MAP * ~NOTFOUND , EXCLUDE 127.0.0.1",
 ]
-VIEWPORT = {"width": 1280, "height": 800}
+VIEWPORT = {"width": 1024, "height": 700}  # small: less to raster at 60 Hz on 2 cores
 
 
 @dataclass

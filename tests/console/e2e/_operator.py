@@ -23,7 +23,9 @@ import numpy as np
 MIMIC_SCALE = 0.72
 # A small rotation so the fitted mapping is not the identity of any mapping the server has.
 MIMIC_ROTATION_RAD = 0.05
-LOOP_PERIOD_S = 1 / 60
+# A person's visual update rate while following (~30 Hz; a look and a move take a frame each,
+# as CDP input waits for one). Slower than the display keeps the test's own CPU use small.
+LOOP_PERIOD_S = 1 / 30
 
 SNAPSHOT_JS = """() => {
   const t = window.teleoplab || {};
@@ -124,14 +126,14 @@ class SyntheticPerson:
     def mimic_until(self, done: Callable[[Snapshot], bool], timeout_s: float) -> Snapshot:
         """Follow the robot hand (at the person's size) until `done(what the page shows)`."""
         deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
+        while (now := time.monotonic()) < deadline:
             snap = self.look()
             if done(snap):
                 return snap
             robot = snap.robot_hand_m()
             if robot is not None:
-                self.move_hand(self.mimic_hand_for(robot))
-            time.sleep(LOOP_PERIOD_S)
+                self.move_hand(self.mimic_hand_for(robot), steps=1)  # following: one event a look
+            time.sleep(max(0.0, now + LOOP_PERIOD_S - time.monotonic()))
         raise AssertionError(f"mimicry for {timeout_s} s did not end: the page shows {self.look()}")
 
     # -- targeting: reach by what the robot does ----------------------------------------------

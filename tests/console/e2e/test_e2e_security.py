@@ -7,8 +7,6 @@ import json
 import pytest
 
 pytestmark = pytest.mark.e2e
-# TEMPORARY until the console server lands on main (then this line goes).
-pytest.importorskip("teleoplab.console.server", reason="the console server is not on main yet")
 
 # Open a WebSocket from the page's JS, send frames, and report what came back (as a person's
 # browser or another site's script would). Returns once the socket closed, once `wantErrors`

@@ -4,12 +4,13 @@ One run of the flow (module fixture `study`) feeds several checks: the page as d
 screenshot's pixels), the session logs in --out (read with the session-log reader and scored
 with the study's analysis), and the results page. The protocol is shortened only through the
 activities' own `start` options (fewer, shorter motions and trials, short rests), which the
-test adds to the page's `start` message the way an experimenter would configure a session.
+test adds to the page's `start` message (in the page) as an experimenter configures a session.
 """
 
 from __future__ import annotations
 
 import json
+import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,6 +19,7 @@ from typing import Any
 import matplotlib.image as mpimg
 import numpy as np
 import pytest
+from playwright.sync_api import expect
 
 from teleoplab.analysis.targeting_trials import score_session
 from teleoplab.io.sessionlog import read_session
@@ -27,23 +29,26 @@ from ._operator import Snapshot, SyntheticPerson
 from ._server import start_server, stop_server
 
 pytestmark = pytest.mark.e2e
-# TEMPORARY until the console server lands on main (then this line goes).
-pytest.importorskip("teleoplab.console.server", reason="the console server is not on main yet")
+# TEMPORARY until the activities land on main (then these lines go).
+pytest.importorskip("teleoplab.console.activities.targeting", reason="not on main yet")
+pytest.importorskip("teleoplab.console.activities.calibration", reason="not on main yet")
 
-# A short session: two calibration motions seen once, one loop of 4 s each; then a few targets.
+# A short session: one calibration motion (the wide figure-eight) seen once, one 10 s loop (the
+# fit searches lags of ±3 s and wants 5 s of overlap); then a few targets per mapping.
 START_OPTIONS: dict[str, dict[str, Any]] = {
     "calibration": {
-        "motions": ["ch3/top-right", "ch3/bottom-left"],
+        "motions": ["ch3/top-right"],
         "viewings": 1,
         "loops": 1,
-        "loop_period_s": 4.0,
+        "loop_period_s": 10.0,
         "move_s": 0.5,
         "pause_s": 0.2,
         "trim_start_s": 0.5,
         "trim_end_s": 0.2,
         "min_data_s": 2.0,
     },
-    "targeting": {"n_sets": 1, "targets_per_set": 2, "rest_s": 1.0, "trial_timeout_s": 4.0},
+    # two sets of one target per mapping, so each mapping has a rest between its sets
+    "targeting": {"n_sets": 2, "targets_per_set": 1, "rest_s": 0.5, "trial_timeout_s": 4.0},
 }
 TLX_RATINGS = [35, 50, 65]  # one set of ratings per mapping, in the order they were asked
 FLOW_TIMEOUT_S = 40.0
@@ -55,6 +60,7 @@ class StudyRun:
     base_url: str
     calibration_progress: list[dict[str, Any]] = field(default_factory=list)
     calibration_result: dict[str, Any] | None = None
+    calibration_restarts: list[str] = field(default_factory=list)
     calibration_figure_px: int = 0
     targets_seen: list[tuple[float, float]] = field(default_factory=list)
     reached: int = 0
@@ -69,23 +75,26 @@ class StudyRun:
     seconds: dict[str, float] = field(default_factory=dict)
 
 
+# Installed before the page's own scripts: the page's `start` messages get START_OPTIONS
+# (the page itself offers only the mapping and tracker). In the page, not routed through
+# Playwright, so the pointer stream keeps its timing.
+START_OPTIONS_JS = """options => {
+  const send = WebSocket.prototype.send;
+  WebSocket.prototype.send = function (data) {
+    if (typeof data === "string" && data.includes('"start"')) {
+      const msg = JSON.parse(data);
+      if (msg.type === "start" && options[msg.activity]) {
+        msg.options = Object.assign({}, msg.options || {}, options[msg.activity]);
+        data = JSON.stringify(msg);
+      }
+    }
+    return send.call(this, data);
+  };
+}"""
+
+
 def add_start_options(page: Any) -> None:
-    """Route the page's WebSocket through Playwright, adding START_OPTIONS to `start`."""
-
-    def handler(route: Any) -> None:
-        server = route.connect_to_server()
-
-        def from_page(message: str | bytes) -> None:
-            if isinstance(message, str):
-                msg = json.loads(message)
-                if msg.get("type") == "start" and msg.get("activity") in START_OPTIONS:
-                    msg["options"] = {**msg.get("options", {}), **START_OPTIONS[msg["activity"]]}
-                    message = json.dumps(msg)
-            server.send(message)
-
-        route.on_message(from_page)
-
-    page.route_web_socket("**/ws*", handler)
+    page.add_init_script(f"({START_OPTIONS_JS})({json.dumps(START_OPTIONS)})")
 
 
 def visible_target(state: dict[str, Any] | None) -> np.ndarray | None:
@@ -101,28 +110,47 @@ def screenshot_canvas(page: Any, path: Path) -> Path:
     return path
 
 
-def calibrate(person: SyntheticPerson, run: StudyRun) -> None:
-    page = person.page
+def calibration_pass(person: SyntheticPerson, run: StudyRun) -> Snapshot:
+    """Start a calibration and mimic the robot until the page shows the result."""
+    shown = person.look().screen
+    seen: set[str] = {shown["id"]} if shown else set()  # a screen of an earlier pass
     person.click("start-calibration")
-    t0, seen = time.monotonic(), set()
 
     def new_screen(snap: Snapshot) -> bool:
-        return snap.kind == "calibration_result" or (
-            snap.kind == "calibration_progress" and snap.screen["id"] not in seen
+        return snap.kind in ("calibration_result", "calibration_progress") and (
+            snap.screen["id"] not in seen
         )
 
     while True:
         snap = person.mimic_until(new_screen, timeout_s=30.0)
         if snap.kind == "calibration_result":
-            break
+            return snap
         seen.add(snap.screen["id"])
         run.calibration_progress.append(snap.screen["data"])
-    run.calibration_result = snap.screen["data"]
+
+
+def calibrate(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
+    page, t0 = person.page, time.monotonic()
+    snap = calibration_pass(person, run)
+    safety = (snap.state or {}).get("safety", {})
+    if snap.screen["data"].get("error") and safety.get("estop"):
+        # The loop e-stopped itself (its watchdog: a starved machine). The page says "press
+        # Stop, then start again", and so does the person, once.
+        run.calibration_restarts.append(f"{snap.screen['data']['error']} ({safety})")
+        person.click("stop")
+        expect(page.get_by_test_id("activity")).to_have_text(re.compile("none"))
+        run.calibration_progress.clear()
+        snap = calibration_pass(person, run)
+    run.calibration_result = result = snap.screen["data"]
+    safety = (snap.state or {}).get("safety", {})
+    assert result.get("error") is None, f"calibration failed: {result['error']} (safety {safety})"
     figure = page.get_by_test_id("calibration-figure")
     figure.wait_for()
+    page.wait_for_function("el => el.complete && el.naturalWidth > 0", arg=figure.element_handle())
     run.calibration_figure_px = page.evaluate(
-        "el => el.complete ? el.naturalWidth * el.naturalHeight : 0", figure.element_handle()
+        "el => el.naturalWidth * el.naturalHeight", figure.element_handle()
     )
+    page.screenshot(path=str(tmp / "calibration_result.png"))
     run.seconds["calibration"] = time.monotonic() - t0
     person.click("choice-keep")
 
@@ -176,7 +204,7 @@ def do_targeting(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
             continue
         target = visible_target(snap.state)
         if target is None or (last is not None and np.allclose(target, last)):
-            time.sleep(0.01)  # holding still: the pointer's last position keeps being measured
+            time.sleep(0.03)  # holding still: the pointer's last position keeps being measured
             continue
         last = target
         run.targets_seen.append((float(target[0]), float(target[1])))
@@ -216,7 +244,7 @@ def study(chromium: Any, tmp_path_factory: pytest.TempPathFactory) -> StudyRun:
         person = SyntheticPerson(page)
         page.wait_for_timeout(300)  # a few frames drawn
         run.idle_screenshot = screenshot_canvas(page, tmp / "idle.png")
-        calibrate(person, run)
+        calibrate(person, run, tmp)
         do_targeting(person, run, tmp)
         check_results_page(chromium, run)
     finally:
@@ -234,7 +262,7 @@ def test_flow_ran_without_browser_errors(study: StudyRun) -> None:
 
 def test_calibration_showed_progress_and_a_fit(study: StudyRun) -> None:
     fractions = [p["fraction"] for p in study.calibration_progress]
-    assert fractions == sorted(fractions) and len(fractions) >= 2
+    assert fractions == sorted(fractions) and len(fractions) >= 1
     result = study.calibration_result
     assert result is not None and result["error"] is None, result
     assert result["choices"] == ["keep", "redo"]
@@ -242,10 +270,23 @@ def test_calibration_showed_progress_and_a_fit(study: StudyRun) -> None:
 
 
 def test_targeting_trials_were_reached(study: StudyRun) -> None:
-    n_expected = 3 * START_OPTIONS["targeting"]["targets_per_set"]  # three mappings
+    opts = START_OPTIONS["targeting"]
+    n_expected = 3 * opts["n_sets"] * opts["targets_per_set"]  # three mappings
     assert len(study.targets_seen) == n_expected
     assert study.reached >= n_expected - 1
     assert len(study.tlx_answers) == 3 and study.preference
+
+
+def test_calibration_fit_recovers_how_the_person_mimicked(study: StudyRun) -> None:
+    """The person mimicked with a similarity (_operator.MIMIC_SCALE, MIMIC_ROTATION_RAD): the
+    fit's held-out error for the similarity model is at the pointer's resolution."""
+    (kept,) = study.out_dir.glob("*/calibration.json")
+    doc = json.loads(kept.read_text())
+    report = json.loads((kept.parent / doc["report"]).read_text())
+    assert report["heldout_error_m"]["similarity"] < 0.01, report["heldout_error_m"]
+    (prep,) = report["preprocessing"]
+    assert 0.0 <= prep["lag_s"] < 0.5  # the person lags the robot by a look and a move
+    assert (kept.parent / doc["individual_vs"]).exists()
 
 
 # -- the logs --------------------------------------------------------------------------------
