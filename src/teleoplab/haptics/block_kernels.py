@@ -1,12 +1,13 @@
-"""Compiled inner loops of the block paths (numba): the sub-band gains and the coils' thermal
-limiter, run over a block of packets or samples at once.
+"""Compiled inner loops of the block paths (numba): the sub-band gains, and each coil's
+contact map, vibration gain, clipping and thermal limiter, over a block of packets at once.
 
 Both are recursions from one packet (or sample) to the next, so numpy cannot vectorise them,
 and in Python their per-packet cost dominated a simulated trial. Each kernel is the scalar
 arithmetic of the per-tick code it mirrors (:meth:`SubbandSpectralSubtractor.process`,
-:meth:`CoilThermalLimiter.step`), in the same order and without fast-math, so it returns the
-same numbers (tests/haptics/test_blocks.py). ``cache=True`` keeps the compiled code next to
-this file: it is compiled once per installation, not per process.
+:meth:`HapticRenderer._render_finger`, :meth:`CoilThermalLimiter.step_all`), in the same
+order, with Python's min/max tie rules and without fast-math, so it returns the same numbers
+(tests/haptics/test_blocks.py). ``cache=True`` keeps the compiled code next to this file: it
+is compiled once per installation, not per process.
 """
 
 from __future__ import annotations
@@ -66,34 +67,66 @@ def subband_gains(
 
 
 @njit(cache=True)
-def thermal_limit(
-    demands: np.ndarray,
+def coil_block(  # one finger's coil over a block of ticks
+    force_n: np.ndarray,
+    stale: np.ndarray,
+    moving: np.ndarray,
+    vibration: np.ndarray,
+    contact: np.ndarray,
+    gains: np.ndarray,
+    limiter: np.ndarray,
     sent: np.ndarray,
-    heat: float,
-    peak: float,
-    continuous: float,
-    budget: float,
-    dt_s: float,
-) -> tuple[float, bool]:
-    """The I²t limiter over consecutive force demands (N); writes ``sent`` and returns the
-    heat budget used afterwards and whether the last sample was limited."""
+) -> tuple[float, float, float, bool]:
+    """:meth:`HapticRenderer._render_finger` over ``m`` ticks: contact map, vibration gain,
+    clipping at the coil's peak and the I²t limiter, sample by sample.
+
+    ``force_n``/``stale``/``moving`` ``(m,)``, ``vibration`` ``(m, 3)`` (m/s²); ``contact`` =
+    (threshold N, gain N/N, maximum N, retract N, contact on 0/1, vibration on 0/1);
+    ``gains`` = (out still, out moving, in still, in moving); ``limiter`` = (heat, peak,
+    continuous, budget, dt). Writes ``sent`` ``(m, 3)``; returns the last tick's contact
+    command and rendered vibration, the heat afterwards and whether the last sample was limited.
+    """
+    threshold, c_gain, c_max, retract = contact[0], contact[1], contact[2], contact[3]
+    contact_on, vibration_on = contact[4] > 0.0, contact[5] > 0.0
+    heat, peak, continuous, budget, dt_s = (
+        limiter[0],
+        limiter[1],
+        limiter[2],
+        limiter[3],
+        limiter[4],
+    )
     fc2 = continuous * continuous
-    limiting = False
-    for i in range(demands.shape[0]):
-        demand = demands[i]
-        headroom = fc2 + (budget - heat) / dt_s
-        allowed = peak
-        if headroom < allowed * allowed:
-            allowed = math.sqrt(fc2 if fc2 > headroom else headroom)
-        # min/max written out with Python's tie and NaN rules: the same numbers as step()
-        force = -allowed if -allowed > demand else demand
-        force = allowed if allowed < force else force
-        limiting = allowed < peak and abs(demand) > allowed
-        h = heat + (force * force - fc2) * dt_s
-        h = 0.0 if h < 0.0 else h
-        heat = budget if budget < h else h
-        sent[i] = force
-    return heat, limiting
+    contact_cmd, rendered, limiting = -retract, 0.0, False
+    for k in range(force_n.shape[0]):
+        touching = force_n[k] > threshold and not stale[k]
+        contact_cmd = -retract
+        if touching:
+            f = c_gain * force_n[k]
+            contact_cmd = c_max if c_max < f else f
+        pressed = touching and contact_on
+        base = contact_cmd if pressed else -retract
+        if pressed:
+            gain = gains[3] if moving[k] else gains[2]
+        else:
+            gain = gains[1] if moving[k] else gains[0]
+        for j in range(vibration.shape[1]):
+            d = base + gain * vibration[k, j] if vibration_on else base + 0.0
+            d = -peak if -peak > d else d
+            d = peak if peak < d else d
+            # the I²t limiter (CoilThermalLimiter.step_all's arithmetic)
+            headroom = fc2 + (budget - heat) / dt_s
+            allowed = peak
+            if headroom < allowed * allowed:
+                allowed = math.sqrt(fc2 if fc2 > headroom else headroom)
+            force = -allowed if -allowed > d else d
+            force = allowed if allowed < force else force
+            limiting = allowed < peak and abs(d) > allowed
+            h = heat + (force * force - fc2) * dt_s
+            h = 0.0 if h < 0.0 else h
+            heat = budget if budget < h else h
+            sent[k, j] = force
+        rendered = gain * vibration[k, vibration.shape[1] - 1]
+    return contact_cmd, rendered, heat, limiting
 
 
-__all__ = ["subband_gains", "thermal_limit"]
+__all__ = ["coil_block", "subband_gains"]

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from teleoplab.haptics.block_kernels import thermal_limit
+from teleoplab.haptics.block_kernels import coil_block
 from teleoplab.haptics.contact import ContactPressureMap
 from teleoplab.haptics.device import PAPER_DEVICE, DeviceSpec
 from teleoplab.haptics.encoder import DeviceEncoder
@@ -292,80 +292,78 @@ class HapticRenderer:
         if signal.shape != (n, SAMPLES_PER_TICK):
             signal = np.array([_three_samples(row) for row in signal.reshape(n, -1)])
         stale = [q.stale for q in ticks]
-        c_index = [
-            self.contact.in_contact(q.f_index_n) and not st
-            for q, st in zip(ticks, stale, strict=True)
-        ]
-        c_thumb = [
-            self.contact.in_contact(q.f_thumb_n) and not st
-            for q, st in zip(ticks, stale, strict=True)
-        ]
         moving = [q.moving for q in ticks]
         left, right = self._fingers["left"], self._fingers["right"]
         g_index, g_thumb = self.vibration_gains
         sides = {q.index_is_left for q in ticks}
         if len(sides) == 1:  # the usual case: index and thumb fingers fixed over the block
             index, thumb = (left, right) if sides.pop() else (right, left)
-            ci, vi, sent_index = self._render_block(
-                index, ticks, "f_index_n", c_index, signal, moving, g_index
+            flags = np.array([stale, moving])
+            r_index = self._render_block(
+                index, [q.f_index_n for q in ticks], flags, signal, g_index, index_out
             )
-            ct, vt, sent_thumb = self._render_block(
-                thumb, ticks, "f_thumb_n", c_thumb, signal, moving, g_thumb
+            r_thumb = self._render_block(
+                thumb, [q.f_thumb_n for q in ticks], flags, signal, g_thumb, thumb_out
             )
-            index_out[:], thumb_out[:] = sent_index, sent_thumb
-            r_index, r_thumb = (ci, vi), (ct, vt)
         else:  # the fingers swap within the block: tick by tick
             for i, q in enumerate(ticks):
                 index, thumb = (left, right) if q.index_is_left else (right, left)
                 v = signal[i].tolist()
-                r_index = self._render_finger(index, q.f_index_n, c_index[i], v, moving[i], g_index)
-                r_thumb = self._render_finger(thumb, q.f_thumb_n, c_thumb[i], v, moving[i], g_thumb)
+                ci = self.contact.in_contact(q.f_index_n) and not q.stale
+                ct = self.contact.in_contact(q.f_thumb_n) and not q.stale
+                r_index = self._render_finger(index, q.f_index_n, ci, v, moving[i], g_index)
+                r_thumb = self._render_finger(thumb, q.f_thumb_n, ct, v, moving[i], g_thumb)
                 index_out[i], thumb_out[i] = index.samples, thumb.samples
         q = ticks[-1]
         index, thumb = (left, right) if q.index_is_left else (right, left)
         index.samples[:], thumb.samples[:] = index_out[-1], thumb_out[-1]
+        c_index = self.contact.in_contact(q.f_index_n) and not q.stale
+        c_thumb = self.contact.in_contact(q.f_thumb_n) and not q.stale
         self.last_output = self._output(
-            q, index, thumb, r_index, r_thumb, c_index[-1], c_thumb[-1], vib, signal[-1]
+            q, index, thumb, r_index, r_thumb, c_index, c_thumb, vib, signal[-1]
         )
         return index_out, thumb_out
 
     def _render_block(
         self,
         finger: _Finger,
-        ticks: list[_QueuedTick],
-        force_field: str,
-        in_contact: list[bool],
+        force_n: list[float],
+        stale_moving: NDArray[np.bool_],
         vibration: FloatArray,
-        moving: list[bool],
         gains: VibrationGains,
-    ) -> tuple[float, float, FloatArray]:
-        """:meth:`_render_finger` over a block of ticks (same arithmetic, vectorised)."""
-        retract = -self.contact.retract_force_n
-        base, gain, contact_last = [], [], retract
-        for q, touching, mv in zip(ticks, in_contact, moving, strict=True):
-            contact_last = self.contact.force_n(getattr(q, force_field)) if touching else retract
-            pressed = touching and self.modes.contact
-            base.append(contact_last if pressed else retract)
-            gain.append(gains.gain(pressed, mv))
-        peak = self.device.coil_peak_force_n
-        b = np.array(base)[:, None]
-        if self.modes.vibration:
-            demands = b + np.array(gain)[:, None] * vibration
-        else:
-            demands = np.broadcast_to(b + 0.0, vibration.shape)
-        demands = np.minimum(np.maximum(demands, -peak), peak)
-        lim = finger.limiter
-        sent = np.empty(demands.size)
-        lim.heat_n2s, lim.limiting = thermal_limit(
-            demands.ravel(),
+        sent: FloatArray,
+    ) -> tuple[float, float]:
+        """:meth:`_render_finger` over a block of ticks (compiled: the same arithmetic);
+        fills ``sent`` and returns the last tick's contact command and rendered vibration."""
+        c, lim = self.contact, finger.limiter
+        contact_cmd, rendered, lim.heat_n2s, lim.limiting = coil_block(
+            np.array(force_n),
+            stale_moving[0],
+            stale_moving[1],
+            vibration,
+            np.array(
+                [
+                    c.contact_threshold_n,
+                    c.gain,
+                    c.max_force_n,
+                    c.retract_force_n,
+                    float(self.modes.contact),
+                    float(self.modes.vibration),
+                ]
+            ),
+            np.array([gains.out_still, gains.out_moving, gains.in_still, gains.in_moving]),
+            np.array(
+                [
+                    lim.heat_n2s,
+                    lim.peak_force_n,
+                    lim.continuous_force_n,
+                    lim.budget_n2s,
+                    self._coil_dt_s,
+                ]
+            ),
             sent,
-            lim.heat_n2s,
-            lim.peak_force_n,
-            lim.continuous_force_n,
-            lim.budget_n2s,
-            self._coil_dt_s,
         )
-        return contact_last, gain[-1] * float(vibration[-1, -1]), sent.reshape(vibration.shape)
+        return contact_cmd, rendered
 
     def _output(
         self,

@@ -152,11 +152,16 @@ class _Felt:
 
     def take(self) -> tuple[tuple[float, float], tuple[float, float]]:
         samples = self._buf[:, : max(self.n, 1)]
-        mean = samples.mean(axis=1)
-        rms = samples.std(axis=1)
+        n = samples.shape[1]
+        # mean and standard deviation with numpy's own steps (the same numbers as .mean() and
+        # .std(), without their wrappers' cost, every 10 ms)
+        mean = np.add.reduce(samples, axis=1, keepdims=True) / n
+        dev = samples - mean
+        np.multiply(dev, dev, out=dev)
+        rms = np.sqrt(np.add.reduce(dev, axis=1) / n)
         self.n = 0
-        pressure = np.maximum(mean, 0.0)
-        return (float(pressure[0]), float(pressure[1])), (float(rms[0]), float(rms[1]))
+        p_index, p_thumb = np.maximum(mean[:, 0], 0.0).tolist()
+        return (p_index, p_thumb), (float(rms[0]), float(rms[1]))
 
 
 def _stimuli(world: PickPlaceWorld, t: float, felt: _Felt, look: _Look | None = None) -> Stimuli:
@@ -256,7 +261,7 @@ def run_trial(
             if problem is not None:
                 break
             lost_at = _experimenter(world, person, tally, spec, t, lost_at)
-            grip[row] = _gripper_row(world, t, person.phase)
+            grip[row] = _gripper_row(world, t, person.phase, look.hand_m)
             row += 1
             if person.phase == "done":
                 break
@@ -329,9 +334,13 @@ def _experimenter(
     return lost_at
 
 
-def _gripper_row(world: PickPlaceWorld, t: float, phase: str) -> list[float]:
+def _gripper_row(
+    world: PickPlaceWorld, t: float, phase: str, hand: np.ndarray | None = None
+) -> list[float]:
+    """The 100 Hz ``gripper`` log row (``hand``: the hand position if already read)."""
     sc, out = world.scene, world.out
-    hand, obj = sc.hand_pos_m(), sc.object_pos_m()
+    hand = sc.hand_pos_m() if hand is None else hand
+    obj = sc.object_pos_m()  # read again: the experimenter may have just moved it
     if out is None:
         return [
             t,
