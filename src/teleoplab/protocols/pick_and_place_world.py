@@ -74,8 +74,8 @@ class PickPlaceWorld:
             robot=RobotGripperPD(max_effort_n=mjcf.STALL_FORCE_N),
         )
         self._frame = self.pressure.frame
-        self._frame_rows = (self._frame[0], self._frame[1])
-        self._sensors = RobotSensors(0.0, *self._frame_rows, 0.0, _NO_PACKET, 0.0, 0.0)
+        rows = (self._frame[0], self._frame[1])
+        self._sensors = RobotSensors(0.0, *rows, 0.0, _NO_PACKET, 0.0, 0.0)
         self._stamp = 0.0
         self._touching = NOT_TOUCHING  # left pad, right pad, object base
         self.out: HapticOutput | None = None
@@ -83,7 +83,7 @@ class PickPlaceWorld:
         a, v = self.scene.act_hand, self.scene.vadr_hand
         assert a == list(range(a[0], a[0] + 3)) and v == list(range(v[0], v[0] + 3))
         self._hand_ctrl = slice(a[0], a[0] + 3)  # slices, not index lists: this runs at 1 kHz
-        self._hand_dof0 = v[0]
+        self._hand_dofs = slice(v[0], v[0] + 3)
 
     def start_block(self, modes: HapticModes, object_at: str, settle_s: float = 0.3) -> None:
         """A new block: reset the scene and renderer, let it settle (the tare window)."""
@@ -120,18 +120,21 @@ class PickPlaceWorld:
         t = float(d.time)
         if t + 1e-9 >= self.pressure.next_frame_s:  # (sample's own test, without the call)
             frame = self.pressure.sample(t, sd[ss.pads])
-            if frame is not None:
+            if frame is not None:  # the record keeps the rows until the next frame
                 self._frame, self._stamp = frame, t
-                self._frame_rows = (frame[0], frame[1])
+                self._sensors.pressure_left_n, self._sensors.pressure_right_n = frame
+                self._sensors.pressure_stamp_s = t
         self._touching, _ = start_contact_transients(sc, self.wrist, self._touching)
-        qv, i = d.qvel, self._hand_dof0
-        hand_speed = abs(float(qv[i])) + abs(float(qv[i + 1])) + abs(float(qv[i + 2]))
+        vx, vy, vz = d.qvel[self._hand_dofs].tolist()
+        hand_speed = abs(vx) + abs(vy) + abs(vz)
         rate = float(sd[ss.aperture_rate])
         self.wrist.queue(sd[ss.wrist], rate, hand_speed)
         sensors = self._sensors  # one record, refilled each tick
-        sensors.t_s, sensors.pressure_stamp_s = t, self._stamp
-        sensors.pressure_left_n, sensors.pressure_right_n = self._frame_rows
-        sensors.aperture_m, sensors.aperture_velocity_m_s = float(sd[ss.aperture]), rate
+        sensors.t_s, sensors.aperture_m, sensors.aperture_velocity_m_s = (
+            t,
+            float(sd[ss.aperture]),
+            rate,
+        )
         control = self.renderer.control(sensors, self.device.encoder_counts())
         self._effort_n = drive_lag_step(self._effort_n, control.robot_effort_n, sc.dt_s)
         d.ctrl[sc.act_gripper] = self._effort_n
