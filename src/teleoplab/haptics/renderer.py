@@ -128,6 +128,7 @@ class HapticRenderer:
         }
         self._grip_state = GripState()
         self._last_robot = (0.0, 0.0)
+        self._pressures = (self._fingers["left"].pressure, self._fingers["right"].pressure)
         # ticks controlled but not yet rendered on the coils (control / render_coils)
         self._queued: list[_QueuedTick] = []
         self.last_output: HapticOutput | None = None
@@ -229,15 +230,17 @@ class HapticRenderer:
         """The closed-loop half of :meth:`step`: returns the motor torque and the robot
         gripper's command for this tick and queues the tick for :meth:`render_coils`
         (``sensors.accel_m_s2`` is not read: the packets come with ``render_coils``)."""
-        t = sensors.t_s
-        left, right = self._fingers["left"], self._fingers["right"]
-        f_left = left.pressure.update(sensors.pressure_left_n, sensors.pressure_stamp_s, t)
-        f_right = right.pressure.update(sensors.pressure_right_n, sensors.pressure_stamp_s, t)
-        stale = left.pressure.stale(t) or right.pressure.stale(t)
+        t, stamp = sensors.t_s, sensors.pressure_stamp_s
+        lp, rp = self._pressures  # (the step's arithmetic with its lookups bound once)
+        f_left = lp.update(sensors.pressure_left_n, stamp, t)
+        f_right = rp.update(sensors.pressure_right_n, stamp, t)
+        stale = lp.stale(t) or rp.stale(t)
         f_index, f_thumb = (f_left, f_right) if sensors.index_is_left else (f_right, f_left)
         grip_force = (f_left + f_right) * (0.5 if self.grip_force_mean else 1.0)
 
-        a_dev = self.encoder.update(encoder_counts)
+        enc = self.encoder
+        a_dev = enc.update(encoder_counts)
+        v_dev = enc.velocity_m_s
         robot_ok = math.isfinite(sensors.aperture_m) and math.isfinite(
             sensors.aperture_velocity_m_s
         )
@@ -248,12 +251,12 @@ class HapticRenderer:
         moving = abs(v_rob) > self.moving_above_m_s
 
         gs = self._grip_state
-        gs.device_aperture_m, gs.device_velocity_m_s = a_dev, self.encoder.velocity_m_s
+        gs.device_aperture_m, gs.device_velocity_m_s = a_dev, v_dev
         gs.robot_aperture_m, gs.robot_velocity_m_s, gs.grip_force_n = a_rob, v_rob, grip_force
         grip_cmd = self.grip.step(gs, self.dt_s)
-        torque_ok = self.modes.grip and not self.encoder.fault and robot_ok
+        torque_ok = self.modes.grip and not enc.fault and robot_ok
         torque = grip_cmd.torque_nm if torque_ok else 0.0
-        robot_cmd = self.robot.step(a_dev, a_rob, v_rob, self.dt_s, self.encoder.velocity_m_s)
+        robot_cmd = self.robot.step(a_dev, a_rob, v_rob, self.dt_s, v_dev)
         tick = _QueuedTick(
             t,
             torque,
@@ -261,14 +264,14 @@ class HapticRenderer:
             robot_cmd.effort_n,
             grip_cmd,
             a_dev,
-            self.encoder.velocity_m_s,
+            v_dev,
             grip_force,
             f_index,
             f_thumb,
             stale,
             moving,
             sensors.index_is_left,
-            self.encoder.fault,
+            enc.fault,
             not robot_ok,
             getattr(self.grip, "tank_j", math.nan),
         )
