@@ -43,7 +43,7 @@ TARGETS = {
 }
 
 
-def run(duration_s: float, rt_priority: int | None) -> dict[str, float]:
+def run(duration_s: float, rt_priority: int | None, spin_s: float = 3e-4) -> dict[str, float]:
     from teleoplab.runtime.session import SessionConfig, run_session
 
     name = f"teleoplab_bench_{os.getpid()}"
@@ -62,6 +62,7 @@ def run(duration_s: float, rt_priority: int | None) -> dict[str, float]:
         ],
         env=env,
         stdout=subprocess.DEVNULL,
+        preexec_fn=_off_the_loops_core,  # it stands in for the mocap PC: not on the loop's core
     )
     try:
         with tempfile.TemporaryDirectory() as tmp:
@@ -70,6 +71,7 @@ def run(duration_s: float, rt_priority: int | None) -> dict[str, float]:
                 clock="wall",
                 duration_s=duration_s,
                 rt_priority=rt_priority,
+                spin_s=spin_s,
                 options={"tracker": {"name": name, "resolve_timeout_s": 20}},
             )
             start = time.perf_counter()
@@ -100,6 +102,12 @@ def run(duration_s: float, rt_priority: int | None) -> dict[str, float]:
     }
 
 
+def _off_the_loops_core() -> None:
+    cpus = sorted(os.sched_getaffinity(0))
+    if len(cpus) > 1:
+        os.sched_setaffinity(0, cpus[:-1])
+
+
 def _log_share(result: object) -> float:
     """Mean time per tick spent logging (writes in the tick plus the flushes done after it),
     as % of the 1 ms budget."""
@@ -108,10 +116,12 @@ def _log_share(result: object) -> float:
     return float((rows[:, -1].sum() + flush_s) / len(rows) / 1e-3 * 100)
 
 
-def _floor(duration_s: float, work_s: float, priority: int | None) -> dict[str, float]:
+def _floor(
+    duration_s: float, work_s: float, spin_s: float, priority: int | None
+) -> dict[str, float]:
     """The machine's own misses on the loop's core under the same schedule and priority."""
     cpu = sorted(os.sched_getaffinity(0))[-1]
-    f = probe(duration_s, work_s, 3e-4, cpu, priority)
+    f = probe(duration_s, work_s, spin_s, cpu, priority)
     return {
         "floor_work_ms": work_s * 1e3,
         "floor_miss_pct": float(f["miss_pct"]),  # type: ignore[arg-type]
@@ -125,6 +135,7 @@ def _floor(duration_s: float, work_s: float, priority: int | None) -> dict[str, 
 def main() -> None:
     extra = argparse.ArgumentParser(description=__doc__)
     extra.add_argument("--duration", type=float, default=60.0, help="seconds of wall clock")
+    extra.add_argument("--spin-us", type=float, default=300.0, help="spin before each deadline, µs")
     extra.add_argument(
         "--floor", type=float, default=0.0, help="seconds of the machine-floor probe after it"
     )
@@ -136,9 +147,11 @@ def main() -> None:
     )
     args = parse_args(__doc__ or "", extra)
     ensure_lsl_config()
-    figures = run(args.duration, args.rt_priority or None)
+    spin_s = args.spin_us * 1e-6
+    figures = run(args.duration, args.rt_priority or None, spin_s)
     if args.floor > 0:
-        figures |= _floor(args.floor, figures["tick_p50_ms"] * 1e-3, args.rt_priority or None)
+        work_s = figures["tick_p50_ms"] * 1e-3
+        figures |= _floor(args.floor, work_s, spin_s, args.rt_priority or None)
     title = (
         f"runtime 1 kHz, {args.duration:.0f} s wall clock, LSL tracker, full haptics and "
         f"logging, SCHED_FIFO {args.rt_priority or 'off'}"
