@@ -43,7 +43,7 @@ TARGETS = {
 }
 
 
-def run(duration_s: float, rt_priority: int | None, spin_s: float = 3e-4) -> dict[str, float]:
+def run(duration_s: float, rt_priority: int | None, spin_s: float = 6e-4) -> dict[str, float]:
     from teleoplab.runtime.session import SessionConfig, run_session
 
     name = f"teleoplab_bench_{os.getpid()}"

@@ -112,7 +112,7 @@ def main() -> None:
     extra = argparse.ArgumentParser(description=__doc__)
     extra.add_argument("--duration", type=float, default=60.0, help="seconds of wall clock")
     extra.add_argument("--work-us", type=float, default=0.0, help="busy work per tick, µs")
-    extra.add_argument("--spin-us", type=float, default=300.0, help="spin before deadline, µs")
+    extra.add_argument("--spin-us", type=float, default=600.0, help="spin before deadline, µs")
     extra.add_argument("--cpu", type=int, default=1, help="CPU to pin the probe to (-1: none)")
     extra.add_argument("--rt-priority", type=int, default=50, help="SCHED_FIFO (0: off)")
     extra.add_argument("--all-cpus", action="store_true", help="one probe per CPU at once")

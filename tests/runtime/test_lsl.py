@@ -41,6 +41,7 @@ def test_the_runtime_follows_a_120_hz_stream_from_another_process(tmp_path: Path
             clock="wall",
             duration_s=2.0,
             publish_lsl=True,
+            rt_priority=50 if os.geteuid() == 0 else None,  # as a lab runs it (root here, in CI)
             options={"tracker": {"name": name, "resolve_timeout_s": 5.0}},
         )
         devices = build_devices(config)
@@ -61,10 +62,14 @@ def test_the_runtime_follows_a_120_hz_stream_from_another_process(tmp_path: Path
     gaps = np.diff(hand.column("source_t_s"))
     assert np.median(gaps) == pytest.approx(1 / 120, rel=0.05)
     assert np.percentile(result.e2e_latency_s, 50) < 0.005
-    # The robot follows the mapped hand (the PD lags ~0.1 s).
+    # The robot follows the mapped hand (the PD lags ~0.1 s) until the watchdog e-stops a loop
+    # the loaded machine stalled for 50 ms, if it did (the robot rightly freezes then).
+    estops = [e.t_s for e in s.events if e.kind == "estop"]
+    until = min(estops, default=np.inf)
     state = s.streams["robot_hand"]
     at = np.searchsorted(state.t_s, hand.t_s + 0.15)
-    ok = (at < len(state)) & (hand.t_s > 0.5)
+    ok = (at < len(state)) & (hand.t_s > 0.5) & (hand.t_s + 0.15 < until)
+    assert ok.sum() >= 60, f"e-stopped at {until} s: too little to compare"
     err = np.hypot(*(state.values[at[ok], :2] - hand.values[ok, 4:6]).T)
     assert np.median(err) < 0.03
     assert s.metadata["e2e_latency_ms"]["p50"] < 5.0

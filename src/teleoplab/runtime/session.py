@@ -50,7 +50,7 @@ class SessionConfig:
     publish_lsl: bool = False  # LSL outlets for the robot state and haptic commands
     rt_priority: int | None = None  # SCHED_FIFO priority of the loop in wall-clock runs
     rt_cpu: int | None = None  # its core; None: the last one when rt_priority is set, -1: any
-    spin_s: float = 3e-4  # wall clock: spin this long before each deadline instead of sleeping
+    spin_s: float = 6e-4  # wall clock: spin this long before each deadline instead of sleeping
     flush_interval_s: float = 0.1  # the most wall-clock time a crash can lose from the log
     log_process: bool | None = None  # write the log in a child process; None: in wall-clock runs
     metadata: dict[str, Any] = field(default_factory=dict)

@@ -1,0 +1,39 @@
+"""The wall clock: deadlines met by sleeping then spinning, and never a loop without idle time
+(a SCHED_FIFO thread that never sleeps is throttled by the kernel for 50 ms a second)."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from teleoplab.errors import ConfigError
+from teleoplab.runtime.clock import WallClock
+
+
+def _busy(seconds: float) -> None:
+    end = time.perf_counter() + seconds
+    while time.perf_counter() < end:
+        pass
+
+
+def test_the_spin_leaves_the_idle_time_whatever_it_is_set_to():
+    clock = WallClock(spin_s=0.09, min_idle_s=2e-4)  # a spin longer than the whole period
+    clock.start()
+    cpu0, wall0, late, k = time.thread_time(), time.perf_counter(), [], 0
+    while k < 400:
+        late.append(clock.wait_until(k * 1e-3))
+        k += 1 + int(late[-1] // 1e-3)  # the runtime's rule: a preempted loop skips ticks
+        _busy(4e-4)
+    cpu_share = (time.thread_time() - cpu0) / (time.perf_counter() - wall0)
+    # 0.4 ms of work and at most 1 - 0.2 - 0.4 = 0.4 ms of spin per 1 ms: <= 80 % of a core
+    # (preemption on a loaded machine only lowers it)
+    assert cpu_share < 0.9
+    assert sorted(late)[len(late) // 2] < 1e-4  # and the deadlines are still met
+
+
+def test_bad_clock_settings_are_refused():
+    with pytest.raises(ConfigError, match="spin_s"):
+        WallClock(spin_s=-1.0)
+    with pytest.raises(ConfigError, match="min_idle_s"):
+        WallClock(min_idle_s=0.5)
