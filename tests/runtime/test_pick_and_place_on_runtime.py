@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from teleoplab.analysis.pick_and_place import _trial_metrics, trial_table
+from teleoplab.errors import ConfigError
 from teleoplab.haptics import HapticModes
 from teleoplab.io.sessionlog import read_session
 from teleoplab.operator.grasp_traits import draw_grasp_traits
@@ -16,6 +17,7 @@ from teleoplab.operator.grasping import GraspMemory
 from teleoplab.protocols.pick_and_place_trial import GRIPPER_FIELDS, TrialSpec, run_trial
 from teleoplab.protocols.pick_and_place_world import PickPlaceWorld
 from teleoplab.protocols.runtime_pick_and_place import RuntimeTrials, run_pick_and_place_session
+from teleoplab.runtime.session import SessionConfig, run_session
 
 GRIP_ONLY = HapticModes(grip=True, contact=False, vibration=False)
 COMPARED = ("closing_speed_m_s", "peak_grip_force_n", "average_grip_force_n")
@@ -75,3 +77,9 @@ def test_the_runtime_trial_matches_the_study_loops(runtime_log: Path):
     study = _study_trial(seed=0)
     for metric in COMPARED:
         assert runtime[metric] == pytest.approx(study[metric], rel=0.10), metric
+
+
+def test_a_cartesian_arm_refuses_a_planar_mapping(tmp_path: Path):
+    config = SessionConfig(robot="cartesian", duration_s=0.1)
+    with pytest.raises(ConfigError, match="3-D mapping"):
+        run_session(config, tmp_path / "bad.mcap")

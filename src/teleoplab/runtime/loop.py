@@ -94,6 +94,11 @@ class Runtime:
         self.clock: Clock = clock or SimClock()
         self.dims = int(getattr(arm, "dims", 2))  # 2: planar arm (IK); 3: Cartesian arm
         self.safety = safety or SafetySupervisor(clamp=arm.clamp, dims=self.dims)
+        if int(getattr(mapping, "dims", 2)) != self.dims:
+            raise ConfigError(
+                f"the arm controller works in {self.dims} dimensions but the mapping does not "
+                "(a Cartesian arm needs a 3-D mapping such as backends.sim_cartesian.TableMapping)"
+            )
         if self.safety.dims != self.dims:
             raise ConfigError(
                 f"the supervisor has {self.safety.dims} dimensions, the arm {self.dims}"
