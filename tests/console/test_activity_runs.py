@@ -71,6 +71,10 @@ def run_unstalled(scenario, tmp_path, *, driver_gone=False, attempts=3):
             for t, k, _ in session.events
             if (k in STALL_EVENTS and t <= live_until_s) or k == "estop"  # watchdog: stalled
         ]
+        if driver_gone:  # the timing of the dropout path is the subject: no tick may be lost
+            ticks = session.streams["robot_command"].t_s
+            gaps = np.diff(ticks[ticks >= live_until_s - 0.01])
+            stalls += [f"{g * 1e3:.0f} ms without a tick" for g in gaps if g > 0.02]
         if not stalls:
             return result
     raise AssertionError(f"the loop stalled in every attempt: {stalls}")
@@ -130,9 +134,13 @@ def test_the_robot_follows_the_pointer_under_the_chosen_mapping(tmp_path: Path):
     assert "stop" in kinds and "dropout_stop" not in kinds
     hand = session.streams["hand"]
     assert hand.values[-1, :2] == pytest.approx(hand_m)
-    # held still: the tracker kept measuring at ~120 Hz
-    held = hand.t_s[hand.t_s > hand.t_s[-1] - 0.4]
-    assert 0.7 * 48 <= len(held) <= 1.1 * 48  # (fewer when the loaded machine skips ticks)
+    # held still: the tracker kept measuring, at 120 Hz (ticks are 1 ms apart)
+    still = np.all(hand.values[:, :2] == hand.values[-1, :2], axis=1)
+    first_still = len(still) - np.argmin(still[::-1]) if not still.all() else 0
+    held_t = hand.t_s[first_still:]
+    assert held_t[-1] - held_t[0] > 0.2
+    rate_hz = (len(held_t) - 1) / (held_t[-1] - held_t[0])
+    assert 90 <= rate_hz <= 121  # (fewer when the loaded machine skips ticks)
 
 
 def test_a_vanished_driver_leaves_the_robot_held_then_stopped_and_the_log_complete(tmp_path):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import os
 import time
 from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager, suppress
@@ -18,10 +19,24 @@ from teleoplab.console.server import RunningConsole, start_console
 Message = dict[str, Any]
 
 
+def _may_use_fifo() -> bool:
+    try:
+        return os.sched_get_priority_max(os.SCHED_FIFO) > 0 and os.geteuid() == 0
+    except (AttributeError, OSError):
+        return False
+
+
+# The machine running the tests may be shared and busy: where allowed, the 1 kHz loop thread
+# runs under SCHED_FIFO as on a lab machine (`teleoplab console --rt-priority`), so that a
+# busy neighbour does not stall it past the 50 ms watchdog.
+LOOP_RT_PRIORITY = 20 if _may_use_fifo() else None
+
+
 @asynccontextmanager
 async def running_console(
     out_dir: Path, *, token: str | None = None, **hub_options: Any
 ) -> AsyncIterator[RunningConsole]:
+    hub_options.setdefault("rt_priority", LOOP_RT_PRIORITY)
     hub = ConsoleHub(out_dir, **hub_options)
     console = await start_console(hub, host="127.0.0.1", port=0, token=token)
     try:
