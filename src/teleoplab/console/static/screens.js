@@ -36,7 +36,7 @@ function reportRows(report, prefix = '') {
   }
   return rows;
 }
-const REPORT_SHOWN_APART = new Set(['lines', 'verdict']);
+const REPORT_SHOWN_APART = new Set(['lines', 'verdict', 'go']); // shown as the verdict line
 
 function calibrationProgress(data) {
   const fitting = data.motion === null;
@@ -104,6 +104,7 @@ function rest(data, ctx) {
   setTimeout(tick, 0);
   return el('div', {},
     el('h2', { text: 'Rest' }),
+    Number.isFinite(data.set) ? el('p', { text: `Set ${data.set}${Number.isFinite(data.n_sets) ? ` of ${data.n_sets}` : ''} is done.` }) : '',
     el('p', {}, 'Rest for as long as you like. Time left (s): ', countdown),
     el('div', { class: 'buttons' }, button));
 }
@@ -152,12 +153,18 @@ function preference(data, ctx) {
     el('div', { class: 'buttons' }, submit));
 }
 
+// The results page opens in its own tab: the server forbids framing (X-Frame-Options: DENY),
+// so its figures are shown here as images, each with the sentence that says what it found.
 function results(data, ctx) {
   const url = ctx.withToken(data.url);
+  const figures = Array.isArray(data.figures) ? data.figures : [];
   return el('div', { class: 'results' },
     el('h2', { text: 'Your results' }),
-    el('p', {}, el('a', { testid: 'results-link', href: url, target: '_blank', rel: 'noopener', text: 'Open the results page in a new tab' })),
-    el('iframe', { testid: 'results-frame', src: url, title: 'results page' }),
+    el('p', {}, el('a', { testid: 'results-link', href: url, target: '_blank', rel: 'noopener', text: 'Open the full results page (new tab)' })),
+    figures.length ? el('div', { testid: 'results-figures', class: 'figures' }, ...figures.map((f) => el('figure', {},
+      el('a', { href: ctx.withToken(f.url), target: '_blank', rel: 'noopener' },
+        el('img', { src: ctx.withToken(f.url), alt: f.sentence || 'results figure' })),
+      el('figcaption', { text: f.sentence || '' })))) : '',
     el('div', { class: 'buttons' }, el('button', { type: 'button', testid: 'screen-close', onclick: ctx.close, text: 'Close' })));
 }
 
@@ -195,6 +202,7 @@ export class ScreenHost {
     this.onChange = onChange;
     this.current = null;
     this.root = null;
+    this.focusAfter = null; // where focus goes when a dialog closes
   }
 
   show(screen) {
@@ -230,8 +238,15 @@ export class ScreenHost {
     if (update && this.root) update(this.root, state);
   }
 
+  /** The activity ended: its progress banner goes; a dialog (e.g. the results) stays. */
+  endActivity() {
+    if (this.current && SCREENS[this.current.kind][1] === 'banner') this.clear();
+  }
+
   clear() {
+    const hadFocus = this.slots.overlay.contains(document.activeElement);
     this.root = null;
+    if (hadFocus && this.focusAfter) this.focusAfter.focus(); // keyboard users land on the view
     this.slots.banner.replaceChildren();
     this.slots.overlay.replaceChildren();
     if (this.current !== null) {
