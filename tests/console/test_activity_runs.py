@@ -115,6 +115,10 @@ def test_the_robot_follows_the_pointer_under_the_chosen_mapping(tmp_path: Path):
                     break
             await client.send({"type": "stop"})
             ended = await _ended(client)
+            n = client.types().index("activity_ended")
+            idle = await client.wait_for(lambda m: m["type"] == "state", start=n)
+            assert idle["activity"] is None  # the arm where the run left it
+            assert idle["robot"] == client.of_type("state")[-2]["robot"]
             return first, acked, settled, ended, client.of_type("state")
 
     first, acked, settled, ended, states = run_unstalled(scenario, tmp_path)

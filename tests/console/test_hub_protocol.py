@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import asyncio
 import json
+import math
 from pathlib import Path
 
 import aiohttp
+import pytest
 from wsclient import connect, pointer, running_console
 
 from teleoplab.console.messages import MAX_MESSAGE_BYTES
@@ -26,6 +28,11 @@ def test_welcome_describes_the_scene_and_pong_echoes(tmp_path: Path):
             assert scene["frame"] == "shoulder" and scene["arm_links_m"] == [0.5, 0.501]
             assert len(scene["view_m"]) == 4 and scene["pad"]["region_m"]
             assert len(scene["workspace_m"]) > 10
+            idle = await client.wait_for(lambda m: m["type"] == "state")
+            assert idle["activity"] is None and idle["safety"]["state"] == "IDLE"
+            shoulder, elbow, hand = idle["robot"]["joints_m"]
+            assert math.dist(shoulder, elbow) == pytest.approx(0.5)
+            assert math.dist(elbow, hand) == pytest.approx(0.501)
             await client.send({"type": "ping", "t_ms": 1234.5})
             pong = await client.wait_for(lambda m: m["type"] == "pong")
             assert pong["t_ms"] == 1234.5 and pong["server_s"] > 1.6e9

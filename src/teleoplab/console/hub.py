@@ -14,6 +14,7 @@ import asyncio
 import contextlib
 import itertools
 import json
+import math
 import sys
 import time
 import traceback
@@ -98,6 +99,7 @@ class ConsoleHub:
         self.clients: set[Client] = set()
         self.driver: Client | None = None
         self.last_screen: str | None = None
+        self.last_state: dict[str, Any] = idle_state()
         self._ids = itertools.count(1)
         self._runs: dict[str, int] = {}
         self._loop: asyncio.AbstractEventLoop | None = None
@@ -115,9 +117,8 @@ class ConsoleHub:
         text = json.dumps(msg, separators=(",", ":"), allow_nan=False)
         kind = msg["type"]
         if kind == "state":
-            for client in self.clients:
-                if client.role is not None:
-                    client.set_state(text)
+            self.last_state = msg
+            self._set_state(text)
             return
         if kind == "screen":
             self.last_screen = text
@@ -127,6 +128,14 @@ class ConsoleHub:
             msg["log_url"] = self._url_of(Path(msg.pop("log")))
             text = json.dumps(msg, separators=(",", ":"), allow_nan=False)
         self.broadcast_text(text)
+        if kind == "activity_ended":  # the robot where the run left it, nothing running
+            self.last_state = {**self.last_state, "activity": None}
+            self._set_state(json.dumps(self.last_state, separators=(",", ":")))
+
+    def _set_state(self, text: str) -> None:
+        for client in self.clients:
+            if client.role is not None:
+                client.set_state(text)
 
     def _url_of(self, path: Path) -> str | None:
         try:
@@ -234,6 +243,7 @@ class ConsoleHub:
         self._reply(client, self.welcome(client.role))
         if self.last_screen is not None:
             client.queue(self.last_screen)
+        client.set_state(json.dumps(self.last_state, separators=(",", ":")))
         if self.runner.running:
             self.runner.event("client_connected", {"client": client.client_id, "role": client.role})
 
@@ -348,6 +358,32 @@ class ConsoleHub:
             await asyncio.to_thread(self.runner.join, 10.0)
         for client in list(self.clients):
             await client.ws.close(code=1001, message=b"server shutting down")
+
+
+def idle_state() -> dict[str, Any]:
+    """The ``state`` before any run: the simulated arm at its home pose, nothing running."""
+    import inspect
+
+    from teleoplab.arm import PR2_RIGHT_ARM
+    from teleoplab.runtime.backends.sim import SimRobotArm
+
+    arm = PR2_RIGHT_ARM
+    home_xy_m = inspect.signature(SimRobotArm).parameters["home_xy_m"].default
+    q0, q1 = (float(q) for q in arm.ik(home_xy_m))
+    elbow = [arm.upper_arm_m * math.cos(q0), arm.upper_arm_m * math.sin(q0)]
+    hand = [
+        elbow[0] + arm.forearm_m * math.cos(q0 + q1),
+        elbow[1] + arm.forearm_m * math.sin(q0 + q1),
+    ]
+    return {
+        "type": "state",
+        "t_s": 0.0,
+        "ack_seq": -1,
+        "hand_m": None,
+        "robot": {"joints_m": [[0.0, 0.0], elbow, hand], "command_m": hand},
+        "safety": {"state": "IDLE", "estop": False, "clutch": False, "dropout": False},
+        "activity": None,
+    }
 
 
 def _population() -> Any:
