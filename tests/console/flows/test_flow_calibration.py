@@ -75,3 +75,28 @@ def test_short_calibration_recovers_the_persons_mapping(tmp_path):
     assert events.count("viewing_start") == 4 and events.count("calibration_fit") == 2
     assert events.count("calibration_redo") == 1 and events.count("calibration_kept") == 1
     assert len(list((tmp_path / "calibration-1" / "attempt-1").glob("*.mcap"))) == 2
+
+
+def test_an_estop_mid_pass_spoils_it_and_says_why(tmp_path):
+    """The fault injected: an e-stop while the robot traces; no redo is offered (an e-stop
+    ends the run), nothing is fitted from the spoilt pass, and the log says so."""
+    activity = CalibrationActivity(SHORT, context(tmp_path))
+
+    def script(act, runtime, t_s):
+        if abs(t_s - 2.5) < 5e-4:  # 1 s into the first viewing
+            runtime.estop("test")
+        if t_s >= 3.0:
+            runtime.stop()
+
+    log, shown = run_activity(
+        activity,
+        tmp_path,
+        lambda robot: MimickingPointer(robot, PERSON),
+        answer=lambda s: None,
+        each_tick=script,
+    )
+    result = shown[-1]
+    assert result["kind"] == "calibration_result" and result["data"]["choices"] == []
+    assert "ESTOP" in result["data"]["error"] and "viewing 1" in result["data"]["error"]
+    events = [e.kind for e in read_session(log).events]
+    assert "calibration_aborted" in events and "calibration_fit" not in events

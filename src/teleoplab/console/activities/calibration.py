@@ -42,6 +42,7 @@ from teleoplab.console.activities.calibration_motion import (
     TracingSchedule,
     Viewing,
 )
+from teleoplab.console.activities.surveys import check_choice
 from teleoplab.errors import TeleoplabError
 from teleoplab.mapping import load_mapping, save_mapping
 
@@ -101,6 +102,13 @@ class CalibrationSettings:
         )
 
 
+def _follows(runtime: Any) -> bool:
+    """The supervisor passes the command on (running, or holding through a short gap)."""
+    from teleoplab.runtime.safety import SafetyState
+
+    return runtime.safety.state in (SafetyState.RUNNING, SafetyState.HOLD)
+
+
 def _xy(p: Any) -> tuple[float, float]:
     return float(p[0]), float(p[1])
 
@@ -141,6 +149,7 @@ class CalibrationActivity(Activity):
         self._result: CalibrationOutcome | None = None
         self._done = False
         self._progress = 0.0
+        self._choices: dict[str, list[str]] = {}  # result screen id -> its choices
 
     # -- the Activity contract (docs/console-protocol.md) -----------------------------------
     def session_config(self) -> Any:
@@ -173,22 +182,30 @@ class CalibrationActivity(Activity):
             return
         if self.playback.now_s is not runtime.clock.now_s:
             self.playback.now_s = runtime.clock.now_s
+            self.playback.offset_m = lambda: runtime.safety.offset
         state = runtime.devices.robot.read(t_s)
         log = runtime.recorder.log if runtime.recorder is not None else None
         if self.phase == "waiting":
             self.playback.hold_xy_m = (state.x_m, state.y_m)
             self.playback.recording = True
-            if len(self.playback.hands):  # the person is there: start the pass
+            # the person is there and the robot follows its command: start the pass
+            if len(self.playback.hands) and _follows(runtime):
                 self._start_pass(log, t_s + runtime.period_s, (state.x_m, state.y_m))
         elif self.phase == "tracing":
-            self._trace(log, t_s, state)
+            if not _follows(runtime):
+                self._abort_pass(log, t_s, runtime.safety.state.name, (state.x_m, state.y_m))
+            else:
+                self._trace(log, t_s, state)
         elif self.phase == "fitting" and self._outcome is not None:
-            self._show_result(log, t_s)
+            self._show_result(log, t_s, redo=runtime.safety.state.name != "ESTOP")
         for _, _, data in self.answers.take():
             self._answer(runtime, log, t_s, data)
 
     def handle(self, msg: dict[str, Any]) -> None:
         if msg.get("type") == "answer":
+            choices = self._choices.get(str(msg.get("screen")))
+            if choices is not None:
+                check_choice(msg.get("data") or {}, choices)
             self.answers.answer(msg)
         super().handle(msg)
 
@@ -319,7 +336,8 @@ class CalibrationActivity(Activity):
                    "loop_period_s": v.motion.loop_period_s},
         )  # fmt: skip
 
-    def _show_result(self, log: Any, t_s: float) -> None:
+    def _show_result(self, log: Any, t_s: float, *, redo: bool = True) -> None:
+        """The fit (or why it failed); after an e-stop only keeping is possible."""
         outcome, self.phase = self._outcome, "result"
         data: dict[str, Any]
         if isinstance(outcome, Exception):
@@ -347,10 +365,33 @@ class CalibrationActivity(Activity):
                 "figure_url": self.context.url_of(outcome.figure),
                 "report_url": self.context.url_of(outcome.report_json),
                 "report": summary,
-                "choices": ["keep", "redo"],
+                "choices": ["keep", "redo"] if redo else ["keep"],
                 "error": None,
             }
-        self.answers.expect(self.show("calibration_result", data), "calibration_result")
+        self._show_choices(data)
+
+    def _show_choices(self, data: dict[str, Any]) -> None:
+        screen_id = self.show("calibration_result", data)
+        self._choices[screen_id] = list(data["choices"])
+        self.answers.expect(screen_id, "calibration_result")
+
+    def _abort_pass(self, log: Any, t_s: float, why: str, here: tuple[float, float]) -> None:
+        """The robot stopped following (e-stop, lost pointer, clutch): the pass is spoilt."""
+        self.playback.schedule, self.playback.hold_xy_m = None, here
+        self.playback.recording = False
+        self.playback.hands.clear()
+        self.robot.clear()
+        self.phase, self._viewing, self._result = "result", None, None
+        v = self.pass_schedule.viewing_at(t_s)
+        where = f"viewing {v.index + 1} ({v.motion.name})" if v is not None else "the pass"
+        estop = why == "ESTOP"
+        message = f"the robot stopped during {where}: safety state {why}" + (
+            " (an e-stop ends the run: stop and start the calibration again)" if estop else ""
+        )
+        if log is not None:
+            log.event(t_s, "calibration_aborted", {"attempt": self.attempt, "state": why})
+        self._show_choices({"figure_url": None, "report_url": None, "report": None,
+                            "choices": [] if estop else ["redo"], "error": message})  # fmt: skip
 
     def _answer(self, runtime: Any, log: Any, t_s: float, data: dict[str, Any]) -> None:
         choice = data.get("choice")
@@ -363,8 +404,7 @@ class CalibrationActivity(Activity):
             return
         if log is not None:
             log.event(t_s, "calibration_redo", {"attempt": self.attempt})
-        state = runtime.devices.robot.read(t_s)
-        self._start_pass(log, t_s + runtime.period_s, (state.x_m, state.y_m))
+        self.phase = "waiting"  # the new pass starts once the robot follows again
 
     def _keep(self, outcome: CalibrationOutcome) -> dict[str, str]:
         d = self.context.out_dir

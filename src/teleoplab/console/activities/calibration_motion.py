@@ -192,7 +192,9 @@ class MotionPlayback(MotionMapping[PlaybackParams]):
     """The runtime's command source during calibration (see the module docstring).
 
     ``transform_point(x, y)`` returns where :attr:`schedule` puts the robot hand at
-    ``now_s()`` (:attr:`hold_xy_m` while there is no schedule) and, while :attr:`recording`,
+    ``now_s()`` (:attr:`hold_xy_m` while there is no schedule), less the supervisor's clutch
+    offset ``offset_m()`` (a re-latch shifts teleoperation, not a programmed motion), and,
+    while :attr:`recording`,
     logs the hand sample in :attr:`hands` (``x_m, y_m``) at that time. ``now_s`` is the
     session clock (the runtime's, bound by the activity; a test may pass its own). The
     schedule is swapped between passes (a redo).
@@ -208,6 +210,7 @@ class MotionPlayback(MotionMapping[PlaybackParams]):
         self.now_s: Callable[[], float] = now_s or (lambda: 0.0)
         self.hands = SampleLog(2)
         self.recording = True
+        self.offset_m: Callable[[], tuple[float, float]] = lambda: (0.0, 0.0)
         self.hold_xy_m = (0.0, 0.0) if schedule is None else schedule.position(schedule.t0_s)
         self.params_ = PlaybackParams(
             0.0 if schedule is None else schedule.duration_s,
@@ -225,15 +228,19 @@ class MotionPlayback(MotionMapping[PlaybackParams]):
         t = self.now_s()
         if self.recording:
             self.hands.add(t, x, y)
+        x, y = self._at(t)
+        ox, oy = self.offset_m()  # the supervisor adds its clutch offset: take it back out
+        return x - ox, y - oy
+
+    def _at(self, t_s: float) -> tuple[float, float]:
         schedule = self.schedule
-        return self.hold_xy_m if schedule is None else schedule.position(t)
+        return self.hold_xy_m if schedule is None else schedule.position(t_s)
 
     def _transform_array(self, params: PlaybackParams, xy: FloatArray) -> FloatArray:
         return np.tile(np.array(self._here()), (len(xy), 1))
 
     def _here(self) -> tuple[float, float]:
-        schedule = self.schedule
-        return self.hold_xy_m if schedule is None else schedule.position(self.now_s())
+        return self._at(self.now_s())
 
     def _jacobian_array(self, params: PlaybackParams, xy: FloatArray) -> FloatArray:
         return np.zeros((len(xy), 2, 2))  # the command does not depend on the hand

@@ -240,6 +240,9 @@ class TargetingActivity(Activity):
         log = runtime.recorder.log
         if self.switch is None:
             self._bind(runtime, log, t_s)
+        if runtime.safety.state.name == "ESTOP" and self.phase != "results":
+            self._abort(runtime, log, t_s)
+            return
         self._write_desired(log)
         for _, kind, data in self.answers.take():
             self._answer(log, t_s, kind, data)
@@ -367,6 +370,14 @@ class TargetingActivity(Activity):
             )
         except (TeleoplabError, ValueError, RuntimeError, KeyError) as exc:
             self._results = exc
+
+    def _abort(self, runtime: Any, log: Any, t_s: float) -> None:
+        """An e-stop ends the session (only a new run resets it); the log keeps every trial."""
+        self.phase, self._done, self.protocol = "done", True, None
+        log.event(t_s, "targeting_aborted", {"state": "ESTOP", "trials": self._trials_done})
+        self.show("message", {"text": "The robot was e-stopped, so the targeting run ends "
+                                      "here; everything done so far is in the log."})  # fmt: skip
+        runtime.stop()
 
     def _show_results(self, log: Any, t_s: float) -> None:
         res, self.phase, self._done = self._results, "done", True
