@@ -97,16 +97,34 @@ class TrialRecord:
     notes: list[str] = field(default_factory=list)
 
 
-def _gaps(world: PickPlaceWorld) -> tuple[float, float]:
+@dataclass(slots=True)
+class _Look:
+    """The scene's state read once per 10 ms decision (the person's stimuli and the
+    experimenter's view both come from it)."""
+
+    hand_m: np.ndarray
+    object_m: np.ndarray
+    tilt_rad: float
+    deflection_m: tuple[float, float]
+    lift_m: float
+
+
+def _look(sc: PickPlaceScene) -> _Look:
+    obj = sc.object_pos_m()
+    lift = float(obj[2] - _support_height(obj[:2]))
+    return _Look(sc.hand_pos_m(), obj, sc.object_tilt_rad(), sc.wall_deflection_m(), lift)
+
+
+def _gaps(world: PickPlaceWorld, look: _Look) -> tuple[float, float]:
     """Finger pad to object surface on each side (m); large when the pads are not beside it."""
     sc = world.scene
-    hand, obj = sc.hand_pos_m(), sc.object_pos_m()
+    hand, obj = look.hand_m, look.object_m
     q = sc.data.qpos
     ql, qr = float(q[sc.qadr_fingers[0]]), float(q[sc.qadr_fingers[1]])
     beside = abs(hand[0] - obj[0]) < 0.045 and 0.0 < hand[2] - obj[2] < sc.object.height_m
-    if not beside or sc.object_tilt_rad() > 0.5:
+    if not beside or look.tilt_rad > 0.5:
         return (1.0, 1.0)
-    dl, dr = sc.wall_deflection_m()
+    dl, dr = look.deflection_m
     hw = sc.object.half_width_m
     return (hand[1] + ql - (obj[1] + hw - dl), obj[1] - hw + dr - (hand[1] - qr))
 
@@ -124,10 +142,13 @@ class _Felt:
         self.n = 0
 
     def add(self, index: np.ndarray, thumb: np.ndarray) -> None:
-        if self.n + 3 <= self._buf.shape[1]:
-            self._buf[0, self.n : self.n + 3] = index
-            self._buf[1, self.n : self.n + 3] = thumb
-            self.n += 3
+        """The coil samples of some ticks, ``(ticks, 3)`` each (whole ticks while room lasts)."""
+        ticks = min(len(index), (self._buf.shape[1] - self.n) // 3)
+        if ticks > 0:
+            end = self.n + 3 * ticks
+            self._buf[0, self.n : end] = index[:ticks].ravel()
+            self._buf[1, self.n : end] = thumb[:ticks].ravel()
+            self.n = end
 
     def take(self) -> tuple[tuple[float, float], tuple[float, float]]:
         samples = self._buf[:, : max(self.n, 1)]
@@ -138,18 +159,17 @@ class _Felt:
         return (float(pressure[0]), float(pressure[1])), (float(rms[0]), float(rms[1]))
 
 
-def _stimuli(world: PickPlaceWorld, t: float, felt: _Felt) -> Stimuli:
-    sc = world.scene
-    obj = sc.object_pos_m()
+def _stimuli(world: PickPlaceWorld, t: float, felt: _Felt, look: _Look | None = None) -> Stimuli:
+    look = look or _look(world.scene)
     pressure, vibration = felt.take()
     return Stimuli(
         t_s=t,
-        hand_m=sc.hand_pos_m(),
-        object_m=obj,
-        object_tilt_rad=sc.object_tilt_rad(),
-        gaps_m=_gaps(world),
-        object_lift_m=float(obj[2] - _support_height(obj[:2])),
-        wall_deflection_m=max(sc.wall_deflection_m()),
+        hand_m=look.hand_m,
+        object_m=look.object_m,
+        object_tilt_rad=look.tilt_rad,
+        gaps_m=_gaps(world, look),
+        object_lift_m=look.lift_m,
+        wall_deflection_m=max(look.deflection_m),
         own_aperture_m=world.device.aperture_m(),
         felt_force_n=world.device.felt_motor_force_n(),
         pressure_n=pressure,
@@ -157,21 +177,21 @@ def _stimuli(world: PickPlaceWorld, t: float, felt: _Felt) -> Stimuli:
     )
 
 
-def world_view(sc: PickPlaceScene, t: float) -> WorldView:
+def world_view(sc: PickPlaceScene, t: float, look: _Look | None = None) -> WorldView:
     """What the experimenter sees of the scene at ``t``."""
-    obj = sc.object_pos_m()
+    look = look or _look(sc)
     hits, _ = sc.hand_contacts()
     return WorldView(
         t_s=t,
-        hand_m=sc.hand_pos_m(),
+        hand_m=look.hand_m,
         aperture_m=sc.aperture_m(),
-        object_m=obj,
-        object_tilt_rad=sc.object_tilt_rad(),
+        object_m=look.object_m,
+        object_tilt_rad=look.tilt_rad,
         finger_forces_n=sc.finger_forces_n(),
-        object_lift_m=float(obj[2] - _support_height(obj[:2])),
+        object_lift_m=look.lift_m,
         on_support=bool(sc.data.sensordata[sc.sensors.object_base] > 0.0),
         hand_hits_support=hits,
-        wall_deflection_m=max(sc.wall_deflection_m()),
+        wall_deflection_m=max(look.deflection_m),
         wall_dent_m=sc.wall_dent_m(),
     )
 
@@ -207,13 +227,29 @@ def run_trial(
     cmd_hand, cmd_ap = sc.hand_pos_m(), person.aperture
     problem, k, row, lost_at = None, 0, 0, None
     sd, ss = sc.data.sensordata, sc.sensors
-    platform_cells = np.r_[ss.loadcell, ss.adxl_a, ss.adxl_b]
+    # the platform's sensors as one slice when MuJoCo laid them out side by side (it does:
+    # mjcf lists adxl_a, adxl_b, loadcell in a row), else gathered
+    a0 = ss.adxl_a.start
+    contiguous = ss.adxl_b.start == a0 + 3 and ss.loadcell == a0 + 6
+    platform_cells = slice(a0, a0 + 7) if contiguous else np.r_[ss.adxl_a, ss.adxl_b, ss.loadcell]
+    flushed = 0  # ticks whose coil side has run (PickPlaceWorld.flush)
+
+    def flush() -> None:
+        nonlocal flushed
+        packets, index, thumb = world.flush()
+        felt.add(index, thumb)
+        if wrist is not None:
+            wrist[3 * flushed : 3 * k, 1:] = packets.reshape(-1, 3)
+        flushed = k
+
     while k < n_max:
         t = float(sc.data.time)
         if k % 10 == 0:
-            person_cmd = person.step(_stimuli(world, t, felt))
-            cmd_hand, cmd_ap = person_cmd.hand_m, person_cmd.aperture_m
-            view = world_view(sc, t)
+            flush()  # the person perceives what the coils delivered since the last decision
+            look = _look(sc)
+            person_cmd = person.step(_stimuli(world, t, felt, look))
+            cmd_hand, cmd_ap = person_cmd.hand_m, person_cmd.aperture_m  # hold for 10 ticks
+            view = world_view(sc, t, look)
             tally.observe(view)
             sc.update_cup_plasticity()
             problem = sc.physics_problem()
@@ -224,20 +260,20 @@ def run_trial(
             row += 1
             if person.phase == "done":
                 break
-        out = world.tick(cmd_hand, cmd_ap)
-        felt.add(out.coil_index_samples_n, out.coil_thumb_samples_n)
+        if k % 10 == 0:
+            world.tick(cmd_hand, cmd_ap)
+        else:
+            world.tick()  # the same command
         row_k = plat_raw[k]
         row_k[0] = t
-        row_k[1:] = sd[platform_cells]  # load cell and both ADXLs in one gather
-        if wrist is not None:
-            wrist[3 * k : 3 * k + 3, 0] = t + np.arange(3) / 3000.0
-            wrist[3 * k : 3 * k + 3, 1:] = world.wrist.last_packet
+        row_k[1:] = sd[platform_cells]  # both ADXLs and the load cell in one copy
         k += 1
+    flush()
     tally.finish(world_view(sc, float(sc.data.time)))
     platform = np.column_stack(
         [
             plat_raw[:k, 0],
-            world.platform.read_block(plat_raw[:k, 1], plat_raw[:k, 2:5], plat_raw[:k, 5:8]),
+            world.platform.read_block(plat_raw[:k, 7], plat_raw[:k, 1:4], plat_raw[:k, 4:7]),
         ]
     )
     events = [(t_offset_s + t, kind, data) for t, kind, data in tally.events]
@@ -248,7 +284,7 @@ def run_trial(
     platform[:, 0] += t_offset_s
     if wrist is not None:
         wrist = wrist[: 3 * k]
-        wrist[:, 0] += t_offset_s
+        wrist[:, 0] = (plat_raw[:k, 0, None] + np.arange(3) / 3000.0).ravel() + t_offset_s
     record = TrialRecord(
         spec,
         t_offset_s + t0,

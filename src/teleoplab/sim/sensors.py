@@ -22,8 +22,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from teleoplab.errors import ConfigError
+from teleoplab.sim.sensor_kernels import wrist_packets
 
 G_M_S2 = 9.80665
+#: Ticks :meth:`WristAccelerometer.queue` has room for at first (it grows when needed).
+QUEUE_START_PACKETS = 64
 PAD_CELLS = slice(7, 22)  # PR2 order: 0 back, 1-6 sides, 7-21 the 3 x 5 pad (sim.mjcf)
 
 
@@ -55,16 +58,16 @@ class PressureArrays:
         self._hyst = (hysteresis_n, hysteresis_share)
         self._play = np.zeros((2, 22))
         self._walk = np.zeros((2, 22))
-        self._next_t = 0.0
+        self.next_frame_s = 0.0  # when the next frame is due (s)
         self._last_t = 0.0
         self.frame = self.offset_n.copy()
 
     def sample(self, t_s: float, cells_n: np.ndarray) -> np.ndarray | None:
         """Feed the true cell forces (44 or (2, 22), N); a new frame every 41 ms, else ``None``."""
-        if t_s + 1e-9 < self._next_t:
+        if t_s + 1e-9 < self.next_frame_s:
             return None
         dt = t_s - self._last_t
-        self._last_t, self._next_t = t_s, self._next_t + 1.0 / self.rate_hz
+        self._last_t, self.next_frame_s = t_s, self.next_frame_s + 1.0 / self.rate_hz
         true = np.asarray(cells_n, dtype=float).reshape(2, 22)
         width = self._hyst[0] + self._hyst[1] * true
         self._play = np.clip(self._play, true - width, true + width)  # play-operator hysteresis
@@ -116,8 +119,18 @@ class WristAccelerometer:
         self._noise = noise_m_s2
         t = np.arange(int(self.fs_hz * np.log(100) / tm.decay_per_s) + 3) / self.fs_hz
         self._kernel = np.exp(-tm.decay_per_s * t) * np.sin(2 * np.pi * tm.frequency_hz * t)
-        self._active: list[tuple[int, float, np.ndarray]] = []  # (kernel offset, A, direction)
-        self._tick = 0
+        #: packets a transient lasts (whole packets of the kernel); its packet j uses row j
+        self._kernel_packets = (len(self._kernel) - 3) // 3 + 1
+        self._kernel_rows = self._kernel[: 3 * self._kernel_packets].reshape(-1, 3)
+        self._kernel_gains = np.array(
+            [arm_m_s2_per_m_s, self._motor_gain, self.range_m_s2, self.lsb_m_s2, 1 / self.lsb_m_s2]
+        )
+        self._active: list[tuple[int, float, np.ndarray]] = []  # (first packet, A, direction)
+        self._tick = 0  # packets delivered so far
+        self._queued_rigid = np.empty((QUEUE_START_PACKETS, 3))
+        self._queued_rate = np.empty(QUEUE_START_PACKETS)
+        self._queued_speed = np.empty(QUEUE_START_PACKETS)
+        self._queued = 0
         self.last_packet = np.zeros((3, 3))
         self._refill(0)
 
@@ -135,14 +148,17 @@ class WristAccelerometer:
         """A contact transient starting with the next sample (speed in m/s, unit direction);
         returns its amplitude (m/s²; below 1e-3 m/s² nothing is added)."""
         amp = self.transient.gain_m_s2_per_m_s * abs(speed_m_s) * coupling
-        if amp > 1e-3:
-            self._active.append((0, amp, np.asarray(direction, dtype=float)))
+        if amp > 1e-3:  # it starts with the first packet not yet delivered (or queued)
+            start = self._tick + self._queued
+            self._active.append((start, amp, np.asarray(direction, dtype=float)))
         return amp
 
     def packet(
         self, rigid_m_s2: np.ndarray, aperture_rate_m_s: float, hand_speed_m_s: float
     ) -> np.ndarray:
         """Three 3 kHz samples (rows) of (x, y, z) in m/s², saturated and quantised."""
+        if self._queued:
+            raise RuntimeError("packet() while ticks are queued: flush() them first")
         if self._at == 1000:
             self._refill(3000 * (self._tick // 1000))
         k = self._at
@@ -167,12 +183,72 @@ class WristAccelerometer:
 
     def _add_transients(self, out: np.ndarray) -> None:
         keep = []
-        n = len(self._kernel)
-        for offset, amp, direction in self._active:
-            out += (amp * self._kernel[offset : offset + 3])[:, None] * direction
-            if offset + 6 <= n:
-                keep.append((offset + 3, amp, direction))
+        for start, amp, direction in self._active:
+            j = self._tick - start
+            out += (amp * self._kernel_rows[j])[:, None] * direction
+            if j + 1 < self._kernel_packets:
+                keep.append((start, amp, direction))
         self._active = keep
+
+    # -- the same packets in blocks -------------------------------------------------------
+    def queue(
+        self, rigid_m_s2: np.ndarray, aperture_rate_m_s: float, hand_speed_m_s: float
+    ) -> None:
+        """Queue one tick's inputs; :meth:`flush` turns the queue into packets.
+
+        The packets depend only on these inputs, the transients started meanwhile
+        (:meth:`impact` between two ``queue`` calls starts with the next queued tick) and the
+        sensor's own noise, so computing them later, many at once, gives exactly the packets
+        that :meth:`packet` would have given tick by tick.
+        """
+        i = self._queued
+        if i == len(self._queued_rate):  # grow: nothing queued is ever dropped
+            self._queued_rigid = np.resize(self._queued_rigid, (2 * i, 3))
+            self._queued_rate = np.resize(self._queued_rate, 2 * i)
+            self._queued_speed = np.resize(self._queued_speed, 2 * i)
+        self._queued_rigid[i] = rigid_m_s2
+        self._queued_rate[i] = aperture_rate_m_s
+        self._queued_speed[i] = hand_speed_m_s
+        self._queued = i + 1
+
+    def flush(self) -> np.ndarray:
+        """The queued ticks' packets, ``(n, 3, 3)`` (tick, sample, axis); empties the queue."""
+        n, done = self._queued, 0
+        out = np.empty((n, 3, 3))
+        while done < n:  # in runs that do not cross a refill of the pre-computed noise
+            if self._at == 1000:
+                self._refill(3000 * (self._tick // 1000))
+            run = min(n - done, 1000 - self._at)
+            self._packets(out[done : done + run], slice(done, done + run))
+            done += run
+        self._queued = 0
+        if n:
+            self.last_packet = out[-1]
+        return out
+
+    def _packets(self, out: np.ndarray, queued: slice) -> None:
+        """:meth:`packet`'s arithmetic, element for element, over a run of queued ticks."""
+        n, k, first = len(out), self._at, self._tick
+        active = self._active
+        wrist_packets(
+            out,
+            self._base[k : k + n],
+            self._arm[k : k + n],
+            self._tone[k : k + n],
+            self._queued_rigid[queued],
+            self._queued_speed[queued],
+            self._queued_rate[queued],
+            self._kernel_gains,
+            np.array([a[0] for a in active], dtype=np.int64),
+            np.array([a[1] for a in active], dtype=np.float64),
+            np.array([a[2] for a in active], dtype=np.float64).reshape(-1, 3),
+            self._kernel_rows,
+            first,
+        )
+        end = first + n - self._kernel_packets  # transients that started before it are over
+        self._active = [a for a in active if a[0] > end]
+        self._at += n
+        self._tick += n
 
 
 class PlatformSensors:
