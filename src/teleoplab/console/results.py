@@ -91,30 +91,74 @@ def write_person_results(
     report = write_targeting_report(results, out, example_trial=trials[min(5, len(trials) - 1)])
     tests = person_tests(results.kept_trials, results.mappings)
     tests_path = out / "person_tests.json"
-    tests_path.write_text(json.dumps(tests, indent=2))
+    tests_path.write_text(json.dumps(_tests_json(tests, results.kept_trials), indent=2))
+    person = _person_figures(results, tests, out)
     index = out / "index.html"
-    index.write_text(_page(subject, session, results, report, tests, tlx, preferred))
+    page = _page(
+        subject,
+        session,
+        results,
+        report,
+        person,
+        _tests_json(tests, results.kept_trials),
+        tlx,
+        preferred,
+    )
+    index.write_text(page)
     return PersonResults(
-        index, report.results_json, tests_path, report.figures, report.failures, len(table)
+        index,
+        report.results_json,
+        tests_path,
+        [*person, *report.figures],
+        report.failures,
+        len(table),
     )
 
 
 def person_tests(kept: pd.DataFrame, levels: list[str]) -> dict[str, Any]:
     """Per metric: additive ANOVA over one person's kept trials (mapping, set), Tukey-Kramer
-    between mappings when the mapping matters (see the module docstring)."""
+    between mappings when the mapping matters (see the module docstring); the reason as a
+    string where a test cannot be computed."""
     from teleoplab.analysis.reach_score import METRIC_NAMES
-    from teleoplab.analysis.results_json import anova_json, clean
     from teleoplab.analysis.subject_anova import anova_with_posthoc
 
     factors = ("mapping", "set") if kept["set"].nunique() > 1 else ("mapping",)
-    out: dict[str, Any] = {"unit": "trial", "factors": list(factors), "n_trials": len(kept)}
+    out: dict[str, Any] = {}
     for metric in METRIC_NAMES:
         try:
-            result: Any = anova_json(anova_with_posthoc(kept, metric, factors, "mapping", levels))
+            out[metric] = anova_with_posthoc(kept, metric, factors, "mapping", levels)
         except (InputError, ValueError, ZeroDivisionError) as exc:
-            result = f"not computed: {exc}"
-        out[metric] = result
-    return clean(out)
+            out[metric] = f"not computed: {exc}"
+    return out
+
+
+def _tests_json(tests: dict[str, Any], kept: pd.DataFrame) -> dict[str, Any]:
+    from teleoplab.analysis.results_json import anova_json, clean
+
+    factors = ["mapping", "set"] if kept["set"].nunique() > 1 else ["mapping"]
+    head = {"unit": "trial", "factors": factors, "n_trials": len(kept)}
+    return clean({**head, **{m: anova_json(t) for m, t in tests.items()}})
+
+
+def _person_figures(results: Any, tests: dict[str, Any], out: Path) -> list[Any]:
+    """The study's metric figures (Figs. 3.6-3.10, 3.14) drawn over this person's trials
+    instead of subjects' means, bracketed by the person's own tests."""
+    from dataclasses import replace
+
+    from teleoplab.analysis import targeting_figures as figs
+    from teleoplab.analysis.targeting_report import ReportFigure
+
+    view = replace(results, subject_means=results.kept_trials, metric_tests=tests)
+    drawn = []
+    for name, metrics in figs.METRIC_FIGURES.items():
+        path = out / "figures" / f"person_{name}.png"
+        try:
+            figs.metric_figure(view, metrics).savefig(path, dpi=110)
+        except (ValueError, RuntimeError, InputError):
+            continue
+        sentence = "Over this person's trials: " + figs.figure_sentence(view, metrics)
+        drawn.append(ReportFigure(path, sentence))
+    return drawn
 
 
 def _page(
@@ -122,6 +166,7 @@ def _page(
     session: Any,
     results: Any,
     report: Any,
+    person: list[Any],
     tests: dict[str, Any],
     tlx: pd.DataFrame | None,
     preferred: str | None,
@@ -149,13 +194,14 @@ def _page(
     if preferred is not None:
         parts.append(f"<p>Preferred: <strong>{esc(labels.get(preferred, preferred))}</strong></p>")
     parts += ["<h2>Tests over this person's trials</h2>", _tests_table(tests)]
-    parts.append("<h2>Figures</h2>")
-    for fig in report.figures:
-        rel = fig.path.relative_to(report.out_dir).as_posix()
-        parts.append(
-            f"<figure><img src='{esc(rel)}' alt='{esc(fig.path.stem)}'>"
-            f"<figcaption>{esc(fig.sentence)}</figcaption></figure>"
-        )
+    parts.append("<h2>Figures over this person's trials</h2>")
+    parts += [_figure(f, report.out_dir) for f in person]
+    parts.append(
+        "<h2>The study's figures</h2><p>As <code>teleoplab study targeting</code> draws them: "
+        "per-subject means, so one value per mapping here; their between-subject tests need "
+        "more than one person.</p>"
+    )
+    parts += [_figure(f, report.out_dir) for f in report.figures]
     for name, why in report.failures.items():
         parts.append(f"<p>Figure {esc(name)} not drawn: {esc(why)}</p>")
     parts.append(
@@ -164,6 +210,14 @@ def _page(
         "person_tests.json</a>, <a href='trials.csv'>trials.csv</a>.</p></body></html>"
     )
     return "\n".join(parts)
+
+
+def _figure(fig: Any, root: Path) -> str:
+    rel = html.escape(fig.path.relative_to(root).as_posix())
+    return (
+        f"<figure><img src='{rel}' alt='{html.escape(fig.path.stem)}'>"
+        f"<figcaption>{html.escape(fig.sentence)}</figcaption></figure>"
+    )
 
 
 _SHOWN = (

@@ -77,7 +77,8 @@ def test_short_targeting_run_scores_with_surveys_and_results(tmp_path):
     index = tmp_path / "targeting-1" / "results" / "index.html"
     assert results["url"] == f"/files/{tmp_path.name}/targeting-1/results/index.html"
     assert index.exists() and "Tests over this person" in index.read_text()
-    assert len(results["figures"]) >= 3
+    assert len(results["figures"]) >= 9
+    assert any("Over this person's trials" in f["sentence"] for f in results["figures"])
     assert (
         tmp_path / "targeting-1" / "results" / "figures" / "fig3_4_individual_warps.png"
     ).exists()
