@@ -65,7 +65,10 @@ def test_short_calibration_recovers_the_persons_mapping(tmp_path):
     # the fitted variable similarity is the person's similarity where they moved
     hands = PERSON.hand_of(np.array([[0.05, 0.70], [0.25, 0.60], [-0.15, 0.75], [0.1, 0.5]]))
     err = np.hypot(*(kept.individual_vs.transform(hands) - PERSON.robot_of(hands)).T)
-    assert err.max() < 0.01, err
+    assert err.max() < 1e-3, err
+    assert math.isclose(result["report"]["overall_rotation_deg"], 12.0, abs_tol=0.1)
+    assert math.isclose(result["report"]["area_scale"], PERSON.scale**2, rel_tol=0.01)
+    assert any("lag: +30" in line for line in result["report"]["lines"])  # the 0.3 s lag found
     # Cartesian scaling: robot/human arm length (2.4.1)
     assert math.isclose(kept.cartesian.params_.scale, PR2_RIGHT_ARM.reach_m / 0.6)
 
