@@ -161,8 +161,7 @@ class CalibrationActivity(Activity):
             metadata={
                 **base.metadata,
                 "subject": s.subject,
-                "protocol": "calibration-ch3",
-                "activity": NAME,
+                "study_protocol": "calibration-ch3",
                 "human_arm_length_m": s.arm_length_m,
                 "motions": [m.name for m in s.motions],
                 "viewings": s.viewings,
