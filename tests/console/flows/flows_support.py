@@ -46,13 +46,21 @@ class Similarity:
 
 class MimickingPointer(HandTracker):
     """A person who moves the pointer so that their hand, through ``similarity``, lands where
-    they saw the robot hand ``lag_s`` ago; sampled at ``rate_hz`` like the console's tracker."""
+    they saw the robot hand ``lag_s`` ago; sampled at ``rate_hz`` like the console's tracker.
+    ``silent_s``: a ``(from, to)`` window without samples (the page went away)."""
 
     def __init__(
-        self, robot: Any, similarity: Similarity, *, lag_s: float = 0.25, rate_hz: float = 120.0
+        self,
+        robot: Any,
+        similarity: Similarity,
+        *,
+        lag_s: float = 0.25,
+        rate_hz: float = 120.0,
+        silent_s: tuple[float, float] = (math.inf, math.inf),
     ) -> None:
         super().__init__()
         self.robot, self.sim, self.lag_s, self.rate_hz = robot, similarity, lag_s, rate_hz
+        self.silent_s = silent_s
         self.seen: deque[tuple[float, float, float]] = deque()  # (t, x, y), the last second
         self._next = 0
 
@@ -66,6 +74,8 @@ class MimickingPointer(HandTracker):
             return None
         self._next = k + 1
         t = k / self.rate_hz
+        if self.silent_s[0] <= t < self.silent_s[1]:
+            return None
         seen = np.array(self.seen)
         x, y = self.sim.hand_of(
             np.array([np.interp(t - self.lag_s, seen[:, 0], seen[:, i]) for i in (1, 2)])

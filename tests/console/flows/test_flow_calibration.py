@@ -35,6 +35,9 @@ def _wait_for_fit(activity, runtime, t_s):
 
 
 def test_short_calibration_recovers_the_persons_mapping(tmp_path):
+    """A first pass spoilt by a dropout (the page silent for 0.4 s, then a clutch to resume),
+    redone, kept: the fit recovers the person's own similarity, the clutch offset
+    notwithstanding."""
     ctx = context(tmp_path)
     activity = CalibrationActivity(SHORT, ctx)
     answers = iter(["redo", "keep"])
@@ -42,17 +45,24 @@ def test_short_calibration_recovers_the_persons_mapping(tmp_path):
     def answer(screen):
         return {"choice": next(answers)} if screen["kind"] == "calibration_result" else None
 
+    def script(act, runtime, t_s):
+        _wait_for_fit(act, runtime, t_s)
+        if abs(t_s - 3.0) < 5e-4 or abs(t_s - 3.1) < 5e-4:  # clutch press, release: resume
+            runtime.clutch(t_s < 3.05)
+
     log, shown = run_activity(
         activity,
         tmp_path,
-        lambda robot: MimickingPointer(robot, PERSON, lag_s=0.3),
+        lambda robot: MimickingPointer(robot, PERSON, lag_s=0.3, silent_s=(2.2, 2.6)),
         answer=answer,
-        each_tick=_wait_for_fit,
+        each_tick=script,
     )
     kinds = [s["kind"] for s in shown]
-    # two passes of 2 motions x 1 viewing, each ending with "fitting" and a result
-    assert kinds.count("calibration_progress") == 2 * (2 + 1)
+    # a pass cut short in its first viewing, then 2 motions x 1 viewing and the fitting
+    assert kinds.count("calibration_progress") == 1 + (2 + 1)
     assert kinds.count("calibration_result") == 2
+    spoilt = next(s for s in shown if s["kind"] == "calibration_result")["data"]
+    assert "STOPPING" in spoilt["error"] and spoilt["choices"] == ["redo"]
     result = [s for s in shown if s["kind"] == "calibration_result"][-1]["data"]
     assert result["error"] is None and result["choices"] == ["keep", "redo"]
     assert result["figure_url"].startswith(f"/files/{tmp_path.name}/calibration-1/attempt-2/")
@@ -75,9 +85,11 @@ def test_short_calibration_recovers_the_persons_mapping(tmp_path):
     session = read_session(log)
     assert session.complete
     events = [e.kind for e in session.events]
-    assert events.count("viewing_start") == 4 and events.count("calibration_fit") == 2
+    assert events.count("viewing_start") == 3 and events.count("calibration_fit") == 1
+    assert events.count("calibration_aborted") == 1
     assert events.count("calibration_redo") == 1 and events.count("calibration_kept") == 1
-    assert len(list((tmp_path / "calibration-1" / "attempt-1").glob("*.mcap"))) == 2
+    assert len(list((tmp_path / "calibration-1" / "attempt-2").glob("*.mcap"))) == 2
+    assert not (tmp_path / "calibration-1" / "attempt-1").exists()  # nothing fitted
 
 
 def test_an_estop_mid_pass_spoils_it_and_says_why(tmp_path):
