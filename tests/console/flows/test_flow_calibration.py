@@ -35,6 +35,9 @@ def _wait_for_fit(activity, runtime, t_s):
 
 
 def test_short_calibration_recovers_the_persons_mapping(tmp_path):
+    """A first pass spoilt by a dropout (the page silent for 0.4 s, then a clutch to resume),
+    redone, kept: the fit recovers the person's own similarity, the clutch offset
+    notwithstanding."""
     ctx = context(tmp_path)
     activity = CalibrationActivity(SHORT, ctx)
     answers = iter(["redo", "keep"])
@@ -42,17 +45,24 @@ def test_short_calibration_recovers_the_persons_mapping(tmp_path):
     def answer(screen):
         return {"choice": next(answers)} if screen["kind"] == "calibration_result" else None
 
+    def script(act, runtime, t_s):
+        _wait_for_fit(act, runtime, t_s)
+        if abs(t_s - 3.0) < 5e-4 or abs(t_s - 3.1) < 5e-4:  # clutch press, release: resume
+            runtime.clutch(t_s < 3.05)
+
     log, shown = run_activity(
         activity,
         tmp_path,
-        lambda robot: MimickingPointer(robot, PERSON, lag_s=0.3),
+        lambda robot: MimickingPointer(robot, PERSON, lag_s=0.3, silent_s=(2.2, 2.6)),
         answer=answer,
-        each_tick=_wait_for_fit,
+        each_tick=script,
     )
     kinds = [s["kind"] for s in shown]
-    # two passes of 2 motions x 1 viewing, each ending with "fitting" and a result
-    assert kinds.count("calibration_progress") == 2 * (2 + 1)
+    # a pass cut short in its first viewing, then 2 motions x 1 viewing and the fitting
+    assert kinds.count("calibration_progress") == 1 + (2 + 1)
     assert kinds.count("calibration_result") == 2
+    spoilt = next(s for s in shown if s["kind"] == "calibration_result")["data"]
+    assert "STOPPING" in spoilt["error"] and spoilt["choices"] == ["redo"]
     result = [s for s in shown if s["kind"] == "calibration_result"][-1]["data"]
     assert result["error"] is None and result["choices"] == ["keep", "redo"]
     assert result["figure_url"].startswith(f"/files/{tmp_path.name}/calibration-1/attempt-2/")
@@ -65,13 +75,43 @@ def test_short_calibration_recovers_the_persons_mapping(tmp_path):
     # the fitted variable similarity is the person's similarity where they moved
     hands = PERSON.hand_of(np.array([[0.05, 0.70], [0.25, 0.60], [-0.15, 0.75], [0.1, 0.5]]))
     err = np.hypot(*(kept.individual_vs.transform(hands) - PERSON.robot_of(hands)).T)
-    assert err.max() < 0.01, err
+    assert err.max() < 1e-3, err
+    assert math.isclose(result["report"]["overall_rotation_deg"], 12.0, abs_tol=0.1)
+    assert math.isclose(result["report"]["area_scale"], PERSON.scale**2, rel_tol=0.01)
+    assert any("lag: +30" in line for line in result["report"]["lines"])  # the 0.3 s lag found
     # Cartesian scaling: robot/human arm length (2.4.1)
     assert math.isclose(kept.cartesian.params_.scale, PR2_RIGHT_ARM.reach_m / 0.6)
 
     session = read_session(log)
     assert session.complete
     events = [e.kind for e in session.events]
-    assert events.count("viewing_start") == 4 and events.count("calibration_fit") == 2
+    assert events.count("viewing_start") == 3 and events.count("calibration_fit") == 1
+    assert events.count("calibration_aborted") == 1
     assert events.count("calibration_redo") == 1 and events.count("calibration_kept") == 1
-    assert len(list((tmp_path / "calibration-1" / "attempt-1").glob("*.mcap"))) == 2
+    assert len(list((tmp_path / "calibration-1" / "attempt-2").glob("*.mcap"))) == 2
+    assert not (tmp_path / "calibration-1" / "attempt-1").exists()  # nothing fitted
+
+
+def test_an_estop_mid_pass_spoils_it_and_says_why(tmp_path):
+    """The fault injected: an e-stop while the robot traces; no redo is offered (an e-stop
+    ends the run), nothing is fitted from the spoilt pass, and the log says so."""
+    activity = CalibrationActivity(SHORT, context(tmp_path))
+
+    def script(act, runtime, t_s):
+        if abs(t_s - 2.5) < 5e-4:  # 1 s into the first viewing
+            runtime.estop("test")
+        if t_s >= 3.0:
+            runtime.stop()
+
+    log, shown = run_activity(
+        activity,
+        tmp_path,
+        lambda robot: MimickingPointer(robot, PERSON),
+        answer=lambda s: None,
+        each_tick=script,
+    )
+    result = shown[-1]
+    assert result["kind"] == "calibration_result" and result["data"]["choices"] == []
+    assert "ESTOP" in result["data"]["error"] and "viewing 1" in result["data"]["error"]
+    events = [e.kind for e in read_session(log).events]
+    assert "calibration_aborted" in events and "calibration_fit" not in events
