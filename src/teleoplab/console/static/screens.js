@@ -64,7 +64,7 @@ function updateCalibrationProgress(root, state) {
 }
 
 function choiceButtons(choices, ctx) {
-  return el('div', { class: 'buttons' }, ...choices.map((choice) => el('button', {
+  return el('div', { class: 'buttons actions' }, ...choices.map((choice) => el('button', {
     type: 'button', testid: `choice-${choice}`, onclick: () => ctx.answer({ choice }),
     text: choice === 'keep' ? 'Keep this mapping' : choice === 'redo' ? 'Redo calibration' : choice,
   })));
@@ -106,7 +106,7 @@ function rest(data, ctx) {
     el('h2', { text: 'Rest' }),
     Number.isFinite(data.set) ? el('p', { text: `Set ${data.set}${Number.isFinite(data.n_sets) ? ` of ${data.n_sets}` : ''} is done.` }) : '',
     el('p', {}, 'Rest for as long as you like. Time left (s): ', countdown),
-    el('div', { class: 'buttons' }, button));
+    el('div', { class: 'buttons actions' }, button));
 }
 
 function tlx(data, ctx) {
@@ -134,7 +134,7 @@ function tlx(data, ctx) {
   return el('div', {},
     el('h2', {}, 'Workload (NASA-TLX): ', el('span', { testid: 'tlx-mapping', text: data.mapping_label || '' })),
     el('p', { class: 'small', text: 'Rate the task you just did on each scale (move every slider).' }),
-    ...items, el('div', { class: 'buttons' }, submit));
+    ...items, el('div', { class: 'buttons actions' }, submit));
 }
 
 function preference(data, ctx) {
@@ -150,7 +150,7 @@ function preference(data, ctx) {
   return el('div', {},
     el('h2', { text: 'Which motion mapping did you prefer?' }),
     el('fieldset', {}, el('legend', { text: 'Mappings, in the order you used them' }), ...options),
-    el('div', { class: 'buttons' }, submit));
+    el('div', { class: 'buttons actions' }, submit));
 }
 
 // The results page opens in its own tab: the server forbids framing (X-Frame-Options: DENY),
@@ -165,13 +165,13 @@ function results(data, ctx) {
       el('a', { href: ctx.withToken(f.url), target: '_blank', rel: 'noopener' },
         el('img', { src: ctx.withToken(f.url), alt: f.sentence || 'results figure' })),
       el('figcaption', { text: f.sentence || '' })))) : '',
-    el('div', { class: 'buttons' }, el('button', { type: 'button', testid: 'screen-close', onclick: ctx.close, text: 'Close' })));
+    el('div', { class: 'buttons actions' }, el('button', { type: 'button', testid: 'screen-close', onclick: ctx.close, text: 'Close' })));
 }
 
 function message(data, ctx) {
   return el('div', {},
     el('p', { testid: 'message-text', class: 'message', text: data.text ?? '' }),
-    el('div', { class: 'buttons' }, el('button', { type: 'button', testid: 'screen-close', onclick: ctx.close, text: 'OK' })));
+    el('div', { class: 'buttons actions' }, el('button', { type: 'button', testid: 'screen-close', onclick: ctx.close, text: 'OK' })));
 }
 
 /** kind -> live update from each `state` while that screen shows */
