@@ -1,0 +1,352 @@
+"""A person's whole console session in a real browser: calibrate, targeting, surveys, results.
+
+One run of the flow (module fixture `study`) feeds several checks: the page as drawn (a
+screenshot's pixels), the session logs in --out (read with the session-log reader and scored
+with the study's analysis), and the results page. The protocol is shortened only through the
+activities' own `start` options (fewer, shorter motions and trials, short rests), which the
+test adds to the page's `start` message (in the page) as an experimenter configures a session.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import matplotlib.image as mpimg
+import numpy as np
+import pytest
+from playwright.sync_api import expect
+
+from teleoplab.analysis.targeting_trials import score_session
+from teleoplab.io.sessionlog import read_session
+
+from ._browser import BrowserErrors, fail_on_errors, open_page
+from ._operator import Snapshot, SyntheticPerson
+from ._server import start_server, stop_server
+
+pytestmark = pytest.mark.e2e
+# TEMPORARY until the activities land on main (then these lines go).
+pytest.importorskip("teleoplab.console.activities.targeting", reason="not on main yet")
+pytest.importorskip("teleoplab.console.activities.calibration", reason="not on main yet")
+
+# A short session: one calibration motion (the wide figure-eight) seen once, one 10 s loop (the
+# fit searches lags of ±3 s and wants 5 s of overlap); then a few targets per mapping.
+START_OPTIONS: dict[str, dict[str, Any]] = {
+    "calibration": {
+        "motions": ["ch3/top-right"],
+        "viewings": 1,
+        "loops": 1,
+        "loop_period_s": 10.0,
+        "move_s": 0.5,
+        "pause_s": 0.2,
+        "trim_start_s": 0.5,
+        "trim_end_s": 0.2,
+        "min_data_s": 2.0,
+    },
+    # two sets of one target per mapping, so each mapping has a rest between its sets
+    "targeting": {"n_sets": 2, "targets_per_set": 1, "rest_s": 0.5, "trial_timeout_s": 4.0},
+}
+TLX_RATINGS = [35, 50, 65]  # one set of ratings per mapping, in the order they were asked
+FLOW_TIMEOUT_S = 40.0
+
+
+@dataclass
+class StudyRun:
+    out_dir: Path
+    base_url: str
+    calibration_progress: list[dict[str, Any]] = field(default_factory=list)
+    calibration_result: dict[str, Any] | None = None
+    calibration_restarts: list[str] = field(default_factory=list)
+    calibration_figure_px: int = 0
+    targets_seen: list[tuple[float, float]] = field(default_factory=list)
+    reached: int = 0
+    tlx_answers: list[dict[str, Any]] = field(default_factory=list)
+    preference: str | None = None
+    results_url: str | None = None
+    results_status: int | None = None
+    results_images: list[dict[str, Any]] = field(default_factory=list)
+    idle_screenshot: Path | None = None
+    target_screenshot: Path | None = None
+    errors: list[str] = field(default_factory=list)
+    seconds: dict[str, float] = field(default_factory=dict)
+
+
+# Installed before the page's own scripts: the page's `start` messages get START_OPTIONS
+# (the page itself offers only the mapping and tracker). In the page, not routed through
+# Playwright, so the pointer stream keeps its timing.
+START_OPTIONS_JS = """options => {
+  const send = WebSocket.prototype.send;
+  WebSocket.prototype.send = function (data) {
+    if (typeof data === "string" && data.includes('"start"')) {
+      const msg = JSON.parse(data);
+      if (msg.type === "start" && options[msg.activity]) {
+        msg.options = Object.assign({}, msg.options || {}, options[msg.activity]);
+        data = JSON.stringify(msg);
+      }
+    }
+    return send.call(this, data);
+  };
+}"""
+
+
+def add_start_options(page: Any) -> None:
+    page.add_init_script(f"({START_OPTIONS_JS})({json.dumps(START_OPTIONS)})")
+
+
+def visible_target(state: dict[str, Any] | None) -> np.ndarray | None:
+    """The target the page shows now (robot frame, m), or None while none is shown."""
+    target = (state or {}).get("target_m")  # what the page draws (static/view.js)
+    if not target:
+        return None
+    return np.array(target, dtype=float)
+
+
+def screenshot_canvas(page: Any, path: Path) -> Path:
+    page.get_by_test_id("view-canvas").screenshot(path=str(path))
+    return path
+
+
+def calibration_pass(person: SyntheticPerson, run: StudyRun) -> Snapshot:
+    """Start a calibration and mimic the robot until the page shows the result."""
+    shown = person.look().screen
+    seen: set[str] = {shown["id"]} if shown else set()  # a screen of an earlier pass
+    person.click("start-calibration")
+
+    def new_screen(snap: Snapshot) -> bool:
+        return snap.kind in ("calibration_result", "calibration_progress") and (
+            snap.screen["id"] not in seen
+        )
+
+    while True:
+        snap = person.mimic_until(new_screen, timeout_s=30.0)
+        if snap.kind == "calibration_result":
+            return snap
+        seen.add(snap.screen["id"])
+        run.calibration_progress.append(snap.screen["data"])
+
+
+def calibrate(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
+    page, t0 = person.page, time.monotonic()
+    snap = calibration_pass(person, run)
+    safety = (snap.state or {}).get("safety", {})
+    if snap.screen["data"].get("error") and safety.get("estop"):
+        # The loop e-stopped itself (its watchdog: a starved machine). The page says "press
+        # Stop, then start again", and so does the person, once.
+        run.calibration_restarts.append(f"{snap.screen['data']['error']} ({safety})")
+        person.click("stop")
+        expect(page.get_by_test_id("activity")).to_have_text(re.compile("none"))
+        run.calibration_progress.clear()
+        snap = calibration_pass(person, run)
+    run.calibration_result = result = snap.screen["data"]
+    safety = (snap.state or {}).get("safety", {})
+    assert result.get("error") is None, f"calibration failed: {result['error']} (safety {safety})"
+    figure = page.get_by_test_id("calibration-figure")
+    figure.wait_for()
+    page.wait_for_function("el => el.complete && el.naturalWidth > 0", arg=figure.element_handle())
+    run.calibration_figure_px = page.evaluate(
+        "el => el.naturalWidth * el.naturalHeight", figure.element_handle()
+    )
+    page.screenshot(path=str(tmp / "calibration_result.png"))
+    run.seconds["calibration"] = time.monotonic() - t0
+    person.click("choice-keep")
+
+
+def answer_screen(person: SyntheticPerson, screen: dict[str, Any], run: StudyRun) -> bool:
+    """Answer what the page asks; True once the results screen is shown."""
+    page, kind = person.page, screen["kind"]
+    if kind == "rest":
+        button = page.get_by_test_id("rest-continue")
+        page.wait_for_function(
+            "el => !el.disabled", arg=button.element_handle(), timeout=20_000, polling=50
+        )
+        button.click()
+    elif kind == "tlx":
+        value = TLX_RATINGS[len(run.tlx_answers) % len(TLX_RATINGS)]
+        ratings = {}
+        for scale in screen["data"]["scales"]:
+            page.get_by_test_id(f"tlx-{scale['name']}").fill(str(value))
+            ratings[scale["name"]] = value
+        run.tlx_answers.append({"mapping_label": screen["data"]["mapping_label"], **ratings})
+        person.click("tlx-submit")
+    elif kind == "preference":
+        option = page.get_by_test_id("preference-option-0")
+        run.preference = option.get_attribute("value")
+        option.check()
+        person.click("preference-submit")
+    elif kind == "results":
+        run.results_url = screen["data"]["url"]
+        return True
+    elif kind == "message":
+        person.click("screen-close")
+    else:
+        raise AssertionError(f"unexpected screen during targeting: {screen}")
+    page.wait_for_function(
+        "id => !window.teleoplab.screen || window.teleoplab.screen.id !== id", arg=screen["id"]
+    )
+    return False
+
+
+def do_targeting(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
+    page = person.page
+    person.click("start-targeting")
+    radius_m = float(person.scene["target_radius_m"])
+    deadline = time.monotonic() + FLOW_TIMEOUT_S
+    t0, last = time.monotonic(), None
+    while time.monotonic() < deadline:
+        snap = person.look()
+        if snap.screen is not None:
+            if answer_screen(person, snap.screen, run):
+                break
+            continue
+        target = visible_target(snap.state)
+        if target is None or (last is not None and np.allclose(target, last)):
+            time.sleep(0.03)  # holding still: the pointer's last position keeps being measured
+            continue
+        last = target
+        run.targets_seen.append((float(target[0]), float(target[1])))
+        if run.target_screenshot is None:
+            run.target_screenshot = screenshot_canvas(page, tmp / "target.png")
+        run.reached += person.reach(target, radius_m)
+    else:
+        raise AssertionError(f"targeting did not reach the results within {FLOW_TIMEOUT_S} s")
+    run.seconds["targeting"] = time.monotonic() - t0
+
+
+def check_results_page(browser: Any, run: StudyRun) -> None:
+    errors = BrowserErrors()
+    context, page = open_page(browser, errors)
+    try:
+        response = page.goto(run.base_url + run.results_url)
+        run.results_status = response.status if response else None
+        page.wait_for_load_state("load")
+        run.results_images = page.evaluate(
+            "() => [...document.images].map(i => ({src: i.src, w: i.naturalWidth}))"
+        )
+    finally:
+        context.close()
+    run.errors += errors.unexpected()
+
+
+@pytest.fixture(scope="module")
+def study(chromium: Any, tmp_path_factory: pytest.TempPathFactory) -> StudyRun:
+    tmp = tmp_path_factory.mktemp("console_study")
+    server = start_server(tmp / "out", [])
+    errors = BrowserErrors()
+    context, page = open_page(chromium, errors)
+    run = StudyRun(out_dir=tmp / "out", base_url=server.base)
+    try:
+        add_start_options(page)
+        page.goto(server.url("/"))
+        person = SyntheticPerson(page)
+        page.wait_for_timeout(300)  # a few frames drawn
+        run.idle_screenshot = screenshot_canvas(page, tmp / "idle.png")
+        calibrate(person, run, tmp)
+        do_targeting(person, run, tmp)
+        check_results_page(chromium, run)
+    finally:
+        context.close()
+        stop_server(server.proc)
+    run.errors += errors.unexpected()
+    return run
+
+
+# -- the flow as the person saw it -----------------------------------------------------------
+def test_flow_ran_without_browser_errors(study: StudyRun) -> None:
+    fail_on_errors(BrowserErrors(messages=study.errors))
+    assert study.seconds["calibration"] < 30 and study.seconds["targeting"] < FLOW_TIMEOUT_S
+
+
+def test_calibration_showed_progress_and_a_fit(study: StudyRun) -> None:
+    fractions = [p["fraction"] for p in study.calibration_progress]
+    assert fractions == sorted(fractions) and len(fractions) >= 1
+    result = study.calibration_result
+    assert result is not None and result["error"] is None, result
+    assert result["choices"] == ["keep", "redo"]
+    assert study.calibration_figure_px > 10_000  # the warped-workspace figure loaded
+
+
+def test_targeting_trials_were_reached(study: StudyRun) -> None:
+    opts = START_OPTIONS["targeting"]
+    n_expected = 3 * opts["n_sets"] * opts["targets_per_set"]  # three mappings
+    assert len(study.targets_seen) == n_expected
+    assert study.reached >= n_expected - 1
+    assert len(study.tlx_answers) == 3 and study.preference
+
+
+def test_calibration_fit_recovers_how_the_person_mimicked(study: StudyRun) -> None:
+    """The person mimicked with a similarity (_operator.MIMIC_SCALE, MIMIC_ROTATION_RAD): the
+    fit's held-out error for the similarity model is at the pointer's resolution."""
+    (kept,) = study.out_dir.glob("*/calibration.json")
+    doc = json.loads(kept.read_text())
+    report = json.loads((kept.parent / doc["report"]).read_text())
+    assert report["heldout_error_m"]["similarity"] < 0.01, report["heldout_error_m"]
+    (prep,) = report["preprocessing"]
+    assert 0.0 <= prep["lag_s"] < 0.5  # the person lags the robot by a look and a move
+    assert (kept.parent / doc["individual_vs"]).exists()
+
+
+# -- the logs --------------------------------------------------------------------------------
+def session_logs(study: StudyRun, activity: str) -> list[Path]:
+    return sorted(study.out_dir.glob(f"*/{activity}-*.mcap"))
+
+
+def test_targeting_log_has_the_targeting_layout_and_scores(study: StudyRun) -> None:
+    (log,) = session_logs(study, "targeting")
+    session = read_session(log)
+    assert session.complete
+    for name in ("hand", "robot_command", "robot_hand", "robot_desired"):
+        assert name in session.streams and len(session.streams[name].t_s) > 100, name
+    assert session.streams["hand"].frame == "shoulder"
+    kinds = [kind for _, kind, _ in session.events]
+    shown = [data for _, kind, data in session.events if kind == "target_shown"]
+    assert len(shown) == len(study.targets_seen)
+    for data, seen in zip(shown, study.targets_seen, strict=True):
+        assert np.allclose([data["x_m"], data["y_m"]], seen, atol=1e-6)
+    for kind in ("trial_end", "set_end", "mapping_start", "mapping_end", "survey_tlx"):
+        assert kind in kinds, kind
+    assert kinds.count("survey_tlx") == 3 and kinds.count("survey_preference") == 1
+    order = session.metadata["mapping_order"]
+    assert sorted(order) == ["cartesian", "individual_vs", "population_vs"]
+    assert [d["mapping"] for d in shown] == [m for m in order for _ in range(len(shown) // 3)]
+
+    trials = score_session(session)
+    assert len(trials) == len(shown)
+    scored = trials[trials["error"].isna()] if "error" in trials else trials
+    assert len(scored) >= len(shown) - 1
+    assert float(np.nanmedian(scored["final_distance_error_m"])) < 0.05
+
+
+def test_calibration_log_is_complete(study: StudyRun) -> None:
+    (log,) = session_logs(study, "calibration")
+    session = read_session(log)
+    assert session.complete
+    kinds = [kind for _, kind, _ in session.events]
+    assert "calibration_fit" in kinds and "calibration_kept" in kinds
+
+
+# -- the results page and the view -----------------------------------------------------------
+def test_results_page_has_figures(study: StudyRun) -> None:
+    assert study.results_status == 200
+    loaded = [img for img in study.results_images if img["w"] > 0]
+    assert len(loaded) >= 2, study.results_images
+
+
+def rgb(path: Path) -> np.ndarray:
+    image = mpimg.imread(path)  # PNG: floats in 0..1
+    return image[..., :3]
+
+
+def test_view_is_black_with_green_target(study: StudyRun) -> None:
+    assert study.target_screenshot is not None
+    px = rgb(study.target_screenshot)
+    dark = (px.max(axis=2) < 0.08).mean()
+    green = (px[..., 1] > 0.5) & (px[..., 0] < 0.35) & (px[..., 2] < 0.35)
+    assert dark > 0.6, f"only {dark:.0%} of the view is black"
+    assert green.sum() > 30, "no green target pixels"
+    idle = rgb(study.idle_screenshot)
+    assert (idle.max(axis=2) < 0.08).mean() > 0.6
+    assert (idle.max(axis=2) > 0.3).sum() > 100, "the arm is not drawn"
