@@ -26,6 +26,9 @@ MIMIC_ROTATION_RAD = 0.05
 # A person's visual update rate while following (~30 Hz; a look and a move take a frame each,
 # as CDP input waits for one). Slower than the display keeps the test's own CPU use small.
 LOOP_PERIOD_S = 1 / 30
+# A hand is never perfectly still: physiological tremor of about a millimetre (also what keeps
+# a browser's pointer events coming while the robot waits, as a real hand on a pad does).
+TREMOR_M = 0.001
 
 SNAPSHOT_JS = """() => {
   const t = window.teleoplab || {};
@@ -95,6 +98,7 @@ class SyntheticPerson:
             [0.5 * (self.pad.x0 + self.pad.x1), 0.5 * (self.pad.y0 + self.pad.y1)]
         )
         self.moves = 0
+        self.rng = np.random.default_rng(8)
 
     # -- seeing and acting ------------------------------------------------------------------
     def look(self) -> Snapshot:
@@ -121,7 +125,8 @@ class SyntheticPerson:
     # -- calibration: mimic the robot hand ---------------------------------------------------
     def mimic_hand_for(self, robot_hand_m: np.ndarray) -> np.ndarray:
         c, s = np.cos(MIMIC_ROTATION_RAD), np.sin(MIMIC_ROTATION_RAD)
-        return MIMIC_SCALE * np.array([[c, -s], [s, c]]) @ robot_hand_m
+        tremor = self.rng.normal(0.0, TREMOR_M, 2)
+        return MIMIC_SCALE * np.array([[c, -s], [s, c]]) @ robot_hand_m + tremor
 
     def mimic_until(self, done: Callable[[Snapshot], bool], timeout_s: float) -> Snapshot:
         """Follow the robot hand (at the person's size) until `done(what the page shows)`."""
