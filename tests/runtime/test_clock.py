@@ -3,12 +3,14 @@
 
 from __future__ import annotations
 
+import os
 import time
 
 import pytest
 
 from teleoplab.errors import ConfigError
 from teleoplab.runtime.clock import WallClock
+from teleoplab.runtime.realtime import realtime_process
 
 
 def _busy(seconds: float) -> None:
@@ -19,17 +21,21 @@ def _busy(seconds: float) -> None:
 
 def test_the_spin_leaves_the_idle_time_whatever_it_is_set_to():
     clock = WallClock(spin_s=0.09, min_idle_s=2e-4)  # a spin longer than the whole period
-    clock.start()
-    cpu0, wall0, late, k = time.thread_time(), time.perf_counter(), [], 0
-    while k < 400:
-        late.append(clock.wait_until(k * 1e-3))
-        k += 1 + int(late[-1] // 1e-3)  # the runtime's rule: a preempted loop skips ticks
-        _busy(4e-4)
-    cpu_share = (time.thread_time() - cpu0) / (time.perf_counter() - wall0)
+    cpus = sorted(os.sched_getaffinity(0))
+    priority = 50 if os.geteuid() == 0 else None  # as a lab runs it (root here and in CI)
+    with realtime_process(priority, cpu=cpus[-1] if len(cpus) > 1 else None) as fifo:
+        clock.start()
+        cpu0, wall0, late, k = time.thread_time(), time.perf_counter(), [], 0
+        while k < 400:
+            late.append(clock.wait_until(k * 1e-3))
+            k += 1 + int(late[-1] // 1e-3)  # the runtime's rule: a preempted loop skips ticks
+            _busy(4e-4)
+        cpu_share = (time.thread_time() - cpu0) / (time.perf_counter() - wall0)
     # 0.4 ms of work and at most 1 - 0.2 - 0.4 = 0.4 ms of spin per 1 ms: <= 80 % of a core
     # (preemption on a loaded machine only lowers it)
     assert cpu_share < 0.9
-    assert sorted(late)[len(late) // 2] < 1e-4  # and the deadlines are still met
+    # and the deadlines are still met (to the wake-up latency of a loaded machine without FIFO)
+    assert sorted(late)[len(late) // 2] < (1e-4 if fifo else 1e-3)
 
 
 def test_bad_clock_settings_are_refused():
