@@ -36,7 +36,7 @@ function reportRows(report, prefix = '') {
   }
   return rows;
 }
-const REPORT_SHOWN_APART = new Set(['lines', 'verdict']);
+const REPORT_SHOWN_APART = new Set(['lines', 'verdict', 'go']); // shown as the verdict line
 
 function calibrationProgress(data) {
   const fitting = data.motion === null;
@@ -64,7 +64,7 @@ function updateCalibrationProgress(root, state) {
 }
 
 function choiceButtons(choices, ctx) {
-  return el('div', { class: 'buttons' }, ...choices.map((choice) => el('button', {
+  return el('div', { class: 'buttons actions' }, ...choices.map((choice) => el('button', {
     type: 'button', testid: `choice-${choice}`, onclick: () => ctx.answer({ choice }),
     text: choice === 'keep' ? 'Keep this mapping' : choice === 'redo' ? 'Redo calibration' : choice,
   })));
@@ -104,8 +104,9 @@ function rest(data, ctx) {
   setTimeout(tick, 0);
   return el('div', {},
     el('h2', { text: 'Rest' }),
+    Number.isFinite(data.set) ? el('p', { text: `Set ${data.set}${Number.isFinite(data.n_sets) ? ` of ${data.n_sets}` : ''} is done.` }) : '',
     el('p', {}, 'Rest for as long as you like. Time left (s): ', countdown),
-    el('div', { class: 'buttons' }, button));
+    el('div', { class: 'buttons actions' }, button));
 }
 
 function tlx(data, ctx) {
@@ -133,7 +134,7 @@ function tlx(data, ctx) {
   return el('div', {},
     el('h2', {}, 'Workload (NASA-TLX): ', el('span', { testid: 'tlx-mapping', text: data.mapping_label || '' })),
     el('p', { class: 'small', text: 'Rate the task you just did on each scale (move every slider).' }),
-    ...items, el('div', { class: 'buttons' }, submit));
+    ...items, el('div', { class: 'buttons actions' }, submit));
 }
 
 function preference(data, ctx) {
@@ -149,22 +150,28 @@ function preference(data, ctx) {
   return el('div', {},
     el('h2', { text: 'Which motion mapping did you prefer?' }),
     el('fieldset', {}, el('legend', { text: 'Mappings, in the order you used them' }), ...options),
-    el('div', { class: 'buttons' }, submit));
+    el('div', { class: 'buttons actions' }, submit));
 }
 
+// The results page opens in its own tab: the server forbids framing (X-Frame-Options: DENY),
+// so its figures are shown here as images, each with the sentence that says what it found.
 function results(data, ctx) {
   const url = ctx.withToken(data.url);
+  const figures = Array.isArray(data.figures) ? data.figures : [];
   return el('div', { class: 'results' },
     el('h2', { text: 'Your results' }),
-    el('p', {}, el('a', { testid: 'results-link', href: url, target: '_blank', rel: 'noopener', text: 'Open the results page in a new tab' })),
-    el('iframe', { testid: 'results-frame', src: url, title: 'results page' }),
-    el('div', { class: 'buttons' }, el('button', { type: 'button', testid: 'screen-close', onclick: ctx.close, text: 'Close' })));
+    el('p', {}, el('a', { testid: 'results-link', href: url, target: '_blank', rel: 'noopener', text: 'Open the full results page (new tab)' })),
+    figures.length ? el('div', { testid: 'results-figures', class: 'figures' }, ...figures.map((f) => el('figure', {},
+      el('a', { href: ctx.withToken(f.url), target: '_blank', rel: 'noopener' },
+        el('img', { src: ctx.withToken(f.url), alt: f.sentence || 'results figure' })),
+      el('figcaption', { text: f.sentence || '' })))) : '',
+    el('div', { class: 'buttons actions' }, el('button', { type: 'button', testid: 'screen-close', onclick: ctx.close, text: 'Close' })));
 }
 
 function message(data, ctx) {
   return el('div', {},
     el('p', { testid: 'message-text', class: 'message', text: data.text ?? '' }),
-    el('div', { class: 'buttons' }, el('button', { type: 'button', testid: 'screen-close', onclick: ctx.close, text: 'OK' })));
+    el('div', { class: 'buttons actions' }, el('button', { type: 'button', testid: 'screen-close', onclick: ctx.close, text: 'OK' })));
 }
 
 /** kind -> live update from each `state` while that screen shows */
@@ -195,6 +202,7 @@ export class ScreenHost {
     this.onChange = onChange;
     this.current = null;
     this.root = null;
+    this.focusAfter = null; // where focus goes when a dialog closes
   }
 
   show(screen) {
@@ -230,8 +238,15 @@ export class ScreenHost {
     if (update && this.root) update(this.root, state);
   }
 
+  /** The activity ended: its progress banner goes; a dialog (e.g. the results) stays. */
+  endActivity() {
+    if (this.current && SCREENS[this.current.kind][1] === 'banner') this.clear();
+  }
+
   clear() {
+    const hadFocus = this.slots.overlay.contains(document.activeElement);
     this.root = null;
+    if (hadFocus && this.focusAfter) this.focusAfter.focus(); // keyboard users land on the view
     this.slots.banner.replaceChildren();
     this.slots.overlay.replaceChildren();
     if (this.current !== null) {
