@@ -42,7 +42,9 @@ def test_the_runtime_follows_a_120_hz_stream_from_another_process(tmp_path: Path
             duration_s=2.0,
             publish_lsl=True,
             rt_priority=50 if os.geteuid() == 0 else None,  # as a lab runs it (root here, in CI)
-            options={"tracker": {"name": name, "resolve_timeout_s": 5.0}},
+            # the publisher says "streaming" before its imports and outlet: on a loaded
+            # machine that can take seconds (resolving returns as soon as it is found)
+            options={"tracker": {"name": name, "resolve_timeout_s": 30.0}},
         )
         devices = build_devices(config)
         result = run_session(config, tmp_path / "lsl.mcap", devices=devices)
