@@ -28,6 +28,8 @@ def test_the_page_is_served_on_loopback_without_a_token(tmp_path: Path):
             status, text, headers = await _get(base_url(con) + "/")
             assert status == 200 and "<html" in text.lower()
             assert headers["X-Content-Type-Options"] == "nosniff"
+            assert "script-src 'self'" in headers["Content-Security-Policy"]
+            assert headers["Referrer-Policy"] == "no-referrer"
             assert (await _get(base_url(con) + "/static/no-such-file.js"))[0] == 404
 
     run(scenario())

@@ -159,7 +159,7 @@ class ConsoleHub:
         try:
             async for frame in ws:
                 if frame.type is WSMsgType.TEXT:
-                    await self._receive(client, frame.data)
+                    self._receive(client, frame.data)
                 elif frame.type is WSMsgType.BINARY:
                     self._reply(client, error_message("bad_message", "frames must be JSON text"))
                 if ws.closed:
@@ -187,7 +187,7 @@ class ConsoleHub:
         except (ConnectionError, RuntimeError):
             pass  # the socket closed under us; serve() cleans up
 
-    async def _receive(self, client: Client, text: str) -> None:
+    def _receive(self, client: Client, text: str) -> None:
         if client.closing is not None:
             return
         verdict = client.limiter.admit(time.monotonic())

@@ -38,6 +38,12 @@ HUB_KEY = web.AppKey("hub", ConsoleHub)
 SECURITY_KEY = web.AppKey("security", object)
 
 Handler = Callable[[web.Request], Awaitable[web.StreamResponse]]
+# The page and the results pages load nothing from elsewhere and run no inline script.
+CONTENT_SECURITY_POLICY = (
+    "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
+    "img-src 'self' data: blob:; media-src 'self' blob:; connect-src 'self'; "
+    "object-src 'none'; base-uri 'none'; frame-ancestors 'none'; form-action 'none'"
+)
 
 PLACEHOLDER_PAGE = """<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>teleoplab console</title></head>
@@ -116,6 +122,8 @@ async def _guard(request: web.Request, handler: Handler) -> web.StreamResponse:
         response.headers.setdefault("X-Content-Type-Options", "nosniff")
         response.headers.setdefault("Cache-Control", "no-store")
         response.headers.setdefault("X-Frame-Options", "DENY")
+        response.headers.setdefault("Content-Security-Policy", CONTENT_SECURITY_POLICY)
+        response.headers.setdefault("Referrer-Policy", "no-referrer")  # the token is in URLs
     return response
 
 
