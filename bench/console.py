@@ -44,8 +44,7 @@ CANVAS_PX = (700, 600)
 def start_server(out_dir: Path, rt_priority: int) -> tuple[subprocess.Popen[str], str]:
     env = {**os.environ, "PYTHONPATH": str(SRC), "PYTHONUNBUFFERED": "1"}
     cmd = [sys.executable, "-m", "teleoplab", "console", "--port", "0", "--out", str(out_dir)]
-    if rt_priority:
-        cmd += ["--rt-priority", str(rt_priority)]
+    cmd += ["--rt-priority", str(rt_priority)]  # 0: ordinary scheduling
     proc = subprocess.Popen(
         cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env
     )
@@ -240,7 +239,10 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=10.0, help="seconds per condition")
     parser.add_argument("--viewers", type=int, default=10)
     parser.add_argument(
-        "--rt-priority", type=int, default=0, help="`teleoplab console --rt-priority` (0: none)"
+        "--rt-priority",
+        type=int,
+        default=0,
+        help="`teleoplab console --rt-priority` (0: ordinary scheduling)",
     )
     parser.add_argument(
         "--page-rt-priority",

@@ -167,6 +167,7 @@ def test_a_vanished_driver_leaves_the_robot_held_then_stopped_and_the_log_comple
     assert last["safety"]["state"] == "STOPPED" and last["safety"]["dropout"]
     session = _log(tmp_path, ended)
     events = {k: t for t, k, _ in session.events}
+    assert "client_left" not in events  # the viewer stayed; the driver is the one lost
     assert events["dropout_hold"] < events["dropout_stop"] < events["stopped"]
     assert events["stopped"] <= events["client_lost"]
     last_sample_s = session.streams["hand"].t_s[-1]
@@ -257,8 +258,14 @@ def test_activity_messages_reach_every_client_in_order(tmp_path: Path, monkeypat
                 await driver.hello("driver")
                 await start_free(driver, duration_s=20)
                 await viewer.wait_for(lambda m: m["type"] == "haptics" and m["n"] == 5)
+                async with connect(con) as late:
+                    await late.hello("viewer")
+                await asyncio.sleep(0.05)
                 await driver.send({"type": "stop"})
-                await _ended(driver)
-                return [m["n"] for m in viewer.of_type("haptics")]
+                ended = await _ended(driver)
+                return [m["n"] for m in viewer.of_type("haptics")], ended
 
-    assert run(scenario()) == [1, 2, 3, 4, 5]
+    haptics, ended = run(scenario())
+    assert haptics == [1, 2, 3, 4, 5]
+    clients = [(k, d["role"]) for _, k, d in _log(tmp_path, ended).events if "client" in k]
+    assert clients == [("client_connected", "viewer"), ("client_left", "viewer")]

@@ -116,11 +116,15 @@ def test_a_forgotten_driver_is_never_repeated():
     assert all(tr.read(k * 1e-3) is None for k in range(1, 50))
 
 
-def test_samples_from_before_the_run_are_not_measurements_of_it():
+def test_a_sample_from_before_the_run_is_only_repeated_while_the_page_is_alive():
     feed = PointerFeed(PAD)
-    feed.push(_msg(1, 1e6), now_perf_s=50.0)
+    feed.push(_msg(1, 1e6, x_px=300.0), now_perf_s=50.0)
     tr = _tracker(feed, origin=100.0)
-    assert tr.read(0.0) is None and tr.consumed_seq == -1
+    assert tr.read(0.0) is None and tr.consumed_seq == -1  # 50 s old, page silent since
+    feed.heartbeat(now_perf_s=100.001)  # the page pings: the pointer is held where it was
+    held = tr.read(0.002)
+    assert held is not None and held.x_m == pytest.approx(PAD.to_m(300.0, 300.0, (700, 600))[0])
+    assert held.t_s == 0.002 and tr.consumed_seq == -1  # measured now; nothing new to ack
 
 
 def test_the_backend_needs_its_feed_and_the_wall_clock():

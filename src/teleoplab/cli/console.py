@@ -37,12 +37,14 @@ def console(
         ),
     ] = None,
     rt_priority: Annotated[
-        int | None,
+        int,
         typer.Option(
             help="Run the server and its 1 kHz loop under SCHED_FIFO at this priority (Linux, "
-            "root or CAP_SYS_NICE): on a busy machine they otherwise wait behind other work."
+            "root or CAP_SYS_NICE; without the permission it says so and runs without). On a "
+            "busy machine they otherwise wait behind other work, the loop loses ticks and the "
+            "safety supervisor stops the robot. 0: ordinary scheduling."
         ),
-    ] = None,
+    ] = 50,
     open_browser: Annotated[
         bool, typer.Option("--open/--no-open", help="Open the address in the default browser.")
     ] = False,
@@ -65,10 +67,21 @@ def console(
         raise fail("--token must be at least 8 characters")
     if is_loopback(host) and token is not None:
         typer.echo("note: --token is not needed on the loopback; it is checked anyway")
-    if rt_priority:
-        _realtime(rt_priority)
+    if not 0 <= rt_priority <= 99:
+        raise fail(f"--rt-priority must be in 0..99, got {rt_priority}")
+    granted = _realtime(rt_priority) if rt_priority else False
     try:
-        asyncio.run(_serve(host, port, out, token, mapping or [], open_browser, rt_priority))
+        asyncio.run(
+            _serve(
+                host,
+                port,
+                out,
+                token,
+                mapping or [],
+                open_browser,
+                rt_priority if granted else None,
+            )
+        )
     except KeyboardInterrupt:
         typer.echo("console stopped")
     except OSError as exc:
@@ -104,7 +117,7 @@ async def _serve(
     await serve_forever(console)
 
 
-def _realtime(priority: int) -> None:
+def _realtime(priority: int) -> bool:
     """The whole server under SCHED_FIFO: the page's samples pass through its asyncio thread
     on their way to the loop, so on a busy machine it must not wait behind other processes
     (the loop thread inherits the policy). Nothing in the server spins: both threads sleep
@@ -114,7 +127,9 @@ def _realtime(priority: int) -> None:
     try:
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
     except (AttributeError, OSError) as exc:
-        typer.echo(f"warning: real-time priority {priority} not granted ({exc}); running without")
+        typer.echo(f"note: real-time priority {priority} not granted ({exc}); running without")
+        return False
+    return True
 
 
 def register(parent: typer.Typer) -> None:

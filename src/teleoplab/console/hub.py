@@ -63,6 +63,9 @@ class Client:
     closing: tuple[int, bytes] | None = None  # close after what is queued has been sent
 
     def queue(self, text: str) -> None:
+        if self.state is not None:  # keep the order: a state posted before this goes first
+            self.outbox.append(self.state)
+            self.state = None
         self.outbox.append(text)
         self.wake.set()
 
@@ -215,6 +218,8 @@ class ConsoleHub:
     def _left(self, client: Client) -> None:
         self.clients.discard(client)
         if client is not self.driver:
+            if client.role is not None and self.runner.running:
+                self.runner.event("client_left", {"client": client.client_id, "role": client.role})
             return
         self.driver = None
         if self.runner.running:

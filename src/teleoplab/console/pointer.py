@@ -169,7 +169,10 @@ class PointerTracker(HandTracker):
         if not getattr(clock, "realtime", False):
             raise DeviceError("the console tracker needs the wall clock (clock='wall')")
         self._origin = float(clock.origin)
-        self.feed.take()  # what arrived before the run is not a measurement of it
+        # A sample sent before the run is no new measurement of it (nor acknowledged), but a
+        # pointer held there while the page is alive still is: repeats start at once.
+        self.feed.take()
+        self._next_repeat_s = 0.0
 
     def read(self, now_s: float) -> HandSample | None:
         self._require_connected()
