@@ -63,6 +63,9 @@ class Client:
     closing: tuple[int, bytes] | None = None  # close after what is queued has been sent
 
     def queue(self, text: str) -> None:
+        if self.state is not None:  # keep the order: a state posted before this goes first
+            self.outbox.append(self.state)
+            self.state = None
         self.outbox.append(text)
         self.wake.set()
 
@@ -159,7 +162,7 @@ class ConsoleHub:
         try:
             async for frame in ws:
                 if frame.type is WSMsgType.TEXT:
-                    await self._receive(client, frame.data)
+                    self._receive(client, frame.data)
                 elif frame.type is WSMsgType.BINARY:
                     self._reply(client, error_message("bad_message", "frames must be JSON text"))
                 if ws.closed:
@@ -187,7 +190,7 @@ class ConsoleHub:
         except (ConnectionError, RuntimeError):
             pass  # the socket closed under us; serve() cleans up
 
-    async def _receive(self, client: Client, text: str) -> None:
+    def _receive(self, client: Client, text: str) -> None:
         if client.closing is not None:
             return
         verdict = client.limiter.admit(time.monotonic())
@@ -215,6 +218,8 @@ class ConsoleHub:
     def _left(self, client: Client) -> None:
         self.clients.discard(client)
         if client is not self.driver:
+            if client.role is not None and self.runner.running:
+                self.runner.event("client_left", {"client": client.client_id, "role": client.role})
             return
         self.driver = None
         if self.runner.running:
