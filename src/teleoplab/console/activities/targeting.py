@@ -25,6 +25,7 @@ that makes the mean of the scaled pointer region land where the population mappi
 from __future__ import annotations
 
 import dataclasses
+import math
 import threading
 from pathlib import Path
 from typing import Any
@@ -156,6 +157,21 @@ def _default_cartesian(context: ActivityContext, population: Any, arm_length_m: 
     )
 
 
+def _settled(runtime: Any, t_s: float, tol_m: float = 0.01) -> bool:
+    """The person has the robot: the supervisor runs on their samples and the robot hand is
+    where they put it (a target is drawn around where the robot hand is, 3.3.2)."""
+    sup = runtime.safety
+    if sup.state.name != "RUNNING":
+        return False
+    robot = runtime.devices.robot.read(t_s)
+    cmd = sup.cmd
+    target = sup.clamp(*sup.target) if sup.clamp is not None else sup.target  # as it follows
+    return (
+        math.hypot(robot.x_m - cmd[0], robot.y_m - cmd[1]) < tol_m
+        and math.hypot(target[0] - cmd[0], target[1] - cmd[1]) < tol_m
+    )
+
+
 class TargetingActivity(Activity):
     """See the module docstring; options: :data:`OPTIONS` and the base's."""
 
@@ -246,7 +262,7 @@ class TargetingActivity(Activity):
         self._write_desired(log)
         for _, kind, data in self.answers.take():
             self._answer(log, t_s, kind, data)
-        if self.phase == "switching" and t_s >= self._switch_until:
+        if self.phase == "switching" and t_s >= self._switch_until and _settled(runtime, t_s):
             self._start_block()
         if self.phase in ("targeting", "rest"):
             self._run_block(runtime, log, t_s)
@@ -264,7 +280,7 @@ class TargetingActivity(Activity):
         runtime.mapping = self.switch
         log.add_stream(DESIRED)
         self._log_switch(log, t_s, first)
-        self._start_block()
+        self.phase, self._switch_until = "switching", t_s  # the first target once settled
 
     def _log_switch(self, log: Any, t_s: float, name: str) -> None:
         from teleoplab.mapping.serialization import mapping_to_dict
@@ -373,8 +389,9 @@ class TargetingActivity(Activity):
 
     def _abort(self, runtime: Any, log: Any, t_s: float) -> None:
         """An e-stop ends the session (only a new run resets it); the log keeps every trial."""
+        trials = self.protocol.index if self.protocol is not None else self._trials_done
         self.phase, self._done, self.protocol = "done", True, None
-        log.event(t_s, "targeting_aborted", {"state": "ESTOP", "trials": self._trials_done})
+        log.event(t_s, "targeting_aborted", {"state": "ESTOP", "trials_done": trials})
         self.show("message", {"text": "The robot was e-stopped, so the targeting run ends "
                                       "here; everything done so far is in the log."})  # fmt: skip
         runtime.stop()
