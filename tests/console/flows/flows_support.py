@@ -168,7 +168,8 @@ def individual_similarity(sim: Similarity) -> Any:
 class ReachingPointer(HandTracker):
     """A person who has learnt the mapping: when a target appears they wait ``reaction_s``,
     then move the hand in ``reach_s`` (minimum jerk) to where the current mapping sends the
-    robot onto the target, and hold still; sampled at ``rate_hz``."""
+    robot onto the target, and hold still; sampled at ``rate_hz`` (none before
+    ``silent_until_s``: a page that starts late)."""
 
     def __init__(
         self,
@@ -178,9 +179,11 @@ class ReachingPointer(HandTracker):
         reaction_s: float = 0.2,
         reach_s: float = 0.5,
         rate_hz: float = 120.0,
+        silent_until_s: float = 0.0,
     ) -> None:
         super().__init__()
         self.activity, self.rate_hz = activity, rate_hz
+        self.silent_until_s = silent_until_s
         self.reaction_s, self.reach_s = reaction_s, reach_s
         self.hand = np.array(start_m, dtype=float)
         self._reach: tuple[float, np.ndarray, np.ndarray] | None = None
@@ -214,6 +217,8 @@ class ReachingPointer(HandTracker):
             return None
         self._next = k + 1
         t = k / self.rate_hz
+        if t < self.silent_until_s:
+            return None
         if self._reach is not None and t >= self._reach[0]:
             t0, a, b = self._reach
             self.hand = a + (b - a) * minimum_jerk((t - t0) / self.reach_s)

@@ -94,7 +94,8 @@ def test_short_calibration_recovers_the_persons_mapping(tmp_path):
 
 def test_an_estop_mid_pass_spoils_it_and_says_why(tmp_path):
     """The fault injected: an e-stop while the robot traces; no redo is offered (an e-stop
-    ends the run), nothing is fitted from the spoilt pass, and the log says so."""
+    ends the run), nothing is fitted from the spoilt pass, and the log says so. The page
+    also starts late (a STOPPED robot before the person had it)."""
     activity = CalibrationActivity(SHORT, context(tmp_path))
 
     def script(act, runtime, t_s):
@@ -106,7 +107,7 @@ def test_an_estop_mid_pass_spoils_it_and_says_why(tmp_path):
     log, shown = run_activity(
         activity,
         tmp_path,
-        lambda robot: MimickingPointer(robot, PERSON),
+        lambda robot: MimickingPointer(robot, PERSON, silent_s=(0.0, 0.4)),  # a late page
         answer=lambda s: None,
         each_tick=script,
     )
@@ -115,3 +116,7 @@ def test_an_estop_mid_pass_spoils_it_and_says_why(tmp_path):
     assert "ESTOP" in result["data"]["error"] and "viewing 1" in result["data"]["error"]
     events = [e.kind for e in read_session(log).events]
     assert "calibration_aborted" in events and "calibration_fit" not in events
+    # the first samples came after the dropout timeout: the robot was STOPPED before anyone
+    # had it, so the supervisor started afresh when they came, and then the pass
+    assert events.index("stopped") < events.index("supervisor_restart")
+    assert events.index("supervisor_restart") < events.index("calibration_pass_start")

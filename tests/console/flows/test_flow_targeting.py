@@ -46,7 +46,7 @@ def test_short_targeting_run_scores_with_surveys_and_results(tmp_path):
     log, shown = run_activity(
         activity,
         tmp_path,
-        lambda robot: ReachingPointer(activity, (0.05, 0.40)),
+        lambda robot: ReachingPointer(activity, (0.05, 0.40), silent_until_s=0.3),
         answer=_answer,
         each_tick=_wait_for_results,
     )
@@ -72,6 +72,8 @@ def test_short_targeting_run_scores_with_surveys_and_results(tmp_path):
     (pref,) = [e.data for e in events if e.kind == "survey_preference"]
     assert pref == {"preferred": order[1], "label": "mapping 2"}
     assert "robot_desired" in session.streams
+    kinds = [e.kind for e in events]  # the late page: a fresh start, then the first target
+    assert kinds.index("supervisor_restart") < kinds.index("target_shown")
 
     results = shown[-1]["data"]
     index = tmp_path / "targeting-1" / "results" / "index.html"

@@ -111,4 +111,22 @@ class Options:
         return tuple(dict.fromkeys(value))
 
 
-__all__ = ["Answers", "Options"]
+def start_when_the_person_arrives(runtime: Any, log: Any, t_s: float, new_samples: bool) -> None:
+    """Before an activity's task begins: a supervisor STOPPED only because the person's first
+    samples came after the dropout timeout (the page connects, the run starts, the pointer has
+    not moved yet) starts afresh from where the robot is, running, with no clutch offset, as
+    at the session's start. Only from STOPPED (never an e-stop), only with samples arriving,
+    and logged as ``supervisor_restart``; once the task runs, the runtime's rules hold as they
+    are (a dropout then needs the person's clutch)."""
+    from teleoplab.runtime.safety import SafetyState
+
+    sup = runtime.safety
+    if not new_samples or sup.state is not SafetyState.STOPPED:
+        return
+    robot = runtime.devices.robot.read(t_s)
+    sup.reset((robot.x_m, robot.y_m), t_s)
+    log.event(t_s, "supervisor_restart", {"reason": "first samples after the dropout timeout",
+                                          "robot_xy_m": [robot.x_m, robot.y_m]})  # fmt: skip
+
+
+__all__ = ["Answers", "Options", "start_when_the_person_arrives"]

@@ -29,7 +29,7 @@ from typing import Any
 from teleoplab.calibration.preprocess import TRIM_CH2, Trim
 from teleoplab.calibration.recording import RecordingMetadata
 from teleoplab.calibration.trajectories import CHAPTER3_MOTIONS, Motion, get_motion
-from teleoplab.console.activities._flow import Answers, Options
+from teleoplab.console.activities._flow import Answers, Options, start_when_the_person_arrives
 from teleoplab.console.activities.base import Activity, ActivityContext
 from teleoplab.console.activities.calibration_fit import (
     CalibrationOutcome,
@@ -150,6 +150,7 @@ class CalibrationActivity(Activity):
         self._done = False
         self._progress = 0.0
         self._choices: dict[str, list[str]] = {}  # result screen id -> its choices
+        self._hands_seen = 0
 
     # -- the Activity contract (docs/console-protocol.md) -----------------------------------
     def session_config(self) -> Any:
@@ -185,11 +186,7 @@ class CalibrationActivity(Activity):
         state = runtime.devices.robot.read(t_s)
         log = runtime.recorder.log if runtime.recorder is not None else None
         if self.phase == "waiting":
-            self.playback.hold_xy_m = (state.x_m, state.y_m)
-            self.playback.recording = True
-            # the person is there and the robot follows its command: start the pass
-            if len(self.playback.hands) and _follows(runtime):
-                self._start_pass(log, t_s + runtime.period_s, (state.x_m, state.y_m))
+            self._wait(runtime, log, t_s, (state.x_m, state.y_m))
         elif self.phase == "tracing":
             if not _follows(runtime):
                 self._abort_pass(log, t_s, runtime.safety.state.name, (state.x_m, state.y_m))
@@ -221,6 +218,20 @@ class CalibrationActivity(Activity):
         return self._done
 
     # -- the pass ---------------------------------------------------------------------------
+    def _wait(self, runtime: Any, log: Any, t_s: float, here: tuple[float, float]) -> None:
+        """Start the pass once the person is there and the robot follows its command."""
+        self.playback.hold_xy_m = here
+        self.playback.recording = True
+        n = len(self.playback.hands)
+        if runtime.safety.state.name == "ESTOP":
+            self._abort_pass(log, t_s, "ESTOP", here)
+            return
+        if self.attempt == 0:
+            start_when_the_person_arrives(runtime, log, t_s, n > self._hands_seen)
+        self._hands_seen = n
+        if n and _follows(runtime):
+            self._start_pass(log, t_s + runtime.period_s, here)
+
     def _schedule(self, start_xy_m: tuple[float, float], t0_s: float) -> TracingSchedule:
         s = self.settings
         return TracingSchedule(
@@ -376,6 +387,7 @@ class CalibrationActivity(Activity):
 
     def _abort_pass(self, log: Any, t_s: float, why: str, here: tuple[float, float]) -> None:
         """The robot stopped following (e-stop, lost pointer, clutch): the pass is spoilt."""
+        waiting = self.phase == "waiting"
         self.playback.schedule, self.playback.hold_xy_m = None, here
         self.playback.recording = False
         self.playback.hands.clear()
@@ -383,6 +395,8 @@ class CalibrationActivity(Activity):
         self.phase, self._viewing, self._result = "result", None, None
         v = self.pass_schedule.viewing_at(t_s)
         where = f"viewing {v.index + 1} ({v.motion.name})" if v is not None else "the pass"
+        if waiting:
+            where = "the wait for the pass"
         estop = why == "ESTOP"
         message = f"the robot stopped during {where}: safety state {why}" + (
             " (an e-stop ends the run: stop and start the calibration again)" if estop else ""

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from teleoplab.arm import PR2_RIGHT_ARM
-from teleoplab.console.activities._flow import Answers, Options
+from teleoplab.console.activities._flow import Answers, Options, start_when_the_person_arrives
 from teleoplab.console.activities.base import Activity, ActivityContext
 from teleoplab.console.activities.calibration import DEFAULT_ARM_LENGTH_M, load_calibration
 from teleoplab.console.activities.mapping_switch import SwitchingMapping
@@ -68,6 +68,7 @@ OPTIONS = (
     "preference",
 )
 DESIRED: StreamSpec = next(s for s in STREAMS if s.name == "robot_desired")
+SETTLE_SAMPLES = 12  # 0.1 s of a 120 Hz tracker
 DEFAULT_PAD_REGION_M = (-0.30, 0.40, 0.10, 0.70)  # the console's pointer pad (console.pointer)
 
 
@@ -195,6 +196,7 @@ class TargetingActivity(Activity):
         self._results_thread: threading.Thread | None = None
         self._done = False
         self._trials_done = 0
+        self._samples = 0  # hand samples mapped since the last switch
 
     # -- the Activity contract ------------------------------------------------------------------
     def session_config(self) -> Any:
@@ -259,10 +261,13 @@ class TargetingActivity(Activity):
         if runtime.safety.state.name == "ESTOP" and self.phase != "results":
             self._abort(runtime, log, t_s)
             return
+        assert self.switch is not None
+        if self.position == 0 and self.protocol is None and self.phase == "switching":
+            start_when_the_person_arrives(runtime, log, t_s, len(self.switch.desired) > 0)
         self._write_desired(log)
         for _, kind, data in self.answers.take():
             self._answer(log, t_s, kind, data)
-        if self.phase == "switching" and t_s >= self._switch_until and _settled(runtime, t_s):
+        if self.phase == "switching" and t_s >= self._switch_until and self._ready(runtime, t_s):
             self._start_block()
         if self.phase in ("targeting", "rest"):
             self._run_block(runtime, log, t_s)
@@ -295,6 +300,12 @@ class TargetingActivity(Activity):
         if len(self.switch.desired):
             t, xy = self.switch.desired.drain()
             log.write_block(DESIRED.name, t, xy)
+            self._samples += len(t)
+
+    def _ready(self, runtime: Any, t_s: float) -> bool:
+        """A block starts once a tenth of a second of the person's samples came through since
+        the switch and the robot hand has settled where they put it."""
+        return self._samples >= SETTLE_SAMPLES and _settled(runtime, t_s)
 
     def _start_block(self) -> None:
         name = self.plan.order[self.position]
@@ -354,6 +365,7 @@ class TargetingActivity(Activity):
             self.position += 1
             name = self.plan.order[self.position]
             self._switch_until = self.switch.switch_to(self.plan.mappings[name], t_s)
+            self._samples = 0
             self._log_switch(log, t_s, name)
             self.phase = "switching"
         elif self.plan.ask_preference:
