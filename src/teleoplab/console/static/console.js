@@ -95,6 +95,28 @@ const controls = new Controls($, {
 });
 let apertureDirty = false;
 
+// Lift to clutch (touch): a finger lifted and put down elsewhere would be a jump of the hand
+// (the supervisor rejects jumps and then stops the robot). So lifting engages the clutch, and
+// it is released once the runtime has consumed the first sample at the new place (ack_seq), so
+// the re-latch uses the new position and the robot does not move (runtime/safety.py, Clutch).
+let liftReleaseAfterSeq = null;
+pad.onContact = (pointerType, down) => {
+  if (!controls.liftClutches(pointerType)) return;
+  if (!down) {
+    liftReleaseAfterSeq = null;
+    controls.holdClutch('lift', true);
+  } else if (controls.clutchHeld.lift) {
+    liftReleaseAfterSeq = Infinity; // set to the seq of the frame's pointer message
+  }
+};
+
+function releaseLiftClutch(ackSeq) {
+  if (liftReleaseAfterSeq !== null && Number.isInteger(ackSeq) && ackSeq >= liftReleaseAfterSeq) {
+    liftReleaseAfterSeq = null;
+    controls.holdClutch('lift', false);
+  }
+}
+
 function ackPointer(ackSeq) {
   if (!Number.isInteger(ackSeq)) return;
   const now = performance.now();
@@ -123,6 +145,7 @@ const HANDLERS = {
     if (startedGripper) apertureDirty = true; // the device starts from the slider's aperture
     hooks.state = msg;
     ackPointer(msg.ack_seq);
+    releaseLiftClutch(msg.ack_seq);
     status.setState(msg);
     screens.update(msg);
   },
@@ -180,6 +203,7 @@ function frame() {
     const canvasPx = pad.sizePx();
     for (const samples of pad.drain()) {
       if (sendWithSeq({ type: 'pointer', canvas_px: canvasPx, samples })) hooks.samples_sent += samples.length;
+      if (liftReleaseAfterSeq === Infinity) liftReleaseAfterSeq = hooks.seq;
     }
     if (apertureDirty && sendWithSeq({ type: 'aperture', value: hooks.aperture })) apertureDirty = false;
   } else {

@@ -30,7 +30,7 @@ export class Controls {
     this.starts = Array.from(document.querySelectorAll('[data-testid^="start-"]'));
     this.driverOnly = [...this.starts, $('stop'), $('clutch'), this.mapping, this.tracker, this.armLength, $('aperture-slider')];
     this.available = null;
-    this.clutchHeld = { button: false, key: false };
+    this.clutchHeld = { button: false, key: false, lift: false };
     this.bindActivity();
     this.bindSafety();
     this.bindGripper();
@@ -77,13 +77,18 @@ export class Controls {
     window.addEventListener('blur', () => this.releaseClutch()); // a key released elsewhere never arrives
   }
 
+  /** Lift to clutch is on (touch only: a finger, unlike a hovering pen, is not tracked in the air). */
+  liftClutches(pointerType) {
+    return pointerType === 'touch' && this.$('lift-clutch').checked;
+  }
+
   estop() {
     this.actions.send({ type: 'estop' });
   }
 
   holdClutch(source, on) {
     this.clutchHeld[source] = on;
-    const engaged = this.clutchHeld.button || this.clutchHeld.key;
+    const engaged = this.clutchHeld.button || this.clutchHeld.key || this.clutchHeld.lift;
     this.$('clutch').setAttribute('aria-pressed', String(engaged));
     this.actions.setClutch(engaged);
   }
@@ -91,6 +96,7 @@ export class Controls {
   releaseClutch() {
     this.holdClutch('button', false);
     this.holdClutch('key', false);
+    this.holdClutch('lift', false);
   }
 
   bindGripper() {

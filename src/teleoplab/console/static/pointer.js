@@ -17,6 +17,7 @@ export class PointerPad {
     this.element = element;
     this.pending = [];
     this.last = null; // the latest position [x, y] px, for the arrow keys
+    this.onContact = () => {}; // (pointerType, down) for lift-to-clutch
     this.rect = element.getBoundingClientRect();
     this.bind();
   }
@@ -25,17 +26,22 @@ export class PointerPad {
     const el = this.element;
     el.style.touchAction = 'none';
     el.addEventListener('pointerdown', (e) => {
-      el.setPointerCapture(e.pointerId);
+      try {
+        el.setPointerCapture(e.pointerId);
+      } catch {
+        // the pointer is already gone (released before this handler ran): nothing to capture
+      }
       this.rect = el.getBoundingClientRect();
       this.record([e]);
+      this.onContact(e.pointerType, true);
     });
     el.addEventListener('pointermove', (e) => {
       const events = typeof e.getCoalescedEvents === 'function' ? e.getCoalescedEvents() : [];
       this.record(events.length ? events : [e]);
     });
-    el.addEventListener('pointerup', (e) => this.record([e]));
+    el.addEventListener('pointerup', (e) => { this.record([e]); this.onContact(e.pointerType, false); });
     el.addEventListener('keydown', (e) => this.nudge(e));
-    el.addEventListener('pointercancel', (e) => this.record([e]));
+    el.addEventListener('pointercancel', (e) => { this.record([e]); this.onContact(e.pointerType, false); });
     new ResizeObserver(() => { this.rect = el.getBoundingClientRect(); }).observe(el);
     window.addEventListener('scroll', () => { this.rect = el.getBoundingClientRect(); }, { passive: true });
   }
