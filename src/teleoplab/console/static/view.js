@@ -10,6 +10,7 @@ const HAND_COLOR = '#f0f3f6';
 const TARGET_COLOR = '#22c55e';
 const COMMAND_COLOR = '#38bdf8';
 const ESTOP_COLOR = '#ef4444';
+const STOPPED_COLOR = '#f59e0b';
 const DEFAULT_VIEW_M = [-0.6, 1.0, -0.4, 1.1];
 const DEFAULT_TARGET_RADIUS_M = 0.02;
 const ARM_WIDTH_M = 0.05;
@@ -84,6 +85,15 @@ export class OverheadView {
     if (Array.isArray(robot.joints_m)) this.drawArm(robot.joints_m.filter(isPoint), tf);
     if (isPoint(robot.command_m)) this.drawCommand(robot.command_m, tf);
     if (state.activity && state.safety && state.safety.estop) this.drawEstop(); // a run's e-stop, not a past one's
+    else if (state.activity && state.safety && state.safety.state === 'STOPPED') this.drawStopped();
+  }
+
+  /** After a dropout the supervisor waits for a clutch (runtime/safety.py): say so on the view. */
+  drawStopped() {
+    const { ctx } = this;
+    ctx.fillStyle = STOPPED_COLOR;
+    ctx.font = 'bold 16px system-ui, sans-serif';
+    ctx.fillText('Robot stopped (no hand data): hold and release Clutch (C) to resume', 16, 28);
   }
 
   targetRadiusM(state) {
