@@ -31,6 +31,7 @@ export class Controls {
     this.driverOnly = [...this.starts, $('stop'), $('clutch'), this.mapping, this.tracker, this.armLength, $('aperture-slider')];
     this.available = null;
     this.clutchHeld = { button: false, key: false, lift: false };
+    this.aperture = 1; // 0..1, 1 = fully open (the slider shows it in whole %)
     this.bindActivity();
     this.bindSafety();
     this.bindGripper();
@@ -71,7 +72,8 @@ export class Controls {
     this.$('estop').addEventListener('click', () => this.estop());
     window.addEventListener('keydown', (e) => {
       if (e.key === 'Escape') { e.preventDefault(); this.estop(); }
-      if ((e.key === 'c' || e.key === 'C') && !e.repeat && !isTextEntry(e.target) && !clutch.disabled) this.holdClutch('key', true);
+      const plainC = (e.key === 'c' || e.key === 'C') && !e.ctrlKey && !e.metaKey && !e.altKey; // not Ctrl+C
+      if (plainC && !e.repeat && !isTextEntry(e.target) && !clutch.disabled) this.holdClutch('key', true);
     });
     window.addEventListener('keyup', (e) => { if (e.key === 'c' || e.key === 'C') this.holdClutch('key', false); });
     window.addEventListener('blur', () => this.releaseClutch()); // a key released elsewhere never arrives
@@ -106,7 +108,7 @@ export class Controls {
       if (!this.actions.gripperActive() || slider.disabled) return;
       e.preventDefault();
       const px = e.deltaY * WHEEL_MODE_PX[e.deltaMode || 0];
-      this.setAperture(Number(slider.value) / 100 - px * WHEEL_STEP_PER_PX);
+      this.setAperture(this.aperture - px * WHEEL_STEP_PER_PX); // not the slider's whole percent: a trackpad scrolls a few px at a time
     }, { passive: false });
     this.bindToggle('audio-toggle', 'Audio', (on) => this.actions.setAudio(on));
     this.bindToggle('rumble-toggle', 'Rumble', (on) => this.actions.setRumble(on));
@@ -129,6 +131,7 @@ export class Controls {
 
   setAperture(value) {
     const clamped = Math.max(0, Math.min(1, value));
+    this.aperture = clamped;
     const percent = Math.round(clamped * 100);
     this.$('aperture-slider').value = String(percent);
     this.$('aperture-value').textContent = String(percent);
