@@ -41,9 +41,10 @@ const REPORT_SHOWN_APART = new Set(['lines', 'verdict', 'go']); // shown as the 
 function calibrationProgress(data) {
   const fitting = data.motion === null;
   const index = Number.isFinite(data.index) ? data.index + 1 : '?';
-  const repeat = Number.isFinite(data.repeat) ? `, viewing ${data.repeat + 1}` : '';
+  const repeat = Number.isFinite(data.repeat) ? ` (viewing ${data.repeat + 1})` : '';
+  // a trial is one viewing of one motion: 3.3.1's "four to six times [...] twice consecutively, for eight total trials"
   const text = fitting ? 'Calibration: fitting your mapping…'
-    : `Calibration: follow the robot's hand. Motion ${index} of ${data.count ?? '?'}${repeat}: ${data.description || data.motion || ''}`;
+    : `Calibration: follow the robot's hand. Trial ${index} of ${data.count ?? '?'}: ${data.description || data.motion || ''}${repeat}`;
   const fraction = Math.max(0, Math.min(1, Number(data.fraction) || 0));
   return el('div', { class: 'banner' },
     el('span', { testid: 'calibration-progress-text', text }),
