@@ -197,18 +197,37 @@ function onStatus(connState) {
   status.setConnection(connState);
 }
 
-// Display-rate loop: send this frame's pointer samples and aperture, then draw the latest state.
-function frame() {
-  if (hooks.connected && hooks.role === 'driver') {
-    const canvasPx = pad.sizePx();
-    for (const samples of pad.drain()) {
-      if (sendWithSeq({ type: 'pointer', canvas_px: canvasPx, samples })) hooks.samples_sent += samples.length;
-      if (liftReleaseAfterSeq === Infinity) liftReleaseAfterSeq = hooks.seq;
-    }
-    if (apertureDirty && sendWithSeq({ type: 'aperture', value: hooks.aperture })) apertureDirty = false;
-  } else {
+// Pointer samples go out as they arrive, at most one message per 8 ms (125/s, above Vicon's
+// 120 Hz of 3.2.2 and well under the server's 500 messages/s), and at the latest with the next
+// animation frame: waiting for the frame would add up to 16.7 ms to the 10 ms round trip.
+const POINTER_MIN_GAP_MS = 8;
+let lastPointerSendMs = -Infinity;
+let pointerTimer = null;
+
+function flushPointer() {
+  if (!pad.hasSamples) return;
+  if (!hooks.connected || hooks.role !== 'driver') {
     pad.drain();
+    return;
   }
+  const canvasPx = pad.sizePx();
+  for (const samples of pad.drain()) {
+    if (sendWithSeq({ type: 'pointer', canvas_px: canvasPx, samples })) hooks.samples_sent += samples.length;
+    if (liftReleaseAfterSeq === Infinity) liftReleaseAfterSeq = hooks.seq;
+  }
+  lastPointerSendMs = performance.now();
+}
+
+pad.onSamples = () => {
+  const waitMs = lastPointerSendMs + POINTER_MIN_GAP_MS - performance.now();
+  if (waitMs <= 0) flushPointer();
+  else if (pointerTimer === null) pointerTimer = setTimeout(() => { pointerTimer = null; flushPointer(); }, waitMs);
+};
+
+// Display-rate loop: send what is pending (pointer, aperture), then draw the latest state.
+function frame() {
+  flushPointer();
+  if (apertureDirty && sendWithSeq({ type: 'aperture', value: hooks.aperture })) apertureDirty = false;
   view.draw(hooks.state, status.idleText(hooks.connected));
   if (status.gripperShown) traces.draw();
   hooks.frames += 1;

@@ -1,10 +1,14 @@
 // The pointer pad: mouse, pen and touch as the hand tracker. Every coalesced event is kept (the
 // device's native rate, not the display's), stamped `performance.timeOrigin + e.timeStamp`
-// (the protocol's `t_ms`), and the samples of one animation frame go out as one `pointer`
-// message (docs/console-protocol.md). Positions are CSS px from the canvas's top-left corner,
+// (the protocol's `t_ms`); the page sends what is pending as one `pointer` message
+// (docs/console-protocol.md). Positions are CSS px from the canvas's top-left corner,
 // clamped to the canvas (pointer capture keeps delivering outside it).
 
 export const MAX_SAMPLES_PER_MESSAGE = 256;
+// `pointerrawupdate` fires as each input arrives (secure contexts: 127.0.0.1 is one);
+// `pointermove` is held back to the next animation frame. Either way coalesced events keep
+// every sample at the device's native rate; the raw one saves up to a frame of latency.
+const MOVE_EVENT = 'onpointerrawupdate' in window ? 'pointerrawupdate' : 'pointermove';
 const KEY_STEP = 0.01; // arrow keys move the hand by 1 % of the pad (Shift: 5 %)
 const KEY_DIRECTIONS = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, -1], ArrowDown: [0, 1] };
 
@@ -18,6 +22,7 @@ export class PointerPad {
     this.pending = [];
     this.last = null; // the latest position [x, y] px, for the arrow keys
     this.onContact = () => {}; // (pointerType, down) for lift-to-clutch
+    this.onSamples = () => {}; // new samples are pending
     this.rect = element.getBoundingClientRect();
     this.bind();
   }
@@ -32,10 +37,10 @@ export class PointerPad {
         // the pointer is already gone (released before this handler ran): nothing to capture
       }
       this.rect = el.getBoundingClientRect();
+      this.onContact(e.pointerType, true); // before the sample: it may be sent at once
       this.record([e]);
-      this.onContact(e.pointerType, true);
     });
-    el.addEventListener('pointermove', (e) => {
+    el.addEventListener(MOVE_EVENT, (e) => {
       const events = typeof e.getCoalescedEvents === 'function' ? e.getCoalescedEvents() : [];
       this.record(events.length ? events : [e]);
     });
@@ -62,6 +67,11 @@ export class PointerPad {
   push(tMs, x, y, buttons) {
     this.last = [x, y];
     this.pending.push([tMs, round2(x), round2(y), buttons]);
+    this.onSamples();
+  }
+
+  get hasSamples() {
+    return this.pending.length > 0;
   }
 
   record(events) {
