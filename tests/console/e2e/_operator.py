@@ -11,12 +11,14 @@ operator of 3.3 (a visual feedback loop with a Jacobian it learns from its own m
 
 from __future__ import annotations
 
+import contextlib
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from playwright.sync_api import TimeoutError as PlaywrightTimeoutError
 
 # The person's own similarity to the robot while mimicking: hand = MIMIC_SCALE * robot hand
 # (shoulder frames). Chosen so the chapter 3 motions fit in the console's default pad.
@@ -29,7 +31,9 @@ LOOP_PERIOD_S = 1 / 30
 # A hand is never perfectly still: physiological tremor of about a millimetre (also what keeps
 # a browser's pointer events coming while the robot waits, as a real hand on a pad does).
 TREMOR_M = 0.001
+MAX_REACH_STEP_M = 0.04
 
+ACKED_JS = "() => { const t = window.teleoplab; return t.state && t.state.ack_seq >= t.seq; }"
 SNAPSHOT_JS = """() => {
   const t = window.teleoplab || {};
   return {state: t.state || null, screen: t.screen || null, connected: !!t.connected,
@@ -99,17 +103,43 @@ class SyntheticPerson:
         )
         self.moves = 0
         self.rng = np.random.default_rng(8)
+        self.clutches = 0
+        self._last_clutch_s = -np.inf
 
     # -- seeing and acting ------------------------------------------------------------------
     def look(self) -> Snapshot:
         snap = self.page.evaluate(SNAPSHOT_JS)
         return Snapshot(snap["state"], snap["screen"], snap["connected"], snap["errors"])
 
+    def look_acked(self, timeout_s: float = 0.3) -> Snapshot:
+        """What the page shows once the server has consumed the last move (ack_seq)."""
+        with contextlib.suppress(PlaywrightTimeoutError):
+            self.page.wait_for_function(ACKED_JS, timeout=timeout_s * 1000)
+        return self.look()
+
     def move_hand(self, hand_m: np.ndarray, steps: int = 2) -> None:
         self.hand_m = self.pad.clip(np.asarray(hand_m, dtype=float))
         x, y = self.pad.to_page_px(self.hand_m)
         self.page.mouse.move(x, y, steps=steps)
         self.moves += 1
+
+    def wait_until_driver(self) -> None:
+        self.page.wait_for_function(
+            "() => window.teleoplab && window.teleoplab.connected && window.teleoplab.role"
+        )
+        assert self.page.evaluate("() => window.teleoplab.role") == "driver"
+
+    def follow_safety_hint(self, snap: Snapshot) -> None:
+        """The supervisor STOPPED the robot after a dropout (the pointer went silent, e.g. a
+        starved machine): as the page says, clutch (hold C, let go) to resume."""
+        safety = (snap.state or {}).get("safety") or {}
+        now = time.monotonic()
+        if safety.get("state") == "STOPPED" and now - self._last_clutch_s > 0.5:
+            self._last_clutch_s = now
+            self.clutches += 1
+            self.page.keyboard.down("c")
+            self.page.wait_for_timeout(60)
+            self.page.keyboard.up("c")
 
     def click(self, test_id: str) -> None:
         self.page.get_by_test_id(test_id).click()
@@ -135,6 +165,7 @@ class SyntheticPerson:
             snap = self.look()
             if done(snap):
                 return snap
+            self.follow_safety_hint(snap)
             robot = snap.robot_hand_m()
             if robot is not None:
                 self.move_hand(self.mimic_hand_for(robot), steps=1)  # following: one event a look
@@ -157,15 +188,20 @@ class SyntheticPerson:
             error = target_m - robot
             if np.linalg.norm(error) < 0.3 * radius_m:
                 return True
+            if abs(np.linalg.det(jac)) < 0.05:  # a bad estimate (a jerky look): start again
+                jac = np.eye(2) * 1.4
             step = np.linalg.solve(jac, error)
-            step *= min(1.0, 0.08 / max(np.linalg.norm(step), 1e-9))  # at most 8 cm a move
+            # at most 4 cm of hand a move, drawn as a stroke of 1 cm events: a hand moves
+            # smoothly, and the supervisor rejects a mapped jump of over 10 cm as a glitch
+            step *= min(1.0, MAX_REACH_STEP_M / max(np.linalg.norm(step), 1e-9))
             before_hand, before_robot = self.hand_m.copy(), robot
-            self.move_hand(self.hand_m + 0.8 * step)
-            time.sleep(LOOP_PERIOD_S)
-            robot = self.look().command_m()
+            self.move_hand(self.hand_m + 0.8 * step, steps=4)
+            snap = self.look_acked()
+            self.follow_safety_hint(snap)
+            robot = snap.command_m()
             if robot is None:
                 break
             dh, dr = self.hand_m - before_hand, robot - before_robot
-            if np.linalg.norm(dh) > 1e-4:
+            if np.linalg.norm(dh) > 2e-3:  # learn only from moves well above the tremor
                 jac += np.outer(dr - jac @ dh, dh) / (dh @ dh)
         return False

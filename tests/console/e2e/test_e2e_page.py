@@ -19,10 +19,7 @@ pytestmark = pytest.mark.e2e
 
 def stop_activity(page) -> None:
     page.get_by_test_id("stop").click()
-    try:
-        expect(page.get_by_test_id("activity")).to_have_text(re.compile("none"), timeout=10_000)
-    except AssertionError:  # TEMPORARY: the page's activity_ended handling is not on main yet
-        pytest.xfail("the page still shows the ended activity (cpage's activity_ended pending)")
+    expect(page.get_by_test_id("activity")).to_have_text(re.compile("none"), timeout=10_000)
 
 
 def running_activities() -> set[str]:
@@ -78,8 +75,6 @@ def test_free_teleoperation_follows_the_pointer(console_page):
 
 
 def test_gripper_mode_renders_traces(console_page, console, tmp_path):
-    # TEMPORARY until the gripper activity lands on main (then this line goes).
-    pytest.importorskip("teleoplab.console.activities.gripper", reason="not on main yet")
     page = console_page
     page.get_by_test_id("start-gripper").click()
     page.get_by_test_id("gripper-panel").wait_for(state="visible")
