@@ -28,11 +28,18 @@ SRC = Path(__file__).parents[2] / "src"
 def test_the_runtime_follows_a_120_hz_stream_from_another_process(tmp_path: Path):
     name = f"teleoplab_test_hand_{os.getpid()}"
     env = {**os.environ, "PYTHONPATH": str(SRC), "LSLAPICFG": str(LSL_API_CFG)}
+    # As root (here and in CI) both sides run as a lab runs them: the publisher (a mocap PC's
+    # stand-in) under SCHED_FIFO off the loop's core, so the other processes of a loaded
+    # machine cannot starve it into bursts; the loop under SCHED_FIFO on its own core.
+    root = os.geteuid() == 0
+    cpus = sorted(os.sched_getaffinity(0))
     publisher = subprocess.Popen(
-        [sys.executable, "-m", "teleoplab.runtime.lsl_source", "--name", name, "--duration", "8"],
+        [sys.executable, "-m", "teleoplab.runtime.lsl_source", "--name", name, "--duration", "8"]
+        + (["--rt-priority", "40"] if root else []),
         env=env,
         stdout=subprocess.PIPE,
         text=True,
+        preexec_fn=(lambda: os.sched_setaffinity(0, cpus[:-1])) if len(cpus) > 1 else None,
     )
     try:
         assert publisher.stdout is not None and "streaming" in publisher.stdout.readline()
@@ -41,7 +48,7 @@ def test_the_runtime_follows_a_120_hz_stream_from_another_process(tmp_path: Path
             clock="wall",
             duration_s=2.0,
             publish_lsl=True,
-            rt_priority=50 if os.geteuid() == 0 else None,  # as a lab runs it (root here, in CI)
+            rt_priority=50 if root else None,
             # the publisher says "streaming" before its imports and outlet: on a loaded
             # machine that can take seconds (resolving returns as soon as it is found)
             options={"tracker": {"name": name, "resolve_timeout_s": 30.0}},
@@ -64,14 +71,15 @@ def test_the_runtime_follows_a_120_hz_stream_from_another_process(tmp_path: Path
     gaps = np.diff(hand.column("source_t_s"))
     assert np.median(gaps) == pytest.approx(1 / 120, rel=0.05)
     assert np.percentile(result.e2e_latency_s, 50) < 0.005
-    # The robot follows the mapped hand (the PD lags ~0.1 s) until the watchdog e-stops a loop
-    # the loaded machine stalled for 50 ms, if it did (the robot rightly freezes then).
-    estops = [e.t_s for e in s.events if e.kind == "estop"]
-    until = min(estops, default=np.inf)
+    # The robot follows the mapped hand (the PD lags ~0.1 s) until the safety supervisor stops
+    # it, if it did: the watchdog e-stops a loop the loaded machine stalled for 50 ms, and a
+    # publisher starved for 100 ms is a dropout (the robot rightly freezes then).
+    stops = [e.t_s for e in s.events if e.kind in ("estop", "dropout_stop")]
+    until = min(stops, default=np.inf)
     state = s.streams["robot_hand"]
     at = np.searchsorted(state.t_s, hand.t_s + 0.15)
     ok = (at < len(state)) & (hand.t_s > 0.5) & (hand.t_s + 0.15 < until)
-    assert ok.sum() >= 60, f"e-stopped at {until} s: too little to compare"
+    assert ok.sum() >= 60, f"stopped at {until} s: too little to compare ({s.events[:4]})"
     err = np.hypot(*(state.values[at[ok], :2] - hand.values[ok, 4:6]).T)
     assert np.median(err) < 0.03
     assert s.metadata["e2e_latency_ms"]["p50"] < 5.0

@@ -29,7 +29,7 @@ from teleoplab.runtime.devices import (
     RobotArm,
 )
 from teleoplab.runtime.haptic_chain import HapticChain
-from teleoplab.runtime.realtime import realtime_process
+from teleoplab.runtime.realtime import pinned, realtime_process
 from teleoplab.runtime.recorder import RuntimeRecorder
 from teleoplab.runtime.safety import SafetyOutput, SafetySupervisor
 from teleoplab.runtime.timing import LoopTiming
@@ -147,22 +147,14 @@ class Runtime:
         if (duration_s is None) == (tick_times_s is None):
             raise ConfigError("give either duration_s or tick_times_s")
         realtime = self.clock.realtime
-        rt = realtime_process(self.rt_priority, cpu=self.rt_cpu) if realtime else nullcontext()
-        with rt:
-            watchdog = self._wd = self._watchdog()  # before the clock: a thread takes ms to start
-            self._start(start_xy_m)
-            try:
-                if tick_times_s is not None:
-                    for t in tick_times_s:
-                        self._tick(float(t), self.clock.wait_until(float(t)))
-                        if self._stop_requested:
-                            break
-                else:
-                    self._run_for(float(duration_s))  # type: ignore[arg-type]
-            finally:
-                if watchdog is not None:
-                    watchdog.stop()
-                self._flush_events()
+        if realtime and duration_s is not None:  # room for every tick: no growth mid-run
+            self.timing.reserve(int(duration_s / self.period_s) + 2)
+        with realtime_process(self.rt_priority) if realtime else nullcontext():
+            # the watchdog first: a thread takes ms to start (its stack is locked in memory),
+            # and started before the loop takes its core it runs on the others
+            watchdog = self._wd = self._watchdog()
+            with pinned(self.rt_cpu) if realtime else nullcontext():
+                self._run(duration_s, tick_times_s, start_xy_m, watchdog)
         return RunResult(
             self.timing.n,
             self.timing.summary(),
@@ -170,6 +162,27 @@ class Runtime:
             list(self.safety.events),
             self.timing.rows.copy(),
         )
+
+    def _run(
+        self,
+        duration_s: float | None,
+        tick_times_s: Iterable[float] | None,
+        start_xy_m: tuple[float, ...] | None,
+        watchdog: Watchdog | None,
+    ) -> None:
+        self._start(start_xy_m)
+        try:
+            if tick_times_s is not None:
+                for t in tick_times_s:
+                    self._tick(float(t), self.clock.wait_until(float(t)))
+                    if self._stop_requested:
+                        break
+            else:
+                self._run_for(float(duration_s))  # type: ignore[arg-type]
+        finally:
+            if watchdog is not None:
+                watchdog.stop()
+            self._flush_events()
 
     def _start(self, start_xy_m: tuple[float, ...] | None) -> None:
         self.clock.start()

@@ -39,12 +39,10 @@ def realtime_process(
     already = _is_fifo()
     previous = _raise_priority(priority) if priority and not already else None
     locked = lock_memory and _mlockall()
-    affinity = pin_loop_thread(cpu) if cpu is not None else None
     try:
-        yield already or previous is not None
+        with pinned(cpu):
+            yield already or previous is not None
     finally:
-        if affinity is not None:
-            _restore_affinity(affinity)
         if locked:
             _libc().munlockall()
         if previous is not None:
@@ -52,6 +50,18 @@ def realtime_process(
         if was_enabled:
             gc.enable()
         gc.unfreeze()
+
+
+@contextmanager
+def pinned(cpu: int | None) -> Iterator[None]:
+    """The calling thread on ``cpu`` and the process's other threads (those alive now) on the
+    other CPUs, for the context; nothing if ``cpu`` is None."""
+    affinity = pin_loop_thread(cpu) if cpu is not None else None
+    try:
+        yield
+    finally:
+        if affinity is not None:
+            _restore_affinity(affinity)
 
 
 def pin_loop_thread(cpu: int) -> dict[int, set[int]] | None:
@@ -126,4 +136,4 @@ def _raise_priority(priority: int) -> tuple[int, os.sched_param] | None:
     return previous
 
 
-__all__ = ["pin_loop_thread", "realtime_process"]
+__all__ = ["pin_loop_thread", "pinned", "realtime_process"]

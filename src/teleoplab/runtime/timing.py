@@ -28,6 +28,14 @@ class LoopTiming:
         self.stalls = 0  # times the loop woke a whole period or more late
         self.longest_stall_s = 0.0
 
+    def reserve(self, ticks: int) -> None:
+        """Make room for ``ticks`` rows now, so recording never allocates (and, with the
+        process's memory locked, never faults pages in) while the loop runs."""
+        if ticks > len(self._rows):
+            grown = np.zeros((ticks, len(FIGURES)))
+            grown[: self.n] = self._rows[: self.n]
+            self._rows = grown
+
     def stall(self, lateness_s: float, skipped: int) -> None:
         """The loop woke ``lateness_s`` late and skips ``skipped`` ticks to keep its phase."""
         self.stalls += 1
