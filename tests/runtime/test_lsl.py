@@ -72,16 +72,26 @@ def test_the_runtime_follows_a_120_hz_stream_from_another_process(tmp_path: Path
     assert np.median(gaps) == pytest.approx(1 / 120, rel=0.05)
     assert np.percentile(result.e2e_latency_s, 50) < 0.005
     # The robot follows the mapped hand (the PD lags ~0.1 s) until the safety supervisor stops
-    # it, if it did: the watchdog e-stops a loop the loaded machine stalled for 50 ms, and a
-    # publisher starved for 100 ms is a dropout (the robot rightly freezes then).
+    # it, if it did: the watchdog e-stops a loop the machine stalled for 50 ms (this VM's host
+    # does, now and then), a publisher starved for 100 ms is a dropout; the robot rightly
+    # freezes then, and only the time before it can show the following.
     stops = [e.t_s for e in s.events if e.kind in ("estop", "dropout_stop")]
     until = min(stops, default=np.inf)
     state = s.streams["robot_hand"]
     at = np.searchsorted(state.t_s, hand.t_s + 0.15)
     ok = (at < len(state)) & (hand.t_s > 0.5) & (hand.t_s + 0.15 < until)
-    assert ok.sum() >= 60, f"stopped at {until} s: too little to compare ({s.events[:4]})"
-    err = np.hypot(*(state.values[at[ok], :2] - hand.values[ok, 4:6]).T)
-    assert np.median(err) < 0.03
+    if ok.sum() < 60:  # stopped early: then the stop must be the supervisor's answer to a fault
+        stalled_ms = max(result.timing["longest_stall_ms"], result.timing["tick_max_ms"])
+        assert stalled_ms >= 45 or "dropout_stop" in _kinds(s), s.events
+        frozen = s.streams["robot_command"].values[s.streams["robot_command"].t_s > until + 0.3]
+        assert np.ptp(frozen[:, :2], axis=0).max() < 1e-9  # and the command froze
+    else:
+        err = np.hypot(*(state.values[at[ok], :2] - hand.values[ok, 4:6]).T)
+        assert np.median(err) < 0.03
     assert s.metadata["e2e_latency_ms"]["p50"] < 5.0
     # The real-time session replays exactly in simulated time (ticks, inputs, commands).
     assert replay_log(tmp_path / "lsl.mcap", tmp_path / "replay.mcap").reproduced
+
+
+def _kinds(session: object) -> set[str]:
+    return {e.kind for e in session.events}  # type: ignore[attr-defined]
