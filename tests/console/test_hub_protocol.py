@@ -123,3 +123,14 @@ def test_a_huge_frame_closes_the_socket(tmp_path: Path):
             assert client.ws.close_code == aiohttp.WSCloseCode.MESSAGE_TOO_BIG
 
     run(scenario())
+
+
+def test_states_coalesce_but_never_overtake_other_messages():
+    from teleoplab.console.hub import Client
+
+    client = Client(ws=None, client_id=1)  # type: ignore[arg-type]
+    client.set_state("state 1")
+    client.set_state("state 2")  # a slow reader only gets the newest state...
+    client.queue("activity_ended")  # ...but it comes before what was produced after it
+    client.set_state("state 3")
+    assert list(client.outbox) == ["state 2", "activity_ended"] and client.state == "state 3"
