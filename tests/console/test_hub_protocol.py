@@ -134,3 +134,20 @@ def test_states_coalesce_but_never_overtake_other_messages():
     client.queue("activity_ended")  # ...but it comes before what was produced after it
     client.set_state("state 3")
     assert list(client.outbox) == ["state 2", "activity_ended"] and client.state == "state 3"
+
+
+def test_more_than_max_clients_are_refused_before_the_upgrade(tmp_path: Path):
+    from contextlib import AsyncExitStack
+
+    from teleoplab.console.hub import MAX_CLIENTS
+
+    async def scenario():
+        async with running_console(tmp_path) as con, AsyncExitStack() as stack:
+            for _ in range(MAX_CLIENTS):
+                await stack.enter_async_context(connect(con))
+            with pytest.raises(aiohttp.WSServerHandshakeError) as caught:
+                async with connect(con):
+                    pass
+            assert caught.value.status == 503
+
+    run(scenario())

@@ -45,6 +45,7 @@ from teleoplab.console.runner import ActivityRunner
 from teleoplab.errors import TeleoplabError
 
 MAX_OUTBOX = 1000  # messages waiting for one client; more means it stopped reading
+MAX_CLIENTS = 32  # one driver and its viewers; more is refused before the upgrade (503)
 CLOSE_POLICY = 1008  # WebSocket close code "policy violation"
 # Fig. 3.2 view of the robot: the shoulder at the origin, the arm's forward workspace.
 VIEW_M = (-0.65, 0.75, -0.10, 1.05)
@@ -103,6 +104,9 @@ class ConsoleHub:
         self.driver: Client | None = None
         self.last_screen: str | None = None
         self.last_state: dict[str, Any] = idle_state()
+        # Import every activity now (seconds: analysis, matplotlib), not in the server's thread
+        # when the first page says hello.
+        self.activities = available_activities()
         self._ids = itertools.count(1)
         self._runs: dict[str, int] = {}
         self._loop: asyncio.AbstractEventLoop | None = None
@@ -343,7 +347,7 @@ class ConsoleHub:
             "type": "welcome",
             "role": role,
             "scene": self.scene(),
-            "activities": available_activities(),
+            "activities": self.activities,
             "mappings": sorted(self.mappings),
             "server_version": __version__,
             "session": self.session_id,

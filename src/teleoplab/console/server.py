@@ -26,7 +26,7 @@ from urllib.parse import urlsplit
 
 from aiohttp import web
 
-from teleoplab.console.hub import ConsoleHub
+from teleoplab.console.hub import MAX_CLIENTS, ConsoleHub
 from teleoplab.console.messages import MAX_MESSAGE_BYTES
 
 STATIC_DIR = Path(__file__).parent / "static"
@@ -160,6 +160,8 @@ async def _websocket(request: web.Request) -> web.StreamResponse:
     origin = request.headers.get("Origin")
     if origin is not None and _origin_of(origin) not in sec.allowed_origins(request):
         raise web.HTTPForbidden(text=f"WebSocket from origin {origin!r} refused")
+    if len(request.app[HUB_KEY].clients) >= MAX_CLIENTS:
+        raise web.HTTPServiceUnavailable(text=f"at most {MAX_CLIENTS} pages at once")
     ws = web.WebSocketResponse(max_msg_size=WS_HARD_LIMIT_BYTES, heartbeat=None)
     await ws.prepare(request)
     await request.app[HUB_KEY].serve(ws)
