@@ -55,7 +55,7 @@ async def keep_alive(client, duration_s, period_s=0.05):
 STALL_EVENTS = ("dropout_stop", "estop")
 
 
-def run_unstalled(scenario, tmp_path, *, driver_gone=False, attempts=3):
+def run_unstalled(scenario, tmp_path, *, driver_gone=False, attempts=4):
     """Run ``scenario`` (returning ..., the ``activity_ended`` message, ...) again if the
     machine (2 cores shared by many processes) stalled the 1 kHz loop or the page by more
     than the 100 ms dropout timeout while the page was still driving: the supervisor then
