@@ -46,13 +46,21 @@ class Similarity:
 
 class MimickingPointer(HandTracker):
     """A person who moves the pointer so that their hand, through ``similarity``, lands where
-    they saw the robot hand ``lag_s`` ago; sampled at ``rate_hz`` like the console's tracker."""
+    they saw the robot hand ``lag_s`` ago; sampled at ``rate_hz`` like the console's tracker.
+    ``silent_s``: a ``(from, to)`` window without samples (the page went away)."""
 
     def __init__(
-        self, robot: Any, similarity: Similarity, *, lag_s: float = 0.25, rate_hz: float = 120.0
+        self,
+        robot: Any,
+        similarity: Similarity,
+        *,
+        lag_s: float = 0.25,
+        rate_hz: float = 120.0,
+        silent_s: tuple[float, float] = (math.inf, math.inf),
     ) -> None:
         super().__init__()
         self.robot, self.sim, self.lag_s, self.rate_hz = robot, similarity, lag_s, rate_hz
+        self.silent_s = silent_s
         self.seen: deque[tuple[float, float, float]] = deque()  # (t, x, y), the last second
         self._next = 0
 
@@ -66,6 +74,8 @@ class MimickingPointer(HandTracker):
             return None
         self._next = k + 1
         t = k / self.rate_hz
+        if self.silent_s[0] <= t < self.silent_s[1]:
+            return None
         seen = np.array(self.seen)
         x, y = self.sim.hand_of(
             np.array([np.interp(t - self.lag_s, seen[:, 0], seen[:, i]) for i in (1, 2)])
@@ -158,7 +168,8 @@ def individual_similarity(sim: Similarity) -> Any:
 class ReachingPointer(HandTracker):
     """A person who has learnt the mapping: when a target appears they wait ``reaction_s``,
     then move the hand in ``reach_s`` (minimum jerk) to where the current mapping sends the
-    robot onto the target, and hold still; sampled at ``rate_hz``."""
+    robot onto the target, and hold still; sampled at ``rate_hz`` (none before
+    ``silent_until_s``: a page that starts late)."""
 
     def __init__(
         self,
@@ -168,9 +179,11 @@ class ReachingPointer(HandTracker):
         reaction_s: float = 0.2,
         reach_s: float = 0.5,
         rate_hz: float = 120.0,
+        silent_until_s: float = 0.0,
     ) -> None:
         super().__init__()
         self.activity, self.rate_hz = activity, rate_hz
+        self.silent_until_s = silent_until_s
         self.reaction_s, self.reach_s = reaction_s, reach_s
         self.hand = np.array(start_m, dtype=float)
         self._reach: tuple[float, np.ndarray, np.ndarray] | None = None
@@ -204,6 +217,8 @@ class ReachingPointer(HandTracker):
             return None
         self._next = k + 1
         t = k / self.rate_hz
+        if t < self.silent_until_s:
+            return None
         if self._reach is not None and t >= self._reach[0]:
             t0, a, b = self._reach
             self.hand = a + (b - a) * minimum_jerk((t - t0) / self.reach_s)
