@@ -93,7 +93,9 @@ class ActivityRunner:
         self.state_period_s = 1.0 / state_rate_hz
         self.lost_grace_s = float(lost_grace_s)
         # Sleep to each deadline (50-100 us late) instead of spinning: spinning holds the GIL
-        # the server thread needs, and pointer samples come only every ~8 ms anyway.
+        # the server thread needs, and pointer samples come only every ~8 ms anyway. Measured
+        # (bench/console.py, FIFO, 04:23 UTC): the runtime's 0.6 ms spin doubled the round
+        # trip's median (1.8 vs 0.9 ms, p99 2.5 vs 1.8 ms) for the same deadline misses.
         self.spin_s = float(spin_s)
         self.rt_priority = rt_priority  # SCHED_FIFO for the loop thread (Linux, root)
         self.activity: Activity | None = None
