@@ -38,6 +38,7 @@ from teleoplab.console.activities.calibration_fit import (
 )
 from teleoplab.console.activities.calibration_motion import (
     MotionPlayback,
+    SampledMotion,
     SampleLog,
     TracingSchedule,
     Viewing,
@@ -133,6 +134,8 @@ class CalibrationActivity(Activity):
     def __init__(self, options: dict[str, Any], context: ActivityContext) -> None:
         super().__init__(options, context)
         self.settings = CalibrationSettings.from_options(options)
+        # sampled once here (server thread): a pass's schedule is then built within a tick
+        self.sampled = [SampledMotion(m) for m in self.settings.motions]
         self.playback = MotionPlayback(None)
         # the robot starts where the first motion starts, so the first command is no jump
         self.home_xy_m = _xy(self.settings.motions[0].position([0.0])[0])
@@ -235,7 +238,7 @@ class CalibrationActivity(Activity):
     def _schedule(self, start_xy_m: tuple[float, float], t0_s: float) -> TracingSchedule:
         s = self.settings
         return TracingSchedule(
-            s.motions, viewings=s.viewings, start_xy_m=start_xy_m, t0_s=t0_s,
+            self.sampled, viewings=s.viewings, start_xy_m=start_xy_m, t0_s=t0_s,
             move_s=s.move_s, pause_s=s.pause_s,
         )  # fmt: skip
 

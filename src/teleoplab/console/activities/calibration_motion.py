@@ -37,16 +37,44 @@ from teleoplab.runtime.backends.sim import minimum_jerk
 from teleoplab.validation import FloatArray
 
 
+class SampledMotion:
+    """A motion's hand path sampled every ``dt_s`` once, looked up by linear interpolation.
+
+    :meth:`Motion.position` rebuilds the curve's arc-length table on every call (about 2 ms):
+    fine for a recording, far too slow for a 1 kHz tick. Sampled at 1 ms, the interpolation
+    error at the motions' speeds and curvatures is below a micrometre.
+    """
+
+    def __init__(self, motion: Motion, dt_s: float = 1e-3) -> None:
+        self.motion = motion
+        self.dt_s = float(dt_s)
+        n = int(np.ceil(motion.duration_s / dt_s)) + 2
+        xy = motion.position(np.arange(n) * dt_s)
+        self._x, self._y = xy[:, 0].tolist(), xy[:, 1].tolist()  # floats: no numpy per tick
+
+    def position(self, t_s: float) -> tuple[float, float]:
+        """The hand at ``t_s`` after the motion's start (held at both ends)."""
+        u = min(max(t_s, 0.0), self.motion.duration_s) / self.dt_s
+        k = min(int(u), len(self._x) - 2)
+        w = u - k
+        x, y = self._x, self._y
+        return x[k] + w * (x[k + 1] - x[k]), y[k] + w * (y[k + 1] - y[k])
+
+
 @dataclass(frozen=True)
 class Viewing:
     """One viewing of one motion: the robot traces ``motion`` from ``start_s`` (session
     time) for ``motion.duration_s``. ``index`` counts viewings over the pass, ``repeat``
     counts the viewings of this motion (0 = first)."""
 
-    motion: Motion
+    sampled: SampledMotion
     index: int
     repeat: int
     start_s: float
+
+    @property
+    def motion(self) -> Motion:
+        return self.sampled.motion
 
     @property
     def end_s(self) -> float:
@@ -78,7 +106,7 @@ class TracingSchedule:
 
     def __init__(
         self,
-        motions: Sequence[Motion],
+        motions: Sequence[SampledMotion],
         *,
         viewings: int,
         start_xy_m: tuple[float, float],
@@ -94,16 +122,17 @@ class TracingSchedule:
         self.viewings: list[Viewing] = []
         self._moves: list[_Move] = []
         t, here = self.t0_s, (float(start_xy_m[0]), float(start_xy_m[1]))
-        for motion in motions:
-            first = _xy(motion.position([0.0])[0])
+        for sampled in motions:
+            motion = sampled.motion
+            first = sampled.position(0.0)
             self._moves.append(_Move(t, t + move_s, here, first))
             t += move_s
             for repeat in range(viewings):
                 self._moves.append(_Move(t, t + pause_s, first, first))
                 t += pause_s
-                self.viewings.append(Viewing(motion, len(self.viewings), repeat, t))
+                self.viewings.append(Viewing(sampled, len(self.viewings), repeat, t))
                 t += motion.duration_s
-            here = _xy(motion.position([motion.duration_s])[0])
+            here = sampled.position(motion.duration_s)
         self.end_s = t
         self.end_xy_m = here
 
@@ -121,7 +150,7 @@ class TracingSchedule:
         """The commanded hand [m] at session time ``t_s`` (held at the ends)."""
         v = self.viewing_at(t_s)
         if v is not None:
-            return _xy(v.motion.position([t_s - v.start_s])[0])
+            return v.sampled.position(t_s - v.start_s)
         for move in self._moves:
             if move.start_s <= t_s < move.end_s:
                 return move.position(t_s)
@@ -131,10 +160,6 @@ class TracingSchedule:
         if self.duration_s <= 0:
             return 1.0
         return min(max((t_s - self.t0_s) / self.duration_s, 0.0), 1.0)
-
-
-def _xy(p: FloatArray) -> tuple[float, float]:
-    return float(p[0]), float(p[1])
 
 
 @dataclass(frozen=True)
@@ -246,4 +271,11 @@ class MotionPlayback(MotionMapping[PlaybackParams]):
         return np.zeros((len(xy), 2, 2))  # the command does not depend on the hand
 
 
-__all__ = ["MotionPlayback", "PlaybackParams", "SampleLog", "TracingSchedule", "Viewing"]
+__all__ = [
+    "MotionPlayback",
+    "PlaybackParams",
+    "SampleLog",
+    "SampledMotion",
+    "TracingSchedule",
+    "Viewing",
+]
