@@ -29,12 +29,17 @@ from typing import Any
 from teleoplab.calibration.preprocess import TRIM_CH2, Trim
 from teleoplab.calibration.recording import RecordingMetadata
 from teleoplab.calibration.trajectories import CHAPTER3_MOTIONS, Motion, get_motion
-from teleoplab.console.activities._flow import Answers, Options, start_when_the_person_arrives
+from teleoplab.console.activities._flow import (
+    Answers,
+    Options,
+    run_isolated,
+    start_when_the_person_arrives,
+)
 from teleoplab.console.activities.base import Activity, ActivityContext
 from teleoplab.console.activities.calibration_fit import (
     CalibrationOutcome,
-    fit_pass,
-    viewing_recording,
+    fit_viewings,
+    viewing_samples,
 )
 from teleoplab.console.activities.calibration_motion import (
     MotionPlayback,
@@ -319,20 +324,17 @@ class CalibrationActivity(Activity):
     def _fit(
         self, schedule: TracingSchedule, hands: SampleLog, robot: SampleLog, folder: Path
     ) -> None:
-        """Worker thread: recordings -> mappings; the result (or the error) for the next tick."""
+        """Worker thread: recordings -> mappings in a worker process (:func:`run_isolated`); the
+        result (or the error) for the next tick."""
         s = self.settings
         try:
-            recs = [
-                viewing_recording(v, hands, robot, self._metadata(v)) for v in schedule.viewings
+            views = [
+                (self._metadata(v), viewing_samples(v, hands, robot)) for v in schedule.viewings
             ]
-            self._outcome = fit_pass(
-                recs,
-                folder,
-                trim=s.trim,
-                max_lag_s=s.max_lag_s,
-                min_data_s=s.min_data_s,
-                arm_length_m=s.arm_length_m,
-            )
+            self._outcome = run_isolated(
+                fit_viewings, views, folder, trim=s.trim, max_lag_s=s.max_lag_s,
+                min_data_s=s.min_data_s, arm_length_m=s.arm_length_m,
+            )  # fmt: skip
         except (TeleoplabError, ValueError, RuntimeError) as exc:
             self._outcome = exc
 

@@ -54,25 +54,40 @@ def on_capture_grid(
     return grid, xy
 
 
-def viewing_recording(
-    viewing: Viewing,
-    hands: SampleLog,
-    robot: SampleLog,
-    metadata: RecordingMetadata,
-) -> Recording:
-    """One viewing's robot samples (``q0, q1, x, y`` per tick) and the person's hand, on the
-    viewing's clock (0 = the robot starts tracing)."""
+def viewing_samples(
+    viewing: Viewing, hands: SampleLog, robot: SampleLog
+) -> tuple[float, FloatArray, FloatArray, FloatArray, FloatArray]:
+    """One viewing's robot samples (``q0, q1, x, y`` per tick) and the person's hand samples
+    (to ``LAG_TAIL_S`` after its end): ``(start_s, t_robot, robot, t_hand, hand)``."""
     t_r, r = robot.between(viewing.start_s, viewing.end_s)
     t_h, h = hands.between(viewing.start_s, viewing.end_s + LAG_TAIL_S)
+    return viewing.start_s, t_r, r, t_h, h
+
+
+def viewing_recording(
+    metadata: RecordingMetadata,
+    samples: tuple[float, FloatArray, FloatArray, FloatArray, FloatArray],
+) -> Recording:
+    """A mimicry recording of one viewing's samples, on the viewing's clock (0 = the robot
+    starts tracing); the hand on the capture grid (:func:`on_capture_grid`)."""
+    t0, t_r, r, t_h, h = samples
     if len(t_r) < 2:
-        raise InputError(f"no robot samples during viewing {viewing.index} ({viewing.motion.name})")
+        raise InputError(f"no robot samples during viewing {metadata.trial} ({metadata.motion})")
     grid, hand_xy = on_capture_grid(t_h, h)
-    t0 = viewing.start_s
     return Recording(
         metadata,
         RobotStream(t_r - t0, r[:, :2], r[:, 2:4]),
         HandStream(grid - t0, hand_xy),
     )
+
+
+def fit_viewings(
+    viewings: list[tuple[RecordingMetadata, tuple[Any, ...]]], folder: Path, **settings: Any
+) -> CalibrationOutcome:
+    """Recordings from ``(metadata, viewing_samples(...))`` pairs, then :func:`fit_pass`
+    (run in a worker process: everything here pickles)."""
+    recordings = [viewing_recording(meta, samples) for meta, samples in viewings]
+    return fit_pass(recordings, folder, **settings)
 
 
 @dataclass
@@ -172,7 +187,9 @@ def _jsonable(obj: Any) -> Any:
 __all__ = [
     "CalibrationOutcome",
     "fit_pass",
+    "fit_viewings",
     "on_capture_grid",
     "report_summary",
     "viewing_recording",
+    "viewing_samples",
 ]

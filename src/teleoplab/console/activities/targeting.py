@@ -33,7 +33,12 @@ from typing import Any
 import numpy as np
 
 from teleoplab.arm import PR2_RIGHT_ARM
-from teleoplab.console.activities._flow import Answers, Options, start_when_the_person_arrives
+from teleoplab.console.activities._flow import (
+    Answers,
+    Options,
+    run_isolated,
+    start_when_the_person_arrives,
+)
 from teleoplab.console.activities.base import Activity, ActivityContext
 from teleoplab.console.activities.calibration import DEFAULT_ARM_LENGTH_M, load_calibration
 from teleoplab.console.activities.mapping_switch import SwitchingMapping
@@ -392,10 +397,11 @@ class TargetingActivity(Activity):
     def _write_results(self, log_file: Path, out: Path) -> None:
         from teleoplab.console.results import write_person_results
 
-        try:
-            self._results = write_person_results(
-                log_file, out, mappings=self.plan.mappings, arm_length_m=self.plan.arm_length_m
-            )
+        try:  # in a worker process: the statistics and figures would stall the loop here
+            self._results = run_isolated(
+                write_person_results, log_file, out, mappings=self.plan.mappings,
+                arm_length_m=self.plan.arm_length_m,
+            )  # fmt: skip
         except (TeleoplabError, ValueError, RuntimeError, KeyError) as exc:
             self._results = exc
 
