@@ -95,6 +95,28 @@ const controls = new Controls($, {
 });
 let apertureDirty = false;
 
+// Lift to clutch (touch): a finger lifted and put down elsewhere would be a jump of the hand
+// (the supervisor rejects jumps and then stops the robot). So lifting engages the clutch, and
+// it is released once the runtime has consumed the first sample at the new place (ack_seq), so
+// the re-latch uses the new position and the robot does not move (runtime/safety.py, Clutch).
+let liftReleaseAfterSeq = null;
+pad.onContact = (pointerType, down) => {
+  if (!controls.liftClutches(pointerType)) return;
+  if (!down) {
+    liftReleaseAfterSeq = null;
+    controls.holdClutch('lift', true);
+  } else if (controls.clutchHeld.lift) {
+    liftReleaseAfterSeq = Infinity; // set to the seq of the frame's pointer message
+  }
+};
+
+function releaseLiftClutch(ackSeq) {
+  if (liftReleaseAfterSeq !== null && Number.isInteger(ackSeq) && ackSeq >= liftReleaseAfterSeq) {
+    liftReleaseAfterSeq = null;
+    controls.holdClutch('lift', false);
+  }
+}
+
 function ackPointer(ackSeq) {
   if (!Number.isInteger(ackSeq)) return;
   const now = performance.now();
@@ -123,6 +145,7 @@ const HANDLERS = {
     if (startedGripper) apertureDirty = true; // the device starts from the slider's aperture
     hooks.state = msg;
     ackPointer(msg.ack_seq);
+    releaseLiftClutch(msg.ack_seq);
     status.setState(msg);
     screens.update(msg);
   },
@@ -174,17 +197,37 @@ function onStatus(connState) {
   status.setConnection(connState);
 }
 
-// Display-rate loop: send this frame's pointer samples and aperture, then draw the latest state.
-function frame() {
-  if (hooks.connected && hooks.role === 'driver') {
-    const canvasPx = pad.sizePx();
-    for (const samples of pad.drain()) {
-      if (sendWithSeq({ type: 'pointer', canvas_px: canvasPx, samples })) hooks.samples_sent += samples.length;
-    }
-    if (apertureDirty && sendWithSeq({ type: 'aperture', value: hooks.aperture })) apertureDirty = false;
-  } else {
+// Pointer samples go out as they arrive, at most one message per 8 ms (125/s, above Vicon's
+// 120 Hz of 3.2.2 and well under the server's 500 messages/s), and at the latest with the next
+// animation frame: waiting for the frame would add up to 16.7 ms to the 10 ms round trip.
+const POINTER_MIN_GAP_MS = 8;
+let lastPointerSendMs = -Infinity;
+let pointerTimer = null;
+
+function flushPointer() {
+  if (!pad.hasSamples) return;
+  if (!hooks.connected || hooks.role !== 'driver') {
     pad.drain();
+    return;
   }
+  const canvasPx = pad.sizePx();
+  for (const samples of pad.drain()) {
+    if (sendWithSeq({ type: 'pointer', canvas_px: canvasPx, samples })) hooks.samples_sent += samples.length;
+    if (liftReleaseAfterSeq === Infinity) liftReleaseAfterSeq = hooks.seq;
+  }
+  lastPointerSendMs = performance.now();
+}
+
+pad.onSamples = () => {
+  const waitMs = lastPointerSendMs + POINTER_MIN_GAP_MS - performance.now();
+  if (waitMs <= 0) flushPointer();
+  else if (pointerTimer === null) pointerTimer = setTimeout(() => { pointerTimer = null; flushPointer(); }, waitMs);
+};
+
+// Display-rate loop: send what is pending (pointer, aperture), then draw the latest state.
+function frame() {
+  flushPointer();
+  if (apertureDirty && sendWithSeq({ type: 'aperture', value: hooks.aperture })) apertureDirty = false;
   view.draw(hooks.state, status.idleText(hooks.connected));
   if (status.gripperShown) traces.draw();
   hooks.frames += 1;
