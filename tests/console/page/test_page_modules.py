@@ -320,3 +320,15 @@ def test_results_link_and_figures_carry_the_token(page: Any) -> None:
     page.get_by_test_id("screen-close").click()
     assert page.evaluate("() => window.changes") == ["x-1", None]
     assert page.evaluate("() => window.answers") == []  # closing is not an answer
+
+
+def test_the_page_loads_nothing_from_outside_its_own_origin(browser: Any, static_url: str) -> None:
+    """Issue 8: loopback only (no CDN, no web fonts): every request the page makes is its own."""
+    pg = browser.new_page()
+    requests: list[str] = []
+    pg.on("request", lambda r: requests.append(r.url))
+    pg.goto(f"{static_url}/static/index.html")
+    pg.wait_for_function("() => window.teleoplab && window.teleoplab.frames > 3")
+    pg.close()
+    own = (static_url, static_url.replace("http://", "ws://"), "data:")
+    assert requests and all(u.startswith(own) for u in requests), requests
