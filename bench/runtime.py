@@ -43,7 +43,12 @@ TARGETS = {
 }
 
 
-def run(duration_s: float, rt_priority: int | None, spin_s: float = 6e-4) -> dict[str, float]:
+def run(
+    duration_s: float, rt_priority: int | None, spin_s: float = 6e-4, cpu: int | None = None
+) -> dict[str, float]:
+    """One benchmark run; ``cpu``: the loop's core (default: the last)."""
+    global _LOOP_CPU
+    _LOOP_CPU = _loop_cpu(cpu)
     from teleoplab.runtime.session import SessionConfig, run_session
 
     name = f"teleoplab_bench_{os.getpid()}"
@@ -71,6 +76,7 @@ def run(duration_s: float, rt_priority: int | None, spin_s: float = 6e-4) -> dic
                 clock="wall",
                 duration_s=duration_s,
                 rt_priority=rt_priority,
+                rt_cpu=_LOOP_CPU,
                 spin_s=spin_s,
                 options={"tracker": {"name": name, "resolve_timeout_s": 20}},
             )
@@ -102,10 +108,17 @@ def run(duration_s: float, rt_priority: int | None, spin_s: float = 6e-4) -> dic
     }
 
 
+_LOOP_CPU = -1
+
+
+def _loop_cpu(cpu: int | None) -> int:
+    return sorted(os.sched_getaffinity(0))[-1] if cpu is None else cpu
+
+
 def _off_the_loops_core() -> None:
-    cpus = sorted(os.sched_getaffinity(0))
-    if len(cpus) > 1:
-        os.sched_setaffinity(0, cpus[:-1])
+    others = os.sched_getaffinity(0) - {_LOOP_CPU}
+    if others:
+        os.sched_setaffinity(0, others)
 
 
 def _log_share(result: object) -> float:
@@ -120,8 +133,7 @@ def _floor(
     duration_s: float, work_s: float, spin_s: float, priority: int | None
 ) -> dict[str, float]:
     """The machine's own misses on the loop's core under the same schedule and priority."""
-    cpu = sorted(os.sched_getaffinity(0))[-1]
-    f = probe(duration_s, work_s, spin_s, cpu, priority)
+    f = probe(duration_s, work_s, spin_s, _LOOP_CPU, priority)
     return {
         "floor_work_ms": work_s * 1e3,
         "floor_miss_pct": float(f["miss_pct"]),  # type: ignore[arg-type]
@@ -137,6 +149,9 @@ def main() -> None:
     extra.add_argument("--duration", type=float, default=60.0, help="seconds of wall clock")
     extra.add_argument("--spin-us", type=float, default=300.0, help="spin before each deadline, µs")
     extra.add_argument(
+        "--cpu", type=int, default=None, help="the loop's core (default: the last one)"
+    )
+    extra.add_argument(
         "--floor", type=float, default=0.0, help="seconds of the machine-floor probe after it"
     )
     extra.add_argument(
@@ -148,7 +163,7 @@ def main() -> None:
     args = parse_args(__doc__ or "", extra)
     ensure_lsl_config()
     spin_s = args.spin_us * 1e-6
-    figures = run(args.duration, args.rt_priority or None, spin_s)
+    figures = run(args.duration, args.rt_priority or None, spin_s, args.cpu)
     if args.floor > 0:
         work_s = figures["tick_p50_ms"] * 1e-3
         figures |= _floor(args.floor, work_s, spin_s, args.rt_priority or None)
