@@ -151,3 +151,25 @@ def test_more_than_max_clients_are_refused_before_the_upgrade(tmp_path: Path):
             assert caught.value.status == 503
 
     run(scenario())
+
+
+def test_a_bug_in_a_handler_is_an_error_reply_not_a_lost_driver(tmp_path: Path, monkeypatch):
+    from teleoplab.console.hub import ConsoleHub
+
+    def broken(self, client, msg):
+        raise KeyError("bug")
+
+    monkeypatch.setattr(ConsoleHub, "_on_clutch", broken)
+
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as client:
+            await client.hello("driver")
+            await client.send({"type": "clutch", "engaged": True})
+            error = await client.wait_for(lambda m: m["type"] == "error")
+            await client.send({"type": "ping", "t_ms": 1.0})
+            await client.wait_for(lambda m: m["type"] == "pong")
+            return error, con.hub.driver is not None
+
+    error, still_driving = run(scenario())
+    assert error["code"] == "internal_error" and "bug" in error["message"]
+    assert still_driving

@@ -110,6 +110,7 @@ class ConsoleHub:
         self._ids = itertools.count(1)
         self._runs: dict[str, int] = {}
         self._loop: asyncio.AbstractEventLoop | None = None
+        self._scene: dict[str, Any] | None = None
 
     # -- from the runtime thread ----------------------------------------------------------------
     def post(self, msg: dict[str, Any]) -> None:
@@ -215,6 +216,9 @@ class ConsoleHub:
             self._reply(client, exc.reply())
         except TeleoplabError as exc:
             self._reply(client, error_message("bad_message", str(exc)))
+        except Exception as exc:  # a bug must not drop the driver (that would stop the robot)
+            traceback.print_exc(file=sys.stderr)
+            self._reply(client, error_message("internal_error", f"{type(exc).__name__}: {exc}"))
 
     def _reply(self, client: Client, msg: dict[str, Any]) -> None:
         client.queue(json.dumps(msg, separators=(",", ":"), allow_nan=False))
@@ -326,6 +330,11 @@ class ConsoleHub:
         )
 
     def scene(self) -> dict[str, Any]:
+        if self._scene is None:
+            self._scene = self._make_scene()
+        return self._scene
+
+    def _make_scene(self) -> dict[str, Any]:
         from teleoplab.arm import PR2_RIGHT_ARM
         from teleoplab.arm.workspace import workspace_boundary
 

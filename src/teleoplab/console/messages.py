@@ -32,6 +32,7 @@ ERROR_CODES = (
     "unauthorized",
     "bad_state",
     "activity_failed",
+    "internal_error",
 )
 
 
