@@ -173,3 +173,24 @@ def test_a_bug_in_a_handler_is_an_error_reply_not_a_lost_driver(tmp_path: Path, 
     error, still_driving = run(scenario())
     assert error["code"] == "internal_error" and "bug" in error["message"]
     assert still_driving
+
+
+def test_a_peer_that_stops_answering_pings_loses_the_drivers_seat(tmp_path: Path, monkeypatch):
+    import teleoplab.console.server as server
+
+    monkeypatch.setattr(server, "WS_HEARTBEAT_S", 0.2)
+
+    async def scenario():
+        async with running_console(tmp_path) as con, aiohttp.ClientSession() as session:
+            url = f"http://127.0.0.1:{con.security.port}/ws"
+            async with session.ws_connect(url, autoping=False) as ws:  # a frozen peer
+                await ws.send_json({"type": "hello", "role": "driver"})
+                t0 = asyncio.get_running_loop().time()
+                async for _ in ws:
+                    pass  # read until the server gives up on us
+                waited = asyncio.get_running_loop().time() - t0
+            await asyncio.sleep(0.05)
+            return waited, con.hub.driver
+
+    waited, driver = run(scenario())
+    assert waited < 2.0 and driver is None

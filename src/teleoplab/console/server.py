@@ -34,6 +34,7 @@ TOKEN_COOKIE = "teleoplab_token"
 LOOPBACK_NAMES = ("127.0.0.1", "localhost", "[::1]")
 # aiohttp closes (1009) above this; frames between 64 KiB and this get error/too_large.
 WS_HARD_LIMIT_BYTES = 4 * MAX_MESSAGE_BYTES
+WS_HEARTBEAT_S = 5.0  # WebSocket ping period; no pong within half of it closes the socket
 HUB_KEY = web.AppKey("hub", ConsoleHub)
 SECURITY_KEY = web.AppKey("security", object)
 
@@ -162,7 +163,9 @@ async def _websocket(request: web.Request) -> web.StreamResponse:
         raise web.HTTPForbidden(text=f"WebSocket from origin {origin!r} refused")
     if len(request.app[HUB_KEY].clients) >= MAX_CLIENTS:
         raise web.HTTPServiceUnavailable(text=f"at most {MAX_CLIENTS} pages at once")
-    ws = web.WebSocketResponse(max_msg_size=WS_HARD_LIMIT_BYTES, heartbeat=None)
+    # A peer that vanished without closing (cable, sleep) is dropped after a missed ping, so a
+    # dead driver cannot hold the driver's seat (its silence has already stopped the robot).
+    ws = web.WebSocketResponse(max_msg_size=WS_HARD_LIMIT_BYTES, heartbeat=WS_HEARTBEAT_S)
     await ws.prepare(request)
     await request.app[HUB_KEY].serve(ws)
     return ws
