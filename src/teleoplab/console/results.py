@@ -56,20 +56,23 @@ def write_person_results(
     *,
     mappings: dict[str, Any],
     arm_length_m: float,
+    after_event: str | None = None,
+    wait_s: float = 30.0,
 ) -> PersonResults:
     """Score the targeting log at ``log_path`` and write the person's results into ``out_dir``.
 
     ``mappings``: the mappings the person used, by name (``individual_vs`` adds Fig. 3.4 and
-    the geometry of 3.5; all three add the common-workspace tests of 3.5.3)."""
+    the geometry of 3.5; all three add the common-workspace tests of 3.5.3). ``after_event``:
+    a log still being written is read again (for up to ``wait_s``) until this event is in
+    it, so everything before it is too (the writer flushes on its own clock)."""
     from teleoplab.analysis.targeting_report import write_targeting_report
     from teleoplab.analysis.targeting_stats import analyze_targeting
     from teleoplab.analysis.targeting_trials import cut_trials, score_trials
     from teleoplab.arm import PR2_RIGHT_ARM
-    from teleoplab.io.sessionlog import read_session
     from teleoplab.mapping import population_mapping
     from teleoplab.mapping.geometry import RobotWorkspace
 
-    session = read_session(Path(log_path))
+    session = _read_through(Path(log_path), after_event, wait_s)
     subject = str(session.metadata.get("subject", "console"))
     trials = cut_trials(session)
     if not trials:
@@ -113,6 +116,21 @@ def write_person_results(
         report.failures,
         len(table),
     )
+
+
+def _read_through(path: Path, event: str | None, wait_s: float) -> Any:
+    import time
+
+    from teleoplab.io.sessionlog import read_session
+
+    deadline = time.monotonic() + wait_s
+    while True:
+        session = read_session(path)
+        if event is None or any(e.kind == event for e in session.events):
+            return session
+        if time.monotonic() > deadline:
+            raise InputError(f"{path}: no {event!r} event after {wait_s:g} s; is it written?")
+        time.sleep(0.2)
 
 
 def person_tests(kept: pd.DataFrame, levels: list[str]) -> dict[str, Any]:

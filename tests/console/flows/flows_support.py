@@ -103,14 +103,18 @@ def run_activity(
     max_s: float = 600.0,
     each_tick: Callable[[Any, Any, float], None] | None = None,
     messages: list[dict[str, Any]] | None = None,
+    log_process: bool | None = None,
 ) -> tuple[Path, list[dict[str, Any]]]:
     """Run ``activity`` to its end on a simulated clock; returns the log and every screen.
 
     ``answer(screen)`` returns the data of the answer to a screen (or ``None``);
     ``each_tick(activity, runtime, t_s)`` is called each tick and may block (e.g. join a
     worker thread: in simulated time a person simply waits for it); other messages
-    (``activity.messages()``) go to ``messages``."""
-    config = dataclasses.replace(activity.session_config(), clock="sim", duration_s=max_s)
+    (``activity.messages()``) go to ``messages``; ``log_process``: write the log from a child
+    process as wall-clock runs do (``SessionConfig.log_process``)."""
+    config = dataclasses.replace(
+        activity.session_config(), clock="sim", duration_s=max_s, log_process=log_process
+    )
     context = BackendContext(period_s=config.period_s, seed=config.seed)
     robot = create_device("robot", "sim", context, **config.options.get("robot", {}))
 

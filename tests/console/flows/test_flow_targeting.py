@@ -32,9 +32,11 @@ def _answer(screen):
 
 
 def _wait_for_results(activity, runtime, t_s):
+    """The person waits for the results page while the loop goes on (its log writer only
+    puts what it has on disk as the loop keeps writing): a millisecond a tick."""
     thread = activity._results_thread
     if thread is not None:
-        thread.join()
+        thread.join(1e-3)
 
 
 def test_short_targeting_run_scores_with_surveys_and_results(tmp_path):
@@ -49,10 +51,11 @@ def test_short_targeting_run_scores_with_surveys_and_results(tmp_path):
         lambda robot: ReachingPointer(activity, (0.05, 0.40), silent_until_s=0.3),
         answer=_answer,
         each_tick=_wait_for_results,
+        log_process=True,  # the log written by a child process, as in the console
     )
     kinds = [s["kind"] for s in shown]
     assert kinds.count("rest") == 3 and kinds.count("tlx") == 3
-    assert kinds.count("preference") == 1 and kinds[-1] == "results"
+    assert kinds.count("preference") == 1 and kinds[-1] == "results", shown[-1]
     tlx = [s["data"] for s in shown if s["kind"] == "tlx"]
     assert [d["mapping_label"] for d in tlx] == ["mapping 1", "mapping 2", "mapping 3"]
     assert len(tlx[0]["scales"]) == 6 and tlx[0]["scales"][3]["low"] == "Perfect"

@@ -304,7 +304,8 @@ class TargetingActivity(Activity):
         assert self.switch is not None
         if len(self.switch.desired):
             t, xy = self.switch.desired.drain()
-            log.write_block(DESIRED.name, t, xy)
+            for t_s, (x, y) in zip(t.tolist(), xy.tolist(), strict=True):  # 1-2 a tick
+                log.write(DESIRED.name, t_s, (x, y))
             self._samples += len(t)
 
     def _ready(self, runtime: Any, t_s: float) -> bool:
@@ -383,10 +384,10 @@ class TargetingActivity(Activity):
         return [label_of(i) for i in range(len(self.plan.order))]
 
     def _start_results(self, log: Any, t_s: float) -> None:
-        """Flush the log so far and score it in a worker (the runtime keeps ticking)."""
+        """Score the log so far in a worker (the runtime keeps ticking); the worker reads the
+        log once the writer has put this tick's ``results_start`` event on disk."""
         self.phase = "results"
         log.event(t_s, "results_start", {})
-        log.flush()
         assert self.log_file is not None and self.folder is not None
         self._results_thread = threading.Thread(
             target=self._write_results, args=(self.log_file, self.folder / "results"),
@@ -400,7 +401,7 @@ class TargetingActivity(Activity):
         try:  # in a worker process: the statistics and figures would stall the loop here
             self._results = run_isolated(
                 write_person_results, log_file, out, mappings=self.plan.mappings,
-                arm_length_m=self.plan.arm_length_m,
+                arm_length_m=self.plan.arm_length_m, after_event="results_start",
             )  # fmt: skip
         except (TeleoplabError, ValueError, RuntimeError, KeyError) as exc:
             self._results = exc
