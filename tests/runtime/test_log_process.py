@@ -116,3 +116,19 @@ def test_a_sigkilled_loop_loses_nothing_it_wrote(tmp_path: Path):
     assert s.metadata["subject"] == "killed"
     assert len(tick) >= last + 1  # every sample up to the last one reported, and more
     assert np.array_equal(tick.values[:, 0], np.arange(len(tick)))
+
+
+def test_block_writes_and_flush_as_the_direct_writer_offers_them(tmp_path: Path):
+    """Protocols write blocks (``write_block``) and flush before reading the open log back
+    (the console's targeting scores its own session): both behave as the direct writer's."""
+    t = np.arange(300) * 1e-3
+    xy = np.column_stack([np.sin(t), np.cos(t)])
+    with ProcessLog(tmp_path / "child.mcap") as log:
+        log.add_stream(SPECS[0])
+        log.write_block("pose", t, xy)
+        log.event(0.3, "done", {})
+        log.flush()
+        seen = read_session(tmp_path / "child.mcap")  # still open: read what was flushed
+        assert np.array_equal(seen.streams["pose"].t_s, t)
+        assert np.array_equal(seen.streams["pose"].values, xy)
+        assert [e.kind for e in seen.events] == ["done"]

@@ -161,6 +161,18 @@ class ProcessLog:
         ring.n = n + 1
         ring.head[0] = n + 1  # publish after the row is complete
 
+    def write_block(self, name: str, t_s: Any, values: Any) -> None:
+        """Several samples of one stream (the direct writer's block write), row by row."""
+        times = np.asarray(t_s, dtype=float).reshape(-1)
+        rows = np.asarray(values, dtype=float).reshape(len(times), -1)
+        for t, row in zip(times, rows, strict=True):
+            self.write(name, float(t), row)
+
+    def flush(self) -> None:
+        """Have the child drain every ring and flush the file, so a reader sees it all."""
+        self._send(("flush",))
+        self._expect_ack()
+
     def event(self, t_s: float, kind: str, data: dict[str, Any] | None = None) -> None:
         try:
             payload = json.dumps([float(t_s), str(kind), data or {}], allow_nan=False)
@@ -339,6 +351,9 @@ def _serve(conn: Connection, log: Any, drains: list[_Drain], interval_s: float) 
             log.event(t_s, name, data)
         elif kind == "metadata":
             log.update_metadata(message[1])  # checked by the loop's process already
+        elif kind == "flush":  # the rings were drained just above
+            log.flush()
+            conn.send(("ok", None))
         elif kind == "stream":
             spec = StreamSpec.from_json(message[1])
             _reply(conn, log.add_stream, spec)

@@ -20,7 +20,7 @@ CHROMIUM_ARGS = [
     "--no-first-run",
     "--host-resolver-rules=MAP * ~NOTFOUND , EXCLUDE 127.0.0.1",
 ]
-VIEWPORT = {"width": 1024, "height": 700}  # small: less to raster at 60 Hz on 2 cores
+VIEWPORT = {"width": 1280, "height": 800}  # a common laptop screen
 
 
 @dataclass
@@ -47,7 +47,12 @@ def open_page(browser: Any, errors: BrowserErrors) -> tuple[Any, Any]:
         if msg.type == "error":
             errors.messages.append(f"console: {msg.text}")
 
+    def on_response(response: Any) -> None:
+        if response.status >= 400:  # which load failed (the console message names no URL)
+            errors.messages.append(f"http {response.status}: {response.url}")
+
     new_page.on("console", on_console)
+    new_page.on("response", on_response)
     new_page.on("pageerror", lambda exc: errors.messages.append(f"pageerror: {exc}"))
     return context, new_page
 

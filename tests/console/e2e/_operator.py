@@ -104,6 +104,7 @@ class SyntheticPerson:
         self.moves = 0
         self.rng = np.random.default_rng(8)
         self.clutches = 0
+        self.regrips = 0
         self._last_clutch_s = -np.inf
 
     # -- seeing and acting ------------------------------------------------------------------
@@ -128,6 +129,18 @@ class SyntheticPerson:
             "() => window.teleoplab && window.teleoplab.connected && window.teleoplab.role"
         )
         assert self.page.evaluate("() => window.teleoplab.role") == "driver"
+
+    def regrip(self) -> None:
+        """Hold the clutch (C) while the hand goes halfway back to the pad's centre, let go:
+        the robot holds meanwhile and the mapping's origin is re-latched on release."""
+        centre = np.array([0.5 * (self.pad.x0 + self.pad.x1), 0.5 * (self.pad.y0 + self.pad.y1)])
+        self.regrips += 1
+        self.page.keyboard.down("c")
+        self.look_acked()
+        self.move_hand(0.5 * (self.hand_m + centre), steps=4)
+        self.look_acked()
+        self.page.keyboard.up("c")
+        self.page.wait_for_timeout(50)
 
     def follow_safety_hint(self, snap: Snapshot) -> None:
         """The supervisor STOPPED the robot after a dropout (the pointer went silent, e.g. a
@@ -194,8 +207,15 @@ class SyntheticPerson:
             # at most 4 cm of hand a move, drawn as a stroke of 1 cm events: a hand moves
             # smoothly, and the supervisor rejects a mapped jump of over 10 cm as a glitch
             step *= min(1.0, MAX_REACH_STEP_M / max(np.linalg.norm(step), 1e-9))
+            wanted = self.hand_m + 0.8 * step
+            if np.linalg.norm(wanted - self.pad.clip(wanted)) > 0.002:
+                # at the pad's edge: lift and re-grip (clutch), as with a mouse at the mat's
+                self.regrip()
+                snap = self.look_acked()
+                robot = snap.command_m()
+                continue
             before_hand, before_robot = self.hand_m.copy(), robot
-            self.move_hand(self.hand_m + 0.8 * step, steps=4)
+            self.move_hand(wanted, steps=4)
             snap = self.look_acked()
             self.follow_safety_hint(snap)
             robot = snap.command_m()

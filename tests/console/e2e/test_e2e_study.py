@@ -62,6 +62,7 @@ START_OPTIONS: dict[str, dict[str, Any]] = {
 }
 TLX_RATINGS = [35, 50, 65]  # one set of ratings per mapping, in the order they were asked
 FLOW_TIMEOUT_S = 40.0
+MAX_CALIBRATION_REDOS = 2
 
 
 @dataclass
@@ -80,39 +81,57 @@ class StudyRun:
     results_status: int | None = None
     results_images: list[dict[str, Any]] = field(default_factory=list)
     idle_screenshot: Path | None = None
-    target_screenshot: Path | None = None
+    target_shots: list[Path] = field(default_factory=list)
+    scene: dict[str, Any] = field(default_factory=dict)
     errors: list[str] = field(default_factory=list)
     seconds: dict[str, float] = field(default_factory=dict)
 
 
-# Installed before the page's own scripts: the page's `start` messages get START_OPTIONS
-# (the page itself offers only the mapping and tracker). In the page, not routed through
-# Playwright, so the pointer stream keeps its timing.
-START_OPTIONS_JS = """options => {
-  const send = WebSocket.prototype.send;
-  WebSocket.prototype.send = function (data) {
-    if (typeof data === "string" && data.includes('"start"')) {
-      const msg = JSON.parse(data);
-      if (msg.type === "start" && options[msg.activity]) {
-        msg.options = Object.assign({}, msg.options || {}, options[msg.activity]);
-        data = JSON.stringify(msg);
-      }
+# Installed before the page's own scripts, in the page (not routed through Playwright, so the
+# pointer stream keeps its timing): (1) the page's `start` messages get START_OPTIONS (the
+# page itself offers only what a person chooses: mapping, tracker, arm length); (2) every
+# target the page is sent is noted, as a person sees each 0.25 s flash even when the test's
+# polling (a look every few tens of ms, slower on a busy machine) would miss one.
+PAGE_HOOKS_JS = """options => {
+  const Native = window.WebSocket;
+  const seen = window.__e2e_targets = [];
+  window.WebSocket = class extends Native {
+    constructor(...args) {
+      super(...args);
+      this.addEventListener("message", (ev) => {
+        if (typeof ev.data !== "string" || !ev.data.includes('"target_m":[')) return;
+        const t = JSON.parse(ev.data).target_m, last = seen[seen.length - 1];
+        if (!last || last[0] !== t[0] || last[1] !== t[1]) seen.push(t);
+      });
     }
-    return send.call(this, data);
+    send(data) {
+      if (typeof data === "string" && data.includes('"start"')) {
+        const msg = JSON.parse(data);
+        if (msg.type === "start" && options[msg.activity]) {
+          msg.options = Object.assign({}, msg.options || {}, options[msg.activity]);
+          data = JSON.stringify(msg);
+        }
+      }
+      return super.send(data);
+    }
   };
 }"""
 
 
-def add_start_options(page: Any) -> None:
-    page.add_init_script(f"({START_OPTIONS_JS})({json.dumps(START_OPTIONS)})")
+def add_page_hooks(page: Any) -> None:
+    page.add_init_script(f"({PAGE_HOOKS_JS})({json.dumps(START_OPTIONS)})")
 
 
-def visible_target(state: dict[str, Any] | None) -> np.ndarray | None:
-    """The target the page shows now (robot frame, m), or None while none is shown."""
-    target = (state or {}).get("target_m")  # what the page draws (static/view.js)
-    if not target:
-        return None
-    return np.array(target, dtype=float)
+def targets_shown(page: Any, since: int) -> list[np.ndarray]:
+    """Targets the page was sent after the first `since` (robot frame, m)."""
+    seen = page.evaluate("n => window.__e2e_targets.slice(n)", since)
+    return [np.array(t, dtype=float) for t in seen]
+
+
+def green_pixels(path: Path) -> int:
+    px = mpimg.imread(path)[..., :3]
+    r, g, b = px[..., 0], px[..., 1], px[..., 2]
+    return int(((g > 0.5) & (g > r + 0.3) & (g > b + 0.3)).sum())
 
 
 def screenshot_canvas(page: Any, path: Path) -> Path:
@@ -120,11 +139,12 @@ def screenshot_canvas(page: Any, path: Path) -> Path:
     return path
 
 
-def calibration_pass(person: SyntheticPerson, run: StudyRun) -> Snapshot:
-    """Start a calibration and mimic the robot until the page shows the result."""
+def calibration_pass(person: SyntheticPerson, run: StudyRun, *, start: bool) -> Snapshot:
+    """(Start a calibration and) mimic the robot until the page shows the pass's result."""
     shown = person.look().screen
     seen: set[str] = {shown["id"]} if shown else set()  # a screen of an earlier pass
-    person.click("start-calibration")
+    if start:
+        person.click("start-calibration")
 
     def new_screen(snap: Snapshot) -> bool:
         return snap.kind in ("calibration_result", "calibration_progress") and (
@@ -140,20 +160,28 @@ def calibration_pass(person: SyntheticPerson, run: StudyRun) -> Snapshot:
 
 
 def calibrate(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
+    """Calibrate as a person would, redoing a pass that a stopped robot spoilt (at most twice):
+    after a dropout stop the page offers Redo (and the person clutches to resume); after an
+    e-stop it says "press Stop, then start again" (done in a freshly loaded page, as the old
+    result dialog would cover the pad)."""
     page, t0 = person.page, time.monotonic()
-    snap = calibration_pass(person, run)
-    safety = (snap.state or {}).get("safety", {})
-    if snap.screen["data"].get("error") and safety.get("estop"):
-        # The loop e-stopped itself (its watchdog: a starved machine). The page says "press
-        # Stop, then start again"; the person does, once, in a freshly loaded page (the old
-        # result dialog would cover the pad).
-        run.calibration_restarts.append(f"{snap.screen['data']['error']} ({safety})")
-        person.click("stop")
-        wait_until_idle(page)
-        page.reload()
-        person.wait_until_driver()
+    snap = calibration_pass(person, run, start=True)
+    for _ in range(MAX_CALIBRATION_REDOS):
+        error = snap.screen["data"].get("error")
+        if not error:
+            break
+        safety = (snap.state or {}).get("safety", {})
+        run.calibration_restarts.append(f"{error} ({safety})")
         run.calibration_progress.clear()
-        snap = calibration_pass(person, run)
+        if safety.get("estop"):
+            person.click("stop")
+            wait_until_idle(page)
+            page.reload()
+            person.wait_until_driver()
+            snap = calibration_pass(person, run, start=True)
+        else:
+            person.click("choice-redo")
+            snap = calibration_pass(person, run, start=False)
     run.calibration_result = result = snap.screen["data"]
     safety = (snap.state or {}).get("safety", {})
     assert result.get("error") is None, f"calibration failed: {result['error']} (safety {safety})"
@@ -198,8 +226,11 @@ def answer_screen(person: SyntheticPerson, screen: dict[str, Any], run: StudyRun
     elif kind == "results":
         run.results_url = screen["data"]["url"]
         return True
-    elif kind == "message":
+    elif kind == "message":  # the activity tells the person something, e.g. why it ended
+        text = screen["data"].get("text", "")
         person.click("screen-close")
+        state = person.look().state or {}
+        assert state.get("activity") == "targeting", f"targeting ended early: {text}"
     else:
         raise AssertionError(f"unexpected screen during targeting: {screen}")
     page.wait_for_function(
@@ -213,7 +244,7 @@ def do_targeting(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
     person.click("start-targeting")
     radius_m = float(person.scene["target_radius_m"])
     deadline = time.monotonic() + FLOW_TIMEOUT_S
-    t0, last = time.monotonic(), None
+    t0 = time.monotonic()
     while time.monotonic() < deadline:
         snap = person.look()
         failed = [e for e in snap.errors if e.get("code") == "activity_failed"]
@@ -223,15 +254,15 @@ def do_targeting(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
             if answer_screen(person, snap.screen, run):
                 break
             continue
-        target = visible_target(snap.state)
-        if target is None or (last is not None and np.allclose(target, last)):
+        new = targets_shown(page, len(run.targets_seen))
+        if not new:
             time.sleep(0.03)  # holding still: the pointer's last position keeps being measured
             continue
-        last = target
-        run.targets_seen.append((float(target[0]), float(target[1])))
-        if run.target_screenshot is None:
-            run.target_screenshot = screenshot_canvas(page, tmp / "target.png")
-        run.reached += person.reach(target, radius_m)
+        if len(run.target_shots) < 3:  # a few views of a shown target (0.25 s)
+            shot = tmp / f"target{len(run.target_shots)}.png"
+            run.target_shots.append(screenshot_canvas(page, shot))
+        run.targets_seen += [(float(t[0]), float(t[1])) for t in new]
+        run.reached += person.reach(new[-1], radius_m)
     else:
         raise AssertionError(f"targeting did not reach the results within {FLOW_TIMEOUT_S} s")
     run.seconds["targeting"] = time.monotonic() - t0
@@ -255,14 +286,17 @@ def check_results_page(browser: Any, run: StudyRun) -> None:
 @pytest.fixture(scope="module")
 def study(chromium: Any, tmp_path_factory: pytest.TempPathFactory) -> StudyRun:
     tmp = tmp_path_factory.mktemp("console_study")
-    server = start_server(tmp / "out", [])
+    # SCHED_FIFO when granted (root, as CI runs): a lab's advice for a busy machine (--help);
+    # without it a starved 1 kHz loop trips its 50 ms watchdog and e-stops the robot.
+    server = start_server(tmp / "out", ["--rt-priority", "50"])
     errors = BrowserErrors()
     context, page = open_page(chromium, errors)
     run = StudyRun(out_dir=tmp / "out", base_url=server.base)
     try:
-        add_start_options(page)
+        add_page_hooks(page)
         page.goto(server.url("/"))
         person = SyntheticPerson(page)
+        run.scene = person.scene
         page.wait_for_timeout(300)  # a few frames drawn
         run.idle_screenshot = screenshot_canvas(page, tmp / "idle.png")
         calibrate(person, run, tmp)
@@ -326,7 +360,7 @@ def test_targeting_log_has_the_targeting_layout_and_scores(study: StudyRun) -> N
     shown = [data for _, kind, data in session.events if kind == "target_shown"]
     assert len(shown) == len(study.targets_seen)
     for data, seen in zip(shown, study.targets_seen, strict=True):
-        assert np.allclose([data["x_m"], data["y_m"]], seen, atol=1e-6)
+        assert np.allclose([data["x_m"], data["y_m"]], seen, atol=1e-5)  # state rounds to 10 µm
     for kind in ("trial_end", "set_end", "mapping_start", "mapping_end", "survey_tlx"):
         assert kind in kinds, kind
     assert kinds.count("survey_tlx") == 3 and kinds.count("survey_preference") == 1
@@ -362,12 +396,17 @@ def rgb(path: Path) -> np.ndarray:
 
 
 def test_view_is_black_with_green_target(study: StudyRun) -> None:
-    assert study.target_screenshot is not None
-    px = rgb(study.target_screenshot)
+    assert study.target_shots
+    best = max(study.target_shots, key=green_pixels)
+    px = rgb(best)
     dark = (px.max(axis=2) < 0.08).mean()
-    green = (px[..., 1] > 0.5) & (px[..., 0] < 0.35) & (px[..., 2] < 0.35)
     assert dark > 0.6, f"only {dark:.0%} of the view is black"
-    assert green.sum() > 30, "no green target pixels"
+    # one disc of the target's radius at the view's scale (scene.view_m fitted in the canvas)
+    x0, x1, y0, y1 = study.scene["view_m"]
+    px_per_m = min(px.shape[1] / (x1 - x0), px.shape[0] / (y1 - y0))
+    radius_px = study.scene["target_radius_m"] * px_per_m
+    disc_px = np.pi * radius_px**2
+    assert 0.5 * disc_px < green_pixels(best) < 2 * disc_px, (green_pixels(best), disc_px)
     idle = rgb(study.idle_screenshot)
     assert (idle.max(axis=2) < 0.08).mean() > 0.6
     assert (idle.max(axis=2) > 0.3).sum() > 100, "the arm is not drawn"
