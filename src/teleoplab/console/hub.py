@@ -45,6 +45,7 @@ from teleoplab.console.runner import ActivityRunner
 from teleoplab.errors import TeleoplabError
 
 MAX_OUTBOX = 1000  # messages waiting for one client; more means it stopped reading
+MAX_CLIENTS = 32  # one driver and its viewers; more is refused before the upgrade (503)
 CLOSE_POLICY = 1008  # WebSocket close code "policy violation"
 # Fig. 3.2 view of the robot: the shoulder at the origin, the arm's forward workspace.
 VIEW_M = (-0.65, 0.75, -0.10, 1.05)
@@ -63,6 +64,9 @@ class Client:
     closing: tuple[int, bytes] | None = None  # close after what is queued has been sent
 
     def queue(self, text: str) -> None:
+        if self.state is not None:  # keep the order: a state posted before this goes first
+            self.outbox.append(self.state)
+            self.state = None
         self.outbox.append(text)
         self.wake.set()
 
@@ -100,6 +104,9 @@ class ConsoleHub:
         self.driver: Client | None = None
         self.last_screen: str | None = None
         self.last_state: dict[str, Any] = idle_state()
+        # Import every activity now (seconds: analysis, matplotlib), not in the server's thread
+        # when the first page says hello.
+        self.activities = available_activities()
         self._ids = itertools.count(1)
         self._runs: dict[str, int] = {}
         self._loop: asyncio.AbstractEventLoop | None = None
@@ -159,7 +166,7 @@ class ConsoleHub:
         try:
             async for frame in ws:
                 if frame.type is WSMsgType.TEXT:
-                    await self._receive(client, frame.data)
+                    self._receive(client, frame.data)
                 elif frame.type is WSMsgType.BINARY:
                     self._reply(client, error_message("bad_message", "frames must be JSON text"))
                 if ws.closed:
@@ -187,7 +194,7 @@ class ConsoleHub:
         except (ConnectionError, RuntimeError):
             pass  # the socket closed under us; serve() cleans up
 
-    async def _receive(self, client: Client, text: str) -> None:
+    def _receive(self, client: Client, text: str) -> None:
         if client.closing is not None:
             return
         verdict = client.limiter.admit(time.monotonic())
@@ -215,6 +222,8 @@ class ConsoleHub:
     def _left(self, client: Client) -> None:
         self.clients.discard(client)
         if client is not self.driver:
+            if client.role is not None and self.runner.running:
+                self.runner.event("client_left", {"client": client.client_id, "role": client.role})
             return
         self.driver = None
         if self.runner.running:
@@ -338,7 +347,7 @@ class ConsoleHub:
             "type": "welcome",
             "role": role,
             "scene": self.scene(),
-            "activities": available_activities(),
+            "activities": self.activities,
             "mappings": sorted(self.mappings),
             "server_version": __version__,
             "session": self.session_id,

@@ -26,7 +26,7 @@ from urllib.parse import urlsplit
 
 from aiohttp import web
 
-from teleoplab.console.hub import ConsoleHub
+from teleoplab.console.hub import MAX_CLIENTS, ConsoleHub
 from teleoplab.console.messages import MAX_MESSAGE_BYTES
 
 STATIC_DIR = Path(__file__).parent / "static"
@@ -38,6 +38,12 @@ HUB_KEY = web.AppKey("hub", ConsoleHub)
 SECURITY_KEY = web.AppKey("security", object)
 
 Handler = Callable[[web.Request], Awaitable[web.StreamResponse]]
+# The page and the results pages load nothing from elsewhere and run no inline script.
+CONTENT_SECURITY_POLICY = (
+    "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
+    "img-src 'self' data: blob:; media-src 'self' blob:; connect-src 'self'; "
+    "object-src 'none'; base-uri 'none'; frame-ancestors 'none'; form-action 'none'"
+)
 
 PLACEHOLDER_PAGE = """<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>teleoplab console</title></head>
@@ -116,6 +122,8 @@ async def _guard(request: web.Request, handler: Handler) -> web.StreamResponse:
         response.headers.setdefault("X-Content-Type-Options", "nosniff")
         response.headers.setdefault("Cache-Control", "no-store")
         response.headers.setdefault("X-Frame-Options", "DENY")
+        response.headers.setdefault("Content-Security-Policy", CONTENT_SECURITY_POLICY)
+        response.headers.setdefault("Referrer-Policy", "no-referrer")  # the token is in URLs
     return response
 
 
@@ -152,6 +160,8 @@ async def _websocket(request: web.Request) -> web.StreamResponse:
     origin = request.headers.get("Origin")
     if origin is not None and _origin_of(origin) not in sec.allowed_origins(request):
         raise web.HTTPForbidden(text=f"WebSocket from origin {origin!r} refused")
+    if len(request.app[HUB_KEY].clients) >= MAX_CLIENTS:
+        raise web.HTTPServiceUnavailable(text=f"at most {MAX_CLIENTS} pages at once")
     ws = web.WebSocketResponse(max_msg_size=WS_HARD_LIMIT_BYTES, heartbeat=None)
     await ws.prepare(request)
     await request.app[HUB_KEY].serve(ws)

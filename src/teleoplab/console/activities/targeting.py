@@ -25,6 +25,7 @@ that makes the mean of the scaled pointer region land where the population mappi
 from __future__ import annotations
 
 import dataclasses
+import math
 import threading
 from pathlib import Path
 from typing import Any
@@ -32,7 +33,12 @@ from typing import Any
 import numpy as np
 
 from teleoplab.arm import PR2_RIGHT_ARM
-from teleoplab.console.activities._flow import Answers, Options
+from teleoplab.console.activities._flow import (
+    Answers,
+    Options,
+    run_isolated,
+    start_when_the_person_arrives,
+)
 from teleoplab.console.activities.base import Activity, ActivityContext
 from teleoplab.console.activities.calibration import DEFAULT_ARM_LENGTH_M, load_calibration
 from teleoplab.console.activities.mapping_switch import SwitchingMapping
@@ -67,6 +73,7 @@ OPTIONS = (
     "preference",
 )
 DESIRED: StreamSpec = next(s for s in STREAMS if s.name == "robot_desired")
+SETTLE_SAMPLES = 12  # 0.1 s of a 120 Hz tracker
 DEFAULT_PAD_REGION_M = (-0.30, 0.40, 0.10, 0.70)  # the console's pointer pad (console.pointer)
 
 
@@ -156,6 +163,21 @@ def _default_cartesian(context: ActivityContext, population: Any, arm_length_m: 
     )
 
 
+def _settled(runtime: Any, t_s: float, tol_m: float = 0.01) -> bool:
+    """The person has the robot: the supervisor runs on their samples and the robot hand is
+    where they put it (a target is drawn around where the robot hand is, 3.3.2)."""
+    sup = runtime.safety
+    if sup.state.name != "RUNNING":
+        return False
+    robot = runtime.devices.robot.read(t_s)
+    cmd = sup.cmd
+    target = sup.clamp(*sup.target) if sup.clamp is not None else sup.target  # as it follows
+    return (
+        math.hypot(robot.x_m - cmd[0], robot.y_m - cmd[1]) < tol_m
+        and math.hypot(target[0] - cmd[0], target[1] - cmd[1]) < tol_m
+    )
+
+
 class TargetingActivity(Activity):
     """See the module docstring; options: :data:`OPTIONS` and the base's."""
 
@@ -179,6 +201,7 @@ class TargetingActivity(Activity):
         self._results_thread: threading.Thread | None = None
         self._done = False
         self._trials_done = 0
+        self._samples = 0  # hand samples mapped since the last switch
 
     # -- the Activity contract ------------------------------------------------------------------
     def session_config(self) -> Any:
@@ -243,10 +266,13 @@ class TargetingActivity(Activity):
         if runtime.safety.state.name == "ESTOP" and self.phase != "results":
             self._abort(runtime, log, t_s)
             return
+        assert self.switch is not None
+        if self.position == 0 and self.protocol is None and self.phase == "switching":
+            start_when_the_person_arrives(runtime, log, t_s, len(self.switch.desired) > 0)
         self._write_desired(log)
         for _, kind, data in self.answers.take():
             self._answer(log, t_s, kind, data)
-        if self.phase == "switching" and t_s >= self._switch_until:
+        if self.phase == "switching" and t_s >= self._switch_until and self._ready(runtime, t_s):
             self._start_block()
         if self.phase in ("targeting", "rest"):
             self._run_block(runtime, log, t_s)
@@ -264,7 +290,7 @@ class TargetingActivity(Activity):
         runtime.mapping = self.switch
         log.add_stream(DESIRED)
         self._log_switch(log, t_s, first)
-        self._start_block()
+        self.phase, self._switch_until = "switching", t_s  # the first target once settled
 
     def _log_switch(self, log: Any, t_s: float, name: str) -> None:
         from teleoplab.mapping.serialization import mapping_to_dict
@@ -279,6 +305,12 @@ class TargetingActivity(Activity):
         if len(self.switch.desired):
             t, xy = self.switch.desired.drain()
             log.write_block(DESIRED.name, t, xy)
+            self._samples += len(t)
+
+    def _ready(self, runtime: Any, t_s: float) -> bool:
+        """A block starts once a tenth of a second of the person's samples came through since
+        the switch and the robot hand has settled where they put it."""
+        return self._samples >= SETTLE_SAMPLES and _settled(runtime, t_s)
 
     def _start_block(self) -> None:
         name = self.plan.order[self.position]
@@ -338,6 +370,7 @@ class TargetingActivity(Activity):
             self.position += 1
             name = self.plan.order[self.position]
             self._switch_until = self.switch.switch_to(self.plan.mappings[name], t_s)
+            self._samples = 0
             self._log_switch(log, t_s, name)
             self.phase = "switching"
         elif self.plan.ask_preference:
@@ -364,17 +397,19 @@ class TargetingActivity(Activity):
     def _write_results(self, log_file: Path, out: Path) -> None:
         from teleoplab.console.results import write_person_results
 
-        try:
-            self._results = write_person_results(
-                log_file, out, mappings=self.plan.mappings, arm_length_m=self.plan.arm_length_m
-            )
+        try:  # in a worker process: the statistics and figures would stall the loop here
+            self._results = run_isolated(
+                write_person_results, log_file, out, mappings=self.plan.mappings,
+                arm_length_m=self.plan.arm_length_m,
+            )  # fmt: skip
         except (TeleoplabError, ValueError, RuntimeError, KeyError) as exc:
             self._results = exc
 
     def _abort(self, runtime: Any, log: Any, t_s: float) -> None:
         """An e-stop ends the session (only a new run resets it); the log keeps every trial."""
+        trials = self.protocol.index if self.protocol is not None else self._trials_done
         self.phase, self._done, self.protocol = "done", True, None
-        log.event(t_s, "targeting_aborted", {"state": "ESTOP", "trials": self._trials_done})
+        log.event(t_s, "targeting_aborted", {"state": "ESTOP", "trials_done": trials})
         self.show("message", {"text": "The robot was e-stopped, so the targeting run ends "
                                       "here; everything done so far is in the log."})  # fmt: skip
         runtime.stop()
