@@ -96,37 +96,67 @@ def run_targeting_study(
 
 
 def _report(scored: list[ScoredSubject], out: Path) -> Any:
-    from teleoplab.analysis.targeting_report import write_targeting_report
-    from teleoplab.analysis.targeting_stats import analyze_targeting
-    from teleoplab.arm import PR2_RIGHT_ARM
-    from teleoplab.mapping import load_mapping, population_mapping
-    from teleoplab.mapping.geometry import RobotWorkspace
+    from teleoplab.mapping import load_mapping
     from teleoplab.protocols.mapping_order import INDIVIDUAL
 
-    trials = pd.concat([s.trials for s in scored], ignore_index=True)
-    tlx = pd.DataFrame([row for s in scored for row in s.result.tlx])
     mappings = {s.result.subject: {n: load_mapping(p) for n, p in s.result.mappings.items()}
                 for s in scored}  # fmt: skip
-    results = analyze_targeting(
-        trials,
-        tlx=tlx,
+    return report_targeting(
+        out,
+        pd.concat([s.trials for s in scored], ignore_index=True),
+        tlx=pd.DataFrame([row for s in scored for row in s.result.tlx]),
         preferences={s.result.subject: s.result.preference for s in scored},
-        washout_recordings=[w for s in scored for w in s.washout],
+        washout=[w for s in scored for w in s.washout],
         subject_mappings=mappings,
         individual_fits={s.result.subject: (mappings[s.result.subject][INDIVIDUAL],
                                             s.result.arm_length_m) for s in scored},
-        robot_workspace=RobotWorkspace.from_arm(PR2_RIGHT_ARM),
-        population_fit=population_mapping(),
+        example_log=scored[0].result.session,
     )  # fmt: skip
-    return write_targeting_report(results, out, example_trial=_example_trial(scored))
 
 
-def _example_trial(scored: list[ScoredSubject]) -> Any:
-    """A reach of the first subject for Fig. 3.5 (its sixth trial, or the last one)."""
+def report_targeting(
+    out: Path,
+    trials: pd.DataFrame,
+    *,
+    tlx: pd.DataFrame | None,
+    preferences: dict[str, str | None] | None,
+    washout: list[Any] | None,
+    subject_mappings: dict[str, dict[str, Any]] | None,
+    individual_fits: dict[str, tuple[Any, float]] | None,
+    example_log: str | Path | None,
+    population_fit: Any = None,
+) -> Any:
+    """The study's statistics (3.4-3.5) and report from the gathered tables, for the simulated
+    study and for recorded logs (:mod:`teleoplab.studies.targeting_logs`) alike.
+
+    ``population_fit`` (default Table 3.1's) is what the individual fits are compared with
+    (3.5); ``example_log``: the session log whose sixth trial is drawn as Fig. 3.5."""
+    from teleoplab.analysis.targeting_report import write_targeting_report
+    from teleoplab.analysis.targeting_stats import analyze_targeting
+    from teleoplab.arm import PR2_RIGHT_ARM
+    from teleoplab.mapping import population_mapping
+    from teleoplab.mapping.geometry import RobotWorkspace
+
+    results = analyze_targeting(
+        trials,
+        tlx=tlx,
+        preferences=preferences,
+        washout_recordings=washout,
+        subject_mappings=subject_mappings,
+        individual_fits=individual_fits,
+        robot_workspace=RobotWorkspace.from_arm(PR2_RIGHT_ARM),
+        population_fit=population_fit if population_fit is not None else population_mapping(),
+    )
+    example = _example_trial(example_log) if example_log is not None else None
+    return write_targeting_report(results, out, example_trial=example)
+
+
+def _example_trial(log: str | Path) -> Any:
+    """A reach from ``log`` for Fig. 3.5 (its sixth trial, or the last one)."""
     from teleoplab.analysis.targeting_trials import cut_trials
     from teleoplab.io.sessionlog import read_session
 
-    trials = cut_trials(read_session(scored[0].result.session))
+    trials = cut_trials(read_session(log))
     return trials[min(5, len(trials) - 1)] if trials else None
 
 
@@ -146,4 +176,10 @@ def _write_summary(out: Path, scored: list[ScoredSubject], timing: dict[str, flo
     (out / "study.json").write_text(json.dumps(doc, indent=2))
 
 
-__all__ = ["ScoredSubject", "StudyOutcome", "run_targeting_study", "simulate_and_score"]
+__all__ = [
+    "ScoredSubject",
+    "StudyOutcome",
+    "report_targeting",
+    "run_targeting_study",
+    "simulate_and_score",
+]
