@@ -48,8 +48,15 @@ def _subject_dirs(study: Path) -> list[Path]:
     return sorted((study / "subjects").iterdir())
 
 
-def _rewrite(src: Path, dst: Path, *, drop: tuple[str, ...] = (), meta: dict[str, Any] | None = None,
-             keep: Any = None, add: tuple[Event, ...] = ()) -> Path:  # fmt: skip
+def _rewrite(
+    src: Path,
+    dst: Path,
+    *,
+    drop: tuple[str, ...] = (),
+    meta: dict[str, Any] | None = None,
+    keep: Any = None,
+    add: tuple[Event, ...] = (),
+) -> Path:
     """``src`` written again to ``dst`` with metadata keys dropped/set, events kept/added."""
     s = read_session(src)
     metadata = {k: v for k, v in s.metadata.items() if k not in (*WRITER_KEYS, *drop)}
@@ -161,7 +168,7 @@ def test_incomplete_logs_are_noted_or_refused_and_missing_mappings_noted(
 
 def test_bad_sets_of_logs_are_refused_with_the_reason(study: Path, tmp_path: Path) -> None:
     s01, s02 = _subject_dirs(study)[:2]
-    with pytest.raises(InputError, match="no .mcap session logs"):
+    with pytest.raises(InputError, match=r"no \.mcap session logs"):
         analyse_targeting_logs([tmp_path], tmp_path / "o", progress=False)
     with pytest.raises(InputError, match="no such file"):
         analyse_targeting_logs([tmp_path / "nope.mcap"], tmp_path / "o", progress=False)
@@ -170,7 +177,7 @@ def test_bad_sets_of_logs_are_refused_with_the_reason(study: Path, tmp_path: Pat
         analyse_targeting_logs(calibration, tmp_path / "o", progress=False)
     twice = tmp_path / "again" / "targeting.mcap"
     shutil.copytree(s01, twice.parent, ignore=shutil.ignore_patterns("washout_*", "calib*"))
-    with pytest.raises(InputError, match="subject 'S01' ran .* in two logs"):
+    with pytest.raises(InputError, match=r"subject 'S01' ran .* in two logs"):
         analyse_targeting_logs([s01 / "targeting.mcap", twice], tmp_path / "o", progress=False)
     short = _rewrite(s02 / "targeting.mcap", tmp_path / "short" / "targeting.mcap",
                      keep=lambda e: e.data.get("mapping") != "individual_vs")  # fmt: skip
