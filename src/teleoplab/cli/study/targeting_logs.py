@@ -12,8 +12,9 @@ def targeting_logs(
     logs: Annotated[
         list[Path],
         typer.Argument(
+            metavar="LOG_OR_DIR",
             help="Session logs (.mcap) or folders searched recursively for them: console "
-            "session folders, `teleoplab run` logs, a `teleoplab study targeting --out` folder."
+            "session folders, `teleoplab run` logs, a `teleoplab study targeting --out` folder.",
         ),
     ],
     out: Annotated[Path, typer.Option(help="Folder for results, tables, figures, index.html.")],
@@ -29,7 +30,7 @@ def targeting_logs(
     Targeting session logs (streams hand, robot_command, robot_hand and target_shown events)
     are grouped per subject (metadata `subject`) and every trial scored (3.4.1); the NASA-TLX
     and preference events, washout recordings (washout-ch3) and each subject's mappings (the
-    log's mapping_switch events, a console folder's kept calibration.json, mapping_<name>.json
+    log's mapping_switch events, a console folder's kept calibration.json, mapping_NAME.json
     beside the log) feed the statistics of 3.4-3.5. Other logs are skipped with a note. OUT
     gets results.json, trials.csv, subject_means.csv, tlx.csv, washout.csv, the figures,
     logs.json (which logs made whom, what was skipped) and index.html.
@@ -42,6 +43,11 @@ def targeting_logs(
         f"{len(outcome.subjects)} subjects from {n_logs} targeting logs "
         f"({len(outcome.skipped)} other logs skipped); report in {outcome.page}"
     )
+    reasons: dict[str, int] = {}
+    for _, why in outcome.skipped:
+        reasons[why] = reasons.get(why, 0) + 1
+    for why, count in reasons.items():
+        typer.echo(f"  skipped {count} log(s): {why}")
     for note in outcome.notes:
         typer.echo(f"  note: {note}")
     for figure in outcome.report.figures:
