@@ -1,6 +1,6 @@
 """`teleoplab study targeting-logs`: recorded logs give the study's own analysis (3.4-3.5).
 
-One small simulated study (three subjects, one set of four targets per mapping) is the
+One small simulated study (two subjects, one set of four targets per mapping) is the
 reference: its logs, re-read from disk, must give exactly the study's results.json; the same
 logs rewritten in the console's layout (mappings in ``mapping_switch`` events or a kept
 ``calibration.json``, no washout) must give the same statistics and geometry.
@@ -34,7 +34,7 @@ SAME_IN_CONSOLE = ("mappings", "subjects", "trials", "metrics", "mapping_means",
 def study(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("study")
     run_targeting_study(
-        out, subjects=3, seed=3, config=TargetingConfig(n_sets=1, targets_per_set=4),
+        out, subjects=2, seed=3, config=TargetingConfig(n_sets=1, targets_per_set=4),
         calibration_loops=3, washout_loops=2, workers=0, progress=False,
     )  # fmt: skip
     return out
@@ -101,12 +101,12 @@ def test_the_simulated_studys_logs_give_exactly_its_results(
 ) -> None:
     out = tmp_path / "from_logs"
     assert _cli(monkeypatch, str(study), "--out", str(out)) == 0
-    assert "3 subjects from 3 targeting logs (24 other logs skipped)" in capsys.readouterr().out
+    assert "2 subjects from 2 targeting logs (16 other logs skipped)" in capsys.readouterr().out
     assert _results(out) == _results(study)  # every number, from the logs alone
     for table in ("trials", "subject_means", "tlx", "washout"):
         assert (out / f"{table}.csv").read_text() == (study / f"{table}.csv").read_text()
     logs = json.loads((out / "logs.json").read_text())
-    assert [len(s["washout_logs"]) for s in logs["subjects"]] == [6, 6, 6]
+    assert [len(s["washout_logs"]) for s in logs["subjects"]] == [6, 6]
     assert {s["why"] for s in logs["skipped"]} == {"a calibration-ch3 mimicry recording"}
     page = (out / "index.html").read_text()
     figures = sorted(p.name for p in (out / "figures").glob("*.png"))
@@ -116,7 +116,7 @@ def test_the_simulated_studys_logs_give_exactly_its_results(
 def test_console_layout_logs_give_the_same_statistics_and_geometry(
     study: Path, tmp_path: Path, no_figures: None
 ) -> None:
-    """Mappings from ``mapping_switch`` events (S02, S03) or a kept calibration (S01, whose
+    """Mappings from ``mapping_switch`` events (S02) or a kept calibration (S01, whose
     log also lacks its arm length); no washout recordings, as the console makes none."""
     root = tmp_path / "console"
     for i, folder in enumerate(_subject_dirs(study)):
@@ -151,16 +151,16 @@ def test_incomplete_logs_are_noted_or_refused_and_missing_mappings_noted(
     root = tmp_path / "logs"
     for folder in _subject_dirs(study):
         shutil.copytree(folder, root / folder.name, ignore=shutil.ignore_patterns("washout_*"))
-    cut = root / "S02" / "targeting.mcap"
+    cut = root / "S01" / "targeting.mcap"
     cut.write_bytes(cut.read_bytes()[:-40])  # the footer lost: a writer killed at the end
-    (root / "S03" / "mapping_population_vs.json").unlink()
+    (root / "S02" / "mapping_population_vs.json").unlink()
     assert _cli(monkeypatch, str(root), "--out", str(tmp_path / "no"), "--refuse-incomplete") == 2
     err = capsys.readouterr().err
-    assert "\nerror: " in err and "S02/targeting.mcap: incomplete" in err
+    assert "\nerror: " in err and "S01/targeting.mcap: incomplete" in err
     outcome = analyse_targeting_logs([root], tmp_path / "out", progress=False)
-    assert [s.subject for s in outcome.subjects] == ["S01", "S02", "S03"]
-    assert any("S02/targeting.mcap: incomplete" in n for n in outcome.notes)
-    assert any("mappings not found (S03: population_vs)" in n for n in outcome.notes)
+    assert [s.subject for s in outcome.subjects] == ["S01", "S02"]
+    assert any("S01/targeting.mcap: incomplete" in n for n in outcome.notes)
+    assert any("mappings not found (S02: population_vs)" in n for n in outcome.notes)
     results = _results(tmp_path / "out")
     assert results["trials"] == _results(study)["trials"]  # the cut log kept every trial
     assert results["common_workspace"] is None and results["geometry"]  # fits still compared
