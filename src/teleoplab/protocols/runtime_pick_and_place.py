@@ -47,10 +47,11 @@ from teleoplab.runtime.backends.sim_cartesian import TableMapping
 from teleoplab.runtime.devices import HandSample, HandTracker
 from teleoplab.runtime.loop import RunResult, Runtime
 from teleoplab.runtime.registry import BackendContext, register_backend
-from teleoplab.runtime.safety import SafetyLimits
+from teleoplab.runtime.safety import SafetyLimits, SafetyState
 from teleoplab.runtime.session import SessionConfig, build_devices, run_session
 from teleoplab.sim.scene import target_surface_m
 
+_HAPTICS_SAFE = (SafetyState.STOPPING, SafetyState.STOPPED, SafetyState.ESTOP)
 DECISION_TICKS = 10  # the person perceives and decides every 10 ms (as in the study)
 PAUSE_S = 0.5  # between trials: the person holds still
 ALL_FEEDBACK = HapticModes(grip=True, contact=True, vibration=True)
@@ -164,9 +165,7 @@ class PickPlaceOnRuntime:
         chain = runtime.haptics
         out = chain.last_output if chain is not None else None
         if out is not None:
-            self.felt.add(
-                out.coil_index_samples_n.reshape(1, 3), out.coil_thumb_samples_n.reshape(1, 3)
-            )
+            self._feel(runtime, out)
             self.world.out = out
         if round(t_s / 1e-3) % DECISION_TICKS or self.person is None:
             return
@@ -180,6 +179,16 @@ class PickPlaceOnRuntime:
         timed_out = t_s - self.t_start >= self.trial.max_time_s
         if problem is not None or self.person.phase == "done" or timed_out:
             self._end_trial(runtime, t_s, problem)
+
+    def _feel(self, runtime: Runtime, out: Any) -> None:
+        """What the coils delivered this tick (3 samples at 3 kHz): the rendered samples, or
+        the device's safe state (platforms retracted) when the supervisor asked for it."""
+        if runtime.safety.state in _HAPTICS_SAFE:
+            sent = runtime.devices.haptic.last_command  # type: ignore[union-attr]
+            index, thumb = np.full((1, 3), sent.index_n), np.full((1, 3), sent.thumb_n)
+        else:
+            index, thumb = out.coil_index_samples_n, out.coil_thumb_samples_n
+        self.felt.add(index.reshape(1, 3), thumb.reshape(1, 3))
 
     def _end_trial(self, runtime: Runtime, t_s: float, problem: str | None) -> None:
         assert self.person is not None and self.tally is not None and self.trial is not None
