@@ -116,3 +116,18 @@ def test_a_sigkilled_loop_loses_nothing_it_wrote(tmp_path: Path):
     assert s.metadata["subject"] == "killed"
     assert len(tick) >= last + 1  # every sample up to the last one reported, and more
     assert np.array_equal(tick.values[:, 0], np.arange(len(tick)))
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="SCHED_FIFO needs root")
+def test_the_log_process_leaves_the_loops_priority_and_core(tmp_path: Path):
+    from teleoplab.runtime.realtime import realtime_process
+
+    cpus = sorted(os.sched_getaffinity(0))
+    loop_cpu = cpus[-1]
+    with realtime_process(50), ProcessLog(tmp_path / "rt.mcap", avoid_cpus={loop_cpu}) as log:
+        log.add_stream(SPECS[0])  # answered by the child: it is up, numpy's threads started
+        pid = log._proc.pid
+        for tid in (int(t) for t in os.listdir(f"/proc/{pid}/task")):
+            assert os.sched_getscheduler(tid) == os.SCHED_OTHER
+            if len(cpus) > 1:
+                assert loop_cpu not in os.sched_getaffinity(tid)

@@ -104,7 +104,8 @@ class ProcessLog:
         avoid = ",".join(str(c) for c in sorted(avoid_cpus or ())) or "-"
         self._proc = subprocess.Popen(
             [
-                *(sys.executable, "-m", __name__, str(theirs.fileno()), str(self.path)),
+                *(sys.executable, "-m", "teleoplab.runtime.log_child"),
+                *(str(theirs.fileno()), str(self.path)),
                 *(str(flush_interval_s), str(drain_interval_s), avoid),
             ],
             pass_fds=[theirs.fileno()],
@@ -289,10 +290,11 @@ class _Drain:
                 os.unlink(self.file)
 
 
-def _child_main(
-    conn: Connection, path: str, flush_interval_s: float, drain_interval_s: float, avoid: set[int]
+def serve_log(
+    conn: Connection, path: str, flush_interval_s: float, drain_interval_s: float
 ) -> None:
-    _ordinary_scheduling(avoid)
+    """The child's side (started by :mod:`.log_child`): write the log at ``path`` from the
+    messages on ``conn`` and the rings they name, until told to close or the loop is gone."""
     from teleoplab.io.sessionlog import SessionLogWriter
 
     log: SessionLogWriter | None = None
@@ -357,24 +359,4 @@ def _reply(conn: Connection, call: Any, arg: Any) -> None:
     conn.send(("ok", None))
 
 
-def _ordinary_scheduling(avoid: set[int]) -> None:
-    """The child does bulk work: never at the loop's real-time priority or on its core."""
-    try:
-        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
-        allowed = os.sched_getaffinity(0) - avoid
-        if allowed:
-            os.sched_setaffinity(0, allowed)
-    except (AttributeError, OSError):
-        pass
-
-
-def main(argv: list[str]) -> None:
-    fd, path, flush_s, drain_s, avoid = argv
-    cpus = set() if avoid == "-" else {int(c) for c in avoid.split(",")}
-    _child_main(Connection(int(fd)), path, float(flush_s), float(drain_s), cpus)
-
-
-if __name__ == "__main__":
-    main(sys.argv[1:])
-
-__all__ = ["ProcessLog"]
+__all__ = ["ProcessLog", "serve_log"]
