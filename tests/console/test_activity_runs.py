@@ -108,7 +108,8 @@ def test_the_robot_follows_the_pointer_under_the_chosen_mapping(tmp_path: Path):
                 lambda m: m["type"] == "state" and m["ack_seq"] == last_seq
             )
             goal = mapping.transform_point(*PAD.to_m(*b_px, CANVAS))
-            for _ in range(30):  # held still: the robot settles on the target
+            await keep_alive(client, 0.3)  # held still (a stretch of repeats to measure)...
+            for _ in range(30):  # ...until the robot has settled on the target
                 await keep_alive(client, 0.1)
                 settled = client.of_type("state")[-1]
                 if math.dist(settled["robot"]["joints_m"][2], goal) < 0.005:

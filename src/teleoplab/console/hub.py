@@ -47,6 +47,7 @@ from teleoplab.errors import TeleoplabError
 MAX_OUTBOX = 1000  # messages waiting for one client; more means it stopped reading
 MAX_CLIENTS = 32  # one driver and its viewers; more is refused before the upgrade (503)
 CLOSE_POLICY = 1008  # WebSocket close code "policy violation"
+CLOSE_WAIT_S = 2.0  # how long queued replies may take to go out before a policy close
 # Fig. 3.2 view of the robot: the shoulder at the origin, the arm's forward workspace.
 VIEW_M = (-0.65, 0.75, -0.10, 1.05)
 TARGET_RADIUS_M = 0.02  # drawn size of a target (not given in 3.3.2; assumed)
@@ -170,19 +171,32 @@ class ConsoleHub:
                     self._receive(client, frame.data)
                 elif frame.type is WSMsgType.BINARY:
                     self._reply(client, error_message("bad_message", "frames must be JSON text"))
-                if ws.closed:
+                if ws.closed or client.closing is not None:
                     break
+            if client.closing is not None and not ws.closed:
+                await self._close_after_flush(client, sender)
         finally:
             sender.cancel()
             self._left(client)
 
+    async def _close_after_flush(self, client: Client, sender: asyncio.Task[None]) -> None:
+        """Close with ``client.closing`` once the sender has sent what was queued. From this
+        task, which reads the socket: aiohttp's ``close`` then reads on until the peer's own
+        close frame; called from another task it drops the connection at once, and with the
+        peer's frames still unread the kernel resets it (the browser sees 1006, not 1008)."""
+        await asyncio.wait({sender}, timeout=CLOSE_WAIT_S)
+        code, reason = client.closing or (CLOSE_POLICY, b"")
+        await client.ws.close(code=code, message=reason)
+
     async def _send_loop(self, client: Client) -> None:
+        """Send queued messages, then the newest state; ends when the socket closes, or after
+        flushing once ``client.closing`` is set (``serve`` then closes)."""
         ws = client.ws
         try:
             while not ws.closed:
                 await client.wake.wait()
                 client.wake.clear()
-                if len(client.outbox) > MAX_OUTBOX:
+                if len(client.outbox) > MAX_OUTBOX:  # it stopped reading: no handshake to wait for
                     await ws.close(code=CLOSE_POLICY, message=b"not reading")
                     return
                 while client.outbox:
@@ -191,7 +205,7 @@ class ConsoleHub:
                     text, client.state = client.state, None
                     await ws.send_str(text)
                 if client.closing is not None:
-                    await ws.close(code=client.closing[0], message=client.closing[1])
+                    return
         except (ConnectionError, RuntimeError):
             pass  # the socket closed under us; serve() cleans up
 
