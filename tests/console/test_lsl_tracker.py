@@ -66,21 +66,20 @@ def test_an_lsl_hand_stream_drives_the_robot_and_a_lost_page_clutches(tmp_path: 
             return following, ended, viewer.of_type("state")[-1]
 
     try:
-        following, ended, last = asyncio.run(scenario())
+        for _ in range(3):  # again if the busy machine starved the publisher (a dropout stop)
+            following, ended, last = asyncio.run(scenario())
+            session = read_session(tmp_path / ended["log_url"].removeprefix("/files/"))
+            kinds = [k for _, k, _ in session.events]
+            if "dropout_stop" not in kinds and "estop" not in kinds:
+                break
     finally:
         stream.stop()
     assert following["hand_m"] == pytest.approx(HAND_M)
     assert math.dist(following["robot"]["command_m"], goal) < 1e-6
     assert following["ack_seq"] == -1  # no pointer was consumed
-    assert ended["reason"] == "client_lost"
-    session = read_session(tmp_path / ended["log_url"].removeprefix("/files/"))
+    assert ended["reason"] == "client_lost" and last["safety"]["state"] == "CLUTCHED"
     assert session.complete and session.metadata["configuration"]["tracker"] == "lsl"
-    kinds = [k for _, k, _ in session.events]
-    if "dropout_stop" in kinds:  # the busy machine starved this test's publisher first: the
-        assert last["safety"]["state"] == "STOPPED"  # robot already stood still, safely
-    else:  # the page's loss itself held the robot: the clutch
-        assert last["safety"]["state"] == "CLUTCHED"
-        assert kinds.index("clutch") < kinds.index("client_lost")
+    assert kinds.index("clutch") < kinds.index("client_lost")
 
 
 def test_a_missing_lsl_stream_fails_the_activity_with_a_clear_error(tmp_path: Path):
