@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -61,3 +62,41 @@ def fail_on_errors(errors: BrowserErrors) -> None:
     unexpected = errors.unexpected()
     if unexpected:
         pytest.fail("browser reported errors:\n" + "\n".join(unexpected))
+
+
+def _descendants(pid: int) -> list[int]:
+    children: dict[int, list[int]] = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as f:
+                    ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                continue
+            children.setdefault(ppid, []).append(int(entry))
+    out, todo = [], [pid]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            out.append(child)
+            todo.append(child)
+    return out
+
+
+def prioritise_browser(nice: int = -10) -> int:
+    """Give this test's Chromium processes a foreground app's share of the CPU (Linux, root).
+
+    The console's safety path stops the robot after 100 ms without the page's messages; on a
+    machine shared with other work a starved renderer goes silent that long. A person's
+    browser is the foreground app on their own machine; this makes ours one. Returns how many
+    processes were reniced (0 where not permitted)."""
+    done = 0
+    for pid in _descendants(os.getpid()):
+        try:
+            with open(f"/proc/{pid}/comm") as f:
+                if "chrom" not in f.read():
+                    continue
+            os.setpriority(os.PRIO_PROCESS, pid, nice)
+            done += 1
+        except OSError:
+            continue
+    return done

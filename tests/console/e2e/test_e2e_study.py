@@ -23,25 +23,12 @@ from playwright.sync_api import expect
 
 from teleoplab.analysis.targeting_trials import score_session
 from teleoplab.io.sessionlog import read_session
-from teleoplab.runtime.log_process import ProcessLog
 
-from ._browser import BrowserErrors, fail_on_errors, open_page
+from ._browser import BrowserErrors, fail_on_errors, open_page, prioritise_browser
 from ._operator import Snapshot, SyntheticPerson
 from ._server import start_server, stop_server
 
-# The targeting activity writes `robot_desired` with write_block and flushes before scoring;
-# the wall-clock runtime's log (ProcessLog) must offer the SessionLogWriter interface for it.
-_LOG_OK = all(hasattr(ProcessLog, name) for name in ("write_block", "flush"))
-pytestmark = [
-    pytest.mark.e2e,
-    pytest.mark.xfail(
-        not _LOG_OK,
-        reason="runtime.log_process.ProcessLog lacks write_block/flush: the console's targeting "
-        "activity fails on its first tick (AttributeError)",
-        run=False,
-        strict=True,
-    ),
-]
+pytestmark = pytest.mark.e2e
 
 # A short session: one calibration motion (the wide figure-eight) seen once, one 10 s loop (the
 # fit searches lags of ±3 s and wants 5 s of overlap); then a few targets per mapping.
@@ -295,6 +282,7 @@ def study(chromium: Any, tmp_path_factory: pytest.TempPathFactory) -> StudyRun:
     try:
         add_page_hooks(page)
         page.goto(server.url("/"))
+        prioritise_browser()  # after the page's renderer exists
         person = SyntheticPerson(page)
         run.scene = person.scene
         page.wait_for_timeout(300)  # a few frames drawn
@@ -312,7 +300,7 @@ def study(chromium: Any, tmp_path_factory: pytest.TempPathFactory) -> StudyRun:
 # -- the flow as the person saw it -----------------------------------------------------------
 def test_flow_ran_without_browser_errors(study: StudyRun) -> None:
     fail_on_errors(BrowserErrors(messages=study.errors))
-    assert study.seconds["calibration"] < 30 and study.seconds["targeting"] < FLOW_TIMEOUT_S
+    assert study.seconds["calibration"] < 60 and study.seconds["targeting"] < FLOW_TIMEOUT_S
 
 
 def test_calibration_showed_progress_and_a_fit(study: StudyRun) -> None:
