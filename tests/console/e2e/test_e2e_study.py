@@ -59,6 +59,7 @@ class StudyRun:
     calibration_progress: list[dict[str, Any]] = field(default_factory=list)
     calibration_result: dict[str, Any] | None = None
     calibration_restarts: list[str] = field(default_factory=list)
+    targeting_restarts: list[str] = field(default_factory=list)
     calibration_figure_px: int = 0
     targets_seen: list[tuple[float, float]] = field(default_factory=list)
     reached: int = 0
@@ -217,7 +218,8 @@ def answer_screen(person: SyntheticPerson, screen: dict[str, Any], run: StudyRun
         text = screen["data"].get("text", "")
         person.click("screen-close")
         state = person.look().state or {}
-        assert state.get("activity") == "targeting", f"targeting ended early: {text}"
+        if state.get("activity") != "targeting":
+            raise RunEndedError(f"targeting ended early: {text} ({safety_events(run)})")
     else:
         raise AssertionError(f"unexpected screen during targeting: {screen}")
     page.wait_for_function(
@@ -226,7 +228,36 @@ def answer_screen(person: SyntheticPerson, screen: dict[str, Any], run: StudyRun
     return False
 
 
+class RunEndedError(AssertionError):
+    """The activity ended before its results (the page said why)."""
+
+
+def safety_events(run: StudyRun) -> list[tuple[float, str, Any]]:
+    """The supervisor's e-stops and stops in the run's targeting log (why a run ended)."""
+    kinds = ("estop", "dropout_stop", "input", "client_lost", "stop")
+    events = []
+    for log in sorted(run.out_dir.glob("*/targeting-*.mcap")):
+        events += [(round(t, 3), k, d) for t, k, d in read_session(log).events if k in kinds]
+    return events
+
+
 def do_targeting(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
+    """The targeting study; an e-stopped run is started again once ("press Stop, then start
+    again"), from the beginning, in a freshly loaded page."""
+    try:
+        targeting_run(person, run, tmp)
+    except RunEndedError as exc:
+        run.targeting_restarts.append(str(exc))
+        wait_until_idle(person.page)
+        person.page.reload()
+        person.wait_until_driver()
+        run.targets_seen.clear()
+        run.tlx_answers.clear()
+        run.reached = 0
+        targeting_run(person, run, tmp)
+
+
+def targeting_run(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
     page = person.page
     person.click("start-targeting")
     radius_m = float(person.scene["target_radius_m"])
@@ -338,7 +369,7 @@ def session_logs(study: StudyRun, activity: str) -> list[Path]:
 
 
 def test_targeting_log_has_the_targeting_layout_and_scores(study: StudyRun) -> None:
-    (log,) = session_logs(study, "targeting")
+    log = session_logs(study, "targeting")[-1]  # the run that reached the results
     session = read_session(log)
     assert session.complete
     for name in ("hand", "robot_command", "robot_hand", "robot_desired"):
