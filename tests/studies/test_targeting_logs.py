@@ -117,10 +117,11 @@ def test_console_layout_logs_give_the_same_statistics_and_geometry(
     study: Path, tmp_path: Path, no_figures: None
 ) -> None:
     """Mappings from ``mapping_switch`` events (S02) or a kept calibration (S01, whose
-    log also lacks its arm length); no washout recordings, as the console makes none."""
+    log also lacks its arm length); no washout recordings, as the console makes none; every
+    log under the console's default subject id, so the session folders name the people."""
     root = tmp_path / "console"
     for i, folder in enumerate(_subject_dirs(study)):
-        session = root / f"console-{folder.name}"
+        session = root / folder.name
         log = folder / "targeting.mcap"
         session.mkdir(parents=True)
         if i == 0:
@@ -131,10 +132,14 @@ def test_console_layout_logs_give_the_same_statistics_and_geometry(
                    "kept_individual_vs.json", "cartesian": "kept_cartesian.json"}  # fmt: skip
             (session / "calibration.json").write_text(json.dumps(doc))
         names = ("population_vs",) if i == 0 else ("cartesian", "population_vs", "individual_vs")
-        _rewrite(log, session / "targeting-1.mcap", drop=("subject_index", "human_arm_length_m")
-                 if i == 0 else ("subject_index",), meta={"protocol": "console.targeting"},
+        drop = ("subject_index", "human_arm_length_m") if i == 0 else ("subject_index",)
+        meta = {"protocol": "console.targeting", "subject": "console"}
+        _rewrite(log, session / "targeting-1.mcap", drop=drop, meta=meta,
                  add=_switches(log, folder, names))  # fmt: skip
-    outcome = analyse_targeting_logs([root], tmp_path / "out", progress=False)
+    with pytest.raises(InputError, match=r"subject 'console' ran .*--subject-from folder"):
+        analyse_targeting_logs([root], tmp_path / "out", progress=False)
+    outcome = analyse_targeting_logs([root], tmp_path / "out", subject_from="folder",
+                                     progress=False)  # fmt: skip
     got, want = _results(tmp_path / "out"), _results(study)
     assert {k: got[k] for k in SAME_IN_CONSOLE} == {k: want[k] for k in SAME_IN_CONSOLE}
     assert got["washout"] is None and want["washout"] is not None

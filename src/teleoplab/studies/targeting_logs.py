@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -35,6 +35,7 @@ from tqdm import tqdm
 from teleoplab.errors import InputError
 
 TARGETING_STREAMS = ("hand", "robot_command", "robot_hand")
+SUBJECT_SOURCES = ("metadata", "folder")
 WASHOUT_PROTOCOL = "washout-ch3"  # teleoplab.protocols.targeting_study.WASHOUT_PROTOCOL
 
 
@@ -112,6 +113,7 @@ def analyse_targeting_logs(
     out_dir: str | Path,
     *,
     refuse_incomplete: bool = False,
+    subject_from: str = "metadata",
     progress: bool = True,
 ) -> LogStudyOutcome:
     """Find, read and group the logs in ``inputs``, then write the study's report to ``out_dir``.
@@ -120,14 +122,18 @@ def analyse_targeting_logs(
     is analysed with what it holds and noted, or refused with ``refuse_incomplete``. Refused
     with :class:`~teleoplab.errors.InputError`: no targeting log at all, unreadable logs, a
     subject who ran one mapping in two logs, subjects who ran different sets of mappings, and
-    subjects who drove different population fits.
+    subjects who drove different population fits. ``subject_from="folder"``: each log's folder
+    names its subject instead of metadata ``subject`` (console sessions run under one id).
     """
     from teleoplab.studies.targeting import report_targeting
     from teleoplab.studies.targeting_logs_page import write_page
 
+    if subject_from not in SUBJECT_SOURCES:
+        raise InputError(f"subject_from must be one of {SUBJECT_SOURCES}, got {subject_from!r}")
     paths = find_logs(inputs)
     notes: list[str] = []
-    subjects, washouts, skipped = _read_all(paths, notes, refuse_incomplete, progress)
+    by_folder = subject_from == "folder"
+    subjects, washouts, skipped = _read_all(paths, notes, refuse_incomplete, by_folder, progress)
     if not subjects:
         why = "; ".join(f"{p.name}: {r}" for p, r in skipped[:5])
         raise InputError(f"none of the {len(paths)} logs is a targeting session log ({why})")
@@ -144,7 +150,7 @@ def analyse_targeting_logs(
 
 
 def _read_all(
-    paths: list[Path], notes: list[str], refuse_incomplete: bool, progress: bool
+    paths: list[Path], notes: list[str], refuse_incomplete: bool, by_folder: bool, progress: bool
 ) -> tuple[dict[str, SubjectLogs], list[tuple[Path, Any]], list[tuple[Path, str]]]:
     """Every log once: targeting logs scored into their subject, washouts aligned."""
     from teleoplab.io.sessionlog import read_session
@@ -166,35 +172,39 @@ def _read_all(
                 )
             notes.append(f"{path}: incomplete (writer never closed it); analysed as far as it goes")
         if kind == "washout":
-            washouts.append((path, _washout(path)))
+            washouts.append((path, _washout(path, by_folder)))
         else:
-            _take_targeting(subjects, session, path)
+            _take_targeting(subjects, session, path, by_folder)
     return subjects, washouts, skipped
 
 
-def _washout(path: Path) -> Any:
+def _washout(path: Path, by_folder: bool) -> Any:
     from teleoplab.analysis.washout import washout_recording
     from teleoplab.calibration.recording import read_recording
 
     recording = read_recording(path)
-    return recording, washout_recording(recording)
+    aligned = washout_recording(recording)
+    return recording, replace(aligned, subject=path.parent.name) if by_folder else aligned
 
 
-def _take_targeting(subjects: dict[str, SubjectLogs], session: Any, path: Path) -> None:
+def _take_targeting(
+    subjects: dict[str, SubjectLogs], session: Any, path: Path, by_folder: bool
+) -> None:
     """Score one targeting log into its subject's entry (refusing a mapping run twice)."""
     from teleoplab.analysis.targeting_trials import score_session
     from teleoplab.console.results import survey_tables
 
     meta = session.metadata
-    subject = str(meta["subject"])
+    subject = path.parent.name if by_folder else str(meta["subject"])
     entry = subjects.setdefault(subject, SubjectLogs(subject))
-    trials = score_session(session)
+    trials = score_session(session).assign(subject=subject)
     again = sorted(set(trials["mapping"]) & set(entry.run))
     if again:
         raise InputError(
             f"subject {subject!r} ran {', '.join(again)} in two logs ({entry.logs[0]} and "
             f"{path}): pass only the one to analyse, or give different people different "
-            "subject ids (the console's subject option)"
+            "subject ids (the console's subject option), or name subjects by folder "
+            "(--subject-from folder)"
         )
     entry.logs.append(path)
     entry.trials.append(trials)
@@ -202,7 +212,7 @@ def _take_targeting(subjects: dict[str, SubjectLogs], session: Any, path: Path) 
         entry.incomplete.append(path)
     tlx, preferred = survey_tables(session)
     if tlx is not None:
-        entry.tlx.append(tlx)
+        entry.tlx.append(tlx.assign(subject=subject))
     entry.preference = preferred if preferred is not None else entry.preference
     if isinstance(meta.get("subject_index"), int) and entry.index is None:
         entry.index = int(meta["subject_index"])

@@ -24,6 +24,13 @@ def targeting_logs(
             help="Stop at a log its writer never closed (default: analyse what it holds, note it)."
         ),
     ] = False,
+    subject_from: Annotated[
+        str,
+        typer.Option(
+            help="Who a log belongs to: metadata (its `subject`) or folder (the log's folder "
+            "name, e.g. console sessions all run under the default id `console`)."
+        ),
+    ] = "metadata",
 ) -> None:
     """Analyse recorded targeting sessions (3.3.2) exactly as `teleoplab study targeting` does.
 
@@ -37,7 +44,9 @@ def targeting_logs(
     """
     from teleoplab.studies.targeting_logs import analyse_targeting_logs
 
-    outcome = analyse_targeting_logs(logs, out, refuse_incomplete=refuse_incomplete)
+    outcome = analyse_targeting_logs(
+        logs, out, refuse_incomplete=refuse_incomplete, subject_from=subject_from
+    )
     n_logs = sum(len(s.logs) for s in outcome.subjects)
     typer.echo(
         f"{len(outcome.subjects)} subjects from {n_logs} targeting logs "
