@@ -34,7 +34,9 @@ def _missing_browser_reason() -> str | None:
     return None
 
 
-@pytest.fixture(scope="session")
+# Module scope: a live sync Playwright keeps an asyncio loop running in this thread, which
+# breaks every later asyncio test (and a second sync_playwright) in the same session.
+@pytest.fixture(scope="module")
 def chromium() -> Iterator[Any]:
     """A headless Debian Chromium under Playwright, shared by the session's tests."""
     reason = _missing_browser_reason()

@@ -67,7 +67,9 @@ def static_url() -> Iterator[str]:
         server.server_close()
 
 
-@pytest.fixture(scope="session")
+# Module scope: a live sync Playwright keeps an asyncio loop running in this thread, which
+# breaks every later asyncio test (and a second sync_playwright) in the same session.
+@pytest.fixture(scope="module")
 def browser() -> Iterator[Any]:
     pytest.importorskip("playwright")
     if not os.access(CHROMIUM, os.X_OK):
