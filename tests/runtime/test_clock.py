@@ -4,13 +4,16 @@
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import pytest
 
 from teleoplab.errors import ConfigError
 from teleoplab.runtime.clock import WallClock
-from teleoplab.runtime.realtime import realtime_process
+from teleoplab.runtime.realtime import _held_cpus, free_cpu, realtime_process
 
 
 def _busy(seconds: float) -> None:
@@ -43,3 +46,23 @@ def test_bad_clock_settings_are_refused():
         WallClock(spin_s=-1.0)
     with pytest.raises(ConfigError, match="min_idle_s"):
         WallClock(min_idle_s=0.5)
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs two cores")
+def test_a_second_session_takes_a_core_no_other_loop_holds():
+    cpus = sorted(os.sched_getaffinity(0))
+    holder = "import sys, time\nfrom teleoplab.runtime.realtime import pinned\n"
+    holder += "with pinned(int(sys.argv[1])):\n    print('pinned', flush=True)\n    time.sleep(30)"
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[2] / "src")}
+    proc = subprocess.Popen(
+        [sys.executable, "-c", holder, str(cpus[-1])], stdout=subprocess.PIPE, text=True, env=env
+    )
+    try:
+        assert proc.stdout is not None and proc.stdout.readline().strip() == "pinned"
+        held = _held_cpus()  # (other agents' sessions may hold cores too on a shared machine)
+        assert cpus[-1] in held  # the other session's loop is seen on its core ...
+        free = [c for c in cpus if c not in held]
+        assert free_cpu() == (free[-1] if free else cpus[-1])  # ... and that core avoided
+    finally:
+        proc.kill()
+        proc.wait()

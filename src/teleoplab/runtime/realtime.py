@@ -25,6 +25,9 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 
 _MCL_CURRENT, _MCL_FUTURE = 1, 2  # <sys/mman.h>
+#: The kernel name of a pinned loop thread (``ps -L``, ``top -H``): how sessions find the
+#: cores other sessions' loops hold.
+LOOP_THREAD_NAME = "teleoplab-loop"
 
 
 @contextmanager
@@ -57,11 +60,54 @@ def pinned(cpu: int | None) -> Iterator[None]:
     """The calling thread on ``cpu`` and the process's other threads (those alive now) on the
     other CPUs, for the context; nothing if ``cpu`` is None."""
     affinity = pin_loop_thread(cpu) if cpu is not None else None
+    name = _rename_thread(LOOP_THREAD_NAME) if affinity is not None else None
     try:
         yield
     finally:
+        if name is not None:
+            _rename_thread(name)
         if affinity is not None:
             _restore_affinity(affinity)
+
+
+def _rename_thread(name: str) -> str | None:
+    """Set the calling thread's kernel name (``comm``, 15 bytes); return the old one."""
+    path = f"/proc/self/task/{_thread_id()}/comm"
+    try:
+        with open(path) as f:
+            old = f.read().strip()
+        with open(path, "w") as f:
+            f.write(name[:15])
+    except OSError:
+        return None
+    return old
+
+
+def free_cpu() -> int | None:
+    """The last allowed CPU that no other teleoplab loop holds (a thread named
+    :data:`LOOP_THREAD_NAME`, which :func:`pinned` gives the loop), or the last one if all
+    are held; None on a single-CPU machine. Two loops of one priority on one core wait for
+    each other."""
+    cpus = sorted(os.sched_getaffinity(0))
+    if len(cpus) < 2:
+        return None
+    held = _held_cpus()
+    free = [c for c in cpus if c not in held]
+    return free[-1] if free else cpus[-1]
+
+
+def _held_cpus() -> set[int]:
+    held: set[int] = set()
+    me = os.getpid()
+    for pid in (p for p in os.listdir("/proc") if p.isdigit() and int(p) != me):
+        try:
+            for tid in os.listdir(f"/proc/{pid}/task"):
+                with open(f"/proc/{pid}/task/{tid}/comm") as f:
+                    if f.read().strip() == LOOP_THREAD_NAME:
+                        held |= os.sched_getaffinity(int(tid))
+        except OSError:  # the process or thread ended meanwhile
+            continue
+    return held
 
 
 def pin_loop_thread(cpu: int) -> dict[int, set[int]] | None:
@@ -136,4 +182,4 @@ def _raise_priority(priority: int) -> tuple[int, os.sched_param] | None:
     return previous
 
 
-__all__ = ["pin_loop_thread", "pinned", "realtime_process"]
+__all__ = ["LOOP_THREAD_NAME", "free_cpu", "pin_loop_thread", "pinned", "realtime_process"]

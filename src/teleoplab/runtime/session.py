@@ -49,7 +49,7 @@ class SessionConfig:
     tracker_rate_hz: float = 120.0
     publish_lsl: bool = False  # LSL outlets for the robot state and haptic commands
     rt_priority: int | None = None  # SCHED_FIFO priority of the loop in wall-clock runs
-    rt_cpu: int | None = None  # its core; None: the last one when rt_priority is set, -1: any
+    rt_cpu: int | None = None  # its core; None: the last free one with rt_priority; -1: any
     spin_s: float = 6e-4  # wall clock: spin this long before each deadline instead of sleeping
     flush_interval_s: float = 0.1  # the most wall-clock time a crash can lose from the log
     log_process: bool | None = None  # write the log in a child process; None: in wall-clock runs
@@ -202,14 +202,15 @@ def _open_log(
 
 
 def _loop_cpu(config: SessionConfig) -> int | None:
-    """The loop's own core: the last allowed CPU when real-time priority is asked for on a
-    machine with two or more (the others keep liblsl, the log writer and the rest)."""
+    """The loop's own core: with real-time priority on a machine of two or more CPUs, the last
+    one no other real-time loop holds (the others keep liblsl, the log process and the rest)."""
     if config.rt_cpu is not None:
         return None if config.rt_cpu < 0 else config.rt_cpu
-    import os
+    if not config.rt_priority:
+        return None
+    from teleoplab.runtime.realtime import free_cpu
 
-    cpus = sorted(os.sched_getaffinity(0))
-    return cpus[-1] if config.rt_priority and len(cpus) > 1 else None
+    return free_cpu()
 
 
 def _clock(config: SessionConfig) -> Any:
