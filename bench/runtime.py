@@ -112,7 +112,11 @@ _LOOP_CPU = -1
 
 
 def _loop_cpu(cpu: int | None) -> int:
-    return sorted(os.sched_getaffinity(0))[-1] if cpu is None else cpu
+    """The given core, or the one a session would take (the last no other loop holds)."""
+    from teleoplab.runtime.realtime import free_cpu
+
+    chosen = free_cpu() if cpu is None else cpu
+    return sorted(os.sched_getaffinity(0))[-1] if chosen is None else chosen
 
 
 def _off_the_loops_core() -> None:
@@ -149,7 +153,7 @@ def main() -> None:
     extra.add_argument("--duration", type=float, default=60.0, help="seconds of wall clock")
     extra.add_argument("--spin-us", type=float, default=300.0, help="spin before each deadline, µs")
     extra.add_argument(
-        "--cpu", type=int, default=None, help="the loop's core (default: the last one)"
+        "--cpu", type=int, default=None, help="the loop's core (default: as a session picks)"
     )
     extra.add_argument(
         "--floor", type=float, default=0.0, help="seconds of the machine-floor probe after it"
