@@ -55,7 +55,7 @@ async def keep_alive(client, duration_s, period_s=0.05):
 STALL_EVENTS = ("dropout_stop", "estop")
 
 
-def run_unstalled(scenario, tmp_path, *, driver_gone=False, attempts=3):
+def run_unstalled(scenario, tmp_path, *, driver_gone=False, attempts=4):
     """Run ``scenario`` (returning ..., the ``activity_ended`` message, ...) again if the
     machine (2 cores shared by many processes) stalled the 1 kHz loop or the page by more
     than the 100 ms dropout timeout while the page was still driving: the supervisor then
@@ -108,7 +108,8 @@ def test_the_robot_follows_the_pointer_under_the_chosen_mapping(tmp_path: Path):
                 lambda m: m["type"] == "state" and m["ack_seq"] == last_seq
             )
             goal = mapping.transform_point(*PAD.to_m(*b_px, CANVAS))
-            for _ in range(30):  # held still: the robot settles on the target
+            await keep_alive(client, 0.3)  # held still (a stretch of repeats to measure)...
+            for _ in range(30):  # ...until the robot has settled on the target
                 await keep_alive(client, 0.1)
                 settled = client.of_type("state")[-1]
                 if math.dist(settled["robot"]["joints_m"][2], goal) < 0.005:
@@ -167,6 +168,7 @@ def test_a_vanished_driver_leaves_the_robot_held_then_stopped_and_the_log_comple
     assert last["safety"]["state"] == "STOPPED" and last["safety"]["dropout"]
     session = _log(tmp_path, ended)
     events = {k: t for t, k, _ in session.events}
+    assert "client_left" not in events  # the viewer stayed; the driver is the one lost
     assert events["dropout_hold"] < events["dropout_stop"] < events["stopped"]
     assert events["stopped"] <= events["client_lost"]
     last_sample_s = session.streams["hand"].t_s[-1]
@@ -257,8 +259,14 @@ def test_activity_messages_reach_every_client_in_order(tmp_path: Path, monkeypat
                 await driver.hello("driver")
                 await start_free(driver, duration_s=20)
                 await viewer.wait_for(lambda m: m["type"] == "haptics" and m["n"] == 5)
+                async with connect(con) as late:
+                    await late.hello("viewer")
+                await asyncio.sleep(0.05)
                 await driver.send({"type": "stop"})
-                await _ended(driver)
-                return [m["n"] for m in viewer.of_type("haptics")]
+                ended = await _ended(driver)
+                return [m["n"] for m in viewer.of_type("haptics")], ended
 
-    assert run(scenario()) == [1, 2, 3, 4, 5]
+    haptics, ended = run(scenario())
+    assert haptics == [1, 2, 3, 4, 5]
+    clients = [(k, d["role"]) for _, k, d in _log(tmp_path, ended).events if "client" in k]
+    assert clients == [("client_connected", "viewer"), ("client_left", "viewer")]

@@ -45,7 +45,9 @@ from teleoplab.console.runner import ActivityRunner
 from teleoplab.errors import TeleoplabError
 
 MAX_OUTBOX = 1000  # messages waiting for one client; more means it stopped reading
+MAX_CLIENTS = 32  # one driver and its viewers; more is refused before the upgrade (503)
 CLOSE_POLICY = 1008  # WebSocket close code "policy violation"
+CLOSE_WAIT_S = 2.0  # how long queued replies may take to go out before a policy close
 # Fig. 3.2 view of the robot: the shoulder at the origin, the arm's forward workspace.
 VIEW_M = (-0.65, 0.75, -0.10, 1.05)
 TARGET_RADIUS_M = 0.02  # drawn size of a target (not given in 3.3.2; assumed)
@@ -63,6 +65,9 @@ class Client:
     closing: tuple[int, bytes] | None = None  # close after what is queued has been sent
 
     def queue(self, text: str) -> None:
+        if self.state is not None:  # keep the order: a state posted before this goes first
+            self.outbox.append(self.state)
+            self.state = None
         self.outbox.append(text)
         self.wake.set()
 
@@ -100,9 +105,13 @@ class ConsoleHub:
         self.driver: Client | None = None
         self.last_screen: str | None = None
         self.last_state: dict[str, Any] = idle_state()
+        # Import every activity now (seconds: analysis, matplotlib), not in the server's thread
+        # when the first page says hello.
+        self.activities = available_activities()
         self._ids = itertools.count(1)
         self._runs: dict[str, int] = {}
         self._loop: asyncio.AbstractEventLoop | None = None
+        self._scene: dict[str, Any] | None = None
 
     # -- from the runtime thread ----------------------------------------------------------------
     def post(self, msg: dict[str, Any]) -> None:
@@ -159,22 +168,35 @@ class ConsoleHub:
         try:
             async for frame in ws:
                 if frame.type is WSMsgType.TEXT:
-                    await self._receive(client, frame.data)
+                    self._receive(client, frame.data)
                 elif frame.type is WSMsgType.BINARY:
                     self._reply(client, error_message("bad_message", "frames must be JSON text"))
-                if ws.closed:
+                if ws.closed or client.closing is not None:
                     break
+            if client.closing is not None and not ws.closed:
+                await self._close_after_flush(client, sender)
         finally:
             sender.cancel()
             self._left(client)
 
+    async def _close_after_flush(self, client: Client, sender: asyncio.Task[None]) -> None:
+        """Close with ``client.closing`` once the sender has sent what was queued. From this
+        task, which reads the socket: aiohttp's ``close`` then reads on until the peer's own
+        close frame; called from another task it drops the connection at once, and with the
+        peer's frames still unread the kernel resets it (the browser sees 1006, not 1008)."""
+        await asyncio.wait({sender}, timeout=CLOSE_WAIT_S)
+        code, reason = client.closing or (CLOSE_POLICY, b"")
+        await client.ws.close(code=code, message=reason)
+
     async def _send_loop(self, client: Client) -> None:
+        """Send queued messages, then the newest state; ends when the socket closes, or after
+        flushing once ``client.closing`` is set (``serve`` then closes)."""
         ws = client.ws
         try:
             while not ws.closed:
                 await client.wake.wait()
                 client.wake.clear()
-                if len(client.outbox) > MAX_OUTBOX:
+                if len(client.outbox) > MAX_OUTBOX:  # it stopped reading: no handshake to wait for
                     await ws.close(code=CLOSE_POLICY, message=b"not reading")
                     return
                 while client.outbox:
@@ -183,11 +205,11 @@ class ConsoleHub:
                     text, client.state = client.state, None
                     await ws.send_str(text)
                 if client.closing is not None:
-                    await ws.close(code=client.closing[0], message=client.closing[1])
+                    return
         except (ConnectionError, RuntimeError):
             pass  # the socket closed under us; serve() cleans up
 
-    async def _receive(self, client: Client, text: str) -> None:
+    def _receive(self, client: Client, text: str) -> None:
         if client.closing is not None:
             return
         verdict = client.limiter.admit(time.monotonic())
@@ -208,6 +230,9 @@ class ConsoleHub:
             self._reply(client, exc.reply())
         except TeleoplabError as exc:
             self._reply(client, error_message("bad_message", str(exc)))
+        except Exception as exc:  # a bug must not drop the driver (that would stop the robot)
+            traceback.print_exc(file=sys.stderr)
+            self._reply(client, error_message("internal_error", f"{type(exc).__name__}: {exc}"))
 
     def _reply(self, client: Client, msg: dict[str, Any]) -> None:
         client.queue(json.dumps(msg, separators=(",", ":"), allow_nan=False))
@@ -215,6 +240,8 @@ class ConsoleHub:
     def _left(self, client: Client) -> None:
         self.clients.discard(client)
         if client is not self.driver:
+            if client.role is not None and self.runner.running:
+                self.runner.event("client_left", {"client": client.client_id, "role": client.role})
             return
         self.driver = None
         if self.runner.running:
@@ -317,6 +344,11 @@ class ConsoleHub:
         )
 
     def scene(self) -> dict[str, Any]:
+        if self._scene is None:
+            self._scene = self._make_scene()
+        return self._scene
+
+    def _make_scene(self) -> dict[str, Any]:
         from teleoplab.arm import PR2_RIGHT_ARM
         from teleoplab.arm.workspace import workspace_boundary
 
@@ -338,7 +370,7 @@ class ConsoleHub:
             "type": "welcome",
             "role": role,
             "scene": self.scene(),
-            "activities": available_activities(),
+            "activities": self.activities,
             "mappings": sorted(self.mappings),
             "server_version": __version__,
             "session": self.session_id,

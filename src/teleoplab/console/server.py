@@ -26,7 +26,7 @@ from urllib.parse import urlsplit
 
 from aiohttp import web
 
-from teleoplab.console.hub import ConsoleHub
+from teleoplab.console.hub import MAX_CLIENTS, ConsoleHub
 from teleoplab.console.messages import MAX_MESSAGE_BYTES
 
 STATIC_DIR = Path(__file__).parent / "static"
@@ -34,10 +34,17 @@ TOKEN_COOKIE = "teleoplab_token"
 LOOPBACK_NAMES = ("127.0.0.1", "localhost", "[::1]")
 # aiohttp closes (1009) above this; frames between 64 KiB and this get error/too_large.
 WS_HARD_LIMIT_BYTES = 4 * MAX_MESSAGE_BYTES
+WS_HEARTBEAT_S = 5.0  # WebSocket ping period; no pong within half of it closes the socket
 HUB_KEY = web.AppKey("hub", ConsoleHub)
 SECURITY_KEY = web.AppKey("security", object)
 
 Handler = Callable[[web.Request], Awaitable[web.StreamResponse]]
+# The page and the results pages load nothing from elsewhere and run no inline script.
+CONTENT_SECURITY_POLICY = (
+    "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
+    "img-src 'self' data: blob:; media-src 'self' blob:; connect-src 'self'; "
+    "object-src 'none'; base-uri 'none'; frame-ancestors 'none'; form-action 'none'"
+)
 
 PLACEHOLDER_PAGE = """<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>teleoplab console</title></head>
@@ -116,6 +123,8 @@ async def _guard(request: web.Request, handler: Handler) -> web.StreamResponse:
         response.headers.setdefault("X-Content-Type-Options", "nosniff")
         response.headers.setdefault("Cache-Control", "no-store")
         response.headers.setdefault("X-Frame-Options", "DENY")
+        response.headers.setdefault("Content-Security-Policy", CONTENT_SECURITY_POLICY)
+        response.headers.setdefault("Referrer-Policy", "no-referrer")  # the token is in URLs
     return response
 
 
@@ -152,7 +161,11 @@ async def _websocket(request: web.Request) -> web.StreamResponse:
     origin = request.headers.get("Origin")
     if origin is not None and _origin_of(origin) not in sec.allowed_origins(request):
         raise web.HTTPForbidden(text=f"WebSocket from origin {origin!r} refused")
-    ws = web.WebSocketResponse(max_msg_size=WS_HARD_LIMIT_BYTES, heartbeat=None)
+    if len(request.app[HUB_KEY].clients) >= MAX_CLIENTS:
+        raise web.HTTPServiceUnavailable(text=f"at most {MAX_CLIENTS} pages at once")
+    # A peer that vanished without closing (cable, sleep) is dropped after a missed ping, so a
+    # dead driver cannot hold the driver's seat (its silence has already stopped the robot).
+    ws = web.WebSocketResponse(max_msg_size=WS_HARD_LIMIT_BYTES, heartbeat=WS_HEARTBEAT_S)
     await ws.prepare(request)
     await request.app[HUB_KEY].serve(ws)
     return ws

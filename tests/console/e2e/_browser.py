@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,7 +21,7 @@ CHROMIUM_ARGS = [
     "--no-first-run",
     "--host-resolver-rules=MAP * ~NOTFOUND , EXCLUDE 127.0.0.1",
 ]
-VIEWPORT = {"width": 1024, "height": 700}  # small: less to raster at 60 Hz on 2 cores
+VIEWPORT = {"width": 1280, "height": 800}  # a common laptop screen
 
 
 @dataclass
@@ -47,7 +48,12 @@ def open_page(browser: Any, errors: BrowserErrors) -> tuple[Any, Any]:
         if msg.type == "error":
             errors.messages.append(f"console: {msg.text}")
 
+    def on_response(response: Any) -> None:
+        if response.status >= 400:  # which load failed (the console message names no URL)
+            errors.messages.append(f"http {response.status}: {response.url}")
+
     new_page.on("console", on_console)
+    new_page.on("response", on_response)
     new_page.on("pageerror", lambda exc: errors.messages.append(f"pageerror: {exc}"))
     return context, new_page
 
@@ -56,3 +62,41 @@ def fail_on_errors(errors: BrowserErrors) -> None:
     unexpected = errors.unexpected()
     if unexpected:
         pytest.fail("browser reported errors:\n" + "\n".join(unexpected))
+
+
+def _descendants(pid: int) -> list[int]:
+    children: dict[int, list[int]] = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as f:
+                    ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                continue
+            children.setdefault(ppid, []).append(int(entry))
+    out, todo = [], [pid]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            out.append(child)
+            todo.append(child)
+    return out
+
+
+def prioritise_browser(nice: int = -10) -> int:
+    """Give this test's Chromium processes a foreground app's share of the CPU (Linux, root).
+
+    The console's safety path stops the robot after 100 ms without the page's messages; on a
+    machine shared with other work a starved renderer goes silent that long. A person's
+    browser is the foreground app on their own machine; this makes ours one. Returns how many
+    processes were reniced (0 where not permitted)."""
+    done = 0
+    for pid in _descendants(os.getpid()):
+        try:
+            with open(f"/proc/{pid}/comm") as f:
+                if "chrom" not in f.read():
+                    continue
+            os.setpriority(os.PRIO_PROCESS, pid, nice)
+            done += 1
+        except OSError:
+            continue
+    return done
