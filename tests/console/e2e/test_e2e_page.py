@@ -47,9 +47,10 @@ def test_page_connects_as_driver_and_draws_at_frame_rate(console_page, tmp_path)
     assert "free" in welcome["activities"]
     assert welcome["scene"]["frame"] == "shoulder"
     frames0 = page.evaluate("() => window.teleoplab.frames")
-    page.wait_for_timeout(500)
+    page.wait_for_timeout(1000)
     frames1 = page.evaluate("() => window.teleoplab.frames")
-    assert frames1 - frames0 >= 10, "the view is not redrawn at the display's rate"
+    # requestAnimationFrame: 60 Hz headless; a third of it even on a starved shared machine
+    assert frames1 - frames0 >= 20, f"the view is not redrawn live ({frames1 - frames0} frames/s)"
     page.wait_for_function("() => window.teleoplab.rtt_ms.length >= 3")  # pings answered
     assert max(page.evaluate("() => window.teleoplab.rtt_ms")) < 500
     px = canvas_rgb(page, "view-canvas", tmp_path / "view.png")
