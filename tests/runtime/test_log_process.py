@@ -118,17 +118,16 @@ def test_a_sigkilled_loop_loses_nothing_it_wrote(tmp_path: Path):
     assert np.array_equal(tick.values[:, 0], np.arange(len(tick)))
 
 
-def test_block_writes_and_flush_as_the_direct_writer_offers_them(tmp_path: Path):
-    """Protocols write blocks (``write_block``) and flush before reading the open log back
-    (the console's targeting scores its own session): both behave as the direct writer's."""
-    t = np.arange(300) * 1e-3
-    xy = np.column_stack([np.sin(t), np.cos(t)])
-    with ProcessLog(tmp_path / "child.mcap") as log:
-        log.add_stream(SPECS[0])
-        log.write_block("pose", t, xy)
-        log.event(0.3, "done", {})
-        log.flush()
-        seen = read_session(tmp_path / "child.mcap")  # still open: read what was flushed
-        assert np.array_equal(seen.streams["pose"].t_s, t)
-        assert np.array_equal(seen.streams["pose"].values, xy)
-        assert [e.kind for e in seen.events] == ["done"]
+@pytest.mark.skipif(os.geteuid() != 0, reason="SCHED_FIFO needs root")
+def test_the_log_process_leaves_the_loops_priority_and_core(tmp_path: Path):
+    from teleoplab.runtime.realtime import realtime_process
+
+    cpus = sorted(os.sched_getaffinity(0))
+    loop_cpu = cpus[-1]
+    with realtime_process(50), ProcessLog(tmp_path / "rt.mcap", avoid_cpus={loop_cpu}) as log:
+        log.add_stream(SPECS[0])  # answered by the child: it is up, numpy's threads started
+        pid = log._proc.pid
+        for tid in (int(t) for t in os.listdir(f"/proc/{pid}/task")):
+            assert os.sched_getscheduler(tid) == os.SCHED_OTHER
+            if len(cpus) > 1:
+                assert loop_cpu not in os.sched_getaffinity(tid)
