@@ -46,7 +46,8 @@ def open_page(browser: Any, errors: BrowserErrors) -> tuple[Any, Any]:
 
     def on_console(msg: Any) -> None:
         if msg.type == "error":
-            errors.messages.append(f"console: {msg.text}")
+            where = (msg.location or {}).get("url", "")
+            errors.messages.append(f"console: {msg.text} ({where})")
 
     def on_response(response: Any) -> None:
         if response.status >= 400:  # which load failed (the console message names no URL)
