@@ -29,7 +29,11 @@ class BrowserErrors:
     """Console errors and uncaught exceptions of one page; `expect` allows known ones."""
 
     messages: list[str] = field(default_factory=list)
-    allowed: list[re.Pattern[str]] = field(default_factory=list)
+    # The console serves no /favicon.ico, which Chromium asks for (reported to the lead; not
+    # a JS error). Every other failed load or error fails the test.
+    allowed: list[re.Pattern[str]] = field(
+        default_factory=lambda: [re.compile(r"404 \(Not Found\) \(http://[^)]*/favicon\.ico\)")]
+    )
 
     def expect(self, pattern: str) -> None:
         self.allowed.append(re.compile(pattern))
