@@ -7,6 +7,7 @@ they hand over through :class:`collections.deque`, whose ``append``/``popleft`` 
 
 from __future__ import annotations
 
+import os
 from collections import deque
 from collections.abc import Callable, Iterable
 from typing import Any
@@ -146,11 +147,30 @@ def run_isolated(fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Any:
     from concurrent.futures import ProcessPoolExecutor
     from concurrent.futures.process import BrokenProcessPool
 
+    _leave_the_loops_schedule()
     try:
         with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
             return pool.submit(fn, *args, **kwargs).result()
     except (BrokenProcessPool, OSError):
         return fn(*args, **kwargs)
+
+
+def _leave_the_loops_schedule() -> None:
+    """This thread to ``SCHED_OTHER`` on every core but the loop's.
+
+    A worker thread started from ``on_tick`` inherits the 1 kHz loop's ``SCHED_FIFO`` priority
+    and its pinned core, and a process spawned from it inherits both: a CPU-bound fit there
+    would take the loop's core at the loop's priority for seconds (watchdog e-stops). A thread
+    of ordinary scheduling is left as it is."""
+    try:
+        if os.sched_getscheduler(0) != os.SCHED_FIFO:
+            return
+        loop_cpus = os.sched_getaffinity(0)
+        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+        every = set(range(os.cpu_count() or 1))
+        os.sched_setaffinity(0, (every - loop_cpus) or every)
+    except (AttributeError, OSError):  # not Linux, or not permitted: nothing to undo
+        pass
 
 
 __all__ = ["Answers", "Options", "run_isolated", "start_when_the_person_arrives"]
