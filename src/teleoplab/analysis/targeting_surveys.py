@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import pandas as pd
 
@@ -12,6 +13,16 @@ from teleoplab.protocols.surveys_targeting import TLX_SCALES
 
 TLX_FACTORS = ("mapping", "set", "subject")
 """3.4.2: a three-way ANOVA per question with the factors mapping, set number and subject."""
+
+
+def survey_tables(session: Any) -> tuple[pd.DataFrame | None, str | None]:
+    """The ``survey_tlx`` rows (subject, mapping, set, six scales) and the preferred mapping."""
+    rows = [dict(e.data) for e in session.events if e.kind == "survey_tlx"]
+    prefs = [e.data.get("preferred") for e in session.events if e.kind == "survey_preference"]
+    tlx = None
+    if rows:
+        tlx = pd.DataFrame(rows)[["subject", "mapping", "set", *TLX_SCALES]]
+    return tlx, (str(prefs[-1]) if prefs and prefs[-1] is not None else None)
 
 
 def tlx_anovas(ratings: pd.DataFrame) -> dict[str, AnovaResult]:

@@ -23,6 +23,7 @@ from typing import Any
 
 import pandas as pd
 
+from teleoplab.analysis.targeting_surveys import survey_tables
 from teleoplab.errors import InputError
 from teleoplab.protocols.mapping_order import INDIVIDUAL, MAPPING_LABELS, MAPPINGS, POPULATION
 from teleoplab.protocols.surveys_targeting import TLX_SCALES
@@ -38,16 +39,6 @@ class PersonResults:
     figures: list[Any] = field(default_factory=list)
     failures: dict[str, str] = field(default_factory=dict)
     n_trials: int = 0
-
-
-def survey_tables(session: Any) -> tuple[pd.DataFrame | None, str | None]:
-    """The ``survey_tlx`` rows (subject, mapping, set, six scales) and the preferred mapping."""
-    rows = [dict(e.data) for e in session.events if e.kind == "survey_tlx"]
-    prefs = [e.data.get("preferred") for e in session.events if e.kind == "survey_preference"]
-    tlx = None
-    if rows:
-        tlx = pd.DataFrame(rows)[["subject", "mapping", "set", *TLX_SCALES]]
-    return tlx, (str(prefs[-1]) if prefs and prefs[-1] is not None else None)
 
 
 def write_person_results(

@@ -15,7 +15,7 @@ Each subject's mappings (for the geometry of 3.5, the washout distances of 3.4.3
 common-workspace tests of 3.5.3) come, first found first, from the log's ``mapping_switch``
 events (the console saves every mapping that drove the robot there), the kept calibration of
 a console session folder (``calibration.json``,
-:func:`~teleoplab.console.activities.calibration.load_calibration`), and ``mapping_<name>.json``
+:func:`~teleoplab.calibration.kept.load_calibration`), and ``mapping_<name>.json``
 beside the log (the simulated study's ``subjects/SNN/``). Then the study's own report runs
 (:func:`teleoplab.studies.targeting.report_targeting`), so N recorded people give the tables,
 statistics and figures N simulated ones do; ``logs.json`` and ``index.html`` say what was read.
@@ -191,8 +191,8 @@ def _take_targeting(
     subjects: dict[str, SubjectLogs], session: Any, path: Path, by_folder: bool
 ) -> None:
     """Score one targeting log into its subject's entry (refusing a mapping run twice)."""
+    from teleoplab.analysis.targeting_surveys import survey_tables
     from teleoplab.analysis.targeting_trials import score_session
-    from teleoplab.console.results import survey_tables
 
     meta = session.metadata
     subject = path.parent.name if by_folder else str(meta["subject"])
@@ -225,7 +225,7 @@ def _take_targeting(
 def _take_mappings(entry: SubjectLogs, session: Any, folder: Path) -> None:
     """The subject's mappings: the log's ``mapping_switch`` events, the kept calibration of the
     log's folder, ``mapping_<name>.json`` beside the log; the first found of each name wins."""
-    from teleoplab.console.activities.calibration import load_calibration
+    from teleoplab.calibration.kept import load_calibration
     from teleoplab.mapping import load_mapping
     from teleoplab.mapping.serialization import mapping_from_dict
 

@@ -8,7 +8,8 @@ import numpy as np
 from flows_support import MimickingPointer, Similarity, context, run_activity
 
 from teleoplab.arm import PR2_RIGHT_ARM
-from teleoplab.console.activities.calibration import CalibrationActivity, load_calibration
+from teleoplab.calibration.kept import load_calibration
+from teleoplab.console.activities.calibration import CalibrationActivity
 from teleoplab.io.sessionlog import read_session
 
 SHORT = {

@@ -7,8 +7,8 @@ natural movements" (3.3.1). The robot is driven through the runtime by
 person's pointer samples arrive, so no viewing is lost to a late start. Then, while the robot
 holds, the recordings are fitted in a worker thread exactly as ``teleoplab calibrate`` fits
 them (:mod:`.calibration_fit`), and the page shows the warped workspace and the report: *keep*
-saves the mappings next to the session log (:func:`load_calibration` reads them for later
-activities), *redo* runs a new pass (the earlier recordings stay on disk).
+saves the mappings next to the session log (:func:`teleoplab.calibration.kept.load_calibration`
+reads them for later activities), *redo* runs a new pass (the earlier recordings stay on disk).
 
 Screens: ``calibration_progress`` ``{motion, description, index, count, repeat, fraction,
 path_m}`` at each viewing's start and when fitting starts (``motion`` null);
@@ -26,6 +26,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from teleoplab.calibration.kept import KEPT_FILE
 from teleoplab.calibration.preprocess import TRIM_CH2, Trim
 from teleoplab.calibration.recording import RecordingMetadata
 from teleoplab.calibration.trajectories import CHAPTER3_MOTIONS, Motion, get_motion
@@ -50,11 +51,10 @@ from teleoplab.console.activities.calibration_motion import (
 )
 from teleoplab.console.activities.surveys import check_choice
 from teleoplab.errors import TeleoplabError
-from teleoplab.mapping import load_mapping, save_mapping
+from teleoplab.mapping import save_mapping
 
 NAME = "calibration"
 DEFAULT_ARM_LENGTH_M = 0.60  # assumed adult arm, shoulder to hand; measure it (3.3.1) and pass it
-KEPT_FILE = "calibration.json"  # in the session folder: the kept calibration's summary
 INDIVIDUAL_FILE = "mapping_individual_vs.json"
 CARTESIAN_FILE = "mapping_cartesian.json"
 OPTIONS = (
@@ -444,34 +444,8 @@ class CalibrationActivity(Activity):
         return {"individual_vs": individual.name, "cartesian": cartesian.name}
 
 
-@dataclass(frozen=True)
-class KeptCalibration:
-    """A kept calibration of a session: the person's two fitted mappings and arm length."""
-
-    subject: str
-    arm_length_m: float
-    individual_vs: Any
-    cartesian: Any
-
-
-def load_calibration(session_dir: Path) -> KeptCalibration | None:
-    """The calibration kept in ``session_dir`` (the last one), or ``None`` if none was."""
-    path = Path(session_dir) / KEPT_FILE
-    if not path.exists():
-        return None
-    doc = json.loads(path.read_text())
-    return KeptCalibration(
-        subject=str(doc["subject"]),
-        arm_length_m=float(doc["arm_length_m"]),
-        individual_vs=load_mapping(path.parent / doc["individual_vs"]),
-        cartesian=load_mapping(path.parent / doc["cartesian"]),
-    )
-
-
 __all__ = [
     "OPTIONS",
     "CalibrationActivity",
     "CalibrationSettings",
-    "KeptCalibration",
-    "load_calibration",
 ]

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from teleoplab.arm import PR2_RIGHT_ARM
+from teleoplab.calibration.kept import load_calibration
 from teleoplab.console.activities._flow import (
     Answers,
     Options,
@@ -40,7 +41,7 @@ from teleoplab.console.activities._flow import (
     start_when_the_person_arrives,
 )
 from teleoplab.console.activities.base import Activity, ActivityContext
-from teleoplab.console.activities.calibration import DEFAULT_ARM_LENGTH_M, load_calibration
+from teleoplab.console.activities.calibration import DEFAULT_ARM_LENGTH_M
 from teleoplab.console.activities.mapping_switch import SwitchingMapping
 from teleoplab.console.activities.surveys import check_choice, check_tlx, tlx_scales
 from teleoplab.errors import ConfigError, TeleoplabError
