@@ -412,10 +412,9 @@ def test_most_targeting_trials_score(study: StudyRun) -> None:
 
 
 def test_calibration_log_is_complete(study: StudyRun) -> None:
-    (log,) = session_logs(study, "calibration")
-    session = read_session(log)
-    assert session.complete
-    kinds = [kind for _, kind, _ in session.events]
+    logs = session_logs(study, "calibration")  # one per run; an e-stop restarts the run
+    assert all(read_session(log).complete for log in logs)
+    kinds = [kind for _, kind, _ in read_session(logs[-1]).events]
     assert "calibration_fit" in kinds and "calibration_kept" in kinds
 
 
