@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -45,6 +45,14 @@ def console(
             "safety supervisor stops the robot. 0: ordinary scheduling."
         ),
     ] = 50,
+    protocol: Annotated[
+        Path | None,
+        typer.Option(
+            help="JSON file of default options per activity, e.g. "
+            '{"targeting": {"n_sets": 1, "targets_per_set": 10}, "calibration": {"loops": 2}} '
+            "(docs/console.md lists them); the page's own choices override them."
+        ),
+    ] = None,
     open_browser: Annotated[
         bool, typer.Option("--open/--no-open", help="Open the address in the default browser.")
     ] = False,
@@ -69,6 +77,13 @@ def console(
         typer.echo("note: --token is not needed on the loopback; it is checked anyway")
     if not 0 <= rt_priority <= 99:
         raise fail(f"--rt-priority must be in 0..99, got {rt_priority}")
+    from teleoplab.console.activities.base import load_protocol
+    from teleoplab.errors import TeleoplabError
+
+    try:
+        defaults = load_protocol(protocol) if protocol is not None else {}
+    except TeleoplabError as exc:
+        raise fail(str(exc)) from None
     granted = _realtime(rt_priority) if rt_priority else False
     try:
         asyncio.run(
@@ -80,6 +95,7 @@ def console(
                 mapping or [],
                 open_browser,
                 rt_priority if granted else None,
+                defaults,
             )
         )
     except KeyboardInterrupt:
@@ -96,6 +112,7 @@ async def _serve(
     mappings: list[Path],
     open_browser: bool,
     rt_priority: int | None,
+    protocol: dict[str, dict[str, Any]],
 ) -> None:
     from teleoplab.console.hub import ConsoleHub
     from teleoplab.console.server import serve_forever, start_console
@@ -103,7 +120,7 @@ async def _serve(
 
     loaded = {path.stem: load_mapping(path) for path in mappings}
     out.mkdir(parents=True, exist_ok=True)
-    hub = ConsoleHub(out, mappings=loaded, rt_priority=rt_priority)
+    hub = ConsoleHub(out, mappings=loaded, rt_priority=rt_priority, protocol=protocol)
     console = await start_console(hub, host=host, port=port, token=token)
     if console.security.token is not None and token is None:
         typer.echo(f"token: {console.security.token}")

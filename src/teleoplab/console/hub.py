@@ -92,7 +92,9 @@ class ConsoleHub:
         mappings: dict[str, Any] | None = None,
         lost_grace_s: float = 1.0,
         rt_priority: int | None = None,
+        protocol: dict[str, dict[str, Any]] | None = None,
     ) -> None:
+        self.protocol = dict(protocol or {})  # activity -> default options (--protocol)
         self.session_id = session_id or time.strftime("console-%Y%m%d-%H%M%S")
         self.out_dir = Path(out_dir)
         self.session_dir = self.out_dir / self.session_id
@@ -290,7 +292,8 @@ class ConsoleHub:
         cls = activity_class(name)
         self._runs[name] = self._runs.get(name, 0) + 1
         try:
-            activity = cls(msg["options"], self._context(self._runs[name]))
+            options = {**self.protocol.get(name, {}), **msg["options"]}
+            activity = cls(options, self._context(self._runs[name]))
         except (TeleoplabError, ValueError, TypeError) as exc:
             self._runs[name] -= 1
             raise MessageError("bad_message", f"start {name}: {exc}") from None

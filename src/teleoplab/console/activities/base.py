@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import importlib
 import itertools
+import json
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -223,6 +224,32 @@ def activity_class(name: str) -> type[Activity]:
     if not (isinstance(cls, type) and issubclass(cls, Activity)):
         raise ConfigError(f"{target} is not an Activity")
     return cls
+
+
+def load_protocol(path: Path) -> dict[str, dict[str, Any]]:
+    """Per-activity default options from a JSON file, checked against each activity's options.
+
+    ``{"calibration": {"loops": 2}, "targeting": {"n_sets": 1, "targets_per_set": 10}}``: a lab
+    shortens or adapts a protocol once for all its sessions; the page's own ``start`` options
+    override these. Unknown activities or option names are refused here, at start-up."""
+    try:
+        doc = json.loads(Path(path).read_text())
+    except OSError as exc:
+        raise InputError(f"cannot read the protocol file {path}: {exc.strerror or exc}") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(f"the protocol file {path} is not JSON: {exc}") from None
+    if not isinstance(doc, dict):
+        raise InputError(f"the protocol file {path} must hold an object of activity names")
+    for name, options in doc.items():
+        cls = activity_class(name)
+        if not isinstance(options, dict):
+            raise InputError(f"protocol {name!r}: options must be an object, got {options!r}")
+        unknown = sorted(set(options) - set(cls.OPTIONS))
+        if unknown:
+            raise InputError(
+                f"protocol {name!r}: unknown options {unknown}; known: {sorted(cls.OPTIONS)}"
+            )
+    return doc
 
 
 def available_activities() -> list[str]:
