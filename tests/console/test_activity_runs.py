@@ -55,7 +55,7 @@ async def keep_alive(client, duration_s, period_s=0.05):
 STALL_EVENTS = ("dropout_stop", "estop")
 
 
-def run_unstalled(scenario, tmp_path, *, driver_gone=False, attempts=3):
+def run_unstalled(scenario, tmp_path, *, driver_gone=False, attempts=4):
     """Run ``scenario`` (returning ..., the ``activity_ended`` message, ...) again if the
     machine (2 cores shared by many processes) stalled the 1 kHz loop or the page by more
     than the 100 ms dropout timeout while the page was still driving: the supervisor then
@@ -71,6 +71,10 @@ def run_unstalled(scenario, tmp_path, *, driver_gone=False, attempts=3):
             for t, k, _ in session.events
             if (k in STALL_EVENTS and t <= live_until_s) or k == "estop"  # watchdog: stalled
         ]
+        if driver_gone:  # the timing of the dropout path is the subject: no tick may be lost
+            ticks = session.streams["robot_command"].t_s
+            gaps = np.diff(ticks[ticks >= live_until_s - 0.01])
+            stalls += [f"{g * 1e3:.0f} ms without a tick" for g in gaps if g > 0.02]
         if not stalls:
             return result
     raise AssertionError(f"the loop stalled in every attempt: {stalls}")
@@ -104,13 +108,18 @@ def test_the_robot_follows_the_pointer_under_the_chosen_mapping(tmp_path: Path):
                 lambda m: m["type"] == "state" and m["ack_seq"] == last_seq
             )
             goal = mapping.transform_point(*PAD.to_m(*b_px, CANVAS))
-            for _ in range(30):  # held still: the robot settles on the target
+            await keep_alive(client, 0.3)  # held still (a stretch of repeats to measure)...
+            for _ in range(30):  # ...until the robot has settled on the target
                 await keep_alive(client, 0.1)
                 settled = client.of_type("state")[-1]
                 if math.dist(settled["robot"]["joints_m"][2], goal) < 0.005:
                     break
             await client.send({"type": "stop"})
             ended = await _ended(client)
+            n = client.types().index("activity_ended")
+            idle = await client.wait_for(lambda m: m["type"] == "state", start=n)
+            assert idle["activity"] is None  # the arm where the run left it
+            assert idle["robot"] == client.of_type("state")[-2]["robot"]
             return first, acked, settled, ended, client.of_type("state")
 
     first, acked, settled, ended, states = run_unstalled(scenario, tmp_path)
@@ -130,9 +139,13 @@ def test_the_robot_follows_the_pointer_under_the_chosen_mapping(tmp_path: Path):
     assert "stop" in kinds and "dropout_stop" not in kinds
     hand = session.streams["hand"]
     assert hand.values[-1, :2] == pytest.approx(hand_m)
-    # held still: the tracker kept measuring at ~120 Hz
-    held = hand.t_s[hand.t_s > hand.t_s[-1] - 0.4]
-    assert 0.7 * 48 <= len(held) <= 1.1 * 48  # (fewer when the loaded machine skips ticks)
+    # held still: the tracker kept measuring, at 120 Hz (ticks are 1 ms apart)
+    still = np.all(hand.values[:, :2] == hand.values[-1, :2], axis=1)
+    first_still = len(still) - np.argmin(still[::-1]) if not still.all() else 0
+    held_t = hand.t_s[first_still:]
+    assert held_t[-1] - held_t[0] > 0.2
+    rate_hz = (len(held_t) - 1) / (held_t[-1] - held_t[0])
+    assert 90 <= rate_hz <= 121  # (fewer when the loaded machine skips ticks)
 
 
 def test_a_vanished_driver_leaves_the_robot_held_then_stopped_and_the_log_complete(tmp_path):
@@ -155,6 +168,7 @@ def test_a_vanished_driver_leaves_the_robot_held_then_stopped_and_the_log_comple
     assert last["safety"]["state"] == "STOPPED" and last["safety"]["dropout"]
     session = _log(tmp_path, ended)
     events = {k: t for t, k, _ in session.events}
+    assert "client_left" not in events  # the viewer stayed; the driver is the one lost
     assert events["dropout_hold"] < events["dropout_stop"] < events["stopped"]
     assert events["stopped"] <= events["client_lost"]
     last_sample_s = session.streams["hand"].t_s[-1]
@@ -245,8 +259,14 @@ def test_activity_messages_reach_every_client_in_order(tmp_path: Path, monkeypat
                 await driver.hello("driver")
                 await start_free(driver, duration_s=20)
                 await viewer.wait_for(lambda m: m["type"] == "haptics" and m["n"] == 5)
+                async with connect(con) as late:
+                    await late.hello("viewer")
+                await asyncio.sleep(0.05)
                 await driver.send({"type": "stop"})
-                await _ended(driver)
-                return [m["n"] for m in viewer.of_type("haptics")]
+                ended = await _ended(driver)
+                return [m["n"] for m in viewer.of_type("haptics")], ended
 
-    assert run(scenario()) == [1, 2, 3, 4, 5]
+    haptics, ended = run(scenario())
+    assert haptics == [1, 2, 3, 4, 5]
+    clients = [(k, d["role"]) for _, k, d in _log(tmp_path, ended).events if "client" in k]
+    assert clients == [("client_connected", "viewer"), ("client_left", "viewer")]

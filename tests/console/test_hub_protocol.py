@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import asyncio
 import json
+import math
 from pathlib import Path
 
 import aiohttp
+import pytest
 from wsclient import connect, pointer, running_console
 
 from teleoplab.console.messages import MAX_MESSAGE_BYTES
@@ -26,6 +28,11 @@ def test_welcome_describes_the_scene_and_pong_echoes(tmp_path: Path):
             assert scene["frame"] == "shoulder" and scene["arm_links_m"] == [0.5, 0.501]
             assert len(scene["view_m"]) == 4 and scene["pad"]["region_m"]
             assert len(scene["workspace_m"]) > 10
+            idle = await client.wait_for(lambda m: m["type"] == "state")
+            assert idle["activity"] is None and idle["safety"]["state"] == "IDLE"
+            shoulder, elbow, hand = idle["robot"]["joints_m"]
+            assert math.dist(shoulder, elbow) == pytest.approx(0.5)
+            assert math.dist(elbow, hand) == pytest.approx(0.501)
             await client.send({"type": "ping", "t_ms": 1234.5})
             pong = await client.wait_for(lambda m: m["type"] == "pong")
             assert pong["t_ms"] == 1234.5 and pong["server_s"] > 1.6e9
@@ -116,3 +123,74 @@ def test_a_huge_frame_closes_the_socket(tmp_path: Path):
             assert client.ws.close_code == aiohttp.WSCloseCode.MESSAGE_TOO_BIG
 
     run(scenario())
+
+
+def test_states_coalesce_but_never_overtake_other_messages():
+    from teleoplab.console.hub import Client
+
+    client = Client(ws=None, client_id=1)  # type: ignore[arg-type]
+    client.set_state("state 1")
+    client.set_state("state 2")  # a slow reader only gets the newest state...
+    client.queue("activity_ended")  # ...but it comes before what was produced after it
+    client.set_state("state 3")
+    assert list(client.outbox) == ["state 2", "activity_ended"] and client.state == "state 3"
+
+
+def test_more_than_max_clients_are_refused_before_the_upgrade(tmp_path: Path):
+    from contextlib import AsyncExitStack
+
+    from teleoplab.console.hub import MAX_CLIENTS
+
+    async def scenario():
+        async with running_console(tmp_path) as con, AsyncExitStack() as stack:
+            for _ in range(MAX_CLIENTS):
+                await stack.enter_async_context(connect(con))
+            with pytest.raises(aiohttp.WSServerHandshakeError) as caught:
+                async with connect(con):
+                    pass
+            assert caught.value.status == 503
+
+    run(scenario())
+
+
+def test_a_bug_in_a_handler_is_an_error_reply_not_a_lost_driver(tmp_path: Path, monkeypatch):
+    from teleoplab.console.hub import ConsoleHub
+
+    def broken(self, client, msg):
+        raise KeyError("bug")
+
+    monkeypatch.setattr(ConsoleHub, "_on_clutch", broken)
+
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as client:
+            await client.hello("driver")
+            await client.send({"type": "clutch", "engaged": True})
+            error = await client.wait_for(lambda m: m["type"] == "error")
+            await client.send({"type": "ping", "t_ms": 1.0})
+            await client.wait_for(lambda m: m["type"] == "pong")
+            return error, con.hub.driver is not None
+
+    error, still_driving = run(scenario())
+    assert error["code"] == "internal_error" and "bug" in error["message"]
+    assert still_driving
+
+
+def test_a_peer_that_stops_answering_pings_loses_the_drivers_seat(tmp_path: Path, monkeypatch):
+    import teleoplab.console.server as server
+
+    monkeypatch.setattr(server, "WS_HEARTBEAT_S", 0.2)
+
+    async def scenario():
+        async with running_console(tmp_path) as con, aiohttp.ClientSession() as session:
+            url = f"http://127.0.0.1:{con.security.port}/ws"
+            async with session.ws_connect(url, autoping=False) as ws:  # a frozen peer
+                await ws.send_json({"type": "hello", "role": "driver"})
+                t0 = asyncio.get_running_loop().time()
+                async for _ in ws:
+                    pass  # read until the server gives up on us
+                waited = asyncio.get_running_loop().time() - t0
+            await asyncio.sleep(0.05)
+            return waited, con.hub.driver
+
+    waited, driver = run(scenario())
+    assert waited < 2.0 and driver is None

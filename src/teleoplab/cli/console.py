@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -37,10 +37,20 @@ def console(
         ),
     ] = None,
     rt_priority: Annotated[
-        int | None,
+        int,
         typer.Option(
             help="Run the server and its 1 kHz loop under SCHED_FIFO at this priority (Linux, "
-            "root or CAP_SYS_NICE): on a busy machine they otherwise wait behind other work."
+            "root or CAP_SYS_NICE; without the permission it says so and runs without). On a "
+            "busy machine they otherwise wait behind other work, the loop loses ticks and the "
+            "safety supervisor stops the robot. 0: ordinary scheduling."
+        ),
+    ] = 50,
+    protocol: Annotated[
+        Path | None,
+        typer.Option(
+            help="JSON file of default options per activity, e.g. "
+            '{"targeting": {"n_sets": 1, "targets_per_set": 10}, "calibration": {"loops": 2}} '
+            "(docs/console.md lists them); the page's own choices override them."
         ),
     ] = None,
     open_browser: Annotated[
@@ -65,10 +75,29 @@ def console(
         raise fail("--token must be at least 8 characters")
     if is_loopback(host) and token is not None:
         typer.echo("note: --token is not needed on the loopback; it is checked anyway")
-    if rt_priority:
-        _realtime(rt_priority)
+    if not 0 <= rt_priority <= 99:
+        raise fail(f"--rt-priority must be in 0..99, got {rt_priority}")
+    from teleoplab.console.activities.base import load_protocol
+    from teleoplab.errors import TeleoplabError
+
     try:
-        asyncio.run(_serve(host, port, out, token, mapping or [], open_browser, rt_priority))
+        defaults = load_protocol(protocol) if protocol is not None else {}
+    except TeleoplabError as exc:
+        raise fail(str(exc)) from None
+    granted = _realtime(rt_priority) if rt_priority else False
+    try:
+        asyncio.run(
+            _serve(
+                host,
+                port,
+                out,
+                token,
+                mapping or [],
+                open_browser,
+                rt_priority if granted else None,
+                defaults,
+            )
+        )
     except KeyboardInterrupt:
         typer.echo("console stopped")
     except OSError as exc:
@@ -83,6 +112,7 @@ async def _serve(
     mappings: list[Path],
     open_browser: bool,
     rt_priority: int | None,
+    protocol: dict[str, dict[str, Any]],
 ) -> None:
     from teleoplab.console.hub import ConsoleHub
     from teleoplab.console.server import serve_forever, start_console
@@ -90,7 +120,7 @@ async def _serve(
 
     loaded = {path.stem: load_mapping(path) for path in mappings}
     out.mkdir(parents=True, exist_ok=True)
-    hub = ConsoleHub(out, mappings=loaded, rt_priority=rt_priority)
+    hub = ConsoleHub(out, mappings=loaded, rt_priority=rt_priority, protocol=protocol)
     console = await start_console(hub, host=host, port=port, token=token)
     if console.security.token is not None and token is None:
         typer.echo(f"token: {console.security.token}")
@@ -104,7 +134,7 @@ async def _serve(
     await serve_forever(console)
 
 
-def _realtime(priority: int) -> None:
+def _realtime(priority: int) -> bool:
     """The whole server under SCHED_FIFO: the page's samples pass through its asyncio thread
     on their way to the loop, so on a busy machine it must not wait behind other processes
     (the loop thread inherits the policy). Nothing in the server spins: both threads sleep
@@ -114,7 +144,9 @@ def _realtime(priority: int) -> None:
     try:
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
     except (AttributeError, OSError) as exc:
-        typer.echo(f"warning: real-time priority {priority} not granted ({exc}); running without")
+        typer.echo(f"note: real-time priority {priority} not granted ({exc}); running without")
+        return False
+    return True
 
 
 def register(parent: typer.Typer) -> None:

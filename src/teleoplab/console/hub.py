@@ -14,6 +14,7 @@ import asyncio
 import contextlib
 import itertools
 import json
+import math
 import sys
 import time
 import traceback
@@ -44,7 +45,9 @@ from teleoplab.console.runner import ActivityRunner
 from teleoplab.errors import TeleoplabError
 
 MAX_OUTBOX = 1000  # messages waiting for one client; more means it stopped reading
+MAX_CLIENTS = 32  # one driver and its viewers; more is refused before the upgrade (503)
 CLOSE_POLICY = 1008  # WebSocket close code "policy violation"
+CLOSE_WAIT_S = 2.0  # how long queued replies may take to go out before a policy close
 # Fig. 3.2 view of the robot: the shoulder at the origin, the arm's forward workspace.
 VIEW_M = (-0.65, 0.75, -0.10, 1.05)
 TARGET_RADIUS_M = 0.02  # drawn size of a target (not given in 3.3.2; assumed)
@@ -62,6 +65,9 @@ class Client:
     closing: tuple[int, bytes] | None = None  # close after what is queued has been sent
 
     def queue(self, text: str) -> None:
+        if self.state is not None:  # keep the order: a state posted before this goes first
+            self.outbox.append(self.state)
+            self.state = None
         self.outbox.append(text)
         self.wake.set()
 
@@ -86,7 +92,9 @@ class ConsoleHub:
         mappings: dict[str, Any] | None = None,
         lost_grace_s: float = 1.0,
         rt_priority: int | None = None,
+        protocol: dict[str, dict[str, Any]] | None = None,
     ) -> None:
+        self.protocol = dict(protocol or {})  # activity -> default options (--protocol)
         self.session_id = session_id or time.strftime("console-%Y%m%d-%H%M%S")
         self.out_dir = Path(out_dir)
         self.session_dir = self.out_dir / self.session_id
@@ -98,9 +106,14 @@ class ConsoleHub:
         self.clients: set[Client] = set()
         self.driver: Client | None = None
         self.last_screen: str | None = None
+        self.last_state: dict[str, Any] = idle_state()
+        # Import every activity now (seconds: analysis, matplotlib), not in the server's thread
+        # when the first page says hello.
+        self.activities = available_activities()
         self._ids = itertools.count(1)
         self._runs: dict[str, int] = {}
         self._loop: asyncio.AbstractEventLoop | None = None
+        self._scene: dict[str, Any] | None = None
 
     # -- from the runtime thread ----------------------------------------------------------------
     def post(self, msg: dict[str, Any]) -> None:
@@ -115,9 +128,8 @@ class ConsoleHub:
         text = json.dumps(msg, separators=(",", ":"), allow_nan=False)
         kind = msg["type"]
         if kind == "state":
-            for client in self.clients:
-                if client.role is not None:
-                    client.set_state(text)
+            self.last_state = msg
+            self._set_state(text)
             return
         if kind == "screen":
             self.last_screen = text
@@ -127,6 +139,14 @@ class ConsoleHub:
             msg["log_url"] = self._url_of(Path(msg.pop("log")))
             text = json.dumps(msg, separators=(",", ":"), allow_nan=False)
         self.broadcast_text(text)
+        if kind == "activity_ended":  # the robot where the run left it, nothing running
+            self.last_state = {**self.last_state, "activity": None}
+            self._set_state(json.dumps(self.last_state, separators=(",", ":")))
+
+    def _set_state(self, text: str) -> None:
+        for client in self.clients:
+            if client.role is not None:
+                client.set_state(text)
 
     def _url_of(self, path: Path) -> str | None:
         try:
@@ -150,22 +170,35 @@ class ConsoleHub:
         try:
             async for frame in ws:
                 if frame.type is WSMsgType.TEXT:
-                    await self._receive(client, frame.data)
+                    self._receive(client, frame.data)
                 elif frame.type is WSMsgType.BINARY:
                     self._reply(client, error_message("bad_message", "frames must be JSON text"))
-                if ws.closed:
+                if ws.closed or client.closing is not None:
                     break
+            if client.closing is not None and not ws.closed:
+                await self._close_after_flush(client, sender)
         finally:
             sender.cancel()
             self._left(client)
 
+    async def _close_after_flush(self, client: Client, sender: asyncio.Task[None]) -> None:
+        """Close with ``client.closing`` once the sender has sent what was queued. From this
+        task, which reads the socket: aiohttp's ``close`` then reads on until the peer's own
+        close frame; called from another task it drops the connection at once, and with the
+        peer's frames still unread the kernel resets it (the browser sees 1006, not 1008)."""
+        await asyncio.wait({sender}, timeout=CLOSE_WAIT_S)
+        code, reason = client.closing or (CLOSE_POLICY, b"")
+        await client.ws.close(code=code, message=reason)
+
     async def _send_loop(self, client: Client) -> None:
+        """Send queued messages, then the newest state; ends when the socket closes, or after
+        flushing once ``client.closing`` is set (``serve`` then closes)."""
         ws = client.ws
         try:
             while not ws.closed:
                 await client.wake.wait()
                 client.wake.clear()
-                if len(client.outbox) > MAX_OUTBOX:
+                if len(client.outbox) > MAX_OUTBOX:  # it stopped reading: no handshake to wait for
                     await ws.close(code=CLOSE_POLICY, message=b"not reading")
                     return
                 while client.outbox:
@@ -174,11 +207,11 @@ class ConsoleHub:
                     text, client.state = client.state, None
                     await ws.send_str(text)
                 if client.closing is not None:
-                    await ws.close(code=client.closing[0], message=client.closing[1])
+                    return
         except (ConnectionError, RuntimeError):
             pass  # the socket closed under us; serve() cleans up
 
-    async def _receive(self, client: Client, text: str) -> None:
+    def _receive(self, client: Client, text: str) -> None:
         if client.closing is not None:
             return
         verdict = client.limiter.admit(time.monotonic())
@@ -199,6 +232,9 @@ class ConsoleHub:
             self._reply(client, exc.reply())
         except TeleoplabError as exc:
             self._reply(client, error_message("bad_message", str(exc)))
+        except Exception as exc:  # a bug must not drop the driver (that would stop the robot)
+            traceback.print_exc(file=sys.stderr)
+            self._reply(client, error_message("internal_error", f"{type(exc).__name__}: {exc}"))
 
     def _reply(self, client: Client, msg: dict[str, Any]) -> None:
         client.queue(json.dumps(msg, separators=(",", ":"), allow_nan=False))
@@ -206,6 +242,8 @@ class ConsoleHub:
     def _left(self, client: Client) -> None:
         self.clients.discard(client)
         if client is not self.driver:
+            if client.role is not None and self.runner.running:
+                self.runner.event("client_left", {"client": client.client_id, "role": client.role})
             return
         self.driver = None
         if self.runner.running:
@@ -234,6 +272,7 @@ class ConsoleHub:
         self._reply(client, self.welcome(client.role))
         if self.last_screen is not None:
             client.queue(self.last_screen)
+        client.set_state(json.dumps(self.last_state, separators=(",", ":")))
         if self.runner.running:
             self.runner.event("client_connected", {"client": client.client_id, "role": client.role})
 
@@ -253,7 +292,8 @@ class ConsoleHub:
         cls = activity_class(name)
         self._runs[name] = self._runs.get(name, 0) + 1
         try:
-            activity = cls(msg["options"], self._context(self._runs[name]))
+            options = {**self.protocol.get(name, {}), **msg["options"]}
+            activity = cls(options, self._context(self._runs[name]))
         except (TeleoplabError, ValueError, TypeError) as exc:
             self._runs[name] -= 1
             raise MessageError("bad_message", f"start {name}: {exc}") from None
@@ -307,6 +347,11 @@ class ConsoleHub:
         )
 
     def scene(self) -> dict[str, Any]:
+        if self._scene is None:
+            self._scene = self._make_scene()
+        return self._scene
+
+    def _make_scene(self) -> dict[str, Any]:
         from teleoplab.arm import PR2_RIGHT_ARM
         from teleoplab.arm.workspace import workspace_boundary
 
@@ -328,7 +373,7 @@ class ConsoleHub:
             "type": "welcome",
             "role": role,
             "scene": self.scene(),
-            "activities": available_activities(),
+            "activities": self.activities,
             "mappings": sorted(self.mappings),
             "server_version": __version__,
             "session": self.session_id,
@@ -348,6 +393,32 @@ class ConsoleHub:
             await asyncio.to_thread(self.runner.join, 10.0)
         for client in list(self.clients):
             await client.ws.close(code=1001, message=b"server shutting down")
+
+
+def idle_state() -> dict[str, Any]:
+    """The ``state`` before any run: the simulated arm at its home pose, nothing running."""
+    import inspect
+
+    from teleoplab.arm import PR2_RIGHT_ARM
+    from teleoplab.runtime.backends.sim import SimRobotArm
+
+    arm = PR2_RIGHT_ARM
+    home_xy_m = inspect.signature(SimRobotArm).parameters["home_xy_m"].default
+    q0, q1 = (float(q) for q in arm.ik(home_xy_m))
+    elbow = [arm.upper_arm_m * math.cos(q0), arm.upper_arm_m * math.sin(q0)]
+    hand = [
+        elbow[0] + arm.forearm_m * math.cos(q0 + q1),
+        elbow[1] + arm.forearm_m * math.sin(q0 + q1),
+    ]
+    return {
+        "type": "state",
+        "t_s": 0.0,
+        "ack_seq": -1,
+        "hand_m": None,
+        "robot": {"joints_m": [[0.0, 0.0], elbow, hand], "command_m": hand},
+        "safety": {"state": "IDLE", "estop": False, "clutch": False, "dropout": False},
+        "activity": None,
+    }
 
 
 def _population() -> Any:

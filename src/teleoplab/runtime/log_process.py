@@ -104,7 +104,8 @@ class ProcessLog:
         avoid = ",".join(str(c) for c in sorted(avoid_cpus or ())) or "-"
         self._proc = subprocess.Popen(
             [
-                *(sys.executable, "-m", __name__, str(theirs.fileno()), str(self.path)),
+                *(sys.executable, "-m", "teleoplab.runtime.log_child"),
+                *(str(theirs.fileno()), str(self.path)),
                 *(str(flush_interval_s), str(drain_interval_s), avoid),
             ],
             pass_fds=[theirs.fileno()],
@@ -160,6 +161,18 @@ class ProcessLog:
         ring.last_t_s = t_s
         ring.n = n + 1
         ring.head[0] = n + 1  # publish after the row is complete
+
+    def write_block(self, name: str, t_s: Any, values: Any) -> None:
+        """Several samples of one stream (the direct writer's block write), row by row."""
+        times = np.asarray(t_s, dtype=float).reshape(-1)
+        rows = np.asarray(values, dtype=float).reshape(len(times), -1)
+        for t, row in zip(times, rows, strict=True):
+            self.write(name, float(t), row)
+
+    def flush(self) -> None:
+        """Have the child drain every ring and flush the file, so a reader sees it all."""
+        self._send(("flush",))
+        self._expect_ack()
 
     def event(self, t_s: float, kind: str, data: dict[str, Any] | None = None) -> None:
         try:
@@ -289,10 +302,11 @@ class _Drain:
                 os.unlink(self.file)
 
 
-def _child_main(
-    conn: Connection, path: str, flush_interval_s: float, drain_interval_s: float, avoid: set[int]
+def serve_log(
+    conn: Connection, path: str, flush_interval_s: float, drain_interval_s: float
 ) -> None:
-    _ordinary_scheduling(avoid)
+    """The child's side (started by :mod:`.log_child`): write the log at ``path`` from the
+    messages on ``conn`` and the rings they name, until told to close or the loop is gone."""
     from teleoplab.io.sessionlog import SessionLogWriter
 
     log: SessionLogWriter | None = None
@@ -339,6 +353,9 @@ def _serve(conn: Connection, log: Any, drains: list[_Drain], interval_s: float) 
             log.event(t_s, name, data)
         elif kind == "metadata":
             log.update_metadata(message[1])  # checked by the loop's process already
+        elif kind == "flush":  # the rings were drained just above
+            log.flush()
+            conn.send(("ok", None))
         elif kind == "stream":
             spec = StreamSpec.from_json(message[1])
             _reply(conn, log.add_stream, spec)
@@ -357,24 +374,4 @@ def _reply(conn: Connection, call: Any, arg: Any) -> None:
     conn.send(("ok", None))
 
 
-def _ordinary_scheduling(avoid: set[int]) -> None:
-    """The child does bulk work: never at the loop's real-time priority or on its core."""
-    try:
-        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
-        allowed = os.sched_getaffinity(0) - avoid
-        if allowed:
-            os.sched_setaffinity(0, allowed)
-    except (AttributeError, OSError):
-        pass
-
-
-def main(argv: list[str]) -> None:
-    fd, path, flush_s, drain_s, avoid = argv
-    cpus = set() if avoid == "-" else {int(c) for c in avoid.split(",")}
-    _child_main(Connection(int(fd)), path, float(flush_s), float(drain_s), cpus)
-
-
-if __name__ == "__main__":
-    main(sys.argv[1:])
-
-__all__ = ["ProcessLog"]
+__all__ = ["ProcessLog", "serve_log"]

@@ -19,10 +19,7 @@ pytestmark = pytest.mark.e2e
 
 def stop_activity(page) -> None:
     page.get_by_test_id("stop").click()
-    try:
-        expect(page.get_by_test_id("activity")).to_have_text(re.compile("none"), timeout=10_000)
-    except AssertionError:  # TEMPORARY: the page's activity_ended handling is not on main yet
-        pytest.xfail("the page still shows the ended activity (cpage's activity_ended pending)")
+    expect(page.get_by_test_id("activity")).to_have_text(re.compile("none"), timeout=10_000)
 
 
 def running_activities() -> set[str]:
@@ -50,9 +47,10 @@ def test_page_connects_as_driver_and_draws_at_frame_rate(console_page, tmp_path)
     assert "free" in welcome["activities"]
     assert welcome["scene"]["frame"] == "shoulder"
     frames0 = page.evaluate("() => window.teleoplab.frames")
-    page.wait_for_timeout(500)
+    page.wait_for_timeout(1000)
     frames1 = page.evaluate("() => window.teleoplab.frames")
-    assert frames1 - frames0 >= 10, "the view is not redrawn at the display's rate"
+    # requestAnimationFrame: 60 Hz headless; a third of it even on a starved shared machine
+    assert frames1 - frames0 >= 20, f"the view is not redrawn live ({frames1 - frames0} frames/s)"
     page.wait_for_function("() => window.teleoplab.rtt_ms.length >= 3")  # pings answered
     assert max(page.evaluate("() => window.teleoplab.rtt_ms")) < 500
     px = canvas_rgb(page, "view-canvas", tmp_path / "view.png")
@@ -78,8 +76,6 @@ def test_free_teleoperation_follows_the_pointer(console_page):
 
 
 def test_gripper_mode_renders_traces(console_page, console, tmp_path):
-    # TEMPORARY until the gripper activity lands on main (then this line goes).
-    pytest.importorskip("teleoplab.console.activities.gripper", reason="not on main yet")
     page = console_page
     page.get_by_test_id("start-gripper").click()
     page.get_by_test_id("gripper-panel").wait_for(state="visible")

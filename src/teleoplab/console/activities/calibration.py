@@ -7,8 +7,8 @@ natural movements" (3.3.1). The robot is driven through the runtime by
 person's pointer samples arrive, so no viewing is lost to a late start. Then, while the robot
 holds, the recordings are fitted in a worker thread exactly as ``teleoplab calibrate`` fits
 them (:mod:`.calibration_fit`), and the page shows the warped workspace and the report: *keep*
-saves the mappings next to the session log (:func:`load_calibration` reads them for later
-activities), *redo* runs a new pass (the earlier recordings stay on disk).
+saves the mappings next to the session log (:func:`teleoplab.calibration.kept.load_calibration`
+reads them for later activities), *redo* runs a new pass (the earlier recordings stay on disk).
 
 Screens: ``calibration_progress`` ``{motion, description, index, count, repeat, fraction,
 path_m}`` at each viewing's start and when fitting starts (``motion`` null);
@@ -26,28 +26,35 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from teleoplab.calibration.kept import KEPT_FILE
 from teleoplab.calibration.preprocess import TRIM_CH2, Trim
 from teleoplab.calibration.recording import RecordingMetadata
 from teleoplab.calibration.trajectories import CHAPTER3_MOTIONS, Motion, get_motion
-from teleoplab.console.activities._flow import Answers, Options
+from teleoplab.console.activities._flow import (
+    Answers,
+    Options,
+    run_isolated,
+    start_when_the_person_arrives,
+)
 from teleoplab.console.activities.base import Activity, ActivityContext
 from teleoplab.console.activities.calibration_fit import (
     CalibrationOutcome,
-    fit_pass,
-    viewing_recording,
+    fit_viewings,
+    viewing_samples,
 )
 from teleoplab.console.activities.calibration_motion import (
     MotionPlayback,
+    SampledMotion,
     SampleLog,
     TracingSchedule,
     Viewing,
 )
+from teleoplab.console.activities.surveys import check_choice
 from teleoplab.errors import TeleoplabError
-from teleoplab.mapping import load_mapping, save_mapping
+from teleoplab.mapping import save_mapping
 
 NAME = "calibration"
 DEFAULT_ARM_LENGTH_M = 0.60  # assumed adult arm, shoulder to hand; measure it (3.3.1) and pass it
-KEPT_FILE = "calibration.json"  # in the session folder: the kept calibration's summary
 INDIVIDUAL_FILE = "mapping_individual_vs.json"
 CARTESIAN_FILE = "mapping_cartesian.json"
 OPTIONS = (
@@ -101,6 +108,13 @@ class CalibrationSettings:
         )
 
 
+def _follows(runtime: Any) -> bool:
+    """The supervisor passes the command on (running, or holding through a short gap)."""
+    from teleoplab.runtime.safety import SafetyState
+
+    return runtime.safety.state in (SafetyState.RUNNING, SafetyState.HOLD)
+
+
 def _xy(p: Any) -> tuple[float, float]:
     return float(p[0]), float(p[1])
 
@@ -125,6 +139,8 @@ class CalibrationActivity(Activity):
     def __init__(self, options: dict[str, Any], context: ActivityContext) -> None:
         super().__init__(options, context)
         self.settings = CalibrationSettings.from_options(options)
+        # sampled once here (server thread): a pass's schedule is then built within a tick
+        self.sampled = [SampledMotion(m) for m in self.settings.motions]
         self.playback = MotionPlayback(None)
         # the robot starts where the first motion starts, so the first command is no jump
         self.home_xy_m = _xy(self.settings.motions[0].position([0.0])[0])
@@ -141,6 +157,8 @@ class CalibrationActivity(Activity):
         self._result: CalibrationOutcome | None = None
         self._done = False
         self._progress = 0.0
+        self._choices: dict[str, list[str]] = {}  # result screen id -> its choices
+        self._hands_seen = 0
 
     # -- the Activity contract (docs/console-protocol.md) -----------------------------------
     def session_config(self) -> Any:
@@ -152,8 +170,7 @@ class CalibrationActivity(Activity):
             metadata={
                 **base.metadata,
                 "subject": s.subject,
-                "protocol": "calibration-ch3",
-                "activity": NAME,
+                "study_protocol": "calibration-ch3",
                 "human_arm_length_m": s.arm_length_m,
                 "motions": [m.name for m in s.motions],
                 "viewings": s.viewings,
@@ -173,22 +190,26 @@ class CalibrationActivity(Activity):
             return
         if self.playback.now_s is not runtime.clock.now_s:
             self.playback.now_s = runtime.clock.now_s
+            self.playback.offset_m = lambda: runtime.safety.offset
         state = runtime.devices.robot.read(t_s)
         log = runtime.recorder.log if runtime.recorder is not None else None
         if self.phase == "waiting":
-            self.playback.hold_xy_m = (state.x_m, state.y_m)
-            self.playback.recording = True
-            if len(self.playback.hands):  # the person is there: start the pass
-                self._start_pass(log, t_s + runtime.period_s, (state.x_m, state.y_m))
+            self._wait(runtime, log, t_s, (state.x_m, state.y_m))
         elif self.phase == "tracing":
-            self._trace(log, t_s, state)
+            if not _follows(runtime):
+                self._abort_pass(log, t_s, runtime.safety.state.name, (state.x_m, state.y_m))
+            else:
+                self._trace(log, t_s, state)
         elif self.phase == "fitting" and self._outcome is not None:
-            self._show_result(log, t_s)
+            self._show_result(log, t_s, redo=runtime.safety.state.name != "ESTOP")
         for _, _, data in self.answers.take():
             self._answer(runtime, log, t_s, data)
 
     def handle(self, msg: dict[str, Any]) -> None:
         if msg.get("type") == "answer":
+            choices = self._choices.get(str(msg.get("screen")))
+            if choices is not None:
+                check_choice(msg.get("data") or {}, choices)
             self.answers.answer(msg)
         super().handle(msg)
 
@@ -205,10 +226,24 @@ class CalibrationActivity(Activity):
         return self._done
 
     # -- the pass ---------------------------------------------------------------------------
+    def _wait(self, runtime: Any, log: Any, t_s: float, here: tuple[float, float]) -> None:
+        """Start the pass once the person is there and the robot follows its command."""
+        self.playback.hold_xy_m = here
+        self.playback.recording = True
+        n = len(self.playback.hands)
+        if runtime.safety.state.name == "ESTOP":
+            self._abort_pass(log, t_s, "ESTOP", here)
+            return
+        if self.attempt == 0:
+            start_when_the_person_arrives(runtime, log, t_s, n > self._hands_seen)
+        self._hands_seen = n
+        if n and _follows(runtime):
+            self._start_pass(log, t_s + runtime.period_s, here)
+
     def _schedule(self, start_xy_m: tuple[float, float], t0_s: float) -> TracingSchedule:
         s = self.settings
         return TracingSchedule(
-            s.motions, viewings=s.viewings, start_xy_m=start_xy_m, t0_s=t0_s,
+            self.sampled, viewings=s.viewings, start_xy_m=start_xy_m, t0_s=t0_s,
             move_s=s.move_s, pause_s=s.pause_s,
         )  # fmt: skip
 
@@ -289,20 +324,17 @@ class CalibrationActivity(Activity):
     def _fit(
         self, schedule: TracingSchedule, hands: SampleLog, robot: SampleLog, folder: Path
     ) -> None:
-        """Worker thread: recordings -> mappings; the result (or the error) for the next tick."""
+        """Worker thread: recordings -> mappings in a worker process (:func:`run_isolated`); the
+        result (or the error) for the next tick."""
         s = self.settings
         try:
-            recs = [
-                viewing_recording(v, hands, robot, self._metadata(v)) for v in schedule.viewings
+            views = [
+                (self._metadata(v), viewing_samples(v, hands, robot)) for v in schedule.viewings
             ]
-            self._outcome = fit_pass(
-                recs,
-                folder,
-                trim=s.trim,
-                max_lag_s=s.max_lag_s,
-                min_data_s=s.min_data_s,
-                arm_length_m=s.arm_length_m,
-            )
+            self._outcome = run_isolated(
+                fit_viewings, views, folder, trim=s.trim, max_lag_s=s.max_lag_s,
+                min_data_s=s.min_data_s, arm_length_m=s.arm_length_m,
+            )  # fmt: skip
         except (TeleoplabError, ValueError, RuntimeError) as exc:
             self._outcome = exc
 
@@ -319,7 +351,8 @@ class CalibrationActivity(Activity):
                    "loop_period_s": v.motion.loop_period_s},
         )  # fmt: skip
 
-    def _show_result(self, log: Any, t_s: float) -> None:
+    def _show_result(self, log: Any, t_s: float, *, redo: bool = True) -> None:
+        """The fit (or why it failed); after an e-stop only keeping is possible."""
         outcome, self.phase = self._outcome, "result"
         data: dict[str, Any]
         if isinstance(outcome, Exception):
@@ -347,10 +380,36 @@ class CalibrationActivity(Activity):
                 "figure_url": self.context.url_of(outcome.figure),
                 "report_url": self.context.url_of(outcome.report_json),
                 "report": summary,
-                "choices": ["keep", "redo"],
+                "choices": ["keep", "redo"] if redo else ["keep"],
                 "error": None,
             }
-        self.answers.expect(self.show("calibration_result", data), "calibration_result")
+        self._show_choices(data)
+
+    def _show_choices(self, data: dict[str, Any]) -> None:
+        screen_id = self.show("calibration_result", data)
+        self._choices[screen_id] = list(data["choices"])
+        self.answers.expect(screen_id, "calibration_result")
+
+    def _abort_pass(self, log: Any, t_s: float, why: str, here: tuple[float, float]) -> None:
+        """The robot stopped following (e-stop, lost pointer, clutch): the pass is spoilt."""
+        waiting = self.phase == "waiting"
+        self.playback.schedule, self.playback.hold_xy_m = None, here
+        self.playback.recording = False
+        self.playback.hands.clear()
+        self.robot.clear()
+        self.phase, self._viewing, self._result = "result", None, None
+        v = self.pass_schedule.viewing_at(t_s)
+        where = f"viewing {v.index + 1} ({v.motion.name})" if v is not None else "the pass"
+        if waiting:
+            where = "the wait for the pass"
+        estop = why == "ESTOP"
+        message = f"the robot stopped during {where}: safety state {why}" + (
+            " (an e-stop ends the run: stop and start the calibration again)" if estop else ""
+        )
+        if log is not None:
+            log.event(t_s, "calibration_aborted", {"attempt": self.attempt, "state": why})
+        self._show_choices({"figure_url": None, "report_url": None, "report": None,
+                            "choices": [] if estop else ["redo"], "error": message})  # fmt: skip
 
     def _answer(self, runtime: Any, log: Any, t_s: float, data: dict[str, Any]) -> None:
         choice = data.get("choice")
@@ -363,8 +422,7 @@ class CalibrationActivity(Activity):
             return
         if log is not None:
             log.event(t_s, "calibration_redo", {"attempt": self.attempt})
-        state = runtime.devices.robot.read(t_s)
-        self._start_pass(log, t_s + runtime.period_s, (state.x_m, state.y_m))
+        self.phase = "waiting"  # the new pass starts once the robot follows again
 
     def _keep(self, outcome: CalibrationOutcome) -> dict[str, str]:
         d = self.context.out_dir
@@ -386,34 +444,8 @@ class CalibrationActivity(Activity):
         return {"individual_vs": individual.name, "cartesian": cartesian.name}
 
 
-@dataclass(frozen=True)
-class KeptCalibration:
-    """A kept calibration of a session: the person's two fitted mappings and arm length."""
-
-    subject: str
-    arm_length_m: float
-    individual_vs: Any
-    cartesian: Any
-
-
-def load_calibration(session_dir: Path) -> KeptCalibration | None:
-    """The calibration kept in ``session_dir`` (the last one), or ``None`` if none was."""
-    path = Path(session_dir) / KEPT_FILE
-    if not path.exists():
-        return None
-    doc = json.loads(path.read_text())
-    return KeptCalibration(
-        subject=str(doc["subject"]),
-        arm_length_m=float(doc["arm_length_m"]),
-        individual_vs=load_mapping(path.parent / doc["individual_vs"]),
-        cartesian=load_mapping(path.parent / doc["cartesian"]),
-    )
-
-
 __all__ = [
     "OPTIONS",
     "CalibrationActivity",
     "CalibrationSettings",
-    "KeptCalibration",
-    "load_calibration",
 ]
