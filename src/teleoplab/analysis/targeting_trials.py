@@ -8,6 +8,13 @@ segmentation, a trial runs from one target's appearance to the next, or to an ea
 ``trial_end`` or ``set_end`` event (so the last trial of a set does not run into the rest); it
 holds the still period before the reach, the reach and the still period after it.
 The robot streams are resampled onto the hand's clock by linear interpolation (2.3).
+
+A hand stream that is not evenly sampled (a pointer in the operator console: an event when it
+moves, repeats on a 120 Hz grid while it is held, now and then a late message) is first put on
+an even clock at its stream's nominal rate, bridging intervals up to :data:`MAX_BRIDGE_S` by
+linear interpolation as chapter 2's preprocessing does for short occlusions (2.3); a longer
+gap stays a gap and the scoring refuses the trial with the reason. An evenly sampled stream
+(motion capture, the simulated studies) is used as it is.
 """
 
 from __future__ import annotations
@@ -21,6 +28,7 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
+from teleoplab.analysis.kinematics import MAX_GAP_FACTOR
 from teleoplab.analysis.reach_score import METRIC_NAMES, score_reach
 from teleoplab.errors import FileFormatError, InputError
 from teleoplab.validation import FloatArray
@@ -32,6 +40,8 @@ TARGET_EVENT = "target_shown"
 END_EVENTS = ("trial_end", "set_end")
 """Optional events that end a trial early (e.g. before a rest between sets)."""
 TARGET_KEYS = ("index", "set", "mapping", "x_m", "y_m")
+MAX_BRIDGE_S = 0.05
+"""Longest interval of an unevenly sampled hand stream bridged by interpolation (s)."""
 
 
 @dataclass(frozen=True)
@@ -60,6 +70,22 @@ def _xy(session: Any, name: str) -> tuple[FloatArray, FloatArray]:
     return stream.t_s, np.column_stack([stream.column("x_m"), stream.column("y_m")])
 
 
+def _even_clock(
+    t_s: FloatArray, xy: FloatArray, rate_hz: float | None
+) -> tuple[FloatArray, FloatArray]:
+    """``(t_s, xy)`` on an even clock at ``rate_hz`` if it is unevenly sampled (see the module
+    docstring); grid points inside intervals longer than :data:`MAX_BRIDGE_S` are left out."""
+    dt = np.diff(t_s)
+    if dt.size == 0 or not rate_hz or dt.max() <= MAX_GAP_FACTOR * float(np.median(dt)):
+        return t_s, xy
+    step = 1.0 / float(rate_hz)
+    grid = t_s[0] + step * np.arange(int(np.floor((t_s[-1] - t_s[0]) / step)) + 1)
+    after = np.clip(np.searchsorted(t_s, grid, side="right"), 1, len(t_s) - 1)
+    bridged = (t_s[after] - t_s[after - 1] <= MAX_BRIDGE_S) | (grid == t_s[after - 1])
+    grid = grid[bridged]
+    return grid, _on_clock(grid, t_s, xy)
+
+
 def _on_clock(t_s: FloatArray, src_t_s: FloatArray, src_xy: FloatArray) -> FloatArray:
     return np.column_stack([np.interp(t_s, src_t_s, src_xy[:, k]) for k in range(2)])
 
@@ -84,6 +110,7 @@ def _boundaries(session: Any) -> list[tuple[float, dict[str, Any] | None]]:
 def cut_trials(session: Any) -> list[TargetingTrial]:
     """Per-trial arrays of a targeting session (a :class:`teleoplab.io.sessionlog.Session`)."""
     t_s, human = _xy(session, HAND_STREAM)
+    t_s, human = _even_clock(t_s, human, session.streams[HAND_STREAM].rate_hz)
     robot_t, robot = _xy(session, ROBOT_HAND_STREAM)
     command_t, command = _xy(session, ROBOT_COMMAND_STREAM)
     keep = (t_s >= max(robot_t[0], command_t[0])) & (t_s <= min(robot_t[-1], command_t[-1]))

@@ -399,9 +399,10 @@ def test_targeting_log_has_the_targeting_layout_and_scores(study: StudyRun) -> N
 
 
 @pytest.mark.xfail(
-    reason="score_session refuses some console trials: the pointer-fed hand stream has gaps "
-    "(a late message, ~10 ms) the analysis will not bridge, and a reach may start before the "
-    "hand is still (reported to the lead)",
+    reason="the synthetic person's reaches may start before its hand is still (its millimetre "
+    "tremor and hurried first move), which score_session rightly refuses (3.4.1); the "
+    "pointer stream's late messages are bridged since the analysis puts an uneven hand "
+    "stream on an even clock",
     strict=False,
 )
 def test_most_targeting_trials_score(study: StudyRun) -> None:
