@@ -138,12 +138,14 @@ const HANDLERS = {
     status.setRole(msg.role);
     status.setActivity(msg.running);
     controls.setEnabled(true, msg.role);
+    controls.setRunning(Boolean(msg.running));
   },
   state(msg) {
     if (isStaleAfterEnd(msg)) return;
     const startedGripper = msg.activity === 'gripper' && (!hooks.state || hooks.state.activity !== 'gripper');
     if (startedGripper) apertureDirty = true; // the device starts from the slider's aperture
     hooks.state = msg;
+    controls.setRunning(msg.activity != null);
     ackPointer(msg.ack_seq);
     releaseLiftClutch(msg.ack_seq);
     status.setState(msg);
@@ -154,6 +156,7 @@ const HANDLERS = {
     endedRun = { activity: msg.activity, t_s: hooks.state ? hooks.state.t_s : -Infinity };
     if (hooks.state) hooks.state = idleState(hooks.state);
     status.setActivity(null);
+    controls.setRunning(false);
     status.showEnded(msg, withToken);
     screens.endActivity();
   },

@@ -28,6 +28,8 @@ export class Controls {
     this.lslStream = $('lsl-stream');
     this.armLength = $('arm-length');
     this.starts = Array.from(document.querySelectorAll('[data-testid^="start-"]'));
+    this.driver = false;
+    this.running = false;
     this.driverOnly = [...this.starts, $('stop'), $('clutch'), this.mapping, this.tracker, this.armLength, $('aperture-slider')];
     this.available = null;
     this.clutchHeld = { button: false, key: false, lift: false };
@@ -159,13 +161,24 @@ export class Controls {
   }
 
   setEnabled(connected, role) {
-    const driver = connected && role === 'driver';
-    for (const node of this.driverOnly) node.disabled = !driver;
-    for (const button of this.starts) {
-      if (this.available && !this.available.has(button.dataset.activity)) button.disabled = true;
-    }
-    this.$('estop').disabled = !driver; // the server takes e-stop from the driver only
+    this.driver = connected && role === 'driver';
+    for (const node of this.driverOnly) node.disabled = !this.driver;
+    this.refreshStarts();
+    this.$('estop').disabled = !this.driver; // the server takes e-stop from the driver only
     this.updateLslInput();
+  }
+
+  /** A run is going on (or still closing after Stop): no Start until the server says it ended. */
+  setRunning(running) {
+    this.running = Boolean(running);
+    this.refreshStarts();
+  }
+
+  refreshStarts() {
+    for (const button of this.starts) {
+      const unavailable = Boolean(this.available && !this.available.has(button.dataset.activity));
+      button.disabled = !this.driver || this.running || unavailable;
+    }
   }
 
   updateLslInput() {

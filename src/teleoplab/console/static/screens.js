@@ -189,6 +189,8 @@ export const SCREENS = {
   message: [message, 'overlay'],
 };
 
+const STAY_AFTER_END = new Set(['results', 'message']);
+
 export class ScreenHost {
   /**
    * @param {{banner: HTMLElement, overlay: HTMLElement}} slots where screens go
@@ -239,9 +241,10 @@ export class ScreenHost {
     if (update && this.root) update(this.root, state);
   }
 
-  /** The activity ended: its progress banner goes; a dialog (e.g. the results) stays. */
+  /** The activity ended: its banner and any question it asked go (no one would take the
+   * answer: keep/redo, a rest, a survey); what it tells (the results, a message) stays. */
   endActivity() {
-    if (this.current && SCREENS[this.current.kind][1] === 'banner') this.clear();
+    if (this.current && !STAY_AFTER_END.has(this.current.kind)) this.clear();
   }
 
   clear() {
