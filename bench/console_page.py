@@ -32,18 +32,12 @@ from pathlib import Path
 from typing import Any
 
 from _harness import emit, parse_args
+from teleoplab.console.browser import CHROMIUM as CHROMIUM_PATH
+from teleoplab.console.browser import LOOPBACK_CHROMIUM_ARGS
 
 STATIC = Path(__file__).parents[1] / "src" / "teleoplab" / "console" / "static"
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--host-resolver-rules=MAP * ~NOTFOUND , EXCLUDE 127.0.0.1",
-]
+CHROMIUM = str(CHROMIUM_PATH)
+CHROMIUM_ARGS = list(LOOPBACK_CHROMIUM_ARGS)
 TARGETS = {
     "pointer_hold_p99_ms": "<= 16.7",
     "frame_work_p99_ms": "<= 8",

@@ -5,22 +5,13 @@ from __future__ import annotations
 import os
 import re
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import pytest
 
-CHROMIUM = Path("/usr/bin/chromium")
-# Issue 8: talk to nothing but loopback (no updates, no sync, no DNS except 127.0.0.1).
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--host-resolver-rules=MAP * ~NOTFOUND , EXCLUDE 127.0.0.1",
-]
+from teleoplab.console.browser import LOOPBACK_CHROMIUM_ARGS
+
+CHROMIUM_ARGS = list(LOOPBACK_CHROMIUM_ARGS)
 VIEWPORT = {"width": 1280, "height": 800}  # a common laptop screen
 
 

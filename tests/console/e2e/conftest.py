@@ -22,7 +22,9 @@ from typing import Any
 
 import pytest
 
-from ._browser import CHROMIUM, CHROMIUM_ARGS, BrowserErrors, fail_on_errors, open_page
+from teleoplab.console.browser import CHROMIUM
+
+from ._browser import CHROMIUM_ARGS, BrowserErrors, fail_on_errors, open_page
 from ._server import ConsoleServer, start_server, stop_server
 
 

@@ -17,18 +17,10 @@ from typing import Any
 import pytest
 
 import teleoplab.console
+from teleoplab.console.browser import CHROMIUM, LOOPBACK_CHROMIUM_ARGS
 
 STATIC = Path(teleoplab.console.__file__).parent / "static"
-CHROMIUM = Path("/usr/bin/chromium")
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--host-resolver-rules=MAP * ~NOTFOUND , EXCLUDE 127.0.0.1",
-]
+CHROMIUM_ARGS = list(LOOPBACK_CHROMIUM_ARGS)
 BLANK = (
     b"<!doctype html><html><head><meta charset='utf-8'><title>t</title></head><body></body></html>"
 )
