@@ -1,6 +1,6 @@
 """The console's web server (aiohttp): the page, ``/ws``, ``/files/``, token and origin checks.
 
-- ``GET /`` the page (``static/index.html``; a placeholder if the page is not installed),
+- ``GET /`` the page (``static/index.html``, shipped as package data),
   ``GET /static/...`` its files, ``GET /ws`` the WebSocket (:class:`ConsoleHub`),
   ``GET /files/<session>/<path>`` files of ``--out`` (never a path outside it).
 - Loopback hosts need no token, but the ``Host`` header must name the loopback (a DNS
@@ -45,14 +45,6 @@ CONTENT_SECURITY_POLICY = (
     "img-src 'self' data: blob:; media-src 'self' blob:; connect-src 'self'; "
     "object-src 'none'; base-uri 'none'; frame-ancestors 'none'; form-action 'none'"
 )
-
-PLACEHOLDER_PAGE = """<!doctype html>
-<html lang="en"><head><meta charset="utf-8"><title>teleoplab console</title></head>
-<body style="background:#000;color:#ccc;font-family:sans-serif">
-<h1>teleoplab console</h1>
-<p>The server runs; the console page (static/index.html) is not installed in this build.</p>
-</body></html>
-"""
 
 
 def is_loopback(host: str) -> bool:
@@ -129,10 +121,7 @@ async def _guard(request: web.Request, handler: Handler) -> web.StreamResponse:
 
 
 async def _index(request: web.Request) -> web.StreamResponse:
-    page = STATIC_DIR / "index.html"
-    if page.is_file():
-        return web.FileResponse(page)
-    return web.Response(text=PLACEHOLDER_PAGE, content_type="text/html")
+    return web.FileResponse(STATIC_DIR / "index.html")
 
 
 async def _static(request: web.Request) -> web.StreamResponse:
@@ -233,7 +222,6 @@ async def serve_forever(console: RunningConsole) -> None:
 
 
 __all__ = [
-    "PLACEHOLDER_PAGE",
     "RunningConsole",
     "Security",
     "is_loopback",
