@@ -62,6 +62,11 @@ class StreamingBandpass:
         self._lifted = LiftedStateSpace(*sos_state_space(self.sos))
         self.reset()
 
+    @property
+    def lifted(self) -> LiftedStateSpace:
+        """The sections' state-space, which ``method="lifted"`` advances."""
+        return self._lifted
+
     def reset(self) -> None:
         self._zi = np.zeros((self.sos.shape[0], 2))
         self._lifted.reset()

@@ -34,6 +34,10 @@ class LiftedStateSpace:
     def reset(self) -> None:
         self.state = np.zeros(self.n_states)
 
+    def block_matrix(self, n: int) -> FloatArray:
+        """``M_n``, which maps ``[state; n inputs]`` to ``[n outputs (row-major); state]``."""
+        return self._block(n)
+
     def _block(self, n: int) -> FloatArray:
         if n not in self._blocks:
             ns, ny = self.n_states, self.n_outputs

@@ -47,6 +47,7 @@ from teleoplab.haptics.interface import HapticModes, HapticOutput, RobotSensors
 from teleoplab.haptics.pressure import PadForceProcessor
 from teleoplab.haptics.robot_gripper import RobotGripperPD
 from teleoplab.haptics.thermal import CoilThermalLimiter
+from teleoplab.haptics.tick_kernels import coil_tick, warm_up
 from teleoplab.haptics.vibrotactile import VibrationBlock, VibrationGains, VibrotactilePipeline
 
 FloatArray = NDArray[np.float64]
@@ -132,6 +133,8 @@ class HapticRenderer:
         # ticks controlled but not yet rendered on the coils (control / render_coils)
         self._queued: list[_QueuedTick] = []
         self.last_output: HapticOutput | None = None
+        self._coil_cache: tuple | None = None  # (contact, gains, constants, fingers by side)
+        warm_up()  # the compiled tick kernels, loaded now rather than in a loop's first tick
 
     def set_modes(self, modes: HapticModes) -> None:
         """Switch condition between trials (5.3); state carries on."""
@@ -181,12 +184,19 @@ class HapticRenderer:
 
         vib = self.vibrotactile.process(sensors.accel_m_s2, moving=moving)
         vib_tick = _three_samples(vib.signal_m_s2)
-        vib_list = vib_tick.tolist()  # once, as Python floats: the coil loop is scalar
         c_index = self.contact.in_contact(f_index) and not stale
         c_thumb = self.contact.in_contact(f_thumb) and not stale
-        g_index, g_thumb = self.vibration_gains
-        r_index = self._render_finger(index, f_index, c_index, vib_list, moving, g_index)
-        r_thumb = self._render_finger(thumb, f_thumb, c_thumb, vib_list, moving, g_thumb)
+        r_index, r_thumb = self._render_tick(
+            index,
+            thumb,
+            f_index,
+            f_thumb,
+            c_index,
+            c_thumb,
+            vib_tick,
+            moving,
+            sensors.index_is_left,
+        )
         return HapticOutput(
             t,
             torque,
@@ -418,6 +428,61 @@ class HapticRenderer:
             thumb.samples.copy(),
             np.array(vib_tick, dtype=np.float64),
         )
+
+    def _render_tick(
+        self,
+        index: _Finger,
+        thumb: _Finger,
+        f_index_n: float,
+        f_thumb_n: float,
+        c_index: bool,
+        c_thumb: bool,
+        vibration: FloatArray,
+        moving: bool,
+        index_is_left: bool,
+    ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """:meth:`_render_finger` for both fingers of one tick, compiled
+        (:func:`~teleoplab.haptics.tick_kernels.coil_tick`: the same arithmetic, the same
+        numbers); fills both fingers' ``samples`` and returns what each rendered."""
+        constants, fingers = self._coil_constants(index_is_left)
+        li, lt = index.limiter, thumb.limiter
+        ci, ri, li.heat_n2s, li.limiting, ct, rt, lt.heat_n2s, lt.limiting = coil_tick(
+            f_index_n,
+            f_thumb_n,
+            c_index,
+            c_thumb,
+            moving,
+            self.modes.contact,
+            self.modes.vibration,
+            vibration,
+            constants,
+            fingers,
+            li.heat_n2s,
+            lt.heat_n2s,
+            index.samples,
+            thumb.samples,
+        )
+        return (ci, ri), (ct, rt)
+
+    def _coil_constants(self, index_is_left: bool) -> tuple[FloatArray, FloatArray]:
+        """:func:`coil_tick`'s ``constants`` and ``fingers`` (index, thumb) as arrays, made
+        again only when the contact map or the vibration gains are replaced."""
+        c, gains = self.contact, self.vibration_gains
+        cached = self._coil_cache
+        if cached is None or cached[0] is not c or cached[1] is not gains:
+            peak = self.device.coil_peak_force_n
+            constants = np.array([c.gain, c.max_force_n, c.retract_force_n, peak, self._coil_dt_s])
+            limits = {
+                side: [f.limiter.peak_force_n, f.limiter.continuous_force_n, f.limiter.budget_n2s]
+                for side, f in self._fingers.items()
+            }
+            g = [[x.out_still, x.out_moving, x.in_still, x.in_moving] for x in gains]
+            fingers = {  # rows in (index, thumb) order, for either side as the index
+                True: np.array([limits["left"] + g[0], limits["right"] + g[1]]),
+                False: np.array([limits["right"] + g[0], limits["left"] + g[1]]),
+            }
+            cached = self._coil_cache = (c, gains, constants, fingers)
+        return cached[2], cached[3][index_is_left]
 
     def _render_finger(
         self,

@@ -101,10 +101,11 @@ class SubbandSpectralSubtractor:
     def reset(self) -> None:
         nb = self.n_bands
         self.bank.reset()
-        # per-band state in Python lists: five bands cost less as floats than as numpy calls
-        self._power = [0.0] * nb
-        self._noise = [[0.0] * nb, [0.0] * nb]
-        self._learned = [0.0, 0.0]
+        # per-band state in arrays the compiled packet kernels update in place
+        # (teleoplab.haptics.tick_kernels); the Python path works on them as lists
+        self._power = np.zeros(nb)
+        self._noise = np.zeros((2, nb))
+        self._learned = np.zeros(2)
         self.gains_ = np.ones(nb)
         self.event_ = False
 
@@ -153,13 +154,15 @@ class SubbandSpectralSubtractor:
         else:
             band_power = [e / n for e in np.einsum("kb,kb->b", bands, bands).tolist()]
         attack, release, noise_rate = self._rates.get(n) or self._rate(n)
-        power = self._power
+        power = self._power.tolist()  # five bands cost less as floats than as numpy calls
         for b, p in enumerate(band_power):
             pb = power[b]
             power[b] = pb + (attack if p > pb else release) * (p - pb)
         state = int(moving)
-        self._update_noise(state, adapt, noise_rate, n)
-        noise, alpha, floor2 = self._noise[state], self.over_subtraction, self.floor * self.floor
+        noise = self._noise[state].tolist()
+        self._update_noise(power, noise, state, adapt, noise_rate, n)
+        self._power[:], self._noise[state] = power, noise
+        alpha, floor2 = self.over_subtraction, self.floor * self.floor
         g2 = [max(1.0 - alpha * noise[b] / max(pb, 1e-30), floor2) for b, pb in enumerate(power)]
         self.gains_ = np.sqrt(g2)
         return bands @ self.gains_
@@ -183,9 +186,7 @@ class SubbandSpectralSubtractor:
         bands = self.bank.process(np.ascontiguousarray(x).reshape(-1)).reshape(m, n, -1)
         sq = bands * bands
         band_power = (sq[:, 0] + sq[:, 1] + sq[:, 2]) / 3  # (a*a + b*b + c*c) / 3, per band
-        power = np.array(self._power)
-        noise = np.array(self._noise)
-        learned = np.array(self._learned)
+        power, noise, learned = self._power, self._noise, self._learned  # updated in place
         gains = np.empty((m, self.n_bands))
         rates, settings = self._kernel_constants(n)
         self.event_ = subband_gains(
@@ -199,11 +200,6 @@ class SubbandSpectralSubtractor:
             settings,
             gains,
         )
-        self._power, self._noise, self._learned = (
-            power.tolist(),
-            noise.tolist(),
-            learned.tolist(),
-        )
         self.gains_ = gains[-1]
         return np.einsum("psb,pb->ps", bands, gains)
 
@@ -216,8 +212,10 @@ class SubbandSpectralSubtractor:
             self._kernel_args[n] = (rates, np.array(settings))
         return self._kernel_args[n]
 
-    def _update_noise(self, state: int, adapt: bool, rate: float, n: int) -> None:
-        noise, power = self._noise[state], self._power
+    def _update_noise(
+        self, power: list[float], noise: list[float], state: int, adapt: bool, rate: float, n: int
+    ) -> None:
+        """The gated noise update of ``noise`` (the ``state``'s template, in place)."""
         learning = self._learned[state] < self.learn_s * self.fs_hz
         self.event_ = (not learning) and sum(power) > self.event_ratio * sum(noise)
         if not adapt or self.event_:

@@ -25,6 +25,7 @@ from teleoplab.haptics.bandpass import ACCEL_RATE_HZ, StreamingBandpass
 from teleoplab.haptics.frame_subtraction import FrameSpectralSubtractor
 from teleoplab.haptics.reduce import AxisReducer
 from teleoplab.haptics.subband import SubbandSpectralSubtractor
+from teleoplab.haptics.tick_kernels import vibration_packet
 
 FloatArray = NDArray[np.float64]
 BMA150_RANGE_M_S2 = 78.0
@@ -95,6 +96,14 @@ class VibrotactilePipeline:
         self.ego_level_m_s2, self.ego_max_gain = ego_level_m_s2, ego_max_gain
         self.saturation_m_s2 = saturation_m_s2
         self._freeze_samples = int(freeze_after_saturation_s * fs_hz)
+        # the usual configuration runs 3-sample packets through one compiled kernel
+        self._packet_blocks = None
+        if reduce == "sum" and subtraction == "subband" and ego_level_m_s2 is None:
+            assert isinstance(self.subtractor, SubbandSpectralSubtractor)
+            self._packet_blocks = (
+                self.bandpass.lifted.block_matrix(3),
+                self.subtractor.bank.block_matrix(3),
+            )
         self.reset()
 
     @property
@@ -117,7 +126,54 @@ class VibrotactilePipeline:
     def process(
         self, accel_m_s2: FloatArray, *, moving: bool = False, adapt: bool = True
     ) -> VibrationBlock:
-        """Process the next ``(n, 3)`` block of accelerations (3 kHz, m/s²)."""
+        """Process the next ``(n, 3)`` block of accelerations (3 kHz, m/s²).
+
+        A 1 kHz packet of three finite samples inside the rail, in the usual configuration
+        (sum, sub-band subtraction, no ego level), runs through the compiled
+        :func:`~teleoplab.haptics.tick_kernels.vibration_packet`: the same numbers as the
+        numpy path (:meth:`_process_numpy`) to the bit, at a tenth of its cost."""
+        a = np.ascontiguousarray(accel_m_s2, dtype=np.float64)
+        if self._packet_blocks is not None and a.shape == (3, 3):
+            block = self._process_packet(a, moving, adapt)
+            if block is not None:
+                return block
+        return self._process_numpy(a, moving, adapt)
+
+    def _process_packet(self, a: FloatArray, moving: bool, adapt: bool) -> VibrationBlock | None:
+        """One packet through the compiled kernel; ``None`` (nothing changed) when a sample
+        needs repair, which the numpy path does."""
+        sub = self.subtractor
+        assert isinstance(sub, SubbandSpectralSubtractor) and self._packet_blocks is not None
+        bp_block, bank_block = self._packet_blocks
+        rates, settings = sub._kernel_constants(3)
+        gains, signal, ego = np.empty(sub.n_bands), np.empty(3), np.empty(3)
+        event = vibration_packet(
+            a,
+            self.saturation_m_s2,
+            bp_block,
+            self.bandpass.lifted.state,
+            bank_block,
+            sub.bank.state,
+            sub._power,
+            sub._noise,
+            sub._learned,
+            rates,
+            settings,
+            moving,
+            adapt and self._frozen_for == 0,
+            self._last_good,
+            gains,
+            signal,
+            ego,
+        )
+        if event < 0:
+            return None
+        self._frozen_for = max(self._frozen_for - 3, 0)
+        sub.gains_, sub.event_ = gains, event == 1
+        return VibrationBlock(signal, ego, event == 1, 0, 0)
+
+    def _process_numpy(self, accel_m_s2: FloatArray, moving: bool, adapt: bool) -> VibrationBlock:
+        """:meth:`process` in numpy, for any block (the reference of the compiled packet)."""
         xyz, bad, saturated = self._sanitize(accel_m_s2)
         x = self.bandpass.process(self.reducer.process(xyz.T))
         adapt = adapt and self._frozen_for == 0

@@ -1,10 +1,13 @@
-"""Compiled inner loop of the wrist accelerometer's block path (numba).
+"""Compiled inner loops of the wrist accelerometer (numba): its block path and its packet.
 
-:meth:`WristAccelerometer.flush` turns a block of queued ticks into packets. With numpy the
-block still cost a dozen array calls per flush, each dearer than its few dozen numbers; this
-kernel does the per-element arithmetic of :meth:`WristAccelerometer.packet` in one pass, in
-the same order and without fast-math, so the packets are the same to the bit
-(tests/haptics/test_blocks.py). ``cache=True``: compiled once per installation.
+:meth:`WristAccelerometer.flush` turns a block of queued ticks into packets, and
+:meth:`WristAccelerometer.packet` makes one per 1 kHz tick. With numpy the block cost a dozen
+array calls per flush and the packet eight per tick, each dearer than its few dozen numbers;
+these kernels do the per-element arithmetic of the numpy recipe
+(:meth:`WristAccelerometer._packet_numpy`) in one pass, in the same order and without
+fast-math, so the packets are the same to the bit (tests/haptics/test_blocks.py,
+tests/haptics/test_tick_kernels.py). ``cache=True``: compiled once per installation;
+:func:`warm_up` loads them before a loop starts.
 """
 
 from __future__ import annotations
@@ -33,30 +36,127 @@ def wrist_packets(  # the whole per-element recipe of packet(), as arrays
     noise while the hand moves, motor tones while the aperture changes, each active transient
     (first packet, amplitude, direction), then saturation and 10-bit quantisation.
     ``gains`` = (arm m/s² per m/s, motor m/s² per m/s, range m/s², LSB m/s², 1 / LSB)."""
+    for i in range(out.shape[0]):
+        _packet(
+            out[i],
+            base[i],
+            arm[i],
+            tone[i],
+            rigid[i, 0],
+            rigid[i, 1],
+            rigid[i, 2],
+            speed[i],
+            rate[i],
+            gains,
+            starts,
+            amplitudes,
+            directions,
+            kernel_rows,
+            first_packet + i,
+        )
+
+
+@njit(cache=True)
+def wrist_packet(  # one packet of packet(): the per-tick form of wrist_packets
+    out: np.ndarray,
+    base: np.ndarray,
+    arm: np.ndarray,
+    tone: np.ndarray,
+    rigid_x: float,
+    rigid_y: float,
+    rigid_z: float,
+    speed: float,
+    rate: float,
+    gains: np.ndarray,
+    starts: np.ndarray,
+    amplitudes: np.ndarray,
+    directions: np.ndarray,
+    kernel_rows: np.ndarray,
+    packet_index: int,
+) -> None:
+    """Fill ``out`` ``(3, 3)`` as :func:`wrist_packets` fills one row (``base``, ``arm``,
+    ``tone``: this packet's ``(3, 3)`` pre-computed noise, fan and tones)."""
+    _packet(
+        out,
+        base,
+        arm,
+        tone,
+        rigid_x,
+        rigid_y,
+        rigid_z,
+        speed,
+        rate,
+        gains,
+        starts,
+        amplitudes,
+        directions,
+        kernel_rows,
+        packet_index,
+    )
+
+
+@njit(cache=True)
+def _packet(
+    out,
+    base,
+    arm,
+    tone,
+    rx,
+    ry,
+    rz,
+    hs,
+    rate,
+    gains,
+    starts,
+    amplitudes,
+    directions,
+    kernel_rows,
+    packet,
+):
+    """One packet's samples (see :func:`wrist_packets`); ``packet``: its index since the start."""
     arm_gain, motor_gain, full_scale = gains[0], gains[1], gains[2]
     lsb, per_lsb = gains[3], gains[4]
     n_rows = kernel_rows.shape[0]
-    for i in range(out.shape[0]):
-        hs = speed[i]
-        arm_scale = arm_gain * hs
-        motor = motor_gain * abs(rate[i])
-        for s in range(3):
-            for a in range(3):
-                v = base[i, s, a] + rigid[i, a]
-                if hs > 1e-3:
-                    v += arm_scale * arm[i, s, a]
-                if motor > 0.01:
-                    v += motor * tone[i, s, a]
-                for t in range(starts.shape[0]):
-                    j = first_packet + i - starts[t]
-                    if 0 <= j < n_rows:
-                        v += (amplitudes[t] * kernel_rows[j, s]) * directions[t, a]
-                # np.minimum / np.maximum keep a NaN; so do these comparisons
-                if v > full_scale:
-                    v = full_scale
-                if v < -full_scale:
-                    v = -full_scale
-                out[i, s, a] = np.rint(v * per_lsb) * lsb
+    arm_scale = arm_gain * hs
+    motor = motor_gain * abs(rate)
+    for s in range(3):
+        for a in range(3):
+            v = base[s, a] + (rx if a == 0 else ry if a == 1 else rz)
+            if hs > 1e-3:
+                v += arm_scale * arm[s, a]
+            if motor > 0.01:
+                v += motor * tone[s, a]
+            for t in range(starts.shape[0]):
+                j = packet - starts[t]
+                if 0 <= j < n_rows:
+                    v += (amplitudes[t] * kernel_rows[j, s]) * directions[t, a]
+            # np.minimum / np.maximum keep a NaN; so do these comparisons
+            if v > full_scale:
+                v = full_scale
+            if v < -full_scale:
+                v = -full_scale
+            out[s, a] = np.rint(v * per_lsb) * lsb
 
 
-__all__ = ["wrist_packets"]
+_warmed = False
+
+
+def warm_up() -> None:
+    """Run both kernels once on scratch arrays (loading them from numba's cache) so that no
+    tick of a loop does; later calls return at once."""
+    global _warmed
+    if _warmed:
+        return
+    z, none = np.zeros((1, 3, 3)), np.zeros(0)
+    gains, rows = np.ones(5), np.zeros((2, 3))
+    starts, dirs = np.zeros(0, dtype=np.int64), np.zeros((0, 3))
+    wrist_packets(
+        z, z, z, z, np.zeros((1, 3)), np.zeros(1), np.zeros(1), gains, starts, none, dirs, rows, 0
+    )
+    wrist_packet(
+        z[0], z[0], z[0], z[0], 0.0, 0.0, 0.0, 0.0, 0.0, gains, starts, none, dirs, rows, 0
+    )
+    _warmed = True
+
+
+__all__ = ["warm_up", "wrist_packet", "wrist_packets"]

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from teleoplab.errors import ConfigError
-from teleoplab.sim.sensor_kernels import wrist_packets
+from teleoplab.sim.sensor_kernels import warm_up, wrist_packet, wrist_packets
 
 G_M_S2 = 9.80665
 #: Ticks :meth:`WristAccelerometer.queue` has room for at first (it grows when needed).
@@ -133,6 +133,7 @@ class WristAccelerometer:
         self._queued = 0
         self.last_packet = np.zeros((3, 3))
         self._refill(0)
+        warm_up()  # the compiled packet kernels, loaded now rather than in a loop's first tick
 
     def _refill(self, first_sample: int) -> None:
         """Pre-compute a second of noise, fan line and motor tones (1000 packets of 3 x 3)."""
@@ -156,9 +157,43 @@ class WristAccelerometer:
     def packet(
         self, rigid_m_s2: np.ndarray, aperture_rate_m_s: float, hand_speed_m_s: float
     ) -> np.ndarray:
-        """Three 3 kHz samples (rows) of (x, y, z) in m/s², saturated and quantised."""
+        """Three 3 kHz samples (rows) of (x, y, z) in m/s², saturated and quantised (compiled,
+        :func:`~teleoplab.sim.sensor_kernels.wrist_packet`: :meth:`_packet_numpy`'s numbers)."""
         if self._queued:
             raise RuntimeError("packet() while ticks are queued: flush() them first")
+        if self._at == 1000:
+            self._refill(3000 * (self._tick // 1000))
+        k, active = self._at, self._active
+        starts, amplitudes, directions = _transient_arrays(active) if active else _NO_TRANSIENTS
+        out = np.empty((3, 3))
+        wrist_packet(
+            out,
+            self._base[k],
+            self._arm[k],
+            self._tone[k],
+            float(rigid_m_s2[0]),
+            float(rigid_m_s2[1]),
+            float(rigid_m_s2[2]),
+            float(hand_speed_m_s),
+            float(aperture_rate_m_s),
+            self._kernel_gains,
+            starts,
+            amplitudes,
+            directions,
+            self._kernel_rows,
+            self._tick,
+        )
+        if active:  # those whose last packet this was are over
+            self._active = [a for a in active if self._tick - a[0] + 1 < self._kernel_packets]
+        self._at += 1
+        self._tick += 1
+        self.last_packet = out
+        return out
+
+    def _packet_numpy(
+        self, rigid_m_s2: np.ndarray, aperture_rate_m_s: float, hand_speed_m_s: float
+    ) -> np.ndarray:
+        """:meth:`packet` in numpy: the reference recipe the compiled kernels follow."""
         if self._at == 1000:
             self._refill(3000 * (self._tick // 1000))
         k = self._at
