@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -79,12 +80,14 @@ class PlanarArm:
         """Shoulder-to-hand distance with the arm straight: the robot's arm length (2.4.1)."""
         return self.upper_arm_m + self.forearm_m
 
-    @property
+    # cached (in the instance's __dict__, which a frozen dataclass allows): ik_point reads
+    # both every 1 kHz tick, and each is a numpy expression (~1 µs)
+    @cached_property
     def min_radius_m(self) -> float:
         """Closest the hand gets to the shoulder, at the largest elbow bend."""
         return _radius(self, self.elbow_limits_rad[1])
 
-    @property
+    @cached_property
     def max_radius_m(self) -> float:
         """Farthest the hand gets from the shoulder, at the smallest elbow bend."""
         return _radius(self, self.elbow_limits_rad[0])

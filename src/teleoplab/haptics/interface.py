@@ -112,8 +112,14 @@ class HapticOutput:
         # logged every 1 kHz tick: one cached attrgetter, not dataclasses.fields() per call
         return [float(v) for v in _scalar_getter(self)]
 
+    def log_row(self) -> tuple[float | bool | int, ...]:
+        """The scalar fields but ``t_s``, as they are (flags and counts not yet floats): the
+        renderer stream's row, which the log converts to float64 as :meth:`scalars` would."""
+        return _log_getter(self)
+
 
 _scalar_getter = attrgetter(*HapticOutput.scalar_fields())
+_log_getter = attrgetter(*HapticOutput.scalar_fields()[1:])
 
 
 __all__ = ["HapticModes", "HapticOutput", "RobotSensors"]

@@ -97,12 +97,13 @@ class VibrotactilePipeline:
         self.saturation_m_s2 = saturation_m_s2
         self._freeze_samples = int(freeze_after_saturation_s * fs_hz)
         # the usual configuration runs 3-sample packets through one compiled kernel
-        self._packet_blocks = None
+        self._packet_blocks: tuple[FloatArray, ...] | None = None
         if reduce == "sum" and subtraction == "subband" and ego_level_m_s2 is None:
             assert isinstance(self.subtractor, SubbandSpectralSubtractor)
             self._packet_blocks = (
                 self.bandpass.lifted.block_matrix(3),
                 self.subtractor.bank.block_matrix(3),
+                *self.subtractor._kernel_constants(3),
             )
         self.reset()
 
@@ -144,8 +145,7 @@ class VibrotactilePipeline:
         needs repair, which the numpy path does."""
         sub = self.subtractor
         assert isinstance(sub, SubbandSpectralSubtractor) and self._packet_blocks is not None
-        bp_block, bank_block = self._packet_blocks
-        rates, settings = sub._kernel_constants(3)
+        bp_block, bank_block, rates, settings = self._packet_blocks
         gains, signal, ego = np.empty(sub.n_bands), np.empty(3), np.empty(3)
         event = vibration_packet(
             a,

@@ -317,6 +317,8 @@ class Runtime:
 
     def _flush_events(self) -> None:
         events = self.safety.events
+        if len(events) == self._events_logged:  # the usual tick: nothing new
+            return
         if self.recorder is not None:
             for t, kind, data in events[self._events_logged :]:
                 self.recorder.log.event(t, kind, data)

@@ -272,7 +272,7 @@ class RuntimeRecorder:
         w("device_state", t_s, (float(dev.encoder_counts), float(dev.valid)))
         w("haptic_command", t_s, (sent.torque_nm, sent.thumb_n, sent.index_n, float(safe)))
         if rendered is not None:
-            w("renderer", t_s, rendered.scalars()[1:])  # [0] is t_s
+            w("renderer", t_s, rendered.log_row())
 
     def timing(self, t_s: float, row: tuple[float, ...]) -> None:
         self.log.write("timing", t_s, row)

@@ -44,6 +44,15 @@ class SafetyState(IntEnum):
     ESTOP = 5
 
 
+# the states as module constants: an enum member looked up on its class costs ~90 ns, and
+# a tick checks the state a dozen times
+_RUNNING, _HOLD, _STOPPING = SafetyState.RUNNING, SafetyState.HOLD, SafetyState.STOPPING
+_STOPPED, _CLUTCHED, _ESTOP = SafetyState.STOPPED, SafetyState.CLUTCHED, SafetyState.ESTOP
+_FOLLOWING = (_RUNNING, _HOLD)  # taking new targets
+_STILL = (_STOPPED, _CLUTCHED)
+_SAFE = (_STOPPING, _STOPPED, _ESTOP)  # the haptic device in its safe state
+
+
 @dataclass(frozen=True)
 class SafetyLimits:
     """Every limit of the supervisor; defaults suit the PR2 arm driven at 1 kHz."""
@@ -105,7 +114,7 @@ class SafetySupervisor:
         self.cmd: Point = tuple(float(c) for c in command_m)
         self.target = self.cmd
         self.offset: Point = self._zero()
-        self.state = SafetyState.RUNNING
+        self.state = _RUNNING
         self.velocity: Point = self._zero()
         self._last_accept_s = now_s
         self._last_mapped: Point | None = None  # last accepted mapped hand: jumps, re-latching
@@ -123,8 +132,8 @@ class SafetySupervisor:
 
     def reset_estop(self) -> None:
         """Leave the e-stop; the robot stays still until the operator clutches."""
-        if self.state is SafetyState.ESTOP:
-            self.state = SafetyState.STOPPED
+        if self.state is _ESTOP:
+            self.state = _STOPPED
 
     def set_clutch(self, engaged: bool) -> None:
         self._clutch = bool(engaged)
@@ -138,16 +147,16 @@ class SafetySupervisor:
             self._enter_estop(now_s)
         rejected = self._accept(now_s, sample, mapped) if sample is not None else ""
         clamped = False
-        if self.state is SafetyState.ESTOP or self._clutch_transition(now_s):
+        if self.state is _ESTOP or self._clutch_transition(now_s):
             self.velocity = self._zero()
-        elif self.state in (SafetyState.RUNNING, SafetyState.HOLD):
+        elif self.state in _FOLLOWING:
             self._check_dropout(now_s)
-            clamped = self._follow(dt) if self.state is not SafetyState.STOPPING else False
-        if self.state is SafetyState.STOPPING:
+            clamped = self._follow(dt) if self.state is not _STOPPING else False
+        if self.state is _STOPPING:
             self._ramp(now_s, dt)
-        elif self.state in (SafetyState.STOPPED, SafetyState.CLUTCHED):
+        elif self.state in _STILL:
             self.velocity = self._zero()
-        haptics_safe = self.state in (SafetyState.STOPPING, SafetyState.STOPPED, SafetyState.ESTOP)
+        haptics_safe = self.state in _SAFE
         cmd = self.cmd
         z = cmd[2] if self.dims == 3 else 0.0
         return SafetyOutput(cmd[0], cmd[1], self.state, haptics_safe, clamped, rejected, z)
@@ -167,10 +176,10 @@ class SafetySupervisor:
         target = tuple(m + o for m, o in zip(mapped, self.offset, strict=True))
         self._last_mapped = mapped
         self._last_accept_s = now_s
-        if self.state in (SafetyState.RUNNING, SafetyState.HOLD):
+        if self.state in _FOLLOWING:
             self.target = target
-            if self.state is SafetyState.HOLD:
-                self._transition(now_s, SafetyState.RUNNING, "resume")
+            if self.state is _HOLD:
+                self._transition(now_s, _RUNNING, "resume")
         return ""
 
     def _reject(self, now_s: float, reason: str) -> str:
@@ -181,9 +190,9 @@ class SafetySupervisor:
         silent_s = now_s - self._last_accept_s
         if silent_s > self.limits.dropout_timeout_s:
             self._stop_from = (now_s, self.velocity)
-            self._transition(now_s, SafetyState.STOPPING, "dropout_stop")
-        elif silent_s > self.limits.late_after_s and self.state is SafetyState.RUNNING:
-            self._transition(now_s, SafetyState.HOLD, "dropout_hold")
+            self._transition(now_s, _STOPPING, "dropout_stop")
+        elif silent_s > self.limits.late_after_s and self.state is _RUNNING:
+            self._transition(now_s, _HOLD, "dropout_hold")
 
     def _follow(self, dt: float) -> bool:
         target = self.clamp(*self.target) if self.clamp is not None else self.target
@@ -222,15 +231,15 @@ class SafetySupervisor:
         point = tuple(c + v * dt for c, v in zip(self.cmd, self.velocity, strict=True))
         self.cmd = self.clamp(*point) if self.clamp is not None else point
         if scale == 0.0:
-            self._transition(now_s, SafetyState.STOPPED, "stopped")
+            self._transition(now_s, _STOPPED, "stopped")
 
     def _clutch_transition(self, now_s: float) -> bool:
         """Handle clutch press/release; True while the clutch holds the command."""
-        if self._clutch and self.state is not SafetyState.CLUTCHED:
-            self._transition(now_s, SafetyState.CLUTCHED, "clutch", engaged=True)
-        elif not self._clutch and self.state is SafetyState.CLUTCHED:
+        if self._clutch and self.state is not _CLUTCHED:
+            self._transition(now_s, _CLUTCHED, "clutch", engaged=True)
+        elif not self._clutch and self.state is _CLUTCHED:
             self._relatch(now_s)
-        return self.state is SafetyState.CLUTCHED
+        return self.state is _CLUTCHED
 
     def _relatch(self, now_s: float) -> None:
         mapped = self._last_mapped
@@ -238,14 +247,12 @@ class SafetySupervisor:
             return  # no fresh hand position to latch onto: stay clutched
         self.offset = tuple(c - m for c, m in zip(self.cmd, mapped, strict=True))
         self.target = self.cmd
-        self._transition(
-            now_s, SafetyState.RUNNING, "clutch", engaged=False, offset_m=list(self.offset)
-        )
+        self._transition(now_s, _RUNNING, "clutch", engaged=False, offset_m=list(self.offset))
 
     def _enter_estop(self, now_s: float) -> None:
         reason, self._estop_request = self._estop_request, None
-        if self.state is not SafetyState.ESTOP:
-            self._transition(now_s, SafetyState.ESTOP, "estop", reason=reason)
+        if self.state is not _ESTOP:
+            self._transition(now_s, _ESTOP, "estop", reason=reason)
 
     def _transition(self, now_s: float, state: SafetyState, kind: str, **data: Any) -> None:
         self.events.append((now_s, kind, {"from": self.state.name, "to": state.name, **data}))

@@ -122,7 +122,7 @@ class SimulatedPlanarArm:
             mujoco.mj_step(self.model, data, nstep)
             self._step += nstep
         q = data.qpos.copy()
-        self._q_cmd = np.array((q0_rad, q1_rad))
+        self._q_cmd[0], self._q_cmd[1] = q0_rad, q1_rad  # (a private copy: in place)
         if not (math.isfinite(q[0]) and math.isfinite(q[1])):
             raise SimulationError("the arm's physics diverged (non-finite joint angles)")
         return q

@@ -62,6 +62,7 @@ def wrist_packet(  # one packet of packet(): the per-tick form of wrist_packets
     base: np.ndarray,
     arm: np.ndarray,
     tone: np.ndarray,
+    k: int,
     rigid_x: float,
     rigid_y: float,
     rigid_z: float,
@@ -74,13 +75,13 @@ def wrist_packet(  # one packet of packet(): the per-tick form of wrist_packets
     kernel_rows: np.ndarray,
     packet_index: int,
 ) -> None:
-    """Fill ``out`` ``(3, 3)`` as :func:`wrist_packets` fills one row (``base``, ``arm``,
-    ``tone``: this packet's ``(3, 3)`` pre-computed noise, fan and tones)."""
+    """Fill ``out`` ``(3, 3)`` as :func:`wrist_packets` fills one row; ``base``, ``arm``,
+    ``tone``: the pre-computed noise, fan and tones ``(packets, 3, 3)``, this one at ``k``."""
     _packet(
         out,
-        base,
-        arm,
-        tone,
+        base[k],
+        arm[k],
+        tone[k],
         rigid_x,
         rigid_y,
         rigid_z,
@@ -153,9 +154,7 @@ def warm_up() -> None:
     wrist_packets(
         z, z, z, z, np.zeros((1, 3)), np.zeros(1), np.zeros(1), gains, starts, none, dirs, rows, 0
     )
-    wrist_packet(
-        z[0], z[0], z[0], z[0], 0.0, 0.0, 0.0, 0.0, 0.0, gains, starts, none, dirs, rows, 0
-    )
+    wrist_packet(z[0], z, z, z, 0, 0.0, 0.0, 0.0, 0.0, 0.0, gains, starts, none, dirs, rows, 0)
     _warmed = True
 
 

@@ -168,9 +168,10 @@ class WristAccelerometer:
         out = np.empty((3, 3))
         wrist_packet(
             out,
-            self._base[k],
-            self._arm[k],
-            self._tone[k],
+            self._base,
+            self._arm,
+            self._tone,
+            k,
             float(rigid_m_s2[0]),
             float(rigid_m_s2[1]),
             float(rigid_m_s2[2]),

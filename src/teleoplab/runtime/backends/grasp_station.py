@@ -81,6 +81,7 @@ class GraspStation:
             self._drive_n = self.effort_n = float(self.scene.data.ctrl[self.scene.act_gripper])
         self._t0_s = float(self.scene.data.time)  # scene time at session time 0
         self.frame = self.pressure.frame.copy()
+        self.frame_left_n, self.frame_right_n = self.frame  # per-finger views, made per frame
         self.stamp_s = 0.0
         self.packet = np.zeros((3, 3))
         self._touching = NOT_TOUCHING  # left pad, right pad, object base
@@ -156,6 +157,7 @@ class GraspStation:
         frame = self.pressure.sample(t_s + self._t0_s, sd[sc.sensors.pads])
         if frame is not None:
             self.frame, self.stamp_s = frame, t_s
+            self.frame_left_n, self.frame_right_n = frame
         self._contact_transients()
         rate = float(sd[sc.sensors.aperture_rate])
         self.packet = self.wrist.packet(sd[sc.sensors.wrist], rate, self.hand_speed())

@@ -169,7 +169,7 @@ class SimRobotArm(RobotArm[JointCommand, ArmState]):
         if engine not in engines:
             raise ConfigError(f"engine must be one of {sorted(engines)}, got {engine!r}")
         self._joints = engines[engine](self.arm, q0, omega_rad_s, dt_s)
-        self._target = q0.copy()
+        self._target = (float(q0[0]), float(q0[1]))
         self._xy = fk(self.arm, float(q0[0]), float(q0[1]))
         self._t = 0.0
         self.hand_speed_m_s = 0.0
@@ -193,7 +193,7 @@ class SimRobotArm(RobotArm[JointCommand, ArmState]):
         self._require_connected()
         q0 = min(max(cmd.q0_rad, self._lo[0]), self._hi[0])
         q1 = min(max(cmd.q1_rad, self._lo[1]), self._hi[1])
-        self._target = np.array((q0, q1))
+        self._target = (q0, q1)  # a tuple: the engines read it as floats or as an array
         return JointCommand(q0, q1)
 
 
@@ -205,8 +205,8 @@ class _MujocoJoints:
         self.sim.reset(q0)
         self.q = q0.copy()
 
-    def follow(self, target: np.ndarray, now_s: float) -> np.ndarray:
-        self.q = self.sim.follow_one(float(target[0]), float(target[1]), now_s)
+    def follow(self, target: tuple[float, float], now_s: float) -> np.ndarray:
+        self.q = self.sim.follow_one(target[0], target[1], now_s)
         return self.q
 
 
@@ -215,7 +215,7 @@ class _AnalyticJoints:
         self.q, self.dq = q0.copy(), np.zeros(2)
         self.w, self.dt, self.t = float(omega_rad_s), float(dt_s), 0.0
 
-    def follow(self, target: np.ndarray, now_s: float) -> np.ndarray:
+    def follow(self, target: tuple[float, float], now_s: float) -> np.ndarray:
         w, dt = self.w, self.dt
         while self.t + dt / 2 <= now_s:
             # q'' = -2w q' - w^2 (q - target), semi-implicit Euler (stable for w*dt << 1)
