@@ -1,7 +1,8 @@
 """The compiled per-tick kernels give the numpy/Python reference's numbers to the bit: the
 vibrotactile packet (against ``VibrotactilePipeline._process_numpy``), both coils (against
 ``HapticRenderer._render_finger``), the renderer's whole tick, and the wrist accelerometer's
-packet (against ``WristAccelerometer._packet_numpy``)."""
+packet (against ``WristAccelerometer._packet_numpy``) and its pre-computed noise built a slice
+at a time (against the one-go recipe)."""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from test_blocks import _scenario
 from teleoplab.haptics import GainScheduledGripController, HapticModes, HapticRenderer
 from teleoplab.haptics.interface import HapticOutput
 from teleoplab.haptics.vibrotactile import VibrotactilePipeline
+from teleoplab.sim.accel_noise import NoiseSecond
 from teleoplab.sim.sensors import WristAccelerometer
 
 
@@ -110,3 +112,19 @@ def test_wrist_packet_equals_numpy_recipe() -> None:
             fast.packet(rigid, rate, speed), ref._packet_numpy(rigid, rate, speed)
         )
     assert len(fast._active) == len(ref._active)
+
+
+def test_noise_second_built_in_slices_equals_the_one_go_recipe() -> None:
+    fan, tones = (2 * np.pi / 3, 1.5), 2 * np.pi * np.array([265.0, 530.0]) / 3000
+    sliced = NoiseSecond(np.random.default_rng(4), 0.05, fan, tones, 3000)
+    for _ in range(47):  # half the jobs in slices, then the rest at once
+        assert sliced.work()
+    base, arm, tone = sliced.finish()
+    rng, idx = np.random.default_rng(4), 3000 + np.arange(3000)  # the recipe in one go
+    want_base = 0.05 * rng.standard_normal((1000, 3, 3))
+    want_base[:, :, 0] += (fan[1] * np.sin(fan[0] * idx)).reshape(1000, 3)
+    want_arm = rng.standard_normal((1000, 3, 3))
+    want_tone = np.sin(tones[:, None] * idx).sum(axis=0).reshape(1000, 3, 1) * [0.0, 1.0, 0.5]
+    assert np.array_equal(base, want_base)
+    assert np.array_equal(arm, want_arm)
+    assert np.array_equal(tone, want_tone)
