@@ -41,7 +41,9 @@ class PadForceProcessor:
             raise ConfigError(f"pad_cells must index the {N_CELLS} cells")
         self.tare_s, self.stale_after_s = float(tare_s), float(stale_after_s)
         self.max_cell_force_n, self.cell_scale_n = float(max_cell_force_n), float(cell_scale_n)
-        self._pad = np.asarray(pad_cells, dtype=np.intp)
+        cells = np.asarray(pad_cells, dtype=np.intp)
+        contiguous = bool(np.all(np.diff(cells) == 1))  # the PR2 pad: a slice, cheaper to take
+        self._pad: slice | np.ndarray = slice(cells[0], cells[-1] + 1) if contiguous else cells
         self.reset()
 
     def reset(self) -> None:
@@ -79,8 +81,11 @@ class PadForceProcessor:
         arr = np.asarray(cells, dtype=np.float64)
         if arr.shape != (N_CELLS,):
             return None
-        pad = arr[self._pad] * self.cell_scale_n
-        if not np.isfinite(pad).all() or np.abs(pad).max() > self.max_cell_force_n:
+        pad = arr[self._pad]
+        if self.cell_scale_n != 1.0:  # (x * 1.0 is x: skipped, the numbers are the same)
+            pad = pad * self.cell_scale_n
+        # one reduction for both checks: NaN fails the comparison and inf exceeds the bound
+        if not np.abs(pad).max() <= self.max_cell_force_n:
             return None
         return float(pad.sum())
 

@@ -18,15 +18,20 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from teleoplab.errors import ConfigError
+from teleoplab.sim.accel_noise import NoiseSecond
 from teleoplab.sim.sensor_kernels import warm_up, wrist_packet, wrist_packets
 
 G_M_S2 = 9.80665
 #: Ticks :meth:`WristAccelerometer.queue` has room for at first (it grows when needed).
 QUEUE_START_PACKETS = 64
+#: Packets between two slices of work on the next second of pre-computed noise (offset by
+#: half of it from the grasp station's physics guard, which runs every tenth step).
+NOISE_WORK_EVERY = 10
 PAD_CELLS = slice(7, 22)  # PR2 order: 0 back, 1-6 sides, 7-21 the 3 x 5 pad (sim.mjcf)
 
 
@@ -132,18 +137,25 @@ class WristAccelerometer:
         self._queued_speed = np.empty(QUEUE_START_PACKETS)
         self._queued = 0
         self.last_packet = np.zeros((3, 3))
+        self._next: NoiseSecond | None = None  # the second after the current one, in the making
         self._refill(0)
         warm_up()  # the compiled packet kernels, loaded now rather than in a loop's first tick
 
     def _refill(self, first_sample: int) -> None:
-        """Pre-compute a second of noise, fan line and motor tones (1000 packets of 3 x 3)."""
-        idx = first_sample + np.arange(3000)
-        self._base = self._noise * self._rng.standard_normal((1000, 3, 3))
-        self._base[:, :, 0] += (self._fan[1] * np.sin(self._fan[0] * idx)).reshape(1000, 3)
-        self._arm = self._rng.standard_normal((1000, 3, 3))
-        tone = np.sin(self._tones[:, None] * idx).sum(axis=0).reshape(1000, 3, 1)
-        self._tone = tone * np.array([0.0, 1.0, 0.5])
+        """The second of noise, fan line and motor tones from ``first_sample`` on (1000 packets
+        of 3 x 3): what :meth:`packet` has built of it beforehand, the rest now."""
+        nxt = self._next
+        if nxt is not None and nxt.first_sample == first_sample:
+            self._base, self._arm, self._tone = nxt.finish()
+        else:  # the first second
+            self._base, self._arm, self._tone = NoiseSecond(
+                *self._noise_args(first_sample)
+            ).finish()
+        self._next = NoiseSecond(*self._noise_args(first_sample + 3000))
         self._at = 0
+
+    def _noise_args(self, first_sample: int) -> tuple[Any, ...]:
+        return self._rng, self._noise, self._fan, self._tones, first_sample
 
     def impact(self, speed_m_s: float, direction: np.ndarray, coupling: float = 1.0) -> float:
         """A contact transient starting with the next sample (speed in m/s, unit direction);
@@ -186,6 +198,8 @@ class WristAccelerometer:
         )
         if active:  # those whose last packet this was are over
             self._active = [a for a in active if self._tick - a[0] + 1 < self._kernel_packets]
+        if k % NOISE_WORK_EVERY == 5 and self._next is not None:  # a slice of the next second
+            self._next.work()
         self._at += 1
         self._tick += 1
         self.last_packet = out
