@@ -75,7 +75,9 @@ class PressureArrays:
         self._last_t, self.next_frame_s = t_s, self.next_frame_s + 1.0 / self.rate_hz
         true = np.asarray(cells_n, dtype=float).reshape(2, 22)
         width = self._hyst[0] + self._hyst[1] * true
-        self._play = np.clip(self._play, true - width, true + width)  # play-operator hysteresis
+        # play-operator hysteresis (np.clip's arithmetic with its two ufuncs: its Python
+        # wrapper cost more than the work, in the tick a frame arrives)
+        self._play = np.minimum(np.maximum(self._play, true - width), true + width)
         self._walk += self._rng.normal(0.0, self._walk_sd * np.sqrt(max(dt, 0.0)), (2, 22))
         drift = self._trend * t_s + self._walk
         self.frame = self.gain * self._play + self.offset_n + drift
