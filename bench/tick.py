@@ -10,6 +10,9 @@ per stage (``runtime.timing.STAGES``) and for the whole tick: p50 / p99 in µs, 
 ``--repeats`` runs (this VM is shared, so single runs vary by ±20 %). A first short session
 warms every cache (numba's compiled kernels, MuJoCo's models) and is not counted.
 
+On a shared machine the wall-clock stage figures include the others' preemptions (their
+p99 most of all), so each loop iteration's CPU time from the thread's own clock is reported
+too (``iteration_cpu_*``: the tick plus its bookkeeping: timing row, log flush, ``on_tick``).
 The figures are the tick's own work with a warm cache; a wall-clock tick, run cold after the
 loop's sleep, costs about twice as much (``bench/runtime.py``).
 """
@@ -20,6 +23,7 @@ import argparse
 import gc
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -37,15 +41,21 @@ LOGS = {"": False, "process_log_": True}  # figure prefix -> log in a child proc
 
 
 def session_figures(duration_s: float, log_process: bool, seed: int = 0) -> dict[str, float]:
-    """One session's per-stage p50 / p99 (µs) and the in-loop flushes per tick (µs)."""
+    """One session's per-stage p50 / p99 (µs), the thread CPU time of a loop iteration (µs)
+    and the in-loop flushes per tick (µs)."""
     config = SessionConfig(
         tracker="sim", clock="sim", duration_s=duration_s, seed=seed, log_process=log_process
     )
+    cpu_s: list[float] = []
+
+    def iteration_cpu(runtime: object, t_s: float) -> None:  # on_tick: once per iteration
+        cpu_s.append(time.thread_time())
+
     with tempfile.TemporaryDirectory() as tmp:
         gc.collect()
         gc.disable()  # as in a wall-clock run (runtime.realtime): no collector pauses
         try:
-            result = run_session(config, Path(tmp) / "tick.mcap")
+            result = run_session(config, Path(tmp) / "tick.mcap", on_tick=iteration_cpu)
         finally:
             gc.enable()
     rows = result.timing_rows * 1e6
@@ -54,6 +64,10 @@ def session_figures(duration_s: float, log_process: bool, seed: int = 0) -> dict
     for j, name in enumerate(FIGURES[1:], start=1):  # lateness is 0 on the sim clock
         out[f"{name}_p50_us"] = float(p50[j])
         out[f"{name}_p99_us"] = float(p99[j])
+    # the thread's own clock: what another process's load cannot add (preemption)
+    cpu_us = np.diff(cpu_s) * 1e6
+    out["iteration_cpu_p50_us"] = float(np.percentile(cpu_us, 50))
+    out["iteration_cpu_p99_us"] = float(np.percentile(cpu_us, 99))
     out["log_flush_us_per_tick"] = result.timing["log_flush_total_s"] * 1e6 / len(rows)
     return out
 

@@ -128,3 +128,17 @@ def test_noise_second_built_in_slices_equals_the_one_go_recipe() -> None:
     assert np.array_equal(base, want_base)
     assert np.array_equal(arm, want_arm)
     assert np.array_equal(tone, want_tone)
+
+
+def test_a_tick_never_compiles() -> None:
+    """Every call reaches the kernels with the argument types the warm-up compiled (or
+    loaded) them for: a second signature would be a JIT compile inside some tick."""
+    from teleoplab.haptics import tick_kernels
+    from teleoplab.sim import sensor_kernels
+
+    renderer, wrist = HapticRenderer(modes=HapticModes(1, 1, 1)), WristAccelerometer()  # type: ignore[arg-type]
+    for sensors, counts in _scenario(seed=2)[:300]:
+        renderer.step(sensors, counts)
+        wrist.packet(sensors.accel_m_s2[0], 0.03, 1)
+    kernels = (tick_kernels.vibration_packet, tick_kernels.coil_tick, sensor_kernels.wrist_packet)
+    assert [len(k.signatures) for k in kernels] == [1, 1, 1]

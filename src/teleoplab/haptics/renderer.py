@@ -452,8 +452,8 @@ class HapticRenderer:
             c_index,
             c_thumb,
             moving,
-            self.modes.contact,
-            self.modes.vibration,
+            bool(self.modes.contact),  # (bools as numba compiled them: no new signature)
+            bool(self.modes.vibration),
             vibration,
             constants,
             fingers,

@@ -159,8 +159,8 @@ class VibrotactilePipeline:
             sub._learned,
             rates,
             settings,
-            moving,
-            adapt and self._frozen_for == 0,
+            bool(moving),  # (a bool, as the kernel was compiled for: no new signature)
+            bool(adapt) and self._frozen_for == 0,
             self._last_good,
             gains,
             signal,
