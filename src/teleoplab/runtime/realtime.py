@@ -1,5 +1,5 @@
-"""Process settings for a wall-clock loop: no garbage-collector pauses, locked memory,
-optional real-time priority and a core of its own.
+"""Process settings for a wall-clock loop: no garbage-collector pauses, locked memory, CPUs
+that never halt, optional real-time priority and a core of its own.
 
 CPython's cyclic garbage collector can pause the loop for milliseconds at unpredictable ticks;
 the loop's objects are freed by reference counting, so it is switched off for the run (what
@@ -12,6 +12,15 @@ devices connected inside the context (liblsl's receiving threads) run under it t
 the log writer's, the watchdog) to the remaining ones, so nothing of the process competes
 with the loop for its core or wakes it cold. Without permission it says so and carries on.
 Nested use keeps the outer settings.
+
+Idle CPUs poll instead of halting, by holding a PM QoS CPU-latency request of 0 µs on
+``/dev/cpu_dma_latency`` (the kernel's ``Documentation/power/pm_qos_interface.rst``; cyclictest
+does the same). On bare metal a halted core wakes from a deep C-state tens of µs late; in a
+virtual machine a halted vCPU exits to the host, which may run something else there and
+deliver the loop's timer milliseconds late. On this 2-vCPU KVM guest (cpuidle ``haltpoll``,
+guest halt polling off) the request cut the runtime's late ticks from 59–106 to 13–25 per
+minute (``bench/runtime.py``). The request lasts as long as the file stays open, so a killed
+process releases it.
 """
 
 from __future__ import annotations
@@ -20,11 +29,13 @@ import ctypes
 import ctypes.util
 import gc
 import os
+import struct
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 
 _MCL_CURRENT, _MCL_FUTURE = 1, 2  # <sys/mman.h>
+_CPU_LATENCY_QOS = "/dev/cpu_dma_latency"
 #: The kernel name of a pinned loop thread (``ps -L``, ``top -H``): how sessions find the
 #: cores other sessions' loops hold.
 LOOP_THREAD_NAME = "teleoplab-loop"
@@ -32,9 +43,14 @@ LOOP_THREAD_NAME = "teleoplab-loop"
 
 @contextmanager
 def realtime_process(
-    priority: int | None = None, *, cpu: int | None = None, lock_memory: bool = True
+    priority: int | None = None,
+    *,
+    cpu: int | None = None,
+    lock_memory: bool = True,
+    poll_idle: bool = True,
 ) -> Iterator[bool]:
-    """Yield whether real-time priority was obtained (or was already in force)."""
+    """Yield whether real-time priority was obtained (or was already in force).
+    ``poll_idle``: hold the CPUs out of halt for the context (see the module's docstring)."""
     gc.collect()
     gc.freeze()
     was_enabled = gc.isenabled()
@@ -42,10 +58,13 @@ def realtime_process(
     already = _is_fifo()
     previous = _raise_priority(priority) if priority and not already else None
     locked = lock_memory and _mlockall()
+    awake = _hold_cpus_awake() if poll_idle else None
     try:
         with pinned(cpu):
             yield already or previous is not None
     finally:
+        if awake is not None:
+            _release_cpus(awake)
         if locked:
             _libc().munlockall()
         if previous is not None:
@@ -161,6 +180,39 @@ def _mlockall() -> bool:
         return False
 
 
+def _hold_cpus_awake() -> int | None:
+    """Open a 0 µs CPU-latency request; the open file descriptor, or None if the machine
+    has no such device or it is not ours to write (not Linux, not root), or one is held."""
+    global _awake_fd
+    if _awake_fd is not None:  # nested: the outer context holds it
+        return None
+    try:
+        fd = os.open(_CPU_LATENCY_QOS, os.O_WRONLY)
+    except OSError:
+        return None
+    try:
+        os.write(fd, struct.pack("i", 0))  # the device takes a native s32 [µs]
+    except OSError:
+        os.close(fd)
+        return None
+    _awake_fd = fd
+    return fd
+
+
+_awake_fd: int | None = None
+
+
+def _release_cpus(fd: int) -> None:
+    global _awake_fd
+    _awake_fd = None
+    os.close(fd)
+
+
+def cpus_held_awake() -> bool:
+    """Whether this process holds the CPUs out of halt now (:func:`realtime_process`)."""
+    return _awake_fd is not None
+
+
 def _is_fifo() -> bool:
     try:
         return os.sched_getscheduler(0) == os.SCHED_FIFO
@@ -182,4 +234,11 @@ def _raise_priority(priority: int) -> tuple[int, os.sched_param] | None:
     return previous
 
 
-__all__ = ["LOOP_THREAD_NAME", "free_cpu", "pin_loop_thread", "pinned", "realtime_process"]
+__all__ = [
+    "LOOP_THREAD_NAME",
+    "cpus_held_awake",
+    "free_cpu",
+    "pin_loop_thread",
+    "pinned",
+    "realtime_process",
+]

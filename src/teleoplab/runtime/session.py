@@ -20,7 +20,7 @@ from teleoplab.runtime.clock import CLOCKS, SimClock, WallClock
 from teleoplab.runtime.devices import Device
 from teleoplab.runtime.haptic_chain import MODALITIES, HapticChain, parse_modalities
 from teleoplab.runtime.loop import Devices, RunResult, Runtime
-from teleoplab.runtime.realtime import realtime_process
+from teleoplab.runtime.realtime import cpus_held_awake, realtime_process
 from teleoplab.runtime.recorder import RuntimeRecorder
 from teleoplab.runtime.registry import BackendContext, create_device
 from teleoplab.runtime.safety import SafetyLimits, SafetySupervisor
@@ -177,6 +177,7 @@ def run_session(
                 "timing": result.timing,
                 "e2e_latency_ms": _e2e(result),
                 "tracker_samples_received": received,  # more than the hand stream if superseded
+                "cpus_held_awake": cpus_held_awake(),  # idle CPUs polled (PM QoS request)
             }
         )
     return result
