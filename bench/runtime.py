@@ -12,7 +12,9 @@ session log's share of the 1 ms budget. The loop runs under ``SCHED_FIFO`` on th
 ``--floor S`` then runs :mod:`stall_floor`'s probe for S seconds: the same schedule, core and
 priority with a stand-in tick that only busy-waits the measured median tick time, so the
 misses the machine itself causes (vCPU preemption by the host, interrupts) are reported next
-to the runtime's (``floor_miss_pct``).
+to the runtime's (``floor_miss_pct``). ``--repeat N`` alternates N such rounds and pools them.
+Run it alone: anything else on the machine (even a shell polling for the result) shows up
+as misses.
 """
 
 from __future__ import annotations
@@ -139,6 +141,7 @@ def _floor(
     """The machine's own misses on the loop's core under the same schedule and priority."""
     f = probe(duration_s, work_s, spin_s, _LOOP_CPU, priority)
     return {
+        "floor_duration_s": duration_s,
         "floor_work_ms": work_s * 1e3,
         "floor_miss_pct": float(f["miss_pct"]),  # type: ignore[arg-type]
         "floor_skipped_ticks": float(f["skipped_ticks"]),  # type: ignore[arg-type]
@@ -146,6 +149,45 @@ def _floor(
         "floor_longest_stall_ms": float(f["longest_stall_ms"]),  # type: ignore[arg-type]
         "steal_pct": float(f["steal_pct"]),  # type: ignore[arg-type]
     }
+
+
+def _round(args: argparse.Namespace, spin_s: float) -> dict[str, float]:
+    """One runtime run, then (with ``--floor``) the machine-floor probe right after it."""
+    figures = run(args.duration, args.rt_priority or None, spin_s, args.cpu)
+    if args.floor > 0:
+        work_s = figures["tick_p50_ms"] * 1e-3
+        figures |= _floor(args.floor, work_s, spin_s, args.rt_priority or None)
+    return figures
+
+
+COUNTS = ("ticks", "deadline_misses", "skipped_ticks", "stalls")
+FLOOR_COUNTS = ("floor_skipped_ticks", "floor_late_ticks")
+
+
+def pooled(rounds: list[dict[str, float]]) -> dict[str, float]:
+    """Rounds taken together: counts summed, the miss rates over all their ticks (with the
+    best and worst round's), every other figure the median round's, the longest stall the
+    longest. The host's preemptions come in bursts minutes apart, so one minute says little."""
+    if len(rounds) == 1:
+        return rounds[0]
+    out = {k: float(np.median([r[k] for r in rounds])) for k in rounds[0]}
+    for k in (*COUNTS, *FLOOR_COUNTS):
+        if k in rounds[0]:
+            out[k] = float(sum(r[k] for r in rounds))
+    scheduled = out["ticks"] + out["skipped_ticks"]
+    out["miss_pct"] = 100.0 * out["deadline_misses"] / scheduled
+    out["miss_pct_best"] = min(r["miss_pct"] for r in rounds)
+    out["miss_pct_worst"] = max(r["miss_pct"] for r in rounds)
+    out["longest_stall_ms"] = max(r["longest_stall_ms"] for r in rounds)
+    if "floor_miss_pct" in rounds[0]:
+        floor_ticks = len(rounds) * rounds[0]["floor_duration_s"] * 1e3
+        floor_missed = out["floor_skipped_ticks"] + out["floor_late_ticks"]
+        out["floor_miss_pct"] = 100.0 * floor_missed / floor_ticks
+        out["floor_miss_pct_best"] = min(r["floor_miss_pct"] for r in rounds)
+        out["floor_miss_pct_worst"] = max(r["floor_miss_pct"] for r in rounds)
+        out["floor_longest_stall_ms"] = max(r["floor_longest_stall_ms"] for r in rounds)
+    out["rounds"] = float(len(rounds))
+    return out
 
 
 def main() -> None:
@@ -159,23 +201,35 @@ def main() -> None:
         "--floor", type=float, default=0.0, help="seconds of the machine-floor probe after it"
     )
     extra.add_argument(
+        "--repeat",
+        type=int,
+        default=1,
+        help="rounds of run (+ floor); the figures pool them (miss rates over all ticks)",
+    )
+    extra.add_argument(
         "--rt-priority",
         type=int,
         default=50,
         help="SCHED_FIFO priority of the loop (0: ordinary scheduling)",
     )
     args = parse_args(__doc__ or "", extra)
+    if args.repeat < 1:
+        raise SystemExit("--repeat must be >= 1")
     ensure_lsl_config()
     spin_s = args.spin_us * 1e-6
-    figures = run(args.duration, args.rt_priority or None, spin_s, args.cpu)
-    if args.floor > 0:
-        work_s = figures["tick_p50_ms"] * 1e-3
-        figures |= _floor(args.floor, work_s, spin_s, args.rt_priority or None)
+    rounds = []
+    for k in range(args.repeat):
+        rounds.append(_round(args, spin_s))
+        if args.repeat > 1:
+            r = rounds[-1]
+            floor = f", floor {r['floor_miss_pct']:.3f} %" if "floor_miss_pct" in r else ""
+            print(f"round {k + 1}/{args.repeat} at {time.strftime('%H:%M:%S')}: misses "
+                  f"{r['miss_pct']:.3f} %{floor}", flush=True)  # fmt: skip
     title = (
-        f"runtime 1 kHz, {args.duration:.0f} s wall clock, LSL tracker, full haptics and "
-        f"logging, SCHED_FIFO {args.rt_priority or 'off'}"
+        f"runtime 1 kHz, {args.repeat} x {args.duration:.0f} s wall clock, LSL tracker, full "
+        f"haptics and logging, SCHED_FIFO {args.rt_priority or 'off'}"
     )
-    emit(title, figures, TARGETS, as_json=args.json)
+    emit(title, pooled(rounds), TARGETS, as_json=args.json)
 
 
 if __name__ == "__main__":
