@@ -10,6 +10,7 @@ ANOVA table.
 from __future__ import annotations
 
 import itertools
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -18,6 +19,7 @@ import pandas as pd
 import statsmodels.formula.api as smf
 from scipy.stats import studentized_range
 from statsmodels.stats.anova import anova_lm
+from statsmodels.tools.sm_exceptions import SingularMatrixWarning
 
 from teleoplab.errors import InputError
 
@@ -74,7 +76,9 @@ def additive_anova(data: pd.DataFrame, dv: str, factors: Sequence[str]) -> Anova
             raise InputError(f"{dv}: factor {f!r} has only one level; nothing to compare")
     renamed = frame.rename(columns={dv: "y", **{f: f"f{i}" for i, f in enumerate(factors)}})
     formula = "y ~ " + " + ".join(f"C(f{i})" for i in range(len(factors)))
-    model = smf.ols(formula, data=renamed).fit()
+    with warnings.catch_warnings():  # a confounded design is refused just below, by name
+        warnings.simplefilter("ignore", SingularMatrixWarning)
+        model = smf.ols(formula, data=renamed).fit()
     exog = model.model.exog
     if np.linalg.matrix_rank(exog) < exog.shape[1]:
         raise InputError(
