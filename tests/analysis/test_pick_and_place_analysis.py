@@ -21,7 +21,7 @@ from teleoplab.analysis.pick_and_place import (
     trial_table,
 )
 from teleoplab.io.sessionlog import SessionLogWriter, read_session
-from teleoplab.protocols.pick_and_place import _streams
+from teleoplab.protocols.pick_and_place import session_streams
 from teleoplab.protocols.pick_and_place_trial import GRIPPER_FIELDS
 
 CLOSE_SPEED = 0.03  # m/s, robot closing before contact
@@ -56,7 +56,7 @@ def _gripper_rows(t0: float, grip_n: float) -> np.ndarray:
 
 def _write(path: Path, subject: str, grip_effect_n: float, events: dict[str, int]) -> None:
     with SessionLogWriter(path, {"subject": subject, "group": "block"}) as log:
-        for spec in _streams(False):
+        for spec in session_streams(False):
             log.add_stream(spec)
         t = 0.0
         # crc32, not hash(): str hashes are salted per process (PYTHONHASHSEED), which made the

@@ -14,11 +14,11 @@ from teleoplab.operator.grasp_perception import Stimuli
 from teleoplab.operator.grasp_traits import GraspTraits
 from teleoplab.operator.grasping import GraspMemory, PickAndPlaceOperator
 from teleoplab.protocols.pick_and_place import (
-    _streams,
     _write_trial,
     block_order,
     design_study,
     parse_conditions,
+    session_streams,
     validate_conditions,
 )
 from teleoplab.protocols.pick_and_place_trial import TrialSpec, run_trial
@@ -140,7 +140,7 @@ def test_one_trial_end_to_end_into_a_session_log(tmp_path) -> None:
     assert record.physics_problem is None and record.completed
     path = tmp_path / "s.mcap"
     with SessionLogWriter(path, {"subject": "T", "group": "block"}) as log:
-        for spec in _streams(False):
+        for spec in session_streams(False):
             log.add_stream(spec)
         log.event(
             0.0,

@@ -9,25 +9,11 @@ import pandas as pd
 from typer.testing import CliRunner
 
 from teleoplab.cli import app
-from teleoplab.io.sessionlog import SessionLogWriter, read_session
+from teleoplab.io.sessionlog import read_session
+
+from .conftest import copy_log
 
 runner = CliRunner()
-
-
-def _copy_with_hand_changed(src: Path, dst: Path) -> None:
-    """Rewrite a log with one hand sample moved by 1 mm (a corrupted recording)."""
-    s = read_session(src)
-    meta = {k: v for k, v in s.metadata.items() if k not in ("format_version", "software_version")}
-    with SessionLogWriter(dst, meta) as log:
-        for stream in s.streams.values():
-            log.add_stream(stream.spec)
-            values = stream.values.copy()
-            if stream.name == "hand":
-                values[100, 0] += 0.001
-            if len(stream):
-                log.write_block(stream.name, stream.t_s, values)
-        for e in s.events:
-            log.event(e.t_s, e.kind, e.data)
 
 
 def test_run_replay_export_round_trip(tmp_path: Path):
@@ -56,7 +42,7 @@ def test_run_replay_export_round_trip(tmp_path: Path):
     assert ok.exit_code == 0 and "reproduced exactly" in ok.output
 
     bad_log = tmp_path / "tampered.mcap"
-    _copy_with_hand_changed(log, bad_log)
+    copy_log(log, bad_log, change=("hand", "x_m", 100, 0.001))  # one sample moved 1 mm
     bad = runner.invoke(app, ["replay", str(bad_log)])
     assert bad.exit_code == 1 and "differ" in bad.output
 

@@ -10,27 +10,22 @@ import pytest
 
 from teleoplab.analysis.pick_and_place import _trial_metrics, trial_table
 from teleoplab.errors import ConfigError
-from teleoplab.haptics import HapticModes
 from teleoplab.io.sessionlog import read_session
 from teleoplab.operator.grasp_traits import draw_grasp_traits
 from teleoplab.operator.grasping import GraspMemory
 from teleoplab.protocols.pick_and_place_trial import GRIPPER_FIELDS, TrialSpec, run_trial
 from teleoplab.protocols.pick_and_place_world import PickPlaceWorld
-from teleoplab.protocols.runtime_pick_and_place import RuntimeTrials, run_pick_and_place_session
 from teleoplab.runtime.session import SessionConfig, run_session
 
-GRIP_ONLY = HapticModes(grip=True, contact=False, vibration=False)
+from .conftest import GRIP_ONLY, PICK_AND_PLACE_TRIAL_S
+
 COMPARED = ("closing_speed_m_s", "peak_grip_force_n", "average_grip_force_n")
-TRIAL_S = 5.0  # reach, grasp and lift, then the trial is cut short (keeps the test fast)
+TRIAL_S = PICK_AND_PLACE_TRIAL_S
 
 
 @pytest.fixture(scope="module")
-def runtime_log(tmp_path_factory) -> Path:
-    path = tmp_path_factory.mktemp("pp") / "runtime.mcap"
-    spec = RuntimeTrials(modes=GRIP_ONLY, trials=1, max_trial_s=TRIAL_S, seed=0)
-    result, protocol = run_pick_and_place_session(spec, path)
-    assert protocol.done and result.ticks < 6_000  # the protocol ended the run itself
-    return path
+def runtime_log(pick_and_place_log: Path) -> Path:
+    return pick_and_place_log
 
 
 def _study_trial(seed: int) -> dict[str, float]:

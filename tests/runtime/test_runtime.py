@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from teleoplab.errors import ConfigError, InputError
+from teleoplab.errors import ConfigError, FileFormatError
 from teleoplab.io.sessionlog import read_session
 from teleoplab.runtime.devices import HandTracker
 from teleoplab.runtime.faults import Faults, FaultyTracker
@@ -153,7 +153,7 @@ def test_replay_needs_a_runtime_log(tmp_path):
 
     with SessionLogWriter(tmp_path / "x.mcap", {"subject": "s"}):
         pass
-    with pytest.raises((InputError, KeyError, ConfigError)):
+    with pytest.raises(FileFormatError, match="not a runtime session log"):
         replay_log(tmp_path / "x.mcap")
 
 

@@ -118,7 +118,10 @@ def block_order(rng: np.random.Generator, spec: SubjectSpec) -> list[Block]:
     return blocks
 
 
-def _streams(log_wrist: bool) -> list[StreamSpec]:
+def session_streams(log_wrist: bool) -> list[StreamSpec]:
+    """The study's own streams of a pick-and-place session log (docs/pick-and-place.md):
+    ``gripper`` (100 Hz), ``platform`` (1 kHz) and, with ``log_wrist``, ``wrist_accel``
+    (3 kHz). The runtime's pick-and-place protocol adds the first two to its log."""
     specs = [
         StreamSpec(
             "gripper",
@@ -207,7 +210,7 @@ def run_subject(spec: SubjectSpec) -> SubjectResult:
         "unblinding": {b.label: {**asdict(b.modes), "controller": b.controller} for b in blocks},
     }
     with SessionLogWriter(path, meta) as log:
-        for stream in _streams(spec.log_wrist):
+        for stream in session_streams(spec.log_wrist):
             log.add_stream(stream)
         t_session = 0.0
         for b, block in enumerate(blocks):

@@ -134,8 +134,14 @@ def _support_height(obj_xy: np.ndarray) -> float:
     return mjcf.PLATFORM_TOP_M if on_blue else 0.0
 
 
-class _Felt:
-    """The coils' delivery over one 10 ms tick: pressure (mean, if pressing) and vibration RMS."""
+class FeltCoils:
+    """What the voice coils delivered to the person's fingertips since their last decision.
+
+    Collects the coils' 3 kHz force samples (index and thumb, N) over one 10 ms decision
+    period (:meth:`add`) and gives the person's percept of it (:meth:`take`): the pressure
+    (the mean force, if pressing) and the vibration (the RMS about that mean) per finger. The
+    study's trial loop and the runtime's pick-and-place protocol both feed one.
+    """
 
     def __init__(self) -> None:
         self._buf = np.zeros((2, 64))
@@ -151,6 +157,8 @@ class _Felt:
             self.n = end
 
     def take(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """``((pressure_index_n, pressure_thumb_n), (vibration_index_n, vibration_thumb_n))``
+        over the samples added since the last call, which it forgets."""
         samples = self._buf[:, : max(self.n, 1)]
         n = samples.shape[1]
         # mean and standard deviation with numpy's own steps (the same numbers as .mean() and
@@ -164,7 +172,13 @@ class _Felt:
         return (p_index, p_thumb), (float(rms[0]), float(rms[1]))
 
 
-def _stimuli(world: PickPlaceWorld, t: float, felt: _Felt, look: _Look | None = None) -> Stimuli:
+def person_stimuli(
+    world: PickPlaceWorld, t: float, felt: FeltCoils, look: _Look | None = None
+) -> Stimuli:
+    """What the person perceives at ``t`` (§5.3): the scene seen through the camera view
+    (hand, object, its tilt and lift, the finger-to-object gaps, the cup's wall deflection),
+    their own pinch and the device's motor force on it, and the coils' feel since the last
+    decision (``felt``, emptied). ``look``: the scene already read at ``t``, if it was."""
     look = look or _look(world.scene)
     pressure, vibration = felt.take()
     return Stimuli(
@@ -228,7 +242,7 @@ def run_trial(
     grip = np.empty((n_max // 10 + 1, 1 + len(GRIPPER_FIELDS)))
     plat_raw = np.empty((n_max, 8))
     wrist = np.empty((3 * n_max, 4)) if log_wrist else None
-    felt, t0 = _Felt(), float(sc.data.time)
+    felt, t0 = FeltCoils(), float(sc.data.time)
     cmd_hand, cmd_ap = sc.hand_pos_m(), person.aperture
     problem, k, row, lost_at = None, 0, 0, None
     sd, ss = sc.data.sensordata, sc.sensors
@@ -252,7 +266,7 @@ def run_trial(
         if k % 10 == 0:
             flush()  # the person perceives what the coils delivered since the last decision
             look = _look(sc)
-            person_cmd = person.step(_stimuli(world, t, felt, look))
+            person_cmd = person.step(person_stimuli(world, t, felt, look))
             cmd_hand, cmd_ap = person_cmd.hand_m, person_cmd.aperture_m  # hold for 10 ticks
             view = world_view(sc, t, look)
             tally.observe(view)
@@ -260,8 +274,8 @@ def run_trial(
             problem = sc.physics_problem()
             if problem is not None:
                 break
-            lost_at = _experimenter(world, person, tally, spec, t, lost_at)
-            grip[row] = _gripper_row(world, t, person.phase, look.hand_m)
+            lost_at = experimenter_resets(world, person, tally, spec, t, lost_at)
+            grip[row] = gripper_row(world, t, person.phase, look.hand_m)
             row += 1
             if person.phase == "done":
                 break
@@ -303,11 +317,11 @@ def run_trial(
         problem,
         completed=person.phase == "done",
     )
-    _tidy_after(world, spec, record)
+    tidy_after_trial(world, spec, record)
     return record
 
 
-def _experimenter(
+def experimenter_resets(
     world: PickPlaceWorld,
     person: PickAndPlaceOperator,
     tally: EventTally,
@@ -315,7 +329,11 @@ def _experimenter(
     t: float,
     lost_at: float | None,
 ) -> float | None:
-    """Stand a knocked-over object back up; put a dropped one on the goal (§5.3)."""
+    """The experimenter's hands during a trial (§5.3), once per 10 ms at ``t``: an object the
+    tally flagged knocked over is stood back up (on the start, and the person starts the
+    pick again, if they were still picking it; else on the goal); one dropped and not
+    picked up again within 1 s is put on the goal. ``lost_at``: when the object was first
+    seen lost (None if it is not); returns the new value."""
     sc = world.scene
     if tally.reset_object:
         tally.reset_object = False
@@ -334,10 +352,12 @@ def _experimenter(
     return lost_at
 
 
-def _gripper_row(
+def gripper_row(
     world: PickPlaceWorld, t: float, phase: str, hand: np.ndarray | None = None
 ) -> list[float]:
-    """The 100 Hz ``gripper`` log row (``hand``: the hand position if already read)."""
+    """The 100 Hz ``gripper`` log row at ``t``: ``t`` then :data:`GRIPPER_FIELDS` (the
+    renderer's last output, zeros before the first; the person's ``phase`` as its code).
+    ``hand``: the hand position, if already read this tick."""
     sc, out = world.scene, world.out
     hand = sc.hand_pos_m() if hand is None else hand
     obj = sc.object_pos_m()  # read again: the experimenter may have just moved it
@@ -380,8 +400,10 @@ def _gripper_row(
     ]
 
 
-def _tidy_after(world: PickPlaceWorld, spec: TrialSpec, record: TrialRecord) -> None:
-    """Between trials: a new cup after a crush; the object set on the goal if it is not there."""
+def tidy_after_trial(world: PickPlaceWorld, spec: TrialSpec, record: TrialRecord) -> None:
+    """The experimenter between trials (§5.3): a new cup after a crush; the object set on
+    the goal if it is not on it (and not in the robot's hand). Notes what was done in
+    ``record.notes``."""
     sc = world.scene
     if record.counts.get("crush"):
         sc.renew_cup()

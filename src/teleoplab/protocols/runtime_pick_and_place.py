@@ -22,7 +22,7 @@ The pieces, wired through the backend registry:
 The log has the runtime's streams plus the study's ``gripper`` (100 Hz) and ``platform``
 (1 kHz) streams and its ``block_start``/``trial_start``/counted/``trial_end``/``survey``
 events. The study's per-trial helpers are reused, not copied: its stimuli, gripper row,
-experimenter resets and between-trial tidying (``pick_and_place_trial``'s module functions).
+experimenter resets and between-trial tidying (``pick_and_place_trial``'s public functions).
 """
 
 from __future__ import annotations
@@ -33,11 +33,12 @@ from typing import Any
 
 import numpy as np
 
+from teleoplab.errors import FileFormatError
 from teleoplab.haptics import HapticModes
 from teleoplab.operator.grasp_traits import GraspTraits, draw_grasp_traits
 from teleoplab.operator.grasping import GraspMemory, PickAndPlaceOperator
 from teleoplab.protocols import pick_and_place_trial as trial_steps
-from teleoplab.protocols.pick_and_place import _streams
+from teleoplab.protocols.pick_and_place import session_streams
 from teleoplab.protocols.pick_and_place_events import EventTally
 from teleoplab.protocols.pick_and_place_survey import rate_block
 from teleoplab.protocols.pick_and_place_trial import TrialRecord, TrialSpec, world_view
@@ -47,6 +48,7 @@ from teleoplab.runtime.backends.sim_cartesian import TableMapping
 from teleoplab.runtime.devices import HandSample, HandTracker
 from teleoplab.runtime.loop import RunResult, Runtime
 from teleoplab.runtime.registry import BackendContext, register_backend
+from teleoplab.runtime.replay import register_replay_renderer
 from teleoplab.runtime.safety import SafetyLimits, SafetyState
 from teleoplab.runtime.session import SessionConfig, build_devices, run_session
 from teleoplab.sim.scene import target_surface_m
@@ -97,6 +99,51 @@ class GraspingTracker(HandTracker):
 
 register_backend("tracker", "grasping", GraspingTracker)
 
+RENDERER_BUILDER = "pick_and_place_world"
+
+
+def world_recipe(spec: RuntimeTrials, traits: GraspTraits, *, world_seed: int) -> dict[str, Any]:
+    """How the block's world is built and settled: the log's ``renderer`` metadata, from which
+    a replay rebuilds the renderer in the state the session started with (its tare window
+    and filters settled with the scene, :meth:`PickPlaceWorld.start_block`)."""
+    return {
+        "builder": RENDERER_BUILDER,
+        "module": __name__,
+        "object_name": spec.object_name,
+        "world_seed": world_seed,
+        "grip_controller": spec.controller,
+        "finger_stiffness_n_per_m": traits.finger_stiffness_n_per_m,
+        "finger_damping_ns_per_m": traits.finger_damping_ns_per_m,
+        "modes": asdict(spec.modes),
+        "object_at": "white",
+    }
+
+
+def world_from_recipe(recipe: dict[str, Any]) -> PickPlaceWorld:
+    """The world of :func:`world_recipe`, built and settled for its block (deterministic:
+    the same recipe gives the same scene, sensors and renderer state)."""
+    try:
+        world = PickPlaceWorld(
+            recipe["object_name"],
+            seed=int(recipe["world_seed"]),
+            grip_controller=recipe["grip_controller"],
+            finger_stiffness_n_per_m=float(recipe["finger_stiffness_n_per_m"]),
+            finger_damping_ns_per_m=float(recipe["finger_damping_ns_per_m"]),
+        )
+        modes = HapticModes(**recipe["modes"])
+        object_at = recipe["object_at"]
+    except (KeyError, TypeError) as exc:
+        raise FileFormatError(f"bad pick-and-place world recipe ({exc}): {recipe!r}") from None
+    world.start_block(modes, object_at)
+    return world
+
+
+def _replay_renderer(recipe: dict[str, Any]) -> Any:
+    return world_from_recipe(recipe).renderer
+
+
+register_replay_renderer(RENDERER_BUILDER, _replay_renderer)
+
 
 class PickPlaceOnRuntime:
     """The trials' state machine: ``decide`` runs in the tracker, ``__call__`` as the
@@ -104,16 +151,10 @@ class PickPlaceOnRuntime:
 
     def __init__(self, spec: RuntimeTrials, traits: GraspTraits, rng: np.random.Generator) -> None:
         self.spec, self.traits, self.rng = spec, traits, rng
-        self.world = PickPlaceWorld(
-            spec.object_name,
-            seed=int(rng.integers(1 << 30)),
-            grip_controller=spec.controller,
-            finger_stiffness_n_per_m=traits.finger_stiffness_n_per_m,
-            finger_damping_ns_per_m=traits.finger_damping_ns_per_m,
-        )
-        self.world.start_block(spec.modes, "white")
+        self.recipe = world_recipe(spec, traits, world_seed=int(rng.integers(1 << 30)))
+        self.world = world_from_recipe(self.recipe)
         self.memory = GraspMemory()
-        self.felt = trial_steps._Felt()
+        self.felt = trial_steps.FeltCoils()
         self.aperture_m = float(self.world.scene.aperture_m())
         self.hand = self.world.scene.hand_pos_m()
         self.index = 0  # the trial running or next
@@ -136,7 +177,7 @@ class PickPlaceOnRuntime:
         if self.person is None and not self.done and t_s >= self.next_start_s:
             self._start_trial(t_s)
         if self.person is not None:
-            stimuli = trial_steps._stimuli(self.world, t_s, self.felt)
+            stimuli = trial_steps.person_stimuli(self.world, t_s, self.felt)
             command = self.person.step(stimuli)
             self.hand, self.aperture_m = command.hand_m, float(command.aperture_m)
         return self.hand
@@ -172,10 +213,10 @@ class PickPlaceOnRuntime:
         assert self.tally is not None and self.trial is not None
         self.tally.observe(world_view(self.world.scene, t_s))
         problem = self._station(runtime).physics_problem
-        self.lost_at = trial_steps._experimenter(
+        self.lost_at = trial_steps.experimenter_resets(
             self.world, self.person, self.tally, self.trial, t_s, self.lost_at
         )
-        log.write("gripper", t_s, trial_steps._gripper_row(self.world, t_s, self.person.phase)[1:])
+        log.write("gripper", t_s, trial_steps.gripper_row(self.world, t_s, self.person.phase)[1:])
         timed_out = t_s - self.t_start >= self.trial.max_time_s
         if problem is not None or self.person.phase == "done" or timed_out:
             self._end_trial(runtime, t_s, problem)
@@ -212,7 +253,7 @@ class PickPlaceOnRuntime:
             problem,
             completed=completed,
         )
-        trial_steps._tidy_after(self.world, spec, record)
+        trial_steps.tidy_after_trial(self.world, spec, record)
         log.event(
             t_s,
             "trial_end",
@@ -286,7 +327,7 @@ def run_pick_and_place_session(
         limits=limits or SafetyLimits(),
         tracker_rate_hz=100.0,
         rt_priority=rt_priority,
-        metadata=_metadata(spec, traits),
+        metadata={**_metadata(spec, traits), "renderer": protocol.recipe},
     )
     context = BackendContext(period_s=config.period_s, seed=spec.seed)
     GraspStation.around(context, world.scene, world.device, world.pressure, world.wrist)
@@ -305,7 +346,7 @@ def run_pick_and_place_session(
         devices=devices,
         on_tick=on_tick,
         renderer=world.renderer,
-        streams=_streams(log_wrist=False),
+        streams=session_streams(log_wrist=False),
     )
     return result, protocol
 
@@ -339,4 +380,6 @@ __all__ = [
     "PickPlaceOnRuntime",
     "RuntimeTrials",
     "run_pick_and_place_session",
+    "world_from_recipe",
+    "world_recipe",
 ]

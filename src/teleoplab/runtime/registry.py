@@ -26,6 +26,7 @@ _BUILTIN: dict[tuple[str, str], str] = {
     ("gripper", "sim"): "teleoplab.runtime.backends.sim_grasp:SimGripper",
     ("haptic", "sim"): "teleoplab.runtime.backends.sim_grasp:SimHapticDevice",
     ("tracker", "replay"): "teleoplab.runtime.backends.replay:ReplayHandTracker",
+    ("robot", "replay"): "teleoplab.runtime.backends.replay:ReplayCartesianArm",
     ("gripper", "replay"): "teleoplab.runtime.backends.replay:ReplayGripper",
     ("haptic", "replay"): "teleoplab.runtime.backends.replay:ReplayHapticDevice",
     ("tracker", "lsl"): "teleoplab.runtime.backends.lsl:LslHandTracker",

@@ -4,21 +4,42 @@ The log's inputs (hand samples and operator inputs, gripper sensors, device enco
 played back at the ticks that read them, under the log's own mapping, safety limits and
 haptic modalities, with the simulated robot arm. Every command stream is then compared with
 the original bit for bit: a difference means the software chain is not the one that ran.
+
+A Cartesian (3-D) session (robot ``cartesian``: a hand position in the table frame, the
+pick-and-place scene's servos) replays on the ``replay`` arm (its logged hand and its servo
+box, the log's ``arm`` metadata) under its 3-D mapping (:class:`~.cartesian.TableMapping`).
+A session whose protocol ran its own :class:`~teleoplab.haptics.HapticRenderer`, one whose
+state it prepared (the pick-and-place world's, settled over the tare window), writes a
+recipe in the log's ``renderer`` metadata, ``{"builder": NAME, "module": MODULE, ...}``;
+MODULE (a ``teleoplab.`` module) registers the builder with
+:func:`register_replay_renderer`, and the replay runs the renderer it rebuilds.
 """
 
 from __future__ import annotations
 
+import importlib
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from teleoplab.errors import FileFormatError
+from teleoplab.errors import ConfigError, FileFormatError
 from teleoplab.io.sessionlog import Session, read_session
 from teleoplab.runtime.session import SessionConfig, run_session
 
 COMMAND_STREAMS = ("robot_command", "gripper_command", "haptic_command")
+
+RendererBuilder = Callable[[dict[str, Any]], Any]
+_RENDERER_BUILDERS: dict[str, RendererBuilder] = {}
+
+
+def register_replay_renderer(name: str, builder: RendererBuilder) -> None:
+    """Register ``builder(recipe) -> HapticRenderer``: rebuilds, in the state the session
+    started with, the renderer of a log whose ``renderer`` metadata names ``name``."""
+    _RENDERER_BUILDERS[name] = builder
 
 
 @dataclass
@@ -43,34 +64,96 @@ class ReplayReport:
 
 def replay_log(path: str | Path, out: str | Path | None = None) -> ReplayReport:
     """Re-run the session in ``path``; write the replay to ``out`` (a temporary file if None)."""
-    from teleoplab.mapping.serialization import mapping_from_dict
-
     path = Path(path)
     original = read_session(path)
-    config = _replay_config(original)
     start = [e for e in original.events if e.kind == "start"]
-    if "timing" not in original.streams or not start:
-        raise FileFormatError(f"{path}: not a runtime session log (no timing stream or start)")
+    needed = ("timing", "robot_command")
+    if any(n not in original.streams for n in needed) or not start:
+        raise FileFormatError(
+            f"{path}: not a runtime session log (no timing or robot_command stream, or no start)"
+        )
+    if "configuration" not in original.metadata:
+        raise FileFormatError(f"{path}: the log records no runtime configuration to replay")
+    dims = session_dims(original)
+    config = _replay_config(original, dims)
+    mapping = replay_mapping(original, dims)
+    renderer = replay_renderer(original)
     out_path = Path(out) if out is not None else Path(tempfile.mkdtemp()) / "replay.mcap"
     run_session(
         config,
         out_path,
-        mapping=mapping_from_dict(original.metadata["mapping"]),
+        mapping=mapping,
         tick_times_s=original.streams["timing"].t_s,
-        start_xy_m=(float(start[0].data["robot_xy_m"][0]), float(start[0].data["robot_xy_m"][1])),
+        start_xy_m=_start_point(start[0].data, dims),
+        renderer=renderer,
     )
     replayed = read_session(out_path)
     names = [n for n in COMMAND_STREAMS if n in original.streams and len(original.streams[n])]
     return ReplayReport(path, out_path, [_compare(original, replayed, n) for n in names])
 
 
-def _replay_config(session: Session) -> SessionConfig:
+def session_dims(session: Session) -> int:
+    """2 for a planar session, 3 for a Cartesian one (its commands have ``z_m``)."""
+    return 3 if "z_m" in session.streams["robot_command"].fields else 2
+
+
+def replay_mapping(session: Session, dims: int) -> Any:
+    """The motion mapping the log's ``mapping`` metadata records (a fitted 2-D mapping, or
+    the table-frame identity of a 3-D session)."""
+    from teleoplab.mapping.serialization import mapping_from_dict
+    from teleoplab.runtime.cartesian import TableMapping
+
+    doc = session.metadata.get("mapping")
+    if doc is None:
+        kind = "Cartesian (3-D)" if dims == 3 else "planar"
+        raise FileFormatError(f"the {kind} session log records no mapping; it cannot be replayed")
+    return TableMapping.from_dict(doc) if dims == 3 else mapping_from_dict(doc)
+
+
+def replay_renderer(session: Session) -> Any:
+    """The renderer the session ran, rebuilt from its recipe; None for the runtime's own
+    (built from the configuration's modalities)."""
+    recipe = session.metadata.get("renderer")
+    if recipe is None:
+        return None
+    name = recipe.get("builder") if isinstance(recipe, dict) else None
+    if name is None:
+        raise FileFormatError(
+            f"the session ran a renderer its protocol built ({recipe!r}) and the log records no "
+            "recipe to rebuild it, so its haptic commands cannot be replayed exactly"
+        )
+    module = str(recipe.get("module", ""))
+    if name not in _RENDERER_BUILDERS and module.startswith("teleoplab."):
+        importlib.import_module(module)  # registers its builder
+    builder = _RENDERER_BUILDERS.get(name)
+    if builder is None:
+        raise ConfigError(
+            f"no replay renderer named {name!r} (the log's recipe names module {module!r}); "
+            f"registered: {sorted(_RENDERER_BUILDERS)}"
+        )
+    return builder(recipe)
+
+
+def _start_point(data: dict[str, Any], dims: int) -> tuple[float, ...]:
+    point = tuple(float(v) for v in data.get("robot_xy_m", ()))
+    if len(point) != dims:
+        raise FileFormatError(
+            f"the start event's robot position has {len(point)} coordinates, the session's "
+            f"commands {dims}"
+        )
+    return point
+
+
+def _replay_config(session: Session, dims: int) -> SessionConfig:
     config = SessionConfig.from_json(session.metadata["configuration"])
     device = session.streams.get("device_state")
     haptics = device is not None and len(device) > 0
-    config.tracker, config.robot, config.clock = "replay", "sim", "sim"
+    config.tracker, config.clock = "replay", "sim"
+    config.robot = "replay" if dims == 3 else "sim"  # the planar arm's commands are its IK's
     config.gripper = config.haptic = "replay" if haptics else "none"
-    config.options = {kind: {"log": session} for kind in ("tracker", "gripper", "haptic")}
+    config.publish_lsl, config.rt_priority, config.log_process = False, None, None
+    kinds = ("tracker", "gripper", "haptic", *(("robot",) if dims == 3 else ()))
+    config.options = {kind: {"log": session} for kind in kinds}
     config.metadata = {**config.metadata, "replay_of": str(session.metadata.get("created_utc"))}
     return config
 
@@ -92,4 +175,13 @@ def _compare(a: Session, b: Session, name: str) -> StreamComparison:
     )
 
 
-__all__ = ["COMMAND_STREAMS", "ReplayReport", "StreamComparison", "replay_log"]
+__all__ = [
+    "COMMAND_STREAMS",
+    "ReplayReport",
+    "StreamComparison",
+    "register_replay_renderer",
+    "replay_log",
+    "replay_mapping",
+    "replay_renderer",
+    "session_dims",
+]

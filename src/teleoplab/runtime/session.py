@@ -145,7 +145,7 @@ def run_session(
     realtime = config.clock == "wall"
     loop_cpu = _loop_cpu(config) if realtime else None
     with (
-        _open_log(config, log_path, _metadata(config, mapping), loop_cpu) as log,
+        _open_log(config, log_path, _metadata(config, mapping, arm, renderer), loop_cpu) as log,
         realtime_process(config.rt_priority) if realtime else nullcontext(),
         _Connected(devices),
     ):
@@ -229,11 +229,9 @@ def _arm_controller(robot: Any) -> Any:
 def _sinks(config: SessionConfig, dims: int) -> list[Any]:
     if not config.publish_lsl:
         return []
-    if dims != 2:
-        raise ConfigError("the LSL outlets publish the planar arm's joints; not a Cartesian arm")
     from teleoplab.runtime.backends.lsl import LslOutlets
 
-    return [LslOutlets(1.0 / config.period_s)]
+    return [LslOutlets(1.0 / config.period_s, dims=dims)]
 
 
 def _haptic_chain(config: SessionConfig, devices: Devices, renderer: Any) -> HapticChain | None:
@@ -242,16 +240,25 @@ def _haptic_chain(config: SessionConfig, devices: Devices, renderer: Any) -> Hap
     return HapticChain(config.modalities, renderer=renderer, period_s=config.period_s)
 
 
-def _metadata(config: SessionConfig, mapping: Any) -> dict[str, Any]:
+def _metadata(config: SessionConfig, mapping: Any, arm: Any, renderer: Any) -> dict[str, Any]:
+    """The log's metadata: what a replay needs to rebuild the chain (mapping, configuration,
+    a Cartesian arm's servo box as ``arm``; a protocol's own renderer is marked ``renderer``
+    unless the protocol put its recipe there, teleoplab.runtime.replay)."""
     from teleoplab.mapping.serialization import mapping_to_dict
 
     to_dict = getattr(mapping, "to_dict", None)  # mappings outside teleoplab.mapping
-    return {
+    meta = {
         "protocol": "runtime",
         **config.metadata,
         "mapping": to_dict() if to_dict is not None else mapping_to_dict(mapping),
         "configuration": config.to_json(),
     }
+    describe = getattr(arm, "to_dict", None)  # the Cartesian controller; the planar arm is fixed
+    if describe is not None:
+        meta["arm"] = describe()
+    if renderer is not None and "renderer" not in meta:
+        meta["renderer"] = {"builder": None, "type": type(renderer).__name__}
+    return meta
 
 
 def _e2e(result: RunResult) -> dict[str, float]:

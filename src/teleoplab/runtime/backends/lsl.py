@@ -5,14 +5,28 @@ a stream by name, reads the newest sample each tick without blocking, and conver
 timestamp (corrected for the sender's clock offset by liblsl) to the session clock. The
 outlets publish what the runtime commanded so LabRecorder can record it with the
 operator's own streams. Traffic stays on loopback (:mod:`teleoplab.runtime.lsl_config`).
+
+Channel layouts (double64; labels in each stream's ``desc/channels``, its frame in
+``desc/frame``):
+
+* hand (read): ``x_channel``, ``y_channel`` (default 0, 1), optionally ``z_channel`` (a 3-D
+  mocap stream driving a Cartesian session, table frame) and ``valid_channel`` (default 2,
+  0 = invalid), metres;
+* ``teleoplab_robot``, planar session (robot shoulder frame):
+  ``cmd_x_m, cmd_y_m, q0_rad, q1_rad, x_m, y_m, safety_state`` (the safety-filtered hand
+  command, the joint targets sent, the measured hand, the supervisor state);
+* ``teleoplab_robot``, Cartesian session (table frame):
+  ``cmd_x_m, cmd_y_m, cmd_z_m, x_m, y_m, z_m, safety_state`` (the servo target sent, the
+  measured hand, the supervisor state) — the ``robot_command``/``robot_hand`` of the log;
+* ``teleoplab_haptic``: ``torque_nm, thumb_n, index_n``.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
-from teleoplab.errors import DeviceError
-from teleoplab.runtime.devices import ArmState, HandSample, HandTracker, HapticCommand, JointCommand
+from teleoplab.errors import ConfigError, DeviceError
+from teleoplab.runtime.devices import HandSample, HandTracker, HapticCommand
 from teleoplab.runtime.lsl_config import ensure_lsl_config
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.safety import SafetyOutput
@@ -27,8 +41,9 @@ def _pylsl() -> Any:
 
 class LslHandTracker(HandTracker):
     """Hand samples from the LSL stream ``name``: channels ``x_channel``, ``y_channel`` in
-    metres in the human shoulder frame, and optionally a validity channel (0 = invalid).
-    Needs the wall clock (LSL timestamps are on the machine's monotonic clock)."""
+    metres in the human shoulder frame (or, with ``z_channel``, x, y, z in the table frame for
+    a Cartesian session), and optionally a validity channel (0 = invalid). Needs the wall
+    clock (LSL timestamps are on the machine's monotonic clock)."""
 
     def __init__(
         self,
@@ -39,12 +54,18 @@ class LslHandTracker(HandTracker):
         x_channel: int = 0,
         y_channel: int = 1,
         valid_channel: int | None = 2,
+        z_channel: int | None = None,
     ) -> None:
         super().__init__()
         self.name = name
         self.resolve_timeout_s = float(resolve_timeout_s)
         self.channels = (int(x_channel), int(y_channel))
         self.valid_channel = valid_channel
+        self.z_channel = None if z_channel is None else int(z_channel)
+        used = [*self.channels, *(c for c in (valid_channel, self.z_channel) if c is not None)]
+        if len(set(used)) != len(used) or min(used) < 0:
+            raise ConfigError(f"LSL hand channels must be distinct and >= 0, got {used}")
+        self._needed = max(used) + 1
         self._inlet: Any = None
         self._origin = 0.0
         self.received = 0
@@ -62,6 +83,13 @@ class LslHandTracker(HandTracker):
         )
         self._inlet.open_stream(timeout=self.resolve_timeout_s)
         self.rate_hz = float(found[0].nominal_srate())
+        count = int(found[0].channel_count())
+        if count < self._needed:
+            raise DeviceError(
+                f"LSL stream {self.name!r} has {count} channels; the tracker reads channel "
+                f"{self._needed - 1} (x {self.channels[0]}, y {self.channels[1]}, z "
+                f"{self.z_channel}, valid {self.valid_channel})"
+            )
         # Wait for data to flow, so the loop does not start into a dropout.
         _, stamp = self._inlet.pull_sample(timeout=self.resolve_timeout_s)
         if stamp is None:
@@ -89,30 +117,46 @@ class LslHandTracker(HandTracker):
         row = samples[-1]  # the newest; older ones in the same tick are superseded
         valid = self.valid_channel is None or bool(row[self.valid_channel])
         ix, iy = self.channels
-        return HandSample(float(stamps[-1]) - self._origin, float(row[ix]), float(row[iy]), valid)
+        z = float(row[self.z_channel]) if self.z_channel is not None else 0.0
+        t = float(stamps[-1]) - self._origin
+        return HandSample(t, float(row[ix]), float(row[iy]), valid, z)
 
 
 class LslOutlets:
     """Publishes, every tick, the robot command and state (``teleoplab_robot``) and the haptic
-    command (``teleoplab_haptic``), timestamped on the LSL clock."""
+    command (``teleoplab_haptic``), timestamped on the LSL clock. ``dims`` 2: the planar
+    arm's layout (:attr:`ROBOT`); 3: a Cartesian arm's (:attr:`ROBOT_CARTESIAN`)."""
 
     ROBOT = ("cmd_x_m", "cmd_y_m", "q0_rad", "q1_rad", "x_m", "y_m", "safety_state")
+    ROBOT_CARTESIAN = ("cmd_x_m", "cmd_y_m", "cmd_z_m", "x_m", "y_m", "z_m", "safety_state")
     HAPTIC = ("torque_nm", "thumb_n", "index_n")
+    FRAMES: ClassVar[dict[int, str]] = {2: "robot_shoulder", 3: "table"}
 
-    def __init__(self, rate_hz: float, prefix: str = "teleoplab") -> None:
+    def __init__(self, rate_hz: float, prefix: str = "teleoplab", *, dims: int = 2) -> None:
+        if dims not in self.FRAMES:
+            raise ConfigError(
+                f"the LSL outlets publish a planar (2) or Cartesian (3) arm, not {dims}"
+            )
         pylsl = _pylsl()
-        self._robot = pylsl.StreamOutlet(self._info(pylsl, f"{prefix}_robot", self.ROBOT, rate_hz))
+        robot = self.ROBOT if dims == 2 else self.ROBOT_CARTESIAN
+        frame = self.FRAMES[dims]
+        self._robot = pylsl.StreamOutlet(
+            self._info(pylsl, f"{prefix}_robot", robot, rate_hz, frame)
+        )
         self._haptic = pylsl.StreamOutlet(
-            self._info(pylsl, f"{prefix}_haptic", self.HAPTIC, rate_hz)
+            self._info(pylsl, f"{prefix}_haptic", self.HAPTIC, rate_hz, "")
         )
         self._origin = pylsl.local_clock()
+        self._robot_row = self._planar_row if dims == 2 else self._cartesian_row
 
     @staticmethod
-    def _info(pylsl: Any, name: str, channels: tuple[str, ...], rate_hz: float) -> Any:
+    def _info(pylsl: Any, name: str, channels: tuple[str, ...], rate_hz: float, frame: str) -> Any:
         info = pylsl.StreamInfo(name, "teleoplab", len(channels), rate_hz, "double64", name)
         chans = info.desc().append_child("channels")
         for label in channels:
             chans.append_child("channel").append_child_value("label", label)
+        if frame:
+            info.desc().append_child_value("frame", frame)
         return info
 
     def on_start(self, clock: Any) -> None:
@@ -122,17 +166,22 @@ class LslOutlets:
         self,
         t_s: float,
         out: SafetyOutput,
-        sent: JointCommand,
-        state: ArmState,
+        sent: Any,  # JointCommand (planar) or CartesianCommand
+        state: Any,  # ArmState or CartesianState
         haptic: HapticCommand | None,
     ) -> None:
         stamp = self._origin + t_s
-        self._robot.push_sample(
-            [out.x_m, out.y_m, sent.q0_rad, sent.q1_rad, state.x_m, state.y_m, float(out.state)],
-            stamp,
-        )
+        self._robot.push_sample(self._robot_row(out, sent, state), stamp)
         if haptic is not None:
             self._haptic.push_sample([haptic.torque_nm, haptic.thumb_n, haptic.index_n], stamp)
+
+    @staticmethod
+    def _planar_row(out: SafetyOutput, sent: Any, state: Any) -> list[float]:
+        return [out.x_m, out.y_m, sent.q0_rad, sent.q1_rad, state.x_m, state.y_m, float(out.state)]
+
+    @staticmethod
+    def _cartesian_row(out: SafetyOutput, sent: Any, state: Any) -> list[float]:
+        return [sent.x_m, sent.y_m, sent.z_m, state.x_m, state.y_m, state.z_m, float(out.state)]
 
 
 __all__ = ["LslHandTracker", "LslOutlets"]

@@ -5,6 +5,10 @@ encoder) was logged at the tick that read it; played back at the same ticks thro
 software chain, it must produce the same commands bit for bit (``teleoplab replay``). A real
 recording (imported from C3D or XDF into a session log with a ``hand`` stream) drives the
 simulated robot the same way.
+
+A Cartesian (3-D) session replays on :class:`ReplayCartesianArm`: the log's measured hand
+(``robot_hand``) as the arm's reading, and the servo box of its ``arm`` metadata limiting the
+commands as the arm did; its hand stream's ``z_m`` reaches the tracker's samples.
 """
 
 from __future__ import annotations
@@ -14,10 +18,13 @@ from typing import Any
 
 import numpy as np
 
-from teleoplab.errors import InputError
+from teleoplab.errors import FileFormatError, InputError
 from teleoplab.io.sessionlog import Session, Stream, read_session
 from teleoplab.runtime.backends.limits import clip_gripper, clip_haptic
+from teleoplab.runtime.cartesian import CartesianController, clip_to_box
 from teleoplab.runtime.devices import (
+    CartesianCommand,
+    CartesianState,
     DeviceState,
     Gripper,
     GripperCommand,
@@ -26,6 +33,7 @@ from teleoplab.runtime.devices import (
     HandTracker,
     HapticCommand,
     HapticDevice,
+    RobotArm,
 )
 from teleoplab.runtime.registry import BackendContext
 
@@ -75,8 +83,9 @@ class _Rows:
 
 
 class ReplayHandTracker(HandTracker):
-    """Plays the ``hand`` stream (x_m, y_m[, valid, source_t_s]) and the logged operator
-    inputs (clutch, e-stop). A stream without ``source_t_s`` uses the row time."""
+    """Plays the ``hand`` stream (x_m, y_m[, z_m, valid, source_t_s]) and the logged operator
+    inputs (clutch, e-stop). A stream without ``source_t_s`` uses the row time; one without
+    ``z_m`` (a planar session, a 2-D recording) gives samples at ``z_m`` 0."""
 
     def __init__(
         self,
@@ -91,6 +100,7 @@ class ReplayHandTracker(HandTracker):
         self._rows = _Rows(hand)
         f = hand.fields
         self._ix, self._iy = f.index("x_m"), f.index("y_m")
+        self._iz = f.index("z_m") if "z_m" in f else None
         self._ivalid = f.index("valid") if "valid" in f else None
         self._isrc = f.index("source_t_s") if "source_t_s" in f else None
         inputs = [e for e in self.session.events if e.kind == "input"]
@@ -108,7 +118,8 @@ class ReplayHandTracker(HandTracker):
         row_t = float(self._rows.t_s[self._rows.i])
         t = float(row[self._isrc]) if self._isrc is not None else row_t
         valid = bool(row[self._ivalid]) if self._ivalid is not None else True
-        return HandSample(t, float(row[self._ix]), float(row[self._iy]), valid)
+        z = float(row[self._iz]) if self._iz is not None else 0.0
+        return HandSample(t, float(row[self._ix]), float(row[self._iy]), valid, z)
 
     def operator_inputs(self, now_s: float) -> list[tuple[str, dict[str, Any]]]:
         out = []
@@ -121,6 +132,46 @@ class ReplayHandTracker(HandTracker):
 
 def _input_data(data: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in data.items() if k != "input"}
+
+
+class ReplayCartesianArm(RobotArm[CartesianCommand, CartesianState]):
+    """A Cartesian session's arm played back: reads the logged ``robot_hand`` (x_m, y_m, z_m,
+    valid) at the tick that measured it; commands are clipped to the servo box the log's
+    ``arm`` metadata records (:meth:`CartesianController.to_dict`), as the arm clipped them."""
+
+    dims = 3
+
+    def __init__(self, context: BackendContext, *, log: str | Path | Session | None = None) -> None:
+        super().__init__()
+        session = session_from(context, log)
+        arm = session.metadata.get("arm")
+        if arm is None:
+            raise FileFormatError(
+                "the session log has no 'arm' metadata (the Cartesian arm's servo box); it was "
+                "not written by a Cartesian runtime session, or by a teleoplab too old to say"
+            )
+        self.workspace = CartesianController.from_dict(arm).workspace
+        hand = _stream(session, "robot_hand")
+        missing = {"x_m", "y_m", "z_m", "valid"} - set(hand.fields)
+        if missing:
+            raise FileFormatError(
+                f"the robot_hand stream lacks {sorted(missing)}: not a Cartesian session's"
+            )
+        self._rows = _Rows(hand)
+        self._cols = [hand.fields.index(f) for f in ("x_m", "y_m", "z_m", "valid")]
+
+    def controller(self) -> CartesianController:
+        return CartesianController(self.workspace)
+
+    def read(self, now_s: float) -> CartesianState:
+        row = self._rows.latest(now_s)
+        if row is None:
+            raise InputError(f"the replayed log has no robot hand at {now_s} s")
+        x, y, z, valid = (float(row[i]) for i in self._cols)
+        return CartesianState(now_s, x, y, z, bool(valid))
+
+    def command(self, cmd: CartesianCommand, now_s: float) -> CartesianCommand:
+        return CartesianCommand(*clip_to_box(self.workspace, cmd.x_m, cmd.y_m, cmd.z_m))
 
 
 class ReplayGripper(Gripper):
@@ -176,4 +227,10 @@ class ReplayHapticDevice(HapticDevice):
         return clip_haptic(cmd)
 
 
-__all__ = ["ReplayGripper", "ReplayHandTracker", "ReplayHapticDevice", "session_from"]
+__all__ = [
+    "ReplayCartesianArm",
+    "ReplayGripper",
+    "ReplayHandTracker",
+    "ReplayHapticDevice",
+    "session_from",
+]

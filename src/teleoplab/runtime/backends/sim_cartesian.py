@@ -10,19 +10,17 @@ millisecond moves hand, jaws, object and the operator's device together.
 :class:`CartesianController` is the efferent chain's arm controller for it (the command is the
 safety-filtered target itself, clamped to the servos' range), and :class:`TableMapping` the
 motion mapping of a person who already works in the table frame (the simulated grasping
-operator of :mod:`teleoplab.operator.grasping`): the identity, checked.
+operator of :mod:`teleoplab.operator.grasping`): the identity, checked. Both live in
+:mod:`teleoplab.runtime.cartesian` (no physics: a replay rebuilds them from the log) and
+are re-exported here.
 """
 
 from __future__ import annotations
 
-import math
-
-from teleoplab.errors import ConfigError
 from teleoplab.runtime.backends.grasp_station import GraspStation
+from teleoplab.runtime.cartesian import Box, CartesianController, TableMapping, clip_to_box
 from teleoplab.runtime.devices import CartesianCommand, CartesianState, RobotArm
 from teleoplab.runtime.registry import BackendContext
-
-Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
 
 
 class SimCartesianArm(RobotArm[CartesianCommand, CartesianState]):
@@ -60,54 +58,13 @@ class SimCartesianArm(RobotArm[CartesianCommand, CartesianState]):
 
     def command(self, cmd: CartesianCommand, now_s: float) -> CartesianCommand:
         self._require_connected()
-        (x0, x1), (y0, y1), (z0, z1) = self.workspace
-        sent = CartesianCommand(
-            min(max(cmd.x_m, x0), x1), min(max(cmd.y_m, y0), y1), min(max(cmd.z_m, z0), z1)
-        )
+        sent = CartesianCommand(*clip_to_box(self.workspace, cmd.x_m, cmd.y_m, cmd.z_m))
         ctrl, a = self._ctrl, self._act
         ctrl[a[0]], ctrl[a[1]], ctrl[a[2]] = sent.x_m, sent.y_m, sent.z_m
         return sent
 
     def _close(self) -> None:
         pass  # the servos hold the last target: the hand stays where it is
-
-
-class CartesianController:
-    """Hand target -> servo target for a Cartesian arm whose reachable set is the box
-    ``workspace`` ((lo, hi) per axis, m): the supervisor clamps to it, the command is the
-    target."""
-
-    dims = 3
-
-    def __init__(self, workspace: Box) -> None:
-        for lo, hi in workspace:
-            if not lo < hi:
-                raise ConfigError(
-                    f"workspace ranges must be (lo, hi) with lo < hi, got {workspace}"
-                )
-        self.workspace = workspace
-
-    def clamp(self, x_m: float, y_m: float, z_m: float) -> tuple[float, float, float]:
-        (x0, x1), (y0, y1), (z0, z1) = self.workspace
-        return (min(max(x_m, x0), x1), min(max(y_m, y0), y1), min(max(z_m, z0), z1))
-
-    def step(self, x_m: float, y_m: float, z_m: float) -> CartesianCommand:
-        return CartesianCommand(x_m, y_m, z_m)
-
-
-class TableMapping:
-    """The identity from a table-frame hand to a table-frame robot hand (a person who moves
-    the robot's hand directly, as the simulated grasping operator does)."""
-
-    dims = 3
-
-    def transform_point(self, x_m: float, y_m: float, z_m: float) -> tuple[float, float, float]:
-        if not (math.isfinite(x_m) and math.isfinite(y_m) and math.isfinite(z_m)):
-            return (math.nan, math.nan, math.nan)  # the supervisor rejects it
-        return (x_m, y_m, z_m)
-
-    def to_dict(self) -> dict[str, str]:
-        return {"model": "identity", "frame": "table"}
 
 
 __all__ = ["CartesianController", "SimCartesianArm", "TableMapping"]
