@@ -4,6 +4,7 @@ servos, the study's renderer) is re-run from its log; a tampered log fails the r
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +12,7 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from teleoplab.cli import app
+from teleoplab.cli import app, main
 from teleoplab.errors import FileFormatError
 from teleoplab.io.sessionlog import read_session
 from teleoplab.runtime.replay import COMMAND_STREAMS, replay_log
@@ -80,6 +81,17 @@ def test_a_cartesian_log_missing_what_replay_needs_is_refused(
     log = copy_log(pick_and_place_log, tmp_path / "partial.mcap", drop_metadata=(dropped,))
     with pytest.raises(FileFormatError, match=message):
         replay_log(log, tmp_path / "r.mcap")
+
+
+def test_the_cli_says_what_is_missing_and_exits_2(
+    pick_and_place_log: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys
+):
+    log = copy_log(pick_and_place_log, tmp_path / "nomap.mcap", drop_metadata=("mapping",))
+    monkeypatch.setattr(sys, "argv", ["teleoplab", "replay", str(log)])
+    with pytest.raises(SystemExit) as exited:
+        main()
+    assert exited.value.code == 2
+    assert "error: the Cartesian (3-D) session log records no mapping" in capsys.readouterr().err
 
 
 def test_the_renderer_recipe_is_what_makes_the_haptic_commands_reproduce(

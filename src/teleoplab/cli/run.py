@@ -194,15 +194,21 @@ def _report(result: Any, log: Path, realtime: bool) -> None:
 
 
 def replay(
-    log: Annotated[Path, typer.Argument(help="A session log written by teleoplab run.")],
+    log: Annotated[
+        Path,
+        typer.Argument(help="A runtime session log (teleoplab run, a protocol on the runtime)."),
+    ],
     out: Annotated[Path | None, typer.Option(help="Where to write the replay's own log.")] = None,
 ) -> None:
     """Re-run a session log and check that every command reproduces bit for bit.
 
     The log's hand samples, operator inputs (clutch, e-stop), gripper sensors and device
     encoder are played back at the ticks that read them, under the log's mapping, safety
-    limits and haptic modalities. Exit code 0 if robot, gripper and haptic commands all
-    reproduce, 1 if any differs.
+    limits and haptic modalities. Planar (2-D) sessions and Cartesian (3-D) ones (the
+    pick-and-place scene's hand: x, y, z in the table frame, replayed within the servo box the
+    log records, with the renderer its protocol recorded a recipe for) both replay. Exit code
+    0 if robot, gripper and haptic commands all reproduce, 1 if any differs, 2 if the log
+    lacks what a replay needs (its mapping, its arm, a runtime configuration).
     """
     from teleoplab.runtime.replay import replay_log
 

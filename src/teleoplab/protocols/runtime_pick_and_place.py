@@ -23,6 +23,11 @@ The log has the runtime's streams plus the study's ``gripper`` (100 Hz) and ``pl
 (1 kHz) streams and its ``block_start``/``trial_start``/counted/``trial_end``/``survey``
 events. The study's per-trial helpers are reused, not copied: its stimuli, gripper row,
 experimenter resets and between-trial tidying (``pick_and_place_trial``'s public functions).
+
+The world's recipe (:func:`world_recipe`: object, world seed, grip controller, finger
+impedance, modes) is the log's ``renderer`` metadata, so ``teleoplab replay`` rebuilds the
+study's renderer in the state the session started with (:func:`world_from_recipe`) and
+reproduces the session's robot, gripper and haptic commands bit for bit.
 """
 
 from __future__ import annotations
