@@ -138,3 +138,48 @@ def test_export_writes_the_z_columns(pick_and_place_log: Path, tmp_path: Path):
     specs = pd.read_json(out / "streams.json")
     assert specs["robot_command"]["frame"] == "table"
     assert list(specs["robot_command"]["units"])[:3] == ["m", "m", "m"]
+
+
+def test_teleoplab_run_drives_the_cartesian_arm_from_a_3d_log(
+    pick_and_place_log: Path, tmp_path: Path
+):
+    """``teleoplab run --robot cartesian --tracker replay``: a recorded 3-D hand moves the
+    scene's hand in a fresh session, whose log replays exactly."""
+    log = tmp_path / "cli3d.mcap"
+    args = [
+        "run",
+        "--robot",
+        "cartesian",
+        "--tracker",
+        "replay",
+        "--source",
+        str(pick_and_place_log),
+    ]
+    result = runner.invoke(
+        app, [*args, "--duration", "0.5", "--haptics", "grip", "--log", str(log)]
+    )
+    assert result.exit_code == 0, result.output
+    s, source = read_session(log), read_session(pick_and_place_log).streams["hand"]
+    hand = s.streams["hand"]
+    n = len(hand)
+    assert n == np.count_nonzero(source.t_s < 0.5) and s.metadata["arm"]["frame"] == "table"
+    assert np.array_equal(hand.values[:, :5], source.values[:n, :5])  # x, y, z, valid, time
+    assert s.streams["robot_command"].fields[:3] == ("x_m", "y_m", "z_m")
+    replayed = runner.invoke(app, ["replay", str(log), "--out", str(tmp_path / "r.mcap")])
+    assert replayed.exit_code == 0 and "reproduced exactly" in replayed.output
+
+
+def test_teleoplab_run_refuses_to_mix_2d_and_3d(pick_and_place_log: Path, tmp_path: Path):
+    log = ["--log", str(tmp_path / "x.mcap"), "--duration", "0.1"]
+    cases = [
+        (["--robot", "cartesian"], "takes a 3-D tracker"),
+        (["--tracker", "replay", "--source", str(pick_and_place_log)], "drives --robot cartesian"),
+        (
+            ["--robot", "cartesian", "--tracker", "lsl", "--lsl-channels", "x,y,valid"],
+            "must name x, y, z",
+        ),
+        (["--robot", "arm"], "--robot must be one of sim, cartesian"),
+    ]
+    for args, message in cases:
+        result = runner.invoke(app, ["run", *args, *log])
+        assert result.exit_code == 2 and message in result.output, (args, result.output)

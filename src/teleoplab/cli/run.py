@@ -10,6 +10,8 @@ import typer
 from teleoplab.cli._errors import fail
 
 TRACKERS = ("sim", "lsl", "replay")
+ROBOTS = ("sim", "cartesian")
+LSL_CHANNELS = {"sim": "x,y,valid", "cartesian": "x,y,z,valid"}  # default stream layouts
 
 
 def run(
@@ -58,6 +60,23 @@ def run(
         ),
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the simulated devices.")] = 0,
+    robot: Annotated[
+        str,
+        typer.Option(
+            help="Robot: sim (the planar PR2 arm of chapter 3, elbow-out IK) or cartesian (the "
+            "pick-and-place scene's hand on its 3-axis servos, x forward, y left, z up in the "
+            "table frame; it takes a 3-D tracker: lsl with a z channel, or replay of a "
+            "Cartesian log's hand, under the table-frame identity mapping)."
+        ),
+    ] = "sim",
+    lsl_channels: Annotated[
+        str | None,
+        typer.Option(
+            help="The LSL hand stream's channels in order, comma-separated, from x, y, z, "
+            "valid (- for any other channel); default x,y,valid (x,y,z,valid with --robot "
+            "cartesian)."
+        ),
+    ] = None,
     grasp_object: Annotated[
         str,
         typer.Option(
@@ -77,6 +96,11 @@ def run(
     safety supervisor is on: workspace clamp, speed cap, NaN/jump rejection, dropout hold and
     stop (100 ms), clutch and e-stop. The log holds inputs, commands, timing and events;
     `teleoplab replay LOG` re-runs it exactly.
+
+    With --robot cartesian the robot is the scene's hand itself on its three servos (table
+    frame) and the chain runs in 3-D: a motion-capture stream with a z channel (--tracker
+    lsl, --lsl-channels x,y,z,valid) or a Cartesian log's hand (--tracker replay --source)
+    moves it, under the table-frame identity mapping.
     """
     from teleoplab.runtime.lsl_config import ensure_lsl_config
 
@@ -90,6 +114,7 @@ def run(
 
     if grasp_object not in OBJECTS:
         raise fail(f"--object must be one of {', '.join(OBJECTS)}, got {grasp_object!r}")
+    _check_robot(robot, tracker, mapping, source)
     config = _config(
         tracker,
         haptics,
@@ -101,8 +126,10 @@ def run(
         rt_priority,
         seed,
         grasp_object,
+        robot,
+        _lsl_channels(lsl_channels or LSL_CHANNELS.get(robot, "x,y,valid"), robot),
     )
-    result = _run_with_progress(config, log, _mapping(mapping))
+    result = _run_with_progress(config, log, _mapping(mapping, robot))
     _report(result, log, config.clock == "wall")
 
 
@@ -117,19 +144,24 @@ def _config(
     rt_priority: int | None,
     seed: int,
     grasp_object: str = "block",
+    robot: str = "sim",
+    lsl_channels: dict[str, int | None] | None = None,
 ) -> Any:
     from teleoplab.runtime.haptic_chain import parse_modalities
     from teleoplab.runtime.session import SessionConfig
 
     modalities = parse_modalities(haptics)
     options: dict[str, dict[str, Any]] = {
-        "tracker": {"name": lsl_name} if tracker == "lsl" else {},
+        "tracker": {"name": lsl_name, **(lsl_channels or {})} if tracker == "lsl" else {},
     }
     if tracker == "replay":
         options["tracker"] = {"log": str(source)}
     options["gripper"] = {"object_name": grasp_object}
+    if robot == "cartesian":  # one scene for the hand, the jaw and the device
+        options["robot"] = {"object_name": grasp_object}
     return SessionConfig(
         tracker=tracker,
+        robot=robot,
         modalities=tuple(modalities),
         clock=clock,
         duration_s=duration,
@@ -140,7 +172,58 @@ def _config(
     )
 
 
-def _mapping(path: Path | None) -> Any:
+def _check_robot(robot: str, tracker: str, mapping: Path | None, source: Path | None) -> None:
+    """A planar arm takes 2-D hands in the shoulder frame, the Cartesian one 3-D hands in the
+    table frame: refuse the combinations that would mix them."""
+    if robot not in ROBOTS:
+        raise fail(f"--robot must be one of {', '.join(ROBOTS)}, got {robot!r}")
+    cartesian = robot == "cartesian"
+    if cartesian and tracker == "sim":
+        raise fail(
+            "--robot cartesian takes a 3-D tracker (the sim operator is planar): --tracker lsl "
+            "(a stream with a z channel) or --tracker replay --source a Cartesian log"
+        )
+    if cartesian and mapping is not None:
+        raise fail("--mapping is a planar mapping; --robot cartesian uses the table identity")
+    if tracker == "replay" and source is not None:
+        from teleoplab.io.sessionlog import read_session
+
+        hand = read_session(source).streams.get("hand")
+        if hand is None:
+            raise fail(f"--source {source} has no hand stream to play")
+        if ("z_m" in hand.fields) != cartesian:
+            kind = "a 3-D (table-frame)" if "z_m" in hand.fields else "a 2-D"
+            want = "--robot cartesian" if "z_m" in hand.fields else "--robot sim"
+            raise fail(f"--source {source} has {kind} hand stream; it drives {want}")
+
+
+def _lsl_channels(text: str, robot: str) -> dict[str, int | None]:
+    """``"x,y,z,valid"`` -> the LslHandTracker's channel options."""
+    names = [n.strip() for n in text.split(",")]
+    unknown = set(names) - {"x", "y", "z", "valid", "-"}
+    wanted = {"x", "y", "z"} if robot == "cartesian" else {"x", "y"}
+    repeated = [n for n in set(names) - {"-"} if names.count(n) > 1]
+    if unknown or repeated or not wanted <= set(names):
+        raise fail(
+            f"--lsl-channels must name {', '.join(sorted(wanted))} (and optionally valid, "
+            f"- for others) once each, got {text!r}"
+        )
+    index = {n: i for i, n in enumerate(names)}
+    channels: dict[str, int | None] = {
+        "x_channel": index["x"],
+        "y_channel": index["y"],
+        "valid_channel": index.get("valid"),
+    }
+    if "z" in index:
+        channels["z_channel"] = index["z"]
+    return channels
+
+
+def _mapping(path: Path | None, robot: str = "sim") -> Any:
+    if robot == "cartesian":
+        from teleoplab.runtime.cartesian import TableMapping
+
+        return TableMapping()
     if path is None:
         return None
     from teleoplab.mapping import load_mapping
