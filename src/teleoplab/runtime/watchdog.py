@@ -2,7 +2,10 @@
 
 The real-time loop kicks it every tick; a device call that blocks (a stuck USB read, a lost
 network robot) stops the kicks and the watchdog e-stops the supervisor, which the loop obeys
-as soon as it runs again. Kicking is one attribute write, free in the loop.
+as soon as it runs again. Kicking is one attribute write, free in the loop. The thread sleeps
+until the last kick's deadline rather than polling: each wake-up takes the GIL from the loop
+(the loop waits for it if it wakes meanwhile), so a kicked watchdog wakes once per
+``timeout_s`` and fires as soon as the deadline passes.
 """
 
 from __future__ import annotations
@@ -39,10 +42,15 @@ class Watchdog:
             self._thread.join(timeout=1.0)
 
     def _watch(self) -> None:
-        while not self._stop.wait(self.timeout_s / 4):
-            if time.perf_counter() - self._last_kick > self.timeout_s and not self.fired:
+        while True:
+            overdue = time.perf_counter() - self._last_kick - self.timeout_s
+            if overdue > 0 and not self.fired:
                 self.fired = True
                 self.on_timeout()
+            # until the latest kick's deadline (after firing: a timeout's worth, to see a resume)
+            wait_s = -overdue if overdue < 0 else self.timeout_s
+            if self._stop.wait(wait_s + 1e-4):  # just past the deadline, not just before it
+                return
 
 
 __all__ = ["Watchdog"]
