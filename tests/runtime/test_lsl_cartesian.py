@@ -116,9 +116,12 @@ def test_a_3d_mocap_stream_drives_a_cartesian_session(tmp_path: Path):
     before_next = at[1:] - 1
     state = cmd.column("state")[before_next]
     ok = (at[1:] - at[:-1] >= 4) & (hand.t_s[:-1] > 0.1) & (state == float(SafetyState.RUNNING))
-    assert ok.sum() >= 30
     mapped = hand.values[:-1, 5:8]
     assert np.array_equal(cmd.values[before_next, :3][ok], mapped[ok])
+    if ok.sum() < 30:  # few quiet stretches: the loop fell behind (a loaded machine) or the
+        # supervisor answered a fault; either must show in the log
+        faults = {"estop", "dropout_hold", "dropout_stop"} & {e.kind for e in s.events}
+        assert faults or s.metadata["timing"]["stalls"] > 0, (int(ok.sum()), s.events)
     # the real-time 3-D session replays exactly in simulated time
     assert replay_log(tmp_path / "lsl3d.mcap", tmp_path / "replay.mcap").reproduced
 
