@@ -75,6 +75,12 @@ class GraspStation:
         self.last_impact: tuple[float, float] | None = None  # (t_s, amplitude m/s^2)
         self._drive_n = 0.0
         self._steps = 0
+        # MjData's arrays stay where mj_makeData put them: views taken once (every attribute
+        # read of one builds a new array object, a dozen per tick)
+        data, ss = self.scene.data, self.scene.sensors
+        self._ctrl, self._sensordata = data.ctrl, data.sensordata
+        self._actuator_force = data.actuator_force
+        self._pads, self._wrist_imu = self._sensordata[ss.pads], self._sensordata[ss.wrist]
         if parts is None:
             self._grasp_pose(grasp_height_m, settle_s)
         else:  # set up by its owner: keep its state, and its clock as session time 0
@@ -138,7 +144,7 @@ class GraspStation:
         if self.intended_aperture is not None:
             self.device.intend_aperture(self.intended_aperture(float(d.time) - self._t0_s))
         self._drive_n = drive_lag_step(self._drive_n, self.effort_n, dt)  # the drive's bandwidth
-        d.ctrl[sc.act_gripper] = self._drive_n
+        self._ctrl[sc.act_gripper] = self._drive_n
         t_before = float(d.time)
         sc.step(1)
         if d.time < t_before:  # MuJoCo reset an unstable simulation (its bad-qacc/qvel guard)
@@ -151,16 +157,15 @@ class GraspStation:
         self._sense(float(d.time) - self._t0_s)
 
     def _sense(self, t_s: float) -> None:
-        sc, sd = self.scene, self.scene.data.sensordata
         # the arrays' 24.4 Hz schedule runs on the scene's clock (an owner may have sampled
         # before session time 0); frames are stamped on the session clock
-        frame = self.pressure.sample(t_s + self._t0_s, sd[sc.sensors.pads])
+        frame = self.pressure.sample(t_s + self._t0_s, self._pads)
         if frame is not None:
             self.frame, self.stamp_s = frame, t_s
             self.frame_left_n, self.frame_right_n = frame
         self._contact_transients()
-        rate = float(sd[sc.sensors.aperture_rate])
-        self.packet = self.wrist.packet(sd[sc.sensors.wrist], rate, self.hand_speed())
+        rate = self.aperture_rate_m_s()
+        self.packet = self.wrist.packet(self._wrist_imu, rate, self.hand_speed())
 
     def _contact_transients(self) -> None:
         """An accelerometer transient at each contact onset: the rule every simulated wrist
@@ -172,14 +177,14 @@ class GraspStation:
 
     # -- readings --------------------------------------------------------------------------
     def aperture_m(self) -> float:
-        return self.scene.aperture_m()
+        return float(self._sensordata[self.scene.sensors.aperture])  # scene.aperture_m()
 
     def aperture_rate_m_s(self) -> float:
-        return float(self.scene.data.sensordata[self.scene.sensors.aperture_rate])
+        return float(self._sensordata[self.scene.sensors.aperture_rate])
 
     def applied_effort_n(self) -> float:
         """The jaw motor's force as applied (after the drive lag and the stall limit)."""
-        return float(self.scene.data.actuator_force[self.scene.act_gripper])
+        return float(self._actuator_force[self.scene.act_gripper])
 
 
 __all__ = ["GraspStation"]
