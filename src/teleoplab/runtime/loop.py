@@ -244,7 +244,7 @@ class Runtime:
         s6 = pc()
         row = self.timing.record(lateness, (s1 - s0, s2 - s1, s3 - s2, s4 - s3, s5 - s4, s6 - s5))
         if self.recorder is not None:
-            self.recorder.timing(t, tuple(row))
+            self.recorder.timing(t, row)  # the log copies the row (no tuple of 8 floats)
             f0 = pc()
             if self.recorder.log.flush_if_due():  # after the commands: in the tick's slack
                 self.timing.flush_s += pc() - f0

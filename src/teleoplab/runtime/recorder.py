@@ -8,7 +8,10 @@ them bit for bit.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec
 from teleoplab.runtime.devices import (
@@ -274,7 +277,7 @@ class RuntimeRecorder:
         if rendered is not None:
             w("renderer", t_s, rendered.log_row())
 
-    def timing(self, t_s: float, row: tuple[float, ...]) -> None:
+    def timing(self, t_s: float, row: Sequence[float] | np.ndarray) -> None:
         self.log.write("timing", t_s, row)
 
 
