@@ -13,7 +13,9 @@ Pure numpy/scipy real-time objects with no I/O, so the same objects run in a sim
   :mod:`~teleoplab.haptics.bandpass`, :mod:`~teleoplab.haptics.subband`,
   :mod:`~teleoplab.haptics.frame_subtraction`): acceleration feedback.
 - :mod:`~teleoplab.haptics.renderer`: one call per 1 kHz tick composing all three, with its
-  inputs and outputs in :mod:`~teleoplab.haptics.interface`.
+  inputs and outputs in :mod:`~teleoplab.haptics.interface`; its inner loops compiled with
+  numba, per tick (:mod:`~teleoplab.haptics.tick_kernels`) and per block
+  (:mod:`~teleoplab.haptics.block_kernels`), the same numbers as the Python paths.
 """
 
 from __future__ import annotations

@@ -19,6 +19,8 @@ operator's skin. A simulation may therefore split :meth:`HapticRenderer.step` in
 physics needs now) and :meth:`~HapticRenderer.render_coils` for the queued ticks whenever the
 coils' output is wanted (the simulated person perceives at 100 Hz). The pair gives the numbers
 ``step`` gives, tick for tick (tests/haptics/test_blocks.py), at a fraction of the cost.
+Within :meth:`~HapticRenderer.step` the vibrotactile packet and both coils run in compiled
+kernels (:mod:`~teleoplab.haptics.tick_kernels`) with the Python path's numbers to the bit.
 
 Safe fallbacks (each flagged in the output): a pressure stream silent for > 100 ms retracts both
 platforms and holds the grip controller's last force; an encoder jump sends zero motor torque for
