@@ -10,13 +10,17 @@ say so in results.json. What one person's data do support is added beside them: 
 additive ANOVA over this person's kept trials with the factors mapping and set (the set
 number within each mapping, as the TLX's factor in 3.4.2), with Tukey-Kramer between mappings
 when the mapping matters (:func:`~teleoplab.analysis.subject_anova.anova_with_posthoc`, the
-study's own functions), in ``person_tests.json``. ``index.html`` shows it all.
+study's own functions), in ``person_tests.json``. The washout recordings (3.3.4), aligned as the
+study aligns them (:func:`~teleoplab.analysis.washout.washout_recording`), are each transformed
+by each of the person's mappings and compared with the robot's motion (3.4.3, Fig. 3.12).
+``index.html`` shows it all.
 """
 
 from __future__ import annotations
 
 import html
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -39,6 +43,8 @@ class PersonResults:
     figures: list[Any] = field(default_factory=list)
     failures: dict[str, str] = field(default_factory=dict)
     n_trials: int = 0
+    n_washout: int = 0  # washout recordings analysed
+    washout_notes: list[str] = field(default_factory=list)  # recordings that could not be
 
 
 def write_person_results(
@@ -49,13 +55,15 @@ def write_person_results(
     arm_length_m: float,
     after_event: str | None = None,
     wait_s: float = 30.0,
+    washout: Sequence[str | Path] = (),
 ) -> PersonResults:
     """Score the targeting log at ``log_path`` and write the person's results into ``out_dir``.
 
     ``mappings``: the mappings the person used, by name (``individual_vs`` adds Fig. 3.4 and
     the geometry of 3.5; all three add the common-workspace tests of 3.5.3). ``after_event``:
     a log still being written is read again (for up to ``wait_s``) until this event is in
-    it, so everything before it is too (the writer flushes on its own clock)."""
+    it, so everything before it is too (the writer flushes on its own clock). ``washout``: the
+    person's washout recordings (mimicry recordings, protocol ``washout-ch3``)."""
     from teleoplab.analysis.targeting_report import write_targeting_report
     from teleoplab.analysis.targeting_stats import analyze_targeting
     from teleoplab.analysis.targeting_trials import cut_trials, score_trials
@@ -72,11 +80,13 @@ def write_person_results(
     tlx, preferred = survey_tables(session)
     individual = mappings.get(INDIVIDUAL)
     fits = {subject: (individual, arm_length_m)} if individual is not None else None
+    aligned, washout_notes = _washout_recordings(washout, subject)
     results = analyze_targeting(
         table,
         tlx=tlx,
         preferences={subject: preferred} if preferred is not None else None,
-        subject_mappings={subject: mappings} if set(MAPPINGS) <= set(mappings) else None,
+        washout_recordings=aligned or None,
+        subject_mappings={subject: mappings} if set(MAPPINGS) <= set(mappings) or aligned else None,
         individual_fits=fits,
         robot_workspace=RobotWorkspace.from_arm(PR2_RIGHT_ARM),
         population_fit=mappings.get(POPULATION, population_mapping()) if fits else None,
@@ -97,6 +107,7 @@ def write_person_results(
         _tests_json(tests, results.kept_trials),
         tlx,
         preferred,
+        washout_notes,
     )
     index.write_text(page)
     return PersonResults(
@@ -106,7 +117,28 @@ def write_person_results(
         [*person, *report.figures],
         report.failures,
         len(table),
+        len(aligned),
+        washout_notes,
     )
+
+
+def _washout_recordings(paths: Sequence[str | Path], subject: str) -> tuple[list[Any], list[str]]:
+    """Each washout recording read and aligned (3.4.3); why any could not be, as notes."""
+    from teleoplab.analysis.washout import washout_recording
+    from teleoplab.calibration.recording import read_recording
+
+    aligned, notes = [], []
+    for path in paths:
+        try:
+            recording = read_recording(Path(path))
+            if recording.metadata.subject != subject:
+                raise InputError(
+                    f"it is subject {recording.metadata.subject!r}'s, not {subject!r}'s"
+                )
+            aligned.append(washout_recording(recording))
+        except (InputError, ValueError, OSError) as exc:
+            notes.append(f"{Path(path).name}: not analysed: {exc}")
+    return aligned, notes
 
 
 def _read_through(path: Path, event: str | None, wait_s: float) -> Any:
@@ -179,6 +211,7 @@ def _page(
     tests: dict[str, Any],
     tlx: pd.DataFrame | None,
     preferred: str | None,
+    washout_notes: list[str],
 ) -> str:
     """index.html: the numbers first (tables), then every figure with its sentence."""
     esc = html.escape
@@ -202,6 +235,9 @@ def _page(
         parts += ["<h2>NASA-TLX (0-100, lower is less demanding)</h2>", _tlx_table(tlx, labels)]
     if preferred is not None:
         parts.append(f"<p>Preferred: <strong>{esc(labels.get(preferred, preferred))}</strong></p>")
+    if results.washout is not None:
+        parts += ["<h2>Washout (3.3.4, 3.4.3)</h2>", _washout_table(results, labels)]
+    parts += [f"<p>Washout {esc(note)}</p>" for note in washout_notes]
     parts += ["<h2>Tests over this person's trials</h2>", _tests_table(tests)]
     parts.append("<h2>Figures over this person's trials</h2>")
     parts += [_figure(f, report.out_dir) for f in person]
@@ -252,6 +288,30 @@ def _means_table(results: Any, labels: dict[str, str]) -> str:
             f"<tr><td>{html.escape(labels.get(mapping, mapping))}</td><td>{len(g)}</td>{cells}</tr>"
         )
     return f"<table><tr><th>mapping</th><th>trials</th>{head}</tr>{''.join(rows)}</table>"
+
+
+def _washout_table(results: Any, labels: dict[str, str]) -> str:
+    """Fig. 3.12's numbers: rows the mapping tested before the washout, columns the mapping
+    that transformed the washout's hand motion, cells the mean distance to the robot (mm)."""
+    table = results.washout.pivot_table(
+        index="tested_before", columns="transformed_by", values="mean_distance_m", sort=False
+    )
+    cols = [m for m in results.mappings if m in table.columns]
+    head = "".join(f"<th>transformed by {html.escape(labels.get(m, m))}</th>" for m in cols)
+    rows = [
+        f"<tr><td>after {html.escape(labels.get(tested, tested))}</td>"
+        + "".join(f"<td>{1000 * float(table.loc[tested, m]):.1f}</td>" for m in cols)
+        + "</tr>"
+        for tested in table.index
+    ]
+    return (
+        "<p>After each mapping's sets you mimicked the robot (the washout). Each washout "
+        "recording, aligned in time, transformed by each of your mappings: the mean distance "
+        "between the transformed hand and the robot's hand (mm; lower: that mapping maps your "
+        "natural motion closer to the robot's).</p>"
+        f"<table data-testid='washout-table'><tr><th>washout</th>{head}</tr>{''.join(rows)}"
+        "</table>"
+    )
 
 
 def _tlx_table(tlx: pd.DataFrame, labels: dict[str, str]) -> str:

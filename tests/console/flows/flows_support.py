@@ -250,3 +250,48 @@ class StillPointer(HandTracker):
         self._next = k + 1
         self.each_sample(k / self.rate_hz)
         return HandSample(k / self.rate_hz, self.xy_m[0], self.xy_m[1], True)
+
+
+class TargetingPerson(ReachingPointer):
+    """A :class:`ReachingPointer` who, while the targeting run's washout traces its motion
+    (3.3.4), mimics the robot hand instead: the hand goes where ``similarity`` puts the robot
+    hand seen ``lag_s`` ago (as :class:`MimickingPointer`), and reaching resumes from there."""
+
+    def __init__(
+        self,
+        activity: Any,
+        robot: Any,
+        start_m: tuple[float, float],
+        similarity: Similarity,
+        *,
+        lag_s: float = 0.25,
+        **reaching: Any,
+    ) -> None:
+        super().__init__(activity, start_m, **reaching)
+        self.robot, self.sim, self.lag_s = robot, similarity, lag_s
+        self.seen: deque[tuple[float, float, float]] = deque()
+        self.silent_s = (math.inf, math.inf)  # no samples in this window (the page went away)
+
+    def _tracing(self, now_s: float) -> bool:
+        block = getattr(self.activity, "washout", None)
+        return block is not None and block.schedule is not None and now_s >= block.schedule.t0_s
+
+    def read(self, now_s: float) -> HandSample | None:
+        if not self._tracing(now_s):
+            self.seen.clear()
+            return super().read(now_s)
+        state = self.robot.read(now_s)
+        self.seen.append((now_s, state.x_m, state.y_m))
+        while self.seen[0][0] < now_s - self.lag_s - 0.5:
+            self.seen.popleft()
+        k = math.floor(now_s * self.rate_hz + 1e-9)
+        if k < self._next:
+            return None
+        self._next = k + 1
+        t = k / self.rate_hz
+        if self.silent_s[0] <= t < self.silent_s[1]:
+            return None
+        seen = np.array(self.seen)
+        robot = np.array([np.interp(t - self.lag_s, seen[:, 0], seen[:, i]) for i in (1, 2)])
+        self.hand, self._reach = self.sim.hand_of(robot), None  # reaching restarts from here
+        return HandSample(t, float(self.hand[0]), float(self.hand[1]), True)

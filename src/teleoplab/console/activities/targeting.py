@@ -8,10 +8,14 @@ each, :class:`~teleoplab.protocols.targeting_runtime.TargetingProtocol` runs the
 targets on the runtime with the person's own hand (no simulated operator): it shows each
 target for 0.25 s, brings the next once the robot hand has been still 0.1 s, and rests between
 sets, the person resting "for as long as he or she desired" (the ``rest`` screen's Continue).
-After each mapping the NASA-TLX (3.3.3), after the last the preference question (3.3.5; 3.3.4's
-washout mimicry is not part of this activity), then the results page (:mod:`..results`).
+After each mapping the NASA-TLX (3.3.3) and the mimicking washout (3.3.4, :mod:`.washout`: the
+robot traces the top-right motion of Fig. 3.3 while the person mimics it, recorded as the
+calibration is; option ``washout``), after the last the preference question (3.3.5), then the
+results page (:mod:`..results`, with the washout distances of 3.4.3 when there are washout
+recordings).
 
-Between mappings the runtime's mapping is switched with a blend (:mod:`.mapping_switch`). The
+Between mappings, and into and out of the washout's programmed motion, the runtime's mapping is
+switched with a blend (:mod:`.mapping_switch`). The
 log has the targeting session layout of docs/DEVELOPING.md (the runtime's ``hand``,
 ``robot_command``, ``robot_hand`` streams, ``robot_desired``, the protocol's events,
 ``survey_tlx``, ``survey_preference``), so
@@ -27,6 +31,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import threading
+from collections import deque
 from pathlib import Path
 from typing import Any
 
@@ -41,9 +46,13 @@ from teleoplab.console.activities._flow import (
     start_when_the_person_arrives,
 )
 from teleoplab.console.activities.base import Activity, ActivityContext
-from teleoplab.console.activities.calibration import DEFAULT_ARM_LENGTH_M
+from teleoplab.console.activities.calibration import DEFAULT_ARM_LENGTH_M, _follows
+from teleoplab.console.activities.calibration_motion import SampledMotion
 from teleoplab.console.activities.mapping_switch import SwitchingMapping
 from teleoplab.console.activities.surveys import check_choice, check_tlx, tlx_scales
+from teleoplab.console.activities.washout import OPTIONS as WASHOUT_OPTIONS
+from teleoplab.console.activities.washout import PROTOCOL as WASHOUT_PROTOCOL
+from teleoplab.console.activities.washout import WashoutBlock, WashoutSettings, save_washout
 from teleoplab.errors import ConfigError, TeleoplabError
 from teleoplab.io.sessionlog_format import StreamSpec
 from teleoplab.protocols.mapping_order import (
@@ -72,6 +81,7 @@ OPTIONS = (
     "blend_s",
     "tlx",
     "preference",
+    *WASHOUT_OPTIONS,
 )
 DESIRED: StreamSpec = next(s for s in STREAMS if s.name == "robot_desired")
 SETTLE_SAMPLES = 12  # 0.1 s of a 120 Hz tracker
@@ -96,6 +106,7 @@ class TargetingPlan:
     blend_s: float
     ask_tlx: bool
     ask_preference: bool
+    washout: WashoutSettings
 
 
 def plan_targeting(options: dict[str, Any], context: ActivityContext) -> TargetingPlan:
@@ -135,6 +146,7 @@ def plan_targeting(options: dict[str, Any], context: ActivityContext) -> Targeti
         blend_s=o.number("blend_s", 1.0, low=0.1, high=5.0),
         ask_tlx=o.flag("tlx", True),
         ask_preference=o.flag("preference", True) and len(order) > 1,
+        washout=WashoutSettings.from_options(o),
     )
 
 
@@ -162,6 +174,14 @@ def _default_cartesian(context: ActivityContext, population: Any, arm_length_m: 
     return CartesianScaling(arm_length_m, PR2_RIGHT_ARM.reach_m).fit(
         human, population.transform(human)
     )
+
+
+def _washout_metadata(w: WashoutSettings) -> dict[str, Any] | None:
+    if not w.enabled:
+        return None
+    m = w.motion
+    return {"protocol": WASHOUT_PROTOCOL, "motion": m.name, "viewings": w.viewings,
+            "n_loops": m.n_loops, "loop_period_s": m.loop_period_s}  # fmt: skip
 
 
 def _settled(runtime: Any, t_s: float, tol_m: float = 0.01) -> bool:
@@ -203,6 +223,13 @@ class TargetingActivity(Activity):
         self._done = False
         self._trials_done = 0
         self._samples = 0  # hand samples mapped since the last switch
+        washout = self.plan.washout
+        # sampled once here (server thread), so a washout starts within a tick
+        self.washout_motion = SampledMotion(washout.motion) if washout.enabled else None
+        self.washout: WashoutBlock | None = None
+        self.washout_files: list[Path] = []
+        self._washout_saves: list[threading.Thread] = []
+        self._washout_events: deque[tuple[str, dict[str, Any]]] = deque()  # workers -> log
 
     # -- the Activity contract ------------------------------------------------------------------
     def session_config(self) -> Any:
@@ -219,6 +246,7 @@ class TargetingActivity(Activity):
                 "human_arm_length_m": p.arm_length_m,
                 "robot_arm_length_m": PR2_RIGHT_ARM.reach_m,
                 "targeting_config": dataclasses.asdict(p.config),
+                "washout": _washout_metadata(p.washout),
             },
         )
 
@@ -253,6 +281,7 @@ class TargetingActivity(Activity):
             "set": protocol.set_number if protocol is not None else None,
             "trial": protocol.in_set + 1 if protocol is not None else None,
             "targets_per_set": self.plan.config.targets_per_set,
+            "progress": round(self.washout.progress, 4) if self.washout is not None else None,
         }
 
     def done(self) -> bool:
@@ -271,12 +300,16 @@ class TargetingActivity(Activity):
         if self.position == 0 and self.protocol is None and self.phase == "switching":
             start_when_the_person_arrives(runtime, log, t_s, len(self.switch.desired) > 0)
         self._write_desired(log)
+        while self._washout_events:
+            log.event(t_s, *self._washout_events.popleft())
         for _, kind, data in self.answers.take():
-            self._answer(log, t_s, kind, data)
+            self._answer(runtime, log, t_s, kind, data)
         if self.phase == "switching" and t_s >= self._switch_until and self._ready(runtime, t_s):
             self._start_block()
         if self.phase in ("targeting", "rest"):
             self._run_block(runtime, log, t_s)
+        elif self.phase == "washout":
+            self._run_washout(runtime, log, t_s)
         elif self.phase == "results" and self._results is not None:
             self._show_results(log, t_s)
             runtime.stop()
@@ -331,7 +364,7 @@ class TargetingActivity(Activity):
             self._rest_from, self.phase = None, "targeting"
         if protocol.done:
             self._trials_done = protocol.index
-            self._end_block(log, t_s)
+            self._end_block(runtime, log, t_s)
 
     def _start_rest(self, protocol: TargetingProtocol, t_s: float) -> None:
         """The rest lasts until the person continues (the screen enables it after rest_s)."""
@@ -342,16 +375,69 @@ class TargetingActivity(Activity):
                 "n_sets": cfg.n_sets}  # fmt: skip
         self.answers.expect(self.show("rest", data), "rest")
 
-    def _end_block(self, log: Any, t_s: float) -> None:
+    def _end_block(self, runtime: Any, log: Any, t_s: float) -> None:
         self.protocol = None
         if self.plan.ask_tlx:
             self.phase = "tlx"
             data = {"mapping_label": label_of(self.position), "scales": tlx_scales()}
             self.answers.expect(self.show("tlx", data), "tlx")
         else:
-            self._next_mapping(log, t_s)
+            self._after_surveys(runtime, log, t_s)
 
-    def _answer(self, log: Any, t_s: float, kind: str, data: dict[str, Any]) -> None:
+    def _after_surveys(self, runtime: Any, log: Any, t_s: float) -> None:
+        """3.3.4: "After filling out the TLX survey for a motion mapping, the subject did a
+        mimicking task similar to the calibration"; then the next mapping."""
+        if self.washout_motion is None:
+            self._next_mapping(log, t_s)
+            return
+        assert self.switch is not None
+        block = WashoutBlock(
+            self.plan.washout, self.washout_motion, tested=self.plan.order[self.position],
+            label=label_of(self.position), subject=self.plan.subject,
+            arm_length_m=self.plan.arm_length_m, show=self.show,
+        )  # fmt: skip
+        block.bind(runtime)
+        robot = runtime.devices.robot.read(t_s)
+        here = (robot.x_m, robot.y_m)
+        block.playback.hold_xy_m = here
+        # blend from the mapping into the programmed motion, which starts once the blend ends
+        block.start(log, self.switch.switch_to(block.playback, t_s), here)
+        self.washout, self.phase = block, "washout"
+
+    def _run_washout(self, runtime: Any, log: Any, t_s: float) -> None:
+        block = self.washout
+        assert block is not None
+        if not block.step(runtime, log, t_s, _follows(runtime)):
+            return
+        self.washout = None
+        self._save_washout(block)
+        self.show("none", {})  # the washout's banner goes
+        self._next_mapping(log, t_s)
+
+    def _save_washout(self, block: WashoutBlock) -> None:
+        """Write the segments as mimicry recordings beside the targeting log (a worker: the
+        files are written while the next mapping runs; the results wait for them)."""
+        assert self.log_file is not None
+        stem = f"washout-{self.context.run_index}-{self.position + 1}"
+        paths = [self.log_file.with_name(f"{stem}-{k + 1}.mcap")
+                 for k in range(block.settings.viewings)]  # fmt: skip
+        thread = threading.Thread(target=self._write_washout, args=(block, paths),
+                                  name="washout-save", daemon=True)  # fmt: skip
+        self._washout_saves.append(thread)
+        thread.start()
+
+    def _write_washout(self, block: WashoutBlock, paths: list[Path]) -> None:
+        try:  # in a worker process: 1 kHz robot samples make a large file (see run_isolated)
+            files = run_isolated(save_washout, block.views(), paths)
+        except (TeleoplabError, ValueError, RuntimeError, OSError) as exc:
+            self._washout_events.append(("washout_failed", {
+                "mapping": block.tested, "error": f"{type(exc).__name__}: {exc}"}))  # fmt: skip
+            return
+        self.washout_files += files
+        saved = {"mapping": block.tested, "files": [p.name for p in files]}
+        self._washout_events.append(("washout_saved", saved))
+
+    def _answer(self, runtime: Any, log: Any, t_s: float, kind: str, data: dict[str, Any]) -> None:
         if kind == "rest" and self.protocol is not None:
             self.protocol.end_rest()
         elif kind == "tlx":
@@ -359,7 +445,7 @@ class TargetingActivity(Activity):
             row = {"subject": self.plan.subject, "mapping": name, "set": self.position + 1,
                    "label": label_of(self.position), **check_tlx(data)}  # fmt: skip
             log.event(t_s, "survey_tlx", row)
-            self._next_mapping(log, t_s)
+            self._after_surveys(runtime, log, t_s)
         elif kind == "preference":
             label = check_choice(data, self._labels())
             preferred = self.plan.order[self._labels().index(label)]
@@ -399,10 +485,13 @@ class TargetingActivity(Activity):
     def _write_results(self, log_file: Path, out: Path) -> None:
         from teleoplab.console.results import write_person_results
 
+        for thread in self._washout_saves:  # the washout recordings are on disk first
+            thread.join()
         try:  # in a worker process: the statistics and figures would stall the loop here
             self._results = run_isolated(
                 write_person_results, log_file, out, mappings=self.plan.mappings,
                 arm_length_m=self.plan.arm_length_m, after_event="results_start",
+                washout=list(self.washout_files),
             )  # fmt: skip
         except (TeleoplabError, ValueError, RuntimeError, KeyError) as exc:
             self._results = exc
