@@ -281,6 +281,30 @@ def test_calibration_result_links_carry_the_token_and_answer_the_choice(page: An
     assert page.evaluate("() => window.answers") == [{"id": "c-1", "data": {"choice": "redo"}}]
 
 
+def test_washout_banner_says_what_to_do_follows_the_progress_and_clears(page: Any) -> None:
+    """3.3.4: a banner above the view (the person must see the robot), not a dialog; the
+    state's progress moves its bar; a `none` screen (the washout ended) takes it away."""
+    page.evaluate(SETUP_SCREENS)
+    page.evaluate(
+        """() => window.host.show({ id: 'w-1', kind: 'washout_progress', data: {
+            mapping_label: 'mapping 2', index: 1, count: 2, fraction: 0.5, note: 'The robot stopped.' } })"""
+    )
+    text = page.get_by_test_id("washout-progress-text").inner_text()
+    assert "after mapping 2" in text and "follow the robot's hand" in text
+    assert "Segment 2 of 2" in text
+    assert page.get_by_test_id("washout-note").inner_text() == "The robot stopped."
+    in_banner = (
+        "() => window.host.slots.banner.querySelector('[data-testid=washout-progress]') !== null"
+    )
+    assert page.evaluate(in_banner)
+    page.evaluate("() => window.host.update({ progress: 0.75 })")
+    assert page.get_by_test_id("washout-progress").get_attribute("value") == "0.75"
+    assert page.evaluate("() => window.answers") == []  # nothing to answer
+    page.evaluate("() => window.host.show({ id: 'w-2', kind: 'none', data: {} })")
+    assert page.get_by_test_id("screen-washout_progress").count() == 0
+    assert page.evaluate("() => window.changes") == ["w-1", None]
+
+
 def test_rest_continues_only_after_its_countdown(page: Any) -> None:
     page.evaluate(SETUP_SCREENS)
     page.evaluate("() => window.host.show({ id: 'r-1', kind: 'rest', data: { seconds: 0.4 } })")

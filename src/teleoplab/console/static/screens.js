@@ -1,7 +1,7 @@
 // Server-driven screens (docs/console-protocol.md, "Screen data"): one renderer per `kind`
 // builds the screen's DOM; answers go back through `ctx.answer(data)` as `answer` messages with
-// the screen's id. The calibration progress is a banner above the view (the person must see the
-// robot to mimic it); every other screen is a dialog over the view.
+// the screen's id. The calibration and washout progress are banners above the view (the person
+// must see the robot to mimic it); every other screen is a dialog over the view.
 
 import { fieldLabel } from './units.js';
 
@@ -53,8 +53,23 @@ function calibrationProgress(data) {
     el('span', { class: 'small', 'data-role': 'percent', text: `${Math.round(100 * fraction)} %` }));
 }
 
-/** While the progress banner shows, the state's `progress` (0..1) moves its bar. */
-function updateCalibrationProgress(root, state) {
+/** The mimicking washout after a mapping's sets and surveys (3.3.4): what to do, how far. */
+function washoutProgress(data) {
+  const count = Number.isFinite(data.count) ? data.count : '?';
+  const index = Number.isFinite(data.index) ? data.index + 1 : '?';
+  const after = data.mapping_label ? ` after ${data.mapping_label}` : '';
+  const text = `Washout${after}: follow the robot's hand with yours, as closely as possible using only comfortable and natural movements. Segment ${index} of ${count}; the targeting goes on by itself afterwards.`;
+  const fraction = Math.max(0, Math.min(1, Number(data.fraction) || 0));
+  return el('div', { class: 'banner' },
+    el('span', { testid: 'washout-progress-text', text }),
+    data.note ? el('span', { testid: 'washout-note', class: 'verdict bad', role: 'alert', text: data.note }) : '',
+    el('progress', { testid: 'washout-progress', max: '1', value: String(fraction),
+      'aria-label': 'washout progress' }),
+    el('span', { class: 'small', 'data-role': 'percent', text: `${Math.round(100 * fraction)} %` }));
+}
+
+/** While a progress banner shows, the state's `progress` (0..1) moves its bar. */
+function updateProgressBar(root, state) {
   if (!Number.isFinite(state.progress)) return;
   const bar = root.querySelector('progress');
   const fraction = Math.max(0, Math.min(1, state.progress));
@@ -176,12 +191,13 @@ function message(data, ctx) {
 }
 
 /** kind -> live update from each `state` while that screen shows */
-const UPDATERS = { calibration_progress: updateCalibrationProgress };
+const UPDATERS = { calibration_progress: updateProgressBar, washout_progress: updateProgressBar };
 
 /** kind -> [renderer, placement] */
 export const SCREENS = {
   calibration_progress: [calibrationProgress, 'banner'],
   calibration_result: [calibrationResult, 'overlay'],
+  washout_progress: [washoutProgress, 'banner'],
   rest: [rest, 'overlay'],
   tlx: [tlx, 'overlay'],
   preference: [preference, 'overlay'],
