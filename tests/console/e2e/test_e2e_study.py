@@ -1,4 +1,5 @@
-"""A person's whole console session in a real browser: calibrate, targeting, surveys, results.
+"""A person's whole console session in a real browser: calibrate, targeting, surveys, washout,
+results.
 
 One run of the flow (module fixture `study`) feeds several checks: the page as drawn (a
 screenshot's pixels), the session logs in --out (read with the session-log reader and scored
@@ -44,11 +45,15 @@ START_OPTIONS: dict[str, dict[str, Any]] = {
         "trim_end_s": 0.2,
         "min_data_s": 2.0,
     },
-    # two sets of one target per mapping, so each mapping has a rest between its sets
-    "targeting": {"n_sets": 2, "targets_per_set": 1, "rest_s": 0.5, "trial_timeout_s": 4.0},
-}
+    # two sets of one target per mapping, so each mapping has a rest between its sets; after
+    # each mapping's TLX the shortest washout 3.4.3's alignment takes (one 8 s segment)
+    "targeting": {"n_sets": 2, "targets_per_set": 1, "rest_s": 0.5, "trial_timeout_s": 4.0,
+                  "washout_viewings": 1, "washout_loops": 1, "washout_loop_period_s": 7.6,
+                  "washout_move_s": 0.5, "washout_pause_s": 0.1},
+}  # fmt: skip
 TLX_RATINGS = [35, 50, 65]  # one set of ratings per mapping, in the order they were asked
-FLOW_TIMEOUT_S = 40.0
+FLOW_TIMEOUT_S = 80.0
+WASHOUT_TIMEOUT_S = 30.0
 MAX_CALIBRATION_REDOS = 2
 
 
@@ -64,10 +69,12 @@ class StudyRun:
     targets_seen: list[tuple[float, float]] = field(default_factory=list)
     reached: int = 0
     tlx_answers: list[dict[str, Any]] = field(default_factory=list)
+    washout_banners: list[dict[str, Any]] = field(default_factory=list)
     preference: str | None = None
     results_url: str | None = None
     results_status: int | None = None
     results_images: list[dict[str, Any]] = field(default_factory=list)
+    results_html: str = ""
     idle_screenshot: Path | None = None
     target_shots: list[Path] = field(default_factory=list)
     scene: dict[str, Any] = field(default_factory=dict)
@@ -206,6 +213,14 @@ def answer_screen(person: SyntheticPerson, screen: dict[str, Any], run: StudyRun
             ratings[scale["name"]] = value
         run.tlx_answers.append({"mapping_label": screen["data"]["mapping_label"], **ratings})
         person.click("tlx-submit")
+    elif kind == "washout_progress":  # 3.3.4: mimic the robot until the banner goes
+        run.washout_banners.append(screen["data"])
+        t0 = time.monotonic()
+        person.mimic_until(
+            lambda snap: snap.screen is None or snap.screen["id"] != screen["id"],
+            timeout_s=WASHOUT_TIMEOUT_S,
+        )
+        run.seconds["washout"] = run.seconds.get("washout", 0.0) + time.monotonic() - t0
     elif kind == "preference":
         option = page.get_by_test_id("preference-option-0")
         run.preference = option.get_attribute("value")
@@ -253,6 +268,7 @@ def do_targeting(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
         person.wait_until_driver()
         run.targets_seen.clear()
         run.tlx_answers.clear()
+        run.washout_banners.clear()
         run.reached = 0
         targeting_run(person, run, tmp)
 
@@ -296,6 +312,7 @@ def check_results_page(browser: Any, run: StudyRun) -> None:
         run.results_images = page.evaluate(
             "() => [...document.images].map(i => ({src: i.src, w: i.naturalWidth}))"
         )
+        run.results_html = page.content()
     finally:
         context.close()
     run.errors += errors.unexpected()
@@ -332,6 +349,7 @@ def study(chromium: Any, tmp_path_factory: pytest.TempPathFactory) -> StudyRun:
 def test_flow_ran_without_browser_errors(study: StudyRun) -> None:
     fail_on_errors(BrowserErrors(messages=study.errors))
     assert study.seconds["calibration"] < 60 and study.seconds["targeting"] < FLOW_TIMEOUT_S
+    assert study.seconds["washout"] < 3 * 12.0  # three washouts of one 8 s segment
 
 
 def test_calibration_showed_progress_and_a_fit(study: StudyRun) -> None:
@@ -419,6 +437,48 @@ def test_calibration_log_is_complete(study: StudyRun) -> None:
     assert all(read_session(log).complete for log in logs)
     kinds = [kind for _, kind, _ in read_session(logs[-1]).events]
     assert "calibration_fit" in kinds and "calibration_kept" in kinds
+
+
+def washout_logs(study: StudyRun) -> tuple[Path, list[Path]]:
+    """The targeting log that reached the results and its washout recordings (3.3.4)."""
+    log = session_logs(study, "targeting")[-1]
+    run = log.stem.removeprefix("targeting-")
+    return log, sorted(log.parent.glob(f"washout-{run}-*.mcap"))
+
+
+def test_a_washout_followed_each_mappings_surveys_and_was_recorded(study: StudyRun) -> None:
+    from teleoplab.analysis.washout import washout_recording
+    from teleoplab.calibration.preprocess import TRIM_WASHOUT, preprocess
+    from teleoplab.calibration.recording import read_recording
+
+    labels = [b["mapping_label"] for b in study.washout_banners if b.get("note") is None]
+    assert labels == ["mapping 1", "mapping 2", "mapping 3"], study.washout_banners
+    log, files = washout_logs(study)
+    session = read_session(log)
+    kinds = [kind for _, kind, _ in session.events]
+    assert kinds.count("washout_end") == 3 and kinds.count("washout_saved") == 3
+    order = session.metadata["mapping_order"]
+    assert [f.name for f in files] == [f"{log.stem.replace('targeting', 'washout')}-{m}-1.mcap"
+                                       for m in (1, 2, 3)]  # fmt: skip
+    for path, tested in zip(files, order, strict=True):
+        rec = read_recording(path)
+        assert rec.metadata.protocol == "washout-ch3"
+        assert rec.metadata.extra["tested_before"] == tested
+        assert 0.0 <= preprocess(rec, trim=TRIM_WASHOUT).report.lag_s < 0.5  # a look, a move
+        assert len(washout_recording(rec).human_xy_m) > 500  # 3.4.3's alignment takes it
+
+
+def test_the_results_page_shows_the_washout(study: StudyRun) -> None:
+    """3.4.3 / Fig. 3.12 for this person: the person mimicked as they did to calibrate, so
+    their individual fit maps the washout closest to the robot (3.5.5). (`teleoplab study
+    targeting-logs` on a console session's logs: tests/console/flows/test_flow_targeting.py.)"""
+    assert "data-testid='washout-table'" in study.results_html.replace('"', "'")
+    assert any("fig3_12_washout" in img["src"] and img["w"] > 0 for img in study.results_images)
+    results = json.loads(
+        (study.out_dir.joinpath(*Path(study.results_url).parts[2:-1]) / "results.json").read_text()
+    )
+    for tested, by in results["washout"]["mean_distance_m"].items():
+        assert min(by, key=by.get) == "individual_vs", (tested, by)
 
 
 # -- the results page and the view -----------------------------------------------------------

@@ -39,6 +39,12 @@ class SwitchingMapping:
         self.previous, self.current, self._from_s = self.current, mapping, float(t_s)
         return self._from_s + self.blend_s
 
+    def cut_to(self, mapping: Any) -> None:
+        """Hand the seat to ``mapping`` at once, without a blend: for a command source that
+        starts exactly where the robot is commanded (the washout's programmed motion), so the
+        person's hand, already mimicking, cannot pull the robot while a blend would run."""
+        self.previous, self.current = None, mapping
+
     def blending(self, t_s: float) -> bool:
         return self.previous is not None and t_s < self._from_s + self.blend_s
 

@@ -14,8 +14,8 @@ calibration is; option ``washout``), after the last the preference question (3.3
 results page (:mod:`..results`, with the washout distances of 3.4.3 when there are washout
 recordings).
 
-Between mappings, and into and out of the washout's programmed motion, the runtime's mapping is
-switched with a blend (:mod:`.mapping_switch`). The
+Between mappings, and from the washout's programmed motion to the next mapping, the runtime's
+mapping is switched with a blend (:mod:`.mapping_switch`). The
 log has the targeting session layout of docs/DEVELOPING.md (the runtime's ``hand``,
 ``robot_command``, ``robot_hand`` streams, ``robot_desired``, the protocol's events,
 ``survey_tlx``, ``survey_preference``), so
@@ -397,11 +397,11 @@ class TargetingActivity(Activity):
             arm_length_m=self.plan.arm_length_m, show=self.show,
         )  # fmt: skip
         block.bind(runtime)
-        robot = runtime.devices.robot.read(t_s)
-        here = (robot.x_m, robot.y_m)
+        cmd = runtime.safety.cmd  # the programmed motion starts where the robot is commanded
+        here = (float(cmd[0]), float(cmd[1]))
         block.playback.hold_xy_m = here
-        # blend from the mapping into the programmed motion, which starts once the blend ends
-        block.start(log, self.switch.switch_to(block.playback, t_s), here)
+        self.switch.cut_to(block.playback)
+        block.start(log, t_s + runtime.period_s, here)
         self.washout, self.phase = block, "washout"
 
     def _run_washout(self, runtime: Any, log: Any, t_s: float) -> None:

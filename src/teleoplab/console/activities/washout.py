@@ -5,8 +5,9 @@ similar to the calibration [...] The subject mimicked the robot completing the t
 shown in the top right plot of Fig. 3.3 for two one-minute segments [...] The data for this
 task was recorded in the same manner as the calibration data" (3.3.4). So the robot is driven
 exactly as in the console's calibration: :class:`~.calibration_motion.MotionPlayback` takes
-the mapping's seat (here inside the targeting run's :class:`~.mapping_switch.SwitchingMapping`,
-which blends into it and out of it as between two mappings), a
+the mapping's seat (inside the targeting run's :class:`~.mapping_switch.SwitchingMapping`: at
+once, holding where the robot is commanded, so a person who starts mimicking as soon as the
+banner shows cannot pull the robot; out of it into the next mapping with the usual blend), a
 :class:`~.calibration_motion.TracingSchedule` lays out the viewings of
 :data:`~teleoplab.calibration.trajectories.WASHOUT_MOTION`, and each viewing becomes a mimicry
 recording (:func:`~.calibration_fit.viewing_recording`, the format ``teleoplab calibrate``
