@@ -26,6 +26,11 @@ def test_a_valid_protocol_is_read_as_given(tmp_path: Path) -> None:
     assert base.load_protocol(_write(tmp_path, doc)) == doc
 
 
+def test_a_lab_can_turn_the_washout_off_or_shorten_it(tmp_path: Path) -> None:
+    doc = {"targeting": {"washout": False, "washout_viewings": 1, "washout_loops": 2}}
+    assert base.load_protocol(_write(tmp_path, doc)) == doc
+
+
 @pytest.mark.parametrize(
     ("doc", "error", "words"),
     [

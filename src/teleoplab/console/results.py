@@ -56,6 +56,7 @@ def write_person_results(
     after_event: str | None = None,
     wait_s: float = 30.0,
     washout: Sequence[str | Path] = (),
+    washout_notes: Sequence[str] = (),
 ) -> PersonResults:
     """Score the targeting log at ``log_path`` and write the person's results into ``out_dir``.
 
@@ -63,7 +64,8 @@ def write_person_results(
     the geometry of 3.5; all three add the common-workspace tests of 3.5.3). ``after_event``:
     a log still being written is read again (for up to ``wait_s``) until this event is in
     it, so everything before it is too (the writer flushes on its own clock). ``washout``: the
-    person's washout recordings (mimicry recordings, protocol ``washout-ch3``)."""
+    person's washout recordings (mimicry recordings, protocol ``washout-ch3``);
+    ``washout_notes``: what else the page should say about the washout (a segment not saved)."""
     from teleoplab.analysis.targeting_report import write_targeting_report
     from teleoplab.analysis.targeting_stats import analyze_targeting
     from teleoplab.analysis.targeting_trials import cut_trials, score_trials
@@ -80,7 +82,8 @@ def write_person_results(
     tlx, preferred = survey_tables(session)
     individual = mappings.get(INDIVIDUAL)
     fits = {subject: (individual, arm_length_m)} if individual is not None else None
-    aligned, washout_notes = _washout_recordings(washout, subject)
+    aligned, not_aligned = _washout_recordings(washout, subject)
+    washout_notes = [*washout_notes, *not_aligned]
     results = analyze_targeting(
         table,
         tlx=tlx,

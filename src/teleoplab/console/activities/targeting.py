@@ -228,6 +228,7 @@ class TargetingActivity(Activity):
         self.washout_motion = SampledMotion(washout.motion) if washout.enabled else None
         self.washout: WashoutBlock | None = None
         self.washout_files: list[Path] = []
+        self.washout_failures: list[str] = []  # segments that could not be saved, and why
         self._washout_saves: list[threading.Thread] = []
         self._washout_events: deque[tuple[str, dict[str, Any]]] = deque()  # workers -> log
 
@@ -430,8 +431,10 @@ class TargetingActivity(Activity):
         try:  # in a worker process: 1 kHz robot samples make a large file (see run_isolated)
             files = run_isolated(save_washout, block.views(), paths)
         except (TeleoplabError, ValueError, RuntimeError, OSError) as exc:
-            self._washout_events.append(("washout_failed", {
-                "mapping": block.tested, "error": f"{type(exc).__name__}: {exc}"}))  # fmt: skip
+            error = f"{type(exc).__name__}: {exc}"
+            self.washout_failures.append(f"after {block.label}: not saved: {error}")
+            self._washout_events.append(("washout_failed", {"mapping": block.tested,
+                                                            "error": error}))  # fmt: skip
             return
         self.washout_files += files
         saved = {"mapping": block.tested, "files": [p.name for p in files]}
@@ -491,7 +494,7 @@ class TargetingActivity(Activity):
             self._results = run_isolated(
                 write_person_results, log_file, out, mappings=self.plan.mappings,
                 arm_length_m=self.plan.arm_length_m, after_event="results_start",
-                washout=list(self.washout_files),
+                washout=list(self.washout_files), washout_notes=list(self.washout_failures),
             )  # fmt: skip
         except (TeleoplabError, ValueError, RuntimeError, KeyError) as exc:
             self._results = exc
