@@ -47,9 +47,10 @@ from teleoplab.console.activities.calibration_motion import (
     Viewing,
 )
 from teleoplab.errors import ConfigError
+from teleoplab.protocols.targeting_study import WASHOUT_PROTOCOL, WASHOUT_VIEWINGS
 
-PROTOCOL = "washout-ch3"  # teleoplab.protocols.targeting_study.WASHOUT_PROTOCOL
-VIEWINGS = 2  # 3.3.4: "two one-minute segments"
+PROTOCOL = WASHOUT_PROTOCOL  # the simulated study's washout recordings are the same protocol
+VIEWINGS = WASHOUT_VIEWINGS  # 3.3.4: "two one-minute segments"
 OPTIONS = (
     "washout",  # run the washout after each mapping's TLX (3.3.4); false turns it off
     "washout_viewings",  # segments per washout (3.3.4: 2)
