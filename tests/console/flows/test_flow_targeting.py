@@ -226,6 +226,34 @@ def test_without_washout_the_next_mapping_follows_the_surveys(tmp_path):
     assert "washout_progress" not in {s["kind"] for s in shown}
 
 
+class _Log:
+    def __init__(self):
+        self.events = []
+
+    def event(self, t_s, kind, data):
+        self.events.append((t_s, kind, data))
+
+
+def test_a_washout_that_cannot_be_saved_says_why(tmp_path):
+    """The fault injected: a washout with no samples (nothing to record). It is logged
+    as washout_failed with the reason, and the results page will name it; nothing is written."""
+    from teleoplab.console.activities.washout import WashoutBlock
+
+    activity = TargetingActivity({**TWO, **SHORT_WASHOUT}, context(tmp_path))
+    activity.log_path(tmp_path)
+    block = WashoutBlock(activity.plan.washout, activity.washout_motion, tested="cartesian",
+                         label="mapping 2", subject="p03", arm_length_m=0.6,
+                         show=activity.show)  # fmt: skip
+    log = _Log()
+    block.start(log, 0.0, (0.3, 0.5))
+    assert [k for _, k, _ in log.events] == ["washout_start"]
+    activity._write_washout(block, [tmp_path / "washout-1-2-1.mcap"])
+    (kind, data), *_ = activity._washout_events
+    assert kind == "washout_failed" and "no robot samples" in data["error"], data
+    assert activity.washout_failures == [f"after mapping 2: not saved: {data['error']}"]
+    assert not activity.washout_files and not list(tmp_path.glob("washout-*"))
+
+
 @pytest.mark.parametrize(
     ("options", "words"),
     [
