@@ -111,22 +111,37 @@ def coil_block(  # one finger's coil over a block of ticks
             gain = gains[1] if moving[k] else gains[0]
         for j in range(vibration.shape[1]):
             d = base + gain * vibration[k, j] if vibration_on else base + 0.0
-            d = -peak if -peak > d else d
-            d = peak if peak < d else d
-            # the I²t limiter (CoilThermalLimiter.step_all's arithmetic)
-            headroom = fc2 + (budget - heat) / dt_s
-            allowed = peak
-            if headroom < allowed * allowed:
-                allowed = math.sqrt(fc2 if fc2 > headroom else headroom)
-            force = -allowed if -allowed > d else d
-            force = allowed if allowed < force else force
-            limiting = allowed < peak and abs(d) > allowed
-            h = heat + (force * force - fc2) * dt_s
-            h = 0.0 if h < 0.0 else h
-            heat = budget if budget < h else h
-            sent[k, j] = force
+            sent[k, j], heat, limiting = coil_sample(d, peak, peak, fc2, budget, heat, dt_s)
         rendered = gain * vibration[k, vibration.shape[1] - 1]
     return contact_cmd, rendered, heat, limiting
 
 
 __all__ = ["coil_block", "subband_gains"]
+
+
+@njit(cache=True)
+def coil_sample(
+    demand_n: float,
+    peak_n: float,
+    limit_peak_n: float,
+    continuous_n2: float,
+    budget_n2s: float,
+    heat_n2s: float,
+    dt_s: float,
+) -> tuple[float, float, bool]:
+    """One coil sample: the demand clipped at the coil's ``peak_n``, then the I²t limiter
+    (:meth:`CoilThermalLimiter.step_all`'s arithmetic, its peak ``limit_peak_n`` and the
+    square of its continuous force ``continuous_n2``). Returns the force sent, the heat after
+    it and whether the limiter cut the demand. Shared by the block and the tick kernels."""
+    d = -peak_n if -peak_n > demand_n else demand_n
+    d = peak_n if peak_n < d else d
+    headroom = continuous_n2 + (budget_n2s - heat_n2s) / dt_s
+    allowed = limit_peak_n
+    if headroom < allowed * allowed:
+        allowed = math.sqrt(continuous_n2 if continuous_n2 > headroom else headroom)
+    force = -allowed if -allowed > d else d
+    force = allowed if allowed < force else force
+    limiting = allowed < limit_peak_n and abs(d) > allowed
+    h = heat_n2s + (force * force - continuous_n2) * dt_s
+    h = 0.0 if h < 0.0 else h
+    return force, (budget_n2s if budget_n2s < h else h), limiting

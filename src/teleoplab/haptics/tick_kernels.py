@@ -20,6 +20,8 @@ import math
 import numpy as np
 from numba import njit
 
+from teleoplab.haptics.block_kernels import coil_sample
+
 
 @njit(cache=True)
 def vibration_packet(  # VibrotactilePipeline.process for the usual 3 x 3 packet
@@ -194,20 +196,7 @@ def _coil(
     limiting = False
     for j in range(vibration.shape[0]):
         d = base + gain * vibration[j] if vibration_on else base + 0.0
-        d = -peak if -peak > d else d
-        d = peak if peak < d else d
-        # CoilThermalLimiter.step_all's arithmetic
-        headroom = fc2 + (budget - heat) / dt_s
-        allowed = lim_peak
-        if headroom < allowed * allowed:
-            allowed = math.sqrt(fc2 if fc2 > headroom else headroom)
-        force = -allowed if -allowed > d else d
-        force = allowed if allowed < force else force
-        limiting = allowed < lim_peak and abs(d) > allowed
-        h = heat + (force * force - fc2) * dt_s
-        h = 0.0 if h < 0.0 else h
-        heat = budget if budget < h else h
-        sent[j] = force
+        sent[j], heat, limiting = coil_sample(d, peak, lim_peak, fc2, budget, heat, dt_s)
     return contact_cmd, gain * vibration[vibration.shape[0] - 1], heat, limiting
 
 
