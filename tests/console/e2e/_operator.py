@@ -32,8 +32,19 @@ LOOP_PERIOD_S = 1 / 30
 # a browser's pointer events coming while the robot waits, as a real hand on a pad does).
 TREMOR_M = 0.001
 MAX_REACH_STEP_M = 0.04
+# 3.3.2: the target shows for 0.25 s and "once the target disappeared from the screen, the
+# subject moved"; a person starts a visual reaction time after that cue (simple reaction time
+# to vision about 180-200 ms, commonly cited) ...
+VISUAL_REACTION_S = 0.2
+# ... and only with the hand settled: still this long since its last move (3.3.2: the hand is
+# held still between targets; 3.4.1 cuts the reach where the hand's speed rises above δ, so
+# each trial must open with the hand still).
+SETTLED_S = 0.3
 
 ACKED_JS = "() => { const t = window.teleoplab; return t.state && t.state.ack_seq >= t.seq; }"
+# the page no longer draws this target (its 0.25 s are over, or the run ended)
+TARGET_GONE_JS = """t => { const s = window.teleoplab.state;
+  return !s || !s.target_m || s.target_m[0] !== t[0] || s.target_m[1] !== t[1]; }"""
 SNAPSHOT_JS = """() => {
   const t = window.teleoplab || {};
   return {state: t.state || null, screen: t.screen || null, connected: !!t.connected,
@@ -102,6 +113,7 @@ class SyntheticPerson:
             [0.5 * (self.pad.x0 + self.pad.x1), 0.5 * (self.pad.y0 + self.pad.y1)]
         )
         self.moves = 0
+        self.last_move_s = -np.inf  # time.monotonic() of the hand's last move
         self.rng = np.random.default_rng(8)
         self.clutches = 0
         self.regrips = 0
@@ -123,6 +135,21 @@ class SyntheticPerson:
         x, y = self.pad.to_page_px(self.hand_m)
         self.page.mouse.move(x, y, steps=steps)
         self.moves += 1
+        self.last_move_s = time.monotonic()
+
+    def put_hand_back(self) -> None:
+        """After using a control, the pointer goes back down where the hand was, at once (a
+        pen or finger set back on its spot): one event at the same position, so the hand
+        does not jump. (Dragged back from the button, the pad would see the hand leap there
+        and stroke back: a mapped jump the supervisor rejects, and no still hand at the
+        start of the next trial, which 3.4.1 needs.)"""
+        x, y = self.pad.to_page_px(self.hand_m)
+        self.page.mouse.move(x, y, steps=1)
+
+    def run_over(self, snap: Snapshot) -> bool:
+        """The page shows the run ended (nothing running) or the robot e-stopped."""
+        state = snap.state or {}
+        return state.get("activity") is None or bool((state.get("safety") or {}).get("estop"))
 
     def wait_until_driver(self) -> None:
         self.page.wait_for_function(
@@ -155,7 +182,15 @@ class SyntheticPerson:
             self.page.keyboard.up("c")
 
     def click(self, test_id: str) -> None:
-        self.page.get_by_test_id(test_id).click()
+        self.press(self.page.get_by_test_id(test_id))
+
+    def press(self, control: Any, *, check: bool = False) -> None:
+        """Click (or check) one of the page's controls, then put the hand back on the pad."""
+        if check:
+            control.check()
+        else:
+            control.click()
+        self.put_hand_back()
 
     def wait_screen(self, kind: str, timeout_s: float = 20.0) -> dict[str, Any]:
         self.page.wait_for_function(
@@ -186,6 +221,19 @@ class SyntheticPerson:
         raise AssertionError(f"mimicry for {timeout_s} s did not end: the page shows {self.look()}")
 
     # -- targeting: reach by what the robot does ----------------------------------------------
+    def wait_to_reach(self, target_m: np.ndarray, timeout_s: float = 2.0) -> None:
+        """Hold the hand still until the reach may start, as in 3.3.2: the page has stopped
+        showing the target (its 0.25 s flash), a visual reaction time has passed since, and
+        the hand has been still for SETTLED_S. Tied to what the page shows, not to a fixed
+        delay: a late page shows the cue late, so the hand waits longer, never shorter."""
+        with contextlib.suppress(PlaywrightTimeoutError):
+            self.page.wait_for_function(
+                TARGET_GONE_JS, arg=[float(v) for v in target_m], timeout=timeout_s * 1000,
+                polling=10,
+            )  # fmt: skip
+        start_s = max(time.monotonic() + VISUAL_REACTION_S, self.last_move_s + SETTLED_S)
+        time.sleep(max(0.0, start_s - time.monotonic()))
+
     def reach(self, target_m: np.ndarray, radius_m: float, timeout_s: float = 4.0) -> bool:
         """Move the robot hand onto `target_m` by visual feedback, then hold still.
 
@@ -197,7 +245,7 @@ class SyntheticPerson:
         snap = self.look()
         robot = snap.command_m()
         deadline = time.monotonic() + timeout_s
-        while robot is not None and time.monotonic() < deadline:
+        while robot is not None and time.monotonic() < deadline and not self.run_over(snap):
             error = target_m - robot
             if np.linalg.norm(error) < 0.3 * radius_m:
                 return True

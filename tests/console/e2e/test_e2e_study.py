@@ -20,9 +20,12 @@ from typing import Any
 import matplotlib.image as mpimg
 import numpy as np
 import pytest
+from playwright.sync_api import Error as PlaywrightError
 from playwright.sync_api import expect
 
 from teleoplab.analysis.targeting_trials import score_session
+from teleoplab.calibration.trajectories import WASHOUT_MOTION
+from teleoplab.console.activities.washout import MIN_VIEWING_S
 from teleoplab.io.sessionlog import read_session
 
 from ._browser import BrowserErrors, fail_on_errors, open_page, prioritise_browser
@@ -46,10 +49,12 @@ START_OPTIONS: dict[str, dict[str, Any]] = {
         "min_data_s": 2.0,
     },
     # two sets of one target per mapping, so each mapping has a rest between its sets; after
-    # each mapping's TLX the shortest washout 3.4.3's alignment takes (one 8 s segment)
+    # each mapping's TLX the shortest washout 3.4.3's alignment takes (one segment of
+    # MIN_VIEWING_S, one loop plus half its ramp; the quickest move to its start, no pause)
     "targeting": {"n_sets": 2, "targets_per_set": 1, "rest_s": 0.5, "trial_timeout_s": 4.0,
-                  "washout_viewings": 1, "washout_loops": 1, "washout_loop_period_s": 7.6,
-                  "washout_move_s": 0.5, "washout_pause_s": 0.1},
+                  "washout_viewings": 1, "washout_loops": 1,
+                  "washout_loop_period_s": MIN_VIEWING_S - 0.5 * WASHOUT_MOTION.ramp_s,
+                  "washout_move_s": 0.2, "washout_pause_s": 0.0},
 }  # fmt: skip
 TLX_RATINGS = [35, 50, 65]  # one set of ratings per mapping, in the order they were asked
 FLOW_TIMEOUT_S = 80.0
@@ -197,22 +202,33 @@ def wait_until_idle(page: Any) -> None:
 
 
 def answer_screen(person: SyntheticPerson, screen: dict[str, Any], run: StudyRun) -> bool:
-    """Answer what the page asks; True once the results screen is shown."""
+    """Answer what the page asks; True once the results screen is shown. A screen that goes
+    while the person answers it (the run ended: an e-stop replaces it with its message) is
+    left: the person looks again at what the page shows now."""
+    try:
+        return respond(person, screen, run)
+    except PlaywrightError:
+        if (person.look().screen or {}).get("id") == screen["id"]:
+            raise
+        return False
+
+
+def respond(person: SyntheticPerson, screen: dict[str, Any], run: StudyRun) -> bool:
     page, kind = person.page, screen["kind"]
     if kind == "rest":
         button = page.get_by_test_id("rest-continue")
         page.wait_for_function(
             "el => !el.disabled", arg=button.element_handle(), timeout=20_000, polling=50
         )
-        button.click()
+        person.press(button)
     elif kind == "tlx":
         value = TLX_RATINGS[len(run.tlx_answers) % len(TLX_RATINGS)]
         ratings = {}
         for scale in screen["data"]["scales"]:
             page.get_by_test_id(f"tlx-{scale['name']}").fill(str(value))
             ratings[scale["name"]] = value
-        run.tlx_answers.append({"mapping_label": screen["data"]["mapping_label"], **ratings})
         person.click("tlx-submit")
+        run.tlx_answers.append({"mapping_label": screen["data"]["mapping_label"], **ratings})
     elif kind == "washout_progress":  # 3.3.4: mimic the robot until the banner goes
         run.washout_banners.append(screen["data"])
         t0 = time.monotonic()
@@ -223,9 +239,10 @@ def answer_screen(person: SyntheticPerson, screen: dict[str, Any], run: StudyRun
         run.seconds["washout"] = run.seconds.get("washout", 0.0) + time.monotonic() - t0
     elif kind == "preference":
         option = page.get_by_test_id("preference-option-0")
-        run.preference = option.get_attribute("value")
-        option.check()
+        preference = option.get_attribute("value")
+        person.press(option, check=True)
         person.click("preference-submit")
+        run.preference = preference
     elif kind == "results":
         run.results_url = screen["data"]["url"]
         return True
@@ -276,6 +293,7 @@ def do_targeting(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
 def targeting_run(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
     page = person.page
     person.click("start-targeting")
+    page.wait_for_function("() => (window.teleoplab.state || {}).activity === 'targeting'")
     radius_m = float(person.scene["target_radius_m"])
     deadline = time.monotonic() + FLOW_TIMEOUT_S
     t0 = time.monotonic()
@@ -288,6 +306,9 @@ def targeting_run(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
             if answer_screen(person, snap.screen, run):
                 break
             continue
+        if (snap.state or {}).get("activity") is None:  # ended, its message already closed
+            ended = page.evaluate("() => window.teleoplab.ended")
+            raise RunEndedError(f"targeting ended early: {ended} ({safety_events(run)})")
         new = targets_shown(page, len(run.targets_seen))
         if not new:
             time.sleep(0.03)  # holding still: the pointer's last position keeps being measured
@@ -296,6 +317,7 @@ def targeting_run(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
             shot = tmp / f"target{len(run.target_shots)}.png"
             run.target_shots.append(screenshot_canvas(page, shot))
         run.targets_seen += [(float(t[0]), float(t[1])) for t in new]
+        person.wait_to_reach(new[-1])  # 3.3.2: hand still until the target has gone
         run.reached += person.reach(new[-1], radius_m)
     else:
         raise AssertionError(f"targeting did not reach the results within {FLOW_TIMEOUT_S} s")
@@ -418,18 +440,17 @@ def test_targeting_log_has_the_targeting_layout_and_scores(study: StudyRun) -> N
     assert float(np.nanmin(scored["final_distance_error_m"])) < 0.05
 
 
-@pytest.mark.xfail(
-    reason="the synthetic person's reaches may start before its hand is still (its millimetre "
-    "tremor and hurried first move), which score_session rightly refuses (3.4.1); the "
-    "pointer stream's late messages are bridged since the analysis puts an uneven hand "
-    "stream on an even clock",
-    strict=False,
-)
 def test_most_targeting_trials_score(study: StudyRun) -> None:
+    """The person holds still until each target has gone, then reaches and holds (3.3.2), so
+    the study's analysis scores its trials (3.4.1: a still hand before and after the reach);
+    one may be spoilt by the machine (the page late or the robot stopped mid-reach)."""
     log = session_logs(study, "targeting")[-1]
     trials = score_session(read_session(log))
-    reasons = trials.loc[trials["error"].fillna("") != "", "error"].tolist()
-    assert len(trials) - len(reasons) >= len(trials) - 1, reasons
+    refused = trials[trials["error"].fillna("") != ""]
+    reasons = [f"trial {r.index} ({r.mapping}): {r.error}" for r in refused.itertuples()]
+    assert len(trials) - len(refused) >= len(trials) - 1, (
+        "\n".join(reasons) + f"\nsafety events: {safety_events(study)}"
+    )
 
 
 def test_calibration_log_is_complete(study: StudyRun) -> None:
