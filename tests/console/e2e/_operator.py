@@ -169,17 +169,20 @@ class SyntheticPerson:
         self.page.keyboard.up("c")
         self.page.wait_for_timeout(50)
 
-    def follow_safety_hint(self, snap: Snapshot) -> None:
+    def follow_safety_hint(self, snap: Snapshot) -> bool:
         """The supervisor STOPPED the robot after a dropout (the pointer went silent, e.g. a
-        starved machine): as the page says, clutch (hold C, let go) to resume."""
+        starved machine): as the page says, clutch (hold C, let go) to resume. True if the
+        person clutched."""
         safety = (snap.state or {}).get("safety") or {}
         now = time.monotonic()
-        if safety.get("state") == "STOPPED" and now - self._last_clutch_s > 0.5:
-            self._last_clutch_s = now
-            self.clutches += 1
-            self.page.keyboard.down("c")
-            self.page.wait_for_timeout(60)
-            self.page.keyboard.up("c")
+        if safety.get("state") != "STOPPED" or now - self._last_clutch_s <= 0.5:
+            return False
+        self._last_clutch_s = now
+        self.clutches += 1
+        self.page.keyboard.down("c")
+        self.page.wait_for_timeout(60)
+        self.page.keyboard.up("c")
+        return True
 
     def click(self, test_id: str) -> None:
         self.press(self.page.get_by_test_id(test_id))
@@ -243,6 +246,8 @@ class SyntheticPerson:
         """
         jac = np.eye(2) * 1.4  # first guess: robot moves a bit more than the hand
         snap = self.look()
+        if self.follow_safety_hint(snap):  # the robot stopped meanwhile: resume it first
+            snap = self.look_acked()
         robot = snap.command_m()
         deadline = time.monotonic() + timeout_s
         while robot is not None and time.monotonic() < deadline and not self.run_over(snap):

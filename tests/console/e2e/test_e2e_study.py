@@ -59,6 +59,7 @@ START_OPTIONS: dict[str, dict[str, Any]] = {
 TLX_RATINGS = [35, 50, 65]  # one set of ratings per mapping, in the order they were asked
 FLOW_TIMEOUT_S = 80.0
 WASHOUT_TIMEOUT_S = 30.0
+REST_TIMEOUT_S = 20.0
 MAX_CALIBRATION_REDOS = 2
 
 
@@ -215,11 +216,13 @@ def answer_screen(person: SyntheticPerson, screen: dict[str, Any], run: StudyRun
 
 def respond(person: SyntheticPerson, screen: dict[str, Any], run: StudyRun) -> bool:
     page, kind = person.page, screen["kind"]
-    if kind == "rest":
+    if kind == "rest":  # Continue once enabled; a robot stopped meanwhile is resumed first
         button = page.get_by_test_id("rest-continue")
-        page.wait_for_function(
-            "el => !el.disabled", arg=button.element_handle(), timeout=20_000, polling=50
-        )
+        deadline = time.monotonic() + REST_TIMEOUT_S
+        while button.is_disabled(timeout=2_000) and time.monotonic() < deadline:
+            person.follow_safety_hint(person.look())
+            time.sleep(0.05)
+        person.follow_safety_hint(person.look())
         person.press(button)
     elif kind == "tlx":
         value = TLX_RATINGS[len(run.tlx_answers) % len(TLX_RATINGS)]
@@ -349,6 +352,7 @@ def study(chromium: Any, tmp_path_factory: pytest.TempPathFactory) -> StudyRun:
     errors = BrowserErrors()
     context, page = open_page(chromium, errors)
     run = StudyRun(out_dir=tmp / "out", base_url=server.base)
+    person: SyntheticPerson | None = None
     try:
         add_page_hooks(page)
         page.goto(server.url("/"))
@@ -363,6 +367,10 @@ def study(chromium: Any, tmp_path_factory: pytest.TempPathFactory) -> StudyRun:
     finally:
         context.close()
         stop_server(server.proc)
+        # shown with a failing test's output: what the machine made the person do
+        print(f"study: {run.seconds}; calibration restarts {run.calibration_restarts}; "
+              f"targeting restarts {run.targeting_restarts}; "
+              f"clutches {person.clutches if person else None}")  # fmt: skip
     run.errors += errors.unexpected()
     return run
 
