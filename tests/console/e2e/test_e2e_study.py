@@ -57,7 +57,10 @@ START_OPTIONS: dict[str, dict[str, Any]] = {
                   "washout_move_s": 0.2, "washout_pause_s": 0.0},
 }  # fmt: skip
 TLX_RATINGS = [35, 50, 65]  # one set of ratings per mapping, in the order they were asked
-FLOW_TIMEOUT_S = 80.0
+FLOW_TIMEOUT_S = 80.0  # the person's part of the targeting run: targets, surveys, washouts
+# then the server scores the log and draws the figures in a worker process: machine time,
+# about 8 s on a quiet machine, 30 s at a load of 7 on 2 cores
+RESULTS_TIMEOUT_S = 60.0
 WASHOUT_TIMEOUT_S = 30.0
 REST_TIMEOUT_S = 20.0
 MAX_CALIBRATION_REDOS = 2
@@ -289,6 +292,7 @@ def do_targeting(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
         run.targets_seen.clear()
         run.tlx_answers.clear()
         run.washout_banners.clear()
+        run.preference = None
         run.reached = 0
         targeting_run(person, run, tmp)
 
@@ -308,6 +312,9 @@ def targeting_run(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
         if snap.screen is not None:
             if answer_screen(person, snap.screen, run):
                 break
+            if snap.kind == "preference" and run.preference is not None:  # the person is done
+                run.seconds["targeting"] = time.monotonic() - t0
+                deadline = time.monotonic() + RESULTS_TIMEOUT_S
             continue
         if (snap.state or {}).get("activity") is None:  # ended, its message already closed
             ended = page.evaluate("() => window.teleoplab.ended")
@@ -323,8 +330,8 @@ def targeting_run(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
         person.wait_to_reach(new[-1])  # 3.3.2: hand still until the target has gone
         run.reached += person.reach(new[-1], radius_m)
     else:
-        raise AssertionError(f"targeting did not reach the results within {FLOW_TIMEOUT_S} s")
-    run.seconds["targeting"] = time.monotonic() - t0
+        raise AssertionError(f"targeting did not reach the results in time: {run.seconds}")
+    run.seconds["results"] = time.monotonic() - t0 - run.seconds["targeting"]
 
 
 def check_results_page(browser: Any, run: StudyRun) -> None:
@@ -379,6 +386,7 @@ def study(chromium: Any, tmp_path_factory: pytest.TempPathFactory) -> StudyRun:
 def test_flow_ran_without_browser_errors(study: StudyRun) -> None:
     fail_on_errors(BrowserErrors(messages=study.errors))
     assert study.seconds["calibration"] < 60 and study.seconds["targeting"] < FLOW_TIMEOUT_S
+    assert study.seconds["results"] < RESULTS_TIMEOUT_S
     assert study.seconds["washout"] < 3 * 12.0  # three washouts of one 8 s segment
 
 
@@ -448,17 +456,33 @@ def test_targeting_log_has_the_targeting_layout_and_scores(study: StudyRun) -> N
     assert float(np.nanmin(scored["final_distance_error_m"])) < 0.05
 
 
+def dropped_trials(session: Any) -> set[int]:
+    """Trials in which the supervisor logged the page's samples late or missing (a dropout:
+    the page went silent on a busy machine), so their hand stream may have a gap."""
+    shown = {d["index"]: t for t, k, d in session.events if k == "target_shown"}
+    ended = {d["index"]: t for t, k, d in session.events if k == "trial_end"}
+    drops = [t for t, k, _ in session.events if k in ("dropout_hold", "dropout_stop")]
+    return {i for i, t0 in shown.items() if any(t0 <= t <= ended.get(i, np.inf) for t in drops)}
+
+
 def test_most_targeting_trials_score(study: StudyRun) -> None:
     """The person holds still until each target has gone, then reaches and holds (3.3.2), so
-    the study's analysis scores its trials (3.4.1: a still hand before and after the reach);
-    one may be spoilt by the machine (the page late or the robot stopped mid-reach)."""
+    the study's analysis scores its trials (3.4.1: a still hand before and after the reach).
+    All but one must score; a trial whose hand stream has a gap where the page went silent
+    (a logged dropout: the machine, not the person) is refused for that gap, rightly, and
+    is not counted against the person."""
     log = session_logs(study, "targeting")[-1]
-    trials = score_session(read_session(log))
+    session = read_session(log)
+    trials = score_session(session)
     refused = trials[trials["error"].fillna("") != ""]
     reasons = [f"trial {r.index} ({r.mapping}): {r.error}" for r in refused.itertuples()]
-    assert len(trials) - len(refused) >= len(trials) - 1, (
+    dropped = dropped_trials(session)
+    machine = [i for i, e in zip(refused["index"], refused["error"], strict=True)
+               if i in dropped and "gap" in e]  # fmt: skip
+    assert len(refused) - len(machine) <= 1, (
         "\n".join(reasons) + f"\nsafety events: {safety_events(study)}"
     )
+    assert len(trials) - len(refused) >= len(trials) // 2, reasons  # a run, not a wreck
 
 
 def test_calibration_log_is_complete(study: StudyRun) -> None:
