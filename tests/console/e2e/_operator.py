@@ -5,8 +5,10 @@ pointer events over the view canvas, several steps per move so the page sees a s
 clicks on the page's controls (docs/console-protocol.md, "Page test hooks"). What the person
 "sees" is read from `window.teleoplab` (the state and screen the page draws). The person
 never uses the server's mapping: to calibrate it mimics the robot hand at a smaller size
-(as people do, 2.2), and to reach a target it corrects by what it sees, like the reaching
-operator of 3.3 (a visual feedback loop with a Jacobian it learns from its own moves).
+(as people do, 2.2), and to reach a target it holds its hand still until the target's
+flash is over (3.3.2), then corrects by what it sees, like the reaching operator of 3.3 (a
+visual feedback loop with a Jacobian it learns from its own moves). After using one of the
+page's controls it puts the pointer back where its hand was, as a pen is set back down.
 """
 
 from __future__ import annotations
