@@ -294,6 +294,7 @@ def do_targeting(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
         run.washout_banners.clear()
         run.preference = None
         run.reached = 0
+        run.seconds.pop("washout", None)  # the washouts of the run that counts
         targeting_run(person, run, tmp)
 
 
