@@ -36,6 +36,7 @@ from contextlib import contextmanager
 
 _MCL_CURRENT, _MCL_FUTURE = 1, 2  # <sys/mman.h>
 _CPU_LATENCY_QOS = "/dev/cpu_dma_latency"
+_awake_fd: int | None = None  # this process's open CPU-latency request, if it holds one
 #: The kernel name of a pinned loop thread (``ps -L``, ``top -H``): how sessions find the
 #: cores other sessions' loops hold.
 LOOP_THREAD_NAME = "teleoplab-loop"
@@ -197,9 +198,6 @@ def _hold_cpus_awake() -> int | None:
         return None
     _awake_fd = fd
     return fd
-
-
-_awake_fd: int | None = None
 
 
 def _release_cpus(fd: int) -> None:
