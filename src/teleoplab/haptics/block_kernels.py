@@ -38,31 +38,52 @@ def subband_gains(
     floor², event ratio, samples to learn, samples per packet). Writes ``gains`` ``(m, bands)``
     and returns the last packet's event flag.
     """
+    event = False
+    for k in range(band_power.shape[0]):
+        event = subband_packet(
+            band_power[k], moving[k], adapt[k], power, noise, learned, rates, settings, gains[k]
+        )
+    return event
+
+
+@njit(cache=True)
+def subband_packet(
+    band_power: np.ndarray,
+    moving: bool,
+    adapt: bool,
+    power: np.ndarray,
+    noise: np.ndarray,
+    learned: np.ndarray,
+    rates: np.ndarray,
+    settings: np.ndarray,
+    gains: np.ndarray,
+) -> bool:
+    """One packet of :func:`subband_gains` (:meth:`SubbandSpectralSubtractor.process`'s
+    envelopes, gated noise update and gains): ``band_power`` and ``gains`` ``(bands,)``, the
+    state as there. Shared by the block and the tick kernels."""
     attack, release, noise_rate = rates[0], rates[1], rates[2]
     alpha, floor2, event_ratio = settings[0], settings[1], settings[2]
     learn_samples, n = settings[3], settings[4]
     nb = power.shape[0]
-    event = False
-    for k in range(band_power.shape[0]):
+    for b in range(nb):
+        p, pb = band_power[b], power[b]
+        power[b] = pb + (attack if p > pb else release) * (p - pb)
+    state = 1 if moving else 0
+    learning = learned[state] < learn_samples
+    total_power, total_noise = 0.0, 0.0  # left to right from 0, as Python's sum()
+    for b in range(nb):
+        total_power += power[b]
+        total_noise += noise[state, b]
+    event = (not learning) and total_power > event_ratio * total_noise
+    if adapt and not event:
+        step = n / (learned[state] + n) if learning else noise_rate
         for b in range(nb):
-            p, pb = band_power[k, b], power[b]
-            power[b] = pb + (attack if p > pb else release) * (p - pb)
-        state = 1 if moving[k] else 0
-        learning = learned[state] < learn_samples
-        total_power, total_noise = 0.0, 0.0
-        for b in range(nb):
-            total_power += power[b]
-            total_noise += noise[state, b]
-        event = (not learning) and total_power > event_ratio * total_noise
-        if adapt[k] and not event:
-            step = n / (learned[state] + n) if learning else noise_rate
-            for b in range(nb):
-                noise[state, b] += step * (power[b] - noise[state, b])
-            learned[state] += n
-        for b in range(nb):
-            pb = power[b]
-            g2 = 1.0 - alpha * noise[state, b] / (1e-30 if pb < 1e-30 else pb)
-            gains[k, b] = math.sqrt(floor2 if floor2 > g2 else g2)
+            noise[state, b] += step * (power[b] - noise[state, b])
+        learned[state] += n
+    for b in range(nb):
+        pb = power[b]
+        g2 = 1.0 - alpha * noise[state, b] / (1e-30 if pb < 1e-30 else pb)
+        gains[b] = math.sqrt(floor2 if floor2 > g2 else g2)
     return event
 
 

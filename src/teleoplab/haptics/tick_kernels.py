@@ -15,12 +15,10 @@ without fast-math; the two lifted filter products go through ``np.dot``, the sam
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
-from teleoplab.haptics.block_kernels import coil_sample
+from teleoplab.haptics.block_kernels import coil_sample, subband_packet
 
 
 @njit(cache=True)
@@ -82,39 +80,13 @@ def vibration_packet(  # VibrotactilePipeline.process for the usual 3 x 3 packet
 
 @njit(cache=True)
 def _subband_gains(bands, moving, adapt, power, noise, learned, rates, settings, gains):
-    """SubbandSpectralSubtractor.process's envelopes, gated noise update and gains (written
-    to ``gains``); returns the event flag."""
-    attack, release, noise_rate = rates[0], rates[1], rates[2]
-    alpha, floor2, event_ratio = settings[0], settings[1], settings[2]
-    learn_samples, n = settings[3], settings[4]
-    nb = power.shape[0]
-    for b in range(nb):
+    """The packet's mean band power (``bands`` ``(3, bands)``) through
+    :func:`~teleoplab.haptics.block_kernels.subband_packet`; returns the event flag."""
+    band_power = np.empty(power.shape[0])
+    for b in range(power.shape[0]):
         a0, a1, a2 = bands[0, b], bands[1, b], bands[2, b]
-        p = (a0 * a0 + a1 * a1 + a2 * a2) / 3
-        pb = power[b]
-        power[b] = pb + (attack if p > pb else release) * (p - pb)
-    state = 1 if moving else 0
-    learning = learned[state] < learn_samples
-    event = (not learning) and _sum(power) > event_ratio * _sum(noise[state])
-    if adapt and not event:
-        step = n / (learned[state] + n) if learning else noise_rate
-        for b in range(nb):
-            noise[state, b] += step * (power[b] - noise[state, b])
-        learned[state] += n
-    for b in range(nb):
-        pb = power[b]
-        g2 = 1.0 - alpha * noise[state, b] / (1e-30 if pb < 1e-30 else pb)
-        gains[b] = math.sqrt(floor2 if floor2 > g2 else g2)
-    return event
-
-
-@njit(cache=True)
-def _sum(x):
-    """Python's sum() of floats: left to right from 0."""
-    total = 0.0
-    for v in x:
-        total += v
-    return total
+        band_power[b] = (a0 * a0 + a1 * a1 + a2 * a2) / 3
+    return subband_packet(band_power, moving, adapt, power, noise, learned, rates, settings, gains)
 
 
 @njit(cache=True)
