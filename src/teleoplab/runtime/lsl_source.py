@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -37,11 +38,7 @@ def publish_hand(
     from teleoplab.runtime.registry import BackendContext
 
     operator = SimHandTracker(BackendContext(seed=seed), rate_hz=rate_hz)
-    info = pylsl.StreamInfo(name, "Mocap", len(CHANNELS), rate_hz, "double64", f"{name}-{seed}")
-    chans = info.desc().append_child("channels")
-    for label in CHANNELS:
-        chans.append_child("channel").append_child_value("label", label)
-    outlet = pylsl.StreamOutlet(info)
+    outlet = _mocap_outlet(pylsl, name, CHANNELS, rate_hz, f"{name}-{seed}")
     t0 = time.perf_counter()
     n = 0
     while n / rate_hz < duration_s:
@@ -51,6 +48,17 @@ def publish_hand(
         outlet.push_sample([x, y, 1.0, float(n)], pylsl.local_clock())
         n += 1
     return n
+
+
+def _mocap_outlet(
+    pylsl: Any, name: str, labels: tuple[str, ...], rate_hz: float, source_id: str
+) -> Any:
+    """A ``Mocap`` outlet of double channels, each labelled as a mocap system labels them."""
+    info = pylsl.StreamInfo(name, "Mocap", len(labels), rate_hz, "double64", source_id)
+    chans = info.desc().append_child("channels")
+    for label in labels:
+        chans.append_child("channel").append_child_value("label", label)
+    return pylsl.StreamOutlet(info)
 
 
 def recorded_hand(log_path: str | Path) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
@@ -81,11 +89,7 @@ def publish_log(log_path: str | Path, name: str = "teleoplab_hand") -> int:
     import pylsl
 
     rate_hz = 1.0 / float(np.median(np.diff(times)))
-    info = pylsl.StreamInfo(name, "Mocap", len(labels), rate_hz, "double64", f"{name}-log")
-    chans = info.desc().append_child("channels")
-    for label in labels:
-        chans.append_child("channel").append_child_value("label", label)
-    outlet = pylsl.StreamOutlet(info)
+    outlet = _mocap_outlet(pylsl, name, labels, rate_hz, f"{name}-log")
     t0 = time.perf_counter()
     for t, row in zip(times, rows, strict=True):
         time.sleep(max(0.0, t0 + t - time.perf_counter()))
