@@ -44,7 +44,44 @@ class Similarity:
         return ((np.asarray(robot) - np.asarray(self.offset_m)) / self.scale) @ rot
 
 
-class MimickingPointer(HandTracker):
+class GridPointer(HandTracker):
+    """A pointer measured on a ``rate_hz`` grid, as the console's tracker samples it: each grid
+    time at most once, the newest one due when the loop reads."""
+
+    def __init__(self, rate_hz: float) -> None:
+        super().__init__()
+        self.rate_hz = rate_hz
+        self._next = 0
+
+    def _due(self, now_s: float) -> float | None:
+        """The grid time to sample now, or None if it was sampled already."""
+        k = math.floor(now_s * self.rate_hz + 1e-9)
+        if k < self._next:
+            return None
+        self._next = k + 1
+        return k / self.rate_hz
+
+
+class RobotSeen:
+    """What a mimicking person has seen of the robot hand over the last second."""
+
+    def __init__(self, robot: Any, lag_s: float) -> None:
+        self.robot, self.lag_s = robot, lag_s
+        self.seen: deque[tuple[float, float, float]] = deque()  # (t, x, y)
+
+    def watch(self, now_s: float) -> None:
+        state = self.robot.read(now_s)
+        self.seen.append((now_s, state.x_m, state.y_m))
+        while self.seen[0][0] < now_s - self.lag_s - 0.5:
+            self.seen.popleft()
+
+    def lagged(self, t_s: float) -> np.ndarray:
+        """The robot hand as seen ``lag_s`` before ``t_s``."""
+        seen = np.array(self.seen)
+        return np.array([np.interp(t_s - self.lag_s, seen[:, 0], seen[:, i]) for i in (1, 2)])
+
+
+class MimickingPointer(GridPointer):
     """A person who moves the pointer so that their hand, through ``similarity``, lands where
     they saw the robot hand ``lag_s`` ago; sampled at ``rate_hz`` like the console's tracker.
     ``silent_s``: a ``(from, to)`` window without samples (the page went away)."""
@@ -58,28 +95,16 @@ class MimickingPointer(HandTracker):
         rate_hz: float = 120.0,
         silent_s: tuple[float, float] = (math.inf, math.inf),
     ) -> None:
-        super().__init__()
-        self.robot, self.sim, self.lag_s, self.rate_hz = robot, similarity, lag_s, rate_hz
-        self.silent_s = silent_s
-        self.seen: deque[tuple[float, float, float]] = deque()  # (t, x, y), the last second
-        self._next = 0
+        super().__init__(rate_hz)
+        self.sim, self.silent_s = similarity, silent_s
+        self.eyes = RobotSeen(robot, lag_s)
 
     def read(self, now_s: float) -> HandSample | None:
-        state = self.robot.read(now_s)
-        self.seen.append((now_s, state.x_m, state.y_m))
-        while self.seen[0][0] < now_s - self.lag_s - 0.5:
-            self.seen.popleft()
-        k = math.floor(now_s * self.rate_hz + 1e-9)
-        if k < self._next:
+        self.eyes.watch(now_s)
+        t = self._due(now_s)
+        if t is None or self.silent_s[0] <= t < self.silent_s[1]:
             return None
-        self._next = k + 1
-        t = k / self.rate_hz
-        if self.silent_s[0] <= t < self.silent_s[1]:
-            return None
-        seen = np.array(self.seen)
-        x, y = self.sim.hand_of(
-            np.array([np.interp(t - self.lag_s, seen[:, 0], seen[:, i]) for i in (1, 2)])
-        )
+        x, y = self.sim.hand_of(self.eyes.lagged(t))
         return HandSample(t, float(x), float(y), True)
 
 
@@ -169,7 +194,7 @@ def individual_similarity(sim: Similarity) -> Any:
     return VariableSimilarity.from_params(params)
 
 
-class ReachingPointer(HandTracker):
+class ReachingPointer(GridPointer):
     """A person who has learnt the mapping: when a target appears they wait ``reaction_s``,
     then move the hand in ``reach_s`` (minimum jerk) to where the current mapping sends the
     robot onto the target, and hold still; sampled at ``rate_hz`` (none before
@@ -185,14 +210,12 @@ class ReachingPointer(HandTracker):
         rate_hz: float = 120.0,
         silent_until_s: float = 0.0,
     ) -> None:
-        super().__init__()
-        self.activity, self.rate_hz = activity, rate_hz
-        self.silent_until_s = silent_until_s
+        super().__init__(rate_hz)
+        self.activity, self.silent_until_s = activity, silent_until_s
         self.reaction_s, self.reach_s = reaction_s, reach_s
         self.hand = np.array(start_m, dtype=float)
         self._reach: tuple[float, np.ndarray, np.ndarray] | None = None
         self._last_target: Any = None
-        self._next = 0
 
     def _mapping(self) -> Any:
         switch = self.activity.switch
@@ -216,12 +239,8 @@ class ReachingPointer(HandTracker):
         if target is not None and target != self._last_target:
             self._last_target = target
             self._reach = (now_s + self.reaction_s, self.hand.copy(), self._aim(np.array(target)))
-        k = math.floor(now_s * self.rate_hz + 1e-9)
-        if k < self._next:
-            return None
-        self._next = k + 1
-        t = k / self.rate_hz
-        if t < self.silent_until_s:
+        t = self._due(now_s)
+        if t is None or t < self.silent_until_s:
             return None
         if self._reach is not None and t >= self._reach[0]:
             t0, a, b = self._reach
@@ -229,7 +248,7 @@ class ReachingPointer(HandTracker):
         return HandSample(t, float(self.hand[0]), float(self.hand[1]), True)
 
 
-class StillPointer(HandTracker):
+class StillPointer(GridPointer):
     """A pointer resting at ``xy_m`` (still a measurement at ``rate_hz``); ``each_sample(t)``
     is called with every sample's time (a test's script of other inputs)."""
 
@@ -239,17 +258,15 @@ class StillPointer(HandTracker):
         each_sample: Callable[[float], None],
         rate_hz: float = 120.0,
     ) -> None:
-        super().__init__()
-        self.xy_m, self.each_sample, self.rate_hz = xy_m, each_sample, rate_hz
-        self._next = 0
+        super().__init__(rate_hz)
+        self.xy_m, self.each_sample = xy_m, each_sample
 
     def read(self, now_s: float) -> HandSample | None:
-        k = math.floor(now_s * self.rate_hz + 1e-9)
-        if k < self._next:
+        t = self._due(now_s)
+        if t is None:
             return None
-        self._next = k + 1
-        self.each_sample(k / self.rate_hz)
-        return HandSample(k / self.rate_hz, self.xy_m[0], self.xy_m[1], True)
+        self.each_sample(t)
+        return HandSample(t, self.xy_m[0], self.xy_m[1], True)
 
 
 class TargetingPerson(ReachingPointer):
@@ -268,8 +285,7 @@ class TargetingPerson(ReachingPointer):
         **reaching: Any,
     ) -> None:
         super().__init__(activity, start_m, **reaching)
-        self.robot, self.sim, self.lag_s = robot, similarity, lag_s
-        self.seen: deque[tuple[float, float, float]] = deque()
+        self.sim, self.eyes = similarity, RobotSeen(robot, lag_s)
         self.silent_s = (math.inf, math.inf)  # no samples in this window (the page went away)
 
     def _tracing(self, now_s: float) -> bool:
@@ -278,20 +294,11 @@ class TargetingPerson(ReachingPointer):
 
     def read(self, now_s: float) -> HandSample | None:
         if not self._tracing(now_s):
-            self.seen.clear()
+            self.eyes.seen.clear()
             return super().read(now_s)
-        state = self.robot.read(now_s)
-        self.seen.append((now_s, state.x_m, state.y_m))
-        while self.seen[0][0] < now_s - self.lag_s - 0.5:
-            self.seen.popleft()
-        k = math.floor(now_s * self.rate_hz + 1e-9)
-        if k < self._next:
+        self.eyes.watch(now_s)
+        t = self._due(now_s)
+        if t is None or self.silent_s[0] <= t < self.silent_s[1]:
             return None
-        self._next = k + 1
-        t = k / self.rate_hz
-        if self.silent_s[0] <= t < self.silent_s[1]:
-            return None
-        seen = np.array(self.seen)
-        robot = np.array([np.interp(t - self.lag_s, seen[:, 0], seen[:, i]) for i in (1, 2)])
-        self.hand, self._reach = self.sim.hand_of(robot), None  # reaching restarts from here
+        self.hand, self._reach = self.sim.hand_of(self.eyes.lagged(t)), None  # reach anew from here
         return HandSample(t, float(self.hand[0]), float(self.hand[1]), True)
