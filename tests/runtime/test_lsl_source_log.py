@@ -17,7 +17,7 @@ os.environ.setdefault("LSLAPICFG", str(LSL_API_CFG))  # before pylsl is ever imp
 pylsl = pytest.importorskip("pylsl")
 
 from teleoplab.errors import InputError  # noqa: E402
-from teleoplab.io.sessionlog import SessionLogWriter, read_session  # noqa: E402
+from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec, read_session  # noqa: E402
 from teleoplab.runtime.lsl_source import CHANNELS_3D, recorded_hand  # noqa: E402
 
 pytestmark = pytest.mark.lsl
@@ -75,3 +75,12 @@ def test_a_log_without_a_hand_is_refused(tmp_path: Path):
     cmd = [sys.executable, "-m", "teleoplab.runtime.lsl_source", "--from-log", str(empty)]
     done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=60)
     assert done.returncode != 0 and "no 'hand' stream" in done.stderr
+
+
+def test_a_hand_of_one_sample_is_refused(tmp_path: Path):
+    one = tmp_path / "one.mcap"
+    with SessionLogWriter(one, {"subject": "x"}) as log:
+        log.add_stream(StreamSpec("hand", ("x_m", "y_m", "valid"), ("m", "m", "1"), "shoulder"))
+        log.write_block("hand", np.array([0.0]), np.array([[0.1, 0.4, 1.0]]))
+    with pytest.raises(InputError, match="1 sample"):
+        recorded_hand(one)
