@@ -149,7 +149,8 @@ class Runtime:
         realtime = self.clock.realtime
         if realtime and duration_s is not None:  # room for every tick: no growth mid-run
             self.timing.reserve(int(duration_s / self.period_s) + 2)
-        with realtime_process(self.rt_priority) if realtime else nullcontext():
+        poll = True if self.rt_cpu is None else self.rt_cpu  # the loop's core polls (or every CPU)
+        with realtime_process(self.rt_priority, poll_idle=poll) if realtime else nullcontext():
             # the watchdog first: a thread takes ms to start (its stack is locked in memory),
             # and started before the loop takes its core it runs on the others
             watchdog = self._wd = self._watchdog()

@@ -13,30 +13,40 @@ the log writer's, the watchdog) to the remaining ones, so nothing of the process
 with the loop for its core or wakes it cold. Without permission it says so and carries on.
 Nested use keeps the outer settings.
 
-Idle CPUs poll instead of halting, by holding a PM QoS CPU-latency request of 0 µs on
-``/dev/cpu_dma_latency`` (the kernel's ``Documentation/power/pm_qos_interface.rst``; cyclictest
-does the same). On bare metal a halted core wakes from a deep C-state tens of µs late; in a
-virtual machine a halted vCPU exits to the host, which may run something else there and
-deliver the loop's timer milliseconds late. On this 2-vCPU KVM guest (cpuidle ``haltpoll``,
-guest halt polling off) the request cut the runtime's late ticks from 59–106 to 13–25 per
-minute (``bench/runtime.py``). The request lasts as long as the file stays open, so a killed
-process releases it.
+The loop's CPU polls instead of halting when idle, by a PM QoS resume-latency request of 0
+(``n/a``) on that CPU (the kernel's ``Documentation/power/pm_qos_interface.rst``); unpinned,
+every CPU does, by a 0 µs request on ``/dev/cpu_dma_latency`` as cyclictest does. On bare metal
+a halted core wakes from a deep C-state tens of µs late; in a virtual machine a halted vCPU
+exits to the host, which may run something else there and deliver the loop's timer
+milliseconds late. On this 2-vCPU KVM guest (cpuidle ``haltpoll``, guest halt polling off)
+polling cut the runtime's late ticks from 59–106 to 13–25 per minute. Only the loop's core
+polls, because a polling vCPU is a busy one to the host: with both polling, one vCPU or the
+other was descheduled for 2–4 ms 0.3–0.5 times a second, each time ending at the same phase of
+a 100 ms cycle — what a host's CPU allowance per 100 ms period (Linux's CFS bandwidth control)
+does to a guest that uses it up — and with the loop's core alone polling that stopped
+(docs/benchmarks.md, "The host's 100 ms periods"). The machine-wide request lasts as long as
+its file stays open; the per-CPU one is a sysfs setting, so a small guardian process puts it
+back if this one is killed.
 """
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import ctypes.util
 import gc
 import os
 import struct
+import subprocess
+import sys
 import warnings
-from collections.abc import Iterator
-from contextlib import contextmanager
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager, nullcontext
 
 _MCL_CURRENT, _MCL_FUTURE = 1, 2  # <sys/mman.h>
 _CPU_LATENCY_QOS = "/dev/cpu_dma_latency"
-_awake_fd: int | None = None  # this process's open CPU-latency request, if it holds one
+_CPU_RESUME_LATENCY = "/sys/devices/system/cpu/cpu{cpu}/power/pm_qos_resume_latency_us"
+_held_awake: tuple[int, ...] = ()  # the CPUs this process holds out of halt now
 #: The kernel name of a pinned loop thread (``ps -L``, ``top -H``): how sessions find the
 #: cores other sessions' loops hold.
 LOOP_THREAD_NAME = "teleoplab-loop"
@@ -48,10 +58,12 @@ def realtime_process(
     *,
     cpu: int | None = None,
     lock_memory: bool = True,
-    poll_idle: bool = True,
+    poll_idle: bool | int = True,
 ) -> Iterator[bool]:
     """Yield whether real-time priority was obtained (or was already in force).
-    ``poll_idle``: hold the CPUs out of halt for the context (see the module's docstring)."""
+    ``poll_idle``: hold CPUs out of halt for the context (see the module's docstring): True,
+    the loop's core ``cpu`` if it is pinned here, else every CPU; a CPU number, that one (the
+    loop's core, pinned later by :func:`pinned`); False, none."""
     gc.collect()
     gc.freeze()
     was_enabled = gc.isenabled()
@@ -59,13 +71,11 @@ def realtime_process(
     already = _is_fifo()
     previous = _raise_priority(priority) if priority and not already else None
     locked = lock_memory and _mlockall()
-    awake = _hold_cpus_awake() if poll_idle else None
+    awake = nullcontext() if poll_idle is False else cpus_awake(_awake_cpu(poll_idle, cpu))
     try:
-        with pinned(cpu):
+        with awake, pinned(cpu):
             yield already or previous is not None
     finally:
-        if awake is not None:
-            _release_cpus(awake)
         if locked:
             _libc().munlockall()
         if previous is not None:
@@ -73,6 +83,11 @@ def realtime_process(
         if was_enabled:
             gc.enable()
         gc.unfreeze()
+
+
+def _awake_cpu(poll_idle: bool | int, cpu: int | None) -> int | None:
+    """The CPU to hold out of halt (None: every CPU) for ``realtime_process``'s arguments."""
+    return cpu if poll_idle is True else int(poll_idle)
 
 
 @contextmanager
@@ -181,12 +196,36 @@ def _mlockall() -> bool:
         return False
 
 
-def _hold_cpus_awake() -> int | None:
-    """Open a 0 µs CPU-latency request; the open file descriptor, or None if the machine
-    has no such device or it is not ours to write (not Linux, not root), or one is held."""
-    global _awake_fd
-    if _awake_fd is not None:  # nested: the outer context holds it
-        return None
+@contextmanager
+def cpus_awake(cpu: int | None) -> Iterator[tuple[int, ...]]:
+    """Hold ``cpu`` (None: every CPU) out of halt for the context; yield the CPUs held, empty
+    if it is not possible here (not Linux, not root). Nested contexts keep the outer one's; a
+    core another process holds already stays held (by that process); a CPU without a setting
+    of its own falls back to every CPU."""
+    global _held_awake
+    if _held_awake:  # nested: the outer context holds them
+        yield _held_awake
+        return
+    release: Callable[[], None] | None = None
+    held: tuple[int, ...] = ()
+    if cpu is not None and _cpu_limit(cpu) == "n/a":
+        held = (cpu,)  # another session's loop on this core holds it, and puts it back
+    elif cpu is not None:
+        release = _hold_one_cpu(cpu)
+        held = (cpu,) if release is not None else ()
+    if not held and (fd := _hold_every_cpu()) is not None:
+        release, held = (lambda: os.close(fd)), tuple(sorted(os.sched_getaffinity(0)))
+    _held_awake = held
+    try:
+        yield held
+    finally:
+        _held_awake = ()
+        if release is not None:
+            release()
+
+
+def _hold_every_cpu() -> int | None:
+    """Open a 0 µs machine-wide CPU-latency request; the open file descriptor, or None."""
     try:
         fd = os.open(_CPU_LATENCY_QOS, os.O_WRONLY)
     except OSError:
@@ -196,19 +235,61 @@ def _hold_cpus_awake() -> int | None:
     except OSError:
         os.close(fd)
         return None
-    _awake_fd = fd
     return fd
 
 
-def _release_cpus(fd: int) -> None:
-    global _awake_fd
-    _awake_fd = None
-    os.close(fd)
+#: Run by the guardian: wait for its stdin to close; unless told "done" first, the process
+#: that held the CPU died without putting the setting back, so put it back.
+_GUARDIAN = """
+import os, sys
+try:
+    os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+except OSError:
+    pass
+if sys.stdin.buffer.read() != b"done":
+    with open(sys.argv[1], "w") as f:
+        f.write(sys.argv[2])
+"""
 
 
-def cpus_held_awake() -> bool:
-    """Whether this process holds the CPUs out of halt now (:func:`realtime_process`)."""
-    return _awake_fd is not None
+def _cpu_limit(cpu: int) -> str | None:
+    """``cpu``'s resume-latency limit as sysfs shows it (``n/a``: 0, poll only; ``0``: none),
+    or None where there is no such setting."""
+    try:
+        with open(_CPU_RESUME_LATENCY.format(cpu=cpu)) as f:
+            return f.read().strip()
+    except OSError:
+        return None
+
+
+def _hold_one_cpu(cpu: int) -> Callable[[], None] | None:
+    """Set ``cpu``'s resume-latency limit to 0 (``n/a``: poll, never halt); return what puts
+    the old one back, or None if it cannot be set (no such setting, not root)."""
+    path = _CPU_RESUME_LATENCY.format(cpu=cpu)
+    old = _cpu_limit(cpu)
+    try:
+        with open(path, "w") as f:
+            f.write("n/a")
+    except OSError:
+        return None
+    guardian = subprocess.Popen(
+        [sys.executable, "-I", "-S", "-c", _GUARDIAN, path, str(old)],
+        stdin=subprocess.PIPE,
+        start_new_session=True,  # a Ctrl-C to the session's process group must not stop it
+    )
+
+    def restore() -> None:
+        with contextlib.suppress(OSError), open(path, "w") as f:
+            f.write(str(old))
+        with contextlib.suppress(OSError, subprocess.TimeoutExpired):
+            guardian.communicate(b"done", timeout=5)
+
+    return restore
+
+
+def cpus_held_awake() -> tuple[int, ...]:
+    """The CPUs this process holds out of halt now (:func:`cpus_awake`); empty if none."""
+    return _held_awake
 
 
 def _is_fifo() -> bool:
@@ -234,6 +315,7 @@ def _raise_priority(priority: int) -> tuple[int, os.sched_param] | None:
 
 __all__ = [
     "LOOP_THREAD_NAME",
+    "cpus_awake",
     "cpus_held_awake",
     "free_cpu",
     "pin_loop_thread",

@@ -146,7 +146,9 @@ def run_session(
     loop_cpu = _loop_cpu(config) if realtime else None
     with (
         _open_log(config, log_path, _metadata(config, mapping, arm, renderer), loop_cpu) as log,
-        realtime_process(config.rt_priority) if realtime else nullcontext(),
+        realtime_process(config.rt_priority, poll_idle=True if loop_cpu is None else loop_cpu)
+        if realtime
+        else nullcontext(),
         _Connected(devices),
     ):
         haptics = _haptic_chain(config, devices, renderer)
@@ -177,7 +179,7 @@ def run_session(
                 "timing": result.timing,
                 "e2e_latency_ms": _e2e(result),
                 "tracker_samples_received": received,  # more than the hand stream if superseded
-                "cpus_held_awake": cpus_held_awake(),  # idle CPUs polled (PM QoS request)
+                "cpus_held_awake": list(cpus_held_awake()),  # CPUs that polled when idle
             }
         )
     return result

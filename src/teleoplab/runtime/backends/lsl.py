@@ -25,6 +25,8 @@ from __future__ import annotations
 
 from typing import Any, ClassVar
 
+import numpy as np
+
 from teleoplab.errors import ConfigError, DeviceError
 from teleoplab.runtime.devices import HandSample, HandTracker, HapticCommand
 from teleoplab.runtime.lsl_config import ensure_lsl_config
@@ -67,6 +69,7 @@ class LslHandTracker(HandTracker):
             raise ConfigError(f"LSL hand channels must be distinct and >= 0, got {used}")
         self._needed = max(used) + 1
         self._inlet: Any = None
+        self._chunk = np.empty((0, 0))  # the samples of one pull, allocated once
         self._origin = 0.0
         self.received = 0
 
@@ -90,10 +93,23 @@ class LslHandTracker(HandTracker):
                 f"{self._needed - 1} (x {self.channels[0]}, y {self.channels[1]}, z "
                 f"{self.z_channel}, valid {self.valid_channel})"
             )
+        if self._inlet.np_dtype is None:
+            raise DeviceError(f"LSL stream {self.name!r} carries strings, not coordinates")
+        # One pull's room: all the inlet buffers (max_buflen 1: a second of samples, or 100 of
+        # an irregular stream), so the newest sample is always in it; liblsl writes into it.
+        room = (int(self.rate_hz) if self.rate_hz > 0 else 100) + 16
+        self._chunk = np.empty((room, count), dtype=self._inlet.np_dtype)
         # Wait for data to flow, so the loop does not start into a dropout.
         _, stamp = self._inlet.pull_sample(timeout=self.resolve_timeout_s)
         if stamp is None:
             raise DeviceError(f"LSL stream {self.name!r} resolved but sent nothing")
+        self._pull()  # the first pull is the dearest (ms): here, not in the loop's first tick
+
+    def _pull(self) -> tuple[np.ndarray, np.ndarray]:
+        """What the inlet holds now, oldest first, in :attr:`_chunk` (a view of it)."""
+        return self._inlet.pull_chunk(
+            timeout=0.0, max_samples=len(self._chunk), dest_obj=self._chunk, as_numpy=True
+        )
 
     def _close(self) -> None:
         if self._inlet is not None:
@@ -110,8 +126,8 @@ class LslHandTracker(HandTracker):
         # a hand stream fills ~1 tick in 8: the count is one C call, an empty pull_chunk more
         if not self._inlet.samples_available():
             return None
-        samples, stamps = self._inlet.pull_chunk(timeout=0.0)
-        if not stamps:
+        samples, stamps = self._pull()
+        if not len(stamps):
             return None
         self.received += len(stamps)
         row = samples[-1]  # the newest; older ones in the same tick are superseded
