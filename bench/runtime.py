@@ -147,6 +147,7 @@ def _floor(
         "floor_skipped_ticks": float(f["skipped_ticks"]),  # type: ignore[arg-type]
         "floor_late_ticks": float(f["late_ticks"]),  # type: ignore[arg-type]
         "floor_longest_stall_ms": float(f["longest_stall_ms"]),  # type: ignore[arg-type]
+        "floor_stalls_at_one_phase_pct": float(f["stalls_at_one_phase_pct"]),  # type: ignore[arg-type]
         "steal_pct": float(f["steal_pct"]),  # type: ignore[arg-type]
     }
 

@@ -10,6 +10,13 @@ task. ``--all-cpus`` runs one probe per CPU at once: a stall seen on every vCPU 
 same millisecond is the whole VM being paused. ``/proc/stat`` steal time is reported too
 (Firecracker guests may report none even when the host is oversubscribed).
 
+``stalls_at_one_phase_pct`` is the share of stalls that ended within 2 ms of the same phase
+of a 100 ms cycle (the most common one): a host that gives its guest a CPU allowance per
+100 ms period (Linux's CFS bandwidth control) deschedules a vCPU that used it up until the next
+period begins, so those stalls all end at one phase of the wall clock. ``--poll-idle`` chooses
+which CPUs poll instead of halting when idle (the runtime's default is ``loop``, the loop's
+core alone; ``all`` polls every CPU; docs/benchmarks.md, "The host's 100 ms periods").
+
 ``python bench/stall_floor.py --duration 60 --work-us 400`` is the floor under the
 runtime's load; ``--work-us 0`` the bare machine.
 """
@@ -22,6 +29,7 @@ import os
 import subprocess
 import sys
 import time
+from contextlib import nullcontext
 from pathlib import Path
 
 import numpy as np
@@ -32,7 +40,7 @@ SRC = Path(__file__).parents[1] / "src"
 sys.path.insert(0, str(SRC))
 
 from teleoplab.runtime.clock import WallClock  # noqa: E402
-from teleoplab.runtime.realtime import realtime_process  # noqa: E402
+from teleoplab.runtime.realtime import cpus_awake, realtime_process  # noqa: E402
 from teleoplab.runtime.timing import LoopTiming  # noqa: E402
 
 
@@ -42,15 +50,25 @@ def cpu_times() -> np.ndarray:
         return np.array([int(v) for v in f.readline().split()[1:9]])
 
 
+POLL_IDLE = ("loop", "all", "none")
+
+
 def probe(
-    duration_s: float, work_s: float, spin_s: float, cpu: int | None, priority: int | None
+    duration_s: float,
+    work_s: float,
+    spin_s: float,
+    cpu: int | None,
+    priority: int | None,
+    poll_idle: str = "loop",
 ) -> dict[str, object]:
-    """One probe loop; returns its figures and the wall-clock times (s) of its stalls."""
+    """One probe loop; returns its figures and the wall-clock times (s) of its stalls.
+    ``poll_idle``: the CPUs that poll when idle (:data:`POLL_IDLE`), as ``realtime_process``."""
     period = 1e-3
     clock, timing = WallClock(spin_s), LoopTiming(period, capacity=int(duration_s * 1e3) + 16)
     stall_at: list[float] = []
     pc = time.perf_counter
-    with realtime_process(priority, cpu=cpu) as granted:
+    every_cpu = cpus_awake(None) if poll_idle == "all" else nullcontext()
+    with every_cpu, realtime_process(priority, cpu=cpu, poll_idle=poll_idle == "loop") as granted:
         before = cpu_times()
         clock.start()
         k = 0
@@ -80,10 +98,22 @@ def probe(
         "longest_stall_ms": s["longest_stall_ms"],
         "miss_pct": s["miss_pct"],
         "lateness_p99_ms": s["lateness_p99_ms"],
+        "stalls_at_one_phase_pct": one_phase_pct(stall_at),
         "steal_pct": 100.0 * jiffies[7] / total,
         "machine_busy_pct": 100.0 * (1 - (jiffies[3] + jiffies[4]) / total),
         "stall_at": stall_at,
     }
+
+
+def one_phase_pct(stall_at: list[float], cycle_s: float = 0.1, within_s: float = 2e-3) -> float:
+    """The share of stalls [%] that ended within ``within_s`` of the most common phase of a
+    ``cycle_s`` cycle of the wall clock (0 with fewer than 3 stalls)."""
+    if len(stall_at) < 3:
+        return 0.0
+    phase = np.asarray(stall_at) % cycle_s
+    gap = np.abs(phase[:, None] - phase[None, :])
+    near = np.minimum(gap, cycle_s - gap) <= within_s  # the cycle wraps round
+    return float(100.0 * near.sum(axis=1).max() / len(phase))
 
 
 def _simultaneous(a: list[float], b: list[float], within_s: float = 2e-3) -> int:
@@ -100,7 +130,7 @@ def _all_cpus(args: argparse.Namespace) -> list[dict[str, object]]:
     """One probe process per CPU, started together; each prints its figures as JSON."""
     cmd = [sys.executable, __file__, "--child", "--duration", str(args.duration)]
     cmd += ["--work-us", str(args.work_us), "--spin-us", str(args.spin_us)]
-    cmd += ["--rt-priority", str(args.rt_priority)]
+    cmd += ["--rt-priority", str(args.rt_priority), "--poll-idle", args.poll_idle]
     procs = [
         subprocess.Popen([*cmd, "--cpu", str(c)], stdout=subprocess.PIPE, text=True)
         for c in sorted(os.sched_getaffinity(0))
@@ -116,6 +146,13 @@ def main() -> None:
     extra.add_argument("--cpu", type=int, default=1, help="CPU to pin the probe to (-1: none)")
     extra.add_argument("--rt-priority", type=int, default=50, help="SCHED_FIFO (0: off)")
     extra.add_argument("--all-cpus", action="store_true", help="one probe per CPU at once")
+    extra.add_argument(
+        "--poll-idle",
+        choices=POLL_IDLE,
+        default="loop",
+        help="CPUs that poll instead of halting when idle: the probe's core (as the runtime), "
+        "every CPU, or none",
+    )
     extra.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = parse_args(__doc__ or "", extra)
     if args.all_cpus:
@@ -123,7 +160,8 @@ def main() -> None:
     else:
         cpu = None if args.cpu < 0 else args.cpu
         prio = args.rt_priority or None
-        results = [probe(args.duration, args.work_us * 1e-6, args.spin_us * 1e-6, cpu, prio)]
+        work_s, spin_s = args.work_us * 1e-6, args.spin_us * 1e-6
+        results = [probe(args.duration, work_s, spin_s, cpu, prio, args.poll_idle)]
     if args.child:
         print(json.dumps(results[0]))
         return
@@ -136,7 +174,8 @@ def main() -> None:
         figures["stalls_on_both_cpus"] = float(_simultaneous(a, b))  # type: ignore[arg-type]
     title = (
         f"1 kHz schedule floor, {args.duration:.0f} s, work {args.work_us:.0f} µs/tick, "
-        f"spin {args.spin_us:.0f} µs, SCHED_FIFO {args.rt_priority or 'off'}"
+        f"spin {args.spin_us:.0f} µs, SCHED_FIFO {args.rt_priority or 'off'}, idle polling "
+        f"{args.poll_idle}"
     )
     targets = {k: "<= 0.1" for k in figures if k.endswith("miss_pct")}
     emit(title, figures, targets, as_json=args.json)

@@ -1,5 +1,5 @@
-"""Process settings for a wall-clock loop: no garbage-collector pauses, locked memory, CPUs
-that never halt, optional real-time priority and a core of its own.
+"""Process settings for a wall-clock loop: no garbage-collector pauses, locked memory, optional
+real-time priority, and a core of its own that never halts.
 
 CPython's cyclic garbage collector can pause the loop for milliseconds at unpredictable ticks;
 the loop's objects are freed by reference counting, so it is switched off for the run (what
@@ -23,7 +23,7 @@ polling cut the runtime's late ticks from 59–106 to 13–25 per minute. Only t
 polls, because a polling vCPU is a busy one to the host: with both polling, one vCPU or the
 other was descheduled for 2–4 ms 0.3–0.5 times a second, each time ending at the same phase of
 a 100 ms cycle — what a host's CPU allowance per 100 ms period (Linux's CFS bandwidth control)
-does to a guest that uses it up — and with the loop's core alone polling that stopped
+does to a guest that uses it up — and with the loop's core alone polling it all but stopped
 (docs/benchmarks.md, "The host's 100 ms periods"). The machine-wide request lasts as long as
 its file stays open; the per-CPU one is a sysfs setting, so a small guardian process puts it
 back if this one is killed.
@@ -267,20 +267,22 @@ def _hold_one_cpu(cpu: int) -> Callable[[], None] | None:
     the old one back, or None if it cannot be set (no such setting, not root)."""
     path = _CPU_RESUME_LATENCY.format(cpu=cpu)
     old = _cpu_limit(cpu)
+    if old is None:
+        return None
     try:
         with open(path, "w") as f:
             f.write("n/a")
     except OSError:
         return None
     guardian = subprocess.Popen(
-        [sys.executable, "-I", "-S", "-c", _GUARDIAN, path, str(old)],
+        [sys.executable, "-I", "-S", "-c", _GUARDIAN, path, old],
         stdin=subprocess.PIPE,
         start_new_session=True,  # a Ctrl-C to the session's process group must not stop it
     )
 
     def restore() -> None:
         with contextlib.suppress(OSError), open(path, "w") as f:
-            f.write(str(old))
+            f.write(old)
         with contextlib.suppress(OSError, subprocess.TimeoutExpired):
             guardian.communicate(b"done", timeout=5)
 
@@ -288,7 +290,8 @@ def _hold_one_cpu(cpu: int) -> Callable[[], None] | None:
 
 
 def cpus_held_awake() -> tuple[int, ...]:
-    """The CPUs this process holds out of halt now (:func:`cpus_awake`); empty if none."""
+    """The CPUs held out of halt for this process now (:func:`cpus_awake`: by it, or its
+    core by another session's loop there); empty if none."""
     return _held_awake
 
 
