@@ -9,12 +9,13 @@ end-to-end latency from an LSL sample's timestamp to the robot command that used
 session log's share of the 1 ms budget. The loop runs under ``SCHED_FIFO`` on the last core
 (the publisher, liblsl's threads and the session-log process on the others).
 
-``--floor S`` then runs :mod:`stall_floor`'s probe for S seconds: the same schedule, core and
-priority with a stand-in tick that only busy-waits the measured median tick time, so the
-misses the machine itself causes (vCPU preemption by the host, interrupts) are reported next
-to the runtime's (``floor_miss_pct``). ``--repeat N`` alternates N such rounds and pools them.
-Run it alone: anything else on the machine (even a shell polling for the result) shows up
-as misses.
+``--floor S`` then runs :mod:`stall_floor`'s probe for S seconds: the same schedule, core,
+priority and idle polling with a stand-in tick that does a fixed amount of arithmetic, as long
+as the measured median tick (``--work compute``: a vCPU the host slows makes it longer, as it
+does the runtime's tick), so the misses the machine itself causes (vCPU preemption by the
+host, interrupts) are reported next to the runtime's (``floor_miss_pct``). ``--repeat N``
+alternates N such rounds and pools them. Run it alone: anything else on the machine (even a
+shell polling for the result) shows up as misses.
 """
 
 from __future__ import annotations
@@ -139,7 +140,7 @@ def _floor(
     duration_s: float, work_s: float, spin_s: float, priority: int | None
 ) -> dict[str, float]:
     """The machine's own misses on the loop's core under the same schedule and priority."""
-    f = probe(duration_s, work_s, spin_s, _LOOP_CPU, priority)
+    f = probe(duration_s, work_s, spin_s, _LOOP_CPU, priority, work="compute")
     return {
         "floor_duration_s": duration_s,
         "floor_work_ms": work_s * 1e3,

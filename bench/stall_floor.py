@@ -2,13 +2,15 @@
 
 Runs the runtime's wall-clock schedule (:class:`teleoplab.runtime.clock.WallClock`: sleep,
 then spin the last ``--spin-us``; a tick woken a period or more late skips whole ticks) with
-a stand-in tick that only busy-waits ``--work-us``, under the same scheduling as the
-benchmark (``SCHED_FIFO``, the loop pinned to ``--cpu``), and counts misses with the
-runtime's own :class:`teleoplab.runtime.timing.LoopTiming`. With ``--work-us 0`` every miss
-is the machine's: the hypervisor not running the vCPU, an interrupt storm, a higher-priority
-task. ``--all-cpus`` runs one probe per CPU at once: a stall seen on every vCPU within the
-same millisecond is the whole VM being paused. ``/proc/stat`` steal time is reported too
-(Firecracker guests may report none even when the host is oversubscribed).
+a stand-in tick that only busy-waits ``--work-us`` (or, with ``--work compute``, does the
+fixed amount of arithmetic that took that long when the probe started, so that a vCPU slowed
+by its host's other work makes it longer, as it does the runtime's tick), under the same
+scheduling as the benchmark (``SCHED_FIFO``, the loop pinned to ``--cpu``), and counts misses
+with the runtime's own :class:`teleoplab.runtime.timing.LoopTiming`. With ``--work-us 0``
+every miss is the machine's: the hypervisor not running the vCPU, an interrupt storm, a
+higher-priority task. ``--all-cpus`` runs one probe per CPU at once: a stall seen on every
+vCPU within the same millisecond is the whole VM being paused. ``/proc/stat`` steal time is
+reported too (Firecracker guests may report none even when the host is oversubscribed).
 
 ``stalls_at_one_phase_pct`` is the share of stalls that ended within 2 ms of the same phase
 of a 100 ms cycle (the most common one): a host that gives its guest a CPU allowance per
@@ -51,6 +53,27 @@ def cpu_times() -> np.ndarray:
 
 
 POLL_IDLE = ("loop", "all", "none")
+WORK = ("wait", "compute")
+
+
+def _compute(steps: int) -> float:
+    """``steps`` of scalar arithmetic: a fixed amount of work, unlike a timed busy-wait."""
+    x = 1.0
+    for _ in range(steps):
+        x = x * 1.0000001 + 1e-9
+    return x
+
+
+def _steps_for(work_s: float, tries: int = 50, trial: int = 5000) -> int:
+    """How many :func:`_compute` steps take ``work_s`` on this core now (median of tries)."""
+    if work_s <= 0:
+        return 0
+    pc, took = time.perf_counter, []
+    for _ in range(tries):
+        start = pc()
+        _compute(trial)
+        took.append(pc() - start)
+    return max(1, round(trial * work_s / float(np.median(took))))
 
 
 def probe(
@@ -60,15 +83,18 @@ def probe(
     cpu: int | None,
     priority: int | None,
     poll_idle: str = "loop",
+    work: str = "wait",
 ) -> dict[str, object]:
     """One probe loop; returns its figures and the wall-clock times (s) of its stalls.
-    ``poll_idle``: the CPUs that poll when idle (:data:`POLL_IDLE`), as ``realtime_process``."""
+    ``poll_idle``: the CPUs that poll when idle (:data:`POLL_IDLE`), as ``realtime_process``;
+    ``work``: the stand-in tick busy-waits ``work_s`` or computes for it (:data:`WORK`)."""
     period = 1e-3
     clock, timing = WallClock(spin_s), LoopTiming(period, capacity=int(duration_s * 1e3) + 16)
     stall_at: list[float] = []
     pc = time.perf_counter
     every_cpu = cpus_awake(None) if poll_idle == "all" else nullcontext()
     with every_cpu, realtime_process(priority, cpu=cpu, poll_idle=poll_idle == "loop") as granted:
+        steps = _steps_for(work_s) if work == "compute" else 0  # calibrated on the probe's core
         before = cpu_times()
         clock.start()
         k = 0
@@ -81,8 +107,11 @@ def probe(
                 stall_at.append(time.time())
                 lateness -= skip * period
             start = pc()
-            while pc() - start < work_s:
-                pass
+            if steps:
+                _compute(steps)
+            else:
+                while pc() - start < work_s:
+                    pass
             timing.record(lateness, (pc() - start,))
             k += 1
         jiffies = cpu_times() - before
@@ -131,6 +160,7 @@ def _all_cpus(args: argparse.Namespace) -> list[dict[str, object]]:
     cmd = [sys.executable, __file__, "--child", "--duration", str(args.duration)]
     cmd += ["--work-us", str(args.work_us), "--spin-us", str(args.spin_us)]
     cmd += ["--rt-priority", str(args.rt_priority), "--poll-idle", args.poll_idle]
+    cmd += ["--work", args.work]
     procs = [
         subprocess.Popen([*cmd, "--cpu", str(c)], stdout=subprocess.PIPE, text=True)
         for c in sorted(os.sched_getaffinity(0))
@@ -153,6 +183,12 @@ def main() -> None:
         help="CPUs that poll instead of halting when idle: the probe's core (as the runtime), "
         "every CPU, or none",
     )
+    extra.add_argument(
+        "--work",
+        choices=WORK,
+        default="wait",
+        help="the stand-in tick busy-waits --work-us, or computes what took that long at start",
+    )
     extra.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = parse_args(__doc__ or "", extra)
     if args.all_cpus:
@@ -161,7 +197,7 @@ def main() -> None:
         cpu = None if args.cpu < 0 else args.cpu
         prio = args.rt_priority or None
         work_s, spin_s = args.work_us * 1e-6, args.spin_us * 1e-6
-        results = [probe(args.duration, work_s, spin_s, cpu, prio, args.poll_idle)]
+        results = [probe(args.duration, work_s, spin_s, cpu, prio, args.poll_idle, args.work)]
     if args.child:
         print(json.dumps(results[0]))
         return
@@ -173,7 +209,7 @@ def main() -> None:
         a, b = (r["stall_at"] for r in results)
         figures["stalls_on_both_cpus"] = float(_simultaneous(a, b))  # type: ignore[arg-type]
     title = (
-        f"1 kHz schedule floor, {args.duration:.0f} s, work {args.work_us:.0f} µs/tick, "
+        f"1 kHz schedule floor, {args.duration:.0f} s, {args.work} {args.work_us:.0f} µs/tick, "
         f"spin {args.spin_us:.0f} µs, SCHED_FIFO {args.rt_priority or 'off'}, idle polling "
         f"{args.poll_idle}"
     )
