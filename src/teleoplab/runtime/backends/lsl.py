@@ -69,7 +69,7 @@ class LslHandTracker(HandTracker):
             raise ConfigError(f"LSL hand channels must be distinct and >= 0, got {used}")
         self._needed = max(used) + 1
         self._inlet: Any = None
-        self._chunk = np.empty((0, 0))  # the samples of one pull, allocated once
+        self._room = 0  # samples one pull may return: all the inlet holds
         self._origin = 0.0
         self.received = 0
 
@@ -96,9 +96,8 @@ class LslHandTracker(HandTracker):
         if self._inlet.np_dtype is None:
             raise DeviceError(f"LSL stream {self.name!r} carries strings, not coordinates")
         # One pull's room: all the inlet buffers (max_buflen 1: a second of samples, or 100 of
-        # an irregular stream), so the newest sample is always in it; liblsl writes into it.
-        room = (int(self.rate_hz) if self.rate_hz > 0 else 100) + 16
-        self._chunk = np.empty((room, count), dtype=self._inlet.np_dtype)
+        # an irregular stream), so the newest sample is always in it.
+        self._room = (int(self.rate_hz) if self.rate_hz > 0 else 100) + 16
         # Wait for data to flow, so the loop does not start into a dropout.
         _, stamp = self._inlet.pull_sample(timeout=self.resolve_timeout_s)
         if stamp is None:
@@ -106,10 +105,10 @@ class LslHandTracker(HandTracker):
         self._pull()  # the first pull is the dearest (ms): here, not in the loop's first tick
 
     def _pull(self) -> tuple[np.ndarray, np.ndarray]:
-        """What the inlet holds now, oldest first, in :attr:`_chunk` (a view of it)."""
-        return self._inlet.pull_chunk(
-            timeout=0.0, max_samples=len(self._chunk), dest_obj=self._chunk, as_numpy=True
-        )
+        """What the inlet holds now, oldest first: ``(samples, channels)`` and timestamps.
+        As numpy arrays sized to the inlet (pylsl's default pulls into 1024 rows and converts
+        them to lists; pulling into a caller's array via ``dest_obj`` costs more still)."""
+        return self._inlet.pull_chunk(timeout=0.0, max_samples=self._room, as_numpy=True)
 
     def _close(self) -> None:
         if self._inlet is not None:
