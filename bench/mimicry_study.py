@@ -38,9 +38,9 @@ def main() -> None:
     parser.add_argument("--vs-method", default="refined", help="refined (default) or segments")
     args = parse_args(__doc__ or "", parser)
 
-    from teleoplab.analysis.mimicry import analyze_study
-    from teleoplab.analysis.mimicry_report import write_outputs
-    from teleoplab.protocols.mimicry import plan_study, run_study
+    from teleoplab.studies.mimicry.protocol import plan_study, run_study
+    from teleoplab.studies.mimicry.report import write_outputs
+    from teleoplab.studies.mimicry.statistics import analyze_study
 
     out = Path(tempfile.mkdtemp(prefix="bench-mimicry-"))
     try:

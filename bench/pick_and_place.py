@@ -26,8 +26,8 @@ from _harness import emit, parse_args
 from teleoplab.haptics import HapticModes
 from teleoplab.operator.grasp_traits import GraspTraits
 from teleoplab.operator.grasping import GraspMemory
-from teleoplab.protocols.pick_and_place_trial import TrialSpec, run_trial
-from teleoplab.protocols.pick_and_place_world import PickPlaceWorld
+from teleoplab.studies.pick_and_place.trial import TrialSpec, run_trial
+from teleoplab.studies.pick_and_place.world import PickPlaceWorld
 
 STUDY_TRIALS = 30 * 8 * 10
 
@@ -69,8 +69,8 @@ def _best_trial(repeats: int, object_name: str = "block") -> tuple[float, float,
 
 
 def _quick_study() -> float:
-    from teleoplab.analysis.pick_and_place_report import analyze_logs, write_report
-    from teleoplab.protocols.pick_and_place import design_study, run_study
+    from teleoplab.studies.pick_and_place.protocol import design_study, run_study
+    from teleoplab.studies.pick_and_place.report import analyze_logs, write_report
 
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
@@ -80,7 +80,7 @@ def _quick_study() -> float:
 
 
 def _full_study() -> float:
-    from teleoplab.protocols.pick_and_place import design_study, run_study
+    from teleoplab.studies.pick_and_place.protocol import design_study, run_study
 
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()

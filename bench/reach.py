@@ -16,9 +16,9 @@ import time
 import numpy as np
 
 from _harness import emit, parse_args
-from teleoplab.analysis.targeting_report import write_targeting_report
-from teleoplab.analysis.targeting_stats import analyze_targeting
-from teleoplab.analysis.targeting_trials import TargetingTrial, score_trials
+from teleoplab.studies.targeting.metrics import TargetingTrial, score_trials
+from teleoplab.studies.targeting.report import write_targeting_report
+from teleoplab.studies.targeting.statistics import analyze_targeting
 
 MAPPINGS = ("cartesian", "population", "individual")
 

@@ -35,8 +35,8 @@ def _profile(args: argparse.Namespace, out: Path) -> None:
     import cProfile
     import pstats
 
-    from teleoplab.protocols.targeting import TargetingConfig
-    from teleoplab.protocols.targeting_study import plan_study, run_subject
+    from teleoplab.studies.targeting.protocol import plan_study, run_subject
+    from teleoplab.studies.targeting.trial import TargetingConfig
 
     plan = plan_study(out, subjects=1, config=TargetingConfig(args.sets, args.targets))[0]
     profiler = cProfile.Profile()
@@ -46,8 +46,8 @@ def _profile(args: argparse.Namespace, out: Path) -> None:
 
 def main() -> None:
     args = _args()
-    from teleoplab.protocols.targeting import TargetingConfig
-    from teleoplab.studies.targeting import run_targeting_study
+    from teleoplab.studies.targeting.study import run_targeting_study
+    from teleoplab.studies.targeting.trial import TargetingConfig
 
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp)

@@ -138,7 +138,7 @@ def test_plot_draws_the_trial(trial: Path, tmp_path: Path) -> None:
 
 
 def test_session_command_scores_a_targeting_log(tmp_path: Path) -> None:
-    from .test_targeting_trials import _session
+    from tests.studies.targeting.test_metrics import _session
 
     targets = [np.array([0.1, 0.4]), np.array([0.0, 0.45]), np.array([0.0, 0.45])]
     _session(tmp_path, targets)

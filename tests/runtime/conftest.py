@@ -18,7 +18,7 @@ PICK_AND_PLACE_TRIAL_S = 5.0  # reach, grasp and lift, then the trial is cut sho
 @pytest.fixture(scope="session")
 def pick_and_place_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """One grip-only pick-and-place trial of a simulated person on the runtime (5 s)."""
-    from teleoplab.protocols.runtime_pick_and_place import (
+    from teleoplab.studies.pick_and_place.live import (
         RuntimeTrials,
         run_pick_and_place_session,
     )

@@ -8,14 +8,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from teleoplab.analysis.pick_and_place import _trial_metrics, trial_table
 from teleoplab.errors import ConfigError
 from teleoplab.io.sessionlog import read_session
 from teleoplab.operator.grasp_traits import draw_grasp_traits
 from teleoplab.operator.grasping import GraspMemory
-from teleoplab.protocols.pick_and_place_trial import GRIPPER_FIELDS, TrialSpec, run_trial
-from teleoplab.protocols.pick_and_place_world import PickPlaceWorld
 from teleoplab.runtime.session import SessionConfig, run_session
+from teleoplab.studies.pick_and_place.metrics import _trial_metrics, trial_table
+from teleoplab.studies.pick_and_place.trial import GRIPPER_FIELDS, TrialSpec, run_trial
+from teleoplab.studies.pick_and_place.world import PickPlaceWorld
 
 from .conftest import GRIP_ONLY, PICK_AND_PLACE_TRIAL_S
 

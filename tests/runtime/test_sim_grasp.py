@@ -192,7 +192,7 @@ PICK_AND_PLACE_TO_RUNTIME = {
 def test_the_grasp_quantities_of_a_pick_and_place_log_are_in_a_runtime_log(grasp_log: Path):
     """What docs/runtime.md's table promises: each grasp field of the study's ``gripper``
     stream has a runtime counterpart with the same unit (torque spelled 'N*m' vs 'N m')."""
-    from teleoplab.protocols.pick_and_place_trial import GRIPPER_FIELDS, GRIPPER_UNITS
+    from teleoplab.studies.pick_and_place.trial import GRIPPER_FIELDS, GRIPPER_UNITS
 
     study_units = dict(zip(GRIPPER_FIELDS, GRIPPER_UNITS, strict=True))
     s = read_session(grasp_log)

@@ -6,10 +6,10 @@ from pathlib import Path
 
 import numpy as np
 
-from teleoplab.analysis.targeting_trials import score_session
 from teleoplab.io.sessionlog import read_session
 from teleoplab.mapping import population_mapping
 from teleoplab.runtime.session import SessionConfig, build_devices, run_session
+from teleoplab.studies.targeting.metrics import score_session
 
 REACH_S, PAUSE_S = 0.8, 0.5
 REACTION_MS = 200  # the target appears this long before the operator starts to move

@@ -8,20 +8,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from teleoplab.analysis.targeting_trials import score_session
 from teleoplab.arm import PR2_RIGHT_ARM
 from teleoplab.io.sessionlog import Session, SessionLogWriter, read_session
 from teleoplab.mapping import population_mapping
 from teleoplab.operator import draw_person
 from teleoplab.operator.reach_traits import with_reach_traits
 from teleoplab.operator.reaching import ReachingOperator
-from teleoplab.protocols.targeting import TargetingConfig, TargetingSession
-from teleoplab.protocols.targeting_runtime import run_targeting
-from teleoplab.protocols.targeting_study import HOME_XY_M
-from teleoplab.protocols.targets import TargetGenerator
-from teleoplab.protocols.teleop_chain import TeleopChain
 from teleoplab.runtime.replay import replay_log
+from teleoplab.runtime.teleop_chain import TeleopChain
 from teleoplab.sim.planar_arm import SimulatedPlanarArm, geometry_of
+from teleoplab.studies.targeting.live import run_targeting
+from teleoplab.studies.targeting.metrics import score_session
+from teleoplab.studies.targeting.protocol import HOME_XY_M
+from teleoplab.studies.targeting.targets import TargetGenerator
+from teleoplab.studies.targeting.trial import TargetingConfig, TargetingSession
 
 CONFIG = TargetingConfig(n_sets=2, targets_per_set=3, rest_s=0.5)
 ANALYSIS_STREAMS = ("hand", "robot_command", "robot_hand")  # what targeting_trials reads

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from teleoplab.haptics import HapticModes, PadForceProcessor
-from teleoplab.protocols.pick_and_place_world import PickPlaceWorld
 from teleoplab.sim import mjcf
 from teleoplab.sim.sensors import PressureArrays, WristAccelerometer
+from teleoplab.studies.pick_and_place.world import PickPlaceWorld
 
 
 def _pad_force_after_tare(offset_n: float, load_n: float) -> tuple[float, float]:

@@ -1,15 +1,13 @@
-"""results.json of the targeting study: plain, JSON-safe dictionaries (NaN becomes null)."""
+"""Plain, JSON-safe dictionaries for a study's results.json (NaN becomes null, numpy scalars become
+Python numbers; an ANOVA becomes its effects, error term and post-hoc pairs)."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import asdict
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from teleoplab.analysis.subject_anova import AnovaResult
-
-if TYPE_CHECKING:
-    from teleoplab.analysis.targeting_stats import TargetingResults
 
 
 def clean(value: Any) -> Any:
@@ -36,47 +34,3 @@ def anova_json(result: AnovaResult | str | None) -> Any:
         "df_resid": result.df_resid,
         "tukey_kramer": [{**asdict(p), "significant": p.significant} for p in result.pairs],
     }
-
-
-def results_to_json(r: TargetingResults) -> dict[str, Any]:
-    scored = r.trials[r.trials["error"].fillna("") == ""]
-    thresholds = scored["threshold_m_s"]
-    out: dict[str, Any] = {
-        "mappings": r.mappings,
-        "subjects": sorted(map(str, r.trials["subject"].unique())),
-        "trials": {
-            "total": len(r.trials),
-            "unscored": len(r.trials) - len(scored),
-            "outliers_dropped": len(scored) - len(r.kept_trials),
-            "kept": len(r.kept_trials),
-            "unscored_reasons": r.trials.loc[r.trials["error"].fillna("") != "", "error"]
-            .value_counts()
-            .to_dict(),
-        },
-        "threshold_m_s": {"mean": thresholds.mean(), "sd": thresholds.std()},
-        "metrics": {m: anova_json(t) for m, t in r.metric_tests.items()},
-        "mapping_means": r.subject_means.groupby("mapping")[list(r.metric_tests)]
-        .mean()
-        .to_dict(orient="index"),
-        "tlx": {k: anova_json(v) for k, v in r.tlx_tests.items()},
-        "preferences": r.preferences,
-        "washout": None
-        if r.washout is None
-        else {
-            "mean_distance_m": r.washout.groupby(["tested_before", "transformed_by"])[
-                "mean_distance_m"
-            ]
-            .mean()
-            .unstack()
-            .to_dict(orient="index"),
-            "anova": anova_json(r.washout_test),
-        },
-        "geometry": {k: asdict(v) for k, v in r.geometry.items()},
-        "common_workspace": None
-        if r.common_workspace is None
-        else {
-            "trials": r.common_workspace[0],
-            "metrics": {m: anova_json(t) for m, t in r.common_workspace[1].items()},
-        },
-    }
-    return clean(out)

@@ -78,9 +78,9 @@ def session(
     per target (see docs/DEVELOPING.md, "Targeting session"). Trials that cannot be scored
     keep their row, with the reason in the error column.
     """
-    from teleoplab.analysis.targeting_trials import score_session
     from teleoplab.errors import TeleoplabError
     from teleoplab.io.sessionlog import read_session
+    from teleoplab.studies.targeting.metrics import score_session
 
     if not log.is_file():
         raise fail(f"{log}: no such file")

@@ -1,10 +1,10 @@
 """One person's targeting results: the study's analysis and figures, and a page to open them.
 
-The same chain as ``teleoplab study targeting`` (:mod:`teleoplab.studies.targeting`): the log
-is cut into trials and scored (:func:`~teleoplab.analysis.targeting_trials.score_session`,
-3.4.1), the statistics run (:func:`~teleoplab.analysis.targeting_stats.analyze_targeting`:
+The same chain as ``teleoplab study targeting`` (:mod:`teleoplab.studies.targeting.study`): the log
+is cut into trials and scored (:func:`~teleoplab.studies.targeting.metrics.score_session`,
+3.4.1), the statistics run (:func:`~teleoplab.studies.targeting.statistics.analyze_targeting`:
 outliers, per-subject means, TLX, preference, geometry of the individual fit) and the report is
-written (:func:`~teleoplab.analysis.targeting_report.write_targeting_report`: results.json,
+written (:func:`~teleoplab.studies.targeting.report.write_targeting_report`: results.json,
 CSVs, figures). With one person the study's between-subject ANOVAs cannot be computed; they
 say so in results.json. What one person's data do support is added beside them: per metric an
 additive ANOVA over this person's kept trials with the factors mapping and set (the set
@@ -27,10 +27,15 @@ from typing import Any
 
 import pandas as pd
 
-from teleoplab.analysis.targeting_surveys import survey_tables
 from teleoplab.errors import InputError
-from teleoplab.protocols.mapping_order import INDIVIDUAL, MAPPING_LABELS, MAPPINGS, POPULATION
-from teleoplab.protocols.surveys_targeting import TLX_SCALES
+from teleoplab.studies.targeting.mapping_order import (
+    INDIVIDUAL,
+    MAPPING_LABELS,
+    MAPPINGS,
+    POPULATION,
+)
+from teleoplab.studies.targeting.survey_stats import survey_tables
+from teleoplab.studies.targeting.surveys import TLX_SCALES
 
 
 @dataclass
@@ -66,12 +71,12 @@ def write_person_results(
     it, so everything before it is too (the writer flushes on its own clock). ``washout``: the
     person's washout recordings (mimicry recordings, protocol ``washout-ch3``);
     ``washout_notes``: what else the page should say about the washout (a segment not saved)."""
-    from teleoplab.analysis.targeting_report import write_targeting_report
-    from teleoplab.analysis.targeting_stats import analyze_targeting
-    from teleoplab.analysis.targeting_trials import cut_trials, score_trials
     from teleoplab.arm import PR2_RIGHT_ARM
     from teleoplab.mapping import population_mapping
     from teleoplab.mapping.geometry import RobotWorkspace
+    from teleoplab.studies.targeting.metrics import cut_trials, score_trials
+    from teleoplab.studies.targeting.report import write_targeting_report
+    from teleoplab.studies.targeting.statistics import analyze_targeting
 
     session = _read_through(Path(log_path), after_event, wait_s)
     subject = str(session.metadata.get("subject", "console"))
@@ -189,8 +194,8 @@ def _person_figures(results: Any, tests: dict[str, Any], out: Path) -> list[Any]
     instead of subjects' means, bracketed by the person's own tests."""
     from dataclasses import replace
 
-    from teleoplab.analysis import targeting_figures as figs
-    from teleoplab.analysis.targeting_report import ReportFigure
+    from teleoplab.studies.targeting import figures as figs
+    from teleoplab.studies.targeting.report import ReportFigure
 
     view = replace(results, subject_means=results.kept_trials, metric_tests=tests)
     drawn = []

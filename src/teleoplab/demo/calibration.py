@@ -18,7 +18,7 @@ def run(out_dir: Path, *, quick: bool, seed: int) -> DemoSection:
     from teleoplab.calibration.figures import fit_figure, save_motion_figures
     from teleoplab.calibration.recording import read_recording
     from teleoplab.calibration.report import calibrate
-    from teleoplab.protocols.mimicry import PRACTICE, plan_study, run_subject
+    from teleoplab.studies.mimicry.protocol import PRACTICE, plan_study, run_subject
 
     motions = ("ch2/2", "ch2/3", "ch2/6") if quick else ("ch2/2", "ch2/3", "ch2/5", "ch2/6")
     folder = out_dir / "calibration"

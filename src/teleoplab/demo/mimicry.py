@@ -16,9 +16,9 @@ ORDER = 20
 
 
 def run(out_dir: Path, *, quick: bool, seed: int) -> DemoSection:
-    from teleoplab.analysis.mimicry import analyze_study
-    from teleoplab.analysis.mimicry_report import write_outputs
-    from teleoplab.protocols.mimicry import plan_study, run_study
+    from teleoplab.studies.mimicry.protocol import plan_study, run_study
+    from teleoplab.studies.mimicry.report import write_outputs
+    from teleoplab.studies.mimicry.statistics import analyze_study
 
     subjects, loops = (3, 3) if quick else (4, 4)
     run_study(plan_study(out_dir, subjects=subjects, seed=seed, loops=loops), progress=False)

@@ -16,10 +16,10 @@ ORDER = 50
 
 
 def run(out_dir: Path, *, quick: bool, seed: int) -> DemoSection:
-    from teleoplab.analysis.pick_and_place_figures import trial_figure
-    from teleoplab.analysis.pick_and_place_report import analyze_logs, write_report
     from teleoplab.io.sessionlog import read_session
-    from teleoplab.protocols.pick_and_place import design_study, run_study
+    from teleoplab.studies.pick_and_place.figures import trial_figure
+    from teleoplab.studies.pick_and_place.protocol import design_study, run_study
+    from teleoplab.studies.pick_and_place.report import analyze_logs, write_report
 
     folder = out_dir / "pick_and_place"
     specs = design_study(2 if quick else 4, seed, folder, trials_per_block=1 if quick else 2)

@@ -85,13 +85,13 @@ def _targeting_block(out_dir: Path, seed: int) -> Any:
     """Five targets for a simulated person through the runtime, scored as in the study."""
     import numpy as np
 
-    from teleoplab.analysis.targeting_trials import score_session
     from teleoplab.io.sessionlog import read_session
     from teleoplab.mapping import population_mapping
     from teleoplab.operator import draw_person
     from teleoplab.operator.reach_traits import with_reach_traits
-    from teleoplab.protocols.targeting import TargetingConfig
-    from teleoplab.protocols.targeting_runtime import run_targeting
+    from teleoplab.studies.targeting.live import run_targeting
+    from teleoplab.studies.targeting.metrics import score_session
+    from teleoplab.studies.targeting.trial import TargetingConfig
 
     rng = np.random.default_rng(seed)
     person = with_reach_traits(draw_person(rng, "demo"), rng)

@@ -29,8 +29,8 @@ FULL = {"subjects": 6, "sets": 2, "targets_per_set": 20, "calibration_loops": No
 
 
 def run(out_dir: Path, *, quick: bool, seed: int) -> DemoSection:
-    from teleoplab.protocols.targeting import TargetingConfig
-    from teleoplab.studies.targeting import run_targeting_study
+    from teleoplab.studies.targeting.study import run_targeting_study
+    from teleoplab.studies.targeting.trial import TargetingConfig
 
     size = QUICK if quick else FULL
     study_dir = out_dir / "study"

@@ -23,10 +23,10 @@ import pytest
 from playwright.sync_api import Error as PlaywrightError
 from playwright.sync_api import expect
 
-from teleoplab.analysis.targeting_trials import score_session
 from teleoplab.calibration.trajectories import WASHOUT_MOTION
 from teleoplab.console.activities.washout import MIN_VIEWING_S
 from teleoplab.io.sessionlog import read_session
+from teleoplab.studies.targeting.metrics import score_session
 
 from ._browser import BrowserErrors, fail_on_errors, open_page, prioritise_browser
 from ._operator import Snapshot, SyntheticPerson

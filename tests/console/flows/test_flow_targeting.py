@@ -18,15 +18,15 @@ from flows_support import (
 )
 from typer.testing import CliRunner
 
-from teleoplab.analysis.targeting_trials import score_session
 from teleoplab.calibration.preprocess import TRIM_WASHOUT, preprocess
 from teleoplab.calibration.recording import read_recording
 from teleoplab.cli import app
 from teleoplab.console.activities.targeting import TargetingActivity
 from teleoplab.errors import ConfigError
 from teleoplab.io.sessionlog import read_session
-from teleoplab.protocols.mapping_order import order_for_subject
-from teleoplab.protocols.surveys_targeting import TLX_SCALES
+from teleoplab.studies.targeting.mapping_order import order_for_subject
+from teleoplab.studies.targeting.metrics import score_session
+from teleoplab.studies.targeting.surveys import TLX_SCALES
 
 SHORT = {"n_sets": 2, "targets_per_set": 2, "rest_s": 0.5, "trial_timeout_s": 4.0,
          "subject_index": 4, "subject": "p02"}  # fmt: skip

@@ -54,10 +54,10 @@ def mimicry(
     fig_2_10_variable_similarity.png. Subjects run in parallel; results do not depend on
     where they ran.
     """
-    from teleoplab.analysis.mimicry import analyze_study
-    from teleoplab.analysis.mimicry_report import write_outputs
     from teleoplab.errors import TeleoplabError
-    from teleoplab.protocols.mimicry import plan_study, run_study
+    from teleoplab.studies.mimicry.protocol import plan_study, run_study
+    from teleoplab.studies.mimicry.report import write_outputs
+    from teleoplab.studies.mimicry.statistics import analyze_study
 
     try:
         if not analyze_only:
@@ -74,7 +74,7 @@ def mimicry(
 
 
 def _print_summary(results: object) -> None:
-    from teleoplab.analysis.mimicry import MimicryResults
+    from teleoplab.studies.mimicry.statistics import MimicryResults
 
     assert isinstance(results, MimicryResults)
     for subject, reason in results.settings.get("failed_subjects", {}).items():

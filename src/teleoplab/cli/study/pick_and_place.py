@@ -55,8 +55,8 @@ def pick_and_place(
     beyond 1.5 SD removed and a three-factor repeated-measures ANOVA, the presence ratings,
     tables like 5.1 and 5.2 and figures like 5.4-5.21. Everything is recomputed from the
     session logs written to OUT/logs."""
-    from teleoplab.analysis.pick_and_place_report import analyze_logs, write_report
-    from teleoplab.protocols.pick_and_place import design_study, parse_conditions, run_study
+    from teleoplab.studies.pick_and_place.protocol import design_study, parse_conditions, run_study
+    from teleoplab.studies.pick_and_place.report import analyze_logs, write_report
 
     if quick:
         subjects, trials = 2, 1

@@ -50,8 +50,8 @@ def targeting(
     preference. Every reach is scored (3.4.1) and OUT gets results.json, trials.csv,
     subject_means.csv, tlx.csv, washout.csv, study.json and the figures of 3.4.
     """
-    from teleoplab.protocols.targeting import TargetingConfig
-    from teleoplab.studies.targeting import run_targeting_study
+    from teleoplab.studies.targeting.study import run_targeting_study
+    from teleoplab.studies.targeting.trial import TargetingConfig
 
     outcome = run_targeting_study(
         out,

@@ -42,7 +42,7 @@ def targeting_logs(
     gets results.json, trials.csv, subject_means.csv, tlx.csv, washout.csv, the figures,
     logs.json (which logs made whom, what was skipped) and index.html.
     """
-    from teleoplab.studies.targeting_logs import analyse_targeting_logs
+    from teleoplab.studies.targeting.logs import analyse_targeting_logs
 
     outcome = analyse_targeting_logs(
         logs, out, refuse_incomplete=refuse_incomplete, subject_from=subject_from

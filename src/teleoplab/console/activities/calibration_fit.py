@@ -5,7 +5,7 @@ reads, ``docs/recording.md``) written next to the session log, and the recording
 by :func:`teleoplab.calibration.report.calibrate` -- the same preprocessing (2.3), held-out
 errors (2.5), individual variable-similarity fit (2.4.4) and geometry/verdict (3.5) as the
 command. Cartesian scaling (2.4.1) is fitted to the same matched samples, as in the study
-(:func:`teleoplab.protocols.targeting_study._fit_mappings`). The figure is Fig. 3.4's warped
+(:func:`teleoplab.studies.targeting.protocol._fit_mappings`). The figure is Fig. 3.4's warped
 workspace for this one person (:func:`teleoplab.analysis.warp_figure.warp_figure`).
 
 The pointer is event-driven; motion capture, which the preprocessing expects, samples at a

@@ -4,7 +4,7 @@ The six questions and their endpoints are Table 2.1's (Hart & Staveland 1988), r
 and not weighted (3.3.3). Performance runs from "Perfect" (0) to "Failure" (100): Table 2.1
 lists its endpoints as Failure-Perfect, but Fig. 3.11 reads "a rating of 0 corresponds [to]
 'perfect' for question 4 [...] 100 corresponds to [...] 'failure'", so on every scale a lower
-rating means less difficulty, as :mod:`teleoplab.analysis.targeting_surveys` assumes.
+rating means less difficulty, as :mod:`teleoplab.studies.targeting.survey_stats` assumes.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import math
 from typing import Any
 
 from teleoplab.errors import InputError
-from teleoplab.protocols.surveys_targeting import TLX_SCALES
+from teleoplab.studies.targeting.surveys import TLX_SCALES
 
 _QUESTIONS = {
     "mental_demand": ("Mental demand", "How mentally demanding was the task?"),

@@ -2,9 +2,9 @@
 
 The mappings (Cartesian scaling, the population fit of Table 3.1 and, once a calibration was
 kept, the person's individual fit) come in the counterbalanced order of
-:mod:`teleoplab.protocols.mapping_order`, presented only as "mapping 1, 2, 3" (3.3.2: "The
+:mod:`teleoplab.studies.targeting.mapping_order`, presented only as "mapping 1, 2, 3" (3.3.2: "The
 motion mappings were referred to only by the order in which they were presented"). Under
-each, :class:`~teleoplab.protocols.targeting_runtime.TargetingProtocol` runs the sets of
+each, :class:`~teleoplab.studies.targeting.live.TargetingProtocol` runs the sets of
 targets on the runtime with the person's own hand (no simulated operator): it shows each
 target for 0.25 s, brings the next once the robot hand has been still 0.1 s, and rests between
 sets, the person resting "for as long as he or she desired" (the ``rest`` screen's Continue).
@@ -19,7 +19,7 @@ mapping is switched with a blend (:mod:`.mapping_switch`). The
 log has the targeting session layout of docs/DEVELOPING.md (the runtime's ``hand``,
 ``robot_command``, ``robot_hand`` streams, ``robot_desired``, the protocol's events,
 ``survey_tlx``, ``survey_preference``), so
-:func:`teleoplab.analysis.targeting_trials.score_session` scores it.
+:func:`teleoplab.studies.targeting.metrics.score_session` scores it.
 
 Without a calibration, Cartesian scaling (2.4.1: robot over human arm length) takes the offset
 that makes the mean of the scaled pointer region land where the population mapping puts it
@@ -55,16 +55,16 @@ from teleoplab.console.activities.washout import PROTOCOL as WASHOUT_PROTOCOL
 from teleoplab.console.activities.washout import WashoutBlock, WashoutSettings, save_washout
 from teleoplab.errors import ConfigError, TeleoplabError
 from teleoplab.io.sessionlog_format import StreamSpec
-from teleoplab.protocols.mapping_order import (
+from teleoplab.studies.targeting.live import TargetingProtocol
+from teleoplab.studies.targeting.mapping_order import (
     CARTESIAN,
     INDIVIDUAL,
     MAPPINGS,
     POPULATION,
     order_for_subject,
 )
-from teleoplab.protocols.targeting import STREAMS, TargetingConfig
-from teleoplab.protocols.targeting_runtime import TargetingProtocol
-from teleoplab.protocols.targets import TargetGenerator
+from teleoplab.studies.targeting.targets import TargetGenerator
+from teleoplab.studies.targeting.trial import STREAMS, TargetingConfig
 
 NAME = "targeting"
 OPTIONS = (

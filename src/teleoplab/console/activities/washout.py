@@ -47,7 +47,7 @@ from teleoplab.console.activities.calibration_motion import (
     Viewing,
 )
 from teleoplab.errors import ConfigError
-from teleoplab.protocols.targeting_study import WASHOUT_PROTOCOL, WASHOUT_VIEWINGS
+from teleoplab.studies.targeting.protocol import WASHOUT_PROTOCOL, WASHOUT_VIEWINGS
 
 PROTOCOL = WASHOUT_PROTOCOL  # the simulated study's washout recordings are the same protocol
 VIEWINGS = WASHOUT_VIEWINGS  # 3.3.4: "two one-minute segments"

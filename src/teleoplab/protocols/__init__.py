@@ -1,1 +1,0 @@
-"""Study protocols (what happens when) and the executor that runs simulated subjects."""

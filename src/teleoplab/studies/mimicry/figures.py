@@ -1,0 +1,90 @@
+"""Figures of the chapter 2 study: Fig. 2.3 (errors per test and model) and Fig. 2.10 (each
+subject's variable-similarity warp). Drawn on matplotlib's Agg canvas (no display needed)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from teleoplab.studies.mimicry.statistics import MimicryResults, rotation_slope_rad_per_m
+
+MODEL_LABELS = {"cartesian": "Cartesian", "similarity": "similarity", "affine": "affine",
+                "variable-similarity": "variable similarity"}  # fmt: skip
+MODEL_COLOURS = {"cartesian": "#7f7f7f", "similarity": "#1f77b4", "affine": "#2ca02c",
+                 "variable-similarity": "#d62728"}  # fmt: skip
+
+
+def plot_errors_by_test(results: MimicryResults, path: Path) -> Path:
+    """Fig. 2.3: mean error (± SE over subjects) per test and model; brackets join the pairs
+    Tukey-Kramer found different (alpha = 0.05)."""
+    fig = Figure(figsize=(9, 4.8))
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    ps = results.per_subject
+    models = [m for m in MODEL_LABELS if m in set(ps.model)]
+    tests = sorted(ps.test.unique())
+    width = 0.8 / len(models)
+    for j, model in enumerate(models):
+        stats = ps[ps.model == model].groupby("test").error_m.agg(["mean", "sem"])
+        stats = stats.reindex(tests)
+        x = np.arange(len(tests)) + (j - (len(models) - 1) / 2) * width
+        ax.bar(x, 1000 * stats["mean"], width, yerr=1000 * stats["sem"].fillna(0), capsize=3,
+               color=MODEL_COLOURS[model], label=MODEL_LABELS[model])  # fmt: skip
+    for i, test in enumerate(tests):
+        _mark_pairs(ax, results, int(test), i, models, width)
+    ax.set_xticks(np.arange(len(tests)), [f"test {t}" for t in tests])
+    ax.set_ylabel("median distance, centres aligned [mm]")
+    ax.set_title("Mapping error per validation test (2.5): mean over subjects ± SE")
+    ax.legend(fontsize=8, ncols=2)
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    return path
+
+
+def _mark_pairs(
+    ax: Axes, results: MimicryResults, test: int, i: int, models: list[str], width: float
+) -> None:
+    anova = results.anovas.get(test)
+    if anova is None:
+        return
+    ps = results.per_subject[results.per_subject.test == test]
+    top = 1000 * float(ps.groupby("model").error_m.agg(lambda v: v.mean() + v.sem()).max())
+    step = 0.06 * top
+    significant = [p for p in anova.pairs if p.significant]
+    for k, pair in enumerate(significant):
+        xa, xb = (i + (models.index(m) - (len(models) - 1) / 2) * width for m in (pair.a, pair.b))
+        y = top + step * (k + 1)
+        ax.plot([xa, xa, xb, xb], [y - step / 3, y, y, y - step / 3], color="k", lw=0.8)
+        ax.text((xa + xb) / 2, y, "*", ha="center", va="bottom", fontsize=9)
+
+
+def plot_vs_warps(results: MimicryResults, path: Path) -> Path:
+    """Fig. 2.10: each subject's variable similarity (fitted on all their recordings) as the
+    warp it applies to their workspace, with its rotation slope ``a_theta``."""
+    from teleoplab.mapping.geometry_plot import HUMAN_COLOUR, MAPPED_COLOUR, draw_workspace
+
+    subjects = results.subjects
+    cols = int(np.ceil(np.sqrt(len(subjects))))
+    rows = int(np.ceil(len(subjects) / cols))
+    fig = Figure(figsize=(3.6 * cols, 2.3 * rows + 0.6), layout="constrained")
+    FigureCanvasAgg(fig)
+    for k, s in enumerate(subjects):
+        ax = fig.add_subplot(rows, cols, k + 1)
+        draw_workspace(ax, None, s.arm_length_m, colour=HUMAN_COLOUR, label="human")
+        draw_workspace(ax, s.vs_mapping, s.arm_length_m, colour=MAPPED_COLOUR, label="to robot")
+        slope = rotation_slope_rad_per_m(s.vs_mapping)
+        ax.set_title(f"{s.subject}: a_theta = {np.rad2deg(slope) / 10:+.1f} deg/10 cm", fontsize=9)
+        ax.set_aspect("equal")
+        ax.tick_params(labelsize=7)
+        ax.plot([0], [0], "k+")
+    fig.suptitle("Each subject's variable-similarity mapping (human workspace -> robot), 2.5")
+    fig.savefig(path, dpi=110)
+    return path
+
+
+__all__ = ["plot_errors_by_test", "plot_vs_warps"]

@@ -1,0 +1,177 @@
+"""The chapter 2 mimicry study's protocol on simulated people (2.2, 2.3).
+
+2.3: "The subject was first shown the constant-speed practice motion from Fig. 2.2, then each
+of the numbered motions twice. The seven motions were presented in random order for each
+subject, and the two viewings of each motion occurred sequentially." Nine subjects took part.
+Per viewing, the robot traces the motion (its stream "with time stamps at an irregular rate of
+approximately 1000 Hz"), the person mimics it, and the motion capture records their markers
+at 120 Hz; each viewing is written as one mimicry recording (session log, MCAP) in
+``<out>/recordings/<subject>/``. The practice viewing is recorded too (trial 0) and left out
+of the analysis, as in 2.5 ("fourteen recordings for one subject").
+
+Subjects are independent and run through :func:`~teleoplab.studies.executor.run_subjects`;
+everything random about subject ``i`` comes from ``SeedSequence([seed, i])``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from teleoplab.arm import PR2_RIGHT_ARM
+from teleoplab.calibration.recording import Recording, RecordingMetadata, write_recording
+from teleoplab.calibration.robot import robot_stream
+from teleoplab.calibration.streams import MarkerStream
+from teleoplab.calibration.trajectories import CHAPTER2_MOTIONS, Motion
+from teleoplab.errors import ConfigError
+from teleoplab.operator import PersonTraits, draw_population, mimic
+from teleoplab.operator.capture import CaptureSettings, capture_markers
+from teleoplab.studies.executor import run_subjects, subject_seed
+from teleoplab.studies.progress import report_progress
+
+PROTOCOL = "mimicry-ch2"
+PRACTICE = "ch2/practice"
+NUMBERED = tuple(f"ch2/{i}" for i in range(1, 8))
+VIEWINGS_PER_MOTION = 2
+N_SUBJECTS = 9
+"""2.3: "Nine subjects participated in the study"."""
+PLAYBACK_DELAY_S = (0.05, 0.30)  # video start after the nominal start (found by alignment)
+
+
+@dataclass(frozen=True)
+class SubjectPlan:
+    """One subject's session: who, in which order, and where the recordings go."""
+
+    index: int
+    person: PersonTraits
+    study_seed: int
+    out_dir: Path
+    loops: int | None = None  # None: each motion's own 6-10 loops (2.2); fewer for demos
+    motions: tuple[str, ...] = NUMBERED  # the numbered motions shown; fewer for demos
+    capture: CaptureSettings = field(default_factory=CaptureSettings)
+
+
+def motion_order(rng: np.random.Generator, motions: tuple[str, ...] = NUMBERED) -> list[str]:
+    """The practice motion, then each numbered motion twice in a row, in random order (2.3)."""
+    order = [PRACTICE]
+    for name in rng.permutation(np.array(motions)):
+        order += [str(name)] * VIEWINGS_PER_MOTION
+    return order
+
+
+def plan_study(
+    out_dir: Path,
+    *,
+    subjects: int = N_SUBJECTS,
+    seed: int = 0,
+    loops: int | None = None,
+    motions: tuple[str, ...] = NUMBERED,
+) -> list[SubjectPlan]:
+    """Plans for ``subjects`` people drawn with ``seed`` (all of 2.3 by default; fewer loops
+    or motions make the short versions used by the demo and the tests)."""
+    if subjects < 1:
+        raise ConfigError(f"the study needs at least one subject, got {subjects}")
+    if loops is not None and loops < 1:
+        raise ConfigError(f"loops must be >= 1, got {loops}")
+    unknown = sorted(set(motions) - set(NUMBERED))
+    if unknown or not motions:
+        raise ConfigError(f"motions must be some of {', '.join(NUMBERED)}; got {list(motions)}")
+    people = draw_population(subjects, seed)
+    return [SubjectPlan(i, p, seed, Path(out_dir), loops, tuple(motions))
+            for i, p in enumerate(people)]  # fmt: skip
+
+
+def run_subject(plan: SubjectPlan) -> list[Path]:
+    """Simulate one subject's session and write its recordings; return their paths."""
+    rng = np.random.default_rng(subject_seed(plan.study_seed, plan.index))
+    folder = plan.out_dir / "recordings" / plan.person.person_id
+    folder.mkdir(parents=True, exist_ok=True)
+    arm_length_m = measured_arm_length_m(plan.person, rng)
+    paths, seen_s = [], dict.fromkeys((PRACTICE, *NUMBERED), 0.0)
+    order = motion_order(rng, plan.motions)
+    for trial, name in enumerate(order):
+        motion = _motion(name, plan.loops)
+        rec = record_viewing(plan, motion, trial, rng, seen_before_s=seen_s[name],
+                             arm_length_m=arm_length_m)  # fmt: skip
+        seen_s[name] += motion.duration_s
+        paths.append(write_recording(folder / f"{trial:02d}_{name.replace('/', '-')}.mcap", rec))
+        report_progress(trial + 1, len(order))
+    return paths
+
+
+def record_viewing(
+    plan: SubjectPlan,
+    motion: Motion,
+    trial: int,
+    rng: np.random.Generator,
+    *,
+    seen_before_s: float = 0.0,
+    arm_length_m: float | None = None,
+) -> Recording:
+    """One viewing: the robot stream, the person mimicking it, the markers captured.
+
+    ``arm_length_m``: the subject's arm length as measured once at the start of the session
+    (default: the true length)."""
+    lead = plan.capture.lead_s
+    robot = robot_stream(motion, seed=rng, t0_s=lead)
+    shown_at = lead + rng.uniform(*PLAYBACK_DELAY_S)
+    track = mimic(
+        plan.person,
+        robot.t_s - robot.t_s[0],
+        robot.hand_xy_m,
+        robot_arm_length_m=PR2_RIGHT_ARM.reach_m,
+        rng=rng,
+        seen_before_s=seen_before_s,
+    )
+    cap = capture_markers(plan.person, track, rng, plan.capture, video_start_s=shown_at)
+    meta = RecordingMetadata(
+        subject=plan.person.person_id,
+        protocol=PROTOCOL,
+        motion=motion.name,
+        trial=trial,
+        human_arm_length_m=arm_length_m or plan.person.body.arm_length_m,
+        extra={"study_seed": plan.study_seed, "subject_index": plan.index},
+    )
+    return Recording.from_markers(meta, robot, MarkerStream(cap.t_s, cap.positions_m))
+
+
+def run_study(
+    plans: list[SubjectPlan],
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    progress: bool = True,
+) -> list[list[Path]]:
+    """Run every subject (local processes, or Dask with ``scheduler``); paths per subject."""
+    return run_subjects(
+        run_subject, plans, scheduler=scheduler, workers=workers, progress=progress,
+        desc="mimicry subjects",
+    )  # fmt: skip
+
+
+def _motion(name: str, loops: int | None) -> Motion:
+    motion = CHAPTER2_MOTIONS[name]
+    return motion if loops is None else replace(motion, n_loops=loops)
+
+
+def measured_arm_length_m(person: PersonTraits, rng: np.random.Generator) -> float:
+    """3.3.1: shoulder marker to hand marker, arm straight, measured once per subject; a
+    marker-placement error of ~5 mm (assumed) on the person's true arm length."""
+    return float(person.body.arm_length_m + rng.normal(0.0, 0.005))
+
+
+__all__ = [
+    "NUMBERED",
+    "N_SUBJECTS",
+    "PRACTICE",
+    "PROTOCOL",
+    "SubjectPlan",
+    "measured_arm_length_m",
+    "motion_order",
+    "plan_study",
+    "record_viewing",
+    "run_study",
+    "run_subject",
+]

@@ -1,0 +1,390 @@
+"""Pick-and-place trials (§5.3) on the real-time runtime, logged for the study's own analysis.
+
+The chapter 5 study (:mod:`teleoplab.studies.pick_and_place.protocol`) steps its own world; here the
+same world runs under :func:`teleoplab.runtime.session.run_session` instead — the runtime's
+clock, safety supervisor, haptic chain and crash-safe session log — so a session run on the
+runtime (simulated, or in real time against hardware backends) is scored by exactly the code
+that scores the study: :func:`teleoplab.studies.pick_and_place.metrics.trial_table` reads its log.
+
+The pieces, wired through the backend registry:
+
+* robot ``cartesian`` (:mod:`teleoplab.runtime.backends.sim_cartesian`): the scene's hand on
+  its Cartesian servos; gripper and haptic device ``sim`` on the same scene (one grasp station
+  built around the protocol's :class:`~teleoplab.studies.pick_and_place.world.PickPlaceWorld`);
+* tracker ``grasping`` (:class:`GraspingTracker`, registered here): the simulated person of
+  :mod:`teleoplab.operator.grasping`, who decides every 10 ms from what they perceive (the
+  same stimuli as in the study) and reports the hand position they command — the hand tracker
+  of a person who moves the robot's hand directly (mapping: the identity in the table frame);
+  their intended pinch drives the device worn on their fingers;
+* the study's :class:`~teleoplab.haptics.HapticRenderer` (its grip controller) as the runtime's
+  renderer, and the study's experimenter (:class:`EventTally`) watching the scene every 10 ms.
+
+The log has the runtime's streams plus the study's ``gripper`` (100 Hz) and ``platform``
+(1 kHz) streams and its ``block_start``/``trial_start``/counted/``trial_end``/``survey``
+events. The study's per-trial helpers are reused, not copied: its stimuli, gripper row,
+experimenter resets and between-trial tidying (``pick_and_place_trial``'s public functions).
+
+The world's recipe (:func:`world_recipe`: object, world seed, grip controller, finger
+impedance, modes) is the log's ``renderer`` metadata, so ``teleoplab replay`` rebuilds the
+study's renderer in the state the session started with (:func:`world_from_recipe`) and
+reproduces the session's robot, gripper and haptic commands bit for bit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from teleoplab.errors import FileFormatError
+from teleoplab.haptics import HapticModes
+from teleoplab.operator.grasp_traits import GraspTraits, draw_grasp_traits
+from teleoplab.operator.grasping import GraspMemory, PickAndPlaceOperator
+from teleoplab.runtime.backends.grasp_station import GraspStation
+from teleoplab.runtime.backends.sim_cartesian import TableMapping
+from teleoplab.runtime.devices import HandSample, HandTracker
+from teleoplab.runtime.loop import RunResult, Runtime
+from teleoplab.runtime.registry import BackendContext, register_backend
+from teleoplab.runtime.replay import register_replay_renderer
+from teleoplab.runtime.safety import SafetyLimits, SafetyState
+from teleoplab.runtime.session import SessionConfig, build_devices, run_session
+from teleoplab.sim.scene import target_surface_m
+from teleoplab.studies.pick_and_place import trial as trial_steps
+from teleoplab.studies.pick_and_place.events import EventTally
+from teleoplab.studies.pick_and_place.protocol import session_streams
+from teleoplab.studies.pick_and_place.survey import rate_block
+from teleoplab.studies.pick_and_place.trial import TrialRecord, TrialSpec, world_view
+from teleoplab.studies.pick_and_place.world import PickPlaceWorld
+
+_HAPTICS_SAFE = (SafetyState.STOPPING, SafetyState.STOPPED, SafetyState.ESTOP)
+DECISION_TICKS = 10  # the person perceives and decides every 10 ms (as in the study)
+PAUSE_S = 0.5  # between trials: the person holds still
+ALL_FEEDBACK = HapticModes(grip=True, contact=True, vibration=True)
+
+
+@dataclass(frozen=True)
+class RuntimeTrials:
+    """One block of pick-and-place trials under one haptic condition."""
+
+    object_name: str = "block"  # or "cup" (the study's groups)
+    modes: HapticModes = ALL_FEEDBACK
+    controller: str = "switching"  # or "scheduling" (§6.2)
+    trials: int = 2
+    max_trial_s: float = 20.0
+    subject: str = "S01"
+    seed: int = 0
+
+
+class GraspingTracker(HandTracker):
+    """The simulated grasping person as the hand tracker (see the module docstring).
+
+    Perceives the scene at the tick's time (its ``advance`` steps the shared physics first),
+    so the decision at ``t`` sees the world at ``t``, as in the study's loop."""
+
+    def __init__(self, context: BackendContext, *, protocol: PickPlaceOnRuntime) -> None:
+        super().__init__()
+        self.protocol = protocol
+        self.station = GraspStation.shared(context)
+        self.rate_hz = 1.0 / (DECISION_TICKS * context.period_s)
+
+    def _open(self) -> None:  # after every device is built: the pinch is the person's
+        self.station.intended_aperture = lambda t_s: self.protocol.aperture_m
+
+    def advance(self, now_s: float) -> None:
+        self.station.advance(now_s)
+
+    def read(self, now_s: float) -> HandSample | None:
+        hand = self.protocol.decide(now_s)
+        if hand is None:
+            return None
+        return HandSample(now_s, float(hand[0]), float(hand[1]), True, float(hand[2]))
+
+
+register_backend("tracker", "grasping", GraspingTracker)
+
+RENDERER_BUILDER = "pick_and_place_world"
+
+
+def world_recipe(spec: RuntimeTrials, traits: GraspTraits, *, world_seed: int) -> dict[str, Any]:
+    """How the block's world is built and settled: the log's ``renderer`` metadata, from which
+    a replay rebuilds the renderer in the state the session started with (its tare window
+    and filters settled with the scene, :meth:`PickPlaceWorld.start_block`)."""
+    return {
+        "builder": RENDERER_BUILDER,
+        "module": __name__,
+        "object_name": spec.object_name,
+        "world_seed": world_seed,
+        "grip_controller": spec.controller,
+        "finger_stiffness_n_per_m": traits.finger_stiffness_n_per_m,
+        "finger_damping_ns_per_m": traits.finger_damping_ns_per_m,
+        "modes": asdict(spec.modes),
+        "object_at": "white",
+    }
+
+
+def world_from_recipe(recipe: dict[str, Any]) -> PickPlaceWorld:
+    """The world of :func:`world_recipe`, built and settled for its block (deterministic:
+    the same recipe gives the same scene, sensors and renderer state)."""
+    try:
+        world = PickPlaceWorld(
+            recipe["object_name"],
+            seed=int(recipe["world_seed"]),
+            grip_controller=recipe["grip_controller"],
+            finger_stiffness_n_per_m=float(recipe["finger_stiffness_n_per_m"]),
+            finger_damping_ns_per_m=float(recipe["finger_damping_ns_per_m"]),
+        )
+        modes = HapticModes(**recipe["modes"])
+        object_at = recipe["object_at"]
+    except (KeyError, TypeError) as exc:
+        raise FileFormatError(f"bad pick-and-place world recipe ({exc}): {recipe!r}") from None
+    world.start_block(modes, object_at)
+    return world
+
+
+def _replay_renderer(recipe: dict[str, Any]) -> Any:
+    return world_from_recipe(recipe).renderer
+
+
+register_replay_renderer(RENDERER_BUILDER, _replay_renderer)
+
+
+class PickPlaceOnRuntime:
+    """The trials' state machine: ``decide`` runs in the tracker, ``__call__`` as the
+    runtime's ``on_tick`` (the experimenter, the study's streams and events)."""
+
+    def __init__(self, spec: RuntimeTrials, traits: GraspTraits, rng: np.random.Generator) -> None:
+        self.spec, self.traits, self.rng = spec, traits, rng
+        self.recipe = world_recipe(spec, traits, world_seed=int(rng.integers(1 << 30)))
+        self.world = world_from_recipe(self.recipe)
+        self.memory = GraspMemory()
+        self.felt = trial_steps.FeltCoils()
+        self.aperture_m = float(self.world.scene.aperture_m())
+        self.hand = self.world.scene.hand_pos_m()
+        self.index = 0  # the trial running or next
+        self.person: PickAndPlaceOperator | None = None
+        self.tally: EventTally | None = None
+        self.trial: TrialSpec | None = None
+        self.t_start = 0.0
+        self.next_start_s = DECISION_TICKS * 1e-3  # tick 0 opens the log's block
+        self.lost_at: float | None = None
+        self.experiences: list[Any] = []
+        self.times: list[float] = []
+        self.log: Any = None
+        self.done = False
+
+    # -- the tracker's side -------------------------------------------------------------------
+    def decide(self, t_s: float) -> np.ndarray | None:
+        """The person's hand command at a decision tick (None between decisions)."""
+        if round(t_s / 1e-3) % DECISION_TICKS:
+            return None
+        if self.person is None and not self.done and t_s >= self.next_start_s:
+            self._start_trial(t_s)
+        if self.person is not None:
+            stimuli = trial_steps.person_stimuli(self.world, t_s, self.felt)
+            command = self.person.step(stimuli)
+            self.hand, self.aperture_m = command.hand_m, float(command.aperture_m)
+        return self.hand
+
+    def _start_trial(self, t_s: float) -> None:
+        i, sc = self.index, self.world.scene
+        start, goal = ("white", "blue") if i % 2 == 0 else ("blue", "white")
+        self.trial = TrialSpec(i, start, goal, self.spec.modes, self.spec.max_trial_s)
+        self.person = PickAndPlaceOperator(
+            self.traits,
+            self.rng,
+            object_width_m=2 * sc.object.half_width_m,
+            start_surface_m=target_surface_m(start),
+            goal_surface_m=target_surface_m(goal),
+            hand_m=sc.hand_pos_m(),
+            memory=self.memory,
+        )
+        self.tally = EventTally(goal_xy_m=target_surface_m(goal)[:2], wall=sc.wall)
+        self.t_start, self.lost_at = t_s, None
+        self.log.event(t_s, "trial_start", {"block": 0, "trial": i, "from": start, "to": goal})
+
+    # -- the runtime's on_tick ----------------------------------------------------------------
+    def __call__(self, runtime: Runtime, t_s: float) -> None:
+        log = self.log
+        log.write("platform", t_s, self.world.platform_sample())
+        chain = runtime.haptics
+        out = chain.last_output if chain is not None else None
+        if out is not None:
+            self._feel(runtime, out)
+            self.world.out = out
+        if round(t_s / 1e-3) % DECISION_TICKS or self.person is None:
+            return
+        assert self.tally is not None and self.trial is not None
+        self.tally.observe(world_view(self.world.scene, t_s))
+        problem = self._station(runtime).physics_problem
+        self.lost_at = trial_steps.experimenter_resets(
+            self.world, self.person, self.tally, self.trial, t_s, self.lost_at
+        )
+        log.write("gripper", t_s, trial_steps.gripper_row(self.world, t_s, self.person.phase)[1:])
+        timed_out = t_s - self.t_start >= self.trial.max_time_s
+        if problem is not None or self.person.phase == "done" or timed_out:
+            self._end_trial(runtime, t_s, problem)
+
+    def _feel(self, runtime: Runtime, out: Any) -> None:
+        """What the coils delivered this tick (3 samples at 3 kHz): the rendered samples, or
+        the device's safe state (platforms retracted) when the supervisor asked for it."""
+        if runtime.safety.state in _HAPTICS_SAFE:
+            sent = runtime.devices.haptic.last_command  # type: ignore[union-attr]
+            index, thumb = np.full((1, 3), sent.index_n), np.full((1, 3), sent.thumb_n)
+        else:
+            index, thumb = out.coil_index_samples_n, out.coil_thumb_samples_n
+        self.felt.add(index.reshape(1, 3), thumb.reshape(1, 3))
+
+    def _end_trial(self, runtime: Runtime, t_s: float, problem: str | None) -> None:
+        assert self.person is not None and self.tally is not None and self.trial is not None
+        tally, spec, log = self.tally, self.trial, self.log
+        tally.finish(world_view(self.world.scene, t_s))
+        for t, kind, data in tally.events:
+            log.event(t, kind, {"block": 0, "trial": spec.index, **data})
+        if problem is not None:
+            log.event(t_s, "physics_unstable", {"block": 0, "trial": spec.index, "reason": problem})
+        completed = self.person.phase == "done"
+        record = TrialRecord(
+            spec,
+            self.t_start,
+            t_s,
+            np.empty((0, 0)),
+            np.empty((0, 0)),
+            None,
+            tally.events,
+            tally.counts(),
+            self.person.experience,
+            problem,
+            completed=completed,
+        )
+        trial_steps.tidy_after_trial(self.world, spec, record)
+        log.event(
+            t_s,
+            "trial_end",
+            {
+                "block": 0,
+                "trial": spec.index,
+                "completed": completed,
+                "physics_problem": problem,
+                "notes": record.notes,
+            },
+        )
+        self.experiences.append(self.person.experience)
+        self.times.append(t_s - self.t_start)
+        self.person = self.tally = self.trial = None
+        self.index += 1
+        self.next_start_s = t_s + PAUSE_S
+        if self.index >= self.spec.trials or problem is not None:
+            self._finish(runtime, t_s)
+
+    def _finish(self, runtime: Runtime, t_s: float) -> None:
+        tr = self.traits
+        ratings = rate_block(
+            self.experiences,
+            self.times,
+            bias=tr.rating_bias,
+            noise_sd=tr.rating_noise,
+            rng=self.rng,
+        )
+        self.log.event(t_s, "survey", {"block": 0, "label": "condition 1", **ratings})
+        self.done = True
+        runtime.stop()
+
+    @staticmethod
+    def _station(runtime: Runtime) -> GraspStation:
+        return runtime.devices.robot.station  # type: ignore[attr-defined]
+
+
+def run_pick_and_place_session(
+    spec: RuntimeTrials,
+    log_path: str | Path,
+    *,
+    clock: str = "sim",
+    rt_priority: int | None = None,
+    limits: SafetyLimits | None = None,
+) -> tuple[RunResult, PickPlaceOnRuntime]:
+    """Run ``spec.trials`` trials through :func:`run_session` and log them (see the module
+    docstring); the subject's traits are drawn from ``spec.seed``."""
+    rng = np.random.default_rng(spec.seed)
+    traits = draw_grasp_traits(rng)
+    protocol = PickPlaceOnRuntime(spec, traits, rng)
+    world = protocol.world
+    modalities = [
+        m for m, on in zip(("grip", "contact", "accel"), _flags(spec.modes), strict=True) if on
+    ]
+    config = SessionConfig(
+        tracker="grasping",
+        robot="cartesian",
+        options={
+            "tracker": {"protocol": protocol},
+            "robot": {"object_name": spec.object_name},
+            "gripper": {"object_name": spec.object_name},
+            "haptic": {
+                "finger_stiffness_n_per_m": traits.finger_stiffness_n_per_m,
+                "finger_damping_ns_per_m": traits.finger_damping_ns_per_m,
+            },
+        },
+        modalities=tuple(modalities),
+        clock=clock,
+        duration_s=spec.trials * (spec.max_trial_s + PAUSE_S) + 1.0,
+        seed=spec.seed,
+        limits=limits or SafetyLimits(),
+        tracker_rate_hz=100.0,
+        rt_priority=rt_priority,
+        metadata={**_metadata(spec, traits), "renderer": protocol.recipe},
+    )
+    context = BackendContext(period_s=config.period_s, seed=spec.seed)
+    GraspStation.around(context, world.scene, world.device, world.pressure, world.wrist)
+    devices = build_devices(config, context)
+
+    def on_tick(runtime: Runtime, t_s: float) -> None:
+        if protocol.log is None:
+            protocol.log = runtime.recorder.log if runtime.recorder is not None else None
+            _block_start(protocol.log, spec)
+        protocol(runtime, t_s)
+
+    result = run_session(
+        config,
+        log_path,
+        mapping=TableMapping(),
+        devices=devices,
+        on_tick=on_tick,
+        renderer=world.renderer,
+        streams=session_streams(log_wrist=False),
+    )
+    return result, protocol
+
+
+def _flags(modes: HapticModes) -> tuple[bool, bool, bool]:
+    return (modes.grip, modes.contact, modes.vibration)
+
+
+def _block_start(log: Any, spec: RuntimeTrials) -> None:
+    data = {"block": 0, "label": "condition 1", **asdict(spec.modes), "controller": spec.controller}
+    log.event(0.0, "block_start", data)
+
+
+def _metadata(spec: RuntimeTrials, traits: GraspTraits) -> dict[str, Any]:
+    """The study's subject metadata (what the analysis reads), on the runtime."""
+    return {
+        "protocol": "pick_and_place",
+        "runtime": True,
+        "subject": spec.subject,
+        "group": spec.object_name,
+        "object": spec.object_name,
+        "study_seed": spec.seed,
+        "grasp_traits": asdict(traits),
+        "trials_per_block": spec.trials,
+        "unblinding": {"condition 1": {**asdict(spec.modes), "controller": spec.controller}},
+    }
+
+
+__all__ = [
+    "GraspingTracker",
+    "PickPlaceOnRuntime",
+    "RuntimeTrials",
+    "run_pick_and_place_session",
+    "world_from_recipe",
+    "world_recipe",
+]

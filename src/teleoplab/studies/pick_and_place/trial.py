@@ -1,0 +1,416 @@
+"""One pick-and-place trial (§5.3): a simulated person moves the object from one target to the
+other through the teleoperator while the experimenter tallies events and the sensors record.
+
+The loop runs at 1 kHz (:meth:`PickPlaceWorld.tick`); every 10 ms the person receives the
+stimuli of that moment and decides (:class:`~teleoplab.operator.grasping.PickAndPlaceOperator`),
+the experimenter watches (:class:`~teleoplab.studies.pick_and_place.events.EventTally`), the
+cup's walls yield if buckled, and the physics is checked. A trial whose physics went unstable
+is stopped and marked (never silently kept).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from teleoplab.haptics import HapticModes
+from teleoplab.operator.grasp_perception import Stimuli
+from teleoplab.operator.grasp_traits import GraspTraits
+from teleoplab.operator.grasping import PHASES, Experience, GraspMemory, PickAndPlaceOperator
+from teleoplab.sim import mjcf
+from teleoplab.sim.scene import PickPlaceScene, target_surface_m
+from teleoplab.studies.pick_and_place.events import EventTally, WorldView
+from teleoplab.studies.pick_and_place.world import PickPlaceWorld
+
+GRIPPER_FIELDS = (
+    "robot_aperture_m",
+    "human_aperture_m",
+    "setpoint_m",
+    "pressure_index_n",
+    "pressure_thumb_n",
+    "grip_force_n",
+    "motor_torque_nm",
+    "coil_index_n",
+    "coil_thumb_n",
+    "gain_high",
+    "hand_x_m",
+    "hand_y_m",
+    "hand_z_m",
+    "object_x_m",
+    "object_y_m",
+    "object_z_m",
+    "object_lift_m",
+    "wall_deflection_m",
+    "phase",
+)
+GRIPPER_UNITS = (
+    "m",
+    "m",
+    "m",
+    "N",
+    "N",
+    "N",
+    "N*m",
+    "N",
+    "N",
+    "1",
+    "m",
+    "m",
+    "m",
+    "m",
+    "m",
+    "m",
+    "m",
+    "m",
+    "1",
+)
+PLATFORM_FIELDS = ("force_n", "a_x_m_s2", "a_z_m_s2", "b_y_m_s2", "b_z_m_s2")
+PLATFORM_UNITS = ("N", "m/s^2", "m/s^2", "m/s^2", "m/s^2")
+_PHASE_CODE = {p: i for i, p in enumerate(PHASES)}
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    index: int  # 0..9 within the block
+    start: str  # "white" or "blue"
+    goal: str
+    modes: HapticModes
+    max_time_s: float = 30.0
+
+
+@dataclass
+class TrialRecord:
+    """What one trial left behind: streams (session clock), events, counts, experience."""
+
+    spec: TrialSpec
+    t0_s: float
+    t1_s: float
+    gripper: np.ndarray  # (n, 1 + len(GRIPPER_FIELDS)), first column t_s, 100 Hz
+    platform: np.ndarray  # (n, 1 + 5), 1 kHz
+    wrist: np.ndarray | None  # (n, 4): t_s, x, y, z at 3 kHz, when asked for
+    events: list[tuple[float, str, dict]]
+    counts: dict[str, int]
+    experience: Experience
+    physics_problem: str | None = None
+    completed: bool = True
+    notes: list[str] = field(default_factory=list)
+
+
+@dataclass(slots=True)
+class _Look:
+    """The scene's state read once per 10 ms decision (the person's stimuli and the
+    experimenter's view both come from it)."""
+
+    hand_m: np.ndarray
+    object_m: np.ndarray
+    tilt_rad: float
+    deflection_m: tuple[float, float]
+    lift_m: float
+
+
+def _look(sc: PickPlaceScene) -> _Look:
+    obj = sc.object_pos_m()
+    lift = float(obj[2] - _support_height(obj[:2]))
+    return _Look(sc.hand_pos_m(), obj, sc.object_tilt_rad(), sc.wall_deflection_m(), lift)
+
+
+def _gaps(world: PickPlaceWorld, look: _Look) -> tuple[float, float]:
+    """Finger pad to object surface on each side (m); large when the pads are not beside it."""
+    sc = world.scene
+    hand, obj = look.hand_m, look.object_m
+    q = sc.data.qpos
+    ql, qr = float(q[sc.qadr_fingers[0]]), float(q[sc.qadr_fingers[1]])
+    beside = abs(hand[0] - obj[0]) < 0.045 and 0.0 < hand[2] - obj[2] < sc.object.height_m
+    if not beside or look.tilt_rad > 0.5:
+        return (1.0, 1.0)
+    dl, dr = look.deflection_m
+    hw = sc.object.half_width_m
+    return (hand[1] + ql - (obj[1] + hw - dl), obj[1] - hw + dr - (hand[1] - qr))
+
+
+def _support_height(obj_xy: np.ndarray) -> float:
+    on_blue = np.linalg.norm(obj_xy - np.asarray(mjcf.BLUE_XY_M)) < mjcf.TARGET_RADIUS_M + 0.02
+    return mjcf.PLATFORM_TOP_M if on_blue else 0.0
+
+
+class FeltCoils:
+    """What the voice coils delivered to the person's fingertips since their last decision.
+
+    Collects the coils' 3 kHz force samples (index and thumb, N) over one 10 ms decision
+    period (:meth:`add`) and gives the person's percept of it (:meth:`take`): the pressure
+    (the mean force, if pressing) and the vibration (the RMS about that mean) per finger. The
+    study's trial loop and the runtime's pick-and-place protocol both feed one.
+    """
+
+    def __init__(self) -> None:
+        self._buf = np.zeros((2, 64))
+        self.n = 0
+
+    def add(self, index: np.ndarray, thumb: np.ndarray) -> None:
+        """The coil samples of some ticks, ``(ticks, 3)`` each (whole ticks while room lasts)."""
+        ticks = min(len(index), (self._buf.shape[1] - self.n) // 3)
+        if ticks > 0:
+            end = self.n + 3 * ticks
+            self._buf[0, self.n : end] = index[:ticks].ravel()
+            self._buf[1, self.n : end] = thumb[:ticks].ravel()
+            self.n = end
+
+    def take(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """``((pressure_index_n, pressure_thumb_n), (vibration_index_n, vibration_thumb_n))``
+        over the samples added since the last call, which it forgets."""
+        samples = self._buf[:, : max(self.n, 1)]
+        n = samples.shape[1]
+        # mean and standard deviation with numpy's own steps (the same numbers as .mean() and
+        # .std(), without their wrappers' cost, every 10 ms)
+        mean = np.add.reduce(samples, axis=1, keepdims=True) / n
+        dev = samples - mean
+        np.multiply(dev, dev, out=dev)
+        rms = np.sqrt(np.add.reduce(dev, axis=1) / n)
+        self.n = 0
+        p_index, p_thumb = np.maximum(mean[:, 0], 0.0).tolist()
+        return (p_index, p_thumb), (float(rms[0]), float(rms[1]))
+
+
+def person_stimuli(
+    world: PickPlaceWorld, t: float, felt: FeltCoils, look: _Look | None = None
+) -> Stimuli:
+    """What the person perceives at ``t`` (§5.3): the scene seen through the camera view
+    (hand, object, its tilt and lift, the finger-to-object gaps, the cup's wall deflection),
+    their own pinch and the device's motor force on it, and the coils' feel since the last
+    decision (``felt``, emptied). ``look``: the scene already read at ``t``, if it was."""
+    look = look or _look(world.scene)
+    pressure, vibration = felt.take()
+    return Stimuli(
+        t_s=t,
+        hand_m=look.hand_m,
+        object_m=look.object_m,
+        object_tilt_rad=look.tilt_rad,
+        gaps_m=_gaps(world, look),
+        object_lift_m=look.lift_m,
+        wall_deflection_m=max(look.deflection_m),
+        own_aperture_m=world.device.aperture_m(),
+        felt_force_n=world.device.felt_motor_force_n(),
+        pressure_n=pressure,
+        vibration_n=vibration,
+    )
+
+
+def world_view(sc: PickPlaceScene, t: float, look: _Look | None = None) -> WorldView:
+    """What the experimenter sees of the scene at ``t``."""
+    look = look or _look(sc)
+    hits, _ = sc.hand_contacts()
+    return WorldView(
+        t_s=t,
+        hand_m=look.hand_m,
+        aperture_m=sc.aperture_m(),
+        object_m=look.object_m,
+        object_tilt_rad=look.tilt_rad,
+        finger_forces_n=sc.finger_forces_n(),
+        object_lift_m=look.lift_m,
+        on_support=bool(sc.data.sensordata[sc.sensors.object_base] > 0.0),
+        hand_hits_support=hits,
+        wall_deflection_m=max(look.deflection_m),
+        wall_dent_m=sc.wall_dent_m(),
+    )
+
+
+def run_trial(
+    world: PickPlaceWorld,
+    traits: GraspTraits,
+    rng: np.random.Generator,
+    spec: TrialSpec,
+    memory: GraspMemory,
+    *,
+    t_offset_s: float = 0.0,
+    log_wrist: bool = False,
+) -> TrialRecord:
+    """Run one trial from the object's present place on ``spec.start`` to ``spec.goal``."""
+    sc = world.scene
+    start, goal = target_surface_m(spec.start), target_surface_m(spec.goal)
+    person = PickAndPlaceOperator(
+        traits,
+        rng,
+        object_width_m=2 * sc.object.half_width_m,
+        start_surface_m=start,
+        goal_surface_m=goal,
+        hand_m=sc.hand_pos_m(),
+        memory=memory,
+    )
+    tally = EventTally(goal_xy_m=goal[:2], wall=sc.wall)
+    n_max = int(spec.max_time_s / sc.dt_s)
+    grip = np.empty((n_max // 10 + 1, 1 + len(GRIPPER_FIELDS)))
+    plat_raw = np.empty((n_max, 8))
+    wrist = np.empty((3 * n_max, 4)) if log_wrist else None
+    felt, t0 = FeltCoils(), float(sc.data.time)
+    cmd_hand, cmd_ap = sc.hand_pos_m(), person.aperture
+    problem, k, row, lost_at = None, 0, 0, None
+    sd, ss = sc.data.sensordata, sc.sensors
+    # the platform's sensors as one slice when MuJoCo laid them out side by side (it does:
+    # mjcf lists adxl_a, adxl_b, loadcell in a row), else gathered
+    a0 = ss.adxl_a.start
+    contiguous = ss.adxl_b.start == a0 + 3 and ss.loadcell == a0 + 6
+    platform_cells = slice(a0, a0 + 7) if contiguous else np.r_[ss.adxl_a, ss.adxl_b, ss.loadcell]
+    flushed = 0  # ticks whose coil side has run (PickPlaceWorld.flush)
+
+    def flush() -> None:
+        nonlocal flushed
+        packets, index, thumb = world.flush()
+        felt.add(index, thumb)
+        if wrist is not None:
+            wrist[3 * flushed : 3 * k, 1:] = packets.reshape(-1, 3)
+        flushed = k
+
+    while k < n_max:
+        t = float(sc.data.time)
+        if k % 10 == 0:
+            flush()  # the person perceives what the coils delivered since the last decision
+            look = _look(sc)
+            person_cmd = person.step(person_stimuli(world, t, felt, look))
+            cmd_hand, cmd_ap = person_cmd.hand_m, person_cmd.aperture_m  # hold for 10 ticks
+            view = world_view(sc, t, look)
+            tally.observe(view)
+            sc.update_cup_plasticity()
+            problem = sc.physics_problem()
+            if problem is not None:
+                break
+            lost_at = experimenter_resets(world, person, tally, spec, t, lost_at)
+            grip[row] = gripper_row(world, t, person.phase, look.hand_m)
+            row += 1
+            if person.phase == "done":
+                break
+        if k % 10 == 0:
+            world.tick(cmd_hand, cmd_ap)
+        else:
+            world.tick()  # the same command
+        row_k = plat_raw[k]
+        row_k[0] = t
+        row_k[1:] = sd[platform_cells]  # both ADXLs and the load cell in one copy
+        k += 1
+    flush()
+    tally.finish(world_view(sc, float(sc.data.time)))
+    platform = np.column_stack(
+        [
+            plat_raw[:k, 0],
+            world.platform.read_block(plat_raw[:k, 7], plat_raw[:k, 1:4], plat_raw[:k, 4:7]),
+        ]
+    )
+    events = [(t_offset_s + t, kind, data) for t, kind, data in tally.events]
+    if problem is not None:
+        events.append((t_offset_s + float(sc.data.time), "physics_unstable", {"reason": problem}))
+    grip, platform = grip[:row], platform
+    grip[:, 0] += t_offset_s
+    platform[:, 0] += t_offset_s
+    if wrist is not None:
+        wrist = wrist[: 3 * k]
+        wrist[:, 0] = (plat_raw[:k, 0, None] + np.arange(3) / 3000.0).ravel() + t_offset_s
+    record = TrialRecord(
+        spec,
+        t_offset_s + t0,
+        t_offset_s + float(sc.data.time),
+        grip,
+        platform,
+        wrist,
+        events,
+        tally.counts(),
+        person.experience,
+        problem,
+        completed=person.phase == "done",
+    )
+    tidy_after_trial(world, spec, record)
+    return record
+
+
+def experimenter_resets(
+    world: PickPlaceWorld,
+    person: PickAndPlaceOperator,
+    tally: EventTally,
+    spec: TrialSpec,
+    t: float,
+    lost_at: float | None,
+) -> float | None:
+    """The experimenter's hands during a trial (§5.3), once per 10 ms at ``t``: an object the
+    tally flagged knocked over is stood back up (on the start, and the person starts the
+    pick again, if they were still picking it; else on the goal); one dropped and not
+    picked up again within 1 s is put on the goal. ``lost_at``: when the object was first
+    seen lost (None if it is not); returns the new value."""
+    sc = world.scene
+    if tally.reset_object:
+        tally.reset_object = False
+        picking = person.phase in ("reach", "approach", "correct", "close", "tighten")
+        if picking and not world.held():
+            sc.place_object(spec.start)
+            person.restart(t)
+        else:
+            sc.place_object(spec.goal)
+    if tally.object_lost:
+        lost_at = t if lost_at is None else lost_at
+        if t - lost_at > 1.0 and not world.held():
+            tally.object_lost = False
+            sc.place_object(spec.goal)
+            return None
+    return lost_at
+
+
+def gripper_row(
+    world: PickPlaceWorld, t: float, phase: str, hand: np.ndarray | None = None
+) -> list[float]:
+    """The 100 Hz ``gripper`` log row at ``t``: ``t`` then :data:`GRIPPER_FIELDS` (the
+    renderer's last output, zeros before the first; the person's ``phase`` as its code).
+    ``hand``: the hand position, if already read this tick."""
+    sc, out = world.scene, world.out
+    hand = sc.hand_pos_m() if hand is None else hand
+    obj = sc.object_pos_m()  # read again: the experimenter may have just moved it
+    if out is None:
+        return [
+            t,
+            sc.aperture_m(),
+            world.device.aperture_m(),
+            sc.aperture_m(),
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            *hand.tolist(),
+            *obj.tolist(),
+            float(obj[2] - _support_height(obj[:2])),
+            max(sc.wall_deflection_m()),
+            _PHASE_CODE[phase],
+        ]
+    return [
+        t,
+        sc.aperture_m(),
+        world.device.aperture_m(),
+        out.robot_setpoint_m,
+        out.pressure_index_n,
+        out.pressure_thumb_n,
+        out.grip_force_n,
+        out.motor_torque_nm,
+        out.coil_index_n,
+        out.coil_thumb_n,
+        float(out.gain_high),
+        *hand.tolist(),  # Python floats: numpy fills a row from them fastest
+        *obj.tolist(),
+        float(obj[2] - _support_height(obj[:2])),
+        max(sc.wall_deflection_m()),
+        _PHASE_CODE[phase],
+    ]
+
+
+def tidy_after_trial(world: PickPlaceWorld, spec: TrialSpec, record: TrialRecord) -> None:
+    """The experimenter between trials (§5.3): a new cup after a crush; the object set on
+    the goal if it is not on it (and not in the robot's hand). Notes what was done in
+    ``record.notes``."""
+    sc = world.scene
+    if record.counts.get("crush"):
+        sc.renew_cup()
+        record.notes.append("cup replaced")
+    obj = sc.object_pos_m()
+    goal = target_surface_m(spec.goal)
+    off = np.linalg.norm(obj[:2] - goal[:2]) > mjcf.TARGET_RADIUS_M or sc.object_tilt_rad() > 0.3
+    if off and not world.held():
+        sc.place_object(spec.goal)
+        record.notes.append("object re-placed on the goal")

@@ -1,0 +1,56 @@
+"""results.json of the targeting study (3.4): trial counts, the tests per metric, TLX,
+preferences, washout, geometry and the common-workspace check, as JSON-safe dictionaries."""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+from typing import TYPE_CHECKING, Any
+
+from teleoplab.analysis.results_json import anova_json, clean
+
+if TYPE_CHECKING:
+    from teleoplab.studies.targeting.statistics import TargetingResults
+
+
+def results_to_json(r: TargetingResults) -> dict[str, Any]:
+    scored = r.trials[r.trials["error"].fillna("") == ""]
+    thresholds = scored["threshold_m_s"]
+    out: dict[str, Any] = {
+        "mappings": r.mappings,
+        "subjects": sorted(map(str, r.trials["subject"].unique())),
+        "trials": {
+            "total": len(r.trials),
+            "unscored": len(r.trials) - len(scored),
+            "outliers_dropped": len(scored) - len(r.kept_trials),
+            "kept": len(r.kept_trials),
+            "unscored_reasons": r.trials.loc[r.trials["error"].fillna("") != "", "error"]
+            .value_counts()
+            .to_dict(),
+        },
+        "threshold_m_s": {"mean": thresholds.mean(), "sd": thresholds.std()},
+        "metrics": {m: anova_json(t) for m, t in r.metric_tests.items()},
+        "mapping_means": r.subject_means.groupby("mapping")[list(r.metric_tests)]
+        .mean()
+        .to_dict(orient="index"),
+        "tlx": {k: anova_json(v) for k, v in r.tlx_tests.items()},
+        "preferences": r.preferences,
+        "washout": None
+        if r.washout is None
+        else {
+            "mean_distance_m": r.washout.groupby(["tested_before", "transformed_by"])[
+                "mean_distance_m"
+            ]
+            .mean()
+            .unstack()
+            .to_dict(orient="index"),
+            "anova": anova_json(r.washout_test),
+        },
+        "geometry": {k: asdict(v) for k, v in r.geometry.items()},
+        "common_workspace": None
+        if r.common_workspace is None
+        else {
+            "trials": r.common_workspace[0],
+            "metrics": {m: anova_json(t) for m, t in r.common_workspace[1].items()},
+        },
+    }
+    return clean(out)
