@@ -8,6 +8,7 @@ logs rewritten in the console's layout (mappings in ``mapping_switch`` events or
 
 from __future__ import annotations
 
+import io
 import json
 import shutil
 import sys
@@ -15,6 +16,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from mcap.records import Chunk
+from mcap.stream_reader import StreamReader
 
 from teleoplab.errors import FileFormatError, InputError
 from teleoplab.io.sessionlog import SessionLogWriter, read_session
@@ -46,6 +49,19 @@ def _results(folder: Path) -> dict[str, Any]:
 
 def _subject_dirs(study: Path) -> list[Path]:
     return sorted((study / "subjects").iterdir())
+
+
+def _largest_chunk_middle(data: bytes) -> int:
+    """The middle byte of the log's largest chunk (CRC-checked data): where the writer's
+    wall-clock flushes put the chunk boundaries depends on the machine's load."""
+    stream = io.BytesIO(data)
+    spans, start = [], 8
+    for record in StreamReader(stream, emit_chunks=True).records:
+        if isinstance(record, Chunk):
+            spans.append((stream.tell() - start, start))
+        start = stream.tell()
+    size, start = max(spans)
+    return start + size // 2
 
 
 def _rewrite(
@@ -195,7 +211,8 @@ def test_bad_sets_of_logs_are_refused_with_the_reason(study: Path, tmp_path: Pat
         analyse_targeting_logs([s01 / "targeting.mcap", other], tmp_path / "o", progress=False)
     corrupt = tmp_path / "corrupt.mcap"
     data = bytearray((s01 / "targeting.mcap").read_bytes())
-    data[len(data) // 3 : len(data) // 3 + 64] = bytes(64)
+    middle = _largest_chunk_middle(bytes(data))
+    data[middle : middle + 64] = bytes(64)
     corrupt.write_bytes(bytes(data))
     with pytest.raises(FileFormatError, match="corrupt"):
         analyse_targeting_logs([corrupt], tmp_path / "o", progress=False)
