@@ -13,15 +13,13 @@ import pandas as pd
 import pytest
 
 from teleoplab.io.sessionlog import SessionLogWriter, read_session
-from teleoplab.studies.pick_and_place.metrics import (
-    FACTORS,
-    METRICS,
+from teleoplab.studies.pick_and_place.metrics import FACTORS, METRICS, trial_table
+from teleoplab.studies.pick_and_place.protocol import session_streams
+from teleoplab.studies.pick_and_place.statistics import (
     event_table,
     remove_outliers,
     rm_anova_table,
-    trial_table,
 )
-from teleoplab.studies.pick_and_place.protocol import session_streams
 from teleoplab.studies.pick_and_place.trial import GRIPPER_FIELDS
 
 CLOSE_SPEED = 0.03  # m/s, robot closing before contact

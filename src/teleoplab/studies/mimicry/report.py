@@ -10,12 +10,8 @@ import numpy as np
 
 from teleoplab.analysis.results_json import anova_json, clean
 from teleoplab.studies.mimicry.figures import plot_errors_by_test, plot_vs_warps
-from teleoplab.studies.mimicry.statistics import (
-    MimicryResults,
-    gap_counts,
-    lags_s,
-    rotation_slope_rad_per_m,
-)
+from teleoplab.studies.mimicry.metrics import gap_counts, lags_s
+from teleoplab.studies.mimicry.statistics import MimicryResults, rotation_slope_rad_per_m
 
 DISSERTATION_ANOVAS = {
     1: {"F": 26.96, "df": [3, 35], "p": "< 0.0001", "eta_squared": 0.2717},

@@ -1,50 +1,33 @@
 """The chapter 2 analysis (2.5) of mimicry recordings, from the session logs on disk.
 
-For every subject (in parallel, through the executor): read the recordings, preprocess them
-(2.3: resample, align, trim, gaps; :mod:`teleoplab.calibration.preprocess`), and run the
-within-subject validation tests 1-3 on the four models; then test 4 (leave one subject out)
-over everyone (:mod:`teleoplab.calibration.validation`). Per test, the errors are averaged
-per subject and model, and a two-way ANOVA with the fixed factor mapping and the random factor
-subject (one value per cell, so the mapping effect is tested against the mapping x subject
-interaction) is followed by Tukey-Kramer comparisons at alpha = 0.05
-(:mod:`teleoplab.analysis.subject_anova`). Each subject's variable similarity fitted on all
-their recordings is kept for Fig. 2.10.
-
-The practice viewing (motion ``ch2/practice``) is not analysed: 2.5 uses "the fourteen
-recordings for one subject".
+Every subject is analysed in parallel through the executor
+(:func:`~teleoplab.studies.mimicry.metrics.analyze_subject`: tests 1-3); then test 4 (leave one
+subject out) runs over everyone (:mod:`teleoplab.calibration.validation`). Per test, the errors
+are averaged per subject and model, and a two-way ANOVA with the fixed factor mapping and the
+random factor subject (one value per cell, so the mapping effect is tested against the mapping
+x subject interaction) is followed by Tukey-Kramer comparisons at alpha = 0.05
+(:mod:`teleoplab.analysis.subject_anova`).
 """
 
 from __future__ import annotations
 
 import os
 import warnings
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pandas as pd
 
 from teleoplab.analysis.subject_anova import AnovaResult, anova_with_posthoc
-from teleoplab.errors import InputError
 from teleoplab.studies.executor import SubjectsFailedError, run_subjects
-from teleoplab.studies.progress import report_progress
-
-PRACTICE_MOTION = "ch2/practice"
-VS_METHOD = "refined"
-"""The mapping part's default: the segment-plane fit of 2.4.4, then least squares on all samples."""
-
-
-@dataclass(frozen=True)
-class SubjectAnalysis:
-    """One subject's preprocessed recordings and rows of tests 1-3."""
-
-    subject: str
-    recordings: list[Any]
-    rows: list[Any]
-    vs_mapping: Any
-    arm_length_m: float
+from teleoplab.studies.mimicry.metrics import (
+    VS_METHOD,
+    SubjectAnalysis,
+    analyze_subject,
+    find_recordings,
+    model_settings,
+)
 
 
 @dataclass
@@ -70,49 +53,6 @@ def _models() -> tuple[str, ...]:
     return tuple(MODEL_NAMES)
 
 
-def _settings(vs_method: str) -> dict[str, dict[str, Any]]:
-    return {"variable-similarity": {"method": vs_method}}
-
-
-def analyze_subject(task: tuple[str, list[Path], str]) -> SubjectAnalysis:
-    """Read, preprocess and validate (tests 1-3) one subject's recordings."""
-    from teleoplab.calibration.preprocess import preprocess
-    from teleoplab.calibration.recording import read_recording
-    from teleoplab.calibration.validation import fit_mapping, run_validation
-
-    subject, paths, vs_method = task
-    recs = []
-    for k, path in enumerate(paths):
-        rec = read_recording(path)
-        if rec.metadata.motion != PRACTICE_MOTION:
-            recs.append(preprocess(rec))
-        report_progress(k + 1, len(paths) + 1)  # the last step: the validation tests
-    if len(recs) < 2:
-        raise InputError(f"subject {subject}: needs two or more recordings, found {len(recs)}")
-    settings = _settings(vs_method)
-    rows = run_validation(recs, tests=(1, 2, 3), settings=settings)
-    arm = recs[0].metadata.human_arm_length_m
-    vs = fit_mapping("variable-similarity", recs, validation_arm_length_m=arm,
-                     settings=settings["variable-similarity"])  # fmt: skip
-    report_progress(len(paths) + 1, len(paths) + 1)
-    return SubjectAnalysis(subject, recs, rows, vs, arm)
-
-
-def find_recordings(recordings_dir: Path) -> dict[str, list[Path]]:
-    """``<dir>/<subject>/*.mcap``, by subject, in file-name order."""
-    recordings_dir = Path(recordings_dir)
-    found = {
-        d.name: sorted(d.glob("*.mcap")) for d in sorted(recordings_dir.iterdir()) if d.is_dir()
-    }
-    found = {k: v for k, v in found.items() if v}
-    if not found:
-        raise InputError(
-            f"no recordings under {recordings_dir}; expected <subject>/<trial>.mcap folders "
-            "as written by `teleoplab study mimicry`"
-        )
-    return found
-
-
 def analyze_study(
     recordings_dir: Path,
     *,
@@ -132,7 +72,7 @@ def analyze_study(
         # test 4's nine large fits run here, after the subjects: one thread per core (the
         # rows do not depend on it; numpy and the fits release the GIL)
         threads = workers if workers else (os.cpu_count() or 1)
-        rows += validation_test(4, everyone, settings=_settings(vs_method), threads=threads)
+        rows += validation_test(4, everyone, settings=model_settings(vs_method), threads=threads)
     frame = rows_to_frame(rows)
     per_subject = frame.groupby(["test", "model", "subject"], as_index=False).error_m.mean()
     anovas, eta = {}, {}
@@ -184,24 +124,9 @@ def rotation_slope_rad_per_m(vs_mapping: Any) -> float:
     return float(vs_mapping.params_.a_theta_rad_per_m)
 
 
-def lags_s(subjects: Sequence[SubjectAnalysis]) -> list[float]:
-    return [float(r.report.lag_s) for s in subjects for r in s.recordings]
-
-
-def gap_counts(subjects: Sequence[SubjectAnalysis]) -> dict[str, int]:
-    reports = [r.report.gaps for s in subjects for r in s.recordings]
-    return {
-        "filled_gaps": int(np.sum([g.filled_gaps for g in reports])),
-        "cut_gaps": int(np.sum([g.cut_gaps for g in reports])),
-    }
-
-
 __all__ = [
     "MimicryResults",
-    "SubjectAnalysis",
     "analyze_study",
-    "analyze_subject",
     "eta_squared",
-    "find_recordings",
     "rotation_slope_rad_per_m",
 ]

@@ -13,12 +13,8 @@ import matplotlib.pyplot as plt
 import pandas as pd
 
 from teleoplab.io.sessionlog import Session
-from teleoplab.studies.pick_and_place.metrics import (
-    EVENT_TITLES,
-    FACTORS,
-    METRIC_TITLES,
-    subject_means,
-)
+from teleoplab.studies.pick_and_place.metrics import EVENT_TITLES, FACTORS, METRIC_TITLES
+from teleoplab.studies.pick_and_place.statistics import subject_means
 
 FACTOR_TITLES = {"grip": "Grip force", "contact": "Contact", "vibration": "Acceleration"}
 #: §5.4: grey none, red G, green C, blue A, yellow G+C, purple G+A, teal C+A, black all

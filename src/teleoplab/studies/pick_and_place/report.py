@@ -4,55 +4,17 @@ report and a JSON summary, all computed from the session logs in ``logs/``."""
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
 
-from teleoplab.io.sessionlog import read_session
 from teleoplab.studies.pick_and_place.figures import event_figure, metric_figure, survey_figure
-from teleoplab.studies.pick_and_place.metrics import (
-    EVENTS,
-    METRICS,
-    event_table,
+from teleoplab.studies.pick_and_place.metrics import EVENTS, METRICS
+from teleoplab.studies.pick_and_place.statistics import (
+    PickAndPlaceResults,
     factorial,
-    gain_scheduling_comparison,
     remove_outliers,
-    rm_anova_table,
-    survey_rows,
-    survey_table,
-    trial_table,
 )
-
-
-@dataclass
-class PickAndPlaceResults:
-    trials: pd.DataFrame
-    anova: pd.DataFrame
-    events: pd.DataFrame
-    surveys: pd.DataFrame
-    survey_anova: pd.DataFrame
-    scheduling: pd.DataFrame
-    unstable: pd.DataFrame
-    figures: dict[str, str] = field(default_factory=dict)
-
-
-def analyze_logs(log_dir: Path) -> PickAndPlaceResults:
-    """Every ``*.mcap`` in ``log_dir`` → the study's tables."""
-    paths = sorted(Path(log_dir).glob("*.mcap"))
-    sessions = [read_session(p) for p in paths]
-    trials = pd.concat([trial_table(s) for s in sessions], ignore_index=True)
-    surveys = pd.concat([survey_rows(s) for s in sessions], ignore_index=True)
-    clean = remove_outliers(factorial(trials))
-    return PickAndPlaceResults(
-        trials=trials,
-        anova=rm_anova_table(clean),
-        events=event_table(factorial(trials)),
-        surveys=surveys,
-        survey_anova=survey_table(surveys),
-        scheduling=gain_scheduling_comparison(trials),
-        unstable=trials[trials["physics_unstable"]],
-    )
 
 
 def _table_5_1(anova: pd.DataFrame) -> pd.DataFrame:

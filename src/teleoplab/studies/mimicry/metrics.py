@@ -1,0 +1,101 @@
+"""One subject's part of the chapter 2 analysis (2.5): read the subject's mimicry recordings,
+preprocess them (2.3: resample, align, trim, gaps; :mod:`teleoplab.calibration.preprocess`) and
+run the within-subject validation tests 1-3 on the four models
+(:mod:`teleoplab.calibration.validation`); their variable similarity fitted on all of them is
+kept for Fig. 2.10.
+
+The practice viewing (motion ``ch2/practice``) is not analysed: 2.5 uses "the fourteen
+recordings for one subject".
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from teleoplab.errors import InputError
+from teleoplab.studies.progress import report_progress
+
+PRACTICE_MOTION = "ch2/practice"
+VS_METHOD = "refined"
+"""The mapping part's default: the segment-plane fit of 2.4.4, then least squares on all samples."""
+
+
+@dataclass(frozen=True)
+class SubjectAnalysis:
+    """One subject's preprocessed recordings and rows of tests 1-3."""
+
+    subject: str
+    recordings: list[Any]
+    rows: list[Any]
+    vs_mapping: Any
+    arm_length_m: float
+
+
+def model_settings(vs_method: str) -> dict[str, dict[str, Any]]:
+    return {"variable-similarity": {"method": vs_method}}
+
+
+def analyze_subject(task: tuple[str, list[Path], str]) -> SubjectAnalysis:
+    """Read, preprocess and validate (tests 1-3) one subject's recordings."""
+    from teleoplab.calibration.preprocess import preprocess
+    from teleoplab.calibration.recording import read_recording
+    from teleoplab.calibration.validation import fit_mapping, run_validation
+
+    subject, paths, vs_method = task
+    recs = []
+    for k, path in enumerate(paths):
+        rec = read_recording(path)
+        if rec.metadata.motion != PRACTICE_MOTION:
+            recs.append(preprocess(rec))
+        report_progress(k + 1, len(paths) + 1)  # the last step: the validation tests
+    if len(recs) < 2:
+        raise InputError(f"subject {subject}: needs two or more recordings, found {len(recs)}")
+    settings = model_settings(vs_method)
+    rows = run_validation(recs, tests=(1, 2, 3), settings=settings)
+    arm = recs[0].metadata.human_arm_length_m
+    vs = fit_mapping("variable-similarity", recs, validation_arm_length_m=arm,
+                     settings=settings["variable-similarity"])  # fmt: skip
+    report_progress(len(paths) + 1, len(paths) + 1)
+    return SubjectAnalysis(subject, recs, rows, vs, arm)
+
+
+def find_recordings(recordings_dir: Path) -> dict[str, list[Path]]:
+    """``<dir>/<subject>/*.mcap``, by subject, in file-name order."""
+    recordings_dir = Path(recordings_dir)
+    found = {
+        d.name: sorted(d.glob("*.mcap")) for d in sorted(recordings_dir.iterdir()) if d.is_dir()
+    }
+    found = {k: v for k, v in found.items() if v}
+    if not found:
+        raise InputError(
+            f"no recordings under {recordings_dir}; expected <subject>/<trial>.mcap folders "
+            "as written by `teleoplab study mimicry`"
+        )
+    return found
+
+
+def lags_s(subjects: Sequence[SubjectAnalysis]) -> list[float]:
+    return [float(r.report.lag_s) for s in subjects for r in s.recordings]
+
+
+def gap_counts(subjects: Sequence[SubjectAnalysis]) -> dict[str, int]:
+    reports = [r.report.gaps for s in subjects for r in s.recordings]
+    return {
+        "filled_gaps": int(np.sum([g.filled_gaps for g in reports])),
+        "cut_gaps": int(np.sum([g.cut_gaps for g in reports])),
+    }
+
+
+__all__ = [
+    "SubjectAnalysis",
+    "analyze_subject",
+    "find_recordings",
+    "gap_counts",
+    "lags_s",
+    "model_settings",
+]
