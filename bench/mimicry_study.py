@@ -38,22 +38,20 @@ def main() -> None:
     parser.add_argument("--vs-method", default="refined", help="refined (default) or segments")
     args = parse_args(__doc__ or "", parser)
 
-    from teleoplab.studies.mimicry.protocol import plan_study, run_study
-    from teleoplab.studies.mimicry.report import write_outputs
-    from teleoplab.studies.mimicry.statistics import analyze_study
+    from teleoplab.studies.mimicry.study import STUDY, Config
 
+    config = Config(subjects=9, seed=args.seed, workers=args.workers, progress=False,
+                    vs_method=args.vs_method)  # fmt: skip
     out = Path(tempfile.mkdtemp(prefix="bench-mimicry-"))
     try:
         t0, c0 = time.perf_counter(), cpu_s()
-        run_study(plan_study(out, subjects=9, seed=args.seed), workers=args.workers,
-                  progress=False)  # fmt: skip
+        logs = STUDY.run(config, out)
         t1, c1 = time.perf_counter(), cpu_s()
         simulate_cpu = c1 - c0
         load = os.getloadavg()[0]
-        results = analyze_study(out / "recordings", workers=args.workers, progress=False,
-                                vs_method=args.vs_method)  # fmt: skip
+        results = STUDY.analyze(logs, config)
         t2 = time.perf_counter()
-        write_outputs(results, out)
+        STUDY.report(results, out)
         t3, c3 = time.perf_counter(), cpu_s()
         size_mb = sum(p.stat().st_size for p in (out / "recordings").rglob("*.mcap")) / 1e6
         n_recordings = sum(len(s.recordings) for s in results.subjects)

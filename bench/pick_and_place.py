@@ -69,22 +69,21 @@ def _best_trial(repeats: int, object_name: str = "block") -> tuple[float, float,
 
 
 def _quick_study() -> float:
-    from teleoplab.studies.pick_and_place.protocol import design_study, run_study
-    from teleoplab.studies.pick_and_place.report import analyze_logs, write_report
+    from teleoplab.studies.pick_and_place.study import STUDY, Config
 
+    config = Config.quick(seed=0, progress=False)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        run_study(design_study(2, 0, tmp, trials_per_block=1), progress=False)
-        write_report(analyze_logs(Path(tmp) / "logs"), Path(tmp))
+        STUDY.report(STUDY.analyze(STUDY.run(config, Path(tmp)), config), Path(tmp))
         return time.perf_counter() - t0
 
 
 def _full_study() -> float:
-    from teleoplab.studies.pick_and_place.protocol import design_study, run_study
+    from teleoplab.studies.pick_and_place.study import STUDY, Config
 
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        run_study(design_study(30, 0, tmp), progress=True)
+        STUDY.run(Config(subjects=30, seed=0), Path(tmp))
         return time.perf_counter() - t0
 
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from _harness import emit, parse_args
 from teleoplab.studies.targeting.metrics import TargetingTrial, score_trials
-from teleoplab.studies.targeting.report import write_targeting_report
+from teleoplab.studies.targeting.report import write_report
 from teleoplab.studies.targeting.statistics import analyze_targeting
 
 MAPPINGS = ("cartesian", "population", "individual")
@@ -53,7 +53,7 @@ def main() -> None:
     results = analyze_targeting(table)
     with tempfile.TemporaryDirectory() as out:
         t2 = time.perf_counter()
-        write_targeting_report(results, out)
+        write_report(results, out)
         t3 = time.perf_counter()
     figures = {
         "trials": float(len(trials)),

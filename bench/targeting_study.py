@@ -3,7 +3,8 @@
 Runs ``teleoplab study targeting`` as the library does: 12 subjects, each calibrated by eight
 one-minute mimicry recordings, then 3 mappings × 3 sets × 40 targets through the MuJoCo PR2 arm
 (PD at 1 kHz in C), two one-minute washout recordings after each mapping, TLX and preference;
-subjects spread over the local cores; every reach scored and the report written. Targets: at
+subjects spread over the local cores; then every log read back, every reach scored
+and the report written. Targets: at
 least 200× real time for the simulation, the whole study under 2 minutes.
 
 ``--subjects N``, ``--sets S``, ``--targets T`` make a smaller run (the targets then only hold
@@ -46,29 +47,32 @@ def _profile(args: argparse.Namespace, out: Path) -> None:
 
 def main() -> None:
     args = _args()
-    from teleoplab.studies.targeting.study import run_targeting_study
-    from teleoplab.studies.targeting.trial import TargetingConfig
+    import json
 
+    from teleoplab.studies.targeting.study import STUDY, Config
+
+    config = Config(subjects=args.subjects, sets=args.sets, targets_per_set=args.targets,
+                    seed=0, workers=args.workers, progress=False)  # fmt: skip
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp)
         if args.profile:
             _profile(args, out)
             return
         t0 = time.perf_counter()
-        outcome = run_targeting_study(
-            out, subjects=args.subjects, seed=0, workers=args.workers, progress=False,
-            config=TargetingConfig(n_sets=args.sets, targets_per_set=args.targets),
-        )  # fmt: skip
+        logs = STUDY.run(config, out)
+        t_run = time.perf_counter()
+        STUDY.report(STUDY.analyze(logs, config), out)
         total_s = time.perf_counter() - t0
-    t = outcome.timing
-    trials = sum(c["samples"] for s in outcome.subjects for c in s.counts.values())
+        study = json.loads((out / "study.json").read_text())
+    t = study["timing"]
+    trials = sum(c["samples"] for s in study["subjects"] for c in s["chain_counts"].values())
     figures = {
         "simulated_s": t["simulated_s"],
         "simulation_wall_s": t["wall_subjects_s"],
         "realtime_factor": t["realtime_factor"],
         "subject_cpu_s": t["subject_cpu_s"],
         "study_wall_s": total_s,
-        "report_wall_s": total_s - t["wall_subjects_s"],
+        "analysis_and_report_wall_s": total_s - (t_run - t0),
         "hand_samples": float(trials),
     }
     emit("Targeting study (issue 4)", figures,

@@ -4,7 +4,7 @@ The same chain as ``teleoplab study targeting`` (:mod:`teleoplab.studies.targeti
 is cut into trials and scored (:func:`~teleoplab.studies.targeting.metrics.score_session`,
 3.4.1), the statistics run (:func:`~teleoplab.studies.targeting.statistics.analyze_targeting`:
 outliers, per-subject means, TLX, preference, geometry of the individual fit) and the report is
-written (:func:`~teleoplab.studies.targeting.report.write_targeting_report`: results.json,
+written (:func:`~teleoplab.studies.targeting.report.write_report`: results.json,
 CSVs, figures). With one person the study's between-subject ANOVAs cannot be computed; they
 say so in results.json. What one person's data do support is added beside them: per metric an
 additive ANOVA over this person's kept trials with the factors mapping and set (the set
@@ -75,7 +75,7 @@ def write_person_results(
     from teleoplab.mapping import population_mapping
     from teleoplab.mapping.geometry import RobotWorkspace
     from teleoplab.studies.targeting.metrics import cut_trials, score_trials
-    from teleoplab.studies.targeting.report import write_targeting_report
+    from teleoplab.studies.targeting.report import write_report
     from teleoplab.studies.targeting.statistics import analyze_targeting
 
     session = _read_through(Path(log_path), after_event, wait_s)
@@ -100,7 +100,7 @@ def write_person_results(
         population_fit=mappings.get(POPULATION, population_mapping()) if fits else None,
     )
     out = Path(out_dir)
-    report = write_targeting_report(results, out, example_trial=trials[min(5, len(trials) - 1)])
+    report = write_report(results, out, example_trial=trials[min(5, len(trials) - 1)])
     tests = person_tests(results.kept_trials, results.mappings)
     tests_path = out / "person_tests.json"
     tests_path.write_text(json.dumps(_tests_json(tests, results.kept_trials), indent=2))

@@ -16,14 +16,14 @@ ORDER = 20
 
 
 def run(out_dir: Path, *, quick: bool, seed: int) -> DemoSection:
-    from teleoplab.studies.mimicry.protocol import plan_study, run_study
-    from teleoplab.studies.mimicry.report import write_outputs
-    from teleoplab.studies.mimicry.statistics import analyze_study
+    from teleoplab.studies.mimicry.study import STUDY, Config
 
-    subjects, loops = (3, 3) if quick else (4, 4)
-    run_study(plan_study(out_dir, subjects=subjects, seed=seed, loops=loops), progress=False)
-    results = analyze_study(out_dir / "recordings", progress=False)
-    paths = write_outputs(results, out_dir)
+    config = Config.quick(seed=seed, progress=False)
+    if not quick:
+        config = Config(subjects=4, loops=4, seed=seed, progress=False)
+    subjects = config.subjects
+    results = STUDY.analyze(STUDY.run(config, out_dir), config)
+    paths = {p.stem: p for p in STUDY.report(results, out_dir)}
     means = results.mean_errors_m() * 1000
     numbers: dict[str, float | int | str | bool] = {
         f"test {t} mean error [mm] {m}": round(float(means.loc[t, m]), 1)
@@ -43,10 +43,10 @@ def run(out_dir: Path, *, quick: bool, seed: int) -> DemoSection:
         "person's own comfortable mapping, Ghez-type directional errors, drift and lag."
     )
     figures = [
-        Figure(str(paths["fig_2_3"]), "Fig. 2.3 of this run: mean error of each model in each "
-               "validation test; brackets mark pairs Tukey-Kramer found different."),
-        Figure(str(paths["fig_2_10"]), "Fig. 2.10 of this run: each simulated subject's "
-               "variable-similarity mapping as a warp of their workspace."),
+        Figure(str(paths["fig_2_3_errors"]), "Fig. 2.3 of this run: mean error of each model "
+               "in each validation test; brackets mark pairs Tukey-Kramer found different."),
+        Figure(str(paths["fig_2_10_variable_similarity"]), "Fig. 2.10 of this run: each "
+               "simulated subject's variable-similarity mapping as a warp of their workspace."),
     ]  # fmt: skip
     return DemoSection("Calibration by mimicry: the chapter 2 study (short)", summary, figures,
                        numbers)  # fmt: skip

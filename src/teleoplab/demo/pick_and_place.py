@@ -9,6 +9,7 @@ grip-force comparison from the session logs.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 from teleoplab.demo import DemoSection, Figure
 
@@ -18,22 +19,24 @@ ORDER = 50
 def run(out_dir: Path, *, quick: bool, seed: int) -> DemoSection:
     from teleoplab.io.sessionlog import read_session
     from teleoplab.studies.pick_and_place.figures import trial_figure
-    from teleoplab.studies.pick_and_place.protocol import design_study, run_study
-    from teleoplab.studies.pick_and_place.report import analyze_logs, write_report
+    from teleoplab.studies.pick_and_place.study import STUDY, Config
 
     folder = out_dir / "pick_and_place"
-    specs = design_study(2 if quick else 4, seed, folder, trials_per_block=1 if quick else 2)
-    results = run_study(specs, progress=False)
-    analysis = analyze_logs(folder / "logs")
-    write_report(analysis, folder)
-    session = read_session(results[-1].log_path)
+    config = Config.quick(seed=seed, progress=False)
+    if not quick:
+        config = Config(subjects=4, trials=2, seed=seed, progress=False)
+    logs = STUDY.run(config, folder)
+    analysis = STUDY.analyze(logs, config)
+    STUDY.report(analysis, folder)
+    sessions = [read_session(p) for p in sorted(logs.glob("*.mcap"))]
+    session = sessions[-1]
     trial_png = trial_figure(session, 0, 0, folder / "figures" / "trial_block.png")
     trials = analysis.trials
     grip = trials.groupby(["group", "grip"])["peak_grip_force_n"].mean()
     rel = lambda p: str(Path(p).relative_to(out_dir))  # noqa: E731
     numbers: dict[str, float | int | str | bool] = {
         "trials": len(trials),
-        "simulated time (s)": round(sum(r.sim_time_s for r in results), 1),
+        "simulated time (s)": round(sum(map(_trial_time_s, sessions)), 1),
         "trials with unstable physics (marked, excluded)": len(analysis.unstable),
     }
     for (group, on), value in grip.items():
@@ -66,3 +69,10 @@ def run(out_dir: Path, *, quick: bool, seed: int) -> DemoSection:
         ],
         numbers=numbers,
     )
+
+
+def _trial_time_s(session: Any) -> float:
+    """The simulated time of a session's trials (trial_start to trial_end)."""
+    starts = session.events_of("trial_start")
+    return float(sum(e.t_s - s.t_s for s, e in zip(starts, session.events_of("trial_end"),
+                                                      strict=True)))  # fmt: skip

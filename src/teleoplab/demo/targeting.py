@@ -8,6 +8,7 @@ figures with the report's own sentence on each.
 
 from __future__ import annotations
 
+import json
 import shutil
 from pathlib import Path
 from typing import Any
@@ -17,50 +18,35 @@ from teleoplab.demo._plots import save_figure
 
 ORDER = 30
 
-QUICK = {
-    "subjects": 3,
-    "sets": 1,
-    "targets_per_set": 12,
-    "calibration_loops": 3,
-    "washout_loops": 2,
-}
-FULL = {"subjects": 6, "sets": 2, "targets_per_set": 20, "calibration_loops": None,
-        "washout_loops": None}  # fmt: skip
+QUICK = {"subjects": 3, "sets": 1, "targets_per_set": 12, "calibration_loops": 3,
+         "washout_loops": 2}  # fmt: skip
+FULL = {"subjects": 6, "sets": 2, "targets_per_set": 20}
 
 
 def run(out_dir: Path, *, quick: bool, seed: int) -> DemoSection:
-    from teleoplab.studies.targeting.study import run_targeting_study
-    from teleoplab.studies.targeting.trial import TargetingConfig
+    from teleoplab.studies.targeting.study import STUDY, Config
 
-    size = QUICK if quick else FULL
+    config = Config(**(QUICK if quick else FULL), seed=seed, progress=False)
     study_dir = out_dir / "study"
-    outcome = run_targeting_study(
-        study_dir,
-        subjects=int(size["subjects"] or 3),
-        seed=seed,
-        config=TargetingConfig(n_sets=int(size["sets"] or 1),
-                               targets_per_set=int(size["targets_per_set"] or 12)),
-        calibration_loops=size["calibration_loops"],
-        washout_loops=size["washout_loops"],
-        progress=False,
-    )  # fmt: skip
-    figures = [_overhead(out_dir), _one_reach(out_dir, outcome.subjects[0].session)]
-    for fig in outcome.report.figures:
-        copied = out_dir / fig.path.name
-        shutil.copyfile(fig.path, copied)
-        figures.append(Figure(str(copied), fig.sentence))
-    t = outcome.timing
+    results = STUDY.analyze(STUDY.run(config, study_dir), config)
+    files = STUDY.report(results, study_dir)
+    study = json.loads((study_dir / "study.json").read_text())
+    figures = [_overhead(out_dir), _one_reach(out_dir, study["subjects"][0]["session"])]
+    drawn = {p.stem: p for p in files if p.suffix == ".png"}
+    for name, sentence in results.figure_sentences().items():
+        if name in drawn:
+            copied = out_dir / drawn[name].name
+            shutil.copyfile(drawn[name], copied)
+            figures.append(Figure(str(copied), sentence))
+    t = study["timing"]
+    counts = [c for s in study["subjects"] for c in s["chain_counts"].values()]
     numbers: dict[str, Any] = {
-        "subjects": len(outcome.subjects),
-        "targets per mapping": int(size["sets"] or 1) * int(size["targets_per_set"] or 12),
+        "subjects": config.subjects,
+        "targets per mapping": config.sets * config.targets_per_set,
         "simulated time (s)": round(t["simulated_s"], 1),
         "real-time factor (simulated s / wall s)": round(t["realtime_factor"], 1),
-        "clamped robot commands": sum(
-            c["clamped_samples"] for s in outcome.subjects for c in s.counts.values()
-        ),
-        "reaches that never came to rest": sum(
-            c["timeouts"] for s in outcome.subjects for c in s.counts.values()
-        ),
+        "clamped robot commands": sum(c["clamped_samples"] for c in counts),
+        "reaches that never came to rest": sum(c["timeouts"] for c in counts),
     }
     return DemoSection(
         title="Targeting through the virtual teleoperator (chapter 3)",

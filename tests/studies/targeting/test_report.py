@@ -13,7 +13,7 @@ from matplotlib.figure import Figure
 from teleoplab.analysis.boxplot_brackets import box_plot_with_brackets
 from teleoplab.analysis.subject_anova import PairTest
 from teleoplab.analysis.washout import WashoutRecording
-from teleoplab.studies.targeting.report import write_targeting_report
+from teleoplab.studies.targeting.report import write_report
 from teleoplab.studies.targeting.statistics import analyze_targeting
 from teleoplab.studies.targeting.survey_stats import TLX_SCALES
 
@@ -87,7 +87,7 @@ def test_report_writes_json_tables_and_every_figure(tmp_path: Path) -> None:
     results = analyze_targeting(
         trial_table(2, effect_sd={"initial_direction_error_deg": 1.0}), **_inputs()
     )
-    report = write_targeting_report(results, tmp_path / "out", dpi=50)
+    report = write_report(results, tmp_path / "out", dpi=50)
     data = json.loads(report.results_json.read_text())
     assert data["metrics"]["initial_direction_error_deg"]["effects"]["mapping"]["significant"]
     assert data["preferences"] == {"cartesian": 0, "population": 2, "individual": 7, "not asked": 3}
@@ -152,7 +152,7 @@ def test_a_figure_that_fails_is_reported_and_the_rest_are_drawn(tmp_path: Path) 
     path = reaches.straight([0.1, 0.4], [0.25, 0.45], t)
     still = TargetingTrial("s00", "cartesian", 1, 0, path[-1], t, path * 0 + 0.3, path, path)
     results = analyze_targeting(trial_table(5, n_subjects=3), preferences={"s00": "individual"})
-    report = write_targeting_report(results, tmp_path, dpi=40, example_trial=still)
+    report = write_report(results, tmp_path, dpi=40, example_trial=still)
     assert "never moves" in report.failures["fig3_5_example_trial"]
     assert "fig3_13_preference" in {f.path.stem for f in report.figures}
     assert len(report.figures) == 7 and report.results_json.exists()

@@ -10,7 +10,8 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from teleoplab.studies.mimicry.statistics import MimicryResults, rotation_slope_rad_per_m
+from teleoplab.studies.mimicry.metrics import rotation_slope_rad_per_m
+from teleoplab.studies.mimicry.statistics import MimicryResults
 
 MODEL_LABELS = {"cartesian": "Cartesian", "similarity": "similarity", "affine": "affine",
                 "variable-similarity": "variable similarity"}  # fmt: skip

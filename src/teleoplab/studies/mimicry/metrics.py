@@ -64,17 +64,23 @@ def analyze_subject(task: tuple[str, list[Path], str]) -> SubjectAnalysis:
     return SubjectAnalysis(subject, recs, rows, vs, arm)
 
 
-def find_recordings(recordings_dir: Path) -> dict[str, list[Path]]:
-    """``<dir>/<subject>/*.mcap``, by subject, in file-name order."""
-    recordings_dir = Path(recordings_dir)
-    found = {
-        d.name: sorted(d.glob("*.mcap")) for d in sorted(recordings_dir.iterdir()) if d.is_dir()
-    }
-    found = {k: v for k, v in found.items() if v}
+def find_recordings(folders: Sequence[Path]) -> dict[str, list[Path]]:
+    """``<folder>/<subject>/*.mcap`` of every folder, by subject, in file-name order; a subject
+    found in two folders is refused."""
+    found: dict[str, list[Path]] = {}
+    for folder in map(Path, folders):
+        if not folder.is_dir():
+            raise InputError(f"{folder}: no such folder of mimicry recordings")
+        for d in sorted(p for p in folder.iterdir() if p.is_dir()):
+            paths = sorted(d.glob("*.mcap"))
+            if paths and d.name in found:
+                raise InputError(f"subject {d.name} has recordings in two folders ({d})")
+            if paths:
+                found[d.name] = paths
     if not found:
         raise InputError(
-            f"no recordings under {recordings_dir}; expected <subject>/<trial>.mcap folders "
-            "as written by `teleoplab study mimicry`"
+            f"no recordings under {', '.join(map(str, folders))}; expected "
+            "<subject>/<trial>.mcap folders as written by `teleoplab study mimicry`"
         )
     return found
 
@@ -91,6 +97,15 @@ def gap_counts(subjects: Sequence[SubjectAnalysis]) -> dict[str, int]:
     }
 
 
+def rotation_slope_rad_per_m(vs_mapping: Any) -> float:
+    """``a_theta``: how the variable similarity's rotation changes with lateral position.
+
+    Positive means the mapping turns counter-clockwise more to the right, i.e. it undoes a
+    person whose movements turn clockwise right of their axis (Ghez et al.; 2.5's Fig. 2.10).
+    """
+    return float(vs_mapping.params_.a_theta_rad_per_m)
+
+
 __all__ = [
     "SubjectAnalysis",
     "analyze_subject",
@@ -98,4 +113,5 @@ __all__ = [
     "gap_counts",
     "lags_s",
     "model_settings",
+    "rotation_slope_rad_per_m",
 ]

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,6 +21,7 @@ from typing import Any
 import pandas as pd
 
 from teleoplab.analysis.subject_anova import AnovaResult, anova_with_posthoc
+from teleoplab.studies.base import log_paths
 from teleoplab.studies.executor import SubjectsFailedError, run_subjects
 from teleoplab.studies.mimicry.metrics import (
     VS_METHOD,
@@ -46,6 +48,26 @@ class MimicryResults:
         table = self.per_subject.groupby(["test", "model"]).error_m.mean().unstack()
         return table[[m for m in _models() if m in table.columns]]
 
+    def to_json(self) -> dict[str, Any]:
+        """results.json (:mod:`teleoplab.studies.mimicry.results_json`)."""
+        from teleoplab.studies.mimicry.results_json import results_to_json
+
+        return results_to_json(self)
+
+    def describe(self) -> list[str]:
+        """Who was left out, the mean error per test and model, and each test's ANOVA."""
+        lines = [f"left out: {s}: {why}" for s, why in self.settings["failed_subjects"].items()]
+        table = (self.mean_errors_m() * 1000).round(1)
+        lines += ["mean error per test and model [mm] (2.5):", *table.to_string().splitlines()]
+        for test, anova in self.anovas.items():
+            e = anova.effects["model"]
+            pairs = ", ".join(f"{p.a}<>{p.b}" for p in anova.pairs if p.significant) or "none"
+            lines.append(
+                f"test {test}: F({e.df:.0f},{e.df_resid:.0f}) = {e.f:.2f}, p = {e.p:.4g}, "
+                f"eta^2 = {self.eta_squared[test]:.3f}; Tukey-Kramer pairs: {pairs}"
+            )
+        return lines
+
 
 def _models() -> tuple[str, ...]:
     from teleoplab.calibration.validation import MODEL_NAMES
@@ -54,17 +76,18 @@ def _models() -> tuple[str, ...]:
 
 
 def analyze_study(
-    recordings_dir: Path,
+    recordings: Path | Sequence[Path],
     *,
     scheduler: str | None = None,
     workers: int | None = None,
     progress: bool = True,
     vs_method: str = VS_METHOD,
 ) -> MimicryResults:
-    """The whole of 2.5 over the recordings in ``recordings_dir``."""
+    """The whole of 2.5 over the recordings in ``recordings``: a folder of subject folders
+    (``<out>/recordings``), or several."""
     from teleoplab.calibration.validation import rows_to_frame, validation_test
 
-    tasks = [(s, p, vs_method) for s, p in find_recordings(recordings_dir).items()]
+    tasks = [(s, p, vs_method) for s, p in find_recordings(log_paths(recordings)).items()]
     subjects, failed = _analyze_subjects(tasks, scheduler, workers, progress)
     rows = [row for s in subjects for row in s.rows]
     if len(subjects) > 1:
@@ -115,18 +138,8 @@ def eta_squared(data: pd.DataFrame, dv: str, factor: str) -> float:
     return ss_factor / ss_total if ss_total > 0 else float("nan")
 
 
-def rotation_slope_rad_per_m(vs_mapping: Any) -> float:
-    """``a_theta``: how the variable similarity's rotation changes with lateral position.
-
-    Positive means the mapping turns counter-clockwise more to the right, i.e. it undoes a
-    person whose movements turn clockwise right of their axis (Ghez et al.; 2.5's Fig. 2.10).
-    """
-    return float(vs_mapping.params_.a_theta_rad_per_m)
-
-
 __all__ = [
     "MimicryResults",
     "analyze_study",
     "eta_squared",
-    "rotation_slope_rad_per_m",
 ]

@@ -22,19 +22,25 @@ def _table_5_1(anova: pd.DataFrame) -> pd.DataFrame:
     return wide.reindex([m for m in METRICS if m in wide.index])
 
 
-def write_report(results: PickAndPlaceResults, out_dir: Path) -> Path:
-    """CSV tables, figures and ``report.md`` into ``out_dir``; returns the report's path."""
+def write_report(results: PickAndPlaceResults, out_dir: Path) -> list[Path]:
+    """``report.md``, results.json, the CSV tables and the figures into ``out_dir``; returns
+    the files written, the report first."""
+    out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     fig_dir = out_dir / "figures"
     fig_dir.mkdir(exist_ok=True)
-    results.trials.to_csv(out_dir / "trials.csv", index=False)
-    results.anova.to_csv(out_dir / "anova_metrics.csv", index=False)
     t51 = _table_5_1(results.anova)
-    t51.to_csv(out_dir / "table_5_1_p_values.csv")
-    results.events.to_csv(out_dir / "table_5_2_events.csv", index=False)
-    results.surveys.to_csv(out_dir / "surveys.csv", index=False)
-    results.survey_anova.to_csv(out_dir / "anova_surveys.csv", index=False)
-    results.scheduling.to_csv(out_dir / "gain_scheduling.csv", index=False)
+    tables = {
+        "trials.csv": results.trials,
+        "anova_metrics.csv": results.anova,
+        "table_5_1_p_values.csv": t51,
+        "table_5_2_events.csv": results.events,
+        "surveys.csv": results.surveys,
+        "anova_surveys.csv": results.survey_anova,
+        "gain_scheduling.csv": results.scheduling,
+    }
+    for name, table in tables.items():
+        table.to_csv(out_dir / name, index=table is t51)
     clean = remove_outliers(factorial(results.trials))
     for metric in METRICS:
         results.figures[metric] = str(
@@ -45,15 +51,9 @@ def write_report(results: PickAndPlaceResults, out_dir: Path) -> Path:
     results.figures["survey"] = str(survey_figure(results.surveys, fig_dir / "survey.png"))
     path = out_dir / "report.md"
     path.write_text(_markdown(results, t51), encoding="utf-8")
-    summary = {
-        "trials": len(results.trials),
-        "unstable_trials": len(results.unstable),
-        "subjects": int(results.trials["subject"].nunique()),
-        "events": results.events.to_dict(orient="records"),
-        "scheduling": results.scheduling.to_dict(orient="records"),
-    }
-    (out_dir / "results.json").write_text(json.dumps(summary, indent=1, default=str))
-    return path
+    (out_dir / "results.json").write_text(json.dumps(results.to_json(), indent=1, default=str))
+    return [path, out_dir / "results.json", *(out_dir / name for name in tables),
+            *map(Path, results.figures.values())]  # fmt: skip
 
 
 def _markdown(r: PickAndPlaceResults, t51: pd.DataFrame) -> str:

@@ -13,6 +13,7 @@ tests of chapter 5.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -21,7 +22,9 @@ import numpy as np
 import pandas as pd
 
 from teleoplab.analysis.outliers import OUTLIER_SD, outlier_mask
+from teleoplab.errors import InputError
 from teleoplab.io.sessionlog import read_session
+from teleoplab.studies.base import log_paths
 from teleoplab.studies.pick_and_place.metrics import (
     EVENTS,
     FACTORS,
@@ -156,6 +159,8 @@ def gain_scheduling_comparison(trials: pd.DataFrame) -> pd.DataFrame:
 
 @dataclass
 class PickAndPlaceResults:
+    """The study's tables (§5.4), computed from the session logs."""
+
     trials: pd.DataFrame
     anova: pd.DataFrame
     events: pd.DataFrame
@@ -165,10 +170,27 @@ class PickAndPlaceResults:
     unstable: pd.DataFrame
     figures: dict[str, str] = field(default_factory=dict)
 
+    def to_json(self) -> dict[str, Any]:
+        """results.json: trial and subject counts, Table 5.2's events, the §6.2 comparison."""
+        return {
+            "trials": len(self.trials),
+            "unstable_trials": len(self.unstable),
+            "subjects": int(self.trials["subject"].nunique()),
+            "events": self.events.to_dict(orient="records"),
+            "scheduling": self.scheduling.to_dict(orient="records"),
+        }
 
-def analyze_logs(log_dir: Path) -> PickAndPlaceResults:
-    """Every ``*.mcap`` in ``log_dir`` → the study's tables."""
-    paths = sorted(Path(log_dir).glob("*.mcap"))
+    def describe(self) -> list[str]:
+        """Subjects, trials and the trials left out for unstable physics."""
+        return [
+            f"{self.trials['subject'].nunique()} subjects, {len(self.trials)} trials; "
+            f"{len(self.unstable)} trial(s) with unstable physics marked and excluded"
+        ]
+
+
+def analyze_logs(logs: Path | Sequence[Path]) -> PickAndPlaceResults:
+    """Every session log in ``logs`` (``.mcap`` files, or folders holding them) → the tables."""
+    paths = _find_logs(log_paths(logs))
     sessions = [read_session(p) for p in paths]
     trials = pd.concat([trial_table(s) for s in sessions], ignore_index=True)
     surveys = pd.concat([survey_rows(s) for s in sessions], ignore_index=True)
@@ -182,3 +204,21 @@ def analyze_logs(log_dir: Path) -> PickAndPlaceResults:
         scheduling=gain_scheduling_comparison(trials),
         unstable=trials[trials["physics_unstable"]],
     )
+
+
+def _find_logs(given: list[Path]) -> list[Path]:
+    """The ``.mcap`` files named, and those in the folders named, in order; none is refused."""
+    paths: list[Path] = []
+    for path in given:
+        if path.is_dir():
+            paths += sorted(path.glob("*.mcap"))
+        elif path.is_file():
+            paths.append(path)
+        else:
+            raise InputError(f"{path}: no such session log or folder")
+    if not paths:
+        raise InputError(
+            f"no .mcap session logs in {', '.join(map(str, given))}; expected the logs/ "
+            "folder written by `teleoplab study pick-and-place`"
+        )
+    return paths

@@ -16,9 +16,11 @@ common-workspace tests of 3.5.3) come, first found first, from the log's ``mappi
 events (the console saves every mapping that drove the robot there), the kept calibration of
 a console session folder (``calibration.json``,
 :func:`~teleoplab.calibration.kept.load_calibration`), and ``mapping_<name>.json``
-beside the log (the simulated study's ``subjects/SNN/``). Then the study's own report runs
-(:func:`teleoplab.studies.targeting.study.report_targeting`), so N recorded people give the tables,
-statistics and figures N simulated ones do; ``logs.json`` and ``index.html`` say what was read.
+beside the log (the simulated study's ``subjects/SNN/``). Then the study's own statistics run
+(:func:`~teleoplab.studies.targeting.statistics.analyze_targeting`): the simulated study is
+analysed by this very function, so N recorded people give the tables, statistics and figures N
+simulated ones do. :func:`write_logs_report` writes them with ``logs.json`` and ``index.html``,
+which say what was read.
 """
 
 from __future__ import annotations
@@ -27,12 +29,16 @@ import json
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 from tqdm import tqdm
 
 from teleoplab.errors import InputError
+
+if TYPE_CHECKING:
+    from teleoplab.studies.targeting.metrics import TargetingTrial
+    from teleoplab.studies.targeting.statistics import TargetingResults
 
 TARGETING_STREAMS = ("hand", "robot_command", "robot_hand")
 SUBJECT_SOURCES = ("metadata", "folder")
@@ -63,15 +69,37 @@ class SubjectLogs:
 
 
 @dataclass
-class LogStudyOutcome:
-    """Where the analysis went, who was in it and what was noted on the way."""
+class TargetingAnalysis:
+    """The targeting study's results: the statistics of 3.4-3.5, who they came from and what
+    was noted on the way, and the trial drawn as Fig. 3.5."""
 
-    out_dir: Path
+    statistics: TargetingResults
     subjects: list[SubjectLogs]
-    report: Any
     notes: list[str]
-    page: Path
     skipped: list[tuple[Path, str]]
+    example_trial: TargetingTrial | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        """results.json (:mod:`teleoplab.studies.targeting.results_json`)."""
+        return self.statistics.to_json()
+
+    def describe(self) -> list[str]:
+        """Who, from how many logs, what was skipped or noted, and each figure's sentence."""
+        n_logs = sum(len(s.logs) for s in self.subjects)
+        lines = [f"{len(self.subjects)} subjects from {n_logs} targeting logs "
+                 f"({len(self.skipped)} other logs skipped)"]  # fmt: skip
+        reasons: dict[str, int] = {}
+        for _, why in self.skipped:
+            reasons[why] = reasons.get(why, 0) + 1
+        lines += [f"  skipped {count} log(s): {why}" for why, count in reasons.items()]
+        lines += [f"  note: {note}" for note in self.notes]
+        return lines + [f"  {name}: {text}" for name, text in self.figure_sentences().items()]
+
+    def figure_sentences(self) -> dict[str, str]:
+        """Each figure the report draws (by file stem) and the sentence on what it shows."""
+        from teleoplab.studies.targeting.report import figure_sentences
+
+        return figure_sentences(self.statistics, self.example_trial)
 
 
 def find_logs(inputs: Sequence[str | Path]) -> list[Path]:
@@ -108,15 +136,14 @@ def log_kind(session: Any, path: str | Path = "a session log") -> str:
     return "targeting"
 
 
-def analyse_targeting_logs(
+def analyze_targeting_logs(
     inputs: Sequence[str | Path],
-    out_dir: str | Path,
     *,
     refuse_incomplete: bool = False,
     subject_from: str = "metadata",
     progress: bool = True,
-) -> LogStudyOutcome:
-    """Find, read and group the logs in ``inputs``, then write the study's report to ``out_dir``.
+) -> TargetingAnalysis:
+    """Find, read and group the logs in ``inputs``, then run the study's statistics.
 
     A log whose writer never closed it (``Session.complete`` False: a crash, a killed console)
     is analysed with what it holds and noted, or refused with ``refuse_incomplete``. Refused
@@ -125,8 +152,10 @@ def analyse_targeting_logs(
     subjects who drove different population fits. ``subject_from="folder"``: each log's folder
     names its subject instead of metadata ``subject`` (console sessions run under one id).
     """
-    from teleoplab.studies.targeting.logs_page import write_page
-    from teleoplab.studies.targeting.study import report_targeting
+    from teleoplab.arm import PR2_RIGHT_ARM
+    from teleoplab.mapping import population_mapping
+    from teleoplab.mapping.geometry import RobotWorkspace
+    from teleoplab.studies.targeting.statistics import analyze_targeting
 
     if subject_from not in SUBJECT_SOURCES:
         raise InputError(f"subject_from must be one of {SUBJECT_SOURCES}, got {subject_from!r}")
@@ -141,12 +170,41 @@ def analyse_targeting_logs(
     _attach_washouts(ordered, washouts, notes)
     _check_mapping_sets(ordered)
     inputs_ = _report_inputs(ordered, notes)
+    example_log, population_fit = inputs_.pop("example_log"), inputs_.pop("population_fit")
+    washout = inputs_.pop("washout")
+    statistics = analyze_targeting(
+        **inputs_,
+        washout_recordings=washout,
+        robot_workspace=RobotWorkspace.from_arm(PR2_RIGHT_ARM),
+        population_fit=population_fit if population_fit is not None else population_mapping(),
+    )
+    return TargetingAnalysis(statistics, ordered, notes, skipped, _example_trial(example_log))
+
+
+def write_logs_report(analysis: TargetingAnalysis, out_dir: str | Path) -> list[Path]:
+    """logs.json (first, so a failing report loses nothing), then the study's report
+    (:func:`~teleoplab.studies.targeting.report.write_report`) and index.html; returns the
+    files written."""
+    from teleoplab.studies.targeting.logs_page import write_page
+    from teleoplab.studies.targeting.report import write_report
+
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    _write_summary(out, ordered, skipped, notes)  # first, so a failing report loses nothing
-    report = report_targeting(out, **inputs_)
-    page = write_page(out, ordered, report, notes, skipped)
-    return LogStudyOutcome(out, ordered, report, notes, page, skipped)
+    a = analysis
+    summary = _write_summary(out, a.subjects, a.skipped, a.notes)
+    report = write_report(a.statistics, out, example_trial=a.example_trial)
+    page = write_page(out, a.subjects, report, a.notes, a.skipped)
+    return [page, report.results_json, summary, *report.tables.values(),
+            *(f.path for f in report.figures)]  # fmt: skip
+
+
+def _example_trial(log: Path) -> TargetingTrial | None:
+    """A reach from ``log`` for Fig. 3.5 (its sixth trial, or the last one)."""
+    from teleoplab.io.sessionlog import read_session
+    from teleoplab.studies.targeting.metrics import cut_trials
+
+    trials = cut_trials(read_session(log))
+    return trials[min(5, len(trials) - 1)] if trials else None
 
 
 def _read_all(
@@ -290,7 +348,7 @@ def _check_mapping_sets(subjects: list[SubjectLogs]) -> None:
 
 
 def _report_inputs(subjects: list[SubjectLogs], notes: list[str]) -> dict[str, Any]:
-    """The keywords of :func:`~teleoplab.studies.targeting.study.report_targeting`."""
+    """The inputs of the statistics (3.4-3.5), the population fit and the log of Fig. 3.5."""
     from teleoplab.studies.targeting.mapping_order import INDIVIDUAL, MAPPINGS
 
     run = subjects[0].run
@@ -347,7 +405,7 @@ def _population_fit(subjects: Iterable[SubjectLogs]) -> Any:
 
 def _write_summary(
     out: Path, subjects: list[SubjectLogs], skipped: list[tuple[Path, str]], notes: list[str]
-) -> None:
+) -> Path:
     """logs.json: which logs made each subject, which were skipped and why, the notes."""
     doc = {
         "subjects": [
@@ -361,13 +419,16 @@ def _write_summary(
         "skipped": [{"log": str(p), "why": why} for p, why in skipped],
         "notes": notes,
     }  # fmt: skip
-    (out / "logs.json").write_text(json.dumps(doc, indent=2))
+    path = out / "logs.json"
+    path.write_text(json.dumps(doc, indent=2))
+    return path
 
 
 __all__ = [
-    "LogStudyOutcome",
     "SubjectLogs",
-    "analyse_targeting_logs",
+    "TargetingAnalysis",
+    "analyze_targeting_logs",
     "find_logs",
     "log_kind",
+    "write_logs_report",
 ]

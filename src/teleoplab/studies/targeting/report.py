@@ -42,7 +42,7 @@ class TargetingReport:
     """Figures that could not be drawn, with the reason."""
 
 
-def write_targeting_report(
+def write_report(
     results: TargetingResults,
     out_dir: str | Path,
     *,
@@ -69,11 +69,11 @@ def write_targeting_report(
         if table is not None:
             report.tables[name] = out / f"{name}.csv"
             table.to_csv(report.tables[name], index=False)
-    for name, draw in _figures(results, example_trial):
+    for name, draw, say in _figures(results, example_trial):
         path = out / "figures" / f"{name}.png"
         try:
-            figure, sentence = draw()
-            figure.savefig(path, dpi=dpi)
+            draw().savefig(path, dpi=dpi)
+            sentence = say()
         except (TeleoplabError, ValueError, RuntimeError) as exc:
             report.failures[name] = f"{type(exc).__name__}: {exc}"
             continue
@@ -81,7 +81,15 @@ def write_targeting_report(
     return report
 
 
-Draw = Callable[[], tuple[Figure, str]]
+def figure_sentences(
+    results: TargetingResults, example_trial: TargetingTrial | None = None
+) -> dict[str, str]:
+    """Each figure's name and its sentence, without drawing it."""
+    return {name: say() for name, _, say in _figures(results, example_trial)}
+
+
+Draw = Callable[[], Figure]
+Say = Callable[[], str]
 
 WARPS_SENTENCE = (
     "Each subject's workspace (a semicircle of their arm length, with a grid) carried through "
@@ -89,41 +97,52 @@ WARPS_SENTENCE = (
 )
 
 
-def _figures(results: TargetingResults, example: TargetingTrial | None) -> list[tuple[str, Draw]]:
-    """(name, drawing function) for every figure the results can support."""
+def _figures(
+    results: TargetingResults, example: TargetingTrial | None
+) -> list[tuple[str, Draw, Say]]:
+    """(name, drawing, sentence) for every figure the results can support."""
     r = results
-    draws: list[tuple[str, Draw]] = []
+    figures: list[tuple[str, Draw, Say]] = []
     if r.individual_fits:
-        draws.append(("fig3_4_individual_warps", lambda: (_warps(r), WARPS_SENTENCE)))
+        figures.append(("fig3_4_individual_warps", lambda: _warps(r), lambda: WARPS_SENTENCE))
     if example is not None:
-        draws.append(("fig3_5_example_trial", lambda: _example(example)))
+        figures.append(("fig3_5_example_trial", lambda: _example(example),
+                        lambda: _example_sentence(example)))  # fmt: skip
     for name, metrics in figs.METRIC_FIGURES.items():
-        draws.append((name, _metric_draw(r, metrics)))
+        figures.append((name, _metric_draw(r, metrics), _metric_say(r, metrics)))
     if r.tlx is not None:
-        draws.append(("fig3_11_tlx", lambda: (figs.tlx_figure(r), _tlx_sentence(r))))
+        figures.append(("fig3_11_tlx", lambda: figs.tlx_figure(r), lambda: _tlx_sentence(r)))
     if r.washout is not None:
-        draws.append(("fig3_12_washout", lambda: (figs.washout_figure(r), _washout_sentence(r))))
-    if r.preferences is not None:
-        draws.append(
-            ("fig3_13_preference", lambda: (figs.preference_figure(r), _preference_sentence(r)))
+        figures.append(
+            ("fig3_12_washout", lambda: figs.washout_figure(r), lambda: _washout_sentence(r))
         )
-    return draws
+    if r.preferences is not None:
+        figures.append(("fig3_13_preference", lambda: figs.preference_figure(r),
+                        lambda: _preference_sentence(r)))  # fmt: skip
+    return figures
 
 
 def _warps(results: TargetingResults) -> Figure:
     return warp_figure(results.individual_fits, results.robot_workspace)
 
 
-def _example(trial: TargetingTrial) -> tuple[Figure, str]:
-    figure = trial_figure(trial.t_s, trial.human_xy_m, trial.robot_xy_m, trial.target_xy_m)
-    return figure, (
+def _example(trial: TargetingTrial) -> Figure:
+    return trial_figure(trial.t_s, trial.human_xy_m, trial.robot_xy_m, trial.target_xy_m)
+
+
+def _example_sentence(trial: TargetingTrial) -> str:
+    return (
         f"One trial of subject {trial.subject} under {trial.mapping}: the robot's path, the "
         "1 cm circle that gives the initial direction, and the speeds that segment it."
     )
 
 
 def _metric_draw(results: TargetingResults, metrics: tuple[str, ...]) -> Draw:
-    return lambda: (figs.metric_figure(results, metrics), figs.figure_sentence(results, metrics))
+    return lambda: figs.metric_figure(results, metrics)
+
+
+def _metric_say(results: TargetingResults, metrics: tuple[str, ...]) -> Say:
+    return lambda: figs.figure_sentence(results, metrics)
 
 
 def _tlx_sentence(results: TargetingResults) -> str:

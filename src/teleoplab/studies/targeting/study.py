@@ -1,185 +1,157 @@
-"""The chapter 3 targeting study end to end: simulate the subjects, score them, report (3.3-3.5).
+"""The chapter 3 targeting study as a :class:`~teleoplab.studies.base.Study` (3.3-3.5).
 
-Each subject runs in a worker (:func:`~teleoplab.studies.executor.run_subjects`: local
-processes, or Dask with a scheduler address) and is scored there too, so the expensive parts
-spread over the cores: the session is simulated and written (:mod:`teleoplab.studies.
-targeting.protocol`), then cut into trials and scored (:func:`teleoplab.studies.targeting.metrics.
-score_session`), and its washout recordings aligned (:func:`teleoplab.analysis.washout.
-washout_recording`). The parent gathers the tables, runs the statistics and writes the report
-(:func:`teleoplab.studies.targeting.report.write_targeting_report`).
+``run``: each simulated subject is calibrated (3.3.1), then runs the targeting task (3.3.2,
+:mod:`.trial`) under the three mappings in a balanced order (:mod:`.mapping_order`), with the
+NASA-TLX and a washout after each and a final preference (:mod:`.protocol`); subjects run in
+workers (:func:`~teleoplab.studies.executor.run_subjects`: local processes, or Dask with a
+scheduler address) and write ``OUT/subjects/SNN/``, and ``OUT/study.json`` gets the timing
+and each subject's order and chain counts. ``analyze``: the logs are read as recorded logs
+are (:func:`~teleoplab.studies.targeting.logs.analyze_targeting_logs`): every reach scored
+(3.4.1, :mod:`.metrics`), then the statistics of 3.4-3.5 (:mod:`.statistics`). ``report``:
+results.json, the CSV tables, the figures of 3.4 (:mod:`.report`), logs.json and index.html.
 """
 
 from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, ClassVar
 
-import pandas as pd
+from teleoplab.errors import ConfigError
+from teleoplab.studies.base import Study, StudyConfig, setting
 
-from teleoplab.studies.targeting.protocol import SubjectPlan, SubjectResult, plan_study, run_subject
+if TYPE_CHECKING:
+    from teleoplab.studies.targeting.logs import TargetingAnalysis
+    from teleoplab.studies.targeting.protocol import SubjectResult
+
+# Kept light (no numpy, no pandas): the command line builds its options from this module.
 
 
 @dataclass(frozen=True)
-class ScoredSubject:
-    """A subject's result with its per-trial scores and aligned washout recordings."""
+class Config(StudyConfig):
+    """The targeting study's design (3.3) and how its logs are read (3.4)."""
 
-    result: SubjectResult
-    trials: pd.DataFrame
-    washout: list[Any]
-    score_wall_s: float
+    QUICK: ClassVar[dict[str, int]] = {
+        "subjects": 2, "sets": 1, "targets_per_set": 12, "calibration_loops": 3,
+    }  # fmt: skip
 
-
-@dataclass
-class StudyOutcome:
-    """Where the study went and how long it took."""
-
-    out_dir: Path
-    subjects: list[SubjectResult]
-    report: Any
-    timing: dict[str, float] = field(default_factory=dict)
-
-
-def simulate_and_score(plan: SubjectPlan) -> ScoredSubject:
-    """One subject in a worker: simulate, then score the session and align the washouts."""
-    from teleoplab.analysis.washout import washout_recording
-    from teleoplab.calibration.recording import read_recording
-    from teleoplab.io.sessionlog import read_session
-    from teleoplab.studies.targeting.metrics import score_session
-
-    result = run_subject(plan)
-    t0 = time.perf_counter()
-    trials = score_session(read_session(result.session))
-    washout = [washout_recording(read_recording(p), tested) for tested, p in result.washout]
-    return ScoredSubject(result, trials, washout, time.perf_counter() - t0)
-
-
-def run_targeting_study(
-    out_dir: Path,
-    *,
-    scheduler: str | None = None,
-    workers: int | None = None,
-    progress: bool = True,
-    **design: Any,
-) -> StudyOutcome:
-    """Simulate the subjects through chapter 3 and write everything into ``out_dir``.
-
-    ``design`` holds the keywords of :func:`~teleoplab.studies.targeting.protocol.plan_study`
-    (``subjects=12``, ``seed=0``, ``config``, ``calibration_loops``, ``washout_loops``,
-    ``allow_fold``, ``allow_folded_fit``, ``population_file``); an unknown keyword is refused
-    there. ``scheduler``/``workers``/``progress`` go to
-    :func:`~teleoplab.studies.executor.run_subjects`.
-    """
-    from teleoplab.studies.executor import run_subjects
-
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    wall0 = time.perf_counter()
-    plans = plan_study(out, **design)
-    scored = run_subjects(simulate_and_score, plans, scheduler=scheduler, workers=workers,
-                          progress=progress, desc="targeting subjects")  # fmt: skip
-    wall_sim = time.perf_counter() - wall0
-    timing = {
-        "simulated_s": sum(s.result.simulated_s for s in scored),
-        "wall_subjects_s": wall_sim,
-        "subject_cpu_s": sum(s.result.wall_s + s.score_wall_s for s in scored),
-    }
-    timing["realtime_factor"] = timing["simulated_s"] / timing["wall_subjects_s"]
-    _write_summary(out, scored, timing)  # first, so a failing report loses nothing
-    pd.concat([s.trials for s in scored], ignore_index=True).to_csv(out / "trials.csv", index=False)
-    report = _report(scored, out)
-    timing["wall_total_s"] = time.perf_counter() - wall0
-    _write_summary(out, scored, timing)
-    return StudyOutcome(out, [s.result for s in scored], report, timing)
-
-
-def _report(scored: list[ScoredSubject], out: Path) -> Any:
-    from teleoplab.mapping import load_mapping
-    from teleoplab.studies.targeting.mapping_order import INDIVIDUAL
-
-    mappings = {s.result.subject: {n: load_mapping(p) for n, p in s.result.mappings.items()}
-                for s in scored}  # fmt: skip
-    return report_targeting(
-        out,
-        pd.concat([s.trials for s in scored], ignore_index=True),
-        tlx=pd.DataFrame([row for s in scored for row in s.result.tlx]),
-        preferences={s.result.subject: s.result.preference for s in scored},
-        washout=[w for s in scored for w in s.washout],
-        subject_mappings=mappings,
-        individual_fits={s.result.subject: (mappings[s.result.subject][INDIVIDUAL],
-                                            s.result.arm_length_m) for s in scored},
-        example_log=scored[0].result.session,
-    )  # fmt: skip
-
-
-def report_targeting(
-    out: Path,
-    trials: pd.DataFrame,
-    *,
-    tlx: pd.DataFrame | None,
-    preferences: dict[str, str | None] | None,
-    washout: list[Any] | None,
-    subject_mappings: dict[str, dict[str, Any]] | None,
-    individual_fits: dict[str, tuple[Any, float]] | None,
-    example_log: str | Path | None,
-    population_fit: Any = None,
-) -> Any:
-    """The study's statistics (3.4-3.5) and report from the gathered tables, for the simulated
-    study and for recorded logs (:mod:`teleoplab.studies.targeting.logs`) alike.
-
-    ``population_fit`` (default Table 3.1's) is what the individual fits are compared with
-    (3.5); ``example_log``: the session log whose sixth trial is drawn as Fig. 3.5."""
-    from teleoplab.arm import PR2_RIGHT_ARM
-    from teleoplab.mapping import population_mapping
-    from teleoplab.mapping.geometry import RobotWorkspace
-    from teleoplab.studies.targeting.report import write_targeting_report
-    from teleoplab.studies.targeting.statistics import analyze_targeting
-
-    results = analyze_targeting(
-        trials,
-        tlx=tlx,
-        preferences=preferences,
-        washout_recordings=washout,
-        subject_mappings=subject_mappings,
-        individual_fits=individual_fits,
-        robot_workspace=RobotWorkspace.from_arm(PR2_RIGHT_ARM),
-        population_fit=population_fit if population_fit is not None else population_mapping(),
+    subjects: int = setting(12, "Simulated subjects (3.3: twelve; orders balanced per 6).", low=1)
+    sets: int = setting(3, "Sets per mapping (3.3.2: three).", low=1)
+    targets_per_set: int = setting(40, "Targets per set (3.3.2: forty).", low=1)
+    calibration_loops: int | None = setting(
+        None, "Loops per calibration motion (default: the motion's own).", low=1
     )
-    example = _example_trial(example_log) if example_log is not None else None
-    return write_targeting_report(results, out, example_trial=example)
+    washout_loops: int | None = setting(
+        None, "Loops per washout motion (default: the motion's own).", low=1
+    )
+    population_mapping: Path | None = setting(  # noqa: RUF009 (a dataclasses.field)
+        None, "A saved mapping (JSON) to use instead of Table 3.1's population fit."
+    )
+    allow_fold: bool = setting(
+        False, "Drive the robot with a given mapping even if it folds a workspace."
+    )
+    refuse_folded_fits: bool = setting(
+        False, "Stop when a subject's individual fit folds (default: use it, and report it)."
+    )
+    refuse_incomplete: bool = setting(
+        False,
+        "Stop at a log its writer never closed (default: analyze what it holds, note it).",
+    )
+    subject_from: str = setting(
+        "metadata",
+        "Who a log belongs to: metadata (its `subject`) or folder (the log's folder name, "
+        "e.g. console sessions all run under the default id `console`).",
+        choices=("metadata", "folder"),
+    )
+
+    def check(self) -> None:
+        if self.population_mapping is not None and not Path(self.population_mapping).is_file():
+            raise ConfigError(f"population_mapping: no such file {self.population_mapping}")
 
 
-def _example_trial(log: str | Path) -> Any:
-    """A reach from ``log`` for Fig. 3.5 (its sixth trial, or the last one)."""
-    from teleoplab.io.sessionlog import read_session
-    from teleoplab.studies.targeting.metrics import cut_trials
+class TargetingStudy(Study[Config, "TargetingAnalysis"]):
+    """Simulate the targeting study of chapter 3 and analyze it as 3.4-3.5 did.
 
-    trials = cut_trials(read_session(log))
-    return trials[min(5, len(trials) - 1)] if trials else None
+    Each simulated subject is calibrated (3.3.1), then runs the targeting task (3.3.2) under
+    the three mappings (Cartesian scaling, population- and individually-fit variable
+    similarity) in a balanced order, with the NASA-TLX and a washout after each and a final
+    preference; the logs go to OUT/subjects/SNN/ and the timing to OUT/study.json. Every reach
+    is scored (3.4.1) and OUT gets results.json, trials.csv, subject_means.csv, tlx.csv,
+    washout.csv, the figures of 3.4, logs.json and index.html. With --logs, recorded sessions
+    (the console, `teleoplab run`, LSL) are analyzed the same way: targeting logs are grouped
+    per subject, their TLX and preference events, washout recordings and mappings (the log's
+    mapping_switch events, a console folder's kept calibration.json, mapping_NAME.json beside
+    the log) feed the statistics; other logs are skipped with a note.
+    """
+
+    name = "targeting"
+    summary = "The chapter 3 targeting study: three motion mappings compared in reaching (3.4)."
+    Config = Config
+    logs_help = (
+        "targeting session logs (.mcap), or folders searched recursively for them: console "
+        "session folders, `teleoplab run` logs, a study's OUT/subjects"
+    )
+
+    def run(self, config: Config, out_dir: Path) -> Path:
+        from teleoplab.studies.executor import run_subjects
+        from teleoplab.studies.targeting.protocol import plan_study, run_subject
+        from teleoplab.studies.targeting.trial import TargetingConfig
+
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        wall0 = time.perf_counter()
+        plans = plan_study(
+            out,
+            subjects=config.subjects,
+            seed=config.seed,
+            config=TargetingConfig(n_sets=config.sets, targets_per_set=config.targets_per_set),
+            calibration_loops=config.calibration_loops,
+            washout_loops=config.washout_loops,
+            allow_fold=config.allow_fold,
+            allow_folded_fit=not config.refuse_folded_fits,
+            population_file=config.population_mapping,
+        )
+        results = run_subjects(run_subject, plans, scheduler=config.scheduler,
+                               workers=config.workers, progress=config.progress,
+                               desc="targeting subjects")  # fmt: skip
+        _write_summary(out, results, time.perf_counter() - wall0)
+        return out / "subjects"
+
+    def analyze(self, logs: Path | Sequence[Path], config: Config) -> TargetingAnalysis:
+        from teleoplab.studies.base import log_paths
+        from teleoplab.studies.targeting.logs import analyze_targeting_logs
+
+        return analyze_targeting_logs(log_paths(logs), refuse_incomplete=config.refuse_incomplete,
+                                      subject_from=config.subject_from,
+                                      progress=config.progress)  # fmt: skip
+
+    def report(self, results: TargetingAnalysis, out_dir: Path) -> list[Path]:
+        from teleoplab.studies.targeting.logs import write_logs_report
+
+        return write_logs_report(results, out_dir)
 
 
-def _write_summary(out: Path, scored: list[ScoredSubject], timing: dict[str, float]) -> None:
-    """study.json: timing, and per subject the order, the chain's counts and the preference."""
+def _write_summary(out: Path, subjects: list[SubjectResult], wall_s: float) -> None:
+    """study.json: the simulation's timing, and per subject the order, the chain's counts and
+    the preference."""
+    simulated_s = sum(s.simulated_s for s in subjects)
     doc = {
-        "timing": timing,
+        "timing": {"simulated_s": simulated_s, "wall_subjects_s": wall_s,
+                   "subject_cpu_s": sum(s.wall_s for s in subjects),
+                   "realtime_factor": simulated_s / wall_s},
         "subjects": [
-            {"subject": s.result.subject, "order": list(s.result.order),
-             "arm_length_m": s.result.arm_length_m, "preference": s.result.preference,
-             "chain_counts": s.result.counts, "mapping_folds": s.result.folds,
-             "simulated_s": s.result.simulated_s,
-             "wall_s": s.result.wall_s, "session": s.result.session}
-            for s in scored
+            {"subject": s.subject, "order": list(s.order), "arm_length_m": s.arm_length_m,
+             "preference": s.preference, "chain_counts": s.counts, "mapping_folds": s.folds,
+             "simulated_s": s.simulated_s, "wall_s": s.wall_s, "session": s.session}
+            for s in subjects
         ],
     }  # fmt: skip
     (out / "study.json").write_text(json.dumps(doc, indent=2))
 
 
-__all__ = [
-    "ScoredSubject",
-    "StudyOutcome",
-    "report_targeting",
-    "run_targeting_study",
-    "simulate_and_score",
-]
+STUDY = TargetingStudy()
+
+__all__ = ["STUDY", "Config", "TargetingStudy"]
