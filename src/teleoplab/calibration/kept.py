@@ -3,7 +3,7 @@
 ``calibration.json`` in a session folder names the person, their arm length and the two
 mappings fitted from their mimicry (3.3.1: the individual variable similarity and the Cartesian
 scaling), each saved beside it as mapping JSON. The console writes it; the study analysis of
-recorded logs (``teleoplab study targeting-logs``) reads it.
+recorded logs (``teleoplab study targeting --logs``) reads it.
 """
 
 from __future__ import annotations

@@ -525,7 +525,7 @@ def test_a_washout_followed_each_mappings_surveys_and_was_recorded(study: StudyR
 def test_the_results_page_shows_the_washout(study: StudyRun) -> None:
     """3.4.3 / Fig. 3.12 for this person: the person mimicked as they did to calibrate, so
     their individual fit maps the washout closest to the robot (3.5.5). (`teleoplab study
-    targeting-logs` on a console session's logs: tests/console/flows/test_flow_targeting.py.)"""
+    targeting --logs` on a console session's logs: tests/console/flows/test_flow_targeting.py.)"""
     assert "data-testid='washout-table'" in study.results_html.replace('"', "'")
     assert any("fig3_12_washout" in img["src"] and img["w"] > 0 for img in study.results_images)
     results = json.loads(

@@ -111,7 +111,7 @@ def test_short_targeting_run_scores_with_surveys_washout_and_results(tmp_path):
 
 def _check_washout(out_dir, session, shown, order):
     """3.3.4 after each mapping's TLX; recorded as the calibration is; 3.4.3 on the results
-    page and in `teleoplab study targeting-logs`: the person mimicked with exactly their
+    page and in `teleoplab study targeting --logs`: the person mimicked with exactly their
     individual fit, so it maps the washout closest to the robot, and the lag is recovered."""
     kinds = [e.kind for e in session.events]
     assert kinds.count("washout_start") == 3 and kinds.count("washout_end") == 3
@@ -145,7 +145,7 @@ def _check_washout(out_dir, session, shown, order):
                for i in range(len(s["data"]["figures"])))  # fmt: skip
 
     out = out_dir.parent / "logs-analysis"
-    cli = CliRunner().invoke(app, ["study", "targeting-logs", str(out_dir), "--out", str(out)])
+    cli = CliRunner().invoke(app, ["study", "targeting", "--logs", str(out_dir), "--out", str(out)])
     assert cli.exit_code == 0, cli.output
     logs = json.loads((out / "logs.json").read_text())
     assert sorted(Path(p).name for p in logs["subjects"][0]["washout_logs"]) == [

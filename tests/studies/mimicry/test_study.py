@@ -62,12 +62,12 @@ def test_a_subject_simulated_on_dask_gives_the_same_recordings(tmp_path):
 
 def test_short_study_runs_end_to_end_and_writes_its_files(tmp_path):
     pytest.importorskip("teleoplab.calibration.validation")
-    from teleoplab.studies.mimicry.report import write_outputs
+    from teleoplab.studies.mimicry.report import write_report
     from teleoplab.studies.mimicry.statistics import analyze_study
 
     run_study(plan_study(tmp_path, subjects=3, seed=2, **SHORT), workers=0, progress=False)
     results = analyze_study(tmp_path / "recordings", workers=0, progress=False)
-    paths = write_outputs(results, tmp_path)
+    paths = write_report(results, tmp_path)
     assert all(p.exists() and p.stat().st_size > 0 for p in paths.values())
     summary = json.loads(paths["results"].read_text())
     assert summary["n_subjects"] == 3 and summary["n_recordings"] == 3 * 4
@@ -96,7 +96,7 @@ def test_cli_refuses_bad_input_with_a_clear_message(tmp_path):
     result = CliRunner().invoke(
         app, ["study", "mimicry", "--out", str(tmp_path), "--subjects", "0"]
     )
-    assert result.exit_code == 2 and "at least one subject" in result.output
+    assert result.exit_code == 2 and "subjects must be at least 1, got 0" in result.output
     help_text = CliRunner().invoke(app, ["study", "mimicry", "--help"]).output
     assert "--scheduler" in help_text and "2.5" in help_text
 

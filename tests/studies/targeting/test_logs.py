@@ -24,9 +24,12 @@ from teleoplab.io.sessionlog import SessionLogWriter, read_session
 from teleoplab.io.sessionlog_format import Event
 from teleoplab.mapping import load_mapping, save_mapping
 from teleoplab.mapping.serialization import mapping_to_dict
-from teleoplab.studies.targeting.logs import analyse_targeting_logs
-from teleoplab.studies.targeting.study import run_targeting_study
-from teleoplab.studies.targeting.trial import TargetingConfig
+from teleoplab.studies.targeting.logs import (
+    TargetingAnalysis,
+    analyze_targeting_logs,
+    write_logs_report,
+)
+from teleoplab.studies.targeting.study import STUDY, Config
 
 WRITER_KEYS = ("format_version", "software_version", "created_utc")
 SAME_IN_CONSOLE = ("mappings", "subjects", "trials", "metrics", "mapping_means", "tlx",
@@ -36,11 +39,17 @@ SAME_IN_CONSOLE = ("mappings", "subjects", "trials", "metrics", "mapping_means",
 @pytest.fixture(scope="module")
 def study(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("study")
-    run_targeting_study(
-        out, subjects=2, seed=3, config=TargetingConfig(n_sets=1, targets_per_set=4),
-        calibration_loops=3, washout_loops=2, workers=0, progress=False,
-    )  # fmt: skip
+    config = Config(subjects=2, seed=3, sets=1, targets_per_set=4, calibration_loops=3,
+                    washout_loops=2, workers=0, progress=False)  # fmt: skip
+    STUDY.report(STUDY.analyze(STUDY.run(config, out), config), out)
     return out
+
+
+def _analyze(inputs: list[Path], out: Path, **options: Any) -> TargetingAnalysis:
+    """Analyze the logs and write the report, as ``teleoplab study targeting --logs`` does."""
+    analysis = analyze_targeting_logs(inputs, progress=False, **options)
+    write_logs_report(analysis, out)
+    return analysis
 
 
 def _results(folder: Path) -> dict[str, Any]:
@@ -103,10 +112,10 @@ def no_figures(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr("teleoplab.studies.targeting.report._figures", lambda *_: [])
 
 
-def _cli(monkeypatch: pytest.MonkeyPatch, *args: str) -> int:
+def _cli(monkeypatch: pytest.MonkeyPatch, logs: str, *args: str) -> int:
     from teleoplab.cli import main
 
-    monkeypatch.setattr(sys, "argv", ["teleoplab", "study", "targeting-logs", *args])
+    monkeypatch.setattr(sys, "argv", ["teleoplab", "study", "targeting", "--logs", logs, *args])
     with pytest.raises(SystemExit) as exit_:
         main()
     return int(exit_.value.code or 0)
@@ -153,9 +162,8 @@ def test_console_layout_logs_give_the_same_statistics_and_geometry(
         _rewrite(log, session / "targeting-1.mcap", drop=drop, meta=meta,
                  add=_switches(log, folder, names))  # fmt: skip
     with pytest.raises(InputError, match=r"subject 'console' ran .*--subject-from folder"):
-        analyse_targeting_logs([root], tmp_path / "out", progress=False)
-    outcome = analyse_targeting_logs([root], tmp_path / "out", subject_from="folder",
-                                     progress=False)  # fmt: skip
+        _analyze([root], tmp_path / "out")
+    outcome = _analyze([root], tmp_path / "out", subject_from="folder")
     got, want = _results(tmp_path / "out"), _results(study)
     assert {k: got[k] for k in SAME_IN_CONSOLE} == {k: want[k] for k in SAME_IN_CONSOLE}
     assert got["washout"] is None and want["washout"] is not None
@@ -178,7 +186,7 @@ def test_incomplete_logs_are_noted_or_refused_and_missing_mappings_noted(
     assert _cli(monkeypatch, str(root), "--out", str(tmp_path / "no"), "--refuse-incomplete") == 2
     err = capsys.readouterr().err
     assert "\nerror: " in err and "S01/targeting.mcap: incomplete" in err
-    outcome = analyse_targeting_logs([root], tmp_path / "out", progress=False)
+    outcome = _analyze([root], tmp_path / "out")
     assert [s.subject for s in outcome.subjects] == ["S01", "S02"]
     assert any("S01/targeting.mcap: incomplete" in n for n in outcome.notes)
     assert any("mappings not found (S02: population_vs)" in n for n in outcome.notes)
@@ -190,29 +198,29 @@ def test_incomplete_logs_are_noted_or_refused_and_missing_mappings_noted(
 def test_bad_sets_of_logs_are_refused_with_the_reason(study: Path, tmp_path: Path) -> None:
     s01, s02 = _subject_dirs(study)[:2]
     with pytest.raises(InputError, match=r"no \.mcap session logs"):
-        analyse_targeting_logs([tmp_path], tmp_path / "o", progress=False)
+        _analyze([tmp_path], tmp_path / "o")
     with pytest.raises(InputError, match="no such file"):
-        analyse_targeting_logs([tmp_path / "nope.mcap"], tmp_path / "o", progress=False)
+        _analyze([tmp_path / "nope.mcap"], tmp_path / "o")
     calibration = sorted(s01.glob("calibration_*.mcap"))
     with pytest.raises(InputError, match="none of the 8 logs is a targeting session log"):
-        analyse_targeting_logs(calibration, tmp_path / "o", progress=False)
+        _analyze(calibration, tmp_path / "o")
     twice = tmp_path / "again" / "targeting.mcap"
     shutil.copytree(s01, twice.parent, ignore=shutil.ignore_patterns("washout_*", "calib*"))
     with pytest.raises(InputError, match=r"subject 'S01' ran .* in two logs"):
-        analyse_targeting_logs([s01 / "targeting.mcap", twice], tmp_path / "o", progress=False)
+        _analyze([s01 / "targeting.mcap", twice], tmp_path / "o")
     short = _rewrite(s02 / "targeting.mcap", tmp_path / "short" / "targeting.mcap",
                      keep=lambda e: e.data.get("mapping") != "individual_vs")  # fmt: skip
     with pytest.raises(InputError, match="different sets of mappings"):
-        analyse_targeting_logs([s01 / "targeting.mcap", short], tmp_path / "o", progress=False)
+        _analyze([s01 / "targeting.mcap", short], tmp_path / "o")
     other = tmp_path / "other_population"
     shutil.copytree(s02, other, ignore=shutil.ignore_patterns("washout_*", "calib*"))
     save_mapping(other / "mapping_population_vs.json", load_mapping(s02 / "mapping_cartesian.json"))
     with pytest.raises(InputError, match="different population_vs mappings"):
-        analyse_targeting_logs([s01 / "targeting.mcap", other], tmp_path / "o", progress=False)
+        _analyze([s01 / "targeting.mcap", other], tmp_path / "o")
     corrupt = tmp_path / "corrupt.mcap"
     data = bytearray((s01 / "targeting.mcap").read_bytes())
     middle = _largest_chunk_middle(bytes(data))
     data[middle : middle + 64] = bytes(64)
     corrupt.write_bytes(bytes(data))
     with pytest.raises(FileFormatError, match="corrupt"):
-        analyse_targeting_logs([corrupt], tmp_path / "o", progress=False)
+        _analyze([corrupt], tmp_path / "o")

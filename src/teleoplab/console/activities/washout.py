@@ -13,7 +13,7 @@ banner shows cannot pull the robot; out of it into the next mapping with the usu
 recording (:func:`~.calibration_fit.viewing_recording`, the format ``teleoplab calibrate``
 reads) with protocol ``washout-ch3`` and ``extra["tested_before"]`` = the mapping just
 tested, which is what :func:`teleoplab.analysis.washout.washout_recording` aligns (3.4.3) and
-``teleoplab study targeting-logs`` reads.
+``teleoplab study targeting --logs`` reads.
 
 If the robot stops following during the washout (a dropout, the clutch; an e-stop ends the
 whole run), the washout's samples so far are dropped and it starts again from where the robot
