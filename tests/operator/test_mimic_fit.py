@@ -29,7 +29,8 @@ def _ideal_person():
 
 def _preprocessed(person, capture, motion_name="ch2/2"):
     from teleoplab.calibration.trajectories import CHAPTER2_MOTIONS
-    from teleoplab.studies.mimicry.protocol import SubjectPlan, record_viewing
+    from teleoplab.studies.mimicry.protocol import SubjectPlan
+    from teleoplab.studies.mimicry.trial import record_viewing
 
     plan = SubjectPlan(0, person, 1, out_dir=None, capture=capture)  # type: ignore[arg-type]
     rec = record_viewing(plan, CHAPTER2_MOTIONS[motion_name], 1, np.random.default_rng(4))

@@ -72,6 +72,7 @@ def run_study(
     try:
         config = study.Config.quick(**given) if quick else study.Config(**given)
         check_out(out, analyzing=bool(logs), overwrite=overwrite)
+        out.mkdir(parents=True, exist_ok=True)
         inputs = list(logs) if logs else [study.run(config, out)]
         results = study.analyze(inputs, config)
         files = study.report(results, out)

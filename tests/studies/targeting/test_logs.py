@@ -1,4 +1,4 @@
-"""`teleoplab study targeting-logs`: recorded logs give the study's own analysis (3.4-3.5).
+"""`teleoplab study targeting --logs`: recorded logs give the study's own analysis (3.4-3.5).
 
 One small simulated study (two subjects, one set of four targets per mapping) is the
 reference: its logs, re-read from disk, must give exactly the study's results.json; the same

@@ -3,11 +3,9 @@
 2.3: "The subject was first shown the constant-speed practice motion from Fig. 2.2, then each
 of the numbered motions twice. The seven motions were presented in random order for each
 subject, and the two viewings of each motion occurred sequentially." Nine subjects took part.
-Per viewing, the robot traces the motion (its stream "with time stamps at an irregular rate of
-approximately 1000 Hz"), the person mimics it, and the motion capture records their markers
-at 120 Hz; each viewing is written as one mimicry recording (session log, MCAP) in
-``<out>/recordings/<subject>/``. The practice viewing is recorded too (trial 0) and left out
-of the analysis, as in 2.5 ("fourteen recordings for one subject").
+Each viewing (:mod:`teleoplab.studies.mimicry.trial`) is written as one mimicry recording
+(session log, MCAP) in ``<out>/recordings/<subject>/``. The practice viewing is recorded too
+(trial 0) and left out of the analysis, as in 2.5 ("fourteen recordings for one subject").
 
 Subjects are independent and run through :func:`~teleoplab.studies.executor.run_subjects`;
 everything random about subject ``i`` comes from ``SeedSequence([seed, i])``.
@@ -20,24 +18,20 @@ from pathlib import Path
 
 import numpy as np
 
-from teleoplab.arm import PR2_RIGHT_ARM
-from teleoplab.calibration.recording import Recording, RecordingMetadata, write_recording
-from teleoplab.calibration.robot import robot_stream
-from teleoplab.calibration.streams import MarkerStream
+from teleoplab.calibration.recording import write_recording
 from teleoplab.calibration.trajectories import CHAPTER2_MOTIONS, Motion
 from teleoplab.errors import ConfigError
-from teleoplab.operator import PersonTraits, draw_population, mimic
-from teleoplab.operator.capture import CaptureSettings, capture_markers
+from teleoplab.operator import PersonTraits, draw_population
+from teleoplab.operator.capture import CaptureSettings
 from teleoplab.studies.executor import run_subjects, subject_seed
+from teleoplab.studies.mimicry.trial import measured_arm_length_m, record_viewing
 from teleoplab.studies.progress import report_progress
 
-PROTOCOL = "mimicry-ch2"
 PRACTICE = "ch2/practice"
 NUMBERED = tuple(f"ch2/{i}" for i in range(1, 8))
 VIEWINGS_PER_MOTION = 2
 N_SUBJECTS = 9
 """2.3: "Nine subjects participated in the study"."""
-PLAYBACK_DELAY_S = (0.05, 0.30)  # video start after the nominal start (found by alignment)
 
 
 @dataclass(frozen=True)
@@ -101,42 +95,6 @@ def run_subject(plan: SubjectPlan) -> list[Path]:
     return paths
 
 
-def record_viewing(
-    plan: SubjectPlan,
-    motion: Motion,
-    trial: int,
-    rng: np.random.Generator,
-    *,
-    seen_before_s: float = 0.0,
-    arm_length_m: float | None = None,
-) -> Recording:
-    """One viewing: the robot stream, the person mimicking it, the markers captured.
-
-    ``arm_length_m``: the subject's arm length as measured once at the start of the session
-    (default: the true length)."""
-    lead = plan.capture.lead_s
-    robot = robot_stream(motion, seed=rng, t0_s=lead)
-    shown_at = lead + rng.uniform(*PLAYBACK_DELAY_S)
-    track = mimic(
-        plan.person,
-        robot.t_s - robot.t_s[0],
-        robot.hand_xy_m,
-        robot_arm_length_m=PR2_RIGHT_ARM.reach_m,
-        rng=rng,
-        seen_before_s=seen_before_s,
-    )
-    cap = capture_markers(plan.person, track, rng, plan.capture, video_start_s=shown_at)
-    meta = RecordingMetadata(
-        subject=plan.person.person_id,
-        protocol=PROTOCOL,
-        motion=motion.name,
-        trial=trial,
-        human_arm_length_m=arm_length_m or plan.person.body.arm_length_m,
-        extra={"study_seed": plan.study_seed, "subject_index": plan.index},
-    )
-    return Recording.from_markers(meta, robot, MarkerStream(cap.t_s, cap.positions_m))
-
-
 def run_study(
     plans: list[SubjectPlan],
     *,
@@ -156,22 +114,13 @@ def _motion(name: str, loops: int | None) -> Motion:
     return motion if loops is None else replace(motion, n_loops=loops)
 
 
-def measured_arm_length_m(person: PersonTraits, rng: np.random.Generator) -> float:
-    """3.3.1: shoulder marker to hand marker, arm straight, measured once per subject; a
-    marker-placement error of ~5 mm (assumed) on the person's true arm length."""
-    return float(person.body.arm_length_m + rng.normal(0.0, 0.005))
-
-
 __all__ = [
     "NUMBERED",
     "N_SUBJECTS",
     "PRACTICE",
-    "PROTOCOL",
     "SubjectPlan",
-    "measured_arm_length_m",
     "motion_order",
     "plan_study",
-    "record_viewing",
     "run_study",
     "run_subject",
 ]

@@ -44,6 +44,7 @@ from teleoplab.runtime.teleop_chain import TeleopChain, check_mapping_one_to_one
 from teleoplab.sim.planar_arm import SimulatedPlanarArm, geometry_of
 from teleoplab.studies.executor import subject_seed
 from teleoplab.studies.mimicry import protocol as mimicry
+from teleoplab.studies.mimicry.trial import record_viewing
 from teleoplab.studies.targeting.mapping_order import (
     CARTESIAN,
     INDIVIDUAL,
@@ -215,7 +216,7 @@ def _calibrate(
     for motion in CHAPTER3_MOTIONS.values():
         motion = _loops(motion, plan.calibration_loops)
         for viewing in range(VIEWINGS_PER_MOTION):
-            rec = mimicry.record_viewing(
+            rec = record_viewing(
                 mplan, motion, trial, rng, seen_before_s=viewing * motion.duration_s
             )
             arm_length_m = arm_length_m or rec.metadata.human_arm_length_m
@@ -273,7 +274,7 @@ def _washout(
     paths, spent = [], 0.0
     for k in range(WASHOUT_VIEWINGS):
         mplan = mimicry.SubjectPlan(plan.index, op.adapted_person(), plan.study_seed, plan.out_dir)
-        rec = mimicry.record_viewing(mplan, motion, k, rng, seen_before_s=seen_before_s + spent)
+        rec = record_viewing(mplan, motion, k, rng, seen_before_s=seen_before_s + spent)
         rec = rec.with_metadata(
             protocol=WASHOUT_PROTOCOL,
             human_arm_length_m=arm_length_m,
