@@ -1,10 +1,10 @@
 """Whole studies, one sub-package each, all of one shape (protocol, trial, metrics, statistics,
-figures, report, study): protocols run on simulated subjects, then analysed and reported.
+figures, report, study): protocols run on simulated subjects, then analyzed and reported.
 
 Every study implements :class:`~teleoplab.studies.base.Study` (``run``, ``analyze``,
 ``report``); ``STUDIES`` maps each study's name to it, plug-ins included
 (:mod:`.registry`). Above :mod:`teleoplab.analysis` in the direction of dependencies (a study
-both simulates and analyses); the console, the command line and the demo call these.
+both simulates and analyzes); the console, the command line and the demo call these.
 :mod:`.executor` runs a study's subjects in parallel and :mod:`.progress` shows one bar per
 running subject.
 """

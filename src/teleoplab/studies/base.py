@@ -4,7 +4,7 @@ A study is three verbs over data on disk (STYLE: stages talk through data):
 
 * ``run(config, out_dir) -> logs``: simulate the subjects and write their session logs;
 * ``analyze(logs, config) -> results``: score and test them, from the logs alone, so logs
-  recorded anywhere (the console, the runtime, another machine) are analysed the same way;
+  recorded anywhere (the console, the runtime, another machine) are analyzed the same way;
 * ``report(results, out_dir) -> files``: write ``results.json`` (``results.to_json()``), the
   tables, the figures and the study's page; return every file written.
 
@@ -95,7 +95,7 @@ class Results(Protocol):
         ...
 
     def describe(self) -> list[str]:
-        """A few lines for the terminal: who was analysed and what the tests found."""
+        """A few lines for the terminal: who was analyzed and what the tests found."""
         ...
 
 

@@ -81,7 +81,7 @@ def test_short_study_runs_end_to_end_and_writes_its_files(tmp_path):
     cart = results.mean_errors_m()["cartesian"]
     assert cart.loc[1] == pytest.approx(cart.loc[3], rel=1e-9)
 
-    # a corrupt recording leaves its subject out, named, and the others are still analysed
+    # a corrupt recording leaves its subject out, named, and the others are still analyzed
     broken = sorted((tmp_path / "recordings" / "S02").glob("*.mcap"))[1]
     broken.write_bytes(broken.read_bytes()[:1000])
     with pytest.warns(UserWarning, match="S02"):

@@ -4,7 +4,7 @@ run the within-subject validation tests 1-3 on the four models
 (:mod:`teleoplab.calibration.validation`); their variable similarity fitted on all of them is
 kept for Fig. 2.10.
 
-The practice viewing (motion ``ch2/practice``) is not analysed: 2.5 uses "the fourteen
+The practice viewing (motion ``ch2/practice``) is not analyzed: 2.5 uses "the fourteen
 recordings for one subject".
 """
 

@@ -1,6 +1,6 @@
 """The chapter 2 analysis (2.5) of mimicry recordings, from the session logs on disk.
 
-Every subject is analysed in parallel through the executor
+Every subject is analyzed in parallel through the executor
 (:func:`~teleoplab.studies.mimicry.metrics.analyze_subject`: tests 1-3); then test 4 (leave one
 subject out) runs over everyone (:mod:`teleoplab.calibration.validation`). Per test, the errors
 are averaged per subject and model, and a two-way ANOVA with the fixed factor mapping and the
@@ -118,7 +118,7 @@ def _analyze_subjects(
     as two or more subjects remain (nothing computed for the others is lost)."""
     try:
         subjects = run_subjects(analyze_subject, tasks, scheduler=scheduler, workers=workers,
-                                progress=progress, desc="analysing subjects")  # fmt: skip
+                                progress=progress, desc="analyzing subjects")  # fmt: skip
         return subjects, {}
     except SubjectsFailedError as exc:
         done = [s for s in exc.results if s is not None]

@@ -1,6 +1,6 @@
 """The chapter 3 targeting study's analysis of recorded session logs (3.4-3.5).
 
-``teleoplab study targeting`` analyses the simulated subjects it runs itself; this module does
+``teleoplab study targeting`` analyzes the simulated subjects it runs itself; this module does
 the same for logs recorded anywhere: real people in the operator console (``teleoplab
 console``), people streaming over LSL into the runtime, or the simulated study's own logs.
 The logs are found (files, or folders searched recursively for ``.mcap``) and sorted by what
@@ -18,7 +18,7 @@ a console session folder (``calibration.json``,
 :func:`~teleoplab.calibration.kept.load_calibration`), and ``mapping_<name>.json``
 beside the log (the simulated study's ``subjects/SNN/``). Then the study's own statistics run
 (:func:`~teleoplab.studies.targeting.statistics.analyze_targeting`): the simulated study is
-analysed by this very function, so N recorded people give the tables, statistics and figures N
+analyzed by this very function, so N recorded people give the tables, statistics and figures N
 simulated ones do. :func:`write_logs_report` writes them with ``logs.json`` and ``index.html``,
 which say what was read.
 """
@@ -146,7 +146,7 @@ def analyze_targeting_logs(
     """Find, read and group the logs in ``inputs``, then run the study's statistics.
 
     A log whose writer never closed it (``Session.complete`` False: a crash, a killed console)
-    is analysed with what it holds and noted, or refused with ``refuse_incomplete``. Refused
+    is analyzed with what it holds and noted, or refused with ``refuse_incomplete``. Refused
     with :class:`~teleoplab.errors.InputError`: no targeting log at all, unreadable logs, a
     subject who ran one mapping in two logs, subjects who ran different sets of mappings, and
     subjects who drove different population fits. ``subject_from="folder"``: each log's folder
@@ -226,9 +226,9 @@ def _read_all(
             if refuse_incomplete:
                 raise InputError(
                     f"{path}: incomplete (its writer never closed it); without "
-                    "--refuse-incomplete it is analysed with what it holds"
+                    "--refuse-incomplete it is analyzed with what it holds"
                 )
-            notes.append(f"{path}: incomplete (writer never closed it); analysed as far as it goes")
+            notes.append(f"{path}: incomplete (writer never closed it); analyzed as far as it goes")
         if kind == "washout":
             washouts.append((path, _washout(path, by_folder)))
         else:
@@ -260,7 +260,7 @@ def _take_targeting(
     if again:
         raise InputError(
             f"subject {subject!r} ran {', '.join(again)} in two logs ({entry.logs[0]} and "
-            f"{path}): pass only the one to analyse, or give different people different "
+            f"{path}): pass only the one to analyze, or give different people different "
             "subject ids (the console's subject option), or name subjects by folder "
             "(--subject-from folder)"
         )
@@ -343,7 +343,7 @@ def _check_mapping_sets(subjects: list[SubjectLogs]) -> None:
         text = "; ".join(f"{', '.join(names)}: {', '.join(who)}" for names, who in groups.items())
         raise InputError(
             "the subjects ran different sets of mappings, so their logs are not one study "
-            f"({text}); analyse each set separately, or complete the missing mappings"
+            f"({text}); analyze each set separately, or complete the missing mappings"
         )
 
 
@@ -398,7 +398,7 @@ def _population_fit(subjects: Iterable[SubjectLogs]) -> Any:
     if len(docs) > 1:
         raise InputError(
             f"the subjects drove different {POPULATION} mappings ({', '.join(used)}), so they "
-            "are not one study; analyse each group separately"
+            "are not one study; analyze each group separately"
         )
     return next(iter(used.values()), None)
 

@@ -133,7 +133,7 @@ def analyze_targeting(
     on all thirteen metrics).
     """
     if trials.empty:
-        raise InputError("no trials to analyse")
+        raise InputError("no trials to analyze")
     levels = mapping_levels(trials["mapping"])
     scored = trials[trials["error"].fillna("") == ""]
     kept, means, tests = metric_pipeline(scored, levels, metrics)
