@@ -38,9 +38,9 @@ def main() -> None:
     parser.add_argument("--vs-method", default="refined", help="refined (default) or segments")
     args = parse_args(__doc__ or "", parser)
 
-    from teleoplab.studies.mimicry.study import STUDY, Config
+    from teleoplab.studies.mimicry.study import STUDY, MimicryStudyConfig
 
-    config = Config(subjects=9, seed=args.seed, workers=args.workers, progress=False,
+    config = MimicryStudyConfig(subjects=9, seed=args.seed, workers=args.workers, progress=False,
                     vs_method=args.vs_method)  # fmt: skip
     out = Path(tempfile.mkdtemp(prefix="bench-mimicry-"))
     try:

@@ -69,9 +69,9 @@ def _best_trial(repeats: int, object_name: str = "block") -> tuple[float, float,
 
 
 def _quick_study() -> float:
-    from teleoplab.studies.pick_and_place.study import STUDY, Config
+    from teleoplab.studies.pick_and_place.study import STUDY, PickAndPlaceStudyConfig
 
-    config = Config.quick(seed=0, progress=False)
+    config = PickAndPlaceStudyConfig.quick(seed=0, progress=False)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         STUDY.report(STUDY.analyze(STUDY.run(config, Path(tmp)), config), Path(tmp))
@@ -79,11 +79,11 @@ def _quick_study() -> float:
 
 
 def _full_study() -> float:
-    from teleoplab.studies.pick_and_place.study import STUDY, Config
+    from teleoplab.studies.pick_and_place.study import STUDY, PickAndPlaceStudyConfig
 
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        STUDY.run(Config(subjects=30, seed=0), Path(tmp))
+        STUDY.run(PickAndPlaceStudyConfig(subjects=30, seed=0), Path(tmp))
         return time.perf_counter() - t0
 
 

@@ -49,10 +49,16 @@ def main() -> None:
     args = _args()
     import json
 
-    from teleoplab.studies.targeting.study import STUDY, Config
+    from teleoplab.studies.targeting.study import STUDY, TargetingStudyConfig
 
-    config = Config(subjects=args.subjects, sets=args.sets, targets_per_set=args.targets,
-                    seed=0, workers=args.workers, progress=False)  # fmt: skip
+    config = TargetingStudyConfig(
+        subjects=args.subjects,
+        sets=args.sets,
+        targets_per_set=args.targets,
+        seed=0,
+        workers=args.workers,
+        progress=False,
+    )
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp)
         if args.profile:

@@ -16,11 +16,11 @@ ORDER = 20
 
 
 def run(out_dir: Path, *, quick: bool, seed: int) -> DemoSection:
-    from teleoplab.studies.mimicry.study import STUDY, Config
+    from teleoplab.studies.mimicry.study import STUDY, MimicryStudyConfig
 
-    config = Config.quick(seed=seed, progress=False)
+    config = MimicryStudyConfig.quick(seed=seed, progress=False)
     if not quick:
-        config = Config(subjects=4, loops=4, seed=seed, progress=False)
+        config = MimicryStudyConfig(subjects=4, loops=4, seed=seed, progress=False)
     subjects = config.subjects
     results = STUDY.analyze(STUDY.run(config, out_dir), config)
     paths = {p.stem: p for p in STUDY.report(results, out_dir)}

@@ -19,12 +19,12 @@ ORDER = 50
 def run(out_dir: Path, *, quick: bool, seed: int) -> DemoSection:
     from teleoplab.io.sessionlog import read_session
     from teleoplab.studies.pick_and_place.figures import trial_figure
-    from teleoplab.studies.pick_and_place.study import STUDY, Config
+    from teleoplab.studies.pick_and_place.study import STUDY, PickAndPlaceStudyConfig
 
     folder = out_dir / "pick_and_place"
-    config = Config.quick(seed=seed, progress=False)
+    config = PickAndPlaceStudyConfig.quick(seed=seed, progress=False)
     if not quick:
-        config = Config(subjects=4, trials=2, seed=seed, progress=False)
+        config = PickAndPlaceStudyConfig(subjects=4, trials=2, seed=seed, progress=False)
     logs = STUDY.run(config, folder)
     analysis = STUDY.analyze(logs, config)
     STUDY.report(analysis, folder)

@@ -18,15 +18,15 @@ from teleoplab.demo._plots import save_figure
 
 ORDER = 30
 
-QUICK = {"subjects": 3, "sets": 1, "targets_per_set": 12, "calibration_loops": 3,
-         "washout_loops": 2}  # fmt: skip
-FULL = {"subjects": 6, "sets": 2, "targets_per_set": 20}
-
 
 def run(out_dir: Path, *, quick: bool, seed: int) -> DemoSection:
-    from teleoplab.studies.targeting.study import STUDY, Config
+    from teleoplab.studies.targeting.study import STUDY, TargetingStudyConfig
 
-    config = Config(**(QUICK if quick else FULL), seed=seed, progress=False)
+    if quick:  # the study's --quick with a third subject and short washouts
+        config = TargetingStudyConfig.quick(subjects=3, washout_loops=2, seed=seed, progress=False)
+    else:
+        config = TargetingStudyConfig(subjects=6, sets=2, targets_per_set=20, seed=seed,
+                                      progress=False)  # fmt: skip
     study_dir = out_dir / "study"
     results = STUDY.analyze(STUDY.run(config, study_dir), config)
     files = STUDY.report(results, study_dir)

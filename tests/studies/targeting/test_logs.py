@@ -29,7 +29,7 @@ from teleoplab.studies.targeting.logs import (
     analyze_targeting_logs,
     write_logs_report,
 )
-from teleoplab.studies.targeting.study import STUDY, Config
+from teleoplab.studies.targeting.study import STUDY, TargetingStudyConfig
 
 WRITER_KEYS = ("format_version", "software_version", "created_utc")
 SAME_IN_CONSOLE = ("mappings", "subjects", "trials", "metrics", "mapping_means", "tlx",
@@ -39,8 +39,16 @@ SAME_IN_CONSOLE = ("mappings", "subjects", "trials", "metrics", "mapping_means",
 @pytest.fixture(scope="module")
 def study(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("study")
-    config = Config(subjects=2, seed=3, sets=1, targets_per_set=4, calibration_loops=3,
-                    washout_loops=2, workers=0, progress=False)  # fmt: skip
+    config = TargetingStudyConfig(
+        subjects=2,
+        seed=3,
+        sets=1,
+        targets_per_set=4,
+        calibration_loops=3,
+        washout_loops=2,
+        workers=0,
+        progress=False,
+    )
     STUDY.report(STUDY.analyze(STUDY.run(config, out), config), out)
     return out
 

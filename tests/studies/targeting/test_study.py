@@ -6,12 +6,20 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from teleoplab.studies.targeting.study import STUDY, Config
+from teleoplab.studies.targeting.study import STUDY, TargetingStudyConfig
 
 
 def test_a_short_study_writes_logs_results_tables_and_figures(tmp_path: Path) -> None:
-    config = Config(subjects=2, seed=3, sets=1, targets_per_set=4, calibration_loops=3,
-                    washout_loops=2, workers=0, progress=False)  # fmt: skip
+    config = TargetingStudyConfig(
+        subjects=2,
+        seed=3,
+        sets=1,
+        targets_per_set=4,
+        calibration_loops=3,
+        washout_loops=2,
+        workers=0,
+        progress=False,
+    )
     logs = STUDY.run(config, tmp_path)
     assert logs == tmp_path / "subjects" and len(list(logs.glob("S*/targeting.mcap"))) == 2
     timing = json.loads((tmp_path / "study.json").read_text())["timing"]

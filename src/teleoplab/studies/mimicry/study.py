@@ -26,7 +26,7 @@ VS_METHODS = ("refined", "segments")
 
 
 @dataclass(frozen=True)
-class Config(StudyConfig):
+class MimicryStudyConfig(StudyConfig):
     """The mimicry study's design (2.3) and the variable-similarity fit of its analysis."""
 
     QUICK: ClassVar[dict[str, int]] = {"subjects": 3, "loops": 3}
@@ -46,7 +46,7 @@ class Config(StudyConfig):
     )
 
 
-class MimicryStudy(Study[Config, "MimicryResults"]):
+class MimicryStudy(Study[MimicryStudyConfig, "MimicryResults"]):
     """Simulate the mimicry study of chapter 2 and analyze it as 2.5 did.
 
     Each simulated person watches the robot trace the practice motion, then each of the seven
@@ -61,10 +61,10 @@ class MimicryStudy(Study[Config, "MimicryResults"]):
 
     name = "mimicry"
     summary = "The chapter 2 mimicry study: fit four motion mappings and compare them (2.5)."
-    Config = Config
+    Config = MimicryStudyConfig
     logs_help = "folders of SUBJECT/TRIAL.mcap mimicry recordings (a study's OUT/recordings)"
 
-    def run(self, config: Config, out_dir: Path) -> Path:
+    def run(self, config: MimicryStudyConfig, out_dir: Path) -> Path:
         from teleoplab.studies.mimicry.protocol import plan_study, run_study
 
         plans = plan_study(out_dir, subjects=config.subjects, seed=config.seed, loops=config.loops)
@@ -72,7 +72,7 @@ class MimicryStudy(Study[Config, "MimicryResults"]):
                   progress=config.progress)  # fmt: skip
         return Path(out_dir) / "recordings"
 
-    def analyze(self, logs: Path | Sequence[Path], config: Config) -> MimicryResults:
+    def analyze(self, logs: Path | Sequence[Path], config: MimicryStudyConfig) -> MimicryResults:
         from teleoplab.studies.mimicry.statistics import analyze_study
 
         return analyze_study(logs, scheduler=config.scheduler, workers=config.workers,
@@ -86,4 +86,4 @@ class MimicryStudy(Study[Config, "MimicryResults"]):
 
 STUDY = MimicryStudy()
 
-__all__ = ["STUDY", "Config", "MimicryStudy"]
+__all__ = ["STUDY", "MimicryStudy", "MimicryStudyConfig"]

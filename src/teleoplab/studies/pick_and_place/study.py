@@ -22,7 +22,7 @@ if TYPE_CHECKING:
 
 
 @dataclass(frozen=True)
-class Config(StudyConfig):
+class PickAndPlaceStudyConfig(StudyConfig):
     """The pick-and-place study's design (5.3)."""
 
     QUICK: ClassVar[dict[str, int]] = {"subjects": 2, "trials": 1}
@@ -50,7 +50,7 @@ class Config(StudyConfig):
             parse_conditions(self.conditions)
 
 
-class PickAndPlaceStudy(Study[Config, "PickAndPlaceResults"]):
+class PickAndPlaceStudy(Study[PickAndPlaceStudyConfig, "PickAndPlaceResults"]):
     """Simulate the pick-and-place study of chapter 5 and analyze it as 5.4 did.
 
     Eight haptic conditions (grip force, contact, acceleration on/off) in a random blinded
@@ -63,10 +63,10 @@ class PickAndPlaceStudy(Study[Config, "PickAndPlaceResults"]):
 
     name = "pick-and-place"
     summary = "The chapter 5 pick-and-place study: eight haptic feedback conditions (5.3-5.4)."
-    Config = Config
+    Config = PickAndPlaceStudyConfig
     logs_help = "pick-and-place session logs (.mcap), or folders holding them (OUT/logs)"
 
-    def run(self, config: Config, out_dir: Path) -> Path:
+    def run(self, config: PickAndPlaceStudyConfig, out_dir: Path) -> Path:
         from teleoplab.studies.pick_and_place.protocol import (
             design_study,
             parse_conditions,
@@ -87,7 +87,9 @@ class PickAndPlaceStudy(Study[Config, "PickAndPlaceResults"]):
                   progress=config.progress)  # fmt: skip
         return Path(out_dir) / "logs"
 
-    def analyze(self, logs: Path | Sequence[Path], config: Config) -> PickAndPlaceResults:
+    def analyze(
+        self, logs: Path | Sequence[Path], config: PickAndPlaceStudyConfig
+    ) -> PickAndPlaceResults:
         from teleoplab.studies.pick_and_place.statistics import analyze_logs
 
         return analyze_logs(logs)
@@ -100,4 +102,4 @@ class PickAndPlaceStudy(Study[Config, "PickAndPlaceResults"]):
 
 STUDY = PickAndPlaceStudy()
 
-__all__ = ["STUDY", "Config", "PickAndPlaceStudy"]
+__all__ = ["STUDY", "PickAndPlaceStudy", "PickAndPlaceStudyConfig"]

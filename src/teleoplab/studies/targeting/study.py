@@ -31,7 +31,7 @@ if TYPE_CHECKING:
 
 
 @dataclass(frozen=True)
-class Config(StudyConfig):
+class TargetingStudyConfig(StudyConfig):
     """The targeting study's design (3.3) and how its logs are read (3.4)."""
 
     QUICK: ClassVar[dict[str, int]] = {
@@ -72,7 +72,7 @@ class Config(StudyConfig):
             raise ConfigError(f"population_mapping: no such file {self.population_mapping}")
 
 
-class TargetingStudy(Study[Config, "TargetingAnalysis"]):
+class TargetingStudy(Study[TargetingStudyConfig, "TargetingAnalysis"]):
     """Simulate the targeting study of chapter 3 and analyze it as 3.4-3.5 did.
 
     Each simulated subject is calibrated (3.3.1), then runs the targeting task (3.3.2) under
@@ -89,13 +89,13 @@ class TargetingStudy(Study[Config, "TargetingAnalysis"]):
 
     name = "targeting"
     summary = "The chapter 3 targeting study: three motion mappings compared in reaching (3.4)."
-    Config = Config
+    Config = TargetingStudyConfig
     logs_help = (
         "targeting session logs (.mcap), or folders searched recursively for them: console "
         "session folders, `teleoplab run` logs, a study's OUT/subjects"
     )
 
-    def run(self, config: Config, out_dir: Path) -> Path:
+    def run(self, config: TargetingStudyConfig, out_dir: Path) -> Path:
         from teleoplab.studies.executor import run_subjects
         from teleoplab.studies.targeting.protocol import plan_study, run_subject
         from teleoplab.studies.targeting.trial import TargetingConfig
@@ -120,7 +120,9 @@ class TargetingStudy(Study[Config, "TargetingAnalysis"]):
         _write_summary(out, results, time.perf_counter() - wall0)
         return out / "subjects"
 
-    def analyze(self, logs: Path | Sequence[Path], config: Config) -> TargetingAnalysis:
+    def analyze(
+        self, logs: Path | Sequence[Path], config: TargetingStudyConfig
+    ) -> TargetingAnalysis:
         from teleoplab.studies.base import log_paths
         from teleoplab.studies.targeting.logs import analyze_targeting_logs
 
@@ -154,4 +156,4 @@ def _write_summary(out: Path, subjects: list[SubjectResult], wall_s: float) -> N
 
 STUDY = TargetingStudy()
 
-__all__ = ["STUDY", "Config", "TargetingStudy"]
+__all__ = ["STUDY", "TargetingStudy", "TargetingStudyConfig"]
