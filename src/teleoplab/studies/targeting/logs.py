@@ -27,22 +27,20 @@ from __future__ import annotations
 
 import json
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import pandas as pd
-from tqdm import tqdm
 
 from teleoplab.errors import InputError
+from teleoplab.studies.targeting.log_reading import LogRead, read_log
 
 if TYPE_CHECKING:
     from teleoplab.studies.targeting.metrics import TargetingTrial
     from teleoplab.studies.targeting.statistics import TargetingResults
 
-TARGETING_STREAMS = ("hand", "robot_command", "robot_hand")
 SUBJECT_SOURCES = ("metadata", "folder")
-WASHOUT_PROTOCOL = "washout-ch3"  # teleoplab.studies.targeting.protocol.WASHOUT_PROTOCOL
 
 
 @dataclass
@@ -119,29 +117,14 @@ def find_logs(inputs: Sequence[str | Path]) -> list[Path]:
     return unique
 
 
-def log_kind(session: Any, path: str | Path = "a session log") -> str:
-    """``targeting``, ``washout``, or why the log at ``path`` is neither (the skip's note)."""
-    meta = session.metadata
-    if meta.get("recording") == "mimicry":
-        protocol = meta.get("protocol")
-        return "washout" if protocol == WASHOUT_PROTOCOL else f"a {protocol} mimicry recording"
-    targets = any(e.kind == "target_shown" for e in session.events)
-    missing = [s for s in TARGETING_STREAMS if s not in session.streams]
-    if not targets:
-        return f"no target_shown events (protocol {meta.get('protocol', 'unknown')!r})"
-    if missing:
-        return f"target_shown events but no {', '.join(missing)} stream"
-    if "subject" not in meta:
-        raise InputError(f"{path}: a targeting log without metadata 'subject': whose is it?")
-    return "targeting"
-
-
 def analyze_targeting_logs(
     inputs: Sequence[str | Path],
     *,
     refuse_incomplete: bool = False,
     subject_from: str = "metadata",
     progress: bool = True,
+    scheduler: str | None = None,
+    workers: int | None = None,
 ) -> TargetingAnalysis:
     """Find, read and group the logs in ``inputs``, then run the study's statistics.
 
@@ -151,6 +134,8 @@ def analyze_targeting_logs(
     subject who ran one mapping in two logs, subjects who ran different sets of mappings, and
     subjects who drove different population fits. ``subject_from="folder"``: each log's folder
     names its subject instead of metadata ``subject`` (console sessions run under one id).
+    The logs are read in parallel: ``scheduler``, ``workers`` and ``progress`` as for
+    :func:`~teleoplab.studies.executor.run_subjects`.
     """
     from teleoplab.arm import PR2_RIGHT_ARM
     from teleoplab.mapping import population_mapping
@@ -162,7 +147,8 @@ def analyze_targeting_logs(
     paths = find_logs(inputs)
     notes: list[str] = []
     by_folder = subject_from == "folder"
-    subjects, washouts, skipped = _read_all(paths, notes, refuse_incomplete, by_folder, progress)
+    execution = {"scheduler": scheduler, "workers": workers, "progress": progress}
+    subjects, washouts, skipped = _read_all(paths, notes, refuse_incomplete, by_folder, execution)
     if not subjects:
         why = "; ".join(f"{p.name}: {r}" for p, r in skipped[:5])
         raise InputError(f"none of the {len(paths)} logs is a targeting session log ({why})")
@@ -208,55 +194,49 @@ def _example_trial(log: Path) -> TargetingTrial | None:
 
 
 def _read_all(
-    paths: list[Path], notes: list[str], refuse_incomplete: bool, by_folder: bool, progress: bool
+    paths: list[Path],
+    notes: list[str],
+    refuse_incomplete: bool,
+    by_folder: bool,
+    execution: dict[str, Any],
 ) -> tuple[dict[str, SubjectLogs], list[tuple[Path, Any]], list[tuple[Path, str]]]:
-    """Every log once: targeting logs scored into their subject, washouts aligned."""
-    from teleoplab.io.sessionlog import read_session
+    """Every log once, in parallel (:func:`~.log_reading.read_log`), then joined in the logs'
+    order: targeting logs into their subject, washouts kept, the rest skipped with the reason."""
+    from teleoplab.studies.executor import run_subjects
 
+    reads = run_subjects(read_log, [(p, by_folder) for p in paths], desc="session logs",
+                         **execution)  # fmt: skip
     subjects: dict[str, SubjectLogs] = {}
     washouts: list[tuple[Path, Any]] = []
     skipped: list[tuple[Path, str]] = []
-    for path in tqdm(paths, desc="session logs", unit="log", disable=not progress):
-        session = read_session(path)  # FileFormatError names the file
-        kind = log_kind(session, path)
-        if kind not in ("targeting", "washout"):
-            skipped.append((path, kind))
+    for read in reads:
+        if read.error is not None:
+            raise read.error
+        if read.kind not in ("targeting", "washout"):
+            skipped.append((read.path, read.kind))
             continue
-        if not session.complete:
+        if not read.complete:
             if refuse_incomplete:
                 raise InputError(
-                    f"{path}: incomplete (its writer never closed it); without "
+                    f"{read.path}: incomplete (its writer never closed it); without "
                     "--refuse-incomplete it is analyzed with what it holds"
                 )
-            notes.append(f"{path}: incomplete (writer never closed it); analyzed as far as it goes")
-        if kind == "washout":
-            washouts.append((path, _washout(path, by_folder)))
+            notes.append(
+                f"{read.path}: incomplete (writer never closed it); analyzed as far as it goes"
+            )
+        if read.kind == "washout":
+            washouts.append((read.path, (read.washout_trial, read.washout)))
         else:
-            _take_targeting(subjects, session, path, by_folder)
+            _take_targeting(subjects, read)
     return subjects, washouts, skipped
 
 
-def _washout(path: Path, by_folder: bool) -> Any:
-    from teleoplab.analysis.washout import washout_recording
-    from teleoplab.calibration.recording import read_recording
-
-    recording = read_recording(path)
-    aligned = washout_recording(recording)
-    return recording, replace(aligned, subject=path.parent.name) if by_folder else aligned
-
-
-def _take_targeting(
-    subjects: dict[str, SubjectLogs], session: Any, path: Path, by_folder: bool
-) -> None:
-    """Score one targeting log into its subject's entry (refusing a mapping run twice)."""
-    from teleoplab.studies.targeting.metrics import score_session
-    from teleoplab.studies.targeting.survey_stats import survey_tables
-
-    meta = session.metadata
-    subject = path.parent.name if by_folder else str(meta["subject"])
+def _take_targeting(subjects: dict[str, SubjectLogs], read: LogRead) -> None:
+    """One targeting log into its subject's entry (refusing a mapping run twice)."""
+    subject, path = read.subject, read.path
     entry = subjects.setdefault(subject, SubjectLogs(subject))
-    trials = score_session(session).assign(subject=subject)
-    again = sorted(set(trials["mapping"]) & set(entry.run))
+    assert read.trials is not None
+    again = sorted(set(read.trials["mapping"]) & set(entry.run))
     if again:
         raise InputError(
             f"subject {subject!r} ran {', '.join(again)} in two logs ({entry.logs[0]} and "
@@ -265,42 +245,20 @@ def _take_targeting(
             "(--subject-from folder)"
         )
     entry.logs.append(path)
-    entry.trials.append(trials)
-    if not session.complete:
+    entry.trials.append(read.trials)
+    if not read.complete:
         entry.incomplete.append(path)
-    tlx, preferred = survey_tables(session)
-    if tlx is not None:
-        entry.tlx.append(tlx.assign(subject=subject))
-    entry.preference = preferred if preferred is not None else entry.preference
-    if isinstance(meta.get("subject_index"), int) and entry.index is None:
-        entry.index = int(meta["subject_index"])
-    if entry.arm_length_m is None and meta.get("human_arm_length_m") is not None:
-        entry.arm_length_m = float(meta["human_arm_length_m"])
-    entry.order += [m for m in meta.get("mapping_order", []) if m not in entry.order]
-    _take_mappings(entry, session, path.parent)
-
-
-def _take_mappings(entry: SubjectLogs, session: Any, folder: Path) -> None:
-    """The subject's mappings: the log's ``mapping_switch`` events, the kept calibration of the
-    log's folder, ``mapping_<name>.json`` beside the log; the first found of each name wins."""
-    from teleoplab.calibration.kept import load_calibration
-    from teleoplab.mapping import load_mapping
-    from teleoplab.mapping.serialization import mapping_from_dict
-
-    found: dict[str, Any] = {}
-    for event in session.events:
-        if event.kind == "mapping_switch" and isinstance(event.data.get("saved"), dict):
-            found[str(event.data["mapping"])] = mapping_from_dict(event.data["saved"])
-    kept = load_calibration(folder)
-    if kept is not None:
-        found.setdefault("individual_vs", kept.individual_vs)
-        found.setdefault("cartesian", kept.cartesian)
-        entry.arm_length_m = entry.arm_length_m or kept.arm_length_m
-    for file in sorted(folder.glob("mapping_*.json")):
-        name = file.stem.removeprefix("mapping_")
-        if name not in found:
-            found[name] = load_mapping(file)
-    for name, mapping in found.items():
+    if read.tlx is not None:
+        entry.tlx.append(read.tlx)
+    entry.preference = read.preference if read.preference is not None else entry.preference
+    if read.subject_index is not None and entry.index is None:
+        entry.index = read.subject_index
+    if entry.arm_length_m is None and read.arm_length_m is not None:
+        entry.arm_length_m = read.arm_length_m
+    entry.order += [m for m in read.mapping_order if m not in entry.order]
+    if read.kept_calibration:
+        entry.arm_length_m = entry.arm_length_m or read.kept_arm_length_m
+    for name, mapping in read.mappings.items():
         entry.mappings.setdefault(name, mapping)
 
 
@@ -315,14 +273,14 @@ def _attach_washouts(
     """Each washout to its subject, in the order the mappings were run, then by viewing."""
     by_id = {s.subject: s for s in subjects}
     found: dict[str, list[tuple[int, Any]]] = {}
-    for path, (recording, aligned) in washouts:
+    for path, (trial, aligned) in washouts:
         entry = by_id.get(aligned.subject)
         if entry is None:
             notes.append(
                 f"{path}: washout of subject {aligned.subject!r}, who has no targeting log"
             )
             continue
-        found.setdefault(entry.subject, []).append((recording.metadata.trial, aligned))
+        found.setdefault(entry.subject, []).append((trial, aligned))
         entry.washout_logs.append(path)
     for s in subjects:
         rank = {m: i for i, m in enumerate(s.order or s.run)}
@@ -429,6 +387,5 @@ __all__ = [
     "TargetingAnalysis",
     "analyze_targeting_logs",
     "find_logs",
-    "log_kind",
     "write_logs_report",
 ]

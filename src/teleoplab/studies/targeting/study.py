@@ -126,9 +126,14 @@ class TargetingStudy(Study[TargetingStudyConfig, "TargetingAnalysis"]):
         from teleoplab.studies.base import log_paths
         from teleoplab.studies.targeting.logs import analyze_targeting_logs
 
-        return analyze_targeting_logs(log_paths(logs), refuse_incomplete=config.refuse_incomplete,
-                                      subject_from=config.subject_from,
-                                      progress=config.progress)  # fmt: skip
+        return analyze_targeting_logs(
+            log_paths(logs),
+            refuse_incomplete=config.refuse_incomplete,
+            subject_from=config.subject_from,
+            progress=config.progress,
+            scheduler=config.scheduler,
+            workers=config.workers,
+        )
 
     def report(self, results: TargetingAnalysis, out_dir: Path) -> list[Path]:
         from teleoplab.studies.targeting.logs import write_logs_report
