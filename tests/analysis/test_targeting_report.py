@@ -83,6 +83,7 @@ def _inputs() -> dict:
     }
 
 
+@pytest.mark.slow
 def test_report_writes_json_tables_and_every_figure(tmp_path: Path) -> None:
     results = analyze_targeting(
         trial_table(2, effect_sd={"initial_direction_error_deg": 1.0}), **_inputs()
@@ -142,6 +143,7 @@ def test_geometry_of_the_fits_is_computed_and_compared() -> None:
     assert scale.individual_mean == pytest.approx(expected) == scale.population_mean
 
 
+@pytest.mark.slow
 def test_a_figure_that_fails_is_reported_and_the_rest_are_drawn(tmp_path: Path) -> None:
     # The example trial (Fig. 3.5-like; drawn for real by `metrics reach --plot`) here has a
     # hand that never moves, so its figure cannot be drawn.

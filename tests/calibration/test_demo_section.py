@@ -4,9 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from teleoplab.demo import calibration
 
 
+@pytest.mark.slow
 def test_demo_section_writes_its_figures_and_a_verdict(tmp_path: Path) -> None:
     section = calibration.run(tmp_path, quick=True, seed=0)
     assert section.error is None

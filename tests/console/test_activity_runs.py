@@ -20,6 +20,8 @@ from teleoplab.io.sessionlog import read_session
 from teleoplab.mapping import population_mapping
 from teleoplab.mapping.serialization import mapping_to_dict
 
+pytestmark = pytest.mark.slow
+
 CANVAS = (700, 600)
 PAD = PointerPad()
 

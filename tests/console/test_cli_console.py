@@ -13,12 +13,14 @@ import time
 from pathlib import Path
 
 import aiohttp
+import pytest
 
 from teleoplab.io.sessionlog import read_session
 
 SRC = Path(__file__).parents[2] / "src"
 
 
+@pytest.mark.slow
 def test_ctrl_c_mid_activity_leaves_a_complete_log(tmp_path: Path):
     env = {**os.environ, "PYTHONPATH": str(SRC), "MPLBACKEND": "Agg"}
     cmd = [sys.executable, "-m", "teleoplab", "console", "--port", "0", "--out", str(tmp_path)]

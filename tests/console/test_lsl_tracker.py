@@ -21,7 +21,7 @@ pylsl = pytest.importorskip("pylsl")
 from teleoplab.io.sessionlog import read_session  # noqa: E402
 from teleoplab.mapping import population_mapping  # noqa: E402
 
-pytestmark = pytest.mark.lsl
+pytestmark = [pytest.mark.lsl, pytest.mark.slow]
 HAND_M = (0.10, 0.45)
 
 

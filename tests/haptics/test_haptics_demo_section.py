@@ -4,9 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from teleoplab.demo import haptics
 
 
+@pytest.mark.slow
 def test_demo_section_writes_figures_and_numbers(tmp_path: Path) -> None:
     section = haptics.run(tmp_path, quick=True, seed=0)
     assert section.error is None

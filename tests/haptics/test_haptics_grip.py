@@ -72,6 +72,7 @@ def test_torque_is_pd_through_kinematics() -> None:
     assert cmd.torque_nm == pytest.approx(PAPER_DEVICE.radius_m * 0.5)
 
 
+@pytest.mark.slow
 @settings(max_examples=200, deadline=None)
 @given(
     st.floats(0.0, 0.12),

@@ -10,6 +10,7 @@ import textwrap
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from teleoplab.io.sessionlog import read_session
 
@@ -33,6 +34,7 @@ WRITER = textwrap.dedent(
 )
 
 
+@pytest.mark.slow
 def test_sigkilled_writer_loses_at_most_the_last_second(tmp_path: Path):
     path = tmp_path / "killed.mcap"
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[2] / "src")}

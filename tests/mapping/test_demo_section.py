@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import pytest
+
 from teleoplab.demo import mappings
 
 
+@pytest.mark.slow
 def test_demo_section_writes_figures_and_numbers(tmp_path) -> None:
     section = mappings.run(tmp_path, quick=True, seed=0)
     assert section.error is None

@@ -54,6 +54,7 @@ def test_a_subject_simulated_on_dask_gives_the_same_recordings(tmp_path):
         np.testing.assert_array_equal(ha, hb)
 
 
+@pytest.mark.slow
 def test_short_study_runs_end_to_end_and_writes_its_files(tmp_path):
     pytest.importorskip("teleoplab.calibration.validation")
     from teleoplab.analysis.mimicry import analyze_study
@@ -95,6 +96,7 @@ def test_cli_refuses_bad_input_with_a_clear_message(tmp_path):
     assert "--scheduler" in help_text and "2.5" in help_text
 
 
+@pytest.mark.slow
 def test_analysis_results_do_not_depend_on_where_subjects_ran(tmp_path):
     distributed = pytest.importorskip("distributed")
     from teleoplab.analysis.mimicry import analyze_study

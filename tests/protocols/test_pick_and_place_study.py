@@ -37,6 +37,7 @@ def test_condition_list_must_be_the_full_factorial() -> None:
         parse_conditions("none,G,C,A,G+C,G+A,C+A,everything")
 
 
+@pytest.mark.slow
 def test_cli_refuses_an_invalid_design(tmp_path) -> None:
     import os
     import subprocess

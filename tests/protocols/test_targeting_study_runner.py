@@ -5,10 +5,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
+
 from teleoplab.protocols.targeting import TargetingConfig
 from teleoplab.studies.targeting import run_targeting_study
 
 
+@pytest.mark.slow
 def test_a_short_study_writes_logs_results_tables_and_figures(tmp_path: Path) -> None:
     outcome = run_targeting_study(
         tmp_path,

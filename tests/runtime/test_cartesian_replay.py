@@ -22,6 +22,7 @@ from .conftest import copy_log
 runner = CliRunner()
 
 
+@pytest.mark.slow
 def test_a_pick_and_place_session_replays_bit_for_bit(pick_and_place_log: Path, tmp_path: Path):
     original = read_session(pick_and_place_log)
     report = replay_log(pick_and_place_log, tmp_path / "replay.mcap")
@@ -44,6 +45,7 @@ def test_a_pick_and_place_session_replays_bit_for_bit(pick_and_place_log: Path, 
     )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "change",
     [("hand", "z_m", 200, 0.001), ("gripper_state", "aperture_m", 1500, 0.0005)],
@@ -110,6 +112,7 @@ def test_the_renderer_recipe_is_what_makes_the_haptic_commands_reproduce(
         replay_log(log, tmp_path / "r2.mcap")
 
 
+@pytest.mark.slow
 def test_export_writes_the_z_columns(pick_and_place_log: Path, tmp_path: Path):
     out = tmp_path / "tables"
     result = runner.invoke(app, ["export", str(pick_and_place_log), "--out", str(out)])

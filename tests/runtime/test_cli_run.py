@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pytest
 from typer.testing import CliRunner
 
 from teleoplab.cli import app
@@ -16,6 +17,7 @@ from .conftest import copy_log
 runner = CliRunner()
 
 
+@pytest.mark.slow
 def test_run_replay_export_round_trip(tmp_path: Path):
     log = tmp_path / "s.mcap"
     result = runner.invoke(

@@ -22,6 +22,7 @@ def _busy(seconds: float) -> None:
         pass
 
 
+@pytest.mark.slow
 def test_the_spin_leaves_the_idle_time_whatever_it_is_set_to():
     clock = WallClock(spin_s=0.09, min_idle_s=2e-4)  # a spin longer than the whole period
     cpus = sorted(os.sched_getaffinity(0))

@@ -92,6 +92,7 @@ LOOP = textwrap.dedent(
 )
 
 
+@pytest.mark.slow
 def test_a_sigkilled_loop_loses_nothing_it_wrote(tmp_path: Path):
     path = tmp_path / "killed.mcap"
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[2] / "src")}
@@ -118,6 +119,7 @@ def test_a_sigkilled_loop_loses_nothing_it_wrote(tmp_path: Path):
     assert np.array_equal(tick.values[:, 0], np.arange(len(tick)))
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(os.geteuid() != 0, reason="SCHED_FIFO needs root")
 def test_the_log_process_leaves_the_loops_priority_and_core(tmp_path: Path):
     from teleoplab.runtime.realtime import realtime_process

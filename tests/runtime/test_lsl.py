@@ -25,6 +25,7 @@ pytestmark = pytest.mark.lsl
 SRC = Path(__file__).parents[2] / "src"
 
 
+@pytest.mark.slow
 def test_the_runtime_follows_a_120_hz_stream_from_another_process(tmp_path: Path):
     name = f"teleoplab_test_hand_{os.getpid()}"
     env = {**os.environ, "PYTHONPATH": str(SRC), "LSLAPICFG": str(LSL_API_CFG)}

@@ -63,6 +63,7 @@ def _position() -> object:
     return scope["position"]
 
 
+@pytest.mark.slow
 def test_a_3d_mocap_stream_drives_a_cartesian_session(tmp_path: Path):
     name = f"teleoplab_test_hand3d_{os.getpid()}"
     config = SessionConfig(

@@ -33,6 +33,7 @@ def _labels(info: object) -> list[str]:
     return labels
 
 
+@pytest.mark.slow
 def test_a_recorded_3d_hand_is_streamed_sample_for_sample(pick_and_place_log: Path):
     hand = read_session(pick_and_place_log).streams["hand"]
     name = f"teleoplab_test_log_{os.getpid()}"

@@ -107,6 +107,7 @@ def test_nan_and_jumps_are_rejected_in_a_full_run(tmp_path):
     assert np.isnan(s.streams["hand"].column("x_m")).sum() == 6  # logged as received
 
 
+@pytest.mark.slow
 def test_a_stalled_tracker_trips_the_watchdog_in_real_time(tmp_path):
     config = SessionConfig(duration_s=0.6, clock="wall", gripper="none", haptic="none")
     devices = build_devices(config)

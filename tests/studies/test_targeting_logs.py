@@ -96,6 +96,7 @@ def _cli(monkeypatch: pytest.MonkeyPatch, *args: str) -> int:
     return int(exit_.value.code or 0)
 
 
+@pytest.mark.slow
 def test_the_simulated_studys_logs_give_exactly_its_results(
     study: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:

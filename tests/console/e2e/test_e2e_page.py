@@ -14,7 +14,7 @@ from playwright.sync_api import expect
 
 from teleoplab.io.sessionlog import read_session
 
-pytestmark = pytest.mark.e2e
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]
 
 
 def stop_activity(page) -> None:

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-pytestmark = pytest.mark.e2e
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]
 
 # Open a WebSocket from the page's JS, send frames, and report what came back (as a person's
 # browser or another site's script would). Returns once the socket closed, once `wantErrors`

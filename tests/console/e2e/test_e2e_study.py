@@ -32,7 +32,7 @@ from ._browser import BrowserErrors, fail_on_errors, open_page, prioritise_brows
 from ._operator import Snapshot, SyntheticPerson
 from ._server import start_server, stop_server
 
-pytestmark = pytest.mark.e2e
+pytestmark = [pytest.mark.e2e, pytest.mark.slow]
 
 # A short session: one calibration motion (the wide figure-eight) seen once, one 10 s loop (the
 # fit searches lags of ±3 s and wants 5 s of overlap); then a few targets per mapping.

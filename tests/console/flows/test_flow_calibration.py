@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from flows_support import MimickingPointer, Similarity, context, run_activity
 
 from teleoplab.arm import PR2_RIGHT_ARM
@@ -35,6 +36,7 @@ def _wait_for_fit(activity, runtime, t_s):
         thread.join()
 
 
+@pytest.mark.slow
 def test_short_calibration_recovers_the_persons_mapping(tmp_path):
     """A first pass spoilt by a dropout (the page silent for 0.4 s, then a clutch to resume),
     redone, kept: the fit recovers the person's own similarity, the clutch offset

@@ -5,6 +5,7 @@ from __future__ import annotations
 import threading
 import time
 
+import pytest
 from flows_support import context
 
 from teleoplab.console.activities.gripper import GripperActivity
@@ -13,6 +14,7 @@ from teleoplab.console.runner import ActivityRunner
 from teleoplab.io.sessionlog import read_session
 
 
+@pytest.mark.slow
 def test_gripper_through_the_runner_reaches_every_client(tmp_path):
     sent: list[dict] = []
     lock = threading.Lock()

@@ -56,6 +56,7 @@ def _wait_for_results(activity, runtime, t_s):
         thread.join(1e-3)
 
 
+@pytest.mark.slow
 def test_short_targeting_run_scores_with_surveys_washout_and_results(tmp_path):
     ctx = context(tmp_path)
     ctx.add_mapping("individual_vs", individual_similarity(PERSON))  # as a kept calibration
@@ -159,6 +160,7 @@ TWO = {"mappings": ["cartesian", "population_vs"], "order": ["population_vs", "c
        "preference": False, "subject": "p03"}  # fmt: skip
 
 
+@pytest.mark.slow
 def test_a_washout_the_robot_stopped_in_starts_again_and_still_analyses(tmp_path):
     """The fault injected: the page goes silent 2 s into the first washout's segment, so the
     robot stops (dropout); the person clutches to resume, and that washout starts again from
@@ -234,6 +236,7 @@ class _Log:
         self.events.append((t_s, kind, data))
 
 
+@pytest.mark.slow
 def test_a_washout_that_cannot_be_saved_says_why(tmp_path):
     """The fault injected: a washout with no samples (nothing to record). It is logged
     as washout_failed with the reason, and the results page will name it; nothing is written."""

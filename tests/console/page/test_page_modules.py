@@ -130,6 +130,7 @@ SETUP_PAD = """async () => {
 }"""
 
 
+@pytest.mark.slow
 def test_pointer_samples_are_canvas_px_on_the_event_clock(page: Any) -> None:
     page.evaluate(SETUP_PAD)
     t0 = page.evaluate("() => performance.timeOrigin + performance.now()")
@@ -241,6 +242,7 @@ SETUP_SCREENS = """async () => {
 TLX_NAMES = ["mental", "physical", "temporal", "performance", "effort", "frustration"]
 
 
+@pytest.mark.slow
 def test_tlx_answers_only_once_every_scale_is_rated(page: Any) -> None:
     page.evaluate(SETUP_SCREENS)
     scales = [
@@ -305,6 +307,7 @@ def test_washout_banner_says_what_to_do_follows_the_progress_and_clears(page: An
     assert page.evaluate("() => window.changes") == ["w-1", None]
 
 
+@pytest.mark.slow
 def test_rest_continues_only_after_its_countdown(page: Any) -> None:
     page.evaluate(SETUP_SCREENS)
     page.evaluate("() => window.host.show({ id: 'r-1', kind: 'rest', data: { seconds: 0.4 } })")
@@ -346,6 +349,7 @@ def test_results_link_and_figures_carry_the_token(page: Any) -> None:
     assert page.evaluate("() => window.answers") == []  # closing is not an answer
 
 
+@pytest.mark.slow
 def test_the_page_loads_nothing_from_outside_its_own_origin(browser: Any, static_url: str) -> None:
     """Issue 8: loopback only (no CDN, no web fonts): every request the page makes is its own."""
     pg = browser.new_page()
