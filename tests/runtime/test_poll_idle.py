@@ -62,6 +62,7 @@ def _kill(proc: subprocess.Popen[str]) -> None:
     proc.wait(timeout=10)
 
 
+@pytest.mark.slow
 @needs_qos
 def test_with_no_core_of_its_own_every_cpu_polls_while_the_loop_runs_and_not_after():
     before = _limit_us()

@@ -47,6 +47,7 @@ def test_upsampling_keeps_the_samples_and_interpolates_between_them(page: Any) -
     assert out["same"] == 4000 and out["n"] == 2  # at or above 3 kHz: untouched
 
 
+@pytest.mark.slow
 def test_vibration_chunks_play_back_to_back_without_gaps(page: Any) -> None:
     """Rendered offline at the signal's own rate: the output is the chunks, sample for sample."""
     rate, chunk, n_chunks = 3000, 100, 5
@@ -76,6 +77,7 @@ def test_vibration_chunks_play_back_to_back_without_gaps(page: Any) -> None:
     assert max(abs(v) for v in out_samples[lead + len(signal) :]) == 0.0
 
 
+@pytest.mark.slow
 def test_vibration_latency_is_bounded_when_chunks_pile_up(page: Any) -> None:
     out = page.evaluate(
         """async () => {
@@ -93,6 +95,7 @@ def test_vibration_latency_is_bounded_when_chunks_pile_up(page: Any) -> None:
 
 
 # -- traces ------------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_traces_plot_each_numeric_field_with_its_unit(page: Any) -> None:
     out = page.evaluate(
         """async () => {
@@ -148,6 +151,7 @@ def test_pointer_samples_are_canvas_px_on_the_event_clock(page: Any) -> None:
     assert page.evaluate("() => window.pad.drain()") == []  # drained
 
 
+@pytest.mark.slow
 def test_a_drag_outside_the_canvas_is_clamped_to_its_edge(page: Any) -> None:
     page.evaluate(SETUP_PAD)
     page.mouse.move(250, 200)
@@ -264,6 +268,7 @@ def test_tlx_answers_only_once_every_scale_is_rated(page: Any) -> None:
     assert page.evaluate("() => window.changes") == ["tlx-1", None]  # answered: screen gone
 
 
+@pytest.mark.slow
 def test_calibration_result_links_carry_the_token_and_answer_the_choice(page: Any) -> None:
     page.evaluate(SETUP_SCREENS)
     page.evaluate(
@@ -283,6 +288,7 @@ def test_calibration_result_links_carry_the_token_and_answer_the_choice(page: An
     assert page.evaluate("() => window.answers") == [{"id": "c-1", "data": {"choice": "redo"}}]
 
 
+@pytest.mark.slow
 def test_washout_banner_says_what_to_do_follows_the_progress_and_clears(page: Any) -> None:
     """3.3.4: a banner above the view (the person must see the robot), not a dialog; the
     state's progress moves its bar; a `none` screen (the washout ended) takes it away."""
@@ -318,6 +324,7 @@ def test_rest_continues_only_after_its_countdown(page: Any) -> None:
     assert page.evaluate("() => window.answers") == [{"id": "r-1", "data": {"continue": True}}]
 
 
+@pytest.mark.slow
 def test_preference_sends_the_chosen_label(page: Any) -> None:
     page.evaluate(SETUP_SCREENS)
     page.evaluate(
@@ -329,6 +336,7 @@ def test_preference_sends_the_chosen_label(page: Any) -> None:
     assert page.evaluate("() => window.answers") == [{"id": "p-1", "data": {"choice": "Mapping 2"}}]
 
 
+@pytest.mark.slow
 def test_results_link_and_figures_carry_the_token(page: Any) -> None:
     page.evaluate(SETUP_SCREENS)
     page.evaluate(
