@@ -16,6 +16,8 @@ import pytest
 
 from teleoplab.runtime.realtime import cpus_held_awake, realtime_process
 
+# each test locks the process's memory or holds CPUs awake: seconds on a busy machine
+pytestmark = pytest.mark.slow
 QOS = "/dev/cpu_dma_latency"
 CPU = sorted(os.sched_getaffinity(0))[-1]
 PER_CPU = f"/sys/devices/system/cpu/cpu{CPU}/power/pm_qos_resume_latency_us"
@@ -62,7 +64,6 @@ def _kill(proc: subprocess.Popen[str]) -> None:
     proc.wait(timeout=10)
 
 
-@pytest.mark.slow
 @needs_qos
 def test_with_no_core_of_its_own_every_cpu_polls_while_the_loop_runs_and_not_after():
     before = _limit_us()
