@@ -18,6 +18,7 @@ from teleoplab.runtime.realtime import cpus_held_awake, realtime_process
 
 # each test locks the process's memory or holds CPUs awake: seconds on a busy machine
 pytestmark = pytest.mark.slow
+
 QOS = "/dev/cpu_dma_latency"
 CPU = sorted(os.sched_getaffinity(0))[-1]
 PER_CPU = f"/sys/devices/system/cpu/cpu{CPU}/power/pm_qos_resume_latency_us"
