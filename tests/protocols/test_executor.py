@@ -47,6 +47,7 @@ def test_local_processes_match_inline_in_spec_order():
     assert not np.allclose(inline[0], inline[1])
 
 
+@pytest.mark.slow
 def test_dask_cluster_matches_local_processes():
     distributed = pytest.importorskip("distributed")
     local = run_subjects(_simulate, range(4), workers=2, progress=False)

@@ -127,6 +127,7 @@ def test_force_feedback_is_noticed_sooner_than_vision() -> None:
     assert felt < seen
 
 
+@pytest.mark.slow
 def test_one_trial_end_to_end_into_a_session_log(tmp_path) -> None:
     modes = HapticModes(True, True, True)
     world = PickPlaceWorld("block", seed=1)
