@@ -14,6 +14,7 @@ def test_browser_resolves_nothing_but_loopback(page, serve_html):
         page.goto("http://example.com/", timeout=5_000)
 
 
+@pytest.mark.slow
 def test_page_errors_are_captured(page, serve_html, browser_errors):
     page.goto(serve_html("<script>console.error('loud'); throw new Error('boom')</script>"))
     page.wait_for_timeout(100)

@@ -165,6 +165,7 @@ def test_a_drag_outside_the_canvas_is_clamped_to_its_edge(page: Any) -> None:
     assert any(s[3] == 1 for s in samples)  # the left button while dragging
 
 
+@pytest.mark.slow
 def test_many_samples_are_split_into_messages_of_at_most_256(page: Any) -> None:
     page.evaluate(SETUP_PAD)
     sizes = page.evaluate(
@@ -174,6 +175,7 @@ def test_many_samples_are_split_into_messages_of_at_most_256(page: Any) -> None:
     assert sizes == [256, 256, 88]
 
 
+@pytest.mark.slow
 def test_arrow_keys_move_the_hand_from_its_last_position(page: Any) -> None:
     page.evaluate(SETUP_PAD)
     page.mouse.move(250, 190)  # canvas (200, 150)
@@ -188,6 +190,7 @@ def test_arrow_keys_move_the_hand_from_its_last_position(page: Any) -> None:
 
 
 # -- view --------------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_the_view_draws_the_target_where_view_m_puts_it(page: Any) -> None:
     view_m = [-0.5, 0.9, -0.1, 1.0]
     target_m = [0.55, 0.7]
