@@ -49,6 +49,7 @@ def test_heldout_test_follows_the_data() -> None:
     assert heldout_test_for([_R("a"), _R("b")]) == 4
 
 
+@pytest.mark.slow
 def test_cli_calibrates_from_a_session_log_and_a_csv(tmp_path: Path) -> None:
     a = write_recording(tmp_path / "a.mcap", fake_recording(MOTIONS[0], trial=1, seed=1))
     b = write_csv(tmp_path / "b.csv", fake_recording(MOTIONS[1], trial=2, seed=2))
@@ -61,6 +62,7 @@ def test_cli_calibrates_from_a_session_log_and_a_csv(tmp_path: Path) -> None:
     assert json.loads(rep.read_text())["verdict"]["go"] is True
 
 
+@pytest.mark.slow
 def test_cli_no_go_exits_1_and_keeps_the_mapping_unless_forced(tmp_path: Path) -> None:
     paths = [write_recording(tmp_path / f"{k}.mcap", fake_recording(m, trial=k, scale=0.6,
                                                                     offset=(0.0, 0.5)))
@@ -75,6 +77,7 @@ def test_cli_no_go_exits_1_and_keeps_the_mapping_unless_forced(tmp_path: Path) -
     assert (tmp_path / "m.json").exists()
 
 
+@pytest.mark.slow
 def test_cli_bad_input_is_one_clear_line(tmp_path: Path) -> None:
     import subprocess
     import sys
@@ -87,6 +90,7 @@ def test_cli_bad_input_is_one_clear_line(tmp_path: Path) -> None:
     assert done.stderr.strip() == f"error: {missing}: no such file"
 
 
+@pytest.mark.slow
 def test_cli_on_lab_files_c3d_with_its_robot_log_and_xdf_without_metadata(tmp_path: Path) -> None:
     from teleoplab.calibration.c3d_format import write_c3d
 
