@@ -19,7 +19,8 @@ def run(out_dir: Path, *, quick: bool, seed: int) -> DemoSection:
     from teleoplab.io.sessionlog import read_session
     from teleoplab.studies.pick_and_place.figures import trial_figure
     from teleoplab.studies.pick_and_place.protocol import design_study, run_study
-    from teleoplab.studies.pick_and_place.report import analyze_logs, write_report
+    from teleoplab.studies.pick_and_place.report import write_report
+    from teleoplab.studies.pick_and_place.statistics import analyze_logs
 
     folder = out_dir / "pick_and_place"
     specs = design_study(2 if quick else 4, seed, folder, trials_per_block=1 if quick else 2)

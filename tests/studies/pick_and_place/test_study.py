@@ -44,7 +44,7 @@ def test_cli_refuses_an_invalid_design(tmp_path) -> None:
     import sys
     from pathlib import Path
 
-    src = str(Path(__file__).resolve().parents[2] / "src")
+    src = str(Path(__file__).resolve().parents[3] / "src")
     env = {**os.environ, "PYTHONPATH": src}
     result = subprocess.run(
         [

@@ -56,7 +56,8 @@ def pick_and_place(
     tables like 5.1 and 5.2 and figures like 5.4-5.21. Everything is recomputed from the
     session logs written to OUT/logs."""
     from teleoplab.studies.pick_and_place.protocol import design_study, parse_conditions, run_study
-    from teleoplab.studies.pick_and_place.report import analyze_logs, write_report
+    from teleoplab.studies.pick_and_place.report import write_report
+    from teleoplab.studies.pick_and_place.statistics import analyze_logs
 
     if quick:
         subjects, trials = 2, 1
