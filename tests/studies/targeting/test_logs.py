@@ -28,6 +28,9 @@ from teleoplab.studies.targeting.logs import analyse_targeting_logs
 from teleoplab.studies.targeting.study import run_targeting_study
 from teleoplab.studies.targeting.trial import TargetingConfig
 
+# every test reads one simulated study of two subjects (5-10 s on a busy machine)
+pytestmark = pytest.mark.slow
+
 WRITER_KEYS = ("format_version", "software_version", "created_utc")
 SAME_IN_CONSOLE = ("mappings", "subjects", "trials", "metrics", "mapping_means", "tlx",
                    "preferences", "geometry", "common_workspace")  # fmt: skip
@@ -112,7 +115,6 @@ def _cli(monkeypatch: pytest.MonkeyPatch, *args: str) -> int:
     return int(exit_.value.code or 0)
 
 
-@pytest.mark.slow
 def test_the_simulated_studys_logs_give_exactly_its_results(
     study: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
