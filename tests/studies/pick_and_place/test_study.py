@@ -37,13 +37,14 @@ def test_condition_list_must_be_the_full_factorial() -> None:
         parse_conditions("none,G,C,A,G+C,G+A,C+A,everything")
 
 
+@pytest.mark.slow
 def test_cli_refuses_an_invalid_design(tmp_path) -> None:
     import os
     import subprocess
     import sys
     from pathlib import Path
 
-    src = str(Path(__file__).resolve().parents[2] / "src")
+    src = str(Path(__file__).resolve().parents[3] / "src")
     env = {**os.environ, "PYTHONPATH": src}
     result = subprocess.run(
         [
@@ -126,6 +127,7 @@ def test_force_feedback_is_noticed_sooner_than_vision() -> None:
     assert felt < seen
 
 
+@pytest.mark.slow
 def test_one_trial_end_to_end_into_a_session_log(tmp_path) -> None:
     modes = HapticModes(True, True, True)
     world = PickPlaceWorld("block", seed=1)
