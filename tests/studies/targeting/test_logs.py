@@ -31,6 +31,9 @@ from teleoplab.studies.targeting.logs import (
 )
 from teleoplab.studies.targeting.study import STUDY, TargetingStudyConfig
 
+# every test reads one simulated study of two subjects (5-10 s on a busy machine)
+pytestmark = pytest.mark.slow
+
 WRITER_KEYS = ("format_version", "software_version", "created_utc")
 SAME_IN_CONSOLE = ("mappings", "subjects", "trials", "metrics", "mapping_means", "tlx",
                    "preferences", "geometry", "common_workspace")  # fmt: skip

@@ -6,9 +6,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
+
 from teleoplab.studies.targeting.study import STUDY, TargetingStudyConfig
 
 
+@pytest.mark.slow
 def test_a_short_study_writes_logs_results_tables_and_figures(tmp_path: Path) -> None:
     config = TargetingStudyConfig(
         subjects=2,
