@@ -1,6 +1,6 @@
 """The chapter 3 targeting study's analysis of recorded session logs (3.4-3.5).
 
-``teleoplab study targeting`` analyses the simulated subjects it runs itself; this module does
+``teleoplab study targeting`` analyzes the simulated subjects it runs itself; this module does
 the same for logs recorded anywhere: real people in the operator console (``teleoplab
 console``), people streaming over LSL into the runtime, or the simulated study's own logs.
 The logs are found (files, or folders searched recursively for ``.mcap``) and sorted by what
@@ -16,27 +16,31 @@ common-workspace tests of 3.5.3) come, first found first, from the log's ``mappi
 events (the console saves every mapping that drove the robot there), the kept calibration of
 a console session folder (``calibration.json``,
 :func:`~teleoplab.calibration.kept.load_calibration`), and ``mapping_<name>.json``
-beside the log (the simulated study's ``subjects/SNN/``). Then the study's own report runs
-(:func:`teleoplab.studies.targeting.study.report_targeting`), so N recorded people give the tables,
-statistics and figures N simulated ones do; ``logs.json`` and ``index.html`` say what was read.
+beside the log (the simulated study's ``subjects/SNN/``). Then the study's own statistics run
+(:func:`~teleoplab.studies.targeting.statistics.analyze_targeting`): the simulated study is
+analyzed by this very function, so N recorded people give the tables, statistics and figures N
+simulated ones do. :func:`write_logs_report` writes them with ``logs.json`` and ``index.html``,
+which say what was read.
 """
 
 from __future__ import annotations
 
 import json
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pandas as pd
-from tqdm import tqdm
 
 from teleoplab.errors import InputError
+from teleoplab.studies.targeting.log_reading import LogRead, read_log
 
-TARGETING_STREAMS = ("hand", "robot_command", "robot_hand")
+if TYPE_CHECKING:
+    from teleoplab.studies.targeting.metrics import TargetingTrial
+    from teleoplab.studies.targeting.statistics import TargetingResults
+
 SUBJECT_SOURCES = ("metadata", "folder")
-WASHOUT_PROTOCOL = "washout-ch3"  # teleoplab.studies.targeting.protocol.WASHOUT_PROTOCOL
 
 
 @dataclass
@@ -63,15 +67,37 @@ class SubjectLogs:
 
 
 @dataclass
-class LogStudyOutcome:
-    """Where the analysis went, who was in it and what was noted on the way."""
+class TargetingAnalysis:
+    """The targeting study's results: the statistics of 3.4-3.5, who they came from and what
+    was noted on the way, and the trial drawn as Fig. 3.5."""
 
-    out_dir: Path
+    statistics: TargetingResults
     subjects: list[SubjectLogs]
-    report: Any
     notes: list[str]
-    page: Path
     skipped: list[tuple[Path, str]]
+    example_trial: TargetingTrial | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        """results.json (:mod:`teleoplab.studies.targeting.results_json`)."""
+        return self.statistics.to_json()
+
+    def describe(self) -> list[str]:
+        """Who, from how many logs, what was skipped or noted, and each figure's sentence."""
+        n_logs = sum(len(s.logs) for s in self.subjects)
+        lines = [f"{len(self.subjects)} subjects from {n_logs} targeting logs "
+                 f"({len(self.skipped)} other logs skipped)"]  # fmt: skip
+        reasons: dict[str, int] = {}
+        for _, why in self.skipped:
+            reasons[why] = reasons.get(why, 0) + 1
+        lines += [f"  skipped {count} log(s): {why}" for why, count in reasons.items()]
+        lines += [f"  note: {note}" for note in self.notes]
+        return lines + [f"  {name}: {text}" for name, text in self.figure_sentences().items()]
+
+    def figure_sentences(self) -> dict[str, str]:
+        """Each figure the report draws (by file stem) and the sentence on what it shows."""
+        from teleoplab.studies.targeting.report import figure_sentences
+
+        return figure_sentences(self.statistics, self.example_trial)
 
 
 def find_logs(inputs: Sequence[str | Path]) -> list[Path]:
@@ -91,49 +117,38 @@ def find_logs(inputs: Sequence[str | Path]) -> list[Path]:
     return unique
 
 
-def log_kind(session: Any, path: str | Path = "a session log") -> str:
-    """``targeting``, ``washout``, or why the log at ``path`` is neither (the skip's note)."""
-    meta = session.metadata
-    if meta.get("recording") == "mimicry":
-        protocol = meta.get("protocol")
-        return "washout" if protocol == WASHOUT_PROTOCOL else f"a {protocol} mimicry recording"
-    targets = any(e.kind == "target_shown" for e in session.events)
-    missing = [s for s in TARGETING_STREAMS if s not in session.streams]
-    if not targets:
-        return f"no target_shown events (protocol {meta.get('protocol', 'unknown')!r})"
-    if missing:
-        return f"target_shown events but no {', '.join(missing)} stream"
-    if "subject" not in meta:
-        raise InputError(f"{path}: a targeting log without metadata 'subject': whose is it?")
-    return "targeting"
-
-
-def analyse_targeting_logs(
+def analyze_targeting_logs(
     inputs: Sequence[str | Path],
-    out_dir: str | Path,
     *,
     refuse_incomplete: bool = False,
     subject_from: str = "metadata",
     progress: bool = True,
-) -> LogStudyOutcome:
-    """Find, read and group the logs in ``inputs``, then write the study's report to ``out_dir``.
+    scheduler: str | None = None,
+    workers: int | None = None,
+) -> TargetingAnalysis:
+    """Find, read and group the logs in ``inputs``, then run the study's statistics.
 
     A log whose writer never closed it (``Session.complete`` False: a crash, a killed console)
-    is analysed with what it holds and noted, or refused with ``refuse_incomplete``. Refused
+    is analyzed with what it holds and noted, or refused with ``refuse_incomplete``. Refused
     with :class:`~teleoplab.errors.InputError`: no targeting log at all, unreadable logs, a
     subject who ran one mapping in two logs, subjects who ran different sets of mappings, and
     subjects who drove different population fits. ``subject_from="folder"``: each log's folder
     names its subject instead of metadata ``subject`` (console sessions run under one id).
+    The logs are read in parallel: ``scheduler``, ``workers`` and ``progress`` as for
+    :func:`~teleoplab.studies.executor.run_subjects`.
     """
-    from teleoplab.studies.targeting.logs_page import write_page
-    from teleoplab.studies.targeting.study import report_targeting
+    from teleoplab.arm import PR2_RIGHT_ARM
+    from teleoplab.mapping import population_mapping
+    from teleoplab.mapping.geometry import RobotWorkspace
+    from teleoplab.studies.targeting.statistics import analyze_targeting
 
     if subject_from not in SUBJECT_SOURCES:
         raise InputError(f"subject_from must be one of {SUBJECT_SOURCES}, got {subject_from!r}")
     paths = find_logs(inputs)
     notes: list[str] = []
     by_folder = subject_from == "folder"
-    subjects, washouts, skipped = _read_all(paths, notes, refuse_incomplete, by_folder, progress)
+    execution = {"scheduler": scheduler, "workers": workers, "progress": progress}
+    subjects, washouts, skipped = _read_all(paths, notes, refuse_incomplete, by_folder, execution)
     if not subjects:
         why = "; ".join(f"{p.name}: {r}" for p, r in skipped[:5])
         raise InputError(f"none of the {len(paths)} logs is a targeting session log ({why})")
@@ -141,108 +156,109 @@ def analyse_targeting_logs(
     _attach_washouts(ordered, washouts, notes)
     _check_mapping_sets(ordered)
     inputs_ = _report_inputs(ordered, notes)
+    example_log, population_fit = inputs_.pop("example_log"), inputs_.pop("population_fit")
+    washout = inputs_.pop("washout")
+    statistics = analyze_targeting(
+        **inputs_,
+        washout_recordings=washout,
+        robot_workspace=RobotWorkspace.from_arm(PR2_RIGHT_ARM),
+        population_fit=population_fit if population_fit is not None else population_mapping(),
+    )
+    return TargetingAnalysis(statistics, ordered, notes, skipped, _example_trial(example_log))
+
+
+def write_logs_report(analysis: TargetingAnalysis, out_dir: str | Path) -> list[Path]:
+    """logs.json (first, so a failing report loses nothing), then the study's report
+    (:func:`~teleoplab.studies.targeting.report.write_report`) and index.html; returns the
+    files written."""
+    from teleoplab.studies.targeting.logs_page import write_page
+    from teleoplab.studies.targeting.report import write_report
+
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    _write_summary(out, ordered, skipped, notes)  # first, so a failing report loses nothing
-    report = report_targeting(out, **inputs_)
-    page = write_page(out, ordered, report, notes, skipped)
-    return LogStudyOutcome(out, ordered, report, notes, page, skipped)
+    a = analysis
+    summary = _write_summary(out, a.subjects, a.skipped, a.notes)
+    report = write_report(a.statistics, out, example_trial=a.example_trial)
+    page = write_page(out, a.subjects, report, a.notes, a.skipped)
+    return [page, report.results_json, summary, *report.tables.values(),
+            *(f.path for f in report.figures)]  # fmt: skip
+
+
+def _example_trial(log: Path) -> TargetingTrial | None:
+    """A reach from ``log`` for Fig. 3.5 (its sixth trial, or the last one)."""
+    from teleoplab.io.sessionlog import read_session
+    from teleoplab.studies.targeting.metrics import cut_trials
+
+    trials = cut_trials(read_session(log))
+    return trials[min(5, len(trials) - 1)] if trials else None
 
 
 def _read_all(
-    paths: list[Path], notes: list[str], refuse_incomplete: bool, by_folder: bool, progress: bool
+    paths: list[Path],
+    notes: list[str],
+    refuse_incomplete: bool,
+    by_folder: bool,
+    execution: dict[str, Any],
 ) -> tuple[dict[str, SubjectLogs], list[tuple[Path, Any]], list[tuple[Path, str]]]:
-    """Every log once: targeting logs scored into their subject, washouts aligned."""
-    from teleoplab.io.sessionlog import read_session
+    """Every log once, in parallel (:func:`~.log_reading.read_log`), then joined in the logs'
+    order: targeting logs into their subject, washouts kept, the rest skipped with the reason."""
+    from teleoplab.studies.executor import run_subjects
 
+    reads = run_subjects(read_log, [(p, by_folder) for p in paths], desc="session logs",
+                         **execution)  # fmt: skip
     subjects: dict[str, SubjectLogs] = {}
     washouts: list[tuple[Path, Any]] = []
     skipped: list[tuple[Path, str]] = []
-    for path in tqdm(paths, desc="session logs", unit="log", disable=not progress):
-        session = read_session(path)  # FileFormatError names the file
-        kind = log_kind(session, path)
-        if kind not in ("targeting", "washout"):
-            skipped.append((path, kind))
+    for read in reads:
+        if read.error is not None:
+            raise read.error
+        if read.kind not in ("targeting", "washout"):
+            skipped.append((read.path, read.kind))
             continue
-        if not session.complete:
+        if not read.complete:
             if refuse_incomplete:
                 raise InputError(
-                    f"{path}: incomplete (its writer never closed it); without "
-                    "--refuse-incomplete it is analysed with what it holds"
+                    f"{read.path}: incomplete (its writer never closed it); without "
+                    "--refuse-incomplete it is analyzed with what it holds"
                 )
-            notes.append(f"{path}: incomplete (writer never closed it); analysed as far as it goes")
-        if kind == "washout":
-            washouts.append((path, _washout(path, by_folder)))
+            notes.append(
+                f"{read.path}: incomplete (writer never closed it); analyzed as far as it goes"
+            )
+        if read.kind == "washout":
+            washouts.append((read.path, (read.washout_trial, read.washout)))
         else:
-            _take_targeting(subjects, session, path, by_folder)
+            _take_targeting(subjects, read)
     return subjects, washouts, skipped
 
 
-def _washout(path: Path, by_folder: bool) -> Any:
-    from teleoplab.analysis.washout import washout_recording
-    from teleoplab.calibration.recording import read_recording
-
-    recording = read_recording(path)
-    aligned = washout_recording(recording)
-    return recording, replace(aligned, subject=path.parent.name) if by_folder else aligned
-
-
-def _take_targeting(
-    subjects: dict[str, SubjectLogs], session: Any, path: Path, by_folder: bool
-) -> None:
-    """Score one targeting log into its subject's entry (refusing a mapping run twice)."""
-    from teleoplab.studies.targeting.metrics import score_session
-    from teleoplab.studies.targeting.survey_stats import survey_tables
-
-    meta = session.metadata
-    subject = path.parent.name if by_folder else str(meta["subject"])
+def _take_targeting(subjects: dict[str, SubjectLogs], read: LogRead) -> None:
+    """One targeting log into its subject's entry (refusing a mapping run twice)."""
+    subject, path = read.subject, read.path
     entry = subjects.setdefault(subject, SubjectLogs(subject))
-    trials = score_session(session).assign(subject=subject)
-    again = sorted(set(trials["mapping"]) & set(entry.run))
+    assert read.trials is not None
+    again = sorted(set(read.trials["mapping"]) & set(entry.run))
     if again:
         raise InputError(
             f"subject {subject!r} ran {', '.join(again)} in two logs ({entry.logs[0]} and "
-            f"{path}): pass only the one to analyse, or give different people different "
+            f"{path}): pass only the one to analyze, or give different people different "
             "subject ids (the console's subject option), or name subjects by folder "
             "(--subject-from folder)"
         )
     entry.logs.append(path)
-    entry.trials.append(trials)
-    if not session.complete:
+    entry.trials.append(read.trials)
+    if not read.complete:
         entry.incomplete.append(path)
-    tlx, preferred = survey_tables(session)
-    if tlx is not None:
-        entry.tlx.append(tlx.assign(subject=subject))
-    entry.preference = preferred if preferred is not None else entry.preference
-    if isinstance(meta.get("subject_index"), int) and entry.index is None:
-        entry.index = int(meta["subject_index"])
-    if entry.arm_length_m is None and meta.get("human_arm_length_m") is not None:
-        entry.arm_length_m = float(meta["human_arm_length_m"])
-    entry.order += [m for m in meta.get("mapping_order", []) if m not in entry.order]
-    _take_mappings(entry, session, path.parent)
-
-
-def _take_mappings(entry: SubjectLogs, session: Any, folder: Path) -> None:
-    """The subject's mappings: the log's ``mapping_switch`` events, the kept calibration of the
-    log's folder, ``mapping_<name>.json`` beside the log; the first found of each name wins."""
-    from teleoplab.calibration.kept import load_calibration
-    from teleoplab.mapping import load_mapping
-    from teleoplab.mapping.serialization import mapping_from_dict
-
-    found: dict[str, Any] = {}
-    for event in session.events:
-        if event.kind == "mapping_switch" and isinstance(event.data.get("saved"), dict):
-            found[str(event.data["mapping"])] = mapping_from_dict(event.data["saved"])
-    kept = load_calibration(folder)
-    if kept is not None:
-        found.setdefault("individual_vs", kept.individual_vs)
-        found.setdefault("cartesian", kept.cartesian)
-        entry.arm_length_m = entry.arm_length_m or kept.arm_length_m
-    for file in sorted(folder.glob("mapping_*.json")):
-        name = file.stem.removeprefix("mapping_")
-        if name not in found:
-            found[name] = load_mapping(file)
-    for name, mapping in found.items():
+    if read.tlx is not None:
+        entry.tlx.append(read.tlx)
+    entry.preference = read.preference if read.preference is not None else entry.preference
+    if read.subject_index is not None and entry.index is None:
+        entry.index = read.subject_index
+    if entry.arm_length_m is None and read.arm_length_m is not None:
+        entry.arm_length_m = read.arm_length_m
+    entry.order += [m for m in read.mapping_order if m not in entry.order]
+    if read.kept_calibration:
+        entry.arm_length_m = entry.arm_length_m or read.kept_arm_length_m
+    for name, mapping in read.mappings.items():
         entry.mappings.setdefault(name, mapping)
 
 
@@ -257,14 +273,14 @@ def _attach_washouts(
     """Each washout to its subject, in the order the mappings were run, then by viewing."""
     by_id = {s.subject: s for s in subjects}
     found: dict[str, list[tuple[int, Any]]] = {}
-    for path, (recording, aligned) in washouts:
+    for path, (trial, aligned) in washouts:
         entry = by_id.get(aligned.subject)
         if entry is None:
             notes.append(
                 f"{path}: washout of subject {aligned.subject!r}, who has no targeting log"
             )
             continue
-        found.setdefault(entry.subject, []).append((recording.metadata.trial, aligned))
+        found.setdefault(entry.subject, []).append((trial, aligned))
         entry.washout_logs.append(path)
     for s in subjects:
         rank = {m: i for i, m in enumerate(s.order or s.run)}
@@ -285,12 +301,12 @@ def _check_mapping_sets(subjects: list[SubjectLogs]) -> None:
         text = "; ".join(f"{', '.join(names)}: {', '.join(who)}" for names, who in groups.items())
         raise InputError(
             "the subjects ran different sets of mappings, so their logs are not one study "
-            f"({text}); analyse each set separately, or complete the missing mappings"
+            f"({text}); analyze each set separately, or complete the missing mappings"
         )
 
 
 def _report_inputs(subjects: list[SubjectLogs], notes: list[str]) -> dict[str, Any]:
-    """The keywords of :func:`~teleoplab.studies.targeting.study.report_targeting`."""
+    """The inputs of the statistics (3.4-3.5), the population fit and the log of Fig. 3.5."""
     from teleoplab.studies.targeting.mapping_order import INDIVIDUAL, MAPPINGS
 
     run = subjects[0].run
@@ -340,14 +356,14 @@ def _population_fit(subjects: Iterable[SubjectLogs]) -> Any:
     if len(docs) > 1:
         raise InputError(
             f"the subjects drove different {POPULATION} mappings ({', '.join(used)}), so they "
-            "are not one study; analyse each group separately"
+            "are not one study; analyze each group separately"
         )
     return next(iter(used.values()), None)
 
 
 def _write_summary(
     out: Path, subjects: list[SubjectLogs], skipped: list[tuple[Path, str]], notes: list[str]
-) -> None:
+) -> Path:
     """logs.json: which logs made each subject, which were skipped and why, the notes."""
     doc = {
         "subjects": [
@@ -361,13 +377,15 @@ def _write_summary(
         "skipped": [{"log": str(p), "why": why} for p, why in skipped],
         "notes": notes,
     }  # fmt: skip
-    (out / "logs.json").write_text(json.dumps(doc, indent=2))
+    path = out / "logs.json"
+    path.write_text(json.dumps(doc, indent=2))
+    return path
 
 
 __all__ = [
-    "LogStudyOutcome",
     "SubjectLogs",
-    "analyse_targeting_logs",
+    "TargetingAnalysis",
+    "analyze_targeting_logs",
     "find_logs",
-    "log_kind",
+    "write_logs_report",
 ]
