@@ -1,33 +1,54 @@
-"""``teleoplab run | replay | export``: live sessions, exact replays, logs to tables."""
+"""``teleoplab run | replay | export``: live sessions, exact replays, logs to tables.
+
+The backends ``run`` offers, their summaries and options all come from the registry
+(:mod:`teleoplab.runtime.registry`): a lab's plug-in appears in ``teleoplab run --help`` as
+soon as it is installed, and ``run`` builds a :class:`~teleoplab.runtime.session.SessionConfig`
+and lets it say what is wrong.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from teleoplab.cli._errors import fail
+from teleoplab.cli._lazy_help import lazy_help
 
-TRACKERS = ("sim", "lsl", "replay")
-ROBOTS = ("sim", "cartesian")
-LSL_CHANNELS = {"sim": "x,y,valid", "cartesian": "x,y,z,valid"}  # default stream layouts
+if TYPE_CHECKING:
+    from teleoplab.runtime.loop import RunResult, Runtime
+    from teleoplab.runtime.seams import PointMapping
+    from teleoplab.runtime.session import SessionConfig
+
+BACKEND = "Registry name (the list below)."
 
 
 def run(
     log: Annotated[Path, typer.Option(help="Session log to write (MCAP; opens in Foxglove).")],
-    tracker: Annotated[
-        str,
-        typer.Option(
-            help="Hand tracker: sim (a simulated operator), lsl (a Lab Streaming Layer stream, "
-            "e.g. Vicon/OptiTrack/Qualisys), replay (the hand stream of --source)."
-        ),
+    tracker: Annotated[str, typer.Option(help=f"Hand tracker. {BACKEND}")] = "sim",
+    robot: Annotated[str, typer.Option(help=f"Robot arm. {BACKEND}")] = "sim",
+    gripper: Annotated[
+        str, typer.Option(help=f"Robot gripper, or none (no haptic chain). {BACKEND}")
     ] = "sim",
+    haptic: Annotated[
+        str, typer.Option(help=f"Haptic device, or none (no haptic chain). {BACKEND}")
+    ] = "sim",
+    option: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--option",
+            "-o",
+            help="A backend option: KIND.NAME=VALUE (e.g. tracker.log=s.mcap), or NAME=VALUE "
+            "for every chosen backend that takes NAME (e.g. object_name=cup). Repeatable; "
+            "each backend's options are listed below.",
+        ),
+    ] = None,
     mapping: Annotated[
         Path | None,
         typer.Option(
             help="Fitted mapping JSON (teleoplab mapping fit); default: the Table 3.1 population "
-            "preset."
+            "preset for a planar arm, the table-frame identity for a Cartesian one."
         ),
     ] = None,
     haptics: Annotated[
@@ -37,19 +58,10 @@ def run(
     clock: Annotated[
         str | None,
         typer.Option(
-            help="sim (as fast as possible, deterministic) or wall (real time); default wall for "
-            "lsl, sim otherwise."
+            help="sim (as fast as possible, deterministic) or wall (real time); default: the "
+            "clock the chosen backends need (a live stream needs wall), else sim."
         ),
     ] = None,
-    source: Annotated[
-        Path | None,
-        typer.Option(
-            help="With --tracker replay: the session log whose hand stream drives the robot."
-        ),
-    ] = None,
-    lsl_name: Annotated[
-        str, typer.Option(help="LSL stream name of the hand tracker.")
-    ] = "teleoplab_hand",
     publish_lsl: Annotated[
         bool, typer.Option(help="Publish robot state and haptic commands as LSL streams.")
     ] = False,
@@ -60,170 +72,59 @@ def run(
         ),
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the simulated devices.")] = 0,
-    robot: Annotated[
-        str,
-        typer.Option(
-            help="Robot: sim (the planar PR2 arm of chapter 3, elbow-out IK) or cartesian (the "
-            "pick-and-place scene's hand on its 3-axis servos, x forward, y left, z up in the "
-            "table frame; it takes a 3-D tracker: lsl with a z channel, or replay of a "
-            "Cartesian log's hand, under the table-frame identity mapping)."
-        ),
-    ] = "sim",
-    lsl_channels: Annotated[
-        str | None,
-        typer.Option(
-            help="The LSL hand stream's channels in order, comma-separated, from x, y, z, "
-            "valid (- for any other channel); default x,y,valid (x,y,z,valid with --robot "
-            "cartesian)."
-        ),
-    ] = None,
-    grasp_object: Annotated[
-        str,
-        typer.Option(
-            "--object",
-            help="What the simulated PR2 gripper holds (the MuJoCo scene of chapter 5): block "
-            "(rigid, 5 cm) or cup (squeezable walls that buckle).",
-        ),
-    ] = "block",
 ) -> None:
-    """Run a teleoperation session on the simulated robot and log every stream.
+    """Run a teleoperation session with the named backends and log every stream.
 
-    The efferent chain (hand tracker -> mapping -> safety supervisor -> elbow-out IK -> arm)
-    and the haptic chain (gripper sensors -> renderer -> device) run at 1 kHz. The simulated
-    robot is the MuJoCo PR2 arm, and the PR2 gripper around --object with its pressure arrays
-    and wrist accelerometer; the simulated operator wears the MuJoCo device and pinches and
-    releases every 4 s, so the feedback of --haptics acts on their fingers. The
-    safety supervisor is on: workspace clamp, speed cap, NaN/jump rejection, dropout hold and
-    stop (100 ms), clutch and e-stop. The log holds inputs, commands, timing and events;
-    `teleoplab replay LOG` re-runs it exactly.
+    The efferent chain (hand tracker -> mapping -> safety supervisor -> arm controller ->
+    robot) and the haptic chain (gripper sensors -> renderer -> device) run at 1 kHz. By
+    default every device is simulated: a simulated operator copying a calibration motion,
+    the MuJoCo PR2 arm, and the PR2 gripper with its pressure arrays and wrist accelerometer
+    around an object, while the simulated operator wears the MuJoCo device and pinches and
+    releases, so the feedback of --haptics acts on their fingers. The safety supervisor is
+    on: workspace clamp, speed cap, NaN/jump rejection, dropout hold and stop (100 ms),
+    clutch and e-stop. The log holds inputs, commands, timing and events; `teleoplab replay
+    LOG` re-runs it exactly.
 
-    With --robot cartesian the robot is the scene's hand itself on its three servos (table
-    frame) and the chain runs in 3-D: a motion-capture stream with a z channel (--tracker
-    lsl, --lsl-channels x,y,z,valid) or a Cartesian log's hand (--tracker replay --source)
-    moves it, under the table-frame identity mapping.
+    A robot that works in 3-D (a Cartesian arm, table frame) takes a tracker that gives 3-D
+    hands (a stream with a z channel, a Cartesian log's hand) and runs under the table-frame
+    identity mapping.
     """
-    from teleoplab.runtime.lsl_config import ensure_lsl_config
+    from teleoplab.errors import TeleoplabError
+    from teleoplab.runtime.session import SessionConfig
 
-    if tracker not in TRACKERS:
-        raise fail(f"--tracker must be one of {', '.join(TRACKERS)}, got {tracker!r}")
-    if tracker == "replay" and source is None:
-        raise fail("--tracker replay needs --source LOG (the recorded session to play)")
-    if tracker == "lsl":
-        ensure_lsl_config()
-    from teleoplab.sim.objects import OBJECTS
-
-    if grasp_object not in OBJECTS:
-        raise fail(f"--object must be one of {', '.join(OBJECTS)}, got {grasp_object!r}")
-    _check_robot(robot, tracker, mapping, source)
-    config = _config(
-        tracker,
-        haptics,
-        duration,
-        clock or ("wall" if tracker == "lsl" else "sim"),
-        source,
-        lsl_name,
-        publish_lsl,
-        rt_priority,
-        seed,
-        grasp_object,
-        robot,
-        _lsl_channels(lsl_channels or LSL_CHANNELS.get(robot, "x,y,valid"), robot),
-    )
-    result = _run_with_progress(config, log, _mapping(mapping, robot))
+    backends = {"tracker": tracker, "robot": robot, "gripper": gripper, "haptic": haptic}
+    try:
+        config = SessionConfig(
+            tracker=tracker,
+            robot=robot,
+            gripper=gripper,
+            haptic=haptic,
+            options=_options(backends, option or []),
+            modalities=tuple(haptics.split(",")),
+            clock=clock,
+            duration_s=duration,
+            publish_lsl=publish_lsl,
+            rt_priority=rt_priority,
+            seed=seed,
+        )
+        result = _run_with_progress(config, log, _mapping(mapping))
+    except TeleoplabError as exc:
+        raise fail(str(exc)) from None
     _report(result, log, config.clock == "wall")
 
 
-def _config(
-    tracker: str,
-    haptics: str,
-    duration: float,
-    clock: str,
-    source: Path | None,
-    lsl_name: str,
-    publish_lsl: bool,
-    rt_priority: int | None,
-    seed: int,
-    grasp_object: str = "block",
-    robot: str = "sim",
-    lsl_channels: dict[str, int | None] | None = None,
-) -> Any:
-    from teleoplab.runtime.haptic_chain import parse_modalities
-    from teleoplab.runtime.session import SessionConfig
+def _options(backends: dict[str, str], assignments: list[str]) -> dict[str, dict[str, object]]:
+    """``-o`` options parsed by the chosen backends' specs (names they do not declare are
+    left for the session's own check, so Python and the command line say the same)."""
+    from teleoplab.runtime.backend_spec import parse_assignments
+    from teleoplab.runtime.registry import backend_spec
+    from teleoplab.runtime.session_config import NONE
 
-    modalities = parse_modalities(haptics)
-    options: dict[str, dict[str, Any]] = {
-        "tracker": {"name": lsl_name, **(lsl_channels or {})} if tracker == "lsl" else {},
-    }
-    if tracker == "replay":
-        options["tracker"] = {"log": str(source)}
-    options["gripper"] = {"object_name": grasp_object}
-    if robot == "cartesian":  # one scene for the hand, the jaw and the device
-        options["robot"] = {"object_name": grasp_object}
-    return SessionConfig(
-        tracker=tracker,
-        robot=robot,
-        modalities=tuple(modalities),
-        clock=clock,
-        duration_s=duration,
-        options=options,
-        publish_lsl=publish_lsl,
-        rt_priority=rt_priority,
-        seed=seed,
-    )
+    specs = {kind: backend_spec(kind, name) for kind, name in backends.items() if name != NONE}
+    return parse_assignments(assignments, specs)
 
 
-def _check_robot(robot: str, tracker: str, mapping: Path | None, source: Path | None) -> None:
-    """A planar arm takes 2-D hands in the shoulder frame, the Cartesian one 3-D hands in the
-    table frame: refuse the combinations that would mix them."""
-    if robot not in ROBOTS:
-        raise fail(f"--robot must be one of {', '.join(ROBOTS)}, got {robot!r}")
-    cartesian = robot == "cartesian"
-    if cartesian and tracker == "sim":
-        raise fail(
-            "--robot cartesian takes a 3-D tracker (the sim operator is planar): --tracker lsl "
-            "(a stream with a z channel) or --tracker replay --source a Cartesian log"
-        )
-    if cartesian and mapping is not None:
-        raise fail("--mapping is a planar mapping; --robot cartesian uses the table identity")
-    if tracker == "replay" and source is not None:
-        from teleoplab.io.sessionlog import read_session
-
-        hand = read_session(source).streams.get("hand")
-        if hand is None:
-            raise fail(f"--source {source} has no hand stream to play")
-        if ("z_m" in hand.fields) != cartesian:
-            kind = "a 3-D (table-frame)" if "z_m" in hand.fields else "a 2-D"
-            want = "--robot cartesian" if "z_m" in hand.fields else "--robot sim"
-            raise fail(f"--source {source} has {kind} hand stream; it drives {want}")
-
-
-def _lsl_channels(text: str, robot: str) -> dict[str, int | None]:
-    """``"x,y,z,valid"`` -> the LslHandTracker's channel options."""
-    names = [n.strip() for n in text.split(",")]
-    unknown = set(names) - {"x", "y", "z", "valid", "-"}
-    wanted = {"x", "y", "z"} if robot == "cartesian" else {"x", "y"}
-    repeated = [n for n in set(names) - {"-"} if names.count(n) > 1]
-    if unknown or repeated or not wanted <= set(names):
-        raise fail(
-            f"--lsl-channels must name {', '.join(sorted(wanted))} (and optionally valid, "
-            f"- for others) once each, got {text!r}"
-        )
-    index = {n: i for i, n in enumerate(names)}
-    channels: dict[str, int | None] = {
-        "x_channel": index["x"],
-        "y_channel": index["y"],
-        "valid_channel": index.get("valid"),
-    }
-    if "z" in index:
-        channels["z_channel"] = index["z"]
-    return channels
-
-
-def _mapping(path: Path | None, robot: str = "sim") -> Any:
-    if robot == "cartesian":
-        from teleoplab.runtime.cartesian import TableMapping
-
-        return TableMapping()
+def _mapping(path: Path | None) -> PointMapping | None:
     if path is None:
         return None
     from teleoplab.mapping import load_mapping
@@ -231,7 +132,28 @@ def _mapping(path: Path | None, robot: str = "sim") -> Any:
     return load_mapping(path)
 
 
-def _run_with_progress(config: Any, log: Path, mapping: Any) -> Any:
+def _backends_help() -> str:
+    """Every registered backend of every kind, with its summary and options (Markdown)."""
+    from teleoplab.runtime.devices import DEVICE_KINDS
+    from teleoplab.runtime.registry import backend_names, backend_spec
+
+    lines = ["**Backends** (from the registry; options as `-o KIND.NAME=VALUE`):", ""]
+    for kind, cls in DEVICE_KINDS.items():
+        lines += [f"**--{kind}** ({cls.label}):", ""]
+        for name in backend_names(kind):
+            try:
+                spec = backend_spec(kind, name)
+            except Exception as exc:  # a plug-in that cannot be imported here
+                lines.append(f"- `{name}`: unavailable ({type(exc).__name__}: {exc})")
+                continue
+            needs = f" Needs the {spec.clock} clock." if spec.clock else ""
+            lines.append(f"- `{name}`: {spec.summary}.{needs}")
+            lines += [f"  - `{o.name}={o.metavar()}` {o.describe()}" for o in spec.options]
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _run_with_progress(config: SessionConfig, log: Path, mapping: PointMapping | None) -> RunResult:
     from tqdm import tqdm
 
     from teleoplab.runtime.session import run_session
@@ -239,7 +161,7 @@ def _run_with_progress(config: Any, log: Path, mapping: Any) -> Any:
     total = round(config.duration_s / config.period_s)
     bar = tqdm(total=total, unit="tick", desc="run", leave=False)
 
-    def on_tick(runtime: Any, t_s: float) -> None:
+    def on_tick(runtime: Runtime, t_s: float) -> None:
         n = runtime.timing.n
         if n % 1000 == 0:  # live figures over the last second
             live = runtime.timing.live()
@@ -256,7 +178,7 @@ def _run_with_progress(config: Any, log: Path, mapping: Any) -> Any:
         bar.close()
 
 
-def _report(result: Any, log: Path, realtime: bool) -> None:
+def _report(result: RunResult, log: Path, realtime: bool) -> None:
     t = result.timing
     misses = (
         f"{int(t['deadline_misses'])} deadline misses ({t['miss_pct']:.3f} %)"
@@ -324,6 +246,6 @@ def export(
 
 
 def register(parent: typer.Typer) -> None:
-    parent.command("run")(run)
+    parent.command("run", cls=lazy_help(epilog=_backends_help))(run)
     parent.command("replay")(replay)
     parent.command("export")(export)

@@ -24,6 +24,8 @@ _CLEAR_MARGIN = 1e-9  # m and rad: inside the workspace by more than any roundin
 class ArmController:
     """Elbow-out IK of ``arm`` (a :class:`teleoplab.arm.PlanarArm`)."""
 
+    dims = 2
+
     def __init__(self, arm: Any) -> None:
         self.arm = arm
         self._last: JointCommand | None = None
@@ -63,6 +65,10 @@ class ArmController:
         """Elbow-out joint angles, or None outside the workspace (the arm's own tolerance)."""
         q = self.arm.ik_point(x_m, y_m)
         return None if q is None else JointCommand(q[0], q[1])
+
+    def to_dict(self) -> None:
+        """Nothing for the log's ``arm`` metadata: the planar PR2 arm is fixed."""
+        return None
 
     def step(self, x_m: float, y_m: float) -> JointCommand:
         cmd = self.ik(x_m, y_m)

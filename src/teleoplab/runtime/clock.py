@@ -13,7 +13,15 @@ from teleoplab.errors import ConfigError
 
 
 class Clock(Protocol):
-    realtime: bool
+    """``realtime``: waits take wall-clock time (deadlines can be missed); ``origin``:
+    ``time.perf_counter()`` at session time 0 for a real-time clock, None in simulated time
+    (a device stamping with the machine's clock converts through it)."""
+
+    @property
+    def realtime(self) -> bool: ...
+
+    @property
+    def origin(self) -> float | None: ...
 
     def start(self) -> None: ...
 
@@ -26,6 +34,7 @@ class SimClock:
     """Simulated time: waiting is instantaneous and never late, so runs are deterministic."""
 
     realtime = False
+    origin = None  # no wall-clock instant corresponds to simulated time 0
 
     def __init__(self) -> None:
         self._now_s = 0.0

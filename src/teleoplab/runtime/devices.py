@@ -1,132 +1,145 @@
 """The device interfaces every backend implements: one lifecycle, typed readings and commands.
 
-Each device ``connect()``s, is ``read(now_s)`` for its latest reading (with a ``valid`` flag and
-the time it was measured, on the session clock), is ``command(...)``-ed and returns what was
-*actually* sent after its own limits, and ``close()``s; every device is a context manager.
+Each device ``connect()``s (idempotent), is ``read(now_s)`` for its latest reading (a
+:mod:`~teleoplab.runtime.readings` dataclass, measured on the session clock, with a ``valid``
+flag), is ``command(...)``-ed and returns what was *actually* sent after its own limits, and
+``close()``s (idempotent), leaving the hardware in its safe state; every device is a context
+manager, and reading or commanding one that is not connected raises :class:`DeviceError`.
 Simulated devices also ``advance(now_s)`` their physics to the tick's time (a no-op for real
-hardware, where time advances by itself).
+hardware, where time advances by itself). This is LeRobot's device lifecycle.
 
-Shoulder frame, SI units throughout (docs/DEVELOPING.md).
+The seams are typed twice: as :class:`typing.Protocol` classes (``HandTrackerProtocol``, ...:
+what the runtime relies on, so an object that has these members is a device whatever its
+base class) and as abstract base classes (``HandTracker``, ...: the lifecycle implemented
+once, which backends subclass). ``tests/runtime/test_device_conformance.py`` checks every
+registered backend against the contract.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
 from types import TracebackType
-from typing import Any, ClassVar, Generic, TypeVar
-
-import numpy as np
+from typing import TYPE_CHECKING, Any, ClassVar, Generic, Protocol, Self, TypeVar, runtime_checkable
 
 from teleoplab.errors import DeviceError
+from teleoplab.runtime.readings import (
+    ArmState,
+    CartesianCommand,
+    CartesianState,
+    DeviceState,
+    GripperCommand,
+    GripperState,
+    HandSample,
+    HapticCommand,
+    JointCommand,
+    safe_haptic_command,
+)
+
+if TYPE_CHECKING:
+    from teleoplab.runtime.backend_spec import BackendSpec
+    from teleoplab.runtime.clock import Clock
+    from teleoplab.runtime.seams import ArmControl
+
+#: An operator input a tracker delivers: ``("clutch", {"engaged": True})``, ``("estop", ...)``.
+OperatorInput = tuple[str, dict[str, Any]]
+
+CommandT = TypeVar("CommandT")
+StateT = TypeVar("StateT")
+StateT_co = TypeVar("StateT_co", covariant=True)
 
 
-@dataclass(frozen=True, slots=True)
-class HandSample:
-    """One hand-tracker sample: the operator's hand in the human shoulder frame [m] (or, for
-    a Cartesian arm's 3-D trackers, in the table frame with ``z_m`` up)."""
+# -- the protocols: what the runtime relies on -----------------------------------------------
+@runtime_checkable
+class DeviceProtocol(Protocol):
+    """The lifecycle of every device."""
 
-    t_s: float  # when it was measured (session clock)
-    x_m: float
-    y_m: float
-    valid: bool = True  # the tracker's own flag (marker occluded, stream gap...)
-    z_m: float = 0.0
+    @property
+    def connected(self) -> bool: ...
 
+    def connect(self) -> None: ...
 
-@dataclass(frozen=True, slots=True)
-class ArmState:
-    """The robot arm as measured: joint angles [rad] and hand position [m]."""
+    def close(self) -> None: ...
 
-    t_s: float
-    q0_rad: float
-    q1_rad: float
-    x_m: float
-    y_m: float
-    valid: bool = True
+    def on_start(self, clock: Clock) -> None: ...
 
+    def advance(self, now_s: float) -> None: ...
 
-@dataclass(frozen=True, slots=True)
-class JointCommand:
-    """Joint-position targets for the arm's PD [rad]."""
+    def __enter__(self) -> Self: ...
 
-    q0_rad: float
-    q1_rad: float
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None: ...
 
 
-@dataclass(frozen=True, slots=True)
-class CartesianState:
-    """A Cartesian arm's hand as measured, table frame [m]."""
+@runtime_checkable
+class HandTrackerProtocol(DeviceProtocol, Protocol):
+    """``dims``: 2 (a hand in the human shoulder frame) or 3 (table frame, ``z_m`` up), None
+    if the tracker cannot tell; ``received``: samples that arrived (None if not counted)."""
 
-    t_s: float
-    x_m: float
-    y_m: float
-    z_m: float
-    valid: bool = True
+    @property
+    def dims(self) -> int | None: ...
 
+    @property
+    def received(self) -> int | None: ...
 
-@dataclass(frozen=True, slots=True)
-class CartesianCommand:
-    """A Cartesian arm's hand position target for its position servo, table frame [m]."""
+    def read(self, now_s: float) -> HandSample | None: ...
 
-    x_m: float
-    y_m: float
-    z_m: float
+    def operator_inputs(self, now_s: float) -> list[OperatorInput]: ...
 
 
-@dataclass(frozen=True, slots=True)
-class GripperState:
-    """The robot gripper and its sensors (4.2.1), as :class:`teleoplab.haptics.RobotSensors`
-    needs them: the latest 22-cell frame of each fingertip array [N per cell] with the time it
-    was measured (24.4 Hz; an unchanged stamp means no new frame), the wrist accelerometer's
-    three 3 kHz samples of this tick ``(3, 3)`` [m/s^2], aperture [m], its rate [m/s] and the
-    jaw effort [N]."""
+@runtime_checkable
+class RobotArmProtocol(DeviceProtocol, Protocol[CommandT, StateT_co]):
+    """``dims`` 2 (planar: :class:`JointCommand` in, :class:`ArmState` out) or 3 (Cartesian:
+    :class:`CartesianCommand`, :class:`CartesianState`); ``controller()`` is the arm
+    controller the chain runs for it."""
 
-    t_s: float
-    aperture_m: float
-    velocity_m_s: float
-    pressure_left_n: np.ndarray
-    pressure_right_n: np.ndarray
-    pressure_stamp_s: float
-    accel_m_s2: np.ndarray
-    effort_n: float = 0.0
-    valid: bool = True
+    @property
+    def dims(self) -> int: ...
+
+    def controller(self) -> ArmControl: ...
+
+    def read(self, now_s: float) -> StateT_co: ...
+
+    def command(self, cmd: CommandT, now_s: float) -> CommandT: ...
 
 
-@dataclass(frozen=True, slots=True)
-class GripperCommand:
-    """Aperture set point [m] and jaw effort [N] (the PR2 gripper PD's output, 4.3.1)."""
+@runtime_checkable
+class GripperProtocol(DeviceProtocol, Protocol):
+    """``last_command``: what was last sent (zero effort once closed: the motor off)."""
 
-    setpoint_m: float
-    effort_n: float
+    @property
+    def last_command(self) -> GripperCommand: ...
 
+    def read(self, now_s: float) -> GripperState: ...
 
-@dataclass(frozen=True, slots=True)
-class DeviceState:
-    """The wearable haptic device as measured: its encoder count (4400 per revolution)."""
-
-    t_s: float
-    encoder_counts: int
-    valid: bool = True
+    def command(self, cmd: GripperCommand, now_s: float) -> GripperCommand: ...
 
 
-@dataclass(frozen=True, slots=True)
-class HapticCommand:
-    """Motor torque [N m] and the two voice-coil forces [N]; a negative force retracts."""
+@runtime_checkable
+class HapticDeviceProtocol(DeviceProtocol, Protocol):
+    """``last_command``: what was last sent (no torque, platforms retracted once closed)."""
 
-    torque_nm: float
-    thumb_n: float
-    index_n: float
+    @property
+    def last_command(self) -> HapticCommand: ...
 
+    def read(self, now_s: float) -> DeviceState: ...
 
-def safe_haptic_command(retract_force_n: float = 1.0) -> HapticCommand:
-    """The device's safe state: motor torque zero, both platforms retracted."""
-    return HapticCommand(0.0, -retract_force_n, -retract_force_n)
+    def command(self, cmd: HapticCommand, now_s: float) -> HapticCommand: ...
 
 
+# -- the base classes: the lifecycle implemented once ----------------------------------------
 class Device(ABC):  # noqa: B024  (the kinds below declare the abstract methods)
-    """Lifecycle shared by every device: connect, close, context manager, simulated time."""
+    """Lifecycle shared by every device: connect, close, context manager, simulated time.
+
+    ``SPEC`` (a :class:`~teleoplab.runtime.backend_spec.BackendSpec`) is what a backend
+    class declares for the registry: its summary and options."""
 
     kind: ClassVar[str] = "device"
+    label: ClassVar[str] = "device"  # how messages name the kind
+    SPEC: ClassVar[BackendSpec | None] = None
 
     def __init__(self) -> None:
         self._connected = False
@@ -147,7 +160,7 @@ class Device(ABC):  # noqa: B024  (the kinds below declare the abstract methods)
     def connected(self) -> bool:
         return self._connected
 
-    def on_start(self, clock: Any) -> None:  # noqa: B027
+    def on_start(self, clock: Clock) -> None:  # noqa: B027
         """Called when the loop starts its clock (session time 0); a device that timestamps
         with the wall clock (LSL) converts through ``clock.origin``."""
 
@@ -158,13 +171,13 @@ class Device(ABC):  # noqa: B024  (the kinds below declare the abstract methods)
         """Acquire the hardware or stream."""
 
     def _close(self) -> None:  # noqa: B027
-        """Release the hardware or stream."""
+        """Release the hardware or stream, sending it its safe state first."""
 
     def _require_connected(self) -> None:
         if not self._connected:
             raise DeviceError(f"{type(self).__name__} is not connected; call connect() first")
 
-    def __enter__(self) -> Device:
+    def __enter__(self) -> Self:
         self.connect()
         return self
 
@@ -181,14 +194,27 @@ class HandTracker(Device):
     """Motion capture of the operator's hand (Vicon, LSL stream, recording, simulated person)."""
 
     kind = "tracker"
+    label = "hand tracker"
+
+    @property
+    def dims(self) -> int | None:
+        """2 (shoulder-frame hand) or 3 (table frame with ``z_m``); None: not declared."""
+        return None
+
+    @property
+    def received(self) -> int | None:
+        """How many samples arrived since connect (more than were read when several came in
+        one tick); None for a tracker that does not count them."""
+        return None
 
     @abstractmethod
     def read(self, now_s: float) -> HandSample | None:
         """The newest sample that arrived since the last read, or None if none did."""
 
-
-CommandT = TypeVar("CommandT")
-StateT = TypeVar("StateT")
+    def operator_inputs(self, now_s: float) -> list[OperatorInput]:
+        """Operator inputs (clutch, e-stop) this tracker delivers by ``now_s``: a replay
+        re-delivers the logged ones; a live tracker has none."""
+        return []
 
 
 class RobotArm(Device, Generic[CommandT, StateT]):
@@ -196,6 +222,12 @@ class RobotArm(Device, Generic[CommandT, StateT]):
     a hand position for a Cartesian arm, :class:`CartesianCommand`), measured arm out."""
 
     kind = "robot"
+    label = "robot arm"
+    dims: ClassVar[int]  # 2: planar arm; 3: Cartesian arm
+
+    @abstractmethod
+    def controller(self) -> ArmControl:
+        """The arm controller of the efferent chain for this arm (IK, or the servo box)."""
 
     @abstractmethod
     def read(self, now_s: float) -> StateT: ...
@@ -209,6 +241,11 @@ class Gripper(Device):
     """The robot gripper with its fingertip pressure arrays and wrist accelerometer."""
 
     kind = "gripper"
+    label = "gripper"
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.last_command = GripperCommand(0.0, 0.0)  # nothing sent: no effort
 
     @abstractmethod
     def read(self, now_s: float) -> GripperState: ...
@@ -222,6 +259,11 @@ class HapticDevice(Device):
     """The wearable haptic gripper device: motor and two voice coils."""
 
     kind = "haptic"
+    label = "haptic device"
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.last_command = safe_haptic_command()
 
     @abstractmethod
     def read(self, now_s: float) -> DeviceState: ...
@@ -234,22 +276,36 @@ class HapticDevice(Device):
 DEVICE_KINDS: dict[str, type[Device]] = {
     cls.kind: cls for cls in (HandTracker, RobotArm, Gripper, HapticDevice)
 }
+#: The protocol each kind's devices satisfy.
+DEVICE_PROTOCOLS: dict[str, type[DeviceProtocol]] = {
+    "tracker": HandTrackerProtocol,
+    "robot": RobotArmProtocol,
+    "gripper": GripperProtocol,
+    "haptic": HapticDeviceProtocol,
+}
 
 __all__ = [
     "DEVICE_KINDS",
+    "DEVICE_PROTOCOLS",
     "ArmState",
     "CartesianCommand",
     "CartesianState",
     "Device",
+    "DeviceProtocol",
     "DeviceState",
     "Gripper",
     "GripperCommand",
+    "GripperProtocol",
     "GripperState",
     "HandSample",
     "HandTracker",
+    "HandTrackerProtocol",
     "HapticCommand",
     "HapticDevice",
+    "HapticDeviceProtocol",
     "JointCommand",
+    "OperatorInput",
     "RobotArm",
+    "RobotArmProtocol",
     "safe_haptic_command",
 ]

@@ -9,22 +9,27 @@ them bit for bit.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec
 from teleoplab.runtime.devices import (
+    ArmState,
+    CartesianCommand,
+    CartesianState,
     DeviceState,
     GripperCommand,
     GripperState,
     HandSample,
     HapticCommand,
+    JointCommand,
 )
 from teleoplab.runtime.safety import SafetyOutput
 from teleoplab.runtime.timing import STAGES
 
 if TYPE_CHECKING:
+    from teleoplab.haptics import HapticOutput
     from teleoplab.runtime.log_process import ProcessLog
 
 
@@ -204,8 +209,9 @@ class RuntimeRecorder:
         for spec in runtime_streams(rate_hz, tracker_rate_hz, dims):
             log.add_stream(spec)
         self._last_stamp = float("nan")
-        if dims == 3:
-            self.hand, self.robot = self._hand3, self._robot3  # type: ignore[method-assign]
+        if dims == 3:  # bound once: the tick writes without asking which arm it has
+            self.hand = self._hand3  # type: ignore[method-assign]
+            self.robot = self._robot3  # type: ignore[method-assign,assignment]
 
     def hand(self, t_s: float, s: HandSample, mapped: tuple[float, ...] | None) -> None:
         mx, my = mapped if mapped is not None else (float("nan"), float("nan"))
@@ -215,7 +221,10 @@ class RuntimeRecorder:
         mx, my, mz = mapped if mapped is not None else (float("nan"),) * 3
         self.log.write("hand", t_s, (s.x_m, s.y_m, s.z_m, float(s.valid), s.t_s, mx, my, mz))
 
-    def _robot3(self, t_s: float, out: SafetyOutput, sent: Any, state: Any) -> None:
+    def _robot3(
+        self, t_s: float, out: SafetyOutput, sent: CartesianCommand, state: CartesianState
+    ) -> None:
+        """Cartesian arm (the table frame)."""
         w = self.log.write
         w(
             "robot_command",
@@ -224,8 +233,8 @@ class RuntimeRecorder:
         )
         w("robot_hand", t_s, (state.x_m, state.y_m, state.z_m, float(state.valid)))
 
-    def robot(self, t_s: float, out: SafetyOutput, sent: Any, state: Any) -> None:
-        """Planar arm: ``sent`` a :class:`JointCommand`, ``state`` an :class:`ArmState`."""
+    def robot(self, t_s: float, out: SafetyOutput, sent: JointCommand, state: ArmState) -> None:
+        """Planar arm: the joint targets sent and the measured arm."""
         w = self.log.write
         w(
             "robot_command",
@@ -246,7 +255,7 @@ class RuntimeRecorder:
         dev: DeviceState,
         sent: HapticCommand,
         safe: bool,
-        rendered: Any,
+        rendered: HapticOutput | None,
     ) -> None:
         w = self.log.write
         w(

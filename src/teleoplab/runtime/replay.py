@@ -22,17 +22,22 @@ import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from teleoplab.errors import ConfigError, FileFormatError
 from teleoplab.io.sessionlog import Session, read_session
 from teleoplab.runtime.session import SessionConfig, run_session
+from teleoplab.runtime.session_config import NONE
+
+if TYPE_CHECKING:
+    from teleoplab.haptics import HapticRenderer
+    from teleoplab.runtime.seams import PointMapping
 
 COMMAND_STREAMS = ("robot_command", "gripper_command", "haptic_command")
 
-RendererBuilder = Callable[[dict[str, Any]], Any]
+RendererBuilder = Callable[[dict[str, Any]], "HapticRenderer"]
 _RENDERER_BUILDERS: dict[str, RendererBuilder] = {}
 
 
@@ -97,7 +102,7 @@ def session_dims(session: Session) -> int:
     return 3 if "z_m" in session.streams["robot_command"].fields else 2
 
 
-def replay_mapping(session: Session, dims: int) -> Any:
+def replay_mapping(session: Session, dims: int) -> PointMapping:
     """The motion mapping the log's ``mapping`` metadata records (a fitted 2-D mapping, or
     the table-frame identity of a 3-D session)."""
     from teleoplab.mapping.serialization import mapping_from_dict
@@ -110,7 +115,7 @@ def replay_mapping(session: Session, dims: int) -> Any:
     return TableMapping.from_dict(doc) if dims == 3 else mapping_from_dict(doc)
 
 
-def replay_renderer(session: Session) -> Any:
+def replay_renderer(session: Session) -> HapticRenderer | None:
     """The renderer the session ran, rebuilt from its recipe; None for the runtime's own
     (built from the configuration's modalities)."""
     recipe = session.metadata.get("renderer")
@@ -145,17 +150,29 @@ def _start_point(data: dict[str, Any], dims: int) -> tuple[float, ...]:
 
 
 def _replay_config(session: Session, dims: int) -> SessionConfig:
-    config = SessionConfig.from_json(session.metadata["configuration"])
+    """The log's configuration on the replay backends, in simulated time: the planar arm's
+    commands are its IK's, so a planar session replays on the ``sim`` arm; a Cartesian one on
+    the ``replay`` arm (its logged hand, its servo box)."""
     device = session.streams.get("device_state")
     haptics = device is not None and len(device) > 0
-    config.tracker, config.clock = "replay", "sim"
-    config.robot = "replay" if dims == 3 else "sim"  # the planar arm's commands are its IK's
-    config.gripper = config.haptic = "replay" if haptics else "none"
-    config.publish_lsl, config.rt_priority, config.log_process = False, None, None
-    kinds = ("tracker", "gripper", "haptic", *(("robot",) if dims == 3 else ()))
-    config.options = {kind: {"log": session} for kind in kinds}
-    config.metadata = {**config.metadata, "replay_of": str(session.metadata.get("created_utc"))}
-    return config
+    backends = {
+        "tracker": "replay",
+        "robot": "replay" if dims == 3 else "sim",
+        "gripper": "replay" if haptics else NONE,
+        "haptic": "replay" if haptics else NONE,
+    }
+    stored = session.metadata["configuration"]
+    replay_of = str(session.metadata.get("created_utc"))
+    return SessionConfig.from_json(
+        stored,
+        **backends,
+        clock="sim",
+        publish_lsl=False,
+        rt_priority=None,
+        log_process=None,
+        options={kind: {"log": session} for kind, name in backends.items() if name == "replay"},
+        metadata={**stored.get("metadata", {}), "replay_of": replay_of},
+    )
 
 
 def _compare(a: Session, b: Session, name: str) -> StreamComparison:

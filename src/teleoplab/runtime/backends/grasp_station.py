@@ -20,17 +20,35 @@ backend hands the renderer exactly what the real sensors would have delivered at
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from teleoplab.errors import ConfigError
+from teleoplab.runtime.backend_spec import Option
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.sim import NOT_TOUCHING, drive_lag_step, start_contact_transients
+from teleoplab.sim.objects import OBJECTS
+
+if TYPE_CHECKING:
+    from teleoplab.sim.device import DevicePlant
+    from teleoplab.sim.scene import PickPlaceScene
+    from teleoplab.sim.sensors import PressureArrays, WristAccelerometer
+
+    Parts = tuple[PickPlaceScene, DevicePlant, PressureArrays, WristAccelerometer]
 
 #: How often the physics guard (NaN, blow-up, deep penetration) looks at the state.
 GUARD_EVERY_STEPS = 10
 _SHARED_KEY = "sim_grasp_station"
+
+#: The option of every backend that shares the station: what the gripper holds.
+OBJECT_OPTION = Option(
+    "object_name",
+    str,
+    "block",
+    "what the gripper holds: block (rigid, 5 cm) or cup (squeezable walls that buckle)",
+    choices=tuple(OBJECTS),
+)
 
 
 class GraspStation:
@@ -49,7 +67,7 @@ class GraspStation:
         seed: int = 0,
         grasp_height_m: float = 0.03,
         settle_s: float = 0.1,
-        parts: tuple[Any, Any, Any, Any] | None = None,
+        parts: Parts | None = None,
     ) -> None:
         from teleoplab.sim import mjcf
         from teleoplab.sim.device import DevicePlant
@@ -94,7 +112,12 @@ class GraspStation:
 
     @classmethod
     def around(
-        cls, context: BackendContext, scene: Any, device: Any, pressure: Any, wrist: Any
+        cls,
+        context: BackendContext,
+        scene: PickPlaceScene,
+        device: DevicePlant,
+        pressure: PressureArrays,
+        wrist: WristAccelerometer,
     ) -> GraspStation:
         """The session's station on a scene, device plant and sensor models built and settled
         by the caller (a protocol's world); its sim gripper, device and Cartesian arm use it."""
@@ -105,15 +128,23 @@ class GraspStation:
         return station
 
     @classmethod
-    def shared(cls, context: BackendContext, **settings: object) -> GraspStation:
-        """The session's station (built by the first sim gripper or device that asks)."""
+    def shared(
+        cls,
+        context: BackendContext,
+        *,
+        object_name: str | None = None,
+        grasp_height_m: float = 0.03,
+    ) -> GraspStation:
+        """The session's station (built by the first sim gripper, device or arm that asks,
+        around ``object_name``, default the block)."""
         station = context.shared.get(_SHARED_KEY)
-        if station is None:
-            station = context.shared[_SHARED_KEY] = cls(seed=context.seed, **settings)  # type: ignore[arg-type]
-        elif settings.get("object_name", station.object_name) != station.object_name:
+        if not isinstance(station, GraspStation):
+            station = cls(object_name or "block", seed=context.seed, grasp_height_m=grasp_height_m)
+            context.shared[_SHARED_KEY] = station
+        elif object_name is not None and object_name != station.object_name:
             raise ConfigError(
                 f"the sim gripper and device share one scene with a {station.object_name}; "
-                f"cannot also have a {settings['object_name']}"
+                f"cannot also have a {object_name}"
             )
         return station
 
@@ -187,4 +218,4 @@ class GraspStation:
         return float(self._actuator_force[self.scene.act_gripper])
 
 
-__all__ = ["GraspStation"]
+__all__ = ["OBJECT_OPTION", "GraspStation"]

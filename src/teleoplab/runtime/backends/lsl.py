@@ -23,15 +23,27 @@ Channel layouts (double64; labels in each stream's ``desc/channels``, its frame 
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from teleoplab.errors import ConfigError, DeviceError
-from teleoplab.runtime.devices import HandSample, HandTracker, HapticCommand
+from teleoplab.runtime.backend_spec import BackendSpec, Option
+from teleoplab.runtime.devices import (
+    ArmState,
+    CartesianCommand,
+    CartesianState,
+    HandSample,
+    HandTracker,
+    HapticCommand,
+    JointCommand,
+)
 from teleoplab.runtime.lsl_config import ensure_lsl_config
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.safety import SafetyOutput
+
+if TYPE_CHECKING:
+    from teleoplab.runtime.clock import Clock
 
 
 def _pylsl() -> Any:
@@ -46,6 +58,34 @@ class LslHandTracker(HandTracker):
     metres in the human shoulder frame (or, with ``z_channel``, x, y, z in the table frame for
     a Cartesian session), and optionally a validity channel (0 = invalid). Needs the wall
     clock (LSL timestamps are on the machine's monotonic clock)."""
+
+    SPEC = BackendSpec(
+        "a Lab Streaming Layer hand stream (Vicon, OptiTrack, Qualisys...): x, y and "
+        "optionally z and validity channels, metres (needs pylsl)",
+        options=(
+            Option("name", str, "teleoplab_hand", "the LSL stream's name"),
+            Option("resolve_timeout_s", float, 5.0, "how long to look for it", "s", gt=0.0),
+            Option("x_channel", int, 0, "the channel of x", ge=0),
+            Option("y_channel", int, 1, "the channel of y", ge=0),
+            Option(
+                "valid_channel",
+                int,
+                2,
+                "the validity channel (0 = invalid; none: all valid)",
+                ge=0,
+                nullable=True,
+            ),
+            Option(
+                "z_channel",
+                int,
+                None,
+                "the channel of z: a 3-D hand in the table frame (none: a 2-D hand)",
+                ge=0,
+            ),
+        ),
+        clock="wall",
+        needs=("lsl_stream",),
+    )
 
     def __init__(
         self,
@@ -71,7 +111,16 @@ class LslHandTracker(HandTracker):
         self._inlet: Any = None
         self._room = 0  # samples one pull may return: all the inlet holds
         self._origin = 0.0
-        self.received = 0
+        self._received = 0
+
+    @property
+    def dims(self) -> int:
+        """3 with a z channel (a table-frame hand), else 2."""
+        return 2 if self.z_channel is None else 3
+
+    @property
+    def received(self) -> int:
+        return self._received
 
     def _open(self) -> None:
         pylsl = _pylsl()
@@ -115,10 +164,10 @@ class LslHandTracker(HandTracker):
             self._inlet.close_stream()
             self._inlet = None
 
-    def on_start(self, clock: Any) -> None:
-        if not getattr(clock, "realtime", False):
+    def on_start(self, clock: Clock) -> None:
+        if not clock.realtime or clock.origin is None:
             raise DeviceError("the lsl tracker needs the wall clock (clock='wall')")
-        self._origin = float(clock.origin)
+        self._origin = clock.origin
 
     def read(self, now_s: float) -> HandSample | None:
         self._require_connected()
@@ -128,7 +177,7 @@ class LslHandTracker(HandTracker):
         samples, stamps = self._pull()
         if not len(stamps):
             return None
-        self.received += len(stamps)
+        self._received += len(stamps)
         row = samples[-1]  # the newest; older ones in the same tick are superseded
         valid = self.valid_channel is None or bool(row[self.valid_channel])
         ix, iy = self.channels
@@ -162,7 +211,7 @@ class LslOutlets:
             self._info(pylsl, f"{prefix}_haptic", self.HAPTIC, rate_hz, "")
         )
         self._origin = pylsl.local_clock()
-        self._robot_row = self._planar_row if dims == 2 else self._cartesian_row
+        self._dims = dims
 
     @staticmethod
     def _info(pylsl: Any, name: str, channels: tuple[str, ...], rate_hz: float, frame: str) -> Any:
@@ -174,15 +223,16 @@ class LslOutlets:
             info.desc().append_child_value("frame", frame)
         return info
 
-    def on_start(self, clock: Any) -> None:
-        self._origin = float(getattr(clock, "origin", self._origin))
+    def on_start(self, clock: Clock) -> None:
+        if clock.origin is not None:  # a simulated clock keeps the outlets' creation time
+            self._origin = clock.origin
 
     def publish(
         self,
         t_s: float,
         out: SafetyOutput,
-        sent: Any,  # JointCommand (planar) or CartesianCommand
-        state: Any,  # ArmState or CartesianState
+        sent: JointCommand | CartesianCommand,
+        state: ArmState | CartesianState,
         haptic: HapticCommand | None,
     ) -> None:
         stamp = self._origin + t_s
@@ -190,13 +240,26 @@ class LslOutlets:
         if haptic is not None:
             self._haptic.push_sample([haptic.torque_nm, haptic.thumb_n, haptic.index_n], stamp)
 
-    @staticmethod
-    def _planar_row(out: SafetyOutput, sent: Any, state: Any) -> list[float]:
-        return [out.x_m, out.y_m, sent.q0_rad, sent.q1_rad, state.x_m, state.y_m, float(out.state)]
-
-    @staticmethod
-    def _cartesian_row(out: SafetyOutput, sent: Any, state: Any) -> list[float]:
-        return [sent.x_m, sent.y_m, sent.z_m, state.x_m, state.y_m, state.z_m, float(out.state)]
+    def _robot_row(
+        self,
+        out: SafetyOutput,
+        sent: JointCommand | CartesianCommand,
+        state: ArmState | CartesianState,
+    ) -> list[float]:
+        if self._dims == 2 and isinstance(sent, JointCommand) and isinstance(state, ArmState):
+            q0, q1 = sent.q0_rad, sent.q1_rad
+            return [out.x_m, out.y_m, q0, q1, state.x_m, state.y_m, float(out.state)]
+        if (
+            self._dims == 3
+            and isinstance(sent, CartesianCommand)
+            and isinstance(state, CartesianState)
+        ):
+            cmd = [sent.x_m, sent.y_m, sent.z_m]
+            return [*cmd, state.x_m, state.y_m, state.z_m, float(out.state)]
+        raise DeviceError(
+            f"the {self._dims}-D robot outlet cannot publish a {type(sent).__name__} and a "
+            f"{type(state).__name__}"
+        )
 
 
 __all__ = ["LslHandTracker", "LslOutlets"]

@@ -20,6 +20,7 @@ import numpy as np
 
 from teleoplab.errors import FileFormatError, InputError
 from teleoplab.io.sessionlog import Session, Stream, read_session
+from teleoplab.runtime.backend_spec import BackendSpec, Option
 from teleoplab.runtime.backends.limits import clip_gripper, clip_haptic
 from teleoplab.runtime.cartesian import CartesianController, clip_to_box
 from teleoplab.runtime.devices import (
@@ -33,21 +34,39 @@ from teleoplab.runtime.devices import (
     HandTracker,
     HapticCommand,
     HapticDevice,
+    OperatorInput,
     RobotArm,
+    safe_haptic_command,
 )
 from teleoplab.runtime.registry import BackendContext
+
+#: The option of every replay backend: the log to play (shared by a session's replay devices).
+LOG_OPTION = Option(
+    "log",
+    (str, Path, Session),
+    None,
+    "the session log to play (a path, or a Session; one given to any replay device of the "
+    "session serves them all)",
+)
+_SHARED_KEY = "replay_session"
+
+
+def _spec(summary: str, *options: Option) -> BackendSpec:
+    return BackendSpec(
+        summary, options=(LOG_OPTION, *options), needs=("session_log",), deterministic=True
+    )
 
 
 def session_from(context: BackendContext, log: str | Path | Session | None) -> Session:
     """The session to replay: given, or shared by all replay devices of this run."""
     if isinstance(log, Session):
-        context.shared["replay_session"] = log
+        context.shared[_SHARED_KEY] = log
     elif log is not None:
-        context.shared["replay_session"] = read_session(log)
-    try:
-        return context.shared["replay_session"]
-    except KeyError:
-        raise InputError("a replay backend needs log=PATH (the session log to play)") from None
+        context.shared[_SHARED_KEY] = read_session(log)
+    session = context.shared.get(_SHARED_KEY)
+    if not isinstance(session, Session):
+        raise InputError("a replay backend needs log=PATH (the session log to play)")
+    return session
 
 
 def _stream(session: Session, name: str) -> Stream:
@@ -72,20 +91,30 @@ class _Rows:
         n = len(self.t_s)
         while self.i + 1 < n and self.t_s[self.i + 1] <= now_s:
             self.i += 1
-        return self.values[self.i] if self.i >= 0 else None
+        return self._row(self.i) if self.i >= 0 else None
 
     def new(self, now_s: float) -> np.ndarray | None:
         """The next row if it is due by ``now_s`` (each row is delivered once)."""
         if self.i + 1 < len(self.t_s) and self.t_s[self.i + 1] <= now_s:
             self.i += 1
-            return self.values[self.i]
+            return self._row(self.i)
         return None
+
+    def _row(self, i: int) -> np.ndarray:
+        row: np.ndarray = self.values[i]
+        return row
 
 
 class ReplayHandTracker(HandTracker):
     """Plays the ``hand`` stream (x_m, y_m[, z_m, valid, source_t_s]) and the logged operator
     inputs (clutch, e-stop). A stream without ``source_t_s`` uses the row time; one without
     ``z_m`` (a planar session, a 2-D recording) gives samples at ``z_m`` 0."""
+
+    SPEC = _spec(
+        "a session log's hand stream and operator inputs (clutch, e-stop) played back at the "
+        "ticks that read them; a real recording imported into a log drives the robot the same way",
+        Option("stream", str, "hand", "the stream to play (fields x_m, y_m[, z_m, valid, ...])"),
+    )
 
     def __init__(
         self,
@@ -101,6 +130,7 @@ class ReplayHandTracker(HandTracker):
         f = hand.fields
         self._ix, self._iy = f.index("x_m"), f.index("y_m")
         self._iz = f.index("z_m") if "z_m" in f else None
+        self._dims = 2 if self._iz is None else 3
         self._ivalid = f.index("valid") if "valid" in f else None
         self._isrc = f.index("source_t_s") if "source_t_s" in f else None
         inputs = [e for e in self.session.events if e.kind == "input"]
@@ -108,10 +138,16 @@ class ReplayHandTracker(HandTracker):
         self._next_input = 0
 
     @property
+    def dims(self) -> int:
+        """3 for a stream with ``z_m`` (a Cartesian session's, a 3-D recording), else 2."""
+        return self._dims
+
+    @property
     def end_s(self) -> float:
         return float(self._rows.t_s[-1]) if len(self._rows.t_s) else 0.0
 
     def read(self, now_s: float) -> HandSample | None:
+        self._require_connected()
         row = self._rows.new(now_s)
         if row is None:
             return None
@@ -121,8 +157,8 @@ class ReplayHandTracker(HandTracker):
         z = float(row[self._iz]) if self._iz is not None else 0.0
         return HandSample(t, float(row[self._ix]), float(row[self._iy]), valid, z)
 
-    def operator_inputs(self, now_s: float) -> list[tuple[str, dict[str, Any]]]:
-        out = []
+    def operator_inputs(self, now_s: float) -> list[OperatorInput]:
+        out: list[OperatorInput] = []
         while self._next_input < len(self._inputs) and self._inputs[self._next_input][0] <= now_s:
             _, kind, data = self._inputs[self._next_input]
             out.append((kind, data))
@@ -139,6 +175,10 @@ class ReplayCartesianArm(RobotArm[CartesianCommand, CartesianState]):
     valid) at the tick that measured it; commands are clipped to the servo box the log's
     ``arm`` metadata records (:meth:`CartesianController.to_dict`), as the arm clipped them."""
 
+    SPEC = _spec(
+        "a Cartesian session's arm played back: its logged hand, commands clipped to the servo "
+        "box the log records (a planar session replays on the sim arm)"
+    )
     dims = 3
 
     def __init__(self, context: BackendContext, *, log: str | Path | Session | None = None) -> None:
@@ -164,6 +204,7 @@ class ReplayCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         return CartesianController(self.workspace)
 
     def read(self, now_s: float) -> CartesianState:
+        self._require_connected()
         row = self._rows.latest(now_s)
         if row is None:
             raise InputError(f"the replayed log has no robot hand at {now_s} s")
@@ -171,11 +212,17 @@ class ReplayCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         return CartesianState(now_s, x, y, z, bool(valid))
 
     def command(self, cmd: CartesianCommand, now_s: float) -> CartesianCommand:
+        self._require_connected()
         return CartesianCommand(*clip_to_box(self.workspace, cmd.x_m, cmd.y_m, cmd.z_m))
 
 
 class ReplayGripper(Gripper):
     """Plays ``gripper_state`` and ``pressure``; commands are limited like the sim gripper's."""
+
+    SPEC = _spec(
+        "a session log's gripper state and pressure frames played back; commands limited "
+        "like the sim gripper's"
+    )
 
     def __init__(self, context: BackendContext, *, log: str | Path | Session | None = None) -> None:
         super().__init__()
@@ -184,6 +231,7 @@ class ReplayGripper(Gripper):
         self._pressure = _Rows(_stream(session, "pressure"))
 
     def read(self, now_s: float) -> GripperState:
+        self._require_connected()
         row = self._rows.latest(now_s)
         frame = self._pressure.latest(now_s)
         if row is None:
@@ -207,27 +255,43 @@ class ReplayGripper(Gripper):
         )
 
     def command(self, cmd: GripperCommand, now_s: float) -> GripperCommand:
-        return clip_gripper(cmd)
+        self._require_connected()
+        self.last_command = clip_gripper(cmd)
+        return self.last_command
+
+    def _close(self) -> None:
+        self.last_command = GripperCommand(self.last_command.setpoint_m, 0.0)
 
 
 class ReplayHapticDevice(HapticDevice):
     """Plays ``device_state``; commands are limited like the simulated device's."""
+
+    SPEC = _spec(
+        "a session log's device encoder played back; commands limited like the sim device's"
+    )
 
     def __init__(self, context: BackendContext, *, log: str | Path | Session | None = None) -> None:
         super().__init__()
         self._rows = _Rows(_stream(session_from(context, log), "device_state"))
 
     def read(self, now_s: float) -> DeviceState:
+        self._require_connected()
         row = self._rows.latest(now_s)
         if row is None:
             raise InputError(f"the replayed log has no device state at {now_s} s")
         return DeviceState(now_s, int(row[0]), bool(row[1]))
 
     def command(self, cmd: HapticCommand, now_s: float) -> HapticCommand:
-        return clip_haptic(cmd)
+        self._require_connected()
+        self.last_command = clip_haptic(cmd)
+        return self.last_command
+
+    def _close(self) -> None:
+        self.last_command = safe_haptic_command()
 
 
 __all__ = [
+    "LOG_OPTION",
     "ReplayCartesianArm",
     "ReplayGripper",
     "ReplayHandTracker",

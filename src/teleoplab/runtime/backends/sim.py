@@ -10,12 +10,14 @@ critically damped joint response. The gripper and the haptic device are in
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
+from teleoplab.arm import PR2_RIGHT_ARM, PlanarArm
+from teleoplab.calibration.trajectories import CHAPTER2_MOTIONS, CHAPTER3_MOTIONS
 from teleoplab.errors import ConfigError
-from teleoplab.runtime.arm_control import fk
+from teleoplab.runtime.arm_control import ArmController, fk
+from teleoplab.runtime.backend_spec import BackendSpec, Option
 from teleoplab.runtime.devices import (
     ArmState,
     HandSample,
@@ -24,6 +26,9 @@ from teleoplab.runtime.devices import (
     RobotArm,
 )
 from teleoplab.runtime.registry import BackendContext
+
+#: the operator's motions: a person copying a calibration motion, or minimum-jerk reaches
+MOTIONS = ("reaches", *(f"mimic:{name}" for name in {**CHAPTER2_MOTIONS, **CHAPTER3_MOTIONS}))
 
 
 def minimum_jerk(s: float) -> float:
@@ -43,6 +48,28 @@ class SimHandTracker(HandTracker):
     with ``pause_s`` rests between targets drawn in a ``span_m`` box around ``centre_m``.
     """
 
+    SPEC = BackendSpec(
+        "a simulated operator: a person of the population copying a calibration motion "
+        "(chapter 2), or minimum-jerk reaches; 120 Hz, shoulder frame",
+        options=(
+            Option("motion", str, "mimic:ch2/1", "what the operator does", choices=MOTIONS),
+            Option("rate_hz", float, 120.0, "sample rate (Vicon's, 3.2.2)", "Hz", gt=0.0),
+            Option(
+                "centre_m",
+                float,
+                (0.05, 0.40),
+                "reaches: centre of the targets' box",
+                "m",
+                length=2,
+            ),
+            Option("span_m", float, 0.25, "reaches: side of the targets' box", "m", gt=0.0),
+            Option("reach_s", float, 0.8, "reaches: duration of one reach", "s", gt=0.0),
+            Option("pause_s", float, 0.3, "reaches: rest between reaches", "s", ge=0.0),
+        ),
+        deterministic=True,
+    )
+    dims = 2
+
     def __init__(
         self,
         context: BackendContext,
@@ -56,37 +83,26 @@ class SimHandTracker(HandTracker):
     ) -> None:
         super().__init__()
         self.rate_hz = float(rate_hz)
-        self._rng = np.random.default_rng(context.seed)
+        rng = np.random.default_rng(context.seed)
         self._next_index = 0
         self._duration_s = context.duration_s
         kind, _, name = motion.partition(":")
+        self._motion: _MimicOperator | _Reaches
         if kind == "mimic":
-            self._mimic = _MimicOperator(name or "ch2/1", self._rng, self.rate_hz)
-            self.position = self._mimic.position  # type: ignore[method-assign]
+            self._motion = _MimicOperator(name or "ch2/1", rng, self.rate_hz)
         elif kind == "reaches":
-            self._centre = np.asarray(centre_m, dtype=float)
-            self._span = float(span_m)
-            self._segment_s = reach_s + pause_s
-            self._reach_s = reach_s
-            self._targets = [self._centre.copy()]
+            self._motion = _Reaches(rng, centre_m, span_m, reach_s, pause_s)
         else:
             raise ConfigError(f"motion must be 'mimic:<motion name>' or 'reaches', got {motion!r}")
 
     def position(self, t_s: float) -> tuple[float, float]:
         """The hand at sample time ``t_s`` (a multiple of the sample period)."""
-        k = int(t_s // self._segment_s)
-        while len(self._targets) < k + 2:
-            self._targets.append(self._centre + self._rng.uniform(-0.5, 0.5, 2) * self._span)
-        a, b = self._targets[k], self._targets[k + 1]
-        s = minimum_jerk((t_s - k * self._segment_s) / self._reach_s)
-        return (float(a[0] + (b[0] - a[0]) * s), float(a[1] + (b[1] - a[1]) * s))
+        return self._motion.position(t_s)
 
     def _open(self) -> None:
         # Simulate the person before the loop starts: a viewing takes ~50 ms to compute,
         # which inside the loop would stall it past the watchdog.
-        mimic = getattr(self, "_mimic", None)
-        if mimic is not None:
-            mimic.position((self._duration_s or 0.0) + 1.0)
+        self._motion.prepare((self._duration_s or 0.0) + 1.0)
 
     def read(self, now_s: float) -> HandSample | None:
         self._require_connected()
@@ -95,15 +111,44 @@ class SimHandTracker(HandTracker):
             return None
         self._next_index = newest + 1
         t = newest / self.rate_hz
-        x, y = self.position(t)
+        x, y = self._motion.position(t)
         return HandSample(t, x, y, True)
+
+
+class _Reaches:
+    """Minimum-jerk reaches between targets drawn in a box, one after the other."""
+
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        centre_m: tuple[float, float],
+        span_m: float,
+        reach_s: float,
+        pause_s: float,
+    ) -> None:
+        self._rng = rng
+        self._centre = np.asarray(centre_m, dtype=float)
+        self._span = float(span_m)
+        self._segment_s = reach_s + pause_s
+        self._reach_s = reach_s
+        self._targets = [self._centre.copy()]
+
+    def prepare(self, until_s: float) -> None:
+        """Nothing to compute ahead: targets are drawn as the hand gets to them."""
+
+    def position(self, t_s: float) -> tuple[float, float]:
+        k = int(t_s // self._segment_s)
+        while len(self._targets) < k + 2:
+            self._targets.append(self._centre + self._rng.uniform(-0.5, 0.5, 2) * self._span)
+        a, b = self._targets[k], self._targets[k + 1]
+        s = minimum_jerk((t_s - k * self._segment_s) / self._reach_s)
+        return (float(a[0] + (b[0] - a[0]) * s), float(a[1] + (b[1] - a[1]) * s))
 
 
 class _MimicOperator:
     """Successive viewings of one calibration motion copied by one simulated person."""
 
     def __init__(self, motion_name: str, rng: np.random.Generator, rate_hz: float) -> None:
-        from teleoplab.arm import PR2_RIGHT_ARM
         from teleoplab.calibration.trajectories import get_motion
         from teleoplab.operator import draw_person
 
@@ -113,6 +158,10 @@ class _MimicOperator:
         self.rate_hz = rate_hz
         self.reach_m = PR2_RIGHT_ARM.reach_m
         self.hand = np.empty((0, 2))
+
+    def prepare(self, until_s: float) -> None:
+        """Compute the viewings the hand needs until ``until_s``."""
+        self.position(until_s)
 
     def position(self, t_s: float) -> tuple[float, float]:
         n = round(t_s * self.rate_hz)
@@ -147,19 +196,38 @@ class SimRobotArm(RobotArm[JointCommand, ArmState]):
     needed). Joint targets are clipped to the joint limits either way.
     """
 
+    SPEC = BackendSpec(
+        "the planar PR2 arm of chapter 3 under its joint PD (MuJoCo twin, or an analytic "
+        "follower), elbow-out IK; robot shoulder frame",
+        options=(
+            Option("arm", PlanarArm, None, "the arm's geometry (default: the PR2 right arm)"),
+            Option("engine", str, "mujoco", "the joint dynamics", choices=("mujoco", "analytic")),
+            Option("home_xy_m", float, (0.15, 0.60), "the hand at the start", "m", length=2),
+            Option(
+                "omega_rad_s",
+                float,
+                40.0,
+                "analytic: the joints' natural frequency",
+                "rad/s",
+                gt=0.0,
+            ),
+            Option("dt_s", float, 1e-3, "the physics time step", "s", gt=0.0, le=0.01),
+        ),
+        deterministic=True,
+    )
+    dims = 2
+
     def __init__(
         self,
         context: BackendContext,
         *,
-        arm: Any = None,
+        arm: PlanarArm | None = None,
         engine: str = "mujoco",
         home_xy_m: tuple[float, float] = (0.15, 0.60),
         omega_rad_s: float = 40.0,
         dt_s: float = 1e-3,
     ) -> None:
         super().__init__()
-        from teleoplab.arm import PR2_RIGHT_ARM
-
         self.arm = arm or PR2_RIGHT_ARM
         q0 = np.array(self.arm.ik(home_xy_m), dtype=np.float64)
         engines: dict[str, type[_MujocoJoints] | type[_AnalyticJoints]] = {
@@ -177,6 +245,10 @@ class SimRobotArm(RobotArm[JointCommand, ArmState]):
         self._lo = (self.arm.shoulder_limits_rad[0], self.arm.elbow_limits_rad[0])
         self._hi = (self.arm.shoulder_limits_rad[1], self.arm.elbow_limits_rad[1])
 
+    def controller(self) -> ArmController:
+        """The elbow-out IK of this arm (3.2.1)."""
+        return ArmController(self.arm)
+
     def advance(self, now_s: float) -> None:
         if now_s <= self._t:
             return
@@ -186,6 +258,7 @@ class SimRobotArm(RobotArm[JointCommand, ArmState]):
         self._xy, self._t = xy, now_s
 
     def read(self, now_s: float) -> ArmState:
+        self._require_connected()
         q = self._joints.q
         return ArmState(now_s, float(q[0]), float(q[1]), self._xy[0], self._xy[1])
 
@@ -198,7 +271,7 @@ class SimRobotArm(RobotArm[JointCommand, ArmState]):
 
 
 class _MujocoJoints:
-    def __init__(self, arm: Any, q0: np.ndarray, omega_rad_s: float, dt_s: float) -> None:
+    def __init__(self, arm: PlanarArm, q0: np.ndarray, omega_rad_s: float, dt_s: float) -> None:
         from teleoplab.sim.planar_arm import SimulatedPlanarArm, geometry_of
 
         self.sim = SimulatedPlanarArm(geometry_of(arm), timestep_s=dt_s)
@@ -211,7 +284,7 @@ class _MujocoJoints:
 
 
 class _AnalyticJoints:
-    def __init__(self, arm: Any, q0: np.ndarray, omega_rad_s: float, dt_s: float) -> None:
+    def __init__(self, arm: PlanarArm, q0: np.ndarray, omega_rad_s: float, dt_s: float) -> None:
         self.q, self.dq = q0.copy(), np.zeros(2)
         self.w, self.dt, self.t = float(omega_rad_s), float(dt_s), 0.0
 
@@ -225,4 +298,4 @@ class _AnalyticJoints:
         return self.q
 
 
-__all__ = ["SimHandTracker", "SimRobotArm", "minimum_jerk"]
+__all__ = ["MOTIONS", "SimHandTracker", "SimRobotArm", "minimum_jerk"]

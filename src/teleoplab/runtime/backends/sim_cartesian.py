@@ -17,7 +17,8 @@ are re-exported here.
 
 from __future__ import annotations
 
-from teleoplab.runtime.backends.grasp_station import GraspStation
+from teleoplab.runtime.backend_spec import BackendSpec
+from teleoplab.runtime.backends.grasp_station import OBJECT_OPTION, GraspStation
 from teleoplab.runtime.cartesian import Box, CartesianController, TableMapping, clip_to_box
 from teleoplab.runtime.devices import CartesianCommand, CartesianState, RobotArm
 from teleoplab.runtime.registry import BackendContext
@@ -28,6 +29,12 @@ class SimCartesianArm(RobotArm[CartesianCommand, CartesianState]):
     control range. Reads the measured hand position (``valid`` False once the physics guard
     trips)."""
 
+    SPEC = BackendSpec(
+        "the pick-and-place scene's robot hand on its 3-axis Cartesian servos (chapter 5, "
+        "MuJoCo, one scene with the sim gripper and device); table frame, takes a 3-D tracker",
+        options=(OBJECT_OPTION,),
+        deterministic=True,
+    )
     dims = 3
 
     def __init__(self, context: BackendContext, *, object_name: str = "block") -> None:
@@ -53,6 +60,7 @@ class SimCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         self.station.advance(now_s)
 
     def read(self, now_s: float) -> CartesianState:
+        self._require_connected()
         x, y, z = (float(v) for v in self.station.scene.hand_pos_m())
         return CartesianState(now_s, x, y, z, self.station.physics_problem is None)
 

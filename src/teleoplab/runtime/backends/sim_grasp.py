@@ -14,9 +14,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from teleoplab.errors import ConfigError
-from teleoplab.runtime.backends.grasp_station import GraspStation
+from teleoplab.runtime.backend_spec import BackendSpec, Option
+from teleoplab.runtime.backends.grasp_station import OBJECT_OPTION, GraspStation
 from teleoplab.runtime.backends.limits import clip_gripper, clip_haptic
-from teleoplab.runtime.backends.sim import minimum_jerk
+from teleoplab.runtime.backends.sim import SimRobotArm, minimum_jerk
 from teleoplab.runtime.devices import (
     DeviceState,
     Gripper,
@@ -34,6 +35,24 @@ class SimGripper(Gripper):
     arrays and wrist accelerometer (:mod:`teleoplab.sim.sensors`). ``valid`` turns False for
     good once the scene's physics guard trips (NaN, blow-up, deep penetration)."""
 
+    SPEC = BackendSpec(
+        "the PR2 parallel jaw of the MuJoCo pick-and-place scene (chapter 5) with its "
+        "fingertip pressure arrays and wrist accelerometer",
+        options=(
+            OBJECT_OPTION,
+            Option(
+                "grasp_height_m",
+                float,
+                0.03,
+                "the jaws' height above the object's base",
+                "m",
+                ge=0.0,
+                le=0.1,
+            ),
+        ),
+        deterministic=True,
+    )
+
     def __init__(
         self,
         context: BackendContext,
@@ -46,13 +65,14 @@ class SimGripper(Gripper):
             context, object_name=object_name, grasp_height_m=grasp_height_m
         )
         robot = context.shared.get("sim_robot")  # the planar arm, built first
-        if robot is not None:
+        if isinstance(robot, SimRobotArm):
             self.station.hand_speed = lambda: robot.hand_speed_m_s
 
     def advance(self, now_s: float) -> None:
         self.station.advance(now_s)
 
     def read(self, now_s: float) -> GripperState:
+        self._require_connected()
         st = self.station
         return GripperState(
             now_s,
@@ -68,12 +88,13 @@ class SimGripper(Gripper):
 
     def command(self, cmd: GripperCommand, now_s: float) -> GripperCommand:
         self._require_connected()
-        sent = clip_gripper(cmd)
+        sent = self.last_command = clip_gripper(cmd)
         self.station.effort_n = sent.effort_n
         return sent
 
     def _close(self) -> None:
         self.station.effort_n = 0.0  # motor off
+        self.last_command = GripperCommand(self.last_command.setpoint_m, 0.0)
 
 
 @dataclass(frozen=True)
@@ -124,6 +145,36 @@ class SimHapticDevice(HapticDevice):
     (``pinch``: a :class:`PinchCycle` or its settings as a dict). Read through the encoder;
     the motor and coils are limited to the hardware's torque and force."""
 
+    SPEC = BackendSpec(
+        "the wearable haptic device (motor at the index MCP, two voice coils; 4.2.2) on a "
+        "simulated operator who pinches and releases, in the sim gripper's MuJoCo scene",
+        options=(
+            Option(
+                "pinch",
+                (PinchCycle, dict),
+                None,
+                "the operator's pinch: a PinchCycle or its settings (default: PinchCycle())",
+            ),
+            Option(
+                "finger_stiffness_n_per_m",
+                float,
+                300.0,
+                "the fingers' pinch stiffness",
+                "N/m",
+                gt=0.0,
+            ),
+            Option(
+                "finger_damping_ns_per_m",
+                float,
+                4.0,
+                "the fingers' pinch damping",
+                "N s/m",
+                ge=0.0,
+            ),
+        ),
+        deterministic=True,
+    )
+
     def __init__(
         self,
         context: BackendContext,
@@ -144,6 +195,7 @@ class SimHapticDevice(HapticDevice):
         self.station.advance(now_s)  # a no-op when the gripper already stepped to now_s
 
     def read(self, now_s: float) -> DeviceState:
+        self._require_connected()
         return DeviceState(now_s, self.plant.encoder_counts())
 
     def command(self, cmd: HapticCommand, now_s: float) -> HapticCommand:
@@ -154,7 +206,8 @@ class SimHapticDevice(HapticDevice):
         return sent
 
     def _close(self) -> None:
-        self.plant.command_fast(0.0, -1.0, -1.0)  # safe state: no torque, platforms retracted
+        self.last_command = HapticCommand(0.0, -1.0, -1.0)  # no torque, platforms retracted
+        self.plant.command_fast(0.0, -1.0, -1.0)
 
 
 __all__ = ["PinchCycle", "SimGripper", "SimHapticDevice"]
