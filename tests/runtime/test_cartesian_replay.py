@@ -143,18 +143,11 @@ def test_export_writes_the_z_columns(pick_and_place_log: Path, tmp_path: Path):
 def test_teleoplab_run_drives_the_cartesian_arm_from_a_3d_log(
     pick_and_place_log: Path, tmp_path: Path
 ):
-    """``teleoplab run --robot cartesian --tracker replay``: a recorded 3-D hand moves the
-    scene's hand in a fresh session, whose log replays exactly."""
+    """``teleoplab run --robot cartesian --tracker replay -o tracker.log=LOG``: a recorded 3-D
+    hand moves the scene's hand in a fresh session, whose log replays exactly."""
     log = tmp_path / "cli3d.mcap"
-    args = [
-        "run",
-        "--robot",
-        "cartesian",
-        "--tracker",
-        "replay",
-        "--source",
-        str(pick_and_place_log),
-    ]
+    args = ["run", "--robot", "cartesian", "--tracker", "replay", "-o"]
+    args.append(f"tracker.log={pick_and_place_log}")
     result = runner.invoke(
         app, [*args, "--duration", "0.5", "--haptics", "grip", "--log", str(log)]
     )
@@ -170,16 +163,15 @@ def test_teleoplab_run_drives_the_cartesian_arm_from_a_3d_log(
 
 
 def test_teleoplab_run_refuses_to_mix_2d_and_3d(pick_and_place_log: Path, tmp_path: Path):
+    """The arm's dimensions against the tracker's, whatever the backends are called."""
     log = ["--log", str(tmp_path / "x.mcap"), "--duration", "0.1"]
     cases = [
-        (["--robot", "cartesian"], "takes a 3-D tracker"),
-        (["--tracker", "replay", "--source", str(pick_and_place_log)], "drives --robot cartesian"),
-        (
-            ["--robot", "cartesian", "--tracker", "lsl", "--lsl-channels", "x,y,valid"],
-            "must name x, y, z",
-        ),
-        (["--robot", "arm"], "--robot must be one of sim, cartesian"),
+        (["--robot", "cartesian"], "(SimHandTracker) gives 2-D hands"),
+        (["--tracker", "replay", "-o", f"log={pick_and_place_log}"], "gives 3-D hands"),
+        (["--robot", "cartesian", "--tracker", "lsl"], "(LslHandTracker) gives 2-D hands"),
+        (["--robot", "arm"], "no robot backend named 'arm'; available: ['cartesian',"),
     ]
     for args, message in cases:
         result = runner.invoke(app, ["run", *args, *log])
         assert result.exit_code == 2 and message in result.output, (args, result.output)
+        assert not (tmp_path / "x.mcap").exists()  # refused before the log is opened

@@ -28,8 +28,8 @@ def test_run_replay_export_round_trip(tmp_path: Path):
             "1",
             "--haptics",
             "grip,contact",
-            "--object",
-            "cup",
+            "-o",
+            "object_name=cup",
         ],
     )
     assert result.exit_code == 0, result.output
@@ -63,9 +63,17 @@ def test_run_replay_export_round_trip(tmp_path: Path):
 
 
 def test_run_refuses_bad_options(tmp_path: Path):
-    r = runner.invoke(app, ["run", "--log", str(tmp_path / "x.mcap"), "--tracker", "vicon"])
-    assert r.exit_code == 2 and "--tracker must be one of" in r.output
-    r = runner.invoke(app, ["run", "--log", str(tmp_path / "x.mcap"), "--tracker", "replay"])
-    assert r.exit_code == 2 and "--source" in r.output
-    r = runner.invoke(app, ["run", "--log", str(tmp_path / "x.mcap"), "--object", "mug"])
-    assert r.exit_code == 2 and "--object must be one of block, cup" in r.output
+    log = ["--log", str(tmp_path / "x.mcap")]
+    r = runner.invoke(app, ["run", *log, "--tracker", "vicon"])
+    assert r.exit_code == 2 and "no tracker backend named 'vicon'; available:" in r.output
+    r = runner.invoke(app, ["run", *log, "--tracker", "replay"])
+    assert r.exit_code == 2 and "needs log=PATH" in r.output
+    r = runner.invoke(app, ["run", *log, "-o", "object_name=mug"])
+    assert r.exit_code == 2 and "option object_name must be one of block, cup" in r.output
+    r = runner.invoke(app, ["run", *log, "-o", "tracker.rate_hz=fast"])
+    assert r.exit_code == 2 and "option rate_hz must be a number, got 'fast'" in r.output
+    r = runner.invoke(app, ["run", *log, "-o", "camera.x=1"])
+    assert r.exit_code == 2 and "no chosen backend of kind 'camera'" in r.output
+    r = runner.invoke(app, ["run", *log, "-o", "nothing=1"])
+    assert r.exit_code == 2 and "none of the chosen backends takes an option 'nothing'" in r.output
+    assert not (tmp_path / "x.mcap").exists()

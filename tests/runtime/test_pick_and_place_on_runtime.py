@@ -74,7 +74,17 @@ def test_the_runtime_trial_matches_the_study_loops(runtime_log: Path):
         assert runtime[metric] == pytest.approx(study[metric], rel=0.10), metric
 
 
-def test_a_cartesian_arm_refuses_a_planar_mapping(tmp_path: Path):
-    config = SessionConfig(robot="cartesian", duration_s=0.1)
+def test_a_cartesian_arm_refuses_a_planar_mapping(pick_and_place_log: Path, tmp_path: Path):
+    from teleoplab.mapping import population_mapping
+
+    three_d = {"tracker": {"log": pick_and_place_log}}  # a 3-D hand: only the mapping is wrong
+    config = SessionConfig(robot="cartesian", tracker="replay", duration_s=0.1, options=three_d)
     with pytest.raises(ConfigError, match="3-D mapping"):
+        run_session(config, tmp_path / "bad.mcap", mapping=population_mapping())
+
+
+def test_a_cartesian_arm_refuses_a_planar_tracker(tmp_path: Path):
+    config = SessionConfig(robot="cartesian", duration_s=0.1)  # the sim operator is planar
+    with pytest.raises(ConfigError, match=r"works in 3-D but the hand tracker .* gives 2-D"):
         run_session(config, tmp_path / "bad.mcap")
+    assert not (tmp_path / "bad.mcap").exists()
