@@ -4,9 +4,9 @@ models) are read only by ``--help``, so starting ``teleoplab`` imports none of t
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
-import click
-from typer.core import TyperCommand
+from typer.core import TyperCommand, TyperOption
 
 
 def lazy_help(
@@ -17,13 +17,13 @@ def lazy_help(
     texts = dict(options or {})
 
     class LazyHelpCommand(TyperCommand):
-        def format_help(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        def format_help(self, *args: Any, **kwargs: Any) -> None:  # (ctx, formatter)
             if epilog is not None:
                 self.epilog = epilog()
             for param in self.params:
-                if isinstance(param, click.Option) and param.name in texts:
+                if isinstance(param, TyperOption) and param.name in texts:
                     param.help = texts[param.name]()
-            super().format_help(ctx, formatter)
+            super().format_help(*args, **kwargs)
 
     return LazyHelpCommand
 

@@ -8,6 +8,9 @@ from typing import Annotated, Any
 
 import typer
 
+from teleoplab.cli._lazy_help import lazy_help
+from teleoplab.cli.mapping import MODEL_HELP, models_help
+
 EXIT_NO_GO = 1
 
 
@@ -27,10 +30,7 @@ def calibrate(
             "in the order of the C3D --recording options.",
         ),
     ] = None,
-    model: Annotated[
-        str,
-        typer.Option(help="cartesian, similarity, affine or variable-similarity (2.4)."),
-    ] = "variable-similarity",
+    model: Annotated[str, typer.Option(help=MODEL_HELP)] = "variable-similarity",
     out: Annotated[
         Path | None, typer.Option(help="Where to save the fitted mapping (JSON), on GO.")
     ] = None,
@@ -158,4 +158,4 @@ def _jsonable(obj: Any) -> Any:
 
 
 def register(parent: typer.Typer) -> None:
-    parent.command("calibrate")(calibrate)
+    parent.command("calibrate", cls=lazy_help(options={"model": models_help}))(calibrate)

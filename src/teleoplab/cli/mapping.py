@@ -16,8 +16,17 @@ from typing import Annotated, Any
 import typer
 
 from teleoplab.cli._errors import fail
+from teleoplab.cli._lazy_help import lazy_help
 
-MODEL_HELP = "cartesian, similarity, affine or variable-similarity (dissertation 2.4)."
+MODEL_HELP = "The motion mapping model (dissertation 2.4)."
+
+
+def models_help() -> str:
+    """``--model``'s help with the models of :data:`teleoplab.mapping.MODELS` (shown lazily:
+    importing the models takes most of a second)."""
+    from teleoplab.mapping import MODELS
+
+    return f"The motion mapping model (dissertation 2.4): {', '.join(MODELS)}."
 
 
 @contextmanager
@@ -100,16 +109,15 @@ def fit(
 
     with _clean_errors():
         cls = model_class(model)
-        settings: dict[str, Any] = {}
-        kwargs: dict[str, Any] = {}
         h, r, rate_hz = _matched_streams(human, robot)
-        if model == "variable-similarity":
-            settings = {"method": method or "refined", "rate_hz": rate_hz, "allow_fold": allow_fold}
-        elif method is not None:
-            raise fail("--method applies only to --model variable-similarity")
-        if model == "cartesian":
+        wanted = {"method": method, "rate_hz": rate_hz, "allow_fold": allow_fold}
+        settings = {k: v for k, v in wanted.items() if k in _settings_of(cls) and v is not None}
+        if method is not None and "method" not in settings:
+            raise fail(f"--method applies only to --model {_models_with('method')}")
+        kwargs: dict[str, Any] = {}
+        if "arm_lengths_m" in cls.fit_keywords:
             if arm_lengths is None:
-                raise fail("--model cartesian needs --arm-lengths H,R (human, robot; metres)")
+                raise fail(f"--model {model} needs --arm-lengths H,R (human, robot; metres)")
             kwargs["arm_lengths_m"] = _parse_arm_lengths(arm_lengths)
         mapping, report = fit_with_report(cls.name, h.xy_m, r.xy_m, settings=settings, **kwargs)
         save_mapping(out, mapping)
@@ -117,6 +125,20 @@ def fit(
         typer.echo(json.dumps(report.to_dict()))
         return
     _print_report(report, out)
+
+
+def _settings_of(cls: type) -> set[str]:
+    """The settings a model's constructor takes (its estimator contract: ``__init__`` stores
+    settings only)."""
+    import inspect
+
+    return set(inspect.signature(cls).parameters)
+
+
+def _models_with(setting: str) -> str:
+    from teleoplab.mapping import MODELS
+
+    return " or ".join(name for name, cls in MODELS.items() if setting in _settings_of(cls))
 
 
 def _print_report(report: Any, out: Path) -> None:
@@ -229,7 +251,7 @@ def register(parent: typer.Typer) -> None:
         help="Motion mappings (2.4, 3.5): fit from CSV, apply to CSV, analyse their geometry.",
         no_args_is_help=True,
     )
-    app.command("fit")(fit)
+    app.command("fit", cls=lazy_help(options={"model": models_help}))(fit)
     app.command("apply")(apply)
     app.command("analyze")(analyze)
     parent.add_typer(app, name="mapping")

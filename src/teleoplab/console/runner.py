@@ -62,6 +62,14 @@ class ObservedTracker(HandTracker):
     def connected(self) -> bool:
         return self.inner.connected
 
+    @property
+    def received(self) -> int | None:  # declared by HandTracker: not reached by __getattr__
+        return self.inner.received
+
+    @property
+    def dims(self) -> int | None:
+        return self.inner.dims
+
     def on_start(self, clock: Any) -> None:
         self.inner.on_start(clock)
 

@@ -10,6 +10,7 @@ named with its unit (``rate_hz``, ``span_m``; docs/DEVELOPING.md) and says it ag
 
 from __future__ import annotations
 
+import builtins
 import json
 import math
 from collections.abc import Collection, Mapping
@@ -46,7 +47,7 @@ class Option:
     nullable: bool = False
 
     @property
-    def types(self) -> tuple[type, ...]:
+    def types(self) -> tuple[builtins.type, ...]:
         return self.type if isinstance(self.type, tuple) else (self.type,)
 
     @property
@@ -260,10 +261,22 @@ def undeclared_spec(doc: str | None) -> BackendSpec:
     return BackendSpec(lines[0] if lines else "(undocumented)", checked=False)
 
 
-_METAVARS = ((bool, "BOOL"), (int, "INT"), (float, "FLOAT"), (Path, "PATH"), (str, "TEXT"))
-_METAVARS += ((dict, "JSON"),)
-_TYPE_NAMES = {float: "a number", int: "an integer", bool: "true/false", str: "text"}
-_TYPE_NAMES.update({dict: "a mapping", Path: "a path", list: "a list", tuple: "a tuple"})
+_METAVARS: tuple[tuple[type, str], ...] = (
+    (bool, "BOOL"),
+    (int, "INT"),
+    (float, "FLOAT"),
+    (Path, "PATH"),
+    (str, "TEXT"),
+    (dict, "JSON"),
+)
+_TYPE_NAMES: dict[type, str] = {
+    float: "a number",
+    int: "an integer",
+    bool: "true/false",
+    str: "text",
+    dict: "a mapping",
+    Path: "a path",
+}
 
 
 def _is(value: object, t: type) -> bool:

@@ -276,17 +276,8 @@ class HapticDevice(Device):
 DEVICE_KINDS: dict[str, type[Device]] = {
     cls.kind: cls for cls in (HandTracker, RobotArm, Gripper, HapticDevice)
 }
-#: The protocol each kind's devices satisfy.
-DEVICE_PROTOCOLS: dict[str, type[DeviceProtocol]] = {
-    "tracker": HandTrackerProtocol,
-    "robot": RobotArmProtocol,
-    "gripper": GripperProtocol,
-    "haptic": HapticDeviceProtocol,
-}
-
 __all__ = [
     "DEVICE_KINDS",
-    "DEVICE_PROTOCOLS",
     "ArmState",
     "CartesianCommand",
     "CartesianState",

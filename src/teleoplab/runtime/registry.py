@@ -18,14 +18,20 @@ import importlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
-from typing import TypeVar
+from typing import Any, Literal, overload
 
 from teleoplab.errors import ConfigError
 from teleoplab.runtime.backend_spec import BackendSpec, undeclared_spec
-from teleoplab.runtime.devices import DEVICE_KINDS, Device
+from teleoplab.runtime.devices import (
+    DEVICE_KINDS,
+    Device,
+    Gripper,
+    HandTracker,
+    HapticDevice,
+    RobotArm,
+)
 
 Factory = Callable[..., Device]
-DeviceT = TypeVar("DeviceT", bound=Device)
 
 ENTRY_POINT_GROUP = "teleoplab.backends"
 
@@ -122,21 +128,33 @@ def check_options(kind: str, name: str, options: Mapping[str, object]) -> None:
     backend_spec(kind, name).check(options, describe(kind, name))
 
 
+@overload
+def create_device(
+    kind: Literal["tracker"], name: str, context: BackendContext, /, **options: object
+) -> HandTracker: ...
+@overload
+def create_device(
+    kind: Literal["robot"], name: str, context: BackendContext, /, **options: object
+) -> RobotArm[Any, Any]: ...
+@overload
+def create_device(
+    kind: Literal["gripper"], name: str, context: BackendContext, /, **options: object
+) -> Gripper: ...
+@overload
+def create_device(
+    kind: Literal["haptic"], name: str, context: BackendContext, /, **options: object
+) -> HapticDevice: ...
+@overload
+def create_device(
+    kind: str, name: str, context: BackendContext, /, **options: object
+) -> Device: ...
 def create_device(kind: str, name: str, context: BackendContext, /, **options: object) -> Device:
     """Instantiate backend ``name`` of device ``kind`` (not yet connected); ``options`` are
-    checked against its spec and go to its constructor."""
+    checked against its spec and go to its constructor. Typed as the kind's base class."""
     check_options(kind, name, options)
     device = backend_factory(kind, name)(context, **options)
     if not isinstance(device, DEVICE_KINDS[kind]):
         raise ConfigError(f"backend {kind}.{name} built a {type(device).__name__}, not a {kind}")
-    return device
-
-
-def create(cls: type[DeviceT], name: str, context: BackendContext, /, **options: object) -> DeviceT:
-    """:func:`create_device` for the kind of ``cls`` (:class:`~.devices.HandTracker`, ...),
-    typed as that kind."""
-    device = create_device(cls.kind, name, context, **options)
-    assert isinstance(device, cls)  # create_device checked the kind
     return device
 
 
@@ -156,7 +174,7 @@ def _import(target: str) -> Factory:
     factory: object = getattr(importlib.import_module(module), attr)
     if not callable(factory):
         raise ConfigError(f"backend {target!r} is not a class or function")
-    return factory  # type: ignore[return-value]  (create_device checks what it builds)
+    return factory  # create_device checks what it builds
 
 
 def _check_kind(kind: str) -> None:
@@ -184,7 +202,6 @@ __all__ = [
     "backend_names",
     "backend_spec",
     "check_options",
-    "create",
     "create_device",
     "describe",
     "register_backend",

@@ -14,12 +14,12 @@ from typing import TYPE_CHECKING, Any
 from teleoplab.errors import ConfigError
 from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec
 from teleoplab.runtime.clock import Clock, SimClock, WallClock
-from teleoplab.runtime.devices import Device, Gripper, HandTracker, HapticDevice, RobotArm
+from teleoplab.runtime.devices import Device, Gripper, HapticDevice
 from teleoplab.runtime.haptic_chain import HapticChain
 from teleoplab.runtime.loop import Devices, RunResult, Runtime
 from teleoplab.runtime.realtime import cpus_held_awake, realtime_process
 from teleoplab.runtime.recorder import RuntimeRecorder
-from teleoplab.runtime.registry import BackendContext, create
+from teleoplab.runtime.registry import BackendContext, create_device
 from teleoplab.runtime.safety import SafetySupervisor
 from teleoplab.runtime.session_config import NONE, SessionConfig
 
@@ -51,13 +51,14 @@ def build_devices(config: SessionConfig, context: BackendContext | None = None) 
     )
     opts = config.options
     # The robot first: simulated grippers and operators may look at it through the context.
-    robot = create(RobotArm, config.robot, context, **opts.get("robot", {}))
-    tracker = create(HandTracker, config.tracker, context, **opts.get("tracker", {}))
-    gripper = haptic = None
+    robot = create_device("robot", config.robot, context, **opts.get("robot", {}))
+    tracker = create_device("tracker", config.tracker, context, **opts.get("tracker", {}))
+    gripper: Gripper | None = None
+    haptic: HapticDevice | None = None
     if config.gripper != NONE:
-        gripper = create(Gripper, config.gripper, context, **opts.get("gripper", {}))
+        gripper = create_device("gripper", config.gripper, context, **opts.get("gripper", {}))
     if config.haptic != NONE:
-        haptic = create(HapticDevice, config.haptic, context, **opts.get("haptic", {}))
+        haptic = create_device("haptic", config.haptic, context, **opts.get("haptic", {}))
     return Devices(tracker=tracker, robot=robot, gripper=gripper, haptic=haptic)
 
 

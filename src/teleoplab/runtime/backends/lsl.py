@@ -23,7 +23,7 @@ Channel layouts (double64; labels in each stream's ``desc/channels``, its frame 
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar, cast
 
 import numpy as np
 
@@ -157,7 +157,8 @@ class LslHandTracker(HandTracker):
         """What the inlet holds now, oldest first: ``(samples, channels)`` and timestamps.
         As numpy arrays sized to the inlet (pylsl's default pulls into 1024 rows and converts
         them to lists; pulling into a caller's array via ``dest_obj`` costs more still)."""
-        return self._inlet.pull_chunk(timeout=0.0, max_samples=self._room, as_numpy=True)
+        chunk = self._inlet.pull_chunk(timeout=0.0, max_samples=self._room, as_numpy=True)
+        return cast("tuple[np.ndarray, np.ndarray]", chunk)  # pylsl is untyped
 
     def _close(self) -> None:
         if self._inlet is not None:
