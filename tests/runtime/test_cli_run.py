@@ -73,7 +73,7 @@ def test_run_refuses_bad_options(tmp_path: Path):
     r = runner.invoke(app, ["run", *log, "-o", "tracker.rate_hz=fast"])
     assert r.exit_code == 2 and "option rate_hz must be a number, got 'fast'" in r.output
     r = runner.invoke(app, ["run", *log, "-o", "camera.x=1"])
-    assert r.exit_code == 2 and "no chosen backend of kind 'camera'" in r.output
+    assert r.exit_code == 2 and "options for unknown device kind 'camera'" in r.output
     r = runner.invoke(app, ["run", *log, "-o", "nothing=1"])
     assert r.exit_code == 2 and "none of the chosen backends takes an option 'nothing'" in r.output
     assert not (tmp_path / "x.mcap").exists()

@@ -232,25 +232,20 @@ def parse_assignments(
 ) -> dict[str, dict[str, object]]:
     """Command-line options ``KIND.NAME=VALUE`` (one backend's) or ``NAME=VALUE`` (every
     chosen backend that takes ``NAME``) -> per-kind options, each value parsed by its
-    :class:`Option`; ``specs``: the chosen backends' specs by kind. A name a backend does not
-    declare is passed on as text, for the session's own check to refuse."""
+    :class:`Option`; ``specs``: the chosen backends' specs by kind. A name (or kind) no
+    chosen backend declares is passed on as text, for the session's own check to refuse."""
     out: dict[str, dict[str, object]] = {}
     for text in texts:
         key, eq, value = text.partition("=")
         kind, dot, name = key.strip().rpartition(".")
         if not eq or not name:
             raise ConfigError(f"a backend option is KIND.NAME=VALUE or NAME=VALUE, got {text!r}")
-        if dot and kind not in specs:
-            raise ConfigError(
-                f"{text!r}: no chosen backend of kind {kind!r}; kinds: {sorted(specs)}"
-            )
         kinds = [kind] if dot else [k for k, spec in specs.items() if spec.option(name)]
         if not kinds:
             raise ConfigError(f"{text!r}: none of the chosen backends takes an option {name!r}")
         for k in kinds:
-            option = specs[k].option(name)
-            where = f"{text!r}"
-            out.setdefault(k, {})[name] = option.parse(value, where) if option else value
+            option = specs[k].option(name) if k in specs else None
+            out.setdefault(k, {})[name] = option.parse(value, repr(text)) if option else value
     return out
 
 
