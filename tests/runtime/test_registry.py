@@ -97,6 +97,27 @@ def test_every_builtin_spec_matches_its_constructor(key: str):
             assert option.unit, f"{key}: {option.name} carries a unit; say it in unit="
 
 
+def test_listing_the_backends_imports_no_physics():
+    """``teleoplab run --help`` reads every spec without MuJoCo or numba (the scene object's
+    choices are named in the spec; they are the simulator's objects)."""
+    from teleoplab.runtime.backends.grasp_station import OBJECT_OPTION
+    from teleoplab.sim.objects import OBJECTS
+
+    assert OBJECT_OPTION.choices == tuple(OBJECTS)
+    code = (
+        "import sys\n"
+        "from teleoplab.cli import app\n"
+        "try:\n"
+        "    app(['run', '--help'], standalone_mode=False)\n"
+        "finally:\n"
+        "    print(sorted({m.split('.')[0] for m in sys.modules} & {'mujoco', 'numba'}))\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "[]"
+
+
 def test_options_are_checked_and_parsed_by_their_spec():
     pair = Option("centre_m", float, (0.0, 0.0), "a point", "m", length=2)
     assert pair.parse("0.1, 0.2", "x") == (0.1, 0.2)

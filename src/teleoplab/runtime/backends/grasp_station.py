@@ -27,8 +27,6 @@ import numpy as np
 from teleoplab.errors import ConfigError
 from teleoplab.runtime.backend_spec import Option
 from teleoplab.runtime.registry import BackendContext
-from teleoplab.sim import NOT_TOUCHING, drive_lag_step, start_contact_transients
-from teleoplab.sim.objects import OBJECTS
 
 if TYPE_CHECKING:
     from teleoplab.sim.device import DevicePlant
@@ -41,13 +39,15 @@ if TYPE_CHECKING:
 GUARD_EVERY_STEPS = 10
 _SHARED_KEY = "sim_grasp_station"
 
-#: The option of every backend that shares the station: what the gripper holds.
+#: The option of every backend that shares the station: what the gripper holds. Its choices
+#: are ``teleoplab.sim.objects.OBJECTS`` (a test checks), named here so that listing the
+#: backends (``teleoplab run --help``) imports no physics.
 OBJECT_OPTION = Option(
     "object_name",
     str,
     "block",
     "what the gripper holds: block (rigid, 5 cm) or cup (squeezable walls that buckle)",
-    choices=tuple(OBJECTS),
+    choices=("block", "cup"),
 )
 
 
@@ -69,7 +69,7 @@ class GraspStation:
         settle_s: float = 0.1,
         parts: Parts | None = None,
     ) -> None:
-        from teleoplab.sim import mjcf
+        from teleoplab.sim import NOT_TOUCHING, drive_lag_step, mjcf, start_contact_transients
         from teleoplab.sim.device import DevicePlant
         from teleoplab.sim.scene import PickPlaceScene
         from teleoplab.sim.sensors import PressureArrays, WristAccelerometer
@@ -109,6 +109,8 @@ class GraspStation:
         self.stamp_s = 0.0
         self.packet = np.zeros((3, 3))
         self._touching = NOT_TOUCHING  # left pad, right pad, object base
+        self._drive_lag_step = drive_lag_step  # the sim's shared gripper rules, bound once
+        self._start_contact_transients = start_contact_transients
 
     @classmethod
     def around(
@@ -174,7 +176,9 @@ class GraspStation:
         sc, d = self.scene, self.scene.data
         if self.intended_aperture is not None:
             self.device.intend_aperture(self.intended_aperture(float(d.time) - self._t0_s))
-        self._drive_n = drive_lag_step(self._drive_n, self.effort_n, dt)  # the drive's bandwidth
+        self._drive_n = self._drive_lag_step(
+            self._drive_n, self.effort_n, dt
+        )  # the drive's bandwidth
         self._ctrl[sc.act_gripper] = self._drive_n
         t_before = float(d.time)
         sc.step(1)
@@ -201,7 +205,9 @@ class GraspStation:
     def _contact_transients(self) -> None:
         """An accelerometer transient at each contact onset: the rule every simulated wrist
         uses (:func:`teleoplab.sim.start_contact_transients`, Okamura et al. 2001)."""
-        self._touching, started = start_contact_transients(self.scene, self.wrist, self._touching)
+        self._touching, started = self._start_contact_transients(
+            self.scene, self.wrist, self._touching
+        )
         for amplitude in started:
             self.impacts += 1
             self.last_impact = (self.time_s, amplitude)
