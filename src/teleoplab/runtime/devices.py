@@ -276,6 +276,16 @@ class HapticDevice(Device):
 DEVICE_KINDS: dict[str, type[Device]] = {
     cls.kind: cls for cls in (HandTracker, RobotArm, Gripper, HapticDevice)
 }
+if TYPE_CHECKING:  # the base classes satisfy the protocols: mypy checks this function
+
+    def _bases_satisfy_the_protocols(
+        t: HandTracker, r: RobotArm[Any, Any], g: Gripper, h: HapticDevice
+    ) -> tuple[
+        HandTrackerProtocol, RobotArmProtocol[Any, Any], GripperProtocol, HapticDeviceProtocol
+    ]:
+        return t, r, g, h
+
+
 __all__ = [
     "DEVICE_KINDS",
     "ArmState",
