@@ -20,17 +20,35 @@ backend hands the renderer exactly what the real sensors would have delivered at
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from teleoplab.errors import ConfigError
+from teleoplab.runtime.backend_spec import Option
 from teleoplab.runtime.registry import BackendContext
-from teleoplab.sim import NOT_TOUCHING, drive_lag_step, start_contact_transients
+
+if TYPE_CHECKING:
+    from teleoplab.sim.device import DevicePlant
+    from teleoplab.sim.scene import PickPlaceScene
+    from teleoplab.sim.sensors import PressureArrays, WristAccelerometer
+
+    Parts = tuple[PickPlaceScene, DevicePlant, PressureArrays, WristAccelerometer]
 
 #: How often the physics guard (NaN, blow-up, deep penetration) looks at the state.
 GUARD_EVERY_STEPS = 10
 _SHARED_KEY = "sim_grasp_station"
+
+#: The option of every backend that shares the station: what the gripper holds. Its choices
+#: are ``teleoplab.sim.objects.OBJECTS`` (a test checks), named here so that listing the
+#: backends (``teleoplab run --help``) imports no physics.
+OBJECT_OPTION = Option(
+    "object_name",
+    str,
+    "block",
+    "what the gripper holds: block (rigid, 5 cm) or cup (squeezable walls that buckle)",
+    choices=("block", "cup"),
+)
 
 
 class GraspStation:
@@ -49,9 +67,9 @@ class GraspStation:
         seed: int = 0,
         grasp_height_m: float = 0.03,
         settle_s: float = 0.1,
-        parts: tuple[Any, Any, Any, Any] | None = None,
+        parts: Parts | None = None,
     ) -> None:
-        from teleoplab.sim import mjcf
+        from teleoplab.sim import NOT_TOUCHING, drive_lag_step, mjcf, start_contact_transients
         from teleoplab.sim.device import DevicePlant
         from teleoplab.sim.scene import PickPlaceScene
         from teleoplab.sim.sensors import PressureArrays, WristAccelerometer
@@ -91,10 +109,17 @@ class GraspStation:
         self.stamp_s = 0.0
         self.packet = np.zeros((3, 3))
         self._touching = NOT_TOUCHING  # left pad, right pad, object base
+        self._drive_lag_step = drive_lag_step  # the sim's shared gripper rules, bound once
+        self._start_contact_transients = start_contact_transients
 
     @classmethod
     def around(
-        cls, context: BackendContext, scene: Any, device: Any, pressure: Any, wrist: Any
+        cls,
+        context: BackendContext,
+        scene: PickPlaceScene,
+        device: DevicePlant,
+        pressure: PressureArrays,
+        wrist: WristAccelerometer,
     ) -> GraspStation:
         """The session's station on a scene, device plant and sensor models built and settled
         by the caller (a protocol's world); its sim gripper, device and Cartesian arm use it."""
@@ -105,15 +130,23 @@ class GraspStation:
         return station
 
     @classmethod
-    def shared(cls, context: BackendContext, **settings: object) -> GraspStation:
-        """The session's station (built by the first sim gripper or device that asks)."""
+    def shared(
+        cls,
+        context: BackendContext,
+        *,
+        object_name: str | None = None,
+        grasp_height_m: float = 0.03,
+    ) -> GraspStation:
+        """The session's station (built by the first sim gripper, device or arm that asks,
+        around ``object_name``, default the block)."""
         station = context.shared.get(_SHARED_KEY)
-        if station is None:
-            station = context.shared[_SHARED_KEY] = cls(seed=context.seed, **settings)  # type: ignore[arg-type]
-        elif settings.get("object_name", station.object_name) != station.object_name:
+        if not isinstance(station, GraspStation):
+            station = cls(object_name or "block", seed=context.seed, grasp_height_m=grasp_height_m)
+            context.shared[_SHARED_KEY] = station
+        elif object_name is not None and object_name != station.object_name:
             raise ConfigError(
                 f"the sim gripper and device share one scene with a {station.object_name}; "
-                f"cannot also have a {settings['object_name']}"
+                f"cannot also have a {object_name}"
             )
         return station
 
@@ -143,7 +176,9 @@ class GraspStation:
         sc, d = self.scene, self.scene.data
         if self.intended_aperture is not None:
             self.device.intend_aperture(self.intended_aperture(float(d.time) - self._t0_s))
-        self._drive_n = drive_lag_step(self._drive_n, self.effort_n, dt)  # the drive's bandwidth
+        self._drive_n = self._drive_lag_step(
+            self._drive_n, self.effort_n, dt
+        )  # the drive's bandwidth
         self._ctrl[sc.act_gripper] = self._drive_n
         t_before = float(d.time)
         sc.step(1)
@@ -170,7 +205,9 @@ class GraspStation:
     def _contact_transients(self) -> None:
         """An accelerometer transient at each contact onset: the rule every simulated wrist
         uses (:func:`teleoplab.sim.start_contact_transients`, Okamura et al. 2001)."""
-        self._touching, started = start_contact_transients(self.scene, self.wrist, self._touching)
+        self._touching, started = self._start_contact_transients(
+            self.scene, self.wrist, self._touching
+        )
         for amplitude in started:
             self.impacts += 1
             self.last_impact = (self.time_s, amplitude)
@@ -187,4 +224,4 @@ class GraspStation:
         return float(self._actuator_force[self.scene.act_gripper])
 
 
-__all__ = ["GraspStation"]
+__all__ = ["OBJECT_OPTION", "GraspStation"]
