@@ -1,7 +1,13 @@
-"""Clocks for the fixed-rate loop: simulated (as fast as possible) or wall-clock (real time).
+"""The two clocks that step the one chain (:class:`teleoplab.runtime.loop.Runtime`).
 
-Both count session time from ``start()``. ``wait_until(t_s)`` returns when the clock reads
-``t_s`` and reports the lateness [s] (how long after the deadline it returned).
+The wall clock runs a live session in real time, one tick at a time. The virtual clock runs a
+simulated study or a replay as fast as the machine allows, and in blocks: between the ticks at
+which a stage can change its output (its event horizon, :mod:`teleoplab.runtime.blocks`) the
+robot is advanced in one call, which gives the bits of stepping it tick by tick.
+
+Both count session time from ``start(t0_s)``. ``wait_until(t_s)`` returns when the clock reads
+``t_s`` and reports the lateness [s] (how long after the deadline it returned). ``blocks`` says
+whether the loop may step the ticks between horizons in one call.
 """
 
 from __future__ import annotations
@@ -14,8 +20,9 @@ from teleoplab.errors import ConfigError
 
 class Clock(Protocol):
     realtime: bool
+    blocks: bool
 
-    def start(self) -> None: ...
+    def start(self, t0_s: float = 0.0) -> None: ...
 
     def now_s(self) -> float: ...
 
@@ -23,15 +30,20 @@ class Clock(Protocol):
 
 
 class SimClock:
-    """Simulated time: waiting is instantaneous and never late, so runs are deterministic."""
+    """Virtual time: waiting is instantaneous and never late, so runs are deterministic.
+
+    ``blocks``: step the ticks between event horizons in one call (the default); ``False``
+    steps every tick through the per-tick path of the wall clock, on virtual time.
+    """
 
     realtime = False
 
-    def __init__(self) -> None:
+    def __init__(self, *, blocks: bool = True) -> None:
+        self.blocks = bool(blocks)
         self._now_s = 0.0
 
-    def start(self) -> None:
-        self._now_s = 0.0
+    def start(self, t0_s: float = 0.0) -> None:
+        self._now_s = float(t0_s)
 
     def now_s(self) -> float:
         return self._now_s
@@ -54,6 +66,7 @@ class WallClock:
     """
 
     realtime = True
+    blocks = False
 
     def __init__(self, spin_s: float = 6e-4, min_idle_s: float = 1e-4) -> None:
         if not 0.0 <= spin_s < 0.1:
@@ -67,13 +80,15 @@ class WallClock:
         self._woke = self._t0
         self._work_s = 0.0  # running mean of the work between a wake-up and the next wait
 
-    def start(self) -> None:
-        self._t0 = self._woke = time.perf_counter()
-        self._last_t_s, self._work_s = 0.0, 0.0
+    def start(self, t0_s: float = 0.0) -> None:
+        """Session time ``t0_s`` is now."""
+        self._woke = time.perf_counter()
+        self._t0 = self._woke - t0_s
+        self._last_t_s, self._work_s = float(t0_s), 0.0
 
     @property
     def origin(self) -> float:
-        """``time.perf_counter()`` at session time 0."""
+        """``time.perf_counter()`` at session time 0 (before now if the session started later)."""
         return self._t0
 
     def now_s(self) -> float:

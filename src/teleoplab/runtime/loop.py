@@ -1,10 +1,15 @@
-"""The fixed-rate runtime: one tick runs the efferent and the afferent chain.
+"""The one teleoperation chain and its fixed-rate loop: one tick runs the efferent and the
+afferent chain.
 
 Efferent: hand tracker -> motion mapping -> safety supervisor -> arm controller -> robot.
 Afferent: gripper sensors + device encoder -> haptic chain -> haptic device (and the gripper's
 aperture set point). Ticks are at ``k * period_s`` on the session clock, whichever clock runs
 them, and every stage sees only the tick time, so a simulated run, a wall-clock run and a
 replay of either compute the same commands from the same inputs.
+
+The same objects run a live session (:class:`~.clock.WallClock`: one tick at a time) and a
+simulated study or replay (:class:`~.clock.SimClock`, virtual time in blocks: a full tick at
+each stage's event horizon, the robot coasted over the ticks between, :mod:`.blocks`).
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from teleoplab.errors import ConfigError
+from teleoplab.runtime.blocks import Coasting, end_tick, horizon_stages, next_full_tick
 from teleoplab.runtime.clock import Clock, SimClock
 from teleoplab.runtime.devices import (
     Device,
@@ -59,7 +65,7 @@ class RunResult:
 class Runtime:
     """Run ``devices`` under ``mapping`` (anything with ``transform_point(x, y)``).
 
-    ``clock``: :class:`SimClock` (default; deterministic, as fast as possible) or
+    ``clock``: :class:`SimClock` (default; deterministic, as fast as possible, in blocks) or
     :class:`WallClock`. ``watchdog_s``: in real time, a loop that stalls this long e-stops.
     ``on_tick(runtime, t_s)`` is called after each tick (operator inputs, progress).
     ``rt_priority`` / ``rt_cpu``: in real time, run the loop thread under ``SCHED_FIFO`` and
@@ -116,6 +122,7 @@ class Runtime:
         self._inputs: list[tuple[str, dict[str, Any]]] = []  # appended from any thread
         self._wd: Watchdog | None = None
         self._stop_requested = False
+        self.ticks = 0  # ticks run, full and coasted (the timing rows count the full ones)
 
     # -- operator inputs ---------------------------------------------------------------------
     def clutch(self, engaged: bool) -> None:
@@ -140,10 +147,12 @@ class Runtime:
         *,
         tick_times_s: Iterable[float] | None = None,
         start_xy_m: tuple[float, ...] | None = None,
+        start_s: float = 0.0,
     ) -> RunResult:
-        """Run for ``duration_s`` (ticks at ``k * period_s``), or exactly at ``tick_times_s``
-        (a replay runs the ticks its log recorded). The supervisor starts from ``start_xy_m``
-        or else from the robot's measured hand. Devices must be connected."""
+        """Run for ``duration_s`` (ticks at ``k * period_s`` from ``start_s`` on the session
+        clock, which must be a whole number of periods), or exactly at ``tick_times_s`` (a
+        replay runs the ticks its log recorded). The supervisor starts from ``start_xy_m`` or
+        else from the robot's measured hand. Devices must be connected."""
         if (duration_s is None) == (tick_times_s is None):
             raise ConfigError("give either duration_s or tick_times_s")
         realtime = self.clock.realtime
@@ -155,9 +164,9 @@ class Runtime:
             # and started before the loop takes its core it runs on the others
             watchdog = self._wd = self._watchdog()
             with pinned(self.rt_cpu) if realtime else nullcontext():
-                self._run(duration_s, tick_times_s, start_xy_m, watchdog)
+                self._run(duration_s, tick_times_s, start_xy_m, float(start_s), watchdog)
         return RunResult(
-            self.timing.n,
+            self.ticks,
             self.timing.summary(),
             np.asarray(self._e2e),
             list(self.safety.events),
@@ -169,9 +178,10 @@ class Runtime:
         duration_s: float | None,
         tick_times_s: Iterable[float] | None,
         start_xy_m: tuple[float, ...] | None,
+        start_s: float,
         watchdog: Watchdog | None,
     ) -> None:
-        self._start(start_xy_m)
+        self._start(start_xy_m, start_s)
         try:
             if tick_times_s is not None:
                 for t in tick_times_s:
@@ -179,32 +189,37 @@ class Runtime:
                     if self._stop_requested:
                         break
             else:
-                self._run_for(float(duration_s))  # type: ignore[arg-type]
+                k0 = round(start_s / self.period_s)
+                k_end = end_tick(start_s + float(duration_s), self.period_s)  # type: ignore[arg-type]
+                if self.clock.blocks:
+                    self._run_blocks(k0, k_end)
+                else:
+                    self._run_ticks(k0, k_end)
         finally:
             if watchdog is not None:
                 watchdog.stop()
             self._flush_events()
 
-    def _start(self, start_xy_m: tuple[float, ...] | None) -> None:
-        self.clock.start()
+    def _start(self, start_xy_m: tuple[float, ...] | None, start_s: float) -> None:
+        self.clock.start(start_s)
         for device in [*self.devices.all(), *self.sinks]:
             device.on_start(self.clock)
         if start_xy_m is None:
-            state = self.devices.robot.read(0.0)
+            state = self.devices.robot.read(start_s)
             planar = self.dims == 2
             start_xy_m = (state.x_m, state.y_m) if planar else (state.x_m, state.y_m, state.z_m)
-        self.safety.reset(start_xy_m, 0.0)
-        self.safety.events.append((0.0, "start", {"robot_xy_m": list(start_xy_m)}))
-        self._prev_t = 0.0
+        self.safety.reset(start_xy_m, start_s)
+        self.safety.events.append((start_s, "start", {"robot_xy_m": list(start_xy_m)}))
 
     def _watchdog(self) -> Watchdog | None:
         if not self.clock.realtime:
             return None
         return Watchdog(self.watchdog_s, lambda: self.estop("watchdog")).start()
 
-    def _run_for(self, duration_s: float) -> None:
-        k, period = 0, self.period_s
-        while k * period < duration_s - 1e-12 and not self._stop_requested:
+    def _run_ticks(self, k: int, k_end: int) -> None:
+        """The per-tick path (the wall clock's): every tick runs every stage."""
+        period = self.period_s
+        while k < k_end and not self._stop_requested:
             lateness = self.clock.wait_until(k * period)
             if lateness >= period:  # fell behind: skip whole ticks to keep the schedule
                 skip = int(lateness // period)
@@ -214,7 +229,62 @@ class Runtime:
             self._tick(k * period, lateness)
             k += 1
 
+    def _run_blocks(self, k: int, k_end: int) -> None:
+        """The virtual clock's path: a full tick at each event horizon, the ticks between
+        coasted (:mod:`.blocks`); without horizons for every stage, the per-tick path."""
+        stages = self._horizon_stages()
+        if stages is None:
+            self._run_ticks(k, k_end)
+            return
+        period, rec = self.period_s, self.recorder
+        coasts = isinstance(self.devices.robot, Coasting)  # (a Protocol check costs ~10 µs)
+        if rec is not None:
+            rec.buffer_robot(True)
+        try:
+            while k < k_end and not self._stop_requested:
+                t = k * period
+                self.clock.wait_until(t)
+                self._tick(t, 0.0)
+                k += 1
+                if self._stop_requested or self._inputs:
+                    continue
+                horizon = min((stage.horizon_s(t) for stage in stages), default=math.inf)
+                n = min(next_full_tick(k - 1, horizon, period), k_end) - k
+                if n > 0:
+                    self._coast(k, n, coasts)
+                    k += n
+        finally:
+            if rec is not None:
+                rec.buffer_robot(False)
+
+    def _horizon_stages(self) -> list[Any] | None:
+        """The stages that bound a block, or None when the chain must tick one by one (a
+        stage that cannot say when it acts next, the haptic chain, output sinks)."""
+        if self.haptics is not None or self.sinks:
+            return None
+        return horizon_stages(self.devices.tracker, self.on_tick, self.safety)
+
+    def _coast(self, k: int, n: int, coasts: bool) -> None:
+        """Ticks ``k .. k + n - 1``, at which no stage acts: the supervisor holds its command,
+        the robot advances under it, the rows are logged as a block."""
+        period = self.period_s
+        times = [(k + i) * period for i in range(n)]
+        out = self.safety.coast(times[-1])
+        robot, rec = self.devices.robot, self.recorder
+        if coasts:
+            states = robot.coast(times)  # type: ignore[attr-defined]
+            self._robot_state = states[-1]
+            if rec is not None:
+                rec.robot_block(times, out, self._joint_sent, states)
+        else:  # a robot that cannot coast is ticked (what the per-tick path does to it)
+            for t in times:
+                self._efferent(t, out)
+                if rec is not None:
+                    rec.robot(t, out, self._joint_sent, self._robot_state)
+        self.ticks += n
+
     def _tick(self, t: float, lateness: float) -> None:
+        self.ticks += 1
         if self.clock.realtime and lateness > self.watchdog_s:
             self.estop("loop stalled")
         if self._wd is not None:
@@ -249,7 +319,6 @@ class Runtime:
             f0 = pc()
             if self.recorder.log.flush_if_due():  # after the commands: in the tick's slack
                 self.timing.flush_s += pc() - f0
-        self._prev_t = t
         if self.on_tick is not None:
             self.on_tick(self, t)
 

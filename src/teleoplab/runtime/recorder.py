@@ -28,6 +28,22 @@ if TYPE_CHECKING:
     from teleoplab.runtime.log_process import ProcessLog
 
 
+def _planar_command_row(out: SafetyOutput, sent: Any) -> tuple[float, ...]:
+    return (out.x_m, out.y_m, sent.q0_rad, sent.q1_rad, float(out.state), float(out.clamped))
+
+
+def _planar_state_row(state: Any) -> tuple[float, ...]:
+    return (state.x_m, state.y_m, state.q0_rad, state.q1_rad, float(state.valid))
+
+
+def _cartesian_state_row(state: Any) -> tuple[float, ...]:
+    return (state.x_m, state.y_m, state.z_m, float(state.valid))
+
+
+def _cartesian_command_row(out: SafetyOutput, sent: Any) -> tuple[float, ...]:
+    return (sent.x_m, sent.y_m, sent.z_m, float(out.state), float(out.clamped))
+
+
 def runtime_streams(rate_hz: float, tracker_rate_hz: float, dims: int = 2) -> list[StreamSpec]:
     """The streams of a session whose arm is planar (``dims`` 2) or Cartesian (3)."""
     arm_streams = _planar_streams if dims == 2 else _cartesian_streams
@@ -159,6 +175,8 @@ def _haptic_streams(rate_hz: float) -> list[StreamSpec]:
     ]
 
 
+_BUFFER_ROWS = 4096  # robot rows gathered before a block write, in the virtual clock's runs
+
 _ACCEL_FIELDS = tuple(f"a{k}_{axis}_m_s2" for k in range(3) for axis in "xyz")
 
 
@@ -204,6 +222,13 @@ class RuntimeRecorder:
         for spec in runtime_streams(rate_hz, tracker_rate_hz, dims):
             log.add_stream(spec)
         self._last_stamp = float("nan")
+        planar = dims == 2
+        self._command_row = _planar_command_row if planar else _cartesian_command_row
+        self._state_row = _planar_state_row if planar else _cartesian_state_row
+        self._buffering = False
+        self._rows_t: list[float] = []
+        self._rows_command: list[tuple[float, ...]] = []
+        self._rows_state: list[tuple[float, ...]] = []
         if dims == 3:
             self.hand, self.robot = self._hand3, self._robot3  # type: ignore[method-assign]
 
@@ -237,6 +262,43 @@ class RuntimeRecorder:
             t_s,
             (state.x_m, state.y_m, state.q0_rad, state.q1_rad, float(state.valid)),
         )
+
+    # -- the virtual clock's blocks (teleoplab.runtime.blocks) ------------------------------
+    def buffer_robot(self, on: bool) -> None:
+        """While on, the robot rows of every tick, full or coasted, are gathered and written a
+        few thousand at a time (:meth:`flush_robot`): the same rows, in fewer, larger writes."""
+        if on and not self._buffering:
+            self._direct_robot, self.robot = self.robot, self._robot_to_buffer  # type: ignore[method-assign]
+        elif not on and self._buffering:
+            self.flush_robot()
+            self.robot = self._direct_robot  # type: ignore[method-assign]
+        self._buffering = on
+
+    def robot_block(
+        self, t_s: Sequence[float], out: SafetyOutput, sent: Any, states: Sequence[Any]
+    ) -> None:
+        """:meth:`robot` for ticks that all sent the same command (the coasted ticks)."""
+        self._rows_t.extend(t_s)
+        self._rows_command.extend([self._command_row(out, sent)] * len(t_s))
+        self._rows_state.extend(map(self._state_row, states))
+        if not self._buffering or len(self._rows_t) >= _BUFFER_ROWS:
+            self.flush_robot()
+
+    def _robot_to_buffer(self, t_s: float, out: SafetyOutput, sent: Any, state: Any) -> None:
+        self._rows_t.append(t_s)
+        self._rows_command.append(self._command_row(out, sent))
+        self._rows_state.append(self._state_row(state))
+        if len(self._rows_t) >= _BUFFER_ROWS:
+            self.flush_robot()
+
+    def flush_robot(self) -> None:
+        """Write the gathered robot rows."""
+        if not self._rows_t:
+            return
+        t = np.array(self._rows_t)
+        self.log.write_block("robot_command", t, np.array(self._rows_command))
+        self.log.write_block("robot_hand", t, np.array(self._rows_state))
+        self._rows_t, self._rows_command, self._rows_state = [], [], []
 
     def haptics(
         self,

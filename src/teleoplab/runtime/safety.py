@@ -18,6 +18,12 @@ whether the haptic device must be in its safe state. Points have two or three co
   mapping's origin is re-latched (offset = command − mapped hand), so the robot does not jump.
 - **E-stop**: the operator or a watchdog (any thread) triggers it; the command freezes, the
   device goes safe, and only :meth:`reset_estop` followed by a clutch resumes.
+
+For the virtual clock (:mod:`teleoplab.runtime.blocks`) the supervisor says how long its output
+stays as it is without a new sample (:meth:`horizon_s`): forever once stopped, clutched or
+e-stopped; while running or holding, once the command has reached the (clamped) target, until
+a dropout timer runs out; never during a ramp, a speed-capped move or a pending input.
+:meth:`coast` then stands for the ticks up to the horizon.
 """
 
 from __future__ import annotations
@@ -160,6 +166,40 @@ class SafetySupervisor:
         cmd = self.cmd
         z = cmd[2] if self.dims == 3 else 0.0
         return SafetyOutput(cmd[0], cmd[1], self.state, haptics_safe, clamped, rejected, z)
+
+    # -- the virtual clock's blocks -------------------------------------------------------------
+    def horizon_s(self, now_s: float) -> float:
+        """After the tick at ``now_s``: the earliest time a tick without a sample may change the
+        command or the state (:class:`teleoplab.runtime.blocks.HasHorizon`)."""
+        state = self.state
+        if self._estop_request is not None:
+            return now_s
+        if state is _ESTOP:
+            return math.inf
+        if self._clutch != (state is _CLUTCHED) or state is _STOPPING:
+            return now_s
+        if state in _STILL:
+            return math.inf
+        target = self.clamp(*self.target) if self.clamp is not None else self.target
+        if target != self.cmd:  # still moving toward it under the speed and step caps
+            return now_s
+        timeout = self.limits.late_after_s if state is _RUNNING else self.limits.dropout_timeout_s
+        return self._last_accept_s + timeout
+
+    def coast(self, last_s: float) -> SafetyOutput:
+        """Stand for the ticks up to ``last_s`` before :meth:`horizon_s`: what each of them
+        would do (a zero step, velocity zero) and the output each would give."""
+        self._prev_s = last_s
+        state = self.state
+        clamped = False
+        if state in _FOLLOWING:
+            self.cmd = tuple(c + 0.0 for c in self.cmd)  # the zero step, to the bit
+            target = self.clamp(*self.target) if self.clamp is not None else self.target
+            clamped = target != self.target
+        self.velocity = self._zero()
+        cmd = self.cmd
+        z = cmd[2] if self.dims == 3 else 0.0
+        return SafetyOutput(cmd[0], cmd[1], state, state in _SAFE, clamped, "", z)
 
     # -- pieces -------------------------------------------------------------------------------
     def _accept(self, now_s: float, sample: HandSample, mapped: Point | None) -> str:

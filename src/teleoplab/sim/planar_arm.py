@@ -8,6 +8,7 @@ command for 8 or 9 physics steps, as the ROS real-time loop saw the latest Vicon
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import mujoco
 import numpy as np
@@ -126,6 +127,37 @@ class SimulatedPlanarArm:
         if not (math.isfinite(q[0]) and math.isfinite(q[1])):
             raise SimulationError("the arm's physics diverged (non-finite joint angles)")
         return q
+
+    def hold_ticks(
+        self, q0_rad: float, q1_rad: float, until_t_s: Sequence[float]
+    ) -> list[list[float]]:
+        """:meth:`follow_one` with one command at each of ``until_t_s`` (rising), in one call.
+
+        The same arithmetic as successive :meth:`follow_one` calls, so the same bits: the
+        command's rate feed-forward acts over the first hold only (the set-point then stays
+        put, its rate is zero). Returns the joint angles ``[q0, q1]`` reached at each time; the
+        virtual clock coasts the robot with it between event horizons.
+        """
+        out: list[list[float]] = []
+        model, data, dt_s, qpos = self.model, self.data, self.timestep_s, self.data.qpos
+        prev0, prev1 = float(self._q_cmd[0]), float(self._q_cmd[1])
+        step = self._step
+        for k, t in enumerate(until_t_s):
+            end = round(t / dt_s)
+            if k < 2:  # every later hold's rates are zero, as the second's: ctrl stays
+                hold_s = max(end - step, 1) * dt_s
+                data.ctrl[:] = (q0_rad, q1_rad, (q0_rad - prev0) / hold_s, (q1_rad - prev1) / hold_s)
+                prev0, prev1 = q0_rad, q1_rad
+            if end > step:
+                mujoco.mj_step(model, data, end - step)
+                step = end
+            q = qpos.tolist()
+            if not (math.isfinite(q[0]) and math.isfinite(q[1])):
+                raise SimulationError("the arm's physics diverged (non-finite joint angles)")
+            out.append(q)
+        self._step = step
+        self._q_cmd[0], self._q_cmd[1] = q0_rad, q1_rad
+        return out
 
     def fk(self, q_rad: FloatArray) -> FloatArray:
         """Hand positions ``(n, 2)`` [m] of joint angles ``(n, 2)``: the MJCF's own geometry

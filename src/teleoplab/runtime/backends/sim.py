@@ -1,7 +1,9 @@
 """``sim`` backends: the simulated operator's hand and the robot arm.
 
 Every device advances in simulated time to the tick's time (``advance``), so a run is
-deterministic for a seed. The robot arm is the MuJoCo twin of the planar PR2 arm
+deterministic for a seed. For the virtual clock's blocks (:mod:`teleoplab.runtime.blocks`) the
+tracker says when its next sample is due (``horizon_s``) and the arm holds a command over many
+ticks in one call (``coast``), to the bit of the per-tick calls. The robot arm is the MuJoCo twin of the planar PR2 arm
 (:mod:`teleoplab.sim.planar_arm`), or the analytic arm of :mod:`teleoplab.arm` with a
 critically damped joint response. The gripper and the haptic device are in
 :mod:`.sim_grasp` (the MuJoCo pick-and-place scene and the device plant).
@@ -10,6 +12,7 @@ critically damped joint response. The gripper and the haptic device are in
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -87,6 +90,10 @@ class SimHandTracker(HandTracker):
         mimic = getattr(self, "_mimic", None)
         if mimic is not None:
             mimic.position((self._duration_s or 0.0) + 1.0)
+
+    def horizon_s(self, now_s: float) -> float:
+        """When the next sample is due (:meth:`read` returns None before)."""
+        return self._next_index / self.rate_hz
 
     def read(self, now_s: float) -> HandSample | None:
         self._require_connected()
@@ -177,6 +184,16 @@ class SimRobotArm(RobotArm[JointCommand, ArmState]):
         self._lo = (self.arm.shoulder_limits_rad[0], self.arm.elbow_limits_rad[0])
         self._hi = (self.arm.shoulder_limits_rad[1], self.arm.elbow_limits_rad[1])
 
+    def reset(self, home_xy_m: tuple[float, float], t_s: float = 0.0) -> None:
+        """Put the arm at rest with its hand at ``home_xy_m`` at session time ``t_s`` (a
+        simulated study starts each block of trials there, at the block's time)."""
+        q0 = np.array(self.arm.ik(home_xy_m), dtype=np.float64)
+        self._joints.reset(q0, t_s)
+        self._target = (float(q0[0]), float(q0[1]))
+        self._xy = fk(self.arm, float(q0[0]), float(q0[1]))
+        self._t = float(t_s)
+        self.hand_speed_m_s = 0.0
+
     def advance(self, now_s: float) -> None:
         if now_s <= self._t:
             return
@@ -184,6 +201,29 @@ class SimRobotArm(RobotArm[JointCommand, ArmState]):
         xy = fk(self.arm, float(q[0]), float(q[1]))
         self.hand_speed_m_s = math.dist(xy, self._xy) / (now_s - self._t)
         self._xy, self._t = xy, now_s
+
+    def coast(self, t_s: Sequence[float]) -> list[ArmState]:
+        """:meth:`advance` and :meth:`read` at each tick of ``t_s`` under the last command
+        (:class:`teleoplab.runtime.blocks.Coasting`); MuJoCo steps the holds in C."""
+        times = [t for t in t_s if t > self._t]
+        if len(times) < len(t_s) or not times:  # a tick not after the last: the per-tick way
+            states = []
+            for t in t_s:
+                self.advance(t)
+                states.append(self.read(t))
+            return states
+        q = self._joints.hold(self._target, times)
+        arm, states = self.arm, []
+        prev_xy, prev_t = self._xy, self._t
+        xy = prev_xy
+        for t, (q0, q1) in zip(times, q, strict=True):
+            prev_xy, xy = xy, fk(arm, q0, q1)
+            states.append(ArmState(t, q0, q1, xy[0], xy[1]))
+        if len(times) > 1:
+            prev_t = times[-2]
+        self.hand_speed_m_s = math.dist(xy, prev_xy) / (times[-1] - prev_t)
+        self._xy, self._t = xy, times[-1]
+        return states
 
     def read(self, now_s: float) -> ArmState:
         q = self._joints.q
@@ -202,18 +242,32 @@ class _MujocoJoints:
         from teleoplab.sim.planar_arm import SimulatedPlanarArm, geometry_of
 
         self.sim = SimulatedPlanarArm(geometry_of(arm), timestep_s=dt_s)
-        self.sim.reset(q0)
+        self.reset(q0, 0.0)
+
+    def reset(self, q0: np.ndarray, t_s: float) -> None:
+        self.sim.reset(q0, t_s)
         self.q = q0.copy()
 
     def follow(self, target: tuple[float, float], now_s: float) -> np.ndarray:
         self.q = self.sim.follow_one(target[0], target[1], now_s)
         return self.q
 
+    def hold(self, target: tuple[float, float], times: list[float]) -> list[list[float]]:
+        q = self.sim.hold_ticks(target[0], target[1], times)
+        self.q = np.array(q[-1])
+        return q
+
 
 class _AnalyticJoints:
     def __init__(self, arm: Any, q0: np.ndarray, omega_rad_s: float, dt_s: float) -> None:
-        self.q, self.dq = q0.copy(), np.zeros(2)
-        self.w, self.dt, self.t = float(omega_rad_s), float(dt_s), 0.0
+        self.w, self.dt = float(omega_rad_s), float(dt_s)
+        self.reset(q0, 0.0)
+
+    def reset(self, q0: np.ndarray, t_s: float) -> None:
+        self.q, self.dq, self.t = q0.copy(), np.zeros(2), float(t_s)
+
+    def hold(self, target: tuple[float, float], times: list[float]) -> list[list[float]]:
+        return [self.follow(target, t).tolist() for t in times]
 
     def follow(self, target: tuple[float, float], now_s: float) -> np.ndarray:
         w, dt = self.w, self.dt

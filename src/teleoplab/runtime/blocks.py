@@ -1,0 +1,83 @@
+"""Event horizons: how the virtual clock steps the one chain in blocks.
+
+Each stage of the chain says how long its output stays as it is (its *event horizon*): a
+tracker until its next sample, the safety supervisor while it is running and its command has
+reached the target within the speed cap (not during a ramp, a rate-limited move or once a
+dropout timer runs out), a protocol until its next event. Until the earliest horizon, every
+tick of the per-tick path (the wall clock's) would send the same command; only the robot's
+physics moves. The virtual clock therefore runs a full tick at each horizon and *coasts* the
+ticks in between: the robot is advanced over them in one call (MuJoCo steps in C) and their
+rows are logged as a block, which gives the same bits as ticking them one by one
+(``tests/runtime/test_one_chain.py``).
+
+A stage without a horizon (a tracker that does not say, the haptic chain, a protocol's
+``on_tick`` that does not say, an output sink) keeps the loop ticking one by one: blocks are an
+optimisation that never changes a sample.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any, Protocol, runtime_checkable
+
+#: A horizon within this share of a period before a tick counts as that tick: stages compute
+#: their horizons in their own float arithmetic (a 120 Hz sample time in ms is not exact), and
+#: stopping one tick early is always safe (a full tick at which nothing is due does nothing).
+_EARLY_TICKS = 1e-6
+
+
+@runtime_checkable
+class HasHorizon(Protocol):
+    """A stage that knows when it next acts (trackers, protocols, the supervisor)."""
+
+    def horizon_s(self, now_s: float) -> float:
+        """After the tick at ``now_s``: the earliest session time [s] at which a tick may find
+        this stage acting otherwise than at a tick where nothing is due (a new sample, an
+        event, a timer); ``inf`` if never. A time at or before ``now_s`` means the next tick."""
+        ...
+
+
+@runtime_checkable
+class Coasting(Protocol):
+    """A robot that can hold its command over many ticks in one call (simulated arms)."""
+
+    def coast(self, t_s: Sequence[float]) -> list[Any]:
+        """``advance(t)`` then ``read(t)`` at each tick time of ``t_s`` (rising) under the
+        command last sent: the states, bit for bit those of the per-tick calls."""
+        ...
+
+
+def next_full_tick(k: int, horizon_s: float, period_s: float) -> int:
+    """The tick index of the next full tick after tick ``k``: the first at or before
+    ``horizon_s`` (within :data:`_EARLY_TICKS`), and at least ``k + 1``."""
+    if not horizon_s < math.inf:
+        return 2**62
+    return max(k + 1, math.ceil(horizon_s / period_s - _EARLY_TICKS))
+
+
+def end_tick(end_s: float, period_s: float) -> int:
+    """The first tick index ``k`` with ``k * period_s >= end_s - 1e-12`` (the loop's end)."""
+    stop = end_s - 1e-12
+    k = max(0, math.ceil(stop / period_s))
+    while k > 0 and (k - 1) * period_s >= stop:
+        k -= 1
+    while k * period_s < stop:
+        k += 1
+    return k
+
+
+def horizon_stages(*stages: object) -> list[HasHorizon] | None:
+    """The stages whose horizons bound a block; None if one of them (not None) has none, so
+    the loop must tick one by one."""
+    out: list[HasHorizon] = []
+    for stage in stages:
+        if stage is None:
+            continue
+        if not isinstance(stage, HasHorizon):
+            return None
+        out.append(stage)
+    return out
+
+
+__all__ = ["Coasting", "HasHorizon", "end_tick", "horizon_stages", "next_full_tick"]
