@@ -146,7 +146,8 @@ class SimulatedPlanarArm:
             end = round(t / dt_s)
             if k < 2:  # every later hold's rates are zero, as the second's: ctrl stays
                 hold_s = max(end - step, 1) * dt_s
-                data.ctrl[:] = (q0_rad, q1_rad, (q0_rad - prev0) / hold_s, (q1_rad - prev1) / hold_s)
+                rates = ((q0_rad - prev0) / hold_s, (q1_rad - prev1) / hold_s)
+                data.ctrl[:] = (q0_rad, q1_rad, *rates)
                 prev0, prev1 = q0_rad, q1_rad
             if end > step:
                 mujoco.mj_step(model, data, end - step)
