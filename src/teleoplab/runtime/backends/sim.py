@@ -3,10 +3,12 @@
 Every device advances in simulated time to the tick's time (``advance``), so a run is
 deterministic for a seed. The robot arm is the MuJoCo twin of the planar PR2 arm
 (:mod:`teleoplab.sim.planar_arm`), or the analytic arm of :mod:`teleoplab.arm` with a
-critically damped joint response. For the virtual clock's blocks (:mod:`teleoplab.runtime.
-blocks`) the tracker says when its next sample is due (``horizon_s``) and the arm holds a
-command over many ticks in one call (``coast``), to the bit of the per-tick calls. The gripper and the haptic device are in
+critically damped joint response. The gripper and the haptic device are in
 :mod:`.sim_grasp` (the MuJoCo pick-and-place scene and the device plant).
+
+For the virtual clock's blocks (:mod:`teleoplab.runtime.blocks`) the tracker says when its
+next sample is due (``horizon_s``) and the arm holds a command over many ticks in one call
+(``coast``), to the bit of the per-tick calls.
 """
 
 from __future__ import annotations
