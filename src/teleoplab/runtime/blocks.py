@@ -17,6 +17,7 @@ optimisation that never changes a sample.
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Sequence
 from typing import Any, Protocol, runtime_checkable
@@ -48,12 +49,51 @@ class Coasting(Protocol):
         ...
 
 
-def next_full_tick(k: int, horizon_s: float, period_s: float) -> int:
-    """The tick index of the next full tick after tick ``k``: the first at or before
-    ``horizon_s`` (within :data:`_EARLY_TICKS`), and at least ``k + 1``."""
-    if not horizon_s < math.inf:
-        return 2**62
-    return max(k + 1, math.ceil(horizon_s / period_s - _EARLY_TICKS))
+class TickGrid:
+    """The ticks ``k * period_s`` for ``k`` in ``[k0, k_end)`` (a run of a given duration)."""
+
+    def __init__(self, k0: int, k_end: int, period_s: float) -> None:
+        self.k0, self.k_end, self.period_s = k0, k_end, period_s
+
+    def __len__(self) -> int:
+        return max(0, self.k_end - self.k0)
+
+    def time(self, i: int) -> float:
+        return (self.k0 + i) * self.period_s
+
+    def times(self, i: int, j: int) -> list[float]:
+        k0, period = self.k0, self.period_s
+        return [(k0 + m) * period for m in range(i, j)]
+
+    def first_at(self, i: int, horizon_s: float) -> int:
+        """The index of the first tick from ``i`` on that is at or after ``horizon_s``
+        (within :data:`_EARLY_TICKS` of a period); ``len(self)`` if none."""
+        if not horizon_s < math.inf:
+            return len(self)
+        k = math.ceil(horizon_s / self.period_s - _EARLY_TICKS)
+        return min(max(i, k - self.k0), len(self))
+
+
+class TickList:
+    """Given tick times (a replay runs the ticks its log recorded), rising."""
+
+    def __init__(self, times_s: Sequence[float], period_s: float) -> None:
+        self._t = [float(t) for t in times_s]
+        self._early_s = _EARLY_TICKS * period_s
+
+    def __len__(self) -> int:
+        return len(self._t)
+
+    def time(self, i: int) -> float:
+        return self._t[i]
+
+    def times(self, i: int, j: int) -> list[float]:
+        return self._t[i:j]
+
+    def first_at(self, i: int, horizon_s: float) -> int:
+        if not horizon_s < math.inf:
+            return len(self._t)
+        return bisect.bisect_left(self._t, horizon_s - self._early_s, lo=i)
 
 
 def end_tick(end_s: float, period_s: float) -> int:
@@ -80,4 +120,4 @@ def horizon_stages(*stages: object) -> list[HasHorizon] | None:
     return out
 
 
-__all__ = ["Coasting", "HasHorizon", "end_tick", "horizon_stages", "next_full_tick"]
+__all__ = ["Coasting", "HasHorizon", "TickGrid", "TickList", "end_tick", "horizon_stages"]

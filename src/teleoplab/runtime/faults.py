@@ -10,6 +10,7 @@ import time
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from teleoplab.runtime.blocks import HasHorizon
 from teleoplab.runtime.devices import HandSample, HandTracker
 
 Window = tuple[float, float]
@@ -43,6 +44,16 @@ class FaultyTracker(HandTracker):
         self.inner = inner
         self.faults = faults
         self._stalled: set[Window] = set()
+        self._inner_horizon = inner.horizon_s if isinstance(inner, HasHorizon) else None
+
+    def horizon_s(self, now_s: float) -> float:
+        """The inner tracker's (faults corrupt its samples, they make none), or a stall's
+        start; the next tick if the inner tracker does not say."""
+        h = self._inner_horizon(now_s) if self._inner_horizon is not None else now_s
+        for w in self.faults.stall:
+            if w not in self._stalled and w[1] > now_s:
+                h = min(h, max(w[0], now_s))
+        return h
 
     def _open(self) -> None:
         self.inner.connect()

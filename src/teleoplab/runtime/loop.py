@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from teleoplab.errors import ConfigError
-from teleoplab.runtime.blocks import Coasting, end_tick, horizon_stages, next_full_tick
+from teleoplab.runtime.blocks import Coasting, TickGrid, TickList, end_tick, horizon_stages
 from teleoplab.runtime.clock import Clock, SimClock
 from teleoplab.runtime.devices import (
     Device,
@@ -182,17 +182,21 @@ class Runtime:
         watchdog: Watchdog | None,
     ) -> None:
         self._start(start_xy_m, start_s)
+        period = self.period_s
+        stages = self._horizon_stages() if self.clock.blocks else None
         try:
-            if tick_times_s is not None:
+            if tick_times_s is not None and stages is not None:
+                self._run_blocks(TickList(list(tick_times_s), period), stages)
+            elif tick_times_s is not None:
                 for t in tick_times_s:
                     self._tick(float(t), self.clock.wait_until(float(t)))
                     if self._stop_requested:
                         break
             else:
-                k0 = round(start_s / self.period_s)
-                k_end = end_tick(start_s + float(duration_s), self.period_s)  # type: ignore[arg-type]
-                if self.clock.blocks:
-                    self._run_blocks(k0, k_end)
+                k0 = round(start_s / period)
+                k_end = end_tick(start_s + float(duration_s), period)  # type: ignore[arg-type]
+                if stages is not None:
+                    self._run_blocks(TickGrid(k0, k_end, period), stages)
                 else:
                     self._run_ticks(k0, k_end)
         finally:
@@ -229,30 +233,27 @@ class Runtime:
             self._tick(k * period, lateness)
             k += 1
 
-    def _run_blocks(self, k: int, k_end: int) -> None:
+    def _run_blocks(self, ticks: TickGrid | TickList, stages: list[Any]) -> None:
         """The virtual clock's path: a full tick at each event horizon, the ticks between
-        coasted (:mod:`.blocks`); without horizons for every stage, the per-tick path."""
-        stages = self._horizon_stages()
-        if stages is None:
-            self._run_ticks(k, k_end)
-            return
-        period, rec = self.period_s, self.recorder
+        coasted (:mod:`.blocks`)."""
+        rec = self.recorder
         coasts = isinstance(self.devices.robot, Coasting)  # (a Protocol check costs ~10 µs)
         if rec is not None:
             rec.buffer_robot(True)
         try:
-            while k < k_end and not self._stop_requested:
-                t = k * period
+            i, n = 0, len(ticks)
+            while i < n and not self._stop_requested:
+                t = ticks.time(i)
                 self.clock.wait_until(t)
                 self._tick(t, 0.0)
-                k += 1
+                i += 1
                 if self._stop_requested or self._inputs:
                     continue
                 horizon = min((stage.horizon_s(t) for stage in stages), default=math.inf)
-                n = min(next_full_tick(k - 1, horizon, period), k_end) - k
-                if n > 0:
-                    self._coast(k, n, coasts)
-                    k += n
+                j = ticks.first_at(i, horizon)
+                if j > i:
+                    self._coast(ticks.times(i, j), coasts)
+                    i = j
         finally:
             if rec is not None:
                 rec.buffer_robot(False)
@@ -264,11 +265,9 @@ class Runtime:
             return None
         return horizon_stages(self.devices.tracker, self.on_tick, self.safety)
 
-    def _coast(self, k: int, n: int, coasts: bool) -> None:
-        """Ticks ``k .. k + n - 1``, at which no stage acts: the supervisor holds its command,
+    def _coast(self, times: list[float], coasts: bool) -> None:
+        """The ticks at ``times``, at which no stage acts: the supervisor holds its command,
         the robot advances under it, the rows are logged as a block."""
-        period = self.period_s
-        times = [(k + i) * period for i in range(n)]
         out = self.safety.coast(times[-1])
         robot, rec = self.devices.robot, self.recorder
         if coasts:
@@ -281,7 +280,7 @@ class Runtime:
                 self._efferent(t, out)
                 if rec is not None:
                     rec.robot(t, out, self._joint_sent, self._robot_state)
-        self.ticks += n
+        self.ticks += len(times)
 
     def _tick(self, t: float, lateness: float) -> None:
         self.ticks += 1

@@ -1,7 +1,8 @@
 """Replaying a session log through the runtime and checking that its commands reproduce.
 
 The log's inputs (hand samples and operator inputs, gripper sensors, device encoder) are
-played back at the ticks that read them, under the log's own mapping, safety limits and
+played back at the ticks that read them (every tick has a ``robot_command`` row; the virtual
+clock's coasted ticks have no ``timing`` row), under the log's own mapping, safety limits and
 haptic modalities, with the simulated robot arm. Every command stream is then compared with
 the original bit for bit: a difference means the software chain is not the one that ran.
 
@@ -67,10 +68,9 @@ def replay_log(path: str | Path, out: str | Path | None = None) -> ReplayReport:
     path = Path(path)
     original = read_session(path)
     start = [e for e in original.events if e.kind == "start"]
-    needed = ("timing", "robot_command")
-    if any(n not in original.streams for n in needed) or not start:
+    if "robot_command" not in original.streams or not start:
         raise FileFormatError(
-            f"{path}: not a runtime session log (no timing or robot_command stream, or no start)"
+            f"{path}: not a runtime session log (no robot_command stream, or no start)"
         )
     if "configuration" not in original.metadata:
         raise FileFormatError(f"{path}: the log records no runtime configuration to replay")
@@ -83,7 +83,7 @@ def replay_log(path: str | Path, out: str | Path | None = None) -> ReplayReport:
         config,
         out_path,
         mapping=mapping,
-        tick_times_s=original.streams["timing"].t_s,
+        tick_times_s=original.streams["robot_command"].t_s,  # a row every tick, full or coasted
         start_xy_m=_start_point(start[0].data, dims),
         renderer=renderer,
     )

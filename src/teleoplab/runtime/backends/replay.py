@@ -111,6 +111,14 @@ class ReplayHandTracker(HandTracker):
     def end_s(self) -> float:
         return float(self._rows.t_s[-1]) if len(self._rows.t_s) else 0.0
 
+    def horizon_s(self, now_s: float) -> float:
+        """The next logged row's or operator input's tick (teleoplab.runtime.blocks)."""
+        rows, i = self._rows.t_s, self._rows.i + 1
+        h = float(rows[i]) if i < len(rows) else float("inf")
+        if self._next_input < len(self._inputs):
+            h = min(h, self._inputs[self._next_input][0])
+        return h
+
     def read(self, now_s: float) -> HandSample | None:
         row = self._rows.new(now_s)
         if row is None:
