@@ -25,6 +25,7 @@ import numpy as np
 
 from teleoplab.errors import ConfigError
 from teleoplab.runtime.blocks import Coasting, TickGrid, TickList, end_tick, horizon_stages
+from teleoplab.runtime.chain_counts import ChainCounts
 from teleoplab.runtime.clock import Clock, SimClock
 from teleoplab.runtime.devices import (
     Device,
@@ -123,6 +124,8 @@ class Runtime:
         self._wd: Watchdog | None = None
         self._stop_requested = False
         self.ticks = 0  # ticks run, full and coasted (the timing rows count the full ones)
+        self.last_tick_s = float("nan")  # the session time of the last tick run
+        self.counts = ChainCounts()  # samples read, clamped, rejected as gaps
 
     # -- operator inputs ---------------------------------------------------------------------
     def clutch(self, engaged: bool) -> None:
@@ -281,9 +284,11 @@ class Runtime:
                 if rec is not None:
                     rec.robot(t, out, self._joint_sent, self._robot_state)
         self.ticks += len(times)
+        self.last_tick_s = times[-1]
 
     def _tick(self, t: float, lateness: float) -> None:
         self.ticks += 1
+        self.last_tick_s = t
         if self.clock.realtime and lateness > self.watchdog_s:
             self.estop("loop stalled")
         if self._wd is not None:
@@ -303,6 +308,7 @@ class Runtime:
         s4 = pc()
         if sample is not None:
             self._e2e.append(self.clock.now_s() - sample.t_s)
+            self.counts.count(out)
         rendered = self._afferent(t, out)
         s5 = pc()
         if self.recorder is not None:

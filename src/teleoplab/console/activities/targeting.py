@@ -4,7 +4,7 @@ The mappings (Cartesian scaling, the population fit of Table 3.1 and, once a cal
 kept, the person's individual fit) come in the counterbalanced order of
 :mod:`teleoplab.studies.targeting.mapping_order`, presented only as "mapping 1, 2, 3" (3.3.2: "The
 motion mappings were referred to only by the order in which they were presented"). Under
-each, :class:`~teleoplab.studies.targeting.live.TargetingProtocol` runs the sets of
+each, :class:`~teleoplab.studies.targeting.trial.TargetingProtocol` runs the sets of
 targets on the runtime with the person's own hand (no simulated operator): it shows each
 target for 0.25 s, brings the next once the robot hand has been still 0.1 s, and rests between
 sets, the person resting "for as long as he or she desired" (the ``rest`` screen's Continue).
@@ -55,7 +55,6 @@ from teleoplab.console.activities.washout import PROTOCOL as WASHOUT_PROTOCOL
 from teleoplab.console.activities.washout import WashoutBlock, WashoutSettings, save_washout
 from teleoplab.errors import ConfigError, TeleoplabError
 from teleoplab.io.sessionlog_format import StreamSpec
-from teleoplab.studies.targeting.live import TargetingProtocol
 from teleoplab.studies.targeting.mapping_order import (
     CARTESIAN,
     INDIVIDUAL,
@@ -64,7 +63,7 @@ from teleoplab.studies.targeting.mapping_order import (
     order_for_subject,
 )
 from teleoplab.studies.targeting.targets import TargetGenerator
-from teleoplab.studies.targeting.trial import STREAMS, TargetingConfig
+from teleoplab.studies.targeting.trial import ROBOT_DESIRED, TargetingConfig, TargetingProtocol
 
 NAME = "targeting"
 OPTIONS = (
@@ -83,7 +82,7 @@ OPTIONS = (
     "preference",
     *WASHOUT_OPTIONS,
 )
-DESIRED: StreamSpec = next(s for s in STREAMS if s.name == "robot_desired")
+DESIRED: StreamSpec = ROBOT_DESIRED
 SETTLE_SAMPLES = 12  # 0.1 s of a 120 Hz tracker
 DEFAULT_PAD_REGION_M = (-0.30, 0.40, 0.10, 0.70)  # the console's pointer pad (console.pointer)
 

@@ -5,7 +5,10 @@
    fitted with Cartesian scaling (arm lengths, offset of the means) and the individual variable
    similarity (refused if it folds, unless allowed).
 2. **Targeting** (3.3.2) under the three mappings in the subject's counterbalanced order, each
-   three sets of 40 targets, all in one session log.
+   three sets of 40 targets, all in one session log: each mapping's block runs on the
+   runtime's chain (mapping, safety supervisor, 1 kHz elbow-out IK, the MuJoCo arm) on the
+   virtual clock (:func:`~teleoplab.studies.targeting.trial.run_block`), the same objects a
+   live session runs on the wall clock.
 3. After each mapping: the **NASA-TLX** (3.3.3) from the person's experience, and the
    **washout** (3.3.4): two one-minute mimicry recordings of the top-right motion, made by the
    person as the targeting left them (their adapted seen-to-hand mapping).
@@ -40,8 +43,9 @@ from teleoplab.mapping import (
 from teleoplab.operator import PersonTraits, draw_population
 from teleoplab.operator.reach_traits import with_reach_traits
 from teleoplab.operator.reaching import ReachingOperator
-from teleoplab.runtime.teleop_chain import TeleopChain, check_mapping_one_to_one, fold_reason
-from teleoplab.sim.planar_arm import SimulatedPlanarArm, geometry_of
+from teleoplab.runtime.mapping_check import check_mapping_one_to_one, fold_reason
+from teleoplab.runtime.recorder import RuntimeRecorder
+from teleoplab.runtime.registry import BackendContext, create_device
 from teleoplab.studies.executor import subject_seed
 from teleoplab.studies.mimicry import protocol as mimicry
 from teleoplab.studies.targeting.mapping_order import (
@@ -56,7 +60,7 @@ from teleoplab.studies.targeting.surveys import (
     preferred_position,
 )
 from teleoplab.studies.targeting.targets import TargetGenerator
-from teleoplab.studies.targeting.trial import TargetingConfig, TargetingSession
+from teleoplab.studies.targeting.trial import TargetingConfig, run_block
 
 PROTOCOL = "targeting-ch3"
 CALIBRATION_PROTOCOL = "calibration-ch3"
@@ -66,6 +70,7 @@ WASHOUT_VIEWINGS = 2  # 3.3.4: "two one-minute segments"
 NOT_ASKED_FIRST = 3  # 3.4.4: "Preference data was not collected for the first three subjects."
 HOME_XY_M = (0.30, 0.55)  # where the robot hand waits at the start of a block (assumed)
 SURVEY_S = 120.0  # time filling in the TLX (assumed), the adaptation decays meanwhile
+PERIOD_S = 1e-3  # the chain's tick (3.2.1: the joint PD at 1 kHz)
 
 
 @dataclass(frozen=True)
@@ -154,7 +159,7 @@ def run_subject(plan: SubjectPlan) -> SubjectResult:
     }
     survey = draw_survey_traits(rng)
     op = ReachingOperator(person, robot_arm_length_m=PR2_RIGHT_ARM.reach_m, rng=rng)
-    sim = SimulatedPlanarArm(geometry_of(PR2_RIGHT_ARM))
+    robot = create_device("robot", "sim", BackendContext(period_s=PERIOD_S, seed=plan.index))
     targets = TargetGenerator(PR2_RIGHT_ARM, rng)
     meta = {
         "subject": person.person_id,
@@ -169,11 +174,14 @@ def run_subject(plan: SubjectPlan) -> SubjectResult:
     tlx, washouts, counts, simulated = [], [], {}, seen_s
     session_path = folder / "targeting.mcap"
     with SessionLogWriter(session_path, meta) as log:
-        session = TargetingSession(log, op, plan.config)
+        recorder = RuntimeRecorder(log, 1.0 / PERIOD_S, plan.config.rate_hz)
+        tick, trials = 0, 0  # the session clock in ticks; trials so far
         for position, name in enumerate(plan.order):
-            op.place_hand(op.comfortable_hand(np.array(HOME_XY_M), session.t_s))
-            chain = TeleopChain(mappings[name], PR2_RIGHT_ARM, sim)
-            block = session.run_block(name, chain, targets)
+            t_s = tick * PERIOD_S
+            op.place_hand(op.comfortable_hand(np.array(HOME_XY_M), t_s))
+            block = run_block(recorder, op, mappings[name], name, targets, plan.config,
+                              robot=robot, start_s=t_s, index_offset=trials)  # fmt: skip
+            trials += plan.config.n_sets * plan.config.targets_per_set
             counts[name] = block.counts | {"timeouts": block.timeouts}
             tlx.append(
                 {
@@ -183,15 +191,15 @@ def run_subject(plan: SubjectPlan) -> SubjectResult:
                     **nasa_tlx(block, survey, rng),
                 }
             )
-            log.event(session.t_s, "survey_tlx", dict(tlx[-1]))
+            log.event(block.end_s, "survey_tlx", dict(tlx[-1]))
             op.rest(SURVEY_S)
             paths, washout_s = _washout(plan, op, name, arm_length_m, folder, rng, seen_s)
             seen_s += washout_s
             washouts += [(name, str(p)) for p in paths]
-            session.advance(SURVEY_S + washout_s)
+            tick = round(block.end_s / PERIOD_S) + round((SURVEY_S + washout_s) / PERIOD_S)
             simulated += block.duration_s + washout_s
         preference = _preference(plan, tlx, rng)
-        log.event(session.t_s, "survey_preference", {"preferred": preference})
+        log.event(tick * PERIOD_S, "survey_preference", {"preferred": preference})
         log.update_metadata({"chain_counts": counts})
     result = SubjectResult(
         subject=person.person_id, index=plan.index, order=plan.order,

@@ -1,4 +1,4 @@
-"""The teleoperation targeting task under one motion mapping (§3.3.2).
+"""The teleoperation targeting task under one motion mapping (§3.3.2), on the one chain.
 
 "The green target was displayed on the screen for 0.25 seconds [...] the subject moved the
 center of the robot's hand to the location the target had occupied as quickly and accurately as
@@ -7,11 +7,20 @@ target appeared [...] This process was repeated until the subject had reached to
 subject then rested [...] The subject completed three sets of 40 targets for each motion
 mapping."
 
-The loop runs in blocks of one visual delay: within a block the person's hand follows the plan
-they already have (they cannot react faster), the chain drives the robot, and at the block's
-end the person looks at the (delayed) robot and may correct. Streams and events are the ones
-agreed with the analysis (:data:`STREAMS`; ``target_shown`` with index, set, mapping, x_m,
-y_m), on one session clock.
+The task is two stages of the runtime's chain (:class:`teleoplab.runtime.loop.Runtime`:
+mapping, safety supervisor, elbow-out IK at 1 kHz, the robot): :class:`TargetingProtocol`, the
+experimenter, called every tick (it shows targets, lets a simulated person see the robot one
+visual delay late, brings the next target once the robot hand has been still 0.1 s, rests
+between sets), and, for a simulated person, :class:`OperatorTracker`, their hand sampled at
+120 Hz. The same objects run a live session on the wall clock (the console, a person over LSL)
+and a simulated block on the virtual clock (:func:`run_block`), where both stages say when they
+act next so the clock can step the ticks between in one call (:mod:`teleoplab.runtime.blocks`);
+``tests/studies/targeting/test_one_chain.py`` checks that both clocks give the same samples.
+
+The log is the runtime's (``hand``, ``robot_command``, ``robot_hand``, ...; docs/session-log.md)
+with the protocol's events: ``mapping_start``, ``set_start``, ``target_shown`` (index, set,
+mapping, x_m, y_m in the robot frame), ``target_hidden``, ``trial_timeout``, ``trial_end``,
+``set_end``, ``rest``, ``mapping_end`` (with the chain's counts).
 """
 
 from __future__ import annotations
@@ -23,50 +32,30 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from teleoplab.errors import ConfigError
+from teleoplab.errors import ConfigError, SimulationError
 from teleoplab.io.sessionlog_format import StreamSpec
 from teleoplab.operator.reaching import ReachingOperator, TrialExperience
-from teleoplab.runtime.teleop_chain import ChainBlock, TeleopChain
+from teleoplab.runtime.arm_control import ArmController
+from teleoplab.runtime.devices import HandSample, HandTracker
+from teleoplab.runtime.loop import Devices, Runtime
+from teleoplab.runtime.recorder import RuntimeRecorder
+from teleoplab.runtime.safety import SafetyLimits, SafetySupervisor
 from teleoplab.studies.targeting.targets import TargetGenerator
 
 FloatArray = NDArray[np.float64]
 
 RATE_HZ = 120.0
 
-STREAMS: tuple[StreamSpec, ...] = (
-    StreamSpec(
-        "hand",
-        ("x_m", "y_m"),
-        "m",
-        frame="shoulder",
-        rate_hz=RATE_HZ,
-        description="human hand, human shoulder frame (Vicon, 3.2.2)",
-    ),
-    StreamSpec(
-        "robot_desired",
-        ("x_m", "y_m"),
-        "m",
-        frame="robot_shoulder",
-        rate_hz=RATE_HZ,
-        description="mapping output before the workspace clamp",
-    ),
-    StreamSpec(
-        "robot_command",
-        ("x_m", "y_m"),
-        "m",
-        frame="robot_shoulder",
-        rate_hz=RATE_HZ,
-        description="commanded robot hand after the clamp (IK set-point)",
-    ),
-    StreamSpec(
-        "robot_hand",
-        ("x_m", "y_m"),
-        "m",
-        frame="robot_shoulder",
-        rate_hz=RATE_HZ,
-        description="actual robot hand (MuJoCo, PD at 1 kHz)",
-    ),
+ROBOT_DESIRED = StreamSpec(
+    "robot_desired",
+    ("x_m", "y_m"),
+    "m",
+    frame="robot_shoulder",
+    rate_hz=RATE_HZ,
+    description="mapping output before the workspace clamp",
 )
+"""A stream a protocol that switches mappings writes (the console's); on the chain the ``hand``
+stream's ``mapped_x_m``, ``mapped_y_m`` hold the mapping's output of every sample."""
 
 
 @dataclass(frozen=True)
@@ -101,7 +90,8 @@ class TargetingConfig:
 
 @dataclass
 class BlockSummary:
-    """What happened under one mapping: per-trial experience and the chain's counts."""
+    """What happened under one mapping: per-trial experience, the chain's counts, and the
+    block's span on the session clock (``start_s`` to ``end_s``, its last tick)."""
 
     mapping: str
     trials: list[TrialExperience] = field(default_factory=list)
@@ -109,137 +99,286 @@ class BlockSummary:
     duration_s: float = 0.0
     hand_path_m: float = 0.0
     counts: dict[str, int] = field(default_factory=dict)
+    start_s: float = 0.0
+    end_s: float = 0.0
 
 
-class TargetingSession:
-    """Runs targeting blocks for one person into one session log (one clock).
+class OperatorTracker(HandTracker):
+    """A simulated person's real hand, sampled at ``rate_hz`` (Vicon's 120 Hz, 3.2.2); keeps
+    the samples it gave (``t_s``, ``xy_m``) for the block's summary."""
 
-    writer: a :class:`teleoplab.io.sessionlog.SessionLogWriter` (anything with its
-    ``add_stream``, ``write_block`` and ``event``).
+    def __init__(self, operator: ReachingOperator, rate_hz: float = RATE_HZ) -> None:
+        super().__init__()
+        self.op = operator
+        self.rate_hz = float(rate_hz)
+        self._next = 0
+        self.t_s: list[float] = []
+        self.xy_m: list[tuple[float, float]] = []
+
+    def horizon_s(self, now_s: float) -> float:
+        """When the next sample is due (:class:`teleoplab.runtime.blocks.HasHorizon`)."""
+        return self._next / self.rate_hz
+
+    def read(self, now_s: float) -> HandSample | None:
+        newest = math.floor(now_s * self.rate_hz + 1e-9)
+        if newest < self._next:
+            return None
+        self._next = newest + 1
+        t = newest / self.rate_hz
+        x, y = self.op.hand_at(np.array([t]))[0]
+        self.t_s.append(t)
+        self.xy_m.append((float(x), float(y)))
+        return HandSample(t, float(x), float(y), True)
+
+
+class TargetingProtocol:
+    """Sets of targets under one mapping, driven from the runtime's ``on_tick``.
+
+    ``operator``: a simulated person (:class:`~teleoplab.operator.reaching.ReachingOperator`),
+    told what happens and asked to decide; ``None`` for a real person, whose hand reaches the
+    runtime through its own tracker (the console, LSL) and who sees the target on a screen:
+    the protocol then only keeps time, draws targets and applies the stillness rule, and
+    ``trial_end`` carries ``corrections: None`` (nobody counts a real person's decisions).
+    ``target_xy_m`` is the target while it is shown (0.25 s, 3.3.2), else ``None``;
+    ``index_offset`` numbers trials on from earlier mappings of the same session;
+    ``stop_when_done``: stop the runtime after the last set. A simulated person sees their
+    hands at the start of each set (a rest), which resets their felt position's drift.
+    ``experiences``, ``timeouts`` and ``trial_spans_s`` (first and last tick of each trial)
+    are what the block's summary is made of.
     """
 
-    def __init__(self, writer: Any, operator: ReachingOperator, config: TargetingConfig) -> None:
-        self.writer = writer
-        self.op = operator
-        self.cfg = config
-        self.k = 0  # sample counter of the session clock (t = k / rate)
-        self.trial_index = 0
-        self._next_on: float | None = None
-        for spec in STREAMS:
-            writer.add_stream(spec)
-
-    @property
-    def t_s(self) -> float:
-        return self.k / self.cfg.rate_hz
-
-    def advance(self, duration_s: float) -> None:
-        """Move the session clock on (calibration, surveys, washout happen meanwhile)."""
-        self.k += round(duration_s * self.cfg.rate_hz)
-
-    def run_block(
-        self, mapping_name: str, chain: TeleopChain, targets: TargetGenerator
-    ) -> BlockSummary:
-        """Three sets of 40 targets under one mapping, with rests between the sets."""
-        cfg, op = self.cfg, self.op
-        summary = BlockSummary(mapping_name)
-        t_start = self.t_s
-        hand0 = op.hand_at(np.array([self.t_s]))[0]
-        chain.reset(chain.mapping.transform(hand0), t_s=self.t_s)  # type: ignore[attr-defined]
-        self.writer.event(self.t_s, "mapping_start", {"mapping": mapping_name})
-        for set_index in range(cfg.n_sets):
-            if set_index:
-                self.writer.event(self.t_s, "rest", {"duration_s": cfg.rest_s})
-                self.advance(cfg.rest_s)
-                chain.hold(self.t_s)
-                op.rest(cfg.rest_s)
-            op.see_hand(self.t_s)  # hands seen while resting: the felt position resets
-            self._next_on = None
-            self.writer.event(
-                self.t_s, "set_start", {"set": set_index + 1, "mapping": mapping_name}
-            )
-            for _ in range(cfg.targets_per_set):
-                self._trial(mapping_name, set_index + 1, chain, targets, summary)
-            self.writer.event(self.t_s, "set_end", {"set": set_index + 1})
-        self.writer.event(
-            self.t_s, "mapping_end", {"mapping": mapping_name, **chain.counts.as_dict()}
-        )
-        summary.duration_s = self.t_s - t_start
-        summary.counts = chain.counts.as_dict()
-        return summary
-
-    def _trial(
+    def __init__(
         self,
-        mapping: str,
-        set_number: int,
-        chain: TeleopChain,
+        operator: ReachingOperator | None,
         targets: TargetGenerator,
-        summary: BlockSummary,
+        config: TargetingConfig,
+        mapping_name: str,
+        *,
+        index_offset: int = 0,
+        stop_when_done: bool = False,
     ) -> None:
-        cfg, op, log = self.cfg, self.op, self.writer
-        # the target appears the moment the last one's stillness rule was met (within a block)
-        t_on = min(self._next_on, self.t_s) if self._next_on is not None else self.t_s
-        start = chain.sim.hand_xy_m()
-        target = targets.next(start)
-        log.event(
-            t_on,
-            "target_shown",
-            target.shown_event(index=self.trial_index, set_number=set_number, mapping=mapping),
-        )
-        chain.sim.show_target(target.xy_m)
-        op.start_trial(t_on, cfg.shown_s, target.xy_m, start)
-        watch = StillnessWatch(cfg, start, t_on)
-        n_block = max(1, round(op.reach.visual_delay_s * cfg.rate_hz))
-        robot_t_s: list[FloatArray] = []
-        robot_xy_m: list[FloatArray] = []
-        blocks: list[ChainBlock] = []
-        hidden = False
-        while True:
-            t = (self.k + np.arange(n_block)) / cfg.rate_hz
-            block = chain.run(t, op.hand_at(t))
-            blocks.append(block)
-            summary.hand_path_m += _path_length(block.hand_xy_m)
-            robot_t_s.append(block.robot_t_s)
-            robot_xy_m.append(block.robot_xy_m)
-            op.see_robot(block.robot_t_s, block.robot_xy_m)
-            self.k += n_block
-            if not hidden and self.t_s >= t_on + cfg.shown_s:
-                chain.sim.show_target(None)
-                log.event(t_on + cfg.shown_s, "target_hidden", {"index": self.trial_index})
-                hidden = True
-            end = watch.update(block.robot_t_s, block.robot_xy_m)
-            if end is not None or self.t_s - t_on > cfg.trial_timeout_s:
-                break
-            op.decide(self.t_s)
-        self._log(blocks)
-        if end is None:
-            summary.timeouts += 1
-            log.event(self.t_s, "trial_timeout", {"index": self.trial_index})
-        experience = op.end_trial(np.concatenate(robot_t_s), np.concatenate(robot_xy_m))
-        self._next_on = end if end is not None else self.t_s
-        log.event(
-            self._next_on,
-            "trial_end",
-            {
-                "index": self.trial_index,
-                "still_since_s": end,
-                "corrections": experience.corrections,
-            },
-        )
-        summary.trials.append(experience)
-        self.trial_index += 1
+        self.op, self.targets, self.cfg, self.mapping = operator, targets, config, mapping_name
+        self.set_number, self.in_set, self.index = 1, 0, index_offset
+        self.trial: dict[str, Any] | None = None
+        self.rest_until: float | None = None
+        delay_s = operator.reach.visual_delay_s if operator is not None else 0.0
+        self.n_block = max(1, round(delay_s * config.rate_hz))
+        self.samples = 0
+        self.done = False
+        self.stop_when_done = stop_when_done
+        self.target_xy_m: tuple[float, float] | None = None
+        self.experiences: list[TrialExperience] = []
+        self.timeouts = 0
+        self.trial_spans_s: list[tuple[float, float]] = []
 
-    def _log(self, blocks: list[ChainBlock]) -> None:
-        """Write a trial's samples, one block per stream (fewer, larger messages)."""
-        log = self.writer
+    def end_rest(self) -> None:
+        """The person is ready before the rest is over ("for as long as he or she desired")."""
+        self.rest_until = None
 
-        def cat(name: str) -> FloatArray:
-            return np.concatenate([getattr(b, name) for b in blocks])
+    def horizon_s(self, now_s: float) -> float:
+        """When the protocol acts next (:class:`teleoplab.runtime.blocks.HasHorizon`): at the
+        end of a rest, at the next tick when a trial is to start, else at the tracker's next
+        sample time (the person and the stillness rule work on its 120 Hz clock)."""
+        if self.done:
+            return math.inf
+        if self.rest_until is not None:
+            return self.rest_until
+        if self.trial is None:
+            return now_s
+        return self.samples / self.cfg.rate_hz
 
-        t = cat("t_s")
-        log.write_block("hand", t, cat("hand_xy_m"))
-        log.write_block("robot_desired", t, np.nan_to_num(cat("desired_xy_m")))
-        log.write_block("robot_command", t, cat("command_xy_m"))
-        log.write_block("robot_hand", cat("robot_t_s"), cat("robot_xy_m"))
+    def __call__(self, runtime: Runtime, t_s: float) -> None:
+        if self.done:
+            return
+        log = runtime.recorder.log if runtime.recorder is not None else None
+        if self.rest_until is not None:
+            if t_s < self.rest_until:
+                return
+            self.rest_until = None
+        state = runtime.devices.robot.read(t_s)
+        robot = np.array([state.x_m, state.y_m])
+        if self.trial is None:
+            if self.in_set == 0:
+                self._start_set(log, t_s)
+            self._start_trial(log, t_s, robot)
+        if not self._sample_due(t_s):
+            return
+        self._observe(log, t_s, robot)
+        if self.done:
+            if log is not None:
+                log.event(t_s, "mapping_end", {"mapping": self.mapping, **runtime.counts.as_dict()})
+            if self.stop_when_done:
+                runtime.stop()
+
+    # -- the pieces ---------------------------------------------------------------------------
+    def _sample_due(self, t_s: float) -> bool:
+        """The person and the stillness rule work on the tracker's 120 Hz clock."""
+        k = math.floor(t_s * self.cfg.rate_hz + 1e-9)
+        if k < self.samples:
+            return False
+        self.samples = k + 1
+        return True
+
+    def _start_set(self, log: Any, t_s: float) -> None:
+        if self.op is not None:
+            self.op.see_hand(t_s)  # hands seen while resting: the felt position resets
+        if log is None:
+            return
+        if self.set_number == 1:
+            log.event(t_s, "mapping_start", {"mapping": self.mapping})
+        log.event(t_s, "set_start", {"set": self.set_number, "mapping": self.mapping})
+
+    def _start_trial(self, log: Any, t_s: float, robot: FloatArray) -> None:
+        target = self.targets.next(robot)
+        if log is not None:
+            log.event(
+                t_s,
+                "target_shown",
+                target.shown_event(
+                    index=self.index, set_number=self.set_number, mapping=self.mapping
+                ),
+            )
+        if self.op is not None:
+            self.op.start_trial(t_s, self.cfg.shown_s, target.xy_m, robot)
+        self.target_xy_m = (float(target.xy_m[0]), float(target.xy_m[1]))
+        self.trial = {
+            "t_on": t_s,
+            "watch": StillnessWatch(self.cfg, robot, t_s),
+            "robot_t_s": [],
+            "robot_xy_m": [],
+            "hidden": False,
+            "n": 0,
+        }
+
+    def _observe(self, log: Any, t_s: float, robot: FloatArray) -> None:
+        tr = self.trial
+        assert tr is not None
+        tr["robot_t_s"].append(t_s)
+        tr["robot_xy_m"].append(robot)
+        if self.op is not None:
+            self.op.see_robot(np.array([t_s]), robot[None, :])
+        if not tr["hidden"] and t_s >= tr["t_on"] + self.cfg.shown_s:
+            tr["hidden"] = True
+            self.target_xy_m = None
+            if log is not None:
+                log.event(t_s, "target_hidden", {"index": self.index})
+        end = tr["watch"].update(np.array([t_s]), robot[None, :])
+        tr["n"] += 1
+        if end is not None or t_s - tr["t_on"] > self.cfg.trial_timeout_s:
+            self._end_trial(log, t_s, end)
+        elif tr["n"] % self.n_block == 0 and self.op is not None:
+            self.op.decide(t_s)
+
+    def _end_trial(self, log: Any, t_s: float, still_since: float | None) -> None:
+        tr = self.trial
+        assert tr is not None
+        corrections = None
+        if self.op is not None:
+            robot_t, robot_xy = np.array(tr["robot_t_s"]), np.array(tr["robot_xy_m"])
+            experience = self.op.end_trial(robot_t, robot_xy)
+            self.experiences.append(experience)
+            corrections = experience.corrections
+        self.timeouts += still_since is None
+        self.trial_spans_s.append((tr["t_on"], t_s))
+        self.target_xy_m = None
+        if log is not None:
+            if still_since is None:
+                log.event(t_s, "trial_timeout", {"index": self.index})
+            log.event(
+                t_s,
+                "trial_end",
+                {
+                    "index": self.index,
+                    "still_since_s": still_since,
+                    "corrections": corrections,
+                },
+            )
+        self.trial, self.index, self.in_set = None, self.index + 1, self.in_set + 1
+        if self.in_set == self.cfg.targets_per_set:
+            self._end_set(log, t_s)
+
+    def _end_set(self, log: Any, t_s: float) -> None:
+        if log is not None:
+            log.event(t_s, "set_end", {"set": self.set_number, "mapping": self.mapping})
+        if self.set_number == self.cfg.n_sets:
+            self.done = True
+            return
+        if log is not None:
+            log.event(t_s, "rest", {"duration_s": self.cfg.rest_s})
+        self.set_number, self.in_set = self.set_number + 1, 0
+        if self.op is not None:
+            self.op.rest(self.cfg.rest_s)
+        self.rest_until = t_s + self.cfg.rest_s
+
+
+def run_block(
+    recorder: RuntimeRecorder,
+    operator: ReachingOperator,
+    mapping: Any,
+    mapping_name: str,
+    targets: TargetGenerator,
+    config: TargetingConfig,
+    *,
+    robot: Any,
+    start_s: float = 0.0,
+    index_offset: int = 0,
+    limits: SafetyLimits | None = None,
+) -> BlockSummary:
+    """One simulated person's sets of targets under ``mapping`` on the chain, virtual clock.
+
+    ``robot``: the session's simulated arm (a ``sim`` robot backend, connected or not), put at
+    rest under the mapped hand at ``start_s`` (a whole number of 1 ms ticks on the session
+    clock); ``recorder``: the session log's runtime streams, shared by the blocks of a session.
+    The run ends with the last set (``stop_when_done``); it cannot outlast every trial timing
+    out (:func:`_longest_s`).
+    """
+    arm = ArmController(robot.arm)
+    hand0 = operator.hand_at(np.array([start_s]))[0]
+    robot.reset(arm.clamp(*mapping.transform_point(float(hand0[0]), float(hand0[1]))), start_s)
+    tracker = OperatorTracker(operator, config.rate_hz)
+    protocol = TargetingProtocol(
+        operator, targets, config, mapping_name, index_offset=index_offset, stop_when_done=True
+    )
+    runtime = Runtime(
+        Devices(tracker=tracker, robot=robot),
+        mapping,
+        arm,
+        safety=SafetySupervisor(limits or SafetyLimits(), clamp=arm.clamp),
+        recorder=recorder,
+        on_tick=protocol,
+    )
+    with tracker, robot:
+        runtime.run(_longest_s(config), start_s=start_s)
+    if not protocol.done:
+        raise SimulationError(f"the {mapping_name} block did not end within {_longest_s(config)} s")
+    end_s = runtime.last_tick_s
+    return BlockSummary(
+        mapping_name,
+        trials=protocol.experiences,
+        timeouts=protocol.timeouts,
+        duration_s=end_s - start_s,
+        hand_path_m=_hand_path_m(tracker, protocol.trial_spans_s),
+        counts=runtime.counts.as_dict(),
+        start_s=start_s,
+        end_s=end_s,
+    )
+
+
+def _longest_s(config: TargetingConfig) -> float:
+    """Every trial timing out, and every rest, with a second to spare."""
+    trials = config.n_sets * config.targets_per_set
+    return trials * (config.trial_timeout_s + 0.01) + (config.n_sets - 1) * config.rest_s + 1.0
+
+
+def _hand_path_m(tracker: OperatorTracker, spans_s: list[tuple[float, float]]) -> float:
+    """The hand's path over the samples of the trials (rests left out) [m]."""
+    t, xy = np.array(tracker.t_s), np.array(tracker.xy_m)
+    total = 0.0
+    for a, b in spans_s:
+        inside = xy[(t >= a) & (t <= b)]
+        steps = np.diff(inside, axis=0)
+        total += float(np.hypot(steps[:, 0], steps[:, 1]).sum())
+    return total
 
 
 class StillnessWatch:
@@ -277,6 +416,12 @@ class StillnessWatch:
         return None
 
 
-def _path_length(xy: FloatArray) -> float:
-    steps = np.diff(xy, axis=0)
-    return float(np.hypot(steps[:, 0], steps[:, 1]).sum())
+__all__ = [
+    "ROBOT_DESIRED",
+    "BlockSummary",
+    "OperatorTracker",
+    "StillnessWatch",
+    "TargetingConfig",
+    "TargetingProtocol",
+    "run_block",
+]
