@@ -262,7 +262,7 @@ class TargetingProtocol:
             self.target_xy_m = None
             if log is not None:
                 log.event(t_s, "target_hidden", {"index": self.index})
-        end = tr["watch"].update(np.array([t_s]), robot[None, :])
+        end = tr["watch"].update(t_s, float(robot[0]), float(robot[1]))
         tr["n"] += 1
         if end is not None or t_s - tr["t_on"] > self.cfg.trial_timeout_s:
             self._end_trial(log, t_s, end)
@@ -382,37 +382,33 @@ def _hand_path_m(tracker: OperatorTracker, spans_s: list[tuple[float, float]]) -
 
 
 class StillnessWatch:
-    """The rule that brings the next target: the robot hand still for ``still_s`` (§3.3.2)."""
+    """The rule that brings the next target: the robot hand still for ``still_s`` (§3.3.2),
+    fed one robot sample per tracker sample (Python floats: a sample at a time, on the chain)."""
 
     def __init__(self, cfg: TargetingConfig, start_xy_m: FloatArray, t_on_s: float) -> None:
         self.cfg = cfg
-        self.start = np.asarray(start_xy_m, dtype=np.float64)
+        self.start = (float(start_xy_m[0]), float(start_xy_m[1]))
         self.earliest = t_on_s + cfg.shown_s
         self.moved = False
         self.still_since: float | None = None
         self.last = self.start
+        self._limit_m = cfg.still_speed_m_s / cfg.rate_hz  # largest still step [m]
 
-    def update(self, t_s: FloatArray, xy_m: FloatArray) -> float | None:
-        """Feed robot samples; returns the time the stillness rule was met, else ``None``."""
+    def update(self, t_s: float, x_m: float, y_m: float) -> float | None:
+        """Feed one robot sample; returns the time the stillness rule was met, else ``None``."""
         cfg = self.cfg
-        # a plain loop over one block (~16 samples) of Python floats: cheaper than numpy here
-        px, py = float(self.last[0]), float(self.last[1])
-        sx, sy = float(self.start[0]), float(self.start[1])
-        limit = cfg.still_speed_m_s / cfg.rate_hz  # largest still step [m]
-        for t, (x, y) in zip(t_s.tolist(), xy_m.tolist(), strict=True):
-            step = math.hypot(x - px, y - py)
-            px, py = x, y
-            if not self.moved:
-                self.moved = math.hypot(x - sx, y - sy) >= cfg.moved_m
-            if not self.moved or t < self.earliest or step >= limit:
-                self.still_since = None
-                continue
-            if self.still_since is None:
-                self.still_since = t
-            if t - self.still_since >= cfg.still_s - 1e-9:
-                self.last = xy_m[-1]
-                return t
-        self.last = xy_m[-1]
+        px, py = self.last
+        step = math.hypot(x_m - px, y_m - py)
+        self.last = (x_m, y_m)
+        if not self.moved:
+            self.moved = math.hypot(x_m - self.start[0], y_m - self.start[1]) >= cfg.moved_m
+        if not self.moved or t_s < self.earliest or step >= self._limit_m:
+            self.still_since = None
+            return None
+        if self.still_since is None:
+            self.still_since = t_s
+        if t_s - self.still_since >= cfg.still_s - 1e-9:
+            return t_s
         return None
 
 
