@@ -51,10 +51,10 @@ def _live_per_tick(path: Path) -> None:
     start = mapping.transform_point(*op.hand_at(np.array([0.0]))[0])
     robot = create_device("robot", "sim", BackendContext(), home_xy_m=tuple(start))
     arm = ArmController(PR2_RIGHT_ARM)
-    protocol = TargetingProtocol(
-        op, TargetGenerator(PR2_RIGHT_ARM, rng), CONFIG, "population", stop_when_done=True
-    )
     tracker = OperatorTracker(op, CONFIG.rate_hz)
+    protocol = TargetingProtocol(
+        tracker, TargetGenerator(PR2_RIGHT_ARM, rng), CONFIG, "population", stop_when_done=True
+    )
     with SessionLogWriter(path, {}) as log, tracker, robot:
         Runtime(
             Devices(tracker=tracker, robot=robot),  # type: ignore[arg-type]

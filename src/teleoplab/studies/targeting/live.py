@@ -70,9 +70,10 @@ def run_targeting(
     context = BackendContext(seed=seed)
     robot = create_device("robot", "sim", context, home_xy_m=tuple(start))
     assert isinstance(robot, RobotArm)
-    devices = Devices(tracker=OperatorTracker(op, cfg.rate_hz), robot=robot)
+    tracker = OperatorTracker(op, cfg.rate_hz)
+    devices = Devices(tracker=tracker, robot=robot)
     protocol = TargetingProtocol(
-        op, TargetGenerator(PR2_RIGHT_ARM, rng), cfg, mapping_name, stop_when_done=True
+        tracker, TargetGenerator(PR2_RIGHT_ARM, rng), cfg, mapping_name, stop_when_done=True
     )
     run_session(session, log_path, mapping=mapping, devices=devices, on_tick=protocol)
     return Path(log_path)

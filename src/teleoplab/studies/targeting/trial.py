@@ -104,14 +104,24 @@ class BlockSummary:
 
 
 class OperatorTracker(HandTracker):
-    """A simulated person's real hand, sampled at ``rate_hz`` (Vicon's 120 Hz, 3.2.2); keeps
-    the samples it gave (``t_s``, ``xy_m``) for the block's summary."""
+    """A simulated person's real hand, sampled at ``rate_hz`` (Vicon's 120 Hz, 3.2.2).
+
+    Within one visual delay the hand follows the plan the person already has (they cannot
+    react faster): the samples of a visual delay are computed in one call, and the protocol
+    lets the person look and correct once the last of them was read (:attr:`plan_ended`), so
+    the next plan holds the correction. Keeps the samples it gave (``t_s``, ``xy_m``) for the
+    block's summary.
+    """
 
     def __init__(self, operator: ReachingOperator, rate_hz: float = RATE_HZ) -> None:
         super().__init__()
         self.op = operator
         self.rate_hz = float(rate_hz)
+        self.plan_samples = max(1, round(operator.reach.visual_delay_s * self.rate_hz))
+        self.plan_ended = False  # the sample just read was the last of the person's plan
         self._next = 0
+        self._plan_start = 0
+        self._plan: list[list[float]] = []
         self.t_s: list[float] = []
         self.xy_m: list[tuple[float, float]] = []
 
@@ -124,18 +134,25 @@ class OperatorTracker(HandTracker):
         if newest < self._next:
             return None
         self._next = newest + 1
+        i = newest - self._plan_start
+        if not 0 <= i < len(self._plan):  # the plan is used up: the next visual delay's
+            self._plan_start, i = newest, 0
+            times = (newest + np.arange(self.plan_samples)) / self.rate_hz
+            self._plan = self.op.hand_at(times).tolist()
+        x, y = self._plan[i]
+        self.plan_ended = i == len(self._plan) - 1
         t = newest / self.rate_hz
-        x, y = self.op.hand_at(np.array([t]))[0]
         self.t_s.append(t)
-        self.xy_m.append((float(x), float(y)))
-        return HandSample(t, float(x), float(y), True)
+        self.xy_m.append((x, y))
+        return HandSample(t, x, y, True)
 
 
 class TargetingProtocol:
     """Sets of targets under one mapping, driven from the runtime's ``on_tick``.
 
-    ``operator``: a simulated person (:class:`~teleoplab.operator.reaching.ReachingOperator`),
-    told what happens and asked to decide; ``None`` for a real person, whose hand reaches the
+    ``person``: a simulated person's hand tracker (:class:`OperatorTracker`: the person,
+    a :class:`~teleoplab.operator.reaching.ReachingOperator`, is told what happens and looks
+    and corrects when their plan ends); ``None`` for a real person, whose hand reaches the
     runtime through its own tracker (the console, LSL) and who sees the target on a screen:
     the protocol then only keeps time, draws targets and applies the stillness rule, and
     ``trial_end`` carries ``corrections: None`` (nobody counts a real person's decisions).
@@ -149,7 +166,7 @@ class TargetingProtocol:
 
     def __init__(
         self,
-        operator: ReachingOperator | None,
+        person: OperatorTracker | None,
         targets: TargetGenerator,
         config: TargetingConfig,
         mapping_name: str,
@@ -157,12 +174,12 @@ class TargetingProtocol:
         index_offset: int = 0,
         stop_when_done: bool = False,
     ) -> None:
-        self.op, self.targets, self.cfg, self.mapping = operator, targets, config, mapping_name
+        self.person = person
+        self.op = person.op if person is not None else None
+        self.targets, self.cfg, self.mapping = targets, config, mapping_name
         self.set_number, self.in_set, self.index = 1, 0, index_offset
         self.trial: dict[str, Any] | None = None
         self.rest_until: float | None = None
-        delay_s = operator.reach.visual_delay_s if operator is not None else 0.0
-        self.n_block = max(1, round(delay_s * config.rate_hz))
         self.samples = 0
         self.done = False
         self.stop_when_done = stop_when_done
@@ -195,14 +212,16 @@ class TargetingProtocol:
             if t_s < self.rest_until:
                 return
             self.rest_until = None
+        if self.trial is not None and not self._sample_due(t_s):
+            return
         state = runtime.devices.robot.read(t_s)
         robot = np.array([state.x_m, state.y_m])
         if self.trial is None:
             if self.in_set == 0:
                 self._start_set(log, t_s)
             self._start_trial(log, t_s, robot)
-        if not self._sample_due(t_s):
-            return
+            if not self._sample_due(t_s):
+                return
         self._observe(log, t_s, robot)
         if self.done:
             if log is not None:
@@ -247,7 +266,6 @@ class TargetingProtocol:
             "robot_t_s": [],
             "robot_xy_m": [],
             "hidden": False,
-            "n": 0,
         }
 
     def _observe(self, log: Any, t_s: float, robot: FloatArray) -> None:
@@ -263,11 +281,10 @@ class TargetingProtocol:
             if log is not None:
                 log.event(t_s, "target_hidden", {"index": self.index})
         end = tr["watch"].update(t_s, float(robot[0]), float(robot[1]))
-        tr["n"] += 1
         if end is not None or t_s - tr["t_on"] > self.cfg.trial_timeout_s:
             self._end_trial(log, t_s, end)
-        elif tr["n"] % self.n_block == 0 and self.op is not None:
-            self.op.decide(t_s)
+        elif self.person is not None and self.person.plan_ended:
+            self.person.op.decide(t_s)
 
     def _end_trial(self, log: Any, t_s: float, still_since: float | None) -> None:
         tr = self.trial
@@ -337,7 +354,7 @@ def run_block(
     robot.reset(arm.clamp(*mapping.transform_point(float(hand0[0]), float(hand0[1]))), start_s)
     tracker = OperatorTracker(operator, config.rate_hz)
     protocol = TargetingProtocol(
-        operator, targets, config, mapping_name, index_offset=index_offset, stop_when_done=True
+        tracker, targets, config, mapping_name, index_offset=index_offset, stop_when_done=True
     )
     runtime = Runtime(
         Devices(tracker=tracker, robot=robot),
