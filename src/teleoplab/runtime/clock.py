@@ -19,8 +19,19 @@ from teleoplab.errors import ConfigError
 
 
 class Clock(Protocol):
-    realtime: bool
-    blocks: bool
+    """``realtime``: waits take wall-clock time (deadlines can be missed); ``blocks``: the loop
+    may step the ticks between event horizons in one call (:mod:`teleoplab.runtime.blocks`);
+    ``origin``: ``time.perf_counter()`` at session time 0 for a real-time clock, None in
+    simulated time (a device stamping with the machine's clock converts through it)."""
+
+    @property
+    def realtime(self) -> bool: ...
+
+    @property
+    def blocks(self) -> bool: ...
+
+    @property
+    def origin(self) -> float | None: ...
 
     def start(self, t0_s: float = 0.0) -> None: ...
 
@@ -37,6 +48,7 @@ class SimClock:
     """
 
     realtime = False
+    origin = None  # no wall-clock instant corresponds to simulated time 0
 
     def __init__(self, *, blocks: bool = True) -> None:
         self.blocks = bool(blocks)

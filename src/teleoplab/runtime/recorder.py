@@ -9,39 +9,46 @@ them bit for bit.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec
 from teleoplab.runtime.devices import (
+    ArmState,
+    CartesianCommand,
+    CartesianState,
     DeviceState,
     GripperCommand,
     GripperState,
     HandSample,
     HapticCommand,
+    JointCommand,
 )
 from teleoplab.runtime.safety import SafetyOutput
 from teleoplab.runtime.timing import STAGES
 
 if TYPE_CHECKING:
+    from teleoplab.haptics import HapticOutput
     from teleoplab.runtime.log_process import ProcessLog
 
 
-def _planar_command_row(out: SafetyOutput, sent: Any) -> tuple[float, ...]:
-    return (out.x_m, out.y_m, sent.q0_rad, sent.q1_rad, float(out.state), float(out.clamped))
+ArmCommand = JointCommand | CartesianCommand
+ArmReading = ArmState | CartesianState
 
 
-def _planar_state_row(state: Any) -> tuple[float, ...]:
-    return (state.x_m, state.y_m, state.q0_rad, state.q1_rad, float(state.valid))
-
-
-def _cartesian_state_row(state: Any) -> tuple[float, ...]:
-    return (state.x_m, state.y_m, state.z_m, float(state.valid))
-
-
-def _cartesian_command_row(out: SafetyOutput, sent: Any) -> tuple[float, ...]:
+def _command_row(out: SafetyOutput, sent: ArmCommand) -> tuple[float, ...]:
+    """A ``robot_command`` row, as :meth:`RuntimeRecorder.robot` writes it."""
+    if isinstance(sent, JointCommand):
+        return (out.x_m, out.y_m, sent.q0_rad, sent.q1_rad, float(out.state), float(out.clamped))
     return (sent.x_m, sent.y_m, sent.z_m, float(out.state), float(out.clamped))
+
+
+def _state_row(state: ArmReading) -> tuple[float, ...]:
+    """A ``robot_hand`` row, as :meth:`RuntimeRecorder.robot` writes it."""
+    if isinstance(state, ArmState):
+        return (state.x_m, state.y_m, state.q0_rad, state.q1_rad, float(state.valid))
+    return (state.x_m, state.y_m, state.z_m, float(state.valid))
 
 
 def runtime_streams(rate_hz: float, tracker_rate_hz: float, dims: int = 2) -> list[StreamSpec]:
@@ -222,15 +229,13 @@ class RuntimeRecorder:
         for spec in runtime_streams(rate_hz, tracker_rate_hz, dims):
             log.add_stream(spec)
         self._last_stamp = float("nan")
-        planar = dims == 2
-        self._command_row = _planar_command_row if planar else _cartesian_command_row
-        self._state_row = _planar_state_row if planar else _cartesian_state_row
         self._buffering = False
         self._rows_t: list[float] = []
         self._rows_command: list[tuple[float, ...]] = []
         self._rows_state: list[tuple[float, ...]] = []
-        if dims == 3:
-            self.hand, self.robot = self._hand3, self._robot3  # type: ignore[method-assign]
+        if dims == 3:  # bound once: the tick writes without asking which arm it has
+            self.hand = self._hand3  # type: ignore[method-assign]
+            self.robot = self._robot3  # type: ignore[method-assign,assignment]
 
     def hand(self, t_s: float, s: HandSample, mapped: tuple[float, ...] | None) -> None:
         mx, my = mapped if mapped is not None else (float("nan"), float("nan"))
@@ -240,7 +245,10 @@ class RuntimeRecorder:
         mx, my, mz = mapped if mapped is not None else (float("nan"),) * 3
         self.log.write("hand", t_s, (s.x_m, s.y_m, s.z_m, float(s.valid), s.t_s, mx, my, mz))
 
-    def _robot3(self, t_s: float, out: SafetyOutput, sent: Any, state: Any) -> None:
+    def _robot3(
+        self, t_s: float, out: SafetyOutput, sent: CartesianCommand, state: CartesianState
+    ) -> None:
+        """Cartesian arm (the table frame)."""
         w = self.log.write
         w(
             "robot_command",
@@ -249,8 +257,8 @@ class RuntimeRecorder:
         )
         w("robot_hand", t_s, (state.x_m, state.y_m, state.z_m, float(state.valid)))
 
-    def robot(self, t_s: float, out: SafetyOutput, sent: Any, state: Any) -> None:
-        """Planar arm: ``sent`` a :class:`JointCommand`, ``state`` an :class:`ArmState`."""
+    def robot(self, t_s: float, out: SafetyOutput, sent: JointCommand, state: ArmState) -> None:
+        """Planar arm: the joint targets sent and the measured arm."""
         w = self.log.write
         w(
             "robot_command",
@@ -275,19 +283,25 @@ class RuntimeRecorder:
         self._buffering = on
 
     def robot_block(
-        self, t_s: Sequence[float], out: SafetyOutput, sent: Any, states: Sequence[Any]
+        self,
+        t_s: Sequence[float],
+        out: SafetyOutput,
+        sent: ArmCommand,
+        states: Sequence[ArmReading],
     ) -> None:
         """:meth:`robot` for ticks that all sent the same command (the coasted ticks)."""
         self._rows_t.extend(t_s)
-        self._rows_command.extend([self._command_row(out, sent)] * len(t_s))
-        self._rows_state.extend(map(self._state_row, states))
+        self._rows_command.extend([_command_row(out, sent)] * len(t_s))
+        self._rows_state.extend(map(_state_row, states))
         if not self._buffering or len(self._rows_t) >= _BUFFER_ROWS:
             self.flush_robot()
 
-    def _robot_to_buffer(self, t_s: float, out: SafetyOutput, sent: Any, state: Any) -> None:
+    def _robot_to_buffer(
+        self, t_s: float, out: SafetyOutput, sent: ArmCommand, state: ArmReading
+    ) -> None:
         self._rows_t.append(t_s)
-        self._rows_command.append(self._command_row(out, sent))
-        self._rows_state.append(self._state_row(state))
+        self._rows_command.append(_command_row(out, sent))
+        self._rows_state.append(_state_row(state))
         if len(self._rows_t) >= _BUFFER_ROWS:
             self.flush_robot()
 
@@ -308,7 +322,7 @@ class RuntimeRecorder:
         dev: DeviceState,
         sent: HapticCommand,
         safe: bool,
-        rendered: Any,
+        rendered: HapticOutput | None,
     ) -> None:
         w = self.log.write
         w(
