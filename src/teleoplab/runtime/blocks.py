@@ -20,7 +20,10 @@ from __future__ import annotations
 import bisect
 import math
 from collections.abc import Sequence
-from typing import Any, Protocol, runtime_checkable
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+from teleoplab.runtime.readings import ArmState
 
 #: A horizon within this share of a period before a tick counts as that tick: stages compute
 #: their horizons in their own float arithmetic (a 120 Hz sample time in ms is not exact), and
@@ -39,13 +42,35 @@ class HasHorizon(Protocol):
         ...
 
 
+@dataclass(frozen=True, slots=True)
+class ArmStates:
+    """A planar arm's readings at the ticks of a block, as columns: at ``t_s[k]`` the joint
+    angles ``q_rad[k]`` [rad] and the hand ``xy_m[k]`` [m], each reading valid (what
+    ``read(t_s[k])`` gives, :class:`~teleoplab.runtime.readings.ArmState`, without an object
+    per tick)."""
+
+    t_s: Sequence[float]
+    q_rad: Sequence[Sequence[float]]  # (shoulder, elbow) of each tick
+    xy_m: Sequence[tuple[float, float]]
+
+    def __len__(self) -> int:
+        return len(self.t_s)
+
+    def last(self) -> ArmState:
+        q0, q1 = self.q_rad[-1]
+        x, y = self.xy_m[-1]
+        return ArmState(self.t_s[-1], q0, q1, x, y)
+
+
 @runtime_checkable
 class Coasting(Protocol):
     """A robot that can hold its command over many ticks in one call (simulated arms)."""
 
-    def coast(self, t_s: Sequence[float]) -> list[Any]:
+    def coast(self, t_s: Sequence[float], next_s: float | None = None) -> ArmStates:
         """``advance(t)`` then ``read(t)`` at each tick time of ``t_s`` (rising) under the
-        command last sent: the states, bit for bit those of the per-tick calls."""
+        command last sent: the states, bit for bit those of the per-tick calls. ``next_s``:
+        also ``advance`` to the next tick, which the loop runs next, before it sends a new
+        command (a tick advances its robot first); its own ``advance`` then has nothing to do."""
         ...
 
 
@@ -120,4 +145,12 @@ def horizon_stages(*stages: object) -> list[HasHorizon] | None:
     return out
 
 
-__all__ = ["Coasting", "HasHorizon", "TickGrid", "TickList", "end_tick", "horizon_stages"]
+__all__ = [
+    "ArmStates",
+    "Coasting",
+    "HasHorizon",
+    "TickGrid",
+    "TickList",
+    "end_tick",
+    "horizon_stages",
+]

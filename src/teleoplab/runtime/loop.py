@@ -237,10 +237,12 @@ class Runtime:
             k += 1
 
     def _run_blocks(self, ticks: TickGrid | TickList, stages: list[Any]) -> None:
-        """The virtual clock's path: a full tick at each event horizon, the ticks between
-        coasted (:mod:`.blocks`)."""
+        """The virtual clock's path: a full tick at each event horizon of the tracker and the
+        protocol; between them the supervisor alone may act, on the ticks it says
+        (:meth:`_between`) (:mod:`.blocks`)."""
         rec = self.recorder
         coasts = isinstance(self.devices.robot, Coasting)  # (a Protocol check costs ~10 µs)
+        others = [stage for stage in stages if stage is not self.safety]
         if rec is not None:
             rec.buffer_robot(True)
         try:
@@ -252,14 +254,30 @@ class Runtime:
                 i += 1
                 if self._stop_requested or self._inputs:
                     continue
-                horizon = min((stage.horizon_s(t) for stage in stages), default=math.inf)
-                j = ticks.first_at(i, horizon)
-                if j > i:
-                    self._coast(ticks.times(i, j), coasts)
-                    i = j
+                horizon = min([stage.horizon_s(t) for stage in others], default=math.inf)
+                i = self._between(ticks, i, ticks.first_at(i, horizon), coasts)
         finally:
             if rec is not None:
                 rec.buffer_robot(False)
+
+    def _between(self, ticks: TickGrid | TickList, i: int, end: int, coasts: bool) -> int:
+        """The ticks from ``i`` to ``end`` (the next full tick), at which no stage but the
+        supervisor acts: those it acts on (a speed-capped move, a timer) run the efferent
+        chain alone (:meth:`_drive`); the others are coasted (:meth:`_coast`). Returns ``end``."""
+        safety = self.safety
+        t = ticks.time(i - 1)
+        while i < end:
+            j = min(ticks.first_at(i, safety.horizon_s(t)), end)
+            if j > i:
+                nxt = ticks.time(j) if j < len(ticks) else None
+                self._coast(ticks.times(i, j), coasts, nxt)
+                i = j
+                t = ticks.time(i - 1)
+            else:
+                t = ticks.time(i)
+                self._drive(t)
+                i += 1
+        return end
 
     def _horizon_stages(self) -> list[Any] | None:
         """The stages that bound a block, or None when the chain must tick one by one (a
@@ -268,14 +286,15 @@ class Runtime:
             return None
         return horizon_stages(self.devices.tracker, self.on_tick, self.safety)
 
-    def _coast(self, times: list[float], coasts: bool) -> None:
+    def _coast(self, times: list[float], coasts: bool, next_s: float | None = None) -> None:
         """The ticks at ``times``, at which no stage acts: the supervisor holds its command,
-        the robot advances under it, the rows are logged as a block."""
+        the robot advances under it (and on to ``next_s``, the tick after), the rows are
+        logged as a block."""
         out = self.safety.coast(times[-1])
         robot, rec = self.devices.robot, self.recorder
         if coasts:
-            states = robot.coast(times)  # type: ignore[attr-defined]
-            self._robot_state = states[-1]
+            states = robot.coast(times, next_s)  # type: ignore[attr-defined]
+            self._robot_state = states.last()
             if rec is not None:
                 rec.robot_block(times, out, self._joint_sent, states)
         else:  # a robot that cannot coast is ticked (what the per-tick path does to it)
@@ -285,6 +304,17 @@ class Runtime:
                     rec.robot(t, out, self._joint_sent, self._robot_state)
         self.ticks += len(times)
         self.last_tick_s = times[-1]
+
+    def _drive(self, t: float) -> None:
+        """A tick at which only the supervisor acts (no sample, no protocol event): what a
+        full tick does then, without the stages that have nothing to do and its timing row."""
+        out = self.safety.step(t, None, None)
+        self._efferent(t, out)
+        if self.recorder is not None:
+            self.recorder.robot(t, out, self._joint_sent, self._robot_state)
+        self._flush_events()
+        self.ticks += 1
+        self.last_tick_s = t
 
     def _tick(self, t: float, lateness: float) -> None:
         self.ticks += 1

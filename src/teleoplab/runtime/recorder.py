@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec
+from teleoplab.runtime.blocks import ArmStates
 from teleoplab.runtime.devices import (
     ArmState,
     CartesianCommand,
@@ -230,9 +231,10 @@ class RuntimeRecorder:
             log.add_stream(spec)
         self._last_stamp = float("nan")
         self._buffering = False
-        self._rows_t: list[float] = []
-        self._rows_command: list[tuple[float, ...]] = []
-        self._rows_state: list[tuple[float, ...]] = []
+        self._n = 0  # robot rows gathered (the virtual clock's runs)
+        self._buf_t = np.empty(_BUFFER_ROWS)
+        self._buf_command = np.empty((_BUFFER_ROWS, 6 if dims == 2 else 5))
+        self._buf_state = np.empty((_BUFFER_ROWS, 5 if dims == 2 else 4))
         if dims == 3:  # bound once: the tick writes without asking which arm it has
             self.hand = self._hand3  # type: ignore[method-assign]
             self.robot = self._robot3  # type: ignore[method-assign,assignment]
@@ -273,8 +275,9 @@ class RuntimeRecorder:
 
     # -- the virtual clock's blocks (teleoplab.runtime.blocks) ------------------------------
     def buffer_robot(self, on: bool) -> None:
-        """While on, the robot rows of every tick, full or coasted, are gathered and written a
-        few thousand at a time (:meth:`flush_robot`): the same rows, in fewer, larger writes."""
+        """While on, the robot rows of every tick, full or coasted, are gathered in arrays and
+        written a few thousand at a time (:meth:`flush_robot`): the same rows, in fewer,
+        larger writes."""
         if on and not self._buffering:
             self._direct_robot, self.robot = self.robot, self._robot_to_buffer  # type: ignore[method-assign]
         elif not on and self._buffering:
@@ -283,36 +286,57 @@ class RuntimeRecorder:
         self._buffering = on
 
     def robot_block(
-        self,
-        t_s: Sequence[float],
-        out: SafetyOutput,
-        sent: ArmCommand,
-        states: Sequence[ArmReading],
+        self, t_s: Sequence[float], out: SafetyOutput, sent: JointCommand, states: ArmStates
     ) -> None:
-        """:meth:`robot` for ticks that all sent the same command (the coasted ticks)."""
-        self._rows_t.extend(t_s)
-        self._rows_command.extend([_command_row(out, sent)] * len(t_s))
-        self._rows_state.extend(map(_state_row, states))
-        if not self._buffering or len(self._rows_t) >= _BUFFER_ROWS:
+        """:meth:`robot` for ticks that all sent the same command (the coasted ticks) of a
+        planar arm: the rows go into the arrays as blocks."""
+        n = len(t_s)
+        if self._n + n > _BUFFER_ROWS:
             self.flush_robot()
+        if n > _BUFFER_ROWS:  # longer than the buffer: straight to the log
+            self._write_block(t_s, out, sent, states)
+            return
+        i, j = self._n, self._n + n
+        self._buf_t[i:j] = t_s
+        self._buf_command[i:j] = _command_row(out, sent)
+        hand = self._buf_state[i:j]
+        hand[:, 0:2] = states.xy_m
+        hand[:, 2:4] = states.q_rad
+        hand[:, 4] = 1.0  # valid
+        self._n = j
+        if j == _BUFFER_ROWS or not self._buffering:
+            self.flush_robot()
+
+    def _write_block(
+        self, t_s: Sequence[float], out: SafetyOutput, sent: JointCommand, states: ArmStates
+    ) -> None:
+        n = len(t_s)
+        command = np.empty((n, len(self._buf_command[0])))
+        command[:] = _command_row(out, sent)
+        hand = np.column_stack((np.asarray(states.xy_m), states.q_rad, np.ones(n)))
+        self.log.write_block("robot_command", np.asarray(t_s, dtype=float), command)
+        self.log.write_block("robot_hand", np.asarray(t_s, dtype=float), hand)
 
     def _robot_to_buffer(
         self, t_s: float, out: SafetyOutput, sent: ArmCommand, state: ArmReading
     ) -> None:
-        self._rows_t.append(t_s)
-        self._rows_command.append(_command_row(out, sent))
-        self._rows_state.append(_state_row(state))
-        if len(self._rows_t) >= _BUFFER_ROWS:
+        n = self._n
+        self._buf_t[n] = t_s
+        self._buf_command[n] = _command_row(out, sent)
+        self._buf_state[n] = _state_row(state)
+        self._n = n + 1
+        if self._n == _BUFFER_ROWS:
             self.flush_robot()
 
     def flush_robot(self) -> None:
         """Write the gathered robot rows."""
-        if not self._rows_t:
+        n = self._n
+        if not n:
             return
-        t = np.array(self._rows_t)
-        self.log.write_block("robot_command", t, np.array(self._rows_command))
-        self.log.write_block("robot_hand", t, np.array(self._rows_state))
-        self._rows_t, self._rows_command, self._rows_state = [], [], []
+        t = self._buf_t[:n]
+        self.log.write_block("robot_command", t, self._buf_command[:n])
+        self.log.write_block("robot_hand", t, self._buf_state[:n])
+        self._n = 0
 
     def haptics(
         self,

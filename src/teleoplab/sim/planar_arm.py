@@ -136,26 +136,30 @@ class SimulatedPlanarArm:
         The same arithmetic as successive :meth:`follow_one` calls, so the same bits: the
         command's rate feed-forward acts over the first hold only (the set-point then stays
         put, its rate is zero). Returns the joint angles ``[q0, q1]`` reached at each time; the
-        virtual clock coasts the robot with it between event horizons.
+        virtual clock coasts the robot with it between event horizons. (A block is ~8 ticks,
+        one physics step each: ``mujoco.rollout`` gives the same bits but its fixed cost per
+        call is about what it saves on 8 steps.)
         """
-        out: list[list[float]] = []
         model, data, dt_s, qpos = self.model, self.data, self.timestep_s, self.data.qpos
+        step, first = self._step, round(until_t_s[0] / dt_s)
+        hold_s = max(first - step, 1) * dt_s
         prev0, prev1 = float(self._q_cmd[0]), float(self._q_cmd[1])
-        step = self._step
-        for k, t in enumerate(until_t_s):
+        data.ctrl[:] = (q0_rad, q1_rad, (q0_rad - prev0) / hold_s, (q1_rad - prev1) / hold_s)
+        if first > step:
+            mujoco.mj_step(model, data, first - step)
+            step = first
+        out = [qpos.tolist()]
+        if len(until_t_s) > 1:  # every later hold's rates are zero, as the second's
+            data.ctrl[:] = (q0_rad, q1_rad, 0.0, 0.0)
+        for t in until_t_s[1:]:
             end = round(t / dt_s)
-            if k < 2:  # every later hold's rates are zero, as the second's: ctrl stays
-                hold_s = max(end - step, 1) * dt_s
-                rates = ((q0_rad - prev0) / hold_s, (q1_rad - prev1) / hold_s)
-                data.ctrl[:] = (q0_rad, q1_rad, *rates)
-                prev0, prev1 = q0_rad, q1_rad
             if end > step:
                 mujoco.mj_step(model, data, end - step)
                 step = end
-            q = qpos.tolist()
-            if not (math.isfinite(q[0]) and math.isfinite(q[1])):
-                raise SimulationError("the arm's physics diverged (non-finite joint angles)")
-            out.append(q)
+            out.append(qpos.tolist())
+        q = out[-1]  # MuJoCo resets a diverging state, so a non-finite angle stays to the end
+        if not (math.isfinite(q[0]) and math.isfinite(q[1])):
+            raise SimulationError("the arm's physics diverged (non-finite joint angles)")
         self._step = step
         self._q_cmd[0], self._q_cmd[1] = q0_rad, q1_rad
         return out

@@ -23,6 +23,7 @@ from teleoplab.calibration.trajectories import CHAPTER2_MOTIONS, CHAPTER3_MOTION
 from teleoplab.errors import ConfigError
 from teleoplab.runtime.arm_control import ArmController, fk
 from teleoplab.runtime.backend_spec import BackendSpec, Option
+from teleoplab.runtime.blocks import ArmStates
 from teleoplab.runtime.devices import (
     ArmState,
     HandSample,
@@ -276,28 +277,35 @@ class SimRobotArm(RobotArm[JointCommand, ArmState]):
         self.hand_speed_m_s = math.dist(xy, self._xy) / (now_s - self._t)
         self._xy, self._t = xy, now_s
 
-    def coast(self, t_s: Sequence[float]) -> list[ArmState]:
-        """:meth:`advance` and :meth:`read` at each tick of ``t_s`` under the last command
-        (:class:`teleoplab.runtime.blocks.Coasting`); MuJoCo steps the holds in C."""
-        times = [t for t in t_s if t > self._t]
-        if len(times) < len(t_s) or not times:  # a tick not after the last: the per-tick way
-            states = []
-            for t in t_s:
-                self.advance(t)
-                states.append(self.read(t))
-            return states
+    def coast(self, t_s: Sequence[float], next_s: float | None = None) -> ArmStates:
+        """:meth:`advance` and :meth:`read` at each tick of ``t_s`` under the last command,
+        then :meth:`advance` to ``next_s`` if given (:class:`teleoplab.runtime.blocks.Coasting`):
+        MuJoCo steps the whole hold in one C call, the hand is the per-tick :func:`fk`."""
+        times = list(t_s) if next_s is None else [*t_s, next_s]
+        if times[0] <= self._t:  # a tick not after the last: the per-tick way
+            return self._coast_ticks(t_s, next_s)
         q = self._joints.hold(self._target, times)
-        arm, states = self.arm, []
-        prev_xy, prev_t = self._xy, self._t
-        xy = prev_xy
-        for t, (q0, q1) in zip(times, q, strict=True):
-            prev_xy, xy = xy, fk(arm, q0, q1)
-            states.append(ArmState(t, q0, q1, xy[0], xy[1]))
-        if len(times) > 1:
-            prev_t = times[-2]
-        self.hand_speed_m_s = math.dist(xy, prev_xy) / (times[-1] - prev_t)
-        self._xy, self._t = xy, times[-1]
-        return states
+        l1, l2 = self.arm.upper_arm_m, self.arm.forearm_m
+        cos, sin = math.cos, math.sin
+        xy = [
+            (l1 * cos(q0) + l2 * cos(q0 + q1), l1 * sin(q0) + l2 * sin(q0 + q1))  # fk's bits
+            for q0, q1 in q
+        ]
+        prev_xy, prev_t = (xy[-2], times[-2]) if len(times) > 1 else (self._xy, self._t)
+        self.hand_speed_m_s = math.dist(xy[-1], prev_xy) / (times[-1] - prev_t)
+        self._xy, self._t = xy[-1], times[-1]
+        n = len(t_s)
+        return ArmStates(times[:n], q[:n], xy[:n])
+
+    def _coast_ticks(self, t_s: Sequence[float], next_s: float | None) -> ArmStates:
+        states = []
+        for t in t_s:
+            self.advance(t)
+            states.append(self.read(t))
+        if next_s is not None:
+            self.advance(next_s)
+        q = [[s.q0_rad, s.q1_rad] for s in states]
+        return ArmStates([s.t_s for s in states], q, [(s.x_m, s.y_m) for s in states])
 
     def read(self, now_s: float) -> ArmState:
         self._require_connected()
