@@ -15,10 +15,13 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
+
 from teleoplab.errors import InputError
 from teleoplab.runtime.devices import JointCommand
 
 _CLEAR_MARGIN = 1e-9  # m and rad: inside the workspace by more than any rounding difference
+_REACH_TOL_M = 1e-9  # teleoplab.arm's: this far outside the annulus still counts as reachable
 
 
 class ArmController:
@@ -36,20 +39,21 @@ class ArmController:
         cache = self._clamp_cache
         if cache is not None and cache[0] == (x_m, y_m):
             return cache[1]
-        from teleoplab.arm import clamp_to_workspace
-
-        if self._clearly_reachable(x_m, y_m) or self.arm.reachable((x_m, y_m)):
+        if self._clearly_reachable(x_m, y_m):
+            out = (x_m, y_m)
+        elif not (math.isfinite(x_m) and math.isfinite(y_m)):
+            raise InputError(f"hand target ({x_m}, {y_m}) m is not finite")
+        elif reachable_point(self.arm, x_m, y_m):
             out = (x_m, y_m)
         else:
-            xy = clamp_to_workspace(self.arm, (x_m, y_m)).reshape(-1)
-            out = (float(xy[0]), float(xy[1]))
+            out = _project(self.arm, x_m, y_m)
         self._clamp_cache = ((x_m, y_m), out)
         return out
 
     def _clearly_reachable(self, x_m: float, y_m: float) -> bool:
         """The scalar IK says reachable with a margin (1 nm, 1 nrad) far above the rounding
         differences between the ``math`` and numpy paths, so ``arm.reachable`` agrees; near
-        the workspace edge the caller asks the numpy path (~50 µs, 120 times a second)."""
+        the workspace edge the caller asks the numpy path (:func:`reachable_point`)."""
         q = self.arm.ik_point(x_m, y_m)
         if q is None:
             return False
@@ -80,6 +84,64 @@ class ArmController:
         return cmd
 
 
+# -- teleoplab.arm's numpy paths for one point ------------------------------------------------
+# PlanarArm.reachable and clamp_to_workspace on one point, as Python floats through the same
+# numpy ufuncs (np.arccos, np.arctan2, np.hypot, ... differ from math's in the last bit, and a
+# ufunc gives an element the same bits alone or in an array): the same numbers without the
+# validation and the arrays, which cost ~50 µs a call (``tests/runtime/test_arm_control.py``).
+
+
+def reachable_point(arm: Any, x_m: float, y_m: float) -> bool:
+    """``arm.reachable((x_m, y_m))`` (elbow-out), bit for bit."""
+    q1 = _elbow_out_q1(arm, x_m, y_m, x_m * x_m + y_m * y_m)
+    r = float(np.hypot(x_m, y_m))
+    lo, hi = arm.shoulder_limits_rad
+    return (
+        arm.min_radius_m - _REACH_TOL_M <= r <= arm.max_radius_m + _REACH_TOL_M
+        and lo - 1e-12 <= q1 <= hi + 1e-12
+    )
+
+
+def clamp_point(arm: Any, x_m: float, y_m: float) -> tuple[float, float]:
+    """``teleoplab.arm.clamp_to_workspace(arm, (x_m, y_m))``, bit for bit."""
+    return (x_m, y_m) if reachable_point(arm, x_m, y_m) else _project(arm, x_m, y_m)
+
+
+def _project(arm: Any, x_m: float, y_m: float) -> tuple[float, float]:
+    """An unreachable point moved onto the workspace, radially then angularly."""
+    l1, l2 = arm.upper_arm_m, arm.forearm_m
+    r = min(max(float(np.hypot(x_m, y_m)), arm.min_radius_m), arm.max_radius_m)
+    cos_q2 = min(max((r * r - l1**2 - l2**2) / (2 * l1 * l2), -1.0), 1.0)
+    q2 = min(max(float(np.arccos(cos_q2)), arm.elbow_limits_rad[0]), arm.elbow_limits_rad[1])
+    q1 = float(np.arctan2(y_m, x_m)) - float(
+        np.arctan2(l2 * float(np.sin(q2)), l1 + l2 * float(np.cos(q2)))
+    )
+    lo, hi = arm.shoulder_limits_rad
+    q1 = min(max(_wrap(q1, lo, hi), lo), hi)
+    q12 = q1 + q2
+    return (
+        l1 * float(np.cos(q1)) + l2 * float(np.cos(q12)),
+        l1 * float(np.sin(q1)) + l2 * float(np.sin(q12)),
+    )
+
+
+def _elbow_out_q1(arm: Any, x_m: float, y_m: float, r2: float) -> float:
+    """The shoulder angle of ``teleoplab.arm``'s unchecked elbow-out IK, wrapped."""
+    l1, l2 = arm.upper_arm_m, arm.forearm_m
+    cos_q2 = min(max((r2 - l1**2 - l2**2) / (2 * l1 * l2), -1.0), 1.0)
+    bend = min(max(float(np.arccos(cos_q2)), arm.elbow_limits_rad[0]), arm.elbow_limits_rad[1])
+    q1 = float(np.arctan2(y_m, x_m)) - float(
+        np.arctan2(l2 * float(np.sin(bend)), l1 + l2 * float(np.cos(bend)))
+    )
+    return _wrap(q1, *arm.shoulder_limits_rad)
+
+
+def _wrap(angle_rad: float, lo: float, hi: float) -> float:
+    """``teleoplab.arm.wrap_into_limits`` of one angle."""
+    mid = 0.5 * (lo + hi)
+    return mid + float(np.remainder(angle_rad - mid + np.pi, 2 * np.pi)) - np.pi
+
+
 def fk(arm: Any, q0_rad: float, q1_rad: float) -> tuple[float, float]:
     """Hand position of a planar arm, scalar (see the module docstring for why)."""
     l1, l2 = arm.upper_arm_m, arm.forearm_m
@@ -87,4 +149,4 @@ def fk(arm: Any, q0_rad: float, q1_rad: float) -> tuple[float, float]:
     return (l1 * math.cos(q0_rad) + l2 * math.cos(q12), l1 * math.sin(q0_rad) + l2 * math.sin(q12))
 
 
-__all__ = ["ArmController", "fk"]
+__all__ = ["ArmController", "clamp_point", "fk", "reachable_point"]
