@@ -244,7 +244,7 @@ class Runtime:
         coasts = isinstance(self.devices.robot, Coasting)  # (a Protocol check costs ~10 µs)
         others = [stage for stage in stages if stage is not self.safety]
         if rec is not None:
-            rec.buffer_robot(True)
+            rec.buffer_rows(True)
         try:
             i, n = 0, len(ticks)
             while i < n and not self._stop_requested:
@@ -258,7 +258,7 @@ class Runtime:
                 i = self._between(ticks, i, ticks.first_at(i, horizon), coasts)
         finally:
             if rec is not None:
-                rec.buffer_robot(False)
+                rec.buffer_rows(False)
 
     def _between(self, ticks: TickGrid | TickList, i: int, end: int, coasts: bool) -> int:
         """The ticks from ``i`` to ``end`` (the next full tick), at which no stage but the

@@ -183,7 +183,7 @@ def _haptic_streams(rate_hz: float) -> list[StreamSpec]:
     ]
 
 
-_BUFFER_ROWS = 4096  # robot rows gathered before a block write, in the virtual clock's runs
+_BUFFER_ROWS = 4096  # rows of a stream gathered before a block write, in the virtual clock's runs
 
 _ACCEL_FIELDS = tuple(f"a{k}_{axis}_m_s2" for k in range(3) for axis in "xyz")
 
@@ -230,11 +230,13 @@ class RuntimeRecorder:
         for spec in runtime_streams(rate_hz, tracker_rate_hz, dims):
             log.add_stream(spec)
         self._last_stamp = float("nan")
-        self._buffering = False
-        self._n = 0  # robot rows gathered (the virtual clock's runs)
-        self._buf_t = np.empty(_BUFFER_ROWS)
-        self._buf_command = np.empty((_BUFFER_ROWS, 6 if dims == 2 else 5))
-        self._buf_state = np.empty((_BUFFER_ROWS, 5 if dims == 2 else 4))
+        self._buffering = False  # the virtual clock's runs: rows gathered in arrays
+        self._dims = dims
+        width = {spec.name: len(spec.fields) for spec in runtime_streams(1.0, 1.0, dims)}
+        self._hand, self._command, self._state, self._timing = (
+            _Rows(log, name, width[name])
+            for name in ("hand", "robot_command", "robot_hand", "timing")
+        )
         if dims == 3:  # bound once: the tick writes without asking which arm it has
             self.hand = self._hand3  # type: ignore[method-assign]
             self.robot = self._robot3  # type: ignore[method-assign,assignment]
@@ -274,69 +276,57 @@ class RuntimeRecorder:
         )
 
     # -- the virtual clock's blocks (teleoplab.runtime.blocks) ------------------------------
-    def buffer_robot(self, on: bool) -> None:
-        """While on, the robot rows of every tick, full or coasted, are gathered in arrays and
-        written a few thousand at a time (:meth:`flush_robot`): the same rows, in fewer,
-        larger writes."""
+    def buffer_rows(self, on: bool) -> None:
+        """While on, the ``hand``, robot and ``timing`` rows of every tick, full or coasted,
+        are gathered in arrays and written a few thousand at a time: the same rows, in fewer,
+        larger writes (the virtual clock's runs)."""
         if on and not self._buffering:
-            self._direct_robot, self.robot = self.robot, self._robot_to_buffer  # type: ignore[method-assign]
+            self._direct = (self.hand, self.robot, self.timing)
+            self.hand = self._hand_to_buffer if self._dims == 2 else self._hand3_to_buffer  # type: ignore[method-assign]
+            self.robot = self._robot_to_buffer  # type: ignore[method-assign]
+            self.timing = self._timing_to_buffer  # type: ignore[method-assign]
         elif not on and self._buffering:
-            self.flush_robot()
-            self.robot = self._direct_robot  # type: ignore[method-assign]
+            self.flush_rows()
+            self.hand, self.robot, self.timing = self._direct  # type: ignore[method-assign]
         self._buffering = on
 
     def robot_block(
         self, t_s: Sequence[float], out: SafetyOutput, sent: JointCommand, states: ArmStates
     ) -> None:
         """:meth:`robot` for ticks that all sent the same command (the coasted ticks) of a
-        planar arm: the rows go into the arrays as blocks."""
-        n = len(t_s)
-        if self._n + n > _BUFFER_ROWS:
-            self.flush_robot()
-        if n > _BUFFER_ROWS:  # longer than the buffer: straight to the log
-            self._write_block(t_s, out, sent, states)
-            return
-        i, j = self._n, self._n + n
-        self._buf_t[i:j] = t_s
-        self._buf_command[i:j] = _command_row(out, sent)
-        hand = self._buf_state[i:j]
-        hand[:, 0:2] = states.xy_m
-        hand[:, 2:4] = states.q_rad
-        hand[:, 4] = 1.0  # valid
-        self._n = j
-        if j == _BUFFER_ROWS or not self._buffering:
-            self.flush_robot()
+        planar arm, as blocks of rows."""
+        command, hand = self._command, self._state
+        command.t_s.extend(t_s)
+        command.values.extend(_command_row(out, sent) * len(t_s))
+        hand.t_s.extend(t_s)
+        extend = hand.values.extend
+        for (x, y), (q0, q1) in zip(states.xy_m, states.q_rad, strict=True):
+            extend((x, y, q0, q1, 1.0))  # valid
+        if not self._buffering or len(hand.t_s) >= _BUFFER_ROWS:
+            command.flush()
+            hand.flush()
 
-    def _write_block(
-        self, t_s: Sequence[float], out: SafetyOutput, sent: JointCommand, states: ArmStates
-    ) -> None:
-        n = len(t_s)
-        command = np.empty((n, len(self._buf_command[0])))
-        command[:] = _command_row(out, sent)
-        hand = np.column_stack((np.asarray(states.xy_m), states.q_rad, np.ones(n)))
-        self.log.write_block("robot_command", np.asarray(t_s, dtype=float), command)
-        self.log.write_block("robot_hand", np.asarray(t_s, dtype=float), hand)
+    def _hand_to_buffer(self, t_s: float, s: HandSample, mapped: tuple[float, ...] | None) -> None:
+        mx, my = mapped if mapped is not None else (float("nan"), float("nan"))
+        self._hand.add(t_s, (s.x_m, s.y_m, float(s.valid), s.t_s, mx, my))
+
+    def _hand3_to_buffer(self, t_s: float, s: HandSample, mapped: tuple[float, ...] | None) -> None:
+        mx, my, mz = mapped if mapped is not None else (float("nan"),) * 3
+        self._hand.add(t_s, (s.x_m, s.y_m, s.z_m, float(s.valid), s.t_s, mx, my, mz))
 
     def _robot_to_buffer(
         self, t_s: float, out: SafetyOutput, sent: ArmCommand, state: ArmReading
     ) -> None:
-        n = self._n
-        self._buf_t[n] = t_s
-        self._buf_command[n] = _command_row(out, sent)
-        self._buf_state[n] = _state_row(state)
-        self._n = n + 1
-        if self._n == _BUFFER_ROWS:
-            self.flush_robot()
+        self._command.add(t_s, _command_row(out, sent))
+        self._state.add(t_s, _state_row(state))
 
-    def flush_robot(self) -> None:
-        """Write the gathered robot rows."""
-        n = self._n
-        if not n:
-            return
-        t = self._buf_t[:n]
-        self.log.write_block("robot_command", t, self._buf_command[:n])
-        self.log.write_block("robot_hand", t, self._buf_state[:n])
-        self._n = 0
+    def _timing_to_buffer(self, t_s: float, row: Sequence[float] | np.ndarray) -> None:
+        self._timing.add(t_s, row.tolist() if isinstance(row, np.ndarray) else row)
+
+    def flush_rows(self) -> None:
+        """Write the gathered rows."""
+        for rows in (self._hand, self._command, self._state, self._timing):
+            rows.flush()
 
     def haptics(
         self,
@@ -379,6 +369,30 @@ class RuntimeRecorder:
 
     def timing(self, t_s: float, row: Sequence[float] | np.ndarray) -> None:
         self.log.write("timing", t_s, row)
+
+
+class _Rows:
+    """One stream's rows gathered as Python floats and written a few thousand at a time (a
+    list's ``extend`` and one ``np.fromiter`` cost a fifth of a numpy row assignment)."""
+
+    def __init__(self, log: SessionLogWriter | ProcessLog, name: str, width: int) -> None:
+        self.log, self.name, self.width = log, name, width
+        self.t_s: list[float] = []
+        self.values: list[float] = []  # the rows, flat
+
+    def add(self, t_s: float, row: Sequence[float]) -> None:
+        self.t_s.append(t_s)
+        self.values.extend(row)
+        if len(self.t_s) >= _BUFFER_ROWS:
+            self.flush()
+
+    def flush(self) -> None:
+        n = len(self.t_s)
+        if n:
+            t = np.fromiter(self.t_s, np.float64, n)
+            values = np.fromiter(self.values, np.float64, n * self.width)
+            self.log.write_block(self.name, t, values.reshape(n, self.width))
+            self.t_s, self.values = [], []
 
 
 __all__ = ["RuntimeRecorder", "runtime_streams"]

@@ -8,6 +8,7 @@ command for 8 or 9 physics steps, as the ROS real-time loop saw the latest Vicon
 from __future__ import annotations
 
 import math
+import struct
 from collections.abc import Sequence
 
 import mujoco
@@ -18,6 +19,8 @@ from teleoplab.errors import InputError, SimulationError
 from teleoplab.sim.pr2_planar_mjcf import PlanarArmGeometry, planar_pr2_mjcf
 
 FloatArray = NDArray[np.float64]
+
+_CTRL = struct.Struct("4d")  # the actuators' ctrl: shoulder, elbow set-points; their rates
 
 
 def geometry_of(arm: object) -> PlanarArmGeometry:
@@ -50,6 +53,8 @@ class SimulatedPlanarArm:
         self._target = int(self.model.body("target").mocapid[0])
         self._step = 0  # physics steps since reset: the integer clock that avoids drift
         self._q_cmd = np.zeros(2)  # the last joint command, for the command's rate
+        # ctrl written through its buffer: a numpy slice assignment from a tuple costs 4x more
+        self._ctrl = memoryview(self.data.ctrl).cast("B")
 
     @property
     def t_s(self) -> float:
@@ -117,7 +122,9 @@ class SimulatedPlanarArm:
         hold_s = max(end - self._step, 1) * self.timestep_s
         prev0, prev1 = float(self._q_cmd[0]), float(self._q_cmd[1])
         data = self.data
-        data.ctrl[:] = (q0_rad, q1_rad, (q0_rad - prev0) / hold_s, (q1_rad - prev1) / hold_s)
+        _CTRL.pack_into(
+            self._ctrl, 0, q0_rad, q1_rad, (q0_rad - prev0) / hold_s, (q1_rad - prev1) / hold_s
+        )
         nstep = end - self._step
         if nstep > 0:
             mujoco.mj_step(self.model, data, nstep)
@@ -144,13 +151,16 @@ class SimulatedPlanarArm:
         step, first = self._step, round(until_t_s[0] / dt_s)
         hold_s = max(first - step, 1) * dt_s
         prev0, prev1 = float(self._q_cmd[0]), float(self._q_cmd[1])
-        data.ctrl[:] = (q0_rad, q1_rad, (q0_rad - prev0) / hold_s, (q1_rad - prev1) / hold_s)
+        ctrl = self._ctrl
+        _CTRL.pack_into(
+            ctrl, 0, q0_rad, q1_rad, (q0_rad - prev0) / hold_s, (q1_rad - prev1) / hold_s
+        )
         if first > step:
             mujoco.mj_step(model, data, first - step)
             step = first
         out = [qpos.tolist()]
         if len(until_t_s) > 1:  # every later hold's rates are zero, as the second's
-            data.ctrl[:] = (q0_rad, q1_rad, 0.0, 0.0)
+            _CTRL.pack_into(ctrl, 0, q0_rad, q1_rad, 0.0, 0.0)
         for t in until_t_s[1:]:
             end = round(t / dt_s)
             if end > step:
