@@ -96,10 +96,8 @@ def reachable_point(arm: Any, x_m: float, y_m: float) -> bool:
     q1 = _elbow_out_q1(arm, x_m, y_m, x_m * x_m + y_m * y_m)
     r = float(np.hypot(x_m, y_m))
     lo, hi = arm.shoulder_limits_rad
-    return (
-        arm.min_radius_m - _REACH_TOL_M <= r <= arm.max_radius_m + _REACH_TOL_M
-        and lo - 1e-12 <= q1 <= hi + 1e-12
-    )
+    r_min, r_max = float(arm.min_radius_m), float(arm.max_radius_m)
+    return r_min - _REACH_TOL_M <= r <= r_max + _REACH_TOL_M and lo - 1e-12 <= q1 <= hi + 1e-12
 
 
 def clamp_point(arm: Any, x_m: float, y_m: float) -> tuple[float, float]:
