@@ -135,6 +135,37 @@ def test_a_log_of_the_blocks_replays_exactly(logs) -> None:  # type: ignore[no-u
     assert len(replayed.streams["timing"]) < len(replayed.streams["robot_command"])  # in blocks
 
 
+@pytest.mark.parametrize("engine", ["mujoco", "analytic"])
+def test_a_coast_is_the_per_tick_calls_and_leaves_the_robot_at_the_next_tick(engine: str) -> None:
+    """SimRobotArm.coast against advance/read tick by tick, each block ending with the advance
+    to the next tick (the loop's next tick then finds its robot there), a command between."""
+    from teleoplab.runtime.devices import JointCommand
+    from teleoplab.runtime.registry import BackendContext, create_device
+
+    ticks, blocks = (create_device("robot", "sim", BackendContext(), engine=engine) for _ in "ab")
+    rng, k = np.random.default_rng(5), 1
+    with ticks, blocks:
+        for _ in range(40):
+            q = JointCommand(*PR2_RIGHT_ARM.ik(rng.uniform([-0.1, 0.4], [0.4, 0.7])).tolist())
+            assert ticks.command(q, (k - 1) * 1e-3) == blocks.command(q, (k - 1) * 1e-3)
+            n = int(rng.integers(1, 12))
+            times = [(k + m) * 1e-3 for m in range(n)]
+            per_tick = []
+            for t in times:
+                ticks.advance(t)
+                per_tick.append(ticks.read(t))
+            ticks.advance((k + n) * 1e-3)
+            states = blocks.coast(times, (k + n) * 1e-3)
+            assert [(s.q0_rad, s.q1_rad) for s in per_tick] == [tuple(q) for q in states.q_rad]
+            assert [(s.x_m, s.y_m) for s in per_tick] == list(states.xy_m)
+            assert states.last() == per_tick[-1]
+            t_next = (k + n) * 1e-3
+            blocks.advance(t_next)  # nothing left to do: the state stays the one reached
+            assert ticks.read(t_next) == blocks.read(t_next)
+            assert ticks.hand_speed_m_s == blocks.hand_speed_m_s
+            k += n + 1
+
+
 def test_tick_sequences_put_each_horizon_on_the_first_tick_at_or_after_it() -> None:
     grid = TickGrid(10, 20, 1e-3)  # ticks 10 .. 19 ms
     assert grid.first_at(0, 0.012) == 2  # exactly on a tick

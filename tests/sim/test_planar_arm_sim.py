@@ -90,3 +90,30 @@ def test_overhead_view_renders_to_png(arm: SimulatedPlanarArm, tmp_path) -> None
     green = (image[..., 1] > 150) & (image[..., 0] < 100)
     assert green.any()  # the target disc is in view
     assert save_overhead_png(arm, tmp_path / "view.png", width_px=64, height_px=64).stat().st_size
+
+
+def test_a_held_command_over_many_ticks_is_the_per_tick_calls_bit_for_bit() -> None:
+    """hold_ticks (the virtual clock's coast) against follow_one tick by tick: the same joint
+    angles and the same MuJoCo state, at and beyond the joint limits, over skipped ticks and
+    with the target disc shown."""
+    geometry = geometry_of(PR2_RIGHT_ARM)
+    ticks, blocks = SimulatedPlanarArm(geometry), SimulatedPlanarArm(geometry)
+    lo = np.array([PR2_RIGHT_ARM.shoulder_limits_rad[0], PR2_RIGHT_ARM.elbow_limits_rad[0]])
+    hi = np.array([PR2_RIGHT_ARM.shoulder_limits_rad[1], PR2_RIGHT_ARM.elbow_limits_rad[1]])
+    for arm in (ticks, blocks):
+        arm.reset(PR2_RIGHT_ARM.ik([0.15, 0.6]), t_s=0.5)
+        arm.show_target(np.array([0.3, 0.4]))
+    rng, t = np.random.default_rng(3), 0.5
+    for _ in range(150):
+        n = int(rng.integers(1, 30))
+        steps = np.arange(1, n + 1)
+        if rng.random() < 0.2:  # a replay's ticks: some skipped
+            steps += rng.integers(0, 2, n).cumsum()
+        times = (t + steps * 1e-3).tolist()
+        beyond = np.where(rng.random(2) < 0.5, lo - 0.05, hi + 0.05)
+        q0, q1 = (rng.uniform(lo, hi) if rng.random() < 0.6 else beyond).tolist()
+        per_tick = [ticks.follow_one(q0, q1, s).tolist() for s in times]
+        assert blocks.hold_ticks(q0, q1, times) == per_tick
+        for name in ("qpos", "qvel", "qacc", "qacc_warmstart", "ctrl", "mocap_pos", "time"):
+            np.testing.assert_array_equal(getattr(ticks.data, name), getattr(blocks.data, name))
+        t = times[-1]
