@@ -33,6 +33,9 @@ class ArmController:
         self.arm = arm
         self._last: JointCommand | None = None
         self._clamp_cache: tuple[tuple[float, float], tuple[float, float]] | None = None
+        # the last point's IK: the supervisor's clamp asks it of a target, and the command
+        # that reached that target is (to the bit, as a rule) the same point
+        self._ik_cache: tuple[tuple[float, float], tuple[float, float] | None] | None = None
 
     def clamp(self, x_m: float, y_m: float) -> tuple[float, float]:
         """Project a hand target onto the arm's reachable workspace (for the supervisor)."""
@@ -54,7 +57,7 @@ class ArmController:
         """The scalar IK says reachable with a margin (1 nm, 1 nrad) far above the rounding
         differences between the ``math`` and numpy paths, so ``arm.reachable`` agrees; near
         the workspace edge the caller asks the numpy path (:func:`reachable_point`)."""
-        q = self.arm.ik_point(x_m, y_m)
+        q = self._ik_point(x_m, y_m)
         if q is None:
             return False
         arm, margin = self.arm, _CLEAR_MARGIN
@@ -67,8 +70,16 @@ class ArmController:
 
     def ik(self, x_m: float, y_m: float) -> JointCommand | None:
         """Elbow-out joint angles, or None outside the workspace (the arm's own tolerance)."""
-        q = self.arm.ik_point(x_m, y_m)
+        q = self._ik_point(x_m, y_m)
         return None if q is None else JointCommand(q[0], q[1])
+
+    def _ik_point(self, x_m: float, y_m: float) -> tuple[float, float] | None:
+        cache = self._ik_cache
+        if cache is not None and cache[0] == (x_m, y_m):
+            return cache[1]
+        q = self.arm.ik_point(x_m, y_m)
+        self._ik_cache = ((x_m, y_m), q)
+        return q
 
     def to_dict(self) -> None:
         """Nothing for the log's ``arm`` metadata: the planar PR2 arm is fixed."""
