@@ -193,7 +193,7 @@ class SafetySupervisor:
         state = self.state
         clamped = False
         if state in _FOLLOWING:
-            self.cmd = tuple(c + 0.0 for c in self.cmd)  # the zero step, to the bit
+            self.cmd = _add(self.cmd, self._zero())  # the zero step, to the bit
             target = self.clamp(*self.target) if self.clamp is not None else self.target
             clamped = target != self.target
         self.velocity = self._zero()
@@ -205,7 +205,7 @@ class SafetySupervisor:
     def _accept(self, now_s: float, sample: HandSample, mapped: Point | None) -> str:
         if not sample.valid:
             return self._reject(now_s, "invalid")
-        if mapped is None or not all(math.isfinite(c) for c in mapped):
+        if mapped is None or not _finite(mapped):
             return self._reject(now_s, "nan")
         # Jumps are judged on the mapped hand, independent of the clutch offset, against the
         # last accepted sample; after a dropout there is no recent reference to judge by.
@@ -213,7 +213,7 @@ class SafetySupervisor:
         recent = now_s - self._last_accept_s <= self.limits.dropout_timeout_s
         if last is not None and recent and math.dist(mapped, last) > self.limits.jump_reject_m:
             return self._reject(now_s, "jump")
-        target = tuple(m + o for m, o in zip(mapped, self.offset, strict=True))
+        target = _add(mapped, self.offset)
         self._last_mapped = mapped
         self._last_accept_s = now_s
         if self.state in _FOLLOWING:
@@ -297,6 +297,18 @@ class SafetySupervisor:
     def _transition(self, now_s: float, state: SafetyState, kind: str, **data: Any) -> None:
         self.events.append((now_s, kind, {"from": self.state.name, "to": state.name, **data}))
         self.state = state
+
+
+def _finite(point: Point) -> bool:
+    if len(point) == 2:  # the planar arm's, once a sample: unrolled (a generator costs ~1 µs)
+        return math.isfinite(point[0]) and math.isfinite(point[1])
+    return all(math.isfinite(c) for c in point)
+
+
+def _add(a: Point, b: Point) -> Point:
+    if len(a) == 2 == len(b):
+        return (a[0] + b[0], a[1] + b[1])
+    return tuple(x + y for x, y in zip(a, b, strict=True))
 
 
 __all__ = ["SafetyLimits", "SafetyOutput", "SafetyState", "SafetySupervisor"]
