@@ -3,12 +3,13 @@
 Each stage of the chain says how long its output stays as it is (its *event horizon*): a
 tracker until its next sample, the safety supervisor while it is running and its command has
 reached the target within the speed cap (not during a ramp, a rate-limited move or once a
-dropout timer runs out), a protocol until its next event. Until the earliest horizon, every
-tick of the per-tick path (the wall clock's) would send the same command; only the robot's
-physics moves. The virtual clock therefore runs a full tick at each horizon and *coasts* the
-ticks in between: the robot is advanced over them in one call (MuJoCo steps in C) and their
-rows are logged as a block, which gives the same bits as ticking them one by one
-(``tests/runtime/test_one_chain.py``).
+dropout timer runs out), a protocol until its next event. The virtual clock runs a full tick
+(every stage) at the tracker's and the protocol's earliest horizon. On the ticks before it only
+the supervisor may act: where it does (its horizon is due), the efferent chain runs alone; the
+others send the command of the tick before, so only the robot's physics moves, and they are
+*coasted*: the robot is advanced over them in one call (MuJoCo steps in C), on to the next
+tick's time, and their rows are logged as a block. Either way the bits are those of ticking
+them one by one (``tests/runtime/test_one_chain.py``).
 
 A stage without a horizon (a tracker that does not say, the haptic chain, a protocol's
 ``on_tick`` that does not say, an output sink) keeps the loop ticking one by one: blocks are an

@@ -9,7 +9,8 @@ replay of either compute the same commands from the same inputs.
 
 The same objects run a live session (:class:`~.clock.WallClock`: one tick at a time) and a
 simulated study or replay (:class:`~.clock.SimClock`, virtual time in blocks: a full tick at
-each stage's event horizon, the robot coasted over the ticks between, :mod:`.blocks`).
+the tracker's and the protocol's event horizon; between, the supervisor alone, the robot
+coasted where it holds its command, :mod:`.blocks`).
 """
 
 from __future__ import annotations
