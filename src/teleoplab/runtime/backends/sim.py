@@ -294,8 +294,9 @@ class SimRobotArm(RobotArm[JointCommand, ArmState]):
         prev_xy, prev_t = (xy[-2], times[-2]) if len(times) > 1 else (self._xy, self._t)
         self.hand_speed_m_s = math.dist(xy[-1], prev_xy) / (times[-1] - prev_t)
         self._xy, self._t = xy[-1], times[-1]
-        n = len(t_s)
-        return ArmStates(times[:n], q[:n], xy[:n])
+        if next_s is not None:  # the next tick's state is the robot's, not the block's
+            del q[-1], xy[-1]
+        return ArmStates(t_s, q, xy)
 
     def _coast_ticks(self, t_s: Sequence[float], next_s: float | None) -> ArmStates:
         states = []
