@@ -117,13 +117,3 @@ def test_limiter_never_exceeds_budget(demands: list[float], peak_s: float) -> No
     excess = np.cumsum((sent**2 - 2.7**2) * dt)
     running_min = np.minimum.accumulate(np.minimum(excess, 0.0))
     assert np.all(excess - running_min <= lim.budget_n2s + 1e-9)
-
-
-def test_thermal_step_all_is_step_sample_by_sample() -> None:
-    demands = np.random.default_rng(3).normal(0.0, 5.0, 3000).tolist()  # heats past the budget
-    one, many = CoilThermalLimiter(), CoilThermalLimiter()
-    by_step = [one.step(d, 0.01) for d in demands]  # 30 s of it: the limit binds
-    by_block = [f for i in range(0, 3000, 3) for f in many.step_all(demands[i : i + 3], 0.01)]
-    assert by_block == by_step
-    assert (many.heat_n2s, many.limiting) == (one.heat_n2s, one.limiting)
-    assert max(abs(f) for f in by_step[-300:]) < CoilThermalLimiter().peak_force_n

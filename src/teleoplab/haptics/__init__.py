@@ -8,14 +8,18 @@ Pure numpy/scipy real-time objects with no I/O, so the same objects run in a sim
   (gain switching; gain scheduling with an energy tank), checked by
   :mod:`~teleoplab.haptics.stability`; :mod:`~teleoplab.haptics.robot_gripper`: the PR2 side.
 - :mod:`~teleoplab.haptics.pressure`, :mod:`~teleoplab.haptics.contact`,
-  :mod:`~teleoplab.haptics.thermal`: contact and pressure feedback and the coil's I²t limit.
+  :mod:`~teleoplab.haptics.thermal`: contact and pressure feedback and the coil's I²t limit;
+  :mod:`~teleoplab.haptics.coils`: both coils' rendering from them.
 - :mod:`~teleoplab.haptics.vibrotactile` (with :mod:`~teleoplab.haptics.reduce`,
   :mod:`~teleoplab.haptics.bandpass`, :mod:`~teleoplab.haptics.subband`,
   :mod:`~teleoplab.haptics.frame_subtraction`): acceleration feedback.
-- :mod:`~teleoplab.haptics.renderer`: one call per 1 kHz tick composing all three, with its
-  inputs and outputs in :mod:`~teleoplab.haptics.interface`; its inner loops compiled with
-  numba, per tick (:mod:`~teleoplab.haptics.tick_kernels`) and per block
-  (:mod:`~teleoplab.haptics.block_kernels`), the same numbers as the Python paths.
+- :mod:`~teleoplab.haptics.renderer`: one call per 1 kHz tick composing all three (or the
+  tick's closed-loop half every tick and the coils for a block of ticks), with its inputs and
+  outputs in :mod:`~teleoplab.haptics.interface`.
+
+The recursions from one sample or packet to the next (the coils' heat budget, the sub-band
+gains, the usual accelerometer packet) are compiled with numba, one implementation each,
+defined next to the object that runs them and shared by the per-tick and the block paths.
 """
 
 from __future__ import annotations

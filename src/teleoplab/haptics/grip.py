@@ -62,6 +62,9 @@ class DeviceGripController(ABC):
     includes it, because filtering the derivative erodes the damping the gains rely on.
     """
 
+    #: the energy tank's level (J) for a controller that keeps one, else NaN
+    tank_j: float = math.nan
+
     def __init__(
         self,
         kd: float,
@@ -92,6 +95,10 @@ class DeviceGripController(ABC):
             velocity_alpha=velocity_filter_alpha(self.velocity_cutoff_hz, self.rate_hz),
             name=name,
         )
+
+    @abstractmethod
+    def reset(self) -> None:
+        """Forget the controller's state before a new session."""
 
     @abstractmethod
     def _choose_kp(self, state: GripState, dt_s: float) -> tuple[float, bool]:

@@ -8,19 +8,20 @@ and pressure feedback (:mod:`~teleoplab.haptics.contact`) and vibrotactile feedb
 
 Per finger (index/thumb, assigned by arm configuration, 4.3.2) the coil force is the contact
 command (retracted, or pressing in proportion to the robot finger's force) plus the scaled,
-zero-mean vibration, clipped at the coil's 6.7 N and limited by its I²t thermal model. The coil
-command is produced at the accelerometer's 3 kHz (three samples per tick) so the 150–750 Hz
-vibration is not aliased; ``coil_*_n`` is the last of the three.
+zero-mean vibration, clipped at the coil's 6.7 N and limited by its I²t thermal model
+(:mod:`~teleoplab.haptics.coils`). The coil command is produced at the accelerometer's 3 kHz
+(three samples per tick) so the 150–750 Hz vibration is not aliased; ``coil_*_n`` is the last
+of the three.
 
-The coil side of a tick (vibrotactile pipeline, contact map, thermal limiters) is open loop:
-nothing it computes feeds back into the device joint or the robot, it only reaches the
-operator's skin. A simulation may therefore split :meth:`HapticRenderer.step` in two:
-:meth:`~HapticRenderer.control` every tick (encoder, pressure, grip and robot loops: what the
-physics needs now) and :meth:`~HapticRenderer.render_coils` for the queued ticks whenever the
-coils' output is wanted (the simulated person perceives at 100 Hz). The pair gives the numbers
-``step`` gives, tick for tick (tests/haptics/test_blocks.py), at a fraction of the cost.
-Within :meth:`~HapticRenderer.step` the vibrotactile packet and both coils run in compiled
-kernels (:mod:`~teleoplab.haptics.tick_kernels`) with the Python path's numbers to the bit.
+A tick has two halves. The closed loop (encoder, pressure, grip and robot loops: what the
+physics needs now) is :meth:`HapticRenderer.control`. The coil side (vibrotactile pipeline,
+contact map, thermal limiters) is open loop: nothing it computes feeds back into the device
+joint or the robot, it only reaches the operator's skin, so a simulation may render it for a
+block of queued ticks whenever the coils' output is wanted (the simulated person perceives at
+100 Hz): :meth:`HapticRenderer.render_coils`. :meth:`HapticRenderer.step` is the same two
+halves for one tick, the accelerometer packet processed as it arrives. Both paths share every
+stage; only the vibrotactile pipeline's linear filters run over a whole block at once in
+``render_coils`` (the same filter, rounded differently: tests/haptics/test_blocks.py).
 
 Safe fallbacks (each flagged in the output): a pressure stream silent for > 100 ms retracts both
 platforms and holds the grip controller's last force; an encoder jump sends zero motor torque for
@@ -35,7 +36,21 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from teleoplab.haptics.block_kernels import coil_block
+from teleoplab.errors import ConfigError, InputError
+from teleoplab.haptics.coils import (
+    CONTACT_CMD,
+    FORCE,
+    HEAT,
+    IN_CONTACT,
+    LIMITING,
+    MOVING,
+    PRESSURE_INDEX,
+    PRESSURE_THUMB,
+    STALE,
+    TICK_COLUMNS,
+    VIBRATION,
+    DeviceCoils,
+)
 from teleoplab.haptics.contact import ContactPressureMap
 from teleoplab.haptics.device import PAPER_DEVICE, DeviceSpec
 from teleoplab.haptics.encoder import DeviceEncoder
@@ -49,24 +64,19 @@ from teleoplab.haptics.interface import HapticModes, HapticOutput, RobotSensors
 from teleoplab.haptics.pressure import PadForceProcessor
 from teleoplab.haptics.robot_gripper import RobotGripperPD
 from teleoplab.haptics.thermal import CoilThermalLimiter
-from teleoplab.haptics.tick_kernels import coil_tick, warm_up
 from teleoplab.haptics.vibrotactile import VibrationBlock, VibrationGains, VibrotactilePipeline
 
 FloatArray = NDArray[np.float64]
 SAMPLES_PER_TICK = 3
-
-
-class _Finger:
-    """One finger's pressure processing, thermal limiter and last rendered values."""
-
-    def __init__(self, pressure: PadForceProcessor, limiter: CoilThermalLimiter) -> None:
-        self.pressure, self.limiter = pressure, limiter
-        self.samples = np.zeros(SAMPLES_PER_TICK)
+#: Ticks :meth:`HapticRenderer.control` has room for at first (it grows when needed).
+QUEUE_START_TICKS = 64
+GRIP_FORCES = {"sum": 1.0, "mean": 0.5}  # 5.2.2 sums the two fingers; chapter 4 averages
 
 
 @dataclass(slots=True)
-class _QueuedTick:
-    """What :meth:`HapticRenderer.control` decided and the coils will need."""
+class ControlTick:
+    """What :meth:`HapticRenderer.control` decided for one tick: the commands sent to the
+    device's motor and the robot gripper, and the state its coils will be rendered from."""
 
     t_s: float
     motor_torque_nm: float
@@ -76,18 +86,18 @@ class _QueuedTick:
     device_aperture_m: float
     device_velocity_m_s: float
     grip_force_n: float
-    f_index_n: float
-    f_thumb_n: float
-    stale: bool
-    moving: bool
-    index_is_left: bool
+    pressure_index_n: float
+    pressure_thumb_n: float
+    pressure_stale: bool
+    gripper_moving: bool
     encoder_fault: bool
     robot_fault: bool
-    tank_j: float
+    grip_tank_j: float
 
 
 class HapticRenderer:
-    """Composes the three feedback modalities; call :meth:`step` once per 1 kHz tick."""
+    """Composes the three feedback modalities; call :meth:`step` once per 1 kHz tick (or
+    :meth:`control` every tick and :meth:`render_coils` now and then)."""
 
     def __init__(
         self,
@@ -104,6 +114,10 @@ class HapticRenderer:
         coil_peak_duration_s: float = 2.0,
         rate_hz: float = 1000.0,
     ) -> None:
+        if grip_force not in GRIP_FORCES:
+            raise ConfigError(
+                f"grip_force must be one of {sorted(GRIP_FORCES)}, got {grip_force!r}"
+            )
         self.device = device
         self.grip = grip or GainSwitchingGripController(device=device, rate_hz=rate_hz)
         self.robot = robot or RobotGripperPD()
@@ -112,143 +126,75 @@ class HapticRenderer:
         gains = vibration_gains or VibrationGains()
         # (index, thumb): the two coils may need their own four gains (4.3.2)
         self.vibration_gains = gains if isinstance(gains, tuple) else (gains, gains)
-        self.modes = modes or HapticModes()
-        self.grip_force_mean = {"sum": False, "mean": True}[grip_force]  # 5.2.2 sum; ch. 4 mean
+        self._grip_share = GRIP_FORCES[grip_force]
         self.moving_above_m_s = moving_above_m_s
         self.dt_s = 1.0 / rate_hz
-        self._coil_dt_s = self.dt_s / SAMPLES_PER_TICK
         self.encoder = DeviceEncoder(
             device, rate_hz=rate_hz, velocity_cutoff_hz=self.grip.velocity_cutoff_hz
         )
-        self._fingers = {
-            side: _Finger(
-                PadForceProcessor(),
-                CoilThermalLimiter(
-                    device.coil_peak_force_n, device.coil_continuous_force_n, coil_peak_duration_s
-                ),
-            )
-            for side in ("left", "right")
-        }
+        self._pressures = (PadForceProcessor(), PadForceProcessor())  # robot's left, right
+        rating = CoilThermalLimiter(
+            device.coil_peak_force_n, device.coil_continuous_force_n, coil_peak_duration_s
+        )
+        self.coils = DeviceCoils(
+            self.contact,
+            self.vibration_gains,
+            rating,
+            coil_peak_n=device.coil_peak_force_n,
+            sample_dt_s=self.dt_s / SAMPLES_PER_TICK,
+        )
+        self._modes = HapticModes()
+        self.set_modes(modes or HapticModes())
         self._grip_state = GripState()
         self._last_robot = (0.0, 0.0)
-        self._pressures = (self._fingers["left"].pressure, self._fingers["right"].pressure)
-        # ticks controlled but not yet rendered on the coils (control / render_coils)
-        self._queued: list[_QueuedTick] = []
+        # the coil rows of the ticks controlled but not yet rendered (columns: coils.TICK_...)
+        self._rows = np.empty((QUEUE_START_TICKS, TICK_COLUMNS))
+        self._queued = 0
+        self._last_tick: ControlTick | None = None
         self.last_output: HapticOutput | None = None
-        self._coil_cache: tuple | None = None  # (contact, gains, constants, fingers by side)
-        warm_up()  # the compiled tick kernels, loaded now rather than in a loop's first tick
+
+    @property
+    def modes(self) -> HapticModes:
+        return self._modes
 
     def set_modes(self, modes: HapticModes) -> None:
         """Switch condition between trials (5.3); state carries on."""
-        self.modes = modes
+        self._modes = modes
+        self.coils.set_modes(bool(modes.contact), bool(modes.vibration))
 
     def reset(self) -> None:
         """Forget all state (tare, gains, filters, thermal budget) before a new session."""
-        self._queued.clear()
+        self._queued = 0
         self.encoder.reset()
         self.robot.reset()
         self.vibrotactile.reset()
-        for finger in self._fingers.values():
-            finger.pressure.reset()
-            finger.limiter.reset()
-        reset = getattr(self.grip, "reset", None)
-        if reset is not None:
-            reset()
+        for pressure in self._pressures:
+            pressure.reset()
+        self.coils.reset()
+        self.grip.reset()
 
     def step(self, sensors: RobotSensors, encoder_counts: int) -> HapticOutput:
         """Render one tick. Never raises on bad data: faults are flagged and made safe."""
-        t = sensors.t_s
-        left, right = self._fingers["left"], self._fingers["right"]
-        f_left = left.pressure.update(sensors.pressure_left_n, sensors.pressure_stamp_s, t)
-        f_right = right.pressure.update(sensors.pressure_right_n, sensors.pressure_stamp_s, t)
-        stale = left.pressure.stale(t) or right.pressure.stale(t)
-        index, thumb = (left, right) if sensors.index_is_left else (right, left)
-        f_index, f_thumb = (f_left, f_right) if sensors.index_is_left else (f_right, f_left)
-        grip_force = (f_left + f_right) * (0.5 if self.grip_force_mean else 1.0)
+        if self._queued:
+            raise InputError(
+                f"step() with {self._queued} ticks queued by control(): render_coils() first"
+            )
+        tick = self.control(sensors, encoder_counts)
+        vib = self.vibrotactile.process(sensors.accel_m_s2, moving=tick.gripper_moving)
+        signal = _three_samples(vib.signal_m_s2)
+        return self._render(vib, signal[None])[0]
 
-        a_dev = self.encoder.update(encoder_counts)
-        robot_ok = math.isfinite(sensors.aperture_m) and math.isfinite(
-            sensors.aperture_velocity_m_s
-        )
-        a_rob, v_rob = (
-            (sensors.aperture_m, sensors.aperture_velocity_m_s) if robot_ok else self._last_robot
-        )
-        self._last_robot = (a_rob, v_rob)
-        moving = abs(v_rob) > self.moving_above_m_s
-
-        gs = self._grip_state
-        gs.device_aperture_m, gs.device_velocity_m_s = a_dev, self.encoder.velocity_m_s
-        gs.robot_aperture_m, gs.robot_velocity_m_s, gs.grip_force_n = a_rob, v_rob, grip_force
-        grip_cmd = self.grip.step(gs, self.dt_s)
-        torque_ok = self.modes.grip and not self.encoder.fault and robot_ok
-        torque = grip_cmd.torque_nm if torque_ok else 0.0
-        robot_cmd = self.robot.step(a_dev, a_rob, v_rob, self.dt_s, self.encoder.velocity_m_s)
-
-        vib = self.vibrotactile.process(sensors.accel_m_s2, moving=moving)
-        vib_tick = _three_samples(vib.signal_m_s2)
-        c_index = self.contact.in_contact(f_index) and not stale
-        c_thumb = self.contact.in_contact(f_thumb) and not stale
-        r_index, r_thumb = self._render_tick(
-            index,
-            thumb,
-            f_index,
-            f_thumb,
-            c_index,
-            c_thumb,
-            vib_tick,
-            moving,
-            sensors.index_is_left,
-        )
-        return HapticOutput(
-            t,
-            torque,
-            float(index.samples[-1]),
-            float(thumb.samples[-1]),
-            robot_cmd.setpoint_m,
-            robot_cmd.effort_n,
-            grip_cmd.rendered_torque_nm,
-            r_index[0],
-            r_thumb[0],
-            r_index[1],
-            r_thumb[1],
-            a_dev,
-            self.encoder.velocity_m_s,
-            grip_cmd.kp_n_per_m,
-            grip_cmd.gain_high,
-            grip_force,
-            f_index,
-            f_thumb,
-            c_index,
-            c_thumb,
-            moving,
-            vib.event,
-            index.limiter.load,
-            thumb.limiter.load,
-            index.limiter.limiting,
-            thumb.limiter.limiting,
-            stale,
-            self.encoder.fault,
-            not robot_ok,
-            vib.bad_samples,
-            vib.saturated_samples,
-            getattr(self.grip, "tank_j", math.nan),
-            index.samples.copy(),
-            thumb.samples.copy(),
-            vib_tick,
-        )
-
-    # -- the same tick in two halves --------------------------------------------------
-    def control(self, sensors: RobotSensors, encoder_counts: int) -> _QueuedTick:
-        """The closed-loop half of :meth:`step`: returns the motor torque and the robot
-        gripper's command for this tick and queues the tick for :meth:`render_coils`
-        (``sensors.accel_m_s2`` is not read: the packets come with ``render_coils``)."""
+    def control(self, sensors: RobotSensors, encoder_counts: int) -> ControlTick:
+        """The closed-loop half of a tick: the motor torque and the robot gripper's command,
+        the tick queued for :meth:`render_coils` (``sensors.accel_m_s2`` is not read: the
+        packets come with ``render_coils``)."""
         t, stamp = sensors.t_s, sensors.pressure_stamp_s
-        lp, rp = self._pressures  # (the step's arithmetic with its lookups bound once)
+        lp, rp = self._pressures
         f_left = lp.update(sensors.pressure_left_n, stamp, t)
         f_right = rp.update(sensors.pressure_right_n, stamp, t)
         stale = lp.stale(t) or rp.stale(t)
         f_index, f_thumb = (f_left, f_right) if sensors.index_is_left else (f_right, f_left)
-        grip_force = (f_left + f_right) * (0.5 if self.grip_force_mean else 1.0)
+        grip_force = (f_left + f_right) * self._grip_share
 
         enc = self.encoder
         a_dev = enc.update(encoder_counts)
@@ -266,10 +212,18 @@ class HapticRenderer:
         gs.device_aperture_m, gs.device_velocity_m_s = a_dev, v_dev
         gs.robot_aperture_m, gs.robot_velocity_m_s, gs.grip_force_n = a_rob, v_rob, grip_force
         grip_cmd = self.grip.step(gs, self.dt_s)
-        torque_ok = self.modes.grip and not enc.fault and robot_ok
+        torque_ok = self._modes.grip and not enc.fault and robot_ok
         torque = grip_cmd.torque_nm if torque_ok else 0.0
         robot_cmd = self.robot.step(a_dev, a_rob, v_rob, self.dt_s, v_dev)
-        tick = _QueuedTick(
+
+        i = self._queued
+        if i == len(self._rows):  # grow: nothing queued is ever dropped
+            self._rows = np.resize(self._rows, (2 * i, TICK_COLUMNS))
+        row = self._rows[i]
+        row[PRESSURE_INDEX], row[PRESSURE_THUMB] = f_index, f_thumb
+        row[STALE], row[MOVING] = stale, moving
+        self._queued = i + 1
+        tick = self._last_tick = ControlTick(
             t,
             torque,
             robot_cmd.setpoint_m,
@@ -282,231 +236,80 @@ class HapticRenderer:
             f_thumb,
             stale,
             moving,
-            sensors.index_is_left,
             enc.fault,
             not robot_ok,
-            getattr(self.grip, "tank_j", math.nan),
+            self.grip.tank_j,
         )
-        self._queued.append(tick)
         return tick
 
     def render_coils(self, packets: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """The open-loop half of :meth:`step` for every tick queued by :meth:`control`:
-        ``packets`` ``(n, 3, 3)`` are those ticks' accelerometer packets. Returns the coil
-        samples sent, ``(n, 3)`` for the index and for the thumb; :attr:`last_output` becomes
-        the last tick's full :class:`HapticOutput` (what :meth:`step` would have returned)."""
-        ticks, self._queued = self._queued, []
-        n = len(ticks)
+        """The open-loop half for every tick queued by :meth:`control`: ``packets``
+        ``(n, 3, 3)`` are those ticks' accelerometer packets. Returns the coil samples sent,
+        ``(n, 3)`` for the index and for the thumb; :attr:`last_output` becomes the last
+        tick's full :class:`HapticOutput` (what :meth:`step` would have returned)."""
+        n = self._queued
         if len(packets) != n:
-            raise ValueError(f"{len(packets)} accelerometer packets for {n} queued ticks")
-        index_out, thumb_out = np.empty((n, SAMPLES_PER_TICK)), np.empty((n, SAMPLES_PER_TICK))
+            raise InputError(f"{len(packets)} accelerometer packets for {n} queued ticks")
         if n == 0:
-            return index_out, thumb_out
-        vib = self.vibrotactile.process_packets(packets, [q.moving for q in ticks])
+            empty = np.empty((0, SAMPLES_PER_TICK))
+            return empty, empty.copy()
+        vib = self.vibrotactile.process_packets(packets, self._rows[:n, MOVING] > 0.0)
         signal = vib.signal_m_s2
         if signal.shape != (n, SAMPLES_PER_TICK):
             signal = np.array([_three_samples(row) for row in signal.reshape(n, -1)])
-        stale = [q.stale for q in ticks]
-        moving = [q.moving for q in ticks]
-        left, right = self._fingers["left"], self._fingers["right"]
-        g_index, g_thumb = self.vibration_gains
-        sides = {q.index_is_left for q in ticks}
-        if len(sides) == 1:  # the usual case: index and thumb fingers fixed over the block
-            index, thumb = (left, right) if sides.pop() else (right, left)
-            flags = np.array([stale, moving])
-            r_index = self._render_block(
-                index, [q.f_index_n for q in ticks], flags, signal, g_index, index_out
-            )
-            r_thumb = self._render_block(
-                thumb, [q.f_thumb_n for q in ticks], flags, signal, g_thumb, thumb_out
-            )
-        else:  # the fingers swap within the block: tick by tick
-            for i, q in enumerate(ticks):
-                index, thumb = (left, right) if q.index_is_left else (right, left)
-                v = signal[i].tolist()
-                ci = self.contact.in_contact(q.f_index_n) and not q.stale
-                ct = self.contact.in_contact(q.f_thumb_n) and not q.stale
-                r_index = self._render_finger(index, q.f_index_n, ci, v, moving[i], g_index)
-                r_thumb = self._render_finger(thumb, q.f_thumb_n, ct, v, moving[i], g_thumb)
-                index_out[i], thumb_out[i] = index.samples, thumb.samples
-        q = ticks[-1]
-        index, thumb = (left, right) if q.index_is_left else (right, left)
-        index.samples[:], thumb.samples[:] = index_out[-1], thumb_out[-1]
-        c_index = self.contact.in_contact(q.f_index_n) and not q.stale
-        c_thumb = self.contact.in_contact(q.f_thumb_n) and not q.stale
-        self.last_output = self._output(
-            q, index, thumb, r_index, r_thumb, c_index, c_thumb, vib, signal[-1]
-        )
-        return index_out, thumb_out
+        sent = self._render(vib, signal)[1]
+        return sent[0], sent[1]
 
-    def _render_block(
-        self,
-        finger: _Finger,
-        force_n: list[float],
-        stale_moving: NDArray[np.bool_],
-        vibration: FloatArray,
-        gains: VibrationGains,
-        sent: FloatArray,
-    ) -> tuple[float, float]:
-        """:meth:`_render_finger` over a block of ticks (compiled: the same arithmetic);
-        fills ``sent`` and returns the last tick's contact command and rendered vibration."""
-        c, lim = self.contact, finger.limiter
-        contact_cmd, rendered, lim.heat_n2s, lim.limiting = coil_block(
-            np.array(force_n),
-            stale_moving[0],
-            stale_moving[1],
-            vibration,
-            np.array(
-                [
-                    c.contact_threshold_n,
-                    c.gain,
-                    c.max_force_n,
-                    c.retract_force_n,
-                    float(self.modes.contact),
-                    float(self.modes.vibration),
-                ]
-            ),
-            np.array([gains.out_still, gains.out_moving, gains.in_still, gains.in_moving]),
-            np.array(
-                [
-                    lim.heat_n2s,
-                    lim.peak_force_n,
-                    lim.continuous_force_n,
-                    lim.budget_n2s,
-                    self._coil_dt_s,
-                ]
-            ),
-            sent,
-        )
-        return contact_cmd, rendered
-
-    def _output(
-        self,
-        q: _QueuedTick,
-        index: _Finger,
-        thumb: _Finger,
-        r_index: tuple[float, float],
-        r_thumb: tuple[float, float],
-        c_index: bool,
-        c_thumb: bool,
-        vib: VibrationBlock,
-        vib_tick: FloatArray,
-    ) -> HapticOutput:
-        g = q.grip
-        return HapticOutput(
-            q.t_s,
-            q.motor_torque_nm,
-            float(index.samples[-1]),
-            float(thumb.samples[-1]),
-            q.robot_setpoint_m,
-            q.robot_effort_n,
+    def _render(self, vib: VibrationBlock, signal: FloatArray) -> tuple[HapticOutput, FloatArray]:
+        """Both coils for the queued ticks (``signal``: their contact vibration, ``(n, 3)``);
+        returns the last tick's output (also :attr:`last_output`) and the samples sent
+        ``(2, n, 3)`` (index, thumb)."""
+        n, self._queued = self._queued, 0
+        sent = self.coils.render(self._rows[:n], signal)
+        tick = self._last_tick
+        assert tick is not None
+        index, thumb = self.coils.state.tolist()
+        budget, g = self.coils.budget_n2s, tick.grip
+        load_index = index[HEAT] / budget if budget > 0 else 0.0
+        load_thumb = thumb[HEAT] / budget if budget > 0 else 0.0
+        out = self.last_output = HapticOutput(
+            tick.t_s,
+            tick.motor_torque_nm,
+            index[FORCE],
+            thumb[FORCE],
+            tick.robot_setpoint_m,
+            tick.robot_effort_n,
             g.rendered_torque_nm,
-            r_index[0],
-            r_thumb[0],
-            r_index[1],
-            r_thumb[1],
-            q.device_aperture_m,
-            q.device_velocity_m_s,
+            index[CONTACT_CMD],
+            thumb[CONTACT_CMD],
+            index[VIBRATION],
+            thumb[VIBRATION],
+            tick.device_aperture_m,
+            tick.device_velocity_m_s,
             g.kp_n_per_m,
             g.gain_high,
-            q.grip_force_n,
-            q.f_index_n,
-            q.f_thumb_n,
-            c_index,
-            c_thumb,
-            q.moving,
+            tick.grip_force_n,
+            tick.pressure_index_n,
+            tick.pressure_thumb_n,
+            index[IN_CONTACT] > 0.0,
+            thumb[IN_CONTACT] > 0.0,
+            tick.gripper_moving,
             vib.event,
-            index.limiter.load,
-            thumb.limiter.load,
-            index.limiter.limiting,
-            thumb.limiter.limiting,
-            q.stale,
-            q.encoder_fault,
-            q.robot_fault,
+            load_index,
+            load_thumb,
+            index[LIMITING] > 0.0,
+            thumb[LIMITING] > 0.0,
+            tick.pressure_stale,
+            tick.encoder_fault,
+            tick.robot_fault,
             vib.bad_samples,
             vib.saturated_samples,
-            q.tank_j,
-            index.samples.copy(),
-            thumb.samples.copy(),
-            np.array(vib_tick, dtype=np.float64),
+            tick.grip_tank_j,
+            sent[0, -1],
+            sent[1, -1],
+            signal[-1],
         )
-
-    def _render_tick(
-        self,
-        index: _Finger,
-        thumb: _Finger,
-        f_index_n: float,
-        f_thumb_n: float,
-        c_index: bool,
-        c_thumb: bool,
-        vibration: FloatArray,
-        moving: bool,
-        index_is_left: bool,
-    ) -> tuple[tuple[float, float], tuple[float, float]]:
-        """:meth:`_render_finger` for both fingers of one tick, compiled
-        (:func:`~teleoplab.haptics.tick_kernels.coil_tick`: the same arithmetic, the same
-        numbers); fills both fingers' ``samples`` and returns what each rendered."""
-        constants, fingers = self._coil_constants(index_is_left)
-        li, lt = index.limiter, thumb.limiter
-        ci, ri, li.heat_n2s, li.limiting, ct, rt, lt.heat_n2s, lt.limiting = coil_tick(
-            f_index_n,
-            f_thumb_n,
-            c_index,
-            c_thumb,
-            moving,
-            bool(self.modes.contact),  # (bools as numba compiled them: no new signature)
-            bool(self.modes.vibration),
-            vibration,
-            constants,
-            fingers,
-            li.heat_n2s,
-            lt.heat_n2s,
-            index.samples,
-            thumb.samples,
-        )
-        return (ci, ri), (ct, rt)
-
-    def _coil_constants(self, index_is_left: bool) -> tuple[FloatArray, FloatArray]:
-        """:func:`coil_tick`'s ``constants`` and ``fingers`` (index, thumb) as arrays, made
-        again only when the contact map or the vibration gains are replaced."""
-        c, gains = self.contact, self.vibration_gains
-        cached = self._coil_cache
-        if cached is None or cached[0] is not c or cached[1] is not gains:
-            peak = self.device.coil_peak_force_n
-            constants = np.array([c.gain, c.max_force_n, c.retract_force_n, peak, self._coil_dt_s])
-            limits = {
-                side: [f.limiter.peak_force_n, f.limiter.continuous_force_n, f.limiter.budget_n2s]
-                for side, f in self._fingers.items()
-            }
-            g = [[x.out_still, x.out_moving, x.in_still, x.in_moving] for x in gains]
-            fingers = {  # rows in (index, thumb) order, for either side as the index
-                True: np.array([limits["left"] + g[0], limits["right"] + g[1]]),
-                False: np.array([limits["right"] + g[0], limits["left"] + g[1]]),
-            }
-            cached = self._coil_cache = (c, gains, constants, fingers)
-        return cached[2], cached[3][index_is_left]
-
-    def _render_finger(
-        self,
-        finger: _Finger,
-        force_n: float,
-        in_contact: bool,
-        vibration: list[float],
-        moving: bool,
-        gains: VibrationGains,
-    ) -> tuple[float, float]:
-        """Fill ``finger.samples`` with the coil forces sent; return what was rendered."""
-        contact_cmd = self.contact.force_n(force_n) if in_contact else -self.contact.retract_force_n
-        pressed = in_contact and self.modes.contact
-        base = contact_cmd if pressed else -self.contact.retract_force_n
-        gain = gains.gain(pressed, moving)
-        peak = self.device.coil_peak_force_n
-        if self.modes.vibration:
-            demands = [min(max(base + gain * v, -peak), peak) for v in vibration]
-        else:
-            demands = [min(max(base + 0.0, -peak), peak)] * len(vibration)
-        finger.samples[:] = finger.limiter.step_all(demands, self._coil_dt_s)
-        return contact_cmd, gain * vibration[-1]
+        return out, sent
 
 
 def _three_samples(x: FloatArray) -> FloatArray:
@@ -520,4 +323,11 @@ def _three_samples(x: FloatArray) -> FloatArray:
     return out
 
 
-__all__ = ["SAMPLES_PER_TICK", "HapticModes", "HapticOutput", "HapticRenderer", "RobotSensors"]
+__all__ = [
+    "SAMPLES_PER_TICK",
+    "ControlTick",
+    "HapticModes",
+    "HapticOutput",
+    "HapticRenderer",
+    "RobotSensors",
+]

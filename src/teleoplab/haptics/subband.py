@@ -21,7 +21,11 @@ instead of frames:
 
 The latency is the gains' reaction time (the envelope's attack), not a frame. The whole band
 split is one linear system, advanced by one lifted matrix product per packet
-(:class:`~teleoplab.haptics.lifted.LiftedStateSpace`).
+(:class:`~teleoplab.haptics.lifted.LiftedStateSpace`). Steps 2–4 are a recursion from packet to
+packet that numpy cannot vectorise: :func:`subband_packet`, compiled, is their one
+implementation, run by :meth:`SubbandSpectralSubtractor.process`, by its block form
+:meth:`~SubbandSpectralSubtractor.process_packets` and inside the vibrotactile pipeline's packet
+kernel (:mod:`~teleoplab.haptics.vibrotactile_packet`).
 """
 
 from __future__ import annotations
@@ -29,15 +33,84 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 from scipy import signal
 
 from teleoplab.errors import ConfigError
 from teleoplab.haptics.bandpass import ACCEL_RATE_HZ
-from teleoplab.haptics.block_kernels import subband_gains
 from teleoplab.haptics.lifted import LiftedStateSpace
 
 FloatArray = NDArray[np.float64]
+
+
+@njit(cache=True)
+def subband_packet(
+    band_power: FloatArray,
+    moving: bool,
+    adapt: bool,
+    power: FloatArray,
+    noise: FloatArray,
+    learned: FloatArray,
+    rates: FloatArray,
+    settings: FloatArray,
+    gains: FloatArray,
+) -> bool:
+    """Steps 2 to 4 for one packet: the envelopes, the gated noise update and the gains.
+
+    ``band_power`` ``(bands,)``: the packet's mean band power; ``power`` ``(bands,)``,
+    ``noise`` ``(2, bands)`` (still, moving) and ``learned`` ``(2,)`` (samples learned per
+    template) are the carried state, updated in place; ``rates`` = (attack, release, noise
+    rate) per packet; ``settings`` = (over-subtraction, floor², event ratio, samples to learn,
+    samples per packet). Writes ``gains`` ``(bands,)``; returns whether an event is present.
+    Python's min/max tie rules, sums from the left, no fast-math.
+    """
+    attack, release, noise_rate = rates[0], rates[1], rates[2]
+    alpha, floor2, event_ratio = settings[0], settings[1], settings[2]
+    learn_samples, n = settings[3], settings[4]
+    nb = power.shape[0]
+    for b in range(nb):
+        p, pb = band_power[b], power[b]
+        power[b] = pb + (attack if p > pb else release) * (p - pb)
+    state = 1 if moving else 0
+    learning = learned[state] < learn_samples
+    total_power, total_noise = 0.0, 0.0
+    for b in range(nb):
+        total_power += power[b]
+        total_noise += noise[state, b]
+    event = (not learning) and total_power > event_ratio * total_noise
+    if adapt and not event:
+        step = n / (learned[state] + n) if learning else noise_rate
+        for b in range(nb):
+            noise[state, b] += step * (power[b] - noise[state, b])
+        learned[state] += n
+    for b in range(nb):
+        pb = power[b]
+        g2 = 1.0 - alpha * noise[state, b] / (1e-30 if pb < 1e-30 else pb)
+        gains[b] = math.sqrt(floor2 if floor2 > g2 else g2)
+    return event
+
+
+@njit(cache=True)
+def subband_packets(
+    band_power: FloatArray,
+    moving: NDArray[np.bool_],
+    adapt: NDArray[np.bool_],
+    power: FloatArray,
+    noise: FloatArray,
+    learned: FloatArray,
+    rates: FloatArray,
+    settings: FloatArray,
+    gains: FloatArray,
+) -> bool:
+    """:func:`subband_packet` for ``m`` consecutive packets: ``band_power`` and ``gains``
+    ``(m, bands)``, ``moving`` and ``adapt`` ``(m,)``; returns the last packet's event flag."""
+    event = False
+    for k in range(band_power.shape[0]):
+        event = subband_packet(
+            band_power[k], moving[k], adapt[k], power, noise, learned, rates, settings, gains[k]
+        )
+    return event
 
 
 def complementary_bank(crossovers_hz: FloatArray, fs_hz: float) -> LiftedStateSpace:
@@ -94,15 +167,14 @@ class SubbandSpectralSubtractor:
         self.learn_s = learn_s
         self.crossovers_hz = np.linspace(low_hz, high_hz, n_bands + 1)[1:-1]
         self.bank = complementary_bank(self.crossovers_hz, fs_hz)
-        self._rates: dict[int, tuple[float, float, float]] = {}
         self._kernel_args: dict[int, tuple[FloatArray, FloatArray]] = {}
         self.reset()
+        _warm_up()
 
     def reset(self) -> None:
         nb = self.n_bands
         self.bank.reset()
-        # per-band state in arrays the compiled packet kernels update in place
-        # (teleoplab.haptics.tick_kernels); the Python path works on them as lists
+        # per-band state in arrays the compiled kernels update in place
         self._power = np.zeros(nb)
         self._noise = np.zeros((2, nb))
         self._learned = np.zeros(2)
@@ -118,14 +190,6 @@ class SubbandSpectralSubtractor:
     def noise_power_(self) -> FloatArray:
         """Ego-vibration power per band, shape (2, n_bands): still, moving."""
         return np.array(self._noise)
-
-    def _rate(self, n: int) -> tuple[float, float, float]:
-        if n not in self._rates:
-            self._rates[n] = tuple(  # type: ignore[assignment]
-                1.0 - math.exp(-n / (self.fs_hz * tau))
-                for tau in (self.attack_s, self.release_s, self.noise_time_s)
-            )
-        return self._rates[n]
 
     def process(
         self,
@@ -148,34 +212,37 @@ class SubbandSpectralSubtractor:
         if leader is not None:
             self.gains_ = leader.gains_
             return bands @ self.gains_
-        if n == 3:  # the 1 kHz packet: 15 squares as Python floats beat an einsum call
-            r0, r1, r2 = bands.tolist()
-            band_power = [(a * a + b * b + c * c) / 3 for a, b, c in zip(r0, r1, r2, strict=True)]
+        if n == 3:  # the 1 kHz packet: (a*a + b*b + c*c) / 3 per band, as the packet kernels
+            sq = bands * bands
+            band_power = (sq[0] + sq[1] + sq[2]) / 3
         else:
-            band_power = [e / n for e in np.einsum("kb,kb->b", bands, bands).tolist()]
-        attack, release, noise_rate = self._rates.get(n) or self._rate(n)
-        power = self._power.tolist()  # five bands cost less as floats than as numpy calls
-        for b, p in enumerate(band_power):
-            pb = power[b]
-            power[b] = pb + (attack if p > pb else release) * (p - pb)
-        state = int(moving)
-        noise = self._noise[state].tolist()
-        self._update_noise(power, noise, state, adapt, noise_rate, n)
-        self._power[:], self._noise[state] = power, noise
-        alpha, floor2 = self.over_subtraction, self.floor * self.floor
-        g2 = [max(1.0 - alpha * noise[b] / max(pb, 1e-30), floor2) for b, pb in enumerate(power)]
-        self.gains_ = np.sqrt(g2)
-        return bands @ self.gains_
+            band_power = np.einsum("kb,kb->b", bands, bands) / n
+        rates, settings = self._kernel_constants(n)
+        gains = np.empty(self.n_bands)
+        self.event_ = subband_packet(
+            band_power,
+            bool(moving),
+            bool(adapt),
+            self._power,
+            self._noise,
+            self._learned,
+            rates,
+            settings,
+            gains,
+        )
+        self.gains_ = gains
+        return bands @ gains
 
-    def process_packets(self, x: FloatArray, moving: list[bool], adapt: list[bool]) -> FloatArray:
+    def process_packets(
+        self, x: FloatArray, moving: NDArray[np.bool_], adapt: NDArray[np.bool_]
+    ) -> FloatArray:
         """:meth:`process` over consecutive packets ``x`` of shape ``(m, 3)`` at once (each
         packet's ``moving`` and ``adapt``); returns the outputs ``(m, 3)``; ``event_`` and
         ``gains_`` are the last packet's. The band split and the band powers do not depend on
         the gains, so they are computed for all packets first; only the envelopes, the noise
-        estimate and the gains are a recursion from packet to packet (compiled,
-        :func:`~teleoplab.haptics.block_kernels.subband_gains`). The numbers are
-        :meth:`process`'s up to the rounding of the longer lifted filter block (~1e-13
-        relative; tests/haptics/test_blocks.py)."""
+        estimate and the gains are a recursion from packet to packet (:func:`subband_packets`).
+        The numbers are :meth:`process`'s up to the rounding of the longer lifted filter block
+        (~1e-13 relative; tests/haptics/test_blocks.py)."""
         m, n = x.shape
         if n != 3:  # other packet sizes: one by one
             runs = zip(x, moving, adapt, strict=True)
@@ -186,16 +253,15 @@ class SubbandSpectralSubtractor:
         bands = self.bank.process(np.ascontiguousarray(x).reshape(-1)).reshape(m, n, -1)
         sq = bands * bands
         band_power = (sq[:, 0] + sq[:, 1] + sq[:, 2]) / 3  # (a*a + b*b + c*c) / 3, per band
-        power, noise, learned = self._power, self._noise, self._learned  # updated in place
         gains = np.empty((m, self.n_bands))
         rates, settings = self._kernel_constants(n)
-        self.event_ = subband_gains(
+        self.event_ = subband_packets(
             band_power,
             np.asarray(moving, dtype=np.bool_),
             np.asarray(adapt, dtype=np.bool_),
-            power,
-            noise,
-            learned,
+            self._power,
+            self._noise,
+            self._learned,
             rates,
             settings,
             gains,
@@ -204,26 +270,16 @@ class SubbandSpectralSubtractor:
         return np.einsum("psb,pb->ps", bands, gains)
 
     def _kernel_constants(self, n: int) -> tuple[FloatArray, FloatArray]:
-        """The rates and settings :func:`subband_gains` takes, for ``n``-sample packets."""
+        """The rates and settings the kernels take, for ``n``-sample packets: (attack,
+        release, noise rate) and (over-subtraction, floor², event ratio, samples to learn,
+        samples per packet)."""
         if n not in self._kernel_args:
-            rates = np.array(self._rates.get(n) or self._rate(n))
+            taus = (self.attack_s, self.release_s, self.noise_time_s)
+            rates = [1.0 - math.exp(-n / (self.fs_hz * tau)) for tau in taus]
             settings = [self.over_subtraction, self.floor * self.floor, self.event_ratio]
             settings += [self.learn_s * self.fs_hz, float(n)]
-            self._kernel_args[n] = (rates, np.array(settings))
+            self._kernel_args[n] = (np.array(rates), np.array(settings))
         return self._kernel_args[n]
-
-    def _update_noise(
-        self, power: list[float], noise: list[float], state: int, adapt: bool, rate: float, n: int
-    ) -> None:
-        """The gated noise update of ``noise`` (the ``state``'s template, in place)."""
-        learning = self._learned[state] < self.learn_s * self.fs_hz
-        self.event_ = (not learning) and sum(power) > self.event_ratio * sum(noise)
-        if not adapt or self.event_:
-            return
-        step = n / (self._learned[state] + n) if learning else rate
-        for b, pb in enumerate(power):
-            noise[b] += step * (pb - noise[b])
-        self._learned[state] += n
 
     @property
     def latency_samples(self) -> int:
@@ -235,4 +291,19 @@ class SubbandSpectralSubtractor:
         return math.sqrt(sum(self._noise[int(moving)]))
 
 
-__all__ = ["SubbandSpectralSubtractor", "complementary_bank"]
+_warmed = False
+
+
+def _warm_up() -> None:
+    """Run both kernels once on scratch arrays (loading them from numba's cache, or compiling
+    them) so that no packet of a loop does; later calls return at once."""
+    global _warmed
+    if not _warmed:
+        z, flags = np.zeros((1, 2)), np.zeros(1, dtype=np.bool_)
+        args = (np.zeros(2), np.zeros((2, 2)), np.zeros(2), np.ones(3), np.ones(5))
+        subband_packet(z[0], False, True, *args, np.zeros(2))
+        subband_packets(z, flags, flags, *args, z.copy())
+        _warmed = True
+
+
+__all__ = ["SubbandSpectralSubtractor", "complementary_bank", "subband_packet", "subband_packets"]

@@ -3,18 +3,48 @@
 Coil heating goes with the square of the current, and the force is proportional to the current,
 so the limiter integrates ``F² − F_cont²`` (clamped at zero: a cool coil does not bank more than
 it can hold) into a heat budget ``E`` of at most ``E_max = (F_peak² − F_cont²)·peak_duration_s``,
-the I²t rule of servo drives. Each tick the largest force that keeps ``E ≤ E_max`` is allowed:
+the I²t rule of servo drives. Each sample the largest force that keeps ``E ≤ E_max`` is allowed:
 ``|F| ≤ min(F_peak, sqrt(F_cont² + (E_max − E)/dt))``. So a cool coil may give 6.7 N for
 ``peak_duration_s``; under sustained demand the force settles at exactly 2.7 N, and the mean of
 ``F²`` over any window ``W`` stays below ``F_cont² + E_max/W``. The datasheet duration behind
 "short times" is not in the dissertation; ``peak_duration_s`` is a parameter.
+
+The arithmetic of one sample is :func:`limit_sample`, compiled: the renderer's coils
+(:mod:`~teleoplab.haptics.coils`) run it 6000 times a second, and
+:meth:`CoilThermalLimiter.step` is the same function for one coil on its own.
 """
 
 from __future__ import annotations
 
 import math
 
+from numba import njit
+
 from teleoplab.errors import ConfigError
+
+
+@njit(cache=True)
+def limit_sample(
+    demand_n: float,
+    peak_n: float,
+    continuous_n2: float,
+    budget_n2s: float,
+    heat_n2s: float,
+    dt_s: float,
+) -> tuple[float, float, bool]:
+    """One sample of the I²t limit: returns the force sent (the demand clipped at what the
+    budget allows, at most ``peak_n``), the heat afterwards and whether the budget cut the
+    demand. ``continuous_n2`` is the square of the continuous force."""
+    headroom = continuous_n2 + (budget_n2s - heat_n2s) / dt_s
+    allowed = peak_n
+    if headroom < allowed * allowed:  # the budget binds
+        allowed = math.sqrt(continuous_n2 if continuous_n2 > headroom else headroom)
+    force = -allowed if -allowed > demand_n else demand_n  # min/max with Python's tie rules
+    force = allowed if allowed < force else force
+    limiting = allowed < peak_n and abs(demand_n) > allowed
+    heat = heat_n2s + (force * force - continuous_n2) * dt_s
+    heat = 0.0 if heat < 0.0 else heat
+    return force, (budget_n2s if budget_n2s < heat else heat), limiting
 
 
 class CoilThermalLimiter:
@@ -42,41 +72,13 @@ class CoilThermalLimiter:
     def reset(self) -> None:
         self.heat_n2s, self.limiting = 0.0, False
 
-    def allowed_n(self, dt_s: float) -> float:
-        """Largest force magnitude allowed this tick."""
-        fc2 = self.continuous_force_n * self.continuous_force_n
-        headroom = fc2 + (self.budget_n2s - self.heat_n2s) / dt_s
-        return min(self.peak_force_n, math.sqrt(max(headroom, fc2)))
-
     def step(self, demand_n: float, dt_s: float) -> float:
         """Return the force actually sent (same sign as the demand) and update the budget."""
         fc2 = self.continuous_force_n * self.continuous_force_n
-        headroom = fc2 + (self.budget_n2s - self.heat_n2s) / dt_s
-        allowed = self.peak_force_n
-        if headroom < allowed * allowed:  # the budget binds (see allowed_n)
-            allowed = math.sqrt(max(headroom, fc2))
-        force = min(max(demand_n, -allowed), allowed)
-        self.limiting = allowed < self.peak_force_n and abs(demand_n) > allowed
-        heat = self.heat_n2s + (force * force - fc2) * dt_s
-        self.heat_n2s = min(max(heat, 0.0), self.budget_n2s)
+        force, self.heat_n2s, self.limiting = limit_sample(
+            float(demand_n), self.peak_force_n, fc2, self.budget_n2s, self.heat_n2s, float(dt_s)
+        )
         return force
 
-    def step_all(self, demands_n: list[float], dt_s: float) -> list[float]:
-        """:meth:`step` over consecutive samples (the renderer's three per tick), one call."""
-        fc2 = self.continuous_force_n * self.continuous_force_n
-        peak, budget = self.peak_force_n, self.budget_n2s
-        heat, sent = self.heat_n2s, []
-        for demand in demands_n:  # the arithmetic of step, inlined: it runs 6000 times a second
-            headroom = fc2 + (budget - heat) / dt_s
-            allowed = peak
-            if headroom < allowed * allowed:
-                allowed = math.sqrt(max(headroom, fc2))
-            force = min(max(demand, -allowed), allowed)
-            self.limiting = allowed < peak and abs(demand) > allowed
-            heat = min(max(heat + (force * force - fc2) * dt_s, 0.0), budget)
-            sent.append(force)
-        self.heat_n2s = heat
-        return sent
 
-
-__all__ = ["CoilThermalLimiter"]
+__all__ = ["CoilThermalLimiter", "limit_sample"]

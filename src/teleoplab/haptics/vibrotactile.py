@@ -25,7 +25,7 @@ from teleoplab.haptics.bandpass import ACCEL_RATE_HZ, StreamingBandpass
 from teleoplab.haptics.frame_subtraction import FrameSpectralSubtractor
 from teleoplab.haptics.reduce import AxisReducer
 from teleoplab.haptics.subband import SubbandSpectralSubtractor
-from teleoplab.haptics.tick_kernels import vibration_packet
+from teleoplab.haptics.vibrotactile_packet import vibration_packet, warm_up
 
 FloatArray = NDArray[np.float64]
 BMA150_RANGE_M_S2 = 78.0
@@ -105,6 +105,7 @@ class VibrotactilePipeline:
                 self.subtractor.bank.block_matrix(3),
                 *self.subtractor._kernel_constants(3),
             )
+            warm_up()  # the compiled packet, loaded now rather than in a loop's first tick
         self.reset()
 
     @property
@@ -131,18 +132,18 @@ class VibrotactilePipeline:
 
         A 1 kHz packet of three finite samples inside the rail, in the usual configuration
         (sum, sub-band subtraction, no ego level), runs through the compiled
-        :func:`~teleoplab.haptics.tick_kernels.vibration_packet`: the same numbers as the
-        numpy path (:meth:`_process_numpy`) to the bit, at a tenth of its cost."""
+        :func:`~teleoplab.haptics.vibrotactile_packet.vibration_packet`: the same numbers as
+        the general path (:meth:`_process_general`) to the bit, at a tenth of its cost."""
         a = np.ascontiguousarray(accel_m_s2, dtype=np.float64)
         if self._packet_blocks is not None and a.shape == (3, 3):
             block = self._process_packet(a, moving, adapt)
             if block is not None:
                 return block
-        return self._process_numpy(a, moving, adapt)
+        return self._process_general(a, moving, adapt)
 
     def _process_packet(self, a: FloatArray, moving: bool, adapt: bool) -> VibrationBlock | None:
         """One packet through the compiled kernel; ``None`` (nothing changed) when a sample
-        needs repair, which the numpy path does."""
+        needs repair, which the general path does."""
         sub = self.subtractor
         assert isinstance(sub, SubbandSpectralSubtractor) and self._packet_blocks is not None
         bp_block, bank_block, rates, settings = self._packet_blocks
@@ -172,8 +173,9 @@ class VibrotactilePipeline:
         sub.gains_, sub.event_ = gains, event == 1
         return VibrationBlock(signal, ego, event == 1, 0, 0)
 
-    def _process_numpy(self, accel_m_s2: FloatArray, moving: bool, adapt: bool) -> VibrationBlock:
-        """:meth:`process` in numpy, for any block (the reference of the compiled packet)."""
+    def _process_general(self, accel_m_s2: FloatArray, moving: bool, adapt: bool) -> VibrationBlock:
+        """:meth:`process` for any block and configuration, stage by stage: repair, reduce,
+        band-pass, subtract."""
         xyz, bad, saturated = self._sanitize(accel_m_s2)
         x = self.bandpass.process(self.reducer.process(xyz.T))
         adapt = adapt and self._frozen_for == 0
@@ -186,7 +188,7 @@ class VibrotactilePipeline:
             y = y + self._ego_gain(moving) * ego
         return VibrationBlock(y, ego, bool(self.subtractor.event_), bad, saturated)
 
-    def process_packets(self, packets: FloatArray, moving: list[bool]) -> VibrationBlock:
+    def process_packets(self, packets: FloatArray, moving: NDArray[np.bool_]) -> VibrationBlock:
         """:meth:`process` over consecutive packets, shape ``(m, 3, 3)`` (packet, sample,
         axis), at once: the signal is ``(m, 3)``; ``event``, ``bad_samples`` and
         ``saturated_samples`` are the last packet's; ``ego_m_s2`` is not kept (empty).
@@ -221,7 +223,7 @@ class VibrotactilePipeline:
         # the noise estimate stays frozen after a saturated packet: packet k adapts once the
         # freeze has run out before it (3 samples a packet)
         frozen = self._frozen_for
-        adapt = [True] * m if frozen == 0 else [frozen <= 3 * k for k in range(m)]
+        adapt = 3 * np.arange(m) >= frozen
         self._frozen_for = max(frozen - 3 * m, 0)
         y = self.subtractor.process_packets(x, moving, adapt)
         return VibrationBlock(y, np.zeros(0), bool(self.subtractor.event_), 0, 0)

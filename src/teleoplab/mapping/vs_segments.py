@@ -78,9 +78,7 @@ def _centre(xy: FloatArray) -> complex:
     return complex(xy[:, 0].mean(), xy[:, 1].mean())
 
 
-def _segment_sums(
-    human: FloatArray, robot: FloatArray, starts: FloatArray, m: int
-) -> FloatArray:
+def _segment_sums(human: FloatArray, robot: FloatArray, starts: FloatArray, m: int) -> FloatArray:
     """Per segment: Σh, Σr (x, y each), Σ|h|², Σ Re/Im conj(h) r, of the data centred on
     its mean (which keeps the centred sums below from cancelling) -> ``(7, n_segments)``.
 

@@ -8,7 +8,7 @@ time, one small job per :meth:`~NoiseSecond.work` call (a loop makes one every t
 and :meth:`~NoiseSecond.finish` completes what is left and assembles the arrays. The draws come
 from the same generator in the same order and every array is the same expression over the
 same whole-second inputs as :meth:`~NoiseSecond.finish` alone would use, so the second is
-the same to the bit (tests/haptics/test_tick_kernels.py).
+the same to the bit (tests/sim/test_wrist_accelerometer.py).
 """
 
 from __future__ import annotations

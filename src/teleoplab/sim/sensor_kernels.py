@@ -1,13 +1,14 @@
-"""Compiled inner loops of the wrist accelerometer (numba): its block path and its packet.
+"""Compiled inner loop of the wrist accelerometer (numba): one packet's samples.
 
-:meth:`WristAccelerometer.flush` turns a block of queued ticks into packets, and
-:meth:`WristAccelerometer.packet` makes one per 1 kHz tick. With numpy the block cost a dozen
-array calls per flush and the packet eight per tick, each dearer than its few dozen numbers;
-these kernels do the per-element arithmetic of the numpy recipe
-(:meth:`WristAccelerometer._packet_numpy`) in one pass, in the same order and without
-fast-math, so the packets are the same to the bit (tests/haptics/test_blocks.py,
-tests/haptics/test_tick_kernels.py). ``cache=True``: compiled once per installation;
-:func:`warm_up` loads them before a loop starts.
+:meth:`WristAccelerometer.packet <teleoplab.sim.sensors.WristAccelerometer.packet>` makes one
+packet per 1 kHz tick and :meth:`~teleoplab.sim.sensors.WristAccelerometer.flush` a block of
+queued ticks' packets at once; both run :func:`_packet`, the sensor model's one
+implementation: noise and fan line, rigid-body acceleration, arm-motion noise while the hand
+moves, motor tones while the aperture changes, each active contact transient, then saturation
+and 10-bit quantisation. As numpy calls the packet cost eight array operations per tick, each
+dearer than its few dozen numbers. No fast-math: the model written in numpy gives the same
+numbers to the bit (tests/sim/test_wrist_accelerometer.py). ``cache=True``: compiled once per
+installation; :func:`warm_up` loads them before a loop starts.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from numba import njit
 
 
 @njit(cache=True)
-def wrist_packets(  # the whole per-element recipe of packet(), as arrays
+def wrist_packets(  # the block form: n ticks' packets
     out: np.ndarray,
     base: np.ndarray,
     arm: np.ndarray,
@@ -57,7 +58,7 @@ def wrist_packets(  # the whole per-element recipe of packet(), as arrays
 
 
 @njit(cache=True)
-def wrist_packet(  # one packet of packet(): the per-tick form of wrist_packets
+def wrist_packet(  # the per-tick form
     out: np.ndarray,
     base: np.ndarray,
     arm: np.ndarray,

@@ -18,7 +18,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -122,7 +121,6 @@ class WristAccelerometer:
         self._fan = (2 * np.pi * fan_hz / self.fs_hz, fan_m_s2)
         self._tones = 2 * np.pi * np.asarray(motor_tones_hz) / self.fs_hz
         self._motor_gain = motor_m_s2_at_full_rate / 0.04
-        self._arm_gain = arm_m_s2_per_m_s
         self._noise = noise_m_s2
         t = np.arange(int(self.fs_hz * np.log(100) / tm.decay_per_s) + 3) / self.fs_hz
         self._kernel = np.exp(-tm.decay_per_s * t) * np.sin(2 * np.pi * tm.frequency_hz * t)
@@ -156,7 +154,9 @@ class WristAccelerometer:
         self._next = NoiseSecond(*self._noise_args(first_sample + 3000))
         self._at = 0
 
-    def _noise_args(self, first_sample: int) -> tuple[Any, ...]:
+    def _noise_args(
+        self, first_sample: int
+    ) -> tuple[np.random.Generator, float, tuple[float, float], np.ndarray, int]:
         return self._rng, self._noise, self._fan, self._tones, first_sample
 
     def impact(self, speed_m_s: float, direction: np.ndarray, coupling: float = 1.0) -> float:
@@ -171,8 +171,8 @@ class WristAccelerometer:
     def packet(
         self, rigid_m_s2: np.ndarray, aperture_rate_m_s: float, hand_speed_m_s: float
     ) -> np.ndarray:
-        """Three 3 kHz samples (rows) of (x, y, z) in m/s², saturated and quantised (compiled,
-        :func:`~teleoplab.sim.sensor_kernels.wrist_packet`: :meth:`_packet_numpy`'s numbers)."""
+        """Three 3 kHz samples (rows) of (x, y, z) in m/s², saturated and quantised (compiled:
+        :func:`~teleoplab.sim.sensor_kernels.wrist_packet`)."""
         if self._queued:
             raise RuntimeError("packet() while ticks are queued: flush() them first")
         if self._at == 1000:
@@ -206,41 +206,6 @@ class WristAccelerometer:
         self._tick += 1
         self.last_packet = out
         return out
-
-    def _packet_numpy(
-        self, rigid_m_s2: np.ndarray, aperture_rate_m_s: float, hand_speed_m_s: float
-    ) -> np.ndarray:
-        """:meth:`packet` in numpy: the reference recipe the compiled kernels follow."""
-        if self._at == 1000:
-            self._refill(3000 * (self._tick // 1000))
-        k = self._at
-        out = self._base[k] + rigid_m_s2
-        if hand_speed_m_s > 1e-3:
-            out += (self._arm_gain * hand_speed_m_s) * self._arm[k]
-        motor = self._motor_gain * abs(aperture_rate_m_s)
-        if motor > 0.01:
-            out += motor * self._tone[k]
-        if self._active:
-            self._add_transients(out)
-        self._at += 1
-        self._tick += 1
-        # saturate with the two ufuncs: np.clip's Python wrapper costs more than the work here
-        np.minimum(out, self.range_m_s2, out=out)
-        np.maximum(out, -self.range_m_s2, out=out)
-        out *= 1.0 / self.lsb_m_s2  # 10-bit steps
-        np.rint(out, out=out)
-        out *= self.lsb_m_s2
-        self.last_packet = out
-        return out
-
-    def _add_transients(self, out: np.ndarray) -> None:
-        keep = []
-        for start, amp, direction in self._active:
-            j = self._tick - start
-            out += (amp * self._kernel_rows[j])[:, None] * direction
-            if j + 1 < self._kernel_packets:
-                keep.append((start, amp, direction))
-        self._active = keep
 
     # -- the same packets in blocks -------------------------------------------------------
     def queue(
