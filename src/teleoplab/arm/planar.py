@@ -108,7 +108,7 @@ class PlanarArm:
     def elbow_xy(self, q: ArrayLike) -> FloatArray:
         """Elbow position [m] for joint angles ``q`` [rad] (for drawing the arm)."""
         qq, single = _as_pairs(q, "q")
-        xy = self.upper_arm_m * np.column_stack((np.cos(qq[:, 0]), np.sin(qq[:, 0])))
+        xy: FloatArray = self.upper_arm_m * np.column_stack((np.cos(qq[:, 0]), np.sin(qq[:, 0])))
         return xy[0] if single else xy
 
     def jacobian(self, q: ArrayLike) -> FloatArray:
@@ -215,7 +215,8 @@ def wrap_into_limits(angle_rad: np.ndarray, limits_rad: tuple[float, float]) -> 
     """
     lo, hi = limits_rad
     mid = 0.5 * (lo + hi)
-    return mid + (np.asarray(angle_rad) - mid + np.pi) % (2 * np.pi) - np.pi
+    wrapped: np.ndarray = mid + (np.asarray(angle_rad) - mid + np.pi) % (2 * np.pi) - np.pi
+    return wrapped
 
 
 def _as_pairs(q: ArrayLike, name: str) -> tuple[FloatArray, bool]:

@@ -39,15 +39,14 @@ class DeviceSpec:
     rotor_inertia_kg_m2: float = 5e-8
 
     def __post_init__(self) -> None:
-        for name in (
-            "radius_m",
-            "gear_ratio",
-            "motor_continuous_torque_nm",
-            "coil_peak_force_n",
-            "coil_continuous_force_n",
-            "max_aperture_m",
+        for name, value in (
+            ("radius_m", self.radius_m),
+            ("gear_ratio", self.gear_ratio),
+            ("motor_continuous_torque_nm", self.motor_continuous_torque_nm),
+            ("coil_peak_force_n", self.coil_peak_force_n),
+            ("coil_continuous_force_n", self.coil_continuous_force_n),
+            ("max_aperture_m", self.max_aperture_m),
         ):
-            value = getattr(self, name)
             if not math.isfinite(value) or value <= 0:
                 raise ConfigError(f"DeviceSpec.{name} must be finite and positive, got {value!r}")
         if self.counts_per_output_rev <= 0:

@@ -24,6 +24,7 @@ from scipy import signal
 from teleoplab.haptics.bandpass import StreamingBandpass
 from teleoplab.haptics.frame_subtraction import FrameSpectralSubtractor
 from teleoplab.haptics.subband import SubbandSpectralSubtractor
+from teleoplab.haptics.subtraction import EgoSubtractor
 from teleoplab.haptics.synthetic import SyntheticAcceleration
 
 FloatArray = NDArray[np.float64]
@@ -51,7 +52,7 @@ class SubtractionRun:
     gains: FloatArray  # (n_packets, n_bands_or_bins) leader gains after each packet
 
 
-def make_subtractor(kind: str, frame: int = 64, **options: float):
+def make_subtractor(kind: str, frame: int = 64, **options: float) -> EgoSubtractor | None:
     """``subband``, ``frame`` or ``none`` (returns None)."""
     if kind == "subband":
         return SubbandSpectralSubtractor(**options)  # type: ignore[arg-type]
@@ -73,8 +74,9 @@ def run_subtraction(
     bps = [StreamingBandpass(bandpass_order, fs_hz=data.fs_hz) for _ in range(2)]
     b_ego, b_tr = bps[0].process(ego), bps[1].process(tr)
     zp_tr = bps[1].zero_phase(tr)
-    subs = [make_subtractor(kind, frame, **options) for _ in range(3)]
-    if subs[0] is None:
+    made = [make_subtractor(kind, frame, **options) for _ in range(3)]
+    subs = [s for s in made if s is not None]
+    if len(subs) < 3:
         return SubtractionRun(b_ego, b_tr, zp_tr, b_ego, b_tr, np.ones((0, 0)))
     outs: list[list[FloatArray]] = [[], [], []]
     gains = []
@@ -121,7 +123,9 @@ def envelope_delay_ms(
     return float(np.median(delays)) / fs_hz * 1e3
 
 
-def quiet_mask(data: SyntheticAcceleration, *, before_s: float = 0.01, after_s: float = 0.1):
+def quiet_mask(
+    data: SyntheticAcceleration, *, before_s: float = 0.01, after_s: float = 0.1
+) -> NDArray[np.bool_]:
     """Samples away from every transient (``before_s`` before to ``after_s`` after an onset)."""
     mask = np.ones(len(data.t_s), dtype=bool)
     for t0 in data.onsets_s:

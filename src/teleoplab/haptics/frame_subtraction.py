@@ -83,7 +83,8 @@ class FrameSpectralSubtractor:
         spec = spectra[0]
         if self._leader is not None:
             self.gains_ = self._leader.gains_
-            return spec * self.gains_
+            followed: NDArray[np.complex128] = spec * self.gains_
+            return followed
         power = spec.real**2 + spec.imag**2
         noise = self.noise_power_[self._state]
         learning = self._learned[self._state] < self.learn_s * self.fs_hz
@@ -95,7 +96,8 @@ class FrameSpectralSubtractor:
             self._learned[self._state] += hop
         ratio = noise / np.maximum(power, 1e-30)
         self.gains_ = np.sqrt(np.maximum(1.0 - self.over_subtraction * ratio, self.floor**2))
-        return spec * self.gains_
+        subtracted: NDArray[np.complex128] = spec * self.gains_
+        return subtracted
 
     def noise_rms(self, moving: bool = False) -> float:
         """RMS (per sample) of the ego-vibration estimate for the given gripper state."""

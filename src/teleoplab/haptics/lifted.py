@@ -89,7 +89,16 @@ def sos_state_space(sos: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray
     return A, B, C, D
 
 
-def _series(A1, B1, C1, D1, A2, B2, C2, D2):
+def _series(
+    A1: FloatArray,
+    B1: FloatArray,
+    C1: FloatArray,
+    D1: FloatArray,
+    A2: FloatArray,
+    B2: FloatArray,
+    C2: FloatArray,
+    D2: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """System 1 then system 2 (single input, single output each)."""
     n1, n2 = A1.shape[0], A2.shape[0]
     A = np.zeros((n1 + n2, n1 + n2))

@@ -24,7 +24,8 @@ REDUCTIONS = ("sum", "dft321")
 def _dft321(spectra: NDArray[np.complex128]) -> NDArray[np.complex128]:
     magnitude = np.sqrt((spectra.real**2 + spectra.imag**2).sum(axis=0))
     phase = np.angle(spectra.sum(axis=0))
-    return magnitude * np.exp(1j * phase)
+    reduced: NDArray[np.complex128] = magnitude * np.exp(1j * phase)
+    return reduced
 
 
 class AxisReducer:

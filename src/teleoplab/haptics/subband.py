@@ -267,7 +267,8 @@ class SubbandSpectralSubtractor:
             gains,
         )
         self.gains_ = gains[-1]
-        return np.einsum("psb,pb->ps", bands, gains)
+        out: FloatArray = np.einsum("psb,pb->ps", bands, gains)
+        return out
 
     def _kernel_constants(self, n: int) -> tuple[FloatArray, FloatArray]:
         """The rates and settings the kernels take, for ``n``-sample packets: (attack,

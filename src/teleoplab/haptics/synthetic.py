@@ -58,7 +58,7 @@ def ego_vibration(
         wander = 1.0 + 0.1 * np.sin(2 * np.pi * rng.uniform(0.1, 0.5) * t_s)
         one += tone_m_s2 * wander * np.sin(2 * np.pi * f * t_s + rng.uniform(0, 2 * np.pi))
     one += line_1khz_m_s2 * np.sin(2 * np.pi * 1000.0 * t_s)
-    xyz = np.outer(one, np.ones(3)) * mix.sum(axis=0) + rng.normal(
+    xyz: FloatArray = np.outer(one, np.ones(3)) * mix.sum(axis=0) + rng.normal(
         scale=broadband_rms_m_s2, size=(n, 3)
     )
     if moving is not None and moving.any():

@@ -25,6 +25,7 @@ from teleoplab.haptics.bandpass import ACCEL_RATE_HZ, StreamingBandpass
 from teleoplab.haptics.frame_subtraction import FrameSpectralSubtractor
 from teleoplab.haptics.reduce import AxisReducer
 from teleoplab.haptics.subband import SubbandSpectralSubtractor
+from teleoplab.haptics.subtraction import EgoSubtractor
 from teleoplab.haptics.vibrotactile_packet import vibration_packet, warm_up
 
 FloatArray = NDArray[np.float64]
@@ -268,7 +269,7 @@ class VibrotactilePipeline:
 
 def _make_subtractor(
     kind: str, frame: int, low_hz: float, high_hz: float, fs_hz: float, options: dict[str, float]
-) -> SubbandSpectralSubtractor | FrameSpectralSubtractor | None:
+) -> EgoSubtractor | None:
     if kind == "subband":
         return SubbandSpectralSubtractor(low_hz=low_hz, high_hz=high_hz, fs_hz=fs_hz, **options)  # type: ignore[arg-type]
     if kind == "frame":

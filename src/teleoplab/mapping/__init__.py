@@ -6,6 +6,8 @@ Four models with one estimator contract (:class:`~teleoplab.mapping._base.Motion
 y forward) in metres. :func:`save_mapping`/:func:`load_mapping` store fitted mappings as
 versioned JSON; :func:`population_mapping` is Table 3.1's preset; :func:`mapping_error_m` is
 the evaluation of 2.5; :mod:`teleoplab.mapping.geometry` the geometric analysis of 3.5.
+What a mapping is to the rest of teleoplab is typed in :mod:`teleoplab.mapping.protocol`
+(:class:`Mapping`, :class:`MappingModel`, :class:`MappingParams`).
 """
 
 from teleoplab.mapping._base import MotionMapping
@@ -19,6 +21,7 @@ from teleoplab.mapping.params import (
     VariableSimilarityParams,
 )
 from teleoplab.mapping.presets import population_mapping
+from teleoplab.mapping.protocol import Mapping, MappingModel, MappingParams
 from teleoplab.mapping.registry import MODELS, make_model, model_class
 from teleoplab.mapping.serialization import load_mapping, save_mapping
 from teleoplab.mapping.similarity import Similarity
@@ -30,6 +33,9 @@ __all__ = [
     "AffineParams",
     "CartesianScaling",
     "CartesianScalingParams",
+    "Mapping",
+    "MappingModel",
+    "MappingParams",
     "MotionMapping",
     "Similarity",
     "SimilarityParams",

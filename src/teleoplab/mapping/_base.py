@@ -6,24 +6,27 @@ scikit-learn contract: ``__init__`` stores and validates settings, ``fit(human_x
 robot_xy_m, ...)`` returns ``self``, learned values end in ``_`` (``params_``), and use before
 ``fit`` raises :class:`~teleoplab.errors.NotFittedError`.
 
-Subclasses implement three small hooks on their frozen parameter dataclass:
+Subclasses implement four small hooks on their frozen parameter dataclass:
 ``_fit_params`` (arrays -> params), ``_transform_array`` ((n, 2) -> (n, 2)), ``_point``
 (two floats -> two floats, the 1 kHz-loop path written with :mod:`math`) and
-``_jacobian_array`` ((n, 2) -> (n, 2, 2)).
+``_jacobian_array`` ((n, 2) -> (n, 2, 2)). Every model is a
+:class:`~teleoplab.mapping.protocol.MappingModel` (and so a
+:class:`~teleoplab.mapping.protocol.Mapping`), the types the rest of teleoplab codes against.
 """
 
 from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from dataclasses import asdict
-from typing import Any, ClassVar, Generic, Self, TypeVar
+from collections.abc import Sequence
+from typing import Any, ClassVar, Generic, Self, TypeGuard, TypeVar, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from teleoplab.errors import ConfigError, InputError, NotFittedError
 from teleoplab.mapping._threads import single_blas_thread
+from teleoplab.mapping.protocol import MappingParams
 from teleoplab.validation import (
     FloatArray,
     check_metres,
@@ -32,7 +35,7 @@ from teleoplab.validation import (
     check_same_length,
 )
 
-P = TypeVar("P")
+P = TypeVar("P", bound=MappingParams)
 
 
 class MotionMapping(ABC, Generic[P]):
@@ -41,14 +44,16 @@ class MotionMapping(ABC, Generic[P]):
     #: the model's name in the CLI and in saved files
     name: ClassVar[str]
     #: the dataclass holding the learned parameters
-    params_type: ClassVar[type]
+    params_type: ClassVar[type[MappingParams]]
     #: keyword arguments ``fit`` accepts besides the two point arrays
     fit_keywords: ClassVar[frozenset[str]] = frozenset()
+    #: coordinates per point: the planar shoulder frame
+    dims: ClassVar[int] = 2
 
     params_: P
 
     # ----------------------------------------------------------------- fitting
-    def fit(self, human_xy_m: ArrayLike, robot_xy_m: ArrayLike, **kwargs: Any) -> Self:
+    def fit(self, human_xy_m: ArrayLike, robot_xy_m: ArrayLike, **kwargs: object) -> Self:
         """Fit the mapping from matched human and robot hand positions (shoulder frame, m)."""
         unknown = sorted(set(kwargs) - self.fit_keywords)
         if unknown:
@@ -79,17 +84,20 @@ class MotionMapping(ABC, Generic[P]):
         return 3
 
     @abstractmethod
-    def _fit_params(self, human: FloatArray, robot: FloatArray, **kwargs: Any) -> P: ...
+    def _fit_params(self, human: FloatArray, robot: FloatArray, **kwargs: Any) -> P:
+        """The parameters fitted to checked arrays; ``kwargs`` are the model's own
+        ``fit_keywords`` (each model types its own)."""
 
     @classmethod
-    def from_params(cls, params: P, **settings: Any) -> Self:
-        """A fitted model made from known parameters (a preset, a saved file, a test)."""
+    def from_params(cls, params: MappingParams, **settings: object) -> Self:
+        """A fitted model made from known parameters (a preset, a saved file, a test); they
+        must be of the model's ``params_type``."""
         if not isinstance(params, cls.params_type):
             raise InputError(
                 f"{cls.__name__} needs {cls.params_type.__name__}, got {type(params).__name__}"
             )
         model = cls(**settings)
-        model.params_ = params
+        model.params_ = cast(P, params)  # the type checked above
         return model
 
     # ----------------------------------------------------------------- using
@@ -131,7 +139,7 @@ class MotionMapping(ABC, Generic[P]):
         J = self._jacobian_array(params, check_points(xy, "xy", allow_single=True))
         return J[0] if single else J
 
-    def _pair(self, xy: Any) -> tuple[float, float]:
+    def _pair(self, xy: FloatArray | Sequence[float]) -> tuple[float, float]:
         x, y = float(xy[0]), float(xy[1])
         if not (math.isfinite(x) and math.isfinite(y)):
             raise InputError(f"xy: non-finite hand position ({x}, {y})")
@@ -147,17 +155,19 @@ class MotionMapping(ABC, Generic[P]):
     def _jacobian_array(self, params: P, xy: FloatArray) -> FloatArray: ...
 
     # ----------------------------------------------------------------- description
-    def get_settings(self) -> dict[str, Any]:
+    def get_settings(self) -> dict[str, object]:
         """The ``__init__`` settings, as saved with the mapping."""
         return {}
 
     def __repr__(self) -> str:
         settings = ", ".join(f"{k}={v!r}" for k, v in self.get_settings().items())
-        state = f"params_={asdict(self.params_)}" if self.is_fitted else "not fitted"  # type: ignore[call-overload]
-        return f"{type(self).__name__}({settings}) [{state}]"
+        if self.is_fitted:
+            params = {**self.params_.numbers(), "frame": self.params_.frame}
+            return f"{type(self).__name__}({settings}) [params_={params}]"
+        return f"{type(self).__name__}({settings}) [not fitted]"
 
 
-def _is_pair(xy: Any) -> bool:
+def _is_pair(xy: object) -> TypeGuard[tuple[float, float] | list[float]]:
     """A tuple or list of two scalars (one point), not a list of two points."""
     return isinstance(xy, tuple | list) and len(xy) == 2 and all(np.ndim(v) == 0 for v in xy)
 

@@ -12,7 +12,7 @@ import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from functools import cache
-from typing import Any
+from typing import Protocol
 
 from threadpoolctl import ThreadpoolController
 
@@ -22,9 +22,13 @@ def _controller() -> ThreadpoolController:
     return ThreadpoolController()  # scans the loaded BLAS libraries once
 
 
+class _Limit(Protocol):
+    def restore_original_limits(self) -> None: ...
+
+
 _lock = threading.Lock()
 _depth = 0
-_limiter: Any = None
+_limiter: _Limit | None = None
 
 
 @contextmanager
@@ -46,7 +50,7 @@ def single_blas_thread() -> Iterator[None]:
     finally:
         with _lock:
             _depth -= 1
-            if _depth == 0:
+            if _depth == 0 and _limiter is not None:
                 _limiter.restore_original_limits()
                 _limiter = None
 

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import ClassVar
 
 import numpy as np
 
 from teleoplab.errors import FitError
 from teleoplab.mapping._base import MotionMapping, _linear_map
 from teleoplab.mapping.params import AffineParams
+from teleoplab.mapping.protocol import MappingParams
 from teleoplab.validation import FloatArray
 
 
@@ -16,12 +17,12 @@ class Affine(MotionMapping[AffineParams]):
     """Strain, shear, rotation, reflection and offset (2.4.4), by ``numpy.linalg.lstsq``."""
 
     name = "affine"
-    params_type = AffineParams
+    params_type: ClassVar[type[MappingParams]] = AffineParams
 
     def min_samples(self) -> int:
         return 3
 
-    def _fit_params(self, human: FloatArray, robot: FloatArray, **_: Any) -> AffineParams:
+    def _fit_params(self, human: FloatArray, robot: FloatArray, **_: object) -> AffineParams:
         design = np.column_stack([human, np.ones(len(human))])
         coef, _res, rank, _sv = np.linalg.lstsq(design, robot, rcond=None)
         if rank < 3:

@@ -9,15 +9,12 @@ Both are checked here, on a grid and on a sampled boundary.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from teleoplab.mapping.protocol import Mapping
 from teleoplab.mapping.workspace import semicircle_boundary, semicircle_grid
 from teleoplab.validation import FloatArray
-
-if TYPE_CHECKING:
-    from teleoplab.mapping._base import MotionMapping
 
 
 @dataclass(frozen=True)
@@ -40,9 +37,7 @@ class FoldCheck:
         return "; ".join(parts)
 
 
-def check_bijective(
-    mapping: MotionMapping, radius_m: float, *, step_m: float | None = None
-) -> FoldCheck:
+def check_bijective(mapping: Mapping, radius_m: float, *, step_m: float | None = None) -> FoldCheck:
     """Fold check over the semicircle workspace of ``radius_m``."""
     step = step_m or radius_m / 60
     grid, _ = semicircle_grid(radius_m, step)

@@ -6,13 +6,14 @@ scaled human positions to the mean of the robot positions. Nothing else is learn
 
 from __future__ import annotations
 
-from typing import Any
+from typing import ClassVar
 
 import numpy as np
 
 from teleoplab.errors import ConfigError
 from teleoplab.mapping._base import MotionMapping, mean_xy
 from teleoplab.mapping.params import CartesianScalingParams
+from teleoplab.mapping.protocol import MappingParams
 from teleoplab.validation import FloatArray, check_positive
 
 
@@ -28,7 +29,7 @@ class CartesianScaling(MotionMapping[CartesianScalingParams]):
 
     name = "cartesian"
     fit_keywords = frozenset({"arm_lengths_m"})
-    params_type = CartesianScalingParams
+    params_type: ClassVar[type[MappingParams]] = CartesianScalingParams
 
     def __init__(
         self, human_arm_length_m: float | None = None, robot_arm_length_m: float | None = None
@@ -36,7 +37,7 @@ class CartesianScaling(MotionMapping[CartesianScalingParams]):
         self.human_arm_length_m = _optional_length(human_arm_length_m, "human_arm_length_m")
         self.robot_arm_length_m = _optional_length(robot_arm_length_m, "robot_arm_length_m")
 
-    def get_settings(self) -> dict[str, Any]:
+    def get_settings(self) -> dict[str, object]:
         return {
             "human_arm_length_m": self.human_arm_length_m,
             "robot_arm_length_m": self.robot_arm_length_m,
@@ -51,7 +52,7 @@ class CartesianScaling(MotionMapping[CartesianScalingParams]):
         robot: FloatArray,
         *,
         arm_lengths_m: tuple[float, float] | None = None,
-        **_: Any,
+        **_: object,
     ) -> CartesianScalingParams:
         h_len, r_len = arm_lengths_m or (self.human_arm_length_m, self.robot_arm_length_m)
         if h_len is None or r_len is None:
@@ -67,7 +68,8 @@ class CartesianScaling(MotionMapping[CartesianScalingParams]):
         return CartesianScalingParams(scale, float(offset[0]), float(offset[1]), h_len, r_len)
 
     def _transform_array(self, p: CartesianScalingParams, xy: FloatArray) -> FloatArray:
-        return xy * p.scale + np.array([p.offset_x_m, p.offset_y_m])
+        out: FloatArray = xy * p.scale + np.array([p.offset_x_m, p.offset_y_m])
+        return out
 
     def _point(self, p: CartesianScalingParams, x: float, y: float) -> tuple[float, float]:
         return p.scale * x + p.offset_x_m, p.scale * y + p.offset_y_m

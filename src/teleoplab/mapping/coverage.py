@@ -9,15 +9,30 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Protocol
 
 import numpy as np
 from matplotlib.path import Path as PolygonPath
+from numpy.typing import ArrayLike
 
 from teleoplab.errors import InputError
-from teleoplab.mapping._base import MotionMapping
+from teleoplab.mapping.protocol import Mapping
 from teleoplab.mapping.workspace import semicircle_boundary, semicircle_grid
 from teleoplab.validation import FloatArray
+
+
+class ReachingArm(Protocol):
+    """An arm whose hand reach is known (e.g. :data:`~teleoplab.arm.PR2_RIGHT_ARM`)."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def max_radius_m(self) -> float: ...
+
+    def reachable(self, xy: ArrayLike) -> ArrayLike:
+        """Whether the hand can reach each point (robot shoulder frame, m)."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -28,21 +43,19 @@ class RobotWorkspace:
     shoulder); ``boundary_xy_m`` (optional, closed polygon) is only drawn.
     """
 
-    reachable: Callable[[FloatArray], Any]
+    reachable: Callable[[FloatArray], ArrayLike]
     reach_m: float
     boundary_xy_m: FloatArray | None = None
     name: str = "robot"
 
     @classmethod
-    def from_arm(cls, arm: Any, boundary_xy_m: FloatArray | None = None) -> RobotWorkspace:
-        """From an arm with ``reachable(xy)`` and ``max_radius_m`` (e.g. ``PR2_RIGHT_ARM``)."""
-        return cls(
-            arm.reachable, float(arm.max_radius_m), boundary_xy_m, getattr(arm, "name", "robot")
-        )
+    def from_arm(cls, arm: ReachingArm, boundary_xy_m: FloatArray | None = None) -> RobotWorkspace:
+        """From an arm that knows its reach (e.g. ``PR2_RIGHT_ARM``)."""
+        return cls(arm.reachable, float(arm.max_radius_m), boundary_xy_m, arm.name)
 
 
 def coverage(
-    mapping: MotionMapping, arm_length_m: float, robot: RobotWorkspace, *, grid_step_m: float
+    mapping: Mapping, arm_length_m: float, robot: RobotWorkspace, *, grid_step_m: float
 ) -> tuple[float, float]:
     """(share of the robot's reachable area covered, share of the human workspace used)."""
     mapped_outline = PolygonPath(mapping.transform(semicircle_boundary(arm_length_m)))

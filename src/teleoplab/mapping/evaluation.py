@@ -5,11 +5,12 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from teleoplab.mapping._base import MotionMapping, mean_xy
+from teleoplab.mapping._base import mean_xy
+from teleoplab.mapping.protocol import Mapping
 from teleoplab.validation import check_points, check_same_length
 
 
-def mapping_error_m(mapping: MotionMapping, human_xy_m: ArrayLike, robot_xy_m: ArrayLike) -> float:
+def mapping_error_m(mapping: Mapping, human_xy_m: ArrayLike, robot_xy_m: ArrayLike) -> float:
     """Median distance [m] from the mapped human motion to the robot motion, centres aligned.
 
     2.5: proprioception drifts, so the transformed human motion is first translated so that

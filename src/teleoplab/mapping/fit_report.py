@@ -8,18 +8,17 @@ difference is visible on every recording.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from teleoplab.errors import FitError
 from teleoplab.mapping import vs_field
-from teleoplab.mapping._base import MotionMapping
 from teleoplab.mapping._threads import single_blas_thread
 from teleoplab.mapping.bijectivity import check_bijective
 from teleoplab.mapping.evaluation import mapping_error_m
 from teleoplab.mapping.params import VariableSimilarityParams
+from teleoplab.mapping.protocol import Mapping, MappingModel
 from teleoplab.mapping.registry import make_model
 from teleoplab.mapping.variable_similarity import VariableSimilarity
 from teleoplab.mapping.vs_refine import refine, rms_distance_m
@@ -45,10 +44,10 @@ class FitReport:
     mapping_error_m: float
     rms_m: float
     params: dict[str, float | bool]
-    settings: dict[str, Any]
+    settings: dict[str, object]
     methods: dict[str, MethodSummary] = field(default_factory=dict)
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         return asdict(self)
 
 
@@ -57,9 +56,9 @@ def fit_with_report(
     human_xy_m: ArrayLike,
     robot_xy_m: ArrayLike,
     *,
-    settings: dict[str, Any] | None = None,
-    **fit_kwargs: Any,
-) -> tuple[MotionMapping, FitReport]:
+    settings: dict[str, object] | None = None,
+    **fit_kwargs: object,
+) -> tuple[MappingModel, FitReport]:
     """Fit ``model_name`` and describe the fit; the mapping follows the selected settings."""
     model = make_model(model_name, **(settings or {}))
     model.fit(human_xy_m, robot_xy_m, **fit_kwargs)
@@ -77,7 +76,7 @@ def fit_with_report(
     return model, report
 
 
-def _rms(model: MotionMapping, human: np.ndarray, robot: np.ndarray) -> float:
+def _rms(model: Mapping, human: np.ndarray, robot: np.ndarray) -> float:
     return float(np.sqrt(((model.transform(human) - robot) ** 2).sum(axis=1).mean()))
 
 

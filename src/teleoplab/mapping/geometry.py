@@ -22,14 +22,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
-from typing import Any
 
 import numpy as np
 from scipy.optimize import brentq
 
-from teleoplab.mapping._base import MotionMapping
 from teleoplab.mapping.bijectivity import check_bijective
 from teleoplab.mapping.coverage import RobotWorkspace, coverage
+from teleoplab.mapping.protocol import Mapping
 from teleoplab.mapping.workspace import lateral_axis, semicircle_boundary
 from teleoplab.validation import FloatArray, check_positive
 
@@ -50,14 +49,14 @@ class GeometryReport:
     robot_workspace_covered: float | None = None
     human_workspace_used: float | None = None
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         out = asdict(self)
         out["inversion_points_m"] = list(self.inversion_points_m)
         return out
 
 
 def analyze(
-    mapping: MotionMapping,
+    mapping: Mapping,
     arm_length_m: float,
     *,
     robot: RobotWorkspace | None = None,
@@ -84,7 +83,7 @@ def analyze(
     )
 
 
-def area_scale(mapping: MotionMapping, arm_length_m: float) -> float:
+def area_scale(mapping: Mapping, arm_length_m: float) -> float:
     """eq. 3.5.1, ``S = A'_h / A_h``: mapped semicircle's area (shoelace) over ``π L² / 2``."""
     mapped = mapping.transform(semicircle_boundary(arm_length_m, n_arc=721, n_base=241))
     return polygon_area_m2(mapped) / (math.pi * arm_length_m**2 / 2)
@@ -96,14 +95,14 @@ def polygon_area_m2(closed: FloatArray) -> float:
     return abs(float(np.dot(x[:-1], y[1:]) - np.dot(x[1:], y[:-1]))) / 2
 
 
-def tangent_rotation_rad(mapping: MotionMapping, x_m: FloatArray) -> FloatArray:
+def tangent_rotation_rad(mapping: Mapping, x_m: FloatArray) -> FloatArray:
     """Angle of the mapped lateral axis's tangent ``∂f/∂x`` at ``(x, 0)``, from the x axis."""
     pts = np.column_stack([x_m, np.zeros_like(x_m)])
     J = mapping.jacobian(pts)
     return np.arctan2(J[:, 1, 0], J[:, 0, 0])
 
 
-def inversion_points_m(mapping: MotionMapping, arm_length_m: float) -> tuple[float, ...]:
+def inversion_points_m(mapping: Mapping, arm_length_m: float) -> tuple[float, ...]:
     """Every lateral position where the mapped X axis is unrotated, positive to the LEFT."""
     xs = lateral_axis(arm_length_m, 801)[:, 0]
     angle = tangent_rotation_rad(mapping, xs)
@@ -120,7 +119,7 @@ def inversion_points_m(mapping: MotionMapping, arm_length_m: float) -> tuple[flo
     return tuple(sorted(-float(x) for x in roots))
 
 
-def overall_rotation_deg(mapping: MotionMapping, arm_length_m: float) -> float:
+def overall_rotation_deg(mapping: Mapping, arm_length_m: float) -> float:
     """Orientation of the line through the mapped ends of the lateral axis, CCW positive."""
     (x0, y0), (x1, y1) = mapping.transform(np.array([[-arm_length_m, 0.0], [arm_length_m, 0.0]]))
     return math.degrees(math.atan2(y1 - y0, x1 - x0))

@@ -15,8 +15,8 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from teleoplab.mapping._base import MotionMapping
 from teleoplab.mapping.geometry import RobotWorkspace
+from teleoplab.mapping.protocol import Mapping, MappingModel
 from teleoplab.mapping.workspace import semicircle_boundary
 from teleoplab.validation import FloatArray
 
@@ -37,7 +37,7 @@ def grid_lines(radius_m: float, spacing_m: float = 0.1, n: int = 200) -> list[Fl
 
 def draw_workspace(
     ax: Axes,
-    mapping: MotionMapping | None,
+    mapping: Mapping | None,
     arm_length_m: float,
     *,
     colour: str,
@@ -57,7 +57,7 @@ def draw_workspace(
 
 
 def plot_warped_workspace(
-    mapping: MotionMapping,
+    mapping: MappingModel,
     arm_length_m: float,
     path: str | Path,
     *,
@@ -87,7 +87,7 @@ def plot_warped_workspace(
 
 
 def plot_mapping_panels(
-    mappings: dict[str, MotionMapping],
+    mappings: dict[str, Mapping],
     arm_length_m: float,
     path: str | Path,
     *,

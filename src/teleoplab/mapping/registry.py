@@ -2,21 +2,19 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 from teleoplab.errors import ConfigError
-from teleoplab.mapping._base import MotionMapping
 from teleoplab.mapping.affine import Affine
 from teleoplab.mapping.cartesian import CartesianScaling
+from teleoplab.mapping.protocol import MappingModel
 from teleoplab.mapping.similarity import Similarity
 from teleoplab.mapping.variable_similarity import VariableSimilarity
 
-MODELS: dict[str, type[MotionMapping]] = {
+MODELS: dict[str, type[MappingModel]] = {
     cls.name: cls for cls in (CartesianScaling, Similarity, Affine, VariableSimilarity)
 }
 
 
-def model_class(name: str) -> type[MotionMapping]:
+def model_class(name: str) -> type[MappingModel]:
     """The model class called ``name`` (``cartesian``, ``similarity``, ...)."""
     try:
         return MODELS[name]
@@ -26,7 +24,7 @@ def model_class(name: str) -> type[MotionMapping]:
         ) from None
 
 
-def make_model(name: str, **settings: Any) -> MotionMapping:
+def make_model(name: str, **settings: object) -> MappingModel:
     """A new, unfitted model of kind ``name`` with its settings."""
     cls = model_class(name)
     try:

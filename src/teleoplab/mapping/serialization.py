@@ -13,21 +13,25 @@ extra fields is refused with :class:`~teleoplab.errors.FileFormatError`.
 from __future__ import annotations
 
 import json
-from dataclasses import fields
+from collections.abc import Callable
 from math import isfinite
 from pathlib import Path
-from typing import Any
 
 from teleoplab.errors import FileFormatError, NotFittedError, TeleoplabError
-from teleoplab.mapping._base import MotionMapping
+from teleoplab.mapping.protocol import MappingModel, MappingParams
 from teleoplab.mapping.registry import MODELS
 
 FORMAT = "teleoplab.mapping"
 VERSION = 1
 
 
-def mapping_to_dict(mapping: MotionMapping) -> dict[str, Any]:
-    params = mapping._params()  # raises NotFittedError before fit
+def mapping_to_dict(mapping: MappingModel) -> dict[str, object]:
+    if not mapping.is_fitted:
+        raise NotFittedError(
+            f"this {type(mapping).__name__} is not fitted yet; call fit(human_xy_m, robot_xy_m) "
+            "or load a saved mapping first"
+        )
+    params = mapping.params_
     return {
         "format": FORMAT,
         "version": VERSION,
@@ -39,7 +43,7 @@ def mapping_to_dict(mapping: MotionMapping) -> dict[str, Any]:
     }
 
 
-def save_mapping(path: str | Path, mapping: MotionMapping) -> Path:
+def save_mapping(path: str | Path, mapping: MappingModel) -> Path:
     """Write ``mapping`` (fitted) to ``path`` as JSON; returns the path."""
     if not mapping.is_fitted:
         raise NotFittedError("cannot save a mapping that is not fitted; call fit first")
@@ -51,7 +55,7 @@ def save_mapping(path: str | Path, mapping: MotionMapping) -> Path:
     return path
 
 
-def load_mapping(path: str | Path) -> MotionMapping:
+def load_mapping(path: str | Path) -> MappingModel:
     """Read a mapping saved by :func:`save_mapping`."""
     path = Path(path)
     try:
@@ -66,7 +70,8 @@ def load_mapping(path: str | Path) -> MotionMapping:
         raise FileFormatError(f"{path}: {exc}") from None
 
 
-def mapping_from_dict(doc: Any) -> MotionMapping:
+def mapping_from_dict(doc: object) -> MappingModel:
+    """The mapping a document of :func:`mapping_to_dict`'s layout describes."""
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise FileFormatError(f"not a teleoplab mapping (expected format {FORMAT!r})")
     version = doc.get("version")
@@ -81,15 +86,17 @@ def mapping_from_dict(doc: Any) -> MotionMapping:
     if cls is None:
         raise FileFormatError(f"unknown model {doc.get('model')!r}; known: {', '.join(MODELS)}")
     params = _params_from(cls, doc)
+    settings = doc.get("settings", {})
     try:
-        return cls.from_params(params, **doc.get("settings", {}))
+        if not isinstance(settings, dict):
+            raise TypeError(f"settings must be a mapping of names to values, got {settings!r}")
+        return cls.from_params(params, **settings)
     except (TypeError, TeleoplabError) as exc:
         raise FileFormatError(f"bad settings for {cls.name}: {exc}") from None
 
 
-def _params_from(cls: type[MotionMapping], doc: dict[str, Any]) -> Any:
-    ptype = cls.params_type
-    names = [f.name for f in fields(ptype) if f.name != "frame"]
+def _params_from(cls: type[MappingModel], doc: dict[str, object]) -> MappingParams:
+    names = list(cls.params_type.units())  # every number, in the record's order
     given = doc.get("params")
     if not isinstance(given, dict) or set(given) != set(names):
         got = sorted(given) if isinstance(given, dict) else given
@@ -103,7 +110,8 @@ def _params_from(cls: type[MotionMapping], doc: dict[str, Any]) -> Any:
     if frame != "shoulder":
         raise FileFormatError(f"frame {frame!r} is not 'shoulder'; convert the mapping first")
     values = {k: (v if isinstance(v, bool) else float(v)) for k, v in given.items()}
-    return ptype(**values, frame=frame)
+    make: Callable[..., MappingParams] = cls.params_type  # a record of those fields and frame
+    return make(**values, frame=frame)
 
 
 __all__ = ["FORMAT", "VERSION", "load_mapping", "mapping_from_dict", "save_mapping"]

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import ClassVar
 
 import numpy as np
 
 from teleoplab.mapping._base import MotionMapping, _linear_map
 from teleoplab.mapping.params import SimilarityParams
 from teleoplab.mapping.procrustes import fit_similarity
+from teleoplab.mapping.protocol import MappingParams
 from teleoplab.validation import FloatArray
 
 
@@ -24,18 +25,18 @@ class Similarity(MotionMapping[SimilarityParams]):
     """
 
     name = "similarity"
-    params_type = SimilarityParams
+    params_type: ClassVar[type[MappingParams]] = SimilarityParams
 
     def __init__(self, allow_reflection: bool = False) -> None:
         self.allow_reflection = bool(allow_reflection)
 
-    def get_settings(self) -> dict[str, Any]:
+    def get_settings(self) -> dict[str, object]:
         return {"allow_reflection": self.allow_reflection}
 
     def min_samples(self) -> int:
         return 2
 
-    def _fit_params(self, human: FloatArray, robot: FloatArray, **_: Any) -> SimilarityParams:
+    def _fit_params(self, human: FloatArray, robot: FloatArray, **_: object) -> SimilarityParams:
         fit = fit_similarity(human, robot, allow_reflection=self.allow_reflection)
         return SimilarityParams(
             fit.scale,
@@ -52,7 +53,8 @@ class Similarity(MotionMapping[SimilarityParams]):
         T = np.array([[c, -s], [s, c]])
         if p.reflection:
             T = T @ np.diag([1.0, -1.0])
-        return p.scale * T
+        sT: FloatArray = p.scale * T
+        return sT
 
     def _transform_array(self, p: SimilarityParams, xy: FloatArray) -> FloatArray:
         return _linear_map(self.matrix(p), (p.offset_x_m, p.offset_y_m), xy)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from teleoplab.mapping._base import MotionMapping
+from teleoplab.mapping.protocol import Mapping
 from teleoplab.validation import FloatArray
 
 
@@ -46,7 +46,7 @@ def hand_loops(
 
 
 def synthetic_recordings(
-    mapping: MotionMapping,
+    mapping: Mapping,
     *,
     n_recordings: int = 8,
     duration_s: float = 60.0,

@@ -7,9 +7,10 @@ blind reaching vary about linearly with hand position (Ghez et al., cited in 2.4
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import ClassVar
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from teleoplab.errors import ConfigError, FitError
 from teleoplab.mapping import vs_field, vs_refine, vs_segments
@@ -17,6 +18,7 @@ from teleoplab.mapping._base import MotionMapping
 from teleoplab.mapping._threads import single_blas_thread
 from teleoplab.mapping.bijectivity import FoldCheck, check_bijective
 from teleoplab.mapping.params import VariableSimilarityParams
+from teleoplab.mapping.protocol import MappingParams
 from teleoplab.validation import FloatArray, check_positive
 
 METHODS = ("refined", "segments")
@@ -45,8 +47,9 @@ class VariableSimilarity(MotionMapping[VariableSimilarityParams]):
 
     name = "variable-similarity"
     fit_keywords = frozenset({"recording_ids"})
-    params_type = VariableSimilarityParams
-    _fold_check: FoldCheck | None = None
+    params_type: ClassVar[type[MappingParams]] = VariableSimilarityParams
+    _fold_check: FoldCheck | None = None  # made on first use
+    _fold_inputs: tuple[VariableSimilarityParams, float] | None = None  # (field, radius m)
 
     def __init__(
         self,
@@ -76,7 +79,7 @@ class VariableSimilarity(MotionMapping[VariableSimilarityParams]):
     def samples_per_segment(self) -> int:
         return round(self.segment_s * self.rate_hz)
 
-    def get_settings(self) -> dict[str, Any]:
+    def get_settings(self) -> dict[str, object]:
         return {
             "method": self.method,
             "rate_hz": self.rate_hz,
@@ -93,8 +96,8 @@ class VariableSimilarity(MotionMapping[VariableSimilarityParams]):
         human: FloatArray,
         robot: FloatArray,
         *,
-        recording_ids: Any = None,
-        **_: Any,
+        recording_ids: ArrayLike | None = None,
+        **_: object,
     ) -> VariableSimilarityParams:
         ids = None if recording_ids is None else np.asarray(recording_ids)
         if ids is not None and len(ids) != len(human):
@@ -125,9 +128,9 @@ class VariableSimilarity(MotionMapping[VariableSimilarityParams]):
     @property
     def fold_check_(self) -> FoldCheck:
         """The fold check of the fitted field (computed on first use when folds are allowed)."""
-        check: FoldCheck | None = getattr(self, "_fold_check", None)
+        check = self._fold_check
         if check is None:
-            if not hasattr(self, "_fold_inputs"):
+            if self._fold_inputs is None:
                 raise AttributeError("fold_check_: the model was not fitted here")
             params, radius = self._fold_inputs
             check = check_bijective(VariableSimilarity.from_params(params), radius)

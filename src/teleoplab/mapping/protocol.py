@@ -1,0 +1,91 @@
+"""What a motion mapping is, as types (2.4): the seams the rest of teleoplab codes against.
+
+- :class:`Mapping`: human hand position -> desired robot hand position. This is all a
+  teleoperation chain, the geometry of 3.5 (:mod:`~teleoplab.mapping.geometry`) and the
+  evaluation of 2.5 (:mod:`~teleoplab.mapping.evaluation`) need. ``dims`` says how many
+  coordinates a point has (2: the planar shoulder frame of chapters 2-3).
+- :class:`MappingParams`: learned parameters as saved, numbers with their units, in a frame.
+- :class:`MappingModel`: a mapping that is also an estimator (scikit-learn's contract: ``fit``
+  returns the model, learned values end in ``_``): what the registry makes and a mapping file
+  holds.
+
+The four models (:class:`~teleoplab.mapping._base.MotionMapping` and its subclasses) satisfy
+all three structurally; so may a lab's own mapping, without subclassing anything.
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar, Protocol, Self
+
+from numpy.typing import ArrayLike
+
+from teleoplab.validation import FloatArray
+
+
+class Mapping(Protocol):
+    """Human hand position(s) -> desired robot hand position(s), in metres."""
+
+    @property
+    def dims(self) -> int:
+        """Coordinates per point: 2 for the planar shoulder frame."""
+        ...
+
+    def transform(self, xy: ArrayLike) -> FloatArray:
+        """One point ``(dims,) -> (dims,)`` or many, ``(n, dims) -> (n, dims)``."""
+        ...
+
+    def transform_point(self, x_m: float, y_m: float) -> tuple[float, float]:
+        """One point as floats, no array made (the 1 kHz path)."""
+        ...
+
+    def jacobian(self, xy: ArrayLike) -> FloatArray:
+        """``d(robot)/d(human)``: ``(2,) -> (2, 2)``, ``(n, 2) -> (n, 2, 2)``."""
+        ...
+
+
+class MappingParams(Protocol):
+    """A mapping's learned parameters: named numbers with units, in ``frame``."""
+
+    @property
+    def frame(self) -> str: ...
+
+    @classmethod
+    def units(cls) -> dict[str, str]:
+        """The unit of every number, by name (``"1"``: dimensionless)."""
+        ...
+
+    def numbers(self) -> dict[str, float | bool]:
+        """The numbers by name (what a mapping file stores)."""
+        ...
+
+
+class MappingModel(Mapping, Protocol):
+    """A mapping with the estimator contract: made unfitted from its settings, fitted from
+    matched hand positions, saved and loaded with its parameters."""
+
+    #: the model's name (the CLI's and a mapping file's)
+    name: ClassVar[str]
+    #: the record its learned parameters are kept in
+    params_type: ClassVar[type[MappingParams]]
+
+    @property
+    def params_(self) -> MappingParams: ...
+
+    @property
+    def is_fitted(self) -> bool: ...
+
+    @classmethod
+    def from_params(cls, params: MappingParams, **settings: object) -> Self:
+        """A fitted model from known parameters of its ``params_type``."""
+        ...
+
+    def fit(self, human_xy_m: ArrayLike, robot_xy_m: ArrayLike, **kwargs: object) -> Self:
+        """Fit from matched human and robot hand positions; returns the model."""
+        ...
+
+    def get_settings(self) -> dict[str, object]:
+        """The settings the model was made with (saved with it)."""
+        ...
+
+
+__all__ = ["Mapping", "MappingModel", "MappingParams"]
