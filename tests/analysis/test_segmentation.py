@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from teleoplab.analysis.kinematics import kinematics
+from teleoplab.analysis.kinematics import kinematics_of
 from teleoplab.analysis.reach_score import score_reach
 from teleoplab.analysis.segmentation import SegmentationError, find_segment
 
@@ -13,7 +13,7 @@ from . import reaches
 
 
 def _segment(t: np.ndarray, xy: np.ndarray):
-    k = kinematics(t, xy)
+    k = kinematics_of(t, {"xy": xy})["xy"]
     return k, find_segment(k.speed_m_s, k.xy_m)
 
 

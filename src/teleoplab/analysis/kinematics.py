@@ -68,17 +68,11 @@ def window_samples(dt_s: float, window_s: float = DEFAULT_WINDOW_S) -> int:
     return max(n, POLYORDER + 3)  # the smallest odd window that still smooths a quartic
 
 
-def kinematics(
-    t_s: FloatArray, xy_m: FloatArray, *, window_s: float = DEFAULT_WINDOW_S, name: str = "xy"
-) -> Kinematics:
-    """Smooth ``xy_m`` and differentiate it (Savitzky–Golay, see the module docstring)."""
-    return kinematics_of(t_s, {name: xy_m}, window_s=window_s)[name]
-
-
 def kinematics_of(
     t_s: FloatArray, trajectories: dict[str, FloatArray], *, window_s: float = DEFAULT_WINDOW_S
 ) -> dict[str, Kinematics]:
-    """:func:`kinematics` of several trajectories on one clock, filtered in one pass."""
+    """Smooth and differentiate several trajectories on one clock (Savitzky–Golay, see the
+    module docstring), filtered in one pass."""
     arrays = {k: check_points(v, k, min_samples=2) for k, v in trajectories.items()}
     check_same_length(t=t_s, **arrays)
     dt_s = check_sampling(t_s)

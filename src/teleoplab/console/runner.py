@@ -99,7 +99,6 @@ class ActivityRunner:
         self.spin_s = float(spin_s)
         self.rt_priority = rt_priority  # SCHED_FIFO for the loop thread (Linux, root)
         self.activity: Activity | None = None
-        self.last_log: Path | None = None
         self.last_error: str | None = None
         self._thread: threading.Thread | None = None
         self._active = False
@@ -138,7 +137,6 @@ class ActivityRunner:
         self.last_error = None
         log_path = activity.log_path(out_dir)
         log_path.parent.mkdir(parents=True, exist_ok=True)
-        self.last_log = log_path
         self._thread = threading.Thread(
             target=self._run, args=(activity, log_path), name=f"console-{activity.name}"
         )

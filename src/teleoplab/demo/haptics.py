@@ -17,7 +17,6 @@ from teleoplab.demo import DemoSection, Figure
 from teleoplab.demo._plots import save_figure
 
 ORDER = 40
-FS = 3000.0
 LAG_S = 0.01  # the demo gripper's response time
 
 

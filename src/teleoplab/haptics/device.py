@@ -78,11 +78,6 @@ class DeviceSpec:
         """Grip force at the continuous torque limit: 0.363 N·m / 0.056 m ≈ 6.48 N."""
         return self.motor_continuous_torque_nm / self.radius_m
 
-    @property
-    def motor_shaft_torque_nm(self) -> float:
-        """Continuous torque at the motor shaft before the 275:1 gearbox (ideal gearing)."""
-        return self.motor_continuous_torque_nm / self.gear_ratio
-
     def aperture_m(self, counts: int) -> float:
         """Device aperture from encoder counts: a0 + r·θ (4.3.1)."""
         return self.aperture_at_zero_count_m + self.radius_m * counts * self.rad_per_count

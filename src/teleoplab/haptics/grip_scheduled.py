@@ -81,7 +81,6 @@ class GainScheduledGripController(DeviceGripController):
     def reset(self) -> None:
         self.tank_j = self.tank_initial_j
         self.kp_n_per_m = self.kp_min
-        self.delivered_j = 0.0  # −Σ F·Δe: energy the controller has given away (observer)
         self._e_prev: float | None = None
         self._f_prev = 0.0
 
@@ -98,7 +97,6 @@ class GainScheduledGripController(DeviceGripController):
         if self._e_prev is None:
             self._e_prev = e
         absorbed = self._f_prev * (e - self._e_prev)
-        self.delivered_j -= absorbed
         kp_old = self.kp_n_per_m
         tank = self.tank_j + absorbed - 0.5 * kp_old * (e * e - self._e_prev * self._e_prev)
         kp = self.target_kp(state)

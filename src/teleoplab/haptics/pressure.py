@@ -51,7 +51,6 @@ class PadForceProcessor:
         self.tare_n = 0.0
         self.tared = False
         self.rejected = 0
-        self.updates = 0
         self._tare_sum, self._tare_count = 0.0, 0
         self._first_t: float | None = None
         self._last_t: float | None = None
@@ -70,7 +69,6 @@ class PadForceProcessor:
         if raw is None:
             self.rejected += 1
             return self.force_n
-        self.updates += 1
         self._last_t = t_s
         if not self.tared:
             self._accumulate_tare(raw, stamp_s)

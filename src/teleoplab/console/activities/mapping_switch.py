@@ -45,9 +45,6 @@ class SwitchingMapping:
         person's hand, already mimicking, cannot pull the robot while a blend would run."""
         self.previous, self.current = None, mapping
 
-    def blending(self, t_s: float) -> bool:
-        return self.previous is not None and t_s < self._from_s + self.blend_s
-
     def transform_point(self, x_m: float, y_m: float) -> tuple[float, float]:
         t = self.now_s()
         x, y = self.current.transform_point(x_m, y_m)
