@@ -34,7 +34,7 @@ from teleoplab.haptics.grip_scheduled import GainScheduledGripController
 from teleoplab.haptics.interface import HapticModes, HapticOutput, RobotSensors
 from teleoplab.haptics.pressure import PadForceProcessor
 from teleoplab.haptics.reduce import AxisReducer
-from teleoplab.haptics.renderer import HapticRenderer
+from teleoplab.haptics.renderer import ControlTick, HapticRenderer
 from teleoplab.haptics.robot_gripper import RobotGripperCommand, RobotGripperPD
 from teleoplab.haptics.stability import check_device_gains, max_stable_kp_n_per_m
 from teleoplab.haptics.subband import SubbandSpectralSubtractor
@@ -47,6 +47,7 @@ __all__ = [
     "AxisReducer",
     "CoilThermalLimiter",
     "ContactPressureMap",
+    "ControlTick",
     "DeviceEncoder",
     "DeviceSpec",
     "FrameSpectralSubtractor",
