@@ -174,7 +174,9 @@ class HapticRenderer:
         self.grip.reset()
 
     def step(self, sensors: RobotSensors, encoder_counts: int) -> HapticOutput:
-        """Render one tick. Never raises on bad data: faults are flagged and made safe."""
+        """Render one tick: :meth:`control`, then the coils for this tick's packet. Never
+        raises on bad data (faults are flagged and made safe); refuses to run over ticks that
+        :meth:`control` queued and :meth:`render_coils` has not rendered."""
         if self._queued:
             raise InputError(
                 f"step() with {self._queued} ticks queued by control(): render_coils() first"
