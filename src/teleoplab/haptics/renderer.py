@@ -95,6 +95,15 @@ class ControlTick:
     grip_tank_j: float
 
 
+#: a :class:`ControlTick`'s fields in order, as :meth:`HapticRenderer._control` returns them
+#: (the per-tick path makes no record: a tuple costs a tenth of the dataclass)
+_Decided = tuple[
+    float, float, float, float, GripCommand, float, float, float, float, float, bool, bool, bool,
+    bool, float,
+]  # fmt: skip
+_GRIPPER_MOVING = 11  # ControlTick.gripper_moving's place in a _Decided
+
+
 class HapticRenderer:
     """Composes the three feedback modalities; call :meth:`step` once per 1 kHz tick (or
     :meth:`control` every tick and :meth:`render_coils` now and then)."""
@@ -150,7 +159,7 @@ class HapticRenderer:
         # the coil rows of the ticks controlled but not yet rendered (columns: coils.TICK_...)
         self._rows = np.empty((QUEUE_START_TICKS, TICK_COLUMNS))
         self._queued = 0
-        self._last_tick: ControlTick | None = None
+        self._decided: _Decided | None = None  # the last tick's
         self.last_output: HapticOutput | None = None
 
     @property
@@ -181,8 +190,8 @@ class HapticRenderer:
             raise InputError(
                 f"step() with {self._queued} ticks queued by control(): render_coils() first"
             )
-        tick = self.control(sensors, encoder_counts)
-        vib = self.vibrotactile.process(sensors.accel_m_s2, moving=tick.gripper_moving)
+        moving = self._control(sensors, encoder_counts)[_GRIPPER_MOVING]
+        vib = self.vibrotactile.process(sensors.accel_m_s2, moving=moving)
         signal = _three_samples(vib.signal_m_s2)
         return self._render(vib, signal[None])[0]
 
@@ -190,6 +199,9 @@ class HapticRenderer:
         """The closed-loop half of a tick: the motor torque and the robot gripper's command,
         the tick queued for :meth:`render_coils` (``sensors.accel_m_s2`` is not read: the
         packets come with ``render_coils``)."""
+        return ControlTick(*self._control(sensors, encoder_counts))
+
+    def _control(self, sensors: RobotSensors, encoder_counts: int) -> _Decided:
         t, stamp = sensors.t_s, sensors.pressure_stamp_s
         lp, rp = self._pressures
         f_left = lp.update(sensors.pressure_left_n, stamp, t)
@@ -225,7 +237,7 @@ class HapticRenderer:
         row[PRESSURE_INDEX], row[PRESSURE_THUMB] = f_index, f_thumb
         row[STALE], row[MOVING] = stale, moving
         self._queued = i + 1
-        tick = self._last_tick = ControlTick(
+        decided = self._decided = (
             t,
             torque,
             robot_cmd.setpoint_m,
@@ -242,7 +254,7 @@ class HapticRenderer:
             not robot_ok,
             self.grip.tank_j,
         )
-        return tick
+        return decided
 
     def render_coils(self, packets: FloatArray) -> tuple[FloatArray, FloatArray]:
         """The open-loop half for every tick queued by :meth:`control`: ``packets``
@@ -268,45 +280,46 @@ class HapticRenderer:
         ``(2, n, 3)`` (index, thumb)."""
         n, self._queued = self._queued, 0
         sent = self.coils.render(self._rows[:n], signal)
-        tick = self._last_tick
-        assert tick is not None
+        assert self._decided is not None
+        (t, torque, setpoint, effort, g, a_dev, v_dev, grip_force, f_index, f_thumb, stale, moving,
+         encoder_fault, robot_fault, tank_j) = self._decided  # fmt: skip
         index, thumb = self.coils.state.tolist()
-        budget, g = self.coils.budget_n2s, tick.grip
+        budget = self.coils.budget_n2s
         load_index = index[HEAT] / budget if budget > 0 else 0.0
         load_thumb = thumb[HEAT] / budget if budget > 0 else 0.0
         out = self.last_output = HapticOutput(
-            tick.t_s,
-            tick.motor_torque_nm,
+            t,
+            torque,
             index[FORCE],
             thumb[FORCE],
-            tick.robot_setpoint_m,
-            tick.robot_effort_n,
+            setpoint,
+            effort,
             g.rendered_torque_nm,
             index[CONTACT_CMD],
             thumb[CONTACT_CMD],
             index[VIBRATION],
             thumb[VIBRATION],
-            tick.device_aperture_m,
-            tick.device_velocity_m_s,
+            a_dev,
+            v_dev,
             g.kp_n_per_m,
             g.gain_high,
-            tick.grip_force_n,
-            tick.pressure_index_n,
-            tick.pressure_thumb_n,
+            grip_force,
+            f_index,
+            f_thumb,
             index[IN_CONTACT] > 0.0,
             thumb[IN_CONTACT] > 0.0,
-            tick.gripper_moving,
+            moving,
             vib.event,
             load_index,
             load_thumb,
             index[LIMITING] > 0.0,
             thumb[LIMITING] > 0.0,
-            tick.pressure_stale,
-            tick.encoder_fault,
-            tick.robot_fault,
+            stale,
+            encoder_fault,
+            robot_fault,
             vib.bad_samples,
             vib.saturated_samples,
-            tick.grip_tank_j,
+            tank_j,
             sent[0, -1],
             sent[1, -1],
             signal[-1],
