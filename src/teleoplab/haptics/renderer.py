@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -101,7 +102,7 @@ _Decided = tuple[
     float, float, float, float, GripCommand, float, float, float, float, float, bool, bool, bool,
     bool, float,
 ]  # fmt: skip
-_GRIPPER_MOVING = 11  # ControlTick.gripper_moving's place in a _Decided
+_GRIPPER_MOVING: Final = 11  # ControlTick.gripper_moving's place in a _Decided
 
 
 class HapticRenderer:
