@@ -6,10 +6,11 @@ import json
 
 import numpy as np
 import pytest
-from mapping_cases import known_mapping
+from mapping_cases import MODEL_NAMES, known_mapping
 
 from teleoplab.errors import FileFormatError
 from teleoplab.mapping import load_mapping, population_mapping, save_mapping
+from teleoplab.mapping.serialization import mapping_from_dict
 
 
 def _saved(tmp_path, mapping=None) -> tuple[dict, object]:
@@ -33,6 +34,15 @@ def test_floats_round_trip_bit_for_bit(tmp_path) -> None:
     assert load_mapping(path).params_ == model.params_
     pts = np.random.default_rng(0).uniform(-1, 1, size=(1000, 2))
     assert np.array_equal(load_mapping(path).transform(pts), model.transform(pts))
+
+
+@pytest.mark.parametrize("name", MODEL_NAMES)
+def test_to_dict_is_the_file_and_reads_back(tmp_path, name: str) -> None:
+    model = known_mapping(name)
+    doc, _ = _saved(tmp_path, model)
+    assert model.to_dict() == doc  # what a session log's ``mapping`` metadata records
+    again = mapping_from_dict(model.to_dict())
+    assert type(again) is type(model) and again.params_ == model.params_
 
 
 @pytest.mark.parametrize(

@@ -159,6 +159,13 @@ class MotionMapping(ABC, Generic[P]):
         """The ``__init__`` settings, as saved with the mapping."""
         return {}
 
+    def to_dict(self) -> dict[str, object]:
+        """The fitted model as a mapping file holds it
+        (:func:`~teleoplab.mapping.serialization.mapping_to_dict`)."""
+        from teleoplab.mapping.serialization import mapping_to_dict  # (it imports the models)
+
+        return mapping_to_dict(self)
+
     def __repr__(self) -> str:
         settings = ", ".join(f"{k}={v!r}" for k, v in self.get_settings().items())
         if self.is_fitted:

@@ -7,6 +7,7 @@ difference is visible on every recording.
 
 from __future__ import annotations
 
+import collections.abc
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -56,7 +57,7 @@ def fit_with_report(
     human_xy_m: ArrayLike,
     robot_xy_m: ArrayLike,
     *,
-    settings: dict[str, object] | None = None,
+    settings: collections.abc.Mapping[str, object] | None = None,
     **fit_kwargs: object,
 ) -> tuple[MappingModel, FitReport]:
     """Fit ``model_name`` and describe the fit; the mapping follows the selected settings."""

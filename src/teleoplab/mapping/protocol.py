@@ -67,6 +67,8 @@ class MappingModel(Mapping, Protocol):
     name: ClassVar[str]
     #: the record its learned parameters are kept in
     params_type: ClassVar[type[MappingParams]]
+    #: the keyword arguments ``fit`` accepts besides the two point arrays
+    fit_keywords: ClassVar[frozenset[str]]
 
     @property
     def params_(self) -> MappingParams: ...
@@ -85,6 +87,11 @@ class MappingModel(Mapping, Protocol):
 
     def get_settings(self) -> dict[str, object]:
         """The settings the model was made with (saved with it)."""
+        ...
+
+    def to_dict(self) -> dict[str, object]:
+        """The fitted model as a mapping file holds it (what a session log's ``mapping``
+        metadata records; :func:`~teleoplab.mapping.serialization.mapping_from_dict` reads it)."""
         ...
 
 
