@@ -8,7 +8,8 @@ Point ``teleoplab run --tracker lsl`` at it to try the real-time path without a 
 ``--from-log LOG`` streams a recorded session's ``hand`` stream instead, at the times it was
 measured: ``x_m, y_m, valid, index``, or ``x_m, y_m, z_m, valid, index`` when the log is a
 Cartesian (3-D) session's — a real recording, or a runtime pick-and-place session, as a live
-tracker (``teleoplab run --robot cartesian --tracker lsl -o tracker.z_channel=2 -o tracker.valid_channel=3``).
+tracker (``teleoplab run --robot cartesian --tracker lsl -o tracker.z_channel=2
+-o tracker.valid_channel=3``).
 """
 
 from __future__ import annotations
