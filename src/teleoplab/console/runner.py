@@ -28,7 +28,7 @@ from typing import Any
 
 from teleoplab.console.activities.base import Activity
 from teleoplab.console.pointer import PointerFeed, PointerTracker
-from teleoplab.runtime.devices import HandSample, HandTracker
+from teleoplab.runtime.devices import HandSample, HandTracker, HandTrackerProtocol
 from teleoplab.runtime.safety import SafetyState
 from teleoplab.runtime.session import build_devices, run_session
 
@@ -44,7 +44,7 @@ SAFE_STATES = (SafetyState.STOPPED, SafetyState.ESTOP, SafetyState.CLUTCHED)
 class ObservedTracker(HandTracker):
     """Any hand tracker, remembering its newest sample (the ``hand_m`` of ``state``)."""
 
-    def __init__(self, inner: HandTracker) -> None:
+    def __init__(self, inner: HandTrackerProtocol) -> None:
         super().__init__()
         self.inner = inner
         self.last: HandSample | None = None

@@ -20,7 +20,9 @@ from __future__ import annotations
 import bisect
 import math
 from collections.abc import Sequence
-from typing import Any, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
+
+from teleoplab.runtime.readings import ArmState, CartesianState
 
 #: A horizon within this share of a period before a tick counts as that tick: stages compute
 #: their horizons in their own float arithmetic (a 120 Hz sample time in ms is not exact), and
@@ -43,7 +45,7 @@ class HasHorizon(Protocol):
 class Coasting(Protocol):
     """A robot that can hold its command over many ticks in one call (simulated arms)."""
 
-    def coast(self, t_s: Sequence[float]) -> list[Any]:
+    def coast(self, t_s: Sequence[float]) -> Sequence[ArmState | CartesianState]:
         """``advance(t)`` then ``read(t)`` at each tick time of ``t_s`` (rising) under the
         command last sent: the states, bit for bit those of the per-tick calls."""
         ...

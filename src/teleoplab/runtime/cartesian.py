@@ -83,7 +83,7 @@ class TableMapping:
             return (math.nan, math.nan, math.nan)  # the supervisor rejects it
         return (x_m, y_m, z_m)
 
-    def to_dict(self) -> dict[str, str]:
+    def to_dict(self) -> dict[str, object]:
         return {"model": "identity", "frame": FRAME}
 
     @classmethod

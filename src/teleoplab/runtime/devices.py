@@ -19,7 +19,16 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from types import TracebackType
-from typing import TYPE_CHECKING, Any, ClassVar, Generic, Protocol, Self, TypeVar, runtime_checkable
+from typing import (
+    TYPE_CHECKING,
+    ClassVar,
+    Generic,
+    Protocol,
+    Self,
+    TypeAlias,
+    TypeVar,
+    runtime_checkable,
+)
 
 from teleoplab.errors import DeviceError
 from teleoplab.runtime.readings import (
@@ -40,8 +49,9 @@ if TYPE_CHECKING:
     from teleoplab.runtime.clock import Clock
     from teleoplab.runtime.seams import ArmControl
 
-#: An operator input a tracker delivers: ``("clutch", {"engaged": True})``, ``("estop", ...)``.
-OperatorInput = tuple[str, dict[str, Any]]
+#: An operator input a tracker delivers: ``("clutch", {"engaged": True})``, ``("estop", ...)``;
+#: the data is what the log's ``input`` event records (JSON values).
+OperatorInput = tuple[str, dict[str, object]]
 
 CommandT = TypeVar("CommandT")
 StateT = TypeVar("StateT")
@@ -128,6 +138,13 @@ class HapticDeviceProtocol(DeviceProtocol, Protocol):
     def read(self, now_s: float) -> DeviceState: ...
 
     def command(self, cmd: HapticCommand, now_s: float) -> HapticCommand: ...
+
+
+#: The robot of a planar arm (``dims`` 2) and of a Cartesian arm (``dims`` 3); the loop's robot
+#: is either, as its ``dims`` declare (:func:`teleoplab.runtime.seams.efferent_path`).
+PlanarRobot: TypeAlias = RobotArmProtocol[JointCommand, ArmState]
+CartesianRobot: TypeAlias = RobotArmProtocol[CartesianCommand, CartesianState]
+Robot: TypeAlias = PlanarRobot | CartesianRobot
 
 
 # -- the base classes: the lifecycle implemented once ----------------------------------------
@@ -279,17 +296,22 @@ DEVICE_KINDS: dict[str, type[Device]] = {
 if TYPE_CHECKING:  # the base classes satisfy the protocols: mypy checks this function
 
     def _bases_satisfy_the_protocols(
-        t: HandTracker, r: RobotArm[Any, Any], g: Gripper, h: HapticDevice
+        t: HandTracker,
+        r: RobotArm[JointCommand, ArmState],
+        c: RobotArm[CartesianCommand, CartesianState],
+        g: Gripper,
+        h: HapticDevice,
     ) -> tuple[
-        HandTrackerProtocol, RobotArmProtocol[Any, Any], GripperProtocol, HapticDeviceProtocol
+        HandTrackerProtocol, PlanarRobot, CartesianRobot, GripperProtocol, HapticDeviceProtocol
     ]:
-        return t, r, g, h
+        return t, r, c, g, h
 
 
 __all__ = [
     "DEVICE_KINDS",
     "ArmState",
     "CartesianCommand",
+    "CartesianRobot",
     "CartesianState",
     "Device",
     "DeviceProtocol",
@@ -306,6 +328,8 @@ __all__ = [
     "HapticDeviceProtocol",
     "JointCommand",
     "OperatorInput",
+    "PlanarRobot",
+    "Robot",
     "RobotArm",
     "RobotArmProtocol",
     "safe_haptic_command",

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, replace
-from typing import Any
 
 from teleoplab.runtime.blocks import HasHorizon
-from teleoplab.runtime.devices import HandSample, HandTracker
+from teleoplab.runtime.clock import Clock
+from teleoplab.runtime.devices import HandSample, HandTracker, HandTrackerProtocol, OperatorInput
 
 Window = tuple[float, float]
 
@@ -39,7 +39,10 @@ def _inside(t: float, windows: list[Window]) -> bool:
 
 
 class FaultyTracker(HandTracker):
-    def __init__(self, inner: HandTracker, faults: Faults) -> None:
+    """``inner`` with ``faults``; its ``dims``, ``received`` and operator inputs pass through
+    as they are (faults corrupt samples, not the operator's buttons)."""
+
+    def __init__(self, inner: HandTrackerProtocol, faults: Faults) -> None:
         super().__init__()
         self.inner = inner
         self.faults = faults
@@ -64,12 +67,19 @@ class FaultyTracker(HandTracker):
     def advance(self, now_s: float) -> None:
         self.inner.advance(now_s)
 
-    def on_start(self, clock: Any) -> None:
+    def on_start(self, clock: Clock) -> None:
         self.inner.on_start(clock)
 
-    def operator_inputs(self, now_s: float) -> list[Any]:
-        inner = getattr(self.inner, "operator_inputs", None)
-        return inner(now_s) if inner is not None else []
+    @property
+    def dims(self) -> int | None:
+        return self.inner.dims
+
+    @property
+    def received(self) -> int | None:
+        return self.inner.received
+
+    def operator_inputs(self, now_s: float) -> list[OperatorInput]:
+        return self.inner.operator_inputs(now_s)
 
     def read(self, now_s: float) -> HandSample | None:
         f = self.faults

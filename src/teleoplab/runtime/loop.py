@@ -16,55 +16,92 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from contextlib import nullcontext
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Protocol
 
 import numpy as np
 
 from teleoplab.errors import ConfigError
-from teleoplab.runtime.blocks import Coasting, TickGrid, TickList, end_tick, horizon_stages
+from teleoplab.runtime.blocks import (
+    Coasting,
+    HasHorizon,
+    TickGrid,
+    TickList,
+    end_tick,
+    horizon_stages,
+)
 from teleoplab.runtime.chain_counts import ChainCounts
 from teleoplab.runtime.clock import Clock, SimClock
 from teleoplab.runtime.devices import (
-    Device,
-    Gripper,
+    CartesianState,
+    DeviceProtocol,
+    DeviceState,
+    GripperCommand,
+    GripperProtocol,
+    GripperState,
     HandSample,
-    HandTracker,
-    HapticDevice,
-    RobotArm,
+    HandTrackerProtocol,
+    HapticCommand,
+    HapticDeviceProtocol,
+    OperatorInput,
+    Robot,
 )
 from teleoplab.runtime.haptic_chain import HapticChain
 from teleoplab.runtime.realtime import pinned, realtime_process
-from teleoplab.runtime.recorder import RuntimeRecorder
-from teleoplab.runtime.safety import SafetyOutput, SafetySupervisor
+from teleoplab.runtime.recorder import ArmCommand, ArmReading, RuntimeRecorder
+from teleoplab.runtime.safety import SafetyEvent, SafetyOutput, SafetySupervisor
+from teleoplab.runtime.seams import ArmControl, EfferentPath, PointMapping, efferent_path
 from teleoplab.runtime.timing import LoopTiming
 from teleoplab.runtime.watchdog import Watchdog
+from teleoplab.validation import FloatArray
 
 
 @dataclass
 class Devices:
-    tracker: HandTracker
-    robot: RobotArm[Any, Any]
-    gripper: Gripper | None = None
-    haptic: HapticDevice | None = None
+    """The chain's devices, typed by what the loop relies on (:mod:`.devices`' protocols); the
+    robot is a planar or a Cartesian arm, as its ``dims`` declare."""
 
-    def all(self) -> list[Device]:
+    tracker: HandTrackerProtocol
+    robot: Robot
+    gripper: GripperProtocol | None = None
+    haptic: HapticDeviceProtocol | None = None
+
+    def all(self) -> list[DeviceProtocol]:
         return [d for d in (self.tracker, self.robot, self.gripper, self.haptic) if d is not None]
+
+
+class Sink(Protocol):
+    """An output the loop publishes every tick to (:class:`~.backends.lsl.LslOutlets`)."""
+
+    def on_start(self, clock: Clock) -> None: ...
+
+    def publish(
+        self,
+        t_s: float,
+        out: SafetyOutput,
+        sent: ArmCommand,
+        state: ArmReading,
+        haptic: HapticCommand | None,
+    ) -> None: ...
 
 
 @dataclass
 class RunResult:
     ticks: int
     timing: dict[str, float]
-    e2e_latency_s: np.ndarray = field(default_factory=lambda: np.empty(0))
-    events: list[tuple[float, str, dict[str, Any]]] = field(default_factory=list)
-    timing_rows: np.ndarray = field(default_factory=lambda: np.empty((0, 8)))  # FIGURES [s]
+    e2e_latency_s: FloatArray = field(default_factory=lambda: np.empty(0))
+    events: list[SafetyEvent] = field(default_factory=list)
+    timing_rows: FloatArray = field(default_factory=lambda: np.empty((0, 8)))  # FIGURES [s]
 
 
 class Runtime:
-    """Run ``devices`` under ``mapping`` (anything with ``transform_point(x, y)``).
+    """Run ``devices`` under ``mapping`` (:class:`~.seams.PlanarMapping`, or a
+    :class:`~.seams.SpatialMapping` for a Cartesian arm) with the arm controller ``arm``
+    (:class:`~.seams.PlanarArmControl` or :class:`~.seams.CartesianArmControl`); the three
+    and the robot must declare the same ``dims``. ``mapping`` may be replaced between ticks
+    (a protocol's blended switch, checked the same way).
 
     ``clock``: :class:`SimClock` (default; deterministic, as fast as possible, in blocks) or
     :class:`WallClock`. ``watchdog_s``: in real time, a loop that stalls this long e-stops.
@@ -73,11 +110,19 @@ class Runtime:
     pinned to that core, the process's other threads on the others (:mod:`.realtime`).
     """
 
+    # the newest readings and commands, set by the tick's stages
+    _robot_state: ArmReading
+    _joint_sent: ArmCommand
+    _grip_state: GripperState
+    _grip_sent: GripperCommand
+    _dev_state: DeviceState
+    _haptic_sent: HapticCommand
+
     def __init__(
         self,
         devices: Devices,
-        mapping: Any,
-        arm: Any,  # an ArmController, or a Cartesian one (backends.sim_cartesian)
+        mapping: PointMapping,
+        arm: ArmControl,
         *,
         period_s: float = 1e-3,
         clock: Clock | None = None,
@@ -85,7 +130,7 @@ class Runtime:
         haptics: HapticChain | None = None,
         recorder: RuntimeRecorder | None = None,
         watchdog_s: float = 0.05,
-        sinks: list[Any] | None = None,
+        sinks: Sequence[Sink] | None = None,
         rt_priority: int | None = None,
         rt_cpu: int | None = None,
         on_tick: Callable[[Runtime, float], None] | None = None,
@@ -95,17 +140,11 @@ class Runtime:
         if haptics is not None and (devices.gripper is None or devices.haptic is None):
             raise ConfigError("the haptic chain needs both a gripper and a haptic device")
         self.devices = devices
-        self.mapping = mapping
-        self.arm = arm
         self.period_s = float(period_s)
         self.clock: Clock = clock or SimClock()
-        self.dims = int(getattr(arm, "dims", 2))  # 2: planar arm (IK); 3: Cartesian arm
+        self.dims = arm.dims  # 2: planar arm (IK); 3: Cartesian arm
         self.safety = safety or SafetySupervisor(clamp=arm.clamp, dims=self.dims)
-        if int(getattr(mapping, "dims", 2)) != self.dims:
-            raise ConfigError(
-                f"the arm controller works in {self.dims} dimensions but the mapping does not "
-                "(a Cartesian arm needs a 3-D mapping such as backends.sim_cartesian.TableMapping)"
-            )
+        self._path: EfferentPath = efferent_path(mapping, arm, devices.robot)
         if self.safety.dims != self.dims:
             raise ConfigError(
                 f"the supervisor has {self.safety.dims} dimensions, the arm {self.dims}"
@@ -120,12 +159,24 @@ class Runtime:
         self.timing = LoopTiming(self.period_s, deadlines=self.clock.realtime)
         self._e2e: list[float] = []
         self._events_logged = 0
-        self._inputs: list[tuple[str, dict[str, Any]]] = []  # appended from any thread
+        self._inputs: list[OperatorInput] = []  # appended from any thread
         self._wd: Watchdog | None = None
         self._stop_requested = False
         self.ticks = 0  # ticks run, full and coasted (the timing rows count the full ones)
         self.last_tick_s = float("nan")  # the session time of the last tick run
         self.counts = ChainCounts()  # samples read, clamped, rejected as gaps
+
+    @property
+    def mapping(self) -> PointMapping:
+        return self._path.mapping
+
+    @mapping.setter
+    def mapping(self, mapping: PointMapping) -> None:
+        self._path = efferent_path(mapping, self._path.arm, self.devices.robot)
+
+    @property
+    def arm(self) -> ArmControl:
+        return self._path.arm
 
     # -- operator inputs ---------------------------------------------------------------------
     def clutch(self, engaged: bool) -> None:
@@ -196,8 +247,9 @@ class Runtime:
                     if self._stop_requested:
                         break
             else:
+                assert duration_s is not None  # run() was given one of the two
                 k0 = round(start_s / period)
-                k_end = end_tick(start_s + float(duration_s), period)  # type: ignore[arg-type]
+                k_end = end_tick(start_s + float(duration_s), period)
                 if stages is not None:
                     self._run_blocks(TickGrid(k0, k_end, period), stages)
                 else:
@@ -209,12 +261,15 @@ class Runtime:
 
     def _start(self, start_xy_m: tuple[float, ...] | None, start_s: float) -> None:
         self.clock.start(start_s)
-        for device in [*self.devices.all(), *self.sinks]:
+        starting: list[DeviceProtocol | Sink] = [*self.devices.all(), *self.sinks]
+        for device in starting:
             device.on_start(self.clock)
         if start_xy_m is None:
             state = self.devices.robot.read(start_s)
-            planar = self.dims == 2
-            start_xy_m = (state.x_m, state.y_m) if planar else (state.x_m, state.y_m, state.z_m)
+            if isinstance(state, CartesianState):
+                start_xy_m = (state.x_m, state.y_m, state.z_m)
+            else:
+                start_xy_m = (state.x_m, state.y_m)
         self.safety.reset(start_xy_m, start_s)
         self.safety.events.append((start_s, "start", {"robot_xy_m": list(start_xy_m)}))
 
@@ -236,11 +291,12 @@ class Runtime:
             self._tick(k * period, lateness)
             k += 1
 
-    def _run_blocks(self, ticks: TickGrid | TickList, stages: list[Any]) -> None:
+    def _run_blocks(self, ticks: TickGrid | TickList, stages: list[HasHorizon]) -> None:
         """The virtual clock's path: a full tick at each event horizon, the ticks between
         coasted (:mod:`.blocks`)."""
         rec = self.recorder
-        coasts = isinstance(self.devices.robot, Coasting)  # (a Protocol check costs ~10 µs)
+        robot = self.devices.robot  # (a Protocol check costs ~10 µs: once a run)
+        coasting = robot if isinstance(robot, Coasting) else None
         if rec is not None:
             rec.buffer_robot(True)
         try:
@@ -255,34 +311,34 @@ class Runtime:
                 horizon = min((stage.horizon_s(t) for stage in stages), default=math.inf)
                 j = ticks.first_at(i, horizon)
                 if j > i:
-                    self._coast(ticks.times(i, j), coasts)
+                    self._coast(ticks.times(i, j), coasting)
                     i = j
         finally:
             if rec is not None:
                 rec.buffer_robot(False)
 
-    def _horizon_stages(self) -> list[Any] | None:
+    def _horizon_stages(self) -> list[HasHorizon] | None:
         """The stages that bound a block, or None when the chain must tick one by one (a
         stage that cannot say when it acts next, the haptic chain, output sinks)."""
         if self.haptics is not None or self.sinks:
             return None
         return horizon_stages(self.devices.tracker, self.on_tick, self.safety)
 
-    def _coast(self, times: list[float], coasts: bool) -> None:
+    def _coast(self, times: list[float], coasting: Coasting | None) -> None:
         """The ticks at ``times``, at which no stage acts: the supervisor holds its command,
         the robot advances under it, the rows are logged as a block."""
         out = self.safety.coast(times[-1])
-        robot, rec = self.devices.robot, self.recorder
-        if coasts:
-            states = robot.coast(times)  # type: ignore[attr-defined]
+        rec = self.recorder
+        if coasting is not None:
+            states = coasting.coast(times)
             self._robot_state = states[-1]
             if rec is not None:
                 rec.robot_block(times, out, self._joint_sent, states)
         else:  # a robot that cannot coast is ticked (what the per-tick path does to it)
             for t in times:
                 self._efferent(t, out)
-                if rec is not None:
-                    rec.robot(t, out, self._joint_sent, self._robot_state)
+                if rec is not None:  # (the recorder binds its arm's writer: see _record)
+                    rec.robot(t, out, self._joint_sent, self._robot_state)  # type: ignore[arg-type]
         self.ticks += len(times)
         self.last_tick_s = times[-1]
 
@@ -332,19 +388,20 @@ class Runtime:
             return None
         if not (math.isfinite(sample.x_m) and math.isfinite(sample.y_m)):
             return None
-        if self.dims == 3:
-            return self.mapping.transform_point(sample.x_m, sample.y_m, sample.z_m)
-        return self.mapping.transform_point(sample.x_m, sample.y_m)
+        path = self._path
+        if path.dims == 3:
+            return path.mapping.transform_point(sample.x_m, sample.y_m, sample.z_m)
+        return path.mapping.transform_point(sample.x_m, sample.y_m)
 
     def _efferent(self, t: float, out: SafetyOutput) -> None:
         robot = self.devices.robot
         robot.advance(t)
         self._robot_state = robot.read(t)
-        if self.dims == 3:
-            cmd = self.arm.step(out.x_m, out.y_m, out.z_m)
+        path = self._path
+        if path.dims == 3:
+            self._joint_sent = path.robot.command(path.arm.step(out.x_m, out.y_m, out.z_m), t)
         else:
-            cmd = self.arm.step(out.x_m, out.y_m)
-        self._joint_sent = robot.command(cmd, t)
+            self._joint_sent = path.robot.command(path.arm.step(out.x_m, out.y_m), t)
 
     def _afferent(self, t: float, out: SafetyOutput) -> bool:
         gripper, haptic = self.devices.gripper, self.devices.haptic
@@ -359,13 +416,20 @@ class Runtime:
         return True
 
     def _record(
-        self, t: float, sample: HandSample | None, mapped: Any, out: SafetyOutput, rendered: bool
+        self,
+        t: float,
+        sample: HandSample | None,
+        mapped: tuple[float, ...] | None,
+        out: SafetyOutput,
+        rendered: bool,
     ) -> None:
         rec = self.recorder
         assert rec is not None
         if sample is not None:
             rec.hand(t, sample, mapped)
-        rec.robot(t, out, self._joint_sent, self._robot_state)
+        # RuntimeRecorder.robot is typed for the planar arm; a recorder made for a Cartesian
+        # session (dims 3, like this chain's) binds the Cartesian writer in its place
+        rec.robot(t, out, self._joint_sent, self._robot_state)  # type: ignore[arg-type]
         if rendered and self.haptics is not None:
             rec.haptics(
                 t,
@@ -378,10 +442,10 @@ class Runtime:
             )
         self._flush_events()
 
-    def _apply_operator_inputs(self, tracker: HandTracker, t: float) -> None:
+    def _apply_operator_inputs(self, tracker: HandTrackerProtocol, t: float) -> None:
         """Inputs pressed since the last tick, and those a tracker delivers (a replay
         re-delivers the logged ones at their ticks); each is logged as an ``input`` event."""
-        pending = getattr(tracker, "operator_inputs", _no_inputs)(t)
+        pending = tracker.operator_inputs(t)
         if self._inputs:
             n = len(self._inputs)
             pending = [*pending, *self._inputs[:n]]
@@ -400,15 +464,11 @@ class Runtime:
         self._events_logged = len(events)
 
 
-def _no_inputs(t: float) -> list[tuple[str, dict[str, Any]]]:
-    return []
-
-
-OPERATOR_INPUTS: dict[str, Callable[[SafetySupervisor, dict[str, Any]], None]] = {
+OPERATOR_INPUTS: dict[str, Callable[[SafetySupervisor, dict[str, object]], None]] = {
     "clutch": lambda sup, d: sup.set_clutch(bool(d["engaged"])),
     "estop": lambda sup, d: sup.estop(str(d.get("reason", "operator"))),
     "reset_estop": lambda sup, d: sup.reset_estop(),
 }
 """Operator inputs a tracker can deliver (a replay re-delivers the logged ones)."""
 
-__all__ = ["OPERATOR_INPUTS", "Devices", "RunResult", "Runtime"]
+__all__ = ["OPERATOR_INPUTS", "Devices", "RunResult", "Runtime", "Sink"]

@@ -32,13 +32,14 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import IntEnum
-from typing import Any
 
 from teleoplab.errors import ConfigError
 from teleoplab.runtime.devices import HandSample
 
 Point = tuple[float, ...]  # (x, y) or (x, y, z) [m]
 Clamp = Callable[..., Point]
+#: ``(t_s, kind, data)``: what the session log records as an event (data: JSON values)
+SafetyEvent = tuple[float, str, dict[str, object]]
 
 
 class SafetyState(IntEnum):
@@ -105,7 +106,7 @@ class SafetySupervisor:
 
     limits: SafetyLimits = field(default_factory=SafetyLimits)
     clamp: Clamp | None = None
-    events: list[tuple[float, str, dict[str, Any]]] = field(default_factory=list)
+    events: list[SafetyEvent] = field(default_factory=list)
     dims: int = 2
 
     def __post_init__(self) -> None:
@@ -294,9 +295,9 @@ class SafetySupervisor:
         if self.state is not _ESTOP:
             self._transition(now_s, _ESTOP, "estop", reason=reason)
 
-    def _transition(self, now_s: float, state: SafetyState, kind: str, **data: Any) -> None:
+    def _transition(self, now_s: float, state: SafetyState, kind: str, **data: object) -> None:
         self.events.append((now_s, kind, {"from": self.state.name, "to": state.name, **data}))
         self.state = state
 
 
-__all__ = ["SafetyLimits", "SafetyOutput", "SafetyState", "SafetySupervisor"]
+__all__ = ["SafetyEvent", "SafetyLimits", "SafetyOutput", "SafetyState", "SafetySupervisor"]

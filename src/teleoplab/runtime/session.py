@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 from teleoplab.errors import ConfigError
 from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec
 from teleoplab.runtime.clock import Clock, SimClock, WallClock
-from teleoplab.runtime.devices import Device, Gripper, HapticDevice
+from teleoplab.runtime.devices import DeviceProtocol, Gripper, HapticDevice
 from teleoplab.runtime.haptic_chain import HapticChain
 from teleoplab.runtime.loop import Devices, RunResult, Runtime
 from teleoplab.runtime.realtime import cpus_held_awake, realtime_process
@@ -252,7 +252,7 @@ class _Connected:
     """Connect every device; close all of them (safe state) whatever happens."""
 
     def __init__(self, devices: Devices) -> None:
-        self.devices: list[Device] = devices.all()
+        self.devices: list[DeviceProtocol] = devices.all()
 
     def __enter__(self) -> None:
         for d in self.devices:

@@ -293,7 +293,7 @@ class PickPlaceOnRuntime:
 
     @staticmethod
     def _station(runtime: Runtime) -> GraspStation:
-        return runtime.devices.robot.station  # type: ignore[attr-defined]
+        return runtime.devices.robot.station  # type: ignore[union-attr]
 
 
 def run_pick_and_place_session(
