@@ -24,6 +24,8 @@ class SwitchingMapping:
     """``transform_point(x, y)`` of the current mapping, blended from the previous one right
     after :meth:`switch_to`. ``now_s``: the session clock (the runtime's)."""
 
+    dims = 2  # planar mappings (the runtime checks its seat against the arm)
+
     def __init__(self, mapping: Any, now_s: Callable[[], float], blend_s: float = 1.0) -> None:
         if not blend_s > 0:
             raise ConfigError(f"blend_s must be > 0, got {blend_s}")
