@@ -17,11 +17,11 @@ highest ``seq`` it applied (the console's ``ack_seq``).
 from __future__ import annotations
 
 import math
-from typing import Any
 
 from teleoplab.errors import InputError
 from teleoplab.haptics.device import PAPER_DEVICE, DeviceSpec
 from teleoplab.haptics.robot_gripper import PR2_MAX_APERTURE_M
+from teleoplab.runtime.backend_spec import BackendSpec, Option
 from teleoplab.runtime.backends.limits import clip_haptic
 from teleoplab.runtime.devices import DeviceState, HapticCommand, HapticDevice, safe_haptic_command
 from teleoplab.runtime.registry import BackendContext, register_backend
@@ -61,6 +61,16 @@ class ConsoleHapticDevice(HapticDevice):
     """See the module docstring. ``aperture``: the input the activity feeds (a fresh one, held
     fully open, if none); ``span_m``: the aperture of value 1; ``device``: whose encoder."""
 
+    SPEC = BackendSpec(
+        "the browser as the wearable device: the page's aperture (scroll wheel, slider) read "
+        "as the encoder; the commands shown, not felt",
+        options=(
+            Option("aperture", ApertureInput, None, "the page's aperture (a fresh one: open)"),
+            Option("span_m", float, APERTURE_SPAN_M, "the aperture of value 1", "m", gt=0.0),
+            Option("device", DeviceSpec, PAPER_DEVICE, "the device whose encoder is reported"),
+        ),
+    )
+
     def __init__(
         self,
         context: BackendContext,
@@ -96,10 +106,6 @@ class ConsoleHapticDevice(HapticDevice):
         self.last_command = safe_haptic_command()
 
 
-def _factory(context: BackendContext, **options: Any) -> ConsoleHapticDevice:
-    return ConsoleHapticDevice(context, **options)
-
-
-register_backend("haptic", "console", _factory)
+register_backend("haptic", "console", ConsoleHapticDevice)
 
 __all__ = ["APERTURE_SPAN_M", "ApertureInput", "ConsoleHapticDevice"]

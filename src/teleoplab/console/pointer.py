@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from teleoplab.errors import ConfigError, DeviceError
+from teleoplab.runtime.backend_spec import BackendSpec, Option
 from teleoplab.runtime.devices import HandSample, HandTracker
 from teleoplab.runtime.registry import BackendContext, register_backend
 
@@ -140,6 +141,26 @@ class PointerTracker(HandTracker):
     so the runtime's dropout path, 30 ms later and 100 ms timeout, sees a silent driver).
     ``consumed_seq`` is the highest message ``seq`` delivered to the runtime (``ack_seq``).
     """
+
+    # The wall clock is checked when the run starts (on_start), not declared as the spec's
+    # clock: a scripted run of an activity names this tracker and brings its own.
+    SPEC = BackendSpec(
+        "the browser's pointer (the console's driver page), human shoulder frame; "
+        "needs the wall clock",
+        options=(
+            Option("feed", PointerFeed, None, "the server's pointer feed (the console binds it)"),
+            Option("rate_hz", float, 120.0, "the repeat rate of a held pointer", "Hz", gt=0.0),
+            Option(
+                "hold_s",
+                float,
+                0.075,
+                "how old the driver's newest message may be for a repeat",
+                "s",
+                gt=0.0,
+            ),
+        ),
+        needs=("pointer_feed",),
+    )
 
     def __init__(
         self,

@@ -42,6 +42,7 @@ from teleoplab.errors import FileFormatError
 from teleoplab.haptics import HapticModes
 from teleoplab.operator.grasp_traits import GraspTraits, draw_grasp_traits
 from teleoplab.operator.grasping import GraspMemory, PickAndPlaceOperator
+from teleoplab.runtime.backend_spec import BackendSpec, Option
 from teleoplab.runtime.backends.grasp_station import GraspStation
 from teleoplab.runtime.backends.sim_cartesian import TableMapping
 from teleoplab.runtime.devices import HandSample, HandTracker
@@ -81,7 +82,10 @@ class GraspingTracker(HandTracker):
     """The simulated grasping person as the hand tracker (see the module docstring).
 
     Perceives the scene at the tick's time (its ``advance`` steps the shared physics first),
-    so the decision at ``t`` sees the world at ``t``, as in the study's loop."""
+    so the decision at ``t`` sees the world at ``t``, as in the study's loop. Its ``SPEC`` is
+    declared below :class:`PickPlaceOnRuntime`, the type of its one option."""
+
+    dims = 3  # the hand in the table frame, the Cartesian arm's
 
     def __init__(self, context: BackendContext, *, protocol: PickPlaceOnRuntime) -> None:
         super().__init__()
@@ -294,6 +298,13 @@ class PickPlaceOnRuntime:
     @staticmethod
     def _station(runtime: Runtime) -> GraspStation:
         return runtime.devices.robot.station  # type: ignore[union-attr]
+
+
+GraspingTracker.SPEC = BackendSpec(
+    "the pick-and-place study's simulated person (chapter 5): decides every 10 ms from what "
+    "they perceive and commands the robot's hand, table frame",
+    options=(Option("protocol", PickPlaceOnRuntime, None, "the trials' state machine (required)"),),
+)
 
 
 def run_pick_and_place_session(
