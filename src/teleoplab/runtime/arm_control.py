@@ -13,10 +13,13 @@ tenth of the tick, for one point. ``tests/runtime/test_arm_control.py`` checks b
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING
 
 from teleoplab.errors import InputError
 from teleoplab.runtime.devices import JointCommand
+
+if TYPE_CHECKING:
+    from teleoplab.arm import PlanarArm
 
 _CLEAR_MARGIN = 1e-9  # m and rad: inside the workspace by more than any rounding difference
 
@@ -26,7 +29,7 @@ class ArmController:
 
     dims = 2
 
-    def __init__(self, arm: Any) -> None:
+    def __init__(self, arm: PlanarArm) -> None:
         self.arm = arm
         self._last: JointCommand | None = None
         self._clamp_cache: tuple[tuple[float, float], tuple[float, float]] | None = None
@@ -80,7 +83,7 @@ class ArmController:
         return cmd
 
 
-def fk(arm: Any, q0_rad: float, q1_rad: float) -> tuple[float, float]:
+def fk(arm: PlanarArm, q0_rad: float, q1_rad: float) -> tuple[float, float]:
     """Hand position of a planar arm, scalar (see the module docstring for why)."""
     l1, l2 = arm.upper_arm_m, arm.forearm_m
     q12 = q0_rad + q1_rad

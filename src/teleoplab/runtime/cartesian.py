@@ -11,7 +11,6 @@ log's ``arm`` metadata) and :class:`TableMapping` (the log's ``mapping``).
 from __future__ import annotations
 
 import math
-from typing import Any
 
 from teleoplab.errors import ConfigError, FileFormatError
 from teleoplab.runtime.devices import CartesianCommand
@@ -49,12 +48,12 @@ class CartesianController:
     def step(self, x_m: float, y_m: float, z_m: float) -> CartesianCommand:
         return CartesianCommand(x_m, y_m, z_m)
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, object]:
         """The log's ``arm`` metadata: what a replay needs to limit commands the same way."""
         return {"controller": "cartesian", "frame": FRAME, "workspace_m": self.workspace}
 
     @classmethod
-    def from_dict(cls, doc: Any) -> CartesianController:
+    def from_dict(cls, doc: object) -> CartesianController:
         """The controller a log's ``arm`` metadata describes."""
         if not isinstance(doc, dict) or doc.get("controller") != "cartesian":
             raise FileFormatError(
@@ -87,7 +86,7 @@ class TableMapping:
         return {"model": "identity", "frame": FRAME}
 
     @classmethod
-    def from_dict(cls, doc: Any) -> TableMapping:
+    def from_dict(cls, doc: object) -> TableMapping:
         """The mapping a log's ``mapping`` metadata names (only the table identity is 3-D)."""
         if doc != cls().to_dict():
             raise FileFormatError(

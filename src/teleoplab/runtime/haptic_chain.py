@@ -9,7 +9,7 @@ retracted platforms whatever was rendered; the gripper keeps following the opera
 from __future__ import annotations
 
 from collections.abc import Iterable
-from typing import Any
+from typing import TYPE_CHECKING
 
 from teleoplab.errors import ConfigError
 from teleoplab.runtime.devices import (
@@ -19,6 +19,9 @@ from teleoplab.runtime.devices import (
     HapticCommand,
     safe_haptic_command,
 )
+
+if TYPE_CHECKING:
+    from teleoplab.haptics import HapticOutput, HapticRenderer
 
 MODALITIES = ("grip", "contact", "accel")
 
@@ -41,7 +44,7 @@ class HapticChain:
         self,
         modalities: Iterable[str] | str = MODALITIES,
         *,
-        renderer: Any = None,
+        renderer: HapticRenderer | None = None,
         index_is_left: bool = True,
         period_s: float = 1e-3,
     ) -> None:
@@ -57,7 +60,7 @@ class HapticChain:
         self.renderer.set_modes(modes)
         self.index_is_left = index_is_left
         self.safe_command = safe_haptic_command(self.renderer.contact.retract_force_n)
-        self.last_output: Any = None
+        self.last_output: HapticOutput | None = None
         self._sensors = RobotSensors  # bound once: an import statement per tick costs µs
 
     def step(

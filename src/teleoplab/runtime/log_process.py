@@ -28,14 +28,20 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable, Mapping
 from multiprocessing.connection import Connection
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from teleoplab.errors import DeviceError, InputError
 from teleoplab.io.sessionlog import StreamSpec
+from teleoplab.validation import FloatArray
+
+if TYPE_CHECKING:
+    from teleoplab.io.sessionlog import SessionLogWriter
 
 _INF = float("inf")
 _RESERVED_METADATA = {"format_version", "software_version"}
@@ -49,7 +55,7 @@ def _ring_dir() -> str | None:
 
 def _map_ring(
     path: str, capacity: int, k: int, mode: Literal["r+", "w+"]
-) -> tuple[np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray[tuple[int], np.dtype[np.int64]], FloatArray]:
     """The counters and the rows of a ring file (``mode``: ``w+`` creates, ``r+`` attaches)."""
     mapped = np.memmap(path, np.float64, mode, shape=(_HEADER + capacity * (1 + k),))
     raw = mapped.view(np.ndarray)  # plain views: indexing a memmap subclass costs µs per row
@@ -87,7 +93,7 @@ class ProcessLog:
     def __init__(
         self,
         path: str | Path,
-        metadata: dict[str, Any] | None = None,
+        metadata: Mapping[str, object] | None = None,
         *,
         flush_interval_s: float = 0.1,
         drain_interval_s: float = 0.02,
@@ -129,7 +135,7 @@ class ProcessLog:
         self._send(("stream", spec.to_json(), ring.file, self._capacity))
         self._expect_ack()
 
-    def write(self, name: str, t_s: float, values: Any) -> None:
+    def write(self, name: str, t_s: float, values: ArrayLike) -> None:
         """Copy one sample into the stream's ring (the same checks as the direct writer)."""
         try:
             ring = self._rings[name]
@@ -162,7 +168,7 @@ class ProcessLog:
         ring.n = n + 1
         ring.head[0] = n + 1  # publish after the row is complete
 
-    def write_block(self, name: str, t_s: Any, values: Any) -> None:
+    def write_block(self, name: str, t_s: ArrayLike, values: ArrayLike) -> None:
         """Several samples of one stream (the direct writer's block write), row by row."""
         times = np.asarray(t_s, dtype=float).reshape(-1)
         rows = np.asarray(values, dtype=float).reshape(len(times), -1)
@@ -174,14 +180,14 @@ class ProcessLog:
         self._send(("flush",))
         self._expect_ack()
 
-    def event(self, t_s: float, kind: str, data: dict[str, Any] | None = None) -> None:
+    def event(self, t_s: float, kind: str, data: Mapping[str, object] | None = None) -> None:
         try:
             payload = json.dumps([float(t_s), str(kind), data or {}], allow_nan=False)
         except (TypeError, ValueError) as exc:
             raise InputError(f"event {kind!r}: data must be JSON-serialisable ({exc})") from None
         self._send(("event", payload))
 
-    def update_metadata(self, metadata: dict[str, Any]) -> None:
+    def update_metadata(self, metadata: Mapping[str, object]) -> None:
         """Add or replace session metadata (later records win when read back)."""
         reserved = set(metadata) & _RESERVED_METADATA
         if reserved:
@@ -228,7 +234,7 @@ class ProcessLog:
         if self._conn.closed:
             raise InputError(f"session log {self.path} is closed")
 
-    def _send(self, message: tuple[Any, ...]) -> None:
+    def _send(self, message: tuple[object, ...]) -> None:
         self._check_open()
         try:
             self._conn.send(message)
@@ -268,7 +274,7 @@ def _wait(proc: subprocess.Popen[bytes], timeout_s: float) -> None:
         proc.wait()
 
 
-def _json_safe(metadata: dict[str, Any]) -> dict[str, Any]:
+def _json_safe(metadata: Mapping[str, object]) -> Mapping[str, object]:
     """Refuse non-JSON metadata here, where the caller can see it, not in the child."""
     try:
         json.dumps(metadata, allow_nan=False)
@@ -286,7 +292,7 @@ class _Drain:
         self.head, self.rows = _map_ring(file, capacity, len(spec.fields), "r+")
         self.done = int(self.head[1])
 
-    def drain(self, log: Any) -> None:
+    def drain(self, log: SessionLogWriter) -> None:
         written = int(self.head[0])
         if written == self.done:
             return
@@ -334,7 +340,9 @@ def serve_log(
             d.release(remove=orphaned)
 
 
-def _serve(conn: Connection, log: Any, drains: list[_Drain], interval_s: float) -> bool:
+def _serve(
+    conn: Connection, log: SessionLogWriter, drains: list[_Drain], interval_s: float
+) -> bool:
     """Answer the loop's messages for up to ``interval_s``, then drain; False on close."""
     from teleoplab.io.sessionlog import StreamSpec
 
@@ -365,7 +373,7 @@ def _serve(conn: Connection, log: Any, drains: list[_Drain], interval_s: float) 
     return True
 
 
-def _reply(conn: Connection, call: Any, arg: Any) -> None:
+def _reply(conn: Connection, call: Callable[[StreamSpec], None], arg: StreamSpec) -> None:
     try:
         call(arg)
     except InputError as exc:

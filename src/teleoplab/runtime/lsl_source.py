@@ -17,12 +17,14 @@ from __future__ import annotations
 import argparse
 import time
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import numpy as np
 
 from teleoplab.errors import InputError, TeleoplabError
 from teleoplab.runtime.lsl_config import ensure_lsl_config
+from teleoplab.validation import FloatArray
 
 CHANNELS = ("x_m", "y_m", "valid", "index")
 CHANNELS_3D = ("x_m", "y_m", "z_m", "valid", "index")
@@ -52,8 +54,8 @@ def publish_hand(
 
 
 def _mocap_outlet(
-    pylsl: Any, name: str, labels: tuple[str, ...], rate_hz: float, source_id: str
-) -> Any:
+    pylsl: ModuleType, name: str, labels: tuple[str, ...], rate_hz: float, source_id: str
+) -> Any:  # a pylsl.StreamOutlet (pylsl is untyped)
     """A ``Mocap`` outlet of double channels, each labelled as a mocap system labels them."""
     info = pylsl.StreamInfo(name, "Mocap", len(labels), rate_hz, "double64", source_id)
     chans = info.desc().append_child("channels")
@@ -62,7 +64,7 @@ def _mocap_outlet(
     return pylsl.StreamOutlet(info)
 
 
-def recorded_hand(log_path: str | Path) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+def recorded_hand(log_path: str | Path) -> tuple[FloatArray, FloatArray, tuple[str, ...]]:
     """A log's hand samples as (times from the first [s], rows, channel labels): the
     measurement times (``source_t_s``) where the log has them, else the stream's own."""
     from teleoplab.io.sessionlog import read_session

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
+from teleoplab.validation import FloatArray
 
 
 @dataclass(frozen=True, slots=True)
@@ -77,10 +77,10 @@ class GripperState:
     t_s: float
     aperture_m: float
     velocity_m_s: float
-    pressure_left_n: np.ndarray
-    pressure_right_n: np.ndarray
+    pressure_left_n: FloatArray
+    pressure_right_n: FloatArray
     pressure_stamp_s: float
-    accel_m_s2: np.ndarray
+    accel_m_s2: FloatArray
     effort_n: float = 0.0
     valid: bool = True
 

@@ -191,7 +191,8 @@ def _libc() -> ctypes.CDLL:
 
 def _mlockall() -> bool:
     try:
-        return _libc().mlockall(_MCL_CURRENT | _MCL_FUTURE) == 0
+        status: int = _libc().mlockall(_MCL_CURRENT | _MCL_FUTURE)  # a C int
+        return status == 0
     except (OSError, AttributeError):  # no libc (not Linux) or no mlockall
         return False
 

@@ -18,16 +18,20 @@ import importlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
-from typing import Any, Literal, overload
+from typing import Literal, overload
 
 from teleoplab.errors import ConfigError
 from teleoplab.runtime.backend_spec import BackendSpec, undeclared_spec
 from teleoplab.runtime.devices import (
     DEVICE_KINDS,
+    ArmState,
+    CartesianCommand,
+    CartesianState,
     Device,
     Gripper,
     HandTracker,
     HapticDevice,
+    JointCommand,
     RobotArm,
 )
 
@@ -135,7 +139,7 @@ def create_device(
 @overload
 def create_device(
     kind: Literal["robot"], name: str, context: BackendContext, /, **options: object
-) -> RobotArm[Any, Any]: ...
+) -> RobotArm[JointCommand, ArmState] | RobotArm[CartesianCommand, CartesianState]: ...
 @overload
 def create_device(
     kind: Literal["gripper"], name: str, context: BackendContext, /, **options: object

@@ -23,14 +23,14 @@ import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from teleoplab.errors import ConfigError, FileFormatError
 from teleoplab.io.sessionlog import Session, read_session
 from teleoplab.runtime.session import SessionConfig, run_session
-from teleoplab.runtime.session_config import NONE
+from teleoplab.runtime.session_config import NONE, JSONObject
 
 if TYPE_CHECKING:
     from teleoplab.haptics import HapticRenderer
@@ -38,7 +38,7 @@ if TYPE_CHECKING:
 
 COMMAND_STREAMS = ("robot_command", "gripper_command", "haptic_command")
 
-RendererBuilder = Callable[[dict[str, Any]], "HapticRenderer"]
+RendererBuilder = Callable[[JSONObject], "HapticRenderer"]
 _RENDERER_BUILDERS: dict[str, RendererBuilder] = {}
 
 
@@ -139,7 +139,7 @@ def replay_renderer(session: Session) -> HapticRenderer | None:
     return builder(recipe)
 
 
-def _start_point(data: dict[str, Any], dims: int) -> tuple[float, ...]:
+def _start_point(data: JSONObject, dims: int) -> tuple[float, ...]:
     point = tuple(float(v) for v in data.get("robot_xy_m", ()))
     if len(point) != dims:
         raise FileFormatError(

@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 from contextlib import nullcontext
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from teleoplab.errors import ConfigError
 from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec
@@ -149,7 +149,7 @@ def _check_dims(devices: Devices, arm: ArmControl) -> int:
 
 
 def _open_log(
-    config: SessionConfig, path: str | Path, metadata: dict[str, Any], loop_cpu: int | None
+    config: SessionConfig, path: str | Path, metadata: dict[str, object], loop_cpu: int | None
 ) -> SessionLogWriter | ProcessLog:
     """In real time the log is written by a child process off the loop's core
     (:mod:`.log_process`); in simulated time, where nothing waits for it, in process."""
@@ -204,14 +204,14 @@ def _metadata(
     mapping: PointMapping,
     arm: ArmControl,
     renderer: HapticRenderer | None,
-) -> dict[str, Any]:
+) -> dict[str, object]:
     """The log's metadata: what a replay needs to rebuild the chain (mapping, configuration,
     a Cartesian arm's servo box as ``arm``; a protocol's own renderer is marked ``renderer``
     unless the protocol put its recipe there, teleoplab.runtime.replay)."""
-    meta: dict[str, Any] = {
+    meta: dict[str, object] = {
         "protocol": "runtime",
         **config.metadata,
-        "mapping": _mapping_doc(mapping),
+        "mapping": mapping.to_dict(),  # teleoplab's models: their mapping file's document
         "configuration": config.to_json(),
     }
     arm_doc = arm.to_dict()  # the Cartesian controller's box; the planar arm is fixed
@@ -220,17 +220,6 @@ def _metadata(
     if renderer is not None and "renderer" not in meta:
         meta["renderer"] = {"builder": None, "type": type(renderer).__name__}
     return meta
-
-
-def _mapping_doc(mapping: PointMapping) -> dict[str, Any]:
-    """teleoplab's fitted models are saved by :mod:`teleoplab.mapping.serialization`; any
-    other mapping describes itself (``to_dict``)."""
-    from teleoplab.mapping import MotionMapping
-    from teleoplab.mapping.serialization import mapping_to_dict
-
-    if isinstance(mapping, MotionMapping):
-        return mapping_to_dict(mapping)
-    return mapping.to_dict()
 
 
 def _e2e(result: RunResult) -> dict[str, float]:

@@ -23,6 +23,10 @@ from teleoplab.runtime.registry import backend_spec, check_options, describe
 from teleoplab.runtime.safety import SafetyLimits
 
 JSONValue: TypeAlias = str | int | float | bool | list["JSONValue"] | dict[str, "JSONValue"] | None
+#: A JSON object as a session log gives it back (metadata, an event's data, a recipe): its
+#: values are whatever ``json.loads`` made of them, unknown until the reader narrows them, so
+#: they are typed as such (Any: the one place the runtime leaves values dynamic).
+JSONObject: TypeAlias = dict[str, Any]
 
 KINDS = ("tracker", "robot", "gripper", "haptic")
 NONE = "none"  # a gripper or haptic backend of "none": the efferent chain only
@@ -144,7 +148,7 @@ class SessionConfig:
             raise ConfigError(f"metadata must be a dict, got {type(self.metadata).__name__}")
 
     # -- the log's configuration -------------------------------------------------------------
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JSONObject:
         d = dataclasses.asdict(dataclasses.replace(self, options={}))
         d["options"] = {
             k: {n: _option_json(v) for n, v in o.items()} for k, o in self.options.items()
@@ -152,10 +156,10 @@ class SessionConfig:
         return d
 
     @classmethod
-    def from_json(cls, d: dict[str, Any], **overrides: Any) -> SessionConfig:
+    def from_json(cls, d: JSONObject, **overrides: Any) -> SessionConfig:
         """The configuration stored in a log (backend options, which may not be
-        JSON-typed, are left out), with ``overrides`` (a replay's own backends) applied
-        before it is checked."""
+        JSON-typed, are left out), with ``overrides`` (a replay's own backends; fields by
+        name, of their own types) applied before it is checked."""
         known = {f.name for f in dataclasses.fields(cls)} - {"options", "limits"}
         kwargs = {k: v for k, v in d.items() if k in known} | overrides
         kwargs["modalities"] = tuple(kwargs.get("modalities", ()))
@@ -187,4 +191,4 @@ def _positive(name: str, value: object, unit: str) -> None:
         raise ConfigError(f"{name} must be a finite number > 0 {unit}, got {value!r}")
 
 
-__all__ = ["KINDS", "NONE", "OPTIONAL_KINDS", "JSONValue", "SessionConfig"]
+__all__ = ["KINDS", "NONE", "OPTIONAL_KINDS", "JSONObject", "JSONValue", "SessionConfig"]

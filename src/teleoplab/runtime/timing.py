@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from teleoplab.validation import FloatArray
+
 STAGES = ("tracker", "mapping", "safety", "arm", "haptics", "log")
 FIGURES = ("lateness", "tick", *STAGES)
 
@@ -20,7 +22,7 @@ class LoopTiming:
     def __init__(self, period_s: float, capacity: int = 4096, *, deadlines: bool = True) -> None:
         self.period_s = float(period_s)
         self.deadlines = deadlines  # False in simulated time, where work takes no time
-        self._rows = np.zeros((capacity, len(FIGURES)))
+        self._rows: FloatArray = np.zeros((capacity, len(FIGURES)))
         self.n = 0
         self.misses = 0
         self.skipped_ticks = 0
@@ -42,11 +44,11 @@ class LoopTiming:
         self.skipped_ticks += skipped
         self.longest_stall_s = max(self.longest_stall_s, lateness_s)
 
-    def record(self, lateness_s: float, stage_s: tuple[float, ...]) -> np.ndarray:
+    def record(self, lateness_s: float, stage_s: tuple[float, ...]) -> FloatArray:
         """Store one tick (``stage_s`` in :data:`STAGES` order); return its row."""
         if self.n == len(self._rows):
             self._rows = np.concatenate([self._rows, np.zeros_like(self._rows)])
-        row = self._rows[self.n]
+        row: FloatArray = self._rows[self.n]
         tick_s = sum(stage_s)
         row[0] = lateness_s
         row[1] = tick_s
@@ -57,7 +59,7 @@ class LoopTiming:
         return row
 
     @property
-    def rows(self) -> np.ndarray:
+    def rows(self) -> FloatArray:
         return self._rows[: self.n]
 
     def summary(self) -> dict[str, float]:
@@ -74,7 +76,7 @@ class LoopTiming:
         return _percentiles(rows, len(rows), int(late.sum()), 0)
 
 
-def _percentiles(rows: np.ndarray, n: int, misses: int, skipped: int) -> dict[str, float]:
+def _percentiles(rows: FloatArray, n: int, misses: int, skipped: int) -> dict[str, float]:
     """Misses count late ticks and skipped ones; the rate is over all scheduled ticks."""
     out: dict[str, float] = {
         "ticks": float(n),

@@ -23,9 +23,8 @@ Channel layouts (double64; labels in each stream's ``desc/channels``, its frame 
 
 from __future__ import annotations
 
+from types import ModuleType
 from typing import TYPE_CHECKING, Any, ClassVar, cast
-
-import numpy as np
 
 from teleoplab.errors import ConfigError, DeviceError
 from teleoplab.runtime.backend_spec import BackendSpec, Option
@@ -41,16 +40,20 @@ from teleoplab.runtime.devices import (
 from teleoplab.runtime.lsl_config import ensure_lsl_config
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.safety import SafetyOutput
+from teleoplab.validation import FloatArray
 
 if TYPE_CHECKING:
     from teleoplab.runtime.clock import Clock
 
 
-def _pylsl() -> Any:
+def _pylsl() -> ModuleType:
+    """pylsl, configured for the loopback; it is untyped (no py.typed), so what it makes (an
+    inlet, a StreamInfo) is Any here."""
     ensure_lsl_config()
     import pylsl
 
-    return pylsl
+    module: ModuleType = pylsl
+    return module
 
 
 class LslHandTracker(HandTracker):
@@ -108,7 +111,7 @@ class LslHandTracker(HandTracker):
         if len(set(used)) != len(used) or min(used) < 0:
             raise ConfigError(f"LSL hand channels must be distinct and >= 0, got {used}")
         self._needed = max(used) + 1
-        self._inlet: Any = None
+        self._inlet: Any = None  # a pylsl.StreamInlet once open (pylsl is untyped)
         self._room = 0  # samples one pull may return: all the inlet holds
         self._origin = 0.0
         self._received = 0
@@ -153,12 +156,12 @@ class LslHandTracker(HandTracker):
             raise DeviceError(f"LSL stream {self.name!r} resolved but sent nothing")
         self._pull()  # the first pull is the dearest (ms): here, not in the loop's first tick
 
-    def _pull(self) -> tuple[np.ndarray, np.ndarray]:
+    def _pull(self) -> tuple[FloatArray, FloatArray]:
         """What the inlet holds now, oldest first: ``(samples, channels)`` and timestamps.
         As numpy arrays sized to the inlet (pylsl's default pulls into 1024 rows and converts
         them to lists; pulling into a caller's array via ``dest_obj`` costs more still)."""
         chunk = self._inlet.pull_chunk(timeout=0.0, max_samples=self._room, as_numpy=True)
-        return cast("tuple[np.ndarray, np.ndarray]", chunk)  # pylsl is untyped
+        return cast("tuple[FloatArray, FloatArray]", chunk)  # pylsl is untyped
 
     def _close(self) -> None:
         if self._inlet is not None:
@@ -215,7 +218,9 @@ class LslOutlets:
         self._dims = dims
 
     @staticmethod
-    def _info(pylsl: Any, name: str, channels: tuple[str, ...], rate_hz: float, frame: str) -> Any:
+    def _info(
+        pylsl: ModuleType, name: str, channels: tuple[str, ...], rate_hz: float, frame: str
+    ) -> Any:  # a pylsl.StreamInfo
         info = pylsl.StreamInfo(name, "teleoplab", len(channels), rate_hz, "double64", name)
         chans = info.desc().append_child("channels")
         for label in channels:

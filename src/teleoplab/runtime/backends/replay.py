@@ -14,7 +14,6 @@ commands as the arm did; its hand stream's ``z_m`` reaches the tracker's samples
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -39,6 +38,8 @@ from teleoplab.runtime.devices import (
     safe_haptic_command,
 )
 from teleoplab.runtime.registry import BackendContext
+from teleoplab.runtime.session_config import JSONObject
+from teleoplab.validation import FloatArray
 
 #: The option of every replay backend: the log to play (shared by a session's replay devices).
 LOG_OPTION = Option(
@@ -87,21 +88,21 @@ class _Rows:
         self.fields = stream.fields
         self.i = -1
 
-    def latest(self, now_s: float) -> np.ndarray | None:
+    def latest(self, now_s: float) -> FloatArray | None:
         n = len(self.t_s)
         while self.i + 1 < n and self.t_s[self.i + 1] <= now_s:
             self.i += 1
         return self._row(self.i) if self.i >= 0 else None
 
-    def new(self, now_s: float) -> np.ndarray | None:
+    def new(self, now_s: float) -> FloatArray | None:
         """The next row if it is due by ``now_s`` (each row is delivered once)."""
         if self.i + 1 < len(self.t_s) and self.t_s[self.i + 1] <= now_s:
             self.i += 1
             return self._row(self.i)
         return None
 
-    def _row(self, i: int) -> np.ndarray:
-        row: np.ndarray = self.values[i]
+    def _row(self, i: int) -> FloatArray:
+        row: FloatArray = self.values[i]
         return row
 
 
@@ -174,7 +175,7 @@ class ReplayHandTracker(HandTracker):
         return out
 
 
-def _input_data(data: dict[str, Any]) -> dict[str, Any]:
+def _input_data(data: JSONObject) -> dict[str, object]:
     return {k: v for k, v in data.items() if k != "input"}
 
 
