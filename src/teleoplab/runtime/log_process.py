@@ -31,7 +31,7 @@ import time
 from collections.abc import Callable, Mapping
 from multiprocessing.connection import Connection
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Literal, TypeAlias
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -42,6 +42,9 @@ from teleoplab.validation import FloatArray
 
 if TYPE_CHECKING:
     from teleoplab.io.sessionlog import SessionLogWriter
+
+#: What a session writes its log through: in process, or a child process (one interface).
+SessionLog: TypeAlias = "SessionLogWriter | ProcessLog"
 
 _INF = float("inf")
 _RESERVED_METADATA = {"format_version", "software_version"}
@@ -382,4 +385,4 @@ def _reply(conn: Connection, call: Callable[[StreamSpec], None], arg: StreamSpec
     conn.send(("ok", None))
 
 
-__all__ = ["ProcessLog", "serve_log"]
+__all__ = ["ProcessLog", "SessionLog", "serve_log"]

@@ -11,17 +11,17 @@ running subject.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from teleoplab.studies.base import Study
+    from teleoplab.studies.base import AnyStudy
 
-    STUDIES: dict[str, Study]
+    STUDIES: dict[str, AnyStudy]
 
-_studies: dict[str, Any] = {}
+_studies: dict[str, AnyStudy] = {}
 
 
-def __getattr__(name: str) -> Any:
+def __getattr__(name: str) -> dict[str, AnyStudy]:
     """``STUDIES`` is built on first use, so importing a study module (as a plug-in does)
     never loads every other study first."""
     if name == "STUDIES":

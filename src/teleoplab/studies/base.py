@@ -19,23 +19,26 @@ from __future__ import annotations
 
 import dataclasses
 from abc import ABC, abstractmethod
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from numbers import Real
 from pathlib import Path
-from typing import Any, ClassVar, Generic, Protocol, Self, TypeVar
+from typing import Any, ClassVar, Generic, Protocol, Self, TypeAlias, TypeVar
 
 from teleoplab.errors import ConfigError
 
+T = TypeVar("T")
+
 
 def setting(
-    default: Any,
+    default: T,
     help: str,
     *,
     low: float | None = None,
     high: float | None = None,
     choices: Sequence[str] | None = None,
     cli: bool = True,
-) -> Any:
+) -> T:
     """A config field with its help text, inclusive bounds ``low``/``high`` (``None`` passes
     them) and ``choices``; ``cli=False`` keeps it out of the command line."""
     meta = {"help": help, "low": low, "high": high, "choices": choices, "cli": cli}
@@ -48,7 +51,7 @@ class StudyConfig:
     fields (all with defaults) and a ``QUICK`` preset; :meth:`check` adds checks beyond bounds.
     """
 
-    QUICK: ClassVar[dict[str, Any]] = {}
+    QUICK: ClassVar[Mapping[str, object]] = {}
 
     seed: int = setting(0, "Study seed: the same seed gives the same study.")
     scheduler: str | None = setting(
@@ -70,18 +73,19 @@ class StudyConfig:
         """Checks that need more than one field or the study's own rules (raise ConfigError)."""
 
     @classmethod
-    def quick(cls, **changes: Any) -> Self:
+    def quick(cls, **changes: object) -> Self:
         """The small preset of this study (a look in about a minute), with ``changes``."""
-        return cls(**{**cls.QUICK, **changes})
+        fields: dict[str, Any] = {**cls.QUICK, **changes}  # by name; the config checks each
+        return cls(**fields)
 
 
-def _check_field(f: dataclasses.Field[Any], value: Any) -> None:
+def _check_field(f: dataclasses.Field[object], value: object) -> None:
     low, high, choices = f.metadata.get("low"), f.metadata.get("high"), f.metadata.get("choices")
     if value is None or isinstance(value, bool):
         return
-    if low is not None and value < low:
+    if low is not None and isinstance(value, Real) and value < low:
         raise ConfigError(f"{f.name} must be at least {low}, got {value}")
-    if high is not None and value > high:
+    if high is not None and isinstance(value, Real) and value > high:
         raise ConfigError(f"{f.name} must be at most {high}, got {value}")
     if choices is not None and value not in choices:
         raise ConfigError(f"{f.name} must be one of {', '.join(choices)}; got {value!r}")
@@ -90,7 +94,7 @@ def _check_field(f: dataclasses.Field[Any], value: Any) -> None:
 class Results(Protocol):
     """What ``analyze`` returns: everything the study reports, computed from the logs."""
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> dict[str, object]:
         """The numbers of ``results.json`` (plain JSON types; NaN as null)."""
         ...
 
@@ -125,6 +129,11 @@ class Study(ABC, Generic[C, R]):
         """Write results.json, tables, figures and the study's page; return the files."""
 
 
+#: A study of some config and results: what a registry of studies holds (each study's config
+#: is made from its own ``Config``, so nothing is lost by not naming the types here).
+AnyStudy: TypeAlias = Study[Any, Any]
+
+
 def log_paths(logs: Path | str | Sequence[Path | str]) -> list[Path]:
     """``analyze``'s argument as a list of paths (one path or several)."""
     if isinstance(logs, str | Path):
@@ -132,4 +141,4 @@ def log_paths(logs: Path | str | Sequence[Path | str]) -> list[Path]:
     return [Path(p) for p in logs]
 
 
-__all__ = ["Results", "Study", "StudyConfig", "log_paths", "setting"]
+__all__ = ["AnyStudy", "Results", "Study", "StudyConfig", "log_paths", "setting"]

@@ -16,13 +16,16 @@ import os
 import traceback
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, TypeAlias, TypeVar
 
 import numpy as np
 from tqdm.auto import tqdm
 
 from teleoplab.errors import ConfigError, TeleoplabError
 from teleoplab.studies.progress import SubjectBars, call_as_subject, init_worker
+
+if TYPE_CHECKING:
+    from teleoplab.studies.progress import ProgressQueue
 
 S = TypeVar("S")
 R = TypeVar("R")
@@ -35,7 +38,7 @@ class SubjectsFailedError(TeleoplabError, RuntimeError):
     """One or more subjects raised; ``failures`` maps index -> traceback text, ``results``
     holds the finished subjects' results in spec order (``None`` for the failed ones)."""
 
-    def __init__(self, failures: dict[int, str], results: list[Any]) -> None:
+    def __init__(self, failures: dict[int, str], results: list[object]) -> None:
         self.failures = dict(sorted(failures.items()))
         self.results = results
         lines = [f"{len(self.failures)} of {len(results)} subject(s) failed:"]
@@ -92,12 +95,12 @@ def run_subjects(
     return _collect(outcomes, len(specs))
 
 
-# Each runner yields (index, result, error_text_or_None) as subjects finish.
-Outcome = tuple[int, Any, str | None]
+# Each runner yields (index, result, None) or (index, None, error text) as subjects finish.
+Outcome: TypeAlias = tuple[int, R, None] | tuple[int, None, str]
 
 
-def _run_inline(task: Callable[[Any], Any], specs: list[Any], bar: tqdm) -> list[Outcome]:
-    outcomes: list[Outcome] = []
+def _run_inline(task: Callable[[S], R], specs: list[S], bar: tqdm) -> list[Outcome[R]]:
+    outcomes: list[Outcome[R]] = []
     for index, spec in enumerate(specs):
         try:
             outcomes.append((index, call_as_subject(task, index, spec), None))
@@ -108,12 +111,16 @@ def _run_inline(task: Callable[[Any], Any], specs: list[Any], bar: tqdm) -> list
 
 
 def _run_processes(
-    task: Callable[[Any], Any], specs: list[Any], workers: int | None, bar: tqdm, queue: Any
-) -> list[Outcome]:
+    task: Callable[[S], R],
+    specs: list[S],
+    workers: int | None,
+    bar: tqdm,
+    queue: ProgressQueue | None,
+) -> list[Outcome[R]]:
     n_workers = workers or min(len(specs), os.cpu_count() or 1)
-    outcomes: list[Outcome] = []
+    outcomes: list[Outcome[R]] = []
     with ProcessPoolExecutor(n_workers, initializer=init_worker, initargs=(queue,)) as pool:
-        futures: dict[Future[Any], int] = {
+        futures: dict[Future[R], int] = {
             pool.submit(call_as_subject, task, i, s): i for i, s in enumerate(specs)
         }
         for future in as_completed(futures):
@@ -123,8 +130,8 @@ def _run_processes(
 
 
 def _run_dask(
-    task: Callable[[Any], Any], specs: list[Any], scheduler: str, bar: tqdm
-) -> list[Outcome]:
+    task: Callable[[S], R], specs: list[S], scheduler: str, bar: tqdm
+) -> list[Outcome[R]]:
     try:
         from distributed import Client
         from distributed import as_completed as dask_completed
@@ -134,21 +141,24 @@ def _run_dask(
             "pip install 'teleoplab[distributed]'"
         ) from None
     try:
-        client = Client(scheduler, timeout=DASK_CONNECT_TIMEOUT_S, set_as_default=False)
+        # (distributed's Client and as_completed are not annotated)
+        client = Client(scheduler, timeout=DASK_CONNECT_TIMEOUT_S, set_as_default=False)  # type: ignore[no-untyped-call]
     except OSError as exc:
         raise ConfigError(f"could not reach the Dask scheduler at {scheduler}: {exc}") from None
     with client:
         # pure=False: two equal specs are still two subjects.
         futures = client.map(task, specs, pure=False)
         index_of = {f.key: i for i, f in enumerate(futures)}
-        outcomes: list[Outcome] = []
-        for future in dask_completed(futures, loop=client.loop):
+        outcomes: list[Outcome[R]] = []
+        for future in dask_completed(futures, loop=client.loop):  # type: ignore[no-untyped-call]
             outcomes.append(_outcome(index_of[future.key], future.result, future.exception))
             bar.update(1)
         return outcomes
 
 
-def _outcome(index: int, result: Callable[[], Any], exception: Callable[[], Any]) -> Outcome:
+def _outcome(
+    index: int, result: Callable[[], R], exception: Callable[[], BaseException | None]
+) -> Outcome[R]:
     error = exception()
     if error is None:
         return index, result(), None
@@ -156,17 +166,17 @@ def _outcome(index: int, result: Callable[[], Any], exception: Callable[[], Any]
     return index, None, text
 
 
-def _collect(outcomes: Iterable[Outcome], n: int) -> list[Any]:
-    results: list[Any] = [None] * n
-    failures = {}
-    for index, result, error in outcomes:
-        if error is None:
-            results[index] = result
+def _collect(outcomes: Iterable[Outcome[R]], n: int) -> list[R]:
+    finished: dict[int, R] = {}
+    failures: dict[int, str] = {}
+    for outcome in outcomes:
+        if outcome[2] is None:
+            finished[outcome[0]] = outcome[1]
         else:
-            failures[index] = error
+            failures[outcome[0]] = outcome[2]
     if failures:
-        raise SubjectsFailedError(failures, results)
-    return results
+        raise SubjectsFailedError(failures, [finished.get(i) for i in range(n)])
+    return [finished[i] for i in range(n)]
 
 
 __all__ = ["SubjectsFailedError", "run_subjects", "subject_rng", "subject_seed"]

@@ -11,11 +11,19 @@ from __future__ import annotations
 import multiprocessing
 import threading
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, TypeAlias, TypeVar
 
 from tqdm.auto import tqdm
 
-_sink: Any = None  # the queue of this process, set by the executor
+if TYPE_CHECKING:
+    from multiprocessing.queues import Queue
+
+S = TypeVar("S")
+R = TypeVar("R")
+#: ``(subject index, steps done, steps in all)``, or None: the listener stops
+ProgressQueue: TypeAlias = "Queue[tuple[int, int, int] | None]"
+
+_sink: ProgressQueue | None = None  # the queue of this process, set by the executor
 _index: int | None = None  # the subject this process is running
 
 
@@ -25,13 +33,13 @@ def report_progress(done: int, total: int) -> None:
         _sink.put((_index, int(done), int(total)))
 
 
-def init_worker(queue: Any) -> None:
+def init_worker(queue: ProgressQueue | None) -> None:
     """Process-pool initializer: this worker's progress goes to ``queue``."""
     global _sink
     _sink = queue
 
 
-def call_as_subject(task: Callable[[Any], Any], index: int, spec: Any) -> Any:
+def call_as_subject(task: Callable[[S], R], index: int, spec: S) -> R:
     """Run ``task(spec)`` as subject ``index`` (what :func:`report_progress` reports for)."""
     global _index
     _index = index
@@ -46,7 +54,9 @@ class SubjectBars:
 
     def __init__(self, desc: str, enabled: bool) -> None:
         self.desc, self.enabled = desc, enabled
-        self.queue: Any = multiprocessing.get_context().Queue() if enabled else None
+        self.queue: ProgressQueue | None = (
+            multiprocessing.get_context().Queue() if enabled else None
+        )
         self._bars: dict[int, tqdm] = {}
         self._finished: set[int] = set()
         self._thread = threading.Thread(target=self._listen, daemon=True)
@@ -58,7 +68,7 @@ class SubjectBars:
         return self
 
     def __exit__(self, *exc: object) -> None:
-        if self.enabled:
+        if self.queue is not None:  # enabled
             self.queue.put(None)
             self._thread.join(timeout=5.0)
             init_worker(None)
@@ -66,7 +76,8 @@ class SubjectBars:
                 bar.close()
 
     def _listen(self) -> None:
-        while (message := self.queue.get()) is not None:
+        queue = self.queue
+        while queue is not None and (message := queue.get()) is not None:
             index, done, total = message
             if index in self._finished:
                 continue

@@ -14,12 +14,12 @@ from __future__ import annotations
 import warnings
 from importlib.metadata import entry_points
 
-from teleoplab.studies.base import Study
+from teleoplab.studies.base import AnyStudy, Study
 
 ENTRY_POINT_GROUP = "teleoplab.studies"
 
 
-def builtin_studies() -> list[Study]:
+def builtin_studies() -> list[AnyStudy]:
     """The dissertation's studies, in the order of its chapters."""
     from teleoplab.studies.mimicry.study import STUDY as MIMICRY
     from teleoplab.studies.pick_and_place.study import STUDY as PICK_AND_PLACE
@@ -28,7 +28,7 @@ def builtin_studies() -> list[Study]:
     return [MIMICRY, TARGETING, PICK_AND_PLACE]
 
 
-def load_studies() -> dict[str, Study]:
+def load_studies() -> dict[str, AnyStudy]:
     """Name -> study: the built-in ones, then each plug-in of the entry-point group. A plug-in
     that fails to load, is not a Study or takes a name already used is left out with a warning
     that says which and why (teleoplab itself still works)."""

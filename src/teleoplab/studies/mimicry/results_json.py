@@ -3,7 +3,7 @@ with its effect size beside the dissertation's, Fig. 2.10's rotation reading, pr
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,10 +25,10 @@ TEST_NAMES = {1: "same data", 2: "first half -> second half", 3: "leave one reco
               4: "leave one subject out"}  # fmt: skip
 
 
-def results_to_json(results: MimicryResults) -> dict[str, Any]:
+def results_to_json(results: MimicryResults) -> dict[str, object]:
     """JSON-safe summary: per test the mean error per model and the ANOVA with post-hoc."""
     means = results.mean_errors_m()
-    tests = {}
+    tests: dict[str, dict[str, object]] = {}
     for test in means.index:
         anova = results.anovas.get(int(test))
         tests[str(int(test))] = {
@@ -39,7 +39,7 @@ def results_to_json(results: MimicryResults) -> dict[str, Any]:
             "dissertation": DISSERTATION_ANOVAS.get(int(test)),
         }
     lags = np.array(lags_s(results.subjects))
-    return clean({
+    doc: dict[str, object] = clean({
         "study": "mimicry-ch2",
         "settings": results.settings,
         "n_subjects": len(results.subjects),
@@ -49,20 +49,23 @@ def results_to_json(results: MimicryResults) -> dict[str, Any]:
         "preprocessing": {"lag_s_median": float(np.median(lags)), "lag_s_min": float(lags.min()),
                           "lag_s_max": float(lags.max()), **gap_counts(results.subjects)},
     })  # fmt: skip
+    return doc
 
 
-def _rotation_summary(results: MimicryResults) -> dict[str, Any]:
+def _rotation_summary(results: MimicryResults) -> dict[str, object]:
     """Fig. 2.10's reading: does each subject's mapping turn CCW more to the right?"""
     from teleoplab.mapping.geometry import inversion_points_m
 
-    per = {}
+    per: dict[str, dict[str, object]] = {}
+    slope: dict[str, float] = {}
     for s in results.subjects:
         points = inversion_points_m(s.vs_mapping, s.arm_length_m)
+        slope[s.subject] = rotation_slope_rad_per_m(s.vs_mapping)
         per[s.subject] = {
-            "a_theta_rad_per_m": rotation_slope_rad_per_m(s.vs_mapping),
+            "a_theta_rad_per_m": slope[s.subject],
             "inversion_points_m": list(points),
         }
-    slopes = [v["a_theta_rad_per_m"] for v in per.values()]
+    slopes = list(slope.values())
     return {"per_subject": per, "share_positive_slope": float(np.mean(np.array(slopes) > 0))}
 
 

@@ -121,7 +121,7 @@ def _analyze_subjects(
                                 progress=progress, desc="analyzing subjects")  # fmt: skip
         return subjects, {}
     except SubjectsFailedError as exc:
-        done = [s for s in exc.results if s is not None]
+        done = [s for s in exc.results if isinstance(s, SubjectAnalysis)]
         if len(done) < 2:
             raise
         failed = {tasks[i][0]: text.strip().splitlines()[-1] for i, text in exc.failures.items()}

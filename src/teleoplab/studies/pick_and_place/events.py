@@ -61,7 +61,7 @@ class EventTally:
 
     goal_xy_m: np.ndarray
     wall: CupWallSpec | None
-    events: list[tuple[float, str, dict]] = field(default_factory=list)
+    events: list[tuple[float, str, dict[str, object]]] = field(default_factory=list)
     reset_object: bool = False  # the experimenter wants the object stood up on its start
     object_lost: bool = False  # dropped or off the table: placed on the goal, trial goes on
     _touched: bool = False

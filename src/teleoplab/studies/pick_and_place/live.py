@@ -297,7 +297,8 @@ class PickPlaceOnRuntime:
 
     @staticmethod
     def _station(runtime: Runtime) -> GraspStation:
-        return runtime.devices.robot.station  # type: ignore[union-attr]
+        station: GraspStation = runtime.devices.robot.station  # type: ignore[union-attr]
+        return station
 
 
 GraspingTracker.SPEC = BackendSpec(

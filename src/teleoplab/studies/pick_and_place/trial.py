@@ -89,7 +89,7 @@ class TrialRecord:
     gripper: np.ndarray  # (n, 1 + len(GRIPPER_FIELDS)), first column t_s, 100 Hz
     platform: np.ndarray  # (n, 1 + 5), 1 kHz
     wrist: np.ndarray | None  # (n, 4): t_s, x, y, z at 3 kHz, when asked for
-    events: list[tuple[float, str, dict]]
+    events: list[tuple[float, str, dict[str, object]]]
     counts: dict[str, int]
     experience: Experience
     physics_problem: str | None = None

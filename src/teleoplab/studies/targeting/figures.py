@@ -22,7 +22,7 @@ from teleoplab.analysis.boxplot_brackets import box_plot_with_brackets, format_p
 from teleoplab.analysis.subject_anova import AnovaResult
 from teleoplab.errors import InputError
 from teleoplab.studies.targeting.statistics import TargetingResults
-from teleoplab.studies.targeting.survey_stats import TLX_SCALES
+from teleoplab.studies.targeting.surveys import TLX_SCALES
 
 METRIC_FIGURES: dict[str, tuple[str, ...]] = {
     "fig3_6_final_errors": (

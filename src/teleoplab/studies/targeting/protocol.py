@@ -32,6 +32,7 @@ from teleoplab.arm import PR2_RIGHT_ARM
 from teleoplab.calibration.preprocess import TRIM_CH2, Preprocessed, preprocess
 from teleoplab.calibration.recording import write_recording
 from teleoplab.calibration.trajectories import CHAPTER3_MOTIONS, WASHOUT_MOTION, Motion
+from teleoplab.errors import ConfigError
 from teleoplab.io.sessionlog import SessionLogWriter
 from teleoplab.mapping import (
     CartesianScaling,
@@ -43,6 +44,7 @@ from teleoplab.mapping import (
 from teleoplab.operator import PersonTraits, draw_population
 from teleoplab.operator.reach_traits import with_reach_traits
 from teleoplab.operator.reaching import ReachingOperator
+from teleoplab.runtime.backends.sim import SimRobotArm
 from teleoplab.runtime.mapping_check import check_mapping_one_to_one, fold_reason
 from teleoplab.runtime.recorder import RuntimeRecorder
 from teleoplab.runtime.registry import BackendContext, create_device
@@ -161,6 +163,8 @@ def run_subject(plan: SubjectPlan) -> SubjectResult:
     survey = draw_survey_traits(rng)
     op = ReachingOperator(person, robot_arm_length_m=PR2_RIGHT_ARM.reach_m, rng=rng)
     robot = create_device("robot", "sim", BackendContext(period_s=PERIOD_S, seed=plan.index))
+    if not isinstance(robot, SimRobotArm):  # run_block puts the simulated arm at rest
+        raise ConfigError(f"the study simulates the PR2 arm (SimRobotArm), not {type(robot)}")
     targets = TargetGenerator(PR2_RIGHT_ARM, rng)
     meta = {
         "subject": person.person_id,

@@ -4,7 +4,7 @@ preferences, washout, geometry and the common-workspace check, as JSON-safe dict
 from __future__ import annotations
 
 from dataclasses import asdict
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from teleoplab.analysis.results_json import anova_json, clean
 
@@ -12,10 +12,10 @@ if TYPE_CHECKING:
     from teleoplab.studies.targeting.statistics import TargetingResults
 
 
-def results_to_json(r: TargetingResults) -> dict[str, Any]:
+def results_to_json(r: TargetingResults) -> dict[str, object]:
     scored = r.trials[r.trials["error"].fillna("") == ""]
     thresholds = scored["threshold_m_s"]
-    out: dict[str, Any] = {
+    out: dict[str, object] = {
         "mappings": r.mappings,
         "subjects": sorted(map(str, r.trials["subject"].unique())),
         "trials": {
@@ -53,4 +53,5 @@ def results_to_json(r: TargetingResults) -> dict[str, Any]:
             "metrics": {m: anova_json(t) for m, t in r.common_workspace[1].items()},
         },
     }
-    return clean(out)
+    doc: dict[str, object] = clean(out)  # NaN as null, numpy numbers as Python's
+    return doc

@@ -9,8 +9,9 @@ the NASA-TLX three-way ANOVAs (3.4.2), the washout distances (3.4.3), the final 
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any
 
 import pandas as pd
@@ -75,7 +76,7 @@ def mapping_levels(names: Iterable[str]) -> list[str]:
     return known + [m for m in seen if m not in known]
 
 
-def _safe(run: Any) -> AnovaResult | str:
+def _safe(run: Callable[[], AnovaResult]) -> AnovaResult | str:
     """An ANOVA, or the reason it could not be computed (kept in results.json)."""
     try:
         return run()
@@ -88,9 +89,7 @@ def metric_tests(
 ) -> dict[str, AnovaResult | str]:
     """Two-way ANOVA (subject, mapping) per metric, Tukey-Kramer when mapping matters."""
     return {
-        m: _safe(
-            lambda m=m: anova_with_posthoc(means, m, ("subject", "mapping"), "mapping", levels)
-        )
+        m: _safe(partial(anova_with_posthoc, means, m, ("subject", "mapping"), "mapping", levels))
         for m in metrics
     }
 

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, TypedDict
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,6 +41,11 @@ from teleoplab.runtime.loop import Devices, Runtime
 from teleoplab.runtime.recorder import RuntimeRecorder
 from teleoplab.runtime.safety import SafetyLimits, SafetySupervisor
 from teleoplab.studies.targeting.targets import TargetGenerator
+
+if TYPE_CHECKING:
+    from teleoplab.runtime.backends.sim import SimRobotArm
+    from teleoplab.runtime.log_process import SessionLog
+    from teleoplab.runtime.seams import PlanarMapping
 
 FloatArray = NDArray[np.float64]
 
@@ -147,6 +152,17 @@ class OperatorTracker(HandTracker):
         return HandSample(t, x, y, True)
 
 
+class _Trial(TypedDict):
+    """The trial under way: when its target was shown, the stillness rule, the robot hand
+    seen at each 120 Hz sample, whether the target is hidden yet."""
+
+    t_on: float
+    watch: StillnessWatch
+    robot_t_s: list[float]
+    robot_xy_m: list[FloatArray]
+    hidden: bool
+
+
 class TargetingProtocol:
     """Sets of targets under one mapping, driven from the runtime's ``on_tick``.
 
@@ -178,7 +194,7 @@ class TargetingProtocol:
         self.op = person.op if person is not None else None
         self.targets, self.cfg, self.mapping = targets, config, mapping_name
         self.set_number, self.in_set, self.index = 1, 0, index_offset
-        self.trial: dict[str, Any] | None = None
+        self.trial: _Trial | None = None
         self.rest_until: float | None = None
         self.samples = 0
         self.done = False
@@ -238,7 +254,7 @@ class TargetingProtocol:
         self.samples = k + 1
         return True
 
-    def _start_set(self, log: Any, t_s: float) -> None:
+    def _start_set(self, log: SessionLog | None, t_s: float) -> None:
         if self.op is not None:
             self.op.see_hand(t_s)  # hands seen while resting: the felt position resets
         if log is None:
@@ -247,7 +263,7 @@ class TargetingProtocol:
             log.event(t_s, "mapping_start", {"mapping": self.mapping})
         log.event(t_s, "set_start", {"set": self.set_number, "mapping": self.mapping})
 
-    def _start_trial(self, log: Any, t_s: float, robot: FloatArray) -> None:
+    def _start_trial(self, log: SessionLog | None, t_s: float, robot: FloatArray) -> None:
         target = self.targets.next(robot)
         if log is not None:
             log.event(
@@ -268,7 +284,7 @@ class TargetingProtocol:
             "hidden": False,
         }
 
-    def _observe(self, log: Any, t_s: float, robot: FloatArray) -> None:
+    def _observe(self, log: SessionLog | None, t_s: float, robot: FloatArray) -> None:
         tr = self.trial
         assert tr is not None
         tr["robot_t_s"].append(t_s)
@@ -286,7 +302,7 @@ class TargetingProtocol:
         elif self.person is not None and self.person.plan_ended:
             self.person.op.decide(t_s)
 
-    def _end_trial(self, log: Any, t_s: float, still_since: float | None) -> None:
+    def _end_trial(self, log: SessionLog | None, t_s: float, still_since: float | None) -> None:
         tr = self.trial
         assert tr is not None
         corrections = None
@@ -314,7 +330,7 @@ class TargetingProtocol:
         if self.in_set == self.cfg.targets_per_set:
             self._end_set(log, t_s)
 
-    def _end_set(self, log: Any, t_s: float) -> None:
+    def _end_set(self, log: SessionLog | None, t_s: float) -> None:
         if log is not None:
             log.event(t_s, "set_end", {"set": self.set_number, "mapping": self.mapping})
         if self.set_number == self.cfg.n_sets:
@@ -331,12 +347,12 @@ class TargetingProtocol:
 def run_block(
     recorder: RuntimeRecorder,
     operator: ReachingOperator,
-    mapping: Any,
+    mapping: PlanarMapping,
     mapping_name: str,
     targets: TargetGenerator,
     config: TargetingConfig,
     *,
-    robot: Any,
+    robot: SimRobotArm,
     start_s: float = 0.0,
     index_offset: int = 0,
     limits: SafetyLimits | None = None,
