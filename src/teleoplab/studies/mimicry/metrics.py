@@ -13,12 +13,17 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from teleoplab.errors import InputError
 from teleoplab.studies.progress import report_progress
+
+if TYPE_CHECKING:
+    from teleoplab.calibration.preprocess import Preprocessed
+    from teleoplab.calibration.validation import ValidationRow
+    from teleoplab.mapping import VariableSimilarity
 
 PRACTICE_MOTION = "ch2/practice"
 VS_METHOD = "refined"
@@ -30,13 +35,13 @@ class SubjectAnalysis:
     """One subject's preprocessed recordings and rows of tests 1-3."""
 
     subject: str
-    recordings: list[Any]
-    rows: list[Any]
-    vs_mapping: Any
+    recordings: list[Preprocessed]
+    rows: list[ValidationRow]
+    vs_mapping: VariableSimilarity
     arm_length_m: float
 
 
-def model_settings(vs_method: str) -> dict[str, dict[str, Any]]:
+def model_settings(vs_method: str) -> dict[str, dict[str, object]]:
     return {"variable-similarity": {"method": vs_method}}
 
 
@@ -97,7 +102,7 @@ def gap_counts(subjects: Sequence[SubjectAnalysis]) -> dict[str, int]:
     }
 
 
-def rotation_slope_rad_per_m(vs_mapping: Any) -> float:
+def rotation_slope_rad_per_m(vs_mapping: VariableSimilarity) -> float:
     """``a_theta``: how the variable similarity's rotation changes with lateral position.
 
     Positive means the mapping turns counter-clockwise more to the right, i.e. it undoes a

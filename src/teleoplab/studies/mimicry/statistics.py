@@ -16,7 +16,7 @@ import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TypedDict
 
 import pandas as pd
 
@@ -32,6 +32,13 @@ from teleoplab.studies.mimicry.metrics import (
 )
 
 
+class MimicrySettings(TypedDict):
+    """How the analysis ran: the variable similarity's fit method and who was left out."""
+
+    vs_method: str
+    failed_subjects: dict[str, str]  # subject -> why
+
+
 @dataclass
 class MimicryResults:
     """Everything 2.5 reports, computed from the recordings."""
@@ -41,14 +48,16 @@ class MimicryResults:
     anovas: dict[int, AnovaResult]
     eta_squared: dict[int, float]
     subjects: list[SubjectAnalysis]
-    settings: dict[str, Any] = field(default_factory=dict)
+    settings: MimicrySettings = field(
+        default_factory=lambda: MimicrySettings(vs_method=VS_METHOD, failed_subjects={})
+    )
 
     def mean_errors_m(self) -> pd.DataFrame:
         """Mean over subjects: tests as rows, models as columns [m]."""
         table = self.per_subject.groupby(["test", "model"]).error_m.mean().unstack()
         return table[[m for m in _models() if m in table.columns]]
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> dict[str, object]:
         """results.json (:mod:`teleoplab.studies.mimicry.results_json`)."""
         from teleoplab.studies.mimicry.results_json import results_to_json
 
@@ -104,7 +113,7 @@ def analyze_study(
             anovas[int(test)] = anova_with_posthoc(data, "error_m", ["model", "subject"],
                                                    posthoc="model", levels=_models())  # fmt: skip
             eta[int(test)] = eta_squared(data, "error_m", "model")
-    settings = {"vs_method": vs_method, "failed_subjects": failed}
+    settings = MimicrySettings(vs_method=vs_method, failed_subjects=failed)
     return MimicryResults(frame, per_subject, anovas, eta, subjects, settings)
 
 

@@ -17,18 +17,21 @@ and the metadata keys ``subject``, ``mapping_order`` and the arm lengths (docs/s
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from teleoplab.runtime.devices import RobotArm
 from teleoplab.studies.targeting.targets import TargetGenerator
 from teleoplab.studies.targeting.trial import OperatorTracker, TargetingConfig, TargetingProtocol
 
+if TYPE_CHECKING:
+    from teleoplab.operator import PersonTraits
+    from teleoplab.runtime.seams import PlanarMapping
+
 
 def run_targeting(
-    person: Any,
-    mapping: Any,
+    person: PersonTraits,
+    mapping: PlanarMapping,
     log_path: str | Path,
     *,
     mapping_name: str = "mapping",
@@ -69,7 +72,6 @@ def run_targeting(
     )
     context = BackendContext(seed=seed)
     robot = create_device("robot", "sim", context, home_xy_m=tuple(start))
-    assert isinstance(robot, RobotArm)
     tracker = OperatorTracker(op, cfg.rate_hz)
     devices = Devices(tracker=tracker, robot=robot)
     protocol = TargetingProtocol(

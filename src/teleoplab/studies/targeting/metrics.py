@@ -22,7 +22,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -32,6 +32,10 @@ from teleoplab.analysis.kinematics import MAX_GAP_FACTOR
 from teleoplab.analysis.reach_score import METRIC_NAMES, score_reach
 from teleoplab.errors import FileFormatError, InputError
 from teleoplab.validation import FloatArray
+
+if TYPE_CHECKING:
+    from teleoplab.io.sessionlog import Session
+    from teleoplab.runtime.session_config import JSONObject
 
 HAND_STREAM = "hand"
 ROBOT_COMMAND_STREAM = "robot_command"
@@ -59,7 +63,7 @@ class TargetingTrial:
     robot_command_xy_m: FloatArray
 
 
-def _xy(session: Any, name: str) -> tuple[FloatArray, FloatArray]:
+def _xy(session: Session, name: str) -> tuple[FloatArray, FloatArray]:
     try:
         stream = session.streams[name]
     except KeyError:
@@ -90,9 +94,9 @@ def _on_clock(t_s: FloatArray, src_t_s: FloatArray, src_xy: FloatArray) -> Float
     return np.column_stack([np.interp(t_s, src_t_s, src_xy[:, k]) for k in range(2)])
 
 
-def _boundaries(session: Any) -> list[tuple[float, dict[str, Any] | None]]:
+def _boundaries(session: Session) -> list[tuple[float, JSONObject | None]]:
     """Times at which a trial starts (with its target) or ends (``None``), in order."""
-    marks: list[tuple[float, dict[str, Any] | None]] = []
+    marks: list[tuple[float, JSONObject | None]] = []
     for event in session.events:
         if event.kind == TARGET_EVENT:
             missing = [k for k in TARGET_KEYS if k not in event.data]
@@ -107,7 +111,7 @@ def _boundaries(session: Any) -> list[tuple[float, dict[str, Any] | None]]:
     return marks
 
 
-def cut_trials(session: Any) -> list[TargetingTrial]:
+def cut_trials(session: Session) -> list[TargetingTrial]:
     """Per-trial arrays of a targeting session (a :class:`teleoplab.io.sessionlog.Session`)."""
     t_s, human = _xy(session, HAND_STREAM)
     t_s, human = _even_clock(t_s, human, session.streams[HAND_STREAM].rate_hz)
@@ -162,7 +166,7 @@ def score_trials(trials: Iterable[TargetingTrial], *, progress: bool = False) ->
     """
     rows = []
     for trial in tqdm(list(trials), desc="scoring trials", disable=not progress):
-        row: dict[str, Any] = dict(
+        row: dict[str, object] = dict(
             zip(
                 TRIAL_COLUMNS,
                 (
@@ -189,6 +193,6 @@ def score_trials(trials: Iterable[TargetingTrial], *, progress: bool = False) ->
     return pd.DataFrame(rows, columns=columns)
 
 
-def score_session(session: Any, *, progress: bool = False) -> pd.DataFrame:
+def score_session(session: Session, *, progress: bool = False) -> pd.DataFrame:
     """Cut a targeting session into trials and score each (:func:`score_trials`)."""
     return score_trials(cut_trials(session), progress=progress)

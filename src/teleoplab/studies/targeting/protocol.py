@@ -24,7 +24,6 @@ import json
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -36,6 +35,7 @@ from teleoplab.errors import ConfigError
 from teleoplab.io.sessionlog import SessionLogWriter
 from teleoplab.mapping import (
     CartesianScaling,
+    MappingModel,
     VariableSimilarity,
     load_mapping,
     population_mapping,
@@ -106,7 +106,7 @@ class SubjectResult:
     calibration: list[str]
     washout: list[tuple[str, str]]
     mappings: dict[str, str]
-    tlx: list[dict[str, Any]]
+    tlx: list[dict[str, str | float]]  # subject, mapping, set and the six TLX ratings
     preference: str | None
     counts: dict[str, dict[str, int]]
     folds: dict[str, str]
@@ -176,7 +176,8 @@ def run_subject(plan: SubjectPlan) -> SubjectResult:
         "robot_arm_length_m": PR2_RIGHT_ARM.reach_m,
         "mapping_folds": folds,
     }
-    tlx, washouts, counts, simulated = [], [], {}, seen_s
+    tlx: list[dict[str, str | float]] = []
+    washouts, counts, simulated = [], {}, seen_s
     session_path = folder / "targeting.mcap"
     with SessionLogWriter(session_path, meta) as log:
         recorder = RuntimeRecorder(log, 1.0 / PERIOD_S, plan.config.rate_hz)
@@ -243,7 +244,7 @@ def _calibrate(
 
 def _fit_mappings(
     plan: SubjectPlan, matched: list[Preprocessed], arm_length_m: float
-) -> tuple[dict[str, Any], dict[str, str]]:
+) -> tuple[dict[str, MappingModel], dict[str, str]]:
     """Cartesian scaling and the individual variable similarity from the calibration, and the
     population fit (Table 3.1, or ``plan.population_file``) unchanged (3.3.1).
 
@@ -299,7 +300,7 @@ def _washout(
 
 
 def _preference(
-    plan: SubjectPlan, tlx: list[dict[str, Any]], rng: np.random.Generator
+    plan: SubjectPlan, tlx: list[dict[str, str | float]], rng: np.random.Generator
 ) -> str | None:
     """3.3.5: the mapping the person liked best, by its position; ``None`` when not asked."""
     if not plan.ask_preference:

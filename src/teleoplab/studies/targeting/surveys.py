@@ -16,6 +16,7 @@ and a response noise; the ``typical`` cue values sit near the middle of the scal
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -102,9 +103,11 @@ def nasa_tlx(
     return ratings
 
 
-def preferred_position(tlx_by_position: list[dict[str, float]], rng: np.random.Generator) -> int:
+def preferred_position(
+    tlx_by_position: Sequence[Mapping[str, str | float]], rng: np.random.Generator
+) -> int:
     """Index (0-based) of the mapping the person liked best: their own lowest mean workload,
-    ties broken at random."""
-    loads = np.array([np.mean([r[s] for s in TLX_SCALES]) for r in tlx_by_position])
+    ties broken at random. Each row holds the six :data:`TLX_SCALES` (and may hold more)."""
+    loads = np.array([np.mean([float(r[s]) for s in TLX_SCALES]) for r in tlx_by_position])
     best = np.flatnonzero(loads <= loads.min() + 1e-9)
     return int(rng.choice(best))

@@ -9,7 +9,6 @@ target location was randomly chosen."
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -35,7 +34,7 @@ class Target:
     direction_rad: float
     n_reachable: int
 
-    def shown_event(self, *, index: int, set_number: int, mapping: str) -> dict[str, Any]:
+    def shown_event(self, *, index: int, set_number: int, mapping: str) -> dict[str, object]:
         """The data of the ``target_shown`` event (the "Targeting session" contract)."""
         return {
             "index": index,
