@@ -14,11 +14,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import pandas as pd
 
 from teleoplab.errors import InputError, TeleoplabError
+
+if TYPE_CHECKING:
+    from teleoplab.analysis.washout import WashoutRecording
+    from teleoplab.calibration.kept import KeptCalibration
+    from teleoplab.io.sessionlog import Session
+    from teleoplab.mapping import MappingModel
 
 TARGETING_STREAMS = ("hand", "robot_command", "robot_hand")
 WASHOUT_PROTOCOL = "washout-ch3"  # teleoplab.studies.targeting.protocol.WASHOUT_PROTOCOL
@@ -38,15 +44,15 @@ class LogRead:
     subject_index: int | None = None
     arm_length_m: float | None = None
     mapping_order: tuple[str, ...] = ()
-    mappings: dict[str, Any] = field(default_factory=dict)
+    mappings: dict[str, MappingModel] = field(default_factory=dict)
     kept_calibration: bool = False
     kept_arm_length_m: float | None = None
     washout_trial: int = 0
-    washout: Any = None
+    washout: WashoutRecording | None = None
     error: TeleoplabError | None = None
 
 
-def log_kind(session: Any, path: str | Path = "a session log") -> str:
+def log_kind(session: Session, path: str | Path = "a session log") -> str:
     """``targeting``, ``washout``, or why the log at ``path`` is neither (the skip's note)."""
     meta = session.metadata
     if meta.get("recording") == "mimicry":
@@ -91,7 +97,7 @@ def _washout(path: Path, by_folder: bool, complete: bool) -> LogRead:
                    washout_trial=recording.metadata.trial, washout=aligned)  # fmt: skip
 
 
-def _targeting(path: Path, by_folder: bool, session: Any) -> LogRead:
+def _targeting(path: Path, by_folder: bool, session: Session) -> LogRead:
     """Score one targeting log; its surveys, metadata and the mappings found with it."""
     from teleoplab.calibration.kept import load_calibration
     from teleoplab.studies.targeting.metrics import score_session
@@ -117,13 +123,15 @@ def _targeting(path: Path, by_folder: bool, session: Any) -> LogRead:
     )  # fmt: skip
 
 
-def _mappings(session: Any, folder: Path, kept: Any) -> dict[str, Any]:
+def _mappings(
+    session: Session, folder: Path, kept: KeptCalibration | None
+) -> dict[str, MappingModel]:
     """The log's ``mapping_switch`` events, the kept calibration of its folder,
     ``mapping_<name>.json`` beside it; the first found of each name wins."""
     from teleoplab.mapping import load_mapping
     from teleoplab.mapping.serialization import mapping_from_dict
 
-    found: dict[str, Any] = {}
+    found: dict[str, MappingModel] = {}
     for event in session.events:
         if event.kind == "mapping_switch" and isinstance(event.data.get("saved"), dict):
             found[str(event.data["mapping"])] = mapping_from_dict(event.data["saved"])

@@ -29,7 +29,7 @@ import json
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, TypedDict
 
 import pandas as pd
 
@@ -37,8 +37,13 @@ from teleoplab.errors import InputError
 from teleoplab.studies.targeting.log_reading import LogRead, read_log
 
 if TYPE_CHECKING:
+    from teleoplab.analysis.washout import WashoutRecording
+    from teleoplab.mapping import MappingModel
     from teleoplab.studies.targeting.metrics import TargetingTrial
-    from teleoplab.studies.targeting.statistics import TargetingResults
+    from teleoplab.studies.targeting.statistics import IndividualFit, TargetingResults
+
+    #: A washout recording found among the logs: its log, and (its viewing, the recording).
+    FoundWashout = tuple[Path, tuple[int, WashoutRecording]]
 
 SUBJECT_SOURCES = ("metadata", "folder")
 
@@ -54,9 +59,9 @@ class SubjectLogs:
     tlx: list[pd.DataFrame] = field(default_factory=list)
     preference: str | None = None
     order: list[str] = field(default_factory=list)  # mappings in the order they were run
-    mappings: dict[str, Any] = field(default_factory=dict)
+    mappings: dict[str, MappingModel] = field(default_factory=dict)
     arm_length_m: float | None = None
-    washout: list[Any] = field(default_factory=list)
+    washout: list[WashoutRecording] = field(default_factory=list)
     washout_logs: list[Path] = field(default_factory=list)
     incomplete: list[Path] = field(default_factory=list)
 
@@ -77,7 +82,7 @@ class TargetingAnalysis:
     skipped: list[tuple[Path, str]]
     example_trial: TargetingTrial | None = None
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> dict[str, object]:
         """results.json (:mod:`teleoplab.studies.targeting.results_json`)."""
         return self.statistics.to_json()
 
@@ -147,7 +152,7 @@ def analyze_targeting_logs(
     paths = find_logs(inputs)
     notes: list[str] = []
     by_folder = subject_from == "folder"
-    execution = {"scheduler": scheduler, "workers": workers, "progress": progress}
+    execution = _Execution(scheduler=scheduler, workers=workers, progress=progress)
     subjects, washouts, skipped = _read_all(paths, notes, refuse_incomplete, by_folder, execution)
     if not subjects:
         why = "; ".join(f"{p.name}: {r}" for p, r in skipped[:5])
@@ -156,15 +161,19 @@ def analyze_targeting_logs(
     _attach_washouts(ordered, washouts, notes)
     _check_mapping_sets(ordered)
     inputs_ = _report_inputs(ordered, notes)
-    example_log, population_fit = inputs_.pop("example_log"), inputs_.pop("population_fit")
-    washout = inputs_.pop("washout")
+    population_fit = inputs_["population_fit"]
     statistics = analyze_targeting(
-        **inputs_,
-        washout_recordings=washout,
+        inputs_["trials"],
+        tlx=inputs_["tlx"],
+        preferences=inputs_["preferences"],
+        subject_mappings=inputs_["subject_mappings"],
+        individual_fits=inputs_["individual_fits"],
+        washout_recordings=inputs_["washout"],
         robot_workspace=RobotWorkspace.from_arm(PR2_RIGHT_ARM),
         population_fit=population_fit if population_fit is not None else population_mapping(),
     )
-    return TargetingAnalysis(statistics, ordered, notes, skipped, _example_trial(example_log))
+    example = _example_trial(inputs_["example_log"])
+    return TargetingAnalysis(statistics, ordered, notes, skipped, example)
 
 
 def write_logs_report(analysis: TargetingAnalysis, out_dir: str | Path) -> list[Path]:
@@ -198,8 +207,8 @@ def _read_all(
     notes: list[str],
     refuse_incomplete: bool,
     by_folder: bool,
-    execution: dict[str, Any],
-) -> tuple[dict[str, SubjectLogs], list[tuple[Path, Any]], list[tuple[Path, str]]]:
+    execution: _Execution,
+) -> tuple[dict[str, SubjectLogs], list[FoundWashout], list[tuple[Path, str]]]:
     """Every log once, in parallel (:func:`~.log_reading.read_log`), then joined in the logs'
     order: targeting logs into their subject, washouts kept, the rest skipped with the reason."""
     from teleoplab.studies.executor import run_subjects
@@ -207,7 +216,7 @@ def _read_all(
     reads = run_subjects(read_log, [(p, by_folder) for p in paths], desc="session logs",
                          **execution)  # fmt: skip
     subjects: dict[str, SubjectLogs] = {}
-    washouts: list[tuple[Path, Any]] = []
+    washouts: list[FoundWashout] = []
     skipped: list[tuple[Path, str]] = []
     for read in reads:
         if read.error is not None:
@@ -225,6 +234,7 @@ def _read_all(
                 f"{read.path}: incomplete (writer never closed it); analyzed as far as it goes"
             )
         if read.kind == "washout":
+            assert read.washout is not None  # a washout read carries its recording
             washouts.append((read.path, (read.washout_trial, read.washout)))
         else:
             _take_targeting(subjects, read)
@@ -268,11 +278,11 @@ def _study_order(s: SubjectLogs) -> tuple[float, str]:
 
 
 def _attach_washouts(
-    subjects: list[SubjectLogs], washouts: list[tuple[Path, Any]], notes: list[str]
+    subjects: list[SubjectLogs], washouts: list[FoundWashout], notes: list[str]
 ) -> None:
     """Each washout to its subject, in the order the mappings were run, then by viewing."""
     by_id = {s.subject: s for s in subjects}
-    found: dict[str, list[tuple[int, Any]]] = {}
+    found: dict[str, list[tuple[int, WashoutRecording]]] = {}
     for path, (trial, aligned) in washouts:
         entry = by_id.get(aligned.subject)
         if entry is None:
@@ -305,7 +315,29 @@ def _check_mapping_sets(subjects: list[SubjectLogs]) -> None:
         )
 
 
-def _report_inputs(subjects: list[SubjectLogs], notes: list[str]) -> dict[str, Any]:
+class _Execution(TypedDict):
+    """Where the logs are read (:func:`~teleoplab.studies.executor.run_subjects`)."""
+
+    scheduler: str | None
+    workers: int | None
+    progress: bool
+
+
+class _StatisticsInputs(TypedDict):
+    """What the statistics take from the subjects' logs, the population fit they drove
+    (None: unknown) and the log of Fig. 3.5."""
+
+    trials: pd.DataFrame
+    tlx: pd.DataFrame | None
+    preferences: dict[str, str | None]
+    washout: list[WashoutRecording] | None
+    subject_mappings: dict[str, dict[str, MappingModel]] | None
+    individual_fits: dict[str, IndividualFit] | None
+    example_log: Path
+    population_fit: MappingModel | None
+
+
+def _report_inputs(subjects: list[SubjectLogs], notes: list[str]) -> _StatisticsInputs:
     """The inputs of the statistics (3.4-3.5), the population fit and the log of Fig. 3.5."""
     from teleoplab.studies.targeting.mapping_order import INDIVIDUAL, MAPPINGS
 
@@ -313,8 +345,9 @@ def _report_inputs(subjects: list[SubjectLogs], notes: list[str]) -> dict[str, A
     names = [m for m in MAPPINGS if m in run] + [m for m in run if m not in MAPPINGS]
     lacking = {s.subject: [m for m in names if m not in s.mappings] for s in subjects}
     lacking = {s: m for s, m in lacking.items() if m}
-    fits = {s.subject: (s.mappings[INDIVIDUAL], s.arm_length_m) for s in subjects
-            if INDIVIDUAL in s.mappings and s.arm_length_m is not None}  # fmt: skip
+    fits: dict[str, IndividualFit] = {
+        s.subject: (s.mappings[INDIVIDUAL], s.arm_length_m) for s in subjects
+        if INDIVIDUAL in s.mappings and s.arm_length_m is not None}  # fmt: skip
     complete = not lacking and len(fits) == len(subjects)
     if lacking:
         text = "; ".join(f"{s}: {', '.join(m)}" for s, m in lacking.items())
@@ -333,19 +366,19 @@ def _report_inputs(subjects: list[SubjectLogs], notes: list[str]) -> dict[str, A
     if complete and not washout:
         notes.append("no washout recordings (3.3.4): no washout analysis")
     tlx = [t for s in subjects for t in s.tlx]
-    return {
-        "trials": pd.concat([t for s in subjects for t in s.trials], ignore_index=True),
-        "tlx": pd.concat(tlx, ignore_index=True) if tlx else None,
-        "preferences": {s.subject: s.preference for s in subjects},
-        "washout": washout if complete and washout else None,
-        "subject_mappings": mappings,
-        "individual_fits": fits or None,
-        "example_log": subjects[0].logs[0],
-        "population_fit": _population_fit(subjects),
-    }
+    return _StatisticsInputs(
+        trials=pd.concat([t for s in subjects for t in s.trials], ignore_index=True),
+        tlx=pd.concat(tlx, ignore_index=True) if tlx else None,
+        preferences={s.subject: s.preference for s in subjects},
+        washout=washout if complete and washout else None,
+        subject_mappings=mappings,
+        individual_fits=fits or None,
+        example_log=subjects[0].logs[0],
+        population_fit=_population_fit(subjects),
+    )
 
 
-def _population_fit(subjects: Iterable[SubjectLogs]) -> Any:
+def _population_fit(subjects: Iterable[SubjectLogs]) -> MappingModel | None:
     """The population fit the subjects drove (3.5 compares the individual fits with it), or
     ``None`` (Table 3.1's) if none is known; refused if the subjects drove different ones."""
     from teleoplab.mapping.serialization import mapping_to_dict

@@ -6,9 +6,14 @@ from __future__ import annotations
 import html
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 from teleoplab.studies.targeting.mapping_order import MAPPING_LABELS
+
+if TYPE_CHECKING:
+    from teleoplab.runtime.session_config import JSONObject
+    from teleoplab.studies.targeting.logs import SubjectLogs
+    from teleoplab.studies.targeting.report import TargetingReport
 
 _STYLE = (
     "body{font:15px/1.45 system-ui,sans-serif;max-width:62em;margin:1em auto;padding:0 1em}"
@@ -26,7 +31,11 @@ _SHOWN = (  # metric, heading, factor to the unit shown
 
 
 def write_page(
-    out: Path, subjects: list[Any], report: Any, notes: list[str], skipped: list[tuple[Path, str]]
+    out: Path,
+    subjects: list[SubjectLogs],
+    report: TargetingReport,
+    notes: list[str],
+    skipped: list[tuple[Path, str]],
 ) -> Path:
     """Write ``out/index.html`` from results.json and the report's figures; returns its path."""
     esc = html.escape
@@ -61,7 +70,7 @@ def write_page(
     return page
 
 
-def _subjects_table(subjects: list[Any]) -> str:
+def _subjects_table(subjects: list[SubjectLogs]) -> str:
     esc = html.escape
     rows = []
     for s in subjects:
@@ -89,7 +98,7 @@ def _skipped_items(skipped: list[tuple[Path, str]]) -> list[str]:
     ]
 
 
-def _means_table(results: dict[str, Any]) -> str:
+def _means_table(results: JSONObject) -> str:  # results.json, read back
     means, tests = results["mapping_means"], results["metrics"]
     head = "".join(f"<th>{html.escape(MAPPING_LABELS.get(m, m))}</th>" for m in results["mappings"])
     rows = []
@@ -104,14 +113,14 @@ def _means_table(results: dict[str, Any]) -> str:
     return f"<table><tr><th>metric</th>{head}<th>mapping F, p</th></tr>{''.join(rows)}</table>"
 
 
-def _effect(test: Any) -> str:
+def _effect(test: object) -> str:
     if not isinstance(test, dict):
         return html.escape(str(test))
     e = test["effects"]["mapping"]
     return f"F = {_num(e['f'], 1.0)}, p = {_num(e['p'], 1.0)}"
 
 
-def _num(value: Any, factor: float) -> str:
+def _num(value: float | None, factor: float) -> str:
     return "n/a" if value is None else f"{value * factor:.3g}"
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import partial
-from typing import Any
+from typing import TYPE_CHECKING
 
 import pandas as pd
 
@@ -28,6 +28,13 @@ from teleoplab.analysis.subject_anova import AnovaResult, additive_anova, anova_
 from teleoplab.analysis.washout import WashoutRecording, washout_errors
 from teleoplab.errors import InputError
 from teleoplab.studies.targeting.survey_stats import preference_counts, tlx_anovas
+
+if TYPE_CHECKING:
+    from teleoplab.mapping import MappingModel
+    from teleoplab.mapping.geometry import RobotWorkspace
+
+#: A subject's individually fitted mapping and their arm length [m] (3.5, Fig. 3.4).
+IndividualFit = tuple["MappingModel", float]
 
 THIRTEEN = tuple(m for m in METRIC_NAMES if m != "direction_correction_deg")
 """The thirteen metrics of 3.4.1 (outliers are judged on these)."""
@@ -56,14 +63,14 @@ class TargetingResults:
     washout: pd.DataFrame | None = None
     washout_test: AnovaResult | str | None = None
     geometry: dict[str, GeometryTest] = field(default_factory=dict)
-    individual_fits: dict[str, tuple[Any, float]] = field(default_factory=dict)
+    individual_fits: dict[str, IndividualFit] = field(default_factory=dict)
     """Subject → (individually-fit mapping, arm length m), for Fig. 3.4; not in results.json."""
     common_workspace: tuple[int, dict[str, AnovaResult | str]] | None = None
     """3.5.3: (trials inside all three mappings' workspaces, the tests on those alone)."""
-    robot_workspace: Any = None
+    robot_workspace: RobotWorkspace | None = None
     """The robot's workspace (``teleoplab.mapping.geometry.RobotWorkspace``) drawn in Fig. 3.4."""
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> dict[str, object]:
         from teleoplab.studies.targeting.results_json import results_to_json
 
         return results_to_json(self)
@@ -111,12 +118,12 @@ def analyze_targeting(
     tlx: pd.DataFrame | None = None,
     preferences: Mapping[str, str | None] | None = None,
     washout_recordings: Iterable[WashoutRecording] | None = None,
-    subject_mappings: Mapping[str, Mapping[str, Any]] | None = None,
-    individual_geometry: Mapping[str, Any] | None = None,
-    population_geometry: Mapping[str, Any] | None = None,
-    individual_fits: Mapping[str, tuple[Any, float]] | None = None,
-    robot_workspace: Any = None,
-    population_fit: Any = None,
+    subject_mappings: Mapping[str, Mapping[str, MappingModel]] | None = None,
+    individual_geometry: Mapping[str, object] | None = None,
+    population_geometry: Mapping[str, object] | None = None,
+    individual_fits: Mapping[str, IndividualFit] | None = None,
+    robot_workspace: RobotWorkspace | None = None,
+    population_fit: MappingModel | None = None,
     metrics: Sequence[str] = METRIC_NAMES,
 ) -> TargetingResults:
     """Run the statistics of 3.4 on a per-trial table from :func:`score_trials`.

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING
 
 import pandas as pd
 
@@ -11,11 +11,14 @@ from teleoplab.analysis.subject_anova import AnovaResult, additive_anova
 from teleoplab.errors import InputError
 from teleoplab.studies.targeting.surveys import TLX_SCALES
 
+if TYPE_CHECKING:
+    from teleoplab.io.sessionlog import Session
+
 TLX_FACTORS = ("mapping", "set", "subject")
 """3.4.2: a three-way ANOVA per question with the factors mapping, set number and subject."""
 
 
-def survey_tables(session: Any) -> tuple[pd.DataFrame | None, str | None]:
+def survey_tables(session: Session) -> tuple[pd.DataFrame | None, str | None]:
     """The ``survey_tlx`` rows (subject, mapping, set, six scales) and the preferred mapping."""
     rows = [dict(e.data) for e in session.events if e.kind == "survey_tlx"]
     prefs = [e.data.get("preferred") for e in session.events if e.kind == "survey_preference"]
