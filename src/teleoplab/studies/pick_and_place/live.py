@@ -34,14 +34,14 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from teleoplab.errors import FileFormatError
 from teleoplab.haptics import HapticModes
 from teleoplab.operator.grasp_traits import GraspTraits, draw_grasp_traits
-from teleoplab.operator.grasping import GraspMemory, PickAndPlaceOperator
+from teleoplab.operator.grasping import Experience, GraspMemory, PickAndPlaceOperator
 from teleoplab.runtime.backend_spec import BackendSpec, Option
 from teleoplab.runtime.backends.grasp_station import GraspStation
 from teleoplab.runtime.backends.sim_cartesian import TableMapping
@@ -58,6 +58,11 @@ from teleoplab.studies.pick_and_place.protocol import session_streams
 from teleoplab.studies.pick_and_place.survey import rate_block
 from teleoplab.studies.pick_and_place.trial import TrialRecord, TrialSpec, world_view
 from teleoplab.studies.pick_and_place.world import PickPlaceWorld
+
+if TYPE_CHECKING:
+    from teleoplab.haptics import HapticOutput, HapticRenderer
+    from teleoplab.runtime.log_process import SessionLog
+    from teleoplab.runtime.session_config import JSONObject
 
 _HAPTICS_SAFE = (SafetyState.STOPPING, SafetyState.STOPPED, SafetyState.ESTOP)
 DECISION_TICKS = 10  # the person perceives and decides every 10 ms (as in the study)
@@ -111,7 +116,7 @@ register_backend("tracker", "grasping", GraspingTracker)
 RENDERER_BUILDER = "pick_and_place_world"
 
 
-def world_recipe(spec: RuntimeTrials, traits: GraspTraits, *, world_seed: int) -> dict[str, Any]:
+def world_recipe(spec: RuntimeTrials, traits: GraspTraits, *, world_seed: int) -> dict[str, object]:
     """How the block's world is built and settled: the log's ``renderer`` metadata, from which
     a replay rebuilds the renderer in the state the session started with (its tare window
     and filters settled with the scene, :meth:`PickPlaceWorld.start_block`)."""
@@ -128,7 +133,7 @@ def world_recipe(spec: RuntimeTrials, traits: GraspTraits, *, world_seed: int) -
     }
 
 
-def world_from_recipe(recipe: dict[str, Any]) -> PickPlaceWorld:
+def world_from_recipe(recipe: JSONObject) -> PickPlaceWorld:
     """The world of :func:`world_recipe`, built and settled for its block (deterministic:
     the same recipe gives the same scene, sensors and renderer state)."""
     try:
@@ -147,7 +152,7 @@ def world_from_recipe(recipe: dict[str, Any]) -> PickPlaceWorld:
     return world
 
 
-def _replay_renderer(recipe: dict[str, Any]) -> Any:
+def _replay_renderer(recipe: JSONObject) -> HapticRenderer:
     return world_from_recipe(recipe).renderer
 
 
@@ -173,9 +178,9 @@ class PickPlaceOnRuntime:
         self.t_start = 0.0
         self.next_start_s = DECISION_TICKS * 1e-3  # tick 0 opens the log's block
         self.lost_at: float | None = None
-        self.experiences: list[Any] = []
+        self.experiences: list[Experience] = []
         self.times: list[float] = []
-        self.log: Any = None
+        self.log: Any = None  # the session's log (SessionLog) from the first tick on
         self.done = False
 
     # -- the tracker's side -------------------------------------------------------------------
@@ -230,7 +235,7 @@ class PickPlaceOnRuntime:
         if problem is not None or self.person.phase == "done" or timed_out:
             self._end_trial(runtime, t_s, problem)
 
-    def _feel(self, runtime: Runtime, out: Any) -> None:
+    def _feel(self, runtime: Runtime, out: HapticOutput) -> None:
         """What the coils delivered this tick (3 samples at 3 kHz): the rendered samples, or
         the device's safe state (platforms retracted) when the supervisor asked for it."""
         if runtime.safety.state in _HAPTICS_SAFE:
@@ -372,12 +377,12 @@ def _flags(modes: HapticModes) -> tuple[bool, bool, bool]:
     return (modes.grip, modes.contact, modes.vibration)
 
 
-def _block_start(log: Any, spec: RuntimeTrials) -> None:
+def _block_start(log: SessionLog, spec: RuntimeTrials) -> None:
     data = {"block": 0, "label": "condition 1", **asdict(spec.modes), "controller": spec.controller}
     log.event(0.0, "block_start", data)
 
 
-def _metadata(spec: RuntimeTrials, traits: GraspTraits) -> dict[str, Any]:
+def _metadata(spec: RuntimeTrials, traits: GraspTraits) -> dict[str, object]:
     """The study's subject metadata (what the analysis reads), on the runtime."""
     return {
         "protocol": "pick_and_place",

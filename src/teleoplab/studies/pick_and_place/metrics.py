@@ -21,13 +21,16 @@ it without a drop. *Trial time*: the holding span (§5.4.4).
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 
 from teleoplab.io.sessionlog import Session
 from teleoplab.studies.pick_and_place.events import COUNTED_EVENTS
+
+if TYPE_CHECKING:
+    from teleoplab.runtime.session_config import JSONObject
 
 METRICS = (
     "closing_speed_m_s",
@@ -126,7 +129,7 @@ def _trial_metrics(
     return out
 
 
-def _blocks(session: Session) -> dict[int, dict[str, Any]]:
+def _blocks(session: Session) -> dict[int, JSONObject]:  # the block_start events' data
     return {int(e.data["block"]): dict(e.data) for e in session.events_of("block_start")}
 
 

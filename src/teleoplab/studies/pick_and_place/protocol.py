@@ -18,7 +18,6 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -103,7 +102,7 @@ class SubjectResult:
     subject_id: str
     group: str
     log_path: str
-    blocks: list[dict[str, Any]] = field(default_factory=list)
+    blocks: list[dict[str, object]] = field(default_factory=list)
     unstable_trials: int = 0
     sim_time_s: float = 0.0
 

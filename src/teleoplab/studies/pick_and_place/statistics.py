@@ -16,7 +16,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -101,7 +100,7 @@ def event_table(trials: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for group, df in trials.groupby("group"):
         for event in EVENTS:
-            row: dict[str, Any] = {"group": group, "event": event}
+            row: dict[str, object] = {"group": group, "event": event}
             for factor in FACTORS:
                 row[f"{factor}_on"] = int(df[df[factor]][event].sum())
                 row[f"{factor}_off"] = int(df[~df[factor]][event].sum())
@@ -170,7 +169,7 @@ class PickAndPlaceResults:
     unstable: pd.DataFrame
     figures: dict[str, str] = field(default_factory=dict)
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> dict[str, object]:
         """results.json: trial and subject counts, Table 5.2's events, the §6.2 comparison."""
         return {
             "trials": len(self.trials),
