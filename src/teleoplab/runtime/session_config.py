@@ -148,20 +148,21 @@ class SessionConfig:
             raise ConfigError(f"metadata must be a dict, got {type(self.metadata).__name__}")
 
     # -- the log's configuration -------------------------------------------------------------
-    def to_json(self) -> JSONObject:
-        d = dataclasses.asdict(dataclasses.replace(self, options={}))
+    def to_json(self) -> dict[str, object]:
+        d: dict[str, object] = dataclasses.asdict(dataclasses.replace(self, options={}))
         d["options"] = {
             k: {n: _option_json(v) for n, v in o.items()} for k, o in self.options.items()
         }
         return d
 
     @classmethod
-    def from_json(cls, d: JSONObject, **overrides: Any) -> SessionConfig:
+    def from_json(cls, d: JSONObject, **overrides: object) -> SessionConfig:
         """The configuration stored in a log (backend options, which may not be
         JSON-typed, are left out), with ``overrides`` (a replay's own backends; fields by
         name, of their own types) applied before it is checked."""
         known = {f.name for f in dataclasses.fields(cls)} - {"options", "limits"}
-        kwargs = {k: v for k, v in d.items() if k in known} | overrides
+        # fields by name, each of its own type: the constructor checks them
+        kwargs: dict[str, Any] = {k: v for k, v in d.items() if k in known} | overrides
         kwargs["modalities"] = tuple(kwargs.get("modalities", ()))
         return cls(**kwargs, limits=SafetyLimits(**d.get("limits", {})))
 
