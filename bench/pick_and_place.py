@@ -1,8 +1,8 @@
 """Pick-and-place benchmarks (issue 6).
 
-- one trial (rigid block, all three feedback modes on): simulated time over wall time, and
-  where a 1 kHz tick's time goes (the haptic renderer's two halves, ``control`` every tick and
-  ``render_coils`` per 10 ms block, against everything else); the same trial with the cup;
+- one trial (rigid block, all three feedback modes on) of the study's block on the chain:
+  simulated time over wall time, and where a 1 kHz tick's time goes (the haptic renderer,
+  against everything else); the same trial with the cup;
 - the whole 30-subject study (2,400 trials): its wall time on both cores, estimated from the
   measured throughput of the block and the cup trial (``--full`` runs it for real instead);
 - the ``--quick`` study the demo runs (2 subjects x 8 conditions x 1 trial), end to end with
@@ -24,22 +24,26 @@ import numpy as np
 
 from _harness import emit, parse_args
 from teleoplab.haptics import HapticModes
+from teleoplab.io.sessionlog import SessionLogWriter
 from teleoplab.operator.grasp_traits import GraspTraits
-from teleoplab.operator.grasping import GraspMemory
-from teleoplab.studies.pick_and_place.trial import TrialSpec, run_trial
-from teleoplab.studies.pick_and_place.world import PickPlaceWorld
+from teleoplab.runtime.recorder import RuntimeRecorder
+from teleoplab.studies.pick_and_place.live import PickPlaceOnRuntime, RuntimeTrials, run_block
+from teleoplab.studies.pick_and_place.trial import session_streams
 
 STUDY_TRIALS = 30 * 8 * 10
+RENDERER_CALLS = ("step",)  # what the haptic chain calls on the renderer per tick
 
 
 def _one_trial(object_name: str = "block") -> tuple[float, float, float, float]:
-    """(simulated s, wall s, thread CPU s, renderer share of the wall time) for one trial."""
+    """(simulated s, wall s, thread CPU s, renderer share of the wall time) for one trial of
+    the study's block on the chain (``live.run_block``: supervisor, haptic chain, grasp
+    station, the virtual clock)."""
     modes = HapticModes(True, True, True)
-    world = PickPlaceWorld(object_name, seed=0)
-    world.start_block(modes, "white")
-    spent = [0.0]
+    spec = RuntimeTrials(object_name=object_name, modes=modes, trials=1, max_trial_s=30.0)
+    protocol = PickPlaceOnRuntime(spec, GraspTraits(), np.random.default_rng(0))
+    renderer, spent = protocol.world.renderer, [0.0]
 
-    def timed(method):  # the renderer's two halves: control every tick, coils per block
+    def timed(method):  # the renderer's front end, whichever halves the chain calls
         def run(*a: object) -> object:
             t0 = time.perf_counter()
             out = method(*a)
@@ -48,18 +52,16 @@ def _one_trial(object_name: str = "block") -> tuple[float, float, float, float]:
 
         return run
 
-    world.renderer.control = timed(world.renderer.control)  # type: ignore[method-assign]
-    world.renderer.render_coils = timed(world.renderer.render_coils)  # type: ignore[method-assign]
-    t0, c0 = time.perf_counter(), time.thread_time()
-    rec = run_trial(
-        world,
-        GraspTraits(),
-        np.random.default_rng(0),
-        TrialSpec(0, "white", "blue", modes),
-        GraspMemory(),
-    )
-    wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
-    return rec.t1_s - rec.t0_s, wall, cpu, spent[0] / wall
+    for name in RENDERER_CALLS:
+        setattr(renderer, name, timed(getattr(renderer, name)))
+    with tempfile.TemporaryDirectory() as tmp, SessionLogWriter(Path(tmp) / "t.mcap", {}) as log:
+        recorder = RuntimeRecorder(log, 1000.0, 100.0, dims=3)
+        for stream in session_streams(False):
+            log.add_stream(stream)
+        t0, c0 = time.perf_counter(), time.thread_time()
+        run_block(recorder, protocol)
+        wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
+    return protocol.times[0], wall, cpu, spent[0] / wall
 
 
 def _best_trial(repeats: int, object_name: str = "block") -> tuple[float, float, float, float]:

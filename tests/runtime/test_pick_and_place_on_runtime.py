@@ -1,5 +1,6 @@
 """Pick-and-place on the runtime: a trial run through run_session is scored by the study's own
-analysis, and matches the same person doing the trial in the study's loop."""
+analysis (that the study's block gives the same samples: tests/studies/pick_and_place/
+test_one_chain.py)."""
 
 from __future__ import annotations
 
@@ -10,39 +11,15 @@ import pytest
 
 from teleoplab.errors import ConfigError
 from teleoplab.io.sessionlog import read_session
-from teleoplab.operator.grasp_traits import draw_grasp_traits
-from teleoplab.operator.grasping import GraspMemory
 from teleoplab.runtime.session import SessionConfig, run_session
-from teleoplab.studies.pick_and_place.metrics import _trial_metrics, trial_table
-from teleoplab.studies.pick_and_place.trial import GRIPPER_FIELDS, TrialSpec, run_trial
-from teleoplab.studies.pick_and_place.world import PickPlaceWorld
-
-from .conftest import GRIP_ONLY, PICK_AND_PLACE_TRIAL_S
+from teleoplab.studies.pick_and_place.metrics import trial_table
 
 COMPARED = ("closing_speed_m_s", "peak_grip_force_n", "average_grip_force_n")
-TRIAL_S = PICK_AND_PLACE_TRIAL_S
 
 
 @pytest.fixture(scope="module")
 def runtime_log(pick_and_place_log: Path) -> Path:
     return pick_and_place_log
-
-
-def _study_trial(seed: int) -> dict[str, float]:
-    """The same person (traits and world from the same seed) in the study's own loop."""
-    rng = np.random.default_rng(seed)
-    traits = draw_grasp_traits(rng)
-    world = PickPlaceWorld(
-        "block",
-        seed=int(rng.integers(1 << 30)),
-        finger_stiffness_n_per_m=traits.finger_stiffness_n_per_m,
-        finger_damping_ns_per_m=traits.finger_damping_ns_per_m,
-    )
-    world.start_block(GRIP_ONLY, "white")
-    trial = TrialSpec(0, "white", "blue", GRIP_ONLY, TRIAL_S)
-    rec = run_trial(world, traits, rng, trial, GraspMemory())
-    g = {"t": rec.gripper[:, 0], **{f: rec.gripper[:, i + 1] for i, f in enumerate(GRIPPER_FIELDS)}}
-    return _trial_metrics(g, rec.platform[:, 0], rec.platform[:, 1:], "white", "blue", False)
 
 
 def test_the_runtime_session_is_scored_by_the_studys_analysis(runtime_log: Path):
@@ -63,15 +40,6 @@ def test_the_runtime_session_is_scored_by_the_studys_analysis(runtime_log: Path)
     # the robot's hand lifted the block and followed the supervisor's commands
     state = s.streams["robot_command"].column("state")
     assert (state == 0).all()  # running throughout: no dropout, no rejected sample
-
-
-def test_the_runtime_trial_matches_the_study_loops(runtime_log: Path):
-    """Not bit-identical (the safety supervisor rate-limits the hand; the person perceives at
-    the tick's start), but the same trial: every compared metric within 10 %."""
-    runtime = trial_table(read_session(runtime_log)).iloc[0]
-    study = _study_trial(seed=0)
-    for metric in COMPARED:
-        assert runtime[metric] == pytest.approx(study[metric], rel=0.10), metric
 
 
 def test_a_cartesian_arm_refuses_a_planar_mapping(pick_and_place_log: Path, tmp_path: Path):

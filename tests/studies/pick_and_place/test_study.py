@@ -3,25 +3,28 @@ arriving through their channels with their latencies, and one trial end to end i
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from teleoplab.errors import ConfigError
 from teleoplab.haptics import HapticModes
-from teleoplab.io.sessionlog import SessionLogWriter, read_session
+from teleoplab.io.sessionlog import Session, SessionLogWriter, read_session
 from teleoplab.operator.grasp_perception import Stimuli
 from teleoplab.operator.grasp_traits import GraspTraits
-from teleoplab.operator.grasping import GraspMemory, PickAndPlaceOperator
+from teleoplab.operator.grasping import PickAndPlaceOperator
+from teleoplab.runtime.recorder import RuntimeRecorder
+from teleoplab.studies.pick_and_place.live import PickPlaceOnRuntime, RuntimeTrials, run_block
 from teleoplab.studies.pick_and_place.metrics import trial_table
 from teleoplab.studies.pick_and_place.protocol import (
-    _write_trial,
     block_order,
     design_study,
     parse_conditions,
     session_streams,
     validate_conditions,
 )
-from teleoplab.studies.pick_and_place.trial import TrialSpec, run_trial
 from teleoplab.studies.pick_and_place.world import PickPlaceWorld
 
 
@@ -127,78 +130,86 @@ def test_force_feedback_is_noticed_sooner_than_vision() -> None:
     assert felt < seen
 
 
-@pytest.mark.slow
-def test_one_trial_end_to_end_into_a_session_log(tmp_path) -> None:
-    modes = HapticModes(True, True, True)
-    world = PickPlaceWorld("block", seed=1)
-    world.start_block(modes, "white")
-    record = run_trial(
-        world,
-        GraspTraits(),
-        np.random.default_rng(2),
-        TrialSpec(0, "white", "blue", modes),
-        GraspMemory(),
+def _block(
+    path: Path,
+    modes: HapticModes,
+    *,
+    max_trial_s: float = 30.0,
+    setup: Callable[[PickPlaceWorld], None] | None = None,
+    resume: bool = False,
+    trials: int = 1,
+) -> tuple[PickPlaceOnRuntime, Session]:
+    """One trial of a default person on the chain (the study's block), logged to ``path``;
+    ``setup`` changes the settled world first (a fault, an object moved)."""
+    spec = RuntimeTrials(modes=modes, trials=trials, max_trial_s=max_trial_s, seed=1)
+    protocol = PickPlaceOnRuntime(
+        spec, GraspTraits(), np.random.default_rng(2), resume_after_problem=resume
     )
-    assert record.physics_problem is None and record.completed
-    path = tmp_path / "s.mcap"
+    if setup is not None:
+        setup(protocol.world)
     with SessionLogWriter(path, {"subject": "T", "group": "block"}) as log:
+        recorder = RuntimeRecorder(log, 1000.0, 100.0, dims=3)
         for spec in session_streams(False):
             log.add_stream(spec)
-        log.event(
-            0.0,
-            "block_start",
-            {
-                "block": 0,
-                "label": "condition 1",
-                "grip": True,
-                "contact": True,
-                "vibration": True,
-                "controller": "switching",
-            },
-        )
-        _write_trial(log, 0, record)
-    row = trial_table(read_session(path)).iloc[0]
+        run_block(recorder, protocol)
+    return protocol, read_session(path)
+
+
+@pytest.mark.slow
+def test_one_trial_end_to_end_into_a_session_log(tmp_path: Path) -> None:
+    protocol, session = _block(tmp_path / "s.mcap", HapticModes(True, True, True))
+    assert protocol.done and protocol.unstable_trials == 0
+    row = trial_table(session).iloc[0]
+    assert row["completed"]
     assert 0.01 < row["closing_speed_m_s"] <= 0.041  # the PR2's rate limit
     assert row["peak_grip_force_n"] > 1.0
     assert np.isfinite(row["platform_place_force_n"])  # it ended on the load cell
     assert row["trial_time_s"] > 0.5
 
 
-def test_unstable_physics_is_marked_not_kept() -> None:
-    modes = HapticModes(False, False, False)
-    world = PickPlaceWorld("block", seed=1)
-    world.start_block(modes, "white")
+def _nan_object(world: PickPlaceWorld) -> None:
     world.scene.data.qvel[world.scene.vadr_object] = np.nan  # inject the fault
-    record = run_trial(
-        world,
-        GraspTraits(),
-        np.random.default_rng(2),
-        TrialSpec(0, "white", "blue", modes),
-        GraspMemory(),
-    )
-    assert record.physics_problem is not None
-    assert any(kind == "physics_unstable" for _, kind, _ in record.events)
 
 
-def test_object_off_the_table_is_a_drop_and_the_trial_goes_on() -> None:
+def test_unstable_physics_is_marked_not_kept(tmp_path: Path) -> None:
+    protocol, session = _block(tmp_path / "s.mcap", HapticModes(False, False, False),
+                               setup=_nan_object)  # fmt: skip
+    assert protocol.unstable_trials == 1 and protocol.done
+    assert any(e.kind == "physics_unstable" for e in session.events)
+    assert trial_table(session).iloc[0]["physics_unstable"]
+
+
+def test_a_study_block_sets_the_world_up_again_after_unstable_physics(tmp_path: Path) -> None:
+    """In the study the block stops at the trial that went unstable; the caller sets the
+    scene up again (:meth:`PickPlaceOnRuntime.resume`) and the block goes on."""
+    protocol, _ = _block(tmp_path / "s.mcap", HapticModes(False, False, False),
+                         setup=_nan_object, resume=True, trials=2)  # fmt: skip
+    assert not protocol.done and protocol.restart_s is not None and protocol.index == 1
+    protocol.resume()
+    assert protocol.restart_s is None and protocol.start_s > 0.0
+    assert protocol.world.scene.physics_problem() is None  # a settled scene again
+    with SessionLogWriter(tmp_path / "rest.mcap", {}) as log:  # the block's second trial
+        recorder = RuntimeRecorder(log, 1000.0, 100.0, dims=3)
+        for spec in session_streams(False):
+            log.add_stream(spec)
+        run_block(recorder, protocol)
+    assert protocol.done and protocol.unstable_trials == 1 and len(protocol.times) == 2
+
+
+def test_object_off_the_table_is_a_drop_and_the_trial_goes_on(tmp_path: Path) -> None:
     """The block pushed beyond the table's edge falls to the floor: the experimenter scores a
     drop, puts it on the goal, and the trial finishes."""
-    modes = HapticModes(False, False, False)
-    world = PickPlaceWorld("block", seed=1)
-    world.start_block(modes, "white")
-    sc = world.scene
-    sc.data.qpos[sc.qadr_object : sc.qadr_object + 3] = (0.0, 0.52, 0.0)  # beyond the edge
-    record = run_trial(
-        world,
-        GraspTraits(),
-        np.random.default_rng(2),
-        TrialSpec(0, "white", "blue", modes, max_time_s=4.0),
-        GraspMemory(),
-    )
-    kinds = [kind for _, kind, _ in record.events]
-    assert "object_off_table" in kinds and record.counts["drop"] >= 1
-    assert record.physics_problem is None
-    assert sc.object_pos_m()[2] > -0.01  # back on the table for the next trial
+
+    def off_the_edge(world: PickPlaceWorld) -> None:
+        sc = world.scene
+        sc.data.qpos[sc.qadr_object : sc.qadr_object + 3] = (0.0, 0.52, 0.0)
+
+    protocol, session = _block(tmp_path / "s.mcap", HapticModes(False, False, False),
+                               max_trial_s=4.0, setup=off_the_edge)  # fmt: skip
+    kinds = [e.kind for e in session.events]
+    assert "object_off_table" in kinds and "drop" in kinds
+    assert protocol.unstable_trials == 0
+    assert protocol.world.scene.object_pos_m()[2] > -0.01  # back on the table for the next trial
 
 
 def test_ratings_follow_what_the_person_experienced() -> None:

@@ -68,6 +68,7 @@ class GraspStation:
         grasp_height_m: float = 0.03,
         settle_s: float = 0.1,
         parts: Parts | None = None,
+        start_s: float = 0.0,
     ) -> None:
         from teleoplab.sim import NOT_TOUCHING, drive_lag_step, mjcf, start_contact_transients
         from teleoplab.sim.device import DevicePlant
@@ -103,7 +104,7 @@ class GraspStation:
             self._grasp_pose(grasp_height_m, settle_s)
         else:  # set up by its owner: keep its state, and its clock as session time 0
             self._drive_n = self.effort_n = float(self.scene.data.ctrl[self.scene.act_gripper])
-        self._t0_s = float(self.scene.data.time)  # scene time at session time 0
+        self._t0_s = float(self.scene.data.time) - start_s  # scene time at session time 0
         self.frame = self.pressure.frame.copy()
         self.frame_left_n, self.frame_right_n = self.frame  # per-finger views, made per frame
         self.stamp_s = 0.0
@@ -120,12 +121,16 @@ class GraspStation:
         device: DevicePlant,
         pressure: PressureArrays,
         wrist: WristAccelerometer,
+        *,
+        start_s: float = 0.0,
     ) -> GraspStation:
         """The session's station on a scene, device plant and sensor models built and settled
-        by the caller (a protocol's world); its sim gripper, device and Cartesian arm use it."""
+        by the caller (a protocol's world); its sim gripper, device and Cartesian arm use it.
+        The scene's present time is the session's ``start_s`` (a block that starts later in
+        the subject's session)."""
         if _SHARED_KEY in context.shared:
             raise ConfigError("this session already has a simulated grasp station")
-        station = cls(scene.object.name, parts=(scene, device, pressure, wrist))
+        station = cls(scene.object.name, parts=(scene, device, pressure, wrist), start_s=start_s)
         context.shared[_SHARED_KEY] = station
         return station
 

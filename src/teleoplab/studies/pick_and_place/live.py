@@ -32,36 +32,51 @@ reproduces the session's robot, gripper and haptic commands bit for bit.
 
 from __future__ import annotations
 
+from contextlib import ExitStack
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from teleoplab.errors import FileFormatError
+from teleoplab.errors import FileFormatError, SimulationError
 from teleoplab.haptics import HapticModes
 from teleoplab.operator.grasp_traits import GraspTraits, draw_grasp_traits
 from teleoplab.operator.grasping import GraspMemory, PickAndPlaceOperator
 from teleoplab.runtime.backends.grasp_station import GraspStation
 from teleoplab.runtime.backends.sim_cartesian import TableMapping
+from teleoplab.runtime.clock import SimClock
 from teleoplab.runtime.devices import HandSample, HandTracker
-from teleoplab.runtime.loop import RunResult, Runtime
+from teleoplab.runtime.haptic_chain import HapticChain
+from teleoplab.runtime.loop import Devices, RunResult, Runtime
+from teleoplab.runtime.recorder import RuntimeRecorder
 from teleoplab.runtime.registry import BackendContext, register_backend
 from teleoplab.runtime.replay import register_replay_renderer
-from teleoplab.runtime.safety import SafetyLimits, SafetyState
+from teleoplab.runtime.safety import SafetyLimits, SafetyState, SafetySupervisor
 from teleoplab.runtime.session import SessionConfig, build_devices, run_session
 from teleoplab.sim.scene import target_surface_m
 from teleoplab.studies.pick_and_place import trial as trial_steps
 from teleoplab.studies.pick_and_place.events import EventTally
-from teleoplab.studies.pick_and_place.protocol import session_streams
 from teleoplab.studies.pick_and_place.survey import rate_block
-from teleoplab.studies.pick_and_place.trial import TrialRecord, TrialSpec, world_view
+from teleoplab.studies.pick_and_place.trial import (
+    TrialRecord,
+    TrialSpec,
+    session_streams,
+    world_view,
+)
 from teleoplab.studies.pick_and_place.world import PickPlaceWorld
 
 _HAPTICS_SAFE = (SafetyState.STOPPING, SafetyState.STOPPED, SafetyState.ESTOP)
+_WRIST_OFFSETS_S = np.arange(3) / 3000.0  # the BMA150's samples within a 1 ms tick
 DECISION_TICKS = 10  # the person perceives and decides every 10 ms (as in the study)
 PAUSE_S = 0.5  # between trials: the person holds still
 ALL_FEEDBACK = HapticModes(grip=True, contact=True, vibration=True)
+
+
+def _ms(t_s: float) -> int:
+    """A session time as whole 1 ms ticks: the protocol's schedule compares ticks, not
+    floats, so a block runs the same whenever in the session it starts."""
+    return round(t_s * 1e3)
 
 
 @dataclass(frozen=True)
@@ -75,6 +90,9 @@ class RuntimeTrials:
     max_trial_s: float = 20.0
     subject: str = "S01"
     seed: int = 0
+    block: int = 0  # the block's index in the subject's session (the study runs several)
+    label: str = "condition 1"  # what the experimenters see (blinded, §5.3)
+    log_wrist: bool = False  # also log the 3 kHz wrist accelerometer (``wrist_accel``)
 
 
 class GraspingTracker(HandTracker):
@@ -154,8 +172,17 @@ class PickPlaceOnRuntime:
     """The trials' state machine: ``decide`` runs in the tracker, ``__call__`` as the
     runtime's ``on_tick`` (the experimenter, the study's streams and events)."""
 
-    def __init__(self, spec: RuntimeTrials, traits: GraspTraits, rng: np.random.Generator) -> None:
+    def __init__(
+        self,
+        spec: RuntimeTrials,
+        traits: GraspTraits,
+        rng: np.random.Generator,
+        *,
+        start_s: float = 0.0,
+        resume_after_problem: bool = False,
+    ) -> None:
         self.spec, self.traits, self.rng = spec, traits, rng
+        self.resume_after_problem = resume_after_problem
         self.recipe = world_recipe(spec, traits, world_seed=int(rng.integers(1 << 30)))
         self.world = world_from_recipe(self.recipe)
         self.memory = GraspMemory()
@@ -167,19 +194,25 @@ class PickPlaceOnRuntime:
         self.tally: EventTally | None = None
         self.trial: TrialSpec | None = None
         self.t_start = 0.0
-        self.next_start_s = DECISION_TICKS * 1e-3  # tick 0 opens the log's block
+        self.start_s = start_s  # the block's first tick on the session clock
+        self.next_start_s = start_s + DECISION_TICKS * 1e-3  # the first tick opens the block
         self.lost_at: float | None = None
         self.experiences: list[Any] = []
         self.times: list[float] = []
+        self.unstable_trials = 0
         self.log: Any = None
+        self.opened = False  # block_start written
+        self.restart_s: float | None = None  # set when the world must be set up again
+        self.ratings: dict[str, float] = {}  # the presence survey, once the block is done
+        self.end_s = start_s  # the block's last tick (the survey's)
         self.done = False
 
     # -- the tracker's side -------------------------------------------------------------------
     def decide(self, t_s: float) -> np.ndarray | None:
         """The person's hand command at a decision tick (None between decisions)."""
-        if round(t_s / 1e-3) % DECISION_TICKS:
+        if _ms(t_s) % DECISION_TICKS:
             return None
-        if self.person is None and not self.done and t_s >= self.next_start_s:
+        if self.person is None and not self.done and _ms(t_s) >= _ms(self.next_start_s):
             self._start_trial(t_s)
         if self.person is not None:
             stimuli = trial_steps.person_stimuli(self.world, t_s, self.felt)
@@ -202,18 +235,25 @@ class PickPlaceOnRuntime:
         )
         self.tally = EventTally(goal_xy_m=target_surface_m(goal)[:2], wall=sc.wall)
         self.t_start, self.lost_at = t_s, None
-        self.log.event(t_s, "trial_start", {"block": 0, "trial": i, "from": start, "to": goal})
+        data = {"block": self.spec.block, "trial": i, "from": start, "to": goal}
+        self.log.event(t_s, "trial_start", data)
 
     # -- the runtime's on_tick ----------------------------------------------------------------
     def __call__(self, runtime: Runtime, t_s: float) -> None:
         log = self.log
+        if not self.opened:
+            self.opened = True
+            _block_start(log, self.spec, t_s)
         log.write("platform", t_s, self.world.platform_sample())
+        if self.spec.log_wrist:  # the tick's three 3 kHz samples
+            packet = self._station(runtime).packet
+            log.write_block("wrist_accel", t_s + _WRIST_OFFSETS_S, packet)
         chain = runtime.haptics
         out = chain.last_output if chain is not None else None
         if out is not None:
             self._feel(runtime, out)
             self.world.out = out
-        if round(t_s / 1e-3) % DECISION_TICKS or self.person is None:
+        if _ms(t_s) % DECISION_TICKS or self.person is None:
             return
         assert self.tally is not None and self.trial is not None
         self.tally.observe(world_view(self.world.scene, t_s))
@@ -222,7 +262,7 @@ class PickPlaceOnRuntime:
             self.world, self.person, self.tally, self.trial, t_s, self.lost_at
         )
         log.write("gripper", t_s, trial_steps.gripper_row(self.world, t_s, self.person.phase)[1:])
-        timed_out = t_s - self.t_start >= self.trial.max_time_s
+        timed_out = _ms(t_s) - _ms(self.t_start) >= _ms(self.trial.max_time_s)
         if problem is not None or self.person.phase == "done" or timed_out:
             self._end_trial(runtime, t_s, problem)
 
@@ -241,9 +281,11 @@ class PickPlaceOnRuntime:
         tally, spec, log = self.tally, self.trial, self.log
         tally.finish(world_view(self.world.scene, t_s))
         for t, kind, data in tally.events:
-            log.event(t, kind, {"block": 0, "trial": spec.index, **data})
+            log.event(t, kind, {"block": self.spec.block, "trial": spec.index, **data})
         if problem is not None:
-            log.event(t_s, "physics_unstable", {"block": 0, "trial": spec.index, "reason": problem})
+            self.unstable_trials += 1
+            data = {"block": self.spec.block, "trial": spec.index, "reason": problem}
+            log.event(t_s, "physics_unstable", data)
         completed = self.person.phase == "done"
         record = TrialRecord(
             spec,
@@ -263,7 +305,7 @@ class PickPlaceOnRuntime:
             t_s,
             "trial_end",
             {
-                "block": 0,
+                "block": self.spec.block,
                 "trial": spec.index,
                 "completed": completed,
                 "physics_problem": problem,
@@ -275,8 +317,26 @@ class PickPlaceOnRuntime:
         self.person = self.tally = self.trial = None
         self.index += 1
         self.next_start_s = t_s + PAUSE_S
-        if self.index >= self.spec.trials or problem is not None:
+        if self.index >= self.spec.trials:
             self._finish(runtime, t_s)
+        elif problem is not None and self.resume_after_problem:
+            # the scene is no longer trustworthy: the caller sets it up again and goes on
+            self.restart_s = t_s
+            runtime.stop()
+        elif problem is not None:
+            self._finish(runtime, t_s)
+
+    def resume(self) -> None:
+        """After a trial whose physics went unstable (:attr:`restart_s`): the experimenter
+        sets the scene up again with the object on that trial's goal (a new world state, its
+        tare window settled) and the block goes on :data:`PAUSE_S` later."""
+        assert self.restart_s is not None
+        goal = "blue" if (self.index - 1) % 2 == 0 else "white"
+        self.world.start_block(self.spec.modes, goal)
+        self.aperture_m = float(self.world.scene.aperture_m())
+        self.hand = self.world.scene.hand_pos_m()
+        self.start_s = self.next_start_s = self.restart_s + PAUSE_S
+        self.restart_s = None
 
     def _finish(self, runtime: Runtime, t_s: float) -> None:
         tr = self.traits
@@ -287,7 +347,10 @@ class PickPlaceOnRuntime:
             noise_sd=tr.rating_noise,
             rng=self.rng,
         )
-        self.log.event(t_s, "survey", {"block": 0, "label": "condition 1", **ratings})
+        self.ratings, self.end_s = ratings, t_s
+        self.log.event(
+            t_s, "survey", {"block": self.spec.block, "label": self.spec.label, **ratings}
+        )
         self.done = True
         runtime.stop()
 
@@ -296,24 +359,21 @@ class PickPlaceOnRuntime:
         return runtime.devices.robot.station  # type: ignore[attr-defined]
 
 
-def run_pick_and_place_session(
-    spec: RuntimeTrials,
-    log_path: str | Path,
+def session_config(
+    protocol: PickPlaceOnRuntime,
     *,
     clock: str = "sim",
     rt_priority: int | None = None,
     limits: SafetyLimits | None = None,
-) -> tuple[RunResult, PickPlaceOnRuntime]:
-    """Run ``spec.trials`` trials through :func:`run_session` and log them (see the module
-    docstring); the subject's traits are drawn from ``spec.seed``."""
-    rng = np.random.default_rng(spec.seed)
-    traits = draw_grasp_traits(rng)
-    protocol = PickPlaceOnRuntime(spec, traits, rng)
-    world = protocol.world
+) -> SessionConfig:
+    """The chain a block of trials runs on, for a live session and the study alike: the
+    ``grasping`` person as tracker, the ``cartesian`` arm, the ``sim`` gripper and device on
+    the protocol's world, the supervisor's ``limits``, the block's feedback modalities."""
+    spec, traits = protocol.spec, protocol.traits
     modalities = [
         m for m, on in zip(("grip", "contact", "accel"), _flags(spec.modes), strict=True) if on
     ]
-    config = SessionConfig(
+    return SessionConfig(
         tracker="grasping",
         robot="cartesian",
         options={
@@ -334,14 +394,38 @@ def run_pick_and_place_session(
         rt_priority=rt_priority,
         metadata={**_metadata(spec, traits), "renderer": protocol.recipe},
     )
-    context = BackendContext(period_s=config.period_s, seed=spec.seed)
-    GraspStation.around(context, world.scene, world.device, world.pressure, world.wrist)
-    devices = build_devices(config, context)
+
+
+def chain_devices(config: SessionConfig, protocol: PickPlaceOnRuntime) -> Devices:
+    """The session's devices from the registry, sharing one grasp station around the
+    protocol's world (its scene time is the session's ``protocol.start_s``)."""
+    world = protocol.world
+    context = BackendContext(period_s=config.period_s, seed=config.seed)
+    GraspStation.around(
+        context, world.scene, world.device, world.pressure, world.wrist, start_s=protocol.start_s
+    )
+    return build_devices(config, context)
+
+
+def run_pick_and_place_session(
+    spec: RuntimeTrials,
+    log_path: str | Path,
+    *,
+    clock: str = "sim",
+    rt_priority: int | None = None,
+    limits: SafetyLimits | None = None,
+) -> tuple[RunResult, PickPlaceOnRuntime]:
+    """Run ``spec.trials`` trials through :func:`run_session` and log them (see the module
+    docstring); the subject's traits are drawn from ``spec.seed``."""
+    rng = np.random.default_rng(spec.seed)
+    traits = draw_grasp_traits(rng)
+    protocol = PickPlaceOnRuntime(spec, traits, rng)
+    config = session_config(protocol, clock=clock, rt_priority=rt_priority, limits=limits)
+    devices = chain_devices(config, protocol)
 
     def on_tick(runtime: Runtime, t_s: float) -> None:
         if protocol.log is None:
             protocol.log = runtime.recorder.log if runtime.recorder is not None else None
-            _block_start(protocol.log, spec)
         protocol(runtime, t_s)
 
     result = run_session(
@@ -350,19 +434,60 @@ def run_pick_and_place_session(
         mapping=TableMapping(),
         devices=devices,
         on_tick=on_tick,
-        renderer=world.renderer,
-        streams=session_streams(log_wrist=False),
+        renderer=protocol.world.renderer,
+        streams=session_streams(log_wrist=spec.log_wrist),
     )
     return result, protocol
+
+
+def run_block(
+    recorder: RuntimeRecorder,
+    protocol: PickPlaceOnRuntime,
+    *,
+    limits: SafetyLimits | None = None,
+) -> RunResult:
+    """The simulated study's block (§5.3) on the chain a live session runs (the devices of
+    :func:`chain_devices`, the supervisor, the haptic chain with the world's renderer, the
+    protocol as ``on_tick``), on the virtual clock from ``protocol.start_s`` into the subject's
+    log (``recorder``: its runtime streams, shared by the blocks of a session). Ends with the
+    block's last trial, or after a trial whose physics went unstable (``protocol.restart_s``
+    is then set: the caller sets the world up again and runs the rest)."""
+    config = session_config(protocol, limits=limits)
+    devices = chain_devices(config, protocol)
+    arm = devices.robot.controller()
+    protocol.log = recorder.log
+    runtime = Runtime(
+        devices,
+        TableMapping(),
+        arm,
+        period_s=config.period_s,
+        clock=SimClock(),
+        safety=SafetySupervisor(config.limits, clamp=arm.clamp, dims=3),
+        haptics=HapticChain(
+            config.modalities, renderer=protocol.world.renderer, period_s=config.period_s
+        ),
+        recorder=recorder,
+        on_tick=protocol,
+    )
+    with ExitStack() as connected:
+        for device in devices.all():
+            connected.enter_context(device)
+        result = runtime.run(config.duration_s, start_s=protocol.start_s)
+    if not (protocol.done or protocol.restart_s is not None):
+        raise SimulationError(
+            f"block {protocol.spec.block} did not end within {config.duration_s} s"
+        )
+    return result
 
 
 def _flags(modes: HapticModes) -> tuple[bool, bool, bool]:
     return (modes.grip, modes.contact, modes.vibration)
 
 
-def _block_start(log: Any, spec: RuntimeTrials) -> None:
-    data = {"block": 0, "label": "condition 1", **asdict(spec.modes), "controller": spec.controller}
-    log.event(0.0, "block_start", data)
+def _block_start(log: Any, spec: RuntimeTrials, t_s: float) -> None:
+    modes = asdict(spec.modes)
+    data = {"block": spec.block, "label": spec.label, **modes, "controller": spec.controller}
+    log.event(t_s, "block_start", data)
 
 
 def _metadata(spec: RuntimeTrials, traits: GraspTraits) -> dict[str, Any]:
@@ -384,7 +509,10 @@ __all__ = [
     "GraspingTracker",
     "PickPlaceOnRuntime",
     "RuntimeTrials",
+    "chain_devices",
+    "run_block",
     "run_pick_and_place_session",
+    "session_config",
     "world_from_recipe",
     "world_recipe",
 ]

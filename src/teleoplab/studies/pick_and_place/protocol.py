@@ -24,24 +24,22 @@ import numpy as np
 
 from teleoplab.errors import ConfigError
 from teleoplab.haptics import HapticModes
-from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec
+from teleoplab.io.sessionlog import SessionLogWriter
 from teleoplab.operator.grasp_traits import GraspTraits, draw_grasp_traits
-from teleoplab.operator.grasping import GraspMemory
 from teleoplab.operator.population import draw_population
+from teleoplab.runtime.recorder import RuntimeRecorder
 from teleoplab.studies.executor import run_subjects, subject_rng
-from teleoplab.studies.pick_and_place.survey import rate_block
-from teleoplab.studies.pick_and_place.trial import (
-    GRIPPER_FIELDS,
-    GRIPPER_UNITS,
-    PLATFORM_FIELDS,
-    PLATFORM_UNITS,
-    TrialRecord,
-    TrialSpec,
-    run_trial,
+from teleoplab.studies.pick_and_place.live import (
+    DECISION_TICKS,
+    PickPlaceOnRuntime,
+    RuntimeTrials,
+    run_block,
 )
-from teleoplab.studies.pick_and_place.world import PickPlaceWorld
+from teleoplab.studies.pick_and_place.trial import session_streams
 
 GROUPS = ("cup", "block")
+PERIOD_S = 1e-3  # the chain's tick
+BLOCK_GAP_TICKS = 1000  # 1 s between blocks on the session clock (the survey, a new set-up)
 SCHEDULING_MODES = HapticModes(grip=True, contact=False, vibration=False)
 
 
@@ -118,71 +116,6 @@ def block_order(rng: np.random.Generator, spec: SubjectSpec) -> list[Block]:
     return blocks
 
 
-def session_streams(log_wrist: bool) -> list[StreamSpec]:
-    """The study's own streams of a pick-and-place session log (docs/pick-and-place.md):
-    ``gripper`` (100 Hz), ``platform`` (1 kHz) and, with ``log_wrist``, ``wrist_accel``
-    (3 kHz). The runtime's pick-and-place protocol adds the first two to its log."""
-    specs = [
-        StreamSpec(
-            "gripper",
-            GRIPPER_FIELDS,
-            GRIPPER_UNITS,
-            frame="table",
-            rate_hz=100.0,
-            description="robot and device apertures, tared pad forces, commands, hand "
-            "and object pose (table frame), operator phase code",
-        ),
-        StreamSpec(
-            "platform",
-            PLATFORM_FIELDS,
-            PLATFORM_UNITS,
-            frame="table",
-            rate_hz=1000.0,
-            description="blue target load cell (tared) and two ADXL321 (A: x,z; B: y,z)",
-        ),
-    ]
-    if log_wrist:
-        specs.append(
-            StreamSpec(
-                "wrist_accel",
-                ("x_m_s2", "y_m_s2", "z_m_s2"),
-                "m/s^2",
-                frame="table",
-                rate_hz=3000.0,
-                description="BMA150 wrist accelerometer as delivered",
-            )
-        )
-    return specs
-
-
-def _write_trial(log: SessionLogWriter, block: int, record: TrialRecord) -> None:
-    s = record.spec
-    log.event(
-        record.t0_s,
-        "trial_start",
-        {"block": block, "trial": s.index, "from": s.start, "to": s.goal},
-    )
-    if len(record.gripper):
-        log.write_block("gripper", record.gripper[:, 0], record.gripper[:, 1:])
-    if len(record.platform):
-        log.write_block("platform", record.platform[:, 0], record.platform[:, 1:])
-    if record.wrist is not None and len(record.wrist):
-        log.write_block("wrist_accel", record.wrist[:, 0], record.wrist[:, 1:])
-    for t, kind, data in record.events:
-        log.event(t, kind, {"block": block, "trial": s.index, **data})
-    log.event(
-        record.t1_s,
-        "trial_end",
-        {
-            "block": block,
-            "trial": s.index,
-            "completed": record.completed,
-            "physics_problem": record.physics_problem,
-            "notes": record.notes,
-        },
-    )
-
-
 def _grasp_traits(spec: SubjectSpec) -> GraspTraits:
     """The subject's grasping traits, drawn from their own stream of the study seed."""
     return draw_grasp_traits(subject_rng(spec.study_seed, 10_000 + spec.index))
@@ -210,63 +143,57 @@ def run_subject(spec: SubjectSpec) -> SubjectResult:
         "unblinding": {b.label: {**asdict(b.modes), "controller": b.controller} for b in blocks},
     }
     with SessionLogWriter(path, meta) as log:
+        recorder = RuntimeRecorder(log, 1.0 / PERIOD_S, 1.0 / (DECISION_TICKS * PERIOD_S), dims=3)
         for stream in session_streams(spec.log_wrist):
             log.add_stream(stream)
-        t_session = 0.0
+        end_k = 0  # the last tick so far
         for b, block in enumerate(blocks):
-            t_session = _run_block(log, spec, traits, rng, b, block, t_session, result)
+            start_s = (end_k + BLOCK_GAP_TICKS) * PERIOD_S
+            end_s = _run_block(recorder, spec, traits, rng, b, block, start_s, result)
+            end_k = round(end_s / PERIOD_S)
     return result
 
 
 def _run_block(
-    log: SessionLogWriter,
+    recorder: RuntimeRecorder,
     spec: SubjectSpec,
     traits: GraspTraits,
     rng: np.random.Generator,
     b: int,
     block: Block,
-    t_session: float,
+    start_s: float,
     result: SubjectResult,
 ) -> float:
-    world = PickPlaceWorld(
-        spec.group,
-        seed=int(rng.integers(1 << 30)),
-        grip_controller=block.controller,
-        finger_stiffness_n_per_m=traits.finger_stiffness_n_per_m,
-        finger_damping_ns_per_m=traits.finger_damping_ns_per_m,
+    """One block of trials on the chain (:func:`live.run_block`), from ``start_s`` on the
+    session clock; returns the block's last tick (its survey's)."""
+    trials = RuntimeTrials(
+        object_name=spec.group,
+        modes=block.modes,
+        controller=block.controller,
+        trials=spec.trials_per_block,
+        max_trial_s=spec.max_trial_s,
+        subject=spec.subject_id,
+        seed=spec.study_seed,
+        block=b,
+        label=block.label,
+        log_wrist=spec.log_wrist,
     )
-    world.start_block(block.modes, "white")
-    t0 = t_session + 1.0
-    log.event(
-        t0,
-        "block_start",
-        {"block": b, "label": block.label, **asdict(block.modes), "controller": block.controller},
-    )
-    memory, experiences, times = GraspMemory(), [], []
-    offset = t0
-    for i in range(spec.trials_per_block):
-        start, goal = ("white", "blue") if i % 2 == 0 else ("blue", "white")
-        trial = TrialSpec(i, start, goal, block.modes, spec.max_trial_s)
-        before = float(world.scene.data.time)
-        record = run_trial(
-            world, traits, rng, trial, memory, t_offset_s=offset - before, log_wrist=spec.log_wrist
-        )
-        _write_trial(log, b, record)
-        experiences.append(record.experience)
-        times.append(record.t1_s - record.t0_s)
-        result.unstable_trials += record.physics_problem is not None
-        result.sim_time_s += record.t1_s - record.t0_s
-        offset = record.t1_s + 0.5  # a short pause between trials on the session clock
-        if record.physics_problem is not None:  # the scene is no longer trustworthy
-            world.start_block(block.modes, goal)
-    ratings = rate_block(
-        experiences, times, bias=traits.rating_bias, noise_sd=traits.rating_noise, rng=rng
-    )
-    log.event(offset, "survey", {"block": b, "label": block.label, **ratings})
+    protocol = PickPlaceOnRuntime(trials, traits, rng, start_s=start_s, resume_after_problem=True)
+    run_block(recorder, protocol)
+    while protocol.restart_s is not None:  # the scene is no longer trustworthy
+        protocol.resume()
+        run_block(recorder, protocol)
+    result.unstable_trials += protocol.unstable_trials
+    result.sim_time_s += sum(protocol.times)
     result.blocks.append(
-        {"label": block.label, **asdict(block.modes), "controller": block.controller, **ratings}
+        {
+            "label": block.label,
+            **asdict(block.modes),
+            "controller": block.controller,
+            **protocol.ratings,
+        }
     )
-    return offset
+    return protocol.end_s
 
 
 def design_study(
@@ -318,3 +245,17 @@ def run_study(
         progress=progress,
         desc="pick-and-place subjects",
     )
+
+
+__all__ = [
+    "Block",
+    "SubjectResult",
+    "SubjectSpec",
+    "block_order",
+    "design_study",
+    "parse_conditions",
+    "run_study",
+    "run_subject",
+    "session_streams",
+    "validate_conditions",
+]

@@ -15,9 +15,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from teleoplab.haptics import HapticModes
+from teleoplab.io.sessionlog import StreamSpec
 from teleoplab.operator.grasp_perception import Stimuli
-from teleoplab.operator.grasp_traits import GraspTraits
-from teleoplab.operator.grasping import PHASES, Experience, GraspMemory, PickAndPlaceOperator
+from teleoplab.operator.grasping import PHASES, Experience, PickAndPlaceOperator
 from teleoplab.sim import mjcf
 from teleoplab.sim.scene import PickPlaceScene, target_surface_m
 from teleoplab.studies.pick_and_place.events import EventTally, WorldView
@@ -172,6 +172,43 @@ class FeltCoils:
         return (p_index, p_thumb), (float(rms[0]), float(rms[1]))
 
 
+def session_streams(log_wrist: bool) -> list[StreamSpec]:
+    """The study's own streams of a pick-and-place session log (docs/pick-and-place.md):
+    ``gripper`` (100 Hz), ``platform`` (1 kHz) and, with ``log_wrist``, ``wrist_accel``
+    (3 kHz). A pick-and-place session on the chain writes them beside the runtime's streams."""
+    specs = [
+        StreamSpec(
+            "gripper",
+            GRIPPER_FIELDS,
+            GRIPPER_UNITS,
+            frame="table",
+            rate_hz=100.0,
+            description="robot and device apertures, tared pad forces, commands, hand "
+            "and object pose (table frame), operator phase code",
+        ),
+        StreamSpec(
+            "platform",
+            PLATFORM_FIELDS,
+            PLATFORM_UNITS,
+            frame="table",
+            rate_hz=1000.0,
+            description="blue target load cell (tared) and two ADXL321 (A: x,z; B: y,z)",
+        ),
+    ]
+    if log_wrist:
+        specs.append(
+            StreamSpec(
+                "wrist_accel",
+                ("x_m_s2", "y_m_s2", "z_m_s2"),
+                "m/s^2",
+                frame="table",
+                rate_hz=3000.0,
+                description="BMA150 wrist accelerometer as delivered",
+            )
+        )
+    return specs
+
+
 def person_stimuli(
     world: PickPlaceWorld, t: float, felt: FeltCoils, look: _Look | None = None
 ) -> Stimuli:
@@ -213,112 +250,6 @@ def world_view(sc: PickPlaceScene, t: float, look: _Look | None = None) -> World
         wall_deflection_m=max(look.deflection_m),
         wall_dent_m=sc.wall_dent_m(),
     )
-
-
-def run_trial(
-    world: PickPlaceWorld,
-    traits: GraspTraits,
-    rng: np.random.Generator,
-    spec: TrialSpec,
-    memory: GraspMemory,
-    *,
-    t_offset_s: float = 0.0,
-    log_wrist: bool = False,
-) -> TrialRecord:
-    """Run one trial from the object's present place on ``spec.start`` to ``spec.goal``."""
-    sc = world.scene
-    start, goal = target_surface_m(spec.start), target_surface_m(spec.goal)
-    person = PickAndPlaceOperator(
-        traits,
-        rng,
-        object_width_m=2 * sc.object.half_width_m,
-        start_surface_m=start,
-        goal_surface_m=goal,
-        hand_m=sc.hand_pos_m(),
-        memory=memory,
-    )
-    tally = EventTally(goal_xy_m=goal[:2], wall=sc.wall)
-    n_max = int(spec.max_time_s / sc.dt_s)
-    grip = np.empty((n_max // 10 + 1, 1 + len(GRIPPER_FIELDS)))
-    plat_raw = np.empty((n_max, 8))
-    wrist = np.empty((3 * n_max, 4)) if log_wrist else None
-    felt, t0 = FeltCoils(), float(sc.data.time)
-    cmd_hand, cmd_ap = sc.hand_pos_m(), person.aperture
-    problem, k, row, lost_at = None, 0, 0, None
-    sd, ss = sc.data.sensordata, sc.sensors
-    # the platform's sensors as one slice when MuJoCo laid them out side by side (it does:
-    # mjcf lists adxl_a, adxl_b, loadcell in a row), else gathered
-    a0 = ss.adxl_a.start
-    contiguous = ss.adxl_b.start == a0 + 3 and ss.loadcell == a0 + 6
-    platform_cells = slice(a0, a0 + 7) if contiguous else np.r_[ss.adxl_a, ss.adxl_b, ss.loadcell]
-    flushed = 0  # ticks whose coil side has run (PickPlaceWorld.flush)
-
-    def flush() -> None:
-        nonlocal flushed
-        packets, index, thumb = world.flush()
-        felt.add(index, thumb)
-        if wrist is not None:
-            wrist[3 * flushed : 3 * k, 1:] = packets.reshape(-1, 3)
-        flushed = k
-
-    while k < n_max:
-        t = float(sc.data.time)
-        if k % 10 == 0:
-            flush()  # the person perceives what the coils delivered since the last decision
-            look = _look(sc)
-            person_cmd = person.step(person_stimuli(world, t, felt, look))
-            cmd_hand, cmd_ap = person_cmd.hand_m, person_cmd.aperture_m  # hold for 10 ticks
-            view = world_view(sc, t, look)
-            tally.observe(view)
-            sc.update_cup_plasticity()
-            problem = sc.physics_problem()
-            if problem is not None:
-                break
-            lost_at = experimenter_resets(world, person, tally, spec, t, lost_at)
-            grip[row] = gripper_row(world, t, person.phase, look.hand_m)
-            row += 1
-            if person.phase == "done":
-                break
-        if k % 10 == 0:
-            world.tick(cmd_hand, cmd_ap)
-        else:
-            world.tick()  # the same command
-        row_k = plat_raw[k]
-        row_k[0] = t
-        row_k[1:] = sd[platform_cells]  # both ADXLs and the load cell in one copy
-        k += 1
-    flush()
-    tally.finish(world_view(sc, float(sc.data.time)))
-    platform = np.column_stack(
-        [
-            plat_raw[:k, 0],
-            world.platform.read_block(plat_raw[:k, 7], plat_raw[:k, 1:4], plat_raw[:k, 4:7]),
-        ]
-    )
-    events = [(t_offset_s + t, kind, data) for t, kind, data in tally.events]
-    if problem is not None:
-        events.append((t_offset_s + float(sc.data.time), "physics_unstable", {"reason": problem}))
-    grip, platform = grip[:row], platform
-    grip[:, 0] += t_offset_s
-    platform[:, 0] += t_offset_s
-    if wrist is not None:
-        wrist = wrist[: 3 * k]
-        wrist[:, 0] = (plat_raw[:k, 0, None] + np.arange(3) / 3000.0).ravel() + t_offset_s
-    record = TrialRecord(
-        spec,
-        t_offset_s + t0,
-        t_offset_s + float(sc.data.time),
-        grip,
-        platform,
-        wrist,
-        events,
-        tally.counts(),
-        person.experience,
-        problem,
-        completed=person.phase == "done",
-    )
-    tidy_after_trial(world, spec, record)
-    return record
 
 
 def experimenter_resets(
