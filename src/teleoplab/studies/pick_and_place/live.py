@@ -1,10 +1,12 @@
 """Pick-and-place trials (§5.3) on the real-time runtime, logged for the study's own analysis.
 
-The chapter 5 study (:mod:`teleoplab.studies.pick_and_place.protocol`) steps its own world; here the
-same world runs under :func:`teleoplab.runtime.session.run_session` instead — the runtime's
-clock, safety supervisor, haptic chain and crash-safe session log — so a session run on the
-runtime (simulated, or in real time against hardware backends) is scored by exactly the code
-that scores the study: :func:`teleoplab.studies.pick_and_place.metrics.trial_table` reads its log.
+The task's world runs on the one chain — the runtime's clock, safety supervisor, haptic chain
+and session log: a session of its own through :func:`teleoplab.runtime.session.run_session`
+(:func:`run_pick_and_place_session`, simulated or in real time against hardware backends), and
+each block of the simulated chapter 5 study (:func:`run_block`, called by
+:mod:`teleoplab.studies.pick_and_place.protocol`) on the virtual clock, with the same objects
+(:func:`session_config`, :func:`chain_devices`). Both logs are scored by the same code:
+:func:`teleoplab.studies.pick_and_place.metrics.trial_table`.
 
 The pieces, wired through the backend registry:
 
@@ -21,8 +23,8 @@ The pieces, wired through the backend registry:
 
 The log has the runtime's streams plus the study's ``gripper`` (100 Hz) and ``platform``
 (1 kHz) streams and its ``block_start``/``trial_start``/counted/``trial_end``/``survey``
-events. The study's per-trial helpers are reused, not copied: its stimuli, gripper row,
-experimenter resets and between-trial tidying (``pick_and_place_trial``'s public functions).
+events. The task's per-trial helpers are those of :mod:`.trial`: the stimuli, the gripper
+row, the experimenter's resets and the between-trial tidying.
 
 The world's recipe (:func:`world_recipe`: object, world seed, grip controller, finger
 impedance, modes) is the log's ``renderer`` metadata, so ``teleoplab replay`` rebuilds the

@@ -6,7 +6,10 @@ under each of the eight haptic conditions, in a random order per subject, the co
 to the software but shown to everyone only as "condition 1..8" (blinded, §5.3). With
 ``gain_scheduling`` a ninth block runs grip-force feedback alone with the gain-scheduling
 controller (§6.2's proposal), so it can be compared with the gain-switching grip-only block.
-After each block the person answers the five presence sliders.
+After each block the person answers the five presence sliders. Each block runs on the one
+teleoperation chain a live session runs (:func:`teleoplab.studies.pick_and_place.live.run_block`:
+the safety supervisor, the haptic chain, the grasp station's gripper, device and Cartesian arm),
+on the virtual clock.
 
 Every subject writes one session log (``logs/<subject>.mcap``): streams ``gripper`` (100 Hz),
 ``platform`` (1 kHz) and, when asked, ``wrist_accel`` (3 kHz); events ``block_start``,

@@ -1,11 +1,13 @@
 """One pick-and-place trial (§5.3): a simulated person moves the object from one target to the
 other through the teleoperator while the experimenter tallies events and the sensors record.
 
-The loop runs at 1 kHz (:meth:`PickPlaceWorld.tick`); every 10 ms the person receives the
-stimuli of that moment and decides (:class:`~teleoplab.operator.grasping.PickAndPlaceOperator`),
-the experimenter watches (:class:`~teleoplab.studies.pick_and_place.events.EventTally`), the
-cup's walls yield if buckled, and the physics is checked. A trial whose physics went unstable
-is stopped and marked (never silently kept).
+The pieces of a trial that run on the chain (:mod:`teleoplab.studies.pick_and_place.live`,
+for the simulated study and a live session alike): every 10 ms the person receives the
+stimuli of that moment (:func:`person_stimuli`, :class:`FeltCoils`) and decides
+(:class:`~teleoplab.operator.grasping.PickAndPlaceOperator`), the experimenter watches
+(:func:`world_view`, :class:`~teleoplab.studies.pick_and_place.events.EventTally`) and resets
+(:func:`experimenter_resets`), the study's rows are logged (:func:`gripper_row`,
+:func:`session_streams`), and between trials the experimenter tidies (:func:`tidy_after_trial`).
 """
 
 from __future__ import annotations
