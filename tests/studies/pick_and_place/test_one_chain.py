@@ -24,14 +24,16 @@ from teleoplab.studies.pick_and_place.trial import session_streams
 
 ALL = HapticModes(grip=True, contact=True, vibration=True)
 SPEC = RuntimeTrials(modes=ALL, trials=1, max_trial_s=3.0, seed=3, log_wrist=True)
-#: every stream both logs write: the runtime's (hand, commands, robot, gripper, device,
-#: renderer) and the study's (gripper rows, platform, wrist accelerometer)
+#: every stream both logs write but the loop's timing: the runtime's (hand, commands, robot,
+#: gripper, pressure frames, device, renderer) and the study's (gripper rows, platform, wrist)
 COMPARED = (
     "hand",
     "robot_command",
     "robot_hand",
     "gripper_state",
+    "pressure",
     "gripper_command",
+    "device_state",
     "haptic_command",
     "renderer",
     "gripper",

@@ -246,7 +246,7 @@ class PickPlaceOnRuntime:
         if not self.opened:
             self.opened = True
             _block_start(log, self.spec, t_s)
-        log.write("platform", t_s, self.world.platform_sample())
+        self.world.queue_platform(t_s)  # logged in blocks, at decision ticks (_log_platform)
         if self.spec.log_wrist:  # the tick's three 3 kHz samples
             packet = self._station(runtime).packet
             log.write_block("wrist_accel", t_s + _WRIST_OFFSETS_S, packet)
@@ -255,7 +255,10 @@ class PickPlaceOnRuntime:
         if out is not None:
             self._feel(runtime, out)
             self.world.out = out
-        if _ms(t_s) % DECISION_TICKS or self.person is None:
+        if _ms(t_s) % DECISION_TICKS:
+            return
+        self._log_platform()
+        if self.person is None:
             return
         assert self.tally is not None and self.trial is not None
         self.tally.observe(world_view(self.world.scene, t_s))
@@ -267,6 +270,12 @@ class PickPlaceOnRuntime:
         timed_out = _ms(t_s) - _ms(self.t_start) >= _ms(self.trial.max_time_s)
         if problem is not None or self.person.phase == "done" or timed_out:
             self._end_trial(runtime, t_s, problem)
+
+    def _log_platform(self) -> None:
+        """The platform's samples of the ticks since the last call, as one block."""
+        t, values = self.world.platform_block()
+        if len(t):
+            self.log.write_block("platform", t, values)
 
     def _feel(self, runtime: Runtime, out: Any) -> None:
         """What the coils delivered this tick (3 samples at 3 kHz): the rendered samples, or

@@ -84,6 +84,14 @@ class PickPlaceWorld:
         assert a == list(range(a[0], a[0] + 3)) and v == list(range(v[0], v[0] + 3))
         self._hand_ctrl = slice(a[0], a[0] + 3)  # slices, not index lists: this runs at 1 kHz
         self._hand_dofs = slice(v[0], v[0] + 3)
+        ss = self.scene.sensors  # the platform's sensors, one slice when MuJoCo laid them out
+        a0 = ss.adxl_a.start  # side by side (mjcf lists adxl_a, adxl_b, loadcell in a row)
+        contiguous = ss.adxl_b.start == a0 + 3 and ss.loadcell == a0 + 6
+        self._platform_cells = (
+            slice(a0, a0 + 7) if contiguous else np.r_[ss.adxl_a, ss.adxl_b, ss.loadcell]
+        )
+        self._platform_raw = np.empty((64, 8))  # t, ADXL A (3), ADXL B (3), load cell
+        self._platform_n = 0
 
     def start_block(self, modes: HapticModes, object_at: str, settle_s: float = 0.3) -> None:
         """A new block: reset the scene and renderer, let it settle (the tare window)."""
@@ -152,6 +160,27 @@ class PickPlaceWorld:
             assert out is not None
             self.device.command_coils(out.coil_index_n, out.coil_thumb_n)
         return packets, index, thumb
+
+    def queue_platform(self, t_s: float) -> None:
+        """Keep this tick's raw platform sensors (both ADXLs and the load cell) for
+        :meth:`platform_block`: the sensor model is memoryless and draws its noise in order, so
+        a block of queued ticks reads as the ticks one by one would (:meth:`platform_sample`)."""
+        n = self._platform_n
+        if n == len(self._platform_raw):
+            self._platform_raw = np.concatenate(
+                [self._platform_raw, np.empty_like(self._platform_raw)]
+            )
+        row = self._platform_raw[n]
+        row[0] = t_s
+        row[1:] = self.scene.data.sensordata[self._platform_cells]
+        self._platform_n = n + 1
+
+    def platform_block(self) -> tuple[np.ndarray, np.ndarray]:
+        """The queued ticks' times ``(n,)`` and platform samples ``(n, 5)`` (as
+        :meth:`platform_sample`), forgotten here."""
+        raw, self._platform_n = self._platform_raw[: self._platform_n], 0
+        values = self.platform.read_block(raw[:, 7], raw[:, 1:4], raw[:, 4:7])
+        return raw[:, 0].copy(), values
 
     def platform_sample(self) -> np.ndarray:
         sc, sd = self.scene, self.scene.data.sensordata
