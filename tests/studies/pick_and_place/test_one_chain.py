@@ -1,7 +1,8 @@
 """The pick-and-place task on one chain: a live session (``run_session``, the per-tick path the
 wall clock runs, on virtual time) and the simulated study's block (``live.run_block`` on the
 virtual clock) give the same samples and events from the same person, seed and inputs; a
-block that starts later in a subject's session is the same block shifted in time."""
+block that starts a whole number of camera frames later in a subject's session is the same
+block shifted in time."""
 
 from __future__ import annotations
 
@@ -86,9 +87,10 @@ def test_a_live_session_and_the_studys_block_give_the_same_samples(
 def test_a_later_block_is_the_same_block_shifted(
     logs: tuple[Session, Session], tmp_path: Path
 ) -> None:
-    """The subject's session clock (block starts) enters the chain's numbers only by the
-    rounding of its time steps (the supervisor's rate limit divides by them): the same
-    block, the same events, the samples to well below a micrometre."""
+    """2 s later (30 frames of the person's 15 frames/s camera, which runs on the session
+    clock: another phase would show them other moments) the session clock enters the chain's
+    numbers only by the rounding of its time steps (the supervisor's rate limit divides by
+    them): the same events, the samples to well below a micrometre."""
     _, study = logs
     _study_block(tmp_path / "later.mcap", start_s=2.0)
     later = read_session(tmp_path / "later.mcap")

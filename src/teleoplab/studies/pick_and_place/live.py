@@ -77,7 +77,7 @@ ALL_FEEDBACK = HapticModes(grip=True, contact=True, vibration=True)
 
 def _ms(t_s: float) -> int:
     """A session time as whole 1 ms ticks: the protocol's schedule compares ticks, not
-    floats, so a block runs the same whenever in the session it starts."""
+    floats, so the rounding of the session time never moves a decision or a trial's end."""
     return round(t_s * 1e3)
 
 
