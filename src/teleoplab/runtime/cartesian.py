@@ -11,6 +11,7 @@ log's ``arm`` metadata) and :class:`TableMapping` (the log's ``mapping``).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 from teleoplab.errors import ConfigError, FileFormatError
 from teleoplab.runtime.devices import CartesianCommand
@@ -32,7 +33,7 @@ class CartesianController:
 
     dims = 3
 
-    def __init__(self, workspace: Box) -> None:
+    def __init__(self, workspace: Sequence[Sequence[float]]) -> None:
         if len(workspace) != 3 or any(len(axis) != 2 for axis in workspace):
             raise ConfigError(f"workspace must be three (lo, hi) ranges, got {workspace}")
         for lo, hi in workspace:
@@ -40,7 +41,12 @@ class CartesianController:
                 raise ConfigError(
                     f"workspace ranges must be finite (lo, hi) with lo < hi, got {workspace}"
                 )
-        self.workspace: Box = tuple((float(lo), float(hi)) for lo, hi in workspace)  # type: ignore[assignment]
+        (x0, x1), (y0, y1), (z0, z1) = workspace
+        self.workspace: Box = (
+            (float(x0), float(x1)),
+            (float(y0), float(y1)),
+            (float(z0), float(z1)),
+        )
 
     def clamp(self, x_m: float, y_m: float, z_m: float) -> tuple[float, float, float]:
         return clip_to_box(self.workspace, x_m, y_m, z_m)
@@ -66,7 +72,7 @@ class CartesianController:
                 f"the Cartesian arm description has no valid workspace_m: {doc!r}"
             ) from None
         try:
-            return cls(box)  # type: ignore[arg-type]
+            return cls(box)
         except ConfigError as exc:
             raise FileFormatError(f"bad Cartesian workspace in the log: {exc}") from None
 

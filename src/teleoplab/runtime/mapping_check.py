@@ -7,18 +7,23 @@ with such a mapping says so explicitly (``allow_fold``), and reports the fold.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from teleoplab.errors import FitError
 
+if TYPE_CHECKING:
+    from teleoplab.mapping import Mapping
 
-def fold_reason(mapping: object, arm_length_m: float) -> str:
+
+def fold_reason(mapping: Mapping, arm_length_m: float) -> str:
     """Why ``mapping`` folds the semicircle workspace of ``arm_length_m`` (3.5), or ``""``."""
     from teleoplab.mapping.bijectivity import check_bijective
 
-    check = check_bijective(mapping, arm_length_m)  # type: ignore[arg-type]
+    check = check_bijective(mapping, arm_length_m)
     return "" if check.bijective else check.reason()
 
 
-def check_mapping_one_to_one(mapping: object, arm_length_m: float, *, allow_fold: bool) -> None:
+def check_mapping_one_to_one(mapping: Mapping, arm_length_m: float, *, allow_fold: bool) -> None:
     """Refuse a mapping that folds the human workspace (3.5), unless ``allow_fold``.
 
     A folding mapping sends two hand positions to the same robot position, so the operator
