@@ -44,8 +44,7 @@ class SimCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         self._ctrl = sc.data.ctrl
         self._act = list(sc.act_hand)
         self._vel = [int(v) for v in sc.vadr_hand]
-        lo_hi = sc.model.actuator_ctrlrange[self._act]
-        self.workspace: Box = tuple((float(lo), float(hi)) for lo, hi in lo_hi)  # type: ignore[assignment]
+        self.workspace: Box = CartesianController(sc.model.actuator_ctrlrange[self._act]).workspace
         self.station.hand_speed = self.hand_speed_m_s  # the accelerometer's arm-motion noise
 
     def controller(self) -> CartesianController:
