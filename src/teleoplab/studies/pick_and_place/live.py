@@ -37,14 +37,15 @@ from __future__ import annotations
 from contextlib import ExitStack
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from teleoplab.errors import FileFormatError, SimulationError
 from teleoplab.haptics import HapticModes
 from teleoplab.operator.grasp_traits import GraspTraits, draw_grasp_traits
-from teleoplab.operator.grasping import GraspMemory, PickAndPlaceOperator
+from teleoplab.operator.grasping import Experience, GraspMemory, PickAndPlaceOperator
+from teleoplab.runtime.backend_spec import BackendSpec, Option
 from teleoplab.runtime.backends.grasp_station import GraspStation
 from teleoplab.runtime.backends.sim_cartesian import TableMapping
 from teleoplab.runtime.clock import SimClock
@@ -67,6 +68,11 @@ from teleoplab.studies.pick_and_place.trial import (
     world_view,
 )
 from teleoplab.studies.pick_and_place.world import PickPlaceWorld
+
+if TYPE_CHECKING:
+    from teleoplab.haptics import HapticOutput, HapticRenderer
+    from teleoplab.runtime.log_process import SessionLog
+    from teleoplab.runtime.session_config import JSONObject
 
 _HAPTICS_SAFE = (SafetyState.STOPPING, SafetyState.STOPPED, SafetyState.ESTOP)
 _WRIST_OFFSETS_S = np.arange(3) / 3000.0  # the BMA150's samples within a 1 ms tick
@@ -101,7 +107,10 @@ class GraspingTracker(HandTracker):
     """The simulated grasping person as the hand tracker (see the module docstring).
 
     Perceives the scene at the tick's time (its ``advance`` steps the shared physics first),
-    so the decision at ``t`` sees the world at ``t``, as in the study's loop."""
+    so the decision at ``t`` sees the world at ``t``, as in the study's loop. Its ``SPEC`` is
+    declared below :class:`PickPlaceOnRuntime`, the type of its one option."""
+
+    dims = 3  # the hand in the table frame, the Cartesian arm's
 
     def __init__(self, context: BackendContext, *, protocol: PickPlaceOnRuntime) -> None:
         super().__init__()
@@ -127,7 +136,7 @@ register_backend("tracker", "grasping", GraspingTracker)
 RENDERER_BUILDER = "pick_and_place_world"
 
 
-def world_recipe(spec: RuntimeTrials, traits: GraspTraits, *, world_seed: int) -> dict[str, Any]:
+def world_recipe(spec: RuntimeTrials, traits: GraspTraits, *, world_seed: int) -> dict[str, object]:
     """How the block's world is built and settled: the log's ``renderer`` metadata, from which
     a replay rebuilds the renderer in the state the session started with (its tare window
     and filters settled with the scene, :meth:`PickPlaceWorld.start_block`)."""
@@ -144,7 +153,7 @@ def world_recipe(spec: RuntimeTrials, traits: GraspTraits, *, world_seed: int) -
     }
 
 
-def world_from_recipe(recipe: dict[str, Any]) -> PickPlaceWorld:
+def world_from_recipe(recipe: JSONObject) -> PickPlaceWorld:
     """The world of :func:`world_recipe`, built and settled for its block (deterministic:
     the same recipe gives the same scene, sensors and renderer state)."""
     try:
@@ -163,7 +172,7 @@ def world_from_recipe(recipe: dict[str, Any]) -> PickPlaceWorld:
     return world
 
 
-def _replay_renderer(recipe: dict[str, Any]) -> Any:
+def _replay_renderer(recipe: JSONObject) -> HapticRenderer:
     return world_from_recipe(recipe).renderer
 
 
@@ -199,10 +208,10 @@ class PickPlaceOnRuntime:
         self.start_s = start_s  # the block's first tick on the session clock
         self.next_start_s = start_s + DECISION_TICKS * 1e-3  # the first tick opens the block
         self.lost_at: float | None = None
-        self.experiences: list[Any] = []
+        self.experiences: list[Experience] = []
         self.times: list[float] = []
         self.unstable_trials = 0
-        self.log: Any = None
+        self.log: Any = None  # the session's log (SessionLog) from the first tick on
         self.opened = False  # block_start written
         self.restart_s: float | None = None  # set when the world must be set up again
         self.ratings: dict[str, float] = {}  # the presence survey, once the block is done
@@ -277,7 +286,7 @@ class PickPlaceOnRuntime:
         if len(t):
             self.log.write_block("platform", t, values)
 
-    def _feel(self, runtime: Runtime, out: Any) -> None:
+    def _feel(self, runtime: Runtime, out: HapticOutput) -> None:
         """What the coils delivered this tick (3 samples at 3 kHz): the rendered samples, or
         the device's safe state (platforms retracted) when the supervisor asked for it."""
         if runtime.safety.state in _HAPTICS_SAFE:
@@ -367,7 +376,15 @@ class PickPlaceOnRuntime:
 
     @staticmethod
     def _station(runtime: Runtime) -> GraspStation:
-        return runtime.devices.robot.station  # type: ignore[attr-defined]
+        station: GraspStation = runtime.devices.robot.station  # type: ignore[union-attr]
+        return station
+
+
+GraspingTracker.SPEC = BackendSpec(
+    "the pick-and-place study's simulated person (chapter 5): decides every 10 ms from what "
+    "they perceive and commands the robot's hand, table frame",
+    options=(Option("protocol", PickPlaceOnRuntime, None, "the trials' state machine (required)"),),
+)
 
 
 def session_config(
@@ -495,13 +512,13 @@ def _flags(modes: HapticModes) -> tuple[bool, bool, bool]:
     return (modes.grip, modes.contact, modes.vibration)
 
 
-def _block_start(log: Any, spec: RuntimeTrials, t_s: float) -> None:
+def _block_start(log: SessionLog, spec: RuntimeTrials, t_s: float) -> None:
     modes = asdict(spec.modes)
     data = {"block": spec.block, "label": spec.label, **modes, "controller": spec.controller}
     log.event(t_s, "block_start", data)
 
 
-def _metadata(spec: RuntimeTrials, traits: GraspTraits) -> dict[str, Any]:
+def _metadata(spec: RuntimeTrials, traits: GraspTraits) -> dict[str, object]:
     """The study's subject metadata (what the analysis reads), on the runtime."""
     return {
         "protocol": "pick_and_place",

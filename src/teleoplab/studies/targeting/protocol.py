@@ -24,7 +24,6 @@ import json
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -32,9 +31,11 @@ from teleoplab.arm import PR2_RIGHT_ARM
 from teleoplab.calibration.preprocess import TRIM_CH2, Preprocessed, preprocess
 from teleoplab.calibration.recording import write_recording
 from teleoplab.calibration.trajectories import CHAPTER3_MOTIONS, WASHOUT_MOTION, Motion
+from teleoplab.errors import ConfigError
 from teleoplab.io.sessionlog import SessionLogWriter
 from teleoplab.mapping import (
     CartesianScaling,
+    MappingModel,
     VariableSimilarity,
     load_mapping,
     population_mapping,
@@ -43,6 +44,7 @@ from teleoplab.mapping import (
 from teleoplab.operator import PersonTraits, draw_population
 from teleoplab.operator.reach_traits import with_reach_traits
 from teleoplab.operator.reaching import ReachingOperator
+from teleoplab.runtime.backends.sim import SimRobotArm
 from teleoplab.runtime.mapping_check import check_mapping_one_to_one, fold_reason
 from teleoplab.runtime.recorder import RuntimeRecorder
 from teleoplab.runtime.registry import BackendContext, create_device
@@ -104,7 +106,7 @@ class SubjectResult:
     calibration: list[str]
     washout: list[tuple[str, str]]
     mappings: dict[str, str]
-    tlx: list[dict[str, Any]]
+    tlx: list[dict[str, str | float]]  # subject, mapping, set and the six TLX ratings
     preference: str | None
     counts: dict[str, dict[str, int]]
     folds: dict[str, str]
@@ -161,6 +163,8 @@ def run_subject(plan: SubjectPlan) -> SubjectResult:
     survey = draw_survey_traits(rng)
     op = ReachingOperator(person, robot_arm_length_m=PR2_RIGHT_ARM.reach_m, rng=rng)
     robot = create_device("robot", "sim", BackendContext(period_s=PERIOD_S, seed=plan.index))
+    if not isinstance(robot, SimRobotArm):  # run_block puts the simulated arm at rest
+        raise ConfigError(f"the study simulates the PR2 arm (SimRobotArm), not {type(robot)}")
     targets = TargetGenerator(PR2_RIGHT_ARM, rng)
     meta = {
         "subject": person.person_id,
@@ -172,7 +176,8 @@ def run_subject(plan: SubjectPlan) -> SubjectResult:
         "robot_arm_length_m": PR2_RIGHT_ARM.reach_m,
         "mapping_folds": folds,
     }
-    tlx, washouts, counts, simulated = [], [], {}, seen_s
+    tlx: list[dict[str, str | float]] = []
+    washouts, counts, simulated = [], {}, seen_s
     session_path = folder / "targeting.mcap"
     with SessionLogWriter(session_path, meta) as log:
         recorder = RuntimeRecorder(log, 1.0 / PERIOD_S, plan.config.rate_hz)
@@ -239,7 +244,7 @@ def _calibrate(
 
 def _fit_mappings(
     plan: SubjectPlan, matched: list[Preprocessed], arm_length_m: float
-) -> tuple[dict[str, Any], dict[str, str]]:
+) -> tuple[dict[str, MappingModel], dict[str, str]]:
     """Cartesian scaling and the individual variable similarity from the calibration, and the
     population fit (Table 3.1, or ``plan.population_file``) unchanged (3.3.1).
 
@@ -295,7 +300,7 @@ def _washout(
 
 
 def _preference(
-    plan: SubjectPlan, tlx: list[dict[str, Any]], rng: np.random.Generator
+    plan: SubjectPlan, tlx: list[dict[str, str | float]], rng: np.random.Generator
 ) -> str | None:
     """3.3.5: the mapping the person liked best, by its position; ``None`` when not asked."""
     if not plan.ask_preference:
