@@ -28,7 +28,7 @@ from typing import Any
 
 from teleoplab.console.activities.base import Activity
 from teleoplab.console.pointer import PointerFeed, PointerTracker
-from teleoplab.runtime.devices import HandSample, HandTracker
+from teleoplab.runtime.devices import HandSample, HandTracker, HandTrackerProtocol
 from teleoplab.runtime.safety import SafetyState
 from teleoplab.runtime.session import build_devices, run_session
 
@@ -44,7 +44,7 @@ SAFE_STATES = (SafetyState.STOPPED, SafetyState.ESTOP, SafetyState.CLUTCHED)
 class ObservedTracker(HandTracker):
     """Any hand tracker, remembering its newest sample (the ``hand_m`` of ``state``)."""
 
-    def __init__(self, inner: HandTracker) -> None:
+    def __init__(self, inner: HandTrackerProtocol) -> None:
         super().__init__()
         self.inner = inner
         self.last: HandSample | None = None
@@ -107,7 +107,6 @@ class ActivityRunner:
         self.spin_s = float(spin_s)
         self.rt_priority = rt_priority  # SCHED_FIFO for the loop thread (Linux, root)
         self.activity: Activity | None = None
-        self.last_log: Path | None = None
         self.last_error: str | None = None
         self._thread: threading.Thread | None = None
         self._active = False
@@ -146,7 +145,6 @@ class ActivityRunner:
         self.last_error = None
         log_path = activity.log_path(out_dir)
         log_path.parent.mkdir(parents=True, exist_ok=True)
-        self.last_log = log_path
         self._thread = threading.Thread(
             target=self._run, args=(activity, log_path), name=f"console-{activity.name}"
         )

@@ -39,15 +39,14 @@ class DeviceSpec:
     rotor_inertia_kg_m2: float = 5e-8
 
     def __post_init__(self) -> None:
-        for name in (
-            "radius_m",
-            "gear_ratio",
-            "motor_continuous_torque_nm",
-            "coil_peak_force_n",
-            "coil_continuous_force_n",
-            "max_aperture_m",
+        for name, value in (
+            ("radius_m", self.radius_m),
+            ("gear_ratio", self.gear_ratio),
+            ("motor_continuous_torque_nm", self.motor_continuous_torque_nm),
+            ("coil_peak_force_n", self.coil_peak_force_n),
+            ("coil_continuous_force_n", self.coil_continuous_force_n),
+            ("max_aperture_m", self.max_aperture_m),
         ):
-            value = getattr(self, name)
             if not math.isfinite(value) or value <= 0:
                 raise ConfigError(f"DeviceSpec.{name} must be finite and positive, got {value!r}")
         if self.counts_per_output_rev <= 0:
@@ -78,11 +77,6 @@ class DeviceSpec:
     def max_fingertip_force_n(self) -> float:
         """Grip force at the continuous torque limit: 0.363 N·m / 0.056 m ≈ 6.48 N."""
         return self.motor_continuous_torque_nm / self.radius_m
-
-    @property
-    def motor_shaft_torque_nm(self) -> float:
-        """Continuous torque at the motor shaft before the 275:1 gearbox (ideal gearing)."""
-        return self.motor_continuous_torque_nm / self.gear_ratio
 
     def aperture_m(self, counts: int) -> float:
         """Device aperture from encoder counts: a0 + r·θ (4.3.1)."""

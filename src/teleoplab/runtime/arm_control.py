@@ -13,12 +13,15 @@ tenth of the tick, for one point. ``tests/runtime/test_arm_control.py`` checks b
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from teleoplab.errors import InputError
 from teleoplab.runtime.devices import JointCommand
+
+if TYPE_CHECKING:
+    from teleoplab.arm import PlanarArm
 
 _CLEAR_MARGIN = 1e-9  # m and rad: inside the workspace by more than any rounding difference
 _REACH_TOL_M = 1e-9  # teleoplab.arm's: this far outside the annulus still counts as reachable
@@ -29,7 +32,7 @@ class ArmController:
 
     dims = 2
 
-    def __init__(self, arm: Any) -> None:
+    def __init__(self, arm: PlanarArm) -> None:
         self.arm = arm
         self._last: JointCommand | None = None
         self._clamp_cache: tuple[tuple[float, float], tuple[float, float]] | None = None
@@ -102,7 +105,7 @@ class ArmController:
 # validation and the arrays, which cost ~50 µs a call (``tests/runtime/test_arm_control.py``).
 
 
-def reachable_point(arm: Any, x_m: float, y_m: float) -> bool:
+def reachable_point(arm: PlanarArm, x_m: float, y_m: float) -> bool:
     """``arm.reachable((x_m, y_m))`` (elbow-out), bit for bit."""
     q1 = _elbow_out_q1(arm, x_m, y_m, x_m * x_m + y_m * y_m)
     r = float(np.hypot(x_m, y_m))
@@ -111,12 +114,12 @@ def reachable_point(arm: Any, x_m: float, y_m: float) -> bool:
     return r_min - _REACH_TOL_M <= r <= r_max + _REACH_TOL_M and lo - 1e-12 <= q1 <= hi + 1e-12
 
 
-def clamp_point(arm: Any, x_m: float, y_m: float) -> tuple[float, float]:
+def clamp_point(arm: PlanarArm, x_m: float, y_m: float) -> tuple[float, float]:
     """``teleoplab.arm.clamp_to_workspace(arm, (x_m, y_m))``, bit for bit."""
     return (x_m, y_m) if reachable_point(arm, x_m, y_m) else _project(arm, x_m, y_m)
 
 
-def _project(arm: Any, x_m: float, y_m: float) -> tuple[float, float]:
+def _project(arm: PlanarArm, x_m: float, y_m: float) -> tuple[float, float]:
     """An unreachable point moved onto the workspace, radially then angularly."""
     l1, l2 = arm.upper_arm_m, arm.forearm_m
     r = min(max(float(np.hypot(x_m, y_m)), arm.min_radius_m), arm.max_radius_m)
@@ -134,7 +137,7 @@ def _project(arm: Any, x_m: float, y_m: float) -> tuple[float, float]:
     )
 
 
-def _elbow_out_q1(arm: Any, x_m: float, y_m: float, r2: float) -> float:
+def _elbow_out_q1(arm: PlanarArm, x_m: float, y_m: float, r2: float) -> float:
     """The shoulder angle of ``teleoplab.arm``'s unchecked elbow-out IK, wrapped."""
     l1, l2 = arm.upper_arm_m, arm.forearm_m
     cos_q2 = min(max((r2 - l1**2 - l2**2) / (2 * l1 * l2), -1.0), 1.0)
@@ -151,7 +154,7 @@ def _wrap(angle_rad: float, lo: float, hi: float) -> float:
     return mid + float(np.remainder(angle_rad - mid + np.pi, 2 * np.pi)) - np.pi
 
 
-def fk(arm: Any, q0_rad: float, q1_rad: float) -> tuple[float, float]:
+def fk(arm: PlanarArm, q0_rad: float, q1_rad: float) -> tuple[float, float]:
     """Hand position of a planar arm, scalar (see the module docstring for why)."""
     l1, l2 = arm.upper_arm_m, arm.forearm_m
     q12 = q0_rad + q1_rad

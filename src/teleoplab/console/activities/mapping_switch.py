@@ -24,6 +24,8 @@ class SwitchingMapping:
     """``transform_point(x, y)`` of the current mapping, blended from the previous one right
     after :meth:`switch_to`. ``now_s``: the session clock (the runtime's)."""
 
+    dims = 2  # planar mappings (the runtime checks its seat against the arm)
+
     def __init__(self, mapping: Any, now_s: Callable[[], float], blend_s: float = 1.0) -> None:
         if not blend_s > 0:
             raise ConfigError(f"blend_s must be > 0, got {blend_s}")
@@ -44,9 +46,6 @@ class SwitchingMapping:
         starts exactly where the robot is commanded (the washout's programmed motion), so the
         person's hand, already mimicking, cannot pull the robot while a blend would run."""
         self.previous, self.current = None, mapping
-
-    def blending(self, t_s: float) -> bool:
-        return self.previous is not None and t_s < self._from_s + self.blend_s
 
     def transform_point(self, x_m: float, y_m: float) -> tuple[float, float]:
         t = self.now_s()
