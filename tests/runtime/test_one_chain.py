@@ -156,8 +156,8 @@ def test_a_coast_is_the_per_tick_calls_and_leaves_the_robot_at_the_next_tick(eng
                 per_tick.append(ticks.read(t))
             ticks.advance((k + n) * 1e-3)
             states = blocks.coast(times, (k + n) * 1e-3)
-            assert [(s.q0_rad, s.q1_rad) for s in per_tick] == [tuple(q) for q in states.q_rad]
-            assert [(s.x_m, s.y_m) for s in per_tick] == list(states.xy_m)
+            rows = [(s.x_m, s.y_m, s.q0_rad, s.q1_rad, float(s.valid)) for s in per_tick]
+            assert list(states.rows) == rows and list(states.t_s) == times
             assert states.last() == per_tick[-1]
             t_next = (k + n) * 1e-3
             blocks.advance(t_next)  # nothing left to do: the state stays the one reached

@@ -45,22 +45,21 @@ class HasHorizon(Protocol):
 
 @dataclass(frozen=True, slots=True)
 class ArmStates:
-    """A planar arm's readings at the ticks of a block, as columns: at ``t_s[k]`` the joint
-    angles ``q_rad[k]`` [rad] and the hand ``xy_m[k]`` [m], each reading valid (what
-    ``read(t_s[k])`` gives, :class:`~teleoplab.runtime.readings.ArmState`, without an object
-    per tick)."""
+    """A planar arm's readings at the ticks of a block, a row a tick: at ``t_s[k]``,
+    ``rows[k]`` is ``(x_m, y_m, q0_rad, q1_rad, valid)`` (the hand [m], the joint angles
+    [rad], the flag; the fields of the log's ``robot_hand`` stream, in its order): what
+    ``read(t_s[k])`` gives (:class:`~teleoplab.runtime.readings.ArmState`) without an object
+    per tick."""
 
     t_s: Sequence[float]
-    q_rad: Sequence[Sequence[float]]  # (shoulder, elbow) of each tick
-    xy_m: Sequence[tuple[float, float]]
+    rows: Sequence[tuple[float, float, float, float, float]]
 
     def __len__(self) -> int:
         return len(self.t_s)
 
     def last(self) -> ArmState:
-        q0, q1 = self.q_rad[-1]
-        x, y = self.xy_m[-1]
-        return ArmState(self.t_s[-1], q0, q1, x, y)
+        x, y, q0, q1, valid = self.rows[-1]
+        return ArmState(self.t_s[-1], q0, q1, x, y, bool(valid))
 
 
 @runtime_checkable

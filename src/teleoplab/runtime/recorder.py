@@ -9,6 +9,7 @@ them bit for bit.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from itertools import chain
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -299,9 +300,7 @@ class RuntimeRecorder:
         command.t_s.extend(t_s)
         command.values.extend(_command_row(out, sent) * len(t_s))
         hand.t_s.extend(t_s)
-        extend = hand.values.extend
-        for (x, y), (q0, q1) in zip(states.xy_m, states.q_rad, strict=True):
-            extend((x, y, q0, q1, 1.0))  # valid
+        hand.values.extend(chain.from_iterable(states.rows))  # robot_hand's fields, in order
         if not self._buffering or len(hand.t_s) >= _BUFFER_ROWS:
             command.flush()
             hand.flush()

@@ -280,23 +280,24 @@ class SimRobotArm(RobotArm[JointCommand, ArmState]):
     def coast(self, t_s: Sequence[float], next_s: float | None = None) -> ArmStates:
         """:meth:`advance` and :meth:`read` at each tick of ``t_s`` under the last command,
         then :meth:`advance` to ``next_s`` if given (:class:`teleoplab.runtime.blocks.Coasting`):
-        MuJoCo steps the whole hold in one C call, the hand is the per-tick :func:`fk`."""
+        the hold in one call to the joints, the hand the per-tick :func:`fk`'s arithmetic."""
         times = list(t_s) if next_s is None else [*t_s, next_s]
         if times[0] <= self._t:  # a tick not after the last: the per-tick way
             return self._coast_ticks(t_s, next_s)
         q = self._joints.hold(self._target, times)
         l1, l2 = self.arm.upper_arm_m, self.arm.forearm_m
         cos, sin = math.cos, math.sin
-        xy = [
-            (l1 * cos(q0) + l2 * cos(q0 + q1), l1 * sin(q0) + l2 * sin(q0 + q1))  # fk's bits
+        rows = [  # robot_hand's (x, y, q0, q1, valid), the hand by fk's arithmetic, to the bit
+            (l1 * cos(q0) + l2 * cos(q0 + q1), l1 * sin(q0) + l2 * sin(q0 + q1), q0, q1, 1.0)
             for q0, q1 in q
         ]
-        prev_xy, prev_t = (xy[-2], times[-2]) if len(times) > 1 else (self._xy, self._t)
-        self.hand_speed_m_s = math.dist(xy[-1], prev_xy) / (times[-1] - prev_t)
-        self._xy, self._t = xy[-1], times[-1]
+        x, y = rows[-1][0], rows[-1][1]
+        prev_xy, prev_t = (rows[-2][:2], times[-2]) if len(times) > 1 else (self._xy, self._t)
+        self.hand_speed_m_s = math.dist((x, y), prev_xy) / (times[-1] - prev_t)
+        self._xy, self._t = (x, y), times[-1]
         if next_s is not None:  # the next tick's state is the robot's, not the block's
-            del q[-1], xy[-1]
-        return ArmStates(t_s, q, xy)
+            del rows[-1]
+        return ArmStates(t_s, rows)
 
     def _coast_ticks(self, t_s: Sequence[float], next_s: float | None) -> ArmStates:
         states = []
@@ -305,8 +306,8 @@ class SimRobotArm(RobotArm[JointCommand, ArmState]):
             states.append(self.read(t))
         if next_s is not None:
             self.advance(next_s)
-        q = [[s.q0_rad, s.q1_rad] for s in states]
-        return ArmStates([s.t_s for s in states], q, [(s.x_m, s.y_m) for s in states])
+        rows = [(s.x_m, s.y_m, s.q0_rad, s.q1_rad, float(s.valid)) for s in states]
+        return ArmStates([s.t_s for s in states], rows)
 
     def read(self, now_s: float) -> ArmState:
         self._require_connected()
