@@ -3,12 +3,13 @@
 Each stage of the chain says how long its output stays as it is (its *event horizon*): a
 tracker until its next sample, the safety supervisor while it is running and its command has
 reached the target within the speed cap (not during a ramp, a rate-limited move or once a
-dropout timer runs out), a protocol until its next event. Until the earliest horizon, every
-tick of the per-tick path (the wall clock's) would send the same command; only the robot's
-physics moves. The virtual clock therefore runs a full tick at each horizon and *coasts* the
-ticks in between: the robot is advanced over them in one call (MuJoCo steps in C) and their
-rows are logged as a block, which gives the same bits as ticking them one by one
-(``tests/runtime/test_one_chain.py``).
+dropout timer runs out), a protocol until its next event. The virtual clock runs a full tick
+(every stage) at the tracker's and the protocol's earliest horizon. On the ticks before it only
+the supervisor may act: where it does (its horizon is due), the efferent chain runs alone; the
+others send the command of the tick before, so only the robot's physics moves, and they are
+*coasted*: the robot is advanced over them in one call (MuJoCo steps in C), on to the next
+tick's time, and their rows are logged as a block. Either way the bits are those of ticking
+them one by one (``tests/runtime/test_one_chain.py``).
 
 A stage without a horizon (a tracker that does not say, the haptic chain, a protocol's
 ``on_tick`` that does not say, an output sink) keeps the loop ticking one by one: blocks are an
@@ -20,9 +21,10 @@ from __future__ import annotations
 import bisect
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
-from teleoplab.runtime.readings import ArmState, CartesianState
+from teleoplab.runtime.readings import ArmState
 
 #: A horizon within this share of a period before a tick counts as that tick: stages compute
 #: their horizons in their own float arithmetic (a 120 Hz sample time in ms is not exact), and
@@ -41,13 +43,35 @@ class HasHorizon(Protocol):
         ...
 
 
+@dataclass(frozen=True, slots=True)
+class ArmStates:
+    """A planar arm's readings at the ticks of a block, as columns: at ``t_s[k]`` the joint
+    angles ``q_rad[k]`` [rad] and the hand ``xy_m[k]`` [m], each reading valid (what
+    ``read(t_s[k])`` gives, :class:`~teleoplab.runtime.readings.ArmState`, without an object
+    per tick)."""
+
+    t_s: Sequence[float]
+    q_rad: Sequence[Sequence[float]]  # (shoulder, elbow) of each tick
+    xy_m: Sequence[tuple[float, float]]
+
+    def __len__(self) -> int:
+        return len(self.t_s)
+
+    def last(self) -> ArmState:
+        q0, q1 = self.q_rad[-1]
+        x, y = self.xy_m[-1]
+        return ArmState(self.t_s[-1], q0, q1, x, y)
+
+
 @runtime_checkable
 class Coasting(Protocol):
     """A robot that can hold its command over many ticks in one call (simulated arms)."""
 
-    def coast(self, t_s: Sequence[float]) -> Sequence[ArmState | CartesianState]:
+    def coast(self, t_s: Sequence[float], next_s: float | None = None) -> ArmStates:
         """``advance(t)`` then ``read(t)`` at each tick time of ``t_s`` (rising) under the
-        command last sent: the states, bit for bit those of the per-tick calls."""
+        command last sent: the states, bit for bit those of the per-tick calls. ``next_s``:
+        also ``advance`` to the next tick, which the loop runs next, before it sends a new
+        command (a tick advances its robot first); its own ``advance`` then has nothing to do."""
         ...
 
 
@@ -122,4 +146,12 @@ def horizon_stages(*stages: object) -> list[HasHorizon] | None:
     return out
 
 
-__all__ = ["Coasting", "HasHorizon", "TickGrid", "TickList", "end_tick", "horizon_stages"]
+__all__ = [
+    "ArmStates",
+    "Coasting",
+    "HasHorizon",
+    "TickGrid",
+    "TickList",
+    "end_tick",
+    "horizon_stages",
+]

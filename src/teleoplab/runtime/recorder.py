@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec
+from teleoplab.runtime.blocks import ArmStates
 from teleoplab.runtime.devices import (
     ArmState,
     CartesianCommand,
@@ -182,7 +183,7 @@ def _haptic_streams(rate_hz: float) -> list[StreamSpec]:
     ]
 
 
-_BUFFER_ROWS = 4096  # robot rows gathered before a block write, in the virtual clock's runs
+_BUFFER_ROWS = 4096  # rows of a stream gathered before a block write, in the virtual clock's runs
 
 _ACCEL_FIELDS = tuple(f"a{k}_{axis}_m_s2" for k in range(3) for axis in "xyz")
 
@@ -229,10 +230,13 @@ class RuntimeRecorder:
         for spec in runtime_streams(rate_hz, tracker_rate_hz, dims):
             log.add_stream(spec)
         self._last_stamp = float("nan")
-        self._buffering = False
-        self._rows_t: list[float] = []
-        self._rows_command: list[tuple[float, ...]] = []
-        self._rows_state: list[tuple[float, ...]] = []
+        self._buffering = False  # the virtual clock's runs: rows gathered in arrays
+        self._dims = dims
+        width = {spec.name: len(spec.fields) for spec in runtime_streams(1.0, 1.0, dims)}
+        self._hand, self._command, self._state, self._timing = (
+            _Rows(log, name, width[name])
+            for name in ("hand", "robot_command", "robot_hand", "timing")
+        )
         if dims == 3:  # bound once: the tick writes without asking which arm it has
             self.hand = self._hand3  # type: ignore[method-assign]
             self.robot = self._robot3  # type: ignore[method-assign,assignment]
@@ -272,47 +276,57 @@ class RuntimeRecorder:
         )
 
     # -- the virtual clock's blocks (teleoplab.runtime.blocks) ------------------------------
-    def buffer_robot(self, on: bool) -> None:
-        """While on, the robot rows of every tick, full or coasted, are gathered and written a
-        few thousand at a time (:meth:`flush_robot`): the same rows, in fewer, larger writes."""
+    def buffer_rows(self, on: bool) -> None:
+        """While on, the ``hand``, robot and ``timing`` rows of every tick, full or coasted,
+        are gathered in arrays and written a few thousand at a time: the same rows, in fewer,
+        larger writes (the virtual clock's runs)."""
         if on and not self._buffering:
-            self._direct_robot, self.robot = self.robot, self._robot_to_buffer  # type: ignore[method-assign]
+            self._direct = (self.hand, self.robot, self.timing)
+            self.hand = self._hand_to_buffer if self._dims == 2 else self._hand3_to_buffer  # type: ignore[method-assign]
+            self.robot = self._robot_to_buffer  # type: ignore[method-assign]
+            self.timing = self._timing_to_buffer  # type: ignore[method-assign]
         elif not on and self._buffering:
-            self.flush_robot()
-            self.robot = self._direct_robot  # type: ignore[method-assign]
+            self.flush_rows()
+            self.hand, self.robot, self.timing = self._direct  # type: ignore[method-assign]
         self._buffering = on
 
     def robot_block(
-        self,
-        t_s: Sequence[float],
-        out: SafetyOutput,
-        sent: ArmCommand,
-        states: Sequence[ArmReading],
+        self, t_s: Sequence[float], out: SafetyOutput, sent: JointCommand, states: ArmStates
     ) -> None:
-        """:meth:`robot` for ticks that all sent the same command (the coasted ticks)."""
-        self._rows_t.extend(t_s)
-        self._rows_command.extend([_command_row(out, sent)] * len(t_s))
-        self._rows_state.extend(map(_state_row, states))
-        if not self._buffering or len(self._rows_t) >= _BUFFER_ROWS:
-            self.flush_robot()
+        """:meth:`robot` for ticks that all sent the same command (the coasted ticks) of a
+        planar arm, as blocks of rows."""
+        command, hand = self._command, self._state
+        command.t_s.extend(t_s)
+        command.values.extend(_command_row(out, sent) * len(t_s))
+        hand.t_s.extend(t_s)
+        extend = hand.values.extend
+        for (x, y), (q0, q1) in zip(states.xy_m, states.q_rad, strict=True):
+            extend((x, y, q0, q1, 1.0))  # valid
+        if not self._buffering or len(hand.t_s) >= _BUFFER_ROWS:
+            command.flush()
+            hand.flush()
+
+    def _hand_to_buffer(self, t_s: float, s: HandSample, mapped: tuple[float, ...] | None) -> None:
+        mx, my = mapped if mapped is not None else (float("nan"), float("nan"))
+        self._hand.add(t_s, (s.x_m, s.y_m, float(s.valid), s.t_s, mx, my))
+
+    def _hand3_to_buffer(self, t_s: float, s: HandSample, mapped: tuple[float, ...] | None) -> None:
+        mx, my, mz = mapped if mapped is not None else (float("nan"),) * 3
+        self._hand.add(t_s, (s.x_m, s.y_m, s.z_m, float(s.valid), s.t_s, mx, my, mz))
 
     def _robot_to_buffer(
         self, t_s: float, out: SafetyOutput, sent: ArmCommand, state: ArmReading
     ) -> None:
-        self._rows_t.append(t_s)
-        self._rows_command.append(_command_row(out, sent))
-        self._rows_state.append(_state_row(state))
-        if len(self._rows_t) >= _BUFFER_ROWS:
-            self.flush_robot()
+        self._command.add(t_s, _command_row(out, sent))
+        self._state.add(t_s, _state_row(state))
 
-    def flush_robot(self) -> None:
-        """Write the gathered robot rows."""
-        if not self._rows_t:
-            return
-        t = np.array(self._rows_t)
-        self.log.write_block("robot_command", t, np.array(self._rows_command))
-        self.log.write_block("robot_hand", t, np.array(self._rows_state))
-        self._rows_t, self._rows_command, self._rows_state = [], [], []
+    def _timing_to_buffer(self, t_s: float, row: Sequence[float] | np.ndarray) -> None:
+        self._timing.add(t_s, row.tolist() if isinstance(row, np.ndarray) else row)
+
+    def flush_rows(self) -> None:
+        """Write the gathered rows."""
+        for rows in (self._hand, self._command, self._state, self._timing):
+            rows.flush()
 
     def haptics(
         self,
@@ -355,6 +369,30 @@ class RuntimeRecorder:
 
     def timing(self, t_s: float, row: Sequence[float] | np.ndarray) -> None:
         self.log.write("timing", t_s, row)
+
+
+class _Rows:
+    """One stream's rows gathered as Python floats and written a few thousand at a time (a
+    list's ``extend`` and one ``np.fromiter`` cost a fifth of a numpy row assignment)."""
+
+    def __init__(self, log: SessionLogWriter | ProcessLog, name: str, width: int) -> None:
+        self.log, self.name, self.width = log, name, width
+        self.t_s: list[float] = []
+        self.values: list[float] = []  # the rows, flat
+
+    def add(self, t_s: float, row: Sequence[float]) -> None:
+        self.t_s.append(t_s)
+        self.values.extend(row)
+        if len(self.t_s) >= _BUFFER_ROWS:
+            self.flush()
+
+    def flush(self) -> None:
+        n = len(self.t_s)
+        if n:
+            t = np.fromiter(self.t_s, np.float64, n)
+            values = np.fromiter(self.values, np.float64, n * self.width)
+            self.log.write_block(self.name, t, values.reshape(n, self.width))
+            self.t_s, self.values = [], []
 
 
 __all__ = ["RuntimeRecorder", "runtime_streams"]
