@@ -356,7 +356,7 @@ class Runtime:
         if coasting is not None:
             states = coasting.coast(times, next_s)
             self._robot_state = states.last()
-            if rec is not None:
+            if rec is not None:  # (a coasting robot is the planar arm: a JointCommand sent)
                 rec.robot_block(times, out, self._joint_sent, states)  # type: ignore[arg-type]
         else:  # a robot that cannot coast is ticked (what the per-tick path does to it)
             for t in times:
