@@ -4,10 +4,12 @@ Parametrised over every backend the registry declares (built in, or an installed
 ``teleoplab.backends`` entry point): a new backend (ROS, serial) is checked as soon as it is
 registered. Each is built from its spec's defaults plus what it says it ``needs`` from its
 surroundings, which this suite provides: ``session_log`` (the runtime pick-and-place log of
-``conftest.py``, a Cartesian session with gripper and device streams) and ``lsl_stream`` (a
-live stream on the loopback; skipped without pylsl or the loopback config). A backend that
-needs something this suite cannot provide is skipped, saying so. The last tests break the
-contract on purpose, one way at a time, and show that the checks catch each breach.
+``conftest.py``, a Cartesian session with gripper and device streams), ``lsl_stream`` (a
+live stream on the loopback; skipped without pylsl or the loopback config) and
+``serial_device`` (the device emulator on a pseudo-terminal, MuJoCo device model behind it).
+A backend that needs something this suite cannot provide is skipped, saying so. The last
+tests break the contract on purpose, one way at a time, and show that the checks catch each
+breach.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from teleoplab.runtime.devices import (
 )
 from teleoplab.runtime.lsl_config import LSL_API_CFG
 from teleoplab.runtime.registry import BackendContext, backend_names, backend_spec, create_device
+from teleoplab.runtime.serial_link.emulator import DeviceEmulator
 
 from .conformance import Rig, check_commands, check_determinism, check_lifecycle, check_readings
 
@@ -82,6 +85,7 @@ class _Environment:
     ) -> None:
         self.request, self.spec, self.options = request, spec, options
         self.stream: _LslStream | None = None
+        self.emulator: DeviceEmulator | None = None
 
     def __enter__(self) -> None:
         for need in self.spec.needs:
@@ -90,12 +94,17 @@ class _Environment:
             elif need == "lsl_stream":
                 self.stream = _LslStream()
                 self.options.update(name=self.stream.name, resolve_timeout_s=20.0)
+            elif need == "serial_device":
+                self.emulator = DeviceEmulator().start()
+                self.options["port"] = self.emulator.port
             else:
                 pytest.skip(f"needs {need!r}, which this suite cannot provide")
 
     def __exit__(self, *exc: object) -> None:
         if self.stream is not None:
             self.stream.stop()
+        if self.emulator is not None:
+            self.emulator.stop()
 
 
 class _LslStream:
@@ -135,7 +144,7 @@ def test_every_kind_has_a_checked_backend() -> None:
     """The suite is not empty by accident: the built-in backends are all in it."""
     ids = {p.id for p in declared_backends()}  # type: ignore[attr-defined]
     assert {"tracker.sim", "robot.sim", "robot.cartesian", "gripper.sim", "haptic.sim"} <= ids
-    assert {f"{k}.replay" for k in DEVICE_KINDS} | {"tracker.lsl"} <= ids
+    assert {f"{k}.replay" for k in DEVICE_KINDS} | {"tracker.lsl", "haptic.serial"} <= ids
 
 
 # -- the checks fail for a backend that breaks the contract ------------------------------------

@@ -32,8 +32,20 @@ def run(
         str, typer.Option(help=f"Robot gripper, or none (no haptic chain). {BACKEND}")
     ] = "sim",
     haptic: Annotated[
-        str, typer.Option(help=f"Haptic device, or none (no haptic chain). {BACKEND}")
+        str,
+        typer.Option(
+            "--haptic",
+            "--haptic-device",
+            help=f"Haptic device, or none (no haptic chain). {BACKEND}",
+        ),
     ] = "sim",
+    port: Annotated[
+        str | None,
+        typer.Option(
+            help="The port of a device on a serial line (the serial haptic device): the same "
+            "as -o port=PORT."
+        ),
+    ] = None,
     option: Annotated[
         list[str] | None,
         typer.Option(
@@ -99,7 +111,7 @@ def run(
             robot=robot,
             gripper=gripper,
             haptic=haptic,
-            options=_options(backends, option or []),
+            options=_options(backends, [*([f"port={port}"] if port else []), *(option or [])]),
             modalities=tuple(haptics.split(",")),
             clock=clock,
             duration_s=duration,
@@ -196,6 +208,11 @@ def _report(result: RunResult, log: Path, realtime: bool) -> None:
     kinds = sorted({k for _, k, _ in result.events} - {"start"})
     if kinds:
         typer.echo(f"events: {', '.join(kinds)}")
+    for t_s, kind, data in result.events:
+        if kind in ("haptic_fault", "haptic_recovered"):
+            what = data.get("reason") or "healthy again, feedback resumed"
+            held = "haptic device held safe" if kind == "haptic_fault" else "haptic device"
+            typer.echo(f"{held} at {t_s:.3f} s: {what}", err=True)
 
 
 def replay(

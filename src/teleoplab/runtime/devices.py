@@ -130,10 +130,14 @@ class GripperProtocol(DeviceProtocol, Protocol):
 
 @runtime_checkable
 class HapticDeviceProtocol(DeviceProtocol, Protocol):
-    """``last_command``: what was last sent (no torque, platforms retracted once closed)."""
+    """``last_command``: what was last sent (no torque, platforms retracted once closed);
+    ``fault``: why the device holds itself safe (a lost link, a fault bit), None if healthy."""
 
     @property
     def last_command(self) -> HapticCommand: ...
+
+    @property
+    def fault(self) -> str | None: ...
 
     def read(self, now_s: float) -> DeviceState: ...
 
@@ -281,6 +285,13 @@ class HapticDevice(Device):
     def __init__(self) -> None:
         super().__init__()
         self.last_command = safe_haptic_command()
+
+    @property
+    def fault(self) -> str | None:
+        """Why the device holds itself safe (sending no torque, platforms retracted, whatever
+        it is commanded), in words for the operator; None while it is healthy. The loop logs
+        each change as a ``haptic_fault`` event (a simulated device never faults)."""
+        return None
 
     @abstractmethod
     def read(self, now_s: float) -> DeviceState: ...

@@ -15,6 +15,7 @@ coasted where it holds its command, :mod:`.blocks`).
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from collections.abc import Callable, Iterable, Sequence
@@ -57,6 +58,8 @@ from teleoplab.runtime.seams import ArmControl, EfferentPath, PointMapping, effe
 from teleoplab.runtime.timing import LoopTiming
 from teleoplab.runtime.watchdog import Watchdog
 from teleoplab.validation import FloatArray
+
+_log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -160,6 +163,7 @@ class Runtime:
         self.timing = LoopTiming(self.period_s, deadlines=self.clock.realtime)
         self._e2e: list[float] = []
         self._events_logged = 0
+        self._haptic_fault: str | None = None
         self._inputs: list[OperatorInput] = []  # appended from any thread
         self._wd: Watchdog | None = None
         self._stop_requested = False
@@ -445,10 +449,23 @@ class Runtime:
         gripper.advance(t)
         haptic.advance(t)
         self._grip_state, self._dev_state = gripper.read(t), haptic.read(t)
-        cmd, grip_cmd = self.haptics.step(t, self._dev_state, self._grip_state, out.haptics_safe)
+        fault = haptic.fault
+        if fault is not self._haptic_fault:
+            self._haptic_fault_changed(t, fault)
+        safe = out.haptics_safe or fault is not None
+        cmd, grip_cmd = self.haptics.step(t, self._dev_state, self._grip_state, safe)
         self._haptic_sent = haptic.command(cmd, t)
         self._grip_sent = gripper.command(grip_cmd, t)
         return True
+
+    def _haptic_fault_changed(self, t: float, fault: str | None) -> None:
+        """A haptic device that starts (or stops) holding itself safe: an event in the log,
+        a warning for the operator; the chain sends the safe command meanwhile."""
+        if fault != self._haptic_fault:
+            kind = "haptic_fault" if fault is not None else "haptic_recovered"
+            self.safety.events.append((t, kind, {"reason": fault or ""}))
+            _log.warning("t=%.3f s: %s", t, fault or "the haptic device is healthy again")
+        self._haptic_fault = fault
 
     def _record(
         self,

@@ -51,6 +51,7 @@ BUILTIN: dict[str, str] = {
     "gripper.replay": "teleoplab.runtime.backends.replay:ReplayGripper",
     "haptic.replay": "teleoplab.runtime.backends.replay:ReplayHapticDevice",
     "tracker.lsl": "teleoplab.runtime.backends.lsl:LslHandTracker",
+    "haptic.serial": "teleoplab.runtime.backends.serial_device:SerialHapticDevice",
 }
 
 
