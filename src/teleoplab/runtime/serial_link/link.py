@@ -60,6 +60,19 @@ class SerialLink:
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._read_loop, name="serial-reader", daemon=True)
         self._thread.start()
+        self._first_state(handshake_timeout_s)
+
+    def _first_state(self, timeout_s: float) -> None:
+        """Wait for the first STATE, so that every read after connect has one."""
+        deadline = time.perf_counter() + timeout_s
+        while self.latest is None and self.lost is None and time.perf_counter() < deadline:
+            time.sleep(1e-3)
+        if self.latest is None:
+            self.close()
+            raise DeviceError(
+                f"the device on {self.port} answered the handshake but sent no state within "
+                f"{timeout_s:g} s ({self.lost or 'silent'})"
+            )
 
     # -- the handshake ----------------------------------------------------------------------
     def _handshake(self, timeout_s: float) -> HelloAck:
