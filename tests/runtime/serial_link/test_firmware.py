@@ -40,7 +40,7 @@ def send(
     thumb_n: float,
     index_n: float,
     watchdog_ms: int = 20,
-) -> None:  # noqa: E501
+) -> None:
     cmd = Command(
         to_wire_torque(torque_nm), to_wire_force(thumb_n), to_wire_force(index_n), watchdog_ms
     )
