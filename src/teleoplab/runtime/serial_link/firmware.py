@@ -97,14 +97,16 @@ class DeviceFirmware:
         self._disarm()
 
     def _hello(self, hello: Hello) -> HelloAck:
+        """A new session: faults and the watchdog cleared, actuators safe until its first
+        command; armed only if the host speaks this device's protocol version."""
         self.session = True
+        self._disarm()
         self.status &= ~(FAULT_MASK | Status.WATCHDOG)
         self._last_seq, self._heat_n2s = None, [0.0, 0.0]
         if hello.version == self.version:
             self.status |= Status.ARMED
         else:
             self.status |= Status.FAULT_VERSION
-            self._disarm()
         return HelloAck(
             self.version,
             FIRMWARE_BUILD,
