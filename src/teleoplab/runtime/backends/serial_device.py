@@ -49,7 +49,7 @@ class SerialHapticDevice(HapticDevice):
 
     SPEC = BackendSpec(
         "the wearable haptic device (4.2.2) on USB serial: a microcontroller running "
-        "firmware/ (docs/device-protocol.md), or `teleoplab device emulate`",
+        "firmware/ (docs/device-protocol.md), or its emulator: teleoplab device emulate",
         options=(
             Option("port", str, None, "the serial port (e.g. /dev/ttyACM0, /dev/pts/3)"),
             Option("baud", int, 2_000_000, "line rate (USB CDC ignores it)", "bit/s", gt=0),

@@ -12,6 +12,7 @@ acknowledges it) is kept for the benchmark.
 
 from __future__ import annotations
 
+import sys
 import threading
 import time
 from collections import deque
@@ -30,6 +31,10 @@ from teleoplab.runtime.serial_link.protocol import (
     seq_newer,
 )
 
+#: How long the tick thread may hold the GIL while the reader thread waits for it: CPython's
+#: default (5 ms) would let a tick that spins toward its deadline (``WallClock``) delay every
+#: frame's arrival by up to 5 ms. Set while a link is open, restored at close.
+SWITCH_INTERVAL_S = 1e-4
 #: ``(state, arrival perf_counter [s])``
 Latest = tuple[State, float]
 
@@ -58,6 +63,8 @@ class SerialLink:
         self._acked: int | None = None
         self.ack = self._handshake(handshake_timeout_s)
         self._stop = threading.Event()
+        self._switch_s = sys.getswitchinterval()
+        sys.setswitchinterval(min(self._switch_s, SWITCH_INTERVAL_S))
         self._thread = threading.Thread(target=self._read_loop, name="serial-reader", daemon=True)
         self._thread.start()
         self._first_state(handshake_timeout_s)
@@ -128,6 +135,7 @@ class SerialLink:
         self._stop.set()
         self._thread.join(timeout=1.0)
         self._serial.close()
+        sys.setswitchinterval(self._switch_s)
 
     # -- the reader thread ------------------------------------------------------------------
     def _read_loop(self) -> None:
