@@ -73,18 +73,20 @@ class Status(IntFlag):
 
 FAULT_MASK = Status.FAULT_OVERCURRENT | Status.FAULT_ENCODER | Status.FAULT_VERSION
 
+# Messages are plain slotted dataclasses (not frozen: a frozen one costs ~3 µs to build, a
+# third of the per-frame budget); treat them as values.
 _HELLO = struct.Struct("<H")
 _HELLO_ACK = struct.Struct("<HHIHHHH")
 _COMMAND = struct.Struct("<hhhH")
 _STATE = struct.Struct("<IiHhhhH")
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class Hello:
     version: int = PROTOCOL_VERSION
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class HelloAck:
     """``counts_per_rev``: encoder counts per output revolution (4400, §4.2.2)."""
 
@@ -97,7 +99,7 @@ class HelloAck:
     motor_continuous_e4nm: int  # torque in 10⁻⁴ N·m
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class Command:
     """Set points in wire units; ``watchdog_ms``: go safe if the next command is later
     than this (0: the default, 20 ms; at most 100 ms)."""
@@ -108,12 +110,12 @@ class Command:
     watchdog_ms: int = WATCHDOG_DEFAULT_MS
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class Release:
     pass
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class State:
     """What the device applied and measured: ``ack_seq`` is the seq of the last command it
     applied; torque and forces are the motor and coil currents as the torque and forces
@@ -135,7 +137,7 @@ class State:
 Message = Hello | HelloAck | Command | Release | State
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class Frame:
     seq: int
     message: Message
@@ -181,23 +183,23 @@ def encode(seq: int, message: Message) -> bytes:
     return body + CRC.pack(crc16(body[2:]))
 
 
-def _decode(kind: int, payload: bytes) -> Message | None:
-    """The message of a frame whose CRC checked, or None for an unknown type or a payload
-    of the wrong length."""
-    try:
-        if kind == FrameType.STATE:
-            return State(*_STATE.unpack(payload))
-        if kind == FrameType.COMMAND:
-            return Command(*_COMMAND.unpack(payload))
-        if kind == FrameType.HELLO:
-            return Hello(*_HELLO.unpack(payload))
-        if kind == FrameType.HELLO_ACK:
-            return HelloAck(*_HELLO_ACK.unpack(payload))
-        if kind == FrameType.RELEASE and not payload:
-            return Release()
-    except struct.error:
+_DECODERS: dict[int, tuple[struct.Struct, type]] = {
+    FrameType.STATE: (_STATE, State),
+    FrameType.COMMAND: (_COMMAND, Command),
+    FrameType.HELLO: (_HELLO, Hello),
+    FrameType.HELLO_ACK: (_HELLO_ACK, HelloAck),
+    FrameType.RELEASE: (struct.Struct(""), Release),
+}
+
+
+def _decode(kind: int, buf: bytearray, length: int) -> Message | None:
+    """The message of a frame whose CRC checked (its payload at ``buf[6:6 + length]``), or
+    None for an unknown type or a payload of the wrong length."""
+    decoder = _DECODERS.get(kind)
+    if decoder is None or decoder[0].size != length:
         return None
-    return None
+    message: Message = decoder[1](*decoder[0].unpack_from(buf, HEADER.size))
+    return message
 
 
 def decode(data: bytes) -> Frame:
@@ -233,7 +235,7 @@ class FrameParser:
         buf = self._buf
         buf += data
         out: list[Frame] = []
-        while True:
+        while buf:
             start = buf.find(SYNC)
             if start < 0:  # keep a trailing A5: it may be half a sync
                 keep = 1 if buf[-1:] == SYNC[:1] else 0
@@ -254,16 +256,17 @@ class FrameParser:
             if len(buf) < end:
                 return out
             crc = buf[end - 2] | buf[end - 1] << 8
-            if crc16(bytes(buf[2 : end - 2])) != crc:
+            if binascii.crc_hqx(buf[2 : end - 2], CRC_INIT) != crc:
                 self.crc_errors += 1
                 del buf[:2]
                 continue
-            message = _decode(kind, bytes(buf[HEADER.size : end - 2]))
+            message = _decode(kind, buf, length)
             del buf[:end]
             if message is None:
                 self.malformed += 1
             else:
                 out.append(Frame(seq, message))
+        return out
 
 
 def seq_newer(seq: int, than: int) -> bool:
