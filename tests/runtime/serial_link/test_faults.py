@@ -82,10 +82,11 @@ def test_a_burst_of_crc_errors_holds_safe_then_recovers(
 ) -> None:
     healthy(device)
     emulator.corrupt(400)  # ~0.2-0.4 s of frames, all bad
-    tick_until(device, lambda sent: sent == SAFE)
+    link = device.link
+    assert link is not None
+    tick_until(device, lambda sent: sent == SAFE and link.parser.crc_errors >= 100)
     assert device.fault is not None and "no good state" in device.fault
     healthy(device)
-    assert device.link is not None and device.link.parser.crc_errors >= 100
 
 
 def test_a_single_bad_frame_is_dropped_without_a_fault(
@@ -104,8 +105,9 @@ def test_stale_out_of_order_frames_are_dropped_and_hold_safe(
 ) -> None:
     healthy(device)
     emulator.reorder(400)  # every STATE numbered 1000 behind: old news
-    tick_until(device, lambda sent: sent == SAFE)
-    assert device.link is not None and device.link.out_of_order >= 50
+    link = device.link
+    assert link is not None
+    tick_until(device, lambda sent: sent == SAFE and link.out_of_order >= 50)
     assert device.fault is not None and "out-of-order" in device.fault
     healthy(device)
 
