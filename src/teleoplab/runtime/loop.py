@@ -164,6 +164,7 @@ class Runtime:
         self._e2e: list[float] = []
         self._events_logged = 0
         self._haptic_fault: str | None = None
+        self._haptic_safe = False  # the device held safe this tick (supervisor or its fault)
         self._inputs: list[OperatorInput] = []  # appended from any thread
         self._wd: Watchdog | None = None
         self._stop_requested = False
@@ -452,7 +453,7 @@ class Runtime:
         fault = haptic.fault
         if fault is not self._haptic_fault:
             self._haptic_fault_changed(t, fault)
-        safe = out.haptics_safe or fault is not None
+        safe = self._haptic_safe = out.haptics_safe or fault is not None
         cmd, grip_cmd = self.haptics.step(t, self._dev_state, self._grip_state, safe)
         self._haptic_sent = haptic.command(cmd, t)
         self._grip_sent = gripper.command(grip_cmd, t)
@@ -489,7 +490,7 @@ class Runtime:
                 self._grip_sent,
                 self._dev_state,
                 self._haptic_sent,
-                out.haptics_safe,
+                self._haptic_safe,
                 self.haptics.last_output,
             )
         self._flush_events()

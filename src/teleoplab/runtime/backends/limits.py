@@ -9,6 +9,7 @@ needs no MuJoCo.
 from __future__ import annotations
 
 from teleoplab.runtime.devices import GripperCommand, HapticCommand
+from teleoplab.runtime.serial_link.protocol import FORCE_SCALE, TORQUE_SCALE
 
 DEVICE_TORQUE_NM = 0.363  # continuous motor torque at the output (4.2.2)
 COIL_PEAK_N = 6.7  # voice-coil force for short times (4.2.2)
@@ -28,6 +29,16 @@ def clip_haptic(cmd: HapticCommand) -> HapticCommand:
     )
 
 
+def quantised(cmd: HapticCommand) -> HapticCommand:
+    """A haptic command as the serial wire carries it (10⁻⁴ N·m, 1 mN;
+    docs/device-protocol.md): what the ``serial`` device sends, and its replay returns."""
+    return HapticCommand(
+        round(cmd.torque_nm * TORQUE_SCALE) / TORQUE_SCALE,
+        round(cmd.thumb_n * FORCE_SCALE) / FORCE_SCALE,
+        round(cmd.index_n * FORCE_SCALE) / FORCE_SCALE,
+    )
+
+
 def clip_gripper(cmd: GripperCommand) -> GripperCommand:
     """The set point within the jaw's travel, the effort within the motor's stall force (the
     renderer's PD may ask for more, 4.3.1)."""
@@ -44,4 +55,5 @@ __all__ = [
     "GRIPPER_STALL_FORCE_N",
     "clip_gripper",
     "clip_haptic",
+    "quantised",
 ]

@@ -20,7 +20,7 @@ import numpy as np
 from teleoplab.errors import FileFormatError, InputError
 from teleoplab.io.sessionlog import Session, Stream, read_session
 from teleoplab.runtime.backend_spec import BackendSpec, Option
-from teleoplab.runtime.backends.limits import clip_gripper, clip_haptic
+from teleoplab.runtime.backends.limits import clip_gripper, clip_haptic, quantised
 from teleoplab.runtime.cartesian import CartesianController, clip_to_box
 from teleoplab.runtime.devices import (
     CartesianCommand,
@@ -273,7 +273,9 @@ class ReplayGripper(Gripper):
 
 
 class ReplayHapticDevice(HapticDevice):
-    """Plays ``device_state``; commands are limited like the simulated device's."""
+    """Plays ``device_state``; commands are limited like the simulated device's. A session
+    recorded with the ``serial`` device replays its faults (the ``haptic_fault`` /
+    ``haptic_recovered`` events, from the tick that read them) and its wire's quantisation."""
 
     SPEC = _spec(
         "a session log's device encoder played back; commands limited like the sim device's"
@@ -281,10 +283,25 @@ class ReplayHapticDevice(HapticDevice):
 
     def __init__(self, context: BackendContext, *, log: str | Path | Session | None = None) -> None:
         super().__init__()
-        self._rows = _Rows(_stream(session_from(context, log), "device_state"))
+        session = session_from(context, log)
+        self._rows = _Rows(_stream(session, "device_state"))
+        self._faults = [
+            (t, str(data.get("reason", "")) if kind == "haptic_fault" else None)
+            for t, kind, data in session.events
+            if kind in ("haptic_fault", "haptic_recovered")
+        ]
+        self._fault: str | None = None
+        backend = session.metadata.get("configuration", {}).get("haptic")
+        self._wire = backend == "serial"
+
+    @property
+    def fault(self) -> str | None:
+        return self._fault
 
     def read(self, now_s: float) -> DeviceState:
         self._require_connected()
+        while self._faults and self._faults[0][0] <= now_s:
+            self._fault = self._faults.pop(0)[1]
         row = self._rows.latest(now_s)
         if row is None:
             raise InputError(f"the replayed log has no device state at {now_s} s")
@@ -292,7 +309,8 @@ class ReplayHapticDevice(HapticDevice):
 
     def command(self, cmd: HapticCommand, now_s: float) -> HapticCommand:
         self._require_connected()
-        self.last_command = clip_haptic(cmd)
+        sent = clip_haptic(cmd)
+        self.last_command = quantised(sent) if self._wire else sent
         return self.last_command
 
     def _close(self) -> None:

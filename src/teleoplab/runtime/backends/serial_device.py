@@ -23,7 +23,7 @@ import time
 
 from teleoplab.errors import DeviceError
 from teleoplab.runtime.backend_spec import BackendSpec, Option
-from teleoplab.runtime.backends.limits import clip_haptic
+from teleoplab.runtime.backends.limits import clip_haptic, quantised
 from teleoplab.runtime.clock import Clock
 from teleoplab.runtime.devices import DeviceState, HapticCommand, HapticDevice, safe_haptic_command
 from teleoplab.runtime.registry import BackendContext
@@ -35,8 +35,6 @@ from teleoplab.runtime.serial_link.protocol import (
     Command,
     Release,
     Status,
-    from_wire_force,
-    from_wire_torque,
     to_wire_force,
     to_wire_torque,
 )
@@ -144,7 +142,7 @@ class SerialHapticDevice(HapticDevice):
         link = self.link
         assert link is not None
         self._set_fault(self._health(link, time.perf_counter()))
-        sent = self._safe if self._fault is not None else _quantised(clip_haptic(cmd))
+        sent = self._safe if self._fault is not None else quantised(clip_haptic(cmd))
         link.send(self._command_frame(sent))
         self.last_command = sent
         return sent
@@ -191,15 +189,6 @@ class SerialHapticDevice(HapticDevice):
             log.warning("the serial haptic device on %s is healthy again", self.port)
         else:
             log.warning("%s; holding the device safe", health[1])
-
-
-def _quantised(cmd: HapticCommand) -> HapticCommand:
-    """The command as the wire carries it (10⁻⁴ N·m, 1 mN): what the device receives."""
-    return HapticCommand(
-        from_wire_torque(to_wire_torque(cmd.torque_nm)),
-        from_wire_force(to_wire_force(cmd.thumb_n)),
-        from_wire_force(to_wire_force(cmd.index_n)),
-    )
 
 
 __all__ = ["SerialHapticDevice"]
