@@ -1,7 +1,7 @@
 """The host end of the serial link: the port (pyserial), the handshake and a reader thread.
 
-The 1 kHz tick never waits on the port: :meth:`SerialLink.send` writes with a zero write
-timeout (a full output buffer drops the frame and counts it), and a reader thread parses what
+The 1 kHz tick never waits on the port: :meth:`SerialLink.send` writes to the non-blocking
+port (a full output buffer drops the frame and counts it), and a reader thread parses what
 arrives and publishes the newest in-order STATE with its arrival time as one tuple (an atomic
 reference swap) that :attr:`SerialLink.latest` hands the tick as it is. STATEs not newer than
 the last (serial-number arithmetic on their ``seq``) are dropped and counted, and so are
@@ -12,6 +12,7 @@ acknowledges it) is kept for the benchmark.
 
 from __future__ import annotations
 
+import os
 import sys
 import threading
 import time
@@ -52,6 +53,8 @@ class SerialLink:
             raise DeviceError(f"cannot open the serial device {port!r}: {exc}") from None
         self._serial_errors = (serial.SerialException, OSError, TypeError)
         self._write_timeout = serial.SerialTimeoutException
+        fd = getattr(self._serial, "fd", None)
+        self._fd: int | None = fd if isinstance(fd, int) else None
         self.parser = FrameParser()
         self._seq = 0
         self._sent_at = [0.0] * 0x10000
@@ -115,19 +118,27 @@ class SerialLink:
 
     # -- the tick's side --------------------------------------------------------------------
     def send(self, message: Message) -> bool:
-        """Write one frame without waiting; False if it could not go out."""
+        """Write one frame without waiting; False if it could not go out (the port's buffer
+        is full: the frame is dropped and counted, and the device's watchdog covers the gap)."""
         seq = self._seq
         self._seq = (seq + 1) & 0xFFFF
+        frame = encode(seq, message)
+        if isinstance(message, Command):  # before the write: the reply may be parsed first
+            self._sent_at[seq] = time.perf_counter()
         try:
-            self._serial.write(encode(seq, message))
-        except self._write_timeout:
-            self.send_drops += 1
-            return False
+            if self._fd is not None:  # POSIX: the port is non-blocking; pyserial's write
+                written = os.write(self._fd, frame)  # would retry a full buffer in a spin
+            else:
+                written = self._serial.write(frame) or 0
+        except (BlockingIOError, self._write_timeout):
+            written = 0
         except self._serial_errors as exc:
             self.lost = self.lost or f"writing failed: {exc}"
             return False
+        if written != len(frame):
+            self.send_drops += 1
+            return False
         if isinstance(message, Command):
-            self._sent_at[seq] = time.perf_counter()
             self.sent += 1
         return True
 
