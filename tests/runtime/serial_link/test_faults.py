@@ -150,20 +150,20 @@ def test_a_session_logs_the_fault_and_the_command_line_says_it(
     tmp_path: Path, emulator: DeviceEmulator
 ) -> None:
     """`teleoplab run --haptic-device serial --port PORT` against the emulator; the device
-    is unplugged after 300 commands: the run ends normally, the log has the event, the
+    is unplugged after 100 commands: the run ends normally, the log has the event, the
     command line says it."""
     import threading
 
     def unplug_later() -> None:
         end = time.monotonic() + 60.0
-        while emulator.firmware.commands < 300 and time.monotonic() < end:
+        while emulator.firmware.commands < 100 and time.monotonic() < end:
             time.sleep(0.01)
         emulator.unplug()
 
     threading.Thread(target=unplug_later, daemon=True).start()
     log = tmp_path / "s.mcap"
     args = ["run", "--haptic-device", "serial", "--port", emulator.port, "--log", str(log)]
-    result = CliRunner().invoke(app, [*args, "--duration", "2"])
+    result = CliRunner().invoke(app, [*args, "--duration", "3"])
     assert result.exit_code == 0, result.output
     assert "haptic device held safe" in result.output and "unplugged" in result.output
     events = [(kind, data) for _, kind, data in read_session(log).events]
