@@ -6,12 +6,13 @@ checked here always; the C++ side is compiled with g++ from ``firmware/test/host
 frames, parse them (and a stream of garbage, corrupted and cut frames) into the same fields,
 and, driven by one script of frames and ticks, send the same STATE bytes as the emulator's
 :class:`~teleoplab.runtime.serial_link.firmware.DeviceFirmware`. Without g++ the C++ half is
-skipped, saying so (CI has g++).
+skipped, saying so (on CI, ``CI=true``, it fails instead: ``.ci/run`` installs g++).
 """
 
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 from dataclasses import astuple
@@ -62,6 +63,8 @@ def test_python_encodes_and_decodes_the_golden_frames(golden: dict[str, object])
 def host_check(tmp_path_factory: pytest.TempPathFactory) -> Path:
     gxx = shutil.which("g++")
     if gxx is None:
+        if os.environ.get("CI") == "true":
+            pytest.fail("no g++ on CI: .ci/run installs it; the firmware must be checked there")
         pytest.skip("no g++ on this machine: the firmware's C++ side is not checked here")
     exe = tmp_path_factory.mktemp("fw") / "host_check"
     src = FIRMWARE / "test" / "host_check.cpp"
