@@ -5,10 +5,14 @@ from __future__ import annotations
 
 import pytest
 
+from teleoplab.haptics.device import PAPER_DEVICE
+from teleoplab.runtime.backends.limits import COIL_PEAK_N as LIMITS_COIL_PEAK_N
+from teleoplab.runtime.backends.limits import DEVICE_TORQUE_NM
 from teleoplab.runtime.serial_link.firmware import TICK_US, DeviceFirmware, Outputs
 from teleoplab.runtime.serial_link.protocol import (
     COIL_CONTINUOUS_N,
     COIL_PEAK_N,
+    COUNTS_PER_REV,
     MOTOR_CONTINUOUS_NM,
     PROTOCOL_VERSION,
     RETRACT_FORCE_N,
@@ -45,6 +49,16 @@ def send(
         to_wire_torque(torque_nm), to_wire_force(thumb_n), to_wire_force(index_n), watchdog_ms
     )
     fw.on_frame(Frame(seq, cmd), now_us)
+
+
+def test_the_protocol_limits_are_the_paper_devices() -> None:
+    assert (
+        PAPER_DEVICE.motor_continuous_torque_nm,
+        PAPER_DEVICE.coil_peak_force_n,
+        PAPER_DEVICE.coil_continuous_force_n,
+        PAPER_DEVICE.counts_per_output_rev,
+    ) == (MOTOR_CONTINUOUS_NM, COIL_PEAK_N, COIL_CONTINUOUS_N, COUNTS_PER_REV)
+    assert (MOTOR_CONTINUOUS_NM, COIL_PEAK_N) == (DEVICE_TORQUE_NM, LIMITS_COIL_PEAK_N)
 
 
 def test_an_in_range_command_is_applied_as_sent() -> None:

@@ -9,7 +9,12 @@ needs no MuJoCo.
 from __future__ import annotations
 
 from teleoplab.runtime.devices import GripperCommand, HapticCommand
-from teleoplab.runtime.serial_link.protocol import FORCE_SCALE, TORQUE_SCALE
+from teleoplab.runtime.serial_link.protocol import (
+    from_wire_force,
+    from_wire_torque,
+    to_wire_force,
+    to_wire_torque,
+)
 
 DEVICE_TORQUE_NM = 0.363  # continuous motor torque at the output (4.2.2)
 COIL_PEAK_N = 6.7  # voice-coil force for short times (4.2.2)
@@ -33,9 +38,9 @@ def quantised(cmd: HapticCommand) -> HapticCommand:
     """A haptic command as the serial wire carries it (10⁻⁴ N·m, 1 mN;
     docs/device-protocol.md): what the ``serial`` device sends, and its replay returns."""
     return HapticCommand(
-        round(cmd.torque_nm * TORQUE_SCALE) / TORQUE_SCALE,
-        round(cmd.thumb_n * FORCE_SCALE) / FORCE_SCALE,
-        round(cmd.index_n * FORCE_SCALE) / FORCE_SCALE,
+        from_wire_torque(to_wire_torque(cmd.torque_nm)),
+        from_wire_force(to_wire_force(cmd.thumb_n)),
+        from_wire_force(to_wire_force(cmd.index_n)),
     )
 
 

@@ -20,6 +20,7 @@ from teleoplab.haptics.thermal import limit_sample
 from teleoplab.runtime.serial_link.protocol import (
     COIL_CONTINUOUS_N,
     COIL_PEAK_N,
+    COUNTS_PER_REV,
     FAULT_MASK,
     MOTOR_CONTINUOUS_NM,
     PROTOCOL_VERSION,
@@ -43,7 +44,6 @@ from teleoplab.runtime.serial_link.protocol import (
 
 TICK_US = 1000  # the firmware's control tick: 1 kHz
 COIL_PEAK_DURATION_S = 2.0  # teleoplab.haptics.thermal's default (not in the dissertation)
-COUNTS_PER_REV = 4400  # encoder counts per gearbox output revolution (§4.2.2)
 FIRMWARE_BUILD = 1
 
 
@@ -191,4 +191,4 @@ class DeviceFirmware:
         return state
 
 
-__all__ = ["COUNTS_PER_REV", "TICK_US", "DeviceFirmware", "Outputs"]
+__all__ = ["TICK_US", "DeviceFirmware", "Outputs"]

@@ -37,10 +37,12 @@ FORCE_UNIT_N = 1e-3  # one count of a force field
 TORQUE_SCALE = 10_000  # counts per N·m (exact decimal: a value decodes as counts / scale)
 FORCE_SCALE = 1_000  # counts per N
 
-#: Limits the firmware enforces on its own (§4.2.2).
-MOTOR_CONTINUOUS_NM = 0.363
-COIL_PEAK_N = 6.7
-COIL_CONTINUOUS_N = 2.7
+#: Limits the firmware enforces on its own (§4.2.2): ``haptics.device.PAPER_DEVICE``'s, repeated
+#: so that this module imports nothing heavy (a test checks they agree).
+MOTOR_CONTINUOUS_NM = 0.363  # continuous output torque
+COIL_PEAK_N = 6.7  # voice coil, short-term
+COIL_CONTINUOUS_N = 2.7  # voice coil, continuous
+COUNTS_PER_REV = 4400  # encoder counts per gearbox output revolution
 #: Host silence: the deadline a command may ask for, its default and its ceiling [ms].
 WATCHDOG_DEFAULT_MS = 20
 WATCHDOG_MAX_MS = 100
@@ -294,6 +296,7 @@ def from_wire_force(counts: int) -> float:
 __all__ = [
     "COIL_CONTINUOUS_N",
     "COIL_PEAK_N",
+    "COUNTS_PER_REV",
     "FAULT_MASK",
     "MOTOR_CONTINUOUS_NM",
     "PROTOCOL_VERSION",
