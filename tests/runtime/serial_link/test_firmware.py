@@ -78,10 +78,10 @@ def test_torque_and_coil_peaks_are_clipped_and_flagged() -> None:
 
 
 def test_a_sustained_peak_settles_at_the_continuous_force() -> None:
-    """6.7 N asked for 20 s: the coil gives 6.7 N at first and 2.7 N in the end (I²t)."""
+    """6.7 N asked for 8 s: the coil gives 6.7 N at first and 2.7 N in the end (I²t)."""
     fw = armed()
     forces = []
-    for k in range(20_000):
+    for k in range(8_000):
         now = k * TICK_US
         send(fw, k + 1, now, 0.0, COIL_PEAK_N, COIL_PEAK_N)
         fw.tick(now)

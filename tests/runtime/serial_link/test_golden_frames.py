@@ -81,11 +81,13 @@ def ask(exe: Path, lines: list[str]) -> list[str]:
     return done.stdout.splitlines()
 
 
+@pytest.mark.slow  # compiles the firmware's headers with g++ (seconds)
 def test_cpp_encodes_the_golden_frames(host_check: Path) -> None:
     lines = [f"enc {g['kind']} {g['seq']} {' '.join(map(str, g['fields']))}" for g in GOLDEN]
     assert ask(host_check, lines) == [g["hex"] for g in GOLDEN]
 
 
+@pytest.mark.slow  # compiles the firmware's headers with g++ (seconds)
 def test_cpp_parses_a_damaged_stream_as_python_does(host_check: Path) -> None:
     """The golden frames between garbage, one corrupted, one cut short: both parsers find
     the same frames and count the same CRC errors."""
@@ -167,6 +169,7 @@ def run_python(steps: list[tuple[str, ...]]) -> list[str]:
     return out
 
 
+@pytest.mark.slow  # compiles the firmware's headers with g++ (seconds)
 def test_cpp_device_logic_sends_what_the_emulator_sends(host_check: Path) -> None:
     steps = script()
     python = run_python(steps)

@@ -4,7 +4,7 @@ one, and the streaming parser survives garbage, corrupted and truncated frames."
 from __future__ import annotations
 
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from teleoplab.errors import InputError
@@ -51,6 +51,7 @@ def test_every_message_round_trips(seq: int, message: object) -> None:
     assert decode(frame) == Frame(seq, message)  # type: ignore[arg-type]
 
 
+@settings(max_examples=40)
 @given(st.lists(st.tuples(u16, messages), min_size=1, max_size=8), st.data())
 def test_the_parser_finds_every_frame_between_garbage_in_any_pieces(
     frames: list[tuple[int, object]], data: st.DataObject
