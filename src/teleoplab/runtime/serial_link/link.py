@@ -63,7 +63,8 @@ class SerialLink:
         self.states = self.out_of_order = self.state_gaps = 0
         self.sent = self.send_drops = 0
         self.rtt_s: deque[float] = deque(maxlen=120_000)
-        self._acked: int | None = None
+        self._acked: int | None = None  # the newest ack_seq seen
+        self._last_seq: int | None = None  # the newest STATE seq accepted
         self.ack = self._handshake(handshake_timeout_s)
         self._stop = threading.Event()
         self._switch_s = sys.getswitchinterval()
@@ -180,8 +181,6 @@ class SerialLink:
                 if sent_at > 0.0:
                     self.rtt_s.append(now - sent_at)
             self.latest = (state, now)
-
-    _last_seq: int | None = None
 
 
 __all__ = ["Latest", "SerialLink"]
