@@ -29,7 +29,7 @@ GOOD = [
 
 @pytest.mark.parametrize("msg", GOOD, ids=lambda m: m["type"])
 def test_valid_messages_pass_unchanged(msg):
-    assert parse_message(json.dumps(msg)) == msg
+    assert json.loads(json.dumps(parse_message(json.dumps(msg)))) == msg
 
 
 def _sample(**change):
@@ -53,6 +53,22 @@ BAD = [
     (json.dumps(_sample(samples=[[1.0, 1, 2, 0]] * 257)), "bad_message"),
     (json.dumps(_sample(samples=[[1.0, 1, 2]])), "bad_message"),
     (json.dumps(_sample(samples=[[1.0, 5000, 2, 0]])), "bad_message"),  # beyond 2 canvases
+    # issue 15: within two canvases used to pass, and drove the arm 1.6 m to the workspace edge
+    (json.dumps(_sample(samples=[[1.0, 1590, 2, 0]])), "bad_message"),
+    (json.dumps(_sample(samples=[[1.0, 10, -500, 0]])), "bad_message"),
+    (json.dumps(_sample(samples=[[1.0, 10, 2, 0], [2.0, -20, 2, 0]])), "bad_message"),
+    # issue 15: free-form JSON that killed the tick, or was answered internal_error
+    ('{"type": "answer", "screen": "s", "data": {"x": NaN}}', "bad_message"),
+    ('{"type": "answer", "screen": "s", "data": {"x": [Infinity]}}', "bad_message"),
+    ('{"type": "answer", "screen": "s", "data": {"x": 1e400}}', "bad_message"),
+    ('{"type": "answer", "screen": "s", "data": {"x": -1e400}}', "bad_message"),
+    ('{"type": "answer", "screen": "s", "data": {"x": ' + "9" * 5000 + "}}", "bad_message"),
+    ('{"type": "answer", "screen": "s", "data": {"x": 9007199254740993}}', "bad_message"),
+    ('{"type": "answer", "screen": "s", "data": ' + '{"a": ' * 12 + "1" + "}" * 13, "bad_message"),
+    ('{"type": "answer", "screen": "s", "data": {"a": ' + "[" * 5000 + "]" * 5000 + "}}", "bad_message"),
+    ('{"type": "start", "activity": "free", "options": {"n": NaN}}', "bad_message"),
+    ('{"type": "start", "activity": "free", "options": {"n": ' + "[" * 50 + "]" * 50 + "}}", "bad_message"),
+    (json.dumps({"type": "answer", "screen": "s", "data": {"t": "x" * 5000}}), "too_large"),
     (json.dumps(_sample(samples=[[1.0, "1", 2, 0]])), "bad_message"),
     (
         '{"type": "pointer", "seq": 1, "canvas_px": [8, 6], "samples": [[NaN, 1, 2, 0]]}',

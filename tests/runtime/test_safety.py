@@ -153,3 +153,38 @@ def test_estop_from_another_thread_freezes_until_reset_and_clutch():
 def test_limits_are_validated(bad):
     with pytest.raises(ConfigError):
         SafetyLimits(**bad)
+
+
+@pytest.mark.parametrize("jump_m", [0.3, 0.5])
+@pytest.mark.parametrize("every", [1, 8, 9])  # a 1 kHz tracker, 125 Hz, 111 Hz
+def test_a_long_glitch_is_never_followed_and_only_a_clutch_resumes(jump_m, every):
+    """Issue 15: a jump held 2 s used to be taken as the new hand once the jump filter's
+    reference was 100 ms old, and followed at the speed cap (0.30 m off for 0.3 m)."""
+    sup = supervisor()
+    drive(sup, 0.0, 0.1)
+    glitch = drive(sup, 0.1, 2.1, hand=lambda t: (START[0] + jump_m, START[1]), every=every)
+    off_m = max(math.dist((o.x_m, o.y_m), START) for o in glitch)
+    assert off_m == 0.0
+    assert "resume" not in kinds(sup)
+    assert glitch[-1].state == SafetyState.STOPPED
+    # The glitch ends where the hand was: the robot stays stopped until the operator clutches.
+    back = drive(sup, 2.1, 2.3)
+    assert all(o.state == SafetyState.STOPPED for o in back)
+    sup.set_clutch(True)
+    drive(sup, 2.3, 2.35, hand=lambda t: (START[0] - 0.05, START[1]))
+    sup.set_clutch(False)
+    after = drive(sup, 2.35, 2.5, hand=lambda t: (START[0] - 0.05, START[1]))
+    assert after[-1].state == SafetyState.RUNNING
+    assert (after[-1].x_m, after[-1].y_m) == START  # re-latched: no jump
+
+
+def test_after_a_short_hold_a_sample_near_where_it_stopped_resumes():
+    sup = supervisor()
+    drive(sup, 0.0, 0.1)
+    drive(sup, 0.1, 0.16, hand=lambda t: (START[0] + 0.3, START[1]))  # HOLD from 30 ms on
+    assert sup.state is SafetyState.HOLD
+    near = (START[0] + 0.5 * sup.limits.jump_reject_m, START[1])
+    outs = drive(sup, 0.16, 0.3, hand=lambda t: near)
+    assert outs[-1].state == SafetyState.RUNNING and "resume" in kinds(sup)
+    assert (outs[-1].x_m, outs[-1].y_m) == pytest.approx(near)
+

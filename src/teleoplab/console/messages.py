@@ -1,26 +1,41 @@
-"""The console's WebSocket messages: schema, validation and the per-client rate limit.
+"""The console's WebSocket messages: schema, validation and the per-client rate limits.
 
-Every client frame is parsed here before anything acts on it (docs/console-protocol.md): a
-frame over :data:`MAX_MESSAGE_BYTES`, a non-object, an unknown ``type``, a missing or
-mistyped field or a value out of range raises :class:`MessageError` with the protocol's
-error code. Validation is by hand on small dicts because the schema is a dozen fields and a
-JSON-Schema library would cost more per 120 Hz pointer message than the check itself.
+Every client frame is parsed here before anything acts on it (docs/console-protocol.md), by
+one pydantic v2 ``TypeAdapter`` over a union of ``TypedDict`` schemas tagged by ``type``
+(pydantic-core parses the JSON and validates in one pass: a pointer message costs a few
+microseconds, ``bench/console_messages.py``). A frame over :data:`MAX_MESSAGE_BYTES` (or an
+``answer`` over :data:`MAX_ANSWER_BYTES`), a non-object, an unknown ``type``, a missing or
+mistyped field or a value out of range raises :class:`MessageError` with the protocol's error
+code. Free-form JSON (``answer.data``, ``start.options``) must be finite (no NaN, Infinity or
+1e400), its integers exact in a JavaScript number, and at most :data:`MAX_JSON_DEPTH` deep, so
+nothing the runtime thread later logs or computes with can fail on it. A pointer sample must
+lie on the canvas it names (the page clamps to it): a sample far outside the view would map
+to a hand the person never showed.
 """
 
 from __future__ import annotations
 
-import json
 import math
-from collections.abc import Callable
-from typing import Any
+from typing import Annotated, Any, Literal, TypeAlias
+
+from pydantic import AfterValidator, ConfigDict, Field, JsonValue, TypeAdapter, ValidationError
+from typing_extensions import NotRequired, TypedDict
 
 from teleoplab.errors import InputError
 
 MAX_MESSAGE_BYTES = 64 * 1024
+#: an answer is a person's click on a screen (a TLX of six ratings is ~150 bytes)
+MAX_ANSWER_BYTES = 4 * 1024
 RATE_LIMIT_PER_S = 500
+#: answers a second: a person submits a screen at most a few times a second
+ANSWER_RATE_PER_S = 10
 MAX_SAMPLES = 256
 MAX_CANVAS_PX = 16384
+#: a sample may lie this far off the canvas: the page clamps to its CSS box but sends the
+#: box's size rounded to 0.01 px (pointer.js)
+CANVAS_MARGIN_PX = 1.0
 MAX_SEQ = 2**53 - 1  # exact in a JavaScript number
+MAX_JSON_DEPTH = 10  # nesting of answer.data / start.options
 ROLES = ("driver", "viewer")
 ACTIVITY_NAMES = ("free", "calibration", "targeting", "gripper")
 ERROR_CODES = (
@@ -53,6 +68,110 @@ def error_message(code: str, message: str) -> dict[str, Any]:
     return {"type": "error", "code": code, "message": message}
 
 
+# -- the schema ------------------------------------------------------------------------------
+def _plain_json(value: Any, depth: int = 0) -> Any:
+    """Free-form JSON the runtime can log: finite, exact integers, at most MAX_JSON_DEPTH."""
+    if depth > MAX_JSON_DEPTH:
+        raise ValueError(f"nested deeper than {MAX_JSON_DEPTH} levels")
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ValueError(f"numbers must be finite, got {value}")
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > MAX_SEQ:
+        raise ValueError("integers must be exact in a JavaScript number (|n| < 2**53)")
+    if isinstance(value, dict):
+        for item in value.values():
+            _plain_json(item, depth + 1)
+    elif isinstance(value, list):
+        for item in value:
+            _plain_json(item, depth + 1)
+    return value
+
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+TimeMs = Annotated[float, Field(ge=0.0, le=1e15, allow_inf_nan=False)]
+Seq = Annotated[int, Field(ge=0, le=MAX_SEQ)]
+CanvasPx = Annotated[float, Field(ge=1, le=MAX_CANVAS_PX, allow_inf_nan=False)]
+FreeJson = Annotated[dict[str, JsonValue], AfterValidator(_plain_json)]
+Sample: TypeAlias = tuple[TimeMs, Finite, Finite, Annotated[int, Field(ge=0, le=0xFFFF)]]
+
+
+class _Message(TypedDict):
+    __pydantic_config__ = ConfigDict(strict=True)  # type: ignore[misc]
+
+
+class Hello(_Message):
+    type: Literal["hello"]
+    role: Literal["driver", "viewer"]
+
+
+class Pointer(_Message):
+    type: Literal["pointer"]
+    seq: Seq
+    canvas_px: tuple[CanvasPx, CanvasPx]
+    samples: Annotated[list[Sample], Field(min_length=1, max_length=MAX_SAMPLES)]
+
+
+def _on_canvas(msg: Pointer) -> Pointer:
+    w, h = msg["canvas_px"]
+    m = CANVAS_MARGIN_PX
+    for _, x, y, _ in msg["samples"]:
+        if not (-m <= x <= w + m and -m <= y <= h + m):
+            raise ValueError(f"sample ({x}, {y}) px is off the {w} x {h} px canvas")
+    return msg
+
+
+class Aperture(_Message):
+    type: Literal["aperture"]
+    seq: Seq
+    value: Annotated[float, Field(ge=0.0, le=1.0, allow_inf_nan=False)]
+
+
+class Start(_Message):
+    type: Literal["start"]
+    activity: Literal["free", "calibration", "targeting", "gripper"]
+    options: NotRequired[FreeJson]
+
+
+class Stop(_Message):
+    type: Literal["stop"]
+
+
+class Clutch(_Message):
+    type: Literal["clutch"]
+    engaged: bool
+
+
+class Estop(_Message):
+    type: Literal["estop"]
+
+
+class Answer(_Message):
+    type: Literal["answer"]
+    screen: Annotated[str, Field(min_length=1, max_length=64)]
+    data: FreeJson
+
+
+class Ping(_Message):
+    type: Literal["ping"]
+    t_ms: TimeMs
+
+
+_CLIENT_MESSAGE = Annotated[
+    Hello
+    | Annotated[Pointer, AfterValidator(_on_canvas)]
+    | Aperture
+    | Start
+    | Stop
+    | Clutch
+    | Estop
+    | Answer
+    | Ping,
+    Field(discriminator="type"),
+]
+_ADAPTER: TypeAdapter[Any] = TypeAdapter(_CLIENT_MESSAGE)
+CLIENT_TYPES = ("hello", "pointer", "aperture", "start", "stop", "clutch", "estop", "answer", "ping")
+DRIVER_ONLY = ("pointer", "aperture", "start", "stop", "clutch", "estop", "answer")
+
+
 def parse_message(text: str | bytes) -> dict[str, Any]:
     """Decode and validate one client frame; returns the message (a dict with ``type``)."""
     size = len(text)
@@ -61,124 +180,30 @@ def parse_message(text: str | bytes) -> dict[str, Any]:
     if size > MAX_MESSAGE_BYTES:
         raise MessageError("too_large", f"message of {size} bytes > {MAX_MESSAGE_BYTES}")
     try:
-        msg = json.loads(text)
-    except (ValueError, UnicodeDecodeError) as exc:
+        msg: dict[str, Any] = _ADAPTER.validate_json(text)
+    except ValidationError as exc:
+        raise MessageError("bad_message", _explain(exc)) from None
+    except (ValueError, UnicodeError) as exc:  # not text at all
         raise MessageError("bad_message", f"not JSON: {exc}") from None
-    if not isinstance(msg, dict):
-        raise MessageError("bad_message", "a message must be a JSON object")
-    kind = msg.get("type")
-    check = _SCHEMA.get(kind) if isinstance(kind, str) else None
-    if check is None:
-        raise MessageError("bad_message", f"unknown message type {kind!r}")
-    check(msg)
+    if msg["type"] == "answer" and size > MAX_ANSWER_BYTES:
+        raise MessageError("too_large", f"answer of {size} bytes > {MAX_ANSWER_BYTES}")
+    if msg["type"] == "start":
+        msg.setdefault("options", {})
     return msg
 
 
-# -- field checks ----------------------------------------------------------------------------
-def _bad(message: str) -> MessageError:
-    return MessageError("bad_message", message)
-
-
-def _number(msg: dict[str, Any], name: str, lo: float, hi: float) -> float:
-    value = msg.get(name)
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise _bad(f"{msg['type']}.{name} must be a number, got {value!r}")
-    if not (math.isfinite(value) and lo <= value <= hi):
-        raise _bad(f"{msg['type']}.{name} must be in [{lo}, {hi}], got {value!r}")
-    return float(value)
-
-
-def _integer(msg: dict[str, Any], name: str, lo: int, hi: int) -> int:
-    value = msg.get(name)
-    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
-        raise _bad(f"{msg['type']}.{name} must be an integer in [{lo}, {hi}], got {value!r}")
-    return value
-
-
-def _object(msg: dict[str, Any], name: str, *, optional: bool = False) -> None:
-    if optional and name not in msg:
-        msg[name] = {}
-    if not isinstance(msg.get(name), dict):
-        raise _bad(f"{msg['type']}.{name} must be an object")
-
-
-def _choice(msg: dict[str, Any], name: str, choices: tuple[str, ...]) -> None:
-    if msg.get(name) not in choices:
-        raise _bad(f"{msg['type']}.{name} must be one of {list(choices)}, got {msg.get(name)!r}")
-
-
-def _check_hello(msg: dict[str, Any]) -> None:
-    _choice(msg, "role", ROLES)
-
-
-def _check_pointer(msg: dict[str, Any]) -> None:
-    _integer(msg, "seq", 0, MAX_SEQ)
-    canvas = msg.get("canvas_px")
-    if not (isinstance(canvas, list) and len(canvas) == 2):
-        raise _bad("pointer.canvas_px must be [width, height]")
-    size = {"type": "pointer", "w": canvas[0], "h": canvas[1]}
-    w, h = _number(size, "w", 1, MAX_CANVAS_PX), _number(size, "h", 1, MAX_CANVAS_PX)
-    samples = msg.get("samples")
-    if not (isinstance(samples, list) and 1 <= len(samples) <= MAX_SAMPLES):
-        raise _bad(f"pointer.samples must be a list of 1 to {MAX_SAMPLES} samples")
-    for s in samples:
-        _check_sample(s, w, h)
-
-
-def _check_sample(s: Any, w: float, h: float) -> None:
-    if not (isinstance(s, list) and len(s) == 4):
-        raise _bad("a pointer sample is [t_ms, x_px, y_px, buttons]")
-    row = {"type": "pointer", "t_ms": s[0], "x_px": s[1], "y_px": s[2], "buttons": s[3]}
-    _number(row, "t_ms", 0.0, 1e15)
-    # pointer capture keeps reporting outside the canvas; allow a canvas either side
-    _number(row, "x_px", -w, 2 * w)
-    _number(row, "y_px", -h, 2 * h)
-    _integer(row, "buttons", 0, 0xFFFF)
-
-
-def _check_aperture(msg: dict[str, Any]) -> None:
-    _integer(msg, "seq", 0, MAX_SEQ)
-    _number(msg, "value", 0.0, 1.0)
-
-
-def _check_start(msg: dict[str, Any]) -> None:
-    _choice(msg, "activity", ACTIVITY_NAMES)
-    _object(msg, "options", optional=True)
-
-
-def _check_clutch(msg: dict[str, Any]) -> None:
-    if not isinstance(msg.get("engaged"), bool):
-        raise _bad("clutch.engaged must be true or false")
-
-
-def _check_answer(msg: dict[str, Any]) -> None:
-    screen = msg.get("screen")
-    if not (isinstance(screen, str) and 0 < len(screen) <= 64):
-        raise _bad("answer.screen must be the id of a screen")
-    _object(msg, "data")
-
-
-def _check_ping(msg: dict[str, Any]) -> None:
-    _number(msg, "t_ms", 0.0, 1e15)
-
-
-def _nothing(msg: dict[str, Any]) -> None:
-    pass
-
-
-_SCHEMA: dict[str, Callable[[dict[str, Any]], None]] = {
-    "hello": _check_hello,
-    "pointer": _check_pointer,
-    "aperture": _check_aperture,
-    "start": _check_start,
-    "stop": _nothing,
-    "clutch": _check_clutch,
-    "estop": _nothing,
-    "answer": _check_answer,
-    "ping": _check_ping,
-}
-CLIENT_TYPES = tuple(_SCHEMA)
-DRIVER_ONLY = ("pointer", "aperture", "start", "stop", "clutch", "estop", "answer")
+def _explain(exc: ValidationError) -> str:
+    """pydantic's first complaint, as one line naming the field."""
+    error = exc.errors(include_url=False)[0]
+    kind = error["type"]
+    if kind == "json_invalid":
+        return f"not JSON: {error['msg']}"
+    if kind in ("model_attributes_type", "dict_type", "model_type") and not error["loc"]:
+        return "a message must be a JSON object"
+    if kind == "union_tag_invalid" or kind == "union_tag_not_found":
+        return f"unknown message type: {error['msg']}"
+    where = ".".join(str(part) for part in error["loc"])
+    return f"{where}: {error['msg'].removeprefix('Value error, ')}"
 
 
 class RateLimiter:
@@ -209,6 +234,8 @@ __all__ = [
     "CLIENT_TYPES",
     "DRIVER_ONLY",
     "ERROR_CODES",
+    "ANSWER_RATE_PER_S",
+    "MAX_ANSWER_BYTES",
     "MAX_MESSAGE_BYTES",
     "RATE_LIMIT_PER_S",
     "MessageError",

@@ -7,6 +7,12 @@ whether the haptic device must be in its safe state. Points have two or three co
 
 - **NaN and jump rejection**: a sample flagged invalid, non-finite, or whose target jumps more
   than ``jump_reject_m`` from the last accepted one is dropped (a marker swap or glitch).
+  While the robot follows or holds, the last accepted sample stays the reference however old
+  it is: a glitch that lasts longer than the dropout timeout is never taken as the new hand.
+  After a hold the robot resumes only on a sample within ``jump_reject_m`` (0.10 m) of where
+  it stopped. That tolerance suits a real hand: a hold lasts at most ``dropout_timeout_s``
+  (100 ms), and natural 10-30 cm reaches take 0.4-0.8 s (Fitts 1954), a mean speed of at most
+  0.75 m/s, so a hand that kept moving through the hold is at most ~7.5 cm from where it was.
 - **Workspace clamp**: targets are moved onto the arm's reachable workspace.
 - **Speed and step cap**: the command moves toward the target at most ``max_speed_m_s`` and at
   most ``max_step_m`` per tick.
@@ -209,10 +215,16 @@ class SafetySupervisor:
         if mapped is None or not _finite(mapped):
             return self._reject(now_s, "nan")
         # Jumps are judged on the mapped hand, independent of the clutch offset, against the
-        # last accepted sample; after a dropout there is no recent reference to judge by.
+        # last accepted sample. While the robot follows (RUNNING, HOLD) that reference never
+        # expires: after a hold the robot resumes only on a sample within jump_reject_m of
+        # where it stopped, never on a glitch that outlasted the dropout timeout. Stopped,
+        # clutched or e-stopped, a sample moves nothing, so after the timeout it is taken as
+        # the hand a clutch re-latches onto.
         last = self._last_mapped
-        recent = now_s - self._last_accept_s <= self.limits.dropout_timeout_s
-        if last is not None and recent and math.dist(mapped, last) > self.limits.jump_reject_m:
+        judged = self.state in _FOLLOWING or (
+            now_s - self._last_accept_s <= self.limits.dropout_timeout_s
+        )
+        if last is not None and judged and math.dist(mapped, last) > self.limits.jump_reject_m:
             return self._reject(now_s, "jump")
         target = _add(mapped, self.offset)
         self._last_mapped = mapped
