@@ -44,6 +44,17 @@ class SimulationError(TeleoplabError, RuntimeError):
     """The physics went unstable or a simulated scene is inconsistent."""
 
 
+class SafeStopError(TeleoplabError, RuntimeError):
+    """A running session failed (an exception in a tick, its log lost) and was stopped safely:
+    the robot ramped to a stop and the haptic device made safe before this was raised.
+    ``result`` is what the run did up to the stop (a ``RunResult``), ``reason`` why."""
+
+    def __init__(self, message: str, *, reason: str, result: object = None) -> None:
+        super().__init__(message)
+        self.reason = reason
+        self.result = result
+
+
 __all__ = [
     "ConfigError",
     "DeviceError",
@@ -51,6 +62,7 @@ __all__ = [
     "FitError",
     "InputError",
     "NotFittedError",
+    "SafeStopError",
     "SimulationError",
     "TeleoplabError",
     "UnitsError",

@@ -65,9 +65,15 @@ BAD = [
     ('{"type": "answer", "screen": "s", "data": {"x": ' + "9" * 5000 + "}}", "bad_message"),
     ('{"type": "answer", "screen": "s", "data": {"x": 9007199254740993}}', "bad_message"),
     ('{"type": "answer", "screen": "s", "data": ' + '{"a": ' * 12 + "1" + "}" * 13, "bad_message"),
-    ('{"type": "answer", "screen": "s", "data": {"a": ' + "[" * 5000 + "]" * 5000 + "}}", "bad_message"),
+    (
+        '{"type": "answer", "screen": "s", "data": {"a": ' + "[" * 5000 + "]" * 5000 + "}}",
+        "bad_message",
+    ),
     ('{"type": "start", "activity": "free", "options": {"n": NaN}}', "bad_message"),
-    ('{"type": "start", "activity": "free", "options": {"n": ' + "[" * 50 + "]" * 50 + "}}", "bad_message"),
+    (
+        '{"type": "start", "activity": "free", "options": {"n": ' + "[" * 50 + "]" * 50 + "}}",
+        "bad_message",
+    ),
     (json.dumps({"type": "answer", "screen": "s", "data": {"t": "x" * 5000}}), "too_large"),
     (json.dumps(_sample(samples=[[1.0, "1", 2, 0]])), "bad_message"),
     (

@@ -187,4 +187,3 @@ def test_after_a_short_hold_a_sample_near_where_it_stopped_resumes():
     outs = drive(sup, 0.16, 0.3, hand=lambda t: near)
     assert outs[-1].state == SafetyState.RUNNING and "resume" in kinds(sup)
     assert (outs[-1].x_m, outs[-1].y_m) == pytest.approx(near)
-

@@ -31,7 +31,9 @@ from teleoplab.console.activities.base import (
     available_activities,
 )
 from teleoplab.console.messages import (
+    ANSWER_RATE_PER_S,
     DRIVER_ONLY,
+    MAX_ANSWER_BYTES,
     MAX_MESSAGE_BYTES,
     MAX_SAMPLES,
     RATE_LIMIT_PER_S,
@@ -59,6 +61,7 @@ class Client:
     client_id: int
     role: str | None = None
     limiter: RateLimiter = field(default_factory=RateLimiter)
+    answers: RateLimiter = field(default_factory=lambda: RateLimiter(ANSWER_RATE_PER_S))
     outbox: deque[str] = field(default_factory=deque)
     state: str | None = None
     wake: asyncio.Event = field(default_factory=asyncio.Event)
@@ -312,6 +315,9 @@ class ConsoleHub:
         self.runner.runtime_input("estop")
 
     def _on_answer(self, client: Client, msg: dict[str, Any]) -> None:
+        # an answer is logged as an event: a flood of them must not reach the tick's log
+        if client.answers.admit(time.monotonic()) != "ok":
+            raise MessageError("rate_limited", f"more than {ANSWER_RATE_PER_S} answers/s")
         self._to_activity(msg)
 
     def _on_aperture(self, client: Client, msg: dict[str, Any]) -> None:
@@ -382,6 +388,8 @@ class ConsoleHub:
             "limits": {
                 "max_message_bytes": MAX_MESSAGE_BYTES,
                 "rate_limit_per_s": RATE_LIMIT_PER_S,
+                "max_answer_bytes": MAX_ANSWER_BYTES,
+                "answer_rate_per_s": ANSWER_RATE_PER_S,
                 "max_samples": MAX_SAMPLES,
             },
         }

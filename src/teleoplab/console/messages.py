@@ -16,10 +16,10 @@ to a hand the person never showed.
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Literal, TypeAlias
+from typing import Annotated, Any, Literal, NotRequired, TypeAlias
 
 from pydantic import AfterValidator, ConfigDict, Field, JsonValue, TypeAdapter, ValidationError
-from typing_extensions import NotRequired, TypedDict
+from typing_extensions import TypedDict  # pydantic needs this one on Python < 3.12
 
 from teleoplab.errors import InputError
 
@@ -168,7 +168,17 @@ _CLIENT_MESSAGE = Annotated[
     Field(discriminator="type"),
 ]
 _ADAPTER: TypeAdapter[Any] = TypeAdapter(_CLIENT_MESSAGE)
-CLIENT_TYPES = ("hello", "pointer", "aperture", "start", "stop", "clutch", "estop", "answer", "ping")
+CLIENT_TYPES = (
+    "hello",
+    "pointer",
+    "aperture",
+    "start",
+    "stop",
+    "clutch",
+    "estop",
+    "answer",
+    "ping",
+)
 DRIVER_ONLY = ("pointer", "aperture", "start", "stop", "clutch", "estop", "answer")
 
 
@@ -231,10 +241,10 @@ class RateLimiter:
 
 __all__ = [
     "ACTIVITY_NAMES",
+    "ANSWER_RATE_PER_S",
     "CLIENT_TYPES",
     "DRIVER_ONLY",
     "ERROR_CODES",
-    "ANSWER_RATE_PER_S",
     "MAX_ANSWER_BYTES",
     "MAX_MESSAGE_BYTES",
     "RATE_LIMIT_PER_S",

@@ -28,6 +28,7 @@ from typing import Any
 
 from teleoplab.console.activities.base import Activity
 from teleoplab.console.pointer import PointerFeed, PointerTracker
+from teleoplab.errors import SafeStopError
 from teleoplab.runtime.devices import HandSample, HandTracker, HandTrackerProtocol
 from teleoplab.runtime.safety import SafetyState
 from teleoplab.runtime.session import build_devices, run_session
@@ -181,7 +182,7 @@ class ActivityRunner:
 
     # -- runtime thread -----------------------------------------------------------------------
     def _run(self, activity: Activity, log_path: Path) -> None:
-        result = None
+        result: Any = None
         try:
             config = self._config(activity)
             devices = build_devices(config)
@@ -196,6 +197,11 @@ class ActivityRunner:
                     devices=devices,
                     on_tick=self._on_tick,
                 )
+        except SafeStopError as fault:  # the robot was stopped safely; the log says why
+            result = fault.result
+            self.last_error = str(fault)
+            print(f"console: {fault}", file=sys.stderr)
+            self.send({"type": "error", "code": "activity_failed", "message": self.last_error})
         except Exception as exc:
             self.last_error = f"{type(exc).__name__}: {exc}"
             traceback.print_exc(file=sys.stderr)
@@ -206,7 +212,7 @@ class ActivityRunner:
                 "activity": activity.name,
                 "log": str(log_path),
                 "reason": self._end_reason(result),
-                "ticks": result.ticks if result is not None else 0,
+                "ticks": getattr(result, "ticks", 0),
             }
             self.activity = None
             self.send(ended)

@@ -229,8 +229,12 @@ class ProcessLog:
     def __enter__(self) -> ProcessLog:
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        if exc_type is None:
+            self.close()
+            return
+        with contextlib.suppress(DeviceError):  # the error under way says more than this one
+            self.close()
 
     # -- internals -------------------------------------------------------------------------
     def _check_open(self) -> None:

@@ -15,6 +15,7 @@ coasted where it holds its command, :mod:`.blocks`).
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from collections.abc import Callable, Iterable, Sequence
@@ -24,7 +25,7 @@ from typing import Protocol
 
 import numpy as np
 
-from teleoplab.errors import ConfigError
+from teleoplab.errors import ConfigError, SafeStopError
 from teleoplab.runtime.blocks import (
     Coasting,
     HasHorizon,
@@ -95,6 +96,7 @@ class RunResult:
     e2e_latency_s: FloatArray = field(default_factory=lambda: np.empty(0))
     events: list[SafetyEvent] = field(default_factory=list)
     timing_rows: FloatArray = field(default_factory=lambda: np.empty((0, 8)))  # FIGURES [s]
+    fault: str = ""  # why the run was stopped safely before its end ("" if it was not)
 
 
 class Runtime:
@@ -218,15 +220,28 @@ class Runtime:
             # the watchdog first: a thread takes ms to start (its stack is locked in memory),
             # and started before the loop takes its core it runs on the others
             watchdog = self._wd = self._watchdog()
+            fault = ""
             with pinned(self.rt_cpu) if realtime else nullcontext():
-                self._run(duration_s, tick_times_s, start_xy_m, float(start_s), watchdog)
-        return RunResult(
+                try:
+                    self._run(duration_s, tick_times_s, start_xy_m, float(start_s), watchdog)
+                except _TickFailedError as failed:
+                    fault = failed.reason
+        result = RunResult(
             self.ticks,
             self.timing.summary(),
             np.asarray(self._e2e),
             list(self.safety.events),
             self.timing.rows.copy(),
+            fault,
         )
+        if fault:
+            raise SafeStopError(
+                f"the session stopped safely at {self.last_tick_s:.3f} s (robot ramped to a "
+                f"stop, haptic device safe) because {fault}",
+                reason=fault,
+                result=result,
+            )
+        return result
 
     def _run(
         self,
@@ -237,28 +252,77 @@ class Runtime:
         watchdog: Watchdog | None,
     ) -> None:
         self._start(start_xy_m, start_s)
-        period = self.period_s
         stages = self._horizon_stages() if self.clock.blocks else None
         try:
-            if tick_times_s is not None and stages is not None:
-                self._run_blocks(TickList(list(tick_times_s), period), stages)
-            elif tick_times_s is not None:
-                for t in tick_times_s:
-                    self._tick(float(t), self.clock.wait_until(float(t)))
-                    if self._stop_requested:
-                        break
-            else:
-                assert duration_s is not None  # run() was given one of the two
-                k0 = round(start_s / period)
-                k_end = end_tick(start_s + float(duration_s), period)
-                if stages is not None:
-                    self._run_blocks(TickGrid(k0, k_end, period), stages)
-                else:
-                    self._run_ticks(k0, k_end)
+            self._run_chain(duration_s, tick_times_s, start_s, stages)
+        except Exception as exc:  # any failure inside a tick ends in the safe stop
+            reason = f"{type(exc).__name__}: {exc}"
+            self._safe_stop(reason)
+            with contextlib.suppress(Exception):  # a lost log: the fault is raised anyway
+                self._flush_events()
+            raise _TickFailedError(reason) from exc
         finally:
             if watchdog is not None:
                 watchdog.stop()
-            self._flush_events()
+        self._flush_events()
+
+    def _run_chain(
+        self,
+        duration_s: float | None,
+        tick_times_s: Iterable[float] | None,
+        start_s: float,
+        stages: list[HasHorizon] | None,
+    ) -> None:
+        period = self.period_s
+        if tick_times_s is not None and stages is not None:
+            self._run_blocks(TickList(list(tick_times_s), period), stages)
+        elif tick_times_s is not None:
+            for t in tick_times_s:
+                self._tick(float(t), self.clock.wait_until(float(t)))
+                if self._stop_requested:
+                    break
+        else:
+            assert duration_s is not None  # run() was given one of the two
+            k0 = round(start_s / period)
+            k_end = end_tick(start_s + float(duration_s), period)
+            if stages is not None:
+                self._run_blocks(TickGrid(k0, k_end, period), stages)
+            else:
+                self._run_ticks(k0, k_end)
+
+    def _safe_stop(self, reason: str) -> None:
+        """After a failed tick: the supervisor's fail-safe ramp (:meth:`SafetySupervisor.
+        fail_safe`), ticked on the same clock until the robot is still, with only the stages
+        the stop needs (supervisor, arm, robot; the haptic device in its safe state); each is
+        tried, so a failing one cannot keep the others from stopping. Logged where the log
+        still takes it."""
+        safety, period = self.safety, self.period_s
+        t = self.last_tick_s if math.isfinite(self.last_tick_s) else 0.0
+        safety.fail_safe(t, reason)
+        safety.events.append((t, "tick_failed", {"reason": reason}))
+        k0 = round(t / period) + 1
+        for k in range(k0, k0 + math.ceil(safety.limits.stop_ramp_s / period) + 2):
+            t = k * period
+            if safety.still:
+                break
+            self.clock.wait_until(t)
+            if self._wd is not None:
+                self._wd.kick()
+            out = safety.step(t, None, None)
+            try:
+                self._efferent(t, out)
+            except Exception:
+                break  # the robot itself fails: nothing left to command
+            with contextlib.suppress(Exception):
+                self._afferent(t, out)
+            self.ticks += 1
+            self.last_tick_s = t
+            if self.recorder is not None:
+                try:  # (the recorder binds its arm's writer: see _record)
+                    self.recorder.robot(t, out, self._joint_sent, self._robot_state)  # type: ignore[arg-type]
+                    self._flush_events()
+                except Exception:
+                    self.recorder = None  # the log is what failed: the robot still stops
 
     def _start(self, start_xy_m: tuple[float, ...] | None, start_s: float) -> None:
         self.clock.start(start_s)
@@ -497,6 +561,14 @@ class Runtime:
             for t, kind, data in events[self._events_logged :]:
                 self.recorder.log.event(t, kind, data)
         self._events_logged = len(events)
+
+
+class _TickFailedError(Exception):
+    """A tick raised; the robot has been stopped safely (``reason``)."""
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(reason)
+        self.reason = reason
 
 
 OPERATOR_INPUTS: dict[str, Callable[[SafetySupervisor, dict[str, object]], None]] = {

@@ -24,6 +24,9 @@ whether the haptic device must be in its safe state. Points have two or three co
   mapping's origin is re-latched (offset = command − mapped hand), so the robot does not jump.
 - **E-stop**: the operator or a watchdog (any thread) triggers it; the command freezes, the
   device goes safe, and only :meth:`reset_estop` followed by a clutch resumes.
+- **Fail-safe** (:meth:`fail_safe`): when the chain itself fails (an exception in a tick, the
+  session log lost) the runtime stops the robot the way a dropout does: no new target, the
+  speed ramped to zero over ``stop_ramp_s``, the device safe, STOPPED; the run then ends.
 
 For the virtual clock (:mod:`teleoplab.runtime.blocks`) the supervisor says how long its output
 stays as it is without a new sample (:meth:`horizon_s`): forever once stopped, clutched or
@@ -150,6 +153,23 @@ class SafetySupervisor:
 
     def set_clutch(self, engaged: bool) -> None:
         self._clutch = bool(engaged)
+
+    def fail_safe(self, now_s: float, reason: str) -> None:
+        """The chain failed (an exception in a tick, the log lost): take no new target and
+        ramp the command's speed to zero as after a dropout timeout (``stop_ramp_s``), the
+        haptic device safe; a robot already still stays so. Runtime thread only."""
+        self._clutch = False  # nothing re-latches: the run ends once stopped
+        if self.state in (_RUNNING, _HOLD, _CLUTCHED):
+            velocity = self.velocity if self.state is not _CLUTCHED else self._zero()
+            self._stop_from = (now_s, velocity)
+            self._transition(now_s, _STOPPING, "fault_stop", reason=reason)
+        else:
+            self.events.append((now_s, "fault", {"state": self.state.name, "reason": reason}))
+
+    @property
+    def still(self) -> bool:
+        """The command no longer moves (stopped or e-stopped)."""
+        return self.state is _STOPPED or self.state is _ESTOP
 
     # -- the tick -----------------------------------------------------------------------------
     def step(self, now_s: float, sample: HandSample | None, mapped: Point | None) -> SafetyOutput:

@@ -6,12 +6,13 @@ writes everything to one session log (config, mapping and timing summary in its 
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable, Iterable
 from contextlib import nullcontext
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from teleoplab.errors import ConfigError
+from teleoplab.errors import ConfigError, SafeStopError
 from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec
 from teleoplab.runtime.clock import Clock, SimClock, WallClock
 from teleoplab.runtime.devices import DeviceProtocol, Gripper, HapticDevice
@@ -113,20 +114,32 @@ def run_session(
             rt_priority=config.rt_priority,
             rt_cpu=loop_cpu,
         )
-        if tick_times_s is not None:
-            result = runtime.run(tick_times_s=tick_times_s, start_xy_m=start_xy_m)
-        else:
-            result = runtime.run(config.duration_s, start_xy_m=start_xy_m)
-        log.update_metadata(
-            {
-                "timing": result.timing,
-                "e2e_latency_ms": _e2e(result),
-                # trackers that count arrivals: more than the hand stream if superseded
-                "tracker_samples_received": devices.tracker.received,
-                "cpus_held_awake": list(cpus_held_awake()),  # CPUs that polled when idle
-            }
-        )
+        try:
+            if tick_times_s is not None:
+                result = runtime.run(tick_times_s=tick_times_s, start_xy_m=start_xy_m)
+            else:
+                result = runtime.run(config.duration_s, start_xy_m=start_xy_m)
+        except SafeStopError as fault:  # stopped safely: say why in the log, if it still takes it
+            if isinstance(fault.result, RunResult):
+                with contextlib.suppress(Exception):
+                    log.update_metadata(_summary(fault.result, devices))
+            raise
+        log.update_metadata(_summary(result, devices))
     return result
+
+
+def _summary(result: RunResult, devices: Devices) -> dict[str, object]:
+    """The run's figures for the log's metadata."""
+    summary: dict[str, object] = {
+        "timing": result.timing,
+        "e2e_latency_ms": _e2e(result),
+        # trackers that count arrivals: more than the hand stream if superseded
+        "tracker_samples_received": devices.tracker.received,
+        "cpus_held_awake": list(cpus_held_awake()),  # CPUs that polled when idle
+    }
+    if result.fault:
+        summary["fault"] = result.fault
+    return summary
 
 
 def _check_dims(devices: Devices, arm: ArmControl) -> int:
