@@ -11,6 +11,7 @@ scheduling and leaves the loop's core.
 from __future__ import annotations
 
 import os
+import signal
 import sys
 
 
@@ -29,6 +30,8 @@ def main(argv: list[str]) -> None:
     fd, path, flush_s, drain_s, avoid_text = argv
     avoid = set() if avoid_text == "-" else {int(c) for c in avoid_text.split(",")}
     ordinary_scheduling(avoid)
+    if hasattr(signal, "SIGXFSZ"):  # a file-size limit: an OSError the loop is told, not death
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     from multiprocessing.connection import Connection
 
     from teleoplab.runtime.log_process import serve_log

@@ -66,6 +66,10 @@ def _map_ring(
     return head, raw[_HEADER:].reshape(capacity, 1 + k)
 
 
+class LogLostError(DeviceError):
+    """The session-log process failed or died mid-run: nothing more reaches the log."""
+
+
 class _Ring:
     """One stream's ring: ``rows[i % capacity] = (t_s, *values)``, counters in ``head``."""
 
@@ -105,6 +109,7 @@ class ProcessLog:
         avoid_cpus: set[int] | None = None,
     ) -> None:
         self.path = Path(path)
+        self.lost: str | None = None  # why the child is gone, once the loop has seen it
         self._capacity = max(64, int(capacity_s * rate_hz))
         self._rings: dict[str, _Ring] = {}
         # A fresh interpreter (not fork: the loop's process has device threads; not
@@ -133,7 +138,13 @@ class ProcessLog:
     def add_stream(self, spec: StreamSpec) -> None:
         if spec.name in self._rings:
             raise InputError(f"stream {spec.name!r} is already declared in {self.path}")
-        ring = _Ring(spec, self._capacity)
+        try:
+            ring = _Ring(spec, self._capacity)
+        except OSError as exc:
+            raise DeviceError(
+                f"cannot make the shared-memory ring of stream {spec.name!r} "
+                f"({_ring_dir() or 'the temp folder'}): {exc}"
+            ) from None
         self._rings[spec.name] = ring
         self._send(("stream", spec.to_json(), ring.file, self._capacity))
         self._expect_ack()
@@ -198,12 +209,40 @@ class ProcessLog:
         self._send(("metadata", _json_safe(metadata)))
 
     def flush_if_due(self) -> bool:
-        """Nothing for the loop to do: the child flushes on its own clock."""
+        """The child flushes on its own clock; the loop only checks, every tick, that the
+        child is still there (about a microsecond: one ``poll`` of the pipe, on which the child
+        says nothing unasked unless it failed or died). Raises :class:`LogLostError` once it is
+        not: a disk that filled, a killed process."""
+        if self.lost is None and self._conn.poll():
+            self.lost = self._loss()
+        if self.lost is not None:
+            raise LogLostError(self.lost)
         return False
 
+    def _loss(self) -> str:
+        """Why the child is gone (it has written on the pipe unasked, or closed it)."""
+        try:
+            status, detail = self._conn.recv()
+        except (EOFError, OSError):
+            status, detail = "died", None
+        code = self._proc.poll()
+        if status == "failed":
+            return f"the session-log process failed ({detail}); the log {self.path} ends there"
+        return (
+            f"the session-log process for {self.path} died (exit code {code}); "
+            "the log ends at its last flush"
+        )
+
     def close(self) -> None:
-        """Let the child drain every ring and close the log; safe to call twice."""
+        """Let the child drain every ring and close the log; safe to call twice. A log already
+        lost (:meth:`flush_if_due` raised) is cleaned up without raising again."""
         if self._conn.closed:
+            return
+        if self.lost is not None:
+            self._conn.close()
+            _wait(self._proc, 10.0)
+            for ring in self._rings.values():
+                ring.release()
             return
         dropped = {n: r.dropped for n, r in self._rings.items() if r.dropped}
         if dropped:
@@ -243,13 +282,16 @@ class ProcessLog:
 
     def _send(self, message: tuple[object, ...]) -> None:
         self._check_open()
+        if self.lost is not None:
+            raise LogLostError(self.lost)
         try:
             self._conn.send(message)
         except (BrokenPipeError, OSError):
-            raise DeviceError(
-                f"the session-log process for {self.path} has died (exit code "
+            self.lost = (
+                f"the session-log process for {self.path} died (exit code "
                 f"{self._proc.poll()}); the log ends at its last flush"
-            ) from None
+            )
+            raise LogLostError(self.lost) from None
 
     def _expect_ack(self, timeout_s: float = 30.0) -> None:
         """Wait for the child's reply to the last request; raise on its errors."""
@@ -389,4 +431,4 @@ def _reply(conn: Connection, call: Callable[[StreamSpec], None], arg: StreamSpec
     conn.send(("ok", None))
 
 
-__all__ = ["ProcessLog", "SessionLog", "serve_log"]
+__all__ = ["LogLostError", "ProcessLog", "SessionLog", "serve_log"]

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
 from contextlib import nullcontext
@@ -51,6 +52,7 @@ from teleoplab.runtime.devices import (
     Robot,
 )
 from teleoplab.runtime.haptic_chain import HapticChain
+from teleoplab.runtime.log_process import LogLostError
 from teleoplab.runtime.realtime import pinned, realtime_process
 from teleoplab.runtime.recorder import ArmCommand, ArmReading, RuntimeRecorder
 from teleoplab.runtime.safety import SafetyEvent, SafetyOutput, SafetySupervisor
@@ -97,6 +99,7 @@ class RunResult:
     events: list[SafetyEvent] = field(default_factory=list)
     timing_rows: FloatArray = field(default_factory=lambda: np.empty((0, 8)))  # FIGURES [s]
     fault: str = ""  # why the run was stopped safely before its end ("" if it was not)
+    log_lost: str = ""  # why the log stopped taking the run, which went on ("continue")
 
 
 class Runtime:
@@ -137,6 +140,7 @@ class Runtime:
         rt_priority: int | None = None,
         rt_cpu: int | None = None,
         on_tick: Callable[[Runtime, float], None] | None = None,
+        on_log_loss: str = "stop",
     ) -> None:
         if not 1e-4 <= period_s <= 0.1:
             raise ConfigError(f"period_s must be in [0.1, 100] ms, got {period_s * 1e3} ms")
@@ -156,6 +160,10 @@ class Runtime:
         self.recorder = recorder
         self.watchdog_s = float(watchdog_s)
         self.on_tick = on_tick
+        if on_log_loss not in ("stop", "continue"):
+            raise ConfigError(f"on_log_loss must be 'stop' or 'continue', got {on_log_loss!r}")
+        self.on_log_loss = on_log_loss  # the log lost mid-run: stop safely, or go on unlogged
+        self.log_lost = ""
         self.rt_priority = rt_priority  # SCHED_FIFO priority for wall-clock runs (Linux)
         self.rt_cpu = rt_cpu  # the core the loop thread gets to itself in wall-clock runs
         self.sinks = list(sinks or [])  # e.g. LslOutlets: publish(t, out, sent, state, haptic)
@@ -233,6 +241,7 @@ class Runtime:
             list(self.safety.events),
             self.timing.rows.copy(),
             fault,
+            self.log_lost,
         )
         if fault:
             raise SafeStopError(
@@ -467,7 +476,10 @@ class Runtime:
         rendered = self._afferent(t, out)
         s5 = pc()
         if self.recorder is not None:
-            self._record(t, sample, mapped, out, rendered)
+            try:
+                self._record(t, sample, mapped, out, rendered)
+            except LogLostError as lost:
+                self._lose_log(t, lost)
         for sink in self.sinks:
             sink.publish(
                 t, out, self._joint_sent, self._robot_state, self._haptic_sent if rendered else None
@@ -477,10 +489,28 @@ class Runtime:
         if self.recorder is not None:
             self.recorder.timing(t, row)  # the log copies the row (no tuple of 8 floats)
             f0 = pc()
-            if self.recorder.log.flush_if_due():  # after the commands: in the tick's slack
-                self.timing.flush_s += pc() - f0
+            try:
+                if self.recorder.log.flush_if_due():  # after the commands: in the tick's slack
+                    self.timing.flush_s += pc() - f0
+            except LogLostError as lost:
+                self._lose_log(t, lost)
         if self.on_tick is not None:
             self.on_tick(self, t)
+
+    def _lose_log(self, t: float, lost: LogLostError) -> None:
+        """The log process failed or died: by default the tick fails (the safe stop follows);
+        with ``on_log_loss="continue"`` the run goes on unlogged, said loudly on stderr."""
+        if self.on_log_loss == "stop":
+            raise lost
+        self.recorder = None
+        self.log_lost = str(lost)
+        self.safety.events.append((t, "log_lost", {"reason": self.log_lost}))
+        print(
+            f"WARNING: at {t:.3f} s {lost}. The session CONTINUES UNLOGGED "
+            "(on_log_loss='continue').",
+            file=sys.stderr,
+            flush=True,
+        )
 
     def _map(self, sample: HandSample | None) -> tuple[float, ...] | None:
         if sample is None or not sample.valid:

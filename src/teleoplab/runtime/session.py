@@ -113,6 +113,7 @@ def run_session(
             sinks=_sinks(config, dims),
             rt_priority=config.rt_priority,
             rt_cpu=loop_cpu,
+            on_log_loss=config.on_log_loss,
         )
         try:
             if tick_times_s is not None:
@@ -124,7 +125,8 @@ def run_session(
                 with contextlib.suppress(Exception):
                     log.update_metadata(_summary(fault.result, devices))
             raise
-        log.update_metadata(_summary(result, devices))
+        if not result.log_lost:
+            log.update_metadata(_summary(result, devices))
     return result
 
 

@@ -31,6 +31,7 @@ JSONObject: TypeAlias = dict[str, Any]
 KINDS = ("tracker", "robot", "gripper", "haptic")
 NONE = "none"  # a gripper or haptic backend of "none": the efferent chain only
 OPTIONAL_KINDS = ("gripper", "haptic")
+LOG_LOSS_POLICIES = ("stop", "continue")
 
 
 @dataclass
@@ -61,6 +62,9 @@ class SessionConfig:
     spin_s: float = 6e-4  # wall clock: spin this long before each deadline instead of sleeping
     flush_interval_s: float = 0.1  # the most wall-clock time a crash can lose from the log
     log_process: bool | None = None  # write the log in a child process; None: in wall-clock runs
+    # the log process dies or the disk fills mid-run: "stop" the robot safely at once, or
+    # "continue" the session unlogged with a loud warning
+    on_log_loss: str = "stop"
     metadata: dict[str, object] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -144,6 +148,10 @@ class SessionConfig:
             raise ConfigError(f"publish_lsl must be True or False, got {self.publish_lsl!r}")
         if self.log_process is not None and not isinstance(self.log_process, bool):
             raise ConfigError(f"log_process must be None, True or False, got {self.log_process!r}")
+        if self.on_log_loss not in LOG_LOSS_POLICIES:
+            raise ConfigError(
+                f"on_log_loss must be one of {list(LOG_LOSS_POLICIES)}, got {self.on_log_loss!r}"
+            )
         if not isinstance(self.metadata, dict):
             raise ConfigError(f"metadata must be a dict, got {type(self.metadata).__name__}")
 
@@ -192,4 +200,12 @@ def _positive(name: str, value: object, unit: str) -> None:
         raise ConfigError(f"{name} must be a finite number > 0 {unit}, got {value!r}")
 
 
-__all__ = ["KINDS", "NONE", "OPTIONAL_KINDS", "JSONObject", "JSONValue", "SessionConfig"]
+__all__ = [
+    "KINDS",
+    "LOG_LOSS_POLICIES",
+    "NONE",
+    "OPTIONAL_KINDS",
+    "JSONObject",
+    "JSONValue",
+    "SessionConfig",
+]
