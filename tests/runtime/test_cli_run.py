@@ -11,6 +11,7 @@ from typer.testing import CliRunner
 
 from teleoplab.cli import app
 from teleoplab.io.sessionlog import read_session
+from teleoplab.runtime.replay import replay_log
 
 from .conftest import copy_log
 
@@ -78,4 +79,42 @@ def test_run_refuses_bad_options(tmp_path: Path):
     assert r.exit_code == 2 and "options for unknown device kind 'camera'" in r.output
     r = runner.invoke(app, ["run", *log, "-o", "nothing=1"])
     assert r.exit_code == 2 and "none of the chosen backends takes an option 'nothing'" in r.output
+    assert not (tmp_path / "x.mcap").exists()
+
+
+def test_run_rehearses_faults_and_the_log_records_them(tmp_path: Path):
+    log = tmp_path / "f.mcap"
+    args = ["run", "--log", str(log), "--duration", "1.2", "--gripper", "none", "--haptic", "none"]
+    faults = [
+        "--fault",
+        "jump@0.3:0.05=0.3",
+        "--fault",
+        "dropout@0.6:0.5",
+        "--fault",
+        "nan@0.4:0.05",
+    ]
+    result = runner.invoke(app, [*args, *faults])
+    assert result.exit_code == 0, result.output
+    assert "dropout_stop" in result.output  # the events line names what happened
+    s = read_session(log)
+    assert s.metadata["configuration"]["faults"] == specs
+    reasons = {e.data["reason"] for e in s.events if e.kind == "rejected_sample"}
+    assert reasons == {"jump", "nan"}
+    assert replay_log(log, tmp_path / "r.mcap").reproduced  # the log holds the faulted samples
+
+
+@pytest.mark.parametrize(
+    ("spec", "says"),
+    [
+        ("dropout", "KIND@START_S:DURATION_S"),
+        ("teleport@1:1", "must be one of"),
+        ("dropout@1:0", "duration must be > 0"),
+        ("dropout@nan:1", "must be in"),
+        ("jump@1:1=9", "must be in"),
+        ("nan@1:1=2", "only jump"),
+    ],
+)
+def test_run_refuses_bad_faults_with_the_form(tmp_path: Path, spec, says):
+    result = runner.invoke(app, ["run", "--log", str(tmp_path / "x.mcap"), "--fault", spec])
+    assert result.exit_code == 2 and says in result.output
     assert not (tmp_path / "x.mcap").exists()

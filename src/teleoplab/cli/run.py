@@ -72,6 +72,22 @@ def run(
         ),
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the simulated devices.")] = 0,
+    fault: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="Rehearse the safety behaviour: inject a hand-tracker fault, "
+            "KIND@START_S:DURATION_S with KIND dropout, invalid, nan, jump or stall (e.g. "
+            "dropout@1.0:0.5); jump@2:1=0.3 jumps 0.3 m, stall@3:0.1=0.2 blocks the tracker "
+            "0.2 s. Repeatable; the log records them.",
+        ),
+    ] = None,
+    on_log_loss: Annotated[
+        str,
+        typer.Option(
+            help="If the log's process dies or its disk fills mid-run: stop (the robot ramps "
+            "to a stop at once) or continue (the session goes on UNLOGGED, with a warning).",
+        ),
+    ] = "stop",
 ) -> None:
     """Run a teleoperation session with the named backends and log every stream.
 
@@ -106,11 +122,16 @@ def run(
             publish_lsl=publish_lsl,
             rt_priority=rt_priority,
             seed=seed,
+            faults=tuple(fault or ()),
+            on_log_loss=on_log_loss,
         )
         result = _run_with_progress(config, log, _mapping(mapping))
     except TeleoplabError as exc:
         raise fail(str(exc)) from None
     _report(result, log, config.clock == "wall")
+    if result.log_lost:
+        typer.echo(f"WARNING: the session ran on UNLOGGED: {result.log_lost}", err=True)
+        raise typer.Exit(1)
 
 
 def _options(backends: dict[str, str], assignments: list[str]) -> dict[str, dict[str, object]]:

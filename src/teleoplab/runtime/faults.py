@@ -2,13 +2,20 @@
 
 :class:`FaultyTracker` wraps any tracker and corrupts its samples inside given time windows,
 so each safety path can be exercised end to end (tests, demos, drills before a real session).
+:func:`parse_faults` reads the command line's form (``teleoplab run --fault dropout@1.0:0.5``:
+KIND@START_S:DURATION_S, optionally ``=VALUE``, the jump in metres or the stall in seconds),
+which :class:`~teleoplab.runtime.session_config.SessionConfig` keeps as ``faults``.
 """
 
 from __future__ import annotations
 
+import math
+import re
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 
+from teleoplab.errors import ConfigError
 from teleoplab.runtime.blocks import HasHorizon
 from teleoplab.runtime.clock import Clock
 from teleoplab.runtime.devices import HandSample, HandTracker, HandTrackerProtocol, OperatorInput
@@ -32,6 +39,54 @@ class Faults:
     jump_m: float = 0.2
     stall: list[Window] = field(default_factory=list)
     stall_s: float = 0.1
+
+
+KINDS = ("dropout", "invalid", "nan", "jump", "stall")
+_SPEC = re.compile(r"^(?P<kind>[a-z]+)@(?P<start>[^:=]+):(?P<length>[^:=]+)(=(?P<value>.+))?$")
+MAX_JUMP_M = 2.0  # beyond the PR2 arm's reach (1.0 m) a jump says nothing more
+MAX_STALL_S = 5.0
+
+
+def parse_faults(specs: Iterable[str]) -> Faults:
+    """``KIND@START_S:DURATION_S[=VALUE]`` for each spec (KIND in :data:`KINDS`); VALUE is the
+    jump [m] (one for all jumps) or the stall [s]. Raises :class:`ConfigError` naming the
+    spec and the form."""
+    faults = Faults()
+    for spec in specs:
+        kind, window, value = _parse_one(spec)
+        getattr(faults, kind).append(window)
+        if value is not None and kind == "jump":
+            faults.jump_m = _bounded(spec, value, -MAX_JUMP_M, MAX_JUMP_M)
+        elif value is not None and kind == "stall":
+            faults.stall_s = _bounded(spec, value, 0.0, MAX_STALL_S)
+        elif value is not None:
+            raise ConfigError(f"fault {spec!r}: only jump (m) and stall (s) take =VALUE")
+    return faults
+
+
+def _parse_one(spec: str) -> tuple[str, Window, str | None]:
+    form = "KIND@START_S:DURATION_S[=VALUE], e.g. dropout@1.0:0.5"
+    match = _SPEC.match(str(spec).strip())
+    if match is None:
+        raise ConfigError(f"fault {spec!r}: expected {form}")
+    kind = match["kind"]
+    if kind not in KINDS:
+        raise ConfigError(f"fault {spec!r}: the kind must be one of {list(KINDS)}")
+    start = _bounded(spec, match["start"], 0.0, 1e6)
+    length = _bounded(spec, match["length"], 0.0, 1e6)
+    if length == 0.0:
+        raise ConfigError(f"fault {spec!r}: the duration must be > 0 s")
+    return kind, (start, start + length), match["value"]
+
+
+def _bounded(spec: str, text: str, lo: float, hi: float) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise ConfigError(f"fault {spec!r}: {text!r} is not a number") from None
+    if not (math.isfinite(value) and lo <= value <= hi):
+        raise ConfigError(f"fault {spec!r}: {text} must be in [{lo}, {hi}]")
+    return value
 
 
 def _inside(t: float, windows: list[Window]) -> bool:
@@ -99,4 +154,4 @@ class FaultyTracker(HandTracker):
         return sample
 
 
-__all__ = ["Faults", "FaultyTracker"]
+__all__ = ["KINDS", "Faults", "FaultyTracker", "parse_faults"]

@@ -170,6 +170,7 @@ def _replay_config(session: Session, dims: int) -> SessionConfig:
         publish_lsl=False,
         rt_priority=None,
         log_process=None,
+        faults=(),  # the log holds the faulted samples: replay them, do not fault them again
         options={kind: {"log": session} for kind, name in backends.items() if name == "replay"},
         metadata={**stored.get("metadata", {}), "replay_of": replay_of},
     )

@@ -54,6 +54,10 @@ def build_devices(config: SessionConfig, context: BackendContext | None = None) 
     # The robot first: simulated grippers and operators may look at it through the context.
     robot = create_device("robot", config.robot, context, **opts.get("robot", {}))
     tracker = create_device("tracker", config.tracker, context, **opts.get("tracker", {}))
+    if config.faults:  # a rehearsal: the safety paths meet the faults a lab names
+        from teleoplab.runtime.faults import FaultyTracker, parse_faults
+
+        tracker = FaultyTracker(tracker, parse_faults(config.faults))
     gripper: Gripper | None = None
     haptic: HapticDevice | None = None
     if config.gripper != NONE:

@@ -18,6 +18,7 @@ from typing import Any, TypeAlias, TypeGuard
 
 from teleoplab.errors import ConfigError
 from teleoplab.runtime.clock import CLOCKS
+from teleoplab.runtime.faults import parse_faults
 from teleoplab.runtime.haptic_chain import MODALITIES, parse_modalities
 from teleoplab.runtime.registry import backend_spec, check_options, describe
 from teleoplab.runtime.safety import SafetyLimits
@@ -65,6 +66,8 @@ class SessionConfig:
     # the log process dies or the disk fills mid-run: "stop" the robot safely at once, or
     # "continue" the session unlogged with a loud warning
     on_log_loss: str = "stop"
+    # rehearsal faults on the hand tracker (runtime.faults): "dropout@1.0:0.5", ...
+    faults: tuple[str, ...] = ()
     metadata: dict[str, object] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -148,6 +151,10 @@ class SessionConfig:
             raise ConfigError(f"publish_lsl must be True or False, got {self.publish_lsl!r}")
         if self.log_process is not None and not isinstance(self.log_process, bool):
             raise ConfigError(f"log_process must be None, True or False, got {self.log_process!r}")
+        if isinstance(self.faults, str) or not all(isinstance(f, str) for f in self.faults):
+            raise ConfigError(f"faults must be a list of fault specs, got {self.faults!r}")
+        self.faults = tuple(self.faults)
+        parse_faults(self.faults)  # refused here, with the form, before anything runs
         if self.on_log_loss not in LOG_LOSS_POLICIES:
             raise ConfigError(
                 f"on_log_loss must be one of {list(LOG_LOSS_POLICIES)}, got {self.on_log_loss!r}"
