@@ -85,15 +85,8 @@ def test_run_refuses_bad_options(tmp_path: Path):
 def test_run_rehearses_faults_and_the_log_records_them(tmp_path: Path):
     log = tmp_path / "f.mcap"
     args = ["run", "--log", str(log), "--duration", "1.2", "--gripper", "none", "--haptic", "none"]
-    faults = [
-        "--fault",
-        "jump@0.3:0.05=0.3",
-        "--fault",
-        "dropout@0.6:0.5",
-        "--fault",
-        "nan@0.4:0.05",
-    ]
-    result = runner.invoke(app, [*args, *faults])
+    specs = ["jump@0.3:0.05=0.3", "dropout@0.6:0.5", "nan@0.4:0.05"]
+    result = runner.invoke(app, [*args, *(a for spec in specs for a in ("--fault", spec))])
     assert result.exit_code == 0, result.output
     assert "dropout_stop" in result.output  # the events line names what happened
     s = read_session(log)
