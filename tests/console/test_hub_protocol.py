@@ -194,3 +194,27 @@ def test_a_peer_that_stops_answering_pings_loses_the_drivers_seat(tmp_path: Path
 
     waited, driver = run(scenario())
     assert waited < 2.0 and driver is None
+
+
+def test_sockets_that_never_say_hello_expire_and_free_the_drivers_seat(tmp_path, monkeypatch):
+    """Issue 15: 32 silent sockets used to lock the real driver out with 503."""
+    from contextlib import AsyncExitStack
+
+    from teleoplab.console import hub
+    from teleoplab.console.hub import MAX_CLIENTS
+
+    monkeypatch.setattr(hub, "HELLO_TIMEOUT_S", 0.3)
+
+    async def scenario():
+        async with running_console(tmp_path) as con, AsyncExitStack() as stack:
+            greeted = await stack.enter_async_context(connect(con))
+            await greeted.hello("viewer")
+            silent = [await stack.enter_async_context(connect(con)) for _ in range(MAX_CLIENTS - 1)]
+            for client in silent:
+                await asyncio.wait_for(client.closed.wait(), 5.0)
+            assert {c.ws.close_code for c in silent} == {1008}
+            async with connect(con) as driver:
+                assert (await driver.hello("driver"))["role"] == "driver"
+            assert not greeted.closed.is_set()  # a page that said hello stays
+
+    run(scenario())

@@ -139,3 +139,43 @@ def test_other_hosts_get_a_random_token_and_only_their_own_origin():
     assert sec.allowed_hosts() == {"192.168.1.20:8765"}
     lo = Security("127.0.0.1", port=8765)
     assert lo.allowed_hosts() == {"127.0.0.1:8765", "localhost:8765", "[::1]:8765"}
+
+
+def test_a_client_that_trickles_its_headers_is_cut_off(tmp_path: Path, monkeypatch):
+    from teleoplab.console import server
+
+    monkeypatch.setattr(server, "HEADER_TIMEOUT_S", 0.5)
+
+    async def scenario():
+        async with running_console(tmp_path) as con:
+            reader, writer = await asyncio.open_connection("127.0.0.1", con.security.port)
+            writer.write(b"GET / HTTP/1.1\r\nHost: 127.0.0.1\r\n")  # and never the blank line
+            await writer.drain()
+            assert await asyncio.wait_for(reader.read(), 5.0) == b""  # closed by the server
+            writer.close()
+
+    run(scenario())
+
+
+def test_the_console_answers_on_the_loopback_address_it_is_bound_to(tmp_path: Path):
+    """Issue 15: bound to 127.0.0.2, the console refused its own address with 403."""
+    from teleoplab.console.hub import ConsoleHub
+    from teleoplab.console.server import start_console
+
+    async def scenario():
+        con = await start_console(ConsoleHub(tmp_path), host="127.0.0.2", port=0)
+        try:
+            url = f"http://127.0.0.2:{con.security.port}"
+            assert (await _get(url + "/"))[0] == 200
+            headers = {"Host": f"evil.example:{con.security.port}"}
+            assert (await _get(url + "/", headers=headers))[0] == 403
+            async with (
+                aiohttp.ClientSession() as s,
+                s.ws_connect(url + "/ws", headers={"Origin": url}) as ws,
+            ):
+                await ws.send_json({"type": "hello", "role": "viewer"})
+                assert (await ws.receive_json(timeout=5))["type"] == "welcome"
+        finally:
+            await con.close()
+
+    run(scenario())

@@ -50,6 +50,9 @@ MAX_OUTBOX = 1000  # messages waiting for one client; more means it stopped read
 MAX_CLIENTS = 32  # one driver and its viewers; more is refused before the upgrade (503)
 CLOSE_POLICY = 1008  # WebSocket close code "policy violation"
 CLOSE_WAIT_S = 2.0  # how long queued replies may take to go out before a policy close
+# A page says hello as soon as its socket opens (connection.js); a socket still silent after
+# this long holds a seat for nothing, and 32 of them would lock the real driver out (503).
+HELLO_TIMEOUT_S = 5.0
 # Fig. 3.2 view of the robot: the shoulder at the origin, the arm's forward workspace.
 VIEW_M = (-0.65, 0.75, -0.10, 1.05)
 TARGET_RADIUS_M = 0.02  # drawn size of a target (not given in 3.3.2; assumed)
@@ -117,6 +120,7 @@ class ConsoleHub:
         self._runs: dict[str, int] = {}
         self._loop: asyncio.AbstractEventLoop | None = None
         self._scene: dict[str, Any] | None = None
+        self._closing_tasks: set[asyncio.Future[Any]] = set()
 
     # -- from the runtime thread ----------------------------------------------------------------
     def post(self, msg: dict[str, Any]) -> None:
@@ -170,6 +174,7 @@ class ConsoleHub:
         client = Client(ws, next(self._ids))
         self.clients.add(client)
         sender = asyncio.create_task(self._send_loop(client))
+        expiry = self._loop.call_later(HELLO_TIMEOUT_S, self._expire_silent, client)
         try:
             async for frame in ws:
                 if frame.type is WSMsgType.TEXT:
@@ -181,8 +186,16 @@ class ConsoleHub:
             if client.closing is not None and not ws.closed:
                 await self._close_after_flush(client, sender)
         finally:
+            expiry.cancel()
             sender.cancel()
             self._left(client)
+
+    def _expire_silent(self, client: Client) -> None:
+        """Close a socket that has not said hello in time (see :data:`HELLO_TIMEOUT_S`)."""
+        if client.role is None and not client.ws.closed:
+            task = asyncio.ensure_future(client.ws.close(code=CLOSE_POLICY, message=b"no hello"))
+            self._closing_tasks.add(task)
+            task.add_done_callback(self._closing_tasks.discard)
 
     async def _close_after_flush(self, client: Client, sender: asyncio.Task[None]) -> None:
         """Close with ``client.closing`` once the sender has sent what was queued. From this

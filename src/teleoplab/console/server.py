@@ -3,14 +3,17 @@
 - ``GET /`` the page (``static/index.html``, shipped as package data),
   ``GET /static/...`` its files, ``GET /ws`` the WebSocket (:class:`ConsoleHub`),
   ``GET /files/<session>/<path>`` files of ``--out`` (never a path outside it).
-- Loopback hosts need no token, but the ``Host`` header must name the loopback (a DNS
-  rebinding page cannot reach the console). Any other host requires the token on every
-  request (``?token=``; a correct one sets an HttpOnly cookie, so the page's own
-  ``/static`` files load without it), else 401.
+- Loopback hosts need no token, but the ``Host`` header must name the loopback or the
+  address the console is bound to (a DNS rebinding page cannot reach the console). Any
+  other host requires the token on every request (``?token=``; a correct one sets an
+  HttpOnly cookie, so the page's own ``/static`` files load without it), else 401.
 - The WebSocket handshake's ``Origin`` must be the server's own origin (plus the loopback
   names on loopback), else 403 before the upgrade. A missing Origin is accepted: browsers
   always send one, so only non-browser clients omit it, and they cannot be the cross-site
   page that the check is about.
+- A connection must send its request headers within :data:`HEADER_TIMEOUT_S`; a WebSocket
+  that has not said ``hello`` within :data:`~teleoplab.console.hub.HELLO_TIMEOUT_S` is closed
+  (1008), so silent sockets cannot use up the :data:`~teleoplab.console.hub.MAX_CLIENTS` seats.
 """
 
 from __future__ import annotations
@@ -35,6 +38,10 @@ LOOPBACK_NAMES = ("127.0.0.1", "localhost", "[::1]")
 # aiohttp closes (1009) above this; frames between 64 KiB and this get error/too_large.
 WS_HARD_LIMIT_BYTES = 4 * MAX_MESSAGE_BYTES
 WS_HEARTBEAT_S = 5.0  # WebSocket ping period; no pong within half of it closes the socket
+# A connection must have sent its request's headers this long after it opened (or after its
+# last response): a client that trickles headers (slowloris) cannot hold sockets open. An
+# open WebSocket is not affected (its handler runs).
+HEADER_TIMEOUT_S = 10.0
 HUB_KEY = web.AppKey("hub", ConsoleHub)
 SECURITY_KEY = web.AppKey("security", object)
 
@@ -70,7 +77,10 @@ class Security:
         return is_loopback(self.host)
 
     def allowed_hosts(self) -> set[str]:
-        names = LOOPBACK_NAMES if self.loopback else (_url_host(self.host),)
+        """``Host`` values the console answers to: its own address, and on loopback also the
+        loopback names (the console may be bound to any address of 127.0.0.0/8)."""
+        own = _url_host(self.host)
+        names = {*LOOPBACK_NAMES, own} if self.loopback else {own}
         return {f"{name}:{self.port}" for name in names}
 
     def allowed_origins(self, request: web.Request) -> set[str]:
@@ -205,7 +215,11 @@ async def start_console(
     """Bind and start serving (port 0: any free port); returns once it accepts connections."""
     security = security_for(host, token)
     app = make_app(hub, security)
-    runner = web.AppRunner(app, handle_signals=False, access_log=None)
+    # aiohttp's keep-alive timer runs from the connection's start and closes it while no
+    # complete request has arrived: the request-header timeout
+    runner = web.AppRunner(
+        app, handle_signals=False, access_log=None, keepalive_timeout=HEADER_TIMEOUT_S
+    )
     await runner.setup()
     site = web.TCPSite(runner, host, port)
     await site.start()
