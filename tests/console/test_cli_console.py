@@ -21,7 +21,8 @@ SRC = Path(__file__).parents[2] / "src"
 
 
 @pytest.mark.slow
-def test_ctrl_c_mid_activity_leaves_a_complete_log(tmp_path: Path):
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_ctrl_c_or_sigterm_mid_activity_stops_safely_and_leaves_a_complete_log(tmp_path, sig):
     env = {**os.environ, "PYTHONPATH": str(SRC), "MPLBACKEND": "Agg"}
     cmd = [sys.executable, "-m", "teleoplab", "console", "--port", "0", "--out", str(tmp_path)]
     proc = subprocess.Popen(
@@ -32,7 +33,7 @@ def test_ctrl_c_mid_activity_leaves_a_complete_log(tmp_path: Path):
         match = re.search(r"http://127\.0\.0\.1:(\d+)/", line)
         assert match, line
         t0 = time.monotonic()
-        asyncio.run(_drive_then_interrupt(match.group(0), proc))
+        asyncio.run(_drive_then_interrupt(match.group(0), proc, sig))
         out, _ = proc.communicate(timeout=20)
         assert time.monotonic() - t0 < 8
     finally:
@@ -43,10 +44,12 @@ def test_ctrl_c_mid_activity_leaves_a_complete_log(tmp_path: Path):
     assert len(logs) == 1
     session = read_session(logs[0])
     assert session.complete
-    assert ("stop", "server_shutdown") in [(k, d.get("reason")) for _, k, d in session.events]
+    events = [(k, d.get("reason")) for _, k, d in session.events]
+    assert ("stop", "server_shutdown") in events
+    assert events[-2:] == [("terminated", "server_shutdown"), ("stopped", None)]  # ramped
 
 
-async def _drive_then_interrupt(url: str, proc: subprocess.Popen) -> None:
+async def _drive_then_interrupt(url: str, proc: subprocess.Popen, sig: int) -> None:
     async with aiohttp.ClientSession() as s, s.ws_connect(url + "ws") as ws:
         await ws.send_json({"type": "hello", "role": "driver"})
         await ws.send_json({"type": "start", "activity": "free", "options": {"duration_s": 30}})
@@ -56,7 +59,7 @@ async def _drive_then_interrupt(url: str, proc: subprocess.Popen) -> None:
             if msg["type"] == "state":
                 end = end or time.monotonic() + 0.3
                 if time.monotonic() > end and not interrupted:
-                    proc.send_signal(signal.SIGINT)  # Ctrl-C while the page is still driving
+                    proc.send_signal(sig)  # Ctrl-C (or kill) while the page is still driving
                     interrupted = True
                 seq += 1
                 await ws.send_json(

@@ -8,6 +8,7 @@ and lets it say what is wrong.
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -181,8 +182,14 @@ def _run_with_progress(config: SessionConfig, log: Path, mapping: PointMapping |
 
     total = round(config.duration_s / config.period_s)
     bar = tqdm(total=total, unit="tick", desc="run", leave=False)
+    signalled: list[str] = []  # SIGTERM: the next tick starts the safe stop
+
+    def on_signal(signum: int, frame: object) -> None:
+        signalled.append(f"{signal.Signals(signum).name} was received")
 
     def on_tick(runtime: Runtime, t_s: float) -> None:
+        if signalled:
+            runtime.terminate(signalled[0])
         n = runtime.timing.n
         if n % 1000 == 0:  # live figures over the last second
             live = runtime.timing.live()
@@ -193,9 +200,11 @@ def _run_with_progress(config: SessionConfig, log: Path, mapping: PointMapping |
             )
             bar.update(n - bar.n)
 
+    previous = signal.signal(signal.SIGTERM, on_signal)
     try:
         return run_session(config, log, mapping=mapping, on_tick=on_tick)
     finally:
+        signal.signal(signal.SIGTERM, previous)
         bar.close()
 
 

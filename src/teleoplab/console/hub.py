@@ -410,7 +410,7 @@ class ConsoleHub:
     async def shutdown(self) -> None:
         """Stop the running activity (log closed) and close every socket."""
         if self.runner.running:
-            self.runner.stop("server_shutdown")
+            self.runner.terminate("server_shutdown")  # the safe stop: ramped, logged
             await asyncio.to_thread(self.runner.join, 10.0)
         for client in list(self.clients):
             await client.ws.close(code=1001, message=b"server shutting down")

@@ -116,6 +116,7 @@ class ActivityRunner:
 
     def _reset_run(self) -> None:
         self._stop_reason: str | None = None
+        self._terminate: str | None = None
         self._lost_at_s: float | None = None
         self._lost_flag = False
         self._events: list[tuple[str, dict[str, Any]]] = []
@@ -155,6 +156,11 @@ class ActivityRunner:
     def stop(self, reason: str = "operator") -> None:
         """End the run after the current tick (log closed, robot left where it is held)."""
         self._stop_reason = reason
+
+    def terminate(self, reason: str) -> None:
+        """End the run with the runtime's safe stop (the robot ramped to a stop, logged): the
+        server shuts down (SIGTERM)."""
+        self._terminate = reason
 
     def driver_lost(self) -> None:
         """The driver disconnected: with the pointer, the feed goes silent and the dropout
@@ -199,9 +205,10 @@ class ActivityRunner:
                 )
         except SafeStopError as fault:  # the robot was stopped safely; the log says why
             result = fault.result
-            self.last_error = str(fault)
             print(f"console: {fault}", file=sys.stderr)
-            self.send({"type": "error", "code": "activity_failed", "message": self.last_error})
+            if self._terminate is None:  # not the server's own shutdown: a failure
+                self.last_error = str(fault)
+                self.send({"type": "error", "code": "activity_failed", "message": str(fault)})
         except Exception as exc:
             self.last_error = f"{type(exc).__name__}: {exc}"
             traceback.print_exc(file=sys.stderr)
@@ -218,6 +225,8 @@ class ActivityRunner:
             self.send(ended)
 
     def _end_reason(self, result: Any) -> str:
+        if self._terminate is not None:
+            return self._terminate
         if self.last_error is not None:
             return "failed"
         if self._lost_at_s is not None:
@@ -240,6 +249,9 @@ class ActivityRunner:
     def _on_tick(self, runtime: Any, t_s: float) -> None:
         activity = self.activity
         assert activity is not None
+        if self._terminate is not None:
+            runtime.recorder.log.event(t_s, "stop", {"reason": self._terminate})
+            runtime.terminate(self._terminate)  # the next tick starts the safe stop
         self._apply_inputs(runtime)
         self._write_events(runtime, t_s, activity)
         activity.on_tick(runtime, t_s)

@@ -19,9 +19,11 @@
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import hmac
 import ipaddress
 import secrets
+import signal
 from collections.abc import Awaitable, Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -228,10 +230,17 @@ async def start_console(
 
 
 async def serve_forever(console: RunningConsole) -> None:
+    """Serve until cancelled (Ctrl-C) or SIGTERM; then stop the running activity safely (the
+    robot ramped to a stop, its log closed) and close every socket."""
+    stop = asyncio.Event()
+    loop = asyncio.get_running_loop()
+    with contextlib.suppress(NotImplementedError, RuntimeError, ValueError):  # Windows, a thread
+        loop.add_signal_handler(signal.SIGTERM, stop.set)
     try:
-        while True:
-            await asyncio.sleep(3600)
+        await stop.wait()
     finally:
+        with contextlib.suppress(NotImplementedError, RuntimeError, ValueError):
+            loop.remove_signal_handler(signal.SIGTERM)
         await console.close()
 
 

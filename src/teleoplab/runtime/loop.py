@@ -173,6 +173,7 @@ class Runtime:
         self._inputs: list[OperatorInput] = []  # appended from any thread
         self._wd: Watchdog | None = None
         self._stop_requested = False
+        self._terminate: str | None = None
         self.ticks = 0  # ticks run, full and coasted (the timing rows count the full ones)
         self.last_tick_s = float("nan")  # the session time of the last tick run
         self.counts = ChainCounts()  # samples read, clamped, rejected as gaps
@@ -204,6 +205,12 @@ class Runtime:
     def stop(self) -> None:
         """End the run after the current tick (a protocol that has finished its task)."""
         self._stop_requested = True
+
+    def terminate(self, reason: str = "terminated") -> None:
+        """End the run with the safe stop (the robot ramped to a stop, logged), from any
+        thread or a signal handler (SIGTERM); :meth:`run` then raises
+        :class:`~teleoplab.errors.SafeStopError` with ``reason``."""
+        self._terminate = str(reason)
 
     # -- running -----------------------------------------------------------------------------
     def run(
@@ -265,8 +272,9 @@ class Runtime:
         try:
             self._run_chain(duration_s, tick_times_s, start_s, stages)
         except Exception as exc:  # any failure inside a tick ends in the safe stop
-            reason = f"{type(exc).__name__}: {exc}"
-            self._safe_stop(reason)
+            terminated = isinstance(exc, _TerminatedError)
+            reason = str(exc) if terminated else f"{type(exc).__name__}: {exc}"
+            self._safe_stop(reason, "terminated" if terminated else "tick_failed")
             with contextlib.suppress(Exception):  # a lost log: the fault is raised anyway
                 self._flush_events()
             raise _TickFailedError(reason) from exc
@@ -299,7 +307,7 @@ class Runtime:
             else:
                 self._run_ticks(k0, k_end)
 
-    def _safe_stop(self, reason: str) -> None:
+    def _safe_stop(self, reason: str, kind: str) -> None:
         """After a failed tick: the supervisor's fail-safe ramp (:meth:`SafetySupervisor.
         fail_safe`), ticked on the same clock until the robot is still, with only the stages
         the stop needs (supervisor, arm, robot; the haptic device in its safe state); each is
@@ -308,7 +316,7 @@ class Runtime:
         safety, period = self.safety, self.period_s
         t = self.last_tick_s if math.isfinite(self.last_tick_s) else 0.0
         safety.fail_safe(t, reason)
-        safety.events.append((t, "tick_failed", {"reason": reason}))
+        safety.events.append((t, kind, {"reason": reason}))
         k0 = round(t / period) + 1
         for k in range(k0, k0 + math.ceil(safety.limits.stop_ramp_s / period) + 2):
             t = k * period
@@ -451,6 +459,8 @@ class Runtime:
         self.last_tick_s = t
 
     def _tick(self, t: float, lateness: float) -> None:
+        if self._terminate is not None:
+            raise _TerminatedError(self._terminate)
         self.ticks += 1
         self.last_tick_s = t
         if self.clock.realtime and lateness > self.watchdog_s:
@@ -599,6 +609,10 @@ class _TickFailedError(Exception):
     def __init__(self, reason: str) -> None:
         super().__init__(reason)
         self.reason = reason
+
+
+class _TerminatedError(Exception):
+    """:meth:`Runtime.terminate` was called: stop safely."""
 
 
 OPERATOR_INPUTS: dict[str, Callable[[SafetySupervisor, dict[str, object]], None]] = {
