@@ -133,3 +133,26 @@ def test_the_log_process_leaves_the_loops_priority_and_core(tmp_path: Path):
             assert os.sched_getscheduler(tid) == os.SCHED_OTHER
             if len(cpus) > 1:
                 assert loop_cpu not in os.sched_getaffinity(tid)
+
+
+def test_a_stalled_child_never_blocks_the_loop_on_events(tmp_path: Path):
+    """Issue 15: large events sent on the loop's thread filled the pipe of a child slow to
+    read and stalled the tick (25.7 ms). With the child stopped outright, 1 MB of events must
+    still return at once (the old path blocked until the child read again)."""
+    import os
+    import signal
+    import threading
+
+    data = {"answer": "x" * 4000}
+    with ProcessLog(tmp_path / "stall.mcap") as log:
+        log.add_stream(SPECS[0])
+        os.kill(log._proc.pid, signal.SIGSTOP)
+        try:
+            sent = threading.Thread(target=lambda: [log.event(i, "a", data) for i in range(250)])
+            sent.start()
+            sent.join(30.0)
+            assert not sent.is_alive()  # returned while the child could read nothing
+        finally:
+            os.kill(log._proc.pid, signal.SIGCONT)
+    events = read_session(tmp_path / "stall.mcap").events
+    assert [e.t_s for e in events if e.kind == "a"] == list(range(250))

@@ -12,8 +12,11 @@ which flushes every ``flush_interval_s``. The log is the same file a direct writ
 
 Crash safety is better than in-process writing: if the loop's process is killed, the child
 sees its pipe close, drains what the loop wrote up to its last tick and closes the log with
-its summary. If the child dies, the loop loses nothing but the log; :meth:`close` says so.
-Events and metadata go over a pipe (rare, small); the ring's counters are written after the
+its summary. If the child dies or fails (a full disk), the loop sees it at the next tick
+(:meth:`ProcessLog.flush_if_due` raises :class:`LogLostError`: the runtime's safe stop).
+Events and metadata go over a pipe, sent by a thread of their own, so a child slow to read
+never blocks the tick on a full pipe (a flood of large events once stalled it 25 ms); the
+ring's counters are written after the
 row (x86 and ARM keep a single writer's stores to one mapping ordered for the reader that sees
 the counter, and CPython executes the two stores in program order).
 """
@@ -26,7 +29,9 @@ import os
 import socket
 import subprocess
 import sys
+import queue
 import tempfile
+import threading
 import time
 from collections.abc import Callable, Mapping
 from multiprocessing.connection import Connection
@@ -49,6 +54,7 @@ SessionLog: TypeAlias = "SessionLogWriter | ProcessLog"
 _INF = float("inf")
 _RESERVED_METADATA = {"format_version", "software_version"}
 _HEADER = 2  # int64: rows written (by the loop), rows drained (by the child)
+MAX_QUEUED = 10_000  # messages waiting for the sender thread; more events are dropped
 
 
 def _ring_dir() -> str | None:
@@ -127,6 +133,14 @@ class ProcessLog:
         )
         theirs.close()
         self._conn = Connection(ours.detach())
+        # Every message to the child goes through one sender thread, so a child that is slow
+        # to read (a disk that stalls) never blocks the loop's tick on a full pipe.
+        self._outbox: queue.SimpleQueue[tuple[object, ...] | None] = queue.SimpleQueue()
+        self.events_dropped = 0
+        self._sender = threading.Thread(
+            target=self._send_loop, name="session-log-sender", daemon=True
+        )
+        self._sender.start()
         metadata = metadata or {}
         reserved = set(metadata) & _RESERVED_METADATA
         if reserved:
@@ -239,14 +253,18 @@ class ProcessLog:
         if self._conn.closed:
             return
         if self.lost is not None:
+            self._stop_sender()
             self._conn.close()
             _wait(self._proc, 10.0)
             for ring in self._rings.values():
                 ring.release()
             return
-        dropped = {n: r.dropped for n, r in self._rings.items() if r.dropped}
+        dropped: dict[str, object] = {n: r.dropped for n, r in self._rings.items() if r.dropped}
+        if self.events_dropped:
+            dropped["events"] = self.events_dropped
         if dropped:
-            self.event(max(r.last_t_s for r in self._rings.values()), "log_overrun", dropped)
+            last_s = max((r.last_t_s for r in self._rings.values()), default=0.0)
+            self.event(max(last_s, 0.0), "log_overrun", dropped)
         error = None
         try:
             self._send(("close",))
@@ -254,6 +272,7 @@ class ProcessLog:
         except DeviceError as exc:
             error = str(exc)
         finally:
+            self._stop_sender()
             self._conn.close()
             _wait(self._proc, 10.0)
             for ring in self._rings.values():
@@ -281,17 +300,33 @@ class ProcessLog:
             raise InputError(f"session log {self.path} is closed")
 
     def _send(self, message: tuple[object, ...]) -> None:
+        """Queue ``message`` for the sender thread (a put: the caller never waits on the
+        pipe, however slow the child). Past :data:`MAX_QUEUED` waiting messages (the child
+        stalled for seconds) events are dropped and counted, never the requests."""
         self._check_open()
         if self.lost is not None:
             raise LogLostError(self.lost)
-        try:
-            self._conn.send(message)
-        except (BrokenPipeError, OSError):
-            self.lost = (
-                f"the session-log process for {self.path} died (exit code "
-                f"{self._proc.poll()}); the log ends at its last flush"
-            )
-            raise LogLostError(self.lost) from None
+        if message[0] == "event" and self._outbox.qsize() >= MAX_QUEUED:
+            self.events_dropped += 1
+            return
+        self._outbox.put(message)
+
+    def _send_loop(self) -> None:
+        """The sender thread: the queued messages, in order, onto the pipe."""
+        while (message := self._outbox.get()) is not None:
+            if self.lost is not None:
+                continue  # the child is gone: drop what is left
+            try:
+                self._conn.send(message)
+            except (OSError, ValueError):  # the child died (or the pipe was closed)
+                self.lost = (
+                    f"the session-log process for {self.path} died (exit code "
+                    f"{self._proc.poll()}); the log ends at its last flush"
+                )
+
+    def _stop_sender(self) -> None:
+        self._outbox.put(None)
+        self._sender.join(5.0)  # a child stopped for good: the daemon thread is left behind
 
     def _expect_ack(self, timeout_s: float = 30.0) -> None:
         """Wait for the child's reply to the last request; raise on its errors."""
