@@ -26,10 +26,10 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import queue
 import socket
 import subprocess
 import sys
-import queue
 import tempfile
 import threading
 import time
