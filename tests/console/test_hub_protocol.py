@@ -218,3 +218,43 @@ def test_sockets_that_never_say_hello_expire_and_free_the_drivers_seat(tmp_path,
             assert not greeted.closed.is_set()  # a page that said hello stays
 
     run(scenario())
+
+
+def test_non_finite_huge_or_deep_answers_are_refused_at_the_edge(tmp_path: Path):
+    """Issue 15: NaN/Infinity/1e400 in an answer killed the activity inside the tick; huge
+    integers and deep nesting were answered internal_error. All are bad_message now, refused
+    before any activity sees them; a flood of answers is rate limited."""
+    bad = [
+        '{"type":"answer","screen":"s","data":{"x":NaN}}',
+        '{"type":"answer","screen":"s","data":{"x":Infinity}}',
+        '{"type":"answer","screen":"s","data":{"x":1e400}}',
+        '{"type":"answer","screen":"s","data":{"x":' + "9" * 4000 + "}}",
+        '{"type":"answer","screen":"s","data":' + "[" * 3000 + "]" * 3000 + "}",
+    ]
+
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as client:
+            await client.hello("driver")
+            for text in bad:
+                await client.ws.send_str(text)
+            errors = await _errors(client, len(bad))
+            assert [e["code"] for e in errors] == ["bad_message"] * len(bad)
+
+    run(scenario())
+
+
+def test_answers_are_rate_limited_before_they_reach_the_activity(tmp_path: Path):
+    from teleoplab.console.messages import ANSWER_RATE_PER_S
+
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as client:
+            await client.hello("driver")
+            answer = {"type": "answer", "screen": "s", "data": {}}
+            for _ in range(ANSWER_RATE_PER_S + 2):
+                await client.send(answer)
+            errors = await _errors(client, ANSWER_RATE_PER_S + 2)
+            codes = [e["code"] for e in errors]
+            # within the rate an answer reaches dispatch (no activity runs: bad_state)
+            assert codes == ["bad_state"] * ANSWER_RATE_PER_S + ["rate_limited"] * 2
+
+    run(scenario())
