@@ -5,7 +5,7 @@
 - ``event_4k_*_us``: logging one 4 KiB event (the largest ``answer`` the console accepts) on
   the loop's thread: encoding and a queue put; the pipe is written by the log's sender thread.
   ``..._stalled_...``: the same with the log process stopped (SIGSTOP: a disk that stalls),
-  250 of them (1 MB, several pipe buffers: before, the 3rd or 4th blocked until it read again).
+  250 of them (1 MB, several socket buffers: before, the send blocked once the buffer was full).
 - ``parse_pointer_us`` / ``parse_answer_us``: the console's pydantic validation of one pointer
   message (8 samples) and of one answer, on the server's thread (not the tick);
   ``json_loads_pointer_us`` is the bare JSON decode for scale.
