@@ -13,12 +13,15 @@ from teleoplab.runtime.session import SessionConfig, build_devices, run_session
 
 
 def test_clamped_and_gap_samples_are_counted_and_the_commands_stay_reachable(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    reaches = {"motion": "reaches", "reach_s": 0.5, "pause_s": 0.2, "span_m": 1.4}
+    reaches = {"motion": "reaches", "reach_s": 1.5, "pause_s": 0.2, "span_m": 1.4}
     config = SessionConfig(
         duration_s=3.0, gripper="none", haptic="none", options={"tracker": reaches}
     )
     devices = build_devices(config)
-    nan = [(0.40, 0.45), (1.00, 1.02)]  # two gaps of the tracker
+    # three gaps of the tracker, each within the supervisor's jump tolerance (0.10 m) at the
+    # hand's speed: since issue 15 a gap the hand outruns ends in a stop (it used to resume by
+    # following the far sample), and a stopped robot clamps nothing
+    nan = [(0.40, 0.42), (1.00, 1.02), (1.60, 1.62)]
     devices.tracker = FaultyTracker(devices.tracker, Faults(nan=nan))
     seen = []
     run_session(
@@ -33,7 +36,7 @@ def test_clamped_and_gap_samples_are_counted_and_the_commands_stay_reachable(tmp
     hand = s.streams["hand"]
     gaps = np.isnan(hand.column("x_m"))
     assert counts["samples"] == len(hand) == 360
-    assert counts["gap_samples"] == gaps.sum() > 5 and counts["gap_episodes"] == 2
+    assert counts["gap_samples"] == gaps.sum() > 5 and counts["gap_episodes"] == 3
     # a sample the supervisor took (not a gap, not a jump) whose mapped hand is out of reach
     jumps = [e.t_s for e in s.events if e.kind == "rejected_sample" and e.data["reason"] == "jump"]
     taken = ~gaps & ~np.isin(hand.t_s, jumps)
