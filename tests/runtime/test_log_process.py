@@ -156,3 +156,14 @@ def test_a_stalled_child_never_blocks_the_loop_on_events(tmp_path: Path):
             os.kill(log._proc.pid, signal.SIGCONT)
     events = read_session(tmp_path / "stall.mcap").events
     assert [e.t_s for e in events if e.kind == "a"] == list(range(250))
+
+
+def test_deferred_events_are_encoded_off_the_loop_in_order(tmp_path: Path):
+    with ProcessLog(tmp_path / "d.mcap") as log:
+        log.add_stream(SPECS[0])
+        log.event(1.0, "a", {"n": 1})
+        log.event_deferred(2.0, "answer", {"data": {"ratings": [1, 2]}})
+        log.event_deferred(3.0, "answer", {"bad": object()})
+        log.event(4.0, "b", {})
+    events = [(e.t_s, e.kind) for e in read_session(tmp_path / "d.mcap").events]
+    assert events == [(1.0, "a"), (2.0, "answer"), (3.0, "event_unencodable"), (4.0, "b")]

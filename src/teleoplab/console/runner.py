@@ -284,8 +284,11 @@ class ActivityRunner:
         if self._events:
             with self._lock:
                 events, self._events = [*events, *self._events], []
+        log = runtime.recorder.log
+        # the log process encodes them on its sender thread: no console logging in the tick
+        write = getattr(log, "event_deferred", log.event)
         for kind, data in events:
-            runtime.recorder.log.event(t_s, kind, data)
+            write(t_s, kind, data)
 
     def _check_end(self, runtime: Any, t_s: float, activity: Activity) -> None:
         if self._lost_flag and self._lost_at_s is None:

@@ -219,6 +219,12 @@ class ProcessLog:
             raise InputError(f"event {kind!r}: data must be JSON-serialisable ({exc})") from None
         self._send(("event", payload))
 
+    def event_deferred(self, t_s: float, kind: str, data: Mapping[str, object]) -> None:
+        """:meth:`event` with the encoding done by the sender thread: for events a caller
+        hands over from its tick (the console's answers) and no longer changes. Data that
+        cannot be encoded is logged as an ``event_unencodable`` event in its place."""
+        self._send(("event_data", float(t_s), str(kind), data))
+
     def update_metadata(self, metadata: Mapping[str, object]) -> None:
         """Add or replace session metadata (later records win when read back)."""
         reserved = set(metadata) & _RESERVED_METADATA
@@ -266,6 +272,7 @@ class ProcessLog:
         dropped: dict[str, object] = {n: r.dropped for n, r in self._rings.items() if r.dropped}
         if self.events_dropped:
             dropped["events"] = self.events_dropped
+
         if dropped:
             last_s = max((r.last_t_s for r in self._rings.values()), default=0.0)
             self.event(max(last_s, 0.0), "log_overrun", dropped)
@@ -310,7 +317,7 @@ class ProcessLog:
         self._check_open()
         if self.lost is not None:
             raise LogLostError(self.lost)
-        if message[0] == "event" and self._outbox.qsize() >= MAX_QUEUED:
+        if message[0] in ("event", "event_data") and self._outbox.qsize() >= MAX_QUEUED:
             self.events_dropped += 1
             return
         self._outbox.put(message)
@@ -320,6 +327,12 @@ class ProcessLog:
         while (message := self._outbox.get()) is not None:
             if self.lost is not None:
                 continue  # the child is gone: drop what is left
+            if message[0] == "event_data":  # encoded here, off the loop's thread
+                try:
+                    message = ("event", json.dumps(list(message[1:]), allow_nan=False))
+                except (TypeError, ValueError) as exc:  # logged in its place
+                    note = {"kind": str(message[2]), "error": str(exc)}
+                    message = ("event", json.dumps([message[1], "event_unencodable", note]))
             try:
                 self._conn.send(message)
             except (OSError, ValueError):  # the child died (or the pipe was closed)
