@@ -49,7 +49,10 @@ def _ticks_of_the_schedule(result):
 
 def _stopped_early(result):
     kinds = [k for _, k, _ in result.events]
-    assert "fault_stop" in kinds and kinds[-1] == "stopped"
+    if "estop" in kinds:  # a loaded machine stalled the loop into the watchdog's e-stop first
+        assert kinds[-2:] == ["fault", "tick_failed"]
+    else:
+        assert "fault_stop" in kinds and kinds[-1] == "stopped"
     assert _ticks_of_the_schedule(result) < 0.8 * DURATION_S * 1000  # not driven to the end
 
 

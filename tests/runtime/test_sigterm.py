@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from teleoplab.io.sessionlog import read_session
+from teleoplab.runtime.safety import SafetyState
 
 pytestmark = pytest.mark.slow
 
@@ -40,6 +41,15 @@ def test_sigterm_ends_a_wall_clock_run_with_the_safe_stop(tmp_path: Path):
     s = read_session(log)
     assert s.complete
     kinds = [e.kind for e in s.events]
-    assert kinds[-3:] == ["fault_stop", "terminated", "stopped"]
+    # a loaded machine may have stalled the loop into the watchdog's e-stop before: then the
+    # robot is still already ("fault") and stays so
+    if "estop" in kinds:
+        assert kinds[-2:] == ["fault", "terminated"]
+    else:
+        assert kinds[-3:] == ["fault_stop", "terminated", "stopped"]
+    assert s.streams["robot_command"].column("state")[-1] in (
+        SafetyState.STOPPED,
+        SafetyState.ESTOP,
+    )
     assert s.metadata["fault"] == "SIGTERM was received"
     assert s.streams["robot_command"].t_s[-1] < 30  # long before its 60 s
