@@ -1,5 +1,5 @@
-"""Issue 15: ``teleoplab run`` stops gracefully on SIGTERM: the robot ramped to a stop, the
-log closed and complete, the reason said."""
+"""Issue 15: ``teleoplab run`` stops gracefully on SIGTERM (and Ctrl-C): the robot ramped to
+a stop, the log closed and complete, the reason said."""
 
 from __future__ import annotations
 
@@ -18,7 +18,8 @@ from teleoplab.runtime.safety import SafetyState
 pytestmark = pytest.mark.slow
 
 
-def test_sigterm_ends_a_wall_clock_run_with_the_safe_stop(tmp_path: Path):
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_sigterm_or_ctrl_c_ends_a_wall_clock_run_with_the_safe_stop(tmp_path: Path, sig):
     log = tmp_path / "term.mcap"
     cmd = [sys.executable, "-m", "teleoplab", "run", "--log", str(log), "--clock", "wall"]
     cmd += ["--duration", "60", "--gripper", "none", "--haptic", "none"]
@@ -30,13 +31,14 @@ def test_sigterm_ends_a_wall_clock_run_with_the_safe_stop(tmp_path: Path):
         while not log.exists() and time.monotonic() < deadline:
             time.sleep(0.1)
         time.sleep(1.5)  # running by now
-        proc.send_signal(signal.SIGTERM)
+        proc.send_signal(sig)
         _, err = proc.communicate(timeout=30)
     finally:
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 2, err
-    assert "stopped safely" in err and "SIGTERM was received" in err
+    name = signal.Signals(sig).name
+    assert "stopped safely" in err and f"{name} was received" in err
     assert "Traceback" not in err
     s = read_session(log)
     assert s.complete
@@ -51,5 +53,5 @@ def test_sigterm_ends_a_wall_clock_run_with_the_safe_stop(tmp_path: Path):
         SafetyState.STOPPED,
         SafetyState.ESTOP,
     )
-    assert s.metadata["fault"] == "SIGTERM was received"
+    assert s.metadata["fault"] == f"{name} was received"
     assert s.streams["robot_command"].t_s[-1] < 30  # long before its 60 s

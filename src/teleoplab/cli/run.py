@@ -182,9 +182,11 @@ def _run_with_progress(config: SessionConfig, log: Path, mapping: PointMapping |
 
     total = round(config.duration_s / config.period_s)
     bar = tqdm(total=total, unit="tick", desc="run", leave=False)
-    signalled: list[str] = []  # SIGTERM: the next tick starts the safe stop
+    signalled: list[str] = []  # SIGTERM or Ctrl-C: the next tick starts the safe stop
 
     def on_signal(signum: int, frame: object) -> None:
+        if signalled:  # asked twice: stop waiting for the ramp
+            raise KeyboardInterrupt
         signalled.append(f"{signal.Signals(signum).name} was received")
 
     def on_tick(runtime: Runtime, t_s: float) -> None:
@@ -200,11 +202,12 @@ def _run_with_progress(config: SessionConfig, log: Path, mapping: PointMapping |
             )
             bar.update(n - bar.n)
 
-    previous = signal.signal(signal.SIGTERM, on_signal)
+    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGTERM, signal.SIGINT)}
     try:
         return run_session(config, log, mapping=mapping, on_tick=on_tick)
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
         bar.close()
 
 
