@@ -408,7 +408,8 @@ class ConsoleHub:
         }
 
     async def shutdown(self) -> None:
-        """Stop the running activity (log closed) and close every socket."""
+        """Stop the running activity with the safe stop (ramped, log closed) and close every
+        socket."""
         if self.runner.running:
             self.runner.terminate("server_shutdown")  # the safe stop: ramped, logged
             await asyncio.to_thread(self.runner.join, 10.0)
