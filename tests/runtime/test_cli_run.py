@@ -111,3 +111,9 @@ def test_run_refuses_bad_faults_with_the_form(tmp_path: Path, spec, says):
     result = runner.invoke(app, ["run", "--log", str(tmp_path / "x.mcap"), "--fault", spec])
     assert result.exit_code == 2 and says in result.output
     assert not (tmp_path / "x.mcap").exists()
+
+
+def test_run_refuses_an_unknown_log_loss_policy(tmp_path: Path):
+    args = ["run", "--log", str(tmp_path / "x.mcap"), "--on-log-loss", "shrug"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2 and "on_log_loss must be one of" in result.output
