@@ -79,7 +79,8 @@ def run(
             help="Rehearse the safety behaviour: inject a hand-tracker fault, "
             "KIND@START_S:DURATION_S with KIND dropout, invalid, nan, jump or stall (e.g. "
             "dropout@1.0:0.5); jump@2:1=0.3 jumps 0.3 m, stall@3:0.1=0.2 blocks the tracker "
-            "0.2 s. Repeatable; the log records them.",
+            "0.2 s of wall-clock time (the watchdog's case: use --clock wall). Repeatable; the "
+            "log records them.",
         ),
     ] = None,
     on_log_loss: Annotated[
