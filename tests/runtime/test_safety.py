@@ -7,6 +7,8 @@ import threading
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from teleoplab.arm import PR2_RIGHT_ARM
 from teleoplab.errors import ConfigError
@@ -187,3 +189,41 @@ def test_after_a_short_hold_a_sample_near_where_it_stopped_resumes():
     outs = drive(sup, 0.16, 0.3, hand=lambda t: near)
     assert outs[-1].state == SafetyState.RUNNING and "resume" in kinds(sup)
     assert (outs[-1].x_m, outs[-1].y_m) == pytest.approx(near)
+
+
+def drive_at_rate(sup, t0, t1, hand, rate_hz, phase_s):
+    """Ticks from t0 to t1 (s) with a tracker of ``rate_hz`` whose samples land on the ticks
+    after each of its own instants (``phase_s`` its offset), as a real tracker's do."""
+    outs = []
+    for k in range(round(t0 / DT), round(t1 / DT)):
+        t = k * DT
+        new = math.floor((t + phase_s) * rate_hz) > math.floor((t - DT + phase_s) * rate_hz)
+        sample = HandSample(t, *hand(t), True) if new else None
+        mapped = (sample.x_m, sample.y_m) if sample is not None else None
+        outs.append(sup.step(t, sample, mapped))
+    return outs
+
+
+@settings(max_examples=150, deadline=None, derandomize=True)
+@given(
+    jump_m=st.floats(0.11, 1.0),
+    angle_rad=st.floats(0.0, 2 * math.pi),
+    glitch_s=st.floats(0.005, 0.6),
+    rate_hz=st.floats(60.0, 1000.0),
+    phase_s=st.floats(0.0, 0.02),
+)
+def test_no_glitch_of_any_size_length_or_tracker_rate_moves_a_still_robot(
+    jump_m, angle_rad, glitch_s, rate_hz, phase_s
+):
+    """The property behind issue 15's first case: with the hand still, a glitch beyond the
+    jump threshold, however long and at whatever tracker rate, never moves the command, and
+    when it ends the robot either runs on (a short glitch) or is stopped (a long one)."""
+    sup = supervisor()
+    still = lambda t: START  # noqa: E731
+    drive_at_rate(sup, 0.0, 0.1, still, rate_hz, phase_s)
+    far = (START[0] + jump_m * math.cos(angle_rad), START[1] + jump_m * math.sin(angle_rad))
+    t1 = 0.1 + round(glitch_s, 3)
+    outs = drive_at_rate(sup, 0.1, t1, lambda t: far, rate_hz, phase_s)
+    outs += drive_at_rate(sup, t1, t1 + 0.4, still, rate_hz, phase_s)
+    assert all((o.x_m, o.y_m) == START for o in outs)
+    assert outs[-1].state in (SafetyState.RUNNING, SafetyState.STOPPED)
