@@ -8,6 +8,7 @@ and lets it say what is wrong.
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -84,6 +85,23 @@ def run(
         ),
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the simulated devices.")] = 0,
+    fault: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="Rehearse the safety behaviour: inject a hand-tracker fault, "
+            "KIND@START_S:DURATION_S with KIND dropout, invalid, nan, jump or stall (e.g. "
+            "dropout@1.0:0.5); jump@2:1=0.3 jumps 0.3 m, stall@3:0.1=0.2 blocks the tracker "
+            "0.2 s of wall-clock time (the watchdog's case: use --clock wall). Repeatable; the "
+            "log records them.",
+        ),
+    ] = None,
+    on_log_loss: Annotated[
+        str,
+        typer.Option(
+            help="If the log's process dies or its disk fills mid-run: stop (the robot ramps "
+            "to a stop at once) or continue (the session goes on UNLOGGED, with a warning).",
+        ),
+    ] = "stop",
 ) -> None:
     """Run a teleoperation session with the named backends and log every stream.
 
@@ -118,11 +136,16 @@ def run(
             publish_lsl=publish_lsl,
             rt_priority=rt_priority,
             seed=seed,
+            faults=tuple(fault or ()),
+            on_log_loss=on_log_loss,
         )
         result = _run_with_progress(config, log, _mapping(mapping))
     except TeleoplabError as exc:
         raise fail(str(exc)) from None
     _report(result, log, config.clock == "wall")
+    if result.log_lost:
+        typer.echo(f"WARNING: the session ran on UNLOGGED: {result.log_lost}", err=True)
+        raise typer.Exit(1)
 
 
 def _options(backends: dict[str, str], assignments: list[str]) -> dict[str, dict[str, object]]:
@@ -172,8 +195,16 @@ def _run_with_progress(config: SessionConfig, log: Path, mapping: PointMapping |
 
     total = round(config.duration_s / config.period_s)
     bar = tqdm(total=total, unit="tick", desc="run", leave=False)
+    signalled: list[str] = []  # SIGTERM or Ctrl-C: the next tick starts the safe stop
+
+    def on_signal(signum: int, frame: object) -> None:
+        if signalled:  # asked twice: stop waiting for the ramp
+            raise KeyboardInterrupt
+        signalled.append(f"{signal.Signals(signum).name} was received")
 
     def on_tick(runtime: Runtime, t_s: float) -> None:
+        if signalled:
+            runtime.terminate(signalled[0])
         n = runtime.timing.n
         if n % 1000 == 0:  # live figures over the last second
             live = runtime.timing.live()
@@ -184,9 +215,12 @@ def _run_with_progress(config: SessionConfig, log: Path, mapping: PointMapping |
             )
             bar.update(n - bar.n)
 
+    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGTERM, signal.SIGINT)}
     try:
         return run_session(config, log, mapping=mapping, on_tick=on_tick)
     finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
         bar.close()
 
 

@@ -28,6 +28,7 @@ from typing import Any
 
 from teleoplab.console.activities.base import Activity
 from teleoplab.console.pointer import PointerFeed, PointerTracker
+from teleoplab.errors import SafeStopError
 from teleoplab.runtime.devices import HandSample, HandTracker, HandTrackerProtocol
 from teleoplab.runtime.safety import SafetyState
 from teleoplab.runtime.session import build_devices, run_session
@@ -115,6 +116,7 @@ class ActivityRunner:
 
     def _reset_run(self) -> None:
         self._stop_reason: str | None = None
+        self._terminate: str | None = None
         self._lost_at_s: float | None = None
         self._lost_flag = False
         self._events: list[tuple[str, dict[str, Any]]] = []
@@ -155,6 +157,11 @@ class ActivityRunner:
         """End the run after the current tick (log closed, robot left where it is held)."""
         self._stop_reason = reason
 
+    def terminate(self, reason: str) -> None:
+        """End the run with the runtime's safe stop (the robot ramped to a stop, logged): the
+        server shuts down (SIGTERM)."""
+        self._terminate = reason
+
     def driver_lost(self) -> None:
         """The driver disconnected: with the pointer, the feed goes silent and the dropout
         path stops the robot; with another tracker (LSL) the hand keeps streaming, so the
@@ -181,7 +188,7 @@ class ActivityRunner:
 
     # -- runtime thread -----------------------------------------------------------------------
     def _run(self, activity: Activity, log_path: Path) -> None:
-        result = None
+        result: Any = None
         try:
             config = self._config(activity)
             devices = build_devices(config)
@@ -196,6 +203,12 @@ class ActivityRunner:
                     devices=devices,
                     on_tick=self._on_tick,
                 )
+        except SafeStopError as fault:  # the robot was stopped safely; the log says why
+            result = fault.result
+            print(f"console: {fault}", file=sys.stderr)
+            if self._terminate is None:  # not the server's own shutdown: a failure
+                self.last_error = str(fault)
+                self.send({"type": "error", "code": "activity_failed", "message": str(fault)})
         except Exception as exc:
             self.last_error = f"{type(exc).__name__}: {exc}"
             traceback.print_exc(file=sys.stderr)
@@ -206,12 +219,14 @@ class ActivityRunner:
                 "activity": activity.name,
                 "log": str(log_path),
                 "reason": self._end_reason(result),
-                "ticks": result.ticks if result is not None else 0,
+                "ticks": getattr(result, "ticks", 0),
             }
             self.activity = None
             self.send(ended)
 
     def _end_reason(self, result: Any) -> str:
+        if self._terminate is not None:
+            return self._terminate
         if self.last_error is not None:
             return "failed"
         if self._lost_at_s is not None:
@@ -234,6 +249,9 @@ class ActivityRunner:
     def _on_tick(self, runtime: Any, t_s: float) -> None:
         activity = self.activity
         assert activity is not None
+        if self._terminate is not None:
+            runtime.recorder.log.event(t_s, "stop", {"reason": self._terminate})
+            runtime.terminate(self._terminate)  # the next tick starts the safe stop
         self._apply_inputs(runtime)
         self._write_events(runtime, t_s, activity)
         activity.on_tick(runtime, t_s)
@@ -266,8 +284,11 @@ class ActivityRunner:
         if self._events:
             with self._lock:
                 events, self._events = [*events, *self._events], []
+        log = runtime.recorder.log
+        # the log process encodes them on its sender thread: no console logging in the tick
+        write = getattr(log, "event_deferred", log.event)
         for kind, data in events:
-            runtime.recorder.log.event(t_s, kind, data)
+            write(t_s, kind, data)
 
     def _check_end(self, runtime: Any, t_s: float, activity: Activity) -> None:
         if self._lost_flag and self._lost_at_s is None:

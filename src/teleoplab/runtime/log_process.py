@@ -12,8 +12,11 @@ which flushes every ``flush_interval_s``. The log is the same file a direct writ
 
 Crash safety is better than in-process writing: if the loop's process is killed, the child
 sees its pipe close, drains what the loop wrote up to its last tick and closes the log with
-its summary. If the child dies, the loop loses nothing but the log; :meth:`close` says so.
-Events and metadata go over a pipe (rare, small); the ring's counters are written after the
+its summary. If the child dies or fails (a full disk), the loop sees it at the next tick
+(:meth:`ProcessLog.flush_if_due` raises :class:`LogLostError`: the runtime's safe stop).
+Events and metadata go over a pipe, sent by a thread of their own, so a child slow to read
+never blocks the tick on a full pipe (a flood of large events once stalled it 25 ms); the
+ring's counters are written after the
 row (x86 and ARM keep a single writer's stores to one mapping ordered for the reader that sees
 the counter, and CPython executes the two stores in program order).
 """
@@ -23,10 +26,13 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import queue
+import select
 import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Callable, Mapping
 from multiprocessing.connection import Connection
@@ -49,6 +55,7 @@ SessionLog: TypeAlias = "SessionLogWriter | ProcessLog"
 _INF = float("inf")
 _RESERVED_METADATA = {"format_version", "software_version"}
 _HEADER = 2  # int64: rows written (by the loop), rows drained (by the child)
+MAX_QUEUED = 10_000  # messages waiting for the sender thread; more events are dropped
 
 
 def _ring_dir() -> str | None:
@@ -64,6 +71,10 @@ def _map_ring(
     raw = mapped.view(np.ndarray)  # plain views: indexing a memmap subclass costs µs per row
     head = raw[:_HEADER].view(np.int64)
     return head, raw[_HEADER:].reshape(capacity, 1 + k)
+
+
+class LogLostError(DeviceError):
+    """The session-log process failed or died mid-run: nothing more reaches the log."""
 
 
 class _Ring:
@@ -105,6 +116,7 @@ class ProcessLog:
         avoid_cpus: set[int] | None = None,
     ) -> None:
         self.path = Path(path)
+        self.lost: str | None = None  # why the child is gone, once the loop has seen it
         self._capacity = max(64, int(capacity_s * rate_hz))
         self._rings: dict[str, _Ring] = {}
         # A fresh interpreter (not fork: the loop's process has device threads; not
@@ -122,6 +134,17 @@ class ProcessLog:
         )
         theirs.close()
         self._conn = Connection(ours.detach())
+        # the per-tick liveness check: poll(2) on the pipe (Connection.poll costs ~10 µs)
+        self._watch = select.poll()
+        self._watch.register(self._conn.fileno(), select.POLLIN | select.POLLHUP)
+        # Every message to the child goes through one sender thread, so a child that is slow
+        # to read (a disk that stalls) never blocks the loop's tick on a full pipe.
+        self._outbox: queue.SimpleQueue[tuple[object, ...] | None] = queue.SimpleQueue()
+        self.events_dropped = 0
+        self._sender = threading.Thread(
+            target=self._send_loop, name="session-log-sender", daemon=True
+        )
+        self._sender.start()
         metadata = metadata or {}
         reserved = set(metadata) & _RESERVED_METADATA
         if reserved:
@@ -133,7 +156,13 @@ class ProcessLog:
     def add_stream(self, spec: StreamSpec) -> None:
         if spec.name in self._rings:
             raise InputError(f"stream {spec.name!r} is already declared in {self.path}")
-        ring = _Ring(spec, self._capacity)
+        try:
+            ring = _Ring(spec, self._capacity)
+        except OSError as exc:
+            raise DeviceError(
+                f"cannot make the shared-memory ring of stream {spec.name!r} "
+                f"({_ring_dir() or 'the temp folder'}): {exc}"
+            ) from None
         self._rings[spec.name] = ring
         self._send(("stream", spec.to_json(), ring.file, self._capacity))
         self._expect_ack()
@@ -190,6 +219,12 @@ class ProcessLog:
             raise InputError(f"event {kind!r}: data must be JSON-serialisable ({exc})") from None
         self._send(("event", payload))
 
+    def event_deferred(self, t_s: float, kind: str, data: Mapping[str, object]) -> None:
+        """:meth:`event` with the encoding done by the sender thread: for events a caller
+        hands over from its tick (the console's answers) and no longer changes. Data that
+        cannot be encoded is logged as an ``event_unencodable`` event in its place."""
+        self._send(("event_data", float(t_s), str(kind), data))
+
     def update_metadata(self, metadata: Mapping[str, object]) -> None:
         """Add or replace session metadata (later records win when read back)."""
         reserved = set(metadata) & _RESERVED_METADATA
@@ -198,16 +233,49 @@ class ProcessLog:
         self._send(("metadata", _json_safe(metadata)))
 
     def flush_if_due(self) -> bool:
-        """Nothing for the loop to do: the child flushes on its own clock."""
+        """The child flushes on its own clock; the loop only checks, every tick, that the
+        child is still there (~2 µs: one ``poll(2)`` of the pipe, on which the child
+        says nothing unasked unless it failed or died). Raises :class:`LogLostError` once it is
+        not: a disk that filled, a killed process."""
+        if self.lost is None and self._watch.poll(0):
+            self.lost = self._loss()
+        if self.lost is not None:
+            raise LogLostError(self.lost)
         return False
 
+    def _loss(self) -> str:
+        """Why the child is gone (it has written on the pipe unasked, or closed it)."""
+        try:
+            status, detail = self._conn.recv()
+        except (EOFError, OSError):
+            status, detail = "died", None
+        code = self._proc.poll()
+        if status == "failed":
+            return f"the session-log process failed ({detail}); the log {self.path} ends there"
+        return (
+            f"the session-log process for {self.path} died (exit code {code}); "
+            "the log ends at its last flush"
+        )
+
     def close(self) -> None:
-        """Let the child drain every ring and close the log; safe to call twice."""
+        """Let the child drain every ring and close the log; safe to call twice. A log already
+        lost (:meth:`flush_if_due` raised) is cleaned up without raising again."""
         if self._conn.closed:
             return
-        dropped = {n: r.dropped for n, r in self._rings.items() if r.dropped}
+        if self.lost is not None:
+            self._stop_sender()
+            self._conn.close()
+            _wait(self._proc, 10.0)
+            for ring in self._rings.values():
+                ring.release()
+            return
+        dropped: dict[str, object] = {n: r.dropped for n, r in self._rings.items() if r.dropped}
+        if self.events_dropped:
+            dropped["events"] = self.events_dropped
+
         if dropped:
-            self.event(max(r.last_t_s for r in self._rings.values()), "log_overrun", dropped)
+            last_s = max((r.last_t_s for r in self._rings.values()), default=0.0)
+            self.event(max(last_s, 0.0), "log_overrun", dropped)
         error = None
         try:
             self._send(("close",))
@@ -215,6 +283,7 @@ class ProcessLog:
         except DeviceError as exc:
             error = str(exc)
         finally:
+            self._stop_sender()
             self._conn.close()
             _wait(self._proc, 10.0)
             for ring in self._rings.values():
@@ -229,8 +298,12 @@ class ProcessLog:
     def __enter__(self) -> ProcessLog:
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        if exc_type is None:
+            self.close()
+            return
+        with contextlib.suppress(DeviceError):  # the error under way says more than this one
+            self.close()
 
     # -- internals -------------------------------------------------------------------------
     def _check_open(self) -> None:
@@ -238,14 +311,39 @@ class ProcessLog:
             raise InputError(f"session log {self.path} is closed")
 
     def _send(self, message: tuple[object, ...]) -> None:
+        """Queue ``message`` for the sender thread (a put: the caller never waits on the
+        pipe, however slow the child). Past :data:`MAX_QUEUED` waiting messages (the child
+        stalled for seconds) events are dropped and counted, never the requests."""
         self._check_open()
-        try:
-            self._conn.send(message)
-        except (BrokenPipeError, OSError):
-            raise DeviceError(
-                f"the session-log process for {self.path} has died (exit code "
-                f"{self._proc.poll()}); the log ends at its last flush"
-            ) from None
+        if self.lost is not None:
+            raise LogLostError(self.lost)
+        if message[0] in ("event", "event_data") and self._outbox.qsize() >= MAX_QUEUED:
+            self.events_dropped += 1
+            return
+        self._outbox.put(message)
+
+    def _send_loop(self) -> None:
+        """The sender thread: the queued messages, in order, onto the pipe."""
+        while (message := self._outbox.get()) is not None:
+            if self.lost is not None:
+                continue  # the child is gone: drop what is left
+            if message[0] == "event_data":  # encoded here, off the loop's thread
+                try:
+                    message = ("event", json.dumps(list(message[1:]), allow_nan=False))
+                except (TypeError, ValueError) as exc:  # logged in its place
+                    note = {"kind": str(message[2]), "error": str(exc)}
+                    message = ("event", json.dumps([message[1], "event_unencodable", note]))
+            try:
+                self._conn.send(message)
+            except (OSError, ValueError):  # the child died (or the pipe was closed)
+                self.lost = (
+                    f"the session-log process for {self.path} died (exit code "
+                    f"{self._proc.poll()}); the log ends at its last flush"
+                )
+
+    def _stop_sender(self) -> None:
+        self._outbox.put(None)
+        self._sender.join(5.0)  # a child stopped for good: the daemon thread is left behind
 
     def _expect_ack(self, timeout_s: float = 30.0) -> None:
         """Wait for the child's reply to the last request; raise on its errors."""
@@ -385,4 +483,4 @@ def _reply(conn: Connection, call: Callable[[StreamSpec], None], arg: StreamSpec
     conn.send(("ok", None))
 
 
-__all__ = ["ProcessLog", "SessionLog", "serve_log"]
+__all__ = ["LogLostError", "ProcessLog", "SessionLog", "serve_log"]

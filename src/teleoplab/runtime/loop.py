@@ -15,8 +15,10 @@ coasted where it holds its command, :mod:`.blocks`).
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
+import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
 from contextlib import nullcontext
@@ -25,7 +27,7 @@ from typing import Protocol
 
 import numpy as np
 
-from teleoplab.errors import ConfigError
+from teleoplab.errors import ConfigError, SafeStopError
 from teleoplab.runtime.blocks import (
     Coasting,
     HasHorizon,
@@ -51,6 +53,7 @@ from teleoplab.runtime.devices import (
     Robot,
 )
 from teleoplab.runtime.haptic_chain import HapticChain
+from teleoplab.runtime.log_process import LogLostError
 from teleoplab.runtime.realtime import pinned, realtime_process
 from teleoplab.runtime.recorder import ArmCommand, ArmReading, RuntimeRecorder
 from teleoplab.runtime.safety import SafetyEvent, SafetyOutput, SafetySupervisor
@@ -98,6 +101,8 @@ class RunResult:
     e2e_latency_s: FloatArray = field(default_factory=lambda: np.empty(0))
     events: list[SafetyEvent] = field(default_factory=list)
     timing_rows: FloatArray = field(default_factory=lambda: np.empty((0, 8)))  # FIGURES [s]
+    fault: str = ""  # why the run was stopped safely before its end ("" if it was not)
+    log_lost: str = ""  # why the log stopped taking the run, which went on ("continue")
 
 
 class Runtime:
@@ -138,6 +143,7 @@ class Runtime:
         rt_priority: int | None = None,
         rt_cpu: int | None = None,
         on_tick: Callable[[Runtime, float], None] | None = None,
+        on_log_loss: str = "stop",
     ) -> None:
         if not 1e-4 <= period_s <= 0.1:
             raise ConfigError(f"period_s must be in [0.1, 100] ms, got {period_s * 1e3} ms")
@@ -157,6 +163,10 @@ class Runtime:
         self.recorder = recorder
         self.watchdog_s = float(watchdog_s)
         self.on_tick = on_tick
+        if on_log_loss not in ("stop", "continue"):
+            raise ConfigError(f"on_log_loss must be 'stop' or 'continue', got {on_log_loss!r}")
+        self.on_log_loss = on_log_loss  # the log lost mid-run: stop safely, or go on unlogged
+        self.log_lost = ""
         self.rt_priority = rt_priority  # SCHED_FIFO priority for wall-clock runs (Linux)
         self.rt_cpu = rt_cpu  # the core the loop thread gets to itself in wall-clock runs
         self.sinks = list(sinks or [])  # e.g. LslOutlets: publish(t, out, sent, state, haptic)
@@ -168,6 +178,7 @@ class Runtime:
         self._inputs: list[OperatorInput] = []  # appended from any thread
         self._wd: Watchdog | None = None
         self._stop_requested = False
+        self._terminate: str | None = None
         self.ticks = 0  # ticks run, full and coasted (the timing rows count the full ones)
         self.last_tick_s = float("nan")  # the session time of the last tick run
         self.counts = ChainCounts()  # samples read, clamped, rejected as gaps
@@ -200,6 +211,12 @@ class Runtime:
         """End the run after the current tick (a protocol that has finished its task)."""
         self._stop_requested = True
 
+    def terminate(self, reason: str = "terminated") -> None:
+        """End the run with the safe stop (the robot ramped to a stop, logged), from any
+        thread or a signal handler (SIGTERM); :meth:`run` then raises
+        :class:`~teleoplab.errors.SafeStopError` with ``reason``."""
+        self._terminate = str(reason)
+
     # -- running -----------------------------------------------------------------------------
     def run(
         self,
@@ -223,15 +240,29 @@ class Runtime:
             # the watchdog first: a thread takes ms to start (its stack is locked in memory),
             # and started before the loop takes its core it runs on the others
             watchdog = self._wd = self._watchdog()
+            fault = ""
             with pinned(self.rt_cpu) if realtime else nullcontext():
-                self._run(duration_s, tick_times_s, start_xy_m, float(start_s), watchdog)
-        return RunResult(
+                try:
+                    self._run(duration_s, tick_times_s, start_xy_m, float(start_s), watchdog)
+                except _TickFailedError as failed:
+                    fault = failed.reason
+        result = RunResult(
             self.ticks,
             self.timing.summary(),
             np.asarray(self._e2e),
             list(self.safety.events),
             self.timing.rows.copy(),
+            fault,
+            self.log_lost,
         )
+        if fault:
+            raise SafeStopError(
+                f"the session stopped safely at {self.last_tick_s:.3f} s (robot ramped to a "
+                f"stop, haptic device safe) because {fault}",
+                reason=fault,
+                result=result,
+            )
+        return result
 
     def _run(
         self,
@@ -242,28 +273,78 @@ class Runtime:
         watchdog: Watchdog | None,
     ) -> None:
         self._start(start_xy_m, start_s)
-        period = self.period_s
         stages = self._horizon_stages() if self.clock.blocks else None
         try:
-            if tick_times_s is not None and stages is not None:
-                self._run_blocks(TickList(list(tick_times_s), period), stages)
-            elif tick_times_s is not None:
-                for t in tick_times_s:
-                    self._tick(float(t), self.clock.wait_until(float(t)))
-                    if self._stop_requested:
-                        break
-            else:
-                assert duration_s is not None  # run() was given one of the two
-                k0 = round(start_s / period)
-                k_end = end_tick(start_s + float(duration_s), period)
-                if stages is not None:
-                    self._run_blocks(TickGrid(k0, k_end, period), stages)
-                else:
-                    self._run_ticks(k0, k_end)
+            self._run_chain(duration_s, tick_times_s, start_s, stages)
+        except Exception as exc:  # any failure inside a tick ends in the safe stop
+            terminated = isinstance(exc, _TerminatedError)
+            reason = str(exc) if terminated else f"{type(exc).__name__}: {exc}"
+            self._safe_stop(reason, "terminated" if terminated else "tick_failed")
+            with contextlib.suppress(Exception):  # a lost log: the fault is raised anyway
+                self._flush_events()
+            raise _TickFailedError(reason) from exc
         finally:
             if watchdog is not None:
                 watchdog.stop()
-            self._flush_events()
+        self._flush_events()
+
+    def _run_chain(
+        self,
+        duration_s: float | None,
+        tick_times_s: Iterable[float] | None,
+        start_s: float,
+        stages: list[HasHorizon] | None,
+    ) -> None:
+        period = self.period_s
+        if tick_times_s is not None and stages is not None:
+            self._run_blocks(TickList(list(tick_times_s), period), stages)
+        elif tick_times_s is not None:
+            for t in tick_times_s:
+                self._tick(float(t), self.clock.wait_until(float(t)))
+                if self._stop_requested:
+                    break
+        else:
+            assert duration_s is not None  # run() was given one of the two
+            k0 = round(start_s / period)
+            k_end = end_tick(start_s + float(duration_s), period)
+            if stages is not None:
+                self._run_blocks(TickGrid(k0, k_end, period), stages)
+            else:
+                self._run_ticks(k0, k_end)
+
+    def _safe_stop(self, reason: str, kind: str) -> None:
+        """After a failed tick: the supervisor's fail-safe ramp (:meth:`SafetySupervisor.
+        fail_safe`), ticked on the same clock until the robot is still, with only the stages
+        the stop needs (supervisor, arm, robot; the haptic device in its safe state); each is
+        tried, so a failing one cannot keep the others from stopping. Logged where the log
+        still takes it."""
+        safety, period = self.safety, self.period_s
+        t = self.last_tick_s if math.isfinite(self.last_tick_s) else 0.0
+        safety.fail_safe(t, reason)
+        safety.events.append((t, kind, {"reason": reason}))
+        k0 = round(t / period) + 1
+        for k in range(k0, k0 + math.ceil(safety.limits.stop_ramp_s / period) + 2):
+            t = k * period
+            if safety.still:
+                break
+            self.clock.wait_until(t)
+            if self._wd is not None:
+                self._wd.kick()
+            out = safety.step(t, None, None)
+            try:
+                self._efferent(t, out)
+            except Exception:
+                break  # the robot itself fails: nothing left to command
+            with contextlib.suppress(Exception):
+                self._afferent(t, out)
+            self.ticks += 1
+            self.last_tick_s = t
+            if self.recorder is not None:
+                try:  # (the recorder binds its arm's writer: see _record)
+                    self.recorder.robot(t, out, self._joint_sent, self._robot_state)  # type: ignore[arg-type]
+                    self._flush_events()
+                except Exception:
+                    self.recorder = None  # the log is what failed: the robot still stops
 
     def _start(self, start_xy_m: tuple[float, ...] | None, start_s: float) -> None:
         self.clock.start(start_s)
@@ -383,6 +464,8 @@ class Runtime:
         self.last_tick_s = t
 
     def _tick(self, t: float, lateness: float) -> None:
+        if self._terminate is not None:
+            raise _TerminatedError(self._terminate)
         self.ticks += 1
         self.last_tick_s = t
         if self.clock.realtime and lateness > self.watchdog_s:
@@ -408,7 +491,10 @@ class Runtime:
         rendered = self._afferent(t, out)
         s5 = pc()
         if self.recorder is not None:
-            self._record(t, sample, mapped, out, rendered)
+            try:
+                self._record(t, sample, mapped, out, rendered)
+            except LogLostError as lost:
+                self._lose_log(t, lost)
         for sink in self.sinks:
             sink.publish(
                 t, out, self._joint_sent, self._robot_state, self._haptic_sent if rendered else None
@@ -418,10 +504,28 @@ class Runtime:
         if self.recorder is not None:
             self.recorder.timing(t, row)  # the log copies the row (no tuple of 8 floats)
             f0 = pc()
-            if self.recorder.log.flush_if_due():  # after the commands: in the tick's slack
-                self.timing.flush_s += pc() - f0
+            try:
+                if self.recorder.log.flush_if_due():  # after the commands: in the tick's slack
+                    self.timing.flush_s += pc() - f0
+            except LogLostError as lost:
+                self._lose_log(t, lost)
         if self.on_tick is not None:
             self.on_tick(self, t)
+
+    def _lose_log(self, t: float, lost: LogLostError) -> None:
+        """The log process failed or died: by default the tick fails (the safe stop follows);
+        with ``on_log_loss="continue"`` the run goes on unlogged, said loudly on stderr."""
+        if self.on_log_loss == "stop":
+            raise lost
+        self.recorder = None
+        self.log_lost = str(lost)
+        self.safety.events.append((t, "log_lost", {"reason": self.log_lost}))
+        print(
+            f"WARNING: at {t:.3f} s {lost}. The session CONTINUES UNLOGGED "
+            "(on_log_loss='continue').",
+            file=sys.stderr,
+            flush=True,
+        )
 
     def _map(self, sample: HandSample | None) -> tuple[float, ...] | None:
         if sample is None or not sample.valid:
@@ -515,6 +619,18 @@ class Runtime:
             for t, kind, data in events[self._events_logged :]:
                 self.recorder.log.event(t, kind, data)
         self._events_logged = len(events)
+
+
+class _TickFailedError(Exception):
+    """A tick raised; the robot has been stopped safely (``reason``)."""
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(reason)
+        self.reason = reason
+
+
+class _TerminatedError(Exception):
+    """:meth:`Runtime.terminate` was called: stop safely."""
 
 
 OPERATOR_INPUTS: dict[str, Callable[[SafetySupervisor, dict[str, object]], None]] = {
