@@ -1,6 +1,8 @@
-"""Known examples of the four models, shared by the mapping tests."""
+"""Known examples of the models, shared by the mapping tests."""
 
 from __future__ import annotations
+
+from functools import cache
 
 from teleoplab.mapping import (
     Affine,
@@ -10,10 +12,12 @@ from teleoplab.mapping import (
     MotionMapping,
     Similarity,
     SimilarityParams,
+    make_model,
     population_mapping,
 )
+from teleoplab.mapping.synthetic import synthetic_recordings
 
-MODEL_NAMES = ["cartesian", "similarity", "affine", "variable-similarity"]
+MODEL_NAMES = ["cartesian", "similarity", "affine", "variable-similarity", "warp"]
 
 
 def known_mapping(name: str) -> MotionMapping:
@@ -24,7 +28,16 @@ def known_mapping(name: str) -> MotionMapping:
         return Similarity.from_params(SimilarityParams(1.2, 0.15, 0.04, 0.05))
     if name == "affine":
         return Affine.from_params(AffineParams(1.1, 0.2, -0.15, 1.3, 0.02, 0.06))
+    if name == "warp":
+        return _fitted_warp()
     return population_mapping()
+
+
+@cache
+def _fitted_warp() -> MotionMapping:
+    """The warp has no closed-form parameters to write down: fit it to the population field."""
+    rec = synthetic_recordings(population_mapping(), n_recordings=2, duration_s=30, seed=7)
+    return make_model("warp").fit(rec.human_xy_m, rec.robot_xy_m, recording_ids=rec.recording_ids)
 
 
 def fit_kwargs(name: str) -> dict[str, object]:

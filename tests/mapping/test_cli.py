@@ -33,7 +33,9 @@ def _fit(csvs, out: Path, *extra: str):
     return _run("fit", "--human", str(human), "--robot", str(robot), "--out", str(out), *extra)
 
 
-@pytest.mark.parametrize("model", ["cartesian", "similarity", "affine", "variable-similarity"])
+@pytest.mark.parametrize(
+    "model", ["cartesian", "similarity", "affine", "variable-similarity", "warp"]
+)
 def test_fit_then_apply_reproduces_the_library(csvs, tmp_path, model) -> None:
     extra = ["--arm-lengths", "0.65,1.0"] if model == "cartesian" else []
     result = _fit(csvs, tmp_path / "m.json", "--model", model, "--json", *extra)

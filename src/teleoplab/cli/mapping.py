@@ -93,7 +93,9 @@ def fit(
     ] = None,
     allow_fold: Annotated[
         bool,
-        typer.Option(help="Accept a variable similarity that folds the workspace (unsafe)."),
+        typer.Option(
+            help="Accept a variable similarity or warp that folds the workspace (unsafe)."
+        ),
     ] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the fit report as JSON.")] = False,
 ) -> None:
@@ -148,14 +150,40 @@ def _print_report(report: Any, out: Path) -> None:
     refined = report.methods.get("refined")
     stderr = refined.param_stderr if refined and report.settings.get("method") == "refined" else {}
     for name, value in report.params.items():
+        if isinstance(value, tuple):
+            typer.echo(f"  {name:<22} {len(value)} values")
+            continue
         se = f" ± {stderr[name]:.2g}" if stderr else ""
         typer.echo(f"  {name:<22} {value:.6g}{se}")
+    for name, value in report.details.items():
+        if not isinstance(value, dict):
+            typer.echo(
+                f"  {name:<30} {value:.6g}" if isinstance(value, float) else f"  {name:<30} {value}"
+            )
+    _say_bijectivity(report.details)
     for name, summary in report.methods.items():
         selected = " (saved)" if name == report.settings.get("method") else ""
         typer.echo(
             f"  method {name}{selected}: mapping_error_m {summary.mapping_error_m:.5f}, "
             f"rms_m {summary.rms_m:.5f}, bijective {summary.bijective}"
         )
+
+
+def _say_bijectivity(details: dict[str, Any]) -> None:
+    """The warp's promise, in words: was λ raised to keep the workspace unfolded?"""
+    raised = details.get("raised_for_bijectivity")
+    if raised is None:
+        return
+    if raised:
+        typer.echo(
+            f"  smoothing raised {raised}x tenfold above the cross-validated "
+            f"{details['smoothing_cv']:.3g} so that the Jacobian determinant keeps its sign "
+            "on the workspace grid (bijective)"
+        )
+    elif details.get("folded_cells"):
+        typer.echo(f"  WARNING: folds {details['folded_cells']} workspace cells (--allow-fold)")
+    else:
+        typer.echo("  bijective on the workspace at the cross-validated smoothing (not raised)")
 
 
 def apply(

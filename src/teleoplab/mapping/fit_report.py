@@ -32,7 +32,7 @@ class MethodSummary:
     mapping_error_m: float
     rms_m: float
     bijective: bool
-    params: dict[str, float | bool]
+    params: dict[str, float | bool | tuple[float, ...]]
     #: standard errors of the least-squares parameters, from σ̂²(JᵀJ)⁻¹ (refined only): large
     #: ones flag numbers the data do not determine (see docs/mapping.md, identifiability)
     param_stderr: dict[str, float] | None = None
@@ -44,9 +44,12 @@ class FitReport:
     n_samples: int
     mapping_error_m: float
     rms_m: float
-    params: dict[str, float | bool]
+    params: dict[str, float | bool | tuple[float, ...]]
     settings: dict[str, object]
     methods: dict[str, MethodSummary] = field(default_factory=dict)
+    #: how a nonparametric model chose its settings (the warp: cross-validated smoothing,
+    #: raises of it for bijectivity); empty for the parametric models
+    details: dict[str, object] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, object]:
         return asdict(self)
@@ -70,11 +73,17 @@ def fit_with_report(
         n_samples=len(human),
         mapping_error_m=mapping_error_m(model, human, robot),
         rms_m=_rms(model, human, robot),
-        params=model.params_.numbers(),
+        params=dict(model.params_.numbers()),
         settings=model.get_settings(),
         methods=methods,
+        details=_details(model),
     )
     return model, report
+
+
+def _details(model: MappingModel) -> dict[str, object]:
+    describe = getattr(model, "details", None)
+    return dict(describe()) if callable(describe) else {}
 
 
 def _rms(model: Mapping, human: np.ndarray, robot: np.ndarray) -> float:
@@ -103,7 +112,7 @@ def _both_methods(
             mapping_error_m=mapping_error_m(m, human, robot),
             rms_m=rms_distance_m(np.asarray(params.as_vector()), human, robot),
             bijective=check_bijective(m, radius).bijective,
-            params=params.numbers(),
+            params=dict(params.numbers()),
             param_stderr=_stderr(params, human, robot) if name == "refined" else None,
         )
     return out

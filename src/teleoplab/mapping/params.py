@@ -8,8 +8,12 @@ docs/DEVELOPING.md). Records are what is saved to JSON and what other parts read
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from typing import ClassVar
 
 SHOULDER_FRAME = "shoulder"
+
+#: what a record's field may hold: a number, a flag, or (array fields) a tuple of numbers
+Number = float | bool | tuple[float, ...]
 
 
 _SUFFIX_UNITS = (("_rad_per_m", "rad/m"), ("_per_m", "1/m"), ("_rad", "rad"), ("_m", "m"))
@@ -24,13 +28,15 @@ class _Record:
     """Shared helpers: the unit of each field, and the numbers as a dict."""
 
     frame: str
+    #: fields holding a tuple of numbers (a nonparametric model's centres), not one number
+    ARRAY_FIELDS: ClassVar[frozenset[str]] = frozenset()
 
     @classmethod
     def units(cls) -> dict[str, str]:
         """Unit of every numeric field, read from its name's suffix ("1": dimensionless)."""
         return {f.name: unit_of(f.name) for f in fields(cls) if f.name != "frame"}  # type: ignore[arg-type]
 
-    def numbers(self) -> dict[str, float | bool]:
+    def numbers(self) -> dict[str, Number]:
         return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "frame"}  # type: ignore[arg-type]
 
 
@@ -95,12 +101,42 @@ class VariableSimilarityParams(_Record):
 
     def as_vector(self) -> tuple[float, ...]:
         """The twelve numbers in the order of eq. 2.4.9–2.4.12."""
-        return tuple(float(v) for k, v in self.numbers().items())
+        return tuple(float(getattr(self, k)) for k in self.units())
 
     @classmethod
     def from_vector(cls, p: object, frame: str = SHOULDER_FRAME) -> VariableSimilarityParams:
         values = [float(v) for v in p]  # type: ignore[attr-defined]
         return cls(*values, frame=frame)  # type: ignore[misc, arg-type]
+
+
+@dataclass(frozen=True)
+class WarpParams(_Record):
+    """The thin-plate warp (:mod:`teleoplab.mapping.warp`): its centres (human positions),
+    their smoothed robot targets, the smoothing, and the grid it is tabulated on.
+
+    The spline is rebuilt from these numbers exactly as it was fitted (same centres, targets
+    and smoothing through :class:`scipy.interpolate.RBFInterpolator`), so a loaded warp
+    transforms bit for bit like the saved one.
+    """
+
+    smoothing: float
+    grid_step_m: float
+    grid_x_min_m: float
+    grid_y_min_m: float
+    grid_x_max_m: float
+    grid_y_max_m: float
+    centres_x_m: tuple[float, ...]
+    centres_y_m: tuple[float, ...]
+    targets_x_m: tuple[float, ...]
+    targets_y_m: tuple[float, ...]
+    frame: str = SHOULDER_FRAME
+    ARRAY_FIELDS: ClassVar[frozenset[str]] = frozenset(
+        {"centres_x_m", "centres_y_m", "targets_x_m", "targets_y_m"}
+    )
+
+    @property
+    def n_centres(self) -> int:
+        return len(self.centres_x_m)
 
 
 __all__ = [
@@ -109,4 +145,5 @@ __all__ = [
     "CartesianScalingParams",
     "SimilarityParams",
     "VariableSimilarityParams",
+    "WarpParams",
 ]

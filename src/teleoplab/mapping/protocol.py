@@ -15,6 +15,7 @@ all three structurally; so may a lab's own mapping, without subclassing anything
 
 from __future__ import annotations
 
+from collections.abc import Mapping as ReadOnlyDict
 from typing import ClassVar, Protocol, Self
 
 from numpy.typing import ArrayLike
@@ -54,8 +55,9 @@ class MappingParams(Protocol):
         """The unit of every number, by name (``"1"``: dimensionless)."""
         ...
 
-    def numbers(self) -> dict[str, float | bool]:
-        """The numbers by name (what a mapping file stores)."""
+    def numbers(self) -> ReadOnlyDict[str, float | bool | tuple[float, ...]]:
+        """The numbers by name (what a mapping file stores); a nonparametric model's
+        centres are tuples of numbers."""
         ...
 
 

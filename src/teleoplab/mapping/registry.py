@@ -1,4 +1,4 @@
-"""The four models by name (the names the CLI and saved files use)."""
+"""The models by name (the names the CLI and saved files use)."""
 
 from __future__ import annotations
 
@@ -8,9 +8,11 @@ from teleoplab.mapping.cartesian import CartesianScaling
 from teleoplab.mapping.protocol import MappingModel
 from teleoplab.mapping.similarity import Similarity
 from teleoplab.mapping.variable_similarity import VariableSimilarity
+from teleoplab.mapping.warp import ThinPlateWarp
 
 MODELS: dict[str, type[MappingModel]] = {
-    cls.name: cls for cls in (CartesianScaling, Similarity, Affine, VariableSimilarity)
+    cls.name: cls
+    for cls in (CartesianScaling, Similarity, Affine, VariableSimilarity, ThinPlateWarp)
 }
 
 

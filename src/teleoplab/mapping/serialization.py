@@ -39,7 +39,8 @@ def mapping_to_dict(mapping: MappingModel) -> dict[str, object]:
         "frame": params.frame,
         "units": type(params).units(),
         "settings": mapping.get_settings(),
-        "params": params.numbers(),
+        # array fields (a nonparametric model's centres) as JSON lists
+        "params": {k: list(v) if isinstance(v, tuple) else v for k, v in params.numbers().items()},
     }
 
 
@@ -101,17 +102,39 @@ def _params_from(cls: type[MappingModel], doc: dict[str, object]) -> MappingPara
     if not isinstance(given, dict) or set(given) != set(names):
         got = sorted(given) if isinstance(given, dict) else given
         raise FileFormatError(f"{cls.name} params must be exactly {names}, got {got}")
+    arrays: frozenset[str] = getattr(cls.params_type, "ARRAY_FIELDS", frozenset())
     for key, value in given.items():
         if key == "reflection" and isinstance(value, bool):
             continue
-        if isinstance(value, bool) or not isinstance(value, int | float) or not isfinite(value):
+        if key in arrays:
+            _check_array(key, value)
+            continue
+        if not _is_finite_number(value):
             raise FileFormatError(f"param {key!r} must be a finite number, got {value!r}")
     frame = doc.get("frame")
     if frame != "shoulder":
         raise FileFormatError(f"frame {frame!r} is not 'shoulder'; convert the mapping first")
-    values = {k: (v if isinstance(v, bool) else float(v)) for k, v in given.items()}
+    values = {k: _param_value(v) for k, v in given.items()}
     make: Callable[..., MappingParams] = cls.params_type  # a record of those fields and frame
     return make(**values, frame=frame)
+
+
+def _is_finite_number(value: object) -> bool:
+    return not isinstance(value, bool) and isinstance(value, int | float) and isfinite(value)
+
+
+def _check_array(key: str, value: object) -> None:
+    """An array field (a nonparametric model's centres): a non-empty list of finite numbers."""
+    if not isinstance(value, list) or not value or not all(map(_is_finite_number, value)):
+        raise FileFormatError(f"param {key!r} must be a non-empty list of finite numbers")
+
+
+def _param_value(value: object) -> float | bool | tuple[float, ...]:
+    if isinstance(value, bool):
+        return value
+    if isinstance(value, list):
+        return tuple(float(v) for v in value)
+    return float(value)  # type: ignore[arg-type]  # checked to be a finite number above
 
 
 __all__ = ["FORMAT", "VERSION", "load_mapping", "mapping_from_dict", "save_mapping"]
