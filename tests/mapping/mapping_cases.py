@@ -9,6 +9,10 @@ from teleoplab.mapping import (
     AffineParams,
     CartesianScaling,
     CartesianScalingParams,
+    DistanceUnderestimation,
+    DistanceUnderestimationParams,
+    InertiaAnisotropy,
+    InertiaAnisotropyParams,
     MotionMapping,
     Similarity,
     SimilarityParams,
@@ -17,7 +21,15 @@ from teleoplab.mapping import (
 )
 from teleoplab.mapping.synthetic import synthetic_recordings
 
-MODEL_NAMES = ["cartesian", "similarity", "affine", "variable-similarity", "warp"]
+MODEL_NAMES = [
+    "cartesian",
+    "similarity",
+    "affine",
+    "variable-similarity",
+    "warp",
+    "distance-underestimation",
+    "inertia-anisotropy",
+]
 
 
 def known_mapping(name: str) -> MotionMapping:
@@ -28,6 +40,14 @@ def known_mapping(name: str) -> MotionMapping:
         return Similarity.from_params(SimilarityParams(1.2, 0.15, 0.04, 0.05))
     if name == "affine":
         return Affine.from_params(AffineParams(1.1, 0.2, -0.15, 1.3, 0.02, 0.06))
+    if name == "distance-underestimation":
+        return DistanceUnderestimation.from_params(
+            DistanceUnderestimationParams(0.8, 1.1, 0.1, 0.02, 0.2)
+        )
+    if name == "inertia-anisotropy":
+        return InertiaAnisotropy.from_params(
+            InertiaAnisotropyParams(0.5, 1.2, 0.05, 0.01, 0.1, 0.0, 0.35, 0.62)
+        )
     if name == "warp":
         return _fitted_warp()
     return population_mapping()

@@ -49,6 +49,9 @@ class MotionMapping(ABC, Generic[P]):
     fit_keywords: ClassVar[frozenset[str]] = frozenset()
     #: coordinates per point: the planar shoulder frame
     dims: ClassVar[int] = 2
+    #: numbers of the parameter record that are given or taken from the data, not fitted
+    #: (what :meth:`n_fitted_params` leaves out)
+    fixed_params: ClassVar[frozenset[str]] = frozenset()
 
     params_: P
 
@@ -155,6 +158,15 @@ class MotionMapping(ABC, Generic[P]):
     def _jacobian_array(self, params: P, xy: FloatArray) -> FloatArray: ...
 
     # ----------------------------------------------------------------- description
+    def n_fitted_params(self) -> int:
+        """How many numbers the fit chose (an array field counts each of its entries)."""
+        numbers = self._params().numbers()
+        return sum(
+            len(v) if isinstance(v, tuple) else 1
+            for k, v in numbers.items()
+            if k not in self.fixed_params
+        )
+
     def get_settings(self) -> dict[str, object]:
         """The ``__init__`` settings, as saved with the mapping."""
         return {}

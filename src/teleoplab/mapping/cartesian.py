@@ -30,6 +30,7 @@ class CartesianScaling(MotionMapping[CartesianScalingParams]):
     name = "cartesian"
     fit_keywords = frozenset({"arm_lengths_m"})
     params_type: ClassVar[type[MappingParams]] = CartesianScalingParams
+    fixed_params = frozenset({"scale", "human_arm_length_m", "robot_arm_length_m"})
 
     def __init__(
         self, human_arm_length_m: float | None = None, robot_arm_length_m: float | None = None

@@ -110,6 +110,36 @@ class VariableSimilarityParams(_Record):
 
 
 @dataclass(frozen=True)
+class DistanceUnderestimationParams(_Record):
+    """:mod:`teleoplab.mapping.distance_underestimation`: perceived distance ``ρ^β`` (ρ in
+    m from the shoulder, direction kept), then a similarity ``s``, ``θ``, ``γ``."""
+
+    beta: float
+    scale: float
+    theta_rad: float
+    offset_x_m: float
+    offset_y_m: float
+    frame: str = SHOULDER_FRAME
+
+
+@dataclass(frozen=True)
+class InertiaAnisotropyParams(_Record):
+    """:mod:`teleoplab.mapping.inertia_anisotropy`: displacements from the centre of work
+    ``c`` scaled by the hand's inertia shape to the power ``g``, then a similarity.
+    ``centre_*`` and ``arm_length_m`` are taken from the data, not fitted."""
+
+    g: float
+    scale: float
+    theta_rad: float
+    offset_x_m: float
+    offset_y_m: float
+    centre_x_m: float
+    centre_y_m: float
+    arm_length_m: float
+    frame: str = SHOULDER_FRAME
+
+
+@dataclass(frozen=True)
 class WarpParams(_Record):
     """The thin-plate warp (:mod:`teleoplab.mapping.warp`): its centres (human positions),
     their smoothed robot targets, the smoothing, and the grid it is tabulated on.
@@ -143,6 +173,8 @@ __all__ = [
     "SHOULDER_FRAME",
     "AffineParams",
     "CartesianScalingParams",
+    "DistanceUnderestimationParams",
+    "InertiaAnisotropyParams",
     "SimilarityParams",
     "VariableSimilarityParams",
     "WarpParams",

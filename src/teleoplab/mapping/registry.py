@@ -5,6 +5,8 @@ from __future__ import annotations
 from teleoplab.errors import ConfigError
 from teleoplab.mapping.affine import Affine
 from teleoplab.mapping.cartesian import CartesianScaling
+from teleoplab.mapping.distance_underestimation import DistanceUnderestimation
+from teleoplab.mapping.inertia_anisotropy import InertiaAnisotropy
 from teleoplab.mapping.protocol import MappingModel
 from teleoplab.mapping.similarity import Similarity
 from teleoplab.mapping.variable_similarity import VariableSimilarity
@@ -12,7 +14,15 @@ from teleoplab.mapping.warp import ThinPlateWarp
 
 MODELS: dict[str, type[MappingModel]] = {
     cls.name: cls
-    for cls in (CartesianScaling, Similarity, Affine, VariableSimilarity, ThinPlateWarp)
+    for cls in (
+        CartesianScaling,
+        Similarity,
+        Affine,
+        VariableSimilarity,
+        ThinPlateWarp,
+        DistanceUnderestimation,
+        InertiaAnisotropy,
+    )
 }
 
 

@@ -26,6 +26,7 @@ class Similarity(MotionMapping[SimilarityParams]):
 
     name = "similarity"
     params_type: ClassVar[type[MappingParams]] = SimilarityParams
+    fixed_params = frozenset({"reflection"})  # a setting, not a fitted number
 
     def __init__(self, allow_reflection: bool = False) -> None:
         self.allow_reflection = bool(allow_reflection)

@@ -76,6 +76,10 @@ class ThinPlateWarp(MotionMapping[WarpParams]):
     name = "warp"
     fit_keywords = frozenset({"recording_ids"})
     params_type: ClassVar[type[MappingParams]] = WarpParams
+    #: fitted: λ and the two smoothed targets per centre (an upper bound on the effective
+    #: degrees of freedom); the grid and the centres (segment averages) are not fitted
+    fixed_params = frozenset({"grid_step_m", "grid_x_min_m", "grid_y_min_m", "grid_x_max_m",
+                              "grid_y_max_m", "centres_x_m", "centres_y_m"})  # fmt: skip
     _cache: tuple[WarpParams, WarpGrid] | None = None
 
     def __init__(
