@@ -32,6 +32,9 @@ from teleoplab.errors import InputError
 from teleoplab.mapping._threads import single_blas_thread
 
 MODEL_NAMES = ("cartesian", "similarity", "affine", "variable-similarity")
+#: 2.5's four and those beyond the dissertation (6.2): the nonparametric warp and the two
+#: theory-based mappings; what ``teleoplab mapping compare`` runs the four tests on
+ALL_MODEL_NAMES = (*MODEL_NAMES, "warp", "distance-underestimation", "inertia-anisotropy")
 TESTS = {
     1: "same data",
     2: "first half -> second half",
@@ -85,16 +88,22 @@ class TrainingSet:
     def fit(self, model: str, validation_arm_length_m: float,
             settings: dict[str, Any] | None = None) -> Any:  # fmt: skip
         """Fit ``model`` (Cartesian scaling with the validation subject's arm length, 2.5)."""
-        from teleoplab.mapping import make_model
+        import inspect
 
+        from teleoplab.mapping import make_model, model_class
+
+        cls = model_class(model)
+        takes = set(inspect.signature(cls).parameters)
         opts = dict(settings or {})
         kwargs: dict[str, Any] = {}
         if model == "cartesian":
             opts.setdefault("human_arm_length_m", validation_arm_length_m)
             opts.setdefault("robot_arm_length_m", self.robot_arm_length_m)
         if model == "variable-similarity":
-            opts.setdefault("rate_hz", self.rate_hz)
             opts.setdefault("allow_fold", True)  # 2.5 compares prediction error, folded or not
+        if "rate_hz" in takes:  # models that cut segments (variable similarity, warp)
+            opts.setdefault("rate_hz", self.rate_hz)
+        if "recording_ids" in cls.fit_keywords:  # so no segment spans two recordings
             kwargs["recording_ids"] = self.recording_ids
         return make_model(model, **opts).fit(self.human_xy_m, self.robot_xy_m, **kwargs)
 
@@ -242,6 +251,7 @@ def _check_unique(recs: Sequence[Preprocessed]) -> None:
 
 
 __all__ = [
+    "ALL_MODEL_NAMES",
     "MODEL_NAMES",
     "TESTS",
     "TrainingSet",

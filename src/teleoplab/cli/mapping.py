@@ -1,4 +1,5 @@
-"""``teleoplab mapping fit|apply|analyze``: the four motion mappings from CSV, and their geometry.
+"""``teleoplab mapping fit|apply|analyze|compare``: motion mappings from CSV, their geometry,
+and every model under the validation tests of 2.5.
 
 CSV files have the header ``t,x,y`` (seconds, metres, shoulder frame: x to the right, y
 forward). Mappings are saved as versioned JSON (see :mod:`teleoplab.mapping.serialization`).
@@ -274,12 +275,86 @@ def analyze(
         typer.echo(f"figure: {plot}")
 
 
+def compare(
+    recordings: Annotated[
+        list[Path] | None,
+        typer.Argument(
+            help="Mimicry recordings: folders of SUBJECT/*.mcap as `teleoplab study mimicry` "
+            "writes them, or recordings to import (session logs, CSV, C3D, XDF, or folders of "
+            "them; each file's subject from its metadata). None: simulate the default study."
+        ),
+    ] = None,
+    out: Annotated[Path, typer.Option(help="Folder for the table, figure and rows.")] = Path(
+        "mapping-compare"
+    ),
+    models: Annotated[
+        str | None, typer.Option(help="Comma-separated models (default: all of them).")
+    ] = None,
+    subjects: Annotated[int, typer.Option(help="Simulated people, if simulating.", min=2)] = 9,
+    seed: Annotated[int, typer.Option(help="Seed of the simulated study.")] = 0,
+    loops: Annotated[
+        int | None, typer.Option(help="Loops per motion, if simulating (default 2.3's).", min=3)
+    ] = None,
+    workers: Annotated[
+        int | None, typer.Option(help="Processes (default: one per core; 0: inline).")
+    ] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the comparison as JSON.")] = False,
+) -> None:
+    """Every mapping under the four validation tests of 2.5 (6.2's comparison).
+
+    Fits all models (Cartesian, similarity, affine, variable similarity, thin-plate warp and
+    the two theory-based mappings) per test, with the two-way ANOVA and Tukey-Kramer pairs of
+    Fig. 2.3 and each model's number of fitted numbers; writes OUT/comparison.md, .csv,
+    .json, validation_rows.csv and fig_comparison.png.
+    """
+    from teleoplab.studies.mimicry.compare import compare_recordings, write_comparison
+
+    with _clean_errors():
+        names = None if models is None else [m.strip() for m in models.split(",") if m.strip()]
+        if names:
+            from teleoplab.mapping import model_class
+
+            for name in names:
+                model_class(name)  # an unknown name fails here, before any work
+        folders = _comparison_folders(recordings or [], out, subjects, seed, loops, workers)
+        comparison = compare_recordings(folders, models=names, workers=workers)
+        paths = write_comparison(comparison, out)
+    if as_json:
+        typer.echo(json.dumps(comparison.to_json()))
+        return
+    typer.echo(comparison.markdown())
+    for role, path in paths.items():
+        typer.echo(f"{role:<10} {path}")
+
+
+def _comparison_folders(
+    recordings: list[Path], out: Path, subjects: int, seed: int, loops: int | None,
+    workers: int | None,
+) -> list[Path]:  # fmt: skip
+    """Folders of SUBJECT/*.mcap: given, imported into OUT/imported, or simulated."""
+    from teleoplab.studies.mimicry.compare import import_recordings, simulate_default_study
+
+    if not recordings:
+        typer.echo(f"simulating the default mimicry study ({subjects} people) in {out}", err=True)
+        return [simulate_default_study(out, subjects=subjects, seed=seed, loops=loops,
+                                       workers=workers)]  # fmt: skip
+    if all(p.is_dir() and any(d.is_dir() and any(d.glob("*.mcap")) for d in p.iterdir())
+           for p in recordings):  # fmt: skip
+        return recordings
+    from teleoplab.cli.calibrate import _expand, _load
+
+    recs = _load(_expand(recordings), [], {})
+    return [import_recordings(recs, out / "imported")]
+
+
 def register(parent: typer.Typer) -> None:
     app = typer.Typer(
-        help="Motion mappings (2.4, 3.5): fit from CSV, apply to CSV, analyse their geometry.",
+        help="Motion mappings (2.4, 3.5, 6.2): fit from CSV, apply to CSV, analyse their "
+        "geometry, compare every model under the tests of 2.5.",
         no_args_is_help=True,
     )
     app.command("fit", cls=lazy_help(options={"model": models_help}))(fit)
     app.command("apply")(apply)
     app.command("analyze")(analyze)
+    app.command("compare")(compare)
     parent.add_typer(app, name="mapping")

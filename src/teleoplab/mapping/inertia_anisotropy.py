@@ -57,23 +57,32 @@ class InertiaAnisotropy(PerceivedSimilarity[InertiaAnisotropyParams]):
         return {"cx": float(human[:, 0].mean()), "cy": float(human[:, 1].mean()), "arm": arm}
 
     def _shape(self, kappa: float, context: dict[str, float], xy: FloatArray) -> FloatArray:
-        centre = np.array([context["cx"], context["cy"]])
-        w, V = self._eigen(xy, context["arm"])
-        N = (V * w[:, None, :] ** kappa) @ np.swapaxes(V, 1, 2)  # N^κ (symmetric, positive)
-        out: FloatArray = centre + np.einsum("nij,nj->ni", N, xy - centre)
+        # N^κ d = e1^κ (v1·d) v1 + e2^κ (v2·d) v2 with N's eigenpairs (e1, v1), (e2, v2)
+        centre = (context["cx"], context["cy"])
+        cos, sin, log1, log2 = self._eigen(xy, context["arm"])
+        dx, dy = xy[:, 0] - centre[0], xy[:, 1] - centre[1]
+        u = np.exp(kappa * log1) * (cos * dx + sin * dy)
+        v = np.exp(kappa * log2) * (cos * dy - sin * dx)
+        out = np.empty_like(xy)
+        out[:, 0] = centre[0] + u * cos - v * sin
+        out[:, 1] = centre[1] + u * sin + v * cos
         return out
 
-    _last: tuple[FloatArray, float, tuple[FloatArray, FloatArray]] | None = None
+    _last: tuple[FloatArray, float, tuple[FloatArray, ...]] | None = None
 
-    def _eigen(self, xy: FloatArray, arm_m: float) -> tuple[FloatArray, FloatArray]:
-        """Eigen-decomposition of the inertia shape at ``xy``; the last one is kept, since the
-        fit's search over κ asks for the same samples twenty-odd times."""
+    def _eigen(self, xy: FloatArray, arm_m: float) -> tuple[FloatArray, ...]:
+        """The inertia shape's first eigenvector ``(cos, sin)`` and both log-eigenvalues at
+        ``xy``; the last are kept, since the search over κ asks for the same samples 20-odd
+        times."""
         last = self._last
         if last is not None and last[0] is xy and last[1] == arm_m:
             return last[2]
-        w, V = np.linalg.eigh(hand_inertia_shape(xy, arm_m))
-        self._last = (xy, arm_m, (w, V))
-        return w, V
+        e, V = np.linalg.eigh(hand_inertia_shape(xy, arm_m))
+        # v2 = (-sin, cos) is orthogonal to v1; an eigenvector's sign does not matter
+        cos, sin = V[:, 0, 0], V[:, 1, 0]
+        parts = (cos.copy(), sin.copy(), np.log(e[:, 0]), np.log(e[:, 1]))
+        self._last = (xy, arm_m, parts)
+        return parts
 
     def _shape_jacobian(
         self, kappa: float, context: dict[str, float], xy: FloatArray

@@ -124,7 +124,7 @@ class ThinPlateWarp(MotionMapping[WarpParams]):
         }
 
     def min_samples(self) -> int:
-        return 3 * warp_fit.CV_FOLDS * self.samples_per_segment
+        return warp_fit.MIN_SEGMENTS * self.samples_per_segment
 
     # ------------------------------------------------------------------ fitting
     def _fit_params(

@@ -28,8 +28,10 @@ from teleoplab.validation import FloatArray
 
 KERNEL = "thin_plate_spline"
 #: candidate smoothing values (RBFInterpolator's units: kernel units, m² for the TPS)
-SMOOTHING_GRID = tuple(float(v) for v in np.logspace(-6, 0, 7))
+SMOOTHING_GRID = tuple(float(v) for v in np.logspace(-4, 0, 5))
 CV_FOLDS = 5
+#: fewest segments: two held out per fold
+MIN_SEGMENTS = 2 * CV_FOLDS
 
 
 @dataclass(frozen=True)
@@ -46,9 +48,9 @@ def segment_means(
 ) -> Centres:
     """Mean human and robot position of every whole segment; folds assigned round-robin."""
     starts = np.asarray(segment_starts(len(human), samples_per_segment, recording_ids), np.intp)
-    if len(starts) < 3 * CV_FOLDS:
+    if len(starts) < MIN_SEGMENTS:
         raise FitError(
-            f"the warp needs {3 * CV_FOLDS} or more {samples_per_segment}-sample segments for "
+            f"the warp needs {MIN_SEGMENTS} or more {samples_per_segment}-sample segments for "
             f"its cross-validation, got {len(starts)}; record longer"
         )
     index = starts[:, None] + np.arange(samples_per_segment)
@@ -78,20 +80,20 @@ def cross_validate(
 ) -> tuple[float, dict[float, float]]:
     """The smoothing of ``grid`` with the least mean squared held-out error [m²] (over whole
     segments, K-fold), and every candidate's error."""
-    errors: dict[float, float] = {}
-    for lam in grid:
-        total, n = 0.0, 0
-        for k in range(CV_FOLDS):
-            test = segments.segment_fold == k
-            c, t = lattice_average(
-                segments.segment_human_m[~test], segments.segment_robot_m[~test], spacing_m
-            )
-            if len(c) < 4:
-                continue
-            gap = spline(c, t, lam)(segments.segment_human_m[test]) - segments.segment_robot_m[test]
-            total += float((gap**2).sum())
-            n += int(test.sum())
-        errors[lam] = total / max(n, 1)
+    total = dict.fromkeys(grid, 0.0)
+    n = 0
+    for k in range(CV_FOLDS):
+        test = segments.segment_fold == k
+        c, t = lattice_average(
+            segments.segment_human_m[~test], segments.segment_robot_m[~test], spacing_m
+        )
+        if len(c) < 4:
+            continue
+        held_h, held_r = segments.segment_human_m[test], segments.segment_robot_m[test]
+        n += len(held_h)
+        for lam in grid:
+            total[lam] += float(((spline(c, t, lam)(held_h) - held_r) ** 2).sum())
+    errors = {lam: v / max(n, 1) for lam, v in total.items()}
     best = min(errors, key=lambda lam: (errors[lam], -lam))  # ties: the smoother one
     return best, errors
 

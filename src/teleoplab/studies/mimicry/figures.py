@@ -14,15 +14,19 @@ from teleoplab.studies.mimicry.metrics import rotation_slope_rad_per_m
 from teleoplab.studies.mimicry.statistics import MimicryResults
 
 MODEL_LABELS = {"cartesian": "Cartesian", "similarity": "similarity", "affine": "affine",
-                "variable-similarity": "variable similarity"}  # fmt: skip
+                "variable-similarity": "variable similarity", "warp": "thin-plate warp",
+                "distance-underestimation": "distance under-est.",
+                "inertia-anisotropy": "inertia anisotropy"}  # fmt: skip
 MODEL_COLOURS = {"cartesian": "#7f7f7f", "similarity": "#1f77b4", "affine": "#2ca02c",
-                 "variable-similarity": "#d62728"}  # fmt: skip
+                 "variable-similarity": "#d62728", "warp": "#9467bd",
+                 "distance-underestimation": "#ff7f0e",
+                 "inertia-anisotropy": "#8c564b"}  # fmt: skip
 
 
-def plot_errors_by_test(results: MimicryResults, path: Path) -> Path:
+def plot_errors_by_test(results: MimicryResults, path: Path, *, title: str | None = None) -> Path:
     """Fig. 2.3: mean error (± SE over subjects) per test and model; brackets join the pairs
     Tukey-Kramer found different (alpha = 0.05)."""
-    fig = Figure(figsize=(9, 4.8))
+    fig = Figure(figsize=(9 if len(set(results.per_subject.model)) <= 4 else 12, 4.8))
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
     ps = results.per_subject
@@ -39,7 +43,7 @@ def plot_errors_by_test(results: MimicryResults, path: Path) -> Path:
         _mark_pairs(ax, results, int(test), i, models, width)
     ax.set_xticks(np.arange(len(tests)), [f"test {t}" for t in tests])
     ax.set_ylabel("median distance, centres aligned [mm]")
-    ax.set_title("Mapping error per validation test (2.5): mean over subjects ± SE")
+    ax.set_title(title or "Mapping error per validation test (2.5): mean over subjects ± SE")
     ax.legend(fontsize=8, ncols=2)
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()

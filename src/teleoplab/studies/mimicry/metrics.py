@@ -45,13 +45,17 @@ def model_settings(vs_method: str) -> dict[str, dict[str, object]]:
     return {"variable-similarity": {"method": vs_method}}
 
 
-def analyze_subject(task: tuple[str, list[Path], str]) -> SubjectAnalysis:
-    """Read, preprocess and validate (tests 1-3) one subject's recordings."""
+def analyze_subject(
+    task: tuple[str, list[Path], str] | tuple[str, list[Path], str, tuple[str, ...]],
+) -> SubjectAnalysis:
+    """Read, preprocess and validate (tests 1-3) one subject's recordings; the task is
+    ``(subject, paths, vs_method[, models])`` (default models: 2.5's four)."""
     from teleoplab.calibration.preprocess import preprocess
     from teleoplab.calibration.recording import read_recording
-    from teleoplab.calibration.validation import fit_mapping, run_validation
+    from teleoplab.calibration.validation import MODEL_NAMES, fit_mapping, run_validation
 
-    subject, paths, vs_method = task
+    subject, paths, vs_method = task[:3]
+    models: tuple[str, ...] = task[3] if len(task) == 4 else MODEL_NAMES
     recs = []
     for k, path in enumerate(paths):
         rec = read_recording(path)
@@ -61,7 +65,7 @@ def analyze_subject(task: tuple[str, list[Path], str]) -> SubjectAnalysis:
     if len(recs) < 2:
         raise InputError(f"subject {subject}: needs two or more recordings, found {len(recs)}")
     settings = model_settings(vs_method)
-    rows = run_validation(recs, tests=(1, 2, 3), settings=settings)
+    rows = run_validation(recs, tests=(1, 2, 3), models=models, settings=settings)
     arm = recs[0].metadata.human_arm_length_m
     vs = fit_mapping("variable-similarity", recs, validation_arm_length_m=arm,
                      settings=settings["variable-similarity"])  # fmt: skip

@@ -32,11 +32,13 @@ from teleoplab.studies.mimicry.metrics import (
 )
 
 
-class MimicrySettings(TypedDict):
-    """How the analysis ran: the variable similarity's fit method and who was left out."""
+class MimicrySettings(TypedDict, total=False):
+    """How the analysis ran: the variable similarity's fit method, who was left out, and
+    (when not 2.5's four) the models compared."""
 
     vs_method: str
     failed_subjects: dict[str, str]  # subject -> why
+    models: list[str]
 
 
 @dataclass
@@ -52,10 +54,15 @@ class MimicryResults:
         default_factory=lambda: MimicrySettings(vs_method=VS_METHOD, failed_subjects={})
     )
 
+    @property
+    def models(self) -> tuple[str, ...]:
+        """The models analysed, in their order (2.5's four unless told otherwise)."""
+        return tuple(self.settings.get("models") or _models())
+
     def mean_errors_m(self) -> pd.DataFrame:
         """Mean over subjects: tests as rows, models as columns [m]."""
         table = self.per_subject.groupby(["test", "model"]).error_m.mean().unstack()
-        return table[[m for m in _models() if m in table.columns]]
+        return table[[m for m in self.models if m in table.columns]]
 
     def to_json(self) -> dict[str, object]:
         """results.json (:mod:`teleoplab.studies.mimicry.results_json`)."""
@@ -65,7 +72,8 @@ class MimicryResults:
 
     def describe(self) -> list[str]:
         """Who was left out, the mean error per test and model, and each test's ANOVA."""
-        lines = [f"left out: {s}: {why}" for s, why in self.settings["failed_subjects"].items()]
+        failed = self.settings.get("failed_subjects", {})
+        lines = [f"left out: {s}: {why}" for s, why in failed.items()]
         table = (self.mean_errors_m() * 1000).round(1)
         lines += ["mean error per test and model [mm] (2.5):", *table.to_string().splitlines()]
         for test, anova in self.anovas.items():
@@ -91,12 +99,15 @@ def analyze_study(
     workers: int | None = None,
     progress: bool = True,
     vs_method: str = VS_METHOD,
+    models: Sequence[str] | None = None,
 ) -> MimicryResults:
     """The whole of 2.5 over the recordings in ``recordings``: a folder of subject folders
-    (``<out>/recordings``), or several."""
+    (``<out>/recordings``), or several. ``models``: 2.5's four by default (``teleoplab
+    mapping compare`` passes every model)."""
     from teleoplab.calibration.validation import rows_to_frame, validation_test
 
-    tasks = [(s, p, vs_method) for s, p in find_recordings(log_paths(recordings)).items()]
+    names = tuple(models or _models())
+    tasks = [(s, p, vs_method, names) for s, p in find_recordings(log_paths(recordings)).items()]
     subjects, failed = _analyze_subjects(tasks, scheduler, workers, progress)
     rows = [row for s in subjects for row in s.rows]
     if len(subjects) > 1:
@@ -104,21 +115,24 @@ def analyze_study(
         # test 4's nine large fits run here, after the subjects: one thread per core (the
         # rows do not depend on it; numpy and the fits release the GIL)
         threads = workers if workers else (os.cpu_count() or 1)
-        rows += validation_test(4, everyone, settings=model_settings(vs_method), threads=threads)
+        rows += validation_test(4, everyone, names, settings=model_settings(vs_method),
+                                threads=threads)  # fmt: skip
     frame = rows_to_frame(rows)
     per_subject = frame.groupby(["test", "model", "subject"], as_index=False).error_m.mean()
     anovas, eta = {}, {}
     for test, data in per_subject.groupby("test"):
         if data.subject.nunique() >= 2:
             anovas[int(test)] = anova_with_posthoc(data, "error_m", ["model", "subject"],
-                                                   posthoc="model", levels=_models())  # fmt: skip
+                                                   posthoc="model", levels=names)  # fmt: skip
             eta[int(test)] = eta_squared(data, "error_m", "model")
     settings = MimicrySettings(vs_method=vs_method, failed_subjects=failed)
+    if models is not None:
+        settings["models"] = list(names)
     return MimicryResults(frame, per_subject, anovas, eta, subjects, settings)
 
 
 def _analyze_subjects(
-    tasks: list[tuple[str, list[Path], str]],
+    tasks: list[tuple[str, list[Path], str, tuple[str, ...]]],
     scheduler: str | None,
     workers: int | None,
     progress: bool,
