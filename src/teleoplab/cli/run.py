@@ -8,6 +8,7 @@ and lets it say what is wrong.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -72,6 +73,28 @@ def run(
         ),
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the simulated devices.")] = 0,
+    assist: Annotated[
+        float | None,
+        typer.Option(
+            help="Blended assistance (6.2): start at this level in [0, 1] between Cartesian "
+            "scaling (0, the user's motion) and --mapping (1, corrected).",
+            min=0.0,
+            max=1.0,
+        ),
+    ] = None,
+    assist_at: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="Change the assistance level during the session: T:ALPHA (seconds, level); "
+            "repeatable. Reached at no more than --assist-rate, so the robot does not jump.",
+        ),
+    ] = None,
+    assist_rate: Annotated[
+        float, typer.Option(help="Fastest change of the assistance level [1/s].", min=1e-3)
+    ] = 0.2,
+    arm_length: Annotated[
+        float, typer.Option(help="The user's arm length [m], for the Cartesian base of --assist.")
+    ] = 0.65,
 ) -> None:
     """Run a teleoperation session with the named backends and log every stream.
 
@@ -107,7 +130,11 @@ def run(
             rt_priority=rt_priority,
             seed=seed,
         )
-        result = _run_with_progress(config, log, _mapping(mapping))
+        chosen = _mapping(mapping)
+        extra_tick = None
+        if assist is not None or assist_at:
+            chosen, extra_tick = _blend(chosen, assist, assist_at or [], assist_rate, arm_length)
+        result = _run_with_progress(config, log, chosen, extra_tick)
     except TeleoplabError as exc:
         raise fail(str(exc)) from None
     _report(result, log, config.clock == "wall")
@@ -132,6 +159,44 @@ def _mapping(path: Path | None) -> PointMapping | None:
     return load_mapping(path)
 
 
+def _blend(
+    corrective: PointMapping | None,
+    initial: float | None,
+    changes: list[str],
+    rate_per_s: float,
+    arm_length_m: float,
+) -> tuple[PointMapping, Callable[[Runtime, float], None]]:
+    """The blended-assistance mapping of --assist and its event logger; a blend that folds
+    the workspace at some level is refused."""
+    from teleoplab.arm.pr2 import PR2_RIGHT_ARM
+    from teleoplab.errors import ConfigError
+    from teleoplab.mapping import MotionMapping
+    from teleoplab.mapping.blend import AlphaSchedule, BlendedMapping, cartesian_base, check_blend
+    from teleoplab.runtime.assistance import assistance_events
+
+    if corrective is None or not isinstance(corrective, MotionMapping) or corrective.dims != 2:
+        raise ConfigError("--assist needs --mapping: the fitted corrective mapping to blend")
+    parsed = []
+    for text in changes:
+        try:
+            t, a = (float(v) for v in text.split(":"))
+        except ValueError:
+            raise ConfigError(f"--assist-at must be T:ALPHA (e.g. 5:0.5), got {text!r}") from None
+        parsed.append((t, a))
+    schedule = AlphaSchedule(1.0 if initial is None else initial, tuple(parsed), rate_per_s)
+    base = cartesian_base(corrective, arm_length_m, PR2_RIGHT_ARM.reach_m, (0.0, arm_length_m / 2))
+    blend = BlendedMapping(corrective, base, schedule)
+    check = check_blend(blend, arm_length_m)
+    if not check.bijective:
+        raise ConfigError(
+            f"blending this mapping with Cartesian scaling folds the workspace at some level "
+            f"({check.points_failing} grid points; boundary crossing at alpha "
+            f"{list(check.alphas_crossing)}); choose another corrective mapping"
+        )
+    on_tick = assistance_events(blend)
+    return blend, on_tick
+
+
 def _backends_help() -> str:
     """Every registered backend of every kind, with its summary and options (Markdown)."""
     from teleoplab.runtime.devices import DEVICE_KINDS
@@ -153,7 +218,12 @@ def _backends_help() -> str:
     return "\n".join(lines)
 
 
-def _run_with_progress(config: SessionConfig, log: Path, mapping: PointMapping | None) -> RunResult:
+def _run_with_progress(
+    config: SessionConfig,
+    log: Path,
+    mapping: PointMapping | None,
+    extra_tick: Callable[[Runtime, float], None] | None = None,
+) -> RunResult:
     from tqdm import tqdm
 
     from teleoplab.runtime.session import run_session
@@ -171,6 +241,8 @@ def _run_with_progress(config: SessionConfig, log: Path, mapping: PointMapping |
                 state=runtime.safety.state.name,
             )
             bar.update(n - bar.n)
+        if extra_tick is not None:
+            extra_tick(runtime, t_s)
 
     try:
         return run_session(config, log, mapping=mapping, on_tick=on_tick)

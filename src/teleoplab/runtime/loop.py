@@ -166,6 +166,7 @@ class Runtime:
         self.ticks = 0  # ticks run, full and coasted (the timing rows count the full ones)
         self.last_tick_s = float("nan")  # the session time of the last tick run
         self.counts = ChainCounts()  # samples read, clamped, rejected as gaps
+        self._bind_clock(mapping)
 
     @property
     def mapping(self) -> PointMapping:
@@ -174,6 +175,14 @@ class Runtime:
     @mapping.setter
     def mapping(self, mapping: PointMapping) -> None:
         self._path = efferent_path(mapping, self._path.arm, self.devices.robot)
+        self._bind_clock(mapping)
+
+    def _bind_clock(self, mapping: PointMapping) -> None:
+        """A mapping that changes over the session (a blended assistance level,
+        :mod:`teleoplab.mapping.blend`) reads the time of the tick being run."""
+        bind = getattr(mapping, "bind_clock", None)
+        if callable(bind):
+            bind(lambda: self.last_tick_s)
 
     @property
     def arm(self) -> ArmControl:

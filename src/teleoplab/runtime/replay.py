@@ -105,6 +105,7 @@ def session_dims(session: Session) -> int:
 def replay_mapping(session: Session, dims: int) -> PointMapping:
     """The motion mapping the log's ``mapping`` metadata records (a fitted 2-D mapping, or
     the table-frame identity of a 3-D session)."""
+    from teleoplab.mapping.blend import BLEND_FORMAT, blend_from_dict
     from teleoplab.mapping.serialization import mapping_from_dict
     from teleoplab.runtime.cartesian import TableMapping
 
@@ -112,7 +113,11 @@ def replay_mapping(session: Session, dims: int) -> PointMapping:
     if doc is None:
         kind = "Cartesian (3-D)" if dims == 3 else "planar"
         raise FileFormatError(f"the {kind} session log records no mapping; it cannot be replayed")
-    return TableMapping.from_dict(doc) if dims == 3 else mapping_from_dict(doc)
+    if dims == 3:
+        return TableMapping.from_dict(doc)
+    if isinstance(doc, dict) and doc.get("format") == BLEND_FORMAT:
+        return blend_from_dict(doc)  # blended assistance: both mappings and the α schedule
+    return mapping_from_dict(doc)
 
 
 def replay_renderer(session: Session) -> HapticRenderer | None:
