@@ -16,6 +16,17 @@ def test_demo_section_writes_figures_and_numbers(tmp_path) -> None:
         assert (tmp_path / fig.path.split("/")[-1]).exists()
         assert fig.caption
     errors = {k: v for k, v in section.numbers.items() if "held-out" in k}
-    assert len(errors) == 4
-    # the model that generated the data predicts the unseen recording best
-    assert min(errors, key=errors.get) == "variable-similarity held-out mapping_error_m (2.5)"
+    from teleoplab.mapping import MODELS
+
+    fits = {k: v for k, v in errors.items() if "mapping_error_m" in k}
+    assert len(fits) == len(MODELS)
+    # the model that generated the data, or the nonparametric warp that can follow it,
+    # predicts the unseen recording best; the rigid ones cannot
+    best = min(fits, key=fits.get)
+    assert best.split()[0] in ("variable-similarity", "warp")
+    assert (
+        fits["variable-similarity held-out mapping_error_m (2.5)"]
+        < fits["affine held-out mapping_error_m (2.5)"]
+    )
+    compared = [k for k in section.numbers if k.startswith("compare test 4")]
+    assert len(compared) == len(MODELS)

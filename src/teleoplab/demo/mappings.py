@@ -1,8 +1,10 @@
 """Demo section 10: the motion mappings of chapters 2–3.
 
-Analyses the population-fit preset (Table 3.1) as 3.5 does, then fits the four models to a
+Analyses the population-fit preset (Table 3.1) as 3.5 does, then fits every model to a
 synthetic mimicry recording whose robot motion is a known variable similarity plus noise, and
-compares them on a recording they were not fitted to (the 2.5 error).
+compares them on a recording they were not fitted to (the 2.5 error). Last, 6.2's comparison
+(``teleoplab mapping compare``) on a small simulated mimicry study: every model under the four
+validation tests of 2.5.
 """
 
 from __future__ import annotations
@@ -60,22 +62,28 @@ def run(out_dir: Path, *, quick: bool, seed: int) -> DemoSection:
         )
     ]
     figures.append(_figure_3_1(out_dir, pop, robot))
-    fits, fit_figures = _fit_four_models(out_dir, quick=quick, seed=seed, robot=robot)
+    fits, fit_figures = _fit_models(out_dir, quick=quick, seed=seed, robot=robot)
     numbers.update(fits)
     figures += fit_figures
     bias_numbers, bias_figure = _bias(out_dir, quick=quick, seed=seed)
     numbers.update(bias_numbers)
     figures.append(bias_figure)
+    compare_numbers, compare_figure = _compare(out_dir, quick=quick, seed=seed)
+    numbers.update(compare_numbers)
+    figures.append(compare_figure)
     return DemoSection(
         title="Motion mappings (chapters 2.4-2.5, 3.1, 3.5)",
         summary=(
             "The Table 3.1 population mapping, converted exactly to the shoulder frame, "
             "reproduces 3.5's inversion point (0.0512 m left of the shoulder) and, for a "
             "0.66 m arm, its area scale (1.38) and overall rotation (1.17 deg). Fitted to a "
-            "synthetic recording of a known variable similarity with 5 mm noise, the variable "
-            "similarity predicts an unseen recording best; Cartesian scaling, similarity and "
-            "affine maps only approximate the field locally. The dissertation's segment-plane "
-            "fit is biased in proportion to how much the field varies; the refined fit is not."
+            "synthetic recording of a known variable similarity with 5 mm noise, "
+            f"{_best(numbers, 'held-out mapping_error_m')} predicts an unseen recording best; "
+            "Cartesian scaling, similarity and affine maps only approximate the field locally. "
+            "The dissertation's segment-plane fit is biased in proportion to how much the field "
+            "varies; the refined fit is not. On a small simulated mimicry study (6.2's "
+            f"comparison) {_best(numbers, 'compare test 3')} is best within a person and "
+            f"{_best(numbers, 'compare test 4')} across people."
         ),
         figures=figures,
         numbers=numbers,
@@ -104,13 +112,20 @@ def _figure_3_1(out_dir: Path, pop: Any, robot: Any) -> Figure:
     )
 
 
+def _best(numbers: dict[str, Any], marker: str) -> str:
+    """The model with the smallest of the numbers whose key holds ``marker``."""
+    found = {k: v for k, v in numbers.items() if marker in k}
+    key = min(found, key=found.get)  # type: ignore[arg-type]
+    return key.replace(marker, "").replace("(2.5)", "").replace("held-out error mm", "").strip()
+
+
 def _mean_sd(values: list[float]) -> str:
     import numpy as np
 
     return f"{np.mean(values):.3f} ± {np.std(values, ddof=1):.3f}"
 
 
-def _fit_four_models(
+def _fit_models(
     out_dir: Path, *, quick: bool, seed: int, robot: Any
 ) -> tuple[dict[str, Any], list[Figure]]:
     from teleoplab.mapping import mapping_error_m, population_mapping
@@ -132,7 +147,7 @@ def _fit_four_models(
         kwargs: dict[str, Any] = {}
         if name == "cartesian":
             kwargs["arm_lengths_m"] = (HUMAN_ARM_M, robot.reach_m)
-        if name == "variable-similarity":
+        if "recording_ids" in MODELS[name].fit_keywords:
             kwargs["recording_ids"] = rec.recording_ids[train]
         model, report = fit_with_report(
             name, rec.human_xy_m[train], rec.robot_xy_m[train], **kwargs
@@ -206,6 +221,36 @@ def _bias(out_dir: Path, *, quick: bool, seed: int) -> tuple[dict[str, Any], Fig
     return numbers, Figure(str(path), caption)
 
 
+def _compare(out_dir: Path, *, quick: bool, seed: int) -> tuple[dict[str, Any], Figure]:
+    """6.2's comparison on a small simulated mimicry study (two motions, three loops each)."""
+    from teleoplab.studies.mimicry.compare import (
+        compare_recordings,
+        simulate_default_study,
+        write_comparison,
+    )
+
+    folder = out_dir / "compare"
+    recordings = simulate_default_study(folder, subjects=3 if quick else 4, seed=seed, loops=3,
+                                        motions=("ch2/1", "ch2/5"))  # fmt: skip
+    comparison = compare_recordings(recordings)
+    paths = write_comparison(comparison, folder)
+    means = comparison.results.mean_errors_m() * 1000
+    numbers: dict[str, Any] = {
+        f"compare test {t} held-out error mm {m}": round(float(means.loc[t, m]), 1)
+        for t in (3, 4)
+        for m in means.columns
+    }
+    best = comparison.best_per_test()
+    caption = (
+        f"6.2's comparison on {len(comparison.results.subjects)} simulated people (two "
+        f"motions each, twice): every model under the four tests of 2.5. Best within a person "
+        f"(test 3): {best[3]}; across people (test 4): {best[4]}; brackets mark Tukey-Kramer "
+        "pairs. The warp fits each recording best (test 1) with hundreds of numbers; the held-"
+        "out tests say how much of that generalises."
+    )
+    return numbers, Figure(str(paths["figure"]), caption)
+
+
 def _plot_errors(errors: dict[str, float], path: Path) -> Path:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure as MplFigure
@@ -216,7 +261,8 @@ def _plot_errors(errors: dict[str, float], path: Path) -> Path:
     ax.bar(list(errors), [1000 * v for v in errors.values()], color="#2b6cb0")
     ax.axhline(1000 * NOISE_M * 1.1774, color="k", ls="--", lw=1, label="noise floor (median)")
     ax.set_ylabel("held-out error [mm]")
-    ax.set_title("Four mappings on an unseen synthetic recording")
+    ax.set_title("Every mapping on an unseen synthetic recording")
+    ax.tick_params(axis="x", labelrotation=30, labelsize=7)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

@@ -6,6 +6,9 @@ number κ; the person puts their perceived hand where they see the target, so th
 position is a similarity of the perceived one, ``x_r = s T(θ) w_κ(x_h) + γ``. For a fixed κ
 the similarity is Schönemann's closed form (:mod:`.procrustes`), so the fit is a bounded
 one-dimensional search over κ (:func:`scipy.optimize.minimize_scalar`): five parameters.
+The search runs on at most :data:`SEARCH_SAMPLES` evenly thinned samples (120 Hz mimicry is
+strongly autocorrelated, so thinning costs little precision; cf. the variable similarity's
+thinned θ stage, :mod:`.vs_refine`); the similarity at the chosen κ uses every sample.
 """
 
 from __future__ import annotations
@@ -25,6 +28,9 @@ from teleoplab.validation import FloatArray
 
 P = TypeVar("P", bound=MappingParams)
 
+#: most samples the search over κ evaluates (a 57,600-sample fit is thinned 3x)
+SEARCH_SAMPLES = 20_000
+
 
 class PerceivedSimilarity(MotionMapping[P]):
     """``x_r = s T(θ) w_κ(x_h) + γ``; subclasses give ``w_κ``, its Jacobian and κ's bounds."""
@@ -37,11 +43,13 @@ class PerceivedSimilarity(MotionMapping[P]):
 
     def _fit_params(self, human: FloatArray, robot: FloatArray, **_: Any) -> P:
         context = self._context(human)
+        step = max(1, -(-len(human) // SEARCH_SAMPLES))
+        h_thin, r_thin = np.ascontiguousarray(human[::step]), np.ascontiguousarray(robot[::step])
 
         def cost(kappa: float) -> float:
-            w = self._shape(kappa, context, human)
-            fit = fit_similarity(w, robot, allow_reflection=False)
-            gap = fit.scale * w @ fit.rotation.T + fit.offset_m - robot
+            w = self._shape(kappa, context, h_thin)
+            fit = fit_similarity(w, r_thin, allow_reflection=False)
+            gap = fit.scale * w @ fit.rotation.T + fit.offset_m - r_thin
             return float((gap**2).sum())
 
         lo, hi = self.shape_bounds
