@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import time
 from pathlib import Path
 
@@ -38,6 +39,11 @@ def main() -> None:
     write_comparison(comparison, args.cache / "comparison")
     figures["compare_s"] = time.perf_counter() - t0
     figures["compare_parent_cpu_s"] = time.process_time() - c0
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    figures["compare_children_cpu_s"] = children.ru_utime + children.ru_stime  # the subjects
+    figures["compare_cpu_per_core_s"] = (
+        figures["compare_parent_cpu_s"] + figures["compare_children_cpu_s"]
+    ) / (os.cpu_count() or 1)
     figures["subjects"] = float(len(comparison.results.subjects))
     print(comparison.markdown())
     emit("mapping compare, default study (issue 20)", figures, {"compare_s": "<= 60"},

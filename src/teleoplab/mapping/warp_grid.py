@@ -7,8 +7,11 @@ workspace and read back bilinearly: a cell lookup and four multiply-adds per coo
 extended linearly (continuous, and the Jacobian stays that of the formula used).
 
 Error bound (bilinear interpolation, e.g. de Boor, *A Practical Guide to Splines*):
-``|f - I f| <= h²/8 · (max|f_xx| + max|f_yy|)`` for a grid step ``h``;
-:meth:`WarpGrid.error_bound_m` estimates it from the tabulated values' second differences.
+``|f - I f| <= h²/8 · (max|f_xx| + max|f_yy|)`` for a grid step ``h``.
+:meth:`WarpGrid.error_bound_m` estimates the second derivatives by the tabulated values' second
+differences and doubles the result: a thin-plate spline's second derivatives grow like
+``log r`` near its centres, so differences at the grid's scale underestimate their peaks (on
+the population field the measured error was 1.08x the undoubled estimate, bench/warp.py).
 
 A bilinear map is one-to-one on a cell when its Jacobian determinant is positive at the
 cell's four corners (the determinant is affine in each local coordinate), so
@@ -146,14 +149,15 @@ class WarpGrid:
         return int((bad & keep).sum())
 
     def error_bound_m(self) -> float:
-        """``h²/8 (max|f_xx| + max|f_yy|)`` with the second derivatives estimated by the
-        tabulated values' second differences (over both coordinates of the warp)."""
+        """``2 · h²/8 (max|f_xx| + max|f_yy|)``, the second derivatives estimated by the
+        tabulated values' second differences (over both coordinates; the factor 2: see the
+        module docstring)."""
         worst = 0.0
         for grid in (self.vx, self.vy):
             fxx = np.abs(np.diff(grid, 2, axis=1)).max() / self.step_m**2
             fyy = np.abs(np.diff(grid, 2, axis=0)).max() / self.step_m**2
             worst = max(worst, float(fxx + fyy))
-        return self.step_m**2 / 8 * worst
+        return 2.0 * self.step_m**2 / 8 * worst
 
 
 def _shifted(a: FloatArray, dr: int, dc: int) -> FloatArray:
