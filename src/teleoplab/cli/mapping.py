@@ -305,7 +305,7 @@ def compare(
     Fits all models (Cartesian, similarity, affine, variable similarity, thin-plate warp and
     the two theory-based mappings) per test, with the two-way ANOVA and Tukey-Kramer pairs of
     Fig. 2.3 and each model's number of fitted numbers; writes OUT/comparison.md, .csv,
-    .json, validation_rows.csv and fig_comparison.png.
+    .json, comparison_rows.csv and fig_comparison.png.
     """
     from teleoplab.studies.mimicry.compare import compare_recordings, write_comparison
 

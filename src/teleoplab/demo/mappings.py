@@ -229,11 +229,10 @@ def _compare(out_dir: Path, *, quick: bool, seed: int) -> tuple[dict[str, Any], 
         write_comparison,
     )
 
-    folder = out_dir / "compare"
-    recordings = simulate_default_study(folder, subjects=3 if quick else 4, seed=seed, loops=3,
-                                        motions=("ch2/1", "ch2/5"))  # fmt: skip
+    recordings = simulate_default_study(out_dir / "compare", subjects=3 if quick else 4,
+                                        seed=seed, loops=3, motions=("ch2/1", "ch2/5"))  # fmt: skip
     comparison = compare_recordings(recordings)
-    paths = write_comparison(comparison, folder)
+    paths = write_comparison(comparison, out_dir)  # the figure beside the section's others
     means = comparison.results.mean_errors_m() * 1000
     numbers: dict[str, Any] = {
         f"compare test {t} held-out error mm {m}": round(float(means.loc[t, m]), 1)

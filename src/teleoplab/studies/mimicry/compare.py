@@ -115,7 +115,7 @@ def compare_recordings(
 
 
 def write_comparison(comparison: Comparison, out_dir: Path) -> dict[str, Path]:
-    """comparison.md, comparison.csv, comparison.json, validation_rows.csv and the figure."""
+    """comparison.md, .csv, .json, comparison_rows.csv (every held-out row) and the figure."""
     from teleoplab.studies.mimicry.figures import plot_errors_by_test
 
     out_dir = Path(out_dir)
@@ -124,7 +124,7 @@ def write_comparison(comparison: Comparison, out_dir: Path) -> dict[str, Path]:
         "markdown": out_dir / "comparison.md",
         "csv": out_dir / "comparison.csv",
         "json": out_dir / "comparison.json",
-        "rows_csv": out_dir / "validation_rows.csv",
+        "rows_csv": out_dir / "comparison_rows.csv",
         "figure": out_dir / "fig_comparison.png",
     }
     paths["markdown"].write_text(comparison.markdown(), encoding="utf-8")
