@@ -4,6 +4,7 @@ bijectivity enforced by raising the smoothing."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from mapping_cases import known_mapping
 from typer.testing import CliRunner
 
@@ -82,3 +83,15 @@ def test_cli_fit_says_whether_smoothing_was_raised(tmp_path) -> None:
     assert result.exit_code == 0, result.output
     assert "bijective on the workspace" in result.output
     assert "centres_x_m" in result.output and out.exists()
+
+
+def test_effective_numbers_lie_between_the_affine_map_and_one_per_centre() -> None:
+    from teleoplab.mapping.warp_fit import effective_dof
+
+    warp = known_mapping("warp")
+    assert isinstance(warp, ThinPlateWarp)
+    p = warp.params_
+    centres = np.column_stack([p.centres_x_m, p.centres_y_m])
+    assert 2 * 3 + 1 < warp.effective_params() < warp.n_fitted_params()
+    assert effective_dof(centres, 1e6) == pytest.approx(3.0, abs=0.05)  # λ → ∞: affine
+    assert effective_dof(centres, 1e-9) == pytest.approx(len(centres), rel=0.02)  # interpolates

@@ -181,6 +181,13 @@ class ThinPlateWarp(MotionMapping[WarpParams]):
         hi = np.maximum(human.max(axis=0), [radius, radius]) + self.margin_m
         return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
 
+    def effective_params(self) -> float:
+        """Effective number of fitted numbers: twice the smoother's trace (both coordinates
+        share it) plus λ; far fewer than :meth:`n_fitted_params` once λ smooths."""
+        p = self._params()
+        centres = np.column_stack([p.centres_x_m, p.centres_y_m])
+        return 2.0 * warp_fit.effective_dof(centres, p.smoothing) + 1.0
+
     def details(self) -> dict[str, object]:
         """The fit's choices as plain values (for the fit report)."""
         return asdict(self.fit_details_) if hasattr(self, "fit_details_") else {}

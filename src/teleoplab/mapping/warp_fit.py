@@ -75,6 +75,16 @@ def spline(centres_m: FloatArray, targets_m: FloatArray, smoothing: float) -> RB
     return RBFInterpolator(centres_m, targets_m, smoothing=smoothing, kernel=KERNEL, degree=1)
 
 
+def effective_dof(centres_m: FloatArray, smoothing: float) -> float:
+    """Trace of the smoother matrix (Hastie & Tibshirani 1990, *Generalized Additive Models*,
+    3.5): how many numbers the smoothing spline effectively fits per coordinate (3 for an
+    affine map at λ → ∞, one per centre at λ = 0). Column k of the smoother is the spline of
+    the k-th unit vector evaluated at the centres."""
+    n = len(centres_m)
+    smoother = spline(centres_m, np.eye(n), smoothing)(centres_m)
+    return float(np.trace(smoother))
+
+
 def cross_validate(
     segments: Centres, spacing_m: float, grid: Sequence[float] = SMOOTHING_GRID
 ) -> tuple[float, dict[float, float]]:
@@ -98,5 +108,14 @@ def cross_validate(
     return best, errors
 
 
-__all__ = ["CV_FOLDS", "KERNEL", "SMOOTHING_GRID", "Centres", "cross_validate", "lattice_average",
-           "segment_means", "spline"]  # fmt: skip
+__all__ = [
+    "CV_FOLDS",
+    "KERNEL",
+    "SMOOTHING_GRID",
+    "Centres",
+    "cross_validate",
+    "effective_dof",
+    "lattice_average",
+    "segment_means",
+    "spline",
+]  # fmt: skip

@@ -31,6 +31,7 @@ def test_every_model_is_compared_on_all_four_tests(recordings) -> None:
     assert comparison.n_params["variable-similarity"] == 12
     assert comparison.n_params["distance-underestimation"] == 5
     assert comparison.n_params["warp"] > 50  # nonparametric: two per centre
+    assert 7 < comparison.effective_params["warp"] < comparison.n_params["warp"]
     table = comparison.table()
     assert list(table.index) == list(ALL_MODEL_NAMES)
     # the flexible models fit their own data better than the two-parameter one

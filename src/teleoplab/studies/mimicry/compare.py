@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
@@ -31,13 +31,19 @@ class Comparison:
     results: MimicryResults
     n_params: dict[str, int]  # on one subject's combined recordings
     n_params_subject: str
+    #: nonparametric models' effective numbers (the warp: 2 tr(smoother) + 1), same fit
+    effective_params: dict[str, float] = field(default_factory=dict)
 
     def table(self) -> pd.DataFrame:
         """One row per model: fitted numbers, then mean ± SE over subjects per test [mm]."""
         ps = self.results.per_subject
         rows = []
         for model in self.results.models:
-            row: dict[str, object] = {"model": model, "fitted_params": self.n_params.get(model)}
+            row: dict[str, object] = {
+                "model": model,
+                "fitted_params": self.n_params.get(model),
+                "effective_params": self.effective_params.get(model),
+            }
             for test, label in TEST_COLUMNS.items():
                 vals = ps[(ps.model == model) & (ps.test == test)].error_m * 1000
                 row[f"test {test} ({label}) mm"] = (
@@ -68,6 +74,9 @@ class Comparison:
         lines.append("")
         lines.append(f"Fitted numbers counted on subject {self.n_params_subject}'s recordings "
                      "(the warp: λ plus two smoothed targets per centre).")  # fmt: skip
+        for model, edf in self.effective_params.items():
+            lines.append(f"Effective fitted numbers of {model} on the same fit (twice the trace "
+                         f"of the smoother matrix, plus λ): {edf:.1f}.")  # fmt: skip
         lines.append("")
         best = self.best_per_test()
         for test, anova in self.results.anovas.items():
@@ -85,6 +94,7 @@ class Comparison:
             "models": list(self.results.models),
             "fitted_params": self.n_params,
             "fitted_params_subject": self.n_params_subject,
+            "effective_params": self.effective_params,
             "mean_error_m": {str(int(t)): {m: float(v) for m, v in row.items()}
                              for t, row in self.results.mean_errors_m().iterrows()},
             "best_per_test": {str(k): v for k, v in self.best_per_test().items()},
@@ -110,8 +120,11 @@ def compare_recordings(
     results = analyze_study(recordings, workers=workers, progress=progress, models=names)
     first = results.subjects[0]
     stacked = TrainingSet.stack(first.recordings)
-    counts = {m: stacked.fit(m, first.arm_length_m).n_fitted_params() for m in names}
-    return Comparison(results, counts, first.subject)
+    fits = {m: stacked.fit(m, first.arm_length_m) for m in names}
+    counts = {m: f.n_fitted_params() for m, f in fits.items()}
+    effective = {m: float(f.effective_params()) for m, f in fits.items()
+                 if hasattr(f, "effective_params")}  # fmt: skip
+    return Comparison(results, counts, first.subject, effective)
 
 
 def write_comparison(comparison: Comparison, out_dir: Path) -> dict[str, Path]:
