@@ -14,11 +14,15 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pandas as pd
 
 from teleoplab.analysis.results_json import anova_json, clean
 from teleoplab.studies.mimicry.statistics import MimicryResults, analyze_study
+
+if TYPE_CHECKING:
+    from teleoplab.calibration.recording import Recording
 
 TEST_COLUMNS = {1: "same data", 2: "half -> half", 3: "leave recording out",
                 4: "leave subject out"}  # fmt: skip
@@ -165,14 +169,13 @@ def simulate_default_study(
     return Path(out_dir) / "recordings"
 
 
-def import_recordings(recs: Sequence[object], out_dir: Path) -> Path:
+def import_recordings(recs: Sequence[Recording], out_dir: Path) -> Path:
     """Write imported recordings (:func:`~teleoplab.calibration.importers.load_recording`:
     CSV, C3D, XDF, session logs) as ``out_dir/SUBJECT/NN_MOTION.mcap``, the study's layout."""
-    from teleoplab.calibration.recording import Recording, write_recording
+    from teleoplab.calibration.recording import write_recording
 
     out_dir = Path(out_dir)
     for k, rec in enumerate(recs, start=1):
-        assert isinstance(rec, Recording)
         folder = out_dir / rec.metadata.subject
         folder.mkdir(parents=True, exist_ok=True)
         write_recording(folder / f"{k:02d}_{rec.metadata.motion.replace('/', '-')}.mcap", rec)

@@ -22,11 +22,15 @@ during this task generalize across a population". From one person's analysed rec
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from teleoplab.studies.mimicry.metrics import SubjectAnalysis
 from teleoplab.validation import FloatArray
+
+if TYPE_CHECKING:
+    from teleoplab.calibration.preprocess import Preprocessed
 
 COVERAGE_CELL_M = 0.02
 MAP_CELL_M = 0.05
@@ -71,11 +75,11 @@ def person_scores(s: SubjectAnalysis, reference_mapping: object) -> PersonScores
     return PersonScores(s.subject, values, _cell_errors(s, reference_mapping))
 
 
-def _drift_mm_per_min(rec: object) -> float:
+def _drift_mm_per_min(rec: Preprocessed) -> float:
     """Speed of the linear trend of ``robot - similarity(human)`` over the recording."""
     from teleoplab.mapping import Similarity
 
-    t, h, r = rec.t_s, rec.human_xy_m, rec.robot_xy_m  # type: ignore[attr-defined]
+    t, h, r = rec.t_s, rec.human_xy_m, rec.robot_xy_m
     gap = r - Similarity().fit(h, r).transform(h)
     tc = t - t.mean()
     slope = (tc @ (gap - gap.mean(axis=0))) / float(tc @ tc)  # m/s per coordinate
