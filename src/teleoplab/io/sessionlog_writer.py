@@ -14,6 +14,7 @@ import datetime as _dt
 import json
 import os
 import time
+from collections.abc import Callable
 from pathlib import Path
 from types import TracebackType
 from typing import IO, Any
@@ -47,6 +48,9 @@ _EVENT_SCHEMA = {
     },
     "required": ["t_s", "kind", "data"],
 }
+
+
+BlockListener = Callable[[StreamSpec, FloatArray, FloatArray], None]
 
 
 def _ns(t_s: float) -> int:
@@ -103,6 +107,8 @@ class SessionLogWriter:
         self._fsync = fsync
         self._idle_flushing = False
         self._buffers: dict[str, _StreamBuffer] = {}
+        self._listeners: list[BlockListener] = []
+        self._raw_sequence = 0
         self._file: IO[bytes] | None = self.path.open("wb")
         # Chunks are closed by our flushes, not by size: 64 MiB is only a safety net.
         self._mcap = Writer(self._file, chunk_size=64 << 20, compression=CompressionType.LZ4)
@@ -139,6 +145,29 @@ class SessionLogWriter:
             metadata={SPEC_KEY: json.dumps(spec.to_json())},
         )
         self._buffers[spec.name] = _StreamBuffer(spec, channel_id, self._block_samples)
+
+    def add_raw_channel(
+        self, topic: str, schema: tuple[str, str, bytes], message_encoding: str
+    ) -> int:
+        """A channel of already-encoded messages beside the streams (the Foxglove 3-D view's,
+        :mod:`teleoplab.io.foxglove_view`); ``schema`` is ``(name, encoding, data)``, or
+        ``("", "", b"")`` for schemaless JSON. Readers of streams skip such channels."""
+        self._check_open()
+        name, encoding, data = schema
+        schema_id = self._mcap.register_schema(name, encoding, data) if name else 0
+        return self._mcap.register_channel(topic, message_encoding, schema_id)
+
+    def write_raw(self, channel_id: int, t_ns: int, data: bytes) -> None:
+        """One encoded message on a channel of :meth:`add_raw_channel`."""
+        self._check_open()
+        self._mcap.add_message(channel_id, t_ns, data, t_ns, self._raw_sequence)
+        self._raw_sequence += 1
+
+    def add_block_listener(self, listener: BlockListener) -> None:
+        """Call ``listener(spec, t_s, values)`` with each block as it is written (the 3-D
+        view derives its messages from them); blocks, not samples, so a listener costs per
+        block."""
+        self._listeners.append(listener)
 
     def update_metadata(self, metadata: dict[str, Any]) -> None:
         """Add or replace session metadata (later records win when read back)."""
@@ -262,6 +291,8 @@ class SessionLogWriter:
     def _emit(self, buf: _StreamBuffer) -> None:
         if buf.n == 0:
             return
+        for listener in self._listeners:
+            listener(buf.spec, buf.t_s[: buf.n], buf.values[: buf.n])
         data = encode_block(buf.t_s[: buf.n], buf.values[: buf.n])
         t0 = _ns(float(buf.t_s[0]))
         self._mcap.add_message(buf.channel_id, t0, data, t0, buf.sequence)

@@ -36,11 +36,12 @@ from typing import TYPE_CHECKING, Literal, TypeAlias
 import numpy as np
 from numpy.typing import ArrayLike
 
-from teleoplab.errors import DeviceError, InputError
+from teleoplab.errors import DeviceError, InputError, TeleoplabError
 from teleoplab.io.sessionlog import StreamSpec
 from teleoplab.validation import FloatArray
 
 if TYPE_CHECKING:
+    from teleoplab.io.foxglove_view import FoxgloveView, ViewSpec
     from teleoplab.io.sessionlog import SessionLogWriter
 
 #: What a session writes its log through: in process, or a child process (one interface).
@@ -197,6 +198,14 @@ class ProcessLog:
             raise InputError(f"session metadata keys {sorted(reserved)} are set by the writer")
         self._send(("metadata", _json_safe(metadata)))
 
+    def attach_view(self, spec: ViewSpec, live: tuple[str, int] | None = None) -> int | None:
+        """Have the child write the Foxglove 3-D view (:mod:`teleoplab.io.foxglove_view`)
+        beside the streams and, with ``live`` ``(host, port)``, serve it on a Foxglove
+        WebSocket server of its own; returns the server's port. Both run in the child,
+        fed from the rings every drain: never in the loop's process."""
+        self._send(("view", spec.to_json(), list(live) if live else None))
+        return self._expect_ack()  # type: ignore[no-any-return]  # the child's port or None
+
     def flush_if_due(self) -> bool:
         """Nothing for the loop to do: the child flushes on its own clock."""
         return False
@@ -247,7 +256,7 @@ class ProcessLog:
                 f"{self._proc.poll()}); the log ends at its last flush"
             ) from None
 
-    def _expect_ack(self, timeout_s: float = 30.0) -> None:
+    def _expect_ack(self, timeout_s: float = 30.0) -> object:
         """Wait for the child's reply to the last request; raise on its errors."""
         if not self._conn.poll(timeout_s):
             raise DeviceError(f"the session-log process for {self.path} does not answer")
@@ -261,6 +270,7 @@ class ProcessLog:
             raise InputError(detail)
         if status == "failed":
             raise DeviceError(f"the session-log process failed: {detail}")
+        return detail
 
 
 def _package_root(pythonpath: str | None) -> str:
@@ -291,7 +301,8 @@ class _Drain:
     """The child's view of one ring."""
 
     def __init__(self, spec: StreamSpec, file: str, capacity: int) -> None:
-        self.name, self.file, self.capacity = spec.name, file, capacity
+        self.spec, self.name, self.file, self.capacity = spec, spec.name, file, capacity
+        self.view: FoxgloveView | None = None
         self.head, self.rows = _map_ring(file, capacity, len(spec.fields), "r+")
         self.done = int(self.head[1])
 
@@ -301,6 +312,8 @@ class _Drain:
             return
         block = self.rows[np.arange(self.done, written) % self.capacity]  # a copy, in order
         log.write_block(self.name, block[:, 0], block[:, 1:])
+        if self.view is not None:  # every drain, so a live viewer sees 50 updates a second
+            self.view.block(self.spec, block[:, 0], block[:, 1:])
         self.done = written
         self.head[1] = written
 
@@ -320,11 +333,12 @@ def serve_log(
 
     log: SessionLogWriter | None = None
     drains: list[_Drain] = []
+    views: list[FoxgloveView] = []
     try:
         _, metadata = conn.recv()  # ("open", metadata)
         log = SessionLogWriter(path, metadata, flush_interval_s=flush_interval_s)
         conn.send(("ok", None))
-        while _serve(conn, log, drains, drain_interval_s):
+        while _serve(conn, log, drains, drain_interval_s, views):
             pass
         log.close()
         conn.send(("ok", None))
@@ -341,10 +355,16 @@ def serve_log(
             log.close()
         for d in drains:
             d.release(remove=orphaned)
+        for view in views:
+            view.close()
 
 
 def _serve(
-    conn: Connection, log: SessionLogWriter, drains: list[_Drain], interval_s: float
+    conn: Connection,
+    log: SessionLogWriter,
+    drains: list[_Drain],
+    interval_s: float,
+    views: list[FoxgloveView],
 ) -> bool:
     """Answer the loop's messages for up to ``interval_s``, then drain; False on close."""
     from teleoplab.io.sessionlog import StreamSpec
@@ -371,9 +391,43 @@ def _serve(
             spec = StreamSpec.from_json(message[1])
             _reply(conn, log.add_stream, spec)
             drains.append(_Drain(spec, message[2], message[3]))
+            if views:
+                drains[-1].view = views[0]
+        elif kind == "view":
+            _start_view(conn, log, drains, views, message[1], message[2])
     for d in drains:
         d.drain(log)
     return True
+
+
+def _start_view(
+    conn: Connection,
+    log: SessionLogWriter,
+    drains: list[_Drain],
+    views: list[FoxgloveView],
+    spec_doc: dict[str, object],
+    live: list[object] | None,
+) -> None:
+    """The 3-D view in the child: fed by the drains (not the writer's blocks), so a live
+    viewer sees each drain's samples at once."""
+    from teleoplab.io.foxglove_sink import Fanout, LiveSink, McapSink, Sink
+    from teleoplab.io.foxglove_view import FoxgloveView, ViewSpec
+
+    try:
+        sinks: list[Sink] = [McapSink(log)]
+        server = LiveSink(str(live[0]), int(live[1])) if live else None  # type: ignore[call-overload]
+        if server is not None:
+            sinks.append(server)
+        view = FoxgloveView(ViewSpec.from_json(spec_doc), Fanout(sinks))
+        view.live = server
+    except TeleoplabError as exc:
+        conn.send(("error", str(exc)))
+        return
+    view.start()
+    views.append(view)
+    for d in drains:
+        d.view = view
+    conn.send(("ok", view.port))
 
 
 def _reply(conn: Connection, call: Callable[[StreamSpec], None], arg: StreamSpec) -> None:

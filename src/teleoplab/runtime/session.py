@@ -25,6 +25,7 @@ from teleoplab.runtime.session_config import NONE, SessionConfig
 
 if TYPE_CHECKING:
     from teleoplab.haptics import HapticRenderer
+    from teleoplab.io.foxglove_view import FoxgloveView
     from teleoplab.runtime.backends.lsl import LslOutlets
     from teleoplab.runtime.log_process import ProcessLog
     from teleoplab.runtime.seams import ArmControl, PointMapping
@@ -99,6 +100,7 @@ def run_session(
         recorder = RuntimeRecorder(log, 1.0 / config.period_s, config.tracker_rate_hz, dims)
         for spec in streams or ():
             log.add_stream(spec)
+        view = _attach_view(config, log, dims, arm)
         runtime = Runtime(
             devices,
             mapping,
@@ -113,10 +115,14 @@ def run_session(
             rt_priority=config.rt_priority,
             rt_cpu=loop_cpu,
         )
-        if tick_times_s is not None:
-            result = runtime.run(tick_times_s=tick_times_s, start_xy_m=start_xy_m)
-        else:
-            result = runtime.run(config.duration_s, start_xy_m=start_xy_m)
+        try:
+            if tick_times_s is not None:
+                result = runtime.run(tick_times_s=tick_times_s, start_xy_m=start_xy_m)
+            else:
+                result = runtime.run(config.duration_s, start_xy_m=start_xy_m)
+        finally:
+            if view is not None:
+                view.close()
         log.update_metadata(
             {
                 "timing": result.timing,
@@ -127,6 +133,22 @@ def run_session(
             }
         )
     return result
+
+
+def _attach_view(
+    config: SessionConfig, log: SessionLogWriter | ProcessLog, dims: int, arm: ArmControl
+) -> FoxgloveView | None:
+    """The Foxglove 3-D view (docs/foxglove.md), served live if ``foxglove_port`` is set;
+    the in-process view is returned to be closed (a child's closes with its log)."""
+    if not config.view3d:
+        return None
+    from teleoplab.runtime.view3d import attach_view, session_view
+
+    live = None if config.foxglove_port is None else (config.foxglove_host, config.foxglove_port)
+    view, port = attach_view(log, session_view(dims, arm.to_dict()), live)
+    if port is not None:
+        log.update_metadata({"foxglove_live": f"ws://{config.foxglove_host}:{port}"})
+    return view
 
 
 def _check_dims(devices: Devices, arm: ArmControl) -> int:

@@ -61,6 +61,9 @@ class SessionConfig:
     spin_s: float = 6e-4  # wall clock: spin this long before each deadline instead of sleeping
     flush_interval_s: float = 0.1  # the most wall-clock time a crash can lose from the log
     log_process: bool | None = None  # write the log in a child process; None: in wall-clock runs
+    view3d: bool = True  # write the Foxglove 3-D view beside the streams (docs/foxglove.md)
+    foxglove_port: int | None = None  # serve it live on this port (0: any free one); None: off
+    foxglove_host: str = "127.0.0.1"  # the live server's address: loopback unless asked
     metadata: dict[str, object] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -128,6 +131,10 @@ class SessionConfig:
         _positive("flush_interval_s", self.flush_interval_s, "s")
         if not (_number(self.period_s) and 1e-4 <= self.period_s <= 0.1):
             raise ConfigError(f"period_s must be in [1e-4, 0.1] s, got {self.period_s!r}")
+        if self.foxglove_port is not None and not 0 <= self.foxglove_port < 65536:
+            raise ConfigError(f"foxglove_port must be in [0, 65535], got {self.foxglove_port}")
+        if self.foxglove_port is not None and not self.view3d:
+            raise ConfigError("a live Foxglove view (foxglove_port) needs view3d=True")
         if not (_number(self.spin_s) and 0.0 <= self.spin_s < 0.1):
             raise ConfigError(f"spin_s must be in [0, 0.1) s, got {self.spin_s!r}")
         if not (_integer(self.seed) and self.seed >= 0):
