@@ -72,6 +72,19 @@ def run(
         ),
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the simulated devices.")] = 0,
+    foxglove: Annotated[
+        bool,
+        typer.Option(
+            help="Serve the session live to Foxglove (ws://127.0.0.1:PORT, the 3-D view of "
+            "docs/foxglove.md) from the log's process; implies --clock wall unless given."
+        ),
+    ] = False,
+    foxglove_port: Annotated[
+        int, typer.Option(help="Port of the live Foxglove server (0: any free one).")
+    ] = 8765,
+    foxglove_host: Annotated[
+        str, typer.Option(help="Address of the live Foxglove server (loopback by default).")
+    ] = "127.0.0.1",
 ) -> None:
     """Run a teleoperation session with the named backends and log every stream.
 
@@ -88,6 +101,10 @@ def run(
     A robot that works in 3-D (a Cartesian arm, table frame) takes a tracker that gives 3-D
     hands (a stream with a z channel, a Cartesian log's hand) and runs under the table-frame
     identity mapping.
+
+    Every log also holds the Foxglove 3-D view (arm links, gripper, hand, scene, haptic
+    plots); open it with the layout that `python -m teleoplab.io.foxglove_layout` writes
+    (docs/foxglove.md).
     """
     from teleoplab.errors import TeleoplabError
     from teleoplab.runtime.session import SessionConfig
@@ -101,12 +118,19 @@ def run(
             haptic=haptic,
             options=_options(backends, option or []),
             modalities=tuple(haptics.split(",")),
-            clock=clock,
+            clock=clock if clock is not None or not foxglove else "wall",
             duration_s=duration,
             publish_lsl=publish_lsl,
             rt_priority=rt_priority,
             seed=seed,
+            foxglove_port=foxglove_port if foxglove else None,
+            foxglove_host=foxglove_host,
         )
+        if foxglove:
+            typer.echo(
+                f"Foxglove live view: open ws://{foxglove_host}:{foxglove_port} "
+                "(Open connection -> Foxglove WebSocket)"
+            )
         result = _run_with_progress(config, log, _mapping(mapping))
     except TeleoplabError as exc:
         raise fail(str(exc)) from None

@@ -25,7 +25,7 @@ from teleoplab.runtime.session_config import NONE, SessionConfig
 
 if TYPE_CHECKING:
     from teleoplab.haptics import HapticRenderer
-    from teleoplab.io.foxglove_view import FoxgloveView
+    from teleoplab.io.foxglove_view import FoxgloveView, ViewSpec
     from teleoplab.runtime.backends.lsl import LslOutlets
     from teleoplab.runtime.log_process import ProcessLog
     from teleoplab.runtime.seams import ArmControl, PointMapping
@@ -74,6 +74,7 @@ def run_session(
     on_tick: Callable[[Runtime, float], None] | None = None,
     renderer: HapticRenderer | None = None,
     streams: list[StreamSpec] | None = None,
+    view: ViewSpec | None = None,
 ) -> RunResult:
     """Run one session and log it; devices are connected and closed here.
 
@@ -81,7 +82,8 @@ def run_session(
     grip controller); ``streams``: extra streams a protocol's ``on_tick`` writes to the log.
     The robot brings its arm controller (``controller()``: the planar arm's elbow-out IK, the
     Cartesian arm's servo box); without a ``mapping`` the session uses
-    :func:`default_mapping` for the arm's dimensions.
+    :func:`default_mapping` for the arm's dimensions. ``view``: the Foxglove 3-D view's scene
+    (:mod:`teleoplab.runtime.view3d`; default: the arm's own, :func:`~.view3d.session_view`).
     """
     devices = devices or build_devices(config)
     arm = devices.robot.controller()
@@ -100,7 +102,7 @@ def run_session(
         recorder = RuntimeRecorder(log, 1.0 / config.period_s, config.tracker_rate_hz, dims)
         for spec in streams or ():
             log.add_stream(spec)
-        view = _attach_view(config, log, dims, arm)
+        view3d = _attach_view(config, log, view or _default_view(dims, arm))
         runtime = Runtime(
             devices,
             mapping,
@@ -121,8 +123,8 @@ def run_session(
             else:
                 result = runtime.run(config.duration_s, start_xy_m=start_xy_m)
         finally:
-            if view is not None:
-                view.close()
+            if view3d is not None:
+                view3d.close()
         log.update_metadata(
             {
                 "timing": result.timing,
@@ -135,20 +137,26 @@ def run_session(
     return result
 
 
+def _default_view(dims: int, arm: ArmControl) -> ViewSpec:
+    from teleoplab.runtime.view3d import session_view
+
+    return session_view(dims, arm.to_dict())
+
+
 def _attach_view(
-    config: SessionConfig, log: SessionLogWriter | ProcessLog, dims: int, arm: ArmControl
+    config: SessionConfig, log: SessionLogWriter | ProcessLog, view: ViewSpec
 ) -> FoxgloveView | None:
     """The Foxglove 3-D view (docs/foxglove.md), served live if ``foxglove_port`` is set;
     the in-process view is returned to be closed (a child's closes with its log)."""
     if not config.view3d:
         return None
-    from teleoplab.runtime.view3d import attach_view, session_view
+    from teleoplab.runtime.view3d import attach_view
 
     live = None if config.foxglove_port is None else (config.foxglove_host, config.foxglove_port)
-    view, port = attach_view(log, session_view(dims, arm.to_dict()), live)
+    in_process, port = attach_view(log, view, live)
     if port is not None:
         log.update_metadata({"foxglove_live": f"ws://{config.foxglove_host}:{port}"})
-    return view
+    return in_process
 
 
 def _check_dims(devices: Devices, arm: ArmControl) -> int:

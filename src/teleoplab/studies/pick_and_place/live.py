@@ -57,6 +57,7 @@ from teleoplab.runtime.registry import BackendContext, register_backend
 from teleoplab.runtime.replay import register_replay_renderer
 from teleoplab.runtime.safety import SafetyLimits, SafetyState, SafetySupervisor
 from teleoplab.runtime.session import SessionConfig, build_devices, run_session
+from teleoplab.runtime.view3d import table_view
 from teleoplab.sim.scene import target_surface_m
 from teleoplab.studies.pick_and_place import trial as trial_steps
 from teleoplab.studies.pick_and_place.events import EventTally
@@ -464,6 +465,7 @@ def run_pick_and_place_session(
         on_tick=on_tick,
         renderer=protocol.world.renderer,
         streams=session_streams(log_wrist=spec.log_wrist),
+        view=table_view(devices.robot.controller().to_dict()["workspace_m"], spec.object_name),  # type: ignore[arg-type]
     )
     return result, protocol
 

@@ -26,10 +26,12 @@ import numpy as np
 
 from teleoplab.errors import ConfigError
 from teleoplab.haptics import HapticModes
+from teleoplab.io.foxglove_view import FoxgloveView
 from teleoplab.io.sessionlog import SessionLogWriter
 from teleoplab.operator.grasp_traits import GraspTraits, draw_grasp_traits
 from teleoplab.operator.population import draw_population
 from teleoplab.runtime.recorder import RuntimeRecorder
+from teleoplab.runtime.view3d import table_view
 from teleoplab.studies.executor import run_subjects, subject_rng
 from teleoplab.studies.pick_and_place.live import (
     DECISION_TICKS,
@@ -148,6 +150,7 @@ def run_subject(spec: SubjectSpec) -> SubjectResult:
         recorder = RuntimeRecorder(log, 1.0 / PERIOD_S, 1.0 / (DECISION_TICKS * PERIOD_S), dims=3)
         for stream in session_streams(spec.log_wrist):
             log.add_stream(stream)
+        FoxgloveView.on_writer(log, table_view(object_name=spec.group))  # docs/foxglove.md
         end_k = 0  # the last tick so far
         for b, block in enumerate(blocks):
             start_s = (end_k + BLOCK_GAP_TICKS) * PERIOD_S
