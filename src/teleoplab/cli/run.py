@@ -8,6 +8,7 @@ and lets it say what is wrong.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -257,16 +258,47 @@ def replay(
 
 
 def export(
-    log: Annotated[Path, typer.Argument(help="A session log.")],
-    out: Annotated[Path, typer.Option(help="Folder for the tables.")],
-    fmt: Annotated[str, typer.Option("--format", help="csv or parquet.")] = "csv",
+    logs: Annotated[list[Path], typer.Argument(help="Session logs (one for csv/parquet).")],
+    out: Annotated[Path, typer.Option(help="Folder for the tables, or the new dataset.")],
+    fmt: Annotated[str, typer.Option("--format", help="csv, parquet or lerobot.")] = "csv",
+    fps: Annotated[int, typer.Option(help="lerobot: frames per second.")] = 100,
 ) -> None:
     """Write every stream of a session log as a table (t_s plus one column per field), the
-    events as a table, and the metadata and stream specs (units, frames) as JSON."""
-    from teleoplab.io.sessionlog_export import export_session
+    events as a table, and the metadata and stream specs (units, frames) as JSON; or, with
+    --format lerobot, the logs' episodes (one per pick-and-place trial, else one per log) as
+    one LeRobot dataset (docs/datasets.md)."""
+    from teleoplab.errors import TeleoplabError
 
-    files = export_session(log, out, fmt)
+    try:
+        if fmt == "lerobot":
+            _export_lerobot(logs, out, fps)
+            return
+        if len(logs) != 1:
+            raise fail(f"--format {fmt} exports one log at a time, got {len(logs)}")
+        from teleoplab.io.sessionlog_export import export_session
+
+        files = export_session(logs[0], out, fmt)
+    except TeleoplabError as exc:
+        raise fail(str(exc)) from None
     typer.echo(f"wrote {len(files)} files to {out}")
+
+
+def _export_lerobot(logs: list[Path], out: Path, fps: int) -> None:
+    from teleoplab.io.lerobot_export import export_lerobot
+    from teleoplab.io.lerobot_frames import Episode
+    from teleoplab.io.sessionlog import Session, read_session
+    from teleoplab.studies.episodes import session_episodes
+
+    def sources() -> Iterator[tuple[Session, str, list[Episode]]]:  # one log at a time
+        for path in logs:
+            session = read_session(path)
+            yield session, path.name, session_episodes(session)
+
+    summary = export_lerobot(sources(), out, fps=fps)
+    typer.echo(
+        f"wrote LeRobot dataset {summary.codebase_version} to {out}: {summary.episodes} "
+        f"episodes, {summary.frames} frames at {fps} fps; features {', '.join(summary.features)}"
+    )
 
 
 def register(parent: typer.Typer) -> None:

@@ -204,7 +204,8 @@ class ProcessLog:
         WebSocket server of its own; returns the server's port. Both run in the child,
         fed from the rings every drain: never in the loop's process."""
         self._send(("view", spec.to_json(), list(live) if live else None))
-        return self._expect_ack()  # type: ignore[no-any-return]  # the child's port or None
+        port = self._expect_ack()  # the child's server's port, or None
+        return port if isinstance(port, int) else None
 
     def flush_if_due(self) -> bool:
         """Nothing for the loop to do: the child flushes on its own clock."""

@@ -465,9 +465,15 @@ def run_pick_and_place_session(
         on_tick=on_tick,
         renderer=protocol.world.renderer,
         streams=session_streams(log_wrist=spec.log_wrist),
-        view=table_view(devices.robot.controller().to_dict()["workspace_m"], spec.object_name),  # type: ignore[arg-type]
+        view=table_view(_servo_box(devices), spec.object_name),
     )
     return result, protocol
+
+
+def _servo_box(devices: Devices) -> list[list[float]] | None:
+    """The Cartesian servos' box (the 3-D view's workspace outline)."""
+    doc = devices.robot.controller().to_dict()
+    return None if doc is None else doc.get("workspace_m")  # type: ignore[return-value]
 
 
 def run_block(

@@ -1,0 +1,112 @@
+"""``teleoplab export --format lerobot``: session logs become a LeRobot dataset that LeRobot's
+own loader reads back frame for frame against the session log (each feature element named
+``stream.field`` is that stream's latest sample at the frame's time), with the protocol's
+task strings and the trial's condition in LeRobot's episode table."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from teleoplab.cli import app
+from teleoplab.io.sessionlog import Session, read_session
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def lerobot() -> tuple[Any, str]:
+    from teleoplab.errors import InputError
+    from teleoplab.io.lerobot_export import lerobot_dataset_class
+
+    try:
+        return lerobot_dataset_class()  # type: ignore[no-any-return]
+    except InputError:
+        if os.environ.get("CI"):  # CI installs the extra: there it must be found
+            raise
+        pytest.skip("LeRobot is not installed (pip install 'teleoplab[lerobot]')")
+
+
+def _export(logs: list[Path], out: Path) -> None:
+    result = CliRunner().invoke(
+        app, ["export", "--format", "lerobot", *map(str, logs), "--out", str(out)]
+    )
+    assert result.exit_code == 0, result.output
+
+
+def _expected(session: Session, names: list[str], t_s: float) -> np.ndarray:
+    """The feature's values at ``t_s`` from the log: per element, its stream's latest sample."""
+    values = []
+    for name in names:
+        stream_name, field = name.split(".", 1)
+        stream = session.streams[stream_name]
+        i = max(int(np.searchsorted(stream.t_s, t_s, "right")) - 1, 0)
+        values.append(stream.column(field)[i])
+    return np.asarray(values, dtype=np.float32)
+
+
+def _check_frames(dataset: Any, session: Session, t0_s: list[float]) -> int:
+    """Every frame of every episode against the log; returns the frames checked."""
+    features = {
+        k: v["names"]
+        for k, v in dataset.meta.features.items()
+        if k.startswith(("observation.", "action"))
+    }
+    fps = dataset.meta.fps
+    for i in range(len(dataset)):
+        item = dataset[i]
+        ep, k = int(item["episode_index"]), int(item["frame_index"])
+        t_s = t0_s[ep] + k / fps
+        for key, names in features.items():
+            np.testing.assert_array_equal(item[key].numpy(), _expected(session, names, t_s))
+    return len(dataset)
+
+
+def test_a_pick_and_place_log_reads_back_frame_for_frame(
+    lerobot: tuple[Any, str], pick_and_place_log: Path, tmp_path: Path
+) -> None:
+    LeRobotDataset, version = lerobot
+    out = tmp_path / "pp"
+    _export([pick_and_place_log], out)
+    dataset = LeRobotDataset("teleoplab/sessions", root=out)
+    session = read_session(pick_and_place_log)
+    assert dataset.meta.info["codebase_version"] == version
+    assert {"observation.state", "action", "observation.pressure", "action.haptics"} <= set(
+        dataset.meta.features
+    )
+    episodes = dataset.meta.episodes
+    assert dataset.num_episodes == len(session.events_of("trial_end")) == 1
+    assert episodes["teleoplab/condition"][0] == "grip"  # the fixture's grip-only block
+    assert episodes["teleoplab/log"][0] == pick_and_place_log.name
+    (start,) = session.events_of("trial_start")
+    assert dataset[0]["task"] == (
+        f"pick up the block on the {start.data['from']} target and place it on the "
+        f"{start.data['to']} target"
+    )
+    assert _check_frames(dataset, session, list(episodes["teleoplab/t0_s"])) > 100
+
+
+def test_a_run_log_is_one_episode(lerobot: tuple[Any, str], tmp_path: Path) -> None:
+    LeRobotDataset, _ = lerobot
+    log = tmp_path / "run.mcap"
+    result = CliRunner().invoke(app, ["run", "--log", str(log), "--duration", "1"])
+    assert result.exit_code == 0, result.output
+    _export([log], tmp_path / "run")
+    dataset = LeRobotDataset("teleoplab/sessions", root=tmp_path / "run")
+    session = read_session(log)
+    assert dataset.num_episodes == 1
+    names = dataset.meta.features["observation.state"]["names"]
+    assert "robot_hand.q0_rad" in names  # the planar arm's joints
+    assert _check_frames(dataset, session, list(dataset.meta.episodes["teleoplab/t0_s"])) >= 99
+
+
+def test_export_refuses_an_existing_folder(lerobot: tuple[Any, str], tmp_path: Path) -> None:
+    result = CliRunner().invoke(
+        app, ["export", "--format", "lerobot", str(tmp_path / "x.mcap"), "--out", str(tmp_path)]
+    )
+    assert result.exit_code != 0 and "exists" in result.output
