@@ -211,7 +211,7 @@ class FoxgloveView:
             "tf:" + spec.name, _Decimator(1.0 / self.spec.transform_rate_hz)
         )
         fields = spec.fields
-        frames_of = _FRAMES[spec.name]
+        frames_of = FRAMES_OF[spec.name]
         for i in dec.pick(t_s):
             row = dict(zip(fields, values[i].tolist(), strict=True))
             frames = frames_of(self.spec, row)
@@ -301,7 +301,7 @@ def _study_gripper_frames(view: ViewSpec, r: dict[str, float]) -> list[Frame]:
     return [("table", "object", xyz, 0.0)] if _finite(xyz) else []
 
 
-_FRAMES = {
+FRAMES_OF = {
     "robot_hand": _robot_frames,
     "hand": _hand_frames,
     "gripper_state": _gripper_state_frames,

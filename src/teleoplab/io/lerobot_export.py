@@ -59,6 +59,27 @@ def lerobot_dataset_class() -> tuple[Any, str]:
     return LeRobotDataset, str(CODEBASE_VERSION)
 
 
+def aggregate(
+    parts: list[Path], out_dir: str | Path, repo_id: str = "teleoplab/study"
+) -> ExportSummary:
+    """Join datasets made by :func:`export_lerobot` into one at ``out_dir``, with LeRobot's
+    own ``aggregate_datasets`` (episodes renumbered in the order of ``parts``; the
+    ``teleoplab/...`` columns of their episode tables kept)."""
+    out = Path(out_dir)
+    if out.exists():
+        raise InputError(f"{out} exists; LeRobot writes a new dataset into a new folder")
+    try:
+        from lerobot.datasets.aggregate import aggregate_datasets
+    except ImportError:
+        from ledataset.datasets.aggregate import aggregate_datasets
+    LeRobotDataset, version = lerobot_dataset_class()
+    ids = [f"teleoplab/part-{i}" for i in range(len(parts))]
+    aggregate_datasets(ids, repo_id, roots=list(parts), aggr_root=out)
+    dataset = LeRobotDataset(repo_id, root=out)
+    features = tuple(k for k in dataset.meta.features if k.startswith(("observation", "action")))
+    return ExportSummary(out, dataset.num_episodes, dataset.num_frames, version, features)
+
+
 def _lerobot_features(features: dict[str, Columns]) -> dict[str, dict[str, Any]]:
     return {
         name: {"dtype": "float32", "shape": (len(cols),), "names": feature_names(cols)}
@@ -137,4 +158,10 @@ def _scalar(value: object) -> object:
     return json.dumps(value)
 
 
-__all__ = ["DEFAULT_FPS", "ExportSummary", "export_lerobot", "lerobot_dataset_class"]
+__all__ = [
+    "DEFAULT_FPS",
+    "ExportSummary",
+    "aggregate",
+    "export_lerobot",
+    "lerobot_dataset_class",
+]

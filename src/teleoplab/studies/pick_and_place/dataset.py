@@ -5,9 +5,15 @@ event: grip, contact, vibration and the grip controller; §5.3.2's eight conditi
 
 from __future__ import annotations
 
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
 from teleoplab.errors import FileFormatError
+from teleoplab.io.lerobot_export import DEFAULT_FPS, ExportSummary, aggregate, export_lerobot
 from teleoplab.io.lerobot_frames import Episode
-from teleoplab.io.sessionlog import Session
+from teleoplab.io.sessionlog import Session, read_session
+from teleoplab.studies.executor import run_subjects
 
 
 def task(object_name: str, start: str, goal: str) -> str:
@@ -57,4 +63,57 @@ def trial_episodes(session: Session) -> list[Episode]:
     return episodes
 
 
-__all__ = ["condition_name", "task", "trial_episodes"]
+@dataclass(frozen=True)
+class DatasetPart:
+    """One subject's log and the dataset its trials become (a part of the study's)."""
+
+    log: str
+    out_dir: str
+    fps: int = DEFAULT_FPS
+
+
+def export_part(part: DatasetPart) -> str:
+    """One subject's trials as a dataset (module-level: it runs on the study's workers)."""
+    session = read_session(part.log)
+    name = Path(part.log).name
+    export_lerobot([(session, name, trial_episodes(session))], part.out_dir, fps=part.fps)
+    return part.out_dir
+
+
+def export_study(
+    logs: list[Path],
+    out_dir: Path,
+    *,
+    fps: int = DEFAULT_FPS,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    progress: bool = True,
+) -> ExportSummary:
+    """Every subject's trials in one LeRobot dataset at ``out_dir``: each subject's part made
+    on the study's executor (local processes or the Dask scheduler; it reads the log and
+    resamples it), then joined by LeRobot's own aggregation, in the order of ``logs``."""
+    if not logs:
+        raise FileFormatError("no session logs to export")
+    parts_dir = out_dir.with_name(out_dir.name + "-parts")
+    parts = [DatasetPart(str(log), str(parts_dir / log.stem), fps) for log in logs]
+    roots = run_subjects(
+        export_part,
+        parts,
+        scheduler=scheduler,
+        workers=workers,
+        progress=progress,
+        desc="dataset parts",
+    )
+    summary = aggregate([Path(r) for r in roots], out_dir)
+    shutil.rmtree(parts_dir)
+    return summary
+
+
+__all__ = [
+    "DatasetPart",
+    "condition_name",
+    "export_part",
+    "export_study",
+    "task",
+    "trial_episodes",
+]

@@ -43,6 +43,14 @@ class PickAndPlaceStudyConfig(StudyConfig):
         "G+C+A); it must be the full 2x2x2 factorial.",
     )
 
+    export: str | None = setting(
+        None,
+        "Also write the simulated demonstrations as one dataset in OUT/lerobot: lerobot "
+        "(a LeRobot dataset, one episode per trial, the condition in its episode table; "
+        "docs/datasets.md; needs teleoplab[lerobot]).",
+        choices=("lerobot",),
+    )
+
     def check(self) -> None:
         from teleoplab.studies.pick_and_place.protocol import parse_conditions
 
@@ -85,7 +93,18 @@ class PickAndPlaceStudy(Study[PickAndPlaceStudyConfig, "PickAndPlaceResults"]):
         )
         run_study(specs, scheduler=config.scheduler, workers=config.workers,
                   progress=config.progress)  # fmt: skip
-        return Path(out_dir) / "logs"
+        logs = Path(out_dir) / "logs"
+        if config.export == "lerobot":
+            from teleoplab.studies.pick_and_place.dataset import export_study
+
+            export_study(
+                sorted(logs.glob("*.mcap")),
+                Path(out_dir) / "lerobot",
+                scheduler=config.scheduler,
+                workers=config.workers,
+                progress=config.progress,
+            )
+        return logs
 
     def analyze(
         self, logs: Path | Sequence[Path], config: PickAndPlaceStudyConfig
