@@ -110,3 +110,27 @@ def test_export_refuses_an_existing_folder(lerobot: tuple[Any, str], tmp_path: P
         app, ["export", "--format", "lerobot", str(tmp_path / "x.mcap"), "--out", str(tmp_path)]
     )
     assert result.exit_code != 0 and "exists" in result.output
+
+
+def test_a_study_becomes_one_dataset_through_the_executor(
+    lerobot: tuple[Any, str], pick_and_place_log: Path, tmp_path: Path
+) -> None:
+    """Two subjects' logs (here: the same trial twice) -> parts on the study executor ->
+    LeRobot's aggregation: one dataset, episodes in subject order, metadata kept."""
+    import shutil
+
+    from teleoplab.studies.pick_and_place.dataset import export_study
+    from teleoplab.studies.pick_and_place.study import PickAndPlaceStudyConfig
+
+    LeRobotDataset, _ = lerobot
+    logs = [shutil.copy(pick_and_place_log, tmp_path / f"s{i:02d}.mcap") for i in (1, 2)]
+    summary = export_study([Path(p) for p in logs], tmp_path / "lerobot", workers=0)
+    dataset = LeRobotDataset("teleoplab/study", root=tmp_path / "lerobot")
+    assert summary.episodes == dataset.num_episodes == 2
+    assert list(dataset.meta.episodes["teleoplab/log"]) == ["s01.mcap", "s02.mcap"]
+    assert list(dataset.meta.episodes["teleoplab/condition"]) == ["grip", "grip"]
+    assert not (tmp_path / "lerobot-parts").exists()
+    session = read_session(pick_and_place_log)
+    t0 = list(dataset.meta.episodes["teleoplab/t0_s"])
+    assert _check_frames(dataset, session, t0) == 2 * dataset.meta.episodes["length"][0]
+    assert PickAndPlaceStudyConfig(export="lerobot").export == "lerobot"
