@@ -82,19 +82,26 @@ def save_top_view(session: Session, spec: ViewSpec, path: str | Path, instants: 
     robot = session.streams["robot_hand"]
     times = np.linspace(robot.t_s[0], robot.t_s[-1], instants)
     fig, ax = plt.subplots(figsize=(6, 6))
+    fixed = {spec.root, "shoulder", "robot_shoulder"}  # frames that never move
+    start = frames_at(session, spec, float(times[0]))
+    for doc in spec.entities:  # the fixed scene once, underneath
+        if doc["frame"] in fixed:
+            _draw_entity(ax, doc, start, 1.0)
     for k, t in enumerate(times):
         frames = frames_at(session, spec, float(t))
         alpha = 0.25 + 0.75 * (k + 1) / instants
         for doc in spec.entities:
-            _draw_entity(ax, doc, frames, alpha)
-    for name, label, color in (("robot_hand", "robot hand", "k"), ("hand", "tracked hand", "C1")):
+            if doc["frame"] not in fixed:
+                _draw_entity(ax, doc, frames, alpha)
+    paths = (("hand", "tracked hand", "C1", "-"), ("robot_hand", "robot hand", "k", ":"))
+    for name, label, color, style in paths:
         stream = session.streams[name]
         path_xy = np.array(
             [p[0][:2] for t in stream.t_s[:: max(1, len(stream) // 400)]
              if (p := pose_in_root(frames_at(session, spec, float(t)), _FRAME[name]))]
         )  # fmt: skip
         if len(path_xy):
-            ax.plot(path_xy[:, 0], path_xy[:, 1], color=color, lw=1, label=f"{label} path")
+            ax.plot(path_xy[:, 0], path_xy[:, 1], style, color=color, lw=1.2, label=f"{label} path")
     ax.set_aspect("equal")
     ax.autoscale_view()
     ax.set_xlabel(f"x (m, frame {spec.root})")

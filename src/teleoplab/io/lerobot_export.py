@@ -56,6 +56,9 @@ def lerobot_dataset_class() -> tuple[Any, str]:
             raise InputError(
                 f"LeRobot datasets need LeRobot ({exc}): pip install 'teleoplab[lerobot]'"
             ) from None
+    import datasets
+
+    datasets.disable_progress_bars()  # one line per export, not a bar per episode
     return LeRobotDataset, str(CODEBASE_VERSION)
 
 
