@@ -56,6 +56,13 @@ def console(
     open_browser: Annotated[
         bool, typer.Option("--open/--no-open", help="Open the address in the default browser.")
     ] = False,
+    foxglove_port: Annotated[
+        int | None,
+        typer.Option(
+            help="Serve each activity live to Foxglove on ws://127.0.0.1:PORT (the 3-D view "
+            "of docs/foxglove.md; e.g. 8766, as the console itself takes 8765). Default: off."
+        ),
+    ] = None,
 ) -> None:
     """Start the operator console: a local web server whose page lets a real person
     calibrate, teleoperate and run the targeting study with a mouse, pen or touch screen
@@ -96,6 +103,7 @@ def console(
                 open_browser,
                 rt_priority if granted else None,
                 defaults,
+                foxglove_port,
             )
         )
     except KeyboardInterrupt:
@@ -113,6 +121,7 @@ async def _serve(
     open_browser: bool,
     rt_priority: int | None,
     protocol: dict[str, dict[str, Any]],
+    foxglove_port: int | None = None,
 ) -> None:
     from teleoplab.console.hub import ConsoleHub
     from teleoplab.console.server import serve_forever, start_console
@@ -120,12 +129,20 @@ async def _serve(
 
     loaded = {path.stem: load_mapping(path) for path in mappings}
     out.mkdir(parents=True, exist_ok=True)
-    hub = ConsoleHub(out, mappings=loaded, rt_priority=rt_priority, protocol=protocol)
+    hub = ConsoleHub(
+        out,
+        mappings=loaded,
+        rt_priority=rt_priority,
+        protocol=protocol,
+        foxglove_port=foxglove_port,
+    )
     console = await start_console(hub, host=host, port=port, token=token)
     if console.security.token is not None and token is None:
         typer.echo(f"token: {console.security.token}")
     typer.echo(f"teleoplab console at {console.url}")
     typer.echo(f"session logs in {hub.session_dir}")
+    if foxglove_port is not None:
+        typer.echo(f"Foxglove live view of each activity: ws://127.0.0.1:{foxglove_port}")
     sys.stdout.flush()  # whoever started us (a script, a test) waits for the address
     if open_browser:
         import webbrowser

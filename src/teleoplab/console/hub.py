@@ -93,6 +93,7 @@ class ConsoleHub:
         lost_grace_s: float = 1.0,
         rt_priority: int | None = None,
         protocol: dict[str, dict[str, Any]] | None = None,
+        foxglove_port: int | None = None,
     ) -> None:
         self.protocol = dict(protocol or {})  # activity -> default options (--protocol)
         self.session_id = session_id or time.strftime("console-%Y%m%d-%H%M%S")
@@ -100,7 +101,11 @@ class ConsoleHub:
         self.session_dir = self.out_dir / self.session_id
         self.feed = PointerFeed(pad)
         self.runner = ActivityRunner(
-            self.feed, self.post, lost_grace_s=lost_grace_s, rt_priority=rt_priority
+            self.feed,
+            self.post,
+            lost_grace_s=lost_grace_s,
+            rt_priority=rt_priority,
+            foxglove_port=foxglove_port,
         )
         self.mappings: dict[str, Any] = {"population": _population(), **(mappings or {})}
         self.clients: set[Client] = set()

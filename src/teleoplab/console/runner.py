@@ -95,7 +95,9 @@ class ActivityRunner:
         lost_grace_s: float = 1.0,
         spin_s: float = 0.0,
         rt_priority: int | None = None,
+        foxglove_port: int | None = None,
     ) -> None:
+        self.foxglove_port = foxglove_port  # each activity served live there (docs/foxglove.md)
         self.feed = feed
         self.send = send
         self.state_period_s = 1.0 / state_rate_hz
@@ -229,6 +231,7 @@ class ActivityRunner:
             spin_s=self.spin_s,
             options=options,
             rt_priority=self.rt_priority if self.rt_priority else config.rt_priority,
+            foxglove_port=self.foxglove_port,
         )
 
     def _on_tick(self, runtime: Any, t_s: float) -> None:
