@@ -128,10 +128,12 @@ def run(
             foxglove_host=foxglove_host,
         )
         if foxglove:
-            typer.echo(
-                f"Foxglove live view: open ws://{foxglove_host}:{foxglove_port} "
-                "(Open connection -> Foxglove WebSocket)"
+            where = (
+                f"ws://{foxglove_host}:{foxglove_port}"
+                if foxglove_port
+                else (f"ws://{foxglove_host} on a free port (the log's foxglove_live metadata)")
             )
+            typer.echo(f"Foxglove live view: {where} (Open connection -> Foxglove WebSocket)")
         result = _run_with_progress(config, log, _mapping(mapping))
     except TeleoplabError as exc:
         raise fail(str(exc)) from None
