@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from mcap.reader import make_reader
 from mcap.records import Schema
 from mcap_protobuf.decoder import DecoderFactory
 from websockets.sync.client import ClientConnection, connect
@@ -106,6 +107,9 @@ def test_a_viewer_subscribes_and_decodes_the_live_arm(tmp_path: Path) -> None:
     assert {"upper_arm", "forearm", "robot_hand"} <= children
     assert stamps == sorted(stamps) and len(set(stamps)) == len(stamps)  # live, in order
     assert read_session(tmp_path / "live.mcap").metadata["foxglove_live"].endswith(str(port))
+    with (tmp_path / "live.mcap").open("rb") as f:  # the child wrote the same view to the file
+        topics = {c.topic for _, c, _ in make_reader(f).iter_messages()}
+    assert {"/tf", "/scene", "/plot/haptic_command", "robot_hand"} <= topics
 
 
 def test_a_viewer_that_never_reads_or_vanishes_does_not_stop_the_session(
