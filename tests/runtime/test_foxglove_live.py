@@ -118,15 +118,14 @@ def test_a_viewer_that_never_reads_or_vanishes_does_not_stop_the_session(
     port = _free_port()
     path = tmp_path / "slow.mcap"
     thread, out = _start(path, port)
-    stalled = _connect(port)  # subscribes to everything, then never reads again
-    channels = _channels(stalled, {"/tf", "/scene"})
-    subs = [{"id": i, "channelId": c["id"]} for i, c in enumerate(channels.values())]
-    stalled.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
-    vanished = _connect(port)
-    _channels(vanished, {"/tf"})
-    vanished.socket.close()  # gone without a closing handshake
-    thread.join(60)
-    stalled.socket.close()
+    with _connect(port) as stalled, _connect(port) as vanished:
+        channels = _channels(stalled, {"/tf", "/scene"})  # subscribes, then never reads
+        subs = [{"id": i, "channelId": c["id"]} for i, c in enumerate(channels.values())]
+        stalled.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
+        _channels(vanished, {"/tf"})
+        vanished.socket.close()  # gone without a closing handshake
+        thread.join(60)
+        stalled.socket.close()
     assert "error" not in out, out.get("error")
     result: RunResult = out["result"]
     session = read_session(path)
