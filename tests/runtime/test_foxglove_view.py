@@ -18,9 +18,11 @@ from typer.testing import CliRunner
 
 from teleoplab.arm import PR2_RIGHT_ARM
 from teleoplab.cli import app
+from teleoplab.io.foxglove_figure import frames_at, pose_in_root, save_top_view
 from teleoplab.io.foxglove_layout import layout_text
 from teleoplab.io.foxglove_view import FoxgloveView, ViewSpec
 from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec, read_session
+from teleoplab.runtime.view3d import planar_view
 
 
 def _decode(path: Path) -> dict[str, list[tuple[int, str, Any]]]:
@@ -144,3 +146,18 @@ def test_the_shipped_layout_names_the_views_topics() -> None:
     paths = [p["value"] for c in layout["configById"].values() for p in c.get("paths", [])]
     assert paths and all(p.startswith("/plot/") for p in paths)
     assert "3D!teleoplab" in layout["configById"]
+
+
+def test_the_log_says_which_view_it_holds_and_draws_it(run_log: Path, tmp_path: Path) -> None:
+    """The ViewSpec round-trips through the log's metadata; the top view drawn from it puts
+    the robot hand where the FK of the logged joints does (the same frame functions)."""
+    session = read_session(run_log)
+    spec = ViewSpec.from_json(session.metadata["view3d"])
+    assert spec == planar_view()
+    robot = session.streams["robot_hand"]
+    t = float(robot.t_s[len(robot) // 2])
+    pose = pose_in_root(frames_at(session, spec, t), "robot_hand")
+    assert pose is not None
+    i = _row_at(robot.t_s, round(t * 1e9))
+    assert pose[0][:2] == pytest.approx(PR2_RIGHT_ARM.fk(robot.values[i, 2:4]), abs=1e-9)
+    assert save_top_view(session, tmp_path / "top.png").stat().st_size > 10_000

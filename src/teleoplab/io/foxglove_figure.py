@@ -15,7 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from teleoplab.io.foxglove_view import FRAMES_OF, Frame, ViewSpec
+from teleoplab.errors import InputError
+from teleoplab.io.foxglove_view import FRAMES_OF, VIEW_METADATA, Frame, ViewSpec
 from teleoplab.io.sessionlog import Session
 
 
@@ -75,9 +76,17 @@ def _draw_entity(ax: Any, doc: dict[str, Any], frames: dict[str, Frame], alpha: 
     ax.add_patch(Polygon(corners, closed=True, fc=color, ec="k", lw=0.4, alpha=alpha))
 
 
-def save_top_view(session: Session, spec: ViewSpec, path: str | Path, instants: int = 4) -> Path:
-    """The top view at ``instants`` evenly spaced times, and the hands' paths, as a PNG."""
+def save_top_view(
+    session: Session, path: str | Path, spec: ViewSpec | None = None, instants: int = 4
+) -> Path:
+    """The top view at ``instants`` evenly spaced times, and the hands' paths, as a PNG;
+    ``spec`` defaults to the view the log was written with (its ``view3d`` metadata)."""
     import matplotlib.pyplot as plt
+
+    if spec is None:
+        if VIEW_METADATA not in session.metadata:
+            raise InputError("this log has no 3-D view (no view3d metadata); pass a ViewSpec")
+        spec = ViewSpec.from_json(session.metadata[VIEW_METADATA])
 
     robot = session.streams["robot_hand"]
     times = np.linspace(robot.t_s[0], robot.t_s[-1], instants)

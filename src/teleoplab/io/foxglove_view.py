@@ -35,6 +35,7 @@ if TYPE_CHECKING:
     from teleoplab.io.sessionlog_writer import SessionLogWriter
 
 TF_TOPIC = "/tf"
+VIEW_METADATA = "view3d"  # session metadata key holding the ViewSpec
 SCENE_TOPIC = "/scene"
 PLOT_PREFIX = "/plot/"
 #: the streams plotted, and which of their fields (None: all); ``pressure`` is summed per finger
@@ -181,6 +182,7 @@ class FoxgloveView:
             sinks.append(LiveSink(*live))
         view = cls(spec, sinks[0] if len(sinks) == 1 else Fanout(sinks))
         view.live = sinks[1] if live is not None else None  # type: ignore[assignment]
+        log.update_metadata({VIEW_METADATA: spec.to_json()})  # what the view shows
         log.add_block_listener(view.block)
         view.start()
         return view

@@ -203,6 +203,9 @@ class ProcessLog:
         beside the streams and, with ``live`` ``(host, port)``, serve it on a Foxglove
         WebSocket server of its own; returns the server's port. Both run in the child,
         fed from the rings every drain: never in the loop's process."""
+        from teleoplab.io.foxglove_view import VIEW_METADATA
+
+        self.update_metadata({VIEW_METADATA: spec.to_json()})
         self._send(("view", spec.to_json(), list(live) if live else None))
         port = self._expect_ack()  # the child's server's port, or None
         return port if isinstance(port, int) else None
