@@ -134,3 +134,33 @@ def test_a_study_becomes_one_dataset_through_the_executor(
     t0 = list(dataset.meta.episodes["teleoplab/t0_s"])
     assert _check_frames(dataset, session, t0) == 2 * dataset.meta.episodes["length"][0]
     assert PickAndPlaceStudyConfig(export="lerobot").export == "lerobot"
+
+
+def test_the_overhead_camera_shows_each_frames_logged_state(
+    lerobot: tuple[Any, str], pick_and_place_log: Path, tmp_path: Path
+) -> None:
+    """--camera 32: every frame has its image; a sample of them equal a fresh rendering of
+    the scene posed from the log at that frame's time (PNG is lossless)."""
+    from teleoplab.studies.pick_and_place.dataset import LoggedSceneCamera
+
+    LeRobotDataset, _ = lerobot
+    out = tmp_path / "cam"
+    result = CliRunner().invoke(
+        app,
+        ["export", "--format", "lerobot", str(pick_and_place_log), "--out", str(out),
+         "--camera", "32"],
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    dataset = LeRobotDataset("teleoplab/sessions", root=out)
+    assert tuple(dataset.meta.features["observation.images.overhead"]["shape"]) == (32, 32, 3)
+    session = read_session(pick_and_place_log)
+    t0 = float(dataset.meta.episodes["teleoplab/t0_s"][0])
+    camera = LoggedSceneCamera(32, 32)
+    frames = range(0, len(dataset), 97)
+    times = np.array([t0 + dataset[i]["frame_index"].item() / dataset.meta.fps for i in frames])
+    expected = camera.images(session, times)
+    for k, i in enumerate(frames):
+        image = dataset[i]["observation.images.overhead"].numpy()  # (3, h, w) in [0, 1]
+        got = np.round(image.transpose(1, 2, 0) * 255).astype(np.uint8)
+        np.testing.assert_array_equal(got, expected[k])
+    assert len({expected[k].tobytes() for k in range(len(frames))}) > 1  # the scene moves

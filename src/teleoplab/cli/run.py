@@ -264,6 +264,13 @@ def export(
     out: Annotated[Path, typer.Option(help="Folder for the tables, or the new dataset.")],
     fmt: Annotated[str, typer.Option("--format", help="csv, parquet or lerobot.")] = "csv",
     fps: Annotated[int, typer.Option(help="lerobot: frames per second.")] = 100,
+    camera: Annotated[
+        int,
+        typer.Option(
+            help="lerobot: add the overhead camera (pick-and-place logs) as CAMERAxCAMERA "
+            "images rendered from the logged state; 0: none. Costly: tens of ms a frame."
+        ),
+    ] = 0,
 ) -> None:
     """Write every stream of a session log as a table (t_s plus one column per field), the
     events as a table, and the metadata and stream specs (units, frames) as JSON; or, with
@@ -273,7 +280,7 @@ def export(
 
     try:
         if fmt == "lerobot":
-            _export_lerobot(logs, out, fps)
+            _export_lerobot(logs, out, fps, camera)
             return
         if len(logs) != 1:
             raise fail(f"--format {fmt} exports one log at a time, got {len(logs)}")
@@ -285,7 +292,7 @@ def export(
     typer.echo(f"wrote {len(files)} files to {out}")
 
 
-def _export_lerobot(logs: list[Path], out: Path, fps: int) -> None:
+def _export_lerobot(logs: list[Path], out: Path, fps: int, camera_px: int) -> None:
     from teleoplab.io.lerobot_export import export_lerobot
     from teleoplab.io.lerobot_frames import Episode
     from teleoplab.io.sessionlog import Session, read_session
@@ -296,7 +303,14 @@ def _export_lerobot(logs: list[Path], out: Path, fps: int) -> None:
             session = read_session(path)
             yield session, path.name, session_episodes(session)
 
-    summary = export_lerobot(sources(), out, fps=fps)
+    camera = None
+    if camera_px < 0:
+        raise fail(f"--camera must be a size in pixels >= 0, got {camera_px}")
+    if camera_px:
+        from teleoplab.studies.pick_and_place.dataset import LoggedSceneCamera
+
+        camera = LoggedSceneCamera(camera_px, camera_px)
+    summary = export_lerobot(sources(), out, fps=fps, camera=camera)
     typer.echo(
         f"wrote LeRobot dataset {summary.codebase_version} to {out}: {summary.episodes} "
         f"episodes, {summary.frames} frames at {fps} fps; features {', '.join(summary.features)}"

@@ -16,7 +16,7 @@ import json
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -33,6 +33,16 @@ from teleoplab.io.sessionlog import Session
 
 DEFAULT_FPS = 100  # the simulated person's decision rate (10 ms), the study's gripper rows
 META_PREFIX = "teleoplab/"
+CAMERA_FEATURE = "observation.images.overhead"
+
+
+class EpisodeCamera(Protocol):
+    """Images of an episode's frames: ``shape`` ``(height, width, 3)``; ``images(session,
+    times_s)`` -> uint8 ``(n, height, width, 3)``."""
+
+    shape: tuple[int, int, int]
+
+    def images(self, session: Session, times_s: np.ndarray) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -96,9 +106,11 @@ def export_lerobot(
     *,
     fps: int = DEFAULT_FPS,
     repo_id: str = "teleoplab/sessions",
+    camera: EpisodeCamera | None = None,
 ) -> ExportSummary:
     """Write every episode of ``sources`` (``(session, log name, episodes)``) to a new
-    dataset at ``out_dir`` (which must not exist yet)."""
+    dataset at ``out_dir`` (which must not exist yet); with ``camera``, each frame also has
+    its image as the ``observation.images.overhead`` feature (PNG, LeRobot's ``image``)."""
     out = Path(out_dir)
     if out.exists():
         raise InputError(f"{out} exists; LeRobot writes a new dataset into a new folder")
@@ -112,10 +124,14 @@ def export_lerobot(
         if dataset is None:
             features = features_for(session)
             dims = session_dims(session)
+            specs = _lerobot_features(features)
+            if camera is not None:
+                names = ["height", "width", "channels"]
+                specs[CAMERA_FEATURE] = {"dtype": "image", "shape": camera.shape, "names": names}
             dataset = LeRobotDataset.create(
                 repo_id=repo_id,
                 fps=fps,
-                features=_lerobot_features(features),
+                features=specs,
                 root=out,
                 robot_type="teleoplab_pr2_planar" if dims == 2 else "teleoplab_pr2_cartesian",
                 use_videos=False,
@@ -125,6 +141,14 @@ def export_lerobot(
         for episode in episodes:
             values = frames(session, episode, features, fps)
             n = len(episode.times_s(fps))
+            if camera is not None:  # frame by frame: LeRobot writes each image as it comes
+                images = camera.images(session, episode.times_s(fps))
+                for k in range(n):
+                    row = {name: v[k] for name, v in values.items()}
+                    dataset.add_frame({**row, CAMERA_FEATURE: images[k], "task": episode.task})
+                dataset.save_episode()
+                rows.append({"log": log_name, "t0_s": episode.t0_s, **episode.metadata})
+                continue
             buffer = dataset.create_episode_buffer()
             buffer.update(values)
             buffer["size"], buffer["task"] = n, [episode.task] * n
@@ -162,7 +186,9 @@ def _scalar(value: object) -> object:
 
 
 __all__ = [
+    "CAMERA_FEATURE",
     "DEFAULT_FPS",
+    "EpisodeCamera",
     "ExportSummary",
     "aggregate",
     "export_lerobot",

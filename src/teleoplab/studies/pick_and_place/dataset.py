@@ -8,6 +8,9 @@ from __future__ import annotations
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 from teleoplab.errors import FileFormatError
 from teleoplab.io.lerobot_export import DEFAULT_FPS, ExportSummary, aggregate, export_lerobot
@@ -109,8 +112,45 @@ def export_study(
     return summary
 
 
+class LoggedSceneCamera:
+    """The overhead camera of :mod:`teleoplab.sim.scene_camera` for pick-and-place logs:
+    each frame's image is the scene posed from the log (the robot hand, the aperture, the
+    object's position from the study's ``gripper`` stream), at ``width_px`` x ``height_px``."""
+
+    def __init__(self, width_px: int = 96, height_px: int = 96) -> None:
+        self.shape = (height_px, width_px, 3)
+        self._cameras: dict[str, Any] = {}
+
+    def images(self, session: Session, times_s: np.ndarray) -> np.ndarray:
+        from teleoplab.sim.scene_camera import OverheadCamera
+
+        name = str(session.metadata.get("object", "block"))
+        if name not in self._cameras:
+            h, w, _ = self.shape
+            self._cameras[name] = OverheadCamera(name, width_px=w, height_px=h)
+        camera = self._cameras[name]
+        hand = _held(session, "robot_hand", ("x_m", "y_m", "z_m"), times_s)
+        aperture = _held(session, "gripper_state", ("aperture_m",), times_s)[:, 0]
+        obj = _held(session, "gripper", ("object_x_m", "object_y_m", "object_z_m"), times_s)
+        return np.stack(
+            [camera.render(h, a, o) for h, a, o in zip(hand, aperture, obj, strict=True)]
+        )
+
+
+def _held(session: Session, stream: str, fields: tuple[str, ...], t_s: np.ndarray) -> np.ndarray:
+    """The stream's latest sample at or before each time (the frames' zero-order hold)."""
+    if stream not in session.streams:
+        raise FileFormatError(
+            f"the overhead camera needs the {stream} stream of a pick-and-place log"
+        )
+    s = session.streams[stream]
+    rows = np.maximum(np.searchsorted(s.t_s, t_s, "right") - 1, 0)
+    return np.column_stack([s.column(f)[rows] for f in fields])
+
+
 __all__ = [
     "DatasetPart",
+    "LoggedSceneCamera",
     "condition_name",
     "export_part",
     "export_study",
