@@ -21,8 +21,8 @@ def test_the_image_follows_the_hand_and_the_object_and_nothing_else() -> None:
         base = camera.render(HOME, 0.08, ON_WHITE)
         assert base.shape == (64, 64, 3) and base.dtype == np.uint8
         np.testing.assert_array_equal(camera.render(HOME, 0.08, ON_WHITE), base)  # a pose
-        moved_hand = camera.render(HOME + [0.0, -0.2, 0.0], 0.08, ON_WHITE)
-        moved_object = camera.render(HOME, 0.08, ON_WHITE + [0.0, -0.3, 0.0])
+        moved_hand = camera.render(HOME + np.array([0.0, -0.2, 0.0]), 0.08, ON_WHITE)
+        moved_object = camera.render(HOME, 0.08, ON_WHITE + np.array([0.0, -0.3, 0.0]))
     finally:
         camera.close()
     hand_px, object_px = _changed(base, moved_hand), _changed(base, moved_object)
