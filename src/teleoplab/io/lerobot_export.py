@@ -160,8 +160,8 @@ def export_lerobot(
         raise InputError("no episodes to export (no logs, or no trial in them)")
     dataset.finalize()
     _add_episode_metadata(out, rows)
-    names = (*features, *((CAMERA_FEATURE,) if camera is not None else ()))
-    return ExportSummary(out, len(rows), int(dataset.meta.total_frames), version, names)
+    keys = (*features, *((CAMERA_FEATURE,) if camera is not None else ()))
+    return ExportSummary(out, len(rows), int(dataset.meta.total_frames), version, keys)
 
 
 def _add_episode_metadata(root: Path, rows: list[dict[str, Any]]) -> None:
