@@ -8,6 +8,7 @@ and lets it say what is wrong.
 
 from __future__ import annotations
 
+import signal
 from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -33,8 +34,20 @@ def run(
         str, typer.Option(help=f"Robot gripper, or none (no haptic chain). {BACKEND}")
     ] = "sim",
     haptic: Annotated[
-        str, typer.Option(help=f"Haptic device, or none (no haptic chain). {BACKEND}")
+        str,
+        typer.Option(
+            "--haptic",
+            "--haptic-device",
+            help=f"Haptic device, or none (no haptic chain). {BACKEND}",
+        ),
     ] = "sim",
+    port: Annotated[
+        str | None,
+        typer.Option(
+            help="The port of a device on a serial line (the serial haptic device): the same "
+            "as -o port=PORT."
+        ),
+    ] = None,
     option: Annotated[
         list[str] | None,
         typer.Option(
@@ -73,6 +86,23 @@ def run(
         ),
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the simulated devices.")] = 0,
+    fault: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="Rehearse the safety behaviour: inject a hand-tracker fault, "
+            "KIND@START_S:DURATION_S with KIND dropout, invalid, nan, jump or stall (e.g. "
+            "dropout@1.0:0.5); jump@2:1=0.3 jumps 0.3 m, stall@3:0.1=0.2 blocks the tracker "
+            "0.2 s of wall-clock time (the watchdog's case: use --clock wall). Repeatable; the "
+            "log records them.",
+        ),
+    ] = None,
+    on_log_loss: Annotated[
+        str,
+        typer.Option(
+            help="If the log's process dies or its disk fills mid-run: stop (the robot ramps "
+            "to a stop at once) or continue (the session goes on UNLOGGED, with a warning).",
+        ),
+    ] = "stop",
     foxglove: Annotated[
         bool,
         typer.Option(
@@ -117,13 +147,15 @@ def run(
             robot=robot,
             gripper=gripper,
             haptic=haptic,
-            options=_options(backends, option or []),
+            options=_options(backends, [*([f"port={port}"] if port else []), *(option or [])]),
             modalities=tuple(haptics.split(",")),
             clock=clock if clock is not None or not foxglove else "wall",
             duration_s=duration,
             publish_lsl=publish_lsl,
             rt_priority=rt_priority,
             seed=seed,
+            faults=tuple(fault or ()),
+            on_log_loss=on_log_loss,
             foxglove_port=foxglove_port if foxglove else None,
             foxglove_host=foxglove_host,
         )
@@ -138,6 +170,9 @@ def run(
     except TeleoplabError as exc:
         raise fail(str(exc)) from None
     _report(result, log, config.clock == "wall")
+    if result.log_lost:
+        typer.echo(f"WARNING: the session ran on UNLOGGED: {result.log_lost}", err=True)
+        raise typer.Exit(1)
 
 
 def _options(backends: dict[str, str], assignments: list[str]) -> dict[str, dict[str, object]]:
@@ -187,8 +222,16 @@ def _run_with_progress(config: SessionConfig, log: Path, mapping: PointMapping |
 
     total = round(config.duration_s / config.period_s)
     bar = tqdm(total=total, unit="tick", desc="run", leave=False)
+    signalled: list[str] = []  # SIGTERM or Ctrl-C: the next tick starts the safe stop
+
+    def on_signal(signum: int, frame: object) -> None:
+        if signalled:  # asked twice: stop waiting for the ramp
+            raise KeyboardInterrupt
+        signalled.append(f"{signal.Signals(signum).name} was received")
 
     def on_tick(runtime: Runtime, t_s: float) -> None:
+        if signalled:
+            runtime.terminate(signalled[0])
         n = runtime.timing.n
         if n % 1000 == 0:  # live figures over the last second
             live = runtime.timing.live()
@@ -199,9 +242,12 @@ def _run_with_progress(config: SessionConfig, log: Path, mapping: PointMapping |
             )
             bar.update(n - bar.n)
 
+    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGTERM, signal.SIGINT)}
     try:
         return run_session(config, log, mapping=mapping, on_tick=on_tick)
     finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
         bar.close()
 
 
@@ -223,6 +269,11 @@ def _report(result: RunResult, log: Path, realtime: bool) -> None:
     kinds = sorted({k for _, k, _ in result.events} - {"start"})
     if kinds:
         typer.echo(f"events: {', '.join(kinds)}")
+    for t_s, kind, data in result.events:
+        if kind in ("haptic_fault", "haptic_recovered"):
+            what = data.get("reason") or "healthy again, feedback resumed"
+            held = "haptic device held safe" if kind == "haptic_fault" else "haptic device"
+            typer.echo(f"{held} at {t_s:.3f} s: {what}", err=True)
 
 
 def replay(
