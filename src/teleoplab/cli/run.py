@@ -9,7 +9,7 @@ and lets it say what is wrong.
 from __future__ import annotations
 
 import signal
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -125,6 +125,19 @@ def run(
     arm_length: Annotated[
         float, typer.Option(help="The user's arm length [m], for the Cartesian base of --assist.")
     ] = 0.65,
+    foxglove: Annotated[
+        bool,
+        typer.Option(
+            help="Serve the session live to Foxglove (ws://127.0.0.1:PORT, the 3-D view of "
+            "docs/foxglove.md) from the log's process; implies --clock wall unless given."
+        ),
+    ] = False,
+    foxglove_port: Annotated[
+        int, typer.Option(help="Port of the live Foxglove server (0: any free one).")
+    ] = 8765,
+    foxglove_host: Annotated[
+        str, typer.Option(help="Address of the live Foxglove server (loopback by default).")
+    ] = "127.0.0.1",
 ) -> None:
     """Run a teleoperation session with the named backends and log every stream.
 
@@ -141,6 +154,10 @@ def run(
     A robot that works in 3-D (a Cartesian arm, table frame) takes a tracker that gives 3-D
     hands (a stream with a z channel, a Cartesian log's hand) and runs under the table-frame
     identity mapping.
+
+    Every log also holds the Foxglove 3-D view (arm links, gripper, hand, scene, haptic
+    plots); open it with the layout that `python -m teleoplab.io.foxglove_layout` writes
+    (docs/foxglove.md).
     """
     from teleoplab.errors import TeleoplabError
     from teleoplab.runtime.session import SessionConfig
@@ -154,14 +171,23 @@ def run(
             haptic=haptic,
             options=_options(backends, [*([f"port={port}"] if port else []), *(option or [])]),
             modalities=tuple(haptics.split(",")),
-            clock=clock,
+            clock=clock if clock is not None or not foxglove else "wall",
             duration_s=duration,
             publish_lsl=publish_lsl,
             rt_priority=rt_priority,
             seed=seed,
             faults=tuple(fault or ()),
             on_log_loss=on_log_loss,
+            foxglove_port=foxglove_port if foxglove else None,
+            foxglove_host=foxglove_host,
         )
+        if foxglove:
+            where = (
+                f"ws://{foxglove_host}:{foxglove_port}"
+                if foxglove_port
+                else (f"ws://{foxglove_host} on a free port (the log's foxglove_live metadata)")
+            )
+            typer.echo(f"Foxglove live view: {where} (Open connection -> Foxglove WebSocket)")
         chosen = _mapping(mapping)
         extra_tick = None
         if assist is not None or assist_at:
@@ -356,16 +382,61 @@ def replay(
 
 
 def export(
-    log: Annotated[Path, typer.Argument(help="A session log.")],
-    out: Annotated[Path, typer.Option(help="Folder for the tables.")],
-    fmt: Annotated[str, typer.Option("--format", help="csv or parquet.")] = "csv",
+    logs: Annotated[list[Path], typer.Argument(help="Session logs (one for csv/parquet).")],
+    out: Annotated[Path, typer.Option(help="Folder for the tables, or the new dataset.")],
+    fmt: Annotated[str, typer.Option("--format", help="csv, parquet or lerobot.")] = "csv",
+    fps: Annotated[int, typer.Option(help="lerobot: frames per second.")] = 100,
+    camera: Annotated[
+        int,
+        typer.Option(
+            help="lerobot: add the overhead camera (pick-and-place logs) as CAMERAxCAMERA "
+            "images rendered from the logged state; 0: none. Costly: tens of ms a frame."
+        ),
+    ] = 0,
 ) -> None:
     """Write every stream of a session log as a table (t_s plus one column per field), the
-    events as a table, and the metadata and stream specs (units, frames) as JSON."""
-    from teleoplab.io.sessionlog_export import export_session
+    events as a table, and the metadata and stream specs (units, frames) as JSON; or, with
+    --format lerobot, the logs' episodes (one per pick-and-place trial, else one per log) as
+    one LeRobot dataset (docs/datasets.md)."""
+    from teleoplab.errors import TeleoplabError
 
-    files = export_session(log, out, fmt)
+    try:
+        if fmt == "lerobot":
+            _export_lerobot(logs, out, fps, camera)
+            return
+        if len(logs) != 1:
+            raise fail(f"--format {fmt} exports one log at a time, got {len(logs)}")
+        from teleoplab.io.sessionlog_export import export_session
+
+        files = export_session(logs[0], out, fmt)
+    except TeleoplabError as exc:
+        raise fail(str(exc)) from None
     typer.echo(f"wrote {len(files)} files to {out}")
+
+
+def _export_lerobot(logs: list[Path], out: Path, fps: int, camera_px: int) -> None:
+    from teleoplab.io.lerobot_export import export_lerobot
+    from teleoplab.io.lerobot_frames import Episode
+    from teleoplab.io.sessionlog import Session, read_session
+    from teleoplab.studies.episodes import session_episodes
+
+    def sources() -> Iterator[tuple[Session, str, list[Episode]]]:  # one log at a time
+        for path in logs:
+            session = read_session(path)
+            yield session, path.name, session_episodes(session)
+
+    camera = None
+    if camera_px < 0:
+        raise fail(f"--camera must be a size in pixels >= 0, got {camera_px}")
+    if camera_px:
+        from teleoplab.studies.pick_and_place.dataset import LoggedSceneCamera
+
+        camera = LoggedSceneCamera(camera_px, camera_px)
+    summary = export_lerobot(sources(), out, fps=fps, camera=camera)
+    typer.echo(
+        f"wrote LeRobot dataset {summary.codebase_version} to {out}: {summary.episodes} "
+        f"episodes, {summary.frames} frames at {fps} fps; features {', '.join(summary.features)}"
+    )
 
 
 def register(parent: typer.Typer) -> None:
