@@ -27,9 +27,14 @@ def lerobot() -> tuple[Any, str]:
     try:
         return lerobot_dataset_class()  # type: ignore[no-any-return]
     except InputError:
-        if os.environ.get("CI"):  # CI installs the extra: there it must be found
+        # CI runs this file a second time in a venv of its own with the extra installed
+        # (.ci/run: LeRobot pins an older numpy); there, and only there, it must be found
+        if os.environ.get("TELEOPLAB_REQUIRE_LEROBOT"):
             raise
-        pytest.skip("LeRobot is not installed (pip install 'teleoplab[lerobot]')")
+        pytest.skip(
+            "LeRobot is not installed (pip install 'teleoplab[lerobot]'; "
+            "CI runs these tests in a venv of their own)"
+        )
 
 
 def _export(logs: list[Path], out: Path) -> None:
