@@ -145,3 +145,54 @@ def test_the_lag_grid_matches_one_similarity_fit_per_lag() -> None:
         robot = grid.at(tt - lag)
         mapped = Similarity().fit(hh, robot).transform(hh)
         assert cost == pytest.approx(np.mean(np.hypot(*(mapped - robot).T)), rel=1e-9)
+
+
+def _without(t_s: np.ndarray, t0_s: float, t1_s: float) -> np.ndarray:
+    return (t_s < t0_s) | (t_s >= t1_s)
+
+
+def test_a_hole_in_the_robot_stream_cuts_the_recording_and_is_reported() -> None:
+    from teleoplab.calibration.trajectories import get_motion
+
+    rec = fake_recording("ch2/2", lag_s=0.25)
+    keep = _without(rec.robot.t_s, 40.0, 46.0)  # the robot log lacks 6 s
+    robot = RobotStream(rec.robot.t_s[keep], rec.robot.q_rad[keep], rec.robot.hand_xy_m[keep])
+    whole, out = preprocess(rec), preprocess(replace(rec, robot=robot))
+    expected = get_motion("ch2/2").position(out.t_s - out.report.lag_s)
+    assert np.abs(out.robot_xy_m - expected).max() < 1e-4  # never interpolated across it
+    (hole,) = out.report.gaps.holes
+    assert hole.stream == "robot" and hole.length_s == pytest.approx(6.0, abs=0.01)
+    assert out.report.kept_s == pytest.approx(whole.report.kept_s - 6.0, abs=0.05)
+    assert len(np.unique(out.pieces)) == 2
+    assert any("robot at 4" in line and "for 6.00 s" in line for line in out.report.lines())
+
+
+def test_a_hand_dropout_with_no_samples_is_a_hole_against_the_kept_time() -> None:
+    rec = fake_recording("ch2/3")
+    keep = _without(rec.hand.t_s, 50.0, 53.0)  # the tracker delivered nothing for 3 s
+    hand = HandStream(rec.hand.t_s[keep], rec.hand.xy_m[keep])
+    whole, out = preprocess(rec), preprocess(replace(rec, hand=hand))
+    (hole,) = out.report.gaps.holes
+    assert hole.stream == "hand" and hole.length_s == pytest.approx(3.0, abs=0.01)
+    assert out.report.kept_s == pytest.approx(whole.report.kept_s - 3.0, abs=0.02)
+    assert len(np.unique(out.pieces)) == 2
+
+
+def test_a_clock_jump_never_counts_as_kept_time() -> None:
+    rec = fake_recording("ch2/3")
+    jump = np.where(rec.hand.t_s >= 60.0, 300.0, 0.0)  # an XDF clock reset: 300 s of nothing
+    rjump = np.where(rec.robot.t_s >= 60.0, 300.0, 0.0)
+    hand = HandStream(rec.hand.t_s + jump, rec.hand.xy_m)
+    robot = RobotStream(rec.robot.t_s + rjump, rec.robot.q_rad, rec.robot.hand_xy_m)
+    whole, out = preprocess(rec), preprocess(replace(rec, hand=hand, robot=robot))
+    assert out.report.kept_s <= whole.report.kept_s + 1e-9  # real samples only
+    assert {h.stream for h in out.report.gaps.holes} == {"hand", "robot"}
+
+
+def test_cut_occlusions_count_against_the_kept_time() -> None:
+    rec = fake_recording("ch2/3")
+    xy = rec.hand.xy_m.copy()
+    xy[5000:5600] = np.nan  # 5 s occluded: cut
+    out = preprocess(replace(rec, hand=HandStream(rec.hand.t_s, xy)))
+    assert out.report.kept_s == pytest.approx(preprocess(rec).report.kept_s - 5.0, abs=0.02)
+    assert [h.stream for h in out.report.gaps.holes] == ["hand"]

@@ -111,3 +111,17 @@ def test_rows_do_not_depend_on_the_number_of_threads(recs: list[Preprocessed]) -
     one = validation_test(4, recs, settings=SEGMENTS, threads=1)
     two = validation_test(4, recs, settings=SEGMENTS, threads=2)
     assert one == two
+
+
+def test_training_labels_never_join_the_pieces_of_a_cut_recording() -> None:
+    from dataclasses import replace
+
+    from teleoplab.calibration.streams import HandStream
+    from teleoplab.calibration.validation import TrainingSet
+
+    rec = fake_recording("ch2/3")
+    keep = (rec.hand.t_s < 50.0) | (rec.hand.t_s >= 53.0)
+    cut = preprocess(replace(rec, hand=HandStream(rec.hand.t_s[keep], rec.hand.xy_m[keep])))
+    ids = TrainingSet.stack([cut, preprocess(rec)]).recording_ids
+    assert len(np.unique(ids)) == 3  # two pieces, then the whole recording
+    assert (np.diff(ids) >= 0).all()

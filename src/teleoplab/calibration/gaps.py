@@ -5,6 +5,11 @@ NaN. A gap no longer than ``max_fill_s`` is bridged by linear interpolation betw
 around it (a hand moving at 0.2 m/s travels 2 cm in 0.1 s, so the chord error stays at the
 millimetre level); longer gaps are removed, and gaps at either end are always removed (nothing
 to interpolate from).
+
+A *hole* is time with no usable samples longer than ``max_fill_s``: a stretch a stream skipped
+(a robot log that stopped, a tracker that delivered nothing, a clock that jumped) or a cut
+occlusion. :func:`time_holes` finds the first kind; :mod:`teleoplab.calibration.preprocess`
+cuts the recording at every hole of either stream and reports each with its length.
 """
 
 from __future__ import annotations
@@ -18,13 +23,35 @@ from teleoplab.validation import FloatArray
 
 
 @dataclass(frozen=True)
+class Hole:
+    """Time without usable samples in one stream: from ``start_s`` for ``length_s`` [s]."""
+
+    stream: str
+    start_s: float
+    length_s: float
+
+
+@dataclass(frozen=True)
 class GapReport:
-    """Counts of occlusion gaps and the frames they covered."""
+    """Counts of occlusion gaps and the frames they covered, and every hole with its length."""
 
     filled_gaps: int
     filled_frames: int
     cut_gaps: int
     cut_frames: int
+    holes: tuple[Hole, ...] = ()
+
+    @property
+    def hole_s(self) -> float:
+        """Total length of the holes [s] (they may overlap across streams)."""
+        return float(sum(h.length_s for h in self.holes))
+
+
+def time_holes(t_s: FloatArray, max_gap_s: float, stream: str) -> tuple[Hole, ...]:
+    """Intervals between consecutive samples longer than ``max_gap_s`` (no samples there)."""
+    dt = np.diff(t_s)
+    idx = np.flatnonzero(dt > max_gap_s + 1e-9)
+    return tuple(Hole(stream, float(t_s[i]), float(dt[i])) for i in idx)
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -47,6 +74,7 @@ def fill_or_cut_gaps(
     xy = xy_m.copy()
     keep = ~missing
     filled = cut = filled_frames = cut_frames = 0
+    holes: list[Hole] = []
     for start, stop in _runs(missing):
         inner = start > 0 and stop < len(t_s)
         if inner and t_s[stop] - t_s[start - 1] <= max_fill_s + 1e-9:
@@ -58,7 +86,10 @@ def fill_or_cut_gaps(
             filled, filled_frames = filled + 1, filled_frames + stop - start
         else:
             cut, cut_frames = cut + 1, cut_frames + stop - start
-    return xy, keep, GapReport(filled, filled_frames, cut, cut_frames)
+            if inner:
+                t0 = float(t_s[start - 1])
+                holes.append(Hole(stream, t0, float(t_s[stop]) - t0))
+    return xy, keep, GapReport(filled, filled_frames, cut, cut_frames, tuple(holes))
 
 
-__all__ = ["GapReport", "fill_or_cut_gaps"]
+__all__ = ["GapReport", "Hole", "fill_or_cut_gaps", "time_holes"]

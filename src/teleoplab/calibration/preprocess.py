@@ -16,7 +16,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from teleoplab.calibration.align import find_lag, resample
-from teleoplab.calibration.gaps import GapReport, fill_or_cut_gaps
+from teleoplab.calibration.gaps import GapReport, Hole, fill_or_cut_gaps, time_holes
 from teleoplab.calibration.recording import Recording, RecordingMetadata
 from teleoplab.calibration.timestamps import TimestampRepair, monotonic_mask
 from teleoplab.errors import InputError
@@ -54,6 +54,7 @@ class PreprocessReport:
     gaps: GapReport
     trim: Trim
     kept_s: float
+    """Seconds of matched samples kept (sample count / hand rate): holes never count."""
     n_samples: int
 
     def lines(self) -> list[str]:
@@ -68,6 +69,11 @@ class PreprocessReport:
             f"timestamps dropped: {ts}",
             f"occlusion gaps: {g.filled_gaps} filled ({g.filled_frames} frames), "
             f"{g.cut_gaps} cut ({g.cut_frames} frames)",
+            f"holes (no usable samples > max gap, recording cut there): {len(g.holes)}"
+            + "".join(
+                f"; {h.stream} at {h.start_s:.2f} s for {h.length_s:.2f} s" for h in g.holes[:5]
+            )
+            + ("; ..." if len(g.holes) > 5 else ""),
             f"trim: first {self.trim.start_s:g} s, last {self.trim.end_s:g} s; kept "
             f"{self.kept_s:.1f} s, {self.n_samples} samples",
         ]
@@ -82,6 +88,8 @@ class Preprocessed:
     human_xy_m: FloatArray
     robot_xy_m: FloatArray
     report: PreprocessReport
+    pieces: np.ndarray | None = None
+    """Piece number per sample (the recording is cut at every hole); ``None``: one piece."""
 
     def __len__(self) -> int:
         return len(self.t_s)
@@ -93,8 +101,9 @@ class Preprocessed:
         return self._part(first), self._part(second)
 
     def _part(self, s: slice) -> Preprocessed:
+        pieces = None if self.pieces is None else self.pieces[s]
         return replace(self, t_s=self.t_s[s], human_xy_m=self.human_xy_m[s],
-                       robot_xy_m=self.robot_xy_m[s])  # fmt: skip
+                       robot_xy_m=self.robot_xy_m[s], pieces=pieces)  # fmt: skip
 
 
 def preprocess(
@@ -125,17 +134,36 @@ def preprocess(
     lag = find_lag(t_h[valid], hand_xy[valid], t_r, robot_xy, max_lag_s=max_lag_s)
     start = max(t_h[0], t_r[0] + lag.lag_s) + trim.start_s
     end = min(t_h[-1], t_r[-1] + lag.lag_s) - trim.end_s
-    if end - start < MIN_KEPT_S:
+    robot_holes = time_holes(t_r, max_fill_s, "robot")
+    holes = time_holes(t_h, max_fill_s, "hand") + gaps.holes + robot_holes
+    sel = valid & (t_h >= start) & (t_h <= end) & ~_in_holes(t_h - lag.lag_s, robot_holes)
+    kept_s = float(sel.sum()) / hand_rate  # real samples only: holes never count as kept
+    if kept_s < MIN_KEPT_S:
         raise InputError(
-            f"after alignment the streams overlap {end - start + trim.start_s + trim.end_s:.1f} s;"
-            f" the trim ({trim.start_s:g} s + {trim.end_s:g} s) leaves less than {MIN_KEPT_S:g} s"
+            f"after alignment, the trim ({trim.start_s:g} s + {trim.end_s:g} s) and "
+            f"{len(holes)} hole(s) of {sum(h.length_s for h in holes):.1f} s, {kept_s:.1f} s "
+            f"of data remain, less than {MIN_KEPT_S:g} s"
         )
-    sel = valid & (t_h >= start) & (t_h <= end)
     t = t_h[sel]
     report = PreprocessReport(hand_rate, robot_rate, lag.lag_s, lag.cost_m, (rep_r, rep_h),
-                              gaps, trim, float(end - start), int(sel.sum()))  # fmt: skip
+                              replace(gaps, holes=holes), trim, kept_s,
+                              int(sel.sum()))  # fmt: skip
     return Preprocessed(rec.metadata, t, hand_xy[sel], resample(t_r, robot_xy, t - lag.lag_s),
-                        report)  # fmt: skip
+                        report, _pieces(t, np.flatnonzero(sel), max_fill_s))  # fmt: skip
+
+
+def _in_holes(t_s: FloatArray, holes: tuple[Hole, ...]) -> np.ndarray:
+    """Which of ``t_s`` fall strictly inside a hole (no samples to interpolate from there)."""
+    inside = np.zeros(len(t_s), dtype=bool)
+    for h in holes:
+        inside |= (t_s > h.start_s) & (t_s < h.start_s + h.length_s)
+    return inside
+
+
+def _pieces(t_s: FloatArray, index: np.ndarray, max_gap_s: float) -> np.ndarray:
+    """Piece number of each kept sample: a new piece after every cut or hole."""
+    cut = (np.diff(index) > 1) | (np.diff(t_s) > max_gap_s + 1e-9)
+    return np.concatenate(([0], np.cumsum(cut))).astype(np.int64)
 
 
 def _check_duration(t_h: FloatArray, trim: Trim) -> None:

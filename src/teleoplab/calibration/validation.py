@@ -61,7 +61,7 @@ def recording_id(rec: Preprocessed) -> str:
 @dataclass(frozen=True, eq=False)
 class TrainingSet:
     """Training recordings stacked once for all four models: points and a recording label
-    per sample (so no variable-similarity segment straddles two recordings)."""
+    per sample (so no variable-similarity segment straddles two recordings or a hole)."""
 
     human_xy_m: Any
     robot_xy_m: Any
@@ -77,8 +77,7 @@ class TrainingSet:
             raise InputError("no training recordings")
         human = np.vstack([r.human_xy_m[::decimate] for r in train])
         robot = np.vstack([r.robot_xy_m[::decimate] for r in train])
-        counts = [len(r.human_xy_m[::decimate]) for r in train]
-        ids = np.repeat(np.arange(len(train)), counts)
+        ids = _piece_ids(train, decimate)
         rate = train[0].report.hand_rate_hz / decimate
         return cls(human, robot, ids, rate, train[0].metadata.robot_arm_length_m)
 
@@ -97,6 +96,17 @@ class TrainingSet:
             opts.setdefault("allow_fold", True)  # 2.5 compares prediction error, folded or not
             kwargs["recording_ids"] = self.recording_ids
         return make_model(model, **opts).fit(self.human_xy_m, self.robot_xy_m, **kwargs)
+
+
+def _piece_ids(train: Sequence[Preprocessed], decimate: int) -> Any:
+    """One label per sample, unique per recording and piece (a recording is cut at holes)."""
+    ids, offset = [], 0
+    for r in train:
+        n = len(r.human_xy_m[::decimate])
+        pieces = np.zeros(n, np.int64) if r.pieces is None else r.pieces[::decimate]
+        ids.append(offset + pieces)
+        offset += int(pieces.max(initial=0)) + 1
+    return np.concatenate(ids)
 
 
 def fit_mapping(

@@ -61,7 +61,11 @@ def calibrate(
         float, typer.Option(help="Search the alignment lag within +- this [s].")
     ] = 3.0,
     max_gap_s: Annotated[
-        float, typer.Option(help="Occlusion gaps up to this long [s] are interpolated.")
+        float,
+        typer.Option(
+            help="Occlusion gaps up to this long [s] are interpolated; a longer hole in "
+            "either stream (no samples) cuts the recording there and is reported."
+        ),
     ] = 0.1,
     min_coverage: Annotated[
         float, typer.Option(help="NO-GO below this share (0-1) of the robot's front workspace.")
