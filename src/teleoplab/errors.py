@@ -36,6 +36,11 @@ class FileFormatError(TeleoplabError, ValueError):
     """A file is corrupt, truncated, of a future version or missing required content."""
 
 
+class OutputError(TeleoplabError, OSError):
+    """An output cannot be written: it exists (and no overwrite was asked), its folder is
+    missing or read-only, the name is a folder, or the disk is full."""
+
+
 class DeviceError(TeleoplabError, RuntimeError):
     """A device or backend failed to connect, read or command."""
 
@@ -51,6 +56,7 @@ __all__ = [
     "FitError",
     "InputError",
     "NotFittedError",
+    "OutputError",
     "SimulationError",
     "TeleoplabError",
     "UnitsError",

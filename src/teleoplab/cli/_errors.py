@@ -12,11 +12,17 @@ EXIT_USAGE = 2
 
 
 def run_with_clean_errors(app: typer.Typer) -> None:
-    """Run ``app``; a :class:`TeleoplabError` prints ``error: message`` and exits with 2."""
+    """Run ``app``; a :class:`TeleoplabError` prints ``error: message`` and exits with 2, and
+    so does an ``OSError`` (a full disk, a read-only folder), named by its path."""
+    from teleoplab.io.outputs import disk_error
+
     try:
         app(standalone_mode=True)
     except TeleoplabError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        raise SystemExit(EXIT_USAGE) from None
+    except OSError as exc:
+        print(f"error: {disk_error(exc)}", file=sys.stderr)
         raise SystemExit(EXIT_USAGE) from None
 
 

@@ -70,6 +70,9 @@ def calibrate(
     min_coverage: Annotated[
         float, typer.Option(help="NO-GO below this share (0-1) of the robot's front workspace.")
     ] = 0.6,
+    overwrite: Annotated[
+        bool, typer.Option(help="Replace existing --out and --report-json files.")
+    ] = False,
 ) -> None:
     """Fit a motion mapping from mimicry recordings and say whether to use it.
 
@@ -82,8 +85,12 @@ def calibrate(
     """
     from teleoplab.calibration.preprocess import Trim, default_trim
     from teleoplab.calibration.report import calibrate as run
+    from teleoplab.io.outputs import check_output_file, writing
     from teleoplab.mapping import save_mapping
 
+    for path, option in ((out, "--out"), (report_json, "--report-json")):
+        if path is not None:
+            check_output_file(path, overwrite=overwrite, option=option)
     overrides = {
         "subject": subject,
         "human_arm_length_m": arm_length_m,
@@ -106,10 +113,12 @@ def calibrate(
                           min_coverage=min_coverage, progress=True)  # fmt: skip
     typer.echo("\n".join(report.lines()))
     if report_json is not None:
-        report_json.write_text(json.dumps(_jsonable(report.to_dict()), indent=2))
+        with writing(report_json):
+            report_json.write_text(json.dumps(_jsonable(report.to_dict()), indent=2))
         typer.echo(f"report written to {report_json}")
     if out is not None and (report.verdict.go or force):
-        save_mapping(out, mapping)
+        with writing(out):
+            save_mapping(out, mapping)
         typer.echo(f"mapping written to {out}")
     elif out is not None:
         typer.echo(f"mapping NOT written to {out} (NO-GO; --force writes it anyway)")

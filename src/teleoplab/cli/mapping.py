@@ -96,6 +96,7 @@ def fit(
         typer.Option(help="Accept a variable similarity that folds the workspace (unsafe)."),
     ] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the fit report as JSON.")] = False,
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing --out file.")] = False,
 ) -> None:
     """Fit a motion mapping from matched human and robot hand positions (2.4).
 
@@ -103,11 +104,13 @@ def fit(
     segments). The report gives the 2.5 error (median distance after aligning the centres) and,
     for the variable similarity, both fitting methods side by side.
     """
+    from teleoplab.io.outputs import check_output_file, writing
     from teleoplab.mapping.fit_report import fit_with_report
     from teleoplab.mapping.registry import model_class
     from teleoplab.mapping.serialization import save_mapping
 
     with _clean_errors():
+        check_output_file(out, overwrite=overwrite)
         cls = model_class(model)
         h, r, rate_hz = _matched_streams(human, robot)
         wanted = {"method": method, "rate_hz": rate_hz, "allow_fold": allow_fold}
@@ -120,7 +123,8 @@ def fit(
                 raise fail(f"--model {model} needs --arm-lengths H,R (human, robot; metres)")
             kwargs["arm_lengths_m"] = _parse_arm_lengths(arm_lengths)
         mapping, report = fit_with_report(cls.name, h.xy_m, r.xy_m, settings=settings, **kwargs)
-        save_mapping(out, mapping)
+        with writing(out):
+            save_mapping(out, mapping)
     if as_json:
         typer.echo(json.dumps(report.to_dict()))
         return
@@ -162,17 +166,21 @@ def apply(
     mapping: Annotated[Path, typer.Option(help="A mapping JSON from 'teleoplab mapping fit'.")],
     in_: Annotated[Path, typer.Option("--in", help="Human hand CSV (t,x,y: s, m).")],
     out: Annotated[Path, typer.Option(help="Where to write the robot hand CSV (t,x,y).")],
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing --out file.")] = False,
 ) -> None:
     """Map human hand positions to desired robot hand positions (same CSV layout out)."""
     from teleoplab.io.csv_xy import read_xy_csv, write_xy_csv
+    from teleoplab.io.outputs import check_output_file, writing
     from teleoplab.mapping.serialization import load_mapping
     from teleoplab.validation import check_metres
 
     with _clean_errors():
+        check_output_file(out, overwrite=overwrite)
         model = load_mapping(mapping)
         series = read_xy_csv(in_)
         check_metres(series.xy_m, str(in_))
-        write_xy_csv(out, series.t_s, model.transform(series.xy_m))
+        with writing(out):
+            write_xy_csv(out, series.t_s, model.transform(series.xy_m))
     typer.echo(f"{len(series.t_s)} samples mapped by {model.name} -> {out}")
 
 

@@ -72,6 +72,7 @@ def run(
         ),
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the simulated devices.")] = 0,
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing --log file.")] = False,
 ) -> None:
     """Run a teleoperation session with the named backends and log every stream.
 
@@ -90,10 +91,12 @@ def run(
     identity mapping.
     """
     from teleoplab.errors import TeleoplabError
+    from teleoplab.io.outputs import check_output_file, writing
     from teleoplab.runtime.session import SessionConfig
 
     backends = {"tracker": tracker, "robot": robot, "gripper": gripper, "haptic": haptic}
     try:
+        check_output_file(log, overwrite=overwrite, option="--log")
         config = SessionConfig(
             tracker=tracker,
             robot=robot,
@@ -107,7 +110,8 @@ def run(
             rt_priority=rt_priority,
             seed=seed,
         )
-        result = _run_with_progress(config, log, _mapping(mapping))
+        with writing(log):
+            result = _run_with_progress(config, log, _mapping(mapping))
     except TeleoplabError as exc:
         raise fail(str(exc)) from None
     _report(result, log, config.clock == "wall")
@@ -204,6 +208,7 @@ def replay(
         typer.Argument(help="A runtime session log (teleoplab run, a protocol on the runtime)."),
     ],
     out: Annotated[Path | None, typer.Option(help="Where to write the replay's own log.")] = None,
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing --out file.")] = False,
 ) -> None:
     """Re-run a session log and check that every command reproduces bit for bit.
 
@@ -215,9 +220,13 @@ def replay(
     0 if robot, gripper and haptic commands all reproduce, 1 if any differs, 2 if the log
     lacks what a replay needs (its mapping, its arm, a runtime configuration).
     """
+    from teleoplab.io.outputs import check_output_file, writing
     from teleoplab.runtime.replay import replay_log
 
-    report = replay_log(log, out)
+    if out is not None:
+        check_output_file(out, overwrite=overwrite)
+    with writing(out):
+        report = replay_log(log, out)
     for c in report.comparisons:
         where = f"first at {c.first_mismatch_t_s} s"
         status = (
@@ -236,12 +245,18 @@ def export(
     log: Annotated[Path, typer.Argument(help="A session log.")],
     out: Annotated[Path, typer.Option(help="Folder for the tables.")],
     fmt: Annotated[str, typer.Option("--format", help="csv or parquet.")] = "csv",
+    overwrite: Annotated[
+        bool, typer.Option(help="Write into an --out folder that already holds files.")
+    ] = False,
 ) -> None:
     """Write every stream of a session log as a table (t_s plus one column per field), the
     events as a table, and the metadata and stream specs (units, frames) as JSON."""
+    from teleoplab.io.outputs import check_output_dir, writing
     from teleoplab.io.sessionlog_export import export_session
 
-    files = export_session(log, out, fmt)
+    check_output_dir(out, overwrite=overwrite)
+    with writing(out):
+        files = export_session(log, out, fmt)
     typer.echo(f"wrote {len(files)} files to {out}")
 
 
