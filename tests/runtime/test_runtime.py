@@ -149,6 +149,17 @@ def test_registry_finds_backends_by_name_and_accepts_new_ones():
         register_backend("camera", "x", StillHand)
 
 
+def test_a_replay_without_out_leaves_nothing_in_the_temp_folder(sim_log, tmp_path, monkeypatch):
+    import tempfile
+
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
+    report = replay_log(sim_log)
+    assert report.reproduced and report.replayed is None
+    assert list(scratch.iterdir()) == []  # no full-size copy of the log left behind
+
+
 def test_replay_needs_a_runtime_log(tmp_path):
     from teleoplab.io.sessionlog import SessionLogWriter
 

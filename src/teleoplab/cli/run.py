@@ -238,7 +238,8 @@ def replay(
     if not report.reproduced:
         typer.echo("error: the commands did not reproduce", err=True)
         raise typer.Exit(1)
-    typer.echo(f"reproduced exactly (replay written to {report.replayed})")
+    kept = "" if report.replayed is None else f" (replay written to {report.replayed})"
+    typer.echo(f"reproduced exactly{kept}")
 
 
 def export(

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import struct
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -124,33 +125,49 @@ class _Collector:
 
 def read_session(path: str | Path) -> Session:
     """Read a session log written by :class:`SessionLogWriter`, complete or cut short."""
-    path = Path(path)
-    if not path.is_file():
-        raise InputError(f"{path}: no such session log")
-    collector = _Collector(path)
-    with path.open("rb") as f:
-        if f.read(len(_MCAP_MAGIC)) != _MCAP_MAGIC:
-            raise FileFormatError(f"{path}: not an MCAP file (bad magic); is it a session log?")
-        f.seek(0)
-        size = path.stat().st_size
-        reader = StreamReader(f, validate_crcs=True, record_size_limit=size)
-        try:
-            for record in reader.records:
-                collector.take(record)
-            collector.complete = collector.saw_footer
-        except (EndOfFile, RecordLengthLimitExceeded):
-            pass  # a record runs past the end: the writer was killed mid-record
-        except FileFormatError:
-            raise
-        except _CORRUPT as exc:
-            if f.tell() >= size:
-                pass  # the failing record reached the end of the file: a truncated tail
-            else:
-                raise FileFormatError(
-                    f"{path}: corrupt before byte {f.tell()} of {size} "
-                    f"({type(exc).__name__}: {exc})"
-                ) from None
+    records = Records(path)
+    collector = _Collector(records.path)
+    for record in records:
+        collector.take(record)
+    collector.complete = collector.saw_footer and records.ended_cleanly
     return collector.session()
 
 
-__all__ = ["read_session"]
+class Records:
+    """Every MCAP record of ``path`` in file order, up to a tail cut short by a kill (the
+    records before it are yielded; ``ended_cleanly`` is then False); corruption before the
+    end raises :class:`~teleoplab.errors.FileFormatError`."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.ended_cleanly = False
+
+    def __iter__(self) -> Iterator[Any]:
+        path = self.path
+        if not path.is_file():
+            raise InputError(f"{path}: no such session log")
+        with path.open("rb") as f:
+            if f.read(len(_MCAP_MAGIC)) != _MCAP_MAGIC:
+                raise FileFormatError(
+                    f"{path}: not an MCAP file (bad magic); is it a session log?"
+                )
+            f.seek(0)
+            size = path.stat().st_size
+            reader = StreamReader(f, validate_crcs=True, record_size_limit=size)
+            try:
+                yield from reader.records
+                self.ended_cleanly = True
+            except (EndOfFile, RecordLengthLimitExceeded):
+                pass  # a record runs past the end: the writer was killed mid-record
+            except FileFormatError:
+                raise
+            except _CORRUPT as exc:
+                if f.tell() < size:
+                    raise FileFormatError(
+                        f"{path}: corrupt before byte {f.tell()} of {size} "
+                        f"({type(exc).__name__}: {exc})"
+                    ) from None
+                # else the failing record reached the end of the file: a truncated tail
+
+
+__all__ = ["Records", "read_session"]

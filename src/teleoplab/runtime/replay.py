@@ -60,7 +60,7 @@ class StreamComparison:
 @dataclass
 class ReplayReport:
     original: Path
-    replayed: Path
+    replayed: Path | None  # None: the replay was not kept (no ``out``)
     comparisons: list[StreamComparison] = field(default_factory=list)
 
     @property
@@ -69,7 +69,8 @@ class ReplayReport:
 
 
 def replay_log(path: str | Path, out: str | Path | None = None) -> ReplayReport:
-    """Re-run the session in ``path``; write the replay to ``out`` (a temporary file if None)."""
+    """Re-run the session in ``path``; write the replay to ``out``, or, if None, to a scratch
+    file that is removed once it has been read (``ReplayReport.replayed`` is then None)."""
     path = Path(path)
     original = read_session(path)
     start = [e for e in original.events if e.kind == "start"]
@@ -83,18 +84,20 @@ def replay_log(path: str | Path, out: str | Path | None = None) -> ReplayReport:
     config = _replay_config(original, dims)
     mapping = replay_mapping(original, dims)
     renderer = replay_renderer(original)
-    out_path = Path(out) if out is not None else Path(tempfile.mkdtemp()) / "replay.mcap"
-    run_session(
-        config,
-        out_path,
-        mapping=mapping,
-        tick_times_s=original.streams["robot_command"].t_s,  # a row every tick, full or coasted
-        start_xy_m=_start_point(start[0].data, dims),
-        renderer=renderer,
-    )
-    replayed = read_session(out_path)
+    with tempfile.TemporaryDirectory(prefix="teleoplab-replay-") as scratch:
+        out_path = Path(out) if out is not None else Path(scratch) / "replay.mcap"
+        run_session(
+            config,
+            out_path,
+            mapping=mapping,
+            tick_times_s=original.streams["robot_command"].t_s,  # a row every tick
+            start_xy_m=_start_point(start[0].data, dims),
+            renderer=renderer,
+        )
+        replayed = read_session(out_path)  # the scratch copy is removed on the way out
     names = [n for n in COMMAND_STREAMS if n in original.streams and len(original.streams[n])]
-    return ReplayReport(path, out_path, [_compare(original, replayed, n) for n in names])
+    kept = Path(out) if out is not None else None
+    return ReplayReport(path, kept, [_compare(original, replayed, n) for n in names])
 
 
 def session_dims(session: Session) -> int:
