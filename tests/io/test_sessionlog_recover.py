@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from mcap.exceptions import McapError
 from mcap.reader import make_reader
 
 from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec, read_session
@@ -50,11 +51,12 @@ def _killed_run(tmp_path: Path) -> Path:
 
 @pytest.mark.slow
 def test_a_killed_sim_clock_run_is_recovered_for_standard_readers(tmp_path: Path) -> None:
-    from teleoplab.cli import app
     from typer.testing import CliRunner
 
+    from teleoplab.cli import app
+
     log = _killed_run(tmp_path)
-    with pytest.raises(Exception):  # noqa: B017, PT011 - the mcap reader's own error
+    with pytest.raises(McapError):  # the independent reader refuses the killed file
         _messages(log)
     fixed = tmp_path / "fixed.mcap"
     result = CliRunner().invoke(app, ["recover", str(log), "--out", str(fixed)])
@@ -98,9 +100,7 @@ def test_a_log_cut_anywhere_recovers_to_a_readable_file(tmp_path: Path) -> None:
         part.write_bytes(data[:cut])
         fixed = recover_session(part, tmp_path / f"fixed{cut}.mcap").path
         cut_short, recovered = read_session(part), read_session(fixed)
-        assert _messages(fixed) == sum(
-            1 for _ in Records(part) if type(_).__name__ == "Message"
-        )
+        assert _messages(fixed) == sum(1 for _ in Records(part) if type(_).__name__ == "Message")
         assert {n: len(s) for n, s in recovered.streams.items()} == {
             n: len(s) for n, s in cut_short.streams.items()
         }

@@ -148,9 +148,7 @@ class Records:
             raise InputError(f"{path}: no such session log")
         with path.open("rb") as f:
             if f.read(len(_MCAP_MAGIC)) != _MCAP_MAGIC:
-                raise FileFormatError(
-                    f"{path}: not an MCAP file (bad magic); is it a session log?"
-                )
+                raise FileFormatError(f"{path}: not an MCAP file (bad magic); is it a session log?")
             f.seek(0)
             size = path.stat().st_size
             reader = StreamReader(f, validate_crcs=True, record_size_limit=size)
