@@ -6,14 +6,19 @@ a message naming the problem and what to do, so no caller ever sees a bare numpy
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from teleoplab.errors import InputError, UnitsError
+from teleoplab.errors import FileFormatError, InputError, TeleoplabError, UnitsError
+
+if TYPE_CHECKING:
+    from pydantic import BaseModel
 
 FloatArray = NDArray[np.float64]
+Model = TypeVar("Model", bound="BaseModel")
+MAX_JSON_DEPTH = 64  # deeper documents are refused before a schema walks them
 
 
 def _as_float_array(values: ArrayLike, name: str) -> FloatArray:
@@ -118,7 +123,79 @@ def check_positive(value: float, name: str) -> float:
     return float(value)
 
 
+def parse_document(
+    model: type[Model],
+    doc: object,
+    where: str,
+    *,
+    error: type[TeleoplabError] = FileFormatError,
+) -> Model:
+    """``doc`` (parsed JSON or a dict) validated by the pydantic ``model``, or ``error``
+    naming each field that is wrong, what it should be and what it is.
+
+    The one schema mechanism for teleoplab's files (recording metadata, XDF and C3D metadata,
+    mapping and protocol files): every file edge parses its document through here, so a list
+    where a number belongs, a huge integer or a deeply nested value is a clear message.
+    """
+    from pydantic import ValidationError
+
+    if _depth(doc) > MAX_JSON_DEPTH:
+        raise error(f"{where}: nested deeper than {MAX_JSON_DEPTH} levels; not a teleoplab file")
+    try:
+        return model.model_validate(doc)
+    except ValidationError as exc:
+        raise error(f"{where}: {describe_errors(exc)}") from None
+    except (ValueError, TypeError, OverflowError, RecursionError) as exc:  # a validator's own
+        raise error(f"{where}: {exc}") from None
+
+
+def load_json(
+    text: str | bytes, where: str, *, error: type[TeleoplabError] = FileFormatError
+) -> Any:
+    """``json.loads`` whose every failure (bad JSON, a number over Python's digit limit,
+    nesting past the recursion limit, undecodable bytes) is ``error`` naming ``where``."""
+    import json
+
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise error(f"{where}: invalid JSON ({exc})") from None
+    except (ValueError, RecursionError, UnicodeDecodeError) as exc:
+        raise error(f"{where}: not a JSON document teleoplab reads ({exc})") from None
+
+
+def describe_errors(exc: Any, limit: int = 5) -> str:
+    """A pydantic ``ValidationError`` as one line: ``field: problem (got value)``, ..."""
+    parts = []
+    for e in exc.errors()[:limit]:
+        loc = ".".join(str(x) for x in e["loc"]) or "document"
+        if e["type"] == "missing":
+            parts.append(f"{loc}: missing")
+            continue
+        got = repr(e.get("input"))
+        got = got if len(got) <= 40 else got[:37] + "..."
+        parts.append(f"{loc}: {e['msg'][:1].lower()}{e['msg'][1:]} (got {got})")
+    more = exc.error_count() - limit
+    return "; ".join(parts) + (f"; and {more} more" if more > 0 else "")
+
+
+def _depth(doc: object, limit: int = MAX_JSON_DEPTH + 1) -> int:
+    """Nesting depth of lists and dicts, counted without recursion, up to ``limit``."""
+    stack, deepest = [(doc, 0)], 0
+    while stack:
+        node, d = stack.pop()
+        if d >= limit:
+            return d
+        deepest = max(deepest, d)
+        if isinstance(node, dict):
+            stack += [(v, d + 1) for v in node.values()]
+        elif isinstance(node, list | tuple):
+            stack += [(v, d + 1) for v in node]
+    return deepest
+
+
 __all__ = [
+    "MAX_JSON_DEPTH",
     "FloatArray",
     "check_finite",
     "check_metres",
@@ -127,4 +204,7 @@ __all__ = [
     "check_points",
     "check_positive",
     "check_same_length",
+    "describe_errors",
+    "load_json",
+    "parse_document",
 ]

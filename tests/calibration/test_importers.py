@@ -136,3 +136,93 @@ def test_c3d_from_nexus_subject_prefixes_and_zero_gaps(rec: Recording, tmp_path:
     assert set(back.markers.positions_m) == {"LSHO", "RSHO", "RWRA"}
     assert np.isnan(back.hand.xy_m[200:210]).all()
     np.testing.assert_allclose(back.hand.xy_m[:100], rec.hand.xy_m[:100], atol=1e-6)
+
+
+def _unused_labels_c3d(rec: Recording, path: Path) -> Path:
+    from .c3d_patch import with_unused_labels
+
+    names = list(rec.markers.positions_m)
+    frames = len(rec.markers) // 2 * 2
+    mm = np.stack([rec.markers.positions_m[n][:frames] for n in names]).transpose(2, 0, 1) * 1e3
+    mm = np.nan_to_num(mm)  # zeros: lost, as exporters write them
+    extra = [f"*{k}" for k in range(len(names))]  # Nexus' unlabelled trajectories
+    return with_unused_labels(path, names, mm, 120.0, extra)
+
+
+def test_c3d_with_more_labels_than_points_imports(rec: Recording, tmp_path: Path) -> None:
+    import ezc3d
+
+    path = _unused_labels_c3d(rec, tmp_path / "nexus.c3d")
+    c3d = ezc3d.c3d(str(path))  # the format's own library reads it so
+    assert len(c3d["parameters"]["POINT"]["LABELS"]["value"]) == 6
+    assert c3d["parameters"]["POINT"]["USED"]["value"][0] == 3
+    write_csv(tmp_path / "nexus.robot.csv", rec, mocap=False)
+    back = load_recording(path)
+    assert set(back.markers.positions_m) == {"LSHO", "RSHO", "RWRA"}
+    n = len(back.hand)
+    np.testing.assert_allclose(back.hand.xy_m[:100], rec.hand.xy_m[:100], atol=1e-6)
+    assert n == len(rec.markers) // 2 * 2
+
+
+def test_c3d_labels_that_collide_without_the_subject_prefix_are_named(
+    rec: Recording, tmp_path: Path
+) -> None:
+    two = {f"Alice:{k}": v for k, v in rec.markers.positions_m.items()}
+    two["Bob:RWRA"] = rec.markers.positions_m["RWRA"] + 0.3  # a second person's hand
+    both = Recording(rec.metadata, rec.robot, rec.hand, MarkerStream(rec.markers.t_s, two))
+    path = write_c3d(tmp_path / "two.c3d", both)
+    write_csv(tmp_path / "two.robot.csv", rec, mocap=False)
+    with pytest.raises(FileFormatError, match=r"Alice:RWRA and Bob:RWRA -> 'RWRA'"):
+        load_recording(path)
+
+
+def test_c3d_without_point_units_is_read_as_mm_with_a_warning(rec: Recording, tmp_path) -> None:
+    from teleoplab.calibration.preprocess import preprocess
+
+    from .c3d_patch import without_parameter
+
+    path = without_parameter(write_c3d(tmp_path / "t.c3d", rec), b"UNITS", b"UNITX")
+    write_csv(tmp_path / "t.robot.csv", rec, mocap=False)
+    back = load_recording(path)
+    assert back.metadata.import_warnings == (
+        "t.c3d: POINT:UNITS missing; the markers were read as mm",
+    )
+    np.testing.assert_allclose(back.hand.xy_m[:100], rec.hand.xy_m[:100], atol=1e-6)
+    long = fake_recording("ch3/top-left")  # long enough to preprocess
+    path = without_parameter(write_c3d(tmp_path / "l.c3d", long), b"UNITS", b"UNITX")
+    write_csv(tmp_path / "l.robot.csv", long, mocap=False)
+    lines = preprocess(load_recording(path)).report.lines()
+    assert any(line.startswith("warning: l.c3d: POINT:UNITS missing") for line in lines)
+
+
+def test_xdf_upper_case_axis_suffixes_are_markers(rec: Recording, tmp_path: Path) -> None:
+    streams = _xdf_streams(rec)
+    streams[0]["labels"] = [lab.upper() for lab in streams[0]["labels"]]  # LSHO_X, ...
+    path = write_xdf(tmp_path / "r.xdf", streams)
+    back = load_recording(path, overrides=_META)
+    assert set(back.markers.positions_m) == {"LSHO", "RSHO", "RWRA"}
+    _same(rec, back, atol=1e-6)
+
+
+def test_xdf_mocap_metadata_of_the_spec_names_the_markers(rec: Recording, tmp_path) -> None:
+    streams = _xdf_streams(rec)
+    names = list(rec.markers.positions_m)
+    streams[0]["labels"] = [f"ch{k}" for k in range(9)]  # labels that say nothing
+    streams[0]["channel_tags"] = [
+        {"marker": n, "type": f"Position{a}"} for n in names for a in "XYZ"
+    ]
+    back = load_recording(write_xdf(tmp_path / "r.xdf", streams), overrides=_META)
+    assert set(back.markers.positions_m) == set(names)
+    _same(rec, back, atol=1e-6)
+
+
+def test_xdf_without_marker_channels_lists_the_labels_found(rec: Recording, tmp_path) -> None:
+    streams = _xdf_streams(rec)
+    streams[0]["labels"] = [f"ch{k}" for k in range(9)]
+    path = write_xdf(tmp_path / "r.xdf", streams)
+    with pytest.raises(FileFormatError, match=r"labels are \['ch0', 'ch1'"):
+        load_recording(path, overrides=_META)
+
+
+_META = {"subject": "s01", "protocol": "calibration-ch3", "motion": "ch3/top-left", "trial": 1,
+         "human_arm_length_m": 0.62}  # fmt: skip

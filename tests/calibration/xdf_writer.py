@@ -29,13 +29,19 @@ def write_xdf(
     *,
     header_info: dict[str, str] | None = None,
 ) -> Path:
-    """Each stream: name, type, srate, labels, units, t_s (n,), values (n, k) as double64."""
+    """Each stream: name, type, srate, labels, units, t_s (n,), values (n, k) as double64;
+    optionally channel_tags, one dict of more tags per channel (``{"marker": "RSHO"}``)."""
     info = "".join(f"<{k}>{escape(v)}</{k}>" for k, v in (header_info or {}).items())
     out = [b"XDF:", _chunk(1, f'<?xml version="1.0"?><info><version>1.0</version>{info}</info>'
                           .encode())]  # fmt: skip
     for sid, s in enumerate(streams, start=1):
-        chans = "".join(f"<channel><label>{lab}</label><unit>{u}</unit></channel>"
-                        for lab, u in zip(s["labels"], s["units"], strict=True))  # fmt: skip
+        tags = s.get("channel_tags") or [{} for _ in s["labels"]]  # e.g. marker, type
+        chans = "".join(
+            f"<channel><label>{lab}</label><unit>{u}</unit>"
+            + "".join(f"<{k}>{v}</{k}>" for k, v in more.items())
+            + "</channel>"
+            for lab, u, more in zip(s["labels"], s["units"], tags, strict=True)
+        )
         xml = (f'<?xml version="1.0"?><info><name>{s["name"]}</name><type>{s["type"]}</type>'
                f'<channel_count>{len(s["labels"])}</channel_count>'
                f'<nominal_srate>{s["srate"]}</nominal_srate><channel_format>double64'

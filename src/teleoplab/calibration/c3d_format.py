@@ -1,9 +1,13 @@
 """Motion capture in C3D (Vicon Nexus and most systems' exchange format), read with ezc3d.
 
 A C3D holds the markers at the capture rate (``POINT:RATE``, 120 Hz in 2.3) in
-``POINT:UNITS`` (usually ``mm``). Points the cameras lost are NaN (ezc3d) or flagged by a
-negative residual; some exporters write them as exact zeros, which are treated as missing too.
-Labels like ``Subject:RSHO`` (Nexus) are matched without the subject prefix.
+``POINT:UNITS`` (usually ``mm``; a file without it is read as mm with a warning in the
+recording's ``import_warnings``, which the calibration report prints). Points the cameras lost
+are NaN (ezc3d) or flagged by a negative residual; some exporters write them as exact zeros,
+which are treated as missing too. A file may list more ``POINT:LABELS`` (and ``LABELS2``, ...)
+than ``POINT:USED`` points (real exports do): the first ``USED`` name the points. Labels like
+``Subject:RSHO`` (Nexus) are matched without the subject prefix; if two labels become the same
+once it is stripped (a file of two people), the file is refused naming them.
 
 The robot's stream is not motion capture; it comes from the robot's own log, by default the
 CSV next to the C3D named ``<stem>.robot.csv`` (the CSV layout, ``robot`` rows; metadata lines
@@ -23,6 +27,7 @@ from teleoplab.calibration.importers import metadata_from
 from teleoplab.calibration.recording import Recording
 from teleoplab.calibration.streams import MarkerStream
 from teleoplab.errors import FileFormatError
+from teleoplab.validation import load_json
 
 _SCALE = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
 
@@ -44,13 +49,11 @@ def read_c3d_markers(path: str | Path) -> tuple[MarkerStream, dict[str, Any]]:
         c3d = ezc3d.c3d(str(path), extract_forceplat_data=False)
     except (RuntimeError, ValueError, OSError) as exc:
         raise FileFormatError(f"{path}: not a readable C3D file ({exc})") from None
-    labels = [str(lab).split(":")[-1].strip() for lab in _param(c3d, "POINT", "LABELS", [])]
     points = np.asarray(c3d["data"]["points"], dtype=np.float64)
-    if not labels or points.ndim != 3 or points.shape[1] != len(labels) or points.shape[2] < 2:
-        raise FileFormatError(f"{path}: C3D without marker trajectories (labels {labels})")
-    units = str(_param(c3d, "POINT", "UNITS", ["mm"])[0]).strip().lower() or "mm"
-    if units not in _SCALE:
-        raise FileFormatError(f"{path}: POINT:UNITS {units!r} is not one of {sorted(_SCALE)}")
+    if points.ndim != 3 or points.shape[1] == 0 or points.shape[2] < 2:
+        raise FileFormatError(f"{path}: C3D without marker trajectories (points {points.shape})")
+    labels = _labels(c3d, points.shape[1], path)
+    units, warnings = _units(c3d, path)
     rate = float(_param(c3d, "POINT", "RATE", [0.0])[0])
     if not rate > 0:
         raise FileFormatError(f"{path}: POINT:RATE missing or not positive")
@@ -61,11 +64,52 @@ def read_c3d_markers(path: str | Path) -> tuple[MarkerStream, dict[str, Any]]:
     first = int(c3d["header"]["points"]["first_frame"])
     t = (first + np.arange(points.shape[2])) / rate
     meta_json = _param(c3d, "TELEOPLAB", "METADATA")
-    try:
-        meta = json.loads("".join(meta_json)) if meta_json else {}
-    except json.JSONDecodeError:
-        raise FileFormatError(f"{path}: TELEOPLAB:METADATA is not JSON") from None
+    text = "".join(str(part) for part in meta_json) if meta_json else ""
+    meta = load_json(text, f"{path}: TELEOPLAB:METADATA") if text else {}
+    if not isinstance(meta, dict):
+        raise FileFormatError(f"{path}: TELEOPLAB:METADATA is not a JSON object")
+    if warnings:
+        prior = meta.get("import_warnings")
+        meta = {**meta, "import_warnings": [*(prior if isinstance(prior, list) else []),
+                                             *warnings]}  # fmt: skip
     return MarkerStream(t, dict(zip(labels, xyz, strict=True))), meta
+
+
+def _labels(c3d: Any, n_points: int, path: Path) -> list[str]:
+    """The first ``n_points`` of ``POINT:LABELS, LABELS2, ...``, subject prefixes stripped."""
+    raw: list[str] = []
+    for key in ["LABELS", *(f"LABELS{k}" for k in range(2, 100))]:
+        more = _param(c3d, "POINT", key)
+        if more is None:
+            break
+        raw += [str(lab).strip() for lab in more]
+    if len(raw) < n_points:
+        raise FileFormatError(
+            f"{path}: {n_points} points but only {len(raw)} POINT:LABELS ({raw}); the file is "
+            "damaged or its labels are elsewhere"
+        )
+    raw = raw[:n_points]
+    stripped = [lab.split(":")[-1].strip() for lab in raw]
+    clashes = {n: [r for r, m in zip(raw, stripped, strict=True) if m == n] for n in stripped}
+    clashes = {n: rs for n, rs in clashes.items() if len(rs) > 1}
+    if clashes:
+        named = "; ".join(f"{' and '.join(rs)} -> {n!r}" for n, rs in clashes.items())
+        raise FileFormatError(
+            f"{path}: marker labels collide once their subject prefix is stripped ({named}): "
+            "a file of several people; export one subject's markers, or rename them"
+        )
+    return stripped
+
+
+def _units(c3d: Any, path: Path) -> tuple[str, list[str]]:
+    """``POINT:UNITS`` in lower case and, when the file lacks it, the warning that it is mm."""
+    given = _param(c3d, "POINT", "UNITS")
+    units = str(given[0]).strip().lower() if given else ""
+    if units not in _SCALE and units:
+        raise FileFormatError(f"{path}: POINT:UNITS {units!r} is not one of {sorted(_SCALE)}")
+    if units:
+        return units, []
+    return "mm", [f"{path.name}: POINT:UNITS missing; the markers were read as mm"]
 
 
 def read_c3d(

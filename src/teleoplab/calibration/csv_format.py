@@ -33,6 +33,7 @@ from teleoplab.calibration.importers import metadata_from
 from teleoplab.calibration.recording import HAND_FIELDS, ROBOT_FIELDS, Recording
 from teleoplab.calibration.streams import HandStream, MarkerStream, RobotStream
 from teleoplab.errors import FileFormatError
+from teleoplab.validation import load_json
 
 _SCALE = {"mm": 1e-3, "m": 1.0}
 
@@ -53,12 +54,8 @@ def _parse_header(path: Path) -> dict[str, Any]:
             key, sep, value = line[1:].partition(":")
             if not sep:
                 continue
-            try:
-                meta[key.strip()] = json.loads(value)
-            except json.JSONDecodeError:
-                raise FileFormatError(
-                    f"{path}: metadata line {line.strip()!r} is not JSON"
-                ) from None
+            shown = line.strip() if len(line) < 80 else line[:60].strip() + " ..."
+            meta[key.strip()] = load_json(value, f"{path}: metadata line {shown!r}")
     return meta
 
 
@@ -113,7 +110,7 @@ def _markers(rows: pd.DataFrame, t: np.ndarray, units: str, path: Path) -> Marke
     names = sorted({c[:-2] for c in rows.columns if c.endswith("_x") and c[:-2] + "_z" in rows})
     if not names:
         return None
-    if units not in _SCALE:
+    if not isinstance(units, str) or units not in _SCALE:
         raise FileFormatError(f"{path}: marker_units must be 'mm' or 'm', got {units!r}")
     scale = _SCALE[units]
     return MarkerStream(t, {n: _num(rows, [f"{n}_x", f"{n}_y", f"{n}_z"]) * scale for n in names})

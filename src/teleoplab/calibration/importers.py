@@ -26,10 +26,13 @@ def metadata_from(
 
     Says which required keys are still missing.
     """
+    if not isinstance(doc, dict):
+        raise FileFormatError(
+            f"{source}: the recording's metadata is a JSON {type(doc).__name__}, not an object"
+        )
     layers = (defaults or {}, doc, overrides or {})
     merged = {k: v for layer in layers for k, v in layer.items() if v is not None}
     merged.setdefault("source", str(source))
-    fields = RecordingMetadata.__dataclass_fields__
     required = ("subject", "protocol", "motion", "trial", "human_arm_length_m")
     missing = [k for k in required if k not in merged]
     if missing:
@@ -38,7 +41,7 @@ def metadata_from(
             "(e.g. --subject s01 --motion ch2/3 --arm-length-m 0.62 "
             "--protocol mimicry-ch2)"
         )
-    return RecordingMetadata(**{k: v for k, v in merged.items() if k in fields})
+    return RecordingMetadata.parse(merged, f"{source}: metadata", error=InputError)
 
 
 def _read_mcap(

@@ -56,6 +56,8 @@ class PreprocessReport:
     kept_s: float
     """Seconds of matched samples kept (sample count / hand rate): holes never count."""
     n_samples: int
+    warnings: tuple[str, ...] = ()
+    """What the importer assumed (the recording's ``import_warnings``)."""
 
     def lines(self) -> list[str]:
         ts = ", ".join(f"{r.stream}: {r.repeated} repeated, {r.backwards} backwards"
@@ -76,6 +78,7 @@ class PreprocessReport:
             + ("; ..." if len(g.holes) > 5 else ""),
             f"trim: first {self.trim.start_s:g} s, last {self.trim.end_s:g} s; kept "
             f"{self.kept_s:.1f} s, {self.n_samples} samples",
+            *(f"warning: {w}" for w in self.warnings),
         ]
 
 
@@ -146,8 +149,8 @@ def preprocess(
         )
     t = t_h[sel]
     report = PreprocessReport(hand_rate, robot_rate, lag.lag_s, lag.cost_m, (rep_r, rep_h),
-                              replace(gaps, holes=holes), trim, kept_s,
-                              int(sel.sum()))  # fmt: skip
+                              replace(gaps, holes=holes), trim, kept_s, int(sel.sum()),
+                              rec.metadata.import_warnings)  # fmt: skip
     return Preprocessed(rec.metadata, t, hand_xy[sel], resample(t_r, robot_xy, t - lag.lag_s),
                         report, _pieces(t, np.flatnonzero(sel), max_fill_s))  # fmt: skip
 

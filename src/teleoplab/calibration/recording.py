@@ -32,7 +32,8 @@ import numpy as np
 from teleoplab.arm import PR2_RIGHT_ARM
 from teleoplab.calibration.frames import MarkerNames, hand_in_shoulder_frame
 from teleoplab.calibration.streams import HandStream, MarkerStream, RobotStream
-from teleoplab.errors import FileFormatError, InputError
+from teleoplab.errors import FileFormatError, InputError, TeleoplabError
+from teleoplab.validation import parse_document
 
 MIMICRY_FORMAT_VERSION = 1
 ROBOT_STREAM = "robot"
@@ -62,6 +63,8 @@ class RecordingMetadata:
         marker_names: roles (``left_shoulder``, ``right_shoulder``, ``hand``) -> marker names.
         lab_up_axis: the mocap lab's vertical (``"+z"`` for Vicon).
         extra: anything else (JSON-serialisable).
+        import_warnings: what the importer assumed (e.g. a C3D without ``POINT:UNITS`` read
+            as mm); the calibration report prints them.
     """
 
     subject: str
@@ -75,6 +78,7 @@ class RecordingMetadata:
     marker_names: dict[str, str] = field(default_factory=lambda: MarkerNames().to_dict())
     lab_up_axis: str = "+z"
     extra: dict[str, Any] = field(default_factory=dict)
+    import_warnings: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.protocol not in PROTOCOLS:
@@ -87,6 +91,7 @@ class RecordingMetadata:
     def to_json(self) -> dict[str, Any]:
         d = {k: getattr(self, k) for k in self.__dataclass_fields__}
         d["trial"] = int(d["trial"])
+        d["import_warnings"] = list(self.import_warnings)
         return {"recording": "mimicry", "mimicry_format_version": MIMICRY_FORMAT_VERSION, **d}
 
     @classmethod
@@ -101,11 +106,19 @@ class RecordingMetadata:
                 f"mimicry format version {version!r}; this teleoplab reads "
                 f"{MIMICRY_FORMAT_VERSION}: upgrade teleoplab"
             )
-        missing = [k for k in ("subject", "protocol", "motion", "trial", "human_arm_length_m")
-                   if k not in d]  # fmt: skip
-        if missing:
-            raise FileFormatError(f"mimicry recording metadata lacks {missing}")
-        return cls(**{k: d[k] for k in cls.__dataclass_fields__ if k in d})
+        return cls.parse(d, "mimicry recording metadata", error=FileFormatError)
+
+    @classmethod
+    def parse(
+        cls, doc: object, where: str, *, error: type[TeleoplabError] = InputError
+    ) -> RecordingMetadata:
+        """Metadata from a document of a file, checked by :class:`MetadataDoc` (the one
+        schema of recording metadata): ``error`` names each field that is wrong."""
+        from teleoplab.calibration.recording_schema import MetadataDoc
+
+        checked = parse_document(MetadataDoc, doc, where, error=error)
+        fields = checked.model_dump(exclude_unset=True)
+        return cls(**{k: v for k, v in fields.items() if k in cls.__dataclass_fields__})
 
 
 @dataclass(frozen=True, eq=False)

@@ -4,9 +4,11 @@ A lab that streams its motion capture (Vicon, OptiTrack, Qualisys) and its robot
 records both on one clock in one XDF file. teleoplab expects:
 
 - a **mocap** stream (type ``MoCap``, or a name containing ``mocap``) at a regular rate whose
-  channel labels are ``<MARKER>_x``, ``<MARKER>_y``, ``<MARKER>_z`` (units from the channels'
-  ``<unit>``: ``mm``/``millimeters`` or ``m``/``meters``; ``mm`` if absent), or ``x_m``, ``y_m``
-  for a hand already in the right-shoulder frame;
+  channels are markers, named as the XDF meta-data conventions for MoCap say (each channel's
+  ``<marker>`` and ``<type>`` ``PositionX``/``PositionY``/``PositionZ``) or by labels
+  ``<MARKER>_x``, ``<MARKER>_y``, ``<MARKER>_z`` (either case), units from the channels'
+  ``<unit>`` (``mm``/``millimeters`` or ``m``/``meters``; ``mm`` if absent), or ``x_m``,
+  ``y_m`` for a hand already in the right-shoulder frame;
 - a **robot** stream (type ``Robot``, or named ``robot``), irregular rate, with the channels
   ``shoulder_rad, elbow_rad, hand_x_m, hand_y_m``;
 - optionally the recording's metadata as JSON in the file header's ``<info><teleoplab>``.
@@ -17,7 +19,6 @@ irregular timestamps, as it was recorded.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +28,7 @@ from teleoplab.calibration.importers import metadata_from
 from teleoplab.calibration.recording import HAND_FIELDS, ROBOT_FIELDS, Recording
 from teleoplab.calibration.streams import HandStream, MarkerStream, RobotStream
 from teleoplab.errors import FileFormatError
+from teleoplab.validation import load_json
 
 _SCALE = {"mm": 1e-3, "millimeters": 1e-3, "millimetres": 1e-3, "m": 1.0, "meters": 1.0,
           "metres": 1.0}  # fmt: skip
@@ -37,13 +39,32 @@ def _info(stream: dict[str, Any], key: str) -> str:
     return str(value[0] if isinstance(value, list) and value else value or "")
 
 
-def _channels(stream: dict[str, Any]) -> list[tuple[str, str]]:
-    """(label, unit) per channel, from ``desc/channels/channel``."""
+def _channels(stream: dict[str, Any]) -> list[dict[str, str]]:
+    """Each channel's ``label``, ``unit``, ``marker`` and ``type``, from ``desc/channels``."""
     try:
         chans = stream["info"]["desc"][0]["channels"][0]["channel"]
     except (KeyError, IndexError, TypeError):
         return []
-    return [((c.get("label") or [""])[0], (c.get("unit") or [""])[0]) for c in chans]
+    keys = ("label", "unit", "marker", "type")
+    return [{k: _text(c, k) for k in keys} for c in chans if isinstance(c, dict)]
+
+
+def _text(element: dict[str, Any], key: str) -> str:
+    value = element.get(key) or [""]
+    first = value[0] if isinstance(value, list) and value else value
+    return first.strip() if isinstance(first, str) else ""
+
+
+def _axis_of(channel: dict[str, str]) -> tuple[str, str] | None:
+    """(marker, axis) of a marker channel: the MoCap convention's ``<marker>`` and
+    ``<type>PositionX``, else a label ``NAME_x`` (any case)."""
+    kind = channel["type"].lower()
+    if channel["marker"] and kind in ("positionx", "positiony", "positionz"):
+        return channel["marker"], kind[-1]
+    label = channel["label"]
+    if len(label) > 2 and label[-2] == "_" and label[-1].lower() in "xyz":
+        return label[:-2], label[-1].lower()
+    return None
 
 
 def _find(streams: list[dict[str, Any]], kind: str, path: Path) -> dict[str, Any]:
@@ -54,27 +75,76 @@ def _find(streams: list[dict[str, Any]], kind: str, path: Path) -> dict[str, Any
     raise FileFormatError(f"{path}: no {kind} stream in the XDF file; found {found}")
 
 
+def _labels(stream: dict[str, Any]) -> list[str]:
+    return [c["label"] for c in _channels(stream)]
+
+
+def _data(stream: dict[str, Any], path: Path) -> np.ndarray:
+    try:
+        data = np.asarray(stream["time_series"], dtype=np.float64)
+    except (TypeError, ValueError):
+        raise FileFormatError(
+            f"{path}: stream {_info(stream, 'name')!r} does not hold numbers"
+        ) from None
+    if data.ndim != 2 or data.shape[1] == 0:
+        raise FileFormatError(
+            f"{path}: stream {_info(stream, 'name')!r} has no channels (samples {data.shape})"
+        )
+    return data
+
+
 def _columns(stream: dict[str, Any], labels: list[str], path: Path) -> np.ndarray:
-    have = [lab for lab, _ in _channels(stream)]
+    have = _labels(stream)
     missing = [lab for lab in labels if lab not in have]
     if missing:
         raise FileFormatError(f"{path}: stream {_info(stream, 'name')!r} lacks channels {missing}; "
                               f"it has {have}")  # fmt: skip
-    data = np.asarray(stream["time_series"], dtype=np.float64)
-    return data[:, [have.index(lab) for lab in labels]]
+    return _by_index(stream, [have.index(lab) for lab in labels], path)
+
+
+def _by_index(stream: dict[str, Any], index: list[int], path: Path) -> np.ndarray:
+    data = _data(stream, path)
+    if data.shape[1] < len(_channels(stream)):
+        raise FileFormatError(
+            f"{path}: stream {_info(stream, 'name')!r} describes {len(_channels(stream))} "
+            f"channels but its samples have {data.shape[1]}"
+        )
+    return data[:, index]
 
 
 def _markers(stream: dict[str, Any], t: np.ndarray, path: Path) -> MarkerStream | None:
     chans = _channels(stream)
-    labels = [lab for lab, _ in chans]
-    names = [lab[:-2] for lab in labels if lab.endswith("_x") and lab[:-2] + "_z" in labels]
+    axes: dict[str, dict[str, int]] = {}
+    for i, channel in enumerate(chans):
+        found = _axis_of(channel)
+        if found is not None:
+            axes.setdefault(found[0], {})[found[1]] = i
+    names = [n for n, got in axes.items() if set(got) == {"x", "y", "z"}]
     if not names:
         return None
-    unit = next((u for lab, u in chans if lab.endswith("_x") and u), "mm").lower()
+    unit = (next((chans[axes[n]["x"]]["unit"] for n in names if chans[axes[n]["x"]]["unit"]),
+                 "mm")).lower()  # fmt: skip
     if unit not in _SCALE:
         raise FileFormatError(f"{path}: mocap unit {unit!r} is not one of {sorted(_SCALE)}")
-    return MarkerStream(t, {n: _columns(stream, [f"{n}_{a}" for a in "xyz"], path) * _SCALE[unit]
-                            for n in names})  # fmt: skip
+    return MarkerStream(t, {n: _by_index(stream, [axes[n][a] for a in "xyz"], path)
+                            * _SCALE[unit] for n in names})  # fmt: skip
+
+
+def _header_metadata(header: object, path: Path) -> dict[str, Any]:
+    """The recording's metadata from the file header's ``<info><teleoplab>`` (JSON object)."""
+    info = header.get("info") if isinstance(header, dict) else None
+    value = info.get("teleoplab") if isinstance(info, dict) else None
+    text = value[0] if isinstance(value, list) and value else value
+    if not text:
+        return {}
+    if not isinstance(text, str):
+        raise FileFormatError(f"{path}: header <teleoplab> holds elements, not JSON text")
+    meta = load_json(text, f"{path}: header <teleoplab> metadata")
+    if not isinstance(meta, dict):
+        raise FileFormatError(
+            f"{path}: header <teleoplab> metadata is a JSON {type(meta).__name__}, not an object"
+        )
+    return meta
 
 
 def read_xdf(
@@ -99,17 +169,17 @@ def read_xdf(
                         q_hand[:, 2:])  # fmt: skip
     t = np.asarray(mocap["time_stamps"], dtype=np.float64)
     markers = _markers(mocap, t, path)
-    meta_text = (header.get("info", {}).get("teleoplab") or [""])[0]
-    try:
-        meta = json.loads(meta_text) if meta_text else {}
-    except json.JSONDecodeError:
-        raise FileFormatError(f"{path}: header <teleoplab> metadata is not JSON") from None
+    meta = _header_metadata(header, path)
     metadata = metadata_from(meta, overrides, path, defaults)
-    if all(lab in [c for c, _ in _channels(mocap)] for lab in HAND_FIELDS):
+    if all(lab in _labels(mocap) for lab in HAND_FIELDS):
         hand = HandStream(t, _columns(mocap, list(HAND_FIELDS), path))
         return Recording(metadata, robot, hand, markers)
     if markers is None:
-        raise FileFormatError(f"{path}: the mocap stream has neither marker nor x_m, y_m channels")
+        raise FileFormatError(
+            f"{path}: the mocap stream {_info(mocap, 'name')!r} has neither marker channels "
+            "(<marker> with <type>PositionX/Y/Z, or labels NAME_x, NAME_y, NAME_z) nor x_m, y_m; "
+            f"its channel labels are {_labels(mocap)}"
+        )
     return Recording.from_markers(metadata, robot, markers)
 
 
