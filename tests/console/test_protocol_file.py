@@ -15,6 +15,13 @@ from teleoplab.console.hub import ConsoleHub
 from teleoplab.errors import ConfigError, InputError
 
 
+def _nested(depth: int) -> Any:
+    doc: Any = []
+    for _ in range(depth):
+        doc = [doc]
+    return doc
+
+
 def _write(tmp_path: Path, doc: Any) -> Path:
     path = tmp_path / "protocol.json"
     path.write_text(json.dumps(doc) if not isinstance(doc, str) else doc)
@@ -39,6 +46,9 @@ def test_a_lab_can_turn_the_washout_off_or_shorten_it(tmp_path: Path) -> None:
         ({"dance": {}}, ConfigError, "no activity named 'dance'"),
         ({"targeting": 3}, InputError, "must be an object"),
         ({"targeting": {"n_set": 1}}, InputError, "unknown options ['n_set']"),
+        ("[" * 50_000 + "]" * 50_000, InputError, "not JSON"),  # past Python's recursion
+        ({"targeting": {"n_sets": _nested(80)}}, InputError, "nested deeper than 64"),
+        ('{"targeting": {"n_sets": ' + "7" * 5000 + "}}", InputError, "not JSON"),
     ],
 )
 def test_a_bad_protocol_is_refused_with_the_reason(
@@ -55,6 +65,16 @@ def test_the_cli_refuses_a_bad_protocol_before_serving(tmp_path: Path) -> None:
     )
     assert result.exit_code == 2
     assert "unknown options ['n_set']" in result.output
+
+
+def test_the_cli_refuses_a_bad_mapping_file_before_serving(tmp_path: Path) -> None:
+    bad = tmp_path / "m.json"
+    bad.write_text('{"format": "teleoplab.mapping", "version": 1, "model": [], "params": 3}')
+    result = CliRunner().invoke(
+        app, ["console", "--mapping", str(bad), "--out", str(tmp_path), "--rt-priority", "0"]
+    )
+    assert result.exit_code == 2, result.output
+    assert "m.json: bad mapping file: model: input should be a valid string" in result.output
 
 
 def test_the_pages_options_override_the_protocols(tmp_path: Path, monkeypatch: Any) -> None:

@@ -18,7 +18,6 @@ from teleoplab.mapping import (
 )
 from teleoplab.mapping.serialization import mapping_from_dict, mapping_to_dict
 
-finite = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False, allow_subnormal=False)
 HAND = np.random.default_rng(0).uniform([-0.5, 0.05], [0.5, 0.6], size=(200, 2))
 
 
@@ -47,8 +46,20 @@ def test_affine_fits_exact_affine_maps_exactly(matrix, gx, gy) -> None:
     np.testing.assert_allclose(fitted.transform(HAND), robot, atol=1e-10)
 
 
+def _within(high: float, low: float | None = None) -> st.SearchStrategy[float]:
+    return st.floats(-high if low is None else low, high, allow_subnormal=False)
+
+
+# every variable-similarity parameter within what a mapping file may hold
+# (teleoplab.mapping.file_schema: slopes 1e3 /m, c_s in (0, 100], angles 100 rad, offsets 10 m)
+PLAUSIBLE_VS = st.tuples(
+    _within(1e3), _within(1e3), _within(100.0, 1e-3), _within(1e3), _within(1e3), _within(100.0),
+    _within(100.0), _within(100.0), _within(10.0), _within(100.0), _within(100.0), _within(10.0),
+)  # fmt: skip
+
+
 @settings(max_examples=60, deadline=None)
-@given(st.lists(finite, min_size=12, max_size=12))
+@given(PLAUSIBLE_VS)
 def test_save_load_round_trips_any_parameters_exactly(values) -> None:
     model = VariableSimilarity.from_params(VariableSimilarityParams.from_vector(values))
     back = mapping_from_dict(json.loads(json.dumps(mapping_to_dict(model))))

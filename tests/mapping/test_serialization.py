@@ -49,7 +49,7 @@ def test_to_dict_is_the_file_and_reads_back(tmp_path, name: str) -> None:
     ("edit", "message"),
     [
         (lambda d: d.update(version=2), "newer teleoplab"),
-        (lambda d: d.update(version="one"), "bad version"),
+        (lambda d: d.update(version="one"), "version: input should be a valid integer"),
         (lambda d: d.update(format="something"), "not a teleoplab mapping"),
         (lambda d: d.update(model="spline"), "unknown model 'spline'"),
         (lambda d: d["params"].pop("c_s"), "params must be exactly"),
@@ -58,8 +58,51 @@ def test_to_dict_is_the_file_and_reads_back(tmp_path, name: str) -> None:
         (lambda d: d["params"].update(c_s=float("nan")), "finite number"),
         (lambda d: d.update(frame="shoulder_forward_left"), "convert the mapping"),
         (lambda d: d["settings"].update(method="magic"), "bad settings"),
+        # wrong JSON types, huge integers, deep nesting: one message, never a traceback
+        (lambda d: d.update(params=[1.0, 2.0]), "params: input should be a valid dictionary"),
+        (lambda d: d.update(settings="fast"), "settings: input should be a valid dictionary"),
+        (lambda d: d.update(version=10**400), "newer teleoplab"),
+        (lambda d: d["params"].update(c_s=10**400), "'c_s' must be a finite number"),
+        (lambda d: d["settings"].update(deep=_nested(200)), "nested deeper than 64"),
+        (lambda d: d.update(model=["variable-similarity"]), "model: input should be a valid str"),
+        # parameters that cannot be right
+        (lambda d: d["params"].update(c_s=0.0), r"c_s = 0.0 \(must be in \(0, 100\]\)"),
+        (lambda d: d["params"].update(c_s=-1.4), "cannot be right: c_s = -1.4"),
+        (lambda d: d["params"].update(c_gx_m=1e6), r"c_gx_m = 1000000.0 \(must be in \[-10"),
     ],
 )
+def _nested(depth: int) -> list:
+    doc: list = []
+    for _ in range(depth):
+        doc = [doc]
+    return doc
+
+
+def test_cartesian_and_affine_params_that_cannot_be_right(tmp_path) -> None:
+    from teleoplab.mapping.serialization import mapping_to_dict
+
+    for name, change, message in [
+        ("cartesian", {"scale": -1.6}, "scale = -1.6"),
+        ("cartesian", {"human_arm_length_m": 0.0}, "human_arm_length_m = 0.0"),
+        ("similarity", {"scale": 0.0}, "scale = 0.0"),
+        ("affine", {"a": 1.0, "b": 2.0, "c": 2.0, "d": 4.0}, "onto a line"),
+    ]:
+        doc = mapping_to_dict(known_mapping(name))
+        doc["params"].update(change)
+        with pytest.raises(FileFormatError, match=message):
+            mapping_from_dict(doc)
+
+
+def test_a_json_too_deep_for_python_is_refused(tmp_path) -> None:
+    path = tmp_path / "deep.json"
+    path.write_text("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(FileFormatError, match="not a mapping file"):
+        load_mapping(path)
+    path.write_text('{"version": ' + "9" * 5000 + "}")  # over Python's int digit limit
+    with pytest.raises(FileFormatError, match="not a mapping file"):
+        load_mapping(path)
+
+
 def test_bad_files_are_refused_with_a_reason(tmp_path, edit, message) -> None:
     doc, path = _saved(tmp_path)
     edit(doc)

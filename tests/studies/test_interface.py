@@ -84,6 +84,11 @@ BAD_SETTINGS = [
     ("pick-and-place", {"conditions": "none,G"}, "--conditions", "none,G",
      "condition list is not the full 2x2x2 design"),
     ("pick-and-place", {"subjects": 1}, "--subjects", "1", "subjects must be at least 2, got 1"),
+    # options too small for the trims they must survive (every subject would fail later)
+    ("targeting", {"calibration_loops": 1}, "--calibration-loops", "1",
+     "every recording would be refused; use at least 3"),
+    ("targeting", {"calibration_loops": 2}, "--calibration-loops", "2", "use at least 3"),
+    ("mimicry", {"loops": 2}, "--loops", "2", "loop(s) of ch2/1 last 25.5 s"),
 ]  # fmt: skip
 
 

@@ -8,12 +8,14 @@ recorded logs (``teleoplab study targeting --logs``) reads it.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from pydantic import BaseModel, ConfigDict, Field
+
 from teleoplab.mapping import load_mapping
+from teleoplab.validation import load_json, parse_document
 
 KEPT_FILE = "calibration.json"  # in the session folder: the kept calibration's summary
 
@@ -33,13 +35,24 @@ def load_calibration(session_dir: Path) -> KeptCalibration | None:
     path = Path(session_dir) / KEPT_FILE
     if not path.exists():
         return None
-    doc = json.loads(path.read_text())
+    doc = parse_document(KeptFile, load_json(path.read_bytes(), str(path)), str(path))
     return KeptCalibration(
-        subject=str(doc["subject"]),
-        arm_length_m=float(doc["arm_length_m"]),
-        individual_vs=load_mapping(path.parent / doc["individual_vs"]),
-        cartesian=load_mapping(path.parent / doc["cartesian"]),
+        subject=doc.subject,
+        arm_length_m=doc.arm_length_m,
+        individual_vs=load_mapping(path.parent / doc.individual_vs),
+        cartesian=load_mapping(path.parent / doc.cartesian),
     )
+
+
+class KeptFile(BaseModel):
+    """The schema of ``calibration.json`` (its other keys are the console's own)."""
+
+    model_config = ConfigDict(extra="ignore", coerce_numbers_to_str=True)
+
+    subject: str = Field(min_length=1, max_length=200)
+    arm_length_m: float = Field(gt=0.2, lt=2.0, allow_inf_nan=False)
+    individual_vs: str = Field(min_length=1, max_length=1000)  # mapping files beside it
+    cartesian: str = Field(min_length=1, max_length=1000)
 
 
 __all__ = ["KEPT_FILE", "KeptCalibration", "load_calibration"]

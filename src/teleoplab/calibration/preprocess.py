@@ -11,6 +11,7 @@ repaired within bounds is refused with an :class:`~teleoplab.errors.InputError`.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -19,7 +20,8 @@ from teleoplab.calibration.align import find_lag, resample
 from teleoplab.calibration.gaps import GapReport, Hole, fill_or_cut_gaps, time_holes
 from teleoplab.calibration.recording import Recording, RecordingMetadata
 from teleoplab.calibration.timestamps import TimestampRepair, monotonic_mask
-from teleoplab.errors import InputError
+from teleoplab.calibration.trajectories import Motion
+from teleoplab.errors import ConfigError, InputError
 from teleoplab.validation import FloatArray
 
 
@@ -169,6 +171,28 @@ def _pieces(t_s: FloatArray, index: np.ndarray, max_gap_s: float) -> np.ndarray:
     return np.concatenate(([0], np.cumsum(cut))).astype(np.int64)
 
 
+def check_loops(
+    option: str, motions: Iterable[Motion], loops: int | None, trim: Trim, max_lag_s: float = 3.0
+) -> None:
+    """Refuse ``loops`` per motion too few for a recording to survive preprocessing: the trim,
+    :data:`MIN_KEPT_S` and the alignment search's ``max_lag_s`` (a ConfigError naming the
+    option and the fewest loops that do)."""
+    if loops is None:
+        return
+    need_s = trim.start_s + trim.end_s + MIN_KEPT_S + max_lag_s
+    for motion in motions:
+        if replace(motion, n_loops=loops).duration_s < need_s:
+            fewest = next(n for n in range(loops, 1000)
+                          if replace(motion, n_loops=n).duration_s >= need_s)  # fmt: skip
+            raise ConfigError(
+                f"{option} = {loops}: {loops} loop(s) of {motion.name} last "
+                f"{replace(motion, n_loops=loops).duration_s:.1f} s, but preprocessing trims "
+                f"{trim.start_s + trim.end_s:g} s and needs {MIN_KEPT_S:g} s more (and "
+                f"{max_lag_s:g} s for the alignment): every recording would be refused; "
+                f"use at least {fewest}"
+            )
+
+
 def _check_duration(t_h: FloatArray, trim: Trim) -> None:
     span = float(t_h[-1] - t_h[0])
     if span < trim.start_s + trim.end_s + MIN_KEPT_S:
@@ -217,6 +241,7 @@ __all__ = [
     "PreprocessReport",
     "Preprocessed",
     "Trim",
+    "check_loops",
     "default_trim",
     "preprocess",
 ]

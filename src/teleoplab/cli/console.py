@@ -79,9 +79,12 @@ def console(
         raise fail(f"--rt-priority must be in 0..99, got {rt_priority}")
     from teleoplab.console.activities.base import load_protocol
     from teleoplab.errors import TeleoplabError
+    from teleoplab.mapping import load_mapping
 
     try:
         defaults = load_protocol(protocol) if protocol is not None else {}
+        for path in mapping or []:
+            load_mapping(path)  # a bad --mapping file is refused before serving
     except TeleoplabError as exc:
         raise fail(str(exc)) from None
     granted = _realtime(rt_priority) if rt_priority else False

@@ -14,12 +14,16 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from math import isfinite
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from teleoplab.errors import FileFormatError, NotFittedError, TeleoplabError
 from teleoplab.mapping.protocol import MappingModel, MappingParams
 from teleoplab.mapping.registry import MODELS
+from teleoplab.validation import load_json, parse_document
+
+if TYPE_CHECKING:
+    from teleoplab.mapping.file_schema import MappingFile
 
 FORMAT = "teleoplab.mapping"
 VERSION = 1
@@ -59,11 +63,12 @@ def load_mapping(path: str | Path) -> MappingModel:
     """Read a mapping saved by :func:`save_mapping`."""
     path = Path(path)
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
+        text = path.read_bytes()
     except FileNotFoundError:
         raise FileFormatError(f"{path}: no such mapping file") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise FileFormatError(f"{path}: not a mapping file (invalid JSON: {exc})") from None
+    except IsADirectoryError:
+        raise FileFormatError(f"{path}: a folder, not a mapping file") from None
+    doc = load_json(text, f"{path}: not a mapping file")
     try:
         return mapping_from_dict(doc)
     except FileFormatError as exc:
@@ -71,47 +76,42 @@ def load_mapping(path: str | Path) -> MappingModel:
 
 
 def mapping_from_dict(doc: object) -> MappingModel:
-    """The mapping a document of :func:`mapping_to_dict`'s layout describes."""
+    """The mapping a document of :func:`mapping_to_dict`'s layout describes, checked by the
+    file schema (:class:`~teleoplab.mapping.file_schema.MappingFile`) and refused if its
+    parameters cannot be right (:func:`~teleoplab.mapping.file_schema.check_plausible`)."""
+    from teleoplab.mapping.file_schema import MappingFile, check_plausible
+
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise FileFormatError(f"not a teleoplab mapping (expected format {FORMAT!r})")
     version = doc.get("version")
-    if not isinstance(version, int) or version < 1:
-        raise FileFormatError(f"bad version {version!r}")
-    if version > VERSION:
+    if isinstance(version, int) and not isinstance(version, bool) and version > VERSION:
         raise FileFormatError(
             f"written by a newer teleoplab (mapping format version {version}, this one reads "
             f"up to {VERSION}); upgrade teleoplab"
         )
-    cls = MODELS.get(doc.get("model", ""))
+    checked = parse_document(MappingFile, doc, "bad mapping file")
+    cls = MODELS.get(checked.model)
     if cls is None:
-        raise FileFormatError(f"unknown model {doc.get('model')!r}; known: {', '.join(MODELS)}")
-    params = _params_from(cls, doc)
-    settings = doc.get("settings", {})
+        raise FileFormatError(f"unknown model {checked.model!r}; known: {', '.join(MODELS)}")
+    params = _params_from(cls, checked)
+    check_plausible(cls.name, params.numbers())
     try:
-        if not isinstance(settings, dict):
-            raise TypeError(f"settings must be a mapping of names to values, got {settings!r}")
-        return cls.from_params(params, **settings)
-    except (TypeError, TeleoplabError) as exc:
+        return cls.from_params(params, **checked.settings)
+    except (TypeError, ValueError, TeleoplabError) as exc:
         raise FileFormatError(f"bad settings for {cls.name}: {exc}") from None
 
 
-def _params_from(cls: type[MappingModel], doc: dict[str, object]) -> MappingParams:
+def _params_from(cls: type[MappingModel], doc: MappingFile) -> MappingParams:
     names = list(cls.params_type.units())  # every number, in the record's order
-    given = doc.get("params")
-    if not isinstance(given, dict) or set(given) != set(names):
-        got = sorted(given) if isinstance(given, dict) else given
-        raise FileFormatError(f"{cls.name} params must be exactly {names}, got {got}")
-    for key, value in given.items():
-        if key == "reflection" and isinstance(value, bool):
-            continue
-        if isinstance(value, bool) or not isinstance(value, int | float) or not isfinite(value):
-            raise FileFormatError(f"param {key!r} must be a finite number, got {value!r}")
-    frame = doc.get("frame")
-    if frame != "shoulder":
-        raise FileFormatError(f"frame {frame!r} is not 'shoulder'; convert the mapping first")
-    values = {k: (v if isinstance(v, bool) else float(v)) for k, v in given.items()}
+    if set(doc.params) != set(names):
+        raise FileFormatError(
+            f"{cls.name} params must be exactly {names}, got {sorted(doc.params)}"
+        )
+    if doc.frame != "shoulder":
+        raise FileFormatError(f"frame {doc.frame!r} is not 'shoulder'; convert the mapping first")
+    values = {k: (v if isinstance(v, bool) else float(v)) for k, v in doc.params.items()}
     make: Callable[..., MappingParams] = cls.params_type  # a record of those fields and frame
-    return make(**values, frame=frame)
+    return make(**values, frame=doc.frame)
 
 
 __all__ = ["FORMAT", "VERSION", "load_mapping", "mapping_from_dict", "save_mapping"]

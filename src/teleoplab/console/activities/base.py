@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import importlib
 import itertools
-import json
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -232,18 +231,25 @@ def load_protocol(path: Path) -> dict[str, dict[str, Any]]:
     ``{"calibration": {"loops": 2}, "targeting": {"n_sets": 1, "targets_per_set": 10}}``: a lab
     shortens or adapts a protocol once for all its sessions; the page's own ``start`` options
     override these. Unknown activities or option names are refused here, at start-up."""
+    from pydantic import JsonValue, RootModel
+
+    from teleoplab.validation import load_json, parse_document
+
     try:
-        doc = json.loads(Path(path).read_text())
+        text = Path(path).read_bytes()
     except OSError as exc:
         raise InputError(f"cannot read the protocol file {path}: {exc.strerror or exc}") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(f"the protocol file {path} is not JSON: {exc}") from None
-    if not isinstance(doc, dict):
+    raw = load_json(text, f"the protocol file {path} is not JSON", error=InputError)
+    if not isinstance(raw, dict):
         raise InputError(f"the protocol file {path} must hold an object of activity names")
+    for name, options in raw.items():
+        if not isinstance(options, dict):
+            shown = repr(options) if len(repr(options)) < 40 else repr(options)[:37] + "..."
+            raise InputError(f"protocol {name!r}: options must be an object, got {shown}")
+    schema = RootModel[dict[str, dict[str, JsonValue]]]
+    doc = parse_document(schema, raw, f"the protocol file {path}", error=InputError).root
     for name, options in doc.items():
         cls = activity_class(name)
-        if not isinstance(options, dict):
-            raise InputError(f"protocol {name!r}: options must be an object, got {options!r}")
         unknown = sorted(set(options) - set(cls.OPTIONS))
         if unknown:
             raise InputError(

@@ -45,6 +45,14 @@ class MimicryStudyConfig(StudyConfig):
         choices=VS_METHODS,
     )
 
+    def check(self) -> None:
+        if self.loops is not None:
+            from teleoplab.calibration.preprocess import TRIM_CH2, check_loops
+            from teleoplab.calibration.trajectories import CHAPTER2_MOTIONS
+
+            numbered = [m for name, m in CHAPTER2_MOTIONS.items() if not name.endswith("practice")]
+            check_loops("loops", numbered, self.loops, TRIM_CH2)
+
 
 class MimicryStudy(Study[MimicryStudyConfig, "MimicryResults"]):
     """Simulate the mimicry study of chapter 2 and analyze it as 2.5 did.

@@ -70,6 +70,13 @@ class TargetingStudyConfig(StudyConfig):
     def check(self) -> None:
         if self.population_mapping is not None and not Path(self.population_mapping).is_file():
             raise ConfigError(f"population_mapping: no such file {self.population_mapping}")
+        if self.calibration_loops is not None or self.washout_loops is not None:
+            from teleoplab.calibration.preprocess import TRIM_CH2, TRIM_WASHOUT, check_loops
+            from teleoplab.calibration.trajectories import CHAPTER3_MOTIONS, WASHOUT_MOTION
+
+            check_loops("calibration_loops", CHAPTER3_MOTIONS.values(), self.calibration_loops,
+                        TRIM_CH2)  # fmt: skip
+            check_loops("washout_loops", [WASHOUT_MOTION], self.washout_loops, TRIM_WASHOUT)
 
 
 class TargetingStudy(Study[TargetingStudyConfig, "TargetingAnalysis"]):

@@ -1,0 +1,92 @@
+"""The schema of a mapping file (pydantic), and the parameter values that cannot be right.
+
+:class:`MappingFile` is the envelope every mapping document must match (the layout of
+:mod:`teleoplab.mapping.serialization`); :func:`check_plausible` refuses parameters no fit
+produces: a scale that is not positive, a transform that folds the plane onto a line, offsets
+and arm lengths far outside any person or robot (a person's arm is 0.5-0.8 m, the PR2's
+0.8 m, 3.2.1; the bounds below are an order of magnitude wider, so only nonsense is refused).
+"""
+
+from __future__ import annotations
+
+from math import isfinite
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+from teleoplab.errors import FileFormatError
+
+MAX_OFFSET_M = 10.0  # offsets (gamma, c_g) beyond 10 m put the robot in another room
+ARM_LENGTH_M = (0.05, 5.0)  # arm lengths a Cartesian scaling may name [m]
+MAX_SCALE = 100.0  # a 100x motion scale is no teleoperation mapping
+MAX_SLOPE = 1000.0  # per-metre slopes of the variable similarity's planes [1/m, rad/m]
+MAX_ANGLE_RAD = 100.0  # rotations (any number of turns is one angle; 100 rad is nonsense)
+
+
+class MappingFile(BaseModel):
+    """A mapping document: its format, version, model, frame, settings and numbers."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    format: str
+    version: int = Field(ge=1, le=1_000_000)
+    model: str = Field(max_length=100)
+    frame: str = Field(max_length=100)
+    units: dict[str, str] = {}
+    settings: dict[str, Any] = {}
+    params: dict[str, Any]
+
+    @field_validator("params")
+    @classmethod
+    def _numbers(cls, params: dict[str, Any]) -> dict[str, Any]:
+        for key, value in params.items():
+            if isinstance(value, bool) and key == "reflection":
+                continue
+            if isinstance(value, bool) or not isinstance(value, int | float) or not _finite(value):
+                shown = repr(value) if len(repr(value)) < 40 else repr(value)[:37] + "..."
+                raise ValueError(f"param {key!r} must be a finite number, got {shown}")
+        return params
+
+
+def _finite(value: float) -> bool:
+    try:
+        return isfinite(float(value))
+    except OverflowError:  # an integer of hundreds of digits
+        return False
+
+
+def _bounds(name: str) -> tuple[float, float, bool]:
+    """(low, high, low exclusive) for a parameter, by its role."""
+    if name in ("scale", "c_s"):
+        return 0.0, MAX_SCALE, True
+    if name in ("human_arm_length_m", "robot_arm_length_m"):
+        return ARM_LENGTH_M[0], ARM_LENGTH_M[1], False
+    if name.startswith("offset") or name in ("c_gx_m", "c_gy_m"):
+        return -MAX_OFFSET_M, MAX_OFFSET_M, False
+    if name in ("theta_rad", "c_theta_rad"):
+        return -MAX_ANGLE_RAD, MAX_ANGLE_RAD, False
+    if name.endswith("_per_m"):
+        return -MAX_SLOPE, MAX_SLOPE, False
+    return -MAX_SCALE, MAX_SCALE, False  # affine entries, the gamma planes' slopes
+
+
+def check_plausible(model: str, params: dict[str, float | bool]) -> None:
+    """Refuse parameters that cannot be right (see the module docstring), naming them."""
+    wrong = []
+    for name, value in params.items():
+        if isinstance(value, bool):
+            continue
+        low, high, open_low = _bounds(name)
+        if not (value > low if open_low else value >= low) or value > high:
+            bracket = "(" if open_low else "["
+            wrong.append(f"{name} = {value!r} (must be in {bracket}{low:g}, {high:g}])")
+    if model == "affine" and not wrong:
+        det = float(params["a"]) * float(params["d"]) - float(params["b"]) * float(params["c"])
+        if abs(det) < 1e-9:
+            wrong.append(f"the matrix [[a, b], [c, d]] has determinant {det:.3g}: it maps the "
+                         "plane onto a line")  # fmt: skip
+    if wrong:
+        raise FileFormatError(f"{model} parameters that cannot be right: {'; '.join(wrong)}")
+
+
+__all__ = ["MappingFile", "check_plausible"]
