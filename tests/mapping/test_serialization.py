@@ -45,32 +45,6 @@ def test_to_dict_is_the_file_and_reads_back(tmp_path, name: str) -> None:
     assert type(again) is type(model) and again.params_ == model.params_
 
 
-@pytest.mark.parametrize(
-    ("edit", "message"),
-    [
-        (lambda d: d.update(version=2), "newer teleoplab"),
-        (lambda d: d.update(version="one"), "version: input should be a valid integer"),
-        (lambda d: d.update(format="something"), "not a teleoplab mapping"),
-        (lambda d: d.update(model="spline"), "unknown model 'spline'"),
-        (lambda d: d["params"].pop("c_s"), "params must be exactly"),
-        (lambda d: d["params"].update(extra=1.0), "params must be exactly"),
-        (lambda d: d["params"].update(c_s="1.2"), "finite number"),
-        (lambda d: d["params"].update(c_s=float("nan")), "finite number"),
-        (lambda d: d.update(frame="shoulder_forward_left"), "convert the mapping"),
-        (lambda d: d["settings"].update(method="magic"), "bad settings"),
-        # wrong JSON types, huge integers, deep nesting: one message, never a traceback
-        (lambda d: d.update(params=[1.0, 2.0]), "params: input should be a valid dictionary"),
-        (lambda d: d.update(settings="fast"), "settings: input should be a valid dictionary"),
-        (lambda d: d.update(version=10**400), "newer teleoplab"),
-        (lambda d: d["params"].update(c_s=10**400), "'c_s' must be a finite number"),
-        (lambda d: d["settings"].update(deep=_nested(200)), "nested deeper than 64"),
-        (lambda d: d.update(model=["variable-similarity"]), "model: input should be a valid str"),
-        # parameters that cannot be right
-        (lambda d: d["params"].update(c_s=0.0), r"c_s = 0.0 \(must be in \(0, 100\]\)"),
-        (lambda d: d["params"].update(c_s=-1.4), "cannot be right: c_s = -1.4"),
-        (lambda d: d["params"].update(c_gx_m=1e6), r"c_gx_m = 1000000.0 \(must be in \[-10"),
-    ],
-)
 def _nested(depth: int) -> list:
     doc: list = []
     for _ in range(depth):
@@ -103,6 +77,32 @@ def test_a_json_too_deep_for_python_is_refused(tmp_path) -> None:
         load_mapping(path)
 
 
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda d: d.update(version=2), "newer teleoplab"),
+        (lambda d: d.update(version="one"), "version: input should be a valid integer"),
+        (lambda d: d.update(format="something"), "not a teleoplab mapping"),
+        (lambda d: d.update(model="spline"), "unknown model 'spline'"),
+        (lambda d: d["params"].pop("c_s"), "params must be exactly"),
+        (lambda d: d["params"].update(extra=1.0), "params must be exactly"),
+        (lambda d: d["params"].update(c_s="1.2"), "finite number"),
+        (lambda d: d["params"].update(c_s=float("nan")), "finite number"),
+        (lambda d: d.update(frame="shoulder_forward_left"), "convert the mapping"),
+        (lambda d: d["settings"].update(method="magic"), "bad settings"),
+        # wrong JSON types, huge integers, deep nesting: one message, never a traceback
+        (lambda d: d.update(params=[1.0, 2.0]), "params: input should be a valid dictionary"),
+        (lambda d: d.update(settings="fast"), "settings: input should be a valid dictionary"),
+        (lambda d: d.update(version=10**400), "newer teleoplab"),
+        (lambda d: d["params"].update(c_s=10**400), "'c_s' must be a finite number"),
+        (lambda d: d["settings"].update(deep=_nested(200)), "nested deeper than 64"),
+        (lambda d: d.update(model=["variable-similarity"]), "model: input should be a valid str"),
+        # parameters that cannot be right
+        (lambda d: d["params"].update(c_s=0.0), r"c_s = 0.0 \(must be in \(0, 100\]\)"),
+        (lambda d: d["params"].update(c_s=-1.4), "cannot be right: c_s = -1.4"),
+        (lambda d: d["params"].update(c_gx_m=1e6), r"c_gx_m = 1000000.0 \(must be in \[-10"),
+    ],
+)
 def test_bad_files_are_refused_with_a_reason(tmp_path, edit, message) -> None:
     doc, path = _saved(tmp_path)
     edit(doc)
