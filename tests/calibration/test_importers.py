@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -226,3 +229,85 @@ def test_xdf_without_marker_channels_lists_the_labels_found(rec: Recording, tmp_
 
 _META = {"subject": "s01", "protocol": "calibration-ch3", "motion": "ch3/top-left", "trial": 1,
          "human_arm_length_m": 0.62}  # fmt: skip
+
+
+# -- clear errors, never tracebacks (issue 15): each case that once gave one --------------
+
+
+@pytest.mark.parametrize(
+    ("line", "words"),
+    [
+        ("# trial: [1]", "trial: input should be a valid integer (got [1])"),
+        ('# human_arm_length_m: "long"', "human_arm_length_m: input should be a valid number"),
+        ('# subject: {"a": 1}', "subject: input should be a valid string"),
+        ("# trial: " + "9" * 500, "trial: input should be less than or equal to 1000000"),
+        ('# marker_names: "RWRA"', "marker_names: input should be a valid dictionary"),
+    ],
+)
+def test_csv_metadata_of_the_wrong_json_type_is_named(rec, tmp_path, line, words) -> None:
+    path = write_csv(tmp_path / "r.csv", rec)
+    key = line[2:].partition(":")[0]
+    lines = [ln for ln in path.read_text().splitlines() if not ln.startswith(f"# {key}:")]
+    path.write_text("\n".join([lines[0], line, *lines[1:]]) + "\n")
+    with pytest.raises(InputError, match=re.escape(words)):
+        load_recording(path)
+
+
+def test_session_log_metadata_of_the_wrong_type_is_named(rec, tmp_path) -> None:
+    from teleoplab.calibration.recording import write_recording
+    from teleoplab.io.sessionlog import SessionLogWriter, read_session
+
+    good = write_recording(tmp_path / "good.mcap", rec)
+    s = read_session(good)
+    meta = {k: v for k, v in s.metadata.items() if k not in ("format_version", "software_version")}
+    with SessionLogWriter(tmp_path / "bad.mcap", {**meta, "human_arm_length_m": [0.62]}) as log:
+        for stream in s.streams.values():
+            log.add_stream(stream.spec)
+            log.write_block(stream.name, stream.t_s, stream.values)
+    with pytest.raises(FileFormatError, match="human_arm_length_m: input should be a valid number"):
+        load_recording(tmp_path / "bad.mcap")
+
+
+@pytest.mark.parametrize("header", ["[1, 2]", '"a string"', "3", "{not json"])
+def test_xdf_header_metadata_that_is_not_an_object(rec, tmp_path, header) -> None:
+    path = write_xdf(tmp_path / "r.xdf", _xdf_streams(rec), header_info={"teleoplab": header})
+    with pytest.raises(FileFormatError, match="header <teleoplab> metadata"):
+        load_recording(path)
+
+
+def test_xdf_unknown_chunk_tag_is_read_past_or_refused(rec, tmp_path) -> None:
+    import struct
+
+    meta = json.dumps(rec.metadata.to_json())
+    path = write_xdf(tmp_path / "r.xdf", _xdf_streams(rec), header_info={"teleoplab": meta})
+    body = struct.pack("<H", 99) + b"a chunk of a future XDF version"
+    path.write_bytes(path.read_bytes() + struct.pack("<BQ", 8, len(body)) + body)
+    back = load_recording(path)  # the spec says readers skip chunks they do not know
+    _same(rec, back, atol=1e-6)
+    body = struct.pack("<H", 99) + b"cut short"
+    path.write_bytes(path.read_bytes() + struct.pack("<BQ", 8, 1000) + body)
+    with contextlib.suppress(FileFormatError):  # refused with a reason is as good as read past
+        load_recording(path)
+
+
+def test_xdf_stream_with_zero_channels_is_refused(rec, tmp_path) -> None:
+    streams = _xdf_streams(rec)
+    streams[0].update(labels=[], units=[], values=np.empty((len(rec.markers), 0)))
+    path = write_xdf(tmp_path / "r.xdf", streams)
+    with pytest.raises(FileFormatError, match=r"labels are \[\]|no channels"):
+        load_recording(path, overrides=_META)
+    streams = _xdf_streams(rec)
+    streams[1].update(labels=[], units=[], values=np.empty((len(rec.robot), 0)))
+    with pytest.raises(FileFormatError, match="lacks channels"):
+        load_recording(write_xdf(tmp_path / "r2.xdf", streams), overrides=_META)
+
+
+def test_a_csv_field_over_the_csv_modules_limit_is_one_error(tmp_path) -> None:
+    import csv
+
+    from teleoplab.io.csv_xy import read_xy_csv
+
+    path = tmp_path / "h.csv"
+    path.write_text("t,x,y\n0.0,0.1," + "1" * (csv.field_size_limit() + 10) + "\n")
+    with pytest.raises(FileFormatError, match="line 2: not a t,x,y CSV"):
+        read_xy_csv(path)

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from teleoplab.calibration.importers import metadata_from
+from teleoplab.calibration.importers import metadata_from, with_warnings
 from teleoplab.calibration.recording import Recording
 from teleoplab.calibration.streams import MarkerStream
 from teleoplab.errors import FileFormatError
@@ -42,13 +42,8 @@ def _param(c3d: Any, group: str, name: str, default: Any = None) -> Any:
 
 def read_c3d_markers(path: str | Path) -> tuple[MarkerStream, dict[str, Any]]:
     """The markers [m, lab frame] and any ``TELEOPLAB:METADATA`` of a C3D file."""
-    import ezc3d
-
     path = Path(path)
-    try:
-        c3d = ezc3d.c3d(str(path), extract_forceplat_data=False)
-    except (RuntimeError, ValueError, OSError) as exc:
-        raise FileFormatError(f"{path}: not a readable C3D file ({exc})") from None
+    c3d = _read_isolated(path)
     points = np.asarray(c3d["data"]["points"], dtype=np.float64)
     if points.ndim != 3 or points.shape[1] == 0 or points.shape[2] < 2:
         raise FileFormatError(f"{path}: C3D without marker trajectories (points {points.shape})")
@@ -68,11 +63,34 @@ def read_c3d_markers(path: str | Path) -> tuple[MarkerStream, dict[str, Any]]:
     meta = load_json(text, f"{path}: TELEOPLAB:METADATA") if text else {}
     if not isinstance(meta, dict):
         raise FileFormatError(f"{path}: TELEOPLAB:METADATA is not a JSON object")
-    if warnings:
-        prior = meta.get("import_warnings")
-        meta = {**meta, "import_warnings": [*(prior if isinstance(prior, list) else []),
-                                             *warnings]}  # fmt: skip
+    meta = with_warnings(meta, warnings)
     return MarkerStream(t, dict(zip(labels, xyz, strict=True))), meta
+
+
+def _read_isolated(path: Path) -> dict[str, Any]:
+    """What :func:`read_c3d_markers` needs of the file, read by ezc3d in a child process.
+
+    ezc3d is C++ and trusts the file: a damaged header or parameter section can crash the
+    interpreter (a segmentation fault, found by fuzzing), so it runs where a crash is only a
+    refused file."""
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+    from multiprocessing import get_context
+
+    from teleoplab.calibration._c3d_child import extract
+
+    if not path.is_file():
+        raise FileFormatError(f"{path}: no such C3D file")
+    with ProcessPoolExecutor(1, mp_context=get_context("spawn")) as pool:
+        try:
+            found: dict[str, Any] | str = pool.submit(extract, str(path)).result(timeout=120)
+        except BrokenProcessPool:
+            raise FileFormatError(f"{path}: not a readable C3D file (the reader crashed)") from None
+        except TimeoutError:
+            raise FileFormatError(f"{path}: not a readable C3D file (no answer in 120 s)") from None
+    if isinstance(found, str):
+        raise FileFormatError(f"{path}: not a readable C3D file ({found})")
+    return found
 
 
 def _labels(c3d: Any, n_points: int, path: Path) -> list[str]:

@@ -16,6 +16,14 @@ from teleoplab.calibration.recording import Recording, RecordingMetadata
 from teleoplab.errors import FileFormatError, InputError
 
 
+def with_warnings(meta: dict[str, Any], warnings: list[str]) -> dict[str, Any]:
+    """``meta`` with ``warnings`` added to its ``import_warnings`` (the import report)."""
+    if not warnings:
+        return meta
+    prior = meta.get("import_warnings")
+    return {**meta, "import_warnings": [*(prior if isinstance(prior, list) else []), *warnings]}
+
+
 def metadata_from(
     doc: dict[str, Any],
     overrides: dict[str, Any] | None,
@@ -109,4 +117,4 @@ def load_recording(
     return reader(path, overrides, defaults=defaults or {}, **kw)
 
 
-__all__ = ["READERS", "load_recording", "metadata_from"]
+__all__ = ["READERS", "load_recording", "metadata_from", "with_warnings"]

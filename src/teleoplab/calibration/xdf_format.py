@@ -19,12 +19,15 @@ irregular timestamps, as it was recorded.
 
 from __future__ import annotations
 
+import logging
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from teleoplab.calibration.importers import metadata_from
+from teleoplab.calibration.importers import metadata_from, with_warnings
 from teleoplab.calibration.recording import HAND_FIELDS, ROBOT_FIELDS, Recording
 from teleoplab.calibration.streams import HandStream, MarkerStream, RobotStream
 from teleoplab.errors import FileFormatError
@@ -130,6 +133,30 @@ def _markers(stream: dict[str, Any], t: np.ndarray, path: Path) -> MarkerStream 
                             * _SCALE[unit] for n in names})  # fmt: skip
 
 
+class _Collect(logging.Handler):
+    def __init__(self) -> None:
+        super().__init__(logging.WARNING)
+        self.messages: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.messages.append(record.getMessage().splitlines()[0][:200])
+
+
+@contextmanager
+def _pyxdf_messages() -> Iterator[list[str]]:
+    """pyxdf's warnings about a damaged file, collected instead of printed (it logs whole
+    tracebacks to the terminal while it skips a corrupt chunk)."""
+    logger = logging.getLogger("pyxdf")
+    handler, propagate = _Collect(), logger.propagate
+    logger.addHandler(handler)
+    logger.propagate = False
+    try:
+        yield handler.messages
+    finally:
+        logger.removeHandler(handler)
+        logger.propagate = propagate
+
+
 def _header_metadata(header: object, path: Path) -> dict[str, Any]:
     """The recording's metadata from the file header's ``<info><teleoplab>`` (JSON object)."""
     info = header.get("info") if isinstance(header, dict) else None
@@ -157,12 +184,15 @@ def read_xdf(
     import pyxdf
 
     path = Path(path)
-    try:
-        streams, header = pyxdf.load_xdf(str(path))
-    except Exception as exc:  # pyxdf raises bare Exception/struct.error/XML errors on bad files
-        raise FileFormatError(
-            f"{path}: not a readable XDF file ({type(exc).__name__}: {exc})"
-        ) from None
+    with _pyxdf_messages() as complaints:
+        try:
+            streams, header = pyxdf.load_xdf(str(path))
+        except Exception as exc:  # pyxdf raises bare Exception/struct.error/XML errors
+            raise FileFormatError(
+                f"{path}: not a readable XDF file ({type(exc).__name__}: {exc})"
+            ) from None
+    if not isinstance(streams, list) or not all(isinstance(s, dict) for s in streams):
+        raise FileFormatError(f"{path}: not a readable XDF file (no streams)")
     mocap, robot_s = _find(streams, "mocap", path), _find(streams, "robot", path)
     q_hand = _columns(robot_s, list(ROBOT_FIELDS), path)
     robot = RobotStream(np.asarray(robot_s["time_stamps"], dtype=np.float64), q_hand[:, :2],
@@ -170,6 +200,8 @@ def read_xdf(
     t = np.asarray(mocap["time_stamps"], dtype=np.float64)
     markers = _markers(mocap, t, path)
     meta = _header_metadata(header, path)
+    skipped = [f"{path.name}: damaged XDF, the reader skipped parts ({c})" for c in complaints]
+    meta = with_warnings(meta, skipped[:1])
     metadata = metadata_from(meta, overrides, path, defaults)
     if all(lab in _labels(mocap) for lab in HAND_FIELDS):
         hand = HandStream(t, _columns(mocap, list(HAND_FIELDS), path))

@@ -30,13 +30,16 @@ def read_xy_csv(path: str | Path) -> XYSeries:
     path = Path(path)
     try:
         with path.open(newline="", encoding="utf-8") as fh:
-            rows = list(csv.reader(fh))
+            reader = csv.reader(fh)
+            rows = list(reader)
     except FileNotFoundError:
         raise FileFormatError(f"{path}: no such file") from None
+    except csv.Error as exc:  # a field over the csv module's limit, a NUL byte, ...
+        raise FileFormatError(f"{path}, line {reader.line_num}: not a t,x,y CSV ({exc})") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise FileFormatError(f"{path}: cannot read ({exc})") from None
     if not rows or tuple(c.strip() for c in rows[0]) != HEADER:
-        got = ",".join(rows[0]) if rows else "an empty file"
+        got = ",".join(rows[0])[:60] if rows else "an empty file"
         raise FileFormatError(f"{path}: expected the header 't,x,y' (s, m), got {got!r}")
     values = np.empty((len(rows) - 1, 3))
     for i, row in enumerate(rows[1:]):
@@ -54,7 +57,7 @@ def _parse_row(path: Path, line: int, row: list[str]) -> tuple[float, float, flo
     try:
         t, x, y = (float(v) for v in row)
     except ValueError:
-        raise FileFormatError(f"{path}, line {line}: not numbers: {','.join(row)!r}") from None
+        raise FileFormatError(f"{path}, line {line}: not numbers: {','.join(row)[:60]!r}") from None
     if not all(np.isfinite((t, x, y))):
         raise FileFormatError(
             f"{path}, line {line}: non-finite value ({','.join(row)}); fill or drop gaps first"

@@ -68,6 +68,8 @@ def load_mapping(path: str | Path) -> MappingModel:
         raise FileFormatError(f"{path}: no such mapping file") from None
     except IsADirectoryError:
         raise FileFormatError(f"{path}: a folder, not a mapping file") from None
+    except OSError as exc:
+        raise FileFormatError(f"{str(path)[:200]}: cannot read ({exc.strerror})") from None
     doc = load_json(text, f"{path}: not a mapping file")
     try:
         return mapping_from_dict(doc)
