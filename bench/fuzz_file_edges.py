@@ -22,9 +22,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from _harness import emit, parse_args  # noqa: E402
+from tests.file_edges import EDGES, mutate, outcome
 
-from tests.file_edges import EDGES, mutate, outcome  # noqa: E402
+from _harness import emit, parse_args
 
 
 def main() -> None:
