@@ -5,6 +5,12 @@ mapping (one value per cell, so no interaction term: F(2, 22) for 12 subjects, w
 the dissertation's F and p values pair up), then Tukey-Kramer comparisons at α = 0.05.
 3.4.2 adds a third factor (set) for the NASA-TLX. statsmodels fits the linear model and its
 ANOVA table.
+
+With a ``subject`` factor the design is repeated measures, so each other factor also gets
+Mauchly's test of sphericity and the Greenhouse-Geisser corrected p (Greenhouse & Geisser
+1959: both degrees of freedom times epsilon; pingouin's ``sphericity`` and ``epsilon`` on the
+subject-by-level means), and every effect its partial eta squared (``SS / (SS + SS_error)``,
+from F and the degrees of freedom).
 """
 
 from __future__ import annotations
@@ -27,28 +33,56 @@ ALPHA = 0.05
 
 
 @dataclass(frozen=True)
+class Sphericity:
+    """Mauchly's test of a within-subject factor and the Greenhouse-Geisser correction."""
+
+    mauchly_w: float
+    mauchly_p: float
+    epsilon_gg: float
+    p_gg: float  # the effect's p with both degrees of freedom times epsilon_gg
+
+    @property
+    def violated(self) -> bool:
+        return bool(self.mauchly_p < ALPHA)
+
+
+@dataclass(frozen=True)
 class Effect:
-    """One factor's line of an ANOVA table."""
+    """One factor's line of an ANOVA table (with its sphericity, for a within factor)."""
 
     factor: str
     f: float
     p: float
     df: float
     df_resid: float
+    partial_eta_sq: float = float("nan")
+    sphericity: Sphericity | None = None
 
     @property
     def significant(self) -> bool:
         return bool(self.p < ALPHA)
 
+    def correction_text(self) -> str:
+        """``GG p = 0.071 (ε = 0.62, Mauchly p = 0.01), ηp² = 0.22``: what goes beside p."""
+        eta = f"ηp² = {self.partial_eta_sq:.2f}"
+        s = self.sphericity
+        if s is None or not np.isfinite(s.p_gg):
+            return eta
+        mauchly = f", Mauchly p = {s.mauchly_p:.2g}" if np.isfinite(s.mauchly_p) else ""
+        return f"GG p = {s.p_gg:.2g} (ε = {s.epsilon_gg:.2f}{mauchly}), {eta}"
+
 
 @dataclass(frozen=True)
 class PairTest:
-    """Tukey-Kramer comparison of two levels: mean difference ``b − a`` and adjusted p."""
+    """Tukey-Kramer comparison of two levels: mean difference ``b − a``, adjusted p, and the
+    difference in units of the model's residual SD (``mean_diff / sqrt(MSE)``, a Cohen's d
+    whose standardiser is the error term the test itself uses)."""
 
     a: str
     b: str
     mean_diff: float
     p: float
+    d: float = float("nan")
 
     @property
     def significant(self) -> bool:
@@ -89,17 +123,40 @@ def additive_anova(data: pd.DataFrame, dv: str, factors: Sequence[str]) -> Anova
     if df_resid <= 0:  # checked before anova_lm, which fails obscurely without residuals
         raise InputError(f"{dv}: no residual degrees of freedom; too few observations")
     table = anova_lm(model, typ=2)
-    effects = {
-        f: Effect(
-            f,
-            float(table.loc[f"C(f{i})", "F"]),
-            float(table.loc[f"C(f{i})", "PR(>F)"]),
-            float(table.loc[f"C(f{i})", "df"]),
-            df_resid,
-        )
-        for i, f in enumerate(factors)
-    }
+    effects = {}
+    for i, f in enumerate(factors):
+        row = table.loc[f"C(f{i})"]
+        fval, df = float(row["F"]), float(row["df"])
+        within = f != SUBJECT and SUBJECT in factors
+        spher = sphericity(frame, dv, f, fval, df, df_resid) if within else None
+        eta = fval * df / (fval * df + df_resid) if np.isfinite(fval) else float("nan")
+        effects[f] = Effect(f, fval, float(row["PR(>F)"]), df, df_resid, eta, spher)
     return AnovaResult(dv, effects, float(model.mse_resid), df_resid)
+
+
+SUBJECT = "subject"  # the factor that makes a design repeated measures
+
+
+def sphericity(
+    data: pd.DataFrame, dv: str, within: str, f: float, df: float, df_resid: float
+) -> Sphericity | None:
+    """Mauchly's W and p for ``within`` and the Greenhouse-Geisser corrected p of its F test,
+    on the subject-by-level means of the subjects measured at every level (None when fewer
+    than two subjects are complete)."""
+    import pingouin as pg
+    from scipy.stats import f as f_dist
+
+    means = data.groupby([SUBJECT, within], observed=True)[dv].mean().unstack(within)
+    means = means.dropna()
+    if len(means) < 2:
+        return None
+    long = means.stack().rename(dv).reset_index()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # degenerate designs give NaN, reported as null
+        _, w, _, _, p_mauchly = pg.sphericity(long, dv=dv, within=within, subject=SUBJECT)
+        eps = float(pg.epsilon(long, dv=dv, within=within, subject=SUBJECT, correction="gg"))
+    p_gg = float(f_dist.sf(f, eps * df, eps * df_resid)) if np.isfinite(eps) else float("nan")
+    return Sphericity(float(w), float(p_mauchly), eps, p_gg)
 
 
 def tukey_kramer(
@@ -130,7 +187,9 @@ def tukey_kramer(
         se = np.sqrt(mse / 2.0 * (1.0 / counts[a] + 1.0 / counts[b]))
         diff = float(means[b] - means[a])
         q = abs(diff) / se if se > 0 else np.inf
-        pairs.append(PairTest(str(a), str(b), diff, float(studentized_range.sf(q, k, df_resid))))
+        p = float(studentized_range.sf(q, k, df_resid))
+        d = diff / np.sqrt(mse) if mse > 0 else float("nan")
+        pairs.append(PairTest(str(a), str(b), diff, p, float(d)))
     return pairs
 
 

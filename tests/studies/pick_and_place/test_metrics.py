@@ -119,6 +119,24 @@ def test_rm_anova_finds_the_planted_effect_only(study: pd.DataFrame) -> None:
     assert table.loc["vibration", "p"] > 0.01
 
 
+def test_every_p_has_its_greenhouse_geisser_p_and_effect_size(study: pd.DataFrame) -> None:
+    import pingouin as pg
+
+    from teleoplab.studies.pick_and_place.statistics import subject_means
+
+    table = rm_anova_table(study, values=("peak_grip_force_n",)).set_index("factor")
+    means = subject_means(study, "peak_grip_force_n")
+    grip = means.groupby(["subject", "grip"], as_index=False)["peak_grip_force_n"].mean()
+    holds, *_, p_mauchly = pg.sphericity(grip, dv="peak_grip_force_n", within="grip",
+                                         subject="subject")  # fmt: skip
+    eps = pg.epsilon(grip, dv="peak_grip_force_n", within="grip", subject="subject")
+    assert holds and p_mauchly == 1.0 and eps == 1.0  # two levels: sphericity by construction
+    assert (table["epsilon_gg"] == 1.0).all() and (table["p_gg"] == table["p"]).all()
+    f, eta = table.loc["grip", "F"], table.loc["grip", "partial_eta_sq"]
+    n = table.loc["grip", "subjects"]
+    assert eta == pytest.approx(f / (f + (n - 1)), rel=1e-12) and 0.9 < eta < 1.0
+
+
 def test_outliers_are_blanked_per_metric(study: pd.DataFrame) -> None:
     first = study[study["condition"] == study["condition"].iloc[0]]
     # plant in the trial whose grip force is nearest its condition's mean, so that metric is

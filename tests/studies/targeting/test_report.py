@@ -158,3 +158,19 @@ def test_a_figure_that_fails_is_reported_and_the_rest_are_drawn(tmp_path: Path) 
     assert "never moves" in report.failures["fig3_5_example_trial"]
     assert "fig3_13_preference" in {f.path.stem for f in report.figures}
     assert len(report.figures) == 7 and report.results_json.exists()
+
+
+def test_results_carry_sphericity_gg_p_and_effect_sizes() -> None:
+    from teleoplab.studies.targeting.figures import figure_sentence
+    from teleoplab.studies.targeting.results_json import results_to_json
+
+    results = analyze_targeting(trial_table(2, effect_sd={"initial_direction_error_deg": 1.0}))
+    metric = "initial_direction_error_deg"
+    doc = results_to_json(results)["metrics"][metric]
+    mapping = doc["effects"]["mapping"]
+    assert 0.0 < mapping["partial_eta_sq"] < 1.0
+    assert mapping["sphericity"]["p_gg"] >= mapping["p"]  # the correction never emboldens
+    assert 0.5 <= mapping["sphericity"]["epsilon_gg"] <= 1.0  # 1 / (k - 1) .. 1 for 3 levels
+    assert all(np.isfinite(p["d"]) for p in doc["tukey_kramer"])
+    sentence = figure_sentence(results, (metric,))
+    assert "GG p = " in sentence and "ηp² = " in sentence and "(d = " in sentence

@@ -73,7 +73,8 @@ class MimicryResults:
             pairs = ", ".join(f"{p.a}<>{p.b}" for p in anova.pairs if p.significant) or "none"
             lines.append(
                 f"test {test}: F({e.df:.0f},{e.df_resid:.0f}) = {e.f:.2f}, p = {e.p:.4g}, "
-                f"eta^2 = {self.eta_squared[test]:.3f}; Tukey-Kramer pairs: {pairs}"
+                f"{e.correction_text()}, eta^2 = {self.eta_squared[test]:.3f}; Tukey-Kramer "
+                f"pairs: {pairs}"
             )
         return lines
 

@@ -71,7 +71,8 @@ def _anova(df: pd.DataFrame, value: str) -> pd.DataFrame | None:
 
 def rm_anova_table(trials: pd.DataFrame, values: tuple[str, ...] = METRICS) -> pd.DataFrame:
     """Table 5.1: F and p of each factor's main effect per group and metric, with the change
-    (mean on minus mean off of the per-subject means)."""
+    (mean on minus mean off of the per-subject means), the Greenhouse-Geisser p beside each p
+    (two-level factors: epsilon 1) and partial eta squared."""
     rows = []
     for value in values:
         means = subject_means(trials, value)
@@ -86,13 +87,24 @@ def rm_anova_table(trials: pd.DataFrame, values: tuple[str, ...] = METRICS) -> p
                     "change_on_minus_off": float(delta),
                     "F": np.nan,
                     "p": np.nan,
+                    "p_gg": np.nan,
+                    "epsilon_gg": np.nan,
+                    "partial_eta_sq": np.nan,
                     "subjects": int(df["subject"].nunique()),
                 }
                 if table is not None and factor in table.index:
-                    row["F"] = float(table.loc[factor, "F Value"])
-                    row["p"] = float(table.loc[factor, "Pr > F"])
+                    row.update(_effect(table.loc[factor]))
                 rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _effect(line: pd.Series) -> dict[str, float]:
+    """F, p, the Greenhouse-Geisser p and partial eta squared of one factor. Every factor has
+    two levels (on, off), where sphericity holds by construction (one difference per subject:
+    Mauchly's W = 1, epsilon = 1), so the corrected p is the p itself."""
+    f, df, df_resid = float(line["F Value"]), float(line["Num DF"]), float(line["Den DF"])
+    return {"F": f, "p": float(line["Pr > F"]), "p_gg": float(line["Pr > F"]),
+            "epsilon_gg": 1.0, "partial_eta_sq": f * df / (f * df + df_resid)}  # fmt: skip
 
 
 def event_table(trials: pd.DataFrame) -> pd.DataFrame:

@@ -89,7 +89,7 @@ def _stat_line(test: AnovaResult | str) -> str:
     if isinstance(test, str):
         return test
     e = test.effects["mapping"]
-    return f"F = {e.f:.3g}, {format_p(e.p)}"
+    return f"F = {e.f:.3g}, {format_p(e.p)}\n{e.correction_text()}"
 
 
 def metric_figure(results: TargetingResults, metrics: Sequence[str]) -> Figure:
@@ -126,15 +126,18 @@ def figure_sentence(results: TargetingResults, metrics: Sequence[str]) -> str:
         e = test.effects["mapping"]
         if not e.significant:
             parts.append(
-                f"{label} did not differ between mappings (F = {e.f:.3g}, {format_p(e.p)})"
+                f"{label} did not differ between mappings (F = {e.f:.3g}, {format_p(e.p)}; "
+                f"{e.correction_text()})"
             )
             continue
         pairs = [
-            f"{p.b} {'>' if p.mean_diff > 0 else '<'} {p.a}" for p in test.pairs if p.significant
+            f"{p.b} {'>' if p.mean_diff > 0 else '<'} {p.a} (d = {abs(p.d):.2f})"
+            for p in test.pairs
+            if p.significant
         ]
         parts.append(
-            f"{label} differed between mappings (F = {e.f:.3g}, {format_p(e.p)})"
-            + (f", Tukey-Kramer: {', '.join(pairs)}" if pairs else "")
+            f"{label} differed between mappings (F = {e.f:.3g}, {format_p(e.p)}; "
+            f"{e.correction_text()})" + (f", Tukey-Kramer: {', '.join(pairs)}" if pairs else "")
         )
     return "; ".join(parts) + "."
 

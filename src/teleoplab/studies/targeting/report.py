@@ -168,7 +168,7 @@ def _washout_sentence(results: TargetingResults) -> str:
         verdict = "an" if e.significant else "no significant"
         extra = (
             f"; {verdict} after-effect of the mapping tested before (F = {e.f:.3g}, "
-            f"{format_p(e.p)})"
+            f"{format_p(e.p)}; {e.correction_text()})"
         )
     return (
         f"Washout mimicry error by the mapping applied (outline) and the mapping tested "
