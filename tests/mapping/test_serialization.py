@@ -98,8 +98,11 @@ def test_a_json_too_deep_for_python_is_refused(tmp_path) -> None:
         (lambda d: d["settings"].update(deep=_nested(200)), "nested deeper than 64"),
         (lambda d: d.update(model=["variable-similarity"]), "model: input should be a valid str"),
         # parameters that cannot be right
-        (lambda d: d["params"].update(c_s=0.0), r"c_s = 0.0 \(must be in \(0, 100\]\)"),
-        (lambda d: d["params"].update(c_s=-1.4), "cannot be right: c_s = -1.4"),
+        (lambda d: d["params"].update(c_s=1e6), r"c_s = 1000000.0 \(must be in \[-100, 100\]\)"),
+        (
+            lambda d: d["params"].update(a_s_per_m=-1e9),
+            "cannot be right: a_s_per_m = -1000000000.0",
+        ),
         (lambda d: d["params"].update(c_gx_m=1e6), r"c_gx_m = 1000000.0 \(must be in \[-10"),
     ],
 )

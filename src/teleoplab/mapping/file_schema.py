@@ -2,9 +2,10 @@
 
 :class:`MappingFile` is the envelope every mapping document must match (the layout of
 :mod:`teleoplab.mapping.serialization`); :func:`check_plausible` refuses parameters no fit
-produces: a scale that is not positive, a transform that folds the plane onto a line, offsets
-and arm lengths far outside any person or robot (a person's arm is 0.5-0.8 m, the PR2's
-0.8 m, 3.2.1; the bounds below are an order of magnitude wider, so only nonsense is refused).
+produces: a constant scale that is not positive, a transform that folds the plane onto a
+line, offsets and arm lengths far outside any person or robot (a person's arm is 0.5-0.8 m,
+the PR2's 0.8 m, 3.2.1; the bounds below are an order of magnitude wider, so only nonsense
+is refused).
 """
 
 from __future__ import annotations
@@ -57,8 +58,8 @@ def _finite(value: float) -> bool:
 
 def _bounds(name: str) -> tuple[float, float, bool]:
     """(low, high, low exclusive) for a parameter, by its role."""
-    if name in ("scale", "c_s"):
-        return 0.0, MAX_SCALE, True
+    if name == "scale":  # a variable similarity's c_s is its plane at the shoulder, outside
+        return 0.0, MAX_SCALE, True  # the workspace, and may be negative in a good fit
     if name in ("human_arm_length_m", "robot_arm_length_m"):
         return ARM_LENGTH_M[0], ARM_LENGTH_M[1], False
     if name.startswith("offset") or name in ("c_gx_m", "c_gy_m"):
