@@ -32,8 +32,14 @@ def extract(path: str) -> dict[str, Any] | str:
         return f"{type(exc).__name__}: {exc}"
 
 
+def extract_to(path: str, connection: Any) -> None:
+    """:func:`extract` in the child process, its result sent back on ``connection``."""
+    connection.send(extract(path))
+    connection.close()
+
+
 def _plain(value: Any) -> Any:
     return value.tolist() if isinstance(value, np.ndarray) else list(value)
 
 
-__all__ = ["extract"]
+__all__ = ["extract", "extract_to"]

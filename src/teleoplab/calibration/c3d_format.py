@@ -71,23 +71,33 @@ def _read_isolated(path: Path) -> dict[str, Any]:
     """What :func:`read_c3d_markers` needs of the file, read by ezc3d in a child process.
 
     ezc3d is C++ and trusts the file: a damaged header or parameter section can crash the
-    interpreter (a segmentation fault, found by fuzzing), so it runs where a crash is only a
-    refused file."""
-    from concurrent.futures import ProcessPoolExecutor
-    from concurrent.futures.process import BrokenProcessPool
+    interpreter (a segmentation fault) or keep it reading for minutes (both found by fuzzing),
+    so it runs where a crash is a refused file and a read past ``20 s + 1 s/MB`` is stopped."""
     from multiprocessing import get_context
 
-    from teleoplab.calibration._c3d_child import extract
+    from teleoplab.calibration._c3d_child import extract_to
 
     if not path.is_file():
         raise FileFormatError(f"{path}: no such C3D file")
-    with ProcessPoolExecutor(1, mp_context=get_context("spawn")) as pool:
-        try:
-            found: dict[str, Any] | str = pool.submit(extract, str(path)).result(timeout=120)
-        except BrokenProcessPool:
-            raise FileFormatError(f"{path}: not a readable C3D file (the reader crashed)") from None
-        except TimeoutError:
-            raise FileFormatError(f"{path}: not a readable C3D file (no answer in 120 s)") from None
+    timeout_s = 20.0 + path.stat().st_size / 1e6
+    ctx = get_context("spawn")
+    receive, send = ctx.Pipe(duplex=False)
+    child = ctx.Process(target=extract_to, args=(str(path), send), daemon=True)
+    child.start()
+    send.close()
+    try:
+        if not receive.poll(timeout_s):
+            raise FileFormatError(
+                f"{path}: not a readable C3D file (no answer in {timeout_s:.0f} s)"
+            )
+        found: dict[str, Any] | str = receive.recv()
+    except EOFError:
+        raise FileFormatError(f"{path}: not a readable C3D file (the reader crashed)") from None
+    finally:
+        receive.close()
+        if child.is_alive():
+            child.kill()
+        child.join()
     if isinstance(found, str):
         raise FileFormatError(f"{path}: not a readable C3D file ({found})")
     return found
