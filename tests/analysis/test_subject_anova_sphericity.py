@@ -47,3 +47,11 @@ def test_the_subject_factor_has_no_sphericity_and_results_json_carries_it() -> N
     doc = anova_json(result)["effects"]["mapping"]
     assert set(doc["sphericity"]) == {"mauchly_w", "mauchly_p", "epsilon_gg", "p_gg"}
     assert 0 < doc["partial_eta_sq"] < 1
+
+
+def test_too_few_subjects_for_mauchly_give_null_not_an_error() -> None:
+    data = _design(0, (0.5, 0.5, 1.5))
+    two = data[data["subject"].isin(["s00", "s01"])]  # 2 subjects, 3 levels: W undefined
+    effect = additive_anova(two, "y", ["mapping", "subject"]).effects["mapping"]
+    assert effect.sphericity is not None and np.isnan(effect.sphericity.mauchly_w)
+    assert anova_json(additive_anova(two, "y", ["mapping", "subject"]))["effects"]["mapping"]

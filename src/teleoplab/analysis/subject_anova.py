@@ -151,10 +151,16 @@ def sphericity(
     if len(means) < 2:
         return None
     long = means.stack().rename(dv).reset_index()
+    nan = float("nan")
+    w, p_mauchly, eps = nan, nan, nan
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # degenerate designs give NaN, reported as null
-        _, w, _, _, p_mauchly = pg.sphericity(long, dv=dv, within=within, subject=SUBJECT)
-        eps = float(pg.epsilon(long, dv=dv, within=within, subject=SUBJECT, correction="gg"))
+        try:
+            if len(means) >= means.shape[1]:  # Mauchly's test needs more subjects than k - 1
+                _, w, _, _, p_mauchly = pg.sphericity(long, dv=dv, within=within, subject=SUBJECT)
+            eps = float(pg.epsilon(long, dv=dv, within=within, subject=SUBJECT, correction="gg"))
+        except (ZeroDivisionError, ValueError, FloatingPointError, np.linalg.LinAlgError):
+            pass  # too few subjects for the test: reported as null
     p_gg = float(f_dist.sf(f, eps * df, eps * df_resid)) if np.isfinite(eps) else float("nan")
     return Sphericity(float(w), float(p_mauchly), eps, p_gg)
 
