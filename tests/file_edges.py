@@ -102,23 +102,11 @@ def _c3d(folder: Path) -> Path:
 
 
 def _xdf(folder: Path) -> Path:
-    from teleoplab.calibration.recording import ROBOT_FIELDS
-
-    from .calibration.xdf_writer import write_xdf
+    from .calibration.xdf_writer import recording_streams, write_xdf
 
     rec = _recording()
-    names = list(rec.markers.positions_m)
-    streams = [
-        {"name": "mocap", "type": "MoCap", "srate": 120,
-         "labels": [f"{n}_{a}" for n in names for a in "xyz"], "units": ["mm"] * 9,
-         "t_s": rec.markers.t_s,
-         "values": np.hstack([rec.markers.positions_m[n] for n in names]) * 1000},
-        {"name": "robot", "type": "Robot", "srate": 0, "labels": list(ROBOT_FIELDS),
-         "units": ["rad", "rad", "m", "m"], "t_s": rec.robot.t_s,
-         "values": np.hstack((rec.robot.q_rad, rec.robot.hand_xy_m))},
-    ]  # fmt: skip
     meta = json.dumps(rec.metadata.to_json())
-    return write_xdf(folder / "r.xdf", streams, header_info={"teleoplab": meta})
+    return write_xdf(folder / "r.xdf", recording_streams(rec), header_info={"teleoplab": meta})
 
 
 def _session_log(folder: Path) -> Path:

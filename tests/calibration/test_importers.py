@@ -13,12 +13,12 @@ import pytest
 from teleoplab.calibration.c3d_format import write_c3d
 from teleoplab.calibration.csv_format import write_csv
 from teleoplab.calibration.importers import load_recording
-from teleoplab.calibration.recording import ROBOT_FIELDS, Recording
+from teleoplab.calibration.recording import Recording
 from teleoplab.calibration.streams import MarkerStream, RobotStream
 from teleoplab.errors import FileFormatError, InputError
 
 from .fakes import fake_recording
-from .xdf_writer import write_xdf
+from .xdf_writer import recording_streams, write_xdf
 
 
 @pytest.fixture(scope="module")
@@ -75,16 +75,7 @@ def test_c3d_without_robot_log_says_where_it_looked(rec: Recording, tmp_path: Pa
 
 
 def _xdf_streams(rec: Recording) -> list[dict]:
-    names = list(rec.markers.positions_m)
-    return [
-        {"name": "Vicon mocap", "type": "MoCap", "srate": 120,
-         "labels": [f"{n}_{a}" for n in names for a in "xyz"], "units": ["mm"] * 9,
-         "t_s": rec.markers.t_s,
-         "values": np.hstack([rec.markers.positions_m[n] for n in names]) * 1000},
-        {"name": "robot", "type": "Robot", "srate": 0, "labels": list(ROBOT_FIELDS),
-         "units": ["rad", "rad", "m", "m"], "t_s": rec.robot.t_s,
-         "values": np.hstack((rec.robot.q_rad, rec.robot.hand_xy_m))},
-    ]  # fmt: skip
+    return recording_streams(rec)
 
 
 def test_xdf_round_trip(rec: Recording, tmp_path: Path) -> None:

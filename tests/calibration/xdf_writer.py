@@ -61,3 +61,19 @@ def write_xdf(
         out.append(_chunk(6, struct.pack("<I", sid) + footer.encode()))
     path.write_bytes(b"".join(out))
     return path
+
+
+def recording_streams(rec: object) -> list[dict]:
+    """A recording's markers (mm, type MoCap) and robot (type Robot) as two XDF streams."""
+    from teleoplab.calibration.recording import ROBOT_FIELDS
+
+    markers, robot = rec.markers, rec.robot  # type: ignore[attr-defined]
+    names = list(markers.positions_m)
+    return [
+        {"name": "Vicon mocap", "type": "MoCap", "srate": 120,
+         "labels": [f"{n}_{a}" for n in names for a in "xyz"], "units": ["mm"] * 9,
+         "t_s": markers.t_s, "values": np.hstack([markers.positions_m[n] for n in names]) * 1000},
+        {"name": "robot", "type": "Robot", "srate": 0, "labels": list(ROBOT_FIELDS),
+         "units": ["rad", "rad", "m", "m"], "t_s": robot.t_s,
+         "values": np.hstack((robot.q_rad, robot.hand_xy_m))},
+    ]  # fmt: skip
