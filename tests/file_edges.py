@@ -4,10 +4,10 @@ An *edge* is a reader of a file a person hands teleoplab (a mapping, a protocol,
 calibration, a recording in each format, a session log). :func:`mutate` turns a seed's bytes
 into a damaged variant, driven by a ``random.Random`` (hypothesis's in the tests, a seeded one
 in ``bench/fuzz_file_edges.py``): byte flips, cuts, insertions and repeats for every file;
-for JSON documents also a value anywhere replaced by the wrong type, a huge integer, deep
-nesting, a long string or NaN. :func:`outcome` says what reading the variant did: ``ok``,
-``clear`` (a :class:`~teleoplab.errors.TeleoplabError`), ``traceback`` (anything else) or
-``hang`` (over ``timeout_s``).
+for JSON documents (and a recording's session-log metadata) also a value anywhere replaced by
+the wrong type, a huge integer, deep nesting, a long string or NaN. :func:`outcome` says what
+reading the variant did: ``ok``, ``clear`` (a :class:`~teleoplab.errors.TeleoplabError`),
+``traceback`` (anything else) or ``hang`` (over ``timeout_s``).
 """
 
 from __future__ import annotations
@@ -254,7 +254,34 @@ def mutate(edge: Edge, seed: bytes, r: random.Random) -> bytes:
             value = "[]"
         lines[i] = f"# {key}: {value}\n"
         return "".join(lines).encode()
+    if edge.name == "recording_mcap" and r.random() < 0.5:
+        return _mutate_log_metadata(seed, r)
     return _mutate_bytes(seed, r)
+
+
+def _mutate_log_metadata(seed: bytes, r: random.Random) -> bytes:
+    """The session log rewritten with one metadata value of the wrong type (valid MCAP)."""
+    import tempfile
+
+    from teleoplab.io.sessionlog import SessionLogWriter, read_session
+
+    with tempfile.TemporaryDirectory() as folder:
+        src, dst = Path(folder) / "a.mcap", Path(folder) / "b.mcap"
+        src.write_bytes(seed)
+        s = read_session(src)
+        meta = {k: v for k, v in s.metadata.items() if k not in ("format_version",
+                                                                 "software_version")}  # fmt: skip
+        key = r.choice(sorted(meta))
+        try:
+            meta[key] = _mutate_json({key: meta[key]}, r).get(key, None)
+            json.dumps(meta)
+        except (ValueError, RecursionError, AttributeError):
+            meta[key] = []
+        with SessionLogWriter(dst, meta) as log:
+            for stream in s.streams.values():
+                log.add_stream(stream.spec)
+                log.write_block(stream.name, stream.t_s, stream.values)
+        return dst.read_bytes()
 
 
 class HangError(Exception):

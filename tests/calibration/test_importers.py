@@ -257,6 +257,12 @@ def test_session_log_metadata_of_the_wrong_type_is_named(rec, tmp_path) -> None:
             log.write_block(stream.name, stream.t_s, stream.values)
     with pytest.raises(FileFormatError, match="human_arm_length_m: input should be a valid number"):
         load_recording(tmp_path / "bad.mcap")
+    with SessionLogWriter(tmp_path / "names.mcap", {**meta, "marker_stream_names": [1, 2]}) as log:
+        for stream in s.streams.values():
+            log.add_stream(stream.spec)
+            log.write_block(stream.name, stream.t_s, stream.values)
+    with pytest.raises(FileFormatError, match="must be a list of marker names"):
+        load_recording(tmp_path / "names.mcap")
 
 
 @pytest.mark.parametrize("header", ["[1, 2]", '"a string"', "3", "{not json"])

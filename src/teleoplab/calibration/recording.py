@@ -204,6 +204,11 @@ def read_recording(path: str | Path) -> Recording:
     if MARKER_STREAM in session.streams:
         m = session.streams[MARKER_STREAM]
         names = session.metadata.get(MARKER_NAMES_KEY, [])
+        if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+            raise FileFormatError(
+                f"{path}: metadata {MARKER_NAMES_KEY!r} must be a list of marker names, got "
+                f"{str(names)[:60]}"
+            )
         positions = {n: _cols(m, tuple(f"{_field_name(n)}_{a}" for a in _AXIS)) for n in names}
         markers = MarkerStream(m.t_s, positions)
     return Recording(meta, robot, hand, markers)
