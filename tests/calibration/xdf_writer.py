@@ -29,13 +29,19 @@ def write_xdf(
     *,
     header_info: dict[str, str] | None = None,
 ) -> Path:
-    """Each stream: name, type, srate, labels, units, t_s (n,), values (n, k) as double64."""
+    """Each stream: name, type, srate, labels, units, t_s (n,), values (n, k) as double64;
+    optionally channel_tags, one dict of more tags per channel (``{"marker": "RSHO"}``)."""
     info = "".join(f"<{k}>{escape(v)}</{k}>" for k, v in (header_info or {}).items())
     out = [b"XDF:", _chunk(1, f'<?xml version="1.0"?><info><version>1.0</version>{info}</info>'
                           .encode())]  # fmt: skip
     for sid, s in enumerate(streams, start=1):
-        chans = "".join(f"<channel><label>{lab}</label><unit>{u}</unit></channel>"
-                        for lab, u in zip(s["labels"], s["units"], strict=True))  # fmt: skip
+        tags = s.get("channel_tags") or [{} for _ in s["labels"]]  # e.g. marker, type
+        chans = "".join(
+            f"<channel><label>{lab}</label><unit>{u}</unit>"
+            + "".join(f"<{k}>{v}</{k}>" for k, v in more.items())
+            + "</channel>"
+            for lab, u, more in zip(s["labels"], s["units"], tags, strict=True)
+        )
         xml = (f'<?xml version="1.0"?><info><name>{s["name"]}</name><type>{s["type"]}</type>'
                f'<channel_count>{len(s["labels"])}</channel_count>'
                f'<nominal_srate>{s["srate"]}</nominal_srate><channel_format>double64'
@@ -55,3 +61,19 @@ def write_xdf(
         out.append(_chunk(6, struct.pack("<I", sid) + footer.encode()))
     path.write_bytes(b"".join(out))
     return path
+
+
+def recording_streams(rec: object) -> list[dict]:
+    """A recording's markers (mm, type MoCap) and robot (type Robot) as two XDF streams."""
+    from teleoplab.calibration.recording import ROBOT_FIELDS
+
+    markers, robot = rec.markers, rec.robot  # type: ignore[attr-defined]
+    names = list(markers.positions_m)
+    return [
+        {"name": "Vicon mocap", "type": "MoCap", "srate": 120,
+         "labels": [f"{n}_{a}" for n in names for a in "xyz"], "units": ["mm"] * 9,
+         "t_s": markers.t_s, "values": np.hstack([markers.positions_m[n] for n in names]) * 1000},
+        {"name": "robot", "type": "Robot", "srate": 0, "labels": list(ROBOT_FIELDS),
+         "units": ["rad", "rad", "m", "m"], "t_s": robot.t_s,
+         "values": np.hstack((robot.q_rad, robot.hand_xy_m))},
+    ]  # fmt: skip

@@ -16,6 +16,14 @@ from teleoplab.calibration.recording import Recording, RecordingMetadata
 from teleoplab.errors import FileFormatError, InputError
 
 
+def with_warnings(meta: dict[str, Any], warnings: list[str]) -> dict[str, Any]:
+    """``meta`` with ``warnings`` added to its ``import_warnings`` (the import report)."""
+    if not warnings:
+        return meta
+    prior = meta.get("import_warnings")
+    return {**meta, "import_warnings": [*(prior if isinstance(prior, list) else []), *warnings]}
+
+
 def metadata_from(
     doc: dict[str, Any],
     overrides: dict[str, Any] | None,
@@ -26,10 +34,13 @@ def metadata_from(
 
     Says which required keys are still missing.
     """
+    if not isinstance(doc, dict):
+        raise FileFormatError(
+            f"{source}: the recording's metadata is a JSON {type(doc).__name__}, not an object"
+        )
     layers = (defaults or {}, doc, overrides or {})
     merged = {k: v for layer in layers for k, v in layer.items() if v is not None}
     merged.setdefault("source", str(source))
-    fields = RecordingMetadata.__dataclass_fields__
     required = ("subject", "protocol", "motion", "trial", "human_arm_length_m")
     missing = [k for k in required if k not in merged]
     if missing:
@@ -38,7 +49,7 @@ def metadata_from(
             "(e.g. --subject s01 --motion ch2/3 --arm-length-m 0.62 "
             "--protocol mimicry-ch2)"
         )
-    return RecordingMetadata(**{k: v for k, v in merged.items() if k in fields})
+    return RecordingMetadata.parse(merged, f"{source}: metadata", error=InputError)
 
 
 def _read_mcap(
@@ -106,4 +117,4 @@ def load_recording(
     return reader(path, overrides, defaults=defaults or {}, **kw)
 
 
-__all__ = ["READERS", "load_recording", "metadata_from"]
+__all__ = ["READERS", "load_recording", "metadata_from", "with_warnings"]

@@ -64,7 +64,7 @@ def recording_id(rec: Preprocessed) -> str:
 @dataclass(frozen=True, eq=False)
 class TrainingSet:
     """Training recordings stacked once for all four models: points and a recording label
-    per sample (so no variable-similarity segment straddles two recordings)."""
+    per sample (so no variable-similarity segment straddles two recordings or a hole)."""
 
     human_xy_m: Any
     robot_xy_m: Any
@@ -80,8 +80,7 @@ class TrainingSet:
             raise InputError("no training recordings")
         human = np.vstack([r.human_xy_m[::decimate] for r in train])
         robot = np.vstack([r.robot_xy_m[::decimate] for r in train])
-        counts = [len(r.human_xy_m[::decimate]) for r in train]
-        ids = np.repeat(np.arange(len(train)), counts)
+        ids = _piece_ids(train, decimate)
         rate = train[0].report.hand_rate_hz / decimate
         return cls(human, robot, ids, rate, train[0].metadata.robot_arm_length_m)
 
@@ -106,6 +105,17 @@ class TrainingSet:
         if "recording_ids" in cls.fit_keywords:  # so no segment spans two recordings
             kwargs["recording_ids"] = self.recording_ids
         return make_model(model, **opts).fit(self.human_xy_m, self.robot_xy_m, **kwargs)
+
+
+def _piece_ids(train: Sequence[Preprocessed], decimate: int) -> Any:
+    """One label per sample, unique per recording and piece (a recording is cut at holes)."""
+    ids, offset = [], 0
+    for r in train:
+        n = len(r.human_xy_m[::decimate])
+        pieces = np.zeros(n, np.int64) if r.pieces is None else r.pieces[::decimate]
+        ids.append(offset + pieces)
+        offset += int(pieces.max(initial=0)) + 1
+    return np.concatenate(ids)
 
 
 def fit_mapping(

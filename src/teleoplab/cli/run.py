@@ -138,6 +138,7 @@ def run(
     foxglove_host: Annotated[
         str, typer.Option(help="Address of the live Foxglove server (loopback by default).")
     ] = "127.0.0.1",
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing --log file.")] = False,
 ) -> None:
     """Run a teleoperation session with the named backends and log every stream.
 
@@ -160,10 +161,12 @@ def run(
     (docs/foxglove.md).
     """
     from teleoplab.errors import TeleoplabError
+    from teleoplab.io.outputs import check_output_file, writing
     from teleoplab.runtime.session import SessionConfig
 
     backends = {"tracker": tracker, "robot": robot, "gripper": gripper, "haptic": haptic}
     try:
+        check_output_file(log, overwrite=overwrite, option="--log")
         config = SessionConfig(
             tracker=tracker,
             robot=robot,
@@ -192,7 +195,8 @@ def run(
         extra_tick = None
         if assist is not None or assist_at:
             chosen, extra_tick = _blend(chosen, assist, assist_at or [], assist_rate, arm_length)
-        result = _run_with_progress(config, log, chosen, extra_tick)
+        with writing(log):
+            result = _run_with_progress(config, log, chosen, extra_tick)
     except TeleoplabError as exc:
         raise fail(str(exc)) from None
     _report(result, log, config.clock == "wall")
@@ -353,6 +357,7 @@ def replay(
         typer.Argument(help="A runtime session log (teleoplab run, a protocol on the runtime)."),
     ],
     out: Annotated[Path | None, typer.Option(help="Where to write the replay's own log.")] = None,
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing --out file.")] = False,
 ) -> None:
     """Re-run a session log and check that every command reproduces bit for bit.
 
@@ -364,9 +369,13 @@ def replay(
     0 if robot, gripper and haptic commands all reproduce, 1 if any differs, 2 if the log
     lacks what a replay needs (its mapping, its arm, a runtime configuration).
     """
+    from teleoplab.io.outputs import check_output_file, writing
     from teleoplab.runtime.replay import replay_log
 
-    report = replay_log(log, out)
+    if out is not None:
+        check_output_file(out, overwrite=overwrite)
+    with writing(out):
+        report = replay_log(log, out)
     for c in report.comparisons:
         where = f"first at {c.first_mismatch_t_s} s"
         status = (
@@ -378,7 +387,8 @@ def replay(
     if not report.reproduced:
         typer.echo("error: the commands did not reproduce", err=True)
         raise typer.Exit(1)
-    typer.echo(f"reproduced exactly (replay written to {report.replayed})")
+    kept = "" if report.replayed is None else f" (replay written to {report.replayed})"
+    typer.echo(f"reproduced exactly{kept}")
 
 
 def export(
@@ -393,12 +403,16 @@ def export(
             "images rendered from the logged state; 0: none. Costly: tens of ms a frame."
         ),
     ] = 0,
+    overwrite: Annotated[
+        bool, typer.Option(help="csv/parquet: write into an --out folder that already holds files.")
+    ] = False,
 ) -> None:
     """Write every stream of a session log as a table (t_s plus one column per field), the
     events as a table, and the metadata and stream specs (units, frames) as JSON; or, with
     --format lerobot, the logs' episodes (one per pick-and-place trial, else one per log) as
     one LeRobot dataset (docs/datasets.md)."""
     from teleoplab.errors import TeleoplabError
+    from teleoplab.io.outputs import check_output_dir, writing
 
     try:
         if fmt == "lerobot":
@@ -408,7 +422,9 @@ def export(
             raise fail(f"--format {fmt} exports one log at a time, got {len(logs)}")
         from teleoplab.io.sessionlog_export import export_session
 
-        files = export_session(logs[0], out, fmt)
+        check_output_dir(out, overwrite=overwrite)
+        with writing(out):
+            files = export_session(logs[0], out, fmt)
     except TeleoplabError as exc:
         raise fail(str(exc)) from None
     typer.echo(f"wrote {len(files)} files to {out}")
