@@ -83,7 +83,7 @@ def _bounds(name: str) -> tuple[float, float, bool]:
     return -MAX_SCALE, MAX_SCALE, False  # affine entries, the gamma planes' slopes
 
 
-def check_plausible(model: str, params: Mapping[str, object]) -> None:
+def check_plausible(model: str, params: Mapping[str, float | bool | tuple[float, ...]]) -> None:
     """Refuse parameters that cannot be right (see the module docstring), naming them."""
     wrong = []
     for name, value in params.items():
@@ -93,13 +93,13 @@ def check_plausible(model: str, params: Mapping[str, object]) -> None:
             if any(abs(v) > MAX_OFFSET_M for v in value):
                 wrong.append(f"{name} has positions beyond {MAX_OFFSET_M:g} m")
             continue
-        assert isinstance(value, int | float)
         low, high, open_low = _bounds(name)
         if not (value > low if open_low else value >= low) or value > high:
             bracket = "(" if open_low else "["
             wrong.append(f"{name} = {value!r} (must be in {bracket}{low:g}, {high:g}])")
     if model == "affine" and not wrong:
-        det = float(params["a"]) * float(params["d"]) - float(params["b"]) * float(params["c"])
+        a, b, c, d = (float(params[k]) for k in "abcd")  # type: ignore[arg-type]  # numbers
+        det = a * d - b * c
         if abs(det) < 1e-9:
             wrong.append(f"the matrix [[a, b], [c, d]] has determinant {det:.3g}: it maps the "
                          "plane onto a line")  # fmt: skip
