@@ -6,9 +6,6 @@ import numpy as np
 import pytest
 
 from teleoplab.analysis.washout import washout_errors, washout_recording
-
-pytest.importorskip("teleoplab.calibration.preprocess")  # lands with the calibration part
-
 from teleoplab.calibration.recording import Recording, RecordingMetadata
 from teleoplab.calibration.robot import robot_stream
 from teleoplab.calibration.streams import HandStream

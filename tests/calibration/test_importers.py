@@ -101,8 +101,6 @@ def test_xdf_without_a_robot_stream_is_refused(rec: Recording, tmp_path: Path) -
 
 @pytest.mark.parametrize("suffix", [".csv", ".c3d", ".xdf", ".mcap"])
 def test_corrupt_files_are_refused(tmp_path: Path, suffix: str) -> None:
-    if suffix == ".mcap":
-        pytest.importorskip("teleoplab.io.sessionlog")
     path = tmp_path / f"bad{suffix}"
     path.write_bytes(b"XDF:\x08\xff\xff\xff\xff garbage \x00\x01" * 7)
     with pytest.raises((FileFormatError, InputError)):

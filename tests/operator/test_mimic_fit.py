@@ -8,11 +8,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+import teleoplab.calibration.preprocess as preprocess_mod
 from teleoplab.arm import PR2_RIGHT_ARM
 from teleoplab.operator import comfort_mapping, draw_population
 from teleoplab.operator.capture import CaptureSettings
-
-preprocess_mod = pytest.importorskip("teleoplab.calibration.preprocess")
 
 
 def _ideal_person():

@@ -62,7 +62,7 @@ def test_a_subject_simulated_on_dask_gives_the_same_recordings(tmp_path):
 
 @pytest.mark.slow
 def test_short_study_runs_end_to_end_and_writes_its_files(tmp_path):
-    pytest.importorskip("teleoplab.calibration.validation")
+    from teleoplab.calibration.validation import recording_id
     from teleoplab.studies.mimicry.report import write_report
     from teleoplab.studies.mimicry.statistics import analyze_study
 
@@ -78,9 +78,16 @@ def test_short_study_runs_end_to_end_and_writes_its_files(tmp_path):
         assert effect["df"] == 3 and effect["df_resid"] == 6  # (4 - 1)(3 - 1)
         assert 0.0 <= effect["p"] <= 1.0 and 0.0 <= test["eta_squared"] <= 1.0
     assert len(results.per_subject) == 4 * 4 * 3
-    # Cartesian scaling learns nothing from the data, so tests 1-3 give it the same error
-    cart = results.mean_errors_m()["cartesian"]
-    assert cart.loc[1] == pytest.approx(cart.loc[3], rel=1e-9)
+    # Test 1's Cartesian error of each recording, recomputed here from its preprocessed
+    # samples: scale by robot/human arm length, align centres, median distance (2.4.1, 2.5)
+    rows = results.rows[(results.rows.test == 1) & (results.rows.model == "cartesian")]
+    for subject in results.subjects:
+        for rec in subject.recordings:
+            meta = rec.metadata
+            mapped = rec.human_xy_m * (meta.robot_arm_length_m / meta.human_arm_length_m)
+            d = (mapped - mapped.mean(0)) - (rec.robot_xy_m - rec.robot_xy_m.mean(0))
+            row = rows[(rows.subject == subject.subject) & (rows.recording == recording_id(rec))]
+            assert row.error_m.item() == pytest.approx(np.median(np.hypot(*d.T)), rel=1e-9)
 
     # a corrupt recording leaves its subject out, named, and the others are still analyzed
     broken = sorted((tmp_path / "recordings" / "S02").glob("*.mcap"))[1]

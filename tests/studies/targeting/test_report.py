@@ -129,8 +129,7 @@ def test_individual_warps_figure_uses_the_mapping_plot(tmp_path: Path) -> None:
 
 
 def test_geometry_of_the_fits_is_computed_and_compared() -> None:
-    geometry = pytest.importorskip("teleoplab.mapping.geometry")
-    from teleoplab.mapping import population_mapping
+    from teleoplab.mapping import geometry, population_mapping
 
     population = population_mapping()
     fits = {f"s{i}": (population, 0.55 + 0.02 * i) for i in range(4)}
