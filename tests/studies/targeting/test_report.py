@@ -116,6 +116,10 @@ def test_report_writes_json_tables_and_every_figure(tmp_path: Path) -> None:
     trials = pd.read_csv(report.tables["trials"])
     assert len(trials) == 12 * 3 * 40 and trials["kept"].sum() == data["trials"]["kept"]
     assert len(pd.read_csv(report.tables["subject_means"])) == 36
+    reproduction = pd.read_csv(report.tables["reproduction"]).set_index("quantity")
+    # the simulated initial direction effect is significant, as Fig. 3.7's is
+    row = reproduction.loc["initial_direction_error_deg: ANOVA p (mapping)"]
+    assert row.simulated < 0.05 and row.direction_agrees
 
 
 def test_individual_warps_figure_uses_the_mapping_plot(tmp_path: Path) -> None:

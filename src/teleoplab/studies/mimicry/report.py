@@ -1,4 +1,5 @@
-"""The chapter 2 study's files: ``results.json``, CSVs and the figures (Fig. 2.3, Fig. 2.10)."""
+"""The chapter 2 study's files: ``results.json``, CSVs, the figures (Fig. 2.3, Fig. 2.10) and
+``reproduction.csv`` with its page ``report.md``."""
 
 from __future__ import annotations
 
@@ -7,6 +8,11 @@ from pathlib import Path
 
 from teleoplab.studies.mimicry.figures import plot_errors_by_test, plot_vs_warps
 from teleoplab.studies.mimicry.statistics import MimicryResults
+from teleoplab.studies.reproduction import (
+    markdown_section,
+    reproduction_table,
+    write_reproduction,
+)
 
 
 def write_report(results: MimicryResults, out_dir: Path) -> dict[str, Path]:
@@ -20,7 +26,15 @@ def write_report(results: MimicryResults, out_dir: Path) -> dict[str, Path]:
         "fig_2_3": out_dir / "fig_2_3_errors.png",
         "fig_2_10": out_dir / "fig_2_10_variable_similarity.png",
     }
-    paths["results"].write_text(json.dumps(results.to_json(), indent=2), encoding="utf-8")
+    doc = results.to_json()
+    paths["results"].write_text(json.dumps(doc, indent=2), encoding="utf-8")
+    paths["reproduction"] = write_reproduction("mimicry", doc, out_dir)
+    paths["report"] = out_dir / "report.md"
+    paths["report"].write_text(
+        "# Mimicry study (chapter 2), simulated\n\n"
+        + markdown_section(reproduction_table("mimicry", doc)),
+        encoding="utf-8",
+    )
     results.per_subject.to_csv(paths["per_subject_csv"], index=False)
     results.rows.to_csv(paths["rows_csv"], index=False)
     plot_errors_by_test(results, paths["fig_2_3"])

@@ -15,6 +15,13 @@ from teleoplab.studies.pick_and_place.statistics import (
     factorial,
     remove_outliers,
 )
+from teleoplab.studies.reproduction import (
+    markdown_section,
+    reproduction_table,
+    write_reproduction,
+)
+
+STUDY = "pick-and-place"
 
 
 def _table_5_1(anova: pd.DataFrame) -> pd.DataFrame:
@@ -49,10 +56,13 @@ def write_report(results: PickAndPlaceResults, out_dir: Path) -> list[Path]:
     for event in EVENTS:
         results.figures[event] = str(event_figure(results.trials, event, fig_dir / f"{event}.png"))
     results.figures["survey"] = str(survey_figure(results.surveys, fig_dir / "survey.png"))
+    doc = results.to_json()
+    (out_dir / "results.json").write_text(json.dumps(doc, indent=1, default=str))
+    reproduction = write_reproduction(STUDY, doc, out_dir)
     path = out_dir / "report.md"
-    path.write_text(_markdown(results, t51), encoding="utf-8")
-    (out_dir / "results.json").write_text(json.dumps(results.to_json(), indent=1, default=str))
-    return [path, out_dir / "results.json", *(out_dir / name for name in tables),
+    text = _markdown(results, t51) + "\n" + markdown_section(reproduction_table(STUDY, doc))
+    path.write_text(text, encoding="utf-8")
+    return [path, out_dir / "results.json", reproduction, *(out_dir / name for name in tables),
             *map(Path, results.figures.values())]  # fmt: skip
 
 
@@ -75,7 +85,11 @@ def _markdown(r: PickAndPlaceResults, t51: pd.DataFrame) -> str:
         "",
         r.events.to_markdown(index=False),
         "",
-        "## Presence questionnaire (rANOVA p-values)",
+        "## Presence questionnaire (rANOVA p-values; modelled answers)",
+        "",
+        "The simulated people's slider answers are a model's, not measured: each rating is a "
+        "weighted sum of what the person experienced in the block, with weights the project "
+        "chose (`studies/pick_and_place/survey.py`).",
         "",
         r.survey_anova.pivot_table(index="metric", columns=["group", "factor"], values="p")
         .round(4)

@@ -170,14 +170,30 @@ class PickAndPlaceResults:
     figures: dict[str, str] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, object]:
-        """results.json: trial and subject counts, Table 5.2's events, the §6.2 comparison."""
-        return {
+        """results.json: trial and subject counts, Table 5.1's tests, Table 5.2's events, the
+        questionnaire's tests (modelled answers), the §6.2 comparison."""
+        from teleoplab.analysis.results_json import clean
+        from teleoplab.studies.pick_and_place.survey import SHORT_NAMES
+
+        kept = factorial(self.trials)
+        survey_means = (
+            self.surveys.groupby(["group", "condition"])[list(SHORT_NAMES)].mean().stack()
+            if len(self.surveys)
+            else pd.Series(dtype=float)
+        )
+        doc: dict[str, object] = clean({
             "trials": len(self.trials),
             "unstable_trials": len(self.unstable),
             "subjects": int(self.trials["subject"].nunique()),
+            "anova": self.anova.to_dict(orient="records"),
+            "closing_speed_by_group": kept.groupby("group")["closing_speed_m_s"].mean().to_dict(),
             "events": self.events.to_dict(orient="records"),
+            "survey_anova": self.survey_anova.to_dict(orient="records"),
+            "survey_means": {"modelled": True, "min": survey_means.min(),
+                             "max": survey_means.max()},
             "scheduling": self.scheduling.to_dict(orient="records"),
-        }
+        })  # fmt: skip
+        return doc
 
     def describe(self) -> list[str]:
         """Subjects, trials and the trials left out for unstable physics."""

@@ -8,6 +8,7 @@ import json
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from teleoplab.studies.reproduction import html_section, reproduction_table
 from teleoplab.studies.targeting.mapping_order import MAPPING_LABELS
 
 if TYPE_CHECKING:
@@ -57,6 +58,7 @@ def write_page(
         parts += _skipped_items(skipped)
         parts.append("</ul>")
     parts += ["<h2>Per-subject means and the mapping effect</h2>", _means_table(results)]
+    parts.append(html_section(reproduction_table("targeting", results)))
     parts.append("<h2>Figures</h2>")
     for fig in report.figures:
         rel = esc(Path(fig.path).relative_to(out).as_posix())

@@ -17,6 +17,7 @@ from teleoplab.analysis.subject_anova import AnovaResult
 from teleoplab.analysis.trial_figure import trial_figure
 from teleoplab.analysis.warp_figure import warp_figure
 from teleoplab.errors import TeleoplabError
+from teleoplab.studies.reproduction import write_reproduction
 from teleoplab.studies.targeting import figures as figs
 from teleoplab.studies.targeting.metrics import TargetingTrial
 from teleoplab.studies.targeting.statistics import TargetingResults
@@ -57,7 +58,9 @@ def write_report(
     out = Path(out_dir)
     (out / "figures").mkdir(parents=True, exist_ok=True)
     report = TargetingReport(out, out / "results.json")
-    report.results_json.write_text(json.dumps(results.to_json(), indent=2, allow_nan=False))
+    doc = results.to_json()
+    report.results_json.write_text(json.dumps(doc, indent=2, allow_nan=False))
+    report.tables["reproduction"] = write_reproduction("targeting", doc, out)
     trials = results.trials.assign(kept=results.trials.index.isin(results.kept_trials.index))
     tables = {
         "trials": trials,

@@ -1,0 +1,100 @@
+"""The reproduction table (issue 16): the dissertation's values, read and compared."""
+
+from __future__ import annotations
+
+import re
+
+import pandas as pd
+import pytest
+
+from teleoplab.studies import STUDIES
+from teleoplab.studies.reproduction import COLUMNS, agreement, load_values, reproduction_table
+from teleoplab.studies.reproduction.table import agrees, resolve
+
+PRINTED = {
+    "p": r"^(<|>)?\d*\.?\d+$",
+    "sign": r"^(<0|>0|-?\d*\.?\d+)$",
+    "change10": r"^-?\d*\.?\d+$",
+    "bool": r"^[01]$",
+    "range": r"^-?\d*\.?\d+±\d*\.?\d+$",
+    "value": r"^(-?\d*\.?\d+)?$",
+}
+
+
+def test_every_reported_value_names_a_study_a_section_and_a_comparison_it_can_make() -> None:
+    values = load_values()
+    assert {v.study for v in values} == set(STUDIES)
+    for v in values:
+        assert v.section and v.quantity, v
+        assert re.match(PRINTED[v.rule], v.dissertation), v
+    names = [(v.study, v.quantity) for v in values]
+    assert len(names) == len(set(names)), "a quantity is listed twice"
+
+
+def test_values_are_the_dissertations() -> None:
+    """A few, read back against the text (2.5, Fig. 3.7, Table 5.2)."""
+    by = {(v.study, v.quantity): v.dissertation for v in load_values()}
+    assert by["mimicry", "test 3: ANOVA p (mapping)"] == "0.0096"
+    assert by["targeting", "initial_direction_error_deg: ANOVA F (mapping)"] == "7.86"
+    assert by["pick-and-place", "cup crush: count, contact on"] == "4"
+    assert by["pick-and-place", "cup crush: count, contact off"] == "10"
+    assert float(by["pick-and-place", "cup crush: (contact on - off) / max"]) == -0.6
+
+
+DOC = {
+    "metrics": {
+        "ide": {
+            "effects": {"mapping": {"p": 0.001, "significant": True}},
+            "tukey_kramer": [{"a": "cartesian", "b": "population", "significant": True}],
+        },
+        "fde": {"effects": {"mapping": {"p": 0.4, "significant": False}}, "tukey_kramer": []},
+    },
+    "means": {"cartesian": 20.0, "population": 15.0},
+    "events": [{"event": "crush", "on": 4, "off": 10}],
+}
+
+
+@pytest.mark.parametrize(
+    ("path", "expected"),
+    [
+        ("means/population - means/cartesian", -5.0),
+        ("events/event=crush/on ~ events/event=crush/off", -0.6),
+        ("metrics/ide/tukey_kramer/a=population&b=cartesian/significant", 1.0),  # either way
+        ("metrics/fde/tukey_kramer/a=cartesian&b=population/significant "
+         "or metrics/fde/effects/mapping/significant", 0.0),  # fmt: skip
+        ("metrics/nope/effects/mapping/p", None),
+        ("", None),
+    ],
+)
+def test_a_simulated_value_is_found_by_its_path(path: str, expected: float | None) -> None:
+    assert resolve(DOC, path) == (pytest.approx(expected) if expected is not None else None)
+
+
+@pytest.mark.parametrize(
+    ("rule", "printed", "simulated", "verdict"),
+    [
+        ("p", "<0.0001", 0.03, True),
+        ("p", "0.076", 0.03, False),
+        ("p", ">0.05", 0.2, True),
+        ("sign", "<0", 2.0, False),
+        ("sign", ">0", 2.0, True),
+        ("change10", "-0.6", 0.05, False),  # a 5 % change counts as none
+        ("change10", "0.07", -0.09, True),
+        ("bool", "1", 0.0, False),
+        ("range", "90.4±8.4", 80.0, False),
+        ("range", "90.4±8.4", 85.0, True),
+        ("value", "26.96", 3.0, None),
+        ("p", "0.01", None, None),
+    ],
+)
+def test_directions_are_compared_by_the_rows_rule(rule, printed, simulated, verdict) -> None:
+    assert agrees(rule, printed, simulated) is verdict
+
+
+def test_a_study_table_has_one_row_per_reported_number_and_counts_agreements() -> None:
+    table = reproduction_table("targeting", {})
+    assert tuple(table.columns) == COLUMNS
+    assert len(table) == len(load_values("targeting"))
+    assert agreement(table) == (0, 0)  # nothing simulated, nothing judged
+    assert table["note"].str.contains("not in this run's results").any()
+    assert pd.isna(table["simulated"]).all()
