@@ -54,14 +54,16 @@ DOC = {
 }
 
 
+FDE_SIG = "metrics/fde/effects/mapping/significant"
+
+
 @pytest.mark.parametrize(
     ("path", "expected"),
     [
         ("means/population - means/cartesian", -5.0),
         ("events/event=crush/on ~ events/event=crush/off", -0.6),
         ("metrics/ide/tukey_kramer/a=population&b=cartesian/significant", 1.0),  # either way
-        ("metrics/fde/tukey_kramer/a=cartesian&b=population/significant "
-         "or metrics/fde/effects/mapping/significant", 0.0),  # fmt: skip
+        (f"metrics/fde/tukey_kramer/a=cartesian&b=population/significant or {FDE_SIG}", 0.0),
         ("metrics/nope/effects/mapping/p", None),
         ("", None),
     ],
