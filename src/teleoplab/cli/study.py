@@ -45,13 +45,16 @@ def study_command(study: Study[Any, Any]) -> Callable[..., None]:
     """A function whose signature typer reads as the study's options; it runs the study."""
 
     def command(**options: Any) -> None:
+        options.pop("list_mechanisms", None)  # handled eagerly (prints and exits)
         shared = {name: options.pop(name) for name in SHARED}
-        given = {name: value for name, value in options.items() if value is not None}
+        given = {name: tuple(value) if isinstance(value, list) else value
+                 for name, value in options.items() if value not in (None, [])}  # fmt: skip
         run_study(study, given, **shared)
 
     fields = [f for f in dataclasses.fields(study.Config) if f.metadata.get("cli", True)]
     hints = typing.get_type_hints(study.Config)
     params = [_shared_param(name, study) for name in SHARED]
+    params.append(_list_mechanisms_param(study))
     params += [_field_param(f, hints[f.name], study.Config) for f in fields]
     command.__signature__ = inspect.Signature(params)  # type: ignore[attr-defined]
     command.__name__ = study.name.replace("-", "_")
@@ -129,6 +132,23 @@ def _shared_param(name: str, study: Study[Any, Any]) -> inspect.Parameter:
     return _param(name, Annotated[kind, info], default)
 
 
+def _list_mechanisms_param(study: Study[Any, Any]) -> inspect.Parameter:
+    """``--list-mechanisms``: print the mechanisms ``--ablate`` can switch off, and exit."""
+
+    def show(value: bool) -> None:
+        if not value:
+            return
+        from teleoplab.operator.mechanisms import MECHANISMS, mechanisms_of
+
+        for name in mechanisms_of(getattr(study.Config, "MECHANISMS_OF", None) or ""):
+            typer.echo(f"{name:20s} {MECHANISMS[name].summary}")
+        raise typer.Exit()
+
+    info = typer.Option("--list-mechanisms", is_eager=True, callback=show,
+                        help="List the mechanisms --ablate can switch off, and exit.")  # fmt: skip
+    return _param("list_mechanisms", Annotated[bool, info], False)
+
+
 def _field_param(
     f: dataclasses.Field[Any], hint: Any, config: type[StudyConfig]
 ) -> inspect.Parameter:
@@ -147,6 +167,8 @@ def _field_param(
     base = _strip_none(hint)
     if base is bool:
         names = [f"{names[0]}/--no-{names[0][2:]}"]
+    if typing.get_origin(base) is tuple:  # a repeatable option (tuple[str, ...])
+        base = list[typing.get_args(base)[0]]  # type: ignore[misc]
     info = typer.Option(*names, help=" ".join(t for t in text if t), show_default=False)
     return _param(f.name, Annotated[base | None, info], None)
 

@@ -34,10 +34,20 @@ MAX_DIRECTION_ERROR_RAD = np.deg2rad(20.0)
 """2.4.4: directional errors "as large as 20 deg" in blind reaching [20, 21, 31]."""
 
 
+def position_sense_gain(traits: MimicTraits) -> float:
+    """``g`` of the position-sense bias (0 when that mechanism is ablated)."""
+    return 0.0 if "position-sense-bias" in traits.ablated else traits.bias_gain
+
+
+def direction_gain(traits: MimicTraits) -> float:
+    """``g`` of the directional error (0 when that mechanism is ablated)."""
+    return 0.0 if "direction-bias" in traits.ablated else traits.bias_gain
+
+
 def direction_bias_rad(traits: MimicTraits, x_m: ArrayLike) -> FloatArray:
     """Directional error [rad] of a movement made with the hand at lateral position ``x_m``."""
     offset = np.asarray(x_m, dtype=np.float64) - traits.habitual_axis_x_m
-    angle = -np.arctan(traits.bias_gain * offset / traits.bias_reach_m)
+    angle = -np.arctan(direction_gain(traits) * offset / traits.bias_reach_m)
     return np.clip(angle, -MAX_DIRECTION_ERROR_RAD, MAX_DIRECTION_ERROR_RAD)
 
 
@@ -57,7 +67,7 @@ def felt_hand_m(traits: MimicTraits, hand_xy_m: ArrayLike, drift_xy_m: ArrayLike
     hand = np.asarray(hand_xy_m, dtype=np.float64)
     sensed = hand.copy()
     x_ref = traits.habitual_axis_x_m
-    sensed[..., 0] = x_ref + (1.0 - traits.bias_gain) * (hand[..., 0] - x_ref)
+    sensed[..., 0] = x_ref + (1.0 - position_sense_gain(traits)) * (hand[..., 0] - x_ref)
     return sensed - np.asarray(drift_xy_m, dtype=np.float64)
 
 
@@ -85,7 +95,9 @@ def tracking_lag_s(
 __all__ = [
     "MAX_DIRECTION_ERROR_RAD",
     "direction_bias_rad",
+    "direction_gain",
     "drift_offset_m",
     "felt_hand_m",
+    "position_sense_gain",
     "tracking_lag_s",
 ]

@@ -56,6 +56,7 @@ class GraspTraits:
     finger_damping_ns_per_m: float = 4.0
     rating_bias: float = 0.0
     rating_noise: float = 6.0
+    ablated: tuple[str, ...] = ()  # rules switched off (operator.mechanisms)
 
 
 def draw_grasp_traits(rng: np.random.Generator) -> GraspTraits:

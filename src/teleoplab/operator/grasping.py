@@ -186,7 +186,7 @@ class PickAndPlaceOperator:
 
     def _watch_deformation(self, t: float) -> None:
         """Ease off when the cup is seen denting more and more (vision, §5.5.2)."""
-        s = self._seen(t)
+        s = None if "visual-grasp-cues" in self.tr.ablated else self._seen(t)
         if s is None or t - self._last_relax_t < self.tr.visual_latency_s:
             return
         if s.wall_deflection_m > 2 * self.tr.deformation_visible_m:
@@ -232,7 +232,7 @@ class PickAndPlaceOperator:
         seen_obj = s.object_m + self.rng.normal(0.0, rel_sd)
         err = seen_obj + np.array([0.0, 0.0, self.tr.grasp_height_m]) - s.hand_m
         big = abs(err[1]) > 0.004 or abs(err[0]) > 0.012 or abs(err[2]) > 0.01
-        if big and self._corrections < 2:
+        if big and self._corrections < 2 and "visual-corrections" not in self.tr.ablated:
             self._corrections += 1
             self._seg = MinJerkSegment(self.hand, self.hand + err, t, 0.4)
             self._mark_t = t + 0.4 + self.tr.visual_latency_s
@@ -254,17 +254,17 @@ class PickAndPlaceOperator:
         tr = self.tr
         now = self.history.window(t, tr.kinesthetic_latency_s, 0.05)
         before = self.history.window(t, tr.kinesthetic_latency_s + 0.1, 0.05)
-        if now and before:
+        if now and before and "force-cue" not in tr.ablated:
             # a step in resisting force (the gain switch, or the object), not the smooth
             # resistance of closing in free space: Weber-like relative and absolute thresholds
             f_now = sum(s.felt_force_n for s in now) / len(now)
             f_before = sum(s.felt_force_n for s in before) / len(before)
             if f_now - f_before > max(tr.force_threshold_n, 0.3 * abs(f_before)):
                 return "force"
-        c = self._felt(t, tr.touch_latency_s)
+        c = None if "pressure-cue" in tr.ablated else self._felt(t, tr.touch_latency_s)
         if c is not None and min(c.pressure_n) > tr.pressure_threshold_n:
             return "pressure"
-        s = self._seen(t)
+        s = None if "visual-grasp-cues" in tr.ablated else self._seen(t)
         if s is not None and s.wall_deflection_m > tr.deformation_visible_m:
             return "deformation"
         if s is not None and self._evidence("gaps", self._gaps_seen_closed(s), 0.1) > 0.7:
@@ -294,9 +294,9 @@ class PickAndPlaceOperator:
     def _secure(self, t: float) -> bool:
         """Does the grip feel or look secure enough to lift?"""
         tr = self.tr
-        k = self._felt(t, tr.kinesthetic_latency_s)
-        c = self._felt(t, tr.touch_latency_s)
-        s = self._seen(t)
+        k = None if "force-cue" in tr.ablated else self._felt(t, tr.kinesthetic_latency_s)
+        c = None if "pressure-cue" in tr.ablated else self._felt(t, tr.touch_latency_s)
+        s = None if "visual-grasp-cues" in tr.ablated else self._seen(t)
         if k is not None and k.felt_force_n >= tr.felt_force_target_n + self._force_at_contact:
             return True
         if c is not None and float(np.mean(c.pressure_n)) >= tr.pressure_target_n:
@@ -325,10 +325,10 @@ class PickAndPlaceOperator:
 
     def _slip_response(self, t: float) -> None:
         """Tighten when the object is seen or felt slipping (Johansson & Westling 1987)."""
-        if t - self._last_tighten_t < 0.5:
+        if t - self._last_tighten_t < 0.5 or "slip-response" in self.tr.ablated:
             return
         s = self._seen(t)
-        c = self._felt(t, self.tr.touch_latency_s)
+        c = None if "pressure-cue" in self.tr.ablated else self._felt(t, self.tr.touch_latency_s)
         seen_slip = s is not None and abs((s.hand_m[2] - s.object_m[2]) - self._lift_rel_z) > 0.006
         felt_slip = (
             c is not None
@@ -396,6 +396,8 @@ class PickAndPlaceOperator:
 
     # -- replace, unload -----------------------------------------------------------------
     def _tap_felt(self, t: float, length_s: float) -> bool:
+        if "vibration-cue" in self.tr.ablated:
+            return False
         window = self.history.window(t, self.tr.vibration_latency_s, length_s)
         return any(max(w.vibration_n) > self.tr.vibration_threshold_n for w in window)
 

@@ -33,7 +33,9 @@ from teleoplab.errors import InputError
 from teleoplab.operator.comfort import comfort_mapping
 from teleoplab.operator.distortion import (
     MAX_DIRECTION_ERROR_RAD,
+    direction_gain,
     drift_offset_m,
+    position_sense_gain,
     tracking_lag_s,
 )
 from teleoplab.operator.noise import ou_process
@@ -128,8 +130,8 @@ def _execute(
     hx, hy = intended[:, 0].tolist(), intended[:, 1].tolist()
     drift_x, drift_y = drift[:, 0].tolist(), drift[:, 1].tolist()
     pull = dt / m.correction_time_s
-    x_ref, k, cap = m.habitual_axis_x_m, m.bias_gain / m.bias_reach_m, MAX_DIRECTION_ERROR_RAD
-    felt_share = 1.0 - m.bias_gain  # felt_hand_m inlined: lateral distance felt this much
+    x_ref, k, cap = m.habitual_axis_x_m, direction_gain(m) / m.bias_reach_m, MAX_DIRECTION_ERROR_RAD
+    felt_share = 1.0 - position_sense_gain(m)  # felt_hand_m inlined: lateral distance felt
     out = np.empty_like(intended)
     # the hand starts where it is felt at the intended start
     x, y = x_ref + (hx[0] + drift_x[0] - x_ref) / felt_share, hy[0] + drift_y[0]

@@ -69,6 +69,7 @@ class ReachTraits:
     retention: float
     tremor_rms_m: float
     sway_sd_m: float
+    ablated: tuple[str, ...] = ()  # rules switched off (operator.mechanisms)
 
     def __post_init__(self) -> None:
         for name in (

@@ -34,7 +34,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from teleoplab.operator.comfort import ComfortMapping, comfort_mapping
-from teleoplab.operator.distortion import direction_bias_rad, drift_offset_m, felt_hand_m
+from teleoplab.operator.distortion import (
+    direction_bias_rad,
+    drift_offset_m,
+    felt_hand_m,
+    position_sense_gain,
+)
 from teleoplab.operator.min_jerk import SubMovement, fitts_time_s
 from teleoplab.operator.reach_traits import ReachTraits
 from teleoplab.operator.traits import PersonTraits
@@ -167,7 +172,7 @@ class ReachingOperator:
         drift = drift_offset_m(m, [t_s - self.drift_t0_s])[0]
         felt = self.comfort.to_human(np.asarray(robot_xy_m)) + drift
         felt[..., 0] = m.habitual_axis_x_m + (felt[..., 0] - m.habitual_axis_x_m) / (
-            1.0 - m.bias_gain
+            1.0 - position_sense_gain(m)
         )
         return felt
 
@@ -238,7 +243,7 @@ class ReachingOperator:
         sub-movement (Meyer et al. 1988, Psychol Rev 95:340).
         """
         r, tr = self.reach, self._trial
-        if tr is None or not tr.planned or not self._seen_t:
+        if tr is None or not tr.planned or not self._seen_t or "visual-corrections" in r.ablated:
             return
         seen_at = now_s - r.visual_delay_s
         k = int(np.searchsorted(self._seen_t, seen_at, side="right")) - 1

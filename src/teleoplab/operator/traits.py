@@ -74,6 +74,8 @@ class MimicTraits:
         noise_time_s: correlation time of the noise (about one sub-movement) [s].
     Stopping:
         stop_early_s: stops copying this long before the video ends (2.3) [s].
+    Ablation (:mod:`teleoplab.operator.mechanisms`):
+        ablated: names of rules switched off (``"position-sense-bias"``, ``"direction-bias"``).
     """
 
     comfort_extent: float
@@ -92,6 +94,7 @@ class MimicTraits:
     noise_direction_rad: float
     noise_time_s: float
     stop_early_s: float
+    ablated: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         positive = ("comfort_extent", "bias_reach_m", "lag_learning_s", "correction_time_s")

@@ -63,10 +63,25 @@ class StudyConfig:
         None, "Local worker processes (default: one per core; 0: in this process).", low=0
     )
     progress: bool = setting(True, "Show progress bars.", cli=False)
+    ablate: tuple[str, ...] = setting(
+        (),
+        "Switch this mechanism of the simulated people off (repeatable; --list-mechanisms "
+        "lists them): an ablation, to see which mechanisms produce an effect.",
+    )
+
+    #: The study whose people's mechanisms ``ablate`` names (``operator.mechanisms``).
+    MECHANISMS_OF: ClassVar[str | None] = None
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             _check_field(f, getattr(self, f.name))
+        object.__setattr__(self, "ablate", tuple(self.ablate))
+        if self.ablate:
+            if self.MECHANISMS_OF is None:
+                raise ConfigError(f"{type(self).__name__} has no mechanisms to ablate")
+            from teleoplab.operator.mechanisms import check_ablation
+
+            check_ablation(self.MECHANISMS_OF, self.ablate)
         self.check()
 
     def check(self) -> None:

@@ -23,6 +23,7 @@ from teleoplab.calibration.trajectories import CHAPTER2_MOTIONS, Motion
 from teleoplab.errors import ConfigError
 from teleoplab.operator import PersonTraits, draw_population
 from teleoplab.operator.capture import CaptureSettings
+from teleoplab.operator.mechanisms import ablate as ablate_mechanisms
 from teleoplab.studies.executor import run_subjects, subject_seed
 from teleoplab.studies.mimicry.trial import measured_arm_length_m, record_viewing
 from teleoplab.studies.progress import report_progress
@@ -62,6 +63,7 @@ def plan_study(
     seed: int = 0,
     loops: int | None = None,
     motions: tuple[str, ...] = NUMBERED,
+    ablate: tuple[str, ...] = (),
 ) -> list[SubjectPlan]:
     """Plans for ``subjects`` people drawn with ``seed`` (all of 2.3 by default; fewer loops
     or motions make the short versions used by the demo and the tests)."""
@@ -72,7 +74,7 @@ def plan_study(
     unknown = sorted(set(motions) - set(NUMBERED))
     if unknown or not motions:
         raise ConfigError(f"motions must be some of {', '.join(NUMBERED)}; got {list(motions)}")
-    people = draw_population(subjects, seed)
+    people = [ablate_mechanisms(p, ablate) for p in draw_population(subjects, seed)]
     return [SubjectPlan(i, p, seed, Path(out_dir), loops, tuple(motions))
             for i, p in enumerate(people)]  # fmt: skip
 

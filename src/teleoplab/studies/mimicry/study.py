@@ -29,6 +29,7 @@ VS_METHODS = ("refined", "segments")
 class MimicryStudyConfig(StudyConfig):
     """The mimicry study's design (2.3) and the variable-similarity fit of its analysis."""
 
+    MECHANISMS_OF: ClassVar[str | None] = "mimicry"
     QUICK: ClassVar[dict[str, int]] = {"subjects": 3, "loops": 3}
 
     subjects: int = setting(9, "Simulated people (2.3: nine).", low=1)
@@ -67,7 +68,8 @@ class MimicryStudy(Study[MimicryStudyConfig, "MimicryResults"]):
     def run(self, config: MimicryStudyConfig, out_dir: Path) -> Path:
         from teleoplab.studies.mimicry.protocol import plan_study, run_study
 
-        plans = plan_study(out_dir, subjects=config.subjects, seed=config.seed, loops=config.loops)
+        plans = plan_study(out_dir, subjects=config.subjects, seed=config.seed, loops=config.loops,
+                           ablate=config.ablate)  # fmt: skip
         run_study(plans, scheduler=config.scheduler, workers=config.workers,
                   progress=config.progress)  # fmt: skip
         return Path(out_dir) / "recordings"

@@ -28,6 +28,7 @@ from teleoplab.errors import ConfigError
 from teleoplab.haptics import HapticModes
 from teleoplab.io.sessionlog import SessionLogWriter
 from teleoplab.operator.grasp_traits import GraspTraits, draw_grasp_traits
+from teleoplab.operator.mechanisms import ablate
 from teleoplab.operator.population import draw_population
 from teleoplab.runtime.recorder import RuntimeRecorder
 from teleoplab.studies.executor import run_subjects, subject_rng
@@ -96,6 +97,7 @@ class SubjectSpec:
     log_wrist: bool = False
     max_trial_s: float = 30.0
     conditions: tuple[HapticModes, ...] = ()
+    ablate: tuple[str, ...] = ()  # mechanisms switched off (operator.mechanisms)
 
 
 @dataclass
@@ -127,8 +129,9 @@ def run_subject(spec: SubjectSpec) -> SubjectResult:
     """All blocks of one subject; writes the subject's session log (module-level: picklable)."""
     rng = subject_rng(spec.study_seed, spec.index)
     person = draw_population(spec.index + 1, spec.study_seed)[spec.index]
-    traits = _grasp_traits(spec)
-    person = replace(person, extra=(*person.extra, ("grasp", traits)))
+    person = ablate(replace(person, extra=(*person.extra, ("grasp", _grasp_traits(spec)))),
+                    spec.ablate)  # fmt: skip
+    traits: GraspTraits = person.traits("grasp")
     blocks = block_order(rng, spec)
     path = Path(spec.out_dir) / "logs" / f"{spec.subject_id}.mcap"
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -207,6 +210,7 @@ def design_study(
     gain_scheduling: bool = False,
     log_wrist: bool = False,
     conditions: list[HapticModes] | None = None,
+    ablate: tuple[str, ...] = (),
 ) -> list[SubjectSpec]:
     """Subjects S01.. with the first half on the cup and the second half on the block (§5.3)."""
     if n_subjects < 2:
@@ -226,6 +230,7 @@ def design_study(
             gain_scheduling,
             log_wrist,
             conditions=conds,
+            ablate=tuple(ablate),
         )
         for i in range(n_subjects)
     ]

@@ -25,6 +25,7 @@ if TYPE_CHECKING:
 class PickAndPlaceStudyConfig(StudyConfig):
     """The pick-and-place study's design (5.3)."""
 
+    MECHANISMS_OF: ClassVar[str | None] = "pick-and-place"
     QUICK: ClassVar[dict[str, int]] = {"subjects": 2, "trials": 1}
 
     subjects: int = setting(
@@ -82,6 +83,7 @@ class PickAndPlaceStudy(Study[PickAndPlaceStudyConfig, "PickAndPlaceResults"]):
             gain_scheduling=config.gain_scheduling,
             log_wrist=config.wrist,
             conditions=design,
+            ablate=config.ablate,
         )
         run_study(specs, scheduler=config.scheduler, workers=config.workers,
                   progress=config.progress)  # fmt: skip

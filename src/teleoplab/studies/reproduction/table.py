@@ -199,21 +199,19 @@ def html_section(table: pd.DataFrame) -> str:
     import html
 
     agree, judged = agreement(table)
-    shown = _shown(table)
+    rows = str(_shown(table).to_html(index=False, escape=True, na_rep=""))
     return (
         "<h2>Reproduction of the dissertation</h2>"
         f"<p>{agree} of {judged} directional comparisons agree with the dissertation "
         f"({len(table)} reported numbers; every row, with its section, is in "
         "<a href='reproduction.csv'>reproduction.csv</a>). Rows marked <em>modelled "
         "answers</em> compare survey answers the simulated people give from a formula.</p>"
-        + shown.to_html(index=False, escape=True, na_rep="").replace(
-            "<td>NO</td>", f"<td><b>{html.escape('NO')}</b></td>"
-        )
+        + rows.replace("<td>NO</td>", f"<td><b>{html.escape('NO')}</b></td>")
     )
 
 
 def _md(table: pd.DataFrame) -> str:
-    return _shown(table).to_markdown(index=False)
+    return str(_shown(table).to_markdown(index=False))
 
 
 def _shown(table: pd.DataFrame) -> pd.DataFrame:

@@ -42,6 +42,7 @@ from teleoplab.mapping import (
     save_mapping,
 )
 from teleoplab.operator import PersonTraits, draw_population
+from teleoplab.operator.mechanisms import ablate as ablate_mechanisms
 from teleoplab.operator.reach_traits import with_reach_traits
 from teleoplab.operator.reaching import ReachingOperator
 from teleoplab.runtime.backends.sim import SimRobotArm
@@ -92,6 +93,7 @@ class SubjectPlan:
     allow_folded_fit: bool = True
     population_file: str | None = None
     ask_preference: bool = True
+    ablate: tuple[str, ...] = ()  # mechanisms switched off (operator.mechanisms)
 
 
 @dataclass(frozen=True)
@@ -125,6 +127,7 @@ def plan_study(
     allow_fold: bool = False,
     allow_folded_fit: bool = True,
     population_file: str | Path | None = None,
+    ablate: tuple[str, ...] = (),
 ) -> list[SubjectPlan]:
     """Plans for ``subjects`` people drawn with ``seed``; orders counterbalanced (3.3.2).
 
@@ -141,7 +144,7 @@ def plan_study(
             calibration_loops=calibration_loops, washout_loops=washout_loops,
             allow_fold=allow_fold, allow_folded_fit=allow_folded_fit,
             population_file=None if population_file is None else str(population_file),
-            ask_preference=i >= NOT_ASKED_FIRST or subjects < 4,
+            ask_preference=i >= NOT_ASKED_FIRST or subjects < 4, ablate=tuple(ablate),
         )
         for i, p in enumerate(people)
     ]  # fmt: skip
@@ -151,7 +154,7 @@ def run_subject(plan: SubjectPlan) -> SubjectResult:
     """Simulate one subject's whole session and write its files."""
     wall0 = time.perf_counter()
     rng = np.random.default_rng(subject_seed(plan.study_seed, plan.index))
-    person = with_reach_traits(plan.person, rng)
+    person = ablate_mechanisms(with_reach_traits(plan.person, rng), plan.ablate)
     folder = plan.out_dir / "subjects" / person.person_id
     folder.mkdir(parents=True, exist_ok=True)
     calib_paths, matched, seen_s = _calibrate(plan, person, folder, rng)

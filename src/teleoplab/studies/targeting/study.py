@@ -34,6 +34,7 @@ if TYPE_CHECKING:
 class TargetingStudyConfig(StudyConfig):
     """The targeting study's design (3.3) and how its logs are read (3.4)."""
 
+    MECHANISMS_OF: ClassVar[str | None] = "targeting"
     QUICK: ClassVar[dict[str, int]] = {
         "subjects": 2, "sets": 1, "targets_per_set": 12, "calibration_loops": 3,
     }  # fmt: skip
@@ -113,6 +114,7 @@ class TargetingStudy(Study[TargetingStudyConfig, "TargetingAnalysis"]):
             allow_fold=config.allow_fold,
             allow_folded_fit=not config.refuse_folded_fits,
             population_file=config.population_mapping,
+            ablate=config.ablate,
         )
         results = run_subjects(run_subject, plans, scheduler=config.scheduler,
                                workers=config.workers, progress=config.progress,
