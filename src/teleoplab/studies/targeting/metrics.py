@@ -158,6 +158,20 @@ TRIAL_COLUMNS = (
 """Each trial's identity, its target and the robot's start (both robot frame, m)."""
 
 
+#: The initial direction error of the *commanded* robot hand (the mapping's output before the
+#: arm's own dynamics), beside the dissertation's on the actual hand: a diagnostic column.
+COMMAND_IDE = "initial_direction_error_command_deg"
+
+
+def _command_initial_direction_deg(trial: TargetingTrial) -> float:
+    from teleoplab.analysis.reach_metrics import initial_direction_error_deg
+
+    try:
+        return initial_direction_error_deg(trial.robot_command_xy_m, trial.target_xy_m)
+    except (InputError, IndexError):
+        return float("nan")
+
+
 def score_trials(trials: Iterable[TargetingTrial], *, progress: bool = False) -> pd.DataFrame:
     """One row per trial: its identity, the metrics of 3.4.1 and the δ used.
 
@@ -188,8 +202,9 @@ def score_trials(trials: Iterable[TargetingTrial], *, progress: bool = False) ->
         except InputError as exc:
             row |= dict.fromkeys((*METRIC_NAMES, "threshold_m_s"), np.nan)
             row["error"] = str(exc)
+        row[COMMAND_IDE] = _command_initial_direction_deg(trial)
         rows.append(row)
-    columns = [*TRIAL_COLUMNS, *METRIC_NAMES, "threshold_m_s", "error"]
+    columns = [*TRIAL_COLUMNS, *METRIC_NAMES, "threshold_m_s", "error", COMMAND_IDE]
     return pd.DataFrame(rows, columns=columns)
 
 

@@ -12,6 +12,18 @@ if TYPE_CHECKING:
     from teleoplab.studies.targeting.statistics import TargetingResults
 
 
+def _command_and_hand(r: TargetingResults) -> dict[str, dict[str, float]]:
+    """Mean initial direction error per mapping on the commanded and on the actual robot hand
+    (kept trials): how much of it the arm adds."""
+    kept = r.kept_trials
+    if "initial_direction_error_command_deg" not in kept:
+        return {}
+    by = kept.groupby("mapping")[["initial_direction_error_command_deg",
+                                  "initial_direction_error_deg"]].mean()  # fmt: skip
+    return {str(m): {"command": float(row.iloc[0]), "hand": float(row.iloc[1])}
+            for m, row in by.iterrows()}  # fmt: skip
+
+
 def results_to_json(r: TargetingResults) -> dict[str, object]:
     scored = r.trials[r.trials["error"].fillna("") == ""]
     thresholds = scored["threshold_m_s"]
@@ -32,6 +44,7 @@ def results_to_json(r: TargetingResults) -> dict[str, object]:
         "mapping_means": r.subject_means.groupby("mapping")[list(r.metric_tests)]
         .mean()
         .to_dict(orient="index"),
+        "initial_direction_on_command_and_hand_deg": _command_and_hand(r),
         "tlx": {k: anova_json(v) for k, v in r.tlx_tests.items()},
         "preferences": r.preferences,
         "washout": None
