@@ -159,3 +159,10 @@ def test_scenario_produces_the_event(event: str) -> None:
 def test_counter_scenario_does_not(event: str) -> None:
     obj, path, seconds = SCENARIOS[event][1]
     assert run(obj, path, seconds)[event] == 0
+
+
+def test_a_release_above_the_target_is_a_drop_on_placement_never_an_unstable_grasp() -> None:
+    """§5.4.2: unstable means moved in the hand without falling; the block let go 1 cm above
+    the target falls, and the tally sees it where the fingers left it, not 50 ms later."""
+    counts = run("block", pick(0.03, then=carry_then(ON_BLUE + [0, 0, 0.012], 5.0)), 6.0)
+    assert counts["drop_on_placement"] == 1 and counts["unstable_grasp"] == 0

@@ -9,10 +9,13 @@ Definitions (what the experimenter watches for; thresholds are ours, documented 
 * ``small_deformation`` — (cup) a wall deflection of at least 3 mm, once per grasp.
 * ``crush`` — (cup) a permanent dent of at least 4 mm (the cup is replaced after the trial).
 * ``unstable_grasp`` — while lifted (and not standing on a support), the object moves in the
-  hand by more than 6 mm or turns by more than 10° without falling.
+  hand by more than 6 mm or turns by more than 10° without falling (§5.4.2: "rotated or
+  translated in the robot's hand without falling"): counted only while a finger still
+  touches it, so the fall after the fingers let go is never an unstable grasp.
 * ``drop`` — a lifted object leaves both fingers and falls, outside the replace phase.
 * ``drop_on_placement`` — in the replace phase (held object within 6 cm of the goal target),
-  the fingers let go while the object is still more than 4 mm above the surface.
+  the fingers let go while the object is still more than 4 mm above the surface (its height
+  when the fingers leave it; the release is recognised after 50 ms without touch).
 * ``hand_hits_table`` — the hand or a finger touches the table or the platform (a new hit once
   0.3 s have passed without one).
 * ``object_off_table`` — the object falls below the table top (scored as a drop too).
@@ -75,6 +78,8 @@ class EventTally:
     _unstable: bool = False
     _last_hit_t: float = -1.0
     _open_ticks: int = 0
+    _let_go_lift_m: float = 0.0
+    _let_go_on_support: bool = True
     _touch_aperture: float = 0.0
 
     def _add(self, t: float, kind: str, **data: object) -> None:
@@ -147,22 +152,29 @@ class EventTally:
             self._lift_rel, self._lift_tilt = w.object_m - w.hand_m, w.object_tilt_rad
         if not self._lifted:
             return
-        self._open_ticks = self._open_ticks + 1 if max(w.finger_forces_n) < 0.05 else 0
+        letting_go = max(w.finger_forces_n) < 0.05
+        if letting_go and self._open_ticks == 0:  # the fingers leave it: where is it now?
+            self._let_go_lift_m, self._let_go_on_support = w.object_lift_m, w.on_support
+        self._open_ticks = self._open_ticks + 1 if letting_go else 0
         released = self._open_ticks >= 5  # 50 ms without touch: not a contact chatter
-        if not released and not w.on_support and self._lift_rel is not None and not self._unstable:
+        # moved "in the robot's hand" (5.4.2): only while a finger still holds it; a fall
+        # after the fingers let go is a drop, not an unstable grasp
+        in_hand = not letting_go
+        if in_hand and not w.on_support and self._lift_rel is not None and not self._unstable:
             moved = np.linalg.norm(w.object_m - w.hand_m - self._lift_rel) > 0.006
             turned = abs(w.object_tilt_rad - self._lift_tilt) > np.radians(10)
             if moved or turned:
                 self._unstable = True
         if released:
             self._lifted = False
-            if w.on_support or w.object_lift_m <= 0.004:
+            # judged where the object was when the fingers let go, not 50 ms later
+            if self._let_go_on_support or self._let_go_lift_m <= 0.004:
                 self._finish_hold(w, dropped=False)
             elif self._in_replace(w):
-                self._add(w.t_s, "drop_on_placement", height_m=w.object_lift_m)
+                self._add(w.t_s, "drop_on_placement", height_m=self._let_go_lift_m)
                 self._finish_hold(w, dropped=True)
             else:
-                self._add(w.t_s, "drop", height_m=w.object_lift_m)
+                self._add(w.t_s, "drop", height_m=self._let_go_lift_m)
                 self.object_lost = True
                 self._finish_hold(w, dropped=True)
 
