@@ -106,7 +106,6 @@ class PickAndPlaceOperator:
         self._grasp_offset_z = traits.grasp_height_m
         self._contact_cue: str | None = None
         self._tighten_from = 0.0
-        self._lift_pressure = 0.0
         self._lift_rel_z = 0.0
         self._last_tighten_t = -1.0
         self._retries = 0
@@ -318,24 +317,23 @@ class PickAndPlaceOperator:
         seen = self._seen(t)
         self._grasp_z = float(seen.hand_m[2]) if seen is not None else float(self.hand[2])
         self._move(t, self.hand + np.array([0.0, 0.0, self.tr.lift_height_m]), min_s=0.8)
-        c = self._felt(t, 0.0)
-        self._lift_pressure = float(np.mean(c.pressure_n)) if c is not None else 0.0
         s = self._seen(t)
         self._lift_rel_z = float(s.hand_m[2] - s.object_m[2]) if s is not None else 0.0
 
     def _slip_response(self, t: float) -> None:
-        """Tighten when the object is seen or felt slipping (Johansson & Westling 1987)."""
+        """Tighten when the object is seen slipping in the hand.
+
+        People sense slip as microslips, vibrations picked up by fast-adapting afferents
+        (Johansson & Westling 1987, Exp Brain Res 66:141), not as a fall of the steady
+        pressure; the device's coils render the PR2's fingertip pressure, which falls for many
+        reasons (a coil settling, the load shifting) without a slip. So only vision (the object
+        seen moving against the fingers) triggers the response here.
+        """
         if t - self._last_tighten_t < 0.5 or "slip-response" in self.tr.ablated:
             return
         s = self._seen(t)
-        c = None if "pressure-cue" in self.tr.ablated else self._felt(t, self.tr.touch_latency_s)
         seen_slip = s is not None and abs((s.hand_m[2] - s.object_m[2]) - self._lift_rel_z) > 0.006
-        felt_slip = (
-            c is not None
-            and self._lift_pressure > 0.3
-            and float(np.mean(c.pressure_n)) < 0.6 * self._lift_pressure
-        )
-        if seen_slip or felt_slip:
+        if seen_slip:
             self._last_tighten_t = t
             self.experience.problems_seen += 1
             self._grip_to(t, self.aperture - 0.004, TIGHTEN_SPEED_M_S)
