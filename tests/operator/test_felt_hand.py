@@ -12,7 +12,7 @@ from teleoplab.operator import comfort_mapping, draw_population, mimic
 from teleoplab.operator.distortion import felt_hand_m
 from teleoplab.operator.population import (
     COMFORT_CENTRE_XY_M,
-    COMFORT_LOG_SCALE,
+    COMFORT_LOG_EXTENT_SD,
     ROBOT_WORKSPACE_CENTRE_M,
 )
 from teleoplab.operator.reach_traits import with_reach_traits
@@ -74,15 +74,19 @@ def test_comfortable_centre_is_where_table_3_1_puts_the_hand():
     np.testing.assert_allclose(hand, COMFORT_CENTRE_XY_M, atol=1e-3)
 
 
-def test_comfortable_scales_have_the_measured_area_scale_and_centre():
-    """3.5: individually fitted mappings scaled the workspace's area by 1.51 +- 0.70; a
-    drawn person's comfortable mapping sends their working centre to the robot's."""
+def test_comfortable_scales_follow_the_arms_with_the_extent_errors_of_reaching():
+    """Inputs only (issue 16): the comfortable extent is Cartesian scaling's with a personal
+    gain error of +-10 % (Gordon et al. 1994), no mean rotation; a drawn person's comfortable
+    mapping sends their working centre to the robot's."""
     people = draw_population(3000, seed=7)
     maps = [comfort_mapping(p, PR2_RIGHT_ARM.reach_m) for p in people]
-    area = np.array([c.scale**2 for c in maps])
-    assert area.mean() == pytest.approx(1.51, abs=0.05)
-    assert 0.5 < area.std() < 0.75  # SD 0.70, narrowed by the 2-SD truncation
-    assert np.log([c.scale for c in maps]).mean() == pytest.approx(COMFORT_LOG_SCALE[0], abs=0.02)
+    extent = np.log([p.mimic.comfort_extent for p in people])
+    assert extent.mean() == pytest.approx(0.0, abs=0.01)
+    assert 0.08 < extent.std() < COMFORT_LOG_EXTENT_SD  # narrowed by the 2-SD truncation
+    ratio = np.array([PR2_RIGHT_ARM.reach_m / p.body.arm_length_m for p in people])
+    np.testing.assert_allclose([c.scale for c in maps], ratio / np.exp(extent), rtol=1e-12)
+    rotation = np.degrees([c.rotation_rad for c in maps])
+    assert abs(rotation.mean()) < 0.3 and rotation.std() == pytest.approx(3.0, abs=0.2)
     centres = np.array([c.to_human(ROBOT_WORKSPACE_CENTRE_M) for c in maps])
     np.testing.assert_allclose(centres.mean(axis=0), COMFORT_CENTRE_XY_M, atol=0.003)
     assert np.all(np.hypot(*centres.T) < np.array([p.body.arm_length_m for p in people]))

@@ -26,17 +26,18 @@ noise CV 3-7 %,            Harris & Wolpert 1998 (SD proportional to the command
 direction SD 2-4 deg       al. 1994, Exp Brain Res 99:97 (extent SD 0.5-1.5 cm over 10-25 cm,
                            direction SD 2-4 deg); correlation ~ one 0.4-0.8 s movement (Fitts)
 stop 0.5-2 s early         2.3: "subjects often stopped mimicking the robot just before the end"
-comfortable scale s:       MEASURED people, not the outcome under test: the dissertation's
-log s ~ N(0.157, 0.221),   individually fitted mappings scaled the human workspace's area by
-within 2 SD (s in          1.51 +- 0.70 (3.5, eq. 3.5.1; 12 people) and Table 3.1's population
-0.75-1.82)                 fit by 1.38 (linear ~1.16): a log-normal area scale with that mean
-                           and SD, s = sqrt(area). Robot metres per hand metre, so the person
-                           moves their hand (L_robot / L_human) / s times what Cartesian
-                           scaling assumes (about 1.4 x for the PR2's 1 m reach): people
-                           watching the robot 1.5 m away on a screen do not shrink its motion
-                           to their shorter arm; comfort_extent = (L_PR2 / L_human) / s
-rotation N(-3.2, 11.3 deg) MEASURED: the overall rotation of the individual fits, -3.18 +-
-                           11.30 deg (3.5)
+comfortable extent u:      INPUTS, not the outcomes under test (issue 16): the person copies
+log u ~ N(0, 0.10),        the robot's motion in proportion to their arm (Cartesian scaling's
+within 2 SD (u in          assumption, u = 1), with a personal gain error of the size of the
+0.82-1.22)                 extent errors of reaching without vision of the arm, +-10-15 %
+                           (Gordon, Ghilardi & Ghez 1994, Exp Brain Res 99:97). The scale
+                           s = (L_robot / L_human) / u robot metres per hand metre. (This
+                           replaces a log-normal fitted to 3.5's area scale 1.51 +- 0.70, a
+                           result of chapter 3, which is now a check in reproduction.csv.)
+rotation N(0, 3 deg)       INPUT: a personal turn of the hand frame against the screen frame of
+                           the size of the directional errors of reaching, 2-4 deg (Gordon et
+                           al. 1994); no mean turn is assumed. (This replaces 3.5's measured
+                           overall rotation -3.18 +- 11.30 deg, now a check.)
 working centre             MEASURED mean: Table 3.1's population fit puts the hand at
 N((3.9, 40.3) cm, 2.5 cm)  (3.9, 40.3) cm in the shoulder frame when the robot is at the centre
                            of its calibration motions (ROBOT_WORKSPACE_CENTRE_M, 2.3/3.3.1);
@@ -64,11 +65,11 @@ from teleoplab.operator.anthropometry import (
 )
 from teleoplab.operator.traits import BodyTraits, MimicTraits, PersonTraits
 
-COMFORT_LOG_SCALE = (0.157, 0.221)
-"""Mean and SD of ``log s`` (robot m per hand m): the log-normal whose square has the
-dissertation's measured area scale 1.51 +- 0.70 (3.5, eq. 3.5.1)."""
-COMFORT_ROTATION_DEG = (-3.18, 11.30)
-"""Overall rotation of the individually fitted mappings, mean and SD (3.5)."""
+COMFORT_LOG_EXTENT_SD = 0.10
+"""SD of ``log u``, the comfortable extent against Cartesian scaling's: the +-10-15 % extent
+errors of reaching without vision of the arm (Gordon, Ghilardi & Ghez 1994)."""
+COMFORT_ROTATION_SD_DEG = 3.0
+"""SD of the personal rotation [deg]: the 2-4 deg directional errors of Gordon et al. 1994."""
 COMFORT_CENTRE_XY_M = (0.039, 0.403)
 """Where Table 3.1's population fit puts the hand when the robot is at
 :data:`ROBOT_WORKSPACE_CENTRE_M` (shoulder frame; solved from ``population_mapping()``,
@@ -106,15 +107,13 @@ def draw_comfort(
     rng: np.random.Generator, arm_length_m: float
 ) -> tuple[float, float, tuple[float, float]]:
     """``(comfort_extent, rotation_rad, offset_xy_m)`` of one person (see the module table)."""
-    mu, sd = COMFORT_LOG_SCALE
-    scale = float(np.exp(mu + sd * np.clip(rng.standard_normal(), -2.0, 2.0)))
-    rot_mean, rot_sd = COMFORT_ROTATION_DEG
-    rotation = float(np.deg2rad(rng.normal(rot_mean, rot_sd)))
+    extent = float(np.exp(COMFORT_LOG_EXTENT_SD * np.clip(rng.standard_normal(), -2.0, 2.0)))
+    scale = PR2_RIGHT_ARM.reach_m / arm_length_m / extent
+    rotation = float(np.deg2rad(rng.normal(0.0, COMFORT_ROTATION_SD_DEG)))
     centre = np.asarray(COMFORT_CENTRE_XY_M) + rng.normal(0.0, 0.025, 2)
     c, s = np.cos(rotation), np.sin(rotation)
     seen = np.array([[c, s], [-s, c]]) @ np.asarray(ROBOT_WORKSPACE_CENTRE_M) / scale
     offset = centre - seen
-    extent = PR2_RIGHT_ARM.reach_m / arm_length_m / scale
     return float(extent), rotation, (float(offset[0]), float(offset[1]))
 
 
@@ -148,8 +147,8 @@ def draw_mimic_traits(rng: np.random.Generator, *, arm_length_m: float) -> Mimic
 
 __all__ = [
     "COMFORT_CENTRE_XY_M",
-    "COMFORT_LOG_SCALE",
-    "COMFORT_ROTATION_DEG",
+    "COMFORT_LOG_EXTENT_SD",
+    "COMFORT_ROTATION_SD_DEG",
     "ROBOT_WORKSPACE_CENTRE_M",
     "draw_comfort",
     "draw_mimic_traits",

@@ -99,13 +99,9 @@ def _within_reach_of_the_targets(person):  # type: ignore[no-untyped-def]
     """The same person with the population's median comfortable scale and working centre
     (teleoplab.operator.population), so that their arm's reach never shortens a reach and
     what they learn comes from the mapping alone."""
-    from teleoplab.operator.population import (
-        COMFORT_CENTRE_XY_M,
-        COMFORT_LOG_SCALE,
-        ROBOT_WORKSPACE_CENTRE_M,
-    )
+    from teleoplab.operator.population import COMFORT_CENTRE_XY_M, ROBOT_WORKSPACE_CENTRE_M
 
-    scale = float(np.exp(COMFORT_LOG_SCALE[0]))
+    scale = PR2_RIGHT_ARM.reach_m / person.body.arm_length_m  # the population's median
     offset = np.asarray(COMFORT_CENTRE_XY_M) - np.asarray(ROBOT_WORKSPACE_CENTRE_M) / scale
     mimic = dataclasses.replace(
         person.mimic,
