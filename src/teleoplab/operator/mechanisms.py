@@ -84,7 +84,7 @@ MECHANISMS: dict[str, Mechanism] = {
     for m in (
         Mechanism("position-sense-bias", "the felt hand is pulled toward the habitual axis "
                   "(felt_hand_m; Vindras et al. 1998)", _ARM, _mimic_rule("position-sense-bias")),
-        Mechanism("direction-bias", "movements turn with the hand's lateral position "
+        Mechanism("direction-bias", "mimicked movements turn with the hand's lateral position "
                   "(direction_bias_rad; Ghilardi, Gordon & Ghez 1995)", _ARM,
                   _mimic_rule("direction-bias")),
         Mechanism("drift", "the felt hand position drifts (Brown, Rosenbaum & Sainburg 2003)",

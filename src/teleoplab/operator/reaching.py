@@ -8,9 +8,9 @@ The person sees only the screen: the robot's hand and, for 0.25 s, the target. W
    estimate as when mimicking (:func:`~teleoplab.operator.distortion.felt_hand_m`: the
    position-sense bias of the felt-start model and the drift) — blended with
    where the seen robot hand says it should be (``visual_weight``). The planned felt
-   displacement is executed from the true start, turned by the position-dependent directional
-   error of where the hand is (:func:`~teleoplab.operator.distortion.direction_bias_rad`;
-   Ghilardi, Gordon & Ghez 1995) and scaled/turned by motor noise (Gordon et al. 1994), as a
+   displacement is executed from the true start (so the felt-start error turns it: the
+   position-dependent directional error of blind reaching, Ghilardi, Gordon & Ghez 1995;
+   Vindras et al. 1998), scaled/turned by motor noise (Gordon et al. 1994), as a
    straight minimum-jerk movement (Flash & Hogan 1985) lasting Fitts' time (Fitts 1954).
 2. **Watch and correct**: every ``visual_delay_s`` the person sees the robot hand as it was one
    delay ago, predicts where it will stop (that sighting plus the rest of their own plan sent
@@ -35,7 +35,6 @@ from numpy.typing import NDArray
 
 from teleoplab.operator.comfort import ComfortMapping, comfort_mapping
 from teleoplab.operator.distortion import (
-    direction_bias_rad,
     drift_offset_m,
     felt_hand_m,
     position_sense_gain,
@@ -310,9 +309,14 @@ class ReachingOperator:
         """Execute a planned felt displacement from the hand's true position."""
         m, r = self.person.mimic, self.reach
         hand_end = self._hand_base + sum((s.delta_xy_m for s in self._subs), np.zeros(2))
-        turn = float(direction_bias_rad(m, hand_end[0])) + self.rng.normal(
-            0.0, m.noise_direction_rad
-        )
+        # Only motor noise turns the executed movement. The position-dependent directional
+        # error of blind reaching *is* the felt-start error: a movement planned from the felt
+        # start (x_ref + (1 - g)(x - x_ref)) and executed from the true one (Ghilardi, Gordon &
+        # Ghez 1995; Vindras et al. 1998) -- and the plan above already starts from the felt
+        # hand, weighted by how little the start is seen (Sober & Sabes 2003: vision of the
+        # start reduces it). Turning the movement by direction_bias_rad as well counted the
+        # same error twice, and kept it whole however well the start was seen (issue 16).
+        turn = self.rng.normal(0.0, m.noise_direction_rad)
         gain = 1.0 + self.rng.normal(0.0, m.noise_gain_cv)
         c, s = math.cos(turn), math.sin(turn)
         delta = gain * np.array([[c, -s], [s, c]]) @ felt_delta_m
