@@ -100,3 +100,22 @@ def test_a_study_table_has_one_row_per_reported_number_and_counts_agreements() -
     assert agreement(table) == (0, 0)  # nothing simulated, nothing judged
     assert table["note"].str.contains("not in this run's results").any()
     assert pd.isna(table["simulated"]).all()
+
+
+def test_an_ablation_table_lines_up_the_headline_effects_of_runs(tmp_path) -> None:
+    from teleoplab.studies.reproduction import write_reproduction
+    from teleoplab.studies.reproduction.ablation import ablation_table, write_ablation
+
+    def run(name: str, ide_p: float, ablated: list[str]):  # type: ignore[no-untyped-def]
+        out = tmp_path / name
+        out.mkdir()
+        doc = {"metrics": {"initial_direction_error_deg": {"effects": {"mapping": {"p": ide_p}}}}}
+        write_reproduction("targeting", doc, out)
+        write_ablation(out, ablated)
+        return out
+
+    table = ablation_table([run("a", 0.2, []), run("b", 0.001, ["adaptation"])])
+    row = table.loc["initial_direction_error_deg: ANOVA p (mapping)"]
+    assert row["dissertation"] == "0.0027"
+    assert row["as is"] == "0.2 *" and row["without adaptation"] == "0.001"
+    assert list(table.columns) == ["section", "dissertation", "as is", "without adaptation"]

@@ -23,6 +23,7 @@ import typer
 from teleoplab.cli._errors import fail
 from teleoplab.errors import ConfigError, TeleoplabError
 from teleoplab.studies.base import Study, StudyConfig
+from teleoplab.studies.reproduction.ablation import write_ablation
 
 SHARED = ("out", "quick", "logs", "overwrite")
 
@@ -79,6 +80,8 @@ def run_study(
         inputs = list(logs) if logs else [study.run(config, out)]
         results = study.analyze(inputs, config)
         files = study.report(results, out)
+        if not logs:  # what the simulated people ran without (for ablation tables)
+            files.append(write_ablation(out, config.ablate))
     except TeleoplabError as exc:
         raise fail(str(exc)) from None
     for line in results.describe():
