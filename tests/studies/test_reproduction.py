@@ -119,3 +119,12 @@ def test_an_ablation_table_lines_up_the_headline_effects_of_runs(tmp_path) -> No
     assert row["dissertation"] == "0.0027"
     assert row["as is"] == "0.2 *" and row["without adaptation"] == "0.001"
     assert list(table.columns) == ["section", "dissertation", "as is", "without adaptation"]
+
+
+def test_unscored_trials_are_counted_by_reason_without_their_numbers() -> None:
+    from teleoplab.studies.targeting.results_json import unscored_reason
+
+    a = "the hand never stops: its speed is still 0.0380 m/s at the end of the trial"
+    b = "the hand never stops: its speed is still 0.1671 m/s at the end of the trial"
+    assert unscored_reason(a) == unscored_reason(b) == "the hand never stops"
+    assert unscored_reason("too few samples (3) to score") == "too few samples to score"

@@ -51,6 +51,7 @@ def write_page(
         f"outliers dropped by the 1.5 SD rule, {trials['kept']} kept); {len(skipped)} other "
         "logs skipped. The same analysis as <code>teleoplab study targeting</code>.</p>",
         _subjects_table(subjects),
+        _unscored(trials),
     ]
     if notes or skipped:
         parts.append("<h2>Notes</h2><ul>")
@@ -70,6 +71,15 @@ def write_page(
     page = out / "index.html"
     page.write_text("\n".join(parts), encoding="utf-8")
     return page
+
+
+def _unscored(trials: JSONObject) -> str:
+    """The unscored trials counted by reason (3.4.1's segmentation could not cut them)."""
+    reasons = trials.get("unscored_by_reason") or {}
+    if not reasons:
+        return ""
+    items = "".join(f"<li>{n} trial(s): {html.escape(str(why))}</li>" for why, n in reasons.items())
+    return f"<h2>Unscored trials by reason</h2><ul>{items}</ul>"
 
 
 def _subjects_table(subjects: list[SubjectLogs]) -> str:

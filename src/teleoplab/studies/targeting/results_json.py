@@ -12,6 +12,13 @@ if TYPE_CHECKING:
     from teleoplab.studies.targeting.statistics import TargetingResults
 
 
+def unscored_reason(message: str) -> str:
+    """The reason a trial was not scored, without its numbers: the message up to its colon
+    ("the hand never stops: its speed is still 0.038 m/s ..." -> "the hand never stops")."""
+    head = message.split(":", 1)[0].strip()
+    return " ".join(w for w in head.split() if not any(ch.isdigit() for ch in w)) or "other"
+
+
 def _command_and_hand(r: TargetingResults) -> dict[str, dict[str, float]]:
     """Mean initial direction error per mapping on the commanded and on the actual robot hand
     (kept trials): how much of it the arm adds."""
@@ -36,6 +43,10 @@ def results_to_json(r: TargetingResults) -> dict[str, object]:
             "outliers_dropped": len(scored) - len(r.kept_trials),
             "kept": len(r.kept_trials),
             "unscored_reasons": r.trials.loc[r.trials["error"].fillna("") != "", "error"]
+            .value_counts()
+            .to_dict(),
+            "unscored_by_reason": r.trials.loc[r.trials["error"].fillna("") != "", "error"]
+            .map(unscored_reason)
             .value_counts()
             .to_dict(),
         },
