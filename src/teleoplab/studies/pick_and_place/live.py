@@ -369,7 +369,14 @@ class PickPlaceOnRuntime:
         )
         self.ratings, self.end_s = ratings, t_s
         self.log.event(
-            t_s, "survey", {"block": self.spec.block, "label": self.spec.label, **ratings}
+            t_s,
+            "survey",
+            {
+                "block": self.spec.block,
+                "label": self.spec.label,
+                **ratings,
+                "answered_by": "model",
+            },  # a formula's answers, not measured
         )
         self.done = True
         runtime.stop()

@@ -183,6 +183,12 @@ def grouped_box_figure(
     return fig
 
 
+def surveys_modelled(results: TargetingResults) -> bool:
+    """Whether the survey answers came from simulated people's formula (not measured)."""
+    tlx = results.tlx
+    return tlx is not None and "answered_by" in tlx and bool(tlx["answered_by"].eq("model").any())
+
+
 def tlx_figure(results: TargetingResults) -> Figure:
     """Fig. 3.11: the six TLX ratings (0 best, 100 worst) under each mapping."""
     if results.tlx is None:
@@ -200,7 +206,8 @@ def tlx_figure(results: TargetingResults) -> Figure:
         TLX_SCALES,
         "mapping",
         results.mappings,
-        ylabel="TLX rating (0 = very low, 100 = very high)",
+        ylabel="TLX rating (0 = very low, 100 = very high)"
+        + (" - MODELLED answers" if surveys_modelled(results) else ""),
     )
 
 
@@ -233,5 +240,6 @@ def preference_figure(results: TargetingResults) -> Figure:
     ax.set_ylabel("subjects preferring it")
     ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     asked = int(np.sum(counts))
-    ax.set_title(f"Which motion mapping did you prefer? ({asked} asked)", fontsize=9)
+    modelled = " - MODELLED answers" if surveys_modelled(results) else ""
+    ax.set_title(f"Which motion mapping did you prefer? ({asked} asked){modelled}", fontsize=9)
     return fig

@@ -58,6 +58,7 @@ from teleoplab.studies.targeting.mapping_order import (
     POPULATION,
     order_for_subject,
 )
+from teleoplab.studies.targeting.survey_stats import MODELLED
 from teleoplab.studies.targeting.surveys import (
     draw_survey_traits,
     nasa_tlx,
@@ -200,7 +201,7 @@ def run_subject(plan: SubjectPlan) -> SubjectResult:
                     **nasa_tlx(block, survey, rng),
                 }
             )
-            log.event(block.end_s, "survey_tlx", dict(tlx[-1]))
+            log.event(block.end_s, "survey_tlx", dict(tlx[-1]) | MODELLED)
             op.rest(SURVEY_S)
             paths, washout_s = _washout(plan, op, name, arm_length_m, folder, rng, seen_s)
             seen_s += washout_s
@@ -208,7 +209,7 @@ def run_subject(plan: SubjectPlan) -> SubjectResult:
             tick = round(block.end_s / PERIOD_S) + round((SURVEY_S + washout_s) / PERIOD_S)
             simulated += block.duration_s + washout_s
         preference = _preference(plan, tlx, rng)
-        log.event(tick * PERIOD_S, "survey_preference", {"preferred": preference})
+        log.event(tick * PERIOD_S, "survey_preference", {"preferred": preference} | MODELLED)
         log.update_metadata({"chain_counts": counts})
     result = SubjectResult(
         subject=person.person_id, index=plan.index, order=plan.order,

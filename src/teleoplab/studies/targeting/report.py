@@ -153,10 +153,14 @@ def _tlx_sentence(results: TargetingResults) -> str:
     hits = [t.dv for t in tests if t.effects["mapping"].significant]
     if not tests:
         return "NASA-TLX ratings per mapping (no ANOVA could be computed)."
-    return "NASA-TLX ratings per mapping (lower is less demanding); the three-way ANOVA found " + (
-        f"a mapping effect on {', '.join(hits)}."
-        if hits
-        else "no mapping effect on any of the six questions."
+    who = " (modelled answers of simulated people)" if figs.surveys_modelled(results) else ""
+    return (
+        f"NASA-TLX ratings per mapping{who} (lower is less demanding); the three-way ANOVA found "
+        + (
+            f"a mapping effect on {', '.join(hits)}."
+            if hits
+            else "no mapping effect on any of the six questions."
+        )
     )
 
 
@@ -184,4 +188,5 @@ def _preference_sentence(results: TargetingResults) -> str:
         return ""
     counts = {m: results.preferences.get(m, 0) for m in results.mappings}
     listing = ", ".join(f"{n} {m}" for m, n in counts.items())
-    return f"Final preference ({listing})."
+    who = "; modelled answers of simulated people" if figs.surveys_modelled(results) else ""
+    return f"Final preference ({listing}{who})."

@@ -56,6 +56,9 @@ def results_to_json(r: TargetingResults) -> dict[str, object]:
         .mean()
         .to_dict(orient="index"),
         "initial_direction_on_command_and_hand_deg": _command_and_hand(r),
+        "surveys_answered_by": None
+        if r.tlx is None or "answered_by" not in r.tlx
+        else sorted(map(str, r.tlx["answered_by"].unique())),
         "tlx": {k: anova_json(v) for k, v in r.tlx_tests.items()},
         "preferences": r.preferences,
         "washout": None

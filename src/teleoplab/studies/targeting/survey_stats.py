@@ -18,13 +18,21 @@ TLX_FACTORS = ("mapping", "set", "subject")
 """3.4.2: a three-way ANOVA per question with the factors mapping, set number and subject."""
 
 
+#: Marks a survey answer a simulated person gave from a formula (:mod:`.surveys`), so every
+#: table and figure made from it can say the answers are modelled, not measured (issue 16).
+MODELLED = {"answered_by": "model"}
+
+
 def survey_tables(session: Session) -> tuple[pd.DataFrame | None, str | None]:
-    """The ``survey_tlx`` rows (subject, mapping, set, six scales) and the preferred mapping."""
+    """The ``survey_tlx`` rows (subject, mapping, set, six scales, ``answered_by``: ``model``
+    for a simulated person, ``person`` otherwise) and the preferred mapping."""
     rows = [dict(e.data) for e in session.events if e.kind == "survey_tlx"]
     prefs = [e.data.get("preferred") for e in session.events if e.kind == "survey_preference"]
     tlx = None
     if rows:
-        tlx = pd.DataFrame(rows)[["subject", "mapping", "set", *TLX_SCALES]]
+        table = pd.DataFrame(rows)
+        answered = table.get("answered_by", "person")
+        tlx = table[["subject", "mapping", "set", *TLX_SCALES]].assign(answered_by=answered)
     return tlx, (str(prefs[-1]) if prefs and prefs[-1] is not None else None)
 
 
