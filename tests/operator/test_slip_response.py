@@ -45,3 +45,10 @@ def test_a_fall_of_felt_pressure_alone_is_not_a_slip() -> None:
 def test_an_object_seen_sliding_in_the_fingers_is_gripped_harder() -> None:
     op = _holding(object_drop_m=0.01, pressure_n=1.2)
     assert op._grip_seg is not None and op.experience.problems_seen >= 1
+
+
+def test_the_hand_stops_lowering_when_the_release_begins() -> None:
+    op = _holding(object_drop_m=0.0, pressure_n=1.2)
+    op._move(2.0, op.hand + np.array([0.0, 0.0, -0.05]), min_s=1.0)  # lowering
+    op._begin_release(2.2)
+    assert op._seg is None and op.phase == "release"

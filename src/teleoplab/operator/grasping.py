@@ -439,6 +439,10 @@ class PickAndPlaceOperator:
             self._mark_t = t + 0.4
 
     def _begin_release(self, t: float) -> None:
+        """Unload: the hand stops where it is and opens (Johansson & Flanagan 2009: the
+        replace phase ends at the contact with the support; the unload phase follows with the
+        hand still). The lowering movement does not carry on during the release."""
+        self._seg = None
         self.memory.placements += 1
         self._grip_to(t, OPEN_APERTURE_M, self.tr.close_speed_m_s)
         self._enter("release", t)

@@ -141,7 +141,8 @@ class FeltCoils:
 
     Collects the coils' 3 kHz force samples (index and thumb, N) over one 10 ms decision
     period (:meth:`add`) and gives the person's percept of it (:meth:`take`): the pressure
-    (the mean force, if pressing) and the vibration (the RMS about that mean) per finger. The
+    (the mean force, if pressing) and the vibration (the RMS about the window's straight-line
+    trend, so a ramp of pressure is not felt as vibration) per finger. The
     study's trial loop and the runtime's pick-and-place protocol both feed one.
     """
 
@@ -167,6 +168,13 @@ class FeltCoils:
         # .std(), without their wrappers' cost, every 10 ms)
         mean = np.add.reduce(samples, axis=1, keepdims=True) / n
         dev = samples - mean
+        # the vibration is what is left about the window's straight line: a pressure ramp
+        # (a coil pressing on, a grip tightening) is far below the Pacinian band (40-800 Hz,
+        # Verrillo; Brisben et al. 1999) and is felt as pressure, not as vibration
+        t = np.arange(n) - (n - 1) / 2.0
+        tt = float(t @ t)
+        if tt > 0:
+            dev -= np.outer(dev @ t / tt, t)
         np.multiply(dev, dev, out=dev)
         rms = np.sqrt(np.add.reduce(dev, axis=1) / n)
         self.n = 0
