@@ -128,3 +128,28 @@ def test_unscored_trials_are_counted_by_reason_without_their_numbers() -> None:
     b = "the hand never stops: its speed is still 0.1671 m/s at the end of the trial"
     assert unscored_reason(a) == unscored_reason(b) == "the hand never stops"
     assert unscored_reason("too few samples (3) to score") == "too few samples to score"
+
+
+def test_pick_and_place_results_json_holds_what_its_reproduction_reads() -> None:
+    from teleoplab.studies.pick_and_place.statistics import PickAndPlaceResults
+    from teleoplab.studies.pick_and_place.survey import SHORT_NAMES
+
+    trials = pd.DataFrame(
+        {"subject": ["S01", "S02"], "group": ["cup", "block"], "controller": "switching",
+         "physics_unstable": False,
+         "closing_speed_m_s": [0.029, 0.032]}
+    )  # fmt: skip
+    surveys = pd.DataFrame([{"group": g, "grip": on, "contact": False, "vibration": False,
+                             **dict.fromkeys(SHORT_NAMES, 50.0 + 10 * on)}
+                            for g in ("cup", "block") for on in (False, True)])  # fmt: skip
+    anova = pd.DataFrame(
+        [{"metric": "trial_time_s", "group": "block", "factor": "vibration",
+          "change_on_minus_off": -0.4, "F": 7.8, "p": 0.01, "subjects": 15}]
+    )  # fmt: skip
+    empty = pd.DataFrame()
+    doc = PickAndPlaceResults(trials, anova, empty, surveys, empty, empty, empty).to_json()
+    table = reproduction_table("pick-and-place", doc).set_index("quantity")
+    assert table.loc["block trial_time_s: rANOVA p (vibration)", "direction_agrees"]
+    assert table.loc["block trial_time_s: on - off (vibration)", "direction_agrees"]
+    assert table.loc["block - cup closing speed [m/s]", "simulated"] == pytest.approx(0.003)
+    assert table.loc["questionnaire: highest condition mean [0-100]", "simulated"] == 60.0

@@ -177,7 +177,7 @@ class PickAndPlaceResults:
 
         kept = factorial(self.trials)
         survey_means = (
-            self.surveys.groupby(["group", "condition"])[list(SHORT_NAMES)].mean().stack()
+            self.surveys.groupby(["group", *FACTORS])[list(SHORT_NAMES)].mean().stack()
             if len(self.surveys)
             else pd.Series(dtype=float)
         )
