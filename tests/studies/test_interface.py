@@ -240,7 +240,8 @@ def test_nothing_is_written_over_silently(count_app: typer.Typer, tmp_path: Path
     out = tmp_path / "study"
     assert _invoke(count_app, "count", "--out", out).exit_code == 0
     again = _invoke(count_app, "count", "--out", out)
-    assert again.exit_code == 2 and f"{out} is not empty (logs, results.json)" in again.output
+    held = "(ablation.json, logs, results.json)"  # a run also records its ablation
+    assert again.exit_code == 2 and f"{out} is not empty {held}" in again.output
     analyzed = _invoke(count_app, "count", "--logs", out / "logs", "--out", out)
     assert analyzed.exit_code == 2 and "already holds a study's results" in analyzed.output
     moved = _invoke(count_app, "count", "--logs", out / "logs", "--out", tmp_path / "other")
