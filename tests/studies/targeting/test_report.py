@@ -133,14 +133,24 @@ def test_individual_warps_figure_uses_the_mapping_plot(tmp_path: Path) -> None:
 
 
 def test_geometry_of_the_fits_is_computed_and_compared() -> None:
+    from teleoplab.arm import PR2_RIGHT_ARM
     from teleoplab.mapping import geometry, population_mapping
+    from teleoplab.mapping.coverage import RobotWorkspace, coverage
 
     population = population_mapping()
     fits = {f"s{i}": (population, 0.55 + 0.02 * i) for i in range(4)}
     results = analyze_targeting(
-        trial_table(3, n_subjects=3), individual_fits=fits, population_fit=population
-    )
+        trial_table(3, n_subjects=3), individual_fits=fits, population_fit=population,
+        robot_workspace=RobotWorkspace.from_arm(PR2_RIGHT_ARM),
+    )  # fmt: skip
     scale = results.geometry["area_scale"]
+    # 3.5's calibration check: every fit is the population's, so the shares agree exactly
+    covered, used = coverage(population, 0.55, results.robot_workspace, grid_step_m=0.02)
+    cover = results.to_json()["coverage"]
+    assert cover["robot_covered_pct"]["mean"] == pytest.approx(
+        100 * np.mean([coverage(population, a, results.robot_workspace, grid_step_m=0.02)[0]
+                       for _, a in fits.values()]))  # fmt: skip
+    assert 0.0 < covered <= 1.0 and 0.0 < used <= 1.0
     # Individual fits identical to the population fit: no difference, same values.
     expected = np.mean([geometry.analyze(population, arm).area_scale for _, arm in fits.values()])
     assert scale.individual_mean == pytest.approx(expected) == scale.population_mean

@@ -6,10 +6,30 @@ from __future__ import annotations
 from dataclasses import asdict
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from teleoplab.analysis.results_json import anova_json, clean
 
 if TYPE_CHECKING:
     from teleoplab.studies.targeting.statistics import TargetingResults
+
+
+COVERAGE_GRID_M = 0.02
+
+
+def _coverage(r: TargetingResults) -> dict[str, dict[str, float]] | None:
+    """3.5's calibration check, per individual fit: the share of the robot's reachable
+    workspace its mapped workspace covers, and the share of the person's workspace that lands
+    where the robot can reach (dissertation: 90.4 +- 8.4 % and 65.6 +- 12.4 %)."""
+    if not r.individual_fits or r.robot_workspace is None:
+        return None
+    from teleoplab.mapping.coverage import coverage
+
+    shares = np.array([coverage(fit, arm, r.robot_workspace, grid_step_m=COVERAGE_GRID_M)
+                       for fit, arm in r.individual_fits.values()])  # fmt: skip
+    sd = shares.std(axis=0, ddof=1) if len(shares) > 1 else np.full(2, np.nan)
+    return {name: {"mean": 100 * float(shares[:, i].mean()), "sd": 100 * float(sd[i])}
+            for i, name in enumerate(("robot_covered_pct", "human_used_pct"))}  # fmt: skip
 
 
 def unscored_reason(message: str) -> str:
@@ -73,6 +93,7 @@ def results_to_json(r: TargetingResults) -> dict[str, object]:
             "anova": anova_json(r.washout_test),
         },
         "geometry": {k: asdict(v) for k, v in r.geometry.items()},
+        "coverage": _coverage(r),
         "common_workspace": None
         if r.common_workspace is None
         else {
