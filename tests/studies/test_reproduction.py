@@ -127,7 +127,12 @@ def test_unscored_trials_are_counted_by_reason_without_their_numbers() -> None:
     a = "the hand never stops: its speed is still 0.0380 m/s at the end of the trial"
     b = "the hand never stops: its speed is still 0.1671 m/s at the end of the trial"
     assert unscored_reason(a) == unscored_reason(b) == "the hand never stops"
-    assert unscored_reason("too few samples (3) to score") == "too few samples to score"
+    assert (
+        unscored_reason(
+            "the robot's hand never leaves the 1 cm circle around its start (it gets 3.6 mm away)"
+        )
+        == "the robot's hand never leaves the 1 cm circle around its start"
+    )
 
 
 def test_pick_and_place_results_json_holds_what_its_reproduction_reads() -> None:

@@ -33,10 +33,10 @@ def _coverage(r: TargetingResults) -> dict[str, dict[str, float]] | None:
 
 
 def unscored_reason(message: str) -> str:
-    """The reason a trial was not scored, without its numbers: the message up to its colon
-    ("the hand never stops: its speed is still 0.038 m/s ..." -> "the hand never stops")."""
-    head = message.split(":", 1)[0].strip()
-    return " ".join(w for w in head.split() if not any(ch.isdigit() for ch in w)) or "other"
+    """The reason a trial was not scored, without its measured numbers: the message up to its
+    colon or its first parenthesis ("the hand never stops: its speed is still 0.038 m/s ..."
+    -> "the hand never stops")."""
+    return message.split(":", 1)[0].split(" (", 1)[0].strip() or "other"
 
 
 def _command_and_hand(r: TargetingResults) -> dict[str, dict[str, float]]:
