@@ -9,9 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from teleoplab.arm import PR2_RIGHT_ARM
 from teleoplab.io.sessionlog import Session, read_session
-from teleoplab.mapping import population_mapping
-from teleoplab.operator import draw_person
+from teleoplab.mapping import Similarity, SimilarityParams
+from teleoplab.operator import comfort_mapping, draw_person
 from teleoplab.operator.reach_traits import with_reach_traits
 from teleoplab.runtime.replay import replay_log
 from teleoplab.studies.targeting.live import run_targeting
@@ -26,11 +27,23 @@ def _person():  # type: ignore[no-untyped-def]
     return with_reach_traits(draw_person(rng, "s01"), rng)
 
 
+def _own_mapping(person) -> Similarity:  # type: ignore[no-untyped-def]
+    """The person's own comfortable mapping. (Table 3.1's population fit was made from people
+    who moved their hands more than Cartesian scaling assumes; this drawn person, who moves as
+    it assumes (population.py, issue 16), cannot reach the robot's far right under it.)"""
+    c = comfort_mapping(person, PR2_RIGHT_ARM.reach_m)
+    params = SimilarityParams(scale=c.scale, theta_rad=c.rotation_rad, offset_x_m=c.offset_xy_m[0],
+                              offset_y_m=c.offset_xy_m[1], reflection=False)  # fmt: skip
+    return Similarity.from_params(params)  # type: ignore[return-value]
+
+
 @pytest.fixture(scope="module")
 def runtime_log(tmp_path_factory) -> Path:
     path = tmp_path_factory.mktemp("tr") / "t.mcap"
-    mapping = population_mapping()
-    return run_targeting(_person(), mapping, path, mapping_name="population", config=CONFIG, seed=1)
+    person = _person()
+    return run_targeting(
+        person, _own_mapping(person), path, mapping_name="own", config=CONFIG, seed=1
+    )
 
 
 def _only_timeouts_unscored(session: Session, scores) -> None:  # type: ignore[no-untyped-def]
