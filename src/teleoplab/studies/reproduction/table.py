@@ -185,7 +185,8 @@ def markdown_section(table: pd.DataFrame) -> str:
         f"{agree} of {judged} directional comparisons agree with the dissertation "
         f"({len(table)} reported numbers in all; `reproduction.csv` has every row, with its "
         "section). Rows marked *modelled answers* compare survey answers that the simulated "
-        "people give from a formula, not measured ones.",
+        "people give from a formula, not measured ones. Which mechanisms drive the "
+        "disagreements that remain: docs/reproduction.md, 'What drives what remains'.",
         "",
     ]
     if len(worse):
@@ -205,7 +206,9 @@ def html_section(table: pd.DataFrame) -> str:
         f"<p>{agree} of {judged} directional comparisons agree with the dissertation "
         f"({len(table)} reported numbers; every row, with its section, is in "
         "<a href='reproduction.csv'>reproduction.csv</a>). Rows marked <em>modelled "
-        "answers</em> compare survey answers the simulated people give from a formula.</p>"
+        "answers</em> compare survey answers the simulated people give from a formula. Which "
+        "mechanisms drive the disagreements that remain: docs/reproduction.md, 'What drives "
+        "what remains'.</p>"
         + rows.replace("<td>NO</td>", f"<td><b>{html.escape('NO')}</b></td>")
     )
 
