@@ -208,8 +208,7 @@ def html_section(table: pd.DataFrame) -> str:
         "<a href='reproduction.csv'>reproduction.csv</a>). Rows marked <em>modelled "
         "answers</em> compare survey answers the simulated people give from a formula. Which "
         "mechanisms drive the disagreements that remain: docs/reproduction.md, 'What drives "
-        "what remains'.</p>"
-        + rows.replace("<td>NO</td>", f"<td><b>{html.escape('NO')}</b></td>")
+        "what remains'.</p>" + rows.replace("<td>NO</td>", f"<td><b>{html.escape('NO')}</b></td>")
     )
 
 
