@@ -67,7 +67,9 @@ def run_unstalled(scenario, tmp_path, *, driver_gone=False, attempts=4):
         result = run(scenario())
         ended = next(r for r in result if isinstance(r, dict) and r.get("type") == "activity_ended")
         session = _log(tmp_path, ended)
-        live_until_s = session.streams["hand"].t_s[-1] if driver_gone else math.inf
+        paused_s = next((t for t, k, _ in session.events if k == "paused"), math.inf)
+        hand_t = session.streams["hand"].t_s
+        live_until_s = hand_t[hand_t < paused_s][-1] if driver_gone else math.inf
         stalls = [
             k
             for t, k, _ in session.events
@@ -75,7 +77,7 @@ def run_unstalled(scenario, tmp_path, *, driver_gone=False, attempts=4):
         ]
         if driver_gone:  # the timing of the dropout path is the subject: no tick may be lost
             ticks = session.streams["robot_command"].t_s
-            gaps = np.diff(ticks[ticks >= live_until_s - 0.01])
+            gaps = np.diff(ticks[(ticks >= live_until_s - 0.01) & (ticks <= paused_s)])
             stalls += [f"{g * 1e3:.0f} ms without a tick" for g in gaps if g > 0.02]
         if not stalls:
             return result
@@ -150,7 +152,10 @@ def test_the_robot_follows_the_pointer_under_the_chosen_mapping(tmp_path: Path):
     assert 90 <= rate_hz <= 121  # (fewer when the loaded machine skips ticks)
 
 
-def test_a_vanished_driver_leaves_the_robot_held_then_stopped_and_the_log_complete(tmp_path):
+def test_a_vanished_driver_pauses_the_run_which_resumes_in_the_same_log(tmp_path):
+    """Case 4 of issue 23: a reload or closed tab holds, then stops the robot and pauses the
+    run; the page comes back, the experimenter resumes, the hand picks the robot up with no
+    clutch, and it is all one log (free-1.mcap: nothing renumbered)."""
     path = [(300.0 + 3 * k, 300.0) for k in range(30)]  # moving when the driver vanishes
 
     async def scenario():
@@ -161,23 +166,114 @@ def test_a_vanished_driver_leaves_the_robot_held_then_stopped_and_the_log_comple
                 await start_free(driver, duration_s=20)
                 await drive(driver, path)
                 await driver.ws.close()  # the tab is gone, mid-reach
-            ended = await _ended(viewer)
-            return viewer, ended
+            paused = await viewer.wait_for(
+                lambda m: (
+                    m["type"] == "state" and (m.get("paused") or {}).get("reason") == "client_lost"
+                )
+            )
+            async with connect(con) as back:  # the reloaded page
+                welcome = await back.hello("driver")
+                await back.send({"type": "resume"})
+                seq = await drive(back, [(350.0, 320.0)] * 20)
+                resumed = await back.wait_for(
+                    lambda m: (
+                        m["type"] == "state"
+                        and m["ack_seq"] == seq
+                        and m["safety"]["state"] == "RUNNING"
+                    )
+                )
+                await back.send({"type": "stop"})
+                ended = await _ended(back)
+            return viewer, paused, welcome, resumed, ended
 
-    viewer, ended = run_unstalled(scenario, tmp_path, driver_gone=True)
-    assert ended["reason"] == "client_lost"
-    last = viewer.of_type("state")[-1]  # viewers see the state the run ended in
-    assert last["safety"]["state"] == "STOPPED" and last["safety"]["dropout"]
+    _, paused, welcome, resumed, ended = run_unstalled(scenario, tmp_path, driver_gone=True)
+    assert paused["safety"]["state"] == "STOPPED" and "reloaded" in paused["paused"]["cause"]
+    assert welcome["running"] == "free" and welcome["paused"]["reason"] == "client_lost"
+    assert resumed["paused"] is None and not resumed["safety"]["clutch"]
+    assert ended["reason"] == "operator" and ended["log_url"].endswith("/free-1.mcap")
     session = _log(tmp_path, ended)
-    events = {k: t for t, k, _ in session.events}
-    assert "client_left" not in events  # the viewer stayed; the driver is the one lost
+    events = {k: t for t, k, _ in reversed(session.events)}  # the first of each kind
     assert events["dropout_hold"] < events["dropout_stop"] < events["stopped"]
-    assert events["stopped"] <= events["client_lost"]
-    last_sample_s = session.streams["hand"].t_s[-1]
+    assert events["stopped"] <= events["client_lost"] <= events["paused"]
+    order = [k for _, k, _ in session.events]
+    first = {k: order.index(k) for k in ("paused", "client_returned", "resume")}
+    assert first["paused"] < first["client_returned"] < first["resume"]
+    assert first["resume"] < order.index("supervisor_restart")
+    last_sample_s = session.streams["hand"].t_s[session.streams["hand"].t_s < events["paused"]][-1]
     assert events["dropout_stop"] - last_sample_s == pytest.approx(0.100, abs=0.01)
     cmd = session.streams["robot_command"]
-    after = cmd.values[cmd.t_s >= events["stopped"], :2]
-    assert np.ptp(after, axis=0).max() < 1e-12  # stopped means still
+    still = (cmd.t_s >= events["stopped"]) & (cmd.t_s < events["supervisor_restart"])
+    assert np.ptp(cmd.values[still, :2], axis=0).max() < 1e-12  # stopped means still
+    assert sorted(p.name for p in ended_dir(tmp_path, ended).glob("*.mcap")) == ["free-1.mcap"]
+
+
+def ended_dir(tmp_path, ended):
+    return (tmp_path / ended["log_url"].removeprefix("/files/")).parent
+
+
+@pytest.mark.parametrize("activity", ["free", "gripper"])
+def test_the_robot_picks_up_when_the_hand_arrives_late_with_no_clutch(tmp_path, activity):
+    """Case 1 of issue 23: the pointer reaches the view well after the start (the supervisor
+    has stopped the robot for want of samples); its first samples start the robot."""
+
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as client:
+            await client.hello("driver")
+            await client.send({"type": "start", "activity": activity,
+                               "options": {"duration_s": 20}})  # fmt: skip
+            stopped = await client.wait_for(
+                lambda m: m["type"] == "state" and m["safety"]["state"] == "STOPPED", timeout_s=15
+            )
+            await keep_alive(client, 1.5)  # the page is there, the hand is not
+            seq = await drive(client, [(350.0 + k, 300.0) for k in range(30)])
+            following = await client.wait_for(
+                lambda m: m["type"] == "state" and m["ack_seq"] == seq
+            )
+            await client.send({"type": "stop"})
+            return stopped, following, await _ended(client)
+
+    _, following, ended = run(scenario())  # (the dropout stop before the hand is the subject)
+    assert following["safety"]["state"] == "RUNNING" and not following["safety"]["clutch"]
+    kinds = [k for _, k, _ in _log(tmp_path, ended).events]
+    assert "supervisor_restart" in kinds and "clutch" not in kinds
+
+
+def test_an_estop_pauses_with_its_cause_and_resume_goes_on(tmp_path: Path):
+    """Case 2 of issue 23: a watchdog e-stop (here injected as the watchdog's own call)
+    says what happened in plain words, the run is paused not ended, and resume goes on."""
+
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as client:
+            await client.hello("driver")
+            await start_free(client, duration_s=20)
+            await drive(client, [(350.0, 300.0)] * 10)
+            con.hub.runner.runtime_input("estop", "watchdog")
+            paused = await client.wait_for(
+                lambda m: m["type"] == "state" and m.get("paused") is not None
+            )
+            await client.send({"type": "resume"})
+            seq = await drive(client, [(360.0, 300.0)] * 20)
+            resumed = await client.wait_for(
+                lambda m: (
+                    m["type"] == "state"
+                    and m["ack_seq"] == seq
+                    and m["safety"]["state"] == "RUNNING"
+                )
+            )
+            await client.send({"type": "resume"})
+            not_paused = await client.wait_for(lambda m: m["type"] == "error")
+            await client.send({"type": "stop"})
+            return paused, resumed, not_paused, await _ended(client)
+
+    paused, resumed, not_paused, ended = run(scenario())
+    assert paused["safety"]["estop"] and paused["paused"]["reason"] == "watchdog"
+    assert "computer fell behind" in paused["paused"]["cause"]
+    assert "done" not in paused["paused"]["cause"]
+    assert resumed["paused"] is None
+    assert not_paused["code"] == "bad_state" and "nothing to resume" in not_paused["message"]
+    assert ended["reason"] == "operator"
+    kinds = [k for _, k, _ in _log(tmp_path, ended).events]
+    assert kinds.index("paused") < kinds.index("resume") < kinds.index("supervisor_restart")
 
 
 def test_a_held_pointer_with_a_live_page_never_drops_out(tmp_path: Path):

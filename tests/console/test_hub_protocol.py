@@ -40,14 +40,14 @@ def test_welcome_describes_the_scene_and_pong_echoes(tmp_path: Path):
     run(scenario())
 
 
-def test_a_second_driver_is_busy_and_views(tmp_path: Path):
+def test_a_second_driver_views_and_takes_over_when_the_driver_leaves(tmp_path: Path):
     async def scenario():
         async with running_console(tmp_path) as con, connect(con) as first:
             await first.hello("driver")
             async with connect(con) as second:
                 welcome = await second.hello("driver")
                 assert welcome["role"] == "viewer"
-                assert second.of_type("error")[0]["code"] == "busy"
+                assert second.of_type("error") == []  # viewing is normal, not an error
                 for msg in (
                     pointer(1, 10, 10),
                     {"type": "start", "activity": "free"},
@@ -55,11 +55,15 @@ def test_a_second_driver_is_busy_and_views(tmp_path: Path):
                     {"type": "clutch", "engaged": True},
                 ):
                     await second.send(msg)
-                errors = await _errors(second, 5)
-                assert [e["code"] for e in errors[1:]] == ["not_driver"] * 4
-            await first.close()
-            async with connect(con) as third:  # the driver left: the next one drives
-                assert (await third.hello("driver"))["role"] == "driver"
+                errors = await _errors(second, 4)
+                assert [e["code"] for e in errors] == ["not_driver"] * 4
+                await first.close()  # the driver left: the page that asked to drive drives
+                promoted = await second.wait_for(
+                    lambda m: m["type"] == "welcome" and m["role"] == "driver"
+                )
+                assert promoted["running"] is None
+                async with connect(con) as third:
+                    assert (await third.hello("driver"))["role"] == "viewer"
 
     run(scenario())
 

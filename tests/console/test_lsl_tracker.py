@@ -62,8 +62,14 @@ def test_an_lsl_hand_stream_drives_the_robot_and_a_lost_page_clutches(tmp_path: 
                 )
                 await asyncio.sleep(0.5)  # the robot moves to the mapped hand
                 following = driver.of_type("state")[-1]
-            ended = await viewer.wait_for(lambda m: m["type"] == "activity_ended", timeout_s=10)
-            return following, ended, viewer.of_type("state")[-1]
+            last = await viewer.wait_for(  # the run pauses: the experimenter resumes or stops
+                lambda m: m["type"] == "state" and m.get("paused") is not None, timeout_s=10
+            )
+            async with connect(con) as driver:
+                await driver.hello("driver")
+                await driver.send({"type": "stop"})
+                ended = await driver.wait_for(lambda m: m["type"] == "activity_ended")
+            return following, ended, last
 
     try:
         for _ in range(3):  # again if the busy machine starved the publisher (a dropout stop)
@@ -77,7 +83,8 @@ def test_an_lsl_hand_stream_drives_the_robot_and_a_lost_page_clutches(tmp_path: 
     assert following["hand_m"] == pytest.approx(HAND_M)
     assert math.dist(following["robot"]["command_m"], goal) < 1e-6
     assert following["ack_seq"] == -1  # no pointer was consumed
-    assert ended["reason"] == "client_lost" and last["safety"]["state"] == "CLUTCHED"
+    assert last["paused"]["reason"] == "client_lost" and last["safety"]["state"] == "CLUTCHED"
+    assert ended["reason"] == "operator"
     assert session.complete and session.metadata["configuration"]["tracker"] == "lsl"
     assert kinds.index("clutch") < kinds.index("client_lost")
 

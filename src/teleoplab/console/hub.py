@@ -1,11 +1,16 @@
 """The console's clients: the single driver, the viewers, message dispatch and broadcast.
 
 One :class:`ConsoleHub` per server. Every WebSocket is a :class:`Client`; the first to say
-``hello`` as ``driver`` drives (its pointer is the hand tracker, it starts and stops
-activities), later ones are viewers (a second driver gets ``error/busy``). Messages from the
-runtime thread arrive through :meth:`ConsoleHub.post` (``call_soon_threadsafe``); a ``state``
-is encoded once and each client keeps only the newest unsent one, so a slow viewer drops
-states instead of queueing them (and never delays the driver).
+``hello`` as ``driver`` drives (the experimenter's console: it starts, stops and resumes
+activities; its pointer is the hand tracker unless a participant view is connected), later
+ones are viewers (a second driver is told it views, and takes over when the driver leaves).
+One page may say ``hello`` as ``participant`` (``/participant``): its pointer is then the hand
+and it answers the surveys, it may clutch and e-stop, and it is sent nothing that unblinds
+the condition (:func:`for_participant`: no mapping names, no results, no fit reports).
+Messages from the runtime thread arrive through :meth:`ConsoleHub.post`
+(``call_soon_threadsafe``); a ``state`` is encoded once and each client keeps only the newest
+unsent one, so a slow viewer drops states instead of queueing them (and never delays the
+driver).
 """
 
 from __future__ import annotations
@@ -34,11 +39,17 @@ from teleoplab.console.messages import (
     DRIVER_ONLY,
     MAX_MESSAGE_BYTES,
     MAX_SAMPLES,
+    PARTICIPANT_MAY,
     RATE_LIMIT_PER_S,
     MessageError,
     RateLimiter,
     error_message,
     parse_message,
+)
+from teleoplab.console.participants import (
+    ParticipantRegistry,
+    check_participant_id,
+    next_run_index,
 )
 from teleoplab.console.pointer import PointerFeed, PointerPad
 from teleoplab.console.runner import ActivityRunner
@@ -51,6 +62,10 @@ CLOSE_WAIT_S = 2.0  # how long queued replies may take to go out before a policy
 # Fig. 3.2 view of the robot: the shoulder at the origin, the arm's forward workspace.
 VIEW_M = (-0.65, 0.75, -0.10, 1.05)
 TARGET_RADIUS_M = 0.02  # drawn size of a target (not given in 3.3.2; assumed)
+# Screens the participant's view is shown: the task's, never a report or the results.
+PARTICIPANT_SCREENS = ("calibration_progress", "washout_progress", "rest", "tlx", "preference",
+                       "message", "none")  # fmt: skip
+PARTICIPANT_STATE_HIDDEN = ("mapping",)  # free teleoperation's mapping name
 
 
 @dataclass(eq=False)
@@ -63,6 +78,7 @@ class Client:
     state: str | None = None
     wake: asyncio.Event = field(default_factory=asyncio.Event)
     closing: tuple[int, bytes] | None = None  # close after what is queued has been sent
+    wants_driver: bool = False  # said hello as driver while another drove
 
     def queue(self, text: str) -> None:
         if self.state is not None:  # keep the order: a state posted before this goes first
@@ -98,6 +114,10 @@ class ConsoleHub:
         self.session_id = session_id or time.strftime("console-%Y%m%d-%H%M%S")
         self.out_dir = Path(out_dir)
         self.session_dir = self.out_dir / self.session_id
+        self.participants = ParticipantRegistry(self.out_dir)
+        self.participant: str | None = None  # the ID the experimenter entered
+        self.participant_index = 0  # its index of the balanced design
+        self.participant_client: Client | None = None
         self.feed = PointerFeed(pad)
         self.runner = ActivityRunner(
             self.feed, self.post, lost_grace_s=lost_grace_s, rt_priority=rt_priority
@@ -111,9 +131,9 @@ class ConsoleHub:
         # when the first page says hello.
         self.activities = available_activities()
         self._ids = itertools.count(1)
-        self._runs: dict[str, int] = {}
         self._loop: asyncio.AbstractEventLoop | None = None
         self._scene: dict[str, Any] | None = None
+        self.last_screen_msg: dict[str, Any] | None = None
 
     # -- from the runtime thread ----------------------------------------------------------------
     def post(self, msg: dict[str, Any]) -> None:
@@ -129,24 +149,45 @@ class ConsoleHub:
         kind = msg["type"]
         if kind == "state":
             self.last_state = msg
-            self._set_state(text)
+            self._set_state(msg, text)
             return
         if kind == "screen":
             self.last_screen = text
+            self.last_screen_msg = msg
         elif kind == "activity_ended":
             self.last_screen = None
+            self.last_screen_msg = None
             self.runner.mark_ended()
             msg["log_url"] = self._url_of(Path(msg.pop("log")))
             text = json.dumps(msg, separators=(",", ":"), allow_nan=False)
-        self.broadcast_text(text)
+        self.broadcast(msg, text)
         if kind == "activity_ended":  # the robot where the run left it, nothing running
-            self.last_state = {**self.last_state, "activity": None}
-            self._set_state(json.dumps(self.last_state, separators=(",", ":")))
+            self.last_state = {**self.last_state, "activity": None, "paused": None}
+            self._set_state(self.last_state)
 
-    def _set_state(self, text: str) -> None:
+    def _set_state(self, msg: dict[str, Any], text: str | None = None) -> None:
+        text = text or _encode(msg)
+        hidden: str | None = None
         for client in self.clients:
-            if client.role is not None:
+            if client.role == "participant":
+                hidden = hidden or _encode(for_participant(msg) or {})
+                client.set_state(hidden)
+            elif client.role is not None:
                 client.set_state(text)
+
+    def broadcast(self, msg: dict[str, Any], text: str) -> None:
+        """``text`` (``msg`` encoded) to every page; the participant's gets
+        :func:`for_participant` of it, or nothing."""
+        hidden: str | None = None
+        for client in self.clients:
+            if client.role == "participant":
+                if hidden is None:
+                    shown = for_participant(msg)
+                    hidden = _encode(shown) if shown is not None else ""
+                if hidden:
+                    client.queue(hidden)
+            elif client.role is not None:
+                client.queue(text)
 
     def _url_of(self, path: Path) -> str | None:
         try:
@@ -239,45 +280,79 @@ class ConsoleHub:
     def _reply(self, client: Client, msg: dict[str, Any]) -> None:
         client.queue(json.dumps(msg, separators=(",", ":"), allow_nan=False))
 
+    def hand_client(self) -> Client | None:
+        """Whose pointer is the hand: the participant's view if one is open, else the driver's."""
+        return self.participant_client or self.driver
+
     def _left(self, client: Client) -> None:
         self.clients.discard(client)
-        if client is not self.driver:
-            if client.role is not None and self.runner.running:
-                self.runner.event("client_left", {"client": client.client_id, "role": client.role})
+        was_hand = client is self.hand_client()
+        if client is self.participant_client:
+            self.participant_client = None
+        if client is self.driver:
+            self.driver = None
+            self._promote_viewer()
+        if client.role is not None and self.runner.running:
+            self.runner.event("client_left", {"client": client.client_id, "role": client.role})
+        if not was_hand:
             return
-        self.driver = None
         if self.runner.running:
             self.runner.driver_lost()
         else:
             self.feed.forget()
+
+    def _promote_viewer(self) -> None:
+        """The driver left: a page that asked to drive and was told it views takes over."""
+        for other in sorted(self.clients, key=lambda c: c.client_id):
+            if other.role == "viewer" and other.wants_driver:
+                other.role, self.driver = "driver", other
+                self._reply(other, self.welcome("driver"))
+                return
 
     # -- dispatch -------------------------------------------------------------------------------
     def _dispatch(self, client: Client, msg: dict[str, Any]) -> None:
         kind = msg["type"]
         if client.role is None and kind != "hello":
             raise MessageError("bad_state", "send hello first")
-        if kind in DRIVER_ONLY and client is not self.driver:
-            raise MessageError("not_driver", f"only the driver may send {kind}")
+        participant_may = client is self.participant_client and kind in PARTICIPANT_MAY
+        if kind in DRIVER_ONLY and client is not self.driver and not participant_may:
+            raise MessageError("not_driver", f"only the experimenter's console may send {kind}")
+        if kind in ("pointer", "aperture") and client is not self.hand_client():
+            return  # the participant's view has the hand; the console's pointer is ignored
         getattr(self, f"_on_{kind}")(client, msg)
 
     def _on_hello(self, client: Client, msg: dict[str, Any]) -> None:
         if client.role is not None:
             raise MessageError("bad_state", "hello was already said")
         client.role = "viewer"
+        was_hand = self.hand_client()
         if msg["role"] == "driver":
             if self.driver is None:
                 client.role, self.driver = "driver", client
             else:
-                self._reply(client, error_message("busy", "another client drives; you view"))
+                client.wants_driver = True
+        elif msg["role"] == "participant":
+            if self.participant_client is None:
+                client.role, self.participant_client = "participant", client
+            else:
+                self._reply(client, error_message("busy", "another participant view is open"))
         self._reply(client, self.welcome(client.role))
-        if self.last_screen is not None:
-            client.queue(self.last_screen)
-        client.set_state(json.dumps(self.last_state, separators=(",", ":")))
+        screen = self.last_screen_msg
+        if screen is not None:
+            shown = screen if client.role != "participant" else for_participant(screen)
+            if shown is not None:
+                client.queue(_encode(shown))
+        shown_state = self.last_state
+        if client.role == "participant":
+            shown_state = for_participant(shown_state) or {}
+        client.set_state(_encode(shown_state))
         if self.runner.running:
             self.runner.event("client_connected", {"client": client.client_id, "role": client.role})
+            if was_hand is None and self.hand_client() is client:
+                self.runner.driver_back()
 
     def _on_ping(self, client: Client, msg: dict[str, Any]) -> None:
-        if client is self.driver:
+        if client is self.hand_client():
             self.feed.heartbeat()
         self._reply(client, {"type": "pong", "t_ms": msg["t_ms"], "server_s": time.time()})
 
@@ -290,14 +365,40 @@ class ConsoleHub:
             raise MessageError("bad_state", f"activity {running} is running; stop it first")
         name = msg["activity"]
         cls = activity_class(name)
-        self._runs[name] = self._runs.get(name, 0) + 1
+        given = dict(msg["options"])
         try:
-            options = {**self.protocol.get(name, {}), **msg["options"]}
-            activity = cls(options, self._context(self._runs[name]))
+            if "participant" in given:
+                self.set_participant(given.pop("participant"))
+            options = {**self.protocol.get(name, {}), **self._participant_options(cls), **given}
+            run_index = next_run_index(self.session_dir, name)
+            activity = cls(options, self._context(run_index))
         except (TeleoplabError, ValueError, TypeError) as exc:
-            self._runs[name] -= 1
             raise MessageError("bad_message", f"start {name}: {exc}") from None
         self.runner.start(activity, self.session_dir)
+
+    def set_participant(self, participant: object) -> None:
+        """Runs from now on are this participant's: their folder ``--out/<ID>/``, their index of
+        the balanced design (:mod:`teleoplab.console.participants`)."""
+        pid = check_participant_id(participant)
+        index = self.participants.index_of(pid)
+        if pid != self.participant:
+            self.participant, self.session_id = pid, pid
+            self.session_dir = self.out_dir / pid
+            self.mappings = {"population": self.mappings["population"]}  # not the last one's fit
+            self.post({"type": "mappings", "mappings": sorted(self.mappings)})
+        self.participant_index = index
+
+    def _participant_options(self, cls: type) -> dict[str, Any]:
+        """``subject`` (and the design's ``subject_index``) for the activities that take them."""
+        if self.participant is None:
+            return {}
+        known = getattr(cls, "OPTIONS", ())
+        out: dict[str, Any] = {}
+        if "subject" in known:
+            out["subject"] = self.participant
+        if "subject_index" in known:
+            out["subject_index"] = self.participant_index
+        return out
 
     def _on_stop(self, client: Client, msg: dict[str, Any]) -> None:
         self._require_running("stop")
@@ -310,6 +411,11 @@ class ConsoleHub:
     def _on_estop(self, client: Client, msg: dict[str, Any]) -> None:
         self._require_running("estop")
         self.runner.runtime_input("estop")
+
+    def _on_resume(self, client: Client, msg: dict[str, Any]) -> None:
+        self._require_running("resume")
+        if not self.runner.resume():
+            raise MessageError("bad_state", "the run is not stopped: there is nothing to resume")
 
     def _on_answer(self, client: Client, msg: dict[str, Any]) -> None:
         self._to_activity(msg)
@@ -328,6 +434,9 @@ class ConsoleHub:
         except Exception as exc:
             traceback.print_exc(file=sys.stderr)
             raise MessageError("activity_failed", f"{type(exc).__name__}: {exc}") from None
+        if msg["type"] == "answer":  # the other view's copy of the question goes
+            closed = {"type": "screen_closed", "id": msg["screen"]}
+            self.broadcast(closed, _encode(closed))
 
     def _require_running(self, what: str) -> None:
         if not self.runner.running:
@@ -369,6 +478,9 @@ class ConsoleHub:
         from teleoplab import __version__
 
         activity = self.runner.activity
+        if role == "participant":
+            return {"type": "welcome", "role": role, "scene": self.scene(),
+                    "running": activity.name if activity is not None else None}  # fmt: skip
         return {
             "type": "welcome",
             "role": role,
@@ -377,6 +489,9 @@ class ConsoleHub:
             "mappings": sorted(self.mappings),
             "server_version": __version__,
             "session": self.session_id,
+            "participant": self.participant,
+            "participant_view": self.participant_client is not None,
+            "paused": self.runner.paused,
             "files_url": f"/files/{self.session_id}/",
             "running": activity.name if activity is not None else None,
             "limits": {
@@ -393,6 +508,25 @@ class ConsoleHub:
             await asyncio.to_thread(self.runner.join, 10.0)
         for client in list(self.clients):
             await client.ws.close(code=1001, message=b"server shutting down")
+
+
+def _encode(msg: dict[str, Any]) -> str:
+    return json.dumps(msg, separators=(",", ":"), allow_nan=False)
+
+
+def for_participant(msg: dict[str, Any]) -> dict[str, Any] | None:
+    """What the participant's view may be sent of ``msg`` (None: nothing): the task's screens,
+    the state without the mapping's name, no mapping lists, no results or log links."""
+    kind = msg.get("type")
+    if kind == "state":
+        return {k: v for k, v in msg.items() if k not in PARTICIPANT_STATE_HIDDEN}
+    if kind == "screen":
+        return msg if msg.get("kind") in PARTICIPANT_SCREENS else None
+    if kind == "activity_ended":
+        return {"type": kind, "activity": msg.get("activity"), "reason": msg.get("reason")}
+    if kind in ("mappings", "haptics"):
+        return None
+    return msg
 
 
 def idle_state() -> dict[str, Any]:
@@ -418,6 +552,7 @@ def idle_state() -> dict[str, Any]:
         "robot": {"joints_m": [[0.0, 0.0], elbow, hand], "command_m": hand},
         "safety": {"state": "IDLE", "estop": False, "clutch": False, "dropout": False},
         "activity": None,
+        "paused": None,
     }
 
 
@@ -427,4 +562,4 @@ def _population() -> Any:
     return population_mapping()
 
 
-__all__ = ["Client", "ConsoleHub"]
+__all__ = ["Client", "ConsoleHub", "for_participant"]

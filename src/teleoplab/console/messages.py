@@ -21,7 +21,7 @@ RATE_LIMIT_PER_S = 500
 MAX_SAMPLES = 256
 MAX_CANVAS_PX = 16384
 MAX_SEQ = 2**53 - 1  # exact in a JavaScript number
-ROLES = ("driver", "viewer")
+ROLES = ("driver", "viewer", "participant")
 ACTIVITY_NAMES = ("free", "calibration", "targeting", "gripper")
 ERROR_CODES = (
     "bad_message",
@@ -174,11 +174,15 @@ _SCHEMA: dict[str, Callable[[dict[str, Any]], None]] = {
     "stop": _nothing,
     "clutch": _check_clutch,
     "estop": _nothing,
+    "resume": _nothing,
     "answer": _check_answer,
     "ping": _check_ping,
 }
 CLIENT_TYPES = tuple(_SCHEMA)
-DRIVER_ONLY = ("pointer", "aperture", "start", "stop", "clutch", "estop", "answer")
+DRIVER_ONLY = ("pointer", "aperture", "start", "stop", "clutch", "estop", "resume", "answer")
+#: what the participant's view (/participant) may send besides hello and ping: its hand, its
+#: answers to the surveys, its clutch and e-stop; never start, stop or resume.
+PARTICIPANT_MAY = ("pointer", "aperture", "clutch", "estop", "answer")
 
 
 class RateLimiter:
@@ -210,6 +214,7 @@ __all__ = [
     "DRIVER_ONLY",
     "ERROR_CODES",
     "MAX_MESSAGE_BYTES",
+    "PARTICIPANT_MAY",
     "RATE_LIMIT_PER_S",
     "MessageError",
     "RateLimiter",

@@ -97,6 +97,7 @@ class PointerFeed:
         self.last_message_perf_s = -math.inf
         self.latest: PointerSample | None = None
         self.received = 0
+        self.generation = 0  # one more at each forget: a new page numbers its seq from 1 again
 
     def push(self, msg: dict[str, Any], now_perf_s: float | None = None) -> None:
         """A validated ``pointer`` message of the driver."""
@@ -131,6 +132,7 @@ class PointerFeed:
             self.latest = None
             self.last_message_perf_s = -math.inf
             self._offsets.clear()
+            self.generation += 1
 
 
 class PointerTracker(HandTracker):
@@ -179,6 +181,7 @@ class PointerTracker(HandTracker):
         self.rate_hz = float(rate_hz)
         self.hold_s = float(hold_s)
         self.consumed_seq = -1
+        self._generation = feed.generation
         self._origin = 0.0
         self._next_repeat_s = math.inf
 
@@ -198,6 +201,8 @@ class PointerTracker(HandTracker):
     def read(self, now_s: float) -> HandSample | None:
         self._require_connected()
         sample = self.feed.take()
+        if self.feed.generation != self._generation:  # the page was reloaded: its own seqs
+            self._generation, self.consumed_seq = self.feed.generation, -1
         if sample is not None:
             self.consumed_seq = max(self.consumed_seq, sample.seq)
             t_s = min(sample.t_perf_s - self._origin, now_s)

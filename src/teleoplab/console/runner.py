@@ -9,9 +9,14 @@ publishes the ``state`` message at most at ``state_rate_hz`` and right after a t
 consumed a new sample of the driver (``ack_seq``). ``send`` must be thread-safe (the hub's
 ``post``, which hands over to the asyncio loop with ``call_soon_threadsafe``).
 
-A driver that disconnects: the feed goes silent, so the supervisor's dropout path holds the
-command and after 100 ms ramps the robot to a stop; once it has stopped (or after
-``lost_grace_s``) the runner logs ``client_lost`` and ends the run, which closes the log.
+A driver that disconnects (a reload, a closed tab): the feed goes silent, so the supervisor's
+dropout path holds the command and after 100 ms ramps the robot to a stop; once it has stopped
+(or after ``lost_grace_s``) the runner logs ``client_lost`` and *pauses* the run: the log stays
+open, the activity holds where it is (:meth:`Activity.pause`), and the run waits for the
+experimenter's ``resume`` (or ``stop``). An e-stop (the button, the watchdog, a stalled loop)
+pauses it the same way, with its cause in plain words (:data:`ESTOP_CAUSES`). ``resume``
+clears the e-stop, and the robot picks up when the hand arrives (:func:`pick_up`), as at the
+start of every run: no clutch is needed for that.
 """
 
 from __future__ import annotations
@@ -26,6 +31,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from teleoplab.console.activities._flow import start_when_the_person_arrives
 from teleoplab.console.activities.base import Activity
 from teleoplab.console.pointer import PointerFeed, PointerTracker
 from teleoplab.runtime.devices import HandSample, HandTracker, HandTrackerProtocol
@@ -39,6 +45,28 @@ Send = Callable[[dict[str, Any]], None]
 # is 5 ms, five ticks.
 SWITCH_INTERVAL_S = 2e-4
 SAFE_STATES = (SafetyState.STOPPED, SafetyState.ESTOP, SafetyState.CLUTCHED)
+# What each e-stop reason of the runtime means, for the person running the study.
+ESTOP_CAUSES = {
+    "operator": "The E-STOP button (or Esc) was pressed.",
+    "watchdog": (
+        "The computer fell behind: the robot's 1 kHz control loop went 50 ms without a tick "
+        "(a busy machine), so it stopped the robot itself. Nothing is wrong with the "
+        "participant. Close other programs if you can, then press Resume."
+    ),
+    "loop stalled": (
+        "The computer fell behind: a control tick came more than 50 ms late (a busy machine), "
+        "so the robot was stopped. Close other programs if you can, then press Resume."
+    ),
+}
+CLIENT_LOST_CAUSE = (
+    "The participant's page was closed or reloaded, so the robot stopped. Open the page "
+    "again, then press Resume: the run goes on from the current trial."
+)
+
+
+def estop_cause(reason: str) -> str:
+    """The plain-words cause of an e-stop with the runtime's ``reason``."""
+    return ESTOP_CAUSES.get(reason, f"The robot was e-stopped ({reason}).")
 
 
 class ObservedTracker(HandTracker):
@@ -48,6 +76,7 @@ class ObservedTracker(HandTracker):
         super().__init__()
         self.inner = inner
         self.last: HandSample | None = None
+        self.samples_read = 0  # every tracker's, LSL's too (its ``received`` may be None)
 
     def __getattr__(self, name: str) -> Any:  # received, consumed_seq, operator_inputs...
         return getattr(self.inner, name)
@@ -80,6 +109,7 @@ class ObservedTracker(HandTracker):
         sample = self.inner.read(now_s)
         if sample is not None:
             self.last = sample
+            self.samples_read += 1
         return sample
 
 
@@ -123,6 +153,11 @@ class ActivityRunner:
         self._ack = -1
         self._ack_sources: list[Any] = []
         self._tracker: ObservedTracker | None = None
+        self._pickup = True  # until the hand has arrived: see pick_up
+        self._hands_seen = 0
+        self._paused: dict[str, Any] | None = None  # {"cause": .., "reason": ..} while paused
+        self._resume = False
+        self._driver_back = False
 
     # -- server thread --------------------------------------------------------------------------
     @property
@@ -165,13 +200,30 @@ class ActivityRunner:
             self.runtime_input("clutch", True)
         self._lost_flag = True
 
+    def resume(self) -> bool:
+        """The experimenter clears the stop: the e-stop is reset and the run goes on from where
+        it paused once the hand arrives. False if the run is not paused."""
+        if self._paused is None:
+            return False
+        self._resume = True
+        return True
+
+    def driver_back(self) -> None:
+        """A driver said hello while the run is paused after ``client_lost``."""
+        self._driver_back = True
+
+    @property
+    def paused(self) -> dict[str, Any] | None:
+        return self._paused
+
     def event(self, kind: str, data: dict[str, Any]) -> None:
         """A console event for the running session's log (written at the next tick)."""
         with self._lock:
             self._events.append((kind, data))
 
     def runtime_input(self, kind: str, value: Any = None) -> None:
-        """``clutch`` (value: engaged) or ``estop`` for the running session."""
+        """``clutch`` (value: engaged) or ``estop`` (value: the reason, default ``operator``)
+        for the running session."""
         with self._lock:
             self._inputs.append((kind, value))
 
@@ -214,8 +266,6 @@ class ActivityRunner:
     def _end_reason(self, result: Any) -> str:
         if self.last_error is not None:
             return "failed"
-        if self._lost_at_s is not None:
-            return "client_lost"
         return self._stop_reason or "done"
 
     def _config(self, activity: Activity) -> Any:
@@ -236,6 +286,8 @@ class ActivityRunner:
         assert activity is not None
         self._apply_inputs(runtime)
         self._write_events(runtime, t_s, activity)
+        self._pause_or_resume(runtime, t_s, activity)
+        self._pick_up(runtime, t_s)
         activity.on_tick(runtime, t_s)
         for screen in activity.screens():
             shown = {"id": screen["id"], "kind": screen["kind"]}
@@ -258,8 +310,46 @@ class ActivityRunner:
         for kind, value in inputs:
             if kind == "clutch":
                 runtime.clutch(bool(value))
-            elif kind == "estop":
-                runtime.estop("operator")
+            elif kind == "estop":  # value: the reason (the page's button: operator)
+                runtime.estop(str(value or "operator"))
+
+    def _pick_up(self, runtime: Any, t_s: float) -> None:
+        """Before the hand has arrived (the run's start, after a resume): the robot starts
+        following when the first samples come, with no clutch (case 1 of issue 23)."""
+        tracker = self._tracker
+        if not self._pickup or tracker is None or self._paused is not None:
+            return
+        n = tracker.samples_read
+        log = runtime.recorder.log
+        start_when_the_person_arrives(runtime, log, t_s, n > self._hands_seen)
+        self._hands_seen = n
+        if n and runtime.safety.state is SafetyState.RUNNING:
+            self._pickup = False
+
+    def _pause_or_resume(self, runtime: Any, t_s: float, activity: Activity) -> None:
+        log = runtime.recorder.log
+        state = runtime.safety.state
+        if self._paused is None and state is SafetyState.ESTOP:
+            reason = _estop_reason(runtime.safety.events)
+            self._pause(log, t_s, activity, {"reason": reason, "cause": estop_cause(reason)})
+        if self._paused is not None and self._driver_back:
+            self._driver_back = False
+            log.event(t_s, "client_returned", {})
+        if self._paused is None or not self._resume:
+            return
+        self._resume = False
+        runtime.reset_estop()
+        runtime.clutch(False)  # driver_lost clutches a tracker that keeps streaming (LSL)
+        log.event(t_s, "resume", {"after": self._paused["reason"]})
+        self._paused = None
+        tracker = self._tracker
+        self._pickup, self._hands_seen = True, tracker.samples_read if tracker is not None else 0
+        activity.resume(runtime, t_s)
+
+    def _pause(self, log: Any, t_s: float, activity: Activity, why: dict[str, Any]) -> None:
+        self._paused = why
+        log.event(t_s, "paused", why)
+        activity.pause(log, t_s, why["cause"])
 
     def _write_events(self, runtime: Any, t_s: float, activity: Activity) -> None:
         events = activity.drain_events()
@@ -280,7 +370,12 @@ class ActivityRunner:
             log.event(
                 t_s, "client_lost", {"lost_at_s": self._lost_at_s, "safety_state": state.name}
             )
-        elif self._stop_reason is not None:
+            self._lost_at_s, self._lost_flag = None, False  # the robot stays still: stopped
+            if self._paused is None:  # (pointer) or clutched (a tracker that streams on)
+                self._pause(log, t_s, activity, {"reason": "client_lost",
+                                                 "cause": CLIENT_LOST_CAUSE})  # fmt: skip
+            return
+        if self._stop_reason is not None:
             log.event(t_s, "stop", {"reason": self._stop_reason})
         elif not activity.done():
             return
@@ -313,8 +408,17 @@ class ActivityRunner:
                 in (SafetyState.HOLD, SafetyState.STOPPING, SafetyState.STOPPED),
             },
             "activity": activity.name,
+            "paused": self._paused,
             **activity.state(),
         }
+
+
+def _estop_reason(events: list[Any]) -> str:
+    """The reason of the newest transition into ESTOP in the supervisor's events."""
+    for _, kind, data in reversed(events):
+        if kind == "estop" and data.get("to") == "ESTOP":
+            return str(data.get("reason", "operator"))
+    return "operator"
 
 
 @contextmanager
@@ -327,4 +431,4 @@ def _switch_interval(interval_s: float) -> Iterator[None]:
         sys.setswitchinterval(previous)
 
 
-__all__ = ["ActivityRunner", "ObservedTracker"]
+__all__ = ["ESTOP_CAUSES", "ActivityRunner", "ObservedTracker", "estop_cause"]

@@ -120,6 +120,13 @@ class Activity:
     def state(self) -> dict[str, Any]:
         return {}
 
+    def pause(self, log: Any, t_s: float, cause: str) -> None:
+        """The run paused (an e-stop, the participant's page lost; runtime thread): ``cause``
+        says why in plain words. The base does nothing: the robot is held, the run goes on."""
+
+    def resume(self, runtime: Any, t_s: float) -> None:
+        """The experimenter cleared the stop (runtime thread); the hand picks up next."""
+
     def done(self) -> bool:
         return False
 

@@ -85,6 +85,7 @@ OPTIONS = (
 DESIRED: StreamSpec = ROBOT_DESIRED
 SETTLE_SAMPLES = 12  # 0.1 s of a 120 Hz tracker
 DEFAULT_PAD_REGION_M = (-0.30, 0.40, 0.10, 0.70)  # the console's pointer pad (console.pointer)
+ROBOT_PHASES = ("switching", "targeting", "rest", "washout")  # what a stop interrupts
 
 
 def label_of(position: int) -> str:
@@ -99,6 +100,7 @@ class TargetingPlan:
     subject: str
     arm_length_m: float
     order: tuple[str, ...]
+    subject_index: int | None
     mappings: dict[str, Any]
     config: TargetingConfig
     seed: int
@@ -122,6 +124,7 @@ def plan_targeting(options: dict[str, Any], context: ActivityContext) -> Targeti
         raise ConfigError(
             f"{NAME}: no {', '.join(absent)} mapping yet: run and keep a calibration first"
         )
+    index: int | None = None
     if "order" in o.given:
         order = o.names("order", chosen, chosen)
         if sorted(order) != sorted(chosen):
@@ -139,6 +142,7 @@ def plan_targeting(options: dict[str, Any], context: ActivityContext) -> Targeti
         subject=o.text("subject", kept.subject if kept else "console"),
         arm_length_m=arm,
         order=order,
+        subject_index=index,
         mappings={m: available[m] for m in order},
         config=config,
         seed=o.integer("seed", 0, low=0, high=2**31 - 1),
@@ -220,6 +224,7 @@ class TargetingActivity(Activity):
         self._results: Any = None
         self._results_thread: threading.Thread | None = None
         self._done = False
+        self._paused_phase: str | None = None
         self._trials_done = 0
         self._samples = 0  # hand samples mapped since the last switch
         washout = self.plan.washout
@@ -243,6 +248,8 @@ class TargetingActivity(Activity):
                 "study_protocol": "targeting-ch3",
                 "task_on": "console",
                 "mapping_order": list(p.order),
+                # 3.3.2's balanced design: index i gets order i mod 6 of the six (None: given)
+                "subject_index": p.subject_index,
                 "human_arm_length_m": p.arm_length_m,
                 "robot_arm_length_m": PR2_RIGHT_ARM.reach_m,
                 "targeting_config": dataclasses.asdict(p.config),
@@ -293,9 +300,6 @@ class TargetingActivity(Activity):
         log = runtime.recorder.log
         if self.switch is None:
             self._bind(runtime, log, t_s)
-        if runtime.safety.state.name == "ESTOP" and self.phase != "results":
-            self._abort(runtime, log, t_s)
-            return
         assert self.switch is not None
         if self.position == 0 and self.protocol is None and self.phase == "switching":
             start_when_the_person_arrives(runtime, log, t_s, len(self.switch.desired) > 0)
@@ -306,6 +310,8 @@ class TargetingActivity(Activity):
             self._answer(runtime, log, t_s, kind, data)
         if self.phase == "switching" and t_s >= self._switch_until and self._ready(runtime, t_s):
             self._start_block()
+        elif self.phase == "resuming" and self._ready(runtime, t_s):
+            self._resumed(runtime, log, t_s)
         if self.phase in ("targeting", "rest"):
             self._run_block(runtime, log, t_s)
         elif self.phase == "washout":
@@ -498,14 +504,36 @@ class TargetingActivity(Activity):
         except (TeleoplabError, ValueError, RuntimeError, KeyError) as exc:
             self._results = exc
 
-    def _abort(self, runtime: Any, log: Any, t_s: float) -> None:
-        """An e-stop ends the session (only a new run resets it); the log keeps every trial."""
-        trials = self.protocol.index if self.protocol is not None else self._trials_done
-        self.phase, self._done, self.protocol = "done", True, None
-        log.event(t_s, "targeting_aborted", {"state": "ESTOP", "trials_done": trials})
-        self.show("message", {"text": "The robot was e-stopped, so the targeting run ends "
-                                      "here; everything done so far is in the log."})  # fmt: skip
-        runtime.stop()
+    def pause(self, log: Any, t_s: float, cause: str) -> None:
+        """An e-stop or the lost page holds the robot: the trial under way ends as
+        ``trial_interrupted`` (kept in the log, not repeated, nothing renumbered) and the
+        block waits; surveys on screen stay answerable. A washout under way starts again."""
+        if self.phase not in ROBOT_PHASES:
+            return
+        protocol = self.protocol
+        if self.phase == "targeting" and protocol is not None and protocol.trial is not None:
+            log.event(t_s, "trial_interrupted", {"index": protocol.index, "cause": cause})
+            protocol._end_trial(log, t_s, None)
+        if self.phase == "washout":
+            log.event(t_s, "washout_interrupted", {"mapping": self.plan.order[self.position]})
+            self.washout = None
+        self._paused_phase, self.phase = self.phase, "paused"
+
+    def resume(self, runtime: Any, t_s: float) -> None:
+        """Go on from where the run paused once the hand has the robot again (as after a
+        mapping switch: :meth:`_ready`)."""
+        if self.phase == "paused":
+            self.phase, self._samples = "resuming", 0
+
+    def _resumed(self, runtime: Any, log: Any, t_s: float) -> None:
+        previous, self._paused_phase = self._paused_phase, None
+        log.event(t_s, "targeting_resumed", {"phase": previous, "mapping": self.position + 1})
+        if previous == "washout":
+            self._after_surveys(runtime, log, t_s)
+        elif previous == "switching" or self.protocol is None:
+            self.phase = "switching"
+        else:
+            self.phase = "rest" if self._rest_from is not None else "targeting"
 
     def _show_results(self, log: Any, t_s: float) -> None:
         res, self.phase, self._done = self._results, "done", True
