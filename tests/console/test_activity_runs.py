@@ -6,6 +6,7 @@ must turn into a held, then stopped, robot)."""
 from __future__ import annotations
 
 import asyncio
+import json
 import math
 import time
 from pathlib import Path
@@ -368,3 +369,80 @@ def test_activity_messages_reach_every_client_in_order(tmp_path: Path, monkeypat
     assert haptics == [1, 2, 3, 4, 5]
     clients = [(k, d["role"]) for _, k, d in _log(tmp_path, ended).events if "client" in k]
     assert clients == [("client_connected", "viewer"), ("client_left", "viewer")]
+
+
+def test_participant_ids_get_the_balanced_orders_and_their_own_folders(tmp_path: Path):
+    """Case 3 of issue 23: the ID the experimenter enters names the folder of the runs and
+    gets the next index of 3.3.2's design; six participants see the six orders; the index
+    and order are in the log; the same ID again keeps its index and numbers runs on."""
+    from teleoplab.studies.targeting.mapping_order import ORDERS
+
+    ids = ["P01", "P02", "P03", "P04", "P05", "P06", "P01"]
+
+    async def scenario():
+        ended = []
+        async with running_console(tmp_path) as con, connect(con) as client:
+            await client.hello("driver")
+            for pid in ids:
+                options = {"participant": pid, "mappings": ["cartesian", "population_vs"]}
+                await client.send({"type": "start", "activity": "targeting", "options": options})
+                await client.wait_for(
+                    lambda m: m["type"] == "state" and m["activity"] == "targeting",
+                    timeout_s=15,
+                    start=len(client.messages),
+                )
+                await client.send({"type": "stop"})
+                ended.append(await client.wait_for(
+                    lambda m: m["type"] == "activity_ended", start=len(client.messages)
+                ))  # fmt: skip
+            bad = {"participant": "../x"}
+            await client.send({"type": "start", "activity": "free", "options": bad})
+            error = await client.wait_for(lambda m: m["type"] == "error")
+        return ended, error
+
+    ended, error = run(scenario())
+    assert error["code"] == "bad_message" and "participant ID" in error["message"]
+    urls = [e["log_url"] for e in ended]
+    assert urls[0] == "/files/P01/targeting-1.mcap" and urls[-1] == "/files/P01/targeting-2.mcap"
+    meta = [read_session(tmp_path / u.removeprefix("/files/")).metadata for u in urls]
+    assert [m["subject"] for m in meta] == ids
+    assert [m["subject_index"] for m in meta] == [0, 1, 2, 3, 4, 5, 0]
+    two = ("cartesian", "population_vs")
+    expected = [[x for x in ORDERS[i] if x in two] for i in range(6)]
+    assert [m["mapping_order"] for m in meta[:6]] == expected
+    assert meta[6]["mapping_order"] == meta[0]["mapping_order"]
+
+
+def test_the_participant_view_has_the_hand_and_sees_nothing_that_unblinds(tmp_path: Path):
+    """The two views (issue 23): the participant's page drives the hand and answers, but
+    may not start, stop or resume; it is sent no mapping names and no result links."""
+
+    async def scenario():
+        async with running_console(tmp_path) as con, connect(con) as console:
+            await console.hello("driver")
+            async with connect(con) as person:
+                welcome = await person.hello("participant")
+                for msg in ({"type": "start", "activity": "free"}, {"type": "stop"},
+                            {"type": "resume"}):  # fmt: skip
+                    await person.send(msg)
+                refused = await person.wait_for(lambda m: len(person.of_type("error")) >= 3)
+                await start_free(console, duration_s=20, mapping="population")
+                seq = await drive(person, [(350.0, 300.0)] * 20)
+                await drive(console, [(100.0, 100.0)] * 5)  # ignored: the participant has it
+                acked = await console.wait_for(
+                    lambda m: m["type"] == "state" and m["ack_seq"] == seq
+                )
+                await console.send({"type": "stop"})
+                await _ended(console)
+                await person.wait_for(lambda m: m["type"] == "activity_ended")
+            return welcome, refused, acked, person.messages
+
+    welcome, _, acked, seen = run(scenario())
+    assert welcome["role"] == "participant" and "mappings" not in welcome
+    assert acked["hand_m"] == pytest.approx(PAD.to_m(350.0, 300.0, CANVAS))
+    errors = [m for m in seen if m["type"] == "error"]
+    assert [e["code"] for e in errors] == ["not_driver"] * 3
+    states = [m for m in seen if m["type"] == "state" and m["activity"] == "free"]
+    assert states and all("mapping" not in s for s in states)
+    text = json.dumps(seen)
+    assert "population" not in text and "log_url" not in text and "mappings" not in text

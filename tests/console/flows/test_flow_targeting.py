@@ -279,3 +279,55 @@ def test_targeting_refuses_a_mapping_that_was_not_calibrated(tmp_path):
         TargetingActivity({"mappings": ["individual_vs", "cartesian"]}, context(tmp_path))
     plan = TargetingActivity({}, context(tmp_path)).plan
     assert sorted(plan.order) == ["cartesian", "population_vs"]
+
+
+@pytest.mark.slow
+def test_an_estop_pauses_targeting_and_resume_goes_on_at_the_current_trial(tmp_path):
+    """Case 2 of issue 23 on the activity: a watchdog e-stop in the second trial pauses the
+    block (that trial kept as interrupted), the experimenter's resume goes on with the next
+    trial of the same set and mapping, and the run ends with its results: nothing renumbered."""
+    from teleoplab.console.activities._flow import start_when_the_person_arrives
+    from teleoplab.console.runner import estop_cause
+
+    options = {"n_sets": 1, "targets_per_set": 4, "rest_s": 0.5, "trial_timeout_s": 4.0,
+               "mappings": ["population_vs"], "tlx": False, "preference": False,
+               "washout": False, "subject": "p03"}  # fmt: skip
+    activity = TargetingActivity(options, context(tmp_path))
+    stop = {"paused_at": None, "resumed": False}
+
+    def each_tick(act, runtime, t_s):
+        log = runtime.recorder.log
+        protocol = act.protocol
+        in_second = protocol is not None and protocol.index == 1 and protocol.trial is not None
+        if stop["paused_at"] is None and in_second and runtime.safety.state.name == "RUNNING":
+            runtime.estop("watchdog")
+        if stop["paused_at"] is None and runtime.safety.state.name == "ESTOP":
+            stop["paused_at"] = t_s
+            act.pause(log, t_s, estop_cause("watchdog"))
+        waited = stop["paused_at"] is not None and t_s > stop["paused_at"] + 0.5
+        if waited and not stop["resumed"]:  # the experimenter presses Resume
+            stop["resumed"] = True
+            runtime.reset_estop()
+            act.resume(runtime, t_s)
+        if stop["resumed"]:  # the runner's pick-up of the hand
+            start_when_the_person_arrives(runtime, log, t_s, True)
+        _wait_for_results(act, runtime, t_s)
+
+    log, shown = run_activity(
+        activity,
+        tmp_path,
+        lambda robot: TargetingPerson(activity, robot, (0.05, 0.40), PERSON, lag_s=LAG_S),
+        answer=_answer,
+        each_tick=each_tick,
+    )
+    session = read_session(log)
+    kinds = [e.kind for e in session.events]
+    (interrupted,) = [e.data for e in session.events if e.kind == "trial_interrupted"]
+    assert interrupted["index"] == 1 and "computer fell behind" in interrupted["cause"]
+    assert kinds.index("trial_interrupted") < kinds.index("targeting_resumed")
+    shown_idx = [e.data["index"] for e in session.events if e.kind == "target_shown"]
+    assert shown_idx == [0, 1, 2, 3]  # the run went on with the next trial, numbers kept
+    assert kinds.count("mapping_start") == 1  # the same mapping, not a new block
+    assert shown[-1]["kind"] == "results"
+    trials = score_session(session)
+    assert len(trials) == 4 and (trials["error"] == "").sum() >= 2
