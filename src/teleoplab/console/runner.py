@@ -409,6 +409,7 @@ class ActivityRunner:
             },
             "activity": activity.name,
             "paused": self._paused,
+            "waiting_for_hand": self._pickup,  # the robot starts when the hand arrives
             **activity.state(),
         }
 

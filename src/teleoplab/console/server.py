@@ -1,8 +1,11 @@
 """The console's web server (aiohttp): the page, ``/ws``, ``/files/``, token and origin checks.
 
-- ``GET /`` the page (``static/index.html``, shipped as package data),
-  ``GET /static/...`` its files, ``GET /ws`` the WebSocket (:class:`ConsoleHub`),
-  ``GET /files/<session>/<path>`` files of ``--out`` (never a path outside it).
+- ``GET /`` the experimenter's console (``static/index.html``, shipped as package data),
+  ``GET /participant`` the participant's view (``static/participant.html``: the task only),
+  ``GET /static/...`` their files, ``GET /ws`` the WebSocket (:class:`ConsoleHub`),
+  ``GET /files/<session>/<path>`` files of ``--out`` (never a path outside it; a folder gets
+  a page listing it), ``GET /sessions`` every run of every participant
+  (:mod:`teleoplab.console.sessions`).
 - Loopback hosts need no token, but the ``Host`` header must name the loopback (a DNS
   rebinding page cannot reach the console). Any other host requires the token on every
   request (``?token=``; a correct one sets an HttpOnly cookie, so the page's own
@@ -28,6 +31,7 @@ from aiohttp import web
 
 from teleoplab.console.hub import MAX_CLIENTS, ConsoleHub
 from teleoplab.console.messages import MAX_MESSAGE_BYTES
+from teleoplab.console.sessions import folder_page, sessions_page
 
 STATIC_DIR = Path(__file__).parent / "static"
 TOKEN_COOKIE = "teleoplab_token"
@@ -124,23 +128,46 @@ async def _index(request: web.Request) -> web.StreamResponse:
     return web.FileResponse(STATIC_DIR / "index.html")
 
 
+async def _participant(request: web.Request) -> web.StreamResponse:
+    return web.FileResponse(STATIC_DIR / "participant.html")
+
+
+async def _sessions(request: web.Request) -> web.StreamResponse:
+    hub = request.app[HUB_KEY]
+    text = await asyncio.to_thread(sessions_page, hub.out_dir)
+    return web.Response(text=text, content_type="text/html")
+
+
 async def _static(request: web.Request) -> web.StreamResponse:
     return _file_under(STATIC_DIR, request.match_info["path"])
 
 
 async def _files(request: web.Request) -> web.StreamResponse:
     hub = request.app[HUB_KEY]
-    return _file_under(hub.out_dir, request.match_info["path"])
+    rel = request.match_info["path"]
+    folder = _path_under(hub.out_dir, rel)
+    if folder is not None and folder.is_dir() and folder != hub.out_dir.resolve():
+        if not rel.endswith("/"):  # relative links in the listing need the slash
+            raise web.HTTPFound(f"/files/{rel}/")
+        text = await asyncio.to_thread(folder_page, hub.out_dir.resolve(), folder)
+        return web.Response(text=text, content_type="text/html")
+    return _file_under(hub.out_dir, rel)
 
 
-def _file_under(root: Path, rel: str) -> web.FileResponse:
-    """``root / rel`` if it is a file inside ``root`` (after resolving links and ``..``)."""
+def _path_under(root: Path, rel: str) -> Path | None:
+    """``root / rel`` resolved (links, ``..``) if it is inside ``root``, else None."""
     base = root.resolve()
     try:
         target = (base / rel).resolve()
     except (OSError, RuntimeError, ValueError):
-        raise web.HTTPNotFound() from None
-    if not target.is_relative_to(base) or not target.is_file():
+        return None
+    return target if target.is_relative_to(base) else None
+
+
+def _file_under(root: Path, rel: str) -> web.FileResponse:
+    """``root / rel`` if it is a file inside ``root`` (after resolving links and ``..``)."""
+    target = _path_under(root, rel)
+    if target is None or not target.is_file():
         raise web.HTTPNotFound()
     return web.FileResponse(target)
 
@@ -170,6 +197,8 @@ def make_app(hub: ConsoleHub, security: Security) -> web.Application:
     app[HUB_KEY] = hub
     app[SECURITY_KEY] = security
     app.router.add_get("/", _index)
+    app.router.add_get("/participant", _participant)
+    app.router.add_get("/sessions", _sessions)
     app.router.add_get("/static/{path:.+}", _static)
     app.router.add_get("/files/{path:.+}", _files)
     app.router.add_get("/ws", _websocket)

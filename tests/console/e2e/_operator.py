@@ -118,6 +118,7 @@ class SyntheticPerson:
         self.last_move_s = -np.inf  # time.monotonic() of the hand's last move
         self.rng = np.random.default_rng(8)
         self.clutches = 0
+        self.resumes = 0  # Resume pressed after an e-stop paused the targeting run
         self.regrips = 0
         self._last_clutch_s = -np.inf
 
@@ -175,9 +176,17 @@ class SyntheticPerson:
         """The supervisor STOPPED the robot after a dropout (the pointer went silent, e.g. a
         starved machine): as the page says, clutch (hold C, let go) to resume. True if the
         person clutched."""
-        safety = (snap.state or {}).get("safety") or {}
+        state = snap.state or {}
+        safety = state.get("safety") or {}
         now = time.monotonic()
-        if safety.get("state") != "STOPPED" or now - self._last_clutch_s <= 0.5:
+        if now - self._last_clutch_s <= 0.5:
+            return False
+        if state.get("paused") and state.get("activity") == "targeting":  # as the page says
+            self._last_clutch_s = now
+            self.resumes += 1
+            self.click("resume")
+            return True
+        if safety.get("state") != "STOPPED" or state.get("paused") or state.get("waiting_for_hand"):
             return False
         self._last_clutch_s = now
         self.clutches += 1

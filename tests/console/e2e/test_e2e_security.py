@@ -104,10 +104,11 @@ def test_invalid_messages_are_answered_with_errors(console_page, console):
     assert console_page.evaluate("() => window.teleoplab.role") == "driver"
 
 
-def test_second_driver_is_busy_and_floods_are_limited_then_cut_off(console_page, console):
+def test_second_driver_views_and_floods_are_limited_then_cut_off(console_page, console):
     page, url = console_page, ws_url(console)
-    second = probe(page, url, [HELLO_DRIVER], want_errors=1)
-    assert "busy" in error_codes(second), second
+    second = probe(page, url, [HELLO_DRIVER], want_messages=2)
+    welcome = next(m for m in second["messages"] if m.get("type") == "welcome")
+    assert welcome["role"] == "viewer" and error_codes(second) == [], second  # no error: normal
     over = probe(page, url, [HELLO_VIEWER] + [PING] * 700, want_errors=1)
     assert "rate_limited" in error_codes(over), over["messages"][-3:]  # over 500/s: answered
     assert over["closeCode"] is None  # ... and not cut off yet

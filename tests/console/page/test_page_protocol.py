@@ -153,10 +153,25 @@ def test_pointer_messages_have_rising_seq_and_acks_give_round_trips(
 
 
 def test_start_options_carry_only_what_the_person_chose(page: Any, static_url: str) -> None:
+    """Case 6 of issue 23 too: what is wrong is said in the page, in plain words, and not sent
+    (no participant ID for the study, a bad ID, an arm length out of range)."""
     open_console(page, static_url)
+    error = page.get_by_test_id("form-error")
     page.get_by_test_id("mapping-select").select_option("cartesian")
     page.get_by_test_id("start-free").click()
+    page.get_by_test_id("start-targeting").click()  # no participant ID yet: refused here
+    assert error.is_visible() and "participant ID first" in error.inner_text()
+    assert page.evaluate("() => document.activeElement.dataset.testid") == "participant-id"
+    page.get_by_test_id("participant-id").fill("P 07")
     page.get_by_test_id("start-targeting").click()
+    assert "only letters, digits" in error.inner_text()
+    page.get_by_test_id("participant-id").fill("P07")
+    page.get_by_test_id("start-targeting").click()
+    assert error.is_hidden()
+    page.get_by_test_id("arm-length").fill("2")
+    page.get_by_test_id("start-calibration").click()
+    assert "between 0.3 and 1.2 m" in error.inner_text()
+    assert page.get_by_test_id("arm-length").get_attribute("aria-invalid") == "true"
     page.get_by_test_id("arm-length").fill("0.63")
     page.get_by_test_id("start-calibration").click()
     page.get_by_test_id("tracker-select").select_option("lsl")
@@ -164,10 +179,12 @@ def test_start_options_carry_only_what_the_person_chose(page: Any, static_url: s
     page.get_by_test_id("start-gripper").click()
     assert [(m["activity"], m["options"]) for m in sent(page, "start")] == [
         ("free", {"mapping": "cartesian"}),
-        ("targeting", {}),
-        ("calibration", {"arm_length_m": 0.63}),
-        ("gripper", {"tracker": "lsl", "lsl_stream": "mocap_hand"}),
+        ("targeting", {"participant": "P07"}),
+        ("calibration", {"participant": "P07", "arm_length_m": 0.63}),
+        ("gripper", {"participant": "P07", "tracker": "lsl", "lsl_stream": "mocap_hand"}),
     ]
+    placeholder = page.get_by_test_id("lsl-stream").get_attribute("placeholder")
+    assert placeholder == "teleoplab_hand"  # the server's default stream name
 
 
 def test_after_activity_ended_a_late_state_of_that_run_is_ignored(
@@ -190,7 +207,8 @@ def test_after_activity_ended_a_late_state_of_that_run_is_ignored(
     st = page.evaluate("() => window.teleoplab.state")
     assert st["activity"] is None and "target_m" not in st and "phase" not in st
     assert page.get_by_test_id("activity").inner_text() == "none"
-    assert "targeting ended (operator)" in page.get_by_test_id("activity-ended").inner_text()
+    ended = page.get_by_test_id("activity-ended").inner_text()
+    assert "targeting: stopped with the Stop button" in ended and "all sessions" in ended
     serve(page, state("targeting", 0.02))  # a new run: its clock starts again
     assert page.evaluate("() => window.teleoplab.state.activity") == "targeting"
 

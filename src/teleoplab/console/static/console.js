@@ -138,13 +138,18 @@ const HANDLERS = {
     status.setRole(msg.role);
     status.setActivity(msg.running);
     controls.setEnabled(true, msg.role);
+    controls.paused = Boolean(msg.paused);
     controls.setRunning(Boolean(msg.running));
+    if (msg.participant && !$('participant-id').value) $('participant-id').value = msg.participant;
+    $('session-id').textContent = msg.session || '–';
+    $('participant-view').textContent = msg.participant_view ? 'open' : 'not open';
   },
   state(msg) {
     if (isStaleAfterEnd(msg)) return;
     const startedGripper = msg.activity === 'gripper' && (!hooks.state || hooks.state.activity !== 'gripper');
     if (startedGripper) apertureDirty = true; // the device starts from the slider's aperture
     hooks.state = msg;
+    controls.paused = Boolean(msg.paused);
     controls.setRunning(msg.activity != null);
     ackPointer(msg.ack_seq);
     releaseLiftClutch(msg.ack_seq);
@@ -166,6 +171,9 @@ const HANDLERS = {
   screen(msg) {
     screens.show(msg);
   },
+  screen_closed(msg) { // answered on the other view
+    if (screens.current && screens.current.id === msg.id) screens.clear();
+  },
   haptics(msg) {
     hooks.haptics = msg;
     traces.push(msg);
@@ -182,7 +190,7 @@ const HANDLERS = {
     pushRecent(hooks.errors, msg, 50);
     status.setStarting(null);
     status.showError(msg);
-    if (msg.code === 'busy') status.setRole('viewer (driver busy)');
+
   },
   pong(msg) {
     if (!Number.isFinite(msg.t_ms)) return;
@@ -239,6 +247,11 @@ function frame() {
 
 window.addEventListener('gamepadconnected', () => { hooks.rumble = rumble.status(); controls.setGamepads(rumble.padNames()); });
 window.addEventListener('gamepaddisconnected', () => { hooks.rumble = rumble.status(); controls.setGamepads(rumble.padNames()); });
+
+// A reload or a closed tab stops the robot and pauses the run (it resumes): ask first.
+window.addEventListener('beforeunload', (e) => {
+  if (hooks.role === 'driver' && status.activityName) { e.preventDefault(); e.returnValue = ''; }
+});
 
 hooks.audio = audio.status();
 hooks.rumble = rumble.status();

@@ -15,6 +15,37 @@ function mappingOption(m) {
   return option;
 }
 
+const PARTICIPANT_ID = /^[A-Za-z0-9][A-Za-z0-9_-]{0,31}$/; // console/participants.py
+const NEEDS_PARTICIPANT = new Set(['calibration', 'targeting']);
+const ARM_LENGTH_M = [0.3, 1.2]; // the calibration's accepted range (activities/calibration.py)
+
+/** The start options of `activity`, or `{error, field}` saying what to fix (checked here, so
+ * a mistake is said at once and in plain words, not sent to the server). */
+export function checkStart(activity, values) {
+  const options = {};
+  const id = (values.participant || '').trim();
+  if (id && !PARTICIPANT_ID.test(id)) {
+    return { error: 'The participant ID may have only letters, digits, - and _ (at most 32), such as P07.', field: 'participant-id' };
+  }
+  if (!id && NEEDS_PARTICIPANT.has(activity)) {
+    return { error: 'Enter the participant ID first (such as P07): it names their folder and picks their mapping order.', field: 'participant-id' };
+  }
+  if (id) options.participant = id;
+  if (values.tracker === 'lsl') {
+    options.tracker = 'lsl';
+    if ((values.lslStream || '').trim()) options.lsl_stream = values.lslStream.trim();
+  }
+  if (activity === 'free' && values.mapping) options.mapping = values.mapping;
+  if (activity === 'calibration' && (values.armLength || '') !== '') {
+    const armLength = Number(values.armLength);
+    if (!(armLength >= ARM_LENGTH_M[0] && armLength <= ARM_LENGTH_M[1])) {
+      return { error: `The arm length must be between ${ARM_LENGTH_M[0]} and ${ARM_LENGTH_M[1]} m (shoulder to hand), or empty.`, field: 'arm-length' };
+    }
+    options.arm_length_m = armLength;
+  }
+  return { options };
+}
+
 function isTextEntry(target) {
   return target instanceof HTMLInputElement && ['text', 'number', 'search'].includes(target.type);
 }
@@ -27,10 +58,12 @@ export class Controls {
     this.tracker = $('tracker-select');
     this.lslStream = $('lsl-stream');
     this.armLength = $('arm-length');
+    this.participant = $('participant-id');
+    this.paused = false;
     this.starts = Array.from(document.querySelectorAll('[data-testid^="start-"]'));
     this.driver = false;
     this.running = false;
-    this.driverOnly = [...this.starts, $('stop'), $('clutch'), this.mapping, this.tracker, this.armLength, $('aperture-slider')];
+    this.driverOnly = [...this.starts, $('clutch'), this.mapping, this.tracker, this.armLength, this.participant, $('aperture-slider')];
     this.available = null;
     this.clutchHeld = { button: false, key: false, lift: false };
     this.aperture = 1; // 0..1, 1 = fully open (the slider shows it in whole %)
@@ -43,24 +76,38 @@ export class Controls {
     for (const button of this.starts) {
       const activity = button.dataset.activity;
       button.addEventListener('click', () => {
-        if (this.actions.send({ type: 'start', activity, options: this.startOptions(activity) })) this.actions.started(activity);
+        const checked = this.startOptions(activity);
+        this.showFormError(checked.error, checked.field);
+        if (checked.error) return;
+        if (this.actions.send({ type: 'start', activity, options: checked.options })) {
+          this.actions.started(activity);
+          this.$('stop').disabled = false;
+          this.$('stop').focus(); // the start buttons are disabled while it runs
+        }
       });
     }
     this.$('stop').addEventListener('click', () => this.actions.send({ type: 'stop' }));
+    this.$('resume').addEventListener('click', () => this.actions.send({ type: 'resume' }));
     this.tracker.addEventListener('change', () => this.updateLslInput());
   }
 
   /** Only what the person chose: server defaults stay the server's (docs/console-protocol.md). */
   startOptions(activity) {
-    const options = {};
-    if (this.tracker.value === 'lsl') {
-      options.tracker = 'lsl';
-      if (this.lslStream.value.trim()) options.lsl_stream = this.lslStream.value.trim();
+    return checkStart(activity, {
+      participant: this.participant.value, tracker: this.tracker.value, lslStream: this.lslStream.value,
+      mapping: this.mapping.value, armLength: this.armLength.value,
+    });
+  }
+
+  showFormError(text, field) {
+    const node = this.$('form-error');
+    node.textContent = text || '';
+    node.hidden = !text;
+    for (const id of ['participant-id', 'arm-length']) this.$(id).removeAttribute('aria-invalid');
+    if (text && field) {
+      this.$(field).setAttribute('aria-invalid', 'true');
+      this.$(field).focus();
     }
-    if (activity === 'free' && this.mapping.value) options.mapping = this.mapping.value;
-    const armLength = Number(this.armLength.value);
-    if (activity === 'calibration' && this.armLength.value !== '' && armLength > 0) options.arm_length_m = armLength;
-    return options;
   }
 
   bindSafety() {
@@ -72,6 +119,7 @@ export class Controls {
     clutch.addEventListener('keydown', (e) => { if ((e.key === ' ' || e.key === 'Enter') && !e.repeat) hold(true)(e); });
     clutch.addEventListener('keyup', (e) => { if (e.key === ' ' || e.key === 'Enter') hold(false)(e); });
     this.$('estop').addEventListener('click', () => this.estop());
+    this.$('estop-compact').addEventListener('click', () => this.estop());
     window.addEventListener('keydown', (e) => {
       if (e.key === 'Escape') { e.preventDefault(); this.estop(); }
       const plainC = (e.key === 'c' || e.key === 'C') && !e.ctrlKey && !e.metaKey && !e.altKey; // not Ctrl+C
@@ -165,6 +213,7 @@ export class Controls {
     for (const node of this.driverOnly) node.disabled = !this.driver;
     this.refreshStarts();
     this.$('estop').disabled = !this.driver; // the server takes e-stop from the driver only
+    this.$('estop-compact').disabled = !this.driver;
     this.updateLslInput();
   }
 
@@ -172,6 +221,14 @@ export class Controls {
   setRunning(running) {
     this.running = Boolean(running);
     this.refreshStarts();
+    this.$('stop').disabled = !this.driver || !this.running; // nothing to stop otherwise
+    this.setPaused(this.running && this.paused);
+  }
+
+  /** The run is paused (an e-stop, a lost page): Resume is what to do. */
+  setPaused(paused) {
+    this.paused = Boolean(paused);
+    this.$('resume').disabled = !this.driver || !this.paused;
   }
 
   refreshStarts() {

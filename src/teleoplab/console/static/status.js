@@ -5,8 +5,28 @@
 const ERROR_SHOW_MS = 8000;
 // What the operator does next in the supervisor's stopped states (runtime/safety.py).
 const SAFETY_HINTS = {
-  ESTOP: 'E-stopped: press Stop, then start again.',
-  STOPPED: 'Stopped after a dropout: press and release Clutch (C) to resume.',
+  ESTOP: 'E-stopped. Press Resume the run to go on from the current trial, or Stop to end it.',
+  STOPPED: 'The robot stopped because the hand was lost: hold and release Clutch (C) to go on.',
+};
+const WAITING_FOR_HAND = 'Waiting for the hand: move the pointer over the view (or the participant view). No clutch is needed.';
+
+// How a run ended, in plain words (console/runner.py's reasons).
+const END_REASONS = {
+  operator: 'stopped with the Stop button',
+  done: 'finished',
+  failed: 'failed (the message above says why)',
+  server_shutdown: 'ended because the console server was shut down',
+};
+
+// What the experimenter can do about each server error (docs/console-protocol.md, error codes).
+const ERROR_ADVICE = {
+  bad_state: 'This does not fit what is running now; wait for the run to end or press Stop first.',
+  not_driver: 'This page only watches: the console that drives is open elsewhere. Close it, and this page takes over.',
+  busy: 'Another page of this kind is open already; close it first.',
+  bad_message: 'Check the values entered and try again.',
+  rate_limited: 'The page sent too much at once; it goes on by itself.',
+  activity_failed: 'The run stopped because of a fault; start it again, and report the message if it repeats.',
+  internal_error: 'A fault in the console server; report the message.',
 };
 const HAPTICS_FRESH_MS = 2000;
 
@@ -76,7 +96,7 @@ export class StatusBar {
   idleText(connected) {
     if (!connected) return 'Not connected to the console server: retrying…';
     if (this.starting) return `Starting ${this.starting}…`;
-    if (this.activityName === null) return 'No activity is running: choose one on the right.';
+    if (this.activityName === null) return 'No activity is running: start one in the controls panel.';
     return '';
   }
 
@@ -89,7 +109,7 @@ export class StatusBar {
   }
 
   setRole(role) {
-    setText(this.role, role || '–');
+    setText(this.role, role === 'viewer' ? 'viewer (the console that drives is open elsewhere)' : (role || '–'));
   }
 
   setRtt(list) {
@@ -110,7 +130,10 @@ export class StatusBar {
     const safety = msg.safety || {};
     for (const [key, node] of Object.entries(this.flags)) setData(node, 'active', safety[key] ? 'true' : 'false');
     setText(this.supervisor, typeof safety.state === 'string' ? safety.state : '–');
-    const hint = this.activityName !== null ? SAFETY_HINTS[safety.state] : undefined;
+    let hint = this.activityName !== null ? SAFETY_HINTS[safety.state] : undefined;
+    if (this.activityName !== null && msg.paused) {
+      hint = `${msg.paused.cause} Press Resume the run to go on from the current trial, or Stop to end it.`;
+    } else if (this.activityName !== null && msg.waiting_for_hand && safety.state !== 'ESTOP') hint = WAITING_FOR_HAND;
     setText(this.estopHint, hint || '');
     if (this.estopHint.hidden === Boolean(hint)) this.estopHint.hidden = !hint;
     this.updateGripperPanel();
@@ -130,17 +153,26 @@ export class StatusBar {
     if (this.gripperPanel.hidden !== hidden) this.gripperPanel.hidden = hidden;
   }
 
-  /** "free ended (operator): log" under the activity controls. */
+  /** "free teleoperation: stopped with the Stop button. Its log, all runs" under the controls. */
   showEnded(msg, withToken) {
-    const text = `${msg.activity || 'activity'} ended (${msg.reason || 'done'})`;
+    const why = END_REASONS[msg.reason] || String(msg.reason || 'ended');
+    const text = `${msg.activity || 'The activity'}: ${why}.`;
     const nodes = [document.createTextNode(text)];
     if (msg.log_url) {
       const link = document.createElement('a');
       link.href = withToken(msg.log_url);
-      link.textContent = 'session log';
+      link.textContent = 'its session log';
       link.setAttribute('download', '');
-      nodes.push(document.createTextNode(': '), link);
+      const folder = document.createElement('a');
+      folder.href = withToken(msg.log_url.replace(/[^/]*$/, ''));
+      folder.textContent = 'its folder';
+      const all = document.createElement('a');
+      all.href = withToken('/sessions');
+      all.textContent = 'all sessions and results';
+      nodes.push(document.createTextNode(' '), link, document.createTextNode(' · '), folder,
+        document.createTextNode(' · '), all);
     }
+    for (const node of Object.values(this.flags)) setData(node, 'active', 'false'); // nothing runs
     this.ended.replaceChildren(...nodes);
     this.ended.dataset.reason = String(msg.reason || '');
     this.ended.hidden = false;
@@ -151,7 +183,8 @@ export class StatusBar {
   showError(msg) {
     this.error.hidden = false;
     setData(this.error, 'code', String(msg.code || ''));
-    setText(this.error, `Server: ${msg.code || 'error'}: ${msg.message || ''}`);
+    const advice = ERROR_ADVICE[msg.code] || '';
+    setText(this.error, `${msg.message || 'The server refused this.'} ${advice}`.trim());
     clearTimeout(this.errorTimer);
     this.errorTimer = setTimeout(() => { this.error.hidden = true; }, ERROR_SHOW_MS);
   }

@@ -85,15 +85,18 @@ export class OverheadView {
     if (Array.isArray(robot.joints_m)) this.drawArm(robot.joints_m.filter(isPoint), tf);
     if (isPoint(robot.command_m)) this.drawCommand(robot.command_m, tf);
     if (state.activity && state.safety && state.safety.estop) this.drawEstop(); // a run's e-stop, not a past one's
-    else if (state.activity && state.safety && state.safety.state === 'STOPPED') this.drawStopped();
+    else if (state.activity && state.safety && state.safety.state === 'STOPPED') this.drawStopped(state);
   }
 
-  /** After a dropout the supervisor waits for a clutch (runtime/safety.py): say so on the view. */
-  drawStopped() {
+  /** Why the robot is still and what brings it back (runtime/safety.py, console/runner.py). */
+  drawStopped(state) {
     const { ctx } = this;
     ctx.fillStyle = STOPPED_COLOR;
     ctx.font = 'bold 16px system-ui, sans-serif';
-    ctx.fillText('Robot stopped (no hand data): hold and release Clutch (C) to resume', 16, 28);
+    let text = 'Robot stopped (your hand was lost): hold and release Clutch (C) to go on';
+    if (state.paused) text = 'Robot stopped: waiting for the experimenter to resume';
+    else if (state.waiting_for_hand) text = 'Move the pointer over this view: the robot starts when your hand arrives';
+    ctx.fillText(text, 16, 28);
   }
 
   targetRadiusM(state) {
