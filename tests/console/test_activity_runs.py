@@ -197,13 +197,14 @@ def test_a_vanished_driver_pauses_the_run_which_resumes_in_the_same_log(tmp_path
     assert events["dropout_hold"] < events["dropout_stop"] < events["stopped"]
     assert events["stopped"] <= events["client_lost"] <= events["paused"]
     order = [k for _, k, _ in session.events]
-    first = {k: order.index(k) for k in ("paused", "client_returned", "resume")}
-    assert first["paused"] < first["client_returned"] < first["resume"]
-    assert first["resume"] < order.index("supervisor_restart")
+    first = {k: order.index(k) for k in ("paused", "client_returned", "run_resumed")}
+    assert first["paused"] < first["client_returned"] < first["run_resumed"]
+    restart = order.index("supervisor_restart", first["run_resumed"])  # the hand picks it up
     last_sample_s = session.streams["hand"].t_s[session.streams["hand"].t_s < events["paused"]][-1]
     assert events["dropout_stop"] - last_sample_s == pytest.approx(0.100, abs=0.01)
     cmd = session.streams["robot_command"]
-    still = (cmd.t_s >= events["stopped"]) & (cmd.t_s < events["supervisor_restart"])
+    restart_s = session.events[restart][0]
+    still = (cmd.t_s >= events["stopped"]) & (cmd.t_s < restart_s)
     assert np.ptp(cmd.values[still, :2], axis=0).max() < 1e-12  # stopped means still
     assert sorted(p.name for p in ended_dir(tmp_path, ended).glob("*.mcap")) == ["free-1.mcap"]
 
@@ -274,7 +275,8 @@ def test_an_estop_pauses_with_its_cause_and_resume_goes_on(tmp_path: Path):
     assert not_paused["code"] == "bad_state" and "nothing to resume" in not_paused["message"]
     assert ended["reason"] == "operator"
     kinds = [k for _, k, _ in _log(tmp_path, ended).events]
-    assert kinds.index("paused") < kinds.index("resume") < kinds.index("supervisor_restart")
+    resumed = kinds.index("run_resumed")
+    assert kinds.index("paused") < resumed < kinds.index("supervisor_restart", resumed)
 
 
 def test_a_held_pointer_with_a_live_page_never_drops_out(tmp_path: Path):

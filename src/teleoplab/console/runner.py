@@ -45,6 +45,9 @@ Send = Callable[[dict[str, Any]], None]
 # is 5 ms, five ticks.
 SWITCH_INTERVAL_S = 2e-4
 SAFE_STATES = (SafetyState.STOPPED, SafetyState.ESTOP, SafetyState.CLUTCHED)
+# The hand's arrival is over once the robot has followed it this long without a stop: a
+# pointer entering the view can jump at first (the supervisor rejects a jump, then stops).
+PICKUP_SETTLE_S = 0.5
 # What each e-stop reason of the runtime means, for the person running the study.
 ESTOP_CAUSES = {
     "operator": "The E-STOP button (or Esc) was pressed.",
@@ -155,6 +158,7 @@ class ActivityRunner:
         self._tracker: ObservedTracker | None = None
         self._pickup = True  # until the hand has arrived: see pick_up
         self._hands_seen = 0
+        self._running_since_s: float | None = None
         self._paused: dict[str, Any] | None = None  # {"cause": .., "reason": ..} while paused
         self._resume = False
         self._driver_back = False
@@ -315,7 +319,9 @@ class ActivityRunner:
 
     def _pick_up(self, runtime: Any, t_s: float) -> None:
         """Before the hand has arrived (the run's start, after a resume): the robot starts
-        following when the first samples come, with no clutch (case 1 of issue 23)."""
+        following when the first samples come, with no clutch (case 1 of issue 23), and again
+        if the arrival itself stopped it; it has arrived once the robot has followed it for
+        :data:`PICKUP_SETTLE_S`. Later stops are the runtime's (a dropout needs the clutch)."""
         tracker = self._tracker
         if not self._pickup or tracker is None or self._paused is not None:
             return
@@ -323,7 +329,11 @@ class ActivityRunner:
         log = runtime.recorder.log
         start_when_the_person_arrives(runtime, log, t_s, n > self._hands_seen)
         self._hands_seen = n
-        if n and runtime.safety.state is SafetyState.RUNNING:
+        if not n or runtime.safety.state is not SafetyState.RUNNING:
+            self._running_since_s = None
+        elif self._running_since_s is None:
+            self._running_since_s = t_s
+        elif t_s - self._running_since_s >= PICKUP_SETTLE_S:
             self._pickup = False
 
     def _pause_or_resume(self, runtime: Any, t_s: float, activity: Activity) -> None:
@@ -340,10 +350,11 @@ class ActivityRunner:
         self._resume = False
         runtime.reset_estop()
         runtime.clutch(False)  # driver_lost clutches a tracker that keeps streaming (LSL)
-        log.event(t_s, "resume", {"after": self._paused["reason"]})
+        log.event(t_s, "run_resumed", {"after": self._paused["reason"]})
         self._paused = None
         tracker = self._tracker
         self._pickup, self._hands_seen = True, tracker.samples_read if tracker is not None else 0
+        self._running_since_s = None
         activity.resume(runtime, t_s)
 
     def _pause(self, log: Any, t_s: float, activity: Activity, why: dict[str, Any]) -> None:
