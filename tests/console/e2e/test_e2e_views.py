@@ -96,7 +96,13 @@ def test_two_views_run_a_participant_and_every_screen_passes_axe(
             k += 1
             text = person.locator("body").inner_text()
             assert not CONDITION_NAMES.search(text), text  # blind: no condition's name
-            phase = person.evaluate("() => (window.teleoplab.state || {}).phase")
+            state = person.evaluate("() => window.teleoplab.state || {}")
+            phase = state.get("phase")
+            stopped = (state.get("safety") or {}).get("state") == "STOPPED"
+            if stopped and not state.get("waiting_for_hand") and not state.get("paused"):
+                person.keyboard.down("c")  # a starved page dropped out: clutch, as it says
+                person.wait_for_timeout(60)
+                person.keyboard.up("c")
             if phase == "targeting":
                 seen["instruction"] = person.get_by_test_id("instruction").inner_text()
             screen = person.evaluate("() => window.teleoplab.screen")
@@ -111,6 +117,7 @@ def test_two_views_run_a_participant_and_every_screen_passes_axe(
                 console.wait_for_function(  # answered there: the console's copy closes
                     "id => !window.teleoplab.screen || window.teleoplab.screen.id !== id",
                     arg=screen["id"],
+                    timeout=30_000,
                 )
             elif kind == "preference":
                 assert_accessible(person, "the preference survey")

@@ -11,8 +11,9 @@ const $ = (testid) => document.querySelector(`[data-testid="${testid}"]`);
 const POINTER_MIN_GAP_MS = 8; // as the console's page (console.js)
 
 /** What the person does now, from the state's activity and phase. */
-export function instruction(state, connected) {
+export function instruction(state, connected, finished = false) {
   if (!connected) return 'Connecting to the experiment… please wait.';
+  if ((!state || !state.activity) && finished) return 'Thank you: this part is done. Please wait: the experimenter will start the next part.';
   if (!state || !state.activity) return 'Please wait: the experimenter will start the next part.';
   if (state.paused) return 'The robot is stopped. Please wait: the experimenter will continue in a moment.';
   if (state.waiting_for_hand) return 'Move the pointer over the black view to take control of the robot.';
@@ -37,7 +38,7 @@ export function instruction(state, connected) {
   return PHASES[state.phase] || 'Please wait.';
 }
 
-const hooks = { connected: false, role: null, state: null, screen: null, seq: 0, errors: [] };
+const hooks = { connected: false, role: null, state: null, screen: null, seq: 0, errors: [], finished: false };
 window.teleoplab = hooks;
 
 const view = new OverheadView($('view-canvas'));
@@ -53,7 +54,7 @@ const screens = new ScreenHost(
 screens.focusAfter = $('view-canvas');
 
 function setInstruction() {
-  const text = instruction(hooks.state, hooks.connected);
+  const text = instruction(hooks.state, hooks.connected, hooks.finished);
   const node = $('instruction');
   if (node.textContent !== text) node.textContent = text;
 }
@@ -66,13 +67,15 @@ const HANDLERS = {
     setInstruction();
   },
   state(msg) {
+    if (msg.activity) hooks.finished = false;
     hooks.state = msg;
     screens.update(msg);
     setInstruction();
   },
   screen(msg) { screens.show(msg); },
   screen_closed(msg) { if (screens.current && screens.current.id === msg.id) screens.clear(); },
-  activity_ended() {
+  activity_ended(msg) {
+    hooks.finished = msg.reason === 'done';
     if (hooks.state) hooks.state = { ...hooks.state, activity: null, paused: null };
     screens.endActivity();
     setInstruction();
