@@ -116,6 +116,7 @@ def write_person_results(
         tlx,
         preferred,
         washout_notes,
+        table,
     )
     index.write_text(page)
     return PersonResults(
@@ -220,6 +221,7 @@ def _page(
     tlx: pd.DataFrame | None,
     preferred: str | None,
     washout_notes: list[str],
+    table: pd.DataFrame,
 ) -> str:
     """index.html: the numbers first (tables), then every figure with its sentence."""
     esc = html.escape
@@ -231,11 +233,13 @@ def _page(
         "<style>body{font:15px/1.45 system-ui,sans-serif;max-width:62em;margin:1em auto;"
         "padding:0 1em}table{border-collapse:collapse;margin:.6em 0}td,th{border:1px solid "
         "#ccc;padding:.2em .5em;text-align:right}th:first-child,td:first-child{text-align:left}"
-        "img{max-width:100%;border:1px solid #ddd}figure{margin:1.4em 0}</style></head><body>",
+        "img{max-width:100%;border:1px solid #ddd}figure{margin:1.4em 0}"
+        ".caveat{border-left:4px solid #b45309;padding:.3em .8em;background:#fff7ed}"
+        "</style></head><body><main>",
         f"<h1>Targeting results: {esc(subject)}</h1>",
-        f"<p>Mappings in the order used: {esc(', '.join(labels[m] for m in order))}. "
-        f"{len(results.trials)} trials, {len(results.kept_trials)} kept after the 1.5 SD "
-        "outlier rule (3.4.1).</p>",
+        f"<p>Mappings in the order used: {esc(', '.join(labels[m] for m in order))}.</p>",
+        _counts(table, results),
+        _small_n_caveat(results),
         "<h2>Means per mapping (kept trials)</h2>",
         _means_table(results, labels),
     ]
@@ -260,15 +264,61 @@ def _page(
     parts.append(
         "<p>Files: <a href='results.json'>results.json</a> (the study's statistics; the "
         "between-subject tests need more than one person), <a href='person_tests.json'>"
-        "person_tests.json</a>, <a href='trials.csv'>trials.csv</a>.</p></body></html>"
+        "person_tests.json</a>, <a href='trials.csv'>trials.csv</a>.</p></main></body></html>"
     )
     return "\n".join(parts)
 
 
+SMALL_N_TRIALS = 5  # fewer kept trials per mapping than this: the tests are only descriptive
+
+
+def _counts(table: pd.DataFrame, results: Any) -> str:
+    """How many trials were scored, dropped by the outlier rule and unscorable, and why."""
+    n = len(table)
+    errors = table["error"].fillna("")
+    unscorable = errors[errors != ""]
+    scored = n - len(unscorable)
+    kept = len(results.kept_trials)
+    reasons = unscorable.str.split(":").str[0].value_counts()
+    why = "".join(f"<li>{count}: {html.escape(reason)}</li>" for reason, count in reasons.items())
+    return (
+        f"<p data-testid='trial-counts'>{n} trials: {scored} scored, of which {kept} kept and "
+        f"{scored - kept} dropped by the 1.5 SD outlier rule (3.4.1); {len(unscorable)} "
+        "could not be scored.</p>" + (f"<p>Why not scored:</p><ul>{why}</ul>" if why else "")
+    )
+
+
+def _small_n_caveat(results: Any) -> str:
+    kept = results.kept_trials
+    per = kept.groupby("mapping").size() if len(kept) else pd.Series(dtype=int)
+    fewest = int(per.min()) if len(per) else 0
+    if fewest >= SMALL_N_TRIALS and len(per) == len(results.mappings):
+        return ""
+    return (
+        f"<p class='caveat' data-testid='small-n'>Few trials: as few as {fewest} kept per "
+        "mapping. The tests and box plots below describe these trials; with so few they "
+        "cannot show a difference between mappings reliably. The study's between-subject "
+        "tests need more than one person.</p>"
+    )
+
+
+def metric_label(name: str) -> str:
+    """A readable label with its unit: ``human_mean_speed_m_s`` -> "hand mean speed (m/s)"."""
+    known = {c: t for c, t, _ in _SHOWN}
+    if name in known:
+        return known[name]
+    for suffix, unit in (("_m_s", "m/s"), ("_deg", "deg"), ("_m", "m"), ("_s", "s")):
+        if name.endswith(suffix):
+            words = name.removesuffix(suffix).replace("human_", "hand_").replace("_", " ")
+            return f"{words} ({unit})"
+    return name.replace("human_", "hand_").replace("_", " ")
+
+
 def _figure(fig: Any, root: Path) -> str:
     rel = html.escape(fig.path.relative_to(root).as_posix())
+    alt = html.escape(fig.sentence or fig.path.stem.replace("_", " "))
     return (
-        f"<figure><img src='{rel}' alt='{html.escape(fig.path.stem)}'>"
+        f"<figure><img src='{rel}' alt='{alt}'>"
         f"<figcaption>{html.escape(fig.sentence)}</figcaption></figure>"
     )
 
@@ -285,7 +335,7 @@ _SHOWN = (
 def _means_table(results: Any, labels: dict[str, str]) -> str:
     means = results.kept_trials.groupby("mapping")
     cols = [(c, t, k) for c, t, k in _SHOWN if c in results.kept_trials]
-    head = "".join(f"<th>{html.escape(t)}</th>" for _, t, k in cols)
+    head = "".join(f"<th scope='col'>{html.escape(t)}</th>" for _, t, k in cols)
     rows = []
     for mapping in results.mappings:
         if mapping not in means.groups:
@@ -295,7 +345,10 @@ def _means_table(results: Any, labels: dict[str, str]) -> str:
         rows.append(
             f"<tr><td>{html.escape(labels.get(mapping, mapping))}</td><td>{len(g)}</td>{cells}</tr>"
         )
-    return f"<table><tr><th>mapping</th><th>trials</th>{head}</tr>{''.join(rows)}</table>"
+    return (
+        "<table><tr><th scope='col'>mapping</th><th scope='col'>kept trials</th>"
+        f"{head}</tr>{''.join(rows)}</table>"
+    )
 
 
 def _washout_table(results: Any, labels: dict[str, str]) -> str:
@@ -323,14 +376,14 @@ def _washout_table(results: Any, labels: dict[str, str]) -> str:
 
 
 def _tlx_table(tlx: pd.DataFrame, labels: dict[str, str]) -> str:
-    head = "".join(f"<th>{s.replace('_', ' ')}</th>" for s in TLX_SCALES)
+    head = "".join(f"<th scope='col'>{s.replace('_', ' ')}</th>" for s in TLX_SCALES)
     rows = [
         f"<tr><td>{html.escape(labels.get(r['mapping'], r['mapping']))}</td>"
         + "".join(f"<td>{float(r[s]):.0f}</td>" for s in TLX_SCALES)
         + "</tr>"
         for _, r in tlx.iterrows()
     ]
-    return f"<table><tr><th>mapping</th>{head}</tr>{''.join(rows)}</table>"
+    return f"<table><tr><th scope='col'>mapping</th>{head}</tr>{''.join(rows)}</table>"
 
 
 def _tests_table(tests: dict[str, Any]) -> str:
@@ -340,7 +393,8 @@ def _tests_table(tests: dict[str, Any]) -> str:
             continue
         if not isinstance(result, dict):
             why = html.escape(str(result))
-            rows.append(f"<tr><td>{html.escape(metric)}</td><td colspan=3>{why}</td></tr>")
+            label = html.escape(metric_label(metric))
+            rows.append(f"<tr><td>{label}</td><td colspan=3>{why}</td></tr>")
             continue
         e = result["effects"]["mapping"]
         pairs = "; ".join(
@@ -351,14 +405,22 @@ def _tests_table(tests: dict[str, Any]) -> str:
         f_text = "n/a" if e["f"] is None else f"{e['f']:.3g}"
         p_text = "n/a" if e["p"] is None else f"{e['p']:.3g}"
         rows.append(
-            f"<tr><td>{html.escape(metric)}</td><td>F = {f_text}</td><td>p = {p_text}</td>"
+            f"<tr><td>{html.escape(metric_label(metric))}</td><td>F = {f_text}</td>"
+            f"<td>p = {p_text}</td>"
             f"<td>{html.escape(pairs)}</td></tr>"
         )
     return (
-        "<table><tr><th>metric</th><th>mapping effect</th><th></th><th>Tukey-Kramer</th></tr>"
+        "<table><tr><th scope='col'>metric</th><th scope='col'>mapping effect (F)</th>"
+        "<th scope='col'>p value</th><th scope='col'>Tukey-Kramer between mappings</th></tr>"
         + "".join(rows)
         + "</table>"
     )
 
 
-__all__ = ["PersonResults", "person_tests", "survey_tables", "write_person_results"]
+__all__ = [
+    "PersonResults",
+    "metric_label",
+    "person_tests",
+    "survey_tables",
+    "write_person_results",
+]
