@@ -147,9 +147,9 @@ def test_two_views_run_a_participant_and_every_screen_passes_axe(
     console.goto(server.url("/sessions"))
     expect(console.get_by_role("heading", name="P01")).to_be_visible()
     assert console.get_by_role("link", name="targeting-1.mcap").count() == 1
-    assert console.get_by_role("link", name=re.compile(r"results/index\.html")).count() == 1
-    assert console.get_by_role("link", name=re.compile(r"\.png$")).count() >= 1
-    assert console.get_by_role("link", name=re.compile(r"\.csv$")).count() >= 1
+    assert console.locator("a[href$='/targeting-1/results/index.html']").count() == 1
+    assert console.locator("a[href$='.png']").count() >= 1
+    assert console.locator("a[href$='.csv']").count() >= 1
     assert_accessible(console, "the sessions index")
     answer = console.goto(server.url("/files/P01/"))
     assert answer is not None and answer.status == 200
