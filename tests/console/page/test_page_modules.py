@@ -277,16 +277,23 @@ def test_calibration_result_links_carry_the_token_and_answer_the_choice(page: An
     page.evaluate(
         """() => window.host.show({ id: 'c-1', kind: 'calibration_result', data: {
             figure_url: '/files/s/fig.png', report_url: '/files/s/r.json', choices: ['keep', 'redo'],
-            report: { verdict: 'GO', go: true, heldout_error_mm: { affine: 12.5 }, bijective: true, lines: ['a', 'b'] },
+            report: { verdict: 'GO', go: true, model: 'variable-similarity',
+              heldout_error_mm: { affine: 12.5, 'variable-similarity': 14.0 }, bijective: true,
+              robot_workspace_covered: 0.8123, lines: ['a', 'b'] },
             error: null } })"""
     )
     src = page.get_by_test_id("calibration-figure").get_attribute("src")
     assert src.endswith("/files/s/fig.png?token=T")
     rows = page.get_by_test_id("calibration-report").locator("tr").all_inner_texts()
-    assert [" ".join(r.split()) for r in rows] == [
-        "heldout error (mm): affine 12.50",
-        "bijective yes",
+    assert [" ".join(r.split()) for r in rows] == [  # plain words, units, percentages
+        "mapping model used variable-similarity",
+        "error on the held-out motion (mm): affine 12.50",
+        "error on the held-out motion (mm): variable-similarity 14",
+        "one-to-one (no folds in the mapping) yes",
+        "robot workspace reachable (%) 81.2",
     ]
+    note = page.get_by_test_id("calibration-model-note").inner_text()
+    assert "although affine has a smaller held-out error" in note  # the verdict's choice, said
     page.get_by_test_id("choice-redo").click()
     assert page.evaluate("() => window.answers") == [{"id": "c-1", "data": {"choice": "redo"}}]
 

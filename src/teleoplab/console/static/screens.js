@@ -25,16 +25,46 @@ function formatValue(v) {
   return String(v);
 }
 
-/** A fit report as `[label, value]` rows; nested objects give "heldout error (mm): affine". */
+// The calibration report's keys (activities/calibration_fit.py, report_summary) in plain words;
+// fractions are shown as percentages.
+const REPORT_LABELS = {
+  model: 'mapping model used',
+  heldout_test: 'motion held out to test the fit (number)',
+  heldout_error_mm: 'error on the held-out motion (mm)',
+  area_scale: 'robot area reached per unit of hand area (×)',
+  overall_rotation_deg: 'overall rotation (°)',
+  bijective: 'one-to-one (no folds in the mapping)',
+  robot_workspace_covered: 'robot workspace reachable (%)',
+  human_workspace_used: 'your workspace used (%)',
+  kept_s: 'recording kept after trimming (s)',
+};
+const REPORT_PERCENT = new Set(['robot_workspace_covered', 'human_workspace_used']);
+
+/** A fit report as `[label, value]` rows; nested objects give "error on the held-out motion (mm): affine". */
 function reportRows(report, prefix = '') {
   const rows = [];
   for (const [key, value] of Object.entries(report || {})) {
     if (REPORT_SHOWN_APART.has(key) && !prefix) continue;
-    const label = prefix ? `${prefix}: ${fieldLabel(key)}` : fieldLabel(key);
+    const name = prefix ? key : (REPORT_LABELS[key] || fieldLabel(key));
+    const label = prefix ? `${prefix}: ${name}` : name;
     if (value && typeof value === 'object' && !Array.isArray(value)) rows.push(...reportRows(value, label));
+    else if (REPORT_PERCENT.has(key) && typeof value === 'number') rows.push([label, `${(100 * value).toFixed(1)}`]);
     else rows.push([label, formatValue(value)]);
   }
   return rows;
+}
+
+/** Why the model used need not be the one with the smallest held-out error. */
+function modelNote(report) {
+  const errors = report.heldout_error_mm || {};
+  const names = Object.keys(errors).filter((k) => Number.isFinite(errors[k]));
+  if (!report.model || names.length < 2) return '';
+  const best = names.reduce((a, b) => (errors[b] < errors[a] ? b : a));
+  if (best === report.model || !(report.model in errors)) return '';
+  return el('p', { class: 'small', testid: 'calibration-model-note', text:
+    `The ${report.model} model is used although ${best} has a smaller held-out error `
+    + `(${formatValue(errors[best])} vs ${formatValue(errors[report.model])} mm): it is the study's mapping `
+    + '(chapter 2), and the verdict above says whether its fit is good enough.' });
 }
 const REPORT_SHOWN_APART = new Set(['lines', 'verdict', 'go']); // shown as the verdict line
 
@@ -98,6 +128,7 @@ function calibrationResult(data, ctx) {
     data.figure_url ? el('img', { testid: 'calibration-figure', src: ctx.withToken(data.figure_url),
       alt: 'Your workspace warped by the fitted mapping' }) : '',
     verdict,
+    modelNote(report),
     rows.length ? el('table', { testid: 'calibration-report', class: 'report' },
       el('caption', { text: 'Fit report' }), el('tbody', {}, ...rows)) : '',
     printed,
@@ -134,9 +165,10 @@ function tlx(data, ctx) {
     const id = `tlx-${s.name}`;
     const output = el('output', { testid: `${id}-value`, for: id, text: 'not rated' });
     const input = el('input', { id, testid: id, type: 'range', min: '0', max: '100', step: '5',
-      value: '50', 'aria-describedby': `${id}-desc`, class: 'unrated',
+      value: '50', 'aria-describedby': `${id}-desc`, class: 'unrated', 'aria-valuetext': 'not rated',
       oninput: (e) => {
         e.target.classList.remove('unrated');
+        e.target.removeAttribute('aria-valuetext');
         ratings[s.name] = Number(e.target.value);
         output.textContent = e.target.value;
         submit.disabled = scales.some((x) => !(x.name in ratings));
