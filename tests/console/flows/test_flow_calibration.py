@@ -96,9 +96,10 @@ def test_short_calibration_recovers_the_persons_mapping(tmp_path):
 
 
 def test_an_estop_mid_pass_spoils_it_and_says_why(tmp_path):
-    """The fault injected: an e-stop while the robot traces; no redo is offered (an e-stop
-    ends the run), nothing is fitted from the spoilt pass, and the log says so. The page
-    also starts late (a STOPPED robot before the person had it)."""
+    """The fault injected: an e-stop while the robot traces; Redo is offered with what to do
+    first (the run is paused until the experimenter resumes it), nothing is fitted from the
+    spoilt pass, and the log says so. The page also starts late (a STOPPED robot before the
+    person had it)."""
     activity = CalibrationActivity(SHORT, context(tmp_path))
 
     def script(act, runtime, t_s):
@@ -115,8 +116,9 @@ def test_an_estop_mid_pass_spoils_it_and_says_why(tmp_path):
         each_tick=script,
     )
     result = shown[-1]
-    assert result["kind"] == "calibration_result" and result["data"]["choices"] == []
+    assert result["kind"] == "calibration_result" and result["data"]["choices"] == ["redo"]
     assert "ESTOP" in result["data"]["error"] and "viewing 1" in result["data"]["error"]
+    assert "press Resume the run" in result["data"]["error"]
     events = [e.kind for e in read_session(log).events]
     assert "calibration_aborted" in events and "calibration_fit" not in events
     # the first samples came after the dropout timeout: the robot was STOPPED before anyone

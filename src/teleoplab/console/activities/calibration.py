@@ -201,7 +201,7 @@ class CalibrationActivity(Activity):
             else:
                 self._trace(log, t_s, state)
         elif self.phase == "fitting" and self._outcome is not None:
-            self._show_result(log, t_s, redo=runtime.safety.state.name != "ESTOP")
+            self._show_result(log, t_s, redo=True)
         for _, _, data in self.answers.take():
             self._answer(runtime, log, t_s, data)
 
@@ -404,12 +404,12 @@ class CalibrationActivity(Activity):
             where = "the wait for the pass"
         estop = why == "ESTOP"
         message = f"the robot stopped during {where}: safety state {why}" + (
-            " (an e-stop ends the run: stop and start the calibration again)" if estop else ""
+            " (the run is paused: press Resume the run on the console, then Redo)" if estop else ""
         )
         if log is not None:
             log.event(t_s, "calibration_aborted", {"attempt": self.attempt, "state": why})
         self._show_choices({"figure_url": None, "report_url": None, "report": None,
-                            "choices": [] if estop else ["redo"], "error": message})  # fmt: skip
+                            "choices": ["redo"], "error": message})  # fmt: skip
 
     def _answer(self, runtime: Any, log: Any, t_s: float, data: dict[str, Any]) -> None:
         choice = data.get("choice")
