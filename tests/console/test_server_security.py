@@ -69,13 +69,16 @@ def test_files_never_leave_the_out_folder(tmp_path: Path):
                 "/files/%2Fetc%2Fpasswd",
                 "/files//etc/passwd",
                 "/files/s1/link.txt",
-                "/files/s1",
+                "/files/",  # the out folder itself is /sessions' business
                 "/static/../../../../etc/passwd",
                 "/static/%2e%2e/server.py",
             ):
                 status, text, _ = await _get(url + path)
                 assert status in (403, 404), path
                 assert "secret" not in text and "root:" not in text
+            status, text, _ = await _get(url + "/files/s1/")  # a folder of --out: its page
+            assert status == 200 and "fig.png" in text
+            assert "secret" not in text and "link.txt" not in text  # a link out is not listed
 
     run(scenario())
 

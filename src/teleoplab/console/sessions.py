@@ -141,7 +141,8 @@ def _entry(out_dir: Path, path: Path) -> str:
 def folder_page(out_dir: Path, folder: Path) -> str:
     """A folder of ``out_dir``: its subfolders and files, as links."""
     rel = folder.relative_to(out_dir).as_posix()
-    entries = sorted(folder.iterdir(), key=lambda p: (not p.is_dir(), p.name))
+    inside = [p for p in folder.iterdir() if p.resolve().is_relative_to(out_dir)]  # no escapes
+    entries = sorted(inside, key=lambda p: (not p.is_dir(), p.name))
     items = "".join(_entry(out_dir, p) for p in entries)
     up = _link("/sessions", "all sessions")
     body = f"<p>{up}</p><ul>{items}</ul>" if items else f"<p>{up}</p><p>This folder is empty.</p>"
