@@ -158,7 +158,9 @@ def test_start_options_carry_only_what_the_person_chose(page: Any, static_url: s
     open_console(page, static_url)
     error = page.get_by_test_id("form-error")
     page.get_by_test_id("mapping-select").select_option("cartesian")
-    page.get_by_test_id("start-free").click()
+    page.get_by_test_id("start-free").focus()
+    page.keyboard.press("Enter")  # by keyboard: focus goes on to Stop, not lost (case 8)
+    assert page.evaluate("() => document.activeElement.dataset.testid") == "stop"
     page.get_by_test_id("start-targeting").click()  # no participant ID yet: refused here
     assert error.is_visible() and "participant ID first" in error.inner_text()
     assert page.evaluate("() => document.activeElement.dataset.testid") == "participant-id"
@@ -209,6 +211,11 @@ def test_after_activity_ended_a_late_state_of_that_run_is_ignored(
     assert page.get_by_test_id("activity").inner_text() == "none"
     ended = page.get_by_test_id("activity-ended").inner_text()
     assert "targeting: stopped with the Stop button" in ended and "all sessions" in ended
+    idle = state(None, 5.1)
+    idle["safety"] = {"state": "ESTOP", "estop": True, "clutch": False, "dropout": True}
+    serve(page, idle)  # the robot as the run left it: e-stopped, but nothing runs
+    flags = ("safety-estop", "safety-dropout")
+    assert [page.get_by_test_id(f).get_attribute("data-active") for f in flags] == ["false"] * 2
     serve(page, state("targeting", 0.02))  # a new run: its clock starts again
     assert page.evaluate("() => window.teleoplab.state.activity") == "targeting"
 

@@ -128,7 +128,8 @@ export class StatusBar {
     this.activity.title = typeof msg.phase === 'string' ? `phase: ${msg.phase}` : '';
     setText(this.progress, this.activityName ? progressText(msg) : '');
     const safety = msg.safety || {};
-    for (const [key, node] of Object.entries(this.flags)) setData(node, 'active', safety[key] ? 'true' : 'false');
+    const running = this.activityName !== null; // a past run's e-stop is not a live alarm
+    for (const [key, node] of Object.entries(this.flags)) setData(node, 'active', running && safety[key] ? 'true' : 'false');
     setText(this.supervisor, typeof safety.state === 'string' ? safety.state : '–');
     let hint = this.activityName !== null ? SAFETY_HINTS[safety.state] : undefined;
     if (this.activityName !== null && msg.paused) {
