@@ -369,6 +369,7 @@ def study(chromium: Any, tmp_path_factory: pytest.TempPathFactory) -> StudyRun:
         run.scene = person.scene
         page.wait_for_timeout(300)  # a few frames drawn
         run.idle_screenshot = screenshot_canvas(page, tmp / "idle.png")
+        page.get_by_test_id("participant-id").fill("S01")  # the study needs the person's ID
         calibrate(person, run, tmp)
         do_targeting(person, run, tmp)
         check_results_page(chromium, run)
