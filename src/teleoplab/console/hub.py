@@ -342,14 +342,16 @@ class ConsoleHub:
             shown = screen if client.role != "participant" else for_participant(screen)
             if shown is not None:
                 client.queue(_encode(shown))
+        if was_hand is not None and was_hand is not self.hand_client():
+            self.feed.forget()  # the participant view took the hand: its own samples from now
         shown_state = self.last_state
         if client.role == "participant":
             shown_state = for_participant(shown_state) or {}
         client.set_state(_encode(shown_state))
         if self.runner.running:
             self.runner.event("client_connected", {"client": client.client_id, "role": client.role})
-            if was_hand is None and self.hand_client() is client:
-                self.runner.driver_back()
+            if self.hand_client() is client and was_hand is not client:
+                self.runner.driver_back()  # (logged only while the run is paused)
 
     def _on_ping(self, client: Client, msg: dict[str, Any]) -> None:
         if client is self.hand_client():
