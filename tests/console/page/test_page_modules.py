@@ -378,3 +378,52 @@ def test_the_page_loads_nothing_from_outside_its_own_origin(browser: Any, static
     pg.close()
     own = (static_url, static_url.replace("http://", "ws://"), "data:")
     assert requests and all(u.startswith(own) for u in requests), requests
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "screen",
+    [
+        {"kind": "rest", "data": {"seconds": 30, "set": 1, "n_sets": 3}},
+        {
+            "kind": "calibration_result",
+            "data": {
+                "figure_url": "/files/s/fig.png",
+                "report_url": "/files/s/r.json",
+                "choices": ["keep", "redo"],
+                "error": None,
+                "report": {
+                    "verdict": "GO",
+                    "go": True,
+                    "model": "variable-similarity",
+                    "heldout_error_mm": {"affine": 12.5},
+                    "bijective": True,
+                    "lines": ["a"],
+                },
+            },
+        },
+        {
+            "kind": "calibration_result",
+            "data": {
+                "figure_url": None,
+                "report": None,
+                "choices": ["redo"],
+                "error": "the robot stopped (press Resume the run, then Redo)",
+            },
+        },
+        {"kind": "message", "data": {"text": "The results could not be made."}},
+    ],
+    ids=["rest", "calibration_result", "calibration_error", "message"],
+)
+def test_the_screens_the_study_run_does_not_reach_pass_axe(page: Any, screen: dict) -> None:
+    """Issue 23: every screen checked by axe-core; the two-views Chromium test covers the
+    surveys and results, these are the rest, the calibration result (and its error) and a
+    message (axe limited to the dialog: the test's blank host page is not the console)."""
+    from axe_playwright_python.sync_playwright import Axe
+
+    page.evaluate(SETUP_SCREENS)
+    page.evaluate("s => window.host.show({ id: 'x-1', ...s })", screen)
+    page.locator("section.screen").wait_for()
+    response = Axe().run(page, context="section.screen").response
+    serious = [v["id"] for v in response["violations"] if v["impact"] in ("serious", "critical")]
+    assert serious == [], response["violations"]
