@@ -8,6 +8,8 @@ and lets it say what is wrong.
 
 from __future__ import annotations
 
+import signal
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -32,8 +34,20 @@ def run(
         str, typer.Option(help=f"Robot gripper, or none (no haptic chain). {BACKEND}")
     ] = "sim",
     haptic: Annotated[
-        str, typer.Option(help=f"Haptic device, or none (no haptic chain). {BACKEND}")
+        str,
+        typer.Option(
+            "--haptic",
+            "--haptic-device",
+            help=f"Haptic device, or none (no haptic chain). {BACKEND}",
+        ),
     ] = "sim",
+    port: Annotated[
+        str | None,
+        typer.Option(
+            help="The port of a device on a serial line (the serial haptic device): the same "
+            "as -o port=PORT."
+        ),
+    ] = None,
     option: Annotated[
         list[str] | None,
         typer.Option(
@@ -72,6 +86,58 @@ def run(
         ),
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the simulated devices.")] = 0,
+    fault: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="Rehearse the safety behaviour: inject a hand-tracker fault, "
+            "KIND@START_S:DURATION_S with KIND dropout, invalid, nan, jump or stall (e.g. "
+            "dropout@1.0:0.5); jump@2:1=0.3 jumps 0.3 m, stall@3:0.1=0.2 blocks the tracker "
+            "0.2 s of wall-clock time (the watchdog's case: use --clock wall). Repeatable; the "
+            "log records them.",
+        ),
+    ] = None,
+    on_log_loss: Annotated[
+        str,
+        typer.Option(
+            help="If the log's process dies or its disk fills mid-run: stop (the robot ramps "
+            "to a stop at once) or continue (the session goes on UNLOGGED, with a warning).",
+        ),
+    ] = "stop",
+    assist: Annotated[
+        float | None,
+        typer.Option(
+            help="Blended assistance (6.2): start at this level in [0, 1] between Cartesian "
+            "scaling (0, the user's motion) and --mapping (1, corrected).",
+            min=0.0,
+            max=1.0,
+        ),
+    ] = None,
+    assist_at: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="Change the assistance level during the session: T:ALPHA (seconds, level); "
+            "repeatable. Reached at no more than --assist-rate, so the robot does not jump.",
+        ),
+    ] = None,
+    assist_rate: Annotated[
+        float, typer.Option(help="Fastest change of the assistance level [1/s].", min=1e-3)
+    ] = 0.2,
+    arm_length: Annotated[
+        float, typer.Option(help="The user's arm length [m], for the Cartesian base of --assist.")
+    ] = 0.65,
+    foxglove: Annotated[
+        bool,
+        typer.Option(
+            help="Serve the session live to Foxglove (ws://127.0.0.1:PORT, the 3-D view of "
+            "docs/foxglove.md) from the log's process; implies --clock wall unless given."
+        ),
+    ] = False,
+    foxglove_port: Annotated[
+        int, typer.Option(help="Port of the live Foxglove server (0: any free one).")
+    ] = 8765,
+    foxglove_host: Annotated[
+        str, typer.Option(help="Address of the live Foxglove server (loopback by default).")
+    ] = "127.0.0.1",
 ) -> None:
     """Run a teleoperation session with the named backends and log every stream.
 
@@ -88,6 +154,10 @@ def run(
     A robot that works in 3-D (a Cartesian arm, table frame) takes a tracker that gives 3-D
     hands (a stream with a z channel, a Cartesian log's hand) and runs under the table-frame
     identity mapping.
+
+    Every log also holds the Foxglove 3-D view (arm links, gripper, hand, scene, haptic
+    plots); open it with the layout that `python -m teleoplab.io.foxglove_layout` writes
+    (docs/foxglove.md).
     """
     from teleoplab.errors import TeleoplabError
     from teleoplab.runtime.session import SessionConfig
@@ -99,18 +169,36 @@ def run(
             robot=robot,
             gripper=gripper,
             haptic=haptic,
-            options=_options(backends, option or []),
+            options=_options(backends, [*([f"port={port}"] if port else []), *(option or [])]),
             modalities=tuple(haptics.split(",")),
-            clock=clock,
+            clock=clock if clock is not None or not foxglove else "wall",
             duration_s=duration,
             publish_lsl=publish_lsl,
             rt_priority=rt_priority,
             seed=seed,
+            faults=tuple(fault or ()),
+            on_log_loss=on_log_loss,
+            foxglove_port=foxglove_port if foxglove else None,
+            foxglove_host=foxglove_host,
         )
-        result = _run_with_progress(config, log, _mapping(mapping))
+        if foxglove:
+            where = (
+                f"ws://{foxglove_host}:{foxglove_port}"
+                if foxglove_port
+                else (f"ws://{foxglove_host} on a free port (the log's foxglove_live metadata)")
+            )
+            typer.echo(f"Foxglove live view: {where} (Open connection -> Foxglove WebSocket)")
+        chosen = _mapping(mapping)
+        extra_tick = None
+        if assist is not None or assist_at:
+            chosen, extra_tick = _blend(chosen, assist, assist_at or [], assist_rate, arm_length)
+        result = _run_with_progress(config, log, chosen, extra_tick)
     except TeleoplabError as exc:
         raise fail(str(exc)) from None
     _report(result, log, config.clock == "wall")
+    if result.log_lost:
+        typer.echo(f"WARNING: the session ran on UNLOGGED: {result.log_lost}", err=True)
+        raise typer.Exit(1)
 
 
 def _options(backends: dict[str, str], assignments: list[str]) -> dict[str, dict[str, object]]:
@@ -130,6 +218,44 @@ def _mapping(path: Path | None) -> PointMapping | None:
     from teleoplab.mapping import load_mapping
 
     return load_mapping(path)
+
+
+def _blend(
+    corrective: PointMapping | None,
+    initial: float | None,
+    changes: list[str],
+    rate_per_s: float,
+    arm_length_m: float,
+) -> tuple[PointMapping, Callable[[Runtime, float], None]]:
+    """The blended-assistance mapping of --assist and its event logger; a blend that folds
+    the workspace at some level is refused."""
+    from teleoplab.arm.pr2 import PR2_RIGHT_ARM
+    from teleoplab.errors import ConfigError
+    from teleoplab.mapping import MotionMapping
+    from teleoplab.mapping.blend import AlphaSchedule, BlendedMapping, cartesian_base, check_blend
+    from teleoplab.runtime.assistance import assistance_events
+
+    if corrective is None or not isinstance(corrective, MotionMapping) or corrective.dims != 2:
+        raise ConfigError("--assist needs --mapping: the fitted corrective mapping to blend")
+    parsed = []
+    for text in changes:
+        try:
+            t, a = (float(v) for v in text.split(":"))
+        except ValueError:
+            raise ConfigError(f"--assist-at must be T:ALPHA (e.g. 5:0.5), got {text!r}") from None
+        parsed.append((t, a))
+    schedule = AlphaSchedule(1.0 if initial is None else initial, tuple(parsed), rate_per_s)
+    base = cartesian_base(corrective, arm_length_m, PR2_RIGHT_ARM.reach_m, (0.0, arm_length_m / 2))
+    blend = BlendedMapping(corrective, base, schedule)
+    check = check_blend(blend, arm_length_m)
+    if not check.bijective:
+        raise ConfigError(
+            f"blending this mapping with Cartesian scaling folds the workspace at some level "
+            f"({check.points_failing} grid points; boundary crossing at alpha "
+            f"{list(check.alphas_crossing)}); choose another corrective mapping"
+        )
+    on_tick = assistance_events(blend)
+    return blend, on_tick
 
 
 def _backends_help() -> str:
@@ -153,15 +279,28 @@ def _backends_help() -> str:
     return "\n".join(lines)
 
 
-def _run_with_progress(config: SessionConfig, log: Path, mapping: PointMapping | None) -> RunResult:
+def _run_with_progress(
+    config: SessionConfig,
+    log: Path,
+    mapping: PointMapping | None,
+    extra_tick: Callable[[Runtime, float], None] | None = None,
+) -> RunResult:
     from tqdm import tqdm
 
     from teleoplab.runtime.session import run_session
 
     total = round(config.duration_s / config.period_s)
     bar = tqdm(total=total, unit="tick", desc="run", leave=False)
+    signalled: list[str] = []  # SIGTERM or Ctrl-C: the next tick starts the safe stop
+
+    def on_signal(signum: int, frame: object) -> None:
+        if signalled:  # asked twice: stop waiting for the ramp
+            raise KeyboardInterrupt
+        signalled.append(f"{signal.Signals(signum).name} was received")
 
     def on_tick(runtime: Runtime, t_s: float) -> None:
+        if signalled:
+            runtime.terminate(signalled[0])
         n = runtime.timing.n
         if n % 1000 == 0:  # live figures over the last second
             live = runtime.timing.live()
@@ -171,10 +310,15 @@ def _run_with_progress(config: SessionConfig, log: Path, mapping: PointMapping |
                 state=runtime.safety.state.name,
             )
             bar.update(n - bar.n)
+        if extra_tick is not None:
+            extra_tick(runtime, t_s)
 
+    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGTERM, signal.SIGINT)}
     try:
         return run_session(config, log, mapping=mapping, on_tick=on_tick)
     finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
         bar.close()
 
 
@@ -196,6 +340,11 @@ def _report(result: RunResult, log: Path, realtime: bool) -> None:
     kinds = sorted({k for _, k, _ in result.events} - {"start"})
     if kinds:
         typer.echo(f"events: {', '.join(kinds)}")
+    for t_s, kind, data in result.events:
+        if kind in ("haptic_fault", "haptic_recovered"):
+            what = data.get("reason") or "healthy again, feedback resumed"
+            held = "haptic device held safe" if kind == "haptic_fault" else "haptic device"
+            typer.echo(f"{held} at {t_s:.3f} s: {what}", err=True)
 
 
 def replay(
@@ -233,16 +382,61 @@ def replay(
 
 
 def export(
-    log: Annotated[Path, typer.Argument(help="A session log.")],
-    out: Annotated[Path, typer.Option(help="Folder for the tables.")],
-    fmt: Annotated[str, typer.Option("--format", help="csv or parquet.")] = "csv",
+    logs: Annotated[list[Path], typer.Argument(help="Session logs (one for csv/parquet).")],
+    out: Annotated[Path, typer.Option(help="Folder for the tables, or the new dataset.")],
+    fmt: Annotated[str, typer.Option("--format", help="csv, parquet or lerobot.")] = "csv",
+    fps: Annotated[int, typer.Option(help="lerobot: frames per second.")] = 100,
+    camera: Annotated[
+        int,
+        typer.Option(
+            help="lerobot: add the overhead camera (pick-and-place logs) as CAMERAxCAMERA "
+            "images rendered from the logged state; 0: none. Costly: tens of ms a frame."
+        ),
+    ] = 0,
 ) -> None:
     """Write every stream of a session log as a table (t_s plus one column per field), the
-    events as a table, and the metadata and stream specs (units, frames) as JSON."""
-    from teleoplab.io.sessionlog_export import export_session
+    events as a table, and the metadata and stream specs (units, frames) as JSON; or, with
+    --format lerobot, the logs' episodes (one per pick-and-place trial, else one per log) as
+    one LeRobot dataset (docs/datasets.md)."""
+    from teleoplab.errors import TeleoplabError
 
-    files = export_session(log, out, fmt)
+    try:
+        if fmt == "lerobot":
+            _export_lerobot(logs, out, fps, camera)
+            return
+        if len(logs) != 1:
+            raise fail(f"--format {fmt} exports one log at a time, got {len(logs)}")
+        from teleoplab.io.sessionlog_export import export_session
+
+        files = export_session(logs[0], out, fmt)
+    except TeleoplabError as exc:
+        raise fail(str(exc)) from None
     typer.echo(f"wrote {len(files)} files to {out}")
+
+
+def _export_lerobot(logs: list[Path], out: Path, fps: int, camera_px: int) -> None:
+    from teleoplab.io.lerobot_export import export_lerobot
+    from teleoplab.io.lerobot_frames import Episode
+    from teleoplab.io.sessionlog import Session, read_session
+    from teleoplab.studies.episodes import session_episodes
+
+    def sources() -> Iterator[tuple[Session, str, list[Episode]]]:  # one log at a time
+        for path in logs:
+            session = read_session(path)
+            yield session, path.name, session_episodes(session)
+
+    camera = None
+    if camera_px < 0:
+        raise fail(f"--camera must be a size in pixels >= 0, got {camera_px}")
+    if camera_px:
+        from teleoplab.studies.pick_and_place.dataset import LoggedSceneCamera
+
+        camera = LoggedSceneCamera(camera_px, camera_px)
+    summary = export_lerobot(sources(), out, fps=fps, camera=camera)
+    typer.echo(
+        f"wrote LeRobot dataset {summary.codebase_version} to {out}: {summary.episodes} "
+        f"episodes, {summary.frames} frames at {fps} fps; features {', '.join(summary.features)}"
+    )
 
 
 def register(parent: typer.Typer) -> None:

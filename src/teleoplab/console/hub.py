@@ -36,7 +36,9 @@ from teleoplab.console.activities.base import (
     available_activities,
 )
 from teleoplab.console.messages import (
+    ANSWER_RATE_PER_S,
     DRIVER_ONLY,
+    MAX_ANSWER_BYTES,
     MAX_MESSAGE_BYTES,
     MAX_SAMPLES,
     PARTICIPANT_MAY,
@@ -59,6 +61,9 @@ MAX_OUTBOX = 1000  # messages waiting for one client; more means it stopped read
 MAX_CLIENTS = 32  # one driver and its viewers; more is refused before the upgrade (503)
 CLOSE_POLICY = 1008  # WebSocket close code "policy violation"
 CLOSE_WAIT_S = 2.0  # how long queued replies may take to go out before a policy close
+# A page says hello as soon as its socket opens (connection.js); a socket still silent after
+# this long holds a seat for nothing, and 32 of them would lock the real driver out (503).
+HELLO_TIMEOUT_S = 5.0
 # Fig. 3.2 view of the robot: the shoulder at the origin, the arm's forward workspace.
 VIEW_M = (-0.65, 0.75, -0.10, 1.05)
 TARGET_RADIUS_M = 0.02  # drawn size of a target (not given in 3.3.2; assumed)
@@ -74,6 +79,7 @@ class Client:
     client_id: int
     role: str | None = None
     limiter: RateLimiter = field(default_factory=RateLimiter)
+    answers: RateLimiter = field(default_factory=lambda: RateLimiter(ANSWER_RATE_PER_S))
     outbox: deque[str] = field(default_factory=deque)
     state: str | None = None
     wake: asyncio.Event = field(default_factory=asyncio.Event)
@@ -109,6 +115,7 @@ class ConsoleHub:
         lost_grace_s: float = 1.0,
         rt_priority: int | None = None,
         protocol: dict[str, dict[str, Any]] | None = None,
+        foxglove_port: int | None = None,
     ) -> None:
         self.protocol = dict(protocol or {})  # activity -> default options (--protocol)
         self.session_id = session_id or time.strftime("console-%Y%m%d-%H%M%S")
@@ -120,7 +127,11 @@ class ConsoleHub:
         self.participant_client: Client | None = None
         self.feed = PointerFeed(pad)
         self.runner = ActivityRunner(
-            self.feed, self.post, lost_grace_s=lost_grace_s, rt_priority=rt_priority
+            self.feed,
+            self.post,
+            lost_grace_s=lost_grace_s,
+            rt_priority=rt_priority,
+            foxglove_port=foxglove_port,
         )
         self.mappings: dict[str, Any] = {"population": _population(), **(mappings or {})}
         self.clients: set[Client] = set()
@@ -134,6 +145,7 @@ class ConsoleHub:
         self._loop: asyncio.AbstractEventLoop | None = None
         self._scene: dict[str, Any] | None = None
         self.last_screen_msg: dict[str, Any] | None = None
+        self._closing_tasks: set[asyncio.Future[Any]] = set()
 
     # -- from the runtime thread ----------------------------------------------------------------
     def post(self, msg: dict[str, Any]) -> None:
@@ -196,11 +208,6 @@ class ConsoleHub:
             return None
         return "/files/" + rel.as_posix()
 
-    def broadcast_text(self, text: str) -> None:
-        for client in self.clients:
-            if client.role is not None:
-                client.queue(text)
-
     # -- one WebSocket ----------------------------------------------------------------------------
     async def serve(self, ws: web.WebSocketResponse) -> None:
         """Run one prepared WebSocket until it closes."""
@@ -208,6 +215,7 @@ class ConsoleHub:
         client = Client(ws, next(self._ids))
         self.clients.add(client)
         sender = asyncio.create_task(self._send_loop(client))
+        expiry = self._loop.call_later(HELLO_TIMEOUT_S, self._expire_silent, client)
         try:
             async for frame in ws:
                 if frame.type is WSMsgType.TEXT:
@@ -219,8 +227,16 @@ class ConsoleHub:
             if client.closing is not None and not ws.closed:
                 await self._close_after_flush(client, sender)
         finally:
+            expiry.cancel()
             sender.cancel()
             self._left(client)
+
+    def _expire_silent(self, client: Client) -> None:
+        """Close a socket that has not said hello in time (see :data:`HELLO_TIMEOUT_S`)."""
+        if client.role is None and not client.ws.closed:
+            task = asyncio.ensure_future(client.ws.close(code=CLOSE_POLICY, message=b"no hello"))
+            self._closing_tasks.add(task)
+            task.add_done_callback(self._closing_tasks.discard)
 
     async def _close_after_flush(self, client: Client, sender: asyncio.Task[None]) -> None:
         """Close with ``client.closing`` once the sender has sent what was queued. From this
@@ -420,6 +436,9 @@ class ConsoleHub:
             raise MessageError("bad_state", "the run is not stopped: there is nothing to resume")
 
     def _on_answer(self, client: Client, msg: dict[str, Any]) -> None:
+        # an answer is logged as an event: a flood of them must not reach the tick's log
+        if client.answers.admit(time.monotonic()) != "ok":
+            raise MessageError("rate_limited", f"more than {ANSWER_RATE_PER_S} answers/s")
         self._to_activity(msg)
 
     def _on_aperture(self, client: Client, msg: dict[str, Any]) -> None:
@@ -499,14 +518,17 @@ class ConsoleHub:
             "limits": {
                 "max_message_bytes": MAX_MESSAGE_BYTES,
                 "rate_limit_per_s": RATE_LIMIT_PER_S,
+                "max_answer_bytes": MAX_ANSWER_BYTES,
+                "answer_rate_per_s": ANSWER_RATE_PER_S,
                 "max_samples": MAX_SAMPLES,
             },
         }
 
     async def shutdown(self) -> None:
-        """Stop the running activity (log closed) and close every socket."""
+        """Stop the running activity with the safe stop (ramped, log closed) and close every
+        socket."""
         if self.runner.running:
-            self.runner.stop("server_shutdown")
+            self.runner.terminate("server_shutdown")  # the safe stop: ramped, logged
             await asyncio.to_thread(self.runner.join, 10.0)
         for client in list(self.clients):
             await client.ws.close(code=1001, message=b"server shutting down")

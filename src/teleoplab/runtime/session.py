@@ -6,12 +6,13 @@ writes everything to one session log (config, mapping and timing summary in its 
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable, Iterable
 from contextlib import nullcontext
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from teleoplab.errors import ConfigError
+from teleoplab.errors import ConfigError, SafeStopError
 from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec
 from teleoplab.runtime.clock import Clock, SimClock, WallClock
 from teleoplab.runtime.devices import DeviceProtocol, Gripper, HapticDevice
@@ -25,6 +26,7 @@ from teleoplab.runtime.session_config import NONE, SessionConfig
 
 if TYPE_CHECKING:
     from teleoplab.haptics import HapticRenderer
+    from teleoplab.io.foxglove_view import FoxgloveView, ViewSpec
     from teleoplab.runtime.backends.lsl import LslOutlets
     from teleoplab.runtime.log_process import ProcessLog
     from teleoplab.runtime.seams import ArmControl, PointMapping
@@ -53,6 +55,10 @@ def build_devices(config: SessionConfig, context: BackendContext | None = None) 
     # The robot first: simulated grippers and operators may look at it through the context.
     robot = create_device("robot", config.robot, context, **opts.get("robot", {}))
     tracker = create_device("tracker", config.tracker, context, **opts.get("tracker", {}))
+    if config.faults:  # a rehearsal: the safety paths meet the faults a lab names
+        from teleoplab.runtime.faults import FaultyTracker, parse_faults
+
+        tracker = FaultyTracker(tracker, parse_faults(config.faults))
     gripper: Gripper | None = None
     haptic: HapticDevice | None = None
     if config.gripper != NONE:
@@ -73,6 +79,7 @@ def run_session(
     on_tick: Callable[[Runtime, float], None] | None = None,
     renderer: HapticRenderer | None = None,
     streams: list[StreamSpec] | None = None,
+    view: ViewSpec | None = None,
 ) -> RunResult:
     """Run one session and log it; devices are connected and closed here.
 
@@ -80,7 +87,8 @@ def run_session(
     grip controller); ``streams``: extra streams a protocol's ``on_tick`` writes to the log.
     The robot brings its arm controller (``controller()``: the planar arm's elbow-out IK, the
     Cartesian arm's servo box); without a ``mapping`` the session uses
-    :func:`default_mapping` for the arm's dimensions.
+    :func:`default_mapping` for the arm's dimensions. ``view``: the Foxglove 3-D view's scene
+    (:mod:`teleoplab.runtime.view3d`; default: the arm's own, :func:`~.view3d.session_view`).
     """
     devices = devices or build_devices(config)
     arm = devices.robot.controller()
@@ -99,6 +107,7 @@ def run_session(
         recorder = RuntimeRecorder(log, 1.0 / config.period_s, config.tracker_rate_hz, dims)
         for spec in streams or ():
             log.add_stream(spec)
+        view3d = _attach_view(config, log, view or _default_view(dims, arm))
         runtime = Runtime(
             devices,
             mapping,
@@ -112,21 +121,60 @@ def run_session(
             sinks=_sinks(config, dims),
             rt_priority=config.rt_priority,
             rt_cpu=loop_cpu,
+            on_log_loss=config.on_log_loss,
         )
-        if tick_times_s is not None:
-            result = runtime.run(tick_times_s=tick_times_s, start_xy_m=start_xy_m)
-        else:
-            result = runtime.run(config.duration_s, start_xy_m=start_xy_m)
-        log.update_metadata(
-            {
-                "timing": result.timing,
-                "e2e_latency_ms": _e2e(result),
-                # trackers that count arrivals: more than the hand stream if superseded
-                "tracker_samples_received": devices.tracker.received,
-                "cpus_held_awake": list(cpus_held_awake()),  # CPUs that polled when idle
-            }
-        )
+        try:
+            if tick_times_s is not None:
+                result = runtime.run(tick_times_s=tick_times_s, start_xy_m=start_xy_m)
+            else:
+                result = runtime.run(config.duration_s, start_xy_m=start_xy_m)
+        except SafeStopError as fault:  # stopped safely: say why in the log, if it still takes it
+            if isinstance(fault.result, RunResult):
+                with contextlib.suppress(Exception):
+                    log.update_metadata(_summary(fault.result, devices))
+            raise
+        finally:
+            if view3d is not None:
+                view3d.close()
+        if not result.log_lost:
+            log.update_metadata(_summary(result, devices))
     return result
+
+
+def _default_view(dims: int, arm: ArmControl) -> ViewSpec:
+    from teleoplab.runtime.view3d import session_view
+
+    return session_view(dims, arm.to_dict())
+
+
+def _attach_view(
+    config: SessionConfig, log: SessionLogWriter | ProcessLog, view: ViewSpec
+) -> FoxgloveView | None:
+    """The Foxglove 3-D view (docs/foxglove.md), served live if ``foxglove_port`` is set;
+    the in-process view is returned to be closed (a child's closes with its log)."""
+    if not config.view3d:
+        return None
+    from teleoplab.runtime.view3d import attach_view
+
+    live = None if config.foxglove_port is None else (config.foxglove_host, config.foxglove_port)
+    in_process, port = attach_view(log, view, live)
+    if port is not None:
+        log.update_metadata({"foxglove_live": f"ws://{config.foxglove_host}:{port}"})
+    return in_process
+
+
+def _summary(result: RunResult, devices: Devices) -> dict[str, object]:
+    """The run's figures for the log's metadata."""
+    summary: dict[str, object] = {
+        "timing": result.timing,
+        "e2e_latency_ms": _e2e(result),
+        # trackers that count arrivals: more than the hand stream if superseded
+        "tracker_samples_received": devices.tracker.received,
+        "cpus_held_awake": list(cpus_held_awake()),  # CPUs that polled when idle
+    }
+    if result.fault:
+        summary["fault"] = result.fault
+    return summary
 
 
 def _check_dims(devices: Devices, arm: ArmControl) -> int:
