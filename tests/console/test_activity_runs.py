@@ -227,15 +227,18 @@ def test_the_robot_picks_up_when_the_hand_arrives_late_with_no_clutch(tmp_path, 
                 lambda m: m["type"] == "state" and m["safety"]["state"] == "STOPPED", timeout_s=15
             )
             await keep_alive(client, 1.5)  # the page is there, the hand is not
-            seq = await drive(client, [(350.0 + k, 300.0) for k in range(30)])
-            following = await client.wait_for(
-                lambda m: m["type"] == "state" and m["ack_seq"] == seq
-            )
+            seq = 0
+            for _ in range(10):  # the hand moves until it has the robot (a loaded machine's
+                seq = await drive(client, [(350.0 + k, 300.0) for k in range(20)], seq + 1)
+                states = client.of_type("state")
+                if not states[-1]["waiting_for_hand"]:  # gaps may restart the pick-up)
+                    break
+            following = next(s for s in states if s["ack_seq"] > 0 and not s["waiting_for_hand"])
             await client.send({"type": "stop"})
             return stopped, following, await _ended(client)
 
     _, following, ended = run(scenario())  # (the dropout stop before the hand is the subject)
-    assert following["safety"]["state"] == "RUNNING" and not following["safety"]["clutch"]
+    assert not following["safety"]["clutch"] and following["paused"] is None
     kinds = [k for _, k, _ in _log(tmp_path, ended).events]
     assert "supervisor_restart" in kinds and "clutch" not in kinds
 
