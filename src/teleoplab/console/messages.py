@@ -36,7 +36,7 @@ MAX_CANVAS_PX = 16384
 CANVAS_MARGIN_PX = 1.0
 MAX_SEQ = 2**53 - 1  # exact in a JavaScript number
 MAX_JSON_DEPTH = 10  # nesting of answer.data / start.options
-ROLES = ("driver", "viewer")
+ROLES = ("driver", "viewer", "participant")
 ACTIVITY_NAMES = ("free", "calibration", "targeting", "gripper")
 ERROR_CODES = (
     "bad_message",
@@ -100,7 +100,7 @@ class _Message(TypedDict):
 
 class Hello(_Message):
     type: Literal["hello"]
-    role: Literal["driver", "viewer"]
+    role: Literal["driver", "viewer", "participant"]
 
 
 class Pointer(_Message):
@@ -144,6 +144,10 @@ class Estop(_Message):
     type: Literal["estop"]
 
 
+class Resume(_Message):
+    type: Literal["resume"]
+
+
 class Answer(_Message):
     type: Literal["answer"]
     screen: Annotated[str, Field(min_length=1, max_length=64)]
@@ -163,6 +167,7 @@ _CLIENT_MESSAGE = Annotated[
     | Stop
     | Clutch
     | Estop
+    | Resume
     | Answer
     | Ping,
     Field(discriminator="type"),
@@ -176,10 +181,14 @@ CLIENT_TYPES = (
     "stop",
     "clutch",
     "estop",
+    "resume",
     "answer",
     "ping",
 )
-DRIVER_ONLY = ("pointer", "aperture", "start", "stop", "clutch", "estop", "answer")
+DRIVER_ONLY = ("pointer", "aperture", "start", "stop", "clutch", "estop", "resume", "answer")
+#: what the participant's view (/participant) may send besides hello and ping: its hand, its
+#: answers to the surveys, its clutch and e-stop; never start, stop or resume.
+PARTICIPANT_MAY = ("pointer", "aperture", "clutch", "estop", "answer")
 
 
 def parse_message(text: str | bytes) -> dict[str, Any]:
@@ -247,6 +256,7 @@ __all__ = [
     "ERROR_CODES",
     "MAX_ANSWER_BYTES",
     "MAX_MESSAGE_BYTES",
+    "PARTICIPANT_MAY",
     "RATE_LIMIT_PER_S",
     "MessageError",
     "RateLimiter",
