@@ -51,6 +51,9 @@ BUILTIN: dict[str, str] = {
     "gripper.replay": "teleoplab.runtime.backends.replay:ReplayGripper",
     "haptic.replay": "teleoplab.runtime.backends.replay:ReplayHapticDevice",
     "tracker.lsl": "teleoplab.runtime.backends.lsl:LslHandTracker",
+    "tracker.ros1": "teleoplab.runtime.backends.ros1:RosHandTracker",
+    "robot.ros1": "teleoplab.runtime.backends.ros1:RosArm",
+    "gripper.ros1": "teleoplab.runtime.backends.ros1:RosGripper",
 }
 
 

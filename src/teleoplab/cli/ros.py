@@ -1,0 +1,51 @@
+"""``teleoplab ros twin``: the PR2 twin node (docs/ros.md)."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+ros_app = typer.Typer(help="ROS 1: the PR2 twin node (docs/ros.md).", no_args_is_help=True)
+
+
+@ros_app.command()
+def twin(
+    duration: Annotated[
+        float | None, typer.Option(help="Seconds to serve (default: until Ctrl-C).")
+    ] = None,
+    seed: Annotated[int, typer.Option(help="Seed of the simulated sensors.")] = 0,
+    object_name: Annotated[
+        str, typer.Option("--object", help="What the gripper holds: block or cup.")
+    ] = "block",
+    accelerometer: Annotated[
+        bool, typer.Option(help="Serve accelerometer/r_gripper_motor (1 kHz).")
+    ] = True,
+    pressure: Annotated[
+        bool, typer.Option(help="Serve pressure/r_gripper_motor (24.4 Hz).")
+    ] = True,
+) -> None:
+    """Serve the PR2's topics from teleoplab's MuJoCo PR2 (planar arm, gripper scene) at the
+    PR2's rates: joint_states, r_arm_controller/command, r_gripper_controller/command and
+    state, pressure/ and accelerometer/r_gripper_motor. Needs a ROS master (roscore)."""
+    from teleoplab.runtime.ros1.twin import PR2Twin
+
+    node = PR2Twin(
+        seed=seed, object_name=object_name, accelerometer=accelerometer, pressure=pressure
+    )
+    typer.echo("PR2 twin: serving the PR2's topics at 1 kHz (Ctrl-C stops)", err=True)
+    try:
+        stats = node.run(duration)
+    except KeyboardInterrupt:
+        node.stop()
+        stats = node.stats
+    typer.echo(
+        f"PR2 twin: {stats.ticks} ticks, {stats.late_ticks} over a period late "
+        f"(worst {stats.worst_late_s * 1e3:.2f} ms), {stats.arm_commands} arm and "
+        f"{stats.gripper_commands} gripper commands, {stats.pressure_frames} pressure frames",
+        err=True,
+    )
+
+
+def register(parent: typer.Typer) -> None:
+    parent.add_typer(ros_app, name="ros")

@@ -1,0 +1,116 @@
+"""The one rospy node of a teleoplab process, on the loopback, and ROS time on the session clock.
+
+rospy allows one node per process: every ROS 1 backend (and the twin) shares the node
+:func:`ensure_node` starts. Unless the environment says otherwise, ROS stays on the loopback
+(``ROS_MASTER_URI=http://127.0.0.1:11311``, ``ROS_IP`` and ``ROS_HOSTNAME`` 127.0.0.1), and a
+master that does not answer is a :class:`DeviceError` saying to start ``roscore``, not a hang.
+Headers are stamped with the wall clock (``rospy.Time.now()``, no ``/use_sim_time``);
+:class:`RosTime` turns a stamp into session time through the session clock's origin.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import sys
+import time
+import xmlrpc.client
+from typing import TYPE_CHECKING, Any
+
+from teleoplab.errors import DeviceError
+from teleoplab.runtime.ros1.messages import require_ros
+
+if TYPE_CHECKING:
+    from teleoplab.runtime.clock import Clock
+
+LOOPBACK = {
+    "ROS_MASTER_URI": "http://127.0.0.1:11311",
+    "ROS_IP": "127.0.0.1",
+    "ROS_HOSTNAME": "127.0.0.1",
+}
+
+#: the GIL switch interval of a process with a ROS node [s]
+SWITCH_INTERVAL_S = 1e-4
+_node_name: str | None = None
+
+
+def loopback_env() -> None:
+    """Default ROS's addresses to the loopback (an explicit setting is kept)."""
+    for key, value in LOOPBACK.items():
+        os.environ.setdefault(key, value)
+
+
+def master_uri() -> str:
+    loopback_env()
+    return os.environ["ROS_MASTER_URI"]
+
+
+def master_alive(timeout_s: float = 1.0) -> bool:
+    """Whether the ROS master answers ``getPid`` within ``timeout_s``."""
+    proxy = xmlrpc.client.ServerProxy(master_uri())
+    old = socket.getdefaulttimeout()
+    socket.setdefaulttimeout(timeout_s)
+    try:
+        code, _, _ = proxy.getPid("/teleoplab_probe")
+        return bool(code == 1)
+    except (OSError, xmlrpc.client.Error):
+        return False
+    finally:
+        socket.setdefaulttimeout(old)
+
+
+def ensure_node(name: str = "teleoplab", timeout_s: float = 5.0) -> str:
+    """Start this process's node (anonymous, no signal handlers) once; its name."""
+    global _node_name
+    require_ros()
+    if _node_name is not None:
+        return _node_name
+    deadline = time.monotonic() + timeout_s
+    while not master_alive():
+        if time.monotonic() > deadline:
+            raise DeviceError(
+                f"no ROS master answers at {master_uri()} within {timeout_s} s; start one "
+                "(roscore) or set ROS_MASTER_URI"
+            )
+        time.sleep(0.1)
+    import rospy
+
+    # rospy receives and sends in threads: a thread that wants the GIL waits up to the switch
+    # interval (5 ms by default) for a busy one, far longer than a 1 kHz tick
+    sys.setswitchinterval(SWITCH_INTERVAL_S)
+    rospy.init_node(name, anonymous=True, disable_signals=True, disable_rosout=True)
+    _node_name = rospy.get_name()
+    return _node_name
+
+
+def rospy_module() -> Any:
+    """rospy (untyped), after :func:`ensure_node`."""
+    import rospy
+
+    return rospy
+
+
+class RosTime:
+    """Header stamps (wall clock, epoch seconds) <-> session time of one session."""
+
+    def __init__(self) -> None:
+        self.epoch_at_zero_s = time.time()
+
+    def on_start(self, clock: Clock) -> None:
+        """Session time 0 is ``clock.origin`` on ``perf_counter``; a simulated clock (the
+        conformance suite's) counts from now."""
+        origin = clock.origin if clock.origin is not None else time.perf_counter()
+        self.epoch_at_zero_s = time.time() - (time.perf_counter() - origin)
+
+    def session_s(self, stamp: Any) -> float:
+        """A ``rospy.Time`` as session time [s]."""
+        return float(stamp.secs) + 1e-9 * float(stamp.nsecs) - self.epoch_at_zero_s
+
+    def stamp(self, session_s: float) -> Any:
+        """Session time as a ``rospy.Time``."""
+        import rospy
+
+        return rospy.Time.from_sec(self.epoch_at_zero_s + session_s)
+
+
+__all__ = ["LOOPBACK", "RosTime", "ensure_node", "loopback_env", "master_alive", "rospy_module"]

@@ -1,0 +1,55 @@
+"""The PR2's topic names, joint names and rates: the defaults of the ROS 1 backends and of the twin.
+
+Names are relative (resolved in the node's namespace, so ``__ns``/remapping work as for any
+ROS node); every backend takes each as an option. Sources: the PR2's controller
+configuration (``r_arm_controller``: a ``JointTrajectoryActionController`` on the seven right-arm
+joints; ``r_gripper_controller``: ``Pr2GripperCommand`` in, ``JointControllerState`` out), its
+ethercat drivers (``pressure/<actuator>`` at each new fingertip frame, ~24.4 Hz;
+``accelerometer/<actuator>`` once per 1 kHz cycle with the ~3 kHz samples of that cycle, up to
+four) and the JT Cartesian controller (``command_pose``, ``command_posture``).
+"""
+
+from __future__ import annotations
+
+ARM_COMMAND = "r_arm_controller/command"  # trajectory_msgs/JointTrajectory
+JOINT_STATES = "joint_states"  # sensor_msgs/JointState
+GRIPPER_COMMAND = "r_gripper_controller/command"  # pr2_controllers_msgs/Pr2GripperCommand
+GRIPPER_STATE = "r_gripper_controller/state"  # pr2_controllers_msgs/JointControllerState
+PRESSURE = "pressure/r_gripper_motor"  # pr2_msgs/PressureState
+ACCELEROMETER = "accelerometer/r_gripper_motor"  # pr2_msgs/AccelerometerState
+HAND_POSE = "vrpn_client_node/hand/pose"  # geometry_msgs/PoseStamped (vrpn_client_ros)
+
+#: The right arm's joints in ``r_arm_controller``'s order (pr2_controller_configuration).
+R_ARM_JOINTS = (
+    "r_shoulder_pan_joint",
+    "r_shoulder_lift_joint",
+    "r_upper_arm_roll_joint",
+    "r_elbow_flex_joint",
+    "r_forearm_roll_joint",
+    "r_wrist_flex_joint",
+    "r_wrist_roll_joint",
+)
+GRIPPER_JOINT = "r_gripper_joint"
+
+JOINT_STATES_HZ = 1000.0  # the PR2's mechanism state, every realtime cycle
+ACCEL_HZ = 1000.0  # one AccelerometerState per cycle
+ACCEL_SAMPLES_PER_MESSAGE = 3  # ~3 kHz read, normally 3 (at most 4) per 1 ms message
+PRESSURE_HZ = 24.4  # a new fingertip frame (4.2.1)
+GRIPPER_STATE_HZ = 1000.0
+
+__all__ = [
+    "ACCELEROMETER",
+    "ACCEL_HZ",
+    "ACCEL_SAMPLES_PER_MESSAGE",
+    "ARM_COMMAND",
+    "GRIPPER_COMMAND",
+    "GRIPPER_JOINT",
+    "GRIPPER_STATE",
+    "GRIPPER_STATE_HZ",
+    "HAND_POSE",
+    "JOINT_STATES",
+    "JOINT_STATES_HZ",
+    "PRESSURE",
+    "PRESSURE_HZ",
+    "R_ARM_JOINTS",
+]

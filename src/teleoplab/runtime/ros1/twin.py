@@ -1,0 +1,245 @@
+"""The PR2 twin: teleoplab's MuJoCo PR2 as a ROS 1 node on the PR2's own topics (Gazebo's role in
+chapter 3).
+
+One 1 kHz wall-clock loop steps the two ``sim`` backends a session would use (the planar
+arm's MuJoCo twin, :class:`~teleoplab.runtime.backends.sim.SimRobotArm`, and the gripper of
+the pick-and-place scene with its sensor models, :class:`~teleoplab.runtime.backends.sim_grasp.
+SimGripper`) and serves, at the PR2's rates (:mod:`teleoplab.runtime.ros1.topics`):
+
+* ``joint_states`` every tick: the seven right-arm joints (:func:`teleoplab.arm.to_pr2_joints`)
+  and ``r_gripper_joint``; ``r_arm_controller/command``'s newest point is the arm's target;
+* ``r_gripper_controller/state`` every tick; ``r_gripper_controller/command``
+  (``Pr2GripperCommand``) is executed as the PR2's gripper controller does: a PD on the gap
+  (the PR2's gains, :mod:`teleoplab.haptics.robot_gripper`) with its effort capped at
+  ``max_effort``;
+* ``accelerometer/r_gripper_motor`` every tick with that tick's three 3 kHz samples;
+  ``pressure/r_gripper_motor`` at each new fingertip frame (24.4 Hz), in raw counts
+  (:data:`~teleoplab.runtime.backends.ros1.TWIN_N_PER_COUNT` N each).
+
+A session against the twin is a session against a PR2: ``teleoplab run --robot ros1``.
+"""
+
+from __future__ import annotations
+
+import collections
+import io
+import math
+import threading
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from teleoplab.arm import to_pr2_joints
+from teleoplab.haptics.robot_gripper import PR2_GRIPPER_KD_N_S_PER_M, PR2_GRIPPER_KP_N_PER_M
+from teleoplab.runtime.backends.ros1 import TWIN_N_PER_COUNT
+from teleoplab.runtime.clock import WallClock
+from teleoplab.runtime.devices import GripperCommand, JointCommand
+from teleoplab.runtime.registry import BackendContext, create_device
+from teleoplab.runtime.ros1 import topics
+from teleoplab.runtime.ros1.node import RosTime, ensure_node
+
+INT16_MAX = 32767
+
+
+@dataclass
+class TwinStats:
+    """What the twin did: ticks, late ticks (over one period), commands received."""
+
+    ticks: int = 0
+    late_ticks: int = 0
+    worst_late_s: float = 0.0
+    arm_commands: int = 0
+    gripper_commands: int = 0
+    pressure_frames: int = 0
+    lateness_s: collections.deque[float] = field(
+        default_factory=lambda: collections.deque(maxlen=600_000)
+    )  # the last 10 minutes
+
+
+class PR2Twin:
+    """The node; :meth:`run` serves until ``duration_s`` passes or :meth:`stop` is called."""
+
+    def __init__(
+        self,
+        *,
+        period_s: float = 1e-3,
+        seed: int = 0,
+        object_name: str = "block",
+        accelerometer: bool = True,
+        pressure: bool = True,
+    ) -> None:
+        context = BackendContext(period_s=period_s, seed=seed)
+        self.period_s = float(period_s)
+        self.arm = create_device("robot", "sim", context)
+        self.gripper = create_device("gripper", "sim", context, object_name=object_name)
+        self.publish_accel, self.publish_pressure = bool(accelerometer), bool(pressure)
+        self.stats = TwinStats()
+        self._stop = threading.Event()
+        self._arm_target: tuple[float, float] | None = None
+        self._grip_target: tuple[float, float] = (0.0, 0.0)  # position, max_effort
+        self._time = RosTime()
+
+    def stop(self) -> None:
+        self._stop.set()
+
+    # -- the topics ------------------------------------------------------------------------
+    def _on_arm(self, msg: Any) -> None:
+        if not msg.points:
+            return
+        names, q = list(msg.joint_names), list(msg.points[-1].positions)
+        try:
+            pan = q[names.index(topics.R_ARM_JOINTS[0])]
+            flex = q[names.index(topics.R_ARM_JOINTS[3])]
+        except (ValueError, IndexError):
+            return  # not the planar arm's joints: ignored, as the PR2 refuses it
+        self._arm_target = (float(pan) + math.pi / 2, -float(flex))
+        self.stats.arm_commands += 1
+
+    def _on_gripper(self, msg: Any) -> None:
+        self._grip_target = (float(msg.position), float(msg.max_effort))
+        self.stats.gripper_commands += 1
+
+    def _connect(self) -> None:
+        ensure_node("pr2_twin")
+        import rospy
+        from sensor_msgs.msg import JointState
+        from trajectory_msgs.msg import JointTrajectory
+
+        from teleoplab.runtime.ros1.messages import pr2_messages
+
+        m = self.messages = pr2_messages()
+
+        def pub(topic: str, cls: Any) -> Any:
+            return rospy.Publisher(topic, cls, queue_size=4, tcp_nodelay=True)
+
+        self._pubs = {
+            "joints": pub(topics.JOINT_STATES, JointState),
+            "gripper": pub(topics.GRIPPER_STATE, m.JointControllerState),
+            "accel": pub(topics.ACCELEROMETER, m.AccelerometerState),
+            "pressure": pub(topics.PRESSURE, m.PressureState),
+        }
+        self._subs = [
+            rospy.Subscriber(topics.ARM_COMMAND, JointTrajectory, self._on_arm, tcp_nodelay=True),
+            rospy.Subscriber(
+                topics.GRIPPER_COMMAND, m.Pr2GripperCommand, self._on_gripper, tcp_nodelay=True
+            ),
+        ]
+        self.arm.connect()
+        self.gripper.connect()
+        self._joint_msg = JointState(name=[*topics.R_ARM_JOINTS, topics.GRIPPER_JOINT])
+
+    def _close(self) -> None:
+        for handle in (*self._subs, *self._pubs.values()):
+            handle.unregister()
+        self.arm.close()
+        self.gripper.close()
+
+    def run(self, duration_s: float | None = None) -> TwinStats:
+        """Serve the topics at 1 kHz on the wall clock (until ``duration_s``, if given)."""
+        self._connect()
+        clock = WallClock()
+        clock.start()
+        self._time.on_start(clock)
+        self.arm.on_start(clock)
+        self.gripper.on_start(clock)
+        self._warm_up()
+        clock.start()  # after the warm-up: tick 0 is now
+        self._time.on_start(clock)
+        last_stamp = -math.inf
+        try:
+            k = 0
+            while not self._stop.is_set() and (duration_s is None or k * self.period_s < duration_s):
+                t = k * self.period_s
+                late = clock.wait_until(t)
+                self._record_lateness(late)
+                last_stamp = self._tick(t, last_stamp)
+                k += 1
+        finally:
+            self._close()
+        return self.stats
+
+    def _warm_up(self) -> None:
+        """A tick's work once before the clock starts: the first message of each type and the
+        sensor kernels' first call cost milliseconds, which would make tick 0 late."""
+        for handle in self._pubs.values():
+            handle.get_num_connections()
+        grip = self.gripper.read(0.0)
+        self._pd(grip.aperture_m, grip.velocity_m_s)
+        self._joint_msg.serialize(io.BytesIO())
+
+    def _record_lateness(self, late_s: float) -> None:
+        s = self.stats
+        s.ticks += 1
+        s.lateness_s.append(late_s)
+        if late_s > self.period_s:
+            s.late_ticks += 1
+        s.worst_late_s = max(s.worst_late_s, late_s)
+
+    def _tick(self, t: float, last_pressure_stamp: float) -> float:
+        if self._arm_target is not None:
+            self.arm.command(JointCommand(*self._arm_target), t)
+        self.arm.advance(t)
+        arm = self.arm.read(t)
+        grip = self.gripper.read(t)
+        self.gripper.command(self._pd(grip.aperture_m, grip.velocity_m_s), t)
+        self.gripper.advance(t)
+        stamp = self._time.stamp(t)
+        self._publish_joints(stamp, arm.q0_rad, arm.q1_rad, grip.aperture_m, grip.effort_n)
+        self._publish_gripper(stamp, grip)
+        if self.publish_pressure and grip.pressure_stamp_s > last_pressure_stamp:
+            self._publish_pressure(grip)
+            last_pressure_stamp = grip.pressure_stamp_s
+        return last_pressure_stamp
+
+    def _pd(self, aperture_m: float, velocity_m_s: float) -> GripperCommand:
+        """The PR2 gripper controller: PD to ``position``, effort within ``max_effort``."""
+        position, max_effort = self._grip_target
+        effort = PR2_GRIPPER_KP_N_PER_M * (position - aperture_m)
+        effort -= PR2_GRIPPER_KD_N_S_PER_M * velocity_m_s
+        effort = min(max(effort, -max_effort), max_effort)
+        return GripperCommand(position, effort)
+
+    def _publish_joints(
+        self, stamp: Any, q0: float, q1: float, aperture_m: float, effort_n: float
+    ) -> None:
+        joints = to_pr2_joints(np.array([q0, q1]))
+        msg = self._joint_msg
+        msg.header.stamp = stamp
+        msg.position = [*(float(joints.get(n, 0.0)) for n in topics.R_ARM_JOINTS), aperture_m]
+        msg.effort = [0.0] * len(topics.R_ARM_JOINTS) + [effort_n]
+        self._pubs["joints"].publish(msg)
+
+    def _publish_gripper(self, stamp: Any, grip: Any) -> None:
+        m = self.messages
+        state = m.JointControllerState(
+            set_point=self._grip_target[0],
+            process_value=grip.aperture_m,
+            process_value_dot=grip.velocity_m_s,
+            error=grip.aperture_m - self._grip_target[0],
+            time_step=self.period_s,
+            command=grip.effort_n,
+            p=PR2_GRIPPER_KP_N_PER_M,
+            d=PR2_GRIPPER_KD_N_S_PER_M,
+        )
+        state.header.stamp = stamp
+        self._pubs["gripper"].publish(state)
+        if self.publish_accel:
+            from geometry_msgs.msg import Vector3
+
+            accel = m.AccelerometerState(samples=[Vector3(*row) for row in grip.accel_m_s2])
+            accel.header.stamp = stamp
+            self._pubs["accel"].publish(accel)
+
+    def _publish_pressure(self, grip: Any) -> None:
+        counts = [
+            np.clip(np.rint(f / TWIN_N_PER_COUNT), -INT16_MAX, INT16_MAX).astype(int).tolist()
+            for f in (grip.pressure_left_n, grip.pressure_right_n)
+        ]
+        msg = self.messages.PressureState(l_finger_tip=counts[0], r_finger_tip=counts[1])
+        msg.header.stamp = self._time.stamp(max(grip.pressure_stamp_s, 0.0))
+        self._pubs["pressure"].publish(msg)
+        self.stats.pressure_frames += 1
+
+
+__all__ = ["PR2Twin", "TwinStats"]
