@@ -3,13 +3,17 @@ Cartesian log, reused by every test that reads one) and a log copier that tamper
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pytest
 
 from teleoplab.haptics import HapticModes
 from teleoplab.io.sessionlog import SessionLogWriter, read_session
+
+if TYPE_CHECKING:
+    from .ros1_world import RosWorld
 
 GRIP_ONLY = HapticModes(grip=True, contact=False, vibration=False)
 PICK_AND_PLACE_TRIAL_S = 5.0  # reach, grasp and lift, then the trial is cut short (fast)
@@ -28,6 +32,16 @@ def pick_and_place_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
     result, protocol = run_pick_and_place_session(spec, path)
     assert protocol.done and result.ticks < 6_000  # the protocol ended the run itself
     return path
+
+
+@pytest.fixture(scope="session")
+def ros1_world(tmp_path_factory: pytest.TempPathFactory) -> Iterator[RosWorld]:
+    """roscore, the PR2 twin and a mocap hand (tests/runtime/ros1_world.py); skips without ROS."""
+    from .ros1_world import RosWorld
+
+    world = RosWorld(tmp_path_factory.mktemp("ros1"))
+    yield world
+    world.close()
 
 
 def copy_log(

@@ -5,7 +5,9 @@ Parametrised over every backend the registry declares (built in, or an installed
 registered. Each is built from its spec's defaults plus what it says it ``needs`` from its
 surroundings, which this suite provides: ``session_log`` (the runtime pick-and-place log of
 ``conftest.py``, a Cartesian session with gripper and device streams) and ``lsl_stream`` (a
-live stream on the loopback; skipped without pylsl or the loopback config). A backend that
+live stream on the loopback; skipped without pylsl or the loopback config) and ``ros1`` (a
+roscore, the PR2 twin and a mocap hand: ``ros1_world.py``; skipped without ROS, a failure
+under CI=true). A backend that
 needs something this suite cannot provide is skipped, saying so. The last tests break the
 contract on purpose, one way at a time, and show that the checks catch each breach.
 """
@@ -52,6 +54,8 @@ def declared_backends() -> Iterator[object]:
             except Exception:  # the test itself reports the import error
                 needs = ()
             marks = [pytest.mark.lsl] if "lsl_stream" in needs else []
+            if "ros1" in needs:
+                marks = [pytest.mark.ros, pytest.mark.slow]
             yield pytest.param(kind, name, id=f"{kind}.{name}", marks=marks)
 
 
@@ -87,6 +91,8 @@ class _Environment:
         for need in self.spec.needs:
             if need == "session_log":
                 self.options["log"] = self.request.getfixturevalue("replay_session")
+            elif need == "ros1":
+                self.request.getfixturevalue("ros1_world")  # roscore, the twin, a hand
             elif need == "lsl_stream":
                 self.stream = _LslStream()
                 self.options.update(name=self.stream.name, resolve_timeout_s=20.0)

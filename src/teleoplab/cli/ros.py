@@ -24,6 +24,10 @@ def twin(
     pressure: Annotated[
         bool, typer.Option(help="Serve pressure/r_gripper_motor (24.4 Hz).")
     ] = True,
+    spin_s: Annotated[
+        float,
+        typer.Option(help="Spin this long before each deadline (0: sleep only, kinder to a busy machine)."),
+    ] = 6e-4,
 ) -> None:
     """Serve the PR2's topics from teleoplab's MuJoCo PR2 (planar arm, gripper scene) at the
     PR2's rates: joint_states, r_arm_controller/command, r_gripper_controller/command and
@@ -31,7 +35,9 @@ def twin(
     from teleoplab.runtime.ros1.twin import PR2Twin
 
     node = PR2Twin(
-        seed=seed, object_name=object_name, accelerometer=accelerometer, pressure=pressure
+        seed=seed, object_name=object_name, accelerometer=accelerometer,
+        pressure=pressure,
+        spin_s=spin_s,
     )
     typer.echo("PR2 twin: serving the PR2's topics at 1 kHz (Ctrl-C stops)", err=True)
     try:

@@ -22,6 +22,12 @@ if TYPE_CHECKING:
     from teleoplab.runtime.session import SessionConfig
 
 BACKEND = "Registry name (the list below)."
+#: the supervisor's stopping events, as the run's summary explains them
+SAFETY_STOPS = {
+    "dropout_stop": "ramped to a stop; clutch to resume",
+    "device_fault_stop": "ramped to a stop; clutch to resume once the robot answers",
+    "estop": "the command froze",
+}
 
 
 def run(
@@ -196,6 +202,10 @@ def _report(result: RunResult, log: Path, realtime: bool) -> None:
     kinds = sorted({k for _, k, _ in result.events} - {"start"})
     if kinds:
         typer.echo(f"events: {', '.join(kinds)}")
+    for t_s, kind, data in result.events:
+        if kind in SAFETY_STOPS:
+            why = data.get("reason") or "no hand samples"
+            typer.echo(f"safety: {kind} at {t_s:.3f} s ({why}): {SAFETY_STOPS[kind]}")
 
 
 def replay(

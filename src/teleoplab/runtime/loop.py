@@ -161,6 +161,7 @@ class Runtime:
         self._e2e: list[float] = []
         self._events_logged = 0
         self._inputs: list[OperatorInput] = []  # appended from any thread
+        self._robot_valid = True  # the robot's last reading was valid (a change is an input)
         self._wd: Watchdog | None = None
         self._stop_requested = False
         self.ticks = 0  # ticks run, full and coasted (the timing rows count the full ones)
@@ -431,7 +432,11 @@ class Runtime:
     def _efferent(self, t: float, out: SafetyOutput) -> None:
         robot = self.devices.robot
         robot.advance(t)
-        self._robot_state = robot.read(t)
+        state = self._robot_state = robot.read(t)
+        if state.valid is not self._robot_valid:
+            self._robot_valid = state.valid
+            if not state.valid:  # an input, so that a replay re-delivers it at this tick
+                self._inputs.append(("device_fault", {"device": "robot", "reason": ROBOT_LOST}))
         path = self._path
         if path.dims == 3:
             self._joint_sent = path.robot.command(path.arm.step(out.x_m, out.y_m, out.z_m), t)
@@ -499,10 +504,13 @@ class Runtime:
         self._events_logged = len(events)
 
 
+ROBOT_LOST = "the robot's state is invalid (stale: its link, driver or the robot stopped)"
+
 OPERATOR_INPUTS: dict[str, Callable[[SafetySupervisor, dict[str, object]], None]] = {
     "clutch": lambda sup, d: sup.set_clutch(bool(d["engaged"])),
     "estop": lambda sup, d: sup.estop(str(d.get("reason", "operator"))),
     "reset_estop": lambda sup, d: sup.reset_estop(),
+    "device_fault": lambda sup, d: sup.device_fault(str(d["device"]), str(d["reason"])),
 }
 """Operator inputs a tracker can deliver (a replay re-delivers the logged ones)."""
 

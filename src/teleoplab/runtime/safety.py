@@ -16,6 +16,8 @@ whether the haptic device must be in its safe state. Points have two or three co
   zero, platforms retracted), then STOPs. It resumes when the operator clutches (re-latch).
 - **Clutch**: while engaged the command is held and hand motion ignored; on release the
   mapping's origin is re-latched (offset = command − mapped hand), so the robot does not jump.
+- **Device fault**: a device the chain drives reports it lost its robot (:meth:`device_fault`,
+  e.g. a ROS robot's joint states gone stale): ramp to a stop as after a dropout's timeout.
 - **E-stop**: the operator or a watchdog (any thread) triggers it; the command freezes, the
   device goes safe, and only :meth:`reset_estop` followed by a clutch resumes.
 
@@ -127,6 +129,7 @@ class SafetySupervisor:
         self._last_mapped: Point | None = None  # last accepted mapped hand: jumps, re-latching
         self._clutch = False
         self._estop_request: str | None = None
+        self._fault_request: dict[str, object] | None = None
         self._stop_from: tuple[float, Point] = (now_s, self._zero())
         self._prev_s = now_s
 
@@ -136,6 +139,12 @@ class SafetySupervisor:
     # -- operator and watchdog inputs (safe to call from another thread) --------------------
     def estop(self, reason: str = "operator") -> None:
         self._estop_request = reason
+
+    def device_fault(self, device: str, reason: str) -> None:
+        """A device the chain drives stopped answering (a robot whose state went stale: its
+        link, its driver or the robot itself gone): at the next tick the supervisor ramps to
+        a stop as after a tracker dropout's timeout, and resumes when the operator clutches."""
+        self._fault_request = {"device": str(device), "reason": str(reason)}
 
     def reset_estop(self) -> None:
         """Leave the e-stop; the robot stays still until the operator clutches."""
@@ -152,6 +161,8 @@ class SafetySupervisor:
         self._prev_s = now_s
         if self._estop_request is not None:
             self._enter_estop(now_s)
+        if self._fault_request is not None:
+            self._enter_fault(now_s)
         rejected = self._accept(now_s, sample, mapped) if sample is not None else ""
         clamped = False
         if self.state is _ESTOP or self._clutch_transition(now_s):
@@ -173,7 +184,7 @@ class SafetySupervisor:
         """After the tick at ``now_s``: the earliest time a tick without a sample may change the
         command or the state (:class:`teleoplab.runtime.blocks.HasHorizon`)."""
         state = self.state
-        if self._estop_request is not None:
+        if self._estop_request is not None or self._fault_request is not None:
             return now_s
         if state is _ESTOP:
             return math.inf
@@ -294,6 +305,14 @@ class SafetySupervisor:
         reason, self._estop_request = self._estop_request, None
         if self.state is not _ESTOP:
             self._transition(now_s, _ESTOP, "estop", reason=reason)
+
+    def _enter_fault(self, now_s: float) -> None:
+        data, self._fault_request = self._fault_request or {}, None
+        if self.state in _FOLLOWING or self.state is _CLUTCHED:
+            self._stop_from = (now_s, self.velocity)
+            self._transition(now_s, _STOPPING, "device_fault_stop", **data)
+        else:  # already stopping, stopped or e-stopped: recorded, nothing to change
+            self.events.append((now_s, "device_fault", data))
 
     def _transition(self, now_s: float, state: SafetyState, kind: str, **data: object) -> None:
         self.events.append((now_s, kind, {"from": self.state.name, "to": state.name, **data}))

@@ -451,7 +451,8 @@ class RosHandTracker(HandTracker):
             return None
         self._seen = msg
         p = msg.pose.position if self.message == "PoseStamped" else msg.transform.translation
-        t = self._time.session_s(msg.header.stamp)
+        # the stream's own stamp; never after the tick that read it (clocks a hair apart)
+        t = min(self._time.session_s(msg.header.stamp), now_s)
         if t < self._last_t:  # a stamp going back (a bag looped, a clock stepped)
             return HandSample(self._last_t, float(p.x), float(p.y), False)
         self._last_t = t

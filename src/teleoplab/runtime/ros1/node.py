@@ -100,7 +100,10 @@ class RosTime:
         """Session time 0 is ``clock.origin`` on ``perf_counter``; a simulated clock (the
         conformance suite's) counts from now."""
         origin = clock.origin if clock.origin is not None else time.perf_counter()
-        self.epoch_at_zero_s = time.time() - (time.perf_counter() - origin)
+        before = time.perf_counter()
+        epoch = time.time()
+        elapsed = 0.5 * (before + time.perf_counter()) - origin
+        self.epoch_at_zero_s = epoch - elapsed
 
     def session_s(self, stamp: Any) -> float:
         """A ``rospy.Time`` as session time [s]."""

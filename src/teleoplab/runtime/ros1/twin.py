@@ -68,9 +68,11 @@ class PR2Twin:
         object_name: str = "block",
         accelerometer: bool = True,
         pressure: bool = True,
+        spin_s: float = 6e-4,
     ) -> None:
         context = BackendContext(period_s=period_s, seed=seed)
         self.period_s = float(period_s)
+        self.spin_s = float(spin_s)  # the wall clock's spin before each deadline
         self.arm = create_device("robot", "sim", context)
         self.gripper = create_device("gripper", "sim", context, object_name=object_name)
         self.publish_accel, self.publish_pressure = bool(accelerometer), bool(pressure)
@@ -138,7 +140,7 @@ class PR2Twin:
     def run(self, duration_s: float | None = None) -> TwinStats:
         """Serve the topics at 1 kHz on the wall clock (until ``duration_s``, if given)."""
         self._connect()
-        clock = WallClock()
+        clock = WallClock(spin_s=self.spin_s)
         clock.start()
         self._time.on_start(clock)
         self.arm.on_start(clock)

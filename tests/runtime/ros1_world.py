@@ -1,0 +1,142 @@
+"""A real ROS 1 world for the tests: ``roscore`` on a free loopback port, the PR2 twin
+(``teleoplab ros twin``) as its own process, and a mocap hand publishing ``PoseStamped`` at
+120 Hz from this process's node. Without ROS the tests that need it skip, saying why; with
+``CI=true`` that skip is a failure (CI installs ROS: .ci/run)."""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from teleoplab.runtime.ros1 import topics
+from teleoplab.runtime.ros1.messages import ros_missing
+
+SRC = Path(__file__).resolve().parents[2] / "src"
+TWIN_READY_S = 180.0  # a cold twin compiles its sensor kernels (numba) first
+
+
+def require_ros() -> None:
+    """Skip (a failure under CI=true) unless rospy, genpy and roscore are here."""
+    reason = ros_missing()
+    if reason is None and subprocess.run(["which", "roscore"], capture_output=True).returncode:
+        reason = "roscore is not on PATH (Debian: apt-get install ros-core)"
+    if reason is not None:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"CI must run the ROS tests: {reason}")
+        pytest.skip(reason)
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def ros_env(log_dir: Path, namespace: str = "") -> dict[str, str]:
+    """The environment of a process of this world (the twin, a session)."""
+    env = dict(os.environ)
+    env.update(
+        ROS_IP="127.0.0.1",
+        ROS_HOSTNAME="127.0.0.1",
+        ROS_LOG_DIR=str(log_dir),
+        PYTHONPATH=os.pathsep.join([str(SRC), env.get("PYTHONPATH", "")]),
+        MPLBACKEND="Agg",
+    )
+    if namespace:
+        env["ROS_NAMESPACE"] = namespace
+    return env
+
+
+class RosWorld:
+    """roscore and the twin; :meth:`start_twin` starts another twin in a namespace."""
+
+    def __init__(self, tmp: Path) -> None:
+        require_ros()
+        self.tmp = tmp
+        self.port = free_port()
+        os.environ["ROS_MASTER_URI"] = f"http://127.0.0.1:{self.port}"
+        os.environ.update(ROS_IP="127.0.0.1", ROS_HOSTNAME="127.0.0.1", ROS_LOG_DIR=str(tmp))
+        self.env = ros_env(tmp)
+        self.master = subprocess.Popen(
+            ["roscore", "-p", str(self.port)],
+            env=self.env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+        )
+        from teleoplab.runtime.ros1.node import ensure_node
+
+        ensure_node("teleoplab_tests", timeout_s=30.0)
+        self.twin = self.start_twin()
+        self._hand_stop = threading.Event()
+        self._hand = threading.Thread(target=self._publish_hand, daemon=True)
+        self._hand.start()
+
+    def start_twin(self, namespace: str = "", *extra: str) -> subprocess.Popen[bytes]:
+        """A twin process (``namespace``: its topics under it), running once it publishes."""
+        twin = subprocess.Popen(
+            [sys.executable, "-m", "teleoplab", "ros", "twin", "--spin-s", "0", *extra],
+            env=ros_env(self.tmp, namespace),
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+        )
+        self.wait_for(f"{namespace}/{topics.JOINT_STATES}", "sensor_msgs/JointState", twin)
+        return twin
+
+    def wait_for(self, topic: str, type_name: str, process: Any = None) -> Any:
+        import roslib.message
+        import rospy
+
+        cls = roslib.message.get_message_class(type_name)
+        deadline = time.monotonic() + TWIN_READY_S
+        while time.monotonic() < deadline:
+            if process is not None and process.poll() is not None:
+                raise RuntimeError(f"the twin exited: {process.stderr.read().decode()[-2000:]}")
+            try:
+                return rospy.wait_for_message(topic, cls, timeout=1.0)
+            except rospy.ROSException:
+                continue
+        raise RuntimeError(f"nothing on {topic} within {TWIN_READY_S} s")
+
+    def _publish_hand(self) -> None:
+        import rospy
+        from geometry_msgs.msg import PoseStamped
+
+        pub = rospy.Publisher(topics.HAND_POSE, PoseStamped, queue_size=1, tcp_nodelay=True)
+        n = 0
+        while not self._hand_stop.wait(1 / 120):
+            msg = PoseStamped()
+            msg.header.stamp = rospy.Time.now()
+            msg.pose.position.x = 0.05 + 0.02 * math.sin(n / 60.0)
+            msg.pose.position.y = 0.40
+            msg.pose.orientation.w = 1.0
+            pub.publish(msg)
+            n += 1
+        pub.unregister()
+
+    @staticmethod
+    def stop_process(process: subprocess.Popen[bytes], sig: int = signal.SIGINT) -> None:
+        if process.poll() is None:
+            process.send_signal(sig)
+            try:
+                process.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+
+    def close(self) -> None:
+        self._hand_stop.set()
+        self._hand.join(timeout=5)
+        self.stop_process(self.twin)
+        os.killpg(self.master.pid, signal.SIGINT)
+        self.master.wait(timeout=20)
