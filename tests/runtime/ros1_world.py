@@ -13,6 +13,7 @@ import subprocess
 import sys
 import threading
 import time
+import xmlrpc.client
 from pathlib import Path
 from typing import Any
 
@@ -36,15 +37,36 @@ def require_ros() -> None:
         pytest.skip(reason)
 
 
+def start_master(port: int, log_dir: Path) -> subprocess.Popen[bytes]:
+    """``roscore -p port`` in its own process group (stop it with :func:`os.killpg`)."""
+    return subprocess.Popen(
+        ["roscore", "-p", str(port)],
+        env=ros_env(log_dir, master_port=port),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+
+
+def master_pid(port: int) -> int:
+    """The pid of the rosmaster on ``port`` (roslaunch runs it in its own process group)."""
+    code, _, pid = xmlrpc.client.ServerProxy(f"http://127.0.0.1:{port}").getPid("/tests")
+    assert code == 1
+    return int(pid)
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return int(s.getsockname()[1])
 
 
-def ros_env(log_dir: Path, namespace: str = "") -> dict[str, str]:
-    """The environment of a process of this world (the twin, a session)."""
+def ros_env(log_dir: Path, namespace: str = "", master_port: int | None = None) -> dict[str, str]:
+    """The environment of a process of this world (the twin, a session); ``master_port``:
+    another master's."""
     env = dict(os.environ)
+    if master_port is not None:
+        env["ROS_MASTER_URI"] = f"http://127.0.0.1:{master_port}"
     env.update(
         ROS_IP="127.0.0.1",
         ROS_HOSTNAME="127.0.0.1",
@@ -67,13 +89,7 @@ class RosWorld:
         os.environ["ROS_MASTER_URI"] = f"http://127.0.0.1:{self.port}"
         os.environ.update(ROS_IP="127.0.0.1", ROS_HOSTNAME="127.0.0.1", ROS_LOG_DIR=str(tmp))
         self.env = ros_env(tmp)
-        self.master = subprocess.Popen(
-            ["roscore", "-p", str(self.port)],
-            env=self.env,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-            start_new_session=True,
-        )
+        self.master = start_master(self.port, tmp)
         from teleoplab.runtime.ros1.node import ensure_node
 
         ensure_node("teleoplab_tests", timeout_s=30.0)
@@ -138,5 +154,4 @@ class RosWorld:
         self._hand_stop.set()
         self._hand.join(timeout=5)
         self.stop_process(self.twin)
-        os.killpg(self.master.pid, signal.SIGINT)
-        self.master.wait(timeout=20)
+        self.stop_process(self.master)  # roslaunch stops rosmaster and rosout on SIGINT

@@ -26,7 +26,7 @@ def twin(
     ] = True,
     spin_s: Annotated[
         float,
-        typer.Option(help="Spin this long before each deadline (0: sleep only, kinder to a busy machine)."),
+        typer.Option(help="Spin this long before each deadline (0: sleep only: a busy machine)."),
     ] = 6e-4,
 ) -> None:
     """Serve the PR2's topics from teleoplab's MuJoCo PR2 (planar arm, gripper scene) at the
@@ -35,7 +35,9 @@ def twin(
     from teleoplab.runtime.ros1.twin import PR2Twin
 
     node = PR2Twin(
-        seed=seed, object_name=object_name, accelerometer=accelerometer,
+        seed=seed,
+        object_name=object_name,
+        accelerometer=accelerometer,
         pressure=pressure,
         spin_s=spin_s,
     )

@@ -109,6 +109,9 @@ class RobotArmProtocol(DeviceProtocol, Protocol[CommandT, StateT_co]):
     @property
     def dims(self) -> int: ...
 
+    @property
+    def fault(self) -> str: ...
+
     def controller(self) -> ArmControl: ...
 
     def read(self, now_s: float) -> StateT_co: ...
@@ -241,6 +244,11 @@ class RobotArm(Device, Generic[CommandT, StateT]):
     kind = "robot"
     label = "robot arm"
     dims: ClassVar[int]  # 2: planar arm; 3: Cartesian arm
+
+    @property
+    def fault(self) -> str:
+        """Why the last reading was invalid (its link, driver or the robot gone), or ""."""
+        return ""
 
     @abstractmethod
     def controller(self) -> ArmControl:

@@ -436,7 +436,8 @@ class Runtime:
         if state.valid is not self._robot_valid:
             self._robot_valid = state.valid
             if not state.valid:  # an input, so that a replay re-delivers it at this tick
-                self._inputs.append(("device_fault", {"device": "robot", "reason": ROBOT_LOST}))
+                why = robot.fault or ROBOT_LOST
+                self._inputs.append(("device_fault", {"device": "robot", "reason": why}))
         path = self._path
         if path.dims == 3:
             self._joint_sent = path.robot.command(path.arm.step(out.x_m, out.y_m, out.z_m), t)

@@ -46,7 +46,7 @@ from teleoplab.runtime.devices import (
 )
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.ros1 import topics
-from teleoplab.runtime.ros1.node import RosTime, ensure_node
+from teleoplab.runtime.ros1.node import MasterWatch, RosTime, ensure_node, publisher, subscriber
 
 if TYPE_CHECKING:
     from teleoplab.runtime.clock import Clock
@@ -82,18 +82,6 @@ class _Latest:
                 "twin) running, and the topic named as it publishes it?"
             )
         return self.msg
-
-
-def _subscribe(topic: str, cls: Any, callback: Any) -> Any:
-    import rospy
-
-    return rospy.Subscriber(topic, cls, callback, queue_size=1, tcp_nodelay=True)
-
-
-def _publisher(topic: str, cls: Any) -> Any:
-    import rospy
-
-    return rospy.Publisher(topic, cls, queue_size=1, tcp_nodelay=True)
 
 
 def _wait_subscribed(pub: Any, timeout_s: float, what: str) -> None:
@@ -156,6 +144,9 @@ class RosArm(RobotArm[JointCommand, ArmState]):
         self._index: tuple[int, int] | None = None
         self._last = ArmState(0.0, 0.0, 0.0, 0.0, 0.0, False)
         self._seen: Any = None  # the JointState message last read
+        self.malformed = 0  # messages that lacked the arm's joints
+        self._fault = ""
+        self._master = MasterWatch()
         self._sub: Any = None
         self._pub: Any = None
 
@@ -167,8 +158,8 @@ class RosArm(RobotArm[JointCommand, ArmState]):
         from sensor_msgs.msg import JointState
         from trajectory_msgs.msg import JointTrajectory
 
-        self._pub = _publisher(self.topics[0], JointTrajectory)
-        self._sub = _subscribe(self.topics[1], JointState, self._states)
+        self._pub = publisher(self.topics[0], JointTrajectory)
+        self._sub = subscriber(self.topics[1], JointState, self._states)
         msg = self._states.wait(self.timeout_s, f"sensor_msgs/JointState on {self.topics[1]}")
         names = list(msg.name)
         try:
@@ -179,6 +170,7 @@ class RosArm(RobotArm[JointCommand, ArmState]):
                 f" (it names {names[:8]})"
             ) from None
         _wait_subscribed(self._pub, self.timeout_s, "the arm's JointTrajectory commands")
+        self._master.start()
 
     def on_start(self, clock: Clock) -> None:
         self._time.on_start(clock)
@@ -188,20 +180,35 @@ class RosArm(RobotArm[JointCommand, ArmState]):
         msg = self._states.msg
         if msg is self._seen:
             return self._aged(now_s)
+        self._seen = msg
         i, j = self._index or (0, 0)
+        t = max(min(self._time.session_s(msg.header.stamp), now_s), self._last.t_s)
+        if len(msg.position) <= max(i, j):  # malformed: not the joints it named at connect
+            self.malformed += 1
+            last = self._last
+            self._last = ArmState(t, last.q0_rad, last.q1_rad, last.x_m, last.y_m, False)
+            return self._last
         q0 = float(msg.position[i]) + math.pi / 2  # q1 = pan + pi/2 (teleoplab.arm.pr2)
         q1 = -float(msg.position[j])  # q2 = -flex
         x, y = fk(self.arm, q0, q1)
-        t = min(self._time.session_s(msg.header.stamp), now_s)
-        self._last = ArmState(max(t, self._last.t_s), q0, q1, x, y)
-        self._seen = msg
+        valid = math.isfinite(x) and math.isfinite(y)
+        self._last = ArmState(t, q0, q1, x, y, valid)
         return self._aged(now_s)
 
     def _aged(self, now_s: float) -> ArmState:
         last = self._last
-        if last.valid and now_s - last.t_s > self.stale_after_s:
-            return ArmState(last.t_s, last.q0_rad, last.q1_rad, last.x_m, last.y_m, False)
-        return last
+        if now_s - last.t_s > self.stale_after_s:
+            self._fault = f"no {self.topics[1]} for {self.stale_after_s} s (the robot stopped)"
+        elif not self._master.alive:
+            self._fault = f"the ROS master at {self._master.uri} stopped answering"
+        else:
+            self._fault = "" if last.valid else f"malformed {self.topics[1]}"
+            return last
+        return ArmState(last.t_s, last.q0_rad, last.q1_rad, last.x_m, last.y_m, False)
+
+    @property
+    def fault(self) -> str:
+        return self._fault
 
     def command(self, cmd: JointCommand, now_s: float) -> JointCommand:
         self._require_connected()
@@ -225,6 +232,7 @@ class RosArm(RobotArm[JointCommand, ArmState]):
 
     def _close(self) -> None:
         """Hold the arm where it was last measured, then leave the topics."""
+        self._master.stop()
         last = self._last
         try:
             if last.valid and self._pub is not None:
@@ -304,11 +312,11 @@ class RosGripper(Gripper):
 
         m = pr2_messages()
         command, state, pressure, accel = self.topics
-        self._pub = _publisher(command, m.Pr2GripperCommand)
+        self._pub = publisher(command, m.Pr2GripperCommand)
         self._handles = [
-            _subscribe(state, m.JointControllerState, self._state),
-            _subscribe(pressure, m.PressureState, self._pressure),
-            _subscribe(accel, m.AccelerometerState, self._on_accel),
+            subscriber(state, m.JointControllerState, self._state),
+            subscriber(pressure, m.PressureState, self._pressure),
+            subscriber(accel, m.AccelerometerState, self._on_accel),
         ]
         self._state.wait(self.timeout_s, f"JointControllerState on {state}")
         self._pressure.wait(self.timeout_s, f"pr2_msgs/PressureState on {pressure}")
@@ -438,7 +446,7 @@ class RosHandTracker(HandTracker):
         ensure_node()
         import geometry_msgs.msg
 
-        self._sub = _subscribe(self.topic, getattr(geometry_msgs.msg, self.message), self._latest)
+        self._sub = subscriber(self.topic, getattr(geometry_msgs.msg, self.message), self._latest)
         self._latest.wait(self.timeout_s, f"geometry_msgs/{self.message} on {self.topic}")
 
     def on_start(self, clock: Clock) -> None:

@@ -15,6 +15,7 @@ A lab whose workspace already provides ``pr2_msgs`` and ``pr2_controllers_msgs``
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib
 import importlib.util
@@ -121,10 +122,8 @@ def pr2_messages() -> Pr2Messages:
             root.parent.mkdir(parents=True, exist_ok=True)
             scratch = Path(tempfile.mkdtemp(dir=root.parent))
             generate(scratch)
-            try:
+            with contextlib.suppress(OSError):  # another process got there first: the same
                 scratch.rename(root)
-            except OSError:  # another process got there first: theirs is the same
-                pass
         sys.path.insert(0, str(root))
     pr2 = importlib.import_module("pr2_msgs.msg")
     ctrl = importlib.import_module("pr2_controllers_msgs.msg")

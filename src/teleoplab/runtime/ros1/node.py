@@ -10,10 +10,12 @@ Headers are stamped with the wall clock (``rospy.Time.now()``, no ``/use_sim_tim
 
 from __future__ import annotations
 
+import http.client
 import os
-import socket
 import sys
+import threading
 import time
+import warnings
 import xmlrpc.client
 from typing import TYPE_CHECKING, Any
 
@@ -45,18 +47,27 @@ def master_uri() -> str:
     return os.environ["ROS_MASTER_URI"]
 
 
+class _TimeoutTransport(xmlrpc.client.Transport):
+    """XML-RPC over HTTP with a connect and read timeout (no process-wide socket default)."""
+
+    def __init__(self, timeout_s: float) -> None:
+        super().__init__()
+        self.timeout_s = timeout_s
+
+    def make_connection(self, host: Any) -> http.client.HTTPConnection:
+        connection = super().make_connection(host)
+        connection.timeout = self.timeout_s
+        return connection
+
+
 def master_alive(timeout_s: float = 1.0) -> bool:
     """Whether the ROS master answers ``getPid`` within ``timeout_s``."""
-    proxy = xmlrpc.client.ServerProxy(master_uri())
-    old = socket.getdefaulttimeout()
-    socket.setdefaulttimeout(timeout_s)
+    proxy = xmlrpc.client.ServerProxy(master_uri(), transport=_TimeoutTransport(timeout_s))
     try:
-        code, _, _ = proxy.getPid("/teleoplab_probe")
-        return bool(code == 1)
+        reply: Any = proxy.getPid("/teleoplab_probe")  # (code, status message, pid)
+        return bool(reply[0] == 1)
     except (OSError, xmlrpc.client.Error):
         return False
-    finally:
-        socket.setdefaulttimeout(old)
 
 
 def ensure_node(name: str = "teleoplab", timeout_s: float = 5.0) -> str:
@@ -83,11 +94,52 @@ def ensure_node(name: str = "teleoplab", timeout_s: float = 5.0) -> str:
     return _node_name
 
 
-def rospy_module() -> Any:
-    """rospy (untyped), after :func:`ensure_node`."""
+def publisher(topic: str, cls: Any) -> Any:
+    """A synchronous ``rospy.Publisher`` (``queue_size=None``; Nagle off): ``publish`` writes
+    to each subscriber's socket in the caller's thread. rospy's queued publisher hands each
+    message to a thread and then calls ``time.sleep(0)``, which on a busy machine gives the
+    core away for milliseconds, every message (measured: 2 ms a command at 1 kHz)."""
     import rospy
 
-    return rospy
+    with warnings.catch_warnings():  # rospy warns that queue_size=None is synchronous
+        warnings.simplefilter("ignore", SyntaxWarning)
+        return rospy.Publisher(topic, cls, queue_size=None, tcp_nodelay=True)
+
+
+def subscriber(topic: str, cls: Any, callback: Any) -> Any:
+    """A ``rospy.Subscriber`` keeping only the newest message, Nagle off."""
+    import rospy
+
+    return rospy.Subscriber(topic, cls, callback, queue_size=1, tcp_nodelay=True)
+
+
+class MasterWatch:
+    """Asks the master ``getPid`` every ``every_s`` in a thread; ``alive`` is the last answer.
+
+    Topics keep flowing peer to peer when the master dies, but nothing can reconnect, and a
+    robot driver restarted meanwhile is unreachable: a session treats the master's loss as the
+    robot's (the supervisor ramps to a stop)."""
+
+    def __init__(self, every_s: float = 0.5, timeout_s: float = 0.25) -> None:
+        self.every_s, self.timeout_s = float(every_s), float(timeout_s)
+        self.alive = True
+        self.uri = master_uri()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+
+    def start(self) -> None:
+        self._thread = threading.Thread(target=self._watch, name="ros-master-watch", daemon=True)
+        self._thread.start()
+
+    def _watch(self) -> None:
+        while not self._stop.wait(self.every_s):
+            self.alive = master_alive(self.timeout_s)
+
+    def stop(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+            self._thread = None
 
 
 class RosTime:
@@ -116,4 +168,13 @@ class RosTime:
         return rospy.Time.from_sec(self.epoch_at_zero_s + session_s)
 
 
-__all__ = ["LOOPBACK", "RosTime", "ensure_node", "loopback_env", "master_alive", "rospy_module"]
+__all__ = [
+    "LOOPBACK",
+    "MasterWatch",
+    "RosTime",
+    "ensure_node",
+    "loopback_env",
+    "master_alive",
+    "publisher",
+    "subscriber",
+]

@@ -33,11 +33,13 @@ import numpy as np
 from teleoplab.arm import to_pr2_joints
 from teleoplab.haptics.robot_gripper import PR2_GRIPPER_KD_N_S_PER_M, PR2_GRIPPER_KP_N_PER_M
 from teleoplab.runtime.backends.ros1 import TWIN_N_PER_COUNT
+from teleoplab.runtime.backends.sim import SimRobotArm
+from teleoplab.runtime.backends.sim_grasp import SimGripper
 from teleoplab.runtime.clock import WallClock
 from teleoplab.runtime.devices import GripperCommand, JointCommand
-from teleoplab.runtime.registry import BackendContext, create_device
+from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.ros1 import topics
-from teleoplab.runtime.ros1.node import RosTime, ensure_node
+from teleoplab.runtime.ros1.node import ensure_node, publisher, subscriber
 
 INT16_MAX = 32767
 
@@ -73,14 +75,13 @@ class PR2Twin:
         context = BackendContext(period_s=period_s, seed=seed)
         self.period_s = float(period_s)
         self.spin_s = float(spin_s)  # the wall clock's spin before each deadline
-        self.arm = create_device("robot", "sim", context)
-        self.gripper = create_device("gripper", "sim", context, object_name=object_name)
+        self.arm = SimRobotArm(context)  # the gripper's station finds it in the context
+        self.gripper = SimGripper(context, object_name=object_name)
         self.publish_accel, self.publish_pressure = bool(accelerometer), bool(pressure)
         self.stats = TwinStats()
         self._stop = threading.Event()
         self._arm_target: tuple[float, float] | None = None
         self._grip_target: tuple[float, float] = (0.0, 0.0)  # position, max_effort
-        self._time = RosTime()
 
     def stop(self) -> None:
         self._stop.set()
@@ -104,7 +105,6 @@ class PR2Twin:
 
     def _connect(self) -> None:
         ensure_node("pr2_twin")
-        import rospy
         from sensor_msgs.msg import JointState
         from trajectory_msgs.msg import JointTrajectory
 
@@ -112,20 +112,15 @@ class PR2Twin:
 
         m = self.messages = pr2_messages()
 
-        def pub(topic: str, cls: Any) -> Any:
-            return rospy.Publisher(topic, cls, queue_size=4, tcp_nodelay=True)
-
         self._pubs = {
-            "joints": pub(topics.JOINT_STATES, JointState),
-            "gripper": pub(topics.GRIPPER_STATE, m.JointControllerState),
-            "accel": pub(topics.ACCELEROMETER, m.AccelerometerState),
-            "pressure": pub(topics.PRESSURE, m.PressureState),
+            "joints": publisher(topics.JOINT_STATES, JointState),
+            "gripper": publisher(topics.GRIPPER_STATE, m.JointControllerState),
+            "accel": publisher(topics.ACCELEROMETER, m.AccelerometerState),
+            "pressure": publisher(topics.PRESSURE, m.PressureState),
         }
         self._subs = [
-            rospy.Subscriber(topics.ARM_COMMAND, JointTrajectory, self._on_arm, tcp_nodelay=True),
-            rospy.Subscriber(
-                topics.GRIPPER_COMMAND, m.Pr2GripperCommand, self._on_gripper, tcp_nodelay=True
-            ),
+            subscriber(topics.ARM_COMMAND, JointTrajectory, self._on_arm),
+            subscriber(topics.GRIPPER_COMMAND, m.Pr2GripperCommand, self._on_gripper),
         ]
         self.arm.connect()
         self.gripper.connect()
@@ -142,16 +137,14 @@ class PR2Twin:
         self._connect()
         clock = WallClock(spin_s=self.spin_s)
         clock.start()
-        self._time.on_start(clock)
         self.arm.on_start(clock)
         self.gripper.on_start(clock)
         self._warm_up()
         clock.start()  # after the warm-up: tick 0 is now
-        self._time.on_start(clock)
         last_stamp = -math.inf
         try:
-            k = 0
-            while not self._stop.is_set() and (duration_s is None or k * self.period_s < duration_s):
+            k, end_s = 0, math.inf if duration_s is None else duration_s
+            while not self._stop.is_set() and k * self.period_s < end_s:
                 t = k * self.period_s
                 late = clock.wait_until(t)
                 self._record_lateness(late)
@@ -186,7 +179,9 @@ class PR2Twin:
         grip = self.gripper.read(t)
         self.gripper.command(self._pd(grip.aperture_m, grip.velocity_m_s), t)
         self.gripper.advance(t)
-        stamp = self._time.stamp(t)
+        import rospy
+
+        stamp = rospy.Time.now()  # when measured: the tick's time, or later if the tick is late
         self._publish_joints(stamp, arm.q0_rad, arm.q1_rad, grip.aperture_m, grip.effort_n)
         self._publish_gripper(stamp, grip)
         if self.publish_pressure and grip.pressure_stamp_s > last_pressure_stamp:
@@ -234,12 +229,14 @@ class PR2Twin:
             self._pubs["accel"].publish(accel)
 
     def _publish_pressure(self, grip: Any) -> None:
+        import rospy
+
         counts = [
             np.clip(np.rint(f / TWIN_N_PER_COUNT), -INT16_MAX, INT16_MAX).astype(int).tolist()
             for f in (grip.pressure_left_n, grip.pressure_right_n)
         ]
         msg = self.messages.PressureState(l_finger_tip=counts[0], r_finger_tip=counts[1])
-        msg.header.stamp = self._time.stamp(max(grip.pressure_stamp_s, 0.0))
+        msg.header.stamp = rospy.Time.now()
         self._pubs["pressure"].publish(msg)
         self.stats.pressure_frames += 1
 
