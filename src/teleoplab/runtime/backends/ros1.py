@@ -433,6 +433,8 @@ class RosHandTracker(HandTracker):
         self._seen: Any = None
         self._sub: Any = None
         self._last_t = -math.inf
+        self._last_seq: int | None = None
+        self.missed = 0  # messages lost in transit (gaps in header.seq)
 
     @property
     def dims(self) -> int:
@@ -442,11 +444,19 @@ class RosHandTracker(HandTracker):
     def received(self) -> int:
         return self._latest.count
 
+    def _on_pose(self, msg: Any) -> None:
+        """rospy numbers each publisher's messages in ``header.seq``: a gap is a message lost."""
+        seq = int(msg.header.seq)
+        if self._last_seq is not None and seq > self._last_seq + 1:
+            self.missed += seq - self._last_seq - 1
+        self._last_seq = seq
+        self._latest(msg)
+
     def _open(self) -> None:
         ensure_node()
         import geometry_msgs.msg
 
-        self._sub = subscriber(self.topic, getattr(geometry_msgs.msg, self.message), self._latest)
+        self._sub = subscriber(self.topic, getattr(geometry_msgs.msg, self.message), self._on_pose)
         self._latest.wait(self.timeout_s, f"geometry_msgs/{self.message} on {self.topic}")
 
     def on_start(self, clock: Clock) -> None:

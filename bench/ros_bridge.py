@@ -1,0 +1,153 @@
+"""ROS 1: a session driving the PR2 twin, its tracker on a 1 kHz mocap topic (issue 18, item 8).
+
+Processes, as in a lab: ``roscore`` (a free loopback port), the twin (``teleoplab ros twin``:
+joint states, gripper state and accelerometer at 1 kHz, pressure at 24.4 Hz), a mocap
+publisher (``PoseStamped`` at ``--rate`` Hz, each stamped as it is sent and numbered in
+``header.seq``), and this process: a ``teleoplab run`` session (``tracker ros1``, ``robot
+ros1``, ``gripper ros1``, the haptic chain on, the loop under ``SCHED_FIFO``) for
+``--seconds``. Reported:
+
+- ``e2e_p50_ms``/``e2e_p99_ms``: tracker message (its header stamp) to the robot command that
+  used it, sent (the loop's end-to-end figure: the message's trip through ROS, the wait for
+  the next tick, mapping, supervisor, IK and the JointTrajectory's publish);
+- ``dropped``: mocap messages lost on the way to the session's tracker (gaps in the
+  ``header.seq`` rospy numbers each publisher's messages with);
+- the twin's rates as this process received them (``*_hz``) and the session's deadline misses.
+
+Run it in a loopback-only namespace (``unshare -n sh -c 'ip link set lo up && python
+bench/ros_bridge.py'``), with Debian's Python (a venv with ``--system-site-packages``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from _harness import emit, parse_args
+
+SRC = Path(__file__).parents[1] / "src"
+sys.path.insert(0, str(SRC))
+
+PUBLISHER = """
+import sys, rospy
+from geometry_msgs.msg import PoseStamped
+rate_hz, seconds = float(sys.argv[1]), float(sys.argv[2])
+rospy.init_node("mocap", anonymous=True, disable_rosout=True)
+import warnings; warnings.simplefilter("ignore")
+pub = rospy.Publisher("vrpn_client_node/hand/pose", PoseStamped, queue_size=None, tcp_nodelay=True)
+while pub.get_num_connections() == 0:
+    rospy.sleep(0.01)
+rospy.sleep(float(sys.argv[3]))
+msg, n, period = PoseStamped(), 0, 1.0 / rate_hz
+msg.pose.position.y, msg.pose.orientation.w = 0.40, 1.0
+t0 = rospy.get_time()
+while n < rate_hz * seconds and not rospy.is_shutdown():
+    next_t = t0 + n * period
+    rospy.sleep(max(0.0, next_t - rospy.get_time()))
+    msg.header.seq = n
+    msg.header.stamp = rospy.Time.now()
+    msg.pose.position.x = 0.05 + 0.05 * ((n % 2000) / 2000.0)
+    pub.publish(msg)
+    n += 1
+print(n, flush=True)
+"""
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def main() -> None:
+    extra = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    extra.add_argument("--seconds", type=float, default=60.0, help="session length [s]")
+    extra.add_argument("--rate", type=float, default=1000.0, help="mocap rate [Hz]")
+    args = parse_args(__doc__.splitlines()[0], extra)
+    tmp = Path(tempfile.mkdtemp())
+    port = _free_port()
+    env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1")
+    env.update(ROS_HOSTNAME="127.0.0.1", ROS_LOG_DIR=str(tmp), PYTHONPATH=str(SRC))
+    os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME")})
+    os.environ["ROS_LOG_DIR"] = str(tmp)
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    master = subprocess.Popen(["roscore", "-p", str(port)], env=env, **quiet)
+    twin = subprocess.Popen([sys.executable, "-m", "teleoplab", "ros", "twin"], env=env, **quiet)
+    try:
+        figures = _measure(env, tmp, args.seconds, args.rate)
+    finally:
+        for process in (twin, master):
+            process.send_signal(signal.SIGINT)
+            process.wait(timeout=30)
+    targets = {"e2e_p99_ms": "<= 2", "dropped": "<= 0", "joint_states_hz": ">= 990"}
+    emit("ROS 1 bridge: session against the PR2 twin", figures, targets, as_json=args.json)
+
+
+def _measure(env: dict[str, str], tmp: Path, seconds: float, rate_hz: float) -> dict[str, float]:
+    import rospy
+
+    from teleoplab.runtime.ros1.node import ensure_node, subscriber
+    from teleoplab.runtime.session import SessionConfig, build_devices, run_session
+
+    ensure_node("bench", timeout_s=30.0)
+    counts = {"joint_states": 0, "accelerometer/r_gripper_motor": 0, "pressure/r_gripper_motor": 0}
+
+    def counter(topic: str) -> object:
+        def count(_: object) -> None:
+            counts[topic] += 1
+
+        return count
+
+    rospy.wait_for_message("joint_states", rospy.AnyMsg, timeout=600)
+    subs = [subscriber(t, rospy.AnyMsg, counter(t)) for t in counts]
+    settle_s = 20.0  # the session builds its devices (MuJoCo, numba kernels) before tick 0
+    mocap = subprocess.Popen(
+        [sys.executable, "-c", PUBLISHER, str(rate_hz), str(seconds + 5), str(settle_s)],
+        env=env,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    config = SessionConfig(
+        tracker="ros1",
+        robot="ros1",
+        gripper="ros1",
+        duration_s=seconds,
+        rt_priority=20,
+        options={"tracker": {"connect_timeout_s": 120.0}},
+    )
+    devices = build_devices(config)
+    before = dict(counts)
+    t0 = time.monotonic()
+    result = run_session(config, tmp / "bench.mcap", devices=devices)
+    window_s = time.monotonic() - t0
+    rates = {f"{t.split('/')[0]}_hz": (counts[t] - before[t]) / window_s for t in counts}
+    for s in subs:
+        s.unregister()
+    sent = int(mocap.communicate(timeout=120)[0].split()[-1])
+    e2e_ms = np.asarray(result.e2e_latency_s) * 1e3
+    tracker: Any = devices.tracker
+    return {
+        "seconds_s": seconds,
+        "e2e_p50_ms": float(np.percentile(e2e_ms, 50)),
+        "e2e_p99_ms": float(np.percentile(e2e_ms, 99)),
+        "mocap_sent": float(sent),
+        "mocap_received": float(tracker.received),
+        "dropped": float(tracker.missed),
+        **rates,
+        "miss_pct": float(result.timing.get("miss_pct", 0.0)),
+        "tick_p99_ms": float(result.timing.get("tick_p99_ms", 0.0)),
+    }
+
+
+if __name__ == "__main__":
+    main()
