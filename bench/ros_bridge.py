@@ -100,7 +100,17 @@ def _measure(env: dict[str, str], tmp: Path, seconds: float, rate_hz: float) -> 
     from teleoplab.runtime.session import SessionConfig, build_devices, run_session
 
     ensure_node("bench", timeout_s=30.0)
-    counts = {"joint_states": 0, "accelerometer/r_gripper_motor": 0, "pressure/r_gripper_motor": 0}
+    from sensor_msgs.msg import JointState
+
+    from teleoplab.runtime.ros1.messages import pr2_messages
+
+    m = pr2_messages()  # the classes the session's backends use: rospy shares one per topic
+    types = {
+        "joint_states": JointState,
+        "accelerometer/r_gripper_motor": m.AccelerometerState,
+        "pressure/r_gripper_motor": m.PressureState,
+    }
+    counts = dict.fromkeys(types, 0)
 
     def counter(topic: str) -> object:
         def count(_: object) -> None:
@@ -108,8 +118,8 @@ def _measure(env: dict[str, str], tmp: Path, seconds: float, rate_hz: float) -> 
 
         return count
 
-    rospy.wait_for_message("joint_states", rospy.AnyMsg, timeout=600)
-    subs = [subscriber(t, rospy.AnyMsg, counter(t)) for t in counts]
+    rospy.wait_for_message("joint_states", JointState, timeout=600)
+    subs = [subscriber(t, cls, counter(t)) for t, cls in types.items()]
     settle_s = 20.0  # the session builds its devices (MuJoCo, numba kernels) before tick 0
     mocap = subprocess.Popen(
         [sys.executable, "-c", PUBLISHER, str(rate_hz), str(seconds + 5), str(settle_s)],

@@ -316,7 +316,7 @@ class RosGripper(Gripper):
         self._handles = [
             subscriber(state, m.JointControllerState, self._state),
             subscriber(pressure, m.PressureState, self._pressure),
-            subscriber(accel, m.AccelerometerState, self._on_accel),
+            subscriber(accel, m.AccelerometerState, self._on_accel, queue_size=self.MAX_QUEUED),
         ]
         self._state.wait(self.timeout_s, f"JointControllerState on {state}")
         self._pressure.wait(self.timeout_s, f"pr2_msgs/PressureState on {pressure}")
@@ -415,6 +415,7 @@ class RosHandTracker(HandTracker):
         clock="wall",
         needs=("ros1",),
     )
+    QUEUE = 64  # poses that arrive while the receive thread waits (64 ms at 1 kHz)
 
     def __init__(
         self,
@@ -456,7 +457,9 @@ class RosHandTracker(HandTracker):
         ensure_node()
         import geometry_msgs.msg
 
-        self._sub = subscriber(self.topic, getattr(geometry_msgs.msg, self.message), self._on_pose)
+        cls = getattr(geometry_msgs.msg, self.message)
+        # every pose reaches the callback (counted, gaps found); the newest is read
+        self._sub = subscriber(self.topic, cls, self._on_pose, queue_size=self.QUEUE)
         self._latest.wait(self.timeout_s, f"geometry_msgs/{self.message} on {self.topic}")
 
     def on_start(self, clock: Clock) -> None:

@@ -106,11 +106,13 @@ def publisher(topic: str, cls: Any) -> Any:
         return rospy.Publisher(topic, cls, queue_size=None, tcp_nodelay=True)
 
 
-def subscriber(topic: str, cls: Any, callback: Any) -> Any:
-    """A ``rospy.Subscriber`` keeping only the newest message, Nagle off."""
+def subscriber(topic: str, cls: Any, callback: Any, queue_size: int = 1) -> Any:
+    """A ``rospy.Subscriber``, Nagle off. ``queue_size``: how many messages that arrived
+    together are each passed to ``callback`` (1: only the newest; a state topic's readers
+    need no more)."""
     import rospy
 
-    return rospy.Subscriber(topic, cls, callback, queue_size=1, tcp_nodelay=True)
+    return rospy.Subscriber(topic, cls, callback, queue_size=queue_size, tcp_nodelay=True)
 
 
 class MasterWatch:
