@@ -12,7 +12,9 @@ ros1``, ``gripper ros1``, the haptic chain on, the loop under ``SCHED_FIFO``) fo
   the next tick, mapping, supervisor, IK and the JointTrajectory's publish);
 - ``dropped``: mocap messages lost on the way to the session's tracker (gaps in the
   ``header.seq`` rospy numbers each publisher's messages with);
-- the twin's rates as this process received them (``*_hz``) and the session's deadline misses.
+- the twin's rates as this process received them (``*_hz``), the share of the twin's ticks
+  that started over a period late (it runs with ``--spin-s 0`` here: sleeping, not spinning,
+  on a shared machine) and the session's deadline misses.
 
 Run it in a loopback-only namespace (``unshare -n sh -c 'ip link set lo up && python
 bench/ros_bridge.py'``), with Debian's Python (a venv with ``--system-site-packages``).
@@ -22,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -82,13 +85,21 @@ def main() -> None:
     os.environ["ROS_LOG_DIR"] = str(tmp)
     quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
     master = subprocess.Popen(["roscore", "-p", str(port)], env=env, **quiet)
-    twin = subprocess.Popen([sys.executable, "-m", "teleoplab", "ros", "twin"], env=env, **quiet)
+    twin = subprocess.Popen(
+        [sys.executable, "-m", "teleoplab", "ros", "twin", "--spin-s", "0"],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         figures = _measure(env, tmp, args.seconds, args.rate)
     finally:
-        for process in (twin, master):
-            process.send_signal(signal.SIGINT)
-            process.wait(timeout=30)
+        twin.send_signal(signal.SIGINT)
+        summary = twin.communicate(timeout=30)[1]
+        master.send_signal(signal.SIGINT)
+        master.wait(timeout=30)
+    figures |= _twin_figures(summary)
     targets = {"e2e_p99_ms": "<= 2", "dropped": "<= 0", "joint_states_hz": ">= 990"}
     emit("ROS 1 bridge: session against the PR2 twin", figures, targets, as_json=args.json)
 
@@ -157,6 +168,15 @@ def _measure(env: dict[str, str], tmp: Path, seconds: float, rate_hz: float) -> 
         "miss_pct": float(result.timing.get("miss_pct", 0.0)),
         "tick_p99_ms": float(result.timing.get("tick_p99_ms", 0.0)),
     }
+
+
+def _twin_figures(summary: str) -> dict[str, float]:
+    """From the twin's last line: ``PR2 twin: N ticks, M over a period late (worst W ms)``."""
+    found = re.search(r"(\d+) ticks, (\d+) over a period late \(worst ([\d.]+) ms\)", summary)
+    if found is None:
+        return {}
+    ticks, late, worst = int(found[1]), int(found[2]), float(found[3])
+    return {"twin_late_pct": 100.0 * late / max(ticks, 1), "twin_worst_late_ms": worst}
 
 
 if __name__ == "__main__":
