@@ -28,7 +28,7 @@ def test_a_device_fault_ramps_to_a_stop_like_a_dropout_timeout() -> None:
     sup.device_fault("robot", "no joint_states")
     outs = drive(sup, 0.3, 0.8, hand=lambda t: (START[0] + 0.2 * t, START[1]))
     assert outs[0].state is SafetyState.STOPPING and outs[0].haptics_safe
-    _, kind, data = sup.events[kinds(sup).index("device_fault_stop")]
+    data = sup.events[kinds(sup).index("device_fault_stop")][2]
     assert data == {
         "from": "RUNNING",
         "to": "STOPPING",
