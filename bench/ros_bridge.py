@@ -172,11 +172,16 @@ def _measure(env: dict[str, str], tmp: Path, seconds: float, rate_hz: float) -> 
 
 def _twin_figures(summary: str) -> dict[str, float]:
     """From the twin's last line: ``PR2 twin: N ticks, M over a period late (worst W ms)``."""
-    found = re.search(r"(\d+) ticks, (\d+) over a period late \(worst ([\d.]+) ms\)", summary)
+    pattern = r"(\d+) ticks, (\d+) over a period late \(worst ([\d.]+) ms\), (\d+) skipped"
+    found = re.search(pattern, summary)
     if found is None:
         return {}
-    ticks, late, worst = int(found[1]), int(found[2]), float(found[3])
-    return {"twin_late_pct": 100.0 * late / max(ticks, 1), "twin_worst_late_ms": worst}
+    ticks, late, worst, skipped = int(found[1]), int(found[2]), float(found[3]), int(found[4])
+    return {
+        "twin_late_pct": 100.0 * late / max(ticks, 1),
+        "twin_worst_late_ms": worst,
+        "twin_skipped_pct": 100.0 * skipped / max(ticks + skipped, 1),
+    }
 
 
 if __name__ == "__main__":

@@ -49,7 +49,8 @@ def twin(
         stats = node.stats
     typer.echo(
         f"PR2 twin: {stats.ticks} ticks, {stats.late_ticks} over a period late "
-        f"(worst {stats.worst_late_s * 1e3:.2f} ms), {stats.arm_commands} arm and "
+        f"(worst {stats.worst_late_s * 1e3:.2f} ms), {stats.skipped_ticks} skipped, "
+        f"{stats.arm_commands} arm and "
         f"{stats.gripper_commands} gripper commands, {stats.pressure_frames} pressure frames",
         err=True,
     )

@@ -94,16 +94,19 @@ def ensure_node(name: str = "teleoplab", timeout_s: float = 5.0) -> str:
     return _node_name
 
 
-def publisher(topic: str, cls: Any) -> Any:
-    """A synchronous ``rospy.Publisher`` (``queue_size=None``; Nagle off): ``publish`` writes
-    to each subscriber's socket in the caller's thread. rospy's queued publisher hands each
-    message to a thread and then calls ``time.sleep(0)``, which on a busy machine gives the
-    core away for milliseconds, every message (measured: 2 ms a command at 1 kHz)."""
+def publisher(topic: str, cls: Any, queue_size: int | None = None) -> Any:
+    """A ``rospy.Publisher``, Nagle off. ``queue_size`` None (commands to a robot):
+    synchronous, ``publish`` writes to each subscriber's socket in the caller's thread.
+    rospy's queued publisher hands each message to a thread and then calls ``time.sleep(0)``,
+    which on a busy machine gives the core away for milliseconds, every message (measured:
+    2 ms a command at 1 kHz). A number (a robot's state topics: the twin's): queued, so a
+    subscriber that stops reading (a session compiling its kernels) loses messages instead of
+    blocking the publisher once its socket buffer is full."""
     import rospy
 
     with warnings.catch_warnings():  # rospy warns that queue_size=None is synchronous
         warnings.simplefilter("ignore", SyntaxWarning)
-        return rospy.Publisher(topic, cls, queue_size=None, tcp_nodelay=True)
+        return rospy.Publisher(topic, cls, queue_size=queue_size, tcp_nodelay=True)
 
 
 def subscriber(topic: str, cls: Any, callback: Any, queue_size: int = 1) -> Any:

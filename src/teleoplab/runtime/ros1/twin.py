@@ -42,6 +42,8 @@ from teleoplab.runtime.ros1 import topics
 from teleoplab.runtime.ros1.node import ensure_node, publisher, subscriber
 
 INT16_MAX = 32767
+SKIP_AFTER_S = 0.01  # a tick this late: the ticks missed meanwhile are skipped, not caught up
+QUEUE = 8  # messages a slow subscriber may fall behind before it loses the oldest
 
 
 @dataclass
@@ -53,6 +55,7 @@ class TwinStats:
     worst_late_s: float = 0.0
     arm_commands: int = 0
     gripper_commands: int = 0
+    skipped_ticks: int = 0
     pressure_frames: int = 0
     lateness_s: collections.deque[float] = field(
         default_factory=lambda: collections.deque(maxlen=600_000)
@@ -113,10 +116,10 @@ class PR2Twin:
         m = self.messages = pr2_messages()
 
         self._pubs = {
-            "joints": publisher(topics.JOINT_STATES, JointState),
-            "gripper": publisher(topics.GRIPPER_STATE, m.JointControllerState),
-            "accel": publisher(topics.ACCELEROMETER, m.AccelerometerState),
-            "pressure": publisher(topics.PRESSURE, m.PressureState),
+            "joints": publisher(topics.JOINT_STATES, JointState, QUEUE),
+            "gripper": publisher(topics.GRIPPER_STATE, m.JointControllerState, QUEUE),
+            "accel": publisher(topics.ACCELEROMETER, m.AccelerometerState, QUEUE),
+            "pressure": publisher(topics.PRESSURE, m.PressureState, QUEUE),
         }
         self._subs = [
             subscriber(topics.ARM_COMMAND, JointTrajectory, self._on_arm),
@@ -150,6 +153,10 @@ class PR2Twin:
                 self._record_lateness(late)
                 last_stamp = self._tick(t, last_stamp)
                 k += 1
+                if late > SKIP_AFTER_S:  # far behind: go on from now, as a robot's loop does
+                    now_k = int(clock.now_s() / self.period_s)
+                    self.stats.skipped_ticks += max(now_k - k, 0)
+                    k = max(k, now_k)
         finally:
             self._close()
         return self.stats
