@@ -36,12 +36,28 @@ class FileFormatError(TeleoplabError, ValueError):
     """A file is corrupt, truncated, of a future version or missing required content."""
 
 
+class OutputError(TeleoplabError, OSError):
+    """An output cannot be written: it exists (and no overwrite was asked), its folder is
+    missing or read-only, the name is a folder, or the disk is full."""
+
+
 class DeviceError(TeleoplabError, RuntimeError):
     """A device or backend failed to connect, read or command."""
 
 
 class SimulationError(TeleoplabError, RuntimeError):
     """The physics went unstable or a simulated scene is inconsistent."""
+
+
+class SafeStopError(TeleoplabError, RuntimeError):
+    """A running session failed (an exception in a tick, its log lost) and was stopped safely:
+    the robot ramped to a stop and the haptic device made safe before this was raised.
+    ``result`` is what the run did up to the stop (a ``RunResult``), ``reason`` why."""
+
+    def __init__(self, message: str, *, reason: str, result: object = None) -> None:
+        super().__init__(message)
+        self.reason = reason
+        self.result = result
 
 
 __all__ = [
@@ -51,6 +67,8 @@ __all__ = [
     "FitError",
     "InputError",
     "NotFittedError",
+    "OutputError",
+    "SafeStopError",
     "SimulationError",
     "TeleoplabError",
     "UnitsError",

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -10,12 +13,12 @@ import pytest
 from teleoplab.calibration.c3d_format import write_c3d
 from teleoplab.calibration.csv_format import write_csv
 from teleoplab.calibration.importers import load_recording
-from teleoplab.calibration.recording import ROBOT_FIELDS, Recording
+from teleoplab.calibration.recording import Recording
 from teleoplab.calibration.streams import MarkerStream, RobotStream
 from teleoplab.errors import FileFormatError, InputError
 
 from .fakes import fake_recording
-from .xdf_writer import write_xdf
+from .xdf_writer import recording_streams, write_xdf
 
 
 @pytest.fixture(scope="module")
@@ -72,16 +75,7 @@ def test_c3d_without_robot_log_says_where_it_looked(rec: Recording, tmp_path: Pa
 
 
 def _xdf_streams(rec: Recording) -> list[dict]:
-    names = list(rec.markers.positions_m)
-    return [
-        {"name": "Vicon mocap", "type": "MoCap", "srate": 120,
-         "labels": [f"{n}_{a}" for n in names for a in "xyz"], "units": ["mm"] * 9,
-         "t_s": rec.markers.t_s,
-         "values": np.hstack([rec.markers.positions_m[n] for n in names]) * 1000},
-        {"name": "robot", "type": "Robot", "srate": 0, "labels": list(ROBOT_FIELDS),
-         "units": ["rad", "rad", "m", "m"], "t_s": rec.robot.t_s,
-         "values": np.hstack((rec.robot.q_rad, rec.robot.hand_xy_m))},
-    ]  # fmt: skip
+    return recording_streams(rec)
 
 
 def test_xdf_round_trip(rec: Recording, tmp_path: Path) -> None:
@@ -101,8 +95,6 @@ def test_xdf_without_a_robot_stream_is_refused(rec: Recording, tmp_path: Path) -
 
 @pytest.mark.parametrize("suffix", [".csv", ".c3d", ".xdf", ".mcap"])
 def test_corrupt_files_are_refused(tmp_path: Path, suffix: str) -> None:
-    if suffix == ".mcap":
-        pytest.importorskip("teleoplab.io.sessionlog")
     path = tmp_path / f"bad{suffix}"
     path.write_bytes(b"XDF:\x08\xff\xff\xff\xff garbage \x00\x01" * 7)
     with pytest.raises((FileFormatError, InputError)):
@@ -136,3 +128,181 @@ def test_c3d_from_nexus_subject_prefixes_and_zero_gaps(rec: Recording, tmp_path:
     assert set(back.markers.positions_m) == {"LSHO", "RSHO", "RWRA"}
     assert np.isnan(back.hand.xy_m[200:210]).all()
     np.testing.assert_allclose(back.hand.xy_m[:100], rec.hand.xy_m[:100], atol=1e-6)
+
+
+def _unused_labels_c3d(rec: Recording, path: Path) -> Path:
+    from .c3d_patch import with_unused_labels
+
+    names = list(rec.markers.positions_m)
+    frames = len(rec.markers) // 2 * 2
+    mm = np.stack([rec.markers.positions_m[n][:frames] for n in names]).transpose(2, 0, 1) * 1e3
+    mm = np.nan_to_num(mm)  # zeros: lost, as exporters write them
+    extra = [f"*{k}" for k in range(len(names))]  # Nexus' unlabelled trajectories
+    return with_unused_labels(path, names, mm, 120.0, extra)
+
+
+def test_c3d_with_more_labels_than_points_imports(rec: Recording, tmp_path: Path) -> None:
+    import ezc3d
+
+    path = _unused_labels_c3d(rec, tmp_path / "nexus.c3d")
+    c3d = ezc3d.c3d(str(path))  # the format's own library reads it so
+    assert len(c3d["parameters"]["POINT"]["LABELS"]["value"]) == 6
+    assert c3d["parameters"]["POINT"]["USED"]["value"][0] == 3
+    write_csv(tmp_path / "nexus.robot.csv", rec, mocap=False)
+    back = load_recording(path)
+    assert set(back.markers.positions_m) == {"LSHO", "RSHO", "RWRA"}
+    n = len(back.hand)
+    np.testing.assert_allclose(back.hand.xy_m[:100], rec.hand.xy_m[:100], atol=1e-6)
+    assert n == len(rec.markers) // 2 * 2
+
+
+def test_c3d_labels_that_collide_without_the_subject_prefix_are_named(
+    rec: Recording, tmp_path: Path
+) -> None:
+    two = {f"Alice:{k}": v for k, v in rec.markers.positions_m.items()}
+    two["Bob:RWRA"] = rec.markers.positions_m["RWRA"] + 0.3  # a second person's hand
+    both = Recording(rec.metadata, rec.robot, rec.hand, MarkerStream(rec.markers.t_s, two))
+    path = write_c3d(tmp_path / "two.c3d", both)
+    write_csv(tmp_path / "two.robot.csv", rec, mocap=False)
+    with pytest.raises(FileFormatError, match=r"Alice:RWRA and Bob:RWRA -> 'RWRA'"):
+        load_recording(path)
+
+
+def test_c3d_without_point_units_is_read_as_mm_with_a_warning(rec: Recording, tmp_path) -> None:
+    from teleoplab.calibration.preprocess import preprocess
+
+    from .c3d_patch import without_parameter
+
+    path = without_parameter(write_c3d(tmp_path / "t.c3d", rec), b"UNITS", b"UNITX")
+    write_csv(tmp_path / "t.robot.csv", rec, mocap=False)
+    back = load_recording(path)
+    assert back.metadata.import_warnings == (
+        "t.c3d: POINT:UNITS missing; the markers were read as mm",
+    )
+    np.testing.assert_allclose(back.hand.xy_m[:100], rec.hand.xy_m[:100], atol=1e-6)
+    long = fake_recording("ch3/top-left")  # long enough to preprocess
+    path = without_parameter(write_c3d(tmp_path / "l.c3d", long), b"UNITS", b"UNITX")
+    write_csv(tmp_path / "l.robot.csv", long, mocap=False)
+    lines = preprocess(load_recording(path)).report.lines()
+    assert any(line.startswith("warning: l.c3d: POINT:UNITS missing") for line in lines)
+
+
+def test_xdf_upper_case_axis_suffixes_are_markers(rec: Recording, tmp_path: Path) -> None:
+    streams = _xdf_streams(rec)
+    streams[0]["labels"] = [lab.upper() for lab in streams[0]["labels"]]  # LSHO_X, ...
+    path = write_xdf(tmp_path / "r.xdf", streams)
+    back = load_recording(path, overrides=_META)
+    assert set(back.markers.positions_m) == {"LSHO", "RSHO", "RWRA"}
+    _same(rec, back, atol=1e-6)
+
+
+def test_xdf_mocap_metadata_of_the_spec_names_the_markers(rec: Recording, tmp_path) -> None:
+    streams = _xdf_streams(rec)
+    names = list(rec.markers.positions_m)
+    streams[0]["labels"] = [f"ch{k}" for k in range(9)]  # labels that say nothing
+    streams[0]["channel_tags"] = [
+        {"marker": n, "type": f"Position{a}"} for n in names for a in "XYZ"
+    ]
+    back = load_recording(write_xdf(tmp_path / "r.xdf", streams), overrides=_META)
+    assert set(back.markers.positions_m) == set(names)
+    _same(rec, back, atol=1e-6)
+
+
+def test_xdf_without_marker_channels_lists_the_labels_found(rec: Recording, tmp_path) -> None:
+    streams = _xdf_streams(rec)
+    streams[0]["labels"] = [f"ch{k}" for k in range(9)]
+    path = write_xdf(tmp_path / "r.xdf", streams)
+    with pytest.raises(FileFormatError, match=r"labels are \['ch0', 'ch1'"):
+        load_recording(path, overrides=_META)
+
+
+_META = {"subject": "s01", "protocol": "calibration-ch3", "motion": "ch3/top-left", "trial": 1,
+         "human_arm_length_m": 0.62}  # fmt: skip
+
+
+# -- clear errors, never tracebacks (issue 15): each case that once gave one --------------
+
+
+@pytest.mark.parametrize(
+    ("line", "words"),
+    [
+        ("# trial: [1]", "trial: input should be a valid integer (got [1])"),
+        ('# human_arm_length_m: "long"', "human_arm_length_m: input should be a valid number"),
+        ('# subject: {"a": 1}', "subject: input should be a valid string"),
+        ("# trial: " + "9" * 500, "trial: input should be less than or equal to 1000000"),
+        ('# marker_names: "RWRA"', "marker_names: input should be a valid dictionary"),
+    ],
+)
+def test_csv_metadata_of_the_wrong_json_type_is_named(rec, tmp_path, line, words) -> None:
+    path = write_csv(tmp_path / "r.csv", rec)
+    key = line[2:].partition(":")[0]
+    lines = [ln for ln in path.read_text().splitlines() if not ln.startswith(f"# {key}:")]
+    path.write_text("\n".join([lines[0], line, *lines[1:]]) + "\n")
+    with pytest.raises(InputError, match=re.escape(words)):
+        load_recording(path)
+
+
+def test_session_log_metadata_of_the_wrong_type_is_named(rec, tmp_path) -> None:
+    from teleoplab.calibration.recording import write_recording
+    from teleoplab.io.sessionlog import SessionLogWriter, read_session
+
+    good = write_recording(tmp_path / "good.mcap", rec)
+    s = read_session(good)
+    meta = {k: v for k, v in s.metadata.items() if k not in ("format_version", "software_version")}
+    with SessionLogWriter(tmp_path / "bad.mcap", {**meta, "human_arm_length_m": [0.62]}) as log:
+        for stream in s.streams.values():
+            log.add_stream(stream.spec)
+            log.write_block(stream.name, stream.t_s, stream.values)
+    with pytest.raises(FileFormatError, match="human_arm_length_m: input should be a valid number"):
+        load_recording(tmp_path / "bad.mcap")
+    with SessionLogWriter(tmp_path / "names.mcap", {**meta, "marker_stream_names": [1, 2]}) as log:
+        for stream in s.streams.values():
+            log.add_stream(stream.spec)
+            log.write_block(stream.name, stream.t_s, stream.values)
+    with pytest.raises(FileFormatError, match="must be a list of marker names"):
+        load_recording(tmp_path / "names.mcap")
+
+
+@pytest.mark.parametrize("header", ["[1, 2]", '"a string"', "3", "{not json"])
+def test_xdf_header_metadata_that_is_not_an_object(rec, tmp_path, header) -> None:
+    path = write_xdf(tmp_path / "r.xdf", _xdf_streams(rec), header_info={"teleoplab": header})
+    with pytest.raises(FileFormatError, match="header <teleoplab> metadata"):
+        load_recording(path)
+
+
+def test_xdf_unknown_chunk_tag_is_read_past_or_refused(rec, tmp_path) -> None:
+    import struct
+
+    meta = json.dumps(rec.metadata.to_json())
+    path = write_xdf(tmp_path / "r.xdf", _xdf_streams(rec), header_info={"teleoplab": meta})
+    body = struct.pack("<H", 99) + b"a chunk of a future XDF version"
+    path.write_bytes(path.read_bytes() + struct.pack("<BQ", 8, len(body)) + body)
+    back = load_recording(path)  # the spec says readers skip chunks they do not know
+    _same(rec, back, atol=1e-6)
+    body = struct.pack("<H", 99) + b"cut short"
+    path.write_bytes(path.read_bytes() + struct.pack("<BQ", 8, 1000) + body)
+    with contextlib.suppress(FileFormatError):  # refused with a reason is as good as read past
+        load_recording(path)
+
+
+def test_xdf_stream_with_zero_channels_is_refused(rec, tmp_path) -> None:
+    streams = _xdf_streams(rec)
+    streams[0].update(labels=[], units=[], values=np.empty((len(rec.markers), 0)))
+    path = write_xdf(tmp_path / "r.xdf", streams)
+    with pytest.raises(FileFormatError, match=r"labels are \[\]|no channels"):
+        load_recording(path, overrides=_META)
+    streams = _xdf_streams(rec)
+    streams[1].update(labels=[], units=[], values=np.empty((len(rec.robot), 0)))
+    with pytest.raises(FileFormatError, match="lacks channels"):
+        load_recording(write_xdf(tmp_path / "r2.xdf", streams), overrides=_META)
+
+
+def test_a_csv_field_over_the_csv_modules_limit_is_one_error(tmp_path) -> None:
+    import csv
+
+    from teleoplab.io.csv_xy import read_xy_csv
+
+    path = tmp_path / "h.csv"
+    path.write_text("t,x,y\n0.0,0.1," + "1" * (csv.field_size_limit() + 10) + "\n")
+    with pytest.raises(FileFormatError, match="line 2: not a t,x,y CSV"):
+        read_xy_csv(path)

@@ -84,6 +84,11 @@ BAD_SETTINGS = [
     ("pick-and-place", {"conditions": "none,G"}, "--conditions", "none,G",
      "condition list is not the full 2x2x2 design"),
     ("pick-and-place", {"subjects": 1}, "--subjects", "1", "subjects must be at least 2, got 1"),
+    # options too small for the trims they must survive (every subject would fail later)
+    ("targeting", {"calibration_loops": 1}, "--calibration-loops", "1",
+     "every recording would be refused; use at least 3"),
+    ("targeting", {"calibration_loops": 2}, "--calibration-loops", "2", "use at least 3"),
+    ("mimicry", {"loops": 2}, "--loops", "2", "loop(s) of ch2/1 last 25.5 s"),
 ]  # fmt: skip
 
 
@@ -240,7 +245,8 @@ def test_nothing_is_written_over_silently(count_app: typer.Typer, tmp_path: Path
     out = tmp_path / "study"
     assert _invoke(count_app, "count", "--out", out).exit_code == 0
     again = _invoke(count_app, "count", "--out", out)
-    assert again.exit_code == 2 and f"{out} is not empty (logs, results.json)" in again.output
+    held = "(ablation.json, logs, results.json)"  # a run also records its ablation
+    assert again.exit_code == 2 and f"{out} is not empty {held}" in again.output
     analyzed = _invoke(count_app, "count", "--logs", out / "logs", "--out", out)
     assert analyzed.exit_code == 2 and "already holds a study's results" in analyzed.output
     moved = _invoke(count_app, "count", "--logs", out / "logs", "--out", tmp_path / "other")

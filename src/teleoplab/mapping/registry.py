@@ -1,16 +1,28 @@
-"""The four models by name (the names the CLI and saved files use)."""
+"""The models by name (the names the CLI and saved files use)."""
 
 from __future__ import annotations
 
 from teleoplab.errors import ConfigError
 from teleoplab.mapping.affine import Affine
 from teleoplab.mapping.cartesian import CartesianScaling
+from teleoplab.mapping.distance_underestimation import DistanceUnderestimation
+from teleoplab.mapping.inertia_anisotropy import InertiaAnisotropy
 from teleoplab.mapping.protocol import MappingModel
 from teleoplab.mapping.similarity import Similarity
 from teleoplab.mapping.variable_similarity import VariableSimilarity
+from teleoplab.mapping.warp import ThinPlateWarp
 
 MODELS: dict[str, type[MappingModel]] = {
-    cls.name: cls for cls in (CartesianScaling, Similarity, Affine, VariableSimilarity)
+    cls.name: cls
+    for cls in (
+        CartesianScaling,
+        Similarity,
+        Affine,
+        VariableSimilarity,
+        ThinPlateWarp,
+        DistanceUnderestimation,
+        InertiaAnisotropy,
+    )
 }
 
 

@@ -60,7 +60,7 @@ class StreamComparison:
 @dataclass
 class ReplayReport:
     original: Path
-    replayed: Path
+    replayed: Path | None  # None: the replay was not kept (no ``out``)
     comparisons: list[StreamComparison] = field(default_factory=list)
 
     @property
@@ -69,7 +69,8 @@ class ReplayReport:
 
 
 def replay_log(path: str | Path, out: str | Path | None = None) -> ReplayReport:
-    """Re-run the session in ``path``; write the replay to ``out`` (a temporary file if None)."""
+    """Re-run the session in ``path``; write the replay to ``out``, or, if None, to a scratch
+    file that is removed once it has been read (``ReplayReport.replayed`` is then None)."""
     path = Path(path)
     original = read_session(path)
     start = [e for e in original.events if e.kind == "start"]
@@ -83,18 +84,20 @@ def replay_log(path: str | Path, out: str | Path | None = None) -> ReplayReport:
     config = _replay_config(original, dims)
     mapping = replay_mapping(original, dims)
     renderer = replay_renderer(original)
-    out_path = Path(out) if out is not None else Path(tempfile.mkdtemp()) / "replay.mcap"
-    run_session(
-        config,
-        out_path,
-        mapping=mapping,
-        tick_times_s=original.streams["robot_command"].t_s,  # a row every tick, full or coasted
-        start_xy_m=_start_point(start[0].data, dims),
-        renderer=renderer,
-    )
-    replayed = read_session(out_path)
+    with tempfile.TemporaryDirectory(prefix="teleoplab-replay-") as scratch:
+        out_path = Path(out) if out is not None else Path(scratch) / "replay.mcap"
+        run_session(
+            config,
+            out_path,
+            mapping=mapping,
+            tick_times_s=original.streams["robot_command"].t_s,  # a row every tick
+            start_xy_m=_start_point(start[0].data, dims),
+            renderer=renderer,
+        )
+        replayed = read_session(out_path)  # the scratch copy is removed on the way out
     names = [n for n in COMMAND_STREAMS if n in original.streams and len(original.streams[n])]
-    return ReplayReport(path, out_path, [_compare(original, replayed, n) for n in names])
+    kept = Path(out) if out is not None else None
+    return ReplayReport(path, kept, [_compare(original, replayed, n) for n in names])
 
 
 def session_dims(session: Session) -> int:
@@ -105,6 +108,7 @@ def session_dims(session: Session) -> int:
 def replay_mapping(session: Session, dims: int) -> PointMapping:
     """The motion mapping the log's ``mapping`` metadata records (a fitted 2-D mapping, or
     the table-frame identity of a 3-D session)."""
+    from teleoplab.mapping.blend import BLEND_FORMAT, blend_from_dict
     from teleoplab.mapping.serialization import mapping_from_dict
     from teleoplab.runtime.cartesian import TableMapping
 
@@ -112,7 +116,11 @@ def replay_mapping(session: Session, dims: int) -> PointMapping:
     if doc is None:
         kind = "Cartesian (3-D)" if dims == 3 else "planar"
         raise FileFormatError(f"the {kind} session log records no mapping; it cannot be replayed")
-    return TableMapping.from_dict(doc) if dims == 3 else mapping_from_dict(doc)
+    if dims == 3:
+        return TableMapping.from_dict(doc)
+    if isinstance(doc, dict) and doc.get("format") == BLEND_FORMAT:
+        return blend_from_dict(doc)  # blended assistance: both mappings and the α schedule
+    return mapping_from_dict(doc)
 
 
 def replay_renderer(session: Session) -> HapticRenderer | None:
@@ -170,6 +178,7 @@ def _replay_config(session: Session, dims: int) -> SessionConfig:
         publish_lsl=False,
         rt_priority=None,
         log_process=None,
+        faults=(),  # the log holds the faulted samples: replay them, do not fault them again
         options={kind: {"log": session} for kind, name in backends.items() if name == "replay"},
         metadata={**stored.get("metadata", {}), "replay_of": replay_of},
     )

@@ -18,6 +18,7 @@ from typing import Any, TypeAlias, TypeGuard
 
 from teleoplab.errors import ConfigError
 from teleoplab.runtime.clock import CLOCKS
+from teleoplab.runtime.faults import parse_faults
 from teleoplab.runtime.haptic_chain import MODALITIES, parse_modalities
 from teleoplab.runtime.registry import backend_spec, check_options, describe
 from teleoplab.runtime.safety import SafetyLimits
@@ -31,6 +32,7 @@ JSONObject: TypeAlias = dict[str, Any]
 KINDS = ("tracker", "robot", "gripper", "haptic")
 NONE = "none"  # a gripper or haptic backend of "none": the efferent chain only
 OPTIONAL_KINDS = ("gripper", "haptic")
+LOG_LOSS_POLICIES = ("stop", "continue")
 
 
 @dataclass
@@ -61,6 +63,14 @@ class SessionConfig:
     spin_s: float = 6e-4  # wall clock: spin this long before each deadline instead of sleeping
     flush_interval_s: float = 0.1  # the most wall-clock time a crash can lose from the log
     log_process: bool | None = None  # write the log in a child process; None: in wall-clock runs
+    # the log process dies or the disk fills mid-run: "stop" the robot safely at once, or
+    # "continue" the session unlogged with a loud warning
+    on_log_loss: str = "stop"
+    # rehearsal faults on the hand tracker (runtime.faults): "dropout@1.0:0.5", ...
+    faults: tuple[str, ...] = ()
+    view3d: bool = True  # write the Foxglove 3-D view beside the streams (docs/foxglove.md)
+    foxglove_port: int | None = None  # serve it live on this port (0: any free one); None: off
+    foxglove_host: str = "127.0.0.1"  # the live server's address: loopback unless asked
     metadata: dict[str, object] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -128,6 +138,10 @@ class SessionConfig:
         _positive("flush_interval_s", self.flush_interval_s, "s")
         if not (_number(self.period_s) and 1e-4 <= self.period_s <= 0.1):
             raise ConfigError(f"period_s must be in [1e-4, 0.1] s, got {self.period_s!r}")
+        if self.foxglove_port is not None and not 0 <= self.foxglove_port < 65536:
+            raise ConfigError(f"foxglove_port must be in [0, 65535], got {self.foxglove_port}")
+        if self.foxglove_port is not None and not self.view3d:
+            raise ConfigError("a live Foxglove view (foxglove_port) needs view3d=True")
         if not (_number(self.spin_s) and 0.0 <= self.spin_s < 0.1):
             raise ConfigError(f"spin_s must be in [0, 0.1) s, got {self.spin_s!r}")
         if not (_integer(self.seed) and self.seed >= 0):
@@ -144,6 +158,14 @@ class SessionConfig:
             raise ConfigError(f"publish_lsl must be True or False, got {self.publish_lsl!r}")
         if self.log_process is not None and not isinstance(self.log_process, bool):
             raise ConfigError(f"log_process must be None, True or False, got {self.log_process!r}")
+        if isinstance(self.faults, str) or not all(isinstance(f, str) for f in self.faults):
+            raise ConfigError(f"faults must be a list of fault specs, got {self.faults!r}")
+        self.faults = tuple(self.faults)
+        parse_faults(self.faults)  # refused here, with the form, before anything runs
+        if self.on_log_loss not in LOG_LOSS_POLICIES:
+            raise ConfigError(
+                f"on_log_loss must be one of {list(LOG_LOSS_POLICIES)}, got {self.on_log_loss!r}"
+            )
         if not isinstance(self.metadata, dict):
             raise ConfigError(f"metadata must be a dict, got {type(self.metadata).__name__}")
 
@@ -192,4 +214,12 @@ def _positive(name: str, value: object, unit: str) -> None:
         raise ConfigError(f"{name} must be a finite number > 0 {unit}, got {value!r}")
 
 
-__all__ = ["KINDS", "NONE", "OPTIONAL_KINDS", "JSONObject", "JSONValue", "SessionConfig"]
+__all__ = [
+    "KINDS",
+    "LOG_LOSS_POLICIES",
+    "NONE",
+    "OPTIONAL_KINDS",
+    "JSONObject",
+    "JSONValue",
+    "SessionConfig",
+]

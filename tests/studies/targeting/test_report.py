@@ -116,6 +116,10 @@ def test_report_writes_json_tables_and_every_figure(tmp_path: Path) -> None:
     trials = pd.read_csv(report.tables["trials"])
     assert len(trials) == 12 * 3 * 40 and trials["kept"].sum() == data["trials"]["kept"]
     assert len(pd.read_csv(report.tables["subject_means"])) == 36
+    reproduction = pd.read_csv(report.tables["reproduction"]).set_index("quantity")
+    # the simulated initial direction effect is significant, as Fig. 3.7's is
+    row = reproduction.loc["initial_direction_error_deg: ANOVA p (mapping)"]
+    assert row.simulated < 0.05 and row.direction_agrees
 
 
 def test_individual_warps_figure_uses_the_mapping_plot(tmp_path: Path) -> None:
@@ -129,15 +133,24 @@ def test_individual_warps_figure_uses_the_mapping_plot(tmp_path: Path) -> None:
 
 
 def test_geometry_of_the_fits_is_computed_and_compared() -> None:
-    geometry = pytest.importorskip("teleoplab.mapping.geometry")
-    from teleoplab.mapping import population_mapping
+    from teleoplab.arm import PR2_RIGHT_ARM
+    from teleoplab.mapping import geometry, population_mapping
+    from teleoplab.mapping.coverage import RobotWorkspace, coverage
 
     population = population_mapping()
     fits = {f"s{i}": (population, 0.55 + 0.02 * i) for i in range(4)}
     results = analyze_targeting(
-        trial_table(3, n_subjects=3), individual_fits=fits, population_fit=population
-    )
+        trial_table(3, n_subjects=3), individual_fits=fits, population_fit=population,
+        robot_workspace=RobotWorkspace.from_arm(PR2_RIGHT_ARM),
+    )  # fmt: skip
     scale = results.geometry["area_scale"]
+    # 3.5's calibration check: every fit is the population's, so the shares agree exactly
+    covered, used = coverage(population, 0.55, results.robot_workspace, grid_step_m=0.02)
+    cover = results.to_json()["coverage"]
+    assert cover["robot_covered_pct"]["mean"] == pytest.approx(
+        100 * np.mean([coverage(population, a, results.robot_workspace, grid_step_m=0.02)[0]
+                       for _, a in fits.values()]))  # fmt: skip
+    assert 0.0 < covered <= 1.0 and 0.0 < used <= 1.0
     # Individual fits identical to the population fit: no difference, same values.
     expected = np.mean([geometry.analyze(population, arm).area_scale for _, arm in fits.values()])
     assert scale.individual_mean == pytest.approx(expected) == scale.population_mean
@@ -158,3 +171,19 @@ def test_a_figure_that_fails_is_reported_and_the_rest_are_drawn(tmp_path: Path) 
     assert "never moves" in report.failures["fig3_5_example_trial"]
     assert "fig3_13_preference" in {f.path.stem for f in report.figures}
     assert len(report.figures) == 7 and report.results_json.exists()
+
+
+def test_results_carry_sphericity_gg_p_and_effect_sizes() -> None:
+    from teleoplab.studies.targeting.figures import figure_sentence
+    from teleoplab.studies.targeting.results_json import results_to_json
+
+    results = analyze_targeting(trial_table(2, effect_sd={"initial_direction_error_deg": 1.0}))
+    metric = "initial_direction_error_deg"
+    doc = results_to_json(results)["metrics"][metric]
+    mapping = doc["effects"]["mapping"]
+    assert 0.0 < mapping["partial_eta_sq"] < 1.0
+    assert mapping["sphericity"]["p_gg"] >= mapping["p"]  # the correction never emboldens
+    assert 0.5 <= mapping["sphericity"]["epsilon_gg"] <= 1.0  # 1 / (k - 1) .. 1 for 3 levels
+    assert all(np.isfinite(p["d"]) for p in doc["tukey_kramer"])
+    sentence = figure_sentence(results, (metric,))
+    assert "GG p = " in sentence and "ηp² = " in sentence and "(d = " in sentence

@@ -29,6 +29,7 @@ VS_METHODS = ("refined", "segments")
 class MimicryStudyConfig(StudyConfig):
     """The mimicry study's design (2.3) and the variable-similarity fit of its analysis."""
 
+    MECHANISMS_OF: ClassVar[str | None] = "mimicry"
     QUICK: ClassVar[dict[str, int]] = {"subjects": 3, "loops": 3}
 
     subjects: int = setting(9, "Simulated people (2.3: nine).", low=1)
@@ -44,6 +45,14 @@ class MimicryStudyConfig(StudyConfig):
         "samples) or 'segments' (2.4.4 as written).",
         choices=VS_METHODS,
     )
+
+    def check(self) -> None:
+        if self.loops is not None:
+            from teleoplab.calibration.preprocess import TRIM_CH2, check_loops
+            from teleoplab.calibration.trajectories import CHAPTER2_MOTIONS
+
+            numbered = [m for name, m in CHAPTER2_MOTIONS.items() if not name.endswith("practice")]
+            check_loops("loops", numbered, self.loops, TRIM_CH2)
 
 
 class MimicryStudy(Study[MimicryStudyConfig, "MimicryResults"]):
@@ -67,7 +76,8 @@ class MimicryStudy(Study[MimicryStudyConfig, "MimicryResults"]):
     def run(self, config: MimicryStudyConfig, out_dir: Path) -> Path:
         from teleoplab.studies.mimicry.protocol import plan_study, run_study
 
-        plans = plan_study(out_dir, subjects=config.subjects, seed=config.seed, loops=config.loops)
+        plans = plan_study(out_dir, subjects=config.subjects, seed=config.seed, loops=config.loops,
+                           ablate=config.ablate)  # fmt: skip
         run_study(plans, scheduler=config.scheduler, workers=config.workers,
                   progress=config.progress)  # fmt: skip
         return Path(out_dir) / "recordings"

@@ -57,6 +57,7 @@ from teleoplab.runtime.registry import BackendContext, register_backend
 from teleoplab.runtime.replay import register_replay_renderer
 from teleoplab.runtime.safety import SafetyLimits, SafetyState, SafetySupervisor
 from teleoplab.runtime.session import SessionConfig, build_devices, run_session
+from teleoplab.runtime.view3d import table_view
 from teleoplab.sim.scene import target_surface_m
 from teleoplab.studies.pick_and_place import trial as trial_steps
 from teleoplab.studies.pick_and_place.events import EventTally
@@ -369,7 +370,14 @@ class PickPlaceOnRuntime:
         )
         self.ratings, self.end_s = ratings, t_s
         self.log.event(
-            t_s, "survey", {"block": self.spec.block, "label": self.spec.label, **ratings}
+            t_s,
+            "survey",
+            {
+                "block": self.spec.block,
+                "label": self.spec.label,
+                **ratings,
+                "answered_by": "model",
+            },  # a formula's answers, not measured
         )
         self.done = True
         runtime.stop()
@@ -464,8 +472,15 @@ def run_pick_and_place_session(
         on_tick=on_tick,
         renderer=protocol.world.renderer,
         streams=session_streams(log_wrist=spec.log_wrist),
+        view=table_view(_servo_box(devices), spec.object_name),
     )
     return result, protocol
+
+
+def _servo_box(devices: Devices) -> list[list[float]] | None:
+    """The Cartesian servos' box (the 3-D view's workspace outline)."""
+    doc = devices.robot.controller().to_dict()
+    return None if doc is None else doc.get("workspace_m")  # type: ignore[return-value]
 
 
 def run_block(

@@ -26,10 +26,13 @@ import numpy as np
 
 from teleoplab.errors import ConfigError
 from teleoplab.haptics import HapticModes
+from teleoplab.io.foxglove_view import FoxgloveView
 from teleoplab.io.sessionlog import SessionLogWriter
 from teleoplab.operator.grasp_traits import GraspTraits, draw_grasp_traits
+from teleoplab.operator.mechanisms import ablate
 from teleoplab.operator.population import draw_population
 from teleoplab.runtime.recorder import RuntimeRecorder
+from teleoplab.runtime.view3d import table_view
 from teleoplab.studies.executor import run_subjects, subject_rng
 from teleoplab.studies.pick_and_place.live import (
     DECISION_TICKS,
@@ -96,6 +99,7 @@ class SubjectSpec:
     log_wrist: bool = False
     max_trial_s: float = 30.0
     conditions: tuple[HapticModes, ...] = ()
+    ablate: tuple[str, ...] = ()  # mechanisms switched off (operator.mechanisms)
 
 
 @dataclass
@@ -127,8 +131,9 @@ def run_subject(spec: SubjectSpec) -> SubjectResult:
     """All blocks of one subject; writes the subject's session log (module-level: picklable)."""
     rng = subject_rng(spec.study_seed, spec.index)
     person = draw_population(spec.index + 1, spec.study_seed)[spec.index]
-    traits = _grasp_traits(spec)
-    person = replace(person, extra=(*person.extra, ("grasp", traits)))
+    person = ablate(replace(person, extra=(*person.extra, ("grasp", _grasp_traits(spec)))),
+                    spec.ablate)  # fmt: skip
+    traits: GraspTraits = person.traits("grasp")
     blocks = block_order(rng, spec)
     path = Path(spec.out_dir) / "logs" / f"{spec.subject_id}.mcap"
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -148,6 +153,7 @@ def run_subject(spec: SubjectSpec) -> SubjectResult:
         recorder = RuntimeRecorder(log, 1.0 / PERIOD_S, 1.0 / (DECISION_TICKS * PERIOD_S), dims=3)
         for stream in session_streams(spec.log_wrist):
             log.add_stream(stream)
+        FoxgloveView.on_writer(log, table_view(object_name=spec.group))  # docs/foxglove.md
         end_k = 0  # the last tick so far
         for b, block in enumerate(blocks):
             start_s = (end_k + BLOCK_GAP_TICKS) * PERIOD_S
@@ -207,6 +213,7 @@ def design_study(
     gain_scheduling: bool = False,
     log_wrist: bool = False,
     conditions: list[HapticModes] | None = None,
+    ablate: tuple[str, ...] = (),
 ) -> list[SubjectSpec]:
     """Subjects S01.. with the first half on the cup and the second half on the block (§5.3)."""
     if n_subjects < 2:
@@ -226,6 +233,7 @@ def design_study(
             gain_scheduling,
             log_wrist,
             conditions=conds,
+            ablate=tuple(ablate),
         )
         for i in range(n_subjects)
     ]

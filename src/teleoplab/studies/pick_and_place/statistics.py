@@ -71,7 +71,8 @@ def _anova(df: pd.DataFrame, value: str) -> pd.DataFrame | None:
 
 def rm_anova_table(trials: pd.DataFrame, values: tuple[str, ...] = METRICS) -> pd.DataFrame:
     """Table 5.1: F and p of each factor's main effect per group and metric, with the change
-    (mean on minus mean off of the per-subject means)."""
+    (mean on minus mean off of the per-subject means), the Greenhouse-Geisser p beside each p
+    (two-level factors: epsilon 1) and partial eta squared."""
     rows = []
     for value in values:
         means = subject_means(trials, value)
@@ -86,13 +87,24 @@ def rm_anova_table(trials: pd.DataFrame, values: tuple[str, ...] = METRICS) -> p
                     "change_on_minus_off": float(delta),
                     "F": np.nan,
                     "p": np.nan,
+                    "p_gg": np.nan,
+                    "epsilon_gg": np.nan,
+                    "partial_eta_sq": np.nan,
                     "subjects": int(df["subject"].nunique()),
                 }
                 if table is not None and factor in table.index:
-                    row["F"] = float(table.loc[factor, "F Value"])
-                    row["p"] = float(table.loc[factor, "Pr > F"])
+                    row.update(_effect(table.loc[factor]))
                 rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _effect(line: pd.Series) -> dict[str, float]:
+    """F, p, the Greenhouse-Geisser p and partial eta squared of one factor. Every factor has
+    two levels (on, off), where sphericity holds by construction (one difference per subject:
+    Mauchly's W = 1, epsilon = 1), so the corrected p is the p itself."""
+    f, df, df_resid = float(line["F Value"]), float(line["Num DF"]), float(line["Den DF"])
+    return {"F": f, "p": float(line["Pr > F"]), "p_gg": float(line["Pr > F"]),
+            "epsilon_gg": 1.0, "partial_eta_sq": f * df / (f * df + df_resid)}  # fmt: skip
 
 
 def event_table(trials: pd.DataFrame) -> pd.DataFrame:
@@ -170,14 +182,30 @@ class PickAndPlaceResults:
     figures: dict[str, str] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, object]:
-        """results.json: trial and subject counts, Table 5.2's events, the §6.2 comparison."""
-        return {
+        """results.json: trial and subject counts, Table 5.1's tests, Table 5.2's events, the
+        questionnaire's tests (modelled answers), the §6.2 comparison."""
+        from teleoplab.analysis.results_json import clean
+        from teleoplab.studies.pick_and_place.survey import SHORT_NAMES
+
+        kept = factorial(self.trials)
+        survey_means = (
+            self.surveys.groupby(["group", *FACTORS])[list(SHORT_NAMES)].mean().stack()
+            if len(self.surveys)
+            else pd.Series(dtype=float)
+        )
+        doc: dict[str, object] = clean({
             "trials": len(self.trials),
             "unstable_trials": len(self.unstable),
             "subjects": int(self.trials["subject"].nunique()),
+            "anova": self.anova.to_dict(orient="records"),
+            "closing_speed_by_group": kept.groupby("group")["closing_speed_m_s"].mean().to_dict(),
             "events": self.events.to_dict(orient="records"),
+            "survey_anova": self.survey_anova.to_dict(orient="records"),
+            "survey_means": {"modelled": True, "min": survey_means.min(),
+                             "max": survey_means.max()},
             "scheduling": self.scheduling.to_dict(orient="records"),
-        }
+        })  # fmt: skip
+        return doc
 
     def describe(self) -> list[str]:
         """Subjects, trials and the trials left out for unstable physics."""

@@ -25,6 +25,7 @@ if TYPE_CHECKING:
 class PickAndPlaceStudyConfig(StudyConfig):
     """The pick-and-place study's design (5.3)."""
 
+    MECHANISMS_OF: ClassVar[str | None] = "pick-and-place"
     QUICK: ClassVar[dict[str, int]] = {"subjects": 2, "trials": 1}
 
     subjects: int = setting(
@@ -41,6 +42,14 @@ class PickAndPlaceStudyConfig(StudyConfig):
         None,
         "The design as comma-separated labels (default all eight: none,G,C,A,G+C,G+A,C+A,"
         "G+C+A); it must be the full 2x2x2 factorial.",
+    )
+
+    export: str | None = setting(
+        None,
+        "Also write the simulated demonstrations as one dataset in OUT/lerobot: lerobot "
+        "(a LeRobot dataset, one episode per trial, the condition in its episode table; "
+        "docs/datasets.md; needs teleoplab[lerobot]).",
+        choices=("lerobot",),
     )
 
     def check(self) -> None:
@@ -82,10 +91,22 @@ class PickAndPlaceStudy(Study[PickAndPlaceStudyConfig, "PickAndPlaceResults"]):
             gain_scheduling=config.gain_scheduling,
             log_wrist=config.wrist,
             conditions=design,
+            ablate=config.ablate,
         )
         run_study(specs, scheduler=config.scheduler, workers=config.workers,
                   progress=config.progress)  # fmt: skip
-        return Path(out_dir) / "logs"
+        logs = Path(out_dir) / "logs"
+        if config.export == "lerobot":
+            from teleoplab.studies.pick_and_place.dataset import export_study
+
+            export_study(
+                sorted(logs.glob("*.mcap")),
+                Path(out_dir) / "lerobot",
+                scheduler=config.scheduler,
+                workers=config.workers,
+                progress=config.progress,
+            )
+        return logs
 
     def analyze(
         self, logs: Path | Sequence[Path], config: PickAndPlaceStudyConfig

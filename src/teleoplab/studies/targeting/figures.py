@@ -89,7 +89,7 @@ def _stat_line(test: AnovaResult | str) -> str:
     if isinstance(test, str):
         return test
     e = test.effects["mapping"]
-    return f"F = {e.f:.3g}, {format_p(e.p)}"
+    return f"F = {e.f:.3g}, {format_p(e.p)}\n{e.correction_text()}"
 
 
 def metric_figure(results: TargetingResults, metrics: Sequence[str]) -> Figure:
@@ -126,15 +126,18 @@ def figure_sentence(results: TargetingResults, metrics: Sequence[str]) -> str:
         e = test.effects["mapping"]
         if not e.significant:
             parts.append(
-                f"{label} did not differ between mappings (F = {e.f:.3g}, {format_p(e.p)})"
+                f"{label} did not differ between mappings (F = {e.f:.3g}, {format_p(e.p)}; "
+                f"{e.correction_text()})"
             )
             continue
         pairs = [
-            f"{p.b} {'>' if p.mean_diff > 0 else '<'} {p.a}" for p in test.pairs if p.significant
+            f"{p.b} {'>' if p.mean_diff > 0 else '<'} {p.a} (d = {abs(p.d):.2f})"
+            for p in test.pairs
+            if p.significant
         ]
         parts.append(
-            f"{label} differed between mappings (F = {e.f:.3g}, {format_p(e.p)})"
-            + (f", Tukey-Kramer: {', '.join(pairs)}" if pairs else "")
+            f"{label} differed between mappings (F = {e.f:.3g}, {format_p(e.p)}; "
+            f"{e.correction_text()})" + (f", Tukey-Kramer: {', '.join(pairs)}" if pairs else "")
         )
     return "; ".join(parts) + "."
 
@@ -183,6 +186,12 @@ def grouped_box_figure(
     return fig
 
 
+def surveys_modelled(results: TargetingResults) -> bool:
+    """Whether the survey answers came from simulated people's formula (not measured)."""
+    tlx = results.tlx
+    return tlx is not None and "answered_by" in tlx and bool(tlx["answered_by"].eq("model").any())
+
+
 def tlx_figure(results: TargetingResults) -> Figure:
     """Fig. 3.11: the six TLX ratings (0 best, 100 worst) under each mapping."""
     if results.tlx is None:
@@ -200,7 +209,8 @@ def tlx_figure(results: TargetingResults) -> Figure:
         TLX_SCALES,
         "mapping",
         results.mappings,
-        ylabel="TLX rating (0 = very low, 100 = very high)",
+        ylabel="TLX rating (0 = very low, 100 = very high)"
+        + (" - MODELLED answers" if surveys_modelled(results) else ""),
     )
 
 
@@ -233,5 +243,6 @@ def preference_figure(results: TargetingResults) -> Figure:
     ax.set_ylabel("subjects preferring it")
     ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     asked = int(np.sum(counts))
-    ax.set_title(f"Which motion mapping did you prefer? ({asked} asked)", fontsize=9)
+    modelled = " - MODELLED answers" if surveys_modelled(results) else ""
+    ax.set_title(f"Which motion mapping did you prefer? ({asked} asked){modelled}", fontsize=9)
     return fig

@@ -17,6 +17,7 @@ from teleoplab.analysis.subject_anova import AnovaResult
 from teleoplab.analysis.trial_figure import trial_figure
 from teleoplab.analysis.warp_figure import warp_figure
 from teleoplab.errors import TeleoplabError
+from teleoplab.studies.reproduction import write_reproduction
 from teleoplab.studies.targeting import figures as figs
 from teleoplab.studies.targeting.metrics import TargetingTrial
 from teleoplab.studies.targeting.statistics import TargetingResults
@@ -57,7 +58,9 @@ def write_report(
     out = Path(out_dir)
     (out / "figures").mkdir(parents=True, exist_ok=True)
     report = TargetingReport(out, out / "results.json")
-    report.results_json.write_text(json.dumps(results.to_json(), indent=2, allow_nan=False))
+    doc = results.to_json()
+    report.results_json.write_text(json.dumps(doc, indent=2, allow_nan=False))
+    report.tables["reproduction"] = write_reproduction("targeting", doc, out)
     trials = results.trials.assign(kept=results.trials.index.isin(results.kept_trials.index))
     tables = {
         "trials": trials,
@@ -150,10 +153,14 @@ def _tlx_sentence(results: TargetingResults) -> str:
     hits = [t.dv for t in tests if t.effects["mapping"].significant]
     if not tests:
         return "NASA-TLX ratings per mapping (no ANOVA could be computed)."
-    return "NASA-TLX ratings per mapping (lower is less demanding); the three-way ANOVA found " + (
-        f"a mapping effect on {', '.join(hits)}."
-        if hits
-        else "no mapping effect on any of the six questions."
+    who = " (modelled answers of simulated people)" if figs.surveys_modelled(results) else ""
+    return (
+        f"NASA-TLX ratings per mapping{who} (lower is less demanding); the three-way ANOVA found "
+        + (
+            f"a mapping effect on {', '.join(hits)}."
+            if hits
+            else "no mapping effect on any of the six questions."
+        )
     )
 
 
@@ -168,7 +175,7 @@ def _washout_sentence(results: TargetingResults) -> str:
         verdict = "an" if e.significant else "no significant"
         extra = (
             f"; {verdict} after-effect of the mapping tested before (F = {e.f:.3g}, "
-            f"{format_p(e.p)})"
+            f"{format_p(e.p)}; {e.correction_text()})"
         )
     return (
         f"Washout mimicry error by the mapping applied (outline) and the mapping tested "
@@ -181,4 +188,5 @@ def _preference_sentence(results: TargetingResults) -> str:
         return ""
     counts = {m: results.preferences.get(m, 0) for m in results.mappings}
     listing = ", ".join(f"{n} {m}" for m, n in counts.items())
-    return f"Final preference ({listing})."
+    who = "; modelled answers of simulated people" if figs.surveys_modelled(results) else ""
+    return f"Final preference ({listing}{who})."

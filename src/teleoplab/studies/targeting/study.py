@@ -34,6 +34,7 @@ if TYPE_CHECKING:
 class TargetingStudyConfig(StudyConfig):
     """The targeting study's design (3.3) and how its logs are read (3.4)."""
 
+    MECHANISMS_OF: ClassVar[str | None] = "targeting"
     QUICK: ClassVar[dict[str, int]] = {
         "subjects": 2, "sets": 1, "targets_per_set": 12, "calibration_loops": 3,
     }  # fmt: skip
@@ -70,6 +71,13 @@ class TargetingStudyConfig(StudyConfig):
     def check(self) -> None:
         if self.population_mapping is not None and not Path(self.population_mapping).is_file():
             raise ConfigError(f"population_mapping: no such file {self.population_mapping}")
+        if self.calibration_loops is not None or self.washout_loops is not None:
+            from teleoplab.calibration.preprocess import TRIM_CH2, TRIM_WASHOUT, check_loops
+            from teleoplab.calibration.trajectories import CHAPTER3_MOTIONS, WASHOUT_MOTION
+
+            check_loops("calibration_loops", CHAPTER3_MOTIONS.values(), self.calibration_loops,
+                        TRIM_CH2)  # fmt: skip
+            check_loops("washout_loops", [WASHOUT_MOTION], self.washout_loops, TRIM_WASHOUT)
 
 
 class TargetingStudy(Study[TargetingStudyConfig, "TargetingAnalysis"]):
@@ -113,6 +121,7 @@ class TargetingStudy(Study[TargetingStudyConfig, "TargetingAnalysis"]):
             allow_fold=config.allow_fold,
             allow_folded_fit=not config.refuse_folded_fits,
             population_file=config.population_mapping,
+            ablate=config.ablate,
         )
         results = run_subjects(run_subject, plans, scheduler=config.scheduler,
                                workers=config.workers, progress=config.progress,
