@@ -32,8 +32,10 @@ def twin(
     """Serve the PR2's topics from teleoplab's MuJoCo PR2 (planar arm, gripper scene) at the
     PR2's rates: joint_states, r_arm_controller/command, r_gripper_controller/command and
     state, pressure/ and accelerometer/r_gripper_motor. Needs a ROS master (roscore)."""
+    from teleoplab.runtime.ros1.messages import require_ros
     from teleoplab.runtime.ros1.twin import PR2Twin
 
+    require_ros()  # before anything is built: say how to install ROS, not that it serves
     node = PR2Twin(
         seed=seed,
         object_name=object_name,
