@@ -24,6 +24,12 @@ if TYPE_CHECKING:
     from teleoplab.runtime.session import SessionConfig
 
 BACKEND = "Registry name (the list below)."
+#: the supervisor's stopping events, as the run's summary explains them
+SAFETY_STOPS = {
+    "dropout_stop": "ramped to a stop; clutch to resume",
+    "device_fault_stop": "ramped to a stop; clutch to resume once the robot answers",
+    "estop": "the command froze",
+}
 
 
 def run(
@@ -349,6 +355,9 @@ def _report(result: RunResult, log: Path, realtime: bool) -> None:
             what = data.get("reason") or "healthy again, feedback resumed"
             held = "haptic device held safe" if kind == "haptic_fault" else "haptic device"
             typer.echo(f"{held} at {t_s:.3f} s: {what}", err=True)
+        if kind in SAFETY_STOPS:
+            why = data.get("reason") or "no hand samples"
+            typer.echo(f"safety: {kind} at {t_s:.3f} s ({why}): {SAFETY_STOPS[kind]}")
 
 
 def replay(

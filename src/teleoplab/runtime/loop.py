@@ -176,6 +176,7 @@ class Runtime:
         self._haptic_fault: str | None = None
         self._haptic_safe = False  # the device held safe this tick (supervisor or its fault)
         self._inputs: list[OperatorInput] = []  # appended from any thread
+        self._robot_valid = True  # the robot's last reading was valid (a change is an input)
         self._wd: Watchdog | None = None
         self._stop_requested = False
         self._terminate: str | None = None
@@ -549,7 +550,12 @@ class Runtime:
     def _efferent(self, t: float, out: SafetyOutput) -> None:
         robot = self.devices.robot
         robot.advance(t)
-        self._robot_state = robot.read(t)
+        state = self._robot_state = robot.read(t)
+        if state.valid is not self._robot_valid:
+            self._robot_valid = state.valid
+            if not state.valid:  # an input, so that a replay re-delivers it at this tick
+                why = robot.fault or ROBOT_LOST
+                self._inputs.append(("device_fault", {"device": "robot", "reason": why}))
         path = self._path
         if path.dims == 3:
             self._joint_sent = path.robot.command(path.arm.step(out.x_m, out.y_m, out.z_m), t)
@@ -642,10 +648,14 @@ class _TerminatedError(Exception):
     """:meth:`Runtime.terminate` was called: stop safely."""
 
 
+ROBOT_LOST = "the robot's state is invalid (stale: its link, driver or the robot stopped)"
+
+
 OPERATOR_INPUTS: dict[str, Callable[[SafetySupervisor, dict[str, object]], None]] = {
     "clutch": lambda sup, d: sup.set_clutch(bool(d["engaged"])),
     "estop": lambda sup, d: sup.estop(str(d.get("reason", "operator"))),
     "reset_estop": lambda sup, d: sup.reset_estop(),
+    "device_fault": lambda sup, d: sup.device_fault(str(d["device"]), str(d["reason"])),
 }
 """Operator inputs a tracker can deliver (a replay re-delivers the logged ones)."""
 

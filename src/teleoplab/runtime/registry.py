@@ -52,6 +52,9 @@ BUILTIN: dict[str, str] = {
     "haptic.replay": "teleoplab.runtime.backends.replay:ReplayHapticDevice",
     "tracker.lsl": "teleoplab.runtime.backends.lsl:LslHandTracker",
     "haptic.serial": "teleoplab.runtime.backends.serial_device:SerialHapticDevice",
+    "tracker.ros1": "teleoplab.runtime.backends.ros1:RosHandTracker",
+    "robot.ros1": "teleoplab.runtime.backends.ros1:RosArm",
+    "gripper.ros1": "teleoplab.runtime.backends.ros1:RosGripper",
 }
 
 
