@@ -53,7 +53,10 @@ def test_a_person_whose_errors_turn_far_more_is_outside_the_reference(reference)
     others = [r.values["rotation_deg"] for r in odd.reference]
     assert odd.percentiles["rotation_deg"] == 0.0, (odd.person.values, others)
     assert odd.percentiles["systematic_error_mm"] == 100.0
-    assert np.nanmax(np.abs(odd.cell_z)) > np.nanmax(np.abs(typical.cell_z))
+    # on the map, unusual on average over the cells both share with the reference: with a
+    # reference of three people one cell's z can be large for anyone (the typical person's
+    # largest is 5.2 with seed 5), so the largest is no measure of a person
+    assert np.nanmean(np.abs(odd.cell_z)) > np.nanmean(np.abs(typical.cell_z))
 
 
 def test_cli_writes_one_page_per_person_with_the_disclaimer(reference, tmp_path) -> None:

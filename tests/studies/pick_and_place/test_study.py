@@ -157,7 +157,10 @@ def _block(
 
 @pytest.mark.slow
 def test_one_trial_end_to_end_into_a_session_log(tmp_path: Path) -> None:
-    protocol, session = _block(tmp_path / "s.mcap", HapticModes(True, True, True))
+    # grip and contact feedback, no vibration: with vibration on, this person lets go when the
+    # robot's own vibration during the lowering reaches their threshold and feels like the
+    # table (3.8 cm up: a drop on placement; docs/reproduction.md, the chapter 5 causes)
+    protocol, session = _block(tmp_path / "s.mcap", HapticModes(True, True, False))
     assert protocol.done and protocol.unstable_trials == 0
     row = trial_table(session).iloc[0]
     assert row["completed"]
