@@ -18,6 +18,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
 
+# the console's own backends (tracker "console", haptic "console") register on import; every
+# activity's session names them, so an activity must not depend on the server having run first
+from teleoplab.console import haptic_device as _haptic_device  # noqa: F401
+from teleoplab.console import pointer as _pointer  # noqa: F401
 from teleoplab.errors import ConfigError, InputError
 from teleoplab.runtime.session import SessionConfig
 
