@@ -151,6 +151,33 @@ def _read_session(path: Path) -> object:
     return read_session(path)
 
 
+# The console's message edge (one client frame, docs/console-protocol.md): the same damage as
+# a file, read by the server's parser; a frame is either a message or a MessageError.
+_CONSOLE_FRAMES = {
+    "console_pointer": {"type": "pointer", "seq": 7, "canvas_px": [800, 600],
+                        "samples": [[1000.0, 400.0, 300.0, 0], [1008.0, 410.5, 301.0, 1]]},
+    "console_answer": {"type": "answer", "seq": 3, "screen": "tlx",
+                       "data": {"ratings": {"mental": 40, "effort": 55}, "notes": ["ok"]}},
+    "console_start": {"type": "start", "seq": 1, "activity": "targeting",
+                      "options": {"participant": "P01", "arm_length_m": 0.65, "blocks": 3}},
+}  # fmt: skip
+
+
+def _frame(name: str) -> Callable[[Path], Path]:
+    def write(folder: Path) -> Path:
+        path = folder / f"{name}.json"
+        path.write_text(json.dumps(_CONSOLE_FRAMES[name]))
+        return path
+
+    return write
+
+
+def _read_frame(path: Path) -> object:
+    from teleoplab.console.messages import parse_message
+
+    return parse_message(path.read_bytes())
+
+
 EDGES = {
     e.name: e
     for e in (
@@ -163,6 +190,7 @@ EDGES = {
         Edge("recording_xdf", "r.xdf", _xdf, _read_recording),
         Edge("recording_mcap", "r.mcap", _session_log, _read_recording),
         Edge("session_log", "r.mcap", _session_log, _read_session),
+        *(Edge(n, f"{n}.json", _frame(n), _read_frame, is_json=True) for n in _CONSOLE_FRAMES),
     )
 }
 

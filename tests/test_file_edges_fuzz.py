@@ -1,4 +1,4 @@
-"""Fuzzing every file edge with hypothesis: a damaged file is read or refused, never a crash.
+"""Fuzzing every file and message edge with hypothesis: read or refused, never a crash.
 
 Each edge of :mod:`tests.file_edges` reads damaged variants of a valid file (byte flips, cuts,
 repeats; JSON values of the wrong type, huge integers, deep nesting) and must either read it
@@ -18,7 +18,8 @@ from hypothesis import strategies as st
 
 from .file_edges import EDGES, mutate, outcome
 
-FAST = ["mapping", "protocol", "kept_calibration", "xy_csv", "recording_csv", "session_log"]
+FAST = ["mapping", "protocol", "kept_calibration", "xy_csv", "recording_csv", "session_log",
+        "console_pointer", "console_answer", "console_start"]  # fmt: skip
 SLOW = ["recording_mcap", "recording_xdf", "recording_c3d"]  # a child process per C3D read
 
 

@@ -20,7 +20,7 @@ from mcap.exceptions import EndOfFile, McapError, RecordLengthLimitExceeded
 from mcap.records import Channel, Footer, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
-from teleoplab.errors import FileFormatError, InputError
+from teleoplab.errors import FileFormatError, InputError, TeleoplabError
 from teleoplab.io._cdr_block import decode_block
 from teleoplab.io.sessionlog_format import (
     EVENTS_TOPIC,
@@ -32,6 +32,7 @@ from teleoplab.io.sessionlog_format import (
     Stream,
     StreamSpec,
 )
+from teleoplab.validation import load_json
 
 _MCAP_MAGIC = b"\x89MCAP0\r\n"
 # What a damaged record raises: MCAP's own errors, CRC mismatches (ValueError), bad JSON or
@@ -62,6 +63,19 @@ class _Collector:
         self.complete = False  # footer and closing magic both read
 
     def take(self, record: Any) -> None:
+        """One record; a damaged one (bad JSON, missing or mistyped fields) is a
+        :class:`~teleoplab.errors.FileFormatError` naming the file and the record kind."""
+        try:
+            self._take(record)
+        except TeleoplabError:
+            raise
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:
+            kind = type(record).__name__.lower()
+            raise FileFormatError(
+                f"{self.path}: a damaged {kind} record ({type(exc).__name__}: {exc})"
+            ) from None
+
+    def _take(self, record: Any) -> None:
         if isinstance(record, Metadata) and record.name == SESSION_METADATA:
             self._take_metadata(record)
         elif isinstance(record, Channel):
@@ -74,7 +88,10 @@ class _Collector:
             pass  # the channel's spec (its metadata) is what the reader needs
 
     def _take_metadata(self, record: Metadata) -> None:
-        decoded = {key: json.loads(value) for key, value in record.metadata.items()}
+        where = f"{self.path}: metadata"
+        decoded = {
+            key: load_json(value, f"{where} {key!r}") for key, value in record.metadata.items()
+        }
         version = decoded.get("format_version", self.metadata.get("format_version"))
         if not isinstance(version, int) or not 1 <= version <= FORMAT_VERSION:
             raise FileFormatError(
