@@ -1,4 +1,4 @@
-"""Fuzz every file and console-message edge of teleoplab: inputs tried, clear errors, tracebacks and hangs.
+"""Fuzz every file and console-message edge: inputs tried, clear errors, tracebacks, hangs.
 
 Each edge of ``tests/file_edges.py`` (mapping, protocol and kept-calibration JSON, the t,x,y
 CSV, recordings in CSV, C3D, XDF and MCAP, session logs) starts from a valid file written by
