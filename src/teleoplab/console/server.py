@@ -263,14 +263,20 @@ async def serve_forever(console: RunningConsole) -> None:
     robot ramped to a stop, its log closed) and close every socket."""
     stop = asyncio.Event()
     loop = asyncio.get_running_loop()
-    with contextlib.suppress(NotImplementedError, RuntimeError, ValueError):  # Windows, a thread
+    with contextlib.suppress(*_NO_SIGNAL_HANDLERS):
         loop.add_signal_handler(signal.SIGTERM, stop.set)
     try:
         await stop.wait()
     finally:
-        with contextlib.suppress(NotImplementedError, RuntimeError, ValueError):
+        with contextlib.suppress(*_NO_SIGNAL_HANDLERS):
             loop.remove_signal_handler(signal.SIGTERM)
         await console.close()
+
+
+# asyncio has no signal handlers on Windows (NotImplementedError), nor in a loop that is not
+# the main thread's (RuntimeError, ValueError: a test serving from a thread); there SIGTERM
+# keeps its default and Ctrl-C or cancelling still stops the console
+_NO_SIGNAL_HANDLERS = (NotImplementedError, RuntimeError, ValueError)
 
 
 __all__ = [
