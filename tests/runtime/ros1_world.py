@@ -37,15 +37,31 @@ def require_ros() -> None:
         pytest.skip(reason)
 
 
+MASTER_READY_S = 60.0  # roslaunch starts rosmaster in a few seconds, more on a loaded CI box
+
+
 def start_master(port: int, log_dir: Path) -> subprocess.Popen[bytes]:
-    """``roscore -p port`` in its own process group (stop it with :func:`os.killpg`)."""
-    return subprocess.Popen(
+    """``roscore -p port`` in its own process group (stop it with :func:`os.killpg`), returned
+    once its master answers: a client started earlier (``rostopic``) would exit 1 at once."""
+    master = subprocess.Popen(
         ["roscore", "-p", str(port)],
         env=ros_env(log_dir, master_port=port),
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         start_new_session=True,
     )
+    deadline = time.monotonic() + MASTER_READY_S
+    while True:
+        try:
+            master_pid(port)
+            return master
+        except OSError:
+            if master.poll() is not None:
+                raise RuntimeError(f"roscore -p {port} exited {master.returncode}") from None
+            if time.monotonic() > deadline:
+                os.killpg(master.pid, signal.SIGKILL)
+                raise RuntimeError(f"roscore -p {port} did not answer in {MASTER_READY_S} s") from None
+            time.sleep(0.1)
 
 
 def master_pid(port: int) -> int:

@@ -120,7 +120,9 @@ def test_roscore_dying_ramps_the_session_to_a_stop(ros1_world: RosWorld, tmp_pat
         log = tmp_path / "no-master.mcap"
         run = _run(ros1_world, log, 12.0, "", *PATIENT, master_port=port)
         echo = [sys.executable, "/usr/bin/rostopic", "echo", "-n", "1", topics.ARM_COMMAND]
-        subprocess.run(echo, env=env, capture_output=True, timeout=600, check=True)
+        # the session is commanding the arm before the master goes
+        heard = subprocess.run(echo, env=env, capture_output=True, text=True, timeout=120)
+        assert heard.returncode == 0, (heard.stderr, run.poll())
         time.sleep(1.0)
         os.kill(master_pid(port), signal.SIGKILL)  # rosmaster itself, no goodbye
         out, err = run.communicate(timeout=600)
