@@ -187,6 +187,10 @@ def _check_reading(kind: str, device: Device, reading: object) -> None:
             assert isinstance(value, float) and (math.isfinite(value) or not valid), f.name
         elif hint is bool or hint is int:
             assert type(value) is hint, (f.name, type(value))
+        elif f.name == "quat_wxyz":  # None (position only) or a unit quaternion
+            if value is not None:
+                assert len(value) == 4 and all(type(c) is float for c in value), value
+                assert abs(math.fsum(c * c for c in value) - 1.0) < 1e-6 or not valid, value
         else:  # the gripper's arrays: 22 pressure cells per finger, 3 x 3 accelerations
             assert isinstance(value, np.ndarray) and value.dtype == np.float64, f.name
             assert value.shape == ((3, 3) if f.name == "accel_m_s2" else (22,)), f.name

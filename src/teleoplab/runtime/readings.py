@@ -24,6 +24,9 @@ class HandSample:
     y_m: float
     valid: bool = True  # the tracker's own flag (marker occluded, stream gap...)
     z_m: float = 0.0
+    # the hand's orientation in the same frame as a unit quaternion, scalar first (w, x, y, z:
+    # MuJoCo's convention); None for a position-only tracker (issue 17)
+    quat_wxyz: tuple[float, float, float, float] | None = None
 
 
 @dataclass(frozen=True, slots=True)
