@@ -60,7 +60,7 @@ def start_master(port: int, log_dir: Path) -> subprocess.Popen[bytes]:
                 raise RuntimeError(f"roscore -p {port} exited {master.returncode}") from None
             if time.monotonic() > deadline:
                 os.killpg(master.pid, signal.SIGKILL)
-                raise RuntimeError(f"roscore -p {port} did not answer in {MASTER_READY_S} s") from None
+                raise RuntimeError(f"roscore -p {port} silent for {MASTER_READY_S} s") from None
             time.sleep(0.1)
 
 
