@@ -46,17 +46,23 @@ def check_finite(arr: FloatArray, name: str) -> FloatArray:
 
 
 def check_points(
-    xy: ArrayLike, name: str = "xy", *, min_samples: int = 1, allow_single: bool = False
+    xy: ArrayLike,
+    name: str = "xy",
+    *,
+    min_samples: int = 1,
+    allow_single: bool = False,
+    dims: int = 2,
 ) -> FloatArray:
-    """Return ``xy`` as a finite float64 ``(n, 2)`` array.
+    """Return ``xy`` as a finite float64 ``(n, dims)`` array (``dims`` 2: the planar shoulder
+    frame; 3: with z up).
 
-    ``allow_single`` accepts one point of shape ``(2,)`` and returns it as ``(1, 2)``.
+    ``allow_single`` accepts one point of shape ``(dims,)`` and returns it as ``(1, dims)``.
     """
     arr = _as_float_array(xy, name)
-    if allow_single and arr.shape == (2,):
-        arr = arr.reshape(1, 2)
-    if arr.ndim != 2 or arr.shape[1] != 2:
-        raise InputError(f"{name}: expected shape (n, 2), got {arr.shape}")
+    if allow_single and arr.shape == (dims,):
+        arr = arr.reshape(1, dims)
+    if arr.ndim != 2 or arr.shape[1] != dims:
+        raise InputError(f"{name}: expected shape (n, {dims}), got {arr.shape}")
     if arr.shape[0] < min_samples:
         raise InputError(
             f"{name}: needs at least {min_samples} samples, got {arr.shape[0]}; "

@@ -169,13 +169,150 @@ class WarpParams(_Record):
         return len(self.centres_x_m)
 
 
+# ------------------------------------------------------------------ 3-D (6.2: beyond chapter 2)
+# The 3-D shoulder frame adds z up to the planar one (x to the right, y forward), so the plane
+# of chapters 2-3 is z = 0 and every planar record is the special case of its 3-D record.
+
+
+@dataclass(frozen=True)
+class CartesianScaling3DParams(_Record):
+    """eq. 2.4.1 in 3-D, ``x_r = s x_h + γ``, ``s`` = robot arm length / human arm length."""
+
+    scale: float
+    offset_x_m: float
+    offset_y_m: float
+    offset_z_m: float
+    human_arm_length_m: float
+    robot_arm_length_m: float
+    frame: str = SHOULDER_FRAME
+
+
+@dataclass(frozen=True)
+class Similarity3DParams(_Record):
+    """eq. 2.4.2 in 3-D, ``x_r = s T x_h + γ``; ``T`` is the rotation of the rotation vector
+    ``rot_*_rad`` (axis times angle), times ``diag(1, -1, 1)`` (y flipped first, as in the
+    plane) when ``reflection``. A planar similarity of angle θ is ``rot = (0, 0, θ)``."""
+
+    scale: float
+    rot_x_rad: float
+    rot_y_rad: float
+    rot_z_rad: float
+    offset_x_m: float
+    offset_y_m: float
+    offset_z_m: float
+    reflection: bool = False
+    frame: str = SHOULDER_FRAME
+
+
+@dataclass(frozen=True)
+class Affine3DParams(_Record):
+    """eq. 2.4.4 in 3-D, ``x_r = T x_h + γ``; ``t_ij`` is row i (robot axis), column j (human
+    axis) of ``T``. A planar affine ``[[a, b], [c, d]]`` is ``t_xx, t_xy, t_yx, t_yy``."""
+
+    t_xx: float
+    t_xy: float
+    t_xz: float
+    t_yx: float
+    t_yy: float
+    t_yz: float
+    t_zx: float
+    t_zy: float
+    t_zz: float
+    offset_x_m: float
+    offset_y_m: float
+    offset_z_m: float
+    frame: str = SHOULDER_FRAME
+
+    def matrix_rows(self) -> tuple[tuple[float, float, float], ...]:
+        return (
+            (self.t_xx, self.t_xy, self.t_xz),
+            (self.t_yx, self.t_yy, self.t_yz),
+            (self.t_zx, self.t_zy, self.t_zz),
+        )
+
+
+#: the seven fields of the 3-D variable similarity, each ``a·x_h + c`` over (x, y, z)
+VS3_FIELDS = ("s", "rx", "ry", "rz", "gx", "gy", "gz")
+
+
+@dataclass(frozen=True)
+class VariableSimilarity3DParams(_Record):
+    """eq. 2.4.6 in 3-D: ``x_r = s(x_h) R(r(x_h)) x_h + γ(x_h)``, each of s, the rotation
+    vector r (rad) and γ (m) an affine function of the hand position: 28 numbers.
+
+    For every field ``F`` of :data:`VS3_FIELDS` the numbers ``F_x, F_y, F_z`` are its slopes
+    along x, y, z and ``F_c`` its value at the shoulder: s in 1/m and 1; r in rad/m and rad;
+    γ dimensionless and m. A planar variable similarity (2.4.4) is ``r = (0, 0, θ)`` and
+    ``γ_z = 0`` with no z slopes: ``s_x = a_s``, ``rz_x = a_θ``, ``gx_c_m = c_γx``, ...
+    """
+
+    s_x_per_m: float
+    s_y_per_m: float
+    s_z_per_m: float
+    s_c: float
+    rx_x_rad_per_m: float
+    rx_y_rad_per_m: float
+    rx_z_rad_per_m: float
+    rx_c_rad: float
+    ry_x_rad_per_m: float
+    ry_y_rad_per_m: float
+    ry_z_rad_per_m: float
+    ry_c_rad: float
+    rz_x_rad_per_m: float
+    rz_y_rad_per_m: float
+    rz_z_rad_per_m: float
+    rz_c_rad: float
+    gx_x: float
+    gx_y: float
+    gx_z: float
+    gx_c_m: float
+    gy_x: float
+    gy_y: float
+    gy_z: float
+    gy_c_m: float
+    gz_x: float
+    gz_y: float
+    gz_z: float
+    gz_c_m: float
+    frame: str = SHOULDER_FRAME
+
+    def as_vector(self) -> tuple[float, ...]:
+        """The 28 numbers: s, rx, ry, rz, gx, gy, gz, each as (x, y, z, c)."""
+        return tuple(float(getattr(self, k)) for k in self.units())
+
+    @classmethod
+    def from_vector(cls, p: object, frame: str = SHOULDER_FRAME) -> VariableSimilarity3DParams:
+        values = [float(v) for v in p]  # type: ignore[attr-defined]
+        return cls(*values, frame=frame)  # type: ignore[misc, arg-type]
+
+    @classmethod
+    def from_planar(cls, p: VariableSimilarityParams) -> VariableSimilarity3DParams:
+        """The planar field of 2.4.4 as the 3-D field it is on z = 0 (no z dependence)."""
+        q = p
+        return cls(
+            q.a_s_per_m, q.b_s_per_m, 0.0, q.c_s,
+            0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, 0.0,
+            q.a_theta_rad_per_m, q.b_theta_rad_per_m, 0.0, q.c_theta_rad,
+            q.a_gx, q.b_gx, 0.0, q.c_gx_m,
+            q.a_gy, q.b_gy, 0.0, q.c_gy_m,
+            0.0, 0.0, 0.0, 0.0,
+            frame=q.frame,
+        )  # fmt: skip
+
+
 __all__ = [
     "SHOULDER_FRAME",
+    "VS3_FIELDS",
+    "Affine3DParams",
     "AffineParams",
+    "CartesianScaling3DParams",
     "CartesianScalingParams",
     "DistanceUnderestimationParams",
     "InertiaAnisotropyParams",
+    "Similarity3DParams",
     "SimilarityParams",
+    "VariableSimilarity3DParams",
     "VariableSimilarityParams",
     "WarpParams",
 ]
