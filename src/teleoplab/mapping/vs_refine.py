@@ -3,11 +3,17 @@
 Started from the segment-plane fit (:mod:`teleoplab.mapping.vs_segments`), it minimises
 ``Σ |f(x_h) - x_r|²`` over all samples with :func:`scipy.optimize.least_squares`
 (Levenberg–Marquardt), which removes the segment fit's bias.
+
+The driver (:func:`refine_projected`: thinning, variable projection, MINPACK's equivalent
+problem) does not depend on the dimension: it is handed a :class:`LinearGivenRotation`, the
+planar one here (the θ plane, three numbers) or the 3-D one of
+:mod:`teleoplab.mapping.vs3_refine` (the rotation-vector planes, twelve numbers).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -60,15 +66,16 @@ class _LinearGivenRotation:
         z = np.zeros((3, 3))
         return np.block([[self.gram_r2, g1, g2], [g1, self.gram_phi, z], [g2, z, self.gram_phi]])
 
-    def solve(self, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """(w1, w2, normal matrix, the nine linear parameters) for the θ plane ``t``."""
+    def solve(self, t: FloatArray) -> tuple[tuple[FloatArray, ...], FloatArray, FloatArray]:
+        """((w1, w2), normal matrix, the nine linear parameters) for the θ plane ``t``."""
         w1, w2 = self.rotate(t)
         G = self.normal_matrix(w1, w2)
         rhs = np.concatenate([self.phi @ (w1 * self.ru + w2 * self.rv), self.phi_ru, self.phi_rv])
-        return w1, w2, G, np.linalg.solve(G, rhs)
+        return (w1, w2), G, np.linalg.solve(G, rhs)
 
-    def residuals_from(self, w1: FloatArray, w2: FloatArray, c: FloatArray) -> FloatArray:
+    def residuals_from(self, w: tuple[FloatArray, ...], c: FloatArray) -> FloatArray:
         """``(2, n)`` residuals (x row, y row) of the nine parameters ``c`` with ``w = T x``."""
+        w1, w2 = w
         s, gx, gy = c.reshape(3, 3) @ self.phi  # the three planes in one product
         out = np.empty((2, len(w1)))
         np.multiply(s, w1, out=out[0])
@@ -79,8 +86,60 @@ class _LinearGivenRotation:
 
     def solution(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
         """The best nine linear parameters for the θ plane ``t`` and their ``(2, n)`` residuals."""
-        w1, w2, _G, c = self.solve(t)
-        return c, self.residuals_from(w1, w2, c)
+        w, _G, c = self.solve(t)
+        return c, self.residuals_from(w, c)
+
+    def jacobian_t(self, w: tuple[FloatArray, ...], G: FloatArray, c: FloatArray) -> FloatArray:
+        """Kaufman's Jacobian of the projected residual, transposed: ``(3, 2n)``."""
+        phi = self.phi
+        n = phi.shape[1]
+        w1, w2 = w
+        s = c[:3] @ phi
+        # ∂f/∂θ_k = s w⊥ φ_k, then projected off span(B) (Kaufman); w ⊥ w⊥ zeroes the s rows.
+        Jt = np.empty((3, 2 * n))  # Jᵀ: one row per θ-plane parameter
+        du, dv = Jt[:, :n], Jt[:, n:]
+        np.multiply(-(s * w2), phi, out=du)
+        np.multiply(s * w1, phi, out=dv)
+        k = np.linalg.solve(G, np.vstack([np.zeros((3, 3)), phi @ du.T, phi @ dv.T]))
+        ks = k[:3].T @ phi
+        du -= w1 * ks
+        du -= k[3:6].T @ phi
+        dv -= w2 * ks
+        dv -= k[6:].T @ phi
+        return Jt
+
+    @staticmethod
+    def rotation_part(p: FloatArray) -> FloatArray:
+        """The θ plane of the twelve-vector."""
+        return p[3:6]
+
+    @staticmethod
+    def assemble(c: FloatArray, t: FloatArray) -> FloatArray:
+        """The twelve-vector from the nine linear numbers and the θ plane."""
+        return np.concatenate([c[:3], t, c[3:]])
+
+
+class LinearGivenRotation(Protocol):
+    """What :func:`refine_projected` needs of a variable similarity in some dimension: the
+    model is linear in all numbers but those of its rotation field ``t``."""
+
+    def solve(self, t: FloatArray) -> tuple[tuple[FloatArray, ...], FloatArray, FloatArray]:
+        """(rotated points, normal matrix, best linear numbers) for the rotation field ``t``."""
+        ...
+
+    def residuals_from(self, w: tuple[FloatArray, ...], c: FloatArray) -> FloatArray:
+        """``(d, n)`` residuals of the linear numbers ``c`` with the rotated points ``w``."""
+        ...
+
+    def solution(self, t: FloatArray) -> tuple[FloatArray, FloatArray]: ...
+
+    def jacobian_t(self, w: tuple[FloatArray, ...], G: FloatArray, c: FloatArray) -> FloatArray:
+        """Kaufman's projected Jacobian, transposed: ``(len(t), d n)``."""
+        ...
+
+    def rotation_part(self, p: FloatArray) -> FloatArray: ...
+
+    def assemble(self, c: FloatArray, t: FloatArray) -> FloatArray: ...
 
 
 THINNED_RATE_HZ = 10.0
@@ -137,23 +196,40 @@ def refine(
     full_start = np.asarray(start, dtype=np.float64)
     lin = _LinearGivenRotation(human, robot)
     step = max_step if len(human) >= MIN_THINNED_SAMPLES * max_step else 1
+    thinned = _LinearGivenRotation(human[::step], robot[::step]) if step > 1 else None
+    result = refine_projected(lin, thinned, full_start, step)
+    params = canonical(result.params, np.array([human[:, 0].mean(), human[:, 1].mean()]))
+    return Refinement(
+        params=params,  # canonical() keeps the field, so rms_m still holds
+        rms_m=result.rms_m,
+        evaluations=result.evaluations,
+        converged=result.converged,
+        step=result.step,
+        inflation=result.inflation,
+    )
+
+
+def refine_projected(
+    lin: LinearGivenRotation, thinned: LinearGivenRotation | None, start: FloatArray, step: int
+) -> Refinement:
+    """The dimension-free driver of :func:`refine`: Levenberg–Marquardt on the rotation field
+    of ``lin`` (all samples) from ``start``, first on ``thinned`` (every ``step``-th sample)
+    when given, continuing on all samples when thinning costs more than ``MAX_INFLATION``."""
     evaluations, inflation = 0, 1.0
-    t = full_start[3:6]
-    if step > 1:
-        t, evaluations, converged = _fit_theta(
-            _LinearGivenRotation(human[::step], robot[::step]), t
-        )
+    t = lin.rotation_part(start)
+    if thinned is not None and step > 1:
+        t, evaluations, converged = _fit_theta(thinned, t)
         c, r = lin.solution(t)
         inflation = thinning_inflation(r, step)
+    else:
+        step = 1
     if step == 1 or inflation > MAX_INFLATION:
         t, more, converged = _fit_theta(lin, t)
         evaluations, step = evaluations + more, 1
         c, r = lin.solution(t)
-    params = np.concatenate([c[:3], t, c[3:]])
-    params = canonical(params, np.array([human[:, 0].mean(), human[:, 1].mean()]))
     return Refinement(
-        params=params,
-        rms_m=float(np.sqrt(np.sum(r * r) / len(human))),  # canonical() keeps the field
+        params=lin.assemble(c, t),
+        rms_m=float(np.sqrt(np.sum(r * r) / r.shape[1])),
         evaluations=evaluations,
         converged=converged,
         step=step,
@@ -161,45 +237,38 @@ def refine(
     )
 
 
-def _fit_theta(lin: _LinearGivenRotation, t0: FloatArray) -> tuple[FloatArray, int, bool]:
-    """Levenberg–Marquardt on the θ plane with the nine linear parameters projected out.
+def _fit_theta(lin: LinearGivenRotation, t0: FloatArray) -> tuple[FloatArray, int, bool]:
+    """Levenberg–Marquardt on the rotation field with the linear parameters projected out.
 
-    MINPACK is handed an *equivalent* four-residual problem: ``r̃ = (|r|, 0, 0, 0)`` and a
-    4×3 ``J̃`` with ``J̃ᵀJ̃ = JᵀJ`` and ``J̃ᵀr̃ = Jᵀr``. Levenberg–Marquardt only ever uses
-    ``|r|``, ``JᵀJ`` and ``Jᵀr`` (its steps, scaling, trust region and stopping tests), so the
-    iterates are those of the (2n)-residual problem, without MINPACK's QR of a (2n × 3)
-    matrix per step, which took a third of the time on large fits.
+    MINPACK is handed an *equivalent* (k+1)-residual problem for the k rotation numbers:
+    ``r̃ = (|r|, 0, ..., 0)`` and a (k+1)×k ``J̃`` with ``J̃ᵀJ̃ = JᵀJ`` and ``J̃ᵀr̃ = Jᵀr``.
+    Levenberg–Marquardt only ever uses ``|r|``, ``JᵀJ`` and ``Jᵀr`` (its steps, scaling, trust
+    region and stopping tests), so the iterates are those of the (d n)-residual problem,
+    without MINPACK's QR of a (d n × k) matrix per step, which took a third of the time on
+    large fits.
     """
-    phi = lin.phi
-    n = phi.shape[1]
-    cache: dict[bytes, tuple[FloatArray, ...]] = {}
+    cache: dict[bytes, tuple[object, ...]] = {}
+    k = len(t0)
 
-    def state(t: FloatArray) -> tuple[FloatArray, ...]:
+    def state(t: FloatArray) -> tuple[object, ...]:
         key = t.tobytes()
         if key not in cache:  # LM asks for the Jacobian where it just evaluated the residual
             cache.clear()
-            w1, w2, G, c = lin.solve(t)
-            cache[key] = (w1, w2, G, c, lin.residuals_from(w1, w2, c).ravel())
+            w, G, c = lin.solve(t)
+            cache[key] = (w, G, c, lin.residuals_from(w, c).ravel())
         return cache[key]
 
     def residuals(t: FloatArray) -> FloatArray:
-        r = state(t)[4]
-        return np.array([np.sqrt(r @ r), 0.0, 0.0, 0.0])
+        r = state(t)[3]
+        assert isinstance(r, np.ndarray)
+        out = np.zeros(k + 1)
+        out[0] = np.sqrt(r @ r)
+        return out
 
     def jac(t: FloatArray) -> FloatArray:
-        w1, w2, G, c, r = state(t)
-        s = c[:3] @ phi
-        # ∂f/∂θ_k = s w⊥ φ_k, then projected off span(B) (Kaufman); w ⊥ w⊥ zeroes the s rows.
-        Jt = np.empty((3, 2 * n))  # Jᵀ: one row per θ-plane parameter
-        du, dv = Jt[:, :n], Jt[:, n:]
-        np.multiply(-(s * w2), phi, out=du)
-        np.multiply(s * w1, phi, out=dv)
-        k = np.linalg.solve(G, np.vstack([np.zeros((3, 3)), phi @ du.T, phi @ dv.T]))
-        ks = k[:3].T @ phi
-        du -= w1 * ks
-        du -= k[3:6].T @ phi
-        dv -= w2 * ks
-        dv -= k[6:].T @ phi
+        w, G, c, r = state(t)
+        Jt = lin.jacobian_t(w, G, c)  # type: ignore[arg-type]  # the tuple solve() returned
+        assert isinstance(r, np.ndarray)
         return _equivalent_jacobian(Jt @ Jt.T, Jt @ r, float(np.sqrt(r @ r)))
 
     result = least_squares(residuals, np.asarray(t0, dtype=np.float64), jac=jac, method="lm")
@@ -209,12 +278,13 @@ def _fit_theta(lin: _LinearGivenRotation, t0: FloatArray) -> tuple[FloatArray, i
 
 
 def _equivalent_jacobian(JtJ: FloatArray, Jtr: FloatArray, r_norm: float) -> FloatArray:
-    """4×3 ``J̃`` with ``J̃ᵀJ̃ = JᵀJ`` and ``J̃ᵀ(|r|, 0, 0, 0) = Jᵀr`` (see :func:`_fit_theta`).
+    """(k+1)×k ``J̃`` with ``J̃ᵀJ̃ = JᵀJ`` and ``J̃ᵀ(|r|, 0, ..., 0) = Jᵀr`` (see
+    :func:`_fit_theta`).
 
-    First row ``u = Jᵀr/|r|``; the other three any square root of ``JᵀJ - uuᵀ``, which is
+    First row ``u = Jᵀr/|r|``; the other k any square root of ``JᵀJ - uuᵀ``, which is
     positive semi-definite (it is ``Jᵀ(I - r rᵀ/|r|²)J``).
     """
-    u = Jtr / r_norm if r_norm > 0 else np.zeros(3)
+    u = Jtr / r_norm if r_norm > 0 else np.zeros(len(Jtr))
     vals, vecs = np.linalg.eigh(JtJ - np.outer(u, u))
     W = (vecs * np.sqrt(np.clip(vals, 0.0, None))).T
     return np.vstack([u, W])
@@ -241,10 +311,13 @@ def rms_distance_m(p: FloatArray, human: FloatArray, robot: FloatArray) -> float
 
 __all__ = [
     "MAX_INFLATION",
+    "MIN_THINNED_SAMPLES",
+    "LinearGivenRotation",
     "THINNED_RATE_HZ",
     "Refinement",
     "canonical",
     "refine",
+    "refine_projected",
     "rms_distance_m",
     "thinning_inflation",
 ]
