@@ -8,6 +8,10 @@
 - :class:`MappingModel`: a mapping that is also an estimator (scikit-learn's contract: ``fit``
   returns the model, learned values end in ``_``): what the registry makes and a mapping file
   holds.
+- :class:`SpatialMapping`, :class:`SpatialMappingModel`: the same in 3-D (6.2; ``dims`` 3, the
+  shoulder frame with z up): what the chain's Cartesian path calls
+  (:class:`teleoplab.runtime.seams.SpatialMapping`). :class:`Estimator` is the estimator
+  contract both kinds of model share; :data:`AnyMappingModel` either kind.
 
 The four models (:class:`~teleoplab.mapping._base.MotionMapping` and its subclasses) satisfy
 all three structurally; so may a lab's own mapping, without subclassing anything.
@@ -16,7 +20,7 @@ all three structurally; so may a lab's own mapping, without subclassing anything
 from __future__ import annotations
 
 from collections.abc import Mapping as ReadOnlyDict
-from typing import ClassVar, Protocol, Self
+from typing import ClassVar, Protocol, Self, TypeAlias
 
 from numpy.typing import ArrayLike
 
@@ -61,9 +65,30 @@ class MappingParams(Protocol):
         ...
 
 
-class MappingModel(Mapping, Protocol):
-    """A mapping with the estimator contract: made unfitted from its settings, fitted from
-    matched hand positions, saved and loaded with its parameters."""
+class SpatialMapping(Protocol):
+    """Human hand position(s) -> desired robot hand position(s) in 3-D, in metres."""
+
+    @property
+    def dims(self) -> int:
+        """Coordinates per point: 3 (the shoulder frame with z up)."""
+        ...
+
+    def transform(self, xy: ArrayLike) -> FloatArray:
+        """One point ``(3,) -> (3,)`` or many, ``(n, 3) -> (n, 3)``."""
+        ...
+
+    def transform_point(self, x_m: float, y_m: float, z_m: float) -> tuple[float, float, float]:
+        """One point as floats, no array made (the 1 kHz path)."""
+        ...
+
+    def jacobian(self, xy: ArrayLike) -> FloatArray:
+        """``d(robot)/d(human)``: ``(3,) -> (3, 3)``, ``(n, 3) -> (n, 3, 3)``."""
+        ...
+
+
+class Estimator(Protocol):
+    """The estimator contract of a mapping model, in any ``dims``: made unfitted from its
+    settings, fitted from matched hand positions, saved and loaded with its parameters."""
 
     #: the model's name (the CLI's and a mapping file's)
     name: ClassVar[str]
@@ -71,6 +96,9 @@ class MappingModel(Mapping, Protocol):
     params_type: ClassVar[type[MappingParams]]
     #: the keyword arguments ``fit`` accepts besides the two point arrays
     fit_keywords: ClassVar[frozenset[str]]
+
+    @property
+    def dims(self) -> int: ...
 
     @property
     def params_(self) -> MappingParams: ...
@@ -87,6 +115,10 @@ class MappingModel(Mapping, Protocol):
         """Fit from matched human and robot hand positions; returns the model."""
         ...
 
+    def transform(self, xy: ArrayLike) -> FloatArray: ...
+
+    def jacobian(self, xy: ArrayLike) -> FloatArray: ...
+
     def get_settings(self) -> dict[str, object]:
         """The settings the model was made with (saved with it)."""
         ...
@@ -97,4 +129,24 @@ class MappingModel(Mapping, Protocol):
         ...
 
 
-__all__ = ["Mapping", "MappingModel", "MappingParams"]
+class MappingModel(Mapping, Estimator, Protocol):
+    """A planar mapping with the estimator contract (the four models of 2.4 and those of 6.2)."""
+
+
+class SpatialMappingModel(SpatialMapping, Estimator, Protocol):
+    """A 3-D mapping with the estimator contract (the four models of 2.4 in 3-D, 6.2)."""
+
+
+#: a mapping model of either kind (what a mapping file of any ``dims`` holds)
+AnyMappingModel: TypeAlias = MappingModel | SpatialMappingModel
+
+
+__all__ = [
+    "AnyMappingModel",
+    "Estimator",
+    "Mapping",
+    "MappingModel",
+    "MappingParams",
+    "SpatialMapping",
+    "SpatialMappingModel",
+]

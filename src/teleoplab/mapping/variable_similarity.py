@@ -24,32 +24,12 @@ from teleoplab.validation import FloatArray, check_positive
 METHODS = ("refined", "segments")
 
 
-class VariableSimilarity(MotionMapping[VariableSimilarityParams]):
-    """Position-dependent scale, rotation and offset, twelve parameters (2.4.4).
+class VariableSimilaritySettings:
+    """The settings the planar and the 3-D variable similarity share (see
+    :class:`VariableSimilarity` for their meaning)."""
 
-    Parameters
-    ----------
-    method:
-        ``"refined"`` (default): the segment-plane fit, then nonlinear least squares of all
-        twelve parameters on all samples. ``"segments"``: the dissertation's fit as written
-        (biased when the field varies strongly; see :mod:`teleoplab.mapping.bias`).
-    rate_hz:
-        Sampling rate of the matched streams in [Hz] (120 Hz motion capture, 3.2.2).
-    segment_s:
-        Segment length in [s] (half a second, 2.4.4).
-    allow_fold:
-        Accept a fit that folds the human workspace (not one-to-one). Refused by default: it
-        would send the robot somewhere the operator cannot undo.
-    workspace_radius_m:
-        Radius of the semicircle on which folding is checked, in [m] (the human's arm
-        length); by default the farthest human sample from the shoulder.
-    """
-
-    name = "variable-similarity"
-    fit_keywords = frozenset({"recording_ids"})
-    params_type: ClassVar[type[MappingParams]] = VariableSimilarityParams
-    _fold_check: FoldCheck | None = None  # made on first use
-    _fold_inputs: tuple[VariableSimilarityParams, float] | None = None  # (field, radius m)
+    name: ClassVar[str] = "variable-similarity"
+    fit_keywords: ClassVar[frozenset[str]] = frozenset({"recording_ids"})
 
     def __init__(
         self,
@@ -91,6 +71,45 @@ class VariableSimilarity(MotionMapping[VariableSimilarityParams]):
     def min_samples(self) -> int:
         return 3 * self.samples_per_segment
 
+    @property
+    def thinning_step(self) -> int:
+        """The refinement first fits the rotation field on every n-th sample
+        (``THINNED_RATE_HZ``)."""
+        return max(1, int(self.rate_hz // vs_refine.THINNED_RATE_HZ))
+
+    @staticmethod
+    def recording_labels(recording_ids: ArrayLike | None, n: int) -> FloatArray | None:
+        ids = None if recording_ids is None else np.asarray(recording_ids)
+        if ids is not None and len(ids) != n:
+            raise FitError(f"recording_ids has {len(ids)} labels for {n} samples")
+        return ids
+
+
+class VariableSimilarity(VariableSimilaritySettings, MotionMapping[VariableSimilarityParams]):
+    """Position-dependent scale, rotation and offset, twelve parameters (2.4.4).
+
+    Parameters
+    ----------
+    method:
+        ``"refined"`` (default): the segment-plane fit, then nonlinear least squares of all
+        twelve parameters on all samples. ``"segments"``: the dissertation's fit as written
+        (biased when the field varies strongly; see :mod:`teleoplab.mapping.bias`).
+    rate_hz:
+        Sampling rate of the matched streams in [Hz] (120 Hz motion capture, 3.2.2).
+    segment_s:
+        Segment length in [s] (half a second, 2.4.4).
+    allow_fold:
+        Accept a fit that folds the human workspace (not one-to-one). Refused by default: it
+        would send the robot somewhere the operator cannot undo.
+    workspace_radius_m:
+        Radius of the semicircle on which folding is checked, in [m] (the human's arm
+        length); by default the farthest human sample from the shoulder.
+    """
+
+    params_type: ClassVar[type[MappingParams]] = VariableSimilarityParams
+    _fold_check: FoldCheck | None = None  # made on first use
+    _fold_inputs: tuple[VariableSimilarityParams, float] | None = None  # (field, radius m)
+
     def _fit_params(
         self,
         human: FloatArray,
@@ -99,9 +118,7 @@ class VariableSimilarity(MotionMapping[VariableSimilarityParams]):
         recording_ids: ArrayLike | None = None,
         **_: object,
     ) -> VariableSimilarityParams:
-        ids = None if recording_ids is None else np.asarray(recording_ids)
-        if ids is not None and len(ids) != len(human):
-            raise FitError(f"recording_ids has {len(ids)} labels for {len(human)} samples")
+        ids = self.recording_labels(recording_ids, len(human))
         with single_blas_thread():
             start = vs_segments.fit_segments(human, robot, self.samples_per_segment, ids)
             refinement = (
@@ -119,11 +136,6 @@ class VariableSimilarity(MotionMapping[VariableSimilarityParams]):
         else:
             self.__dict__.pop("refinement_", None)
         return params
-
-    @property
-    def thinning_step(self) -> int:
-        """The refinement first fits the θ plane on every n-th sample (``THINNED_RATE_HZ``)."""
-        return max(1, int(self.rate_hz // vs_refine.THINNED_RATE_HZ))
 
     @property
     def fold_check_(self) -> FoldCheck:
@@ -167,4 +179,4 @@ class VariableSimilarity(MotionMapping[VariableSimilarityParams]):
         return vs_field.jacobian_xy(np.asarray(p.as_vector()), xy)
 
 
-__all__ = ["METHODS", "VariableSimilarity"]
+__all__ = ["METHODS", "VariableSimilarity", "VariableSimilaritySettings"]

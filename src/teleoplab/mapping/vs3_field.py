@@ -7,11 +7,13 @@ scale plane ``s``, the three planes of the rotation vector ``r`` and the three o
 :mod:`teleoplab.mapping.vs_field` with the rotation angle θ replaced by a rotation vector.
 
 The rotation is applied with Rodrigues' formula written with ``sinc`` (finite and exact at
-``r = 0``), and its derivative along ``r`` is ``∂(R x)/∂r = -R [x]× J_r(r)`` with the right
-Jacobian of SO(3), ``J_r = I - a [r]× + b [r]×²``, ``a = (1 - cos θ)/θ²``,
-``b = (θ - sin θ)/θ³`` (Gallego & Yezzi 2015, "A compact formula for the derivative of a 3-D
-rotation in exponential coordinates", eq. 8 and its right-Jacobian form); a test checks it
-against finite differences.
+``r = 0``), and its derivative along ``r`` is ``∂(R x)/∂r = -R [x]× J_r(r) = -[R x]× J_l(r)``
+with the right and left Jacobians of SO(3), ``J_l = I + β [r]× + γ [r]×²``,
+``β = (1 - cos θ)/θ²``, ``γ = (θ - sin θ)/θ³`` (Gallego & Yezzi 2015, "A compact formula for
+the derivative of a 3-D rotation in exponential coordinates"; Barfoot 2017, *State Estimation
+for Robotics*, §7.1.3); a test checks it against finite differences. Arrays are ``(3, n)`` and
+``(3, 3, n)`` (coordinates first), so every product is elementwise over contiguous rows:
+stacks of 3x3 ``matmul`` were ten times slower.
 """
 
 from __future__ import annotations
@@ -29,16 +31,32 @@ def planes(p: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
 
 
 def rotate(r: FloatArray, x: FloatArray) -> FloatArray:
-    """``R(r_i) x_i`` for rotation vectors and points, both ``(3, n)`` (rows x, y, z)."""
-    theta = np.sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2])
-    sin_over = np.sinc(theta / np.pi)  # sin θ / θ
-    half = np.sinc(theta / (2 * np.pi))
-    one_minus_cos_over2 = 0.5 * half * half  # (1 - cos θ) / θ²
-    cos = np.cos(theta)
-    rx = _cross(r, x)
+    """``R(r_i) x_i`` for rotation vectors and points, both ``(3, n)`` (rows x, y, z):
+    ``x cos θ + (r × x) α + r (r·x) β`` (Rodrigues; α, β of :func:`_coefficients`)."""
+    _theta2, alpha, beta, cos = _half_angle(r)
     rdotx = r[0] * x[0] + r[1] * x[1] + r[2] * x[2]
-    out: FloatArray = x * cos + rx * sin_over + r * (rdotx * one_minus_cos_over2)
+    rdotx *= beta
+    out = _cross(r, x)
+    out *= alpha
+    out += x * cos
+    out += r * rdotx
     return out
+
+
+def _half_angle(r: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """θ², ``α = sin θ/θ``, ``β = (1 - cos θ)/θ²`` and ``cos θ`` from the half angle, with
+    two transcendental calls and no cancellation near θ = 0:
+    ``h = sin(θ/2)/(θ/2)``, ``β = h²/2``, ``α = h cos(θ/2)``, ``cos θ = 1 - θ² β``."""
+    theta2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+    half = 0.5 * np.sqrt(theta2)
+    tiny = half < 1e-8
+    h = np.sin(half)
+    safe = np.where(tiny, 1.0, half)
+    h /= safe
+    h[tiny] = 1.0
+    beta = 0.5 * h * h
+    alpha = h * np.cos(half)
+    return theta2, alpha, beta, 1.0 - theta2 * beta
 
 
 def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -62,54 +80,77 @@ def field(p: FloatArray, xyz: FloatArray) -> FloatArray:
     return out.T
 
 
-def skew(v: FloatArray) -> FloatArray:
-    """``[v]×`` for ``(n, 3)`` vectors -> ``(n, 3, 3)``."""
-    K = np.zeros((len(v), 3, 3))
-    K[:, 0, 1], K[:, 0, 2] = -v[:, 2], v[:, 1]
-    K[:, 1, 0], K[:, 1, 2] = v[:, 2], -v[:, 0]
-    K[:, 2, 0], K[:, 2, 1] = -v[:, 1], v[:, 0]
-    return K
+def _coefficients(r: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """θ², ``α = sin θ/θ``, ``β = (1 - cos θ)/θ²`` and ``γ = (θ - sin θ)/θ³`` for ``(3, n)``
+    vectors, finite and exact to double precision at θ = 0 (γ by its series below 1e-3, where
+    the next term, θ⁴/5040, is below 2e-16)."""
+    theta2, alpha, beta, _cos = _half_angle(r)
+    theta = np.sqrt(theta2)
+    small = theta < 1e-3
+    t2 = np.where(small, 1.0, theta2)
+    gamma = np.where(small, 1 / 6 - theta2 / 120, (1.0 - alpha) / t2)
+    return theta2, alpha, beta, gamma
 
 
 def rotation_matrices(r: FloatArray) -> FloatArray:
-    """``R(r)`` for ``(n, 3)`` rotation vectors -> ``(n, 3, 3)`` (Rodrigues, as :func:`rotate`)."""
-    theta = np.linalg.norm(r, axis=1)
-    K = skew(r)
-    a = np.sinc(theta / np.pi)[:, None, None]
-    half = np.sinc(theta / (2 * np.pi))
-    b = (0.5 * half * half)[:, None, None]
-    R: FloatArray = np.eye(3) + a * K + b * (K @ K)
+    """``R(r)`` for ``(3, n)`` rotation vectors -> ``(3, 3, n)``:
+    ``R = (1 - β θ²) I + α [r]× + β r rᵀ`` (Rodrigues, with ``[r]×² = r rᵀ - θ² I``)."""
+    theta2, alpha, beta, _gamma = _coefficients(r)
+    R = beta * r[:, None, :] * r[None, :, :]
+    diag = 1.0 - beta * theta2
+    for i in range(3):
+        R[i, i] += diag
+    _add_skew(R, alpha * r)
     return R
 
 
-def d_rotate(r: FloatArray, x: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """``(R(r) x, ∂(R(r) x)/∂r)`` for ``(n, 3)`` rotation vectors and points ->
-    ``(n, 3)`` and ``(n, 3, 3)`` (row: output coordinate, column: component of r)."""
-    theta = np.linalg.norm(r, axis=1)
-    small = theta < 1e-4
-    t = np.where(small, 1.0, theta)
-    half = np.sinc(theta / (2 * np.pi))
-    a = 0.5 * half * half  # (1 - cos θ)/θ²
-    b = np.where(small, 1 / 6 - theta**2 / 120, (t - np.sin(t)) / t**3)  # (θ - sin θ)/θ³
-    K = skew(r)
-    R = rotation_matrices(r)
-    Jr = np.eye(3) - a[:, None, None] * K + b[:, None, None] * (K @ K)
-    D = -(R @ skew(x)) @ Jr
-    w = np.einsum("nij,nj->ni", R, x)
+def _add_skew(M: FloatArray, v: FloatArray) -> None:
+    """``M += [v]×`` for ``(3, 3, n)`` ``M`` and ``(3, n)`` ``v``."""
+    M[0, 1] -= v[2]
+    M[0, 2] += v[1]
+    M[1, 0] += v[2]
+    M[1, 2] -= v[0]
+    M[2, 0] -= v[1]
+    M[2, 1] += v[0]
+
+
+def d_rotate(
+    r: FloatArray, x: FloatArray, w: FloatArray | None = None
+) -> tuple[FloatArray, FloatArray]:
+    """``(w, D)``: ``w = R(r) x`` ``(3, n)`` and ``D = ∂w/∂r`` ``(3, 3, n)`` (row: coordinate
+    of w, column: component of r), for ``(3, n)`` rotation vectors and points.
+
+    ``D = -R [x]× J_r = -[w]× J_l`` with the left Jacobian ``J_l = (1 - γ θ²) I + β [r]× +
+    γ r rᵀ``; expanding ``[w]×[r]× = r wᵀ - (w·r) I`` gives
+    ``D = -(1 - γ θ²) [w]× - β (r wᵀ - (w·r) I) - γ (w × r) rᵀ``, all elementwise. ``w``:
+    the rotated points if already known.
+    """
+    theta2, _alpha, beta, gamma = _coefficients(r)
+    w = rotate(r, x) if w is None else w
+    wr = w[0] * r[0] + w[1] * r[1] + w[2] * r[2]
+    D = -beta * r[:, None, :] * w[None, :, :]
+    D -= (gamma * _cross(w, r))[:, None, :] * r[None, :, :]
+    for i in range(3):
+        D[i, i] += beta * wr
+    _add_skew(D, -(1.0 - gamma * theta2) * w)
     return w, D
 
 
 def jacobian_xyz(p: FloatArray, xyz: FloatArray) -> FloatArray:
     """``df/dx_h`` -> ``(n, 3, 3)``: ``w ∇sᵀ + s (R + ∂(R x)/∂r A₃) + Γ₃``."""
     s_plane, A, G = planes(p)
-    r = xyz @ A[:, :3].T + A[:, 3]
-    s = xyz @ s_plane[:3] + s_plane[3]
-    w, D = d_rotate(r, xyz)
-    R = rotation_matrices(r)
-    J = w[:, :, None] * s_plane[None, None, :3]
-    J += s[:, None, None] * (R + D @ A[:, :3])
-    J += G[:, :3]
-    return J
+    x = np.ascontiguousarray(xyz.T)
+    r = A[:, :3] @ x + A[:, 3:4]
+    s = s_plane[:3] @ x + s_plane[3]
+    w, D = d_rotate(r, x)
+    J = rotation_matrices(r)
+    for i in range(3):  # (D A₃)_ik = Σ_j D_ij A_jk, row by row on contiguous arrays
+        for k in range(3):
+            J[i, k] += D[i, 0] * A[0, k] + D[i, 1] * A[1, k] + D[i, 2] * A[2, k]
+    J *= s
+    J += w[:, None, :] * s_plane[None, :3, None]
+    J += G[:, :3, None]
+    return np.moveaxis(J, 2, 0)
 
 
-__all__ = ["N_PARAMS", "d_rotate", "field", "jacobian_xyz", "planes", "rotate", "skew"]
+__all__ = ["N_PARAMS", "d_rotate", "field", "jacobian_xyz", "planes", "rotate", "rotation_matrices"]

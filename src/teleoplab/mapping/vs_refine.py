@@ -108,6 +108,14 @@ class _LinearGivenRotation:
         dv -= k[6:].T @ phi
         return Jt
 
+    def normal_equations(
+        self, w: tuple[FloatArray, ...], G: FloatArray, c: FloatArray, r: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """``(JᵀJ, Jᵀr)`` of Kaufman's Jacobian (:meth:`jacobian_t`) and the residual ``r``
+        (raveled)."""
+        Jt = self.jacobian_t(w, G, c)
+        return Jt @ Jt.T, Jt @ r
+
     @staticmethod
     def rotation_part(p: FloatArray) -> FloatArray:
         """The θ plane of the twelve-vector."""
@@ -133,8 +141,11 @@ class LinearGivenRotation(Protocol):
 
     def solution(self, t: FloatArray) -> tuple[FloatArray, FloatArray]: ...
 
-    def jacobian_t(self, w: tuple[FloatArray, ...], G: FloatArray, c: FloatArray) -> FloatArray:
-        """Kaufman's projected Jacobian, transposed: ``(len(t), d n)``."""
+    def normal_equations(
+        self, w: tuple[FloatArray, ...], G: FloatArray, c: FloatArray, r: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """``(JᵀJ, Jᵀr)`` of Kaufman's projected Jacobian ``J`` (``d n × len(t)``) and the
+        raveled residual ``r``."""
         ...
 
     def rotation_part(self, p: FloatArray) -> FloatArray: ...
@@ -267,9 +278,10 @@ def _fit_theta(lin: LinearGivenRotation, t0: FloatArray) -> tuple[FloatArray, in
 
     def jac(t: FloatArray) -> FloatArray:
         w, G, c, r = state(t)
-        Jt = lin.jacobian_t(w, G, c)  # type: ignore[arg-type]  # the tuple solve() returned
-        assert isinstance(r, np.ndarray)
-        return _equivalent_jacobian(Jt @ Jt.T, Jt @ r, float(np.sqrt(r @ r)))
+        assert isinstance(r, np.ndarray) and isinstance(G, np.ndarray)
+        assert isinstance(c, np.ndarray) and isinstance(w, tuple)
+        JtJ, Jtr = lin.normal_equations(w, G, c, r)
+        return _equivalent_jacobian(JtJ, Jtr, float(np.sqrt(r @ r)))
 
     result = least_squares(residuals, np.asarray(t0, dtype=np.float64), jac=jac, method="lm")
     if not np.all(np.isfinite(result.x)):

@@ -38,4 +38,17 @@ def lateral_axis(radius_m: float, n: int = 401) -> FloatArray:
     return np.column_stack([xs, np.zeros(n)])
 
 
-__all__ = ["lateral_axis", "semicircle_boundary", "semicircle_grid"]
+def half_ball_grid(radius_m: float, step_m: float) -> tuple[FloatArray, float]:
+    """The 3-D human workspace (6.2): cell centres of a cubic grid covering the half-ball
+    ``{|x| ≤ L, y ≥ 0}`` in front of the shoulder (z up), and each cell's volume [m³]. Its
+    section z = 0 is the semicircle of 3.4."""
+    radius_m = check_positive(radius_m, "arm length [m]")
+    step_m = check_positive(step_m, "grid step [m]")
+    axis = np.arange(-radius_m + step_m / 2, radius_m, step_m)
+    front = np.arange(step_m / 2, radius_m, step_m)
+    X, Y, Z = np.meshgrid(axis, front, axis, indexing="ij")
+    inside = radius_m**2 >= X**2 + Y**2 + Z**2
+    return np.column_stack([X[inside], Y[inside], Z[inside]]), step_m**3
+
+
+__all__ = ["half_ball_grid", "lateral_axis", "semicircle_boundary", "semicircle_grid"]
