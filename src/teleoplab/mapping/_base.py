@@ -137,9 +137,7 @@ class PointMappingBase(ABC, Generic[P]):
         """Local Jacobian d(robot)/d(human): ``(d,) -> (d, d)``, ``(n, d) -> (n, d, d)``."""
         params = self._params()
         single = np.shape(xy) == (self.dims,)
-        J = self._jacobian_array(
-            params, check_points(xy, "xy", allow_single=True, dims=self.dims)
-        )
+        J = self._jacobian_array(params, check_points(xy, "xy", allow_single=True, dims=self.dims))
         return J[0] if single else J
 
     def _coords(self, xy: FloatArray | Sequence[float]) -> tuple[float, ...]:

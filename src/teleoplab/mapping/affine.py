@@ -69,8 +69,10 @@ class Affine3D(MotionMapping3D[Affine3DParams]):
 
     def _fit_params(self, human: FloatArray, robot: FloatArray, **_: object) -> Affine3DParams:
         coef = fit_affine(human, robot)
-        T, g = coef[:3].T, coef[3]
-        return Affine3DParams(*(float(v) for v in T.ravel()), *(float(v) for v in g))
+        t, g = [float(v) for v in coef[:3].T.ravel()], [float(v) for v in coef[3]]
+        return Affine3DParams(
+            t[0], t[1], t[2], t[3], t[4], t[5], t[6], t[7], t[8], g[0], g[1], g[2]
+        )
 
     @staticmethod
     def matrix(p: Affine3DParams) -> FloatArray:
@@ -79,9 +81,7 @@ class Affine3D(MotionMapping3D[Affine3DParams]):
     def _transform_array(self, p: Affine3DParams, xyz: FloatArray) -> FloatArray:
         return _linear_map(self.matrix(p), (p.offset_x_m, p.offset_y_m, p.offset_z_m), xyz)
 
-    def _point(
-        self, p: Affine3DParams, x: float, y: float, z: float
-    ) -> tuple[float, float, float]:
+    def _point(self, p: Affine3DParams, x: float, y: float, z: float) -> tuple[float, float, float]:
         return (
             p.t_xx * x + p.t_xy * y + p.t_xz * z + p.offset_x_m,
             p.t_yx * x + p.t_yy * y + p.t_yz * z + p.offset_y_m,

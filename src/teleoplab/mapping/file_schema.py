@@ -5,7 +5,8 @@
 produces: a constant scale that is not positive, a transform that folds the plane onto a
 line, offsets and arm lengths far outside any person or robot (a person's arm is 0.5-0.8 m,
 the PR2's 0.8 m, 3.2.1; the bounds below are an order of magnitude wider, so only nonsense
-is refused).
+is refused). ``dims`` (version 2 on) says whether the numbers are a planar or a 3-D model's;
+a version-1 document is planar.
 """
 
 from __future__ import annotations
@@ -14,7 +15,8 @@ from collections.abc import Mapping
 from math import isfinite
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from teleoplab.errors import FileFormatError
 
@@ -33,6 +35,8 @@ class MappingFile(BaseModel):
 
     format: str
     version: int = Field(ge=1, le=1_000_000)
+    #: coordinates per point (version 2 on): 2, the planar shoulder frame; 3, with z up
+    dims: int = Field(2, ge=2, le=3)
     model: str = Field(max_length=100)
     frame: str = Field(max_length=100)
     units: dict[str, str] = {}
@@ -56,6 +60,12 @@ class MappingFile(BaseModel):
                 raise ValueError(f"param {key!r} must be a finite number, got {shown}")
         return params
 
+    @model_validator(mode="after")
+    def _dims_need_version_2(self) -> MappingFile:
+        if self.version < 2 and "dims" in self.model_fields_set:
+            raise ValueError("field 'dims' needs mapping format version 2 (this file says 1)")
+        return self
+
 
 def _number(value: object) -> bool:
     return not isinstance(value, bool) and isinstance(value, int | float) and _finite(value)
@@ -74,12 +84,12 @@ def _bounds(name: str) -> tuple[float, float, bool]:
         return 0.0, MAX_SCALE, True  # the workspace, and may be negative in a good fit
     if name in ("human_arm_length_m", "robot_arm_length_m"):
         return ARM_LENGTH_M[0], ARM_LENGTH_M[1], False
-    if name.startswith("offset") or name in ("c_gx_m", "c_gy_m"):
+    if name.startswith("offset") or name in ("c_gx_m", "c_gy_m") or name.endswith("_c_m"):
         return -MAX_OFFSET_M, MAX_OFFSET_M, False
-    if name in ("theta_rad", "c_theta_rad"):
-        return -MAX_ANGLE_RAD, MAX_ANGLE_RAD, False
     if name.endswith("_per_m"):
         return -MAX_SLOPE, MAX_SLOPE, False
+    if name.endswith("_rad"):  # θ, a rotation vector's components, their planes' constants
+        return -MAX_ANGLE_RAD, MAX_ANGLE_RAD, False
     return -MAX_SCALE, MAX_SCALE, False  # affine entries, the gamma planes' slopes
 
 
@@ -97,12 +107,17 @@ def check_plausible(model: str, params: Mapping[str, float | bool | tuple[float,
         if not (value > low if open_low else value >= low) or value > high:
             bracket = "(" if open_low else "["
             wrong.append(f"{name} = {value!r} (must be in {bracket}{low:g}, {high:g}])")
-    if model == "affine" and not wrong:
+    if model == "affine" and not wrong and "a" in params:
         a, b, c, d = (float(params[k]) for k in "abcd")  # type: ignore[arg-type]  # numbers
         det = a * d - b * c
         if abs(det) < 1e-9:
             wrong.append(f"the matrix [[a, b], [c, d]] has determinant {det:.3g}: it maps the "
                          "plane onto a line")  # fmt: skip
+    if model == "affine" and not wrong and "t_xx" in params:
+        T = [[float(params[f"t_{i}{j}"]) for j in "xyz"] for i in "xyz"]  # type: ignore[arg-type]
+        det = float(np.linalg.det(np.array(T)))
+        if abs(det) < 1e-9:
+            wrong.append(f"the matrix T has determinant {det:.3g}: it maps space onto a plane")
     if wrong:
         raise FileFormatError(f"{model} parameters that cannot be right: {'; '.join(wrong)}")
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import collections.abc
 from dataclasses import asdict, dataclass, field
+from typing import Literal, overload
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -19,7 +20,7 @@ from teleoplab.mapping._threads import single_blas_thread
 from teleoplab.mapping.bijectivity import check_bijective
 from teleoplab.mapping.evaluation import mapping_error_m
 from teleoplab.mapping.params import VariableSimilarityParams
-from teleoplab.mapping.protocol import Mapping, MappingModel
+from teleoplab.mapping.protocol import AnyMappingModel, Mapping, MappingModel, SpatialMapping
 from teleoplab.mapping.registry import make_model
 from teleoplab.mapping.variable_similarity import VariableSimilarity
 from teleoplab.mapping.vs_refine import refine, rms_distance_m
@@ -55,16 +56,38 @@ class FitReport:
         return asdict(self)
 
 
+@overload
 def fit_with_report(
     model_name: str,
     human_xy_m: ArrayLike,
     robot_xy_m: ArrayLike,
     *,
     settings: collections.abc.Mapping[str, object] | None = None,
+    dims: Literal[2] = 2,
     **fit_kwargs: object,
-) -> tuple[MappingModel, FitReport]:
-    """Fit ``model_name`` and describe the fit; the mapping follows the selected settings."""
-    model = make_model(model_name, **(settings or {}))
+) -> tuple[MappingModel, FitReport]: ...
+@overload
+def fit_with_report(
+    model_name: str,
+    human_xy_m: ArrayLike,
+    robot_xy_m: ArrayLike,
+    *,
+    settings: collections.abc.Mapping[str, object] | None = None,
+    dims: int,
+    **fit_kwargs: object,
+) -> tuple[AnyMappingModel, FitReport]: ...
+def fit_with_report(
+    model_name: str,
+    human_xy_m: ArrayLike,
+    robot_xy_m: ArrayLike,
+    *,
+    settings: collections.abc.Mapping[str, object] | None = None,
+    dims: int = 2,
+    **fit_kwargs: object,
+) -> tuple[AnyMappingModel, FitReport]:
+    """Fit ``model_name`` (in ``dims``: 2 planar, 3 for the 3-D models of 6.2) and describe
+    the fit; the mapping follows the selected settings."""
+    model = make_model(model_name, dims, **dict(settings or {}))
     model.fit(human_xy_m, robot_xy_m, **fit_kwargs)
     human, robot = np.asarray(human_xy_m, float), np.asarray(robot_xy_m, float)
     methods = _both_methods(model, human, robot) if isinstance(model, VariableSimilarity) else {}
@@ -81,12 +104,12 @@ def fit_with_report(
     return model, report
 
 
-def _details(model: MappingModel) -> dict[str, object]:
+def _details(model: AnyMappingModel) -> dict[str, object]:
     describe = getattr(model, "details", None)
     return dict(describe()) if callable(describe) else {}
 
 
-def _rms(model: Mapping, human: np.ndarray, robot: np.ndarray) -> float:
+def _rms(model: Mapping | SpatialMapping, human: np.ndarray, robot: np.ndarray) -> float:
     return float(np.sqrt(((model.transform(human) - robot) ** 2).sum(axis=1).mean()))
 
 

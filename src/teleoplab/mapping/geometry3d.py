@@ -77,7 +77,8 @@ def rotation_angles_rad(J: FloatArray) -> FloatArray:
     U[flip, :, -1] *= -1.0
     R = U @ Vt
     cos = (np.trace(R, axis1=1, axis2=2) - 1.0) / 2.0
-    return np.arccos(np.clip(cos, -1.0, 1.0))
+    angle: FloatArray = np.arccos(np.clip(cos, -1.0, 1.0))
+    return angle
 
 
 def analyze3d(

@@ -5,9 +5,12 @@ Layout (version 1)::
     {"format": "teleoplab.mapping", "version": 1, "model": "variable-similarity",
      "frame": "shoulder", "units": {...}, "settings": {...}, "params": {...}}
 
-Floats are written with Python's shortest round-trip repr, so a loaded mapping transforms
-bit-for-bit like the saved one. A file of a newer version, another format or with missing or
-extra fields is refused with :class:`~teleoplab.errors.FileFormatError`.
+Version 2 adds ``"dims"``: 3 for the 3-D models (6.2; the shoulder frame with z up), whose
+files are written as version 2. Planar mappings are still written as version 1 (no
+``dims``), byte for byte as before, so every teleoplab reads them; a version-1 file is
+planar. Floats are written with Python's shortest round-trip repr, so a loaded mapping
+transforms bit-for-bit like the saved one. A file of a newer version, another format or with
+missing or extra fields is refused with :class:`~teleoplab.errors.FileFormatError`.
 """
 
 from __future__ import annotations
@@ -15,30 +18,40 @@ from __future__ import annotations
 import json
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal, overload
 
 from teleoplab.errors import FileFormatError, NotFittedError, TeleoplabError
-from teleoplab.mapping.protocol import MappingModel, MappingParams
-from teleoplab.mapping.registry import MODELS
+from teleoplab.mapping.protocol import (
+    AnyMappingModel,
+    Estimator,
+    MappingModel,
+    MappingParams,
+    SpatialMappingModel,
+)
+from teleoplab.mapping.registry import MODELS, MODELS_3D
 from teleoplab.validation import load_json, parse_document
 
 if TYPE_CHECKING:
     from teleoplab.mapping.file_schema import MappingFile
 
 FORMAT = "teleoplab.mapping"
-VERSION = 1
+VERSION = 2
+#: the version planar mappings are written with (the layout before ``dims`` existed)
+PLANAR_VERSION = 1
 
 
-def mapping_to_dict(mapping: MappingModel) -> dict[str, object]:
+def mapping_to_dict(mapping: Estimator) -> dict[str, object]:
     if not mapping.is_fitted:
         raise NotFittedError(
             f"this {type(mapping).__name__} is not fitted yet; call fit(human_xy_m, robot_xy_m) "
             "or load a saved mapping first"
         )
     params = mapping.params_
+    spatial = {"dims": mapping.dims} if mapping.dims != 2 else {}
     return {
         "format": FORMAT,
-        "version": VERSION,
+        "version": VERSION if spatial else PLANAR_VERSION,
+        **spatial,
         "model": mapping.name,
         "frame": params.frame,
         "units": type(params).units(),
@@ -48,7 +61,7 @@ def mapping_to_dict(mapping: MappingModel) -> dict[str, object]:
     }
 
 
-def save_mapping(path: str | Path, mapping: MappingModel) -> Path:
+def save_mapping(path: str | Path, mapping: Estimator) -> Path:
     """Write ``mapping`` (fitted) to ``path`` as JSON; returns the path."""
     if not mapping.is_fitted:
         raise NotFittedError("cannot save a mapping that is not fitted; call fit first")
@@ -60,8 +73,15 @@ def save_mapping(path: str | Path, mapping: MappingModel) -> Path:
     return path
 
 
-def load_mapping(path: str | Path) -> MappingModel:
-    """Read a mapping saved by :func:`save_mapping`."""
+@overload
+def load_mapping(path: str | Path, *, dims: Literal[2] = 2) -> MappingModel: ...
+@overload
+def load_mapping(path: str | Path, *, dims: Literal[3]) -> SpatialMappingModel: ...
+@overload
+def load_mapping(path: str | Path, *, dims: None) -> AnyMappingModel: ...
+def load_mapping(path: str | Path, *, dims: int | None = 2) -> AnyMappingModel:
+    """Read a mapping saved by :func:`save_mapping`; ``dims`` is the kind the caller needs
+    (2: planar, the default; 3; ``None``: either), and a file of another kind is refused."""
     path = Path(path)
     try:
         text = path.read_bytes()
@@ -73,15 +93,22 @@ def load_mapping(path: str | Path) -> MappingModel:
         raise FileFormatError(f"{str(path)[:200]}: cannot read ({exc.strerror})") from None
     doc = load_json(text, f"{path}: not a mapping file")
     try:
-        return mapping_from_dict(doc)
+        return mapping_from_dict(doc, dims=dims)
     except FileFormatError as exc:
         raise FileFormatError(f"{path}: {exc}") from None
 
 
-def mapping_from_dict(doc: object) -> MappingModel:
+@overload
+def mapping_from_dict(doc: object, *, dims: Literal[2] = 2) -> MappingModel: ...
+@overload
+def mapping_from_dict(doc: object, *, dims: Literal[3]) -> SpatialMappingModel: ...
+@overload
+def mapping_from_dict(doc: object, *, dims: int | None) -> AnyMappingModel: ...
+def mapping_from_dict(doc: object, *, dims: int | None = 2) -> AnyMappingModel:
     """The mapping a document of :func:`mapping_to_dict`'s layout describes, checked by the
     file schema (:class:`~teleoplab.mapping.file_schema.MappingFile`) and refused if its
-    parameters cannot be right (:func:`~teleoplab.mapping.file_schema.check_plausible`)."""
+    parameters cannot be right (:func:`~teleoplab.mapping.file_schema.check_plausible`) or
+    it is not of the ``dims`` asked for (``None``: any)."""
     from teleoplab.mapping.file_schema import MappingFile, check_plausible
 
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
@@ -93,9 +120,18 @@ def mapping_from_dict(doc: object) -> MappingModel:
             f"up to {VERSION}); upgrade teleoplab"
         )
     checked = parse_document(MappingFile, doc, "bad mapping file")
-    cls = MODELS.get(checked.model)
+    if dims is not None and checked.dims != dims:
+        kind = {2: "planar (dims 2)", 3: "3-D (dims 3)"}
+        raise FileFormatError(
+            f"a {kind.get(checked.dims, checked.dims)} mapping, but a "
+            f"{kind.get(dims, dims)} one is needed here"
+        )
+    table: dict[str, type[MappingModel]] | dict[str, type[SpatialMappingModel]]
+    table = MODELS if checked.dims == 2 else MODELS_3D
+    cls = table.get(checked.model)
     if cls is None:
-        raise FileFormatError(f"unknown model {checked.model!r}; known: {', '.join(MODELS)}")
+        where = "" if checked.dims == 2 else " in 3-D"
+        raise FileFormatError(f"unknown model {checked.model!r}{where}; known: {', '.join(table)}")
     params = _params_from(cls, checked)
     check_plausible(cls.name, params.numbers())
     try:
@@ -104,7 +140,7 @@ def mapping_from_dict(doc: object) -> MappingModel:
         raise FileFormatError(f"bad settings for {cls.name}: {exc}") from None
 
 
-def _params_from(cls: type[MappingModel], doc: MappingFile) -> MappingParams:
+def _params_from(cls: type[AnyMappingModel], doc: MappingFile) -> MappingParams:
     names = list(cls.params_type.units())  # every number, in the record's order
     if set(doc.params) != set(names):
         raise FileFormatError(
@@ -130,4 +166,11 @@ def _param_value(value: object) -> float | bool | tuple[float, ...]:
     return float(value)  # type: ignore[arg-type]  # the schema checked a finite number
 
 
-__all__ = ["FORMAT", "VERSION", "load_mapping", "mapping_from_dict", "save_mapping"]
+__all__ = [
+    "FORMAT",
+    "PLANAR_VERSION",
+    "VERSION",
+    "load_mapping",
+    "mapping_from_dict",
+    "save_mapping",
+]

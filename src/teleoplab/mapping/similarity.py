@@ -95,9 +95,7 @@ class Similarity3D(_Reflection, MotionMapping3D[Similarity3DParams]):
 
     params_type: ClassVar[type[MappingParams]] = Similarity3DParams
 
-    def _fit_params(
-        self, human: FloatArray, robot: FloatArray, **_: object
-    ) -> Similarity3DParams:
+    def _fit_params(self, human: FloatArray, robot: FloatArray, **_: object) -> Similarity3DParams:
         fit = fit_similarity(human, robot, allow_reflection=self.allow_reflection)
         T = fit.rotation @ _FLIP_Y if fit.reflection else fit.rotation
         rx, ry, rz = Rotation.from_matrix(T).as_rotvec()

@@ -31,9 +31,7 @@ from teleoplab.mapping.vs3_segments import N_FIELDS, Features, fit_segments3
 from teleoplab.validation import FloatArray
 
 
-class VariableSimilarity3D(
-    VariableSimilaritySettings, MotionMapping3D[VariableSimilarity3DParams]
-):
+class VariableSimilarity3D(VariableSimilaritySettings, MotionMapping3D[VariableSimilarity3DParams]):
     """Position-dependent scale, rotation and offset in 3-D, 28 parameters (2.4.4, 6.2).
 
     The settings are :class:`~teleoplab.mapping.VariableSimilarity`'s; folding is checked on

@@ -22,7 +22,6 @@ from teleoplab.mapping.vs_refine import (
 )
 from teleoplab.validation import FloatArray
 
-
 #: the (j, k) pairs of rotation-vector components with j ≤ k: the blocks of JᵀJ
 _PAIRS = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
 

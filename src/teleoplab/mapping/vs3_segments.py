@@ -81,9 +81,11 @@ def fit_segments3(
 ) -> FloatArray:
     """The segment-plane fit -> the seven planes over the features, ``(7 (k + 1),)``."""
     m = samples_per_segment
-    starts = segment_starts(len(human), m, recording_ids)
+    starts = np.asarray(segment_starts(len(human), m, recording_ids), dtype=np.intp)
     if len(starts) == 0:
-        raise FitError(f"variable similarity: no whole {m}-sample segment in the data; record longer")
+        raise FitError(
+            f"variable similarity: no whole {m}-sample segment in the data; record longer"
+        )
     index = starts[:, None] + np.arange(m)
     scale, rotation, offset, spread = fit_similarities(human[index], robot[index])
     moving = spread > m * MIN_SEGMENT_SPREAD_M**2

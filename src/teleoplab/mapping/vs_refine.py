@@ -324,8 +324,8 @@ def rms_distance_m(p: FloatArray, human: FloatArray, robot: FloatArray) -> float
 __all__ = [
     "MAX_INFLATION",
     "MIN_THINNED_SAMPLES",
-    "LinearGivenRotation",
     "THINNED_RATE_HZ",
+    "LinearGivenRotation",
     "Refinement",
     "canonical",
     "refine",
