@@ -80,7 +80,7 @@ def test_a_json_too_deep_for_python_is_refused(tmp_path) -> None:
 @pytest.mark.parametrize(
     ("edit", "message"),
     [
-        (lambda d: d.update(version=2), "newer teleoplab"),
+        (lambda d: d.update(version=3), "newer teleoplab"),
         (lambda d: d.update(version="one"), "version: input should be a valid integer"),
         (lambda d: d.update(format="something"), "not a teleoplab mapping"),
         (lambda d: d.update(model="spline"), "unknown model 'spline'"),
