@@ -86,12 +86,14 @@ class TrainingSet:
 
     def fit(self, model: str, validation_arm_length_m: float,
             settings: dict[str, Any] | None = None) -> Any:  # fmt: skip
-        """Fit ``model`` (Cartesian scaling with the validation subject's arm length, 2.5)."""
+        """Fit ``model`` (Cartesian scaling with the validation subject's arm length, 2.5), in
+        the recordings' dimensions (planar, or 3-D for 3-D recordings, 6.2)."""
         import inspect
 
         from teleoplab.mapping import make_model, model_class
 
-        cls = model_class(model)
+        dims = int(np.shape(self.human_xy_m)[1])
+        cls = model_class(model, dims)
         takes = set(inspect.signature(cls).parameters)
         opts = dict(settings or {})
         kwargs: dict[str, Any] = {}
@@ -104,7 +106,7 @@ class TrainingSet:
             opts.setdefault("rate_hz", self.rate_hz)
         if "recording_ids" in cls.fit_keywords:  # so no segment spans two recordings
             kwargs["recording_ids"] = self.recording_ids
-        return make_model(model, **opts).fit(self.human_xy_m, self.robot_xy_m, **kwargs)
+        return make_model(model, dims, **opts).fit(self.human_xy_m, self.robot_xy_m, **kwargs)
 
 
 def _piece_ids(train: Sequence[Preprocessed], decimate: int) -> Any:
