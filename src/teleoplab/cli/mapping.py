@@ -2,7 +2,8 @@
 and every model under the validation tests of 2.5.
 
 CSV files have the header ``t,x,y`` (seconds, metres, shoulder frame: x to the right, y
-forward). Mappings are saved as versioned JSON (see :mod:`teleoplab.mapping.serialization`).
+forward), or ``t,x,y,z`` (z up) for the 3-D mappings of 6.2: the columns choose the
+dimensions. Mappings are saved as versioned JSON (see :mod:`teleoplab.mapping.serialization`).
 Every refused input prints one ``error: ...`` line and exits with code 2.
 """
 
@@ -57,6 +58,11 @@ def _matched_streams(human_csv: Path, robot_csv: Path) -> tuple[Any, Any, float]
     from teleoplab.io.csv_xy import read_xy_csv
 
     human, robot = read_xy_csv(human_csv), read_xy_csv(robot_csv)
+    if human.xy_m.shape[1] != robot.xy_m.shape[1]:
+        raise InputError(
+            f"{human_csv} has {human.xy_m.shape[1]} coordinates per row and {robot_csv} "
+            f"{robot.xy_m.shape[1]}; both must be t,x,y (planar) or both t,x,y,z (3-D)"
+        )
     if len(human.t_s) != len(robot.t_s):
         raise InputError(
             f"mismatched lengths (human {len(human.t_s)} rows, robot {len(robot.t_s)} rows); "
@@ -76,7 +82,10 @@ def _matched_streams(human_csv: Path, robot_csv: Path) -> tuple[Any, Any, float]
 
 def fit(
     model: Annotated[str, typer.Option(help=MODEL_HELP)],
-    human: Annotated[Path, typer.Option(help="Human hand CSV (t,x,y: s, m, shoulder frame).")],
+    human: Annotated[
+        Path,
+        typer.Option(help="Human hand CSV (t,x,y: s, m, shoulder frame; t,x,y,z for 3-D)."),
+    ],
     robot: Annotated[Path, typer.Option(help="Robot hand CSV sampled at the same times.")],
     out: Annotated[Path, typer.Option(help="Where to write the fitted mapping (JSON).")],
     method: Annotated[
@@ -103,9 +112,11 @@ def fit(
 ) -> None:
     """Fit a motion mapping from matched human and robot hand positions (2.4).
 
-    The sampling rate is taken from the time column (the variable similarity cuts half-second
-    segments). The report gives the 2.5 error (median distance after aligning the centres) and,
-    for the variable similarity, both fitting methods side by side.
+    t,x,y,z files fit the model in 3-D (6.2: cartesian, similarity, affine and
+    variable-similarity). The sampling rate is taken from the time column (the variable
+    similarity cuts half-second segments). The report gives the 2.5 error (median distance
+    after aligning the centres) and, for the planar variable similarity, both fitting methods
+    side by side.
     """
     from teleoplab.io.outputs import check_output_file, writing
     from teleoplab.mapping.fit_report import fit_with_report
@@ -114,8 +125,9 @@ def fit(
 
     with _clean_errors():
         check_output_file(out, overwrite=overwrite)
-        cls = model_class(model)
         h, r, rate_hz = _matched_streams(human, robot)
+        dims = int(h.xy_m.shape[1])
+        cls = model_class(model, dims)
         wanted = {"method": method, "rate_hz": rate_hz, "allow_fold": allow_fold}
         settings = {k: v for k, v in wanted.items() if k in _settings_of(cls) and v is not None}
         if method is not None and "method" not in settings:
@@ -125,7 +137,9 @@ def fit(
             if arm_lengths is None:
                 raise fail(f"--model {model} needs --arm-lengths H,R (human, robot; metres)")
             kwargs["arm_lengths_m"] = _parse_arm_lengths(arm_lengths)
-        mapping, report = fit_with_report(cls.name, h.xy_m, r.xy_m, settings=settings, **kwargs)
+        mapping, report = fit_with_report(
+            cls.name, h.xy_m, r.xy_m, settings=settings, dims=dims, **kwargs
+        )
         with writing(out):
             save_mapping(out, mapping)
     if as_json:
@@ -193,11 +207,15 @@ def _say_bijectivity(details: dict[str, Any]) -> None:
 
 def apply(
     mapping: Annotated[Path, typer.Option(help="A mapping JSON from 'teleoplab mapping fit'.")],
-    in_: Annotated[Path, typer.Option("--in", help="Human hand CSV (t,x,y: s, m).")],
-    out: Annotated[Path, typer.Option(help="Where to write the robot hand CSV (t,x,y).")],
+    in_: Annotated[
+        Path, typer.Option("--in", help="Human hand CSV (t,x,y: s, m; t,x,y,z for 3-D).")
+    ],
+    out: Annotated[Path, typer.Option(help="Where to write the robot hand CSV (same columns).")],
     overwrite: Annotated[bool, typer.Option(help="Replace an existing --out file.")] = False,
 ) -> None:
-    """Map human hand positions to desired robot hand positions (same CSV layout out)."""
+    """Map human hand positions to desired robot hand positions (same CSV layout out; a 3-D
+    mapping takes and writes t,x,y,z)."""
+    from teleoplab.errors import InputError
     from teleoplab.io.csv_xy import read_xy_csv, write_xy_csv
     from teleoplab.io.outputs import check_output_file, writing
     from teleoplab.mapping.serialization import load_mapping
@@ -205,8 +223,14 @@ def apply(
 
     with _clean_errors():
         check_output_file(out, overwrite=overwrite)
-        model = load_mapping(mapping)
+        model = load_mapping(mapping, dims=None)
         series = read_xy_csv(in_)
+        if series.xy_m.shape[1] != model.dims:
+            columns = "t,x,y,z" if model.dims == 3 else "t,x,y"
+            raise InputError(
+                f"{in_} has {series.xy_m.shape[1]} coordinates per row, but the mapping is "
+                f"{model.dims}-D; give a {columns} file"
+            )
         check_metres(series.xy_m, str(in_))
         with writing(out):
             write_xy_csv(out, series.t_s, model.transform(series.xy_m))
@@ -232,7 +256,7 @@ def _load_or_preset(mapping: Path | None, preset: str | None) -> Any:
         if make is None:
             raise fail(f"unknown preset {preset!r}; choose one of {', '.join(PRESETS)}")
         return make()
-    return load_mapping(mapping)  # type: ignore[arg-type]
+    return load_mapping(mapping, dims=None)  # type: ignore[arg-type]
 
 
 def analyze(
@@ -255,12 +279,21 @@ def analyze(
     robot_workspace_covered (share of the PR2 right arm's reachable area in front of its
     shoulder, y >= 0, that the mapped workspace covers) and human_workspace_used (share of the
     human workspace that maps into that area).
+
+    A 3-D mapping is analysed over the half-ball of the arm length in front of the shoulder
+    (6.2): volume_scale (mean |det J|), bijective (det J keeps one sign: no fold-over), the
+    Jacobian determinant's range, and the rotation of J (mean and largest angle, degrees).
     """
     from teleoplab.mapping.geometry import analyze as analyze_geometry
     from teleoplab.mapping.geometry_plot import plot_warped_workspace
 
     with _clean_errors():
         model = _load_or_preset(mapping, preset)
+        if model.dims == 3:
+            if plot is not None:
+                raise fail("--plot draws planar mappings only (Fig. 3.1/3.4)")
+            _print_geometry_3d(model, arm_length, as_json)
+            return
         robot = _robot_workspace()
         report = analyze_geometry(model, arm_length, robot=robot)
         if plot is not None:
@@ -281,6 +314,20 @@ def analyze(
         typer.echo(f"{key:<24} {value:.4f}" if isinstance(value, float) else f"{key:<24} {value}")
     if plot is not None:
         typer.echo(f"figure: {plot}")
+
+
+def _print_geometry_3d(model: Any, arm_length: float, as_json: bool) -> None:
+    from teleoplab.mapping.geometry3d import analyze3d
+
+    values = analyze3d(model, arm_length).to_dict()
+    if as_json:
+        typer.echo(json.dumps(values))
+        return
+    for key, value in values.items():
+        if key != "arm_length_m":
+            typer.echo(
+                f"{key:<24} {value:.4f}" if isinstance(value, float) else f"{key:<24} {value}"
+            )
 
 
 def compare(
