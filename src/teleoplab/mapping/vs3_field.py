@@ -30,10 +30,11 @@ def planes(p: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     return p[0:4], p[4:16].reshape(3, 4), p[16:28].reshape(3, 4)
 
 
-def rotate(r: FloatArray, x: FloatArray) -> FloatArray:
+def rotate(r: FloatArray, x: FloatArray, half: tuple[FloatArray, ...] | None = None) -> FloatArray:
     """``R(r_i) x_i`` for rotation vectors and points, both ``(3, n)`` (rows x, y, z):
-    ``x cos θ + (r × x) α + r (r·x) β`` (Rodrigues; α, β of :func:`_coefficients`)."""
-    _theta2, alpha, beta, cos = _half_angle(r)
+    ``x cos θ + (r × x) α + r (r·x) β`` (Rodrigues; ``half``: :func:`half_angle` of ``r`` if
+    already known)."""
+    _theta2, alpha, beta, cos = half_angle(r) if half is None else half
     rdotx = r[0] * x[0] + r[1] * x[1] + r[2] * x[2]
     rdotx *= beta
     out = _cross(r, x)
@@ -43,7 +44,7 @@ def rotate(r: FloatArray, x: FloatArray) -> FloatArray:
     return out
 
 
-def _half_angle(r: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+def half_angle(r: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """θ², ``α = sin θ/θ``, ``β = (1 - cos θ)/θ²`` and ``cos θ`` from the half angle, with
     two transcendental calls and no cancellation near θ = 0:
     ``h = sin(θ/2)/(θ/2)``, ``β = h²/2``, ``α = h cos(θ/2)``, ``cos θ = 1 - θ² β``."""
@@ -80,11 +81,13 @@ def field(p: FloatArray, xyz: FloatArray) -> FloatArray:
     return out.T
 
 
-def _coefficients(r: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+def _coefficients(
+    r: FloatArray, half: tuple[FloatArray, ...] | None = None
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """θ², ``α = sin θ/θ``, ``β = (1 - cos θ)/θ²`` and ``γ = (θ - sin θ)/θ³`` for ``(3, n)``
     vectors, finite and exact to double precision at θ = 0 (γ by its series below 1e-3, where
     the next term, θ⁴/5040, is below 2e-16)."""
-    theta2, alpha, beta, _cos = _half_angle(r)
+    theta2, alpha, beta, _cos = half_angle(r) if half is None else half
     theta = np.sqrt(theta2)
     small = theta < 1e-3
     t2 = np.where(small, 1.0, theta2)
@@ -115,18 +118,22 @@ def _add_skew(M: FloatArray, v: FloatArray) -> None:
 
 
 def d_rotate(
-    r: FloatArray, x: FloatArray, w: FloatArray | None = None
+    r: FloatArray,
+    x: FloatArray,
+    w: FloatArray | None = None,
+    half: tuple[FloatArray, ...] | None = None,
 ) -> tuple[FloatArray, FloatArray]:
     """``(w, D)``: ``w = R(r) x`` ``(3, n)`` and ``D = ∂w/∂r`` ``(3, 3, n)`` (row: coordinate
     of w, column: component of r), for ``(3, n)`` rotation vectors and points.
 
     ``D = -R [x]× J_r = -[w]× J_l`` with the left Jacobian ``J_l = (1 - γ θ²) I + β [r]× +
     γ r rᵀ``; expanding ``[w]×[r]× = r wᵀ - (w·r) I`` gives
-    ``D = -(1 - γ θ²) [w]× - β (r wᵀ - (w·r) I) - γ (w × r) rᵀ``, all elementwise. ``w``:
-    the rotated points if already known.
+    ``D = -(1 - γ θ²) [w]× - β (r wᵀ - (w·r) I) - γ (w × r) rᵀ``, all elementwise. ``w``
+    and ``half``: the rotated points and :func:`half_angle` of ``r``, if already known.
     """
-    theta2, _alpha, beta, gamma = _coefficients(r)
-    w = rotate(r, x) if w is None else w
+    half = half_angle(r) if half is None else half
+    theta2, _alpha, beta, gamma = _coefficients(r, half)
+    w = rotate(r, x, half) if w is None else w
     wr = w[0] * r[0] + w[1] * r[1] + w[2] * r[2]
     D = -beta * r[:, None, :] * w[None, :, :]
     D -= (gamma * _cross(w, r))[:, None, :] * r[None, :, :]
@@ -153,4 +160,13 @@ def jacobian_xyz(p: FloatArray, xyz: FloatArray) -> FloatArray:
     return np.moveaxis(J, 2, 0)
 
 
-__all__ = ["N_PARAMS", "d_rotate", "field", "jacobian_xyz", "planes", "rotate", "rotation_matrices"]
+__all__ = [
+    "N_PARAMS",
+    "d_rotate",
+    "field",
+    "half_angle",
+    "jacobian_xyz",
+    "planes",
+    "rotate",
+    "rotation_matrices",
+]

@@ -37,6 +37,10 @@ class LinearGivenRotation3D:
     def __init__(self, human: FloatArray, robot: FloatArray, features: Features) -> None:
         self.phi = np.ascontiguousarray(features.phi(human))  # (q, n)
         self.q = self.phi.shape[0]
+        # the q(q+1)/2 distinct products φ_a φ_b: every weighted Gram matrix Σ w φ φᵀ is then
+        # one product (weights @ pairsᵀ), with no (q, n) temporary per weight
+        self._upper = np.triu_indices(self.q)
+        self.pairs = np.ascontiguousarray(self.phi[self._upper[0]] * self.phi[self._upper[1]])
         self.x = np.ascontiguousarray(human.T)  # (3, n): rotations act about the shoulder
         self.robot = np.ascontiguousarray(robot.T)
         self.gram_phi = self.phi @ self.phi.T
@@ -44,11 +48,13 @@ class LinearGivenRotation3D:
         self.phi_r = self.robot @ self.phi.T  # (3, q)
 
     def solve(self, t: FloatArray) -> tuple[tuple[FloatArray, ...], FloatArray, FloatArray]:
-        """((w, r), normal matrix, the linear numbers) for the rotation field ``t``."""
+        """((w, r, and r's half-angle terms), normal matrix, the linear numbers) for the
+        rotation field ``t``."""
         q = self.q
         r = t.reshape(3, q) @ self.phi
-        w = vs3_field.rotate(r, self.x)
-        g = [(self.phi * w[i]) @ self.phi.T for i in range(3)]
+        half = vs3_field.half_angle(r)
+        w = vs3_field.rotate(r, self.x, half)
+        g = self.grams(w)
         Z = np.zeros((q, q))
         G = np.block(
             [
@@ -60,7 +66,15 @@ class LinearGivenRotation3D:
         )
         wr = (w * self.robot).sum(axis=0)
         rhs = np.concatenate([self.phi @ wr, self.phi_r.ravel()])
-        return (w, r), G, np.linalg.solve(G, rhs)
+        return (w, r, *half), G, np.linalg.solve(G, rhs)
+
+    def grams(self, weights: FloatArray) -> FloatArray:
+        """``Σ_n w_k φ φᵀ`` for each row ``w_k`` of ``(m, n)`` weights -> ``(m, q, q)``."""
+        upper = weights @ self.pairs.T
+        out = np.empty((len(weights), self.q, self.q))
+        out[:, self._upper[0], self._upper[1]] = upper
+        out[:, self._upper[1], self._upper[0]] = upper
+        return out
 
     def residuals_from(self, w: tuple[FloatArray, ...], c: FloatArray) -> FloatArray:
         """``(3, n)`` residuals of the linear numbers ``c`` with ``w = R(r) x``."""
@@ -86,9 +100,9 @@ class LinearGivenRotation3D:
         """
         q, phi = self.q, self.phi
         n = phi.shape[1]
-        rotated, rv = w
+        rotated, rv, *half = w
         s = c[:q] @ phi
-        _w, D = vs3_field.d_rotate(rv, self.x, rotated)
+        _w, D = vs3_field.d_rotate(rv, self.x, rotated, tuple(half))
         res = r.reshape(3, -1)
         sD = D * s  # (3 out, 3 components of r, n)
         # the 15 weights: Σ_i sD_ij sD_ik (j ≤ k) for JᵀJ, then sD_ij for BᵀJ
@@ -98,10 +112,7 @@ class LinearGivenRotation3D:
             weights[row] += sD[1, j] * sD[1, k]
             weights[row] += sD[2, j] * sD[2, k]
         weights[6:] = sD.reshape(9, n)
-        # every weighted Gram matrix Σ w φ φᵀ in one product: (15 q, n) @ (n, q)
-        grams = ((weights[:, None, :] * phi[None, :, :]).reshape(15 * q, n) @ phi.T).reshape(
-            15, q, q
-        )
+        grams = self.grams(weights)
         JtJ = np.empty((3 * q, 3 * q))
         for row, (j, k) in enumerate(_PAIRS):
             JtJ[j * q : (j + 1) * q, k * q : (k + 1) * q] = grams[row]
