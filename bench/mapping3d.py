@@ -14,13 +14,11 @@ on a machine shared with other jobs. Run: ``python bench/mapping3d.py [--json]``
 from __future__ import annotations
 
 import os
-import statistics
-import time
-from collections.abc import Callable
 
 import numpy as np
 
 from _harness import emit, parse_args
+from mapping import _median_s, _per_call_us  # the planar bench's timers
 from teleoplab.mapping import (
     VariableSimilarity3D,
     VariableSimilarity3DParams,
@@ -29,26 +27,6 @@ from teleoplab.mapping import (
 )
 from teleoplab.mapping.geometry3d import analyze3d
 from teleoplab.mapping.synthetic import synthetic_recordings
-
-
-def _median_s(fn: Callable[[], object], repeats: int) -> tuple[float, float]:
-    wall, cpu = [], []
-    for _ in range(repeats):
-        t0, c0 = time.perf_counter(), time.process_time()
-        fn()
-        wall.append(time.perf_counter() - t0)
-        cpu.append(time.process_time() - c0)
-    return statistics.median(wall), statistics.median(cpu)
-
-
-def _per_call_us(fn: Callable[[], object], calls: int = 20000, rounds: int = 5) -> float:
-    best = float("inf")
-    for _ in range(rounds):
-        t0 = time.perf_counter()
-        for _ in range(calls):
-            fn()
-        best = min(best, (time.perf_counter() - t0) / calls)
-    return best * 1e6
 
 
 def true_field() -> VariableSimilarity3D:

@@ -60,6 +60,16 @@ def _mapping(folder: Path) -> Path:
     return save_mapping(folder / "m.json", population_mapping())
 
 
+def _mapping_3d(folder: Path) -> Path:
+    import numpy as np
+
+    from teleoplab.mapping import Similarity3D, save_mapping
+
+    rng = np.random.default_rng(0)
+    human = rng.uniform(-0.3, 0.3, (50, 3))
+    return save_mapping(folder / "m3.json", Similarity3D().fit(human, 1.2 * human + 0.1))
+
+
 def _protocol(folder: Path) -> Path:
     path = folder / "protocol.json"
     path.write_text(json.dumps({"targeting": {"n_sets": 1, "targets_per_set": 10},
@@ -127,6 +137,12 @@ def _read_mapping(path: Path) -> object:
     return load_mapping(path)
 
 
+def _read_any_mapping(path: Path) -> object:
+    from teleoplab.mapping import load_mapping
+
+    return load_mapping(path, dims=None)
+
+
 def _read_protocol(path: Path) -> object:
     from teleoplab.console.activities.base import load_protocol
 
@@ -182,6 +198,7 @@ EDGES = {
     e.name: e
     for e in (
         Edge("mapping", "m.json", _mapping, _read_mapping, is_json=True),
+        Edge("mapping_3d", "m3.json", _mapping_3d, _read_any_mapping, is_json=True),
         Edge("protocol", "protocol.json", _protocol, _read_protocol, is_json=True),
         Edge("kept_calibration", "calibration.json", _kept, _read_kept, is_json=True),
         Edge("xy_csv", "h.csv", _xy_csv, _read_xy),

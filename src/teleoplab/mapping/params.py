@@ -8,7 +8,7 @@ docs/DEVELOPING.md). Records are what is saved to JSON and what other parts read
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-from typing import ClassVar
+from typing import ClassVar, Self
 
 SHOULDER_FRAME = "shoulder"
 
@@ -38,6 +38,16 @@ class _Record:
 
     def numbers(self) -> dict[str, Number]:
         return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "frame"}  # type: ignore[arg-type]
+
+    def as_vector(self) -> tuple[float, ...]:
+        """The numbers in the record's order (a variable similarity's, as its fit uses them)."""
+        return tuple(float(getattr(self, k)) for k in self.units())
+
+    @classmethod
+    def from_vector(cls, p: object, frame: str = SHOULDER_FRAME) -> Self:
+        """The record of numbers in :meth:`as_vector`'s order."""
+        values = [float(v) for v in p]  # type: ignore[attr-defined]
+        return cls(*values, frame=frame)  # type: ignore[call-arg]
 
 
 @dataclass(frozen=True)
@@ -99,14 +109,7 @@ class VariableSimilarityParams(_Record):
     c_gy_m: float
     frame: str = SHOULDER_FRAME
 
-    def as_vector(self) -> tuple[float, ...]:
-        """The twelve numbers in the order of eq. 2.4.9–2.4.12."""
-        return tuple(float(getattr(self, k)) for k in self.units())
-
-    @classmethod
-    def from_vector(cls, p: object, frame: str = SHOULDER_FRAME) -> VariableSimilarityParams:
-        values = [float(v) for v in p]  # type: ignore[attr-defined]
-        return cls(*values, frame=frame)  # type: ignore[misc, arg-type]
+    # as_vector() and from_vector(): the twelve numbers in the order of eq. 2.4.9–2.4.12
 
 
 @dataclass(frozen=True)
@@ -276,28 +279,20 @@ class VariableSimilarity3DParams(_Record):
     gz_c_m: float
     frame: str = SHOULDER_FRAME
 
-    def as_vector(self) -> tuple[float, ...]:
-        """The 28 numbers: s, rx, ry, rz, gx, gy, gz, each as (x, y, z, c)."""
-        return tuple(float(getattr(self, k)) for k in self.units())
-
-    @classmethod
-    def from_vector(cls, p: object, frame: str = SHOULDER_FRAME) -> VariableSimilarity3DParams:
-        values = [float(v) for v in p]  # type: ignore[attr-defined]
-        return cls(*values, frame=frame)  # type: ignore[misc, arg-type]
+    # as_vector() and from_vector(): the 28 numbers s, rx, ry, rz, gx, gy, gz, each (x, y, z, c)
 
     @classmethod
     def from_planar(cls, p: VariableSimilarityParams) -> VariableSimilarity3DParams:
         """The planar field of 2.4.4 as the 3-D field it is on z = 0 (no z dependence)."""
-        q = p
         return cls(
-            q.a_s_per_m, q.b_s_per_m, 0.0, q.c_s,
+            p.a_s_per_m, p.b_s_per_m, 0.0, p.c_s,
             0.0, 0.0, 0.0, 0.0,
             0.0, 0.0, 0.0, 0.0,
-            q.a_theta_rad_per_m, q.b_theta_rad_per_m, 0.0, q.c_theta_rad,
-            q.a_gx, q.b_gx, 0.0, q.c_gx_m,
-            q.a_gy, q.b_gy, 0.0, q.c_gy_m,
+            p.a_theta_rad_per_m, p.b_theta_rad_per_m, 0.0, p.c_theta_rad,
+            p.a_gx, p.b_gx, 0.0, p.c_gx_m,
+            p.a_gy, p.b_gy, 0.0, p.c_gy_m,
             0.0, 0.0, 0.0, 0.0,
-            frame=q.frame,
+            frame=p.frame,
         )  # fmt: skip
 
 
