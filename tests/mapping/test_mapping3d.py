@@ -272,3 +272,13 @@ def test_variable_similarity_3d_shares_the_planar_settings() -> None:
     assert VariableSimilarity3D().get_settings() == VariableSimilarity().get_settings()
     with pytest.raises(Exception, match="unknown method"):
         VariableSimilarity3D("spline")
+
+
+def test_a_reflection_is_fitted_only_when_allowed() -> None:
+    h = np.random.default_rng(10).uniform(-0.3, 0.3, (100, 3))
+    mirrored = 1.1 * h * [1.0, -1.0, 1.0] + 0.2
+    allowed = Similarity3D(allow_reflection=True).fit(h, mirrored)
+    assert allowed.params_.reflection
+    np.testing.assert_allclose(allowed.transform(h), mirrored, atol=1e-12)
+    assert np.linalg.det(allowed.jacobian(h[0])) < 0
+    assert not Similarity3D().fit(h, mirrored).params_.reflection
