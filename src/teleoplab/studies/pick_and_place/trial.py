@@ -23,6 +23,7 @@ from teleoplab.operator.grasping import PHASES, Experience, PickAndPlaceOperator
 from teleoplab.sim import mjcf
 from teleoplab.sim.scene import PickPlaceScene, target_surface_m
 from teleoplab.studies.pick_and_place.events import EventTally, WorldView
+from teleoplab.studies.pick_and_place.felt import FeltCoils
 from teleoplab.studies.pick_and_place.world import PickPlaceWorld
 
 GRIPPER_FIELDS = (
@@ -134,52 +135,6 @@ def _gaps(world: PickPlaceWorld, look: _Look) -> tuple[float, float]:
 def _support_height(obj_xy: np.ndarray) -> float:
     on_blue = np.linalg.norm(obj_xy - np.asarray(mjcf.BLUE_XY_M)) < mjcf.TARGET_RADIUS_M + 0.02
     return mjcf.PLATFORM_TOP_M if on_blue else 0.0
-
-
-class FeltCoils:
-    """What the voice coils delivered to the person's fingertips since their last decision.
-
-    Collects the coils' 3 kHz force samples (index and thumb, N) over one 10 ms decision
-    period (:meth:`add`) and gives the person's percept of it (:meth:`take`): the pressure
-    (the mean force, if pressing) and the vibration (the RMS about the window's straight-line
-    trend, so a ramp of pressure is not felt as vibration) per finger. The
-    study's trial loop and the runtime's pick-and-place protocol both feed one.
-    """
-
-    def __init__(self) -> None:
-        self._buf = np.zeros((2, 64))
-        self.n = 0
-
-    def add(self, index: np.ndarray, thumb: np.ndarray) -> None:
-        """The coil samples of some ticks, ``(ticks, 3)`` each (whole ticks while room lasts)."""
-        ticks = min(len(index), (self._buf.shape[1] - self.n) // 3)
-        if ticks > 0:
-            end = self.n + 3 * ticks
-            self._buf[0, self.n : end] = index[:ticks].ravel()
-            self._buf[1, self.n : end] = thumb[:ticks].ravel()
-            self.n = end
-
-    def take(self) -> tuple[tuple[float, float], tuple[float, float]]:
-        """``((pressure_index_n, pressure_thumb_n), (vibration_index_n, vibration_thumb_n))``
-        over the samples added since the last call, which it forgets."""
-        samples = self._buf[:, : max(self.n, 1)]
-        n = samples.shape[1]
-        # mean and standard deviation with numpy's own steps (the same numbers as .mean() and
-        # .std(), without their wrappers' cost, every 10 ms)
-        mean = np.add.reduce(samples, axis=1, keepdims=True) / n
-        dev = samples - mean
-        # the vibration is what is left about the window's straight line: a pressure ramp
-        # (a coil pressing on, a grip tightening) is far below the Pacinian band (40-800 Hz,
-        # Verrillo; Brisben et al. 1999) and is felt as pressure, not as vibration
-        t = np.arange(n) - (n - 1) / 2.0
-        tt = float(t @ t)
-        if tt > 0:
-            dev -= np.outer(dev @ t / tt, t)
-        np.multiply(dev, dev, out=dev)
-        rms = np.sqrt(np.add.reduce(dev, axis=1) / n)
-        self.n = 0
-        p_index, p_thumb = np.maximum(mean[:, 0], 0.0).tolist()
-        return (p_index, p_thumb), (float(rms[0]), float(rms[1]))
 
 
 def session_streams(log_wrist: bool) -> list[StreamSpec]:

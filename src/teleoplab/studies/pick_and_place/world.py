@@ -37,6 +37,7 @@ from teleoplab.sim import (
 from teleoplab.sim.device import DevicePlant
 from teleoplab.sim.scene import PickPlaceScene
 from teleoplab.sim.sensors import PlatformSensors, PressureArrays, WristAccelerometer
+from teleoplab.studies.pick_and_place.vibration_gains import threshold_gains
 
 GRIP_CONTROLLERS = {
     "switching": GainSwitchingGripController,
@@ -72,6 +73,7 @@ class PickPlaceWorld:
         self.renderer = HapticRenderer(
             grip=GRIP_CONTROLLERS[grip_controller](),
             robot=RobotGripperPD(max_effort_n=mjcf.STALL_FORCE_N),
+            vibration_gains=threshold_gains(),  # set against the threshold, as in §5.2.2
         )
         self._frame = self.pressure.frame
         rows = (self._frame[0], self._frame[1])
