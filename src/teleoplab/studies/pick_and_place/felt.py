@@ -32,7 +32,9 @@ def threshold_weights(n: int, fs_hz: float = COIL_RATE_HZ) -> NDArray[np.float64
     return np.asarray(10.0 ** (-THRESHOLD_SLOPE_DB_PER_OCTAVE * octaves / 20.0))
 
 
-def felt_vibration_rms(residual: NDArray[np.float64], fs_hz: float = COIL_RATE_HZ) -> NDArray:
+def felt_vibration_rms(
+    residual: NDArray[np.float64], fs_hz: float = COIL_RATE_HZ
+) -> NDArray[np.float64]:
     """Threshold-weighted RMS (Parseval over ``rfft``) of each row of ``residual``."""
     n = residual.shape[-1]
     power = np.abs(fft.rfft(residual, axis=-1) * threshold_weights(n, fs_hz)) ** 2

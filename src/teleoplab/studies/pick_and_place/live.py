@@ -61,6 +61,7 @@ from teleoplab.runtime.view3d import table_view
 from teleoplab.sim.scene import target_surface_m
 from teleoplab.studies.pick_and_place import trial as trial_steps
 from teleoplab.studies.pick_and_place.events import EventTally
+from teleoplab.studies.pick_and_place.felt import FeltCoils
 from teleoplab.studies.pick_and_place.survey import rate_block
 from teleoplab.studies.pick_and_place.trial import (
     TrialRecord,
@@ -198,7 +199,7 @@ class PickPlaceOnRuntime:
         self.recipe = world_recipe(spec, traits, world_seed=int(rng.integers(1 << 30)))
         self.world = world_from_recipe(self.recipe)
         self.memory = GraspMemory()
-        self.felt = trial_steps.FeltCoils()
+        self.felt = FeltCoils()
         self.aperture_m = float(self.world.scene.aperture_m())
         self.hand = self.world.scene.hand_pos_m()
         self.index = 0  # the trial running or next
