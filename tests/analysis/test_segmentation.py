@@ -8,6 +8,7 @@ import pytest
 from teleoplab.analysis.kinematics import kinematics_of
 from teleoplab.analysis.reach_score import score_reach
 from teleoplab.analysis.segmentation import SegmentationError, find_segment
+from teleoplab.errors import InputError
 
 from . import reaches
 
@@ -80,3 +81,19 @@ def test_cached_savgol_equals_scipy_interp_mode(n: int, deriv: int) -> None:
         values, n, POLYORDER, deriv=deriv, delta=1 / 120, axis=0, mode="interp"
     )
     np.testing.assert_allclose(savgol(values, n, deriv, 1 / 120), expected, rtol=1e-9, atol=1e-9)
+
+
+def test_the_literal_end_rule_ends_at_the_primary_movement_not_the_correction() -> None:
+    # a primary reach, a still pause, then a corrective sub-movement of 2 cm
+    t = np.arange(0.0, 3.0, 1.0 / reaches.RATE_HZ)
+    primary = reaches.min_jerk_progress(t, 0.8, 0.4)
+    correction = reaches.min_jerk_progress(t, 0.5, 1.6)
+    xy = np.column_stack([0.1 * primary + 0.02 * correction, np.full_like(t, 0.3)])
+    k = kinematics_of(t, {"xy": xy})["xy"]
+    settled = find_segment(k.speed_m_s, k.xy_m)
+    literal = find_segment(k.speed_m_s, k.xy_m, end_rule="first_below")
+    assert literal.onset == settled.onset
+    assert t[literal.end] < 1.6 < 2.0 < t[settled.end]  # before the correction / at its end
+    assert k.speed_m_s[literal.end] <= literal.threshold_m_s < k.speed_m_s[literal.end - 1]
+    with pytest.raises(InputError, match="end_rule"):
+        find_segment(k.speed_m_s, k.xy_m, end_rule="last")

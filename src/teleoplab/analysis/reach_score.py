@@ -57,13 +57,15 @@ def score_reach(
     target_xy_m: ArrayLike,
     *,
     window_s: float = DEFAULT_WINDOW_S,
+    end_rule: str = "settled",
 ) -> ReachScore:
     """Score one trial whose samples run from one target's appearance to the next.
 
     Positions are in metres: the human's hand in the human shoulder frame, the robot's hand and
     the target in the robot shoulder frame, all sampled at ``t_s``. The trial is segmented on
     the human's hand speed (3.4.1); the robot's start is its first sample and its final
-    position is where it is when the human's hand stops.
+    position is where it is when the human's hand stops (``end_rule``: see
+    :func:`~teleoplab.analysis.segmentation.find_segment`).
     """
     t = np.asarray(t_s, dtype=np.float64)
     both = kinematics_of(
@@ -77,7 +79,7 @@ def score_reach(
     human, robot = both["human"], both["robot"]
     target = check_points(target_xy_m, "target", allow_single=True)[0]
     edge = window_samples(float(np.median(np.diff(t))), window_s) // 2
-    segment = find_segment(human.speed_m_s, human.xy_m, edge=edge)
+    segment = find_segment(human.speed_m_s, human.xy_m, edge=edge, end_rule=end_rule)
     return _score(human, robot, target, segment)
 
 

@@ -101,3 +101,16 @@ def test_set_end_closes_the_last_trial_of_a_set(tmp_path: Path) -> None:
     first, second = cut_trials(session)
     assert first.t_s[-1] < 1.5 <= second.t_s[0] + duration
     assert second.t_s[0] == pytest.approx(duration)
+
+
+def test_the_robot_metrics_are_scored_on_the_command_too(tmp_path: Path) -> None:
+    from teleoplab.studies.targeting.metrics import COMMAND_METRICS, ROBOT_METRICS, command_column
+
+    # command and hand are the same recording here: every command metric equals the hand's
+    session, _ = _session(tmp_path, [np.array([0.1, 0.35]), np.array([0.1, 0.45])])
+    table = score_session(session)
+    assert len(COMMAND_METRICS) == len(ROBOT_METRICS) == 9
+    for metric in ROBOT_METRICS:
+        np.testing.assert_allclose(table[command_column(metric)], table[metric], atol=1e-9)
+    assert command_column("initial_direction_error_deg") == "initial_direction_error_command_deg"
+    assert command_column("robot_inefficiency") == "robot_inefficiency_command"

@@ -69,18 +69,19 @@ def log_kind(session: Session, path: str | Path = "a session log") -> str:
     return "targeting"
 
 
-def read_log(task: tuple[Path, bool]) -> LogRead:
-    """Read, classify and score the log ``task[0]``; ``task[1]``: its folder names the subject."""
+def read_log(task: tuple[Path, bool, str]) -> LogRead:
+    """Read, classify and score the log ``task[0]``; ``task[1]``: its folder names the subject;
+    ``task[2]``: the end-of-motion rule of the scoring (``analysis.segmentation.END_RULES``)."""
     from teleoplab.io.sessionlog import read_session
 
-    path, by_folder = task
+    path, by_folder, end_rule = task
     try:
         session = read_session(path)  # FileFormatError names the file
         kind = log_kind(session, path)
         if kind == "washout":
             return _washout(path, by_folder, session.complete)
         if kind == "targeting":
-            return _targeting(path, by_folder, session)
+            return _targeting(path, by_folder, session, end_rule)
         return LogRead(path, kind, session.complete)
     except TeleoplabError as exc:
         return LogRead(path, "error", error=exc)
@@ -97,7 +98,7 @@ def _washout(path: Path, by_folder: bool, complete: bool) -> LogRead:
                    washout_trial=recording.metadata.trial, washout=aligned)  # fmt: skip
 
 
-def _targeting(path: Path, by_folder: bool, session: Session) -> LogRead:
+def _targeting(path: Path, by_folder: bool, session: Session, end_rule: str) -> LogRead:
     """Score one targeting log; its surveys, metadata and the mappings found with it."""
     from teleoplab.calibration.kept import load_calibration
     from teleoplab.studies.targeting.metrics import score_session
@@ -111,7 +112,7 @@ def _targeting(path: Path, by_folder: bool, session: Session) -> LogRead:
     kept = load_calibration(path.parent)
     return LogRead(
         path, "targeting", session.complete, subject,
-        trials=score_session(session).assign(subject=subject),
+        trials=score_session(session, end_rule=end_rule).assign(subject=subject),
         tlx=None if tlx is None else tlx.assign(subject=subject),
         preference=preferred,
         subject_index=int(index) if isinstance(index, int) else None,

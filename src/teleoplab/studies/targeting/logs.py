@@ -130,6 +130,7 @@ def analyze_targeting_logs(
     progress: bool = True,
     scheduler: str | None = None,
     workers: int | None = None,
+    end_rule: str = "settled",
 ) -> TargetingAnalysis:
     """Find, read and group the logs in ``inputs``, then run the study's statistics.
 
@@ -153,7 +154,9 @@ def analyze_targeting_logs(
     notes: list[str] = []
     by_folder = subject_from == "folder"
     execution = _Execution(scheduler=scheduler, workers=workers, progress=progress)
-    subjects, washouts, skipped = _read_all(paths, notes, refuse_incomplete, by_folder, execution)
+    subjects, washouts, skipped = _read_all(
+        paths, notes, refuse_incomplete, by_folder, execution, end_rule
+    )
     if not subjects:
         why = "; ".join(f"{p.name}: {r}" for p, r in skipped[:5])
         raise InputError(f"none of the {len(paths)} logs is a targeting session log ({why})")
@@ -208,12 +211,13 @@ def _read_all(
     refuse_incomplete: bool,
     by_folder: bool,
     execution: _Execution,
+    end_rule: str = "settled",
 ) -> tuple[dict[str, SubjectLogs], list[FoundWashout], list[tuple[Path, str]]]:
     """Every log once, in parallel (:func:`~.log_reading.read_log`), then joined in the logs'
     order: targeting logs into their subject, washouts kept, the rest skipped with the reason."""
     from teleoplab.studies.executor import run_subjects
 
-    reads = run_subjects(read_log, [(p, by_folder) for p in paths], desc="session logs",
+    reads = run_subjects(read_log, [(p, by_folder, end_rule) for p in paths], desc="session logs",
                          **execution)  # fmt: skip
     subjects: dict[str, SubjectLogs] = {}
     washouts: list[FoundWashout] = []

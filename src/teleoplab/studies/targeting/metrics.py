@@ -158,22 +158,45 @@ TRIAL_COLUMNS = (
 """Each trial's identity, its target and the robot's start (both robot frame, m)."""
 
 
-#: The initial direction error of the *commanded* robot hand (the mapping's output before the
-#: arm's own dynamics), beside the dissertation's on the actual hand: a diagnostic column.
-COMMAND_IDE = "initial_direction_error_command_deg"
+#: The metrics of 3.4.1 that read the robot's hand: scored again on the *commanded* hand (the
+#: mapping's output before the arm's own dynamics), beside the dissertation's on the actual
+#: hand (the segment is the human hand's either way, so the human metrics are the same).
+ROBOT_METRICS: tuple[str, ...] = tuple(
+    m for m in METRIC_NAMES if not m.startswith("human_") and m != "min_jerk_error_m"
+)
+_UNITS = ("_deg", "_m_s", "_m")
 
 
-def _command_initial_direction_deg(trial: TargetingTrial) -> float:
-    from teleoplab.analysis.reach_metrics import initial_direction_error_deg
+def command_column(metric: str) -> str:
+    """The column of ``metric`` on the command: ``_command`` before the unit suffix
+    (``initial_direction_error_deg`` -> ``initial_direction_error_command_deg``)."""
+    for unit in _UNITS:
+        if metric.endswith(unit):
+            return f"{metric[: -len(unit)]}_command{unit}"
+    return f"{metric}_command"
 
+
+COMMAND_METRICS: tuple[str, ...] = tuple(command_column(m) for m in ROBOT_METRICS)
+COMMAND_IDE = command_column("initial_direction_error_deg")
+
+
+def _command_metrics(trial: TargetingTrial, end_rule: str) -> dict[str, float]:
     try:
-        return initial_direction_error_deg(trial.robot_command_xy_m, trial.target_xy_m)
-    except (InputError, IndexError):
-        return float("nan")
+        score = score_reach(
+            trial.t_s, trial.human_xy_m, trial.robot_command_xy_m, trial.target_xy_m,
+            end_rule=end_rule,
+        ).as_dict()  # fmt: skip
+    except InputError:
+        return dict.fromkeys(COMMAND_METRICS, np.nan)
+    return {command_column(m): float(score[m]) for m in ROBOT_METRICS}
 
 
-def score_trials(trials: Iterable[TargetingTrial], *, progress: bool = False) -> pd.DataFrame:
-    """One row per trial: its identity, the metrics of 3.4.1 and the δ used.
+def score_trials(
+    trials: Iterable[TargetingTrial], *, progress: bool = False, end_rule: str = "settled"
+) -> pd.DataFrame:
+    """One row per trial: its identity, the metrics of 3.4.1 and the δ used, then the robot's
+    metrics on the command (:data:`COMMAND_METRICS`). ``end_rule``: where a reach ends
+    (:data:`~teleoplab.analysis.segmentation.END_RULES`).
 
     A trial that cannot be scored (the hand never moved or never stopped, too few samples) keeps
     its row with NaN metrics and the reason in ``error``, so nothing is silently lost.
@@ -196,18 +219,21 @@ def score_trials(trials: Iterable[TargetingTrial], *, progress: bool = False) ->
         )
         try:
             row |= score_reach(
-                trial.t_s, trial.human_xy_m, trial.robot_xy_m, trial.target_xy_m
-            ).as_dict()
+                trial.t_s, trial.human_xy_m, trial.robot_xy_m, trial.target_xy_m,
+                end_rule=end_rule,
+            ).as_dict()  # fmt: skip
             row["error"] = ""
         except InputError as exc:
             row |= dict.fromkeys((*METRIC_NAMES, "threshold_m_s"), np.nan)
             row["error"] = str(exc)
-        row[COMMAND_IDE] = _command_initial_direction_deg(trial)
+        row |= _command_metrics(trial, end_rule)
         rows.append(row)
-    columns = [*TRIAL_COLUMNS, *METRIC_NAMES, "threshold_m_s", "error", COMMAND_IDE]
+    columns = [*TRIAL_COLUMNS, *METRIC_NAMES, "threshold_m_s", "error", *COMMAND_METRICS]
     return pd.DataFrame(rows, columns=columns)
 
 
-def score_session(session: Session, *, progress: bool = False) -> pd.DataFrame:
+def score_session(
+    session: Session, *, progress: bool = False, end_rule: str = "settled"
+) -> pd.DataFrame:
     """Cut a targeting session into trials and score each (:func:`score_trials`)."""
-    return score_trials(cut_trials(session), progress=progress)
+    return score_trials(cut_trials(session), progress=progress, end_rule=end_rule)

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from teleoplab.analysis.results_json import anova_json, clean
+from teleoplab.studies.targeting.metrics import ROBOT_METRICS, command_column
 
 if TYPE_CHECKING:
     from teleoplab.studies.targeting.statistics import TargetingResults
@@ -39,14 +40,13 @@ def unscored_reason(message: str) -> str:
     return message.split(":", 1)[0].split(" (", 1)[0].strip() or "other"
 
 
-def _command_and_hand(r: TargetingResults) -> dict[str, dict[str, float]]:
-    """Mean initial direction error per mapping on the commanded and on the actual robot hand
-    (kept trials): how much of it the arm adds."""
-    kept = r.kept_trials
-    if "initial_direction_error_command_deg" not in kept:
+def _command_and_hand(r: TargetingResults, metric: str) -> dict[str, dict[str, float]]:
+    """Mean ``metric`` per mapping on the commanded and on the actual robot hand (kept
+    trials): how much of it the arm adds."""
+    kept, command = r.kept_trials, command_column(metric)
+    if command not in kept:
         return {}
-    by = kept.groupby("mapping")[["initial_direction_error_command_deg",
-                                  "initial_direction_error_deg"]].mean()  # fmt: skip
+    by = kept.groupby("mapping")[[command, metric]].mean()
     return {str(m): {"command": float(row.iloc[0]), "hand": float(row.iloc[1])}
             for m, row in by.iterrows()}  # fmt: skip
 
@@ -75,7 +75,14 @@ def results_to_json(r: TargetingResults) -> dict[str, object]:
         "mapping_means": r.subject_means.groupby("mapping")[list(r.metric_tests)]
         .mean()
         .to_dict(orient="index"),
-        "initial_direction_on_command_and_hand_deg": _command_and_hand(r),
+        "initial_direction_on_command_and_hand_deg": _command_and_hand(
+            r, "initial_direction_error_deg"
+        ),
+        "command_and_hand": {m: _command_and_hand(r, m) for m in ROBOT_METRICS},
+        "metrics_on_command": {m: anova_json(t) for m, t in r.command_tests.items()},
+        "mapping_means_on_command": r.subject_means.groupby("mapping")[list(r.command_tests)]
+        .mean()
+        .to_dict(orient="index"),
         "surveys_answered_by": None
         if r.tlx is None or "answered_by" not in r.tlx
         else sorted(map(str, r.tlx["answered_by"].unique())),

@@ -27,6 +27,7 @@ from teleoplab.analysis.reach_score import METRIC_NAMES
 from teleoplab.analysis.subject_anova import AnovaResult, additive_anova, anova_with_posthoc
 from teleoplab.analysis.washout import WashoutRecording, washout_errors
 from teleoplab.errors import InputError
+from teleoplab.studies.targeting.metrics import COMMAND_METRICS
 from teleoplab.studies.targeting.survey_stats import preference_counts, tlx_anovas
 
 if TYPE_CHECKING:
@@ -69,6 +70,9 @@ class TargetingResults:
     """3.5.3: (trials inside all three mappings' workspaces, the tests on those alone)."""
     robot_workspace: RobotWorkspace | None = None
     """The robot's workspace (``teleoplab.mapping.geometry.RobotWorkspace``) drawn in Fig. 3.4."""
+    command_tests: dict[str, AnovaResult | str] = field(default_factory=dict)
+    """The robot's metrics scored on the commanded hand (``metrics.COMMAND_METRICS``), tested
+    as the hand's are, on the same kept trials."""
 
     def to_json(self) -> dict[str, object]:
         from teleoplab.studies.targeting.results_json import results_to_json
@@ -106,8 +110,9 @@ def metric_pipeline(
 ) -> tuple[pd.DataFrame, pd.DataFrame, dict[str, AnovaResult | str]]:
     """3.4.1 on scored trials: (kept trials, per-subject means, tests per metric)."""
     kept, _ = drop_outlier_trials(scored, THIRTEEN)
+    command = [c for c in COMMAND_METRICS if c in kept]
     means = kept.groupby(["subject", "mapping"], as_index=False)[
-        [*METRIC_NAMES, "threshold_m_s"]
+        [*METRIC_NAMES, "threshold_m_s", *command]
     ].mean()
     return kept, means, metric_tests(means, levels, metrics)
 
@@ -144,6 +149,8 @@ def analyze_targeting(
     scored = trials[trials["error"].fillna("") == ""]
     kept, means, tests = metric_pipeline(scored, levels, metrics)
     results = TargetingResults(levels, trials, kept, means, tests)
+    command = [c for c in COMMAND_METRICS if c in means]
+    results.command_tests = metric_tests(means, levels, command)
     if subject_mappings is not None and individual_fits:
         arms = {s: arm for s, (_, arm) in individual_fits.items()}
         inside = in_common_workspace(scored, subject_mappings, arms)

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, ClassVar
 
+from teleoplab.analysis.segmentation import END_RULES
 from teleoplab.errors import ConfigError
 from teleoplab.studies.base import Study, StudyConfig, setting
 
@@ -60,6 +61,12 @@ class TargetingStudyConfig(StudyConfig):
     refuse_incomplete: bool = setting(
         False,
         "Stop at a log its writer never closed (default: analyze what it holds, note it).",
+    )
+    end_of_motion: str = setting(
+        "settled",
+        "Where a reach ends (3.4.1): 'settled' (after the last sample above δ) or "
+        "'first_below' (the text read literally: where the speed first falls below δ).",
+        choices=END_RULES,
     )
     subject_from: str = setting(
         "metadata",
@@ -142,6 +149,7 @@ class TargetingStudy(Study[TargetingStudyConfig, "TargetingAnalysis"]):
             progress=config.progress,
             scheduler=config.scheduler,
             workers=config.workers,
+            end_rule=config.end_of_motion,
         )
 
     def report(self, results: TargetingAnalysis, out_dir: Path) -> list[Path]:
