@@ -132,3 +132,22 @@ def test_analysis_results_do_not_depend_on_where_subjects_ran(tmp_path):
     keys = ["test", "model", "subject", "recording", "n_train", "n_validate"]
     assert inline.rows[keys].equals(remote.rows[keys])
     np.testing.assert_allclose(remote.rows.error_m, inline.rows.error_m, rtol=0, atol=1e-9)
+
+
+def test_figs_2_4_to_2_7_show_each_tests_mapped_motion(tmp_path):
+    """Each overlay panel's error is the one its validation test scored for that recording."""
+    from teleoplab.studies.mimicry.overlay_figures import plot_test_overlay
+    from teleoplab.studies.mimicry.statistics import analyze_study
+
+    run_study(plan_study(tmp_path, subjects=2, seed=2, loops=3, motions=("ch2/3",)),
+              workers=0, progress=False)  # fmt: skip
+    results = analyze_study(tmp_path / "recordings", workers=0, progress=False)
+    errors: dict[str, float] = {}
+    path = plot_test_overlay(results, 1, tmp_path / "fig_2_4.png", errors_m=errors)
+    assert path.stat().st_size > 0
+    first = results.subjects[-1].recordings[0]
+    rows = results.rows[(results.rows.test == 1) & (results.rows.subject == first.metadata.subject)]
+    from teleoplab.calibration.validation import recording_id
+
+    rows = rows[rows.recording == recording_id(first)].set_index("model").error_m
+    assert errors == pytest.approx(rows.to_dict(), rel=1e-9)

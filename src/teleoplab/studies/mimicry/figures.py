@@ -1,5 +1,7 @@
-"""Figures of the chapter 2 study: Fig. 2.3 (errors per test and model) and Fig. 2.10 (each
-subject's variable-similarity warp). Drawn on matplotlib's Agg canvas (no display needed)."""
+"""Figures of the chapter 2 study: Fig. 2.3 (errors per test and model) and Figs. 2.8-2.10
+(each subject's similarity, affine and variable-similarity mapping as the warp it applies to
+their workspace; Figs. 2.4-2.7 are in :mod:`~teleoplab.studies.mimicry.overlay_figures`).
+Drawn on matplotlib's Agg canvas (no display needed)."""
 
 from __future__ import annotations
 
@@ -68,9 +70,20 @@ def _mark_pairs(
         ax.text((xa + xb) / 2, y, "*", ha="center", va="bottom", fontsize=9)
 
 
+#: the figure of each model's per-subject mappings (2.5)
+WARP_FIGURES = {"similarity": "2.8", "affine": "2.9", "variable-similarity": "2.10"}
+
+
 def plot_vs_warps(results: MimicryResults, path: Path) -> Path:
-    """Fig. 2.10: each subject's variable similarity (fitted on all their recordings) as the
-    warp it applies to their workspace, with its rotation slope ``a_theta``."""
+    """Fig. 2.10: :func:`plot_model_warps` of the variable similarity."""
+    return plot_model_warps(results, path, "variable-similarity")
+
+
+def plot_model_warps(results: MimicryResults, path: Path, model: str) -> Path:
+    """Figs. 2.8-2.10: each subject's ``model`` (fitted on all their recordings) as the warp
+    it applies to their workspace; the variable similarity's panels give its rotation slope
+    ``a_theta``."""
+    from teleoplab.calibration.validation import fit_mapping
     from teleoplab.mapping.geometry_plot import HUMAN_COLOUR, MAPPED_COLOUR, draw_workspace
 
     subjects = results.subjects
@@ -81,15 +94,22 @@ def plot_vs_warps(results: MimicryResults, path: Path) -> Path:
     for k, s in enumerate(subjects):
         ax = fig.add_subplot(rows, cols, k + 1)
         draw_workspace(ax, None, s.arm_length_m, colour=HUMAN_COLOUR, label="human")
-        draw_workspace(ax, s.vs_mapping, s.arm_length_m, colour=MAPPED_COLOUR, label="to robot")
-        slope = rotation_slope_rad_per_m(s.vs_mapping)
-        ax.set_title(f"{s.subject}: a_theta = {np.rad2deg(slope) / 10:+.1f} deg/10 cm", fontsize=9)
+        if model == "variable-similarity":
+            mapping = s.vs_mapping
+            slope = rotation_slope_rad_per_m(mapping)
+            title = f"{s.subject}: a_theta = {np.rad2deg(slope) / 10:+.1f} deg/10 cm"
+        else:
+            mapping = fit_mapping(model, s.recordings, validation_arm_length_m=s.arm_length_m)
+            title = s.subject
+        draw_workspace(ax, mapping, s.arm_length_m, colour=MAPPED_COLOUR, label="to robot")
+        ax.set_title(title, fontsize=9)
         ax.set_aspect("equal")
         ax.tick_params(labelsize=7)
         ax.plot([0], [0], "k+")
-    fig.suptitle("Each subject's variable-similarity mapping (human workspace -> robot), 2.5")
+    fig.suptitle(f"Fig. {WARP_FIGURES.get(model, '')}: each subject's {MODEL_LABELS[model]} "
+                 "mapping (human workspace -> robot), 2.5")  # fmt: skip
     fig.savefig(path, dpi=110)
     return path
 
 
-__all__ = ["plot_errors_by_test", "plot_vs_warps"]
+__all__ = ["WARP_FIGURES", "plot_errors_by_test", "plot_model_warps", "plot_vs_warps"]

@@ -1,4 +1,4 @@
-"""The chapter 2 study's files: ``results.json``, CSVs, the figures (Fig. 2.3, Fig. 2.10) and
+"""The chapter 2 study's files: ``results.json``, CSVs, the figures (Figs. 2.3-2.10) and
 ``reproduction.csv`` with its page ``report.md``."""
 
 from __future__ import annotations
@@ -6,7 +6,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from teleoplab.studies.mimicry.figures import plot_errors_by_test, plot_vs_warps
+from teleoplab.studies.mimicry.figures import plot_errors_by_test, plot_model_warps
+from teleoplab.studies.mimicry.overlay_figures import plot_overlays
 from teleoplab.studies.mimicry.statistics import MimicryResults
 from teleoplab.studies.reproduction import (
     markdown_section,
@@ -24,6 +25,8 @@ def write_report(results: MimicryResults, out_dir: Path) -> dict[str, Path]:
         "per_subject_csv": out_dir / "per_subject_errors.csv",
         "rows_csv": out_dir / "validation_rows.csv",
         "fig_2_3": out_dir / "fig_2_3_errors.png",
+        "fig_2_8": out_dir / "fig_2_8_similarity.png",
+        "fig_2_9": out_dir / "fig_2_9_affine.png",
         "fig_2_10": out_dir / "fig_2_10_variable_similarity.png",
     }
     doc = results.to_json()
@@ -38,7 +41,10 @@ def write_report(results: MimicryResults, out_dir: Path) -> dict[str, Path]:
     results.per_subject.to_csv(paths["per_subject_csv"], index=False)
     results.rows.to_csv(paths["rows_csv"], index=False)
     plot_errors_by_test(results, paths["fig_2_3"])
-    plot_vs_warps(results, paths["fig_2_10"])
+    for role, model in (("fig_2_8", "similarity"), ("fig_2_9", "affine"),
+                        ("fig_2_10", "variable-similarity")):  # fmt: skip
+        plot_model_warps(results, paths[role], model)
+    paths |= plot_overlays(results, out_dir)
     return paths
 
 
