@@ -108,10 +108,11 @@ class PickPlaceScene:
             ]
         )
         self.geom_floor = gid("floor")
-        lookup = np.zeros((3, m.ngeom), dtype=bool)  # geom id -> kind, cheaper than np.isin
-        for row, ids in enumerate((self.geoms_hand, self.geoms_support, self.geoms_object)):
-            lookup[row, ids] = True
-        self._is_hand, self._is_support, self._is_object = lookup
+        kind = np.zeros(m.ngeom, dtype=int)  # geom id -> kind bits: hand 1, support 2, object 4
+        kinds = (self.geoms_hand, self.geoms_support, self.geoms_object)
+        for bit, ids in zip((1, 2, 4), kinds, strict=True):
+            kind[ids] |= bit
+        self._kind: list[int] = kind.tolist()
 
     # -- setting up ----------------------------------------------------------------------
     def reset(self, object_at: str = "white") -> None:
@@ -206,20 +207,29 @@ class PickPlaceScene:
         n = self.data.ncon
         if n == 0:
             return False, False
-        g1 = self.data.contact.geom1[:n]
-        g2 = self.data.contact.geom2[:n]
-        hand = self._is_hand[g1] | self._is_hand[g2]
-        support = self._is_support[g1] | self._is_support[g2]
-        obj = self._is_object[g1] | self._is_object[g2]
-        return bool((hand & support).any()), bool((hand & obj).any())
+        # a handful of contacts: a loop over their geom pairs with each geom's kind bits
+        # (hand 1, support 2, object 4) costs a tenth of six boolean-indexing array calls
+        kind, support, obj = self._kind, False, False
+        for g1, g2 in self.data.contact.geom[:n].tolist():
+            k1, k2 = kind[g1], kind[g2]
+            if k1 & 1 or k2 & 1:
+                other = k2 if k1 & 1 else k1
+                support = support or bool(other & 2)
+                obj = obj or bool(other & 4)
+        return support, obj
 
     def physics_problem(self) -> str | None:
         """Why the physics can no longer be trusted (NaN, blow-up, penetration), or ``None``."""
         d = self.data
-        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+        # a sum is finite exactly when every term is (NaN and inf propagate; the state's
+        # values are far from float64's overflow): one reduction per array, not two calls
+        if not (math.isfinite(float(d.qpos.sum())) and math.isfinite(float(d.qvel.sum()))):
             return "non-finite state (NaN/inf)"
-        if np.abs(d.qvel).max() > 50.0:
-            return f"velocity blow-up ({np.abs(d.qvel).max():.0f} m/s or rad/s)"
-        if d.ncon and d.contact.dist[: d.ncon].min() < -0.01:
-            return f"penetration of {-1000 * d.contact.dist[: d.ncon].min():.0f} mm"
+        fastest = float(np.abs(d.qvel).max())
+        if fastest > 50.0:
+            return f"velocity blow-up ({fastest:.0f} m/s or rad/s)"
+        if d.ncon:
+            deepest = float(d.contact.dist[: d.ncon].min())
+            if deepest < -0.01:
+                return f"penetration of {-1000 * deepest:.0f} mm"
         return None

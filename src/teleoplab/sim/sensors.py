@@ -310,10 +310,17 @@ class PlatformSensors:
     def read_block(
         self, loadcell_raw_n: np.ndarray, adxl_a: np.ndarray, adxl_b: np.ndarray
     ) -> np.ndarray:
-        """Many 1 kHz samples at once: ``(n, 5)`` as :meth:`read` (the model is memoryless)."""
+        """Many 1 kHz samples at once: ``(n, 5)`` as :meth:`read` (the model is memoryless;
+        the same operations in place, so the same numbers, in a few array calls)."""
         n = len(loadcell_raw_n)
         noise = self._rng.standard_normal((n, 5))
-        acc = np.column_stack([adxl_a[:, 0], adxl_a[:, 2], adxl_b[:, 1], adxl_b[:, 2]])
-        acc = np.clip(acc + self._acc_noise * noise[:, 1:], -self.range_m_s2, self.range_m_s2)
-        force = np.asarray(loadcell_raw_n) - self.tare_n + self._force_noise * noise[:, 0]
-        return np.column_stack([force, acc])
+        out = np.empty((n, 5))
+        acc = out[:, 1:]
+        acc[:, :2] = adxl_a[:, ::2]  # A: x, z
+        acc[:, 2:] = adxl_b[:, 1:]  # B: y, z
+        acc += self._acc_noise * noise[:, 1:]
+        np.clip(acc, -self.range_m_s2, self.range_m_s2, out=acc)
+        force = out[:, 0]
+        np.subtract(loadcell_raw_n, self.tare_n, out=force)
+        force += self._force_noise * noise[:, 0]
+        return out

@@ -218,6 +218,8 @@ class PickPlaceOnRuntime:
         self.ratings: dict[str, float] = {}  # the presence survey, once the block is done
         self.end_s = start_s  # the block's last tick (the survey's)
         self.done = False
+        self._look: trial_steps.Look | None = None  # the scene as seen at decision tick
+        self._look_ms = -1  # ... this one (ms)
 
     # -- the tracker's side -------------------------------------------------------------------
     def decide(self, t_s: float) -> np.ndarray | None:
@@ -227,7 +229,11 @@ class PickPlaceOnRuntime:
         if self.person is None and not self.done and _ms(t_s) >= _ms(self.next_start_s):
             self._start_trial(t_s)
         if self.person is not None:
-            stimuli = trial_steps.person_stimuli(self.world, t_s, self.felt)
+            # nothing moves the scene between this and the tick's on_tick (the physics stepped
+            # to t_s before): the person and the experimenter see one look
+            look = self._look = trial_steps.look_at(self.world.scene)
+            self._look_ms = _ms(t_s)
+            stimuli = trial_steps.person_stimuli(self.world, t_s, self.felt, look)
             command = self.person.step(stimuli)
             self.hand, self.aperture_m = command.hand_m, float(command.aperture_m)
         return self.hand
@@ -271,7 +277,8 @@ class PickPlaceOnRuntime:
         if self.person is None:
             return
         assert self.tally is not None and self.trial is not None
-        self.tally.observe(world_view(self.world.scene, t_s))
+        look = self._look if self._look_ms == _ms(t_s) else None
+        self.tally.observe(world_view(self.world.scene, t_s, look))
         problem = self._station(runtime).physics_problem
         self.lost_at = trial_steps.experimenter_resets(
             self.world, self.person, self.tally, self.trial, t_s, self.lost_at

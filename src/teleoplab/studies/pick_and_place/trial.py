@@ -12,6 +12,7 @@ stimuli of that moment (:func:`person_stimuli`, :class:`FeltCoils`) and decides
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -100,9 +101,10 @@ class TrialRecord:
 
 
 @dataclass(slots=True)
-class _Look:
+class Look:
     """The scene's state read once per 10 ms decision (the person's stimuli and the
-    experimenter's view both come from it)."""
+    experimenter's view both come from it: :func:`look_at`). Its arrays are read-only, so
+    one look can be handed to both."""
 
     hand_m: np.ndarray
     object_m: np.ndarray
@@ -111,13 +113,15 @@ class _Look:
     lift_m: float
 
 
-def _look(sc: PickPlaceScene) -> _Look:
-    obj = sc.object_pos_m()
-    lift = float(obj[2] - _support_height(obj[:2]))
-    return _Look(sc.hand_pos_m(), obj, sc.object_tilt_rad(), sc.wall_deflection_m(), lift)
+def look_at(sc: PickPlaceScene) -> Look:
+    """The scene's state now, as the person and the experimenter see it."""
+    obj, hand = sc.object_pos_m(), sc.hand_pos_m()
+    obj.flags.writeable = hand.flags.writeable = False
+    lift = float(obj[2] - _support_height(float(obj[0]), float(obj[1])))
+    return Look(hand, obj, sc.object_tilt_rad(), sc.wall_deflection_m(), lift)
 
 
-def _gaps(world: PickPlaceWorld, look: _Look) -> tuple[float, float]:
+def _gaps(world: PickPlaceWorld, look: Look) -> tuple[float, float]:
     """Finger pad to object surface on each side (m); large when the pads are not beside it."""
     sc = world.scene
     hand, obj = look.hand_m, look.object_m
@@ -131,8 +135,9 @@ def _gaps(world: PickPlaceWorld, look: _Look) -> tuple[float, float]:
     return (hand[1] + ql - (obj[1] + hw - dl), obj[1] - hw + dr - (hand[1] - qr))
 
 
-def _support_height(obj_xy: np.ndarray) -> float:
-    on_blue = np.linalg.norm(obj_xy - np.asarray(mjcf.BLUE_XY_M)) < mjcf.TARGET_RADIUS_M + 0.02
+def _support_height(x_m: float, y_m: float) -> float:
+    dx, dy = x_m - mjcf.BLUE_XY_M[0], y_m - mjcf.BLUE_XY_M[1]
+    on_blue = math.sqrt(dx * dx + dy * dy) < mjcf.TARGET_RADIUS_M + 0.02
     return mjcf.PLATFORM_TOP_M if on_blue else 0.0
 
 
@@ -220,13 +225,13 @@ def session_streams(log_wrist: bool) -> list[StreamSpec]:
 
 
 def person_stimuli(
-    world: PickPlaceWorld, t: float, felt: FeltCoils, look: _Look | None = None
+    world: PickPlaceWorld, t: float, felt: FeltCoils, look: Look | None = None
 ) -> Stimuli:
     """What the person perceives at ``t`` (§5.3): the scene seen through the camera view
     (hand, object, its tilt and lift, the finger-to-object gaps, the cup's wall deflection),
     their own pinch and the device's motor force on it, and the coils' feel since the last
     decision (``felt``, emptied). ``look``: the scene already read at ``t``, if it was."""
-    look = look or _look(world.scene)
+    look = look or look_at(world.scene)
     pressure, vibration = felt.take()
     return Stimuli(
         t_s=t,
@@ -243,9 +248,9 @@ def person_stimuli(
     )
 
 
-def world_view(sc: PickPlaceScene, t: float, look: _Look | None = None) -> WorldView:
+def world_view(sc: PickPlaceScene, t: float, look: Look | None = None) -> WorldView:
     """What the experimenter sees of the scene at ``t``."""
-    look = look or _look(sc)
+    look = look or look_at(sc)
     hits, _ = sc.hand_contacts()
     return WorldView(
         t_s=t,
@@ -301,7 +306,9 @@ def gripper_row(
     ``hand``: the hand position, if already read this tick."""
     sc, out = world.scene, world.out
     hand = sc.hand_pos_m() if hand is None else hand
-    obj = sc.object_pos_m()  # read again: the experimenter may have just moved it
+    # read again: the experimenter may have just moved it
+    obj = sc.data.qpos[sc.qadr_object : sc.qadr_object + 3].tolist()
+    lift = obj[2] - _support_height(obj[0], obj[1])
     if out is None:
         return [
             t,
@@ -316,8 +323,8 @@ def gripper_row(
             0.0,
             0.0,
             *hand.tolist(),
-            *obj.tolist(),
-            float(obj[2] - _support_height(obj[:2])),
+            *obj,
+            lift,
             max(sc.wall_deflection_m()),
             _PHASE_CODE[phase],
         ]
@@ -334,8 +341,8 @@ def gripper_row(
         out.coil_thumb_n,
         float(out.gain_high),
         *hand.tolist(),  # Python floats: numpy fills a row from them fastest
-        *obj.tolist(),
-        float(obj[2] - _support_height(obj[:2])),
+        *obj,
+        lift,
         max(sc.wall_deflection_m()),
         _PHASE_CODE[phase],
     ]
