@@ -376,7 +376,18 @@ class Runtime:
         return Watchdog(self.watchdog_s, lambda: self.estop("watchdog")).start()
 
     def _run_ticks(self, k: int, k_end: int) -> None:
-        """The per-tick path (the wall clock's): every tick runs every stage."""
+        """The per-tick path (the wall clock's): every tick runs every stage. On the virtual
+        clock the rows are gathered and written in blocks (``buffer_rows``: the same rows)."""
+        rec = None if self.clock.realtime else self.recorder
+        if rec is not None:
+            rec.buffer_rows(True)
+        try:
+            self._tick_by_tick(k, k_end)
+        finally:
+            if rec is not None and self.recorder is rec:  # (not if the log was lost meanwhile)
+                rec.buffer_rows(False)
+
+    def _tick_by_tick(self, k: int, k_end: int) -> None:
         period = self.period_s
         while k < k_end and not self._stop_requested:
             lateness = self.clock.wait_until(k * period)

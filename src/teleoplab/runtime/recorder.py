@@ -238,6 +238,16 @@ class RuntimeRecorder:
             _Rows(log, name, width[name])
             for name in ("hand", "robot_command", "robot_hand", "timing")
         )
+        self._haptic_rows = tuple(  # the haptic chain's every-tick streams
+            _Rows(log, name, width[name])
+            for name in (
+                "gripper_state",
+                "gripper_command",
+                "device_state",
+                "haptic_command",
+                "renderer",
+            )
+        )
         if dims == 3:  # bound once: the tick writes without asking which arm it has
             self.hand = self._hand3  # type: ignore[method-assign]
             self.robot = self._robot3  # type: ignore[method-assign,assignment]
@@ -278,17 +288,19 @@ class RuntimeRecorder:
 
     # -- the virtual clock's blocks (teleoplab.runtime.blocks) ------------------------------
     def buffer_rows(self, on: bool) -> None:
-        """While on, the ``hand``, robot and ``timing`` rows of every tick, full or coasted,
-        are gathered in arrays and written a few thousand at a time: the same rows, in fewer,
-        larger writes (the virtual clock's runs)."""
+        """While on, the ``hand``, robot, haptic-chain and ``timing`` rows of every tick, full
+        or coasted, are gathered in arrays and written a few thousand at a time: the same rows,
+        in fewer, larger writes (the virtual clock's runs; the 24.4 Hz ``pressure`` frames
+        are written as they come)."""
         if on and not self._buffering:
-            self._direct = (self.hand, self.robot, self.timing)
+            self._direct = (self.hand, self.robot, self.timing, self.haptics)
             self.hand = self._hand_to_buffer if self._dims == 2 else self._hand3_to_buffer  # type: ignore[method-assign]
             self.robot = self._robot_to_buffer  # type: ignore[method-assign]
             self.timing = self._timing_to_buffer  # type: ignore[method-assign]
+            self.haptics = self._haptics_to_buffer  # type: ignore[method-assign]
         elif not on and self._buffering:
             self.flush_rows()
-            self.hand, self.robot, self.timing = self._direct  # type: ignore[method-assign]
+            self.hand, self.robot, self.timing, self.haptics = self._direct  # type: ignore[method-assign]
         self._buffering = on
 
     def robot_block(
@@ -324,7 +336,7 @@ class RuntimeRecorder:
 
     def flush_rows(self) -> None:
         """Write the gathered rows."""
-        for rows in (self._hand, self._command, self._state, self._timing):
+        for rows in (self._hand, self._command, self._state, self._timing, *self._haptic_rows):
             rows.flush()
 
     def haptics(
@@ -365,6 +377,45 @@ class RuntimeRecorder:
         w("haptic_command", t_s, (sent.torque_nm, sent.thumb_n, sent.index_n, float(safe)))
         if rendered is not None:
             w("renderer", t_s, rendered.log_row())
+
+    def _haptics_to_buffer(
+        self,
+        t_s: float,
+        grip: GripperState,
+        grip_sent: GripperCommand,
+        dev: DeviceState,
+        sent: HapticCommand,
+        safe: bool,
+        rendered: HapticOutput | None,
+    ) -> None:
+        """:meth:`haptics`' rows, gathered (:meth:`buffer_rows`)."""
+        state, command, device, haptic, renderer = self._haptic_rows
+        state.add(
+            t_s,
+            (
+                grip.aperture_m,
+                grip.velocity_m_s,
+                grip.effort_n,
+                float(grip.valid),
+                *grip.accel_m_s2.reshape(-1).tolist(),
+            ),
+        )
+        if grip.pressure_stamp_s != self._last_stamp:
+            self._last_stamp = grip.pressure_stamp_s
+            self.log.write(
+                "pressure",
+                t_s,
+                (
+                    grip.pressure_stamp_s,
+                    *grip.pressure_left_n.tolist(),
+                    *grip.pressure_right_n.tolist(),
+                ),
+            )
+        command.add(t_s, (grip_sent.setpoint_m, grip_sent.effort_n))
+        device.add(t_s, (float(dev.encoder_counts), float(dev.valid)))
+        haptic.add(t_s, (sent.torque_nm, sent.thumb_n, sent.index_n, float(safe)))
+        if rendered is not None:
+            renderer.add(t_s, rendered.log_row())
 
     def timing(self, t_s: float, row: Sequence[float] | np.ndarray) -> None:
         self.log.write("timing", t_s, row)
