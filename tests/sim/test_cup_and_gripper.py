@@ -3,6 +3,7 @@ gripper's stall on the rigid block, and the physics guard."""
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -96,3 +97,39 @@ def test_physics_guard_reports_nan_and_blow_up() -> None:
     scene.reset()
     scene.data.qvel[scene.vadr_object] = 500.0
     assert "blow-up" in scene.physics_problem()
+
+
+def test_physics_guard_reports_deep_penetration() -> None:
+    scene = PickPlaceScene("block")
+    _grasp_pose(scene, z=0.03)
+    scene.data.qpos[scene.qadr_fingers] = 0.0  # jaws shut through the 5 cm block
+    mujoco.mj_forward(scene.model, scene.data)
+    assert "penetration" in scene.physics_problem()
+
+
+def _contacts_by_masks(scene: PickPlaceScene) -> tuple[bool, bool]:
+    """The question ``hand_contacts`` answers, asked of every contact with geom-id masks."""
+    n, c = scene.data.ncon, scene.data.contact
+    g1, g2 = c.geom1[:n], c.geom2[:n]
+    hand = np.isin(g1, scene.geoms_hand) | np.isin(g2, scene.geoms_hand)
+    support = np.isin(g1, scene.geoms_support) | np.isin(g2, scene.geoms_support)
+    obj = np.isin(g1, scene.geoms_object) | np.isin(g2, scene.geoms_object)
+    return bool((hand & support).any()), bool((hand & obj).any())
+
+
+@pytest.mark.parametrize("object_name", ["block", "cup"])
+def test_hand_contacts_name_what_the_hand_touches(object_name: str) -> None:
+    scene = PickPlaceScene(object_name)
+    seen = {scene.hand_contacts()}  # at home: the object stands alone
+    _grasp_pose(scene, z=0.03)
+    scene.data.ctrl[scene.act_gripper] = -mjcf.STALL_FORCE_N
+    scene.step(1200)  # the jaws closed on the object (0.04 m/s at stall)
+    seen.add(scene.hand_contacts())
+    assert scene.hand_contacts() == _contacts_by_masks(scene)
+    scene.reset()
+    pose = np.array([-0.2, 0.3, -0.004])  # the palm pressed into the table, far from the object
+    scene.data.qpos[scene.qadr_hand] = pose
+    mujoco.mj_forward(scene.model, scene.data)
+    assert scene.hand_contacts() == _contacts_by_masks(scene)
+    seen.add(scene.hand_contacts())
+    assert seen == {(False, False), (False, True), (True, False)}

@@ -8,7 +8,7 @@ import pytest
 
 from teleoplab.haptics import HapticModes, PadForceProcessor
 from teleoplab.sim import mjcf
-from teleoplab.sim.sensors import PressureArrays, WristAccelerometer
+from teleoplab.sim.sensors import PlatformSensors, PressureArrays, WristAccelerometer
 from teleoplab.studies.pick_and_place.world import PickPlaceWorld
 
 
@@ -111,3 +111,15 @@ def test_transient_appears_within_a_few_ms_of_an_impact() -> None:
     late = [t for t, z in samples if t >= impact_t and np.abs(z - mean).max() > threshold]
     assert late, "no transient after the impact"
     assert late[0] - impact_t < 0.005
+
+
+def test_platform_block_reads_as_the_samples_one_by_one() -> None:
+    raw = np.random.default_rng(4).normal(0.0, 60.0, (25, 7))  # ADXL A, B (m/s², some clip)
+    raw[:, 6] = np.linspace(-1.0, 9.0, 25)  # load cell (N)
+    one, block = PlatformSensors(seed=5), PlatformSensors(seed=5)
+    one.tare(0.4)
+    block.tare(0.4)
+    rows = [one.read(r[6], r[0:3], r[3:6]) for r in raw]
+    got = block.read_block(raw[:, 6], raw[:, 0:3], raw[:, 3:6])
+    np.testing.assert_array_equal(got, np.array(rows))
+    assert (np.abs(got[:, 1:]) == PlatformSensors.range_m_s2).any()  # the clip was exercised
