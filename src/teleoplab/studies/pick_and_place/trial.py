@@ -12,6 +12,7 @@ stimuli of that moment (:func:`person_stimuli`, :class:`FeltCoils`) and decides
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -176,15 +177,23 @@ class FeltCoils:
         # the vibration is what is left about the window's straight line: a pressure ramp
         # (a coil pressing on, a grip tightening) is far below the Pacinian band (40-800 Hz,
         # Verrillo; Brisben et al. 1999) and is felt as pressure, not as vibration
-        t = np.arange(n) - (n - 1) / 2.0
-        tt = float(t @ t)
+        t, tt = _centred_ramp(n)
         if tt > 0:
-            dev -= np.outer(dev @ t / tt, t)
+            dev -= (dev @ t / tt)[:, None] * t  # (np.outer's own product, without its wrapper)
         np.multiply(dev, dev, out=dev)
         rms = np.sqrt(np.add.reduce(dev, axis=1) / n)
         self.n = 0
         p_index, p_thumb = np.maximum(mean[:, 0], 0.0).tolist()
         return (p_index, p_thumb), (float(rms[0]), float(rms[1]))
+
+
+@functools.lru_cache(maxsize=8)
+def _centred_ramp(n: int) -> tuple[np.ndarray, float]:
+    """The sample indices of an ``n``-sample window about its centre, and their squared norm
+    (the same every 10 ms decision: a window is three samples a tick for ten ticks)."""
+    t = np.arange(n) - (n - 1) / 2.0
+    t.flags.writeable = False
+    return t, float(t @ t)
 
 
 def session_streams(log_wrist: bool) -> list[StreamSpec]:
