@@ -8,7 +8,8 @@ them bit for bit.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import functools
+from collections.abc import Callable, Sequence
 from itertools import chain
 from typing import TYPE_CHECKING
 
@@ -36,6 +37,7 @@ if TYPE_CHECKING:
 
 
 ArmCommand = JointCommand | CartesianCommand
+_Sink = Callable[[float, Sequence[float]], None]  # where one stream's row of a tick goes
 ArmReading = ArmState | CartesianState
 
 
@@ -238,16 +240,18 @@ class RuntimeRecorder:
             _Rows(log, name, width[name])
             for name in ("hand", "robot_command", "robot_hand", "timing")
         )
-        self._haptic_rows = tuple(  # the haptic chain's every-tick streams
-            _Rows(log, name, width[name])
-            for name in (
-                "gripper_state",
-                "gripper_command",
-                "device_state",
-                "haptic_command",
-                "renderer",
-            )
+        haptic_streams = (  # the haptic chain's every-tick streams
+            "gripper_state",
+            "gripper_command",
+            "device_state",
+            "haptic_command",
+            "renderer",
         )
+        self._haptic_rows = tuple(_Rows(log, name, width[name]) for name in haptic_streams)
+        self._haptic_direct: tuple[_Sink, ...] = tuple(
+            functools.partial(log.write, name) for name in haptic_streams
+        )
+        self._haptic_sinks = self._haptic_direct
         if dims == 3:  # bound once: the tick writes without asking which arm it has
             self.hand = self._hand3  # type: ignore[method-assign]
             self.robot = self._robot3  # type: ignore[method-assign,assignment]
@@ -293,14 +297,15 @@ class RuntimeRecorder:
         in fewer, larger writes (the virtual clock's runs; the 24.4 Hz ``pressure`` frames
         are written as they come)."""
         if on and not self._buffering:
-            self._direct = (self.hand, self.robot, self.timing, self.haptics)
+            self._direct = (self.hand, self.robot, self.timing)
             self.hand = self._hand_to_buffer if self._dims == 2 else self._hand3_to_buffer  # type: ignore[method-assign]
             self.robot = self._robot_to_buffer  # type: ignore[method-assign]
             self.timing = self._timing_to_buffer  # type: ignore[method-assign]
-            self.haptics = self._haptics_to_buffer  # type: ignore[method-assign]
+            self._haptic_sinks = tuple(rows.add for rows in self._haptic_rows)
         elif not on and self._buffering:
             self.flush_rows()
-            self.hand, self.robot, self.timing, self.haptics = self._direct  # type: ignore[method-assign]
+            self.hand, self.robot, self.timing = self._direct  # type: ignore[method-assign]
+            self._haptic_sinks = self._haptic_direct
         self._buffering = on
 
     def robot_block(
@@ -349,48 +354,10 @@ class RuntimeRecorder:
         safe: bool,
         rendered: HapticOutput | None,
     ) -> None:
-        w = self.log.write
-        w(
-            "gripper_state",
-            t_s,
-            (
-                grip.aperture_m,
-                grip.velocity_m_s,
-                grip.effort_n,
-                float(grip.valid),
-                *grip.accel_m_s2.reshape(-1).tolist(),
-            ),
-        )
-        if grip.pressure_stamp_s != self._last_stamp:
-            self._last_stamp = grip.pressure_stamp_s
-            w(
-                "pressure",
-                t_s,
-                (
-                    grip.pressure_stamp_s,
-                    *grip.pressure_left_n.tolist(),
-                    *grip.pressure_right_n.tolist(),
-                ),
-            )
-        w("gripper_command", t_s, (grip_sent.setpoint_m, grip_sent.effort_n))
-        w("device_state", t_s, (float(dev.encoder_counts), float(dev.valid)))
-        w("haptic_command", t_s, (sent.torque_nm, sent.thumb_n, sent.index_n, float(safe)))
-        if rendered is not None:
-            w("renderer", t_s, rendered.log_row())
-
-    def _haptics_to_buffer(
-        self,
-        t_s: float,
-        grip: GripperState,
-        grip_sent: GripperCommand,
-        dev: DeviceState,
-        sent: HapticCommand,
-        safe: bool,
-        rendered: HapticOutput | None,
-    ) -> None:
-        """:meth:`haptics`' rows, gathered (:meth:`buffer_rows`)."""
-        state, command, device, haptic, renderer = self._haptic_rows
-        state.add(
+        # each every-tick stream's row goes to its sink: the log's write, or its gathered rows
+        # while buffering (buffer_rows); the 24.4 Hz pressure frames always go to the log
+        state, command, device, haptic, renderer = self._haptic_sinks
+        state(
             t_s,
             (
                 grip.aperture_m,
@@ -411,11 +378,11 @@ class RuntimeRecorder:
                     *grip.pressure_right_n.tolist(),
                 ),
             )
-        command.add(t_s, (grip_sent.setpoint_m, grip_sent.effort_n))
-        device.add(t_s, (float(dev.encoder_counts), float(dev.valid)))
-        haptic.add(t_s, (sent.torque_nm, sent.thumb_n, sent.index_n, float(safe)))
+        command(t_s, (grip_sent.setpoint_m, grip_sent.effort_n))
+        device(t_s, (float(dev.encoder_counts), float(dev.valid)))
+        haptic(t_s, (sent.torque_nm, sent.thumb_n, sent.index_n, float(safe)))
         if rendered is not None:
-            renderer.add(t_s, rendered.log_row())
+            renderer(t_s, rendered.log_row())
 
     def timing(self, t_s: float, row: Sequence[float] | np.ndarray) -> None:
         self.log.write("timing", t_s, row)
