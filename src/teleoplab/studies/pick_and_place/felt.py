@@ -14,6 +14,8 @@ Below 250 Hz the weight is 1 (the chain's band-pass starts at 150 Hz, §4.3.2).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from numpy.typing import NDArray
 from scipy import fft
@@ -72,14 +74,22 @@ class FeltCoils:
         n = samples.shape[1]
         mean = np.add.reduce(samples, axis=1, keepdims=True) / n
         dev = samples - mean
-        t = np.arange(n) - (n - 1) / 2.0
-        tt = float(t @ t)
+        t, tt = _centred_ramp(n)
         if tt > 0:
-            dev -= np.outer(dev @ t / tt, t)
+            dev -= (dev @ t / tt)[:, None] * t  # (np.outer's own product, without its wrapper)
         rms = felt_vibration_rms(dev)
         self.n = 0
         p_index, p_thumb = np.maximum(mean[:, 0], 0.0).tolist()
         return (p_index, p_thumb), (float(rms[0]), float(rms[1]))
+
+
+@functools.lru_cache(maxsize=8)
+def _centred_ramp(n: int) -> tuple[np.ndarray, float]:
+    """The sample indices of an ``n``-sample window about its centre, and their squared norm
+    (the same every 10 ms decision: a window is three samples a tick for ten ticks)."""
+    t = np.arange(n) - (n - 1) / 2.0
+    t.flags.writeable = False
+    return t, float(t @ t)
 
 
 __all__ = ["FeltCoils", "felt_vibration_rms", "threshold_weights"]
