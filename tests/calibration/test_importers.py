@@ -93,7 +93,7 @@ def test_xdf_without_a_robot_stream_is_refused(rec: Recording, tmp_path: Path) -
         load_recording(path, overrides={"subject": "s1"})
 
 
-@pytest.mark.parametrize("suffix", [".csv", ".c3d", ".xdf", ".mcap"])
+@pytest.mark.parametrize("suffix", [".csv", ".c3d", ".xdf", ".mcap", ".bag"])
 def test_corrupt_files_are_refused(tmp_path: Path, suffix: str) -> None:
     path = tmp_path / f"bad{suffix}"
     path.write_bytes(b"XDF:\x08\xff\xff\xff\xff garbage \x00\x01" * 7)

@@ -19,7 +19,7 @@ from typing import Any
 
 import pytest
 
-from teleoplab.runtime.ros1 import topics
+from teleoplab.arm import pr2_topics as topics
 from teleoplab.runtime.ros1.messages import ros_missing
 
 SRC = Path(__file__).resolve().parents[2] / "src"

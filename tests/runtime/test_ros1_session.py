@@ -16,10 +16,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from teleoplab.arm import pr2_topics as topics
 from teleoplab.io.sessionlog import read_session
 from teleoplab.runtime.registry import BackendContext, create_device
 from teleoplab.runtime.replay import replay_log
-from teleoplab.runtime.ros1 import topics
 
 from .ros1_world import RosWorld, free_port, master_pid, ros_env, start_master
 

@@ -34,6 +34,7 @@ the physical reason the dissertation's controller "always" chose it.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from teleoplab.arm.planar import PlanarArm
 
@@ -71,6 +72,13 @@ def to_pr2_joints(q_rad: np.ndarray) -> dict[str, np.ndarray]:
     }
 
 
+def from_pr2_joints(pan_rad: ArrayLike, flex_rad: ArrayLike) -> np.ndarray:
+    """Planar elbow-out angles ``q`` [rad], shape ``(..., 2)``, from the PR2's shoulder pan and
+    elbow flex (the inverse of :func:`to_pr2_joints`: ``q1 = pan + pi/2``, ``q2 = -flex``)."""
+    pan, flex = np.asarray(pan_rad, dtype=np.float64), np.asarray(flex_rad, dtype=np.float64)
+    return np.stack((pan + np.pi / 2, -flex), axis=-1)
+
+
 __all__ = [
     "PR2_ELBOW_FLEX_LIMITS_RAD",
     "PR2_FOREARM_M",
@@ -79,5 +87,6 @@ __all__ = [
     "PR2_SHOULDER_PAN_TO_LIFT_M",
     "PR2_UPPER_ARM_M",
     "PR2_WRIST_TO_TOOL_FRAME_M",
+    "from_pr2_joints",
     "to_pr2_joints",
 ]

@@ -1,8 +1,9 @@
 """Load a mimicry recording from any supported file: one entry point, a registry of readers.
 
 ``load_recording(path)`` picks the reader by suffix: ``.mcap`` (a session log, the native
-format), ``.csv`` (:mod:`.csv_format`), ``.c3d`` (:mod:`.c3d_format`, ezc3d) and ``.xdf``
-(:mod:`.xdf_format`, pyxdf). Every reader returns the same :class:`~.recording.Recording`.
+format), ``.csv`` (:mod:`.csv_format`), ``.c3d`` (:mod:`.c3d_format`, ezc3d), ``.xdf``
+(:mod:`.xdf_format`, pyxdf) and ``.bag`` (:mod:`.rosbag_format`, ROS 1's rosbag). Every
+reader returns the same :class:`~.recording.Recording`.
 ``overrides`` fill or replace metadata the file lacks (subject, arm length, motion, ...).
 """
 
@@ -86,11 +87,20 @@ def _read_xdf(
     return read_xdf(path, overrides=overrides, defaults=defaults, **kw)
 
 
+def _read_bag(
+    path: Path, overrides: dict[str, Any] | None, defaults: dict[str, Any], **kw: Any
+) -> Recording:
+    from teleoplab.calibration.rosbag_format import read_rosbag
+
+    return read_rosbag(path, overrides=overrides, defaults=defaults, **kw)
+
+
 READERS: dict[str, Callable[..., Recording]] = {
     ".mcap": _read_mcap,
     ".csv": _read_csv,
     ".c3d": _read_c3d,
     ".xdf": _read_xdf,
+    ".bag": _read_bag,
 }
 
 
@@ -101,7 +111,7 @@ def load_recording(
     defaults: dict[str, Any] | None = None,
     **kw: Any,
 ) -> Recording:
-    """Read a mimicry recording (session log, CSV, C3D or XDF) as a :class:`Recording`.
+    """Read a mimicry recording (session log, CSV, C3D, XDF or ROS 1 bag) as a :class:`Recording`.
 
     ``defaults`` fill metadata the file lacks; ``overrides`` replace it (``None`` values are
     ignored in both).

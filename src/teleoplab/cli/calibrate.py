@@ -8,6 +8,7 @@ from typing import Annotated, Any
 
 import typer
 
+from teleoplab.arm import pr2_topics as topics
 from teleoplab.cli._lazy_help import lazy_help
 from teleoplab.cli.mapping import MODEL_HELP, models_help
 
@@ -19,8 +20,8 @@ def calibrate(
         list[Path],
         typer.Option(
             help="A mimicry recording: session log (.mcap), CSV, C3D (robot log in "
-            "STEM.robot.csv next to it) or XDF; or a folder of them (practice runs "
-            "skipped, as in 2.5). Repeat for several recordings.",
+            "STEM.robot.csv next to it), XDF or a ROS 1 bag (.bag); or a folder of them "
+            "(practice runs skipped, as in 2.5). Repeat for several recordings.",
         ),
     ],
     robot: Annotated[
@@ -30,6 +31,16 @@ def calibrate(
             "in the order of the C3D --recording options.",
         ),
     ] = None,
+    bag_joint_states: Annotated[
+        str, typer.Option(help="ROS bags: the sensor_msgs/JointState topic.")
+    ] = topics.JOINT_STATES,
+    bag_tracker: Annotated[
+        str,
+        typer.Option(
+            help="ROS bags: the hand's PoseStamped/TransformStamped topic (x, y in the "
+            "right-shoulder frame, metres)."
+        ),
+    ] = topics.HAND_POSE,
     model: Annotated[str, typer.Option(help=MODEL_HELP)] = "variable-similarity",
     out: Annotated[
         Path | None, typer.Option(help="Where to save the fitted mapping (JSON), on GO.")
@@ -97,7 +108,8 @@ def calibrate(
         "motion": motion,
         "protocol": protocol,
     }
-    recs = _load(_expand(recording), robot or [], overrides)
+    bag_topics = {"joint_states_topic": bag_joint_states, "tracker_topic": bag_tracker}
+    recs = _load(_expand(recording), robot or [], overrides, bag_topics)
     practice = [r for r in recs if r.metadata.motion.endswith("/practice")]
     if practice and len(practice) < len(recs) and any(p.is_dir() for p in recording):
         recs = [r for r in recs if r not in practice]
@@ -144,8 +156,14 @@ def _expand(paths: list[Path]) -> list[Path]:
     return out
 
 
-def _load(paths: list[Path], robots: list[Path], overrides: dict[str, Any]) -> list[Any]:
-    """Read every recording; C3D files take their robot log from ``robots`` in order."""
+def _load(
+    paths: list[Path],
+    robots: list[Path],
+    overrides: dict[str, Any],
+    bag_topics: dict[str, str] | None = None,
+) -> list[Any]:
+    """Read every recording; C3D files take their robot log from ``robots`` in order, bags
+    their topics from ``bag_topics``."""
     from teleoplab.calibration.importers import load_recording
     from teleoplab.errors import InputError
 
@@ -155,7 +173,9 @@ def _load(paths: list[Path], robots: list[Path], overrides: dict[str, Any]) -> l
     logs = dict(zip(c3d, robots, strict=False))
     recs = []
     for trial, path in enumerate(paths, start=1):
-        extra = {"robot_csv": logs[path]} if path in logs else {}
+        extra: dict[str, Any] = {"robot_csv": logs[path]} if path in logs else {}
+        if path.suffix.lower() == ".bag":
+            extra = dict(bag_topics or {})
         recs.append(load_recording(path, overrides=overrides, defaults={"trial": trial}, **extra))
     return recs
 

@@ -402,8 +402,10 @@ def replay(
 
 def export(
     logs: Annotated[list[Path], typer.Argument(help="Session logs (one for csv/parquet).")],
-    out: Annotated[Path, typer.Option(help="Folder for the tables, or the new dataset.")],
-    fmt: Annotated[str, typer.Option("--format", help="csv, parquet or lerobot.")] = "csv",
+    out: Annotated[
+        Path, typer.Option(help="Folder for the tables, the new dataset, or the .bag file.")
+    ],
+    fmt: Annotated[str, typer.Option("--format", help="csv, parquet, lerobot or rosbag.")] = "csv",
     fps: Annotated[int, typer.Option(help="lerobot: frames per second.")] = 100,
     camera: Annotated[
         int,
@@ -413,13 +415,18 @@ def export(
         ),
     ] = 0,
     overwrite: Annotated[
-        bool, typer.Option(help="csv/parquet: write into an --out folder that already holds files.")
+        bool,
+        typer.Option(
+            help="csv/parquet: write into an --out folder that already holds files; rosbag: "
+            "replace the --out file."
+        ),
     ] = False,
 ) -> None:
     """Write every stream of a session log as a table (t_s plus one column per field), the
     events as a table, and the metadata and stream specs (units, frames) as JSON; or, with
     --format lerobot, the logs' episodes (one per pick-and-place trial, else one per log) as
-    one LeRobot dataset (docs/datasets.md)."""
+    one LeRobot dataset (docs/datasets.md); or, with --format rosbag, one log as a ROS 1 bag
+    of standard messages (joint_states, the hand's PoseStamped, every stream: docs/ros.md)."""
     from teleoplab.errors import TeleoplabError
     from teleoplab.io.outputs import check_output_dir, writing
 
@@ -429,6 +436,9 @@ def export(
             return
         if len(logs) != 1:
             raise fail(f"--format {fmt} exports one log at a time, got {len(logs)}")
+        if fmt == "rosbag":
+            _export_rosbag(logs[0], out, overwrite)
+            return
         from teleoplab.io.sessionlog_export import export_session
 
         check_output_dir(out, overwrite=overwrite)
@@ -437,6 +447,16 @@ def export(
     except TeleoplabError as exc:
         raise fail(str(exc)) from None
     typer.echo(f"wrote {len(files)} files to {out}")
+
+
+def _export_rosbag(log: Path, out: Path, overwrite: bool) -> None:
+    from teleoplab.io.outputs import check_output_file, writing
+    from teleoplab.io.rosbag_export import export_rosbag
+
+    check_output_file(out, overwrite=overwrite, option="--out")
+    with writing(out):
+        export_rosbag(log, out)
+    typer.echo(f"wrote ROS 1 bag {out}")
 
 
 def _export_lerobot(logs: list[Path], out: Path, fps: int, camera_px: int) -> None:

@@ -1,7 +1,7 @@
 """``ros1`` backends: a PR2 (or its twin, ``teleoplab ros twin``) and a mocap hand over ROS 1.
 
 The same device interfaces as the ``sim`` backends, on the PR2's topics and message types
-(:mod:`teleoplab.runtime.ros1.topics`; every name an option):
+(:mod:`teleoplab.arm.pr2_topics`; every name an option):
 
 * ``robot.ros1`` — the planar arm of chapters 2-3 at joint level: each command is a
   ``trajectory_msgs/JointTrajectory`` of one point for the seven joints of
@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from teleoplab.arm import PR2_RIGHT_ARM, PlanarArm, to_pr2_joints
+from teleoplab.arm import pr2_topics as topics
 from teleoplab.errors import DeviceError
 from teleoplab.runtime.arm_control import ArmController, fk
 from teleoplab.runtime.backend_spec import BackendSpec, Option
@@ -45,7 +46,6 @@ from teleoplab.runtime.devices import (
     RobotArm,
 )
 from teleoplab.runtime.registry import BackendContext
-from teleoplab.runtime.ros1 import topics
 from teleoplab.runtime.ros1.node import MasterWatch, RosTime, ensure_node, publisher, subscriber
 
 if TYPE_CHECKING:

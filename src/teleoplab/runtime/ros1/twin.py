@@ -4,7 +4,7 @@ chapter 3).
 One 1 kHz wall-clock loop steps the two ``sim`` backends a session would use (the planar
 arm's MuJoCo twin, :class:`~teleoplab.runtime.backends.sim.SimRobotArm`, and the gripper of
 the pick-and-place scene with its sensor models, :class:`~teleoplab.runtime.backends.sim_grasp.
-SimGripper`) and serves, at the PR2's rates (:mod:`teleoplab.runtime.ros1.topics`):
+SimGripper`) and serves, at the PR2's rates (:mod:`teleoplab.arm.pr2_topics`):
 
 * ``joint_states`` every tick: the seven right-arm joints (:func:`teleoplab.arm.to_pr2_joints`)
   and ``r_gripper_joint``; ``r_arm_controller/command``'s newest point is the arm's target;
@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from teleoplab.arm import pr2_topics as topics
 from teleoplab.arm import to_pr2_joints
 from teleoplab.haptics.robot_gripper import PR2_GRIPPER_KD_N_S_PER_M, PR2_GRIPPER_KP_N_PER_M
 from teleoplab.runtime.backends.ros1 import TWIN_N_PER_COUNT
@@ -38,7 +39,6 @@ from teleoplab.runtime.backends.sim_grasp import SimGripper
 from teleoplab.runtime.clock import WallClock
 from teleoplab.runtime.devices import GripperCommand, JointCommand
 from teleoplab.runtime.registry import BackendContext
-from teleoplab.runtime.ros1 import topics
 from teleoplab.runtime.ros1.node import ensure_node, publisher, subscriber
 
 INT16_MAX = 32767
