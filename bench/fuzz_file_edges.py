@@ -13,6 +13,7 @@ and a read over ``--timeout-s`` as a hang. Goal: 0 tracebacks, 0 hangs.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import random
 import sys
 import tempfile
@@ -38,6 +39,9 @@ def main() -> None:
     figures: dict[str, float] = {}
     start = time.perf_counter()
     for name, edge in EDGES.items():
+        if any(importlib.util.find_spec(m) is None for m in edge.needs):
+            print(f"{name}: skipped, needs {', '.join(edge.needs)}")
+            continue
         counts = dict.fromkeys(totals, 0)
         with tempfile.TemporaryDirectory() as folder:
             path = edge.write_seed(Path(folder))

@@ -38,6 +38,7 @@ class Edge:
     write_seed: Callable[[Path], Path]  # writes a valid file (and its side files) into a folder
     read: Callable[[Path], object]
     is_json: bool = False
+    needs: tuple[str, ...] = ()  # modules the edge's seed writer imports (ROS 1's rosbag)
 
 
 @cache
@@ -115,6 +116,12 @@ def _session_log(folder: Path) -> Path:
     return write_recording(folder / "r.mcap", _recording())
 
 
+def _bag(folder: Path) -> Path:
+    from teleoplab.io.rosbag_export import export_rosbag
+
+    return export_rosbag(_session_log(folder), folder / "r.bag")
+
+
 def _read_recording(path: Path) -> object:
     from teleoplab.calibration.importers import load_recording
 
@@ -189,6 +196,7 @@ EDGES = {
         Edge("recording_c3d", "r.c3d", _c3d, _read_recording),
         Edge("recording_xdf", "r.xdf", _xdf, _read_recording),
         Edge("recording_mcap", "r.mcap", _session_log, _read_recording),
+        Edge("recording_bag", "r.bag", _bag, _read_recording, needs=("rosbag",)),
         Edge("session_log", "r.mcap", _session_log, _read_session),
         *(Edge(n, f"{n}.json", _frame(n), _read_frame, is_json=True) for n in _CONSOLE_FRAMES),
     )

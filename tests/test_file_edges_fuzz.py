@@ -21,6 +21,7 @@ from .file_edges import EDGES, mutate, outcome
 FAST = ["mapping", "protocol", "kept_calibration", "xy_csv", "recording_csv", "session_log",
         "console_pointer", "console_answer", "console_start"]  # fmt: skip
 SLOW = ["recording_mcap", "recording_xdf", "recording_c3d"]  # a child process per C3D read
+ROS = ["recording_bag"]  # ROS 1 bags: Debian's rosbag (the ROS test run)
 
 
 def _fuzz(name: str, tmp_path_factory: pytest.TempPathFactory, examples: int) -> None:
@@ -51,8 +52,18 @@ def test_a_damaged_recording_is_read_or_refused(name: str, tmp_path_factory) -> 
     _fuzz(name, tmp_path_factory, examples=12)
 
 
+@pytest.mark.ros
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ROS)
+def test_a_damaged_bag_is_read_or_refused(name: str, tmp_path_factory) -> None:
+    from .calibration.test_rosbag import require_rosbag
+
+    require_rosbag()
+    _fuzz(name, tmp_path_factory, examples=8)
+
+
 def test_every_edge_is_fuzzed() -> None:
-    assert sorted(FAST + SLOW) == sorted(EDGES)
+    assert sorted(FAST + SLOW + ROS) == sorted(EDGES)
 
 
 def test_the_mutations_are_damage(tmp_path: Path) -> None:

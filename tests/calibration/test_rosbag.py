@@ -34,13 +34,18 @@ META = ["--subject", "s07", "--arm-length-m", "0.62", "--motion", "ch3/top-right
         "--protocol", "calibration-ch3", "--model", "similarity"]  # fmt: skip
 
 
-@pytest.fixture(autouse=True)
-def _rosbag() -> None:
+def require_rosbag() -> None:
+    """Skip without ROS 1's rosbag and rosbags (a failure under CI=true: CI installs both)."""
     if importlib.util.find_spec("rosbag") is None or importlib.util.find_spec("rosbags") is None:
         reason = "needs ROS 1's rosbag (Debian python3-rosbag) and the rosbags package"
         if os.environ.get("CI") == "true":
             pytest.fail(f"CI must run the bag tests: {reason}")
         pytest.skip(reason)
+
+
+@pytest.fixture(autouse=True)
+def _rosbag() -> None:
+    require_rosbag()
 
 
 def _short(rec: Recording, seconds: float) -> Recording:
