@@ -18,6 +18,14 @@ GRIPPER_STATE = "r_gripper_controller/state"  # pr2_controllers_msgs/JointContro
 PRESSURE = "pressure/r_gripper_motor"  # pr2_msgs/PressureState
 ACCELEROMETER = "accelerometer/r_gripper_motor"  # pr2_msgs/AccelerometerState
 HAND_POSE = "vrpn_client_node/hand/pose"  # geometry_msgs/PoseStamped (vrpn_client_ros)
+#: the JT Cartesian controller of chapter 5 (robot_mechanism_controllers' JTCartesianController,
+#: loaded as ``r_cart``): a pose target, a null-space posture for the seven joints, the pose
+CART_COMMAND_POSE = "r_cart/command_pose"  # geometry_msgs/PoseStamped
+CART_COMMAND_POSTURE = "r_cart/command_posture"  # std_msgs/Float64MultiArray (7 joints)
+CART_STATE_X = "r_cart/state/x"  # geometry_msgs/PoseStamped, in the controller's root frame
+#: teleoplab's own parameter: the box [m] the Cartesian arm may be commanded in (the twin sets
+#: it to its servos' range; on a PR2 set it to the reach the lab allows)
+CART_WORKSPACE_PARAM = "r_cart/workspace_m"
 
 #: The right arm's joints in ``r_arm_controller``'s order (pr2_controller_configuration).
 R_ARM_JOINTS = (
@@ -42,6 +50,10 @@ __all__ = [
     "ACCEL_HZ",
     "ACCEL_SAMPLES_PER_MESSAGE",
     "ARM_COMMAND",
+    "CART_COMMAND_POSE",
+    "CART_COMMAND_POSTURE",
+    "CART_STATE_X",
+    "CART_WORKSPACE_PARAM",
     "GRIPPER_COMMAND",
     "GRIPPER_JOINT",
     "GRIPPER_STATE",

@@ -24,24 +24,38 @@ def twin(
     pressure: Annotated[
         bool, typer.Option(help="Serve pressure/r_gripper_motor (24.4 Hz).")
     ] = True,
+    robot: Annotated[
+        str,
+        typer.Option(
+            help="The arm: planar (r_arm_controller, chapters 2-3) or cartesian (the JT "
+            "Cartesian controller's r_cart topics on chapter 5's hand)."
+        ),
+    ] = "planar",
     spin_s: Annotated[
         float,
         typer.Option(help="Spin this long before each deadline (0: sleep only: a busy machine)."),
     ] = 6e-4,
 ) -> None:
-    """Serve the PR2's topics from teleoplab's MuJoCo PR2 (planar arm, gripper scene) at the
-    PR2's rates: joint_states, r_arm_controller/command, r_gripper_controller/command and
+    """Serve the PR2's topics from teleoplab's MuJoCo PR2 (an arm, the gripper scene) at the
+    PR2's rates: joint_states, the arm's controller (r_arm_controller/command, or
+    r_cart/command_pose, command_posture and state/x), r_gripper_controller/command and
     state, pressure/ and accelerometer/r_gripper_motor. Needs a ROS master (roscore)."""
     from teleoplab.runtime.ros1.messages import require_ros
     from teleoplab.runtime.ros1.twin import PR2Twin
+    from teleoplab.runtime.ros1.twin_arms import TWIN_ARMS
 
     require_ros()  # before anything is built: say how to install ROS, not that it serves
+    if robot not in TWIN_ARMS:
+        raise typer.BadParameter(
+            f"one of {', '.join(TWIN_ARMS)}, got {robot!r}", param_hint="--robot"
+        )
     node = PR2Twin(
         seed=seed,
         object_name=object_name,
         accelerometer=accelerometer,
         pressure=pressure,
         spin_s=spin_s,
+        robot=robot,
     )
     typer.echo("PR2 twin: serving the PR2's topics at 1 kHz (Ctrl-C stops)", err=True)
     try:

@@ -54,6 +54,7 @@ BUILTIN: dict[str, str] = {
     "haptic.serial": "teleoplab.runtime.backends.serial_device:SerialHapticDevice",
     "tracker.ros1": "teleoplab.runtime.backends.ros1:RosHandTracker",
     "robot.ros1": "teleoplab.runtime.backends.ros1:RosArm",
+    "robot.ros1_cartesian": "teleoplab.runtime.backends.ros1_cartesian:RosCartesianArm",
     "gripper.ros1": "teleoplab.runtime.backends.ros1:RosGripper",
 }
 

@@ -1,13 +1,15 @@
 """The PR2 twin: teleoplab's MuJoCo PR2 as a ROS 1 node on the PR2's own topics (Gazebo's role in
 chapter 3).
 
-One 1 kHz wall-clock loop steps the two ``sim`` backends a session would use (the planar
-arm's MuJoCo twin, :class:`~teleoplab.runtime.backends.sim.SimRobotArm`, and the gripper of
-the pick-and-place scene with its sensor models, :class:`~teleoplab.runtime.backends.sim_grasp.
-SimGripper`) and serves, at the PR2's rates (:mod:`teleoplab.arm.pr2_topics`):
+One 1 kHz wall-clock loop steps the ``sim`` backends a session would use (an arm of
+:data:`~teleoplab.runtime.ros1.twin_arms.TWIN_ARMS`: the planar arm's MuJoCo twin under
+``r_arm_controller``, or chapter 5's Cartesian hand under the JT Cartesian controller's topics;
+and the gripper of the pick-and-place scene with its sensor models, :class:`~teleoplab.
+runtime.backends.sim_grasp.SimGripper`) and serves, at the PR2's rates
+(:mod:`teleoplab.arm.pr2_topics`):
 
-* ``joint_states`` every tick: the seven right-arm joints (:func:`teleoplab.arm.to_pr2_joints`)
-  and ``r_gripper_joint``; ``r_arm_controller/command``'s newest point is the arm's target;
+* ``joint_states`` every tick: the arm's joints (the planar arm's seven right-arm joints) and
+  ``r_gripper_joint``; the arm's own command and state topics (:mod:`.twin_arms`);
 * ``r_gripper_controller/state`` every tick; ``r_gripper_controller/command``
   (``Pr2GripperCommand``) is executed as the PR2's gripper controller does: a PD on the gap
   (the PR2's gains, :mod:`teleoplab.haptics.robot_gripper`) with its effort capped at
@@ -16,7 +18,8 @@ SimGripper`) and serves, at the PR2's rates (:mod:`teleoplab.arm.pr2_topics`):
   ``pressure/r_gripper_motor`` at each new fingertip frame (24.4 Hz), in raw counts
   (:data:`~teleoplab.runtime.backends.ros1.TWIN_N_PER_COUNT` N each).
 
-A session against the twin is a session against a PR2: ``teleoplab run --robot ros1``.
+A session against the twin is a session against a PR2: ``teleoplab run --robot ros1`` (planar)
+or ``--robot ros1_cartesian`` (``teleoplab ros twin --robot cartesian``).
 """
 
 from __future__ import annotations
@@ -31,19 +34,18 @@ from typing import Any
 import numpy as np
 
 from teleoplab.arm import pr2_topics as topics
-from teleoplab.arm import to_pr2_joints
+from teleoplab.errors import ConfigError
 from teleoplab.haptics.robot_gripper import PR2_GRIPPER_KD_N_S_PER_M, PR2_GRIPPER_KP_N_PER_M
 from teleoplab.runtime.backends.ros1 import TWIN_N_PER_COUNT
-from teleoplab.runtime.backends.sim import SimRobotArm
 from teleoplab.runtime.backends.sim_grasp import SimGripper
 from teleoplab.runtime.clock import WallClock
-from teleoplab.runtime.devices import GripperCommand, JointCommand
+from teleoplab.runtime.devices import GripperCommand
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.ros1.node import ensure_node, publisher, subscriber
+from teleoplab.runtime.ros1.twin_arms import QUEUE, TWIN_ARMS
 
 INT16_MAX = 32767
 SKIP_AFTER_S = 0.01  # a tick this late: the ticks missed meanwhile are skipped, not caught up
-QUEUE = 8  # messages a slow subscriber may fall behind before it loses the oldest
 
 
 @dataclass
@@ -74,34 +76,24 @@ class PR2Twin:
         accelerometer: bool = True,
         pressure: bool = True,
         spin_s: float = 6e-4,
+        robot: str = "planar",
     ) -> None:
+        if robot not in TWIN_ARMS:
+            raise ConfigError(f"the twin's robot is one of {sorted(TWIN_ARMS)}, got {robot!r}")
         context = BackendContext(period_s=period_s, seed=seed)
         self.period_s = float(period_s)
         self.spin_s = float(spin_s)  # the wall clock's spin before each deadline
-        self.arm = SimRobotArm(context)  # the gripper's station finds it in the context
+        self.arm = TWIN_ARMS[robot](context)  # first: the gripper's station finds it
         self.gripper = SimGripper(context, object_name=object_name)
         self.publish_accel, self.publish_pressure = bool(accelerometer), bool(pressure)
         self.stats = TwinStats()
         self._stop = threading.Event()
-        self._arm_target: tuple[float, float] | None = None
         self._grip_target: tuple[float, float] = (0.0, 0.0)  # position, max_effort
 
     def stop(self) -> None:
         self._stop.set()
 
     # -- the topics ------------------------------------------------------------------------
-    def _on_arm(self, msg: Any) -> None:
-        if not msg.points:
-            return
-        names, q = list(msg.joint_names), list(msg.points[-1].positions)
-        try:
-            pan = q[names.index(topics.R_ARM_JOINTS[0])]
-            flex = q[names.index(topics.R_ARM_JOINTS[3])]
-        except (ValueError, IndexError):
-            return  # not the planar arm's joints: ignored, as the PR2 refuses it
-        self._arm_target = (float(pan) + math.pi / 2, -float(flex))
-        self.stats.arm_commands += 1
-
     def _on_gripper(self, msg: Any) -> None:
         self._grip_target = (float(msg.position), float(msg.max_effort))
         self.stats.gripper_commands += 1
@@ -109,7 +101,6 @@ class PR2Twin:
     def _connect(self) -> None:
         ensure_node("pr2_twin")
         from sensor_msgs.msg import JointState
-        from trajectory_msgs.msg import JointTrajectory
 
         from teleoplab.runtime.ros1.messages import pr2_messages
 
@@ -121,13 +112,11 @@ class PR2Twin:
             "accel": publisher(topics.ACCELEROMETER, m.AccelerometerState, QUEUE),
             "pressure": publisher(topics.PRESSURE, m.PressureState, QUEUE),
         }
-        self._subs = [
-            subscriber(topics.ARM_COMMAND, JointTrajectory, self._on_arm),
-            subscriber(topics.GRIPPER_COMMAND, m.Pr2GripperCommand, self._on_gripper),
-        ]
+        self._subs = [subscriber(topics.GRIPPER_COMMAND, m.Pr2GripperCommand, self._on_gripper)]
         self.arm.connect()
+        self.arm.device.connect()
         self.gripper.connect()
-        self._joint_msg = JointState(name=[*topics.R_ARM_JOINTS, topics.GRIPPER_JOINT])
+        self._joint_msg = JointState(name=[*self.arm.joint_names, topics.GRIPPER_JOINT])
 
     def _close(self) -> None:
         for handle in (*self._subs, *self._pubs.values()):
@@ -140,7 +129,7 @@ class PR2Twin:
         self._connect()
         clock = WallClock(spin_s=self.spin_s)
         clock.start()
-        self.arm.on_start(clock)
+        self.arm.device.on_start(clock)
         self.gripper.on_start(clock)
         self._warm_up()
         clock.start()  # after the warm-up: tick 0 is now
@@ -179,17 +168,16 @@ class PR2Twin:
         s.worst_late_s = max(s.worst_late_s, late_s)
 
     def _tick(self, t: float, last_pressure_stamp: float) -> float:
-        if self._arm_target is not None:
-            self.arm.command(JointCommand(*self._arm_target), t)
-        self.arm.advance(t)
-        arm = self.arm.read(t)
+        arm_q = self.arm.step(t)
+        self.stats.arm_commands = self.arm.commands
         grip = self.gripper.read(t)
         self.gripper.command(self._pd(grip.aperture_m, grip.velocity_m_s), t)
         self.gripper.advance(t)
         import rospy
 
         stamp = rospy.Time.now()  # when measured: the tick's time, or later if the tick is late
-        self._publish_joints(stamp, arm.q0_rad, arm.q1_rad, grip.aperture_m, grip.effort_n)
+        self._publish_joints(stamp, arm_q, grip.aperture_m, grip.effort_n)
+        self.arm.publish(stamp)
         self._publish_gripper(stamp, grip)
         if self.publish_pressure and grip.pressure_stamp_s > last_pressure_stamp:
             self._publish_pressure(grip)
@@ -205,13 +193,12 @@ class PR2Twin:
         return GripperCommand(position, effort)
 
     def _publish_joints(
-        self, stamp: Any, q0: float, q1: float, aperture_m: float, effort_n: float
+        self, stamp: Any, arm_q: list[float], aperture_m: float, effort_n: float
     ) -> None:
-        joints = to_pr2_joints(np.array([q0, q1]))
         msg = self._joint_msg
         msg.header.stamp = stamp
-        msg.position = [*(float(joints.get(n, 0.0)) for n in topics.R_ARM_JOINTS), aperture_m]
-        msg.effort = [0.0] * len(topics.R_ARM_JOINTS) + [effort_n]
+        msg.position = [*arm_q, aperture_m]
+        msg.effort = [0.0] * len(arm_q) + [effort_n]
         self._pubs["joints"].publish(msg)
 
     def _publish_gripper(self, stamp: Any, grip: Any) -> None:

@@ -1,0 +1,199 @@
+"""``robot.ros1_cartesian``: chapter 5's arm, the PR2 right arm under its JT Cartesian controller.
+
+Chapter 5 drove the PR2's right arm with a Jacobian-transpose Cartesian controller; over ROS it
+takes a hand pose on ``r_cart/command_pose`` (``geometry_msgs/PoseStamped``), a null-space
+posture of the seven joints on ``r_cart/command_posture`` (``std_msgs/Float64MultiArray``)
+and reports the hand on ``r_cart/state/x`` (:mod:`teleoplab.arm.pr2_topics`; every name an
+option). teleoplab commands a position: each command keeps the orientation and the frame
+(``frame_id``, the controller's root link) of the first ``state/x`` received, so the hand
+holds the attitude it had when the session started. The box commands are clamped to is the
+ROS parameter ``r_cart/workspace_m`` (``[[x0, x1], [y0, y1], [z0, z1]]``; the twin sets it to
+its servos' range). Against ``teleoplab ros twin --robot cartesian`` the session is the
+pick-and-place scene's (the ``cartesian`` sim robot's) over ROS.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+from teleoplab.arm import pr2_topics as topics
+from teleoplab.errors import ConfigError, DeviceError
+from teleoplab.runtime.backend_spec import BackendSpec, Option
+from teleoplab.runtime.backends.ros1 import STALE, WAIT, _Latest, _wait_subscribed
+from teleoplab.runtime.cartesian import CartesianController, clip_to_box
+from teleoplab.runtime.devices import CartesianCommand, CartesianState, RobotArm
+from teleoplab.runtime.registry import BackendContext
+from teleoplab.runtime.ros1.node import MasterWatch, RosTime, ensure_node, publisher, subscriber
+
+if TYPE_CHECKING:
+    from teleoplab.runtime.clock import Clock
+
+
+def _posture(text: str) -> tuple[float, ...]:
+    if not text:
+        return ()
+    try:
+        q = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        q = ()
+    if len(q) != len(topics.R_ARM_JOINTS) or not all(math.isfinite(v) for v in q):
+        raise ConfigError(
+            f"posture_rad must be {len(topics.R_ARM_JOINTS)} comma-separated angles in rad "
+            f"({', '.join(topics.R_ARM_JOINTS)}), got {text!r}"
+        )
+    return q
+
+
+class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
+    """The hand through the JT Cartesian controller's topics (position commands, pose back)."""
+
+    SPEC = BackendSpec(
+        "the PR2's right arm over ROS 1 under its JT Cartesian controller (chapter 5): "
+        "PoseStamped targets on r_cart/command_pose, r_cart/state/x back; takes a 3-D "
+        "tracker (needs rospy)",
+        options=(
+            Option("command_topic", str, topics.CART_COMMAND_POSE, "geometry_msgs/PoseStamped"),
+            Option("posture_topic", str, topics.CART_COMMAND_POSTURE, "std_msgs/Float64MultiArray"),
+            Option("state_topic", str, topics.CART_STATE_X, "geometry_msgs/PoseStamped"),
+            Option(
+                "workspace_param",
+                str,
+                topics.CART_WORKSPACE_PARAM,
+                "the ROS parameter holding the box commands are clamped to",
+            ),
+            Option(
+                "posture_rad",
+                str,
+                "",
+                "a null-space posture sent once at connect: seven comma-separated joint "
+                "angles (r_arm_controller's order); empty: none",
+            ),
+            STALE,
+            WAIT,
+        ),
+        clock="wall",
+        needs=("ros1",),
+    )
+    dims = 3
+
+    def __init__(
+        self,
+        context: BackendContext,
+        *,
+        command_topic: str = topics.CART_COMMAND_POSE,
+        posture_topic: str = topics.CART_COMMAND_POSTURE,
+        state_topic: str = topics.CART_STATE_X,
+        workspace_param: str = topics.CART_WORKSPACE_PARAM,
+        posture_rad: str = "",
+        stale_after_s: float = 0.1,
+        connect_timeout_s: float = 5.0,
+    ) -> None:
+        super().__init__()
+        self.topics = (command_topic, posture_topic, state_topic)
+        self.workspace_param = workspace_param
+        self.posture_rad = _posture(posture_rad)
+        self.stale_after_s, self.timeout_s = float(stale_after_s), float(connect_timeout_s)
+        self._state = _Latest()
+        self._time = RosTime()
+        self._last = CartesianState(0.0, 0.0, 0.0, 0.0, False)
+        self._seen: Any = None
+        self._fault = ""
+        self._master = MasterWatch()
+        self._handles: list[Any] = []
+        self._ctrl: CartesianController | None = None
+        self._msg: Any = None
+
+    def controller(self) -> CartesianController:
+        """The servo box, read from the ROS parameter the first time (the session asks before
+        it connects the devices)."""
+        if self._ctrl is None:
+            ensure_node()
+            import rospy
+
+            box = rospy.get_param(self.workspace_param, None)
+            try:
+                self._ctrl = CartesianController(box)
+            except (ConfigError, TypeError) as exc:
+                raise DeviceError(
+                    f"ROS parameter {self.workspace_param} must be the box [[x0, x1], [y0, y1],"
+                    f" [z0, z1]] in metres the hand may be commanded in ({exc}); set it "
+                    "(rosparam set) or run the twin"
+                ) from None
+        return self._ctrl
+
+    def _open(self) -> None:
+        ensure_node()
+        from geometry_msgs.msg import PoseStamped
+        from std_msgs.msg import Float64MultiArray
+
+        self.controller()
+        pose_pub = publisher(self.topics[0], PoseStamped)
+        posture_pub = publisher(self.topics[1], Float64MultiArray)
+        self._handles = [pose_pub, posture_pub,
+                         subscriber(self.topics[2], PoseStamped, self._state)]  # fmt: skip
+        first = self._state.wait(self.timeout_s, f"geometry_msgs/PoseStamped on {self.topics[2]}")
+        self._msg = PoseStamped(header=first.header, pose=first.pose)  # its frame, its attitude
+        _wait_subscribed(pose_pub, self.timeout_s, "the JT Cartesian controller's pose commands")
+        if self.posture_rad:
+            _wait_subscribed(posture_pub, self.timeout_s, "the controller's posture")
+            posture_pub.publish(Float64MultiArray(data=list(self.posture_rad)))
+        self._master.start()
+
+    def on_start(self, clock: Clock) -> None:
+        self._time.on_start(clock)
+
+    def read(self, now_s: float) -> CartesianState:
+        self._require_connected()
+        msg = self._state.msg
+        if msg is not self._seen:
+            self._seen = msg
+            p = msg.pose.position
+            t = max(min(self._time.session_s(msg.header.stamp), now_s), self._last.t_s)
+            xyz = (float(p.x), float(p.y), float(p.z))
+            self._last = CartesianState(t, *xyz, all(math.isfinite(v) for v in xyz))
+        return self._aged(now_s)
+
+    def _aged(self, now_s: float) -> CartesianState:
+        last = self._last
+        if now_s - last.t_s > self.stale_after_s:
+            self._fault = f"no {self.topics[2]} for {self.stale_after_s} s (the robot stopped)"
+        elif not self._master.alive:
+            self._fault = f"the ROS master at {self._master.uri} stopped answering"
+        else:
+            self._fault = "" if last.valid else f"malformed {self.topics[2]}"
+            return last
+        return CartesianState(last.t_s, last.x_m, last.y_m, last.z_m, False)
+
+    @property
+    def fault(self) -> str:
+        return self._fault
+
+    def command(self, cmd: CartesianCommand, now_s: float) -> CartesianCommand:
+        self._require_connected()
+        sent = CartesianCommand(*clip_to_box(self.controller().workspace, cmd.x_m, cmd.y_m,
+                                             cmd.z_m))  # fmt: skip
+        self._publish(sent, now_s)
+        return sent
+
+    def _publish(self, sent: CartesianCommand, now_s: float) -> None:
+        msg = self._msg
+        msg.header.stamp = self._time.stamp(now_s)
+        p = msg.pose.position
+        p.x, p.y, p.z = sent.x_m, sent.y_m, sent.z_m
+        self._handles[0].publish(msg)
+
+    def _close(self) -> None:
+        """Hold the hand where it was last measured, then leave the topics."""
+        self._master.stop()
+        last = self._last
+        try:
+            if last.valid and self._msg is not None:
+                self._publish(CartesianCommand(last.x_m, last.y_m, last.z_m), last.t_s)
+        finally:
+            for handle in self._handles:
+                handle.unregister()
+            self._handles = []
+
+
+__all__ = ["RosCartesianArm"]
