@@ -110,6 +110,7 @@ class RosWorld:
 
         ensure_node("teleoplab_tests", timeout_s=30.0)
         self.twin = self.start_twin()
+        self._cartesian: subprocess.Popen[bytes] | None = None
         self._hand_stop = threading.Event()
         self._hand = threading.Thread(target=self._publish_hand, daemon=True)
         self._hand.start()
@@ -124,6 +125,17 @@ class RosWorld:
         )
         self.wait_for(f"{namespace}/{topics.JOINT_STATES}", "sensor_msgs/JointState", twin)
         return twin
+
+    def cartesian(self, namespace: str = "cart") -> dict[str, str]:
+        """A twin of the Cartesian arm (started once, in ``namespace``) and the options of
+        ``robot.ros1_cartesian`` for its topics."""
+        if self._cartesian is None:
+            self._cartesian = self.start_twin(namespace, "--robot", "cartesian")
+        names = {"command_topic": topics.CART_COMMAND_POSE,
+                 "posture_topic": topics.CART_COMMAND_POSTURE,
+                 "state_topic": topics.CART_STATE_X,
+                 "workspace_param": topics.CART_WORKSPACE_PARAM}  # fmt: skip
+        return {k: f"{namespace}/{v}" for k, v in names.items()}
 
     def wait_for(self, topic: str, type_name: str, process: Any = None) -> Any:
         import roslib.message
@@ -170,4 +182,6 @@ class RosWorld:
         self._hand_stop.set()
         self._hand.join(timeout=5)
         self.stop_process(self.twin)
+        if self._cartesian is not None:
+            self.stop_process(self._cartesian)
         self.stop_process(self.master)  # roslaunch stops rosmaster and rosout on SIGINT

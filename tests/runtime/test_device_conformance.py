@@ -6,11 +6,11 @@ registered. Each is built from its spec's defaults plus what it says it ``needs`
 surroundings, which this suite provides: ``session_log`` (the runtime pick-and-place log of
 ``conftest.py``, a Cartesian session with gripper and device streams), ``lsl_stream`` (a
 live stream on the loopback; skipped without pylsl or the loopback config),
-``serial_device`` (the device emulator on a pseudo-terminal, MuJoCo device model behind it)
-and ``ros1`` (a roscore, the PR2 twin and a mocap hand: ``ros1_world.py``; skipped without
-ROS, a failure under CI=true). A backend that needs something this suite cannot provide is
-skipped, saying so. The last tests break the contract on purpose, one way at a time, and show
-that the checks catch each breach.
+``serial_device`` (the device emulator on a pseudo-terminal, MuJoCo device model behind it),
+``ros1`` (a roscore, the PR2 twin and a mocap hand: ``ros1_world.py``; skipped without ROS,
+a failure under CI=true) and ``ros1_cartesian`` (a second twin, ``--robot cartesian``). A
+backend that needs something this suite cannot provide is skipped, saying so. The last tests
+break the contract on purpose, one way at a time, and show that the checks catch each breach.
 """
 
 from __future__ import annotations
@@ -96,6 +96,8 @@ class _Environment:
                 self.options["log"] = self.request.getfixturevalue("replay_session")
             elif need == "ros1":
                 self.request.getfixturevalue("ros1_world")  # roscore, the twin, a hand
+            elif need == "ros1_cartesian":  # a second twin, its arm under the JT Cartesian topics
+                self.options.update(self.request.getfixturevalue("ros1_world").cartesian())
             elif need == "lsl_stream":
                 self.stream = _LslStream()
                 self.options.update(name=self.stream.name, resolve_timeout_s=20.0)

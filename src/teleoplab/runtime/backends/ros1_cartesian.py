@@ -73,7 +73,7 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
             WAIT,
         ),
         clock="wall",
-        needs=("ros1",),
+        needs=("ros1", "ros1_cartesian"),  # a ROS master and a JT Cartesian controller
     )
     dims = 3
 
