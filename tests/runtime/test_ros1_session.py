@@ -186,3 +186,41 @@ def test_no_master_is_a_clear_error(tmp_path: Path) -> None:
     assert "no ROS master answers" in done.stderr and "roscore" in done.stderr
     assert "Traceback" not in done.stderr
     assert os.environ.get("ROS_MASTER_URI") != env["ROS_MASTER_URI"]
+
+
+TARGETING = """
+import sys
+from teleoplab.studies.targeting.live import run_targeting
+from teleoplab.studies.targeting.trial import TargetingConfig
+from tests.runtime.test_targeting_runtime_protocol import _own_mapping, _person
+
+person = _person()
+run_targeting(person, _own_mapping(person), sys.argv[1], mapping_name="own", seed=1, robot="ros1",
+              robot_options={"stale_after_s": 5.0}, rt_priority=20, max_duration_s=60.0,
+              config=TargetingConfig(n_sets=1, targets_per_set=2, rest_s=0.5))
+"""
+
+
+def test_a_targeting_session_runs_through_ros_against_the_twin(
+    ros1_world: RosWorld, tmp_path: Path
+) -> None:
+    """The chapter 3 task (3.3.2) with the study's simulated person, its robot the twin over
+    ROS: the targets are shown, the twin's arm follows the commands, the study's analysis
+    reads the log. (How well the trials score depends on the twin keeping 1 kHz: a late
+    twin's repeated joint states look like a still hand to the stillness rule.)"""
+    from teleoplab.studies.targeting.metrics import score_session
+
+    log = tmp_path / "targeting.mcap"
+    run = subprocess.run([sys.executable, "-c", TARGETING, str(log)], env=ros_env(ros1_world.tmp),
+                         capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert run.returncode == 0, run.stderr[-3000:]
+    session = read_session(log)
+    assert session.complete and session.metadata["configuration"]["robot"] == "ros1"
+    kinds = [e.kind for e in session.events]
+    assert kinds.count("target_shown") == 2 and kinds.count("set_end") == 1
+    hand, cmd = session.streams["robot_hand"], session.streams["robot_command"]
+    assert hand.column("valid").all(), "the twin's joint states stayed fresh"
+    assert np.ptp(cmd.column("x_m")) > 0.01
+    assert np.ptp(hand.column("x_m")) > 0.5 * np.ptp(cmd.column("x_m"))
+    scores = score_session(session)
+    assert list(scores["index"]) == [0, 1]

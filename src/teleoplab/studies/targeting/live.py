@@ -17,7 +17,7 @@ and the metadata keys ``subject``, ``mapping_order`` and the arm lengths (docs/s
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -38,10 +38,16 @@ def run_targeting(
     config: TargetingConfig | None = None,
     seed: int = 0,
     max_duration_s: float = 3600.0,
+    robot: str = "sim",
+    robot_options: dict[str, Any] | None = None,
+    rt_priority: int | None = None,
 ) -> Path:
     """One person, one mapping, ``config``'s sets of targets on the runtime (virtual clock).
 
     ``person`` must carry reach traits (:func:`teleoplab.operator.reach_traits.with_reach_traits`).
+    ``robot``: the planar robot backend (``sim``: the MuJoCo arm, placed at the mapped start;
+    ``ros1``: a PR2 or its twin over ROS, on the wall clock, where the arm is) and its options;
+    ``rt_priority``: the wall-clock loop's SCHED_FIFO priority.
     Returns the session log, ready for :func:`teleoplab.studies.targeting.metrics.score_session`.
     """
     from teleoplab.arm import PR2_RIGHT_ARM
@@ -58,6 +64,8 @@ def run_targeting(
     start = mapping.transform_point(*op.hand_at(np.array([0.0]))[0])
     session = SessionConfig(
         duration_s=max_duration_s,
+        robot=robot,
+        rt_priority=rt_priority,
         gripper="none",
         haptic="none",
         seed=seed,
@@ -71,9 +79,12 @@ def run_targeting(
         },
     )
     context = BackendContext(seed=seed)
-    robot = create_device("robot", "sim", context, home_xy_m=tuple(start))
+    options = dict(robot_options or {})
+    if robot == "sim":
+        options.setdefault("home_xy_m", tuple(start))
+    arm = create_device("robot", robot, context, **options)
     tracker = OperatorTracker(op, cfg.rate_hz)
-    devices = Devices(tracker=tracker, robot=robot)
+    devices = Devices(tracker=tracker, robot=arm)
     protocol = TargetingProtocol(
         tracker, TargetGenerator(PR2_RIGHT_ARM, rng), cfg, mapping_name, stop_when_done=True
     )
