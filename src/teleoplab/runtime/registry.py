@@ -56,6 +56,8 @@ BUILTIN: dict[str, str] = {
     "robot.ros1": "teleoplab.runtime.backends.ros1:RosArm",
     "robot.ros1_cartesian": "teleoplab.runtime.backends.ros1_cartesian:RosCartesianArm",
     "gripper.ros1": "teleoplab.runtime.backends.ros1:RosGripper",
+    "tracker.ros2": "teleoplab.runtime.backends.ros2:Ros2HandTracker",
+    "robot.ros2": "teleoplab.runtime.backends.ros2:Ros2Arm",
 }
 
 

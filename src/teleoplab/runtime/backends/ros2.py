@@ -1,0 +1,287 @@
+"""``ros2`` backends: the planar arm and a mocap hand over ROS 2's DDS, without ROS 2 installed.
+
+The ``ros1`` backends' topics and meaning (:mod:`teleoplab.runtime.backends.ros1`), spoken as a
+ROS 2 node speaks them (:mod:`teleoplab.runtime.ros2.dds`: ``rt/`` topics, ``pkg::msg::dds_::
+Type_`` types, ROS 2's default QoS, loopback only):
+
+* ``robot.ros2`` — ``trajectory_msgs/JointTrajectory`` of one point for the seven joints of
+  ``r_arm_controller`` out (:func:`teleoplab.arm.to_pr2_joints`), ``sensor_msgs/JointState``
+  back (``r_shoulder_pan_joint`` and ``r_elbow_flex_joint`` found by name);
+* ``tracker.ros2`` — ``geometry_msgs/PoseStamped`` or ``TransformStamped``, on its own stamps.
+
+Readings are taken from the DDS reader each tick (no receive thread of teleoplab's own); a
+reading older than ``stale_after_s`` is invalid.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from teleoplab.arm import PR2_RIGHT_ARM, to_pr2_joints
+from teleoplab.arm import pr2_topics as topics
+from teleoplab.arm.pr2 import from_pr2_joints
+from teleoplab.errors import DeviceError
+from teleoplab.runtime.arm_control import ArmController, fk
+from teleoplab.runtime.backend_spec import BackendSpec, Option
+from teleoplab.runtime.devices import (
+    ArmState,
+    HandSample,
+    HandTracker,
+    JointCommand,
+    RobotArm,
+)
+from teleoplab.runtime.registry import BackendContext
+from teleoplab.runtime.ros1.node import RosTime
+
+if TYPE_CHECKING:
+    from teleoplab.runtime.clock import Clock
+
+STALE = Option(
+    "stale_after_s", float, 0.1, "a reading this old is invalid (link lost)", "s", gt=0.0
+)
+WAIT = Option(
+    "connect_timeout_s", float, 5.0, "how long connect waits for the first message", "s", gt=0.0
+)
+TAKE = 64  # samples taken from a reader per tick at most (64 ms of a 1 kHz stream)
+
+
+class Ros2Time(RosTime):
+    """``builtin_interfaces/Time`` (sec, nanosec since the epoch) <-> session time."""
+
+    def session_s(self, stamp: Any) -> float:
+        return float(stamp.sec) + 1e-9 * float(stamp.nanosec) - self.epoch_at_zero_s
+
+    def stamp(self, session_s: float) -> Any:
+        from teleoplab.runtime.ros2.messages import Time
+
+        ns = round((self.epoch_at_zero_s + session_s) * 1e9)
+        return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def _taken(reader: Any) -> list[Any]:
+    """Every valid sample the reader holds, oldest first (all taken from it)."""
+    return [s for s in reader.take(TAKE) if not getattr(s, "sample_info", None)
+            or s.sample_info.valid_data]  # fmt: skip
+
+
+def _first(reader: Any, timeout_s: float, what: str) -> list[Any]:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        samples = _taken(reader)
+        if samples:
+            return samples
+        time.sleep(0.005)
+    raise DeviceError(
+        f"no {what} within {timeout_s} s over DDS: is the robot (or its bridge) publishing on "
+        "the loopback, in this ROS_DOMAIN_ID?"
+    )
+
+
+class Ros2Arm(RobotArm[JointCommand, ArmState]):
+    """The PR2-style planar arm through ``r_arm_controller`` over ROS 2's DDS."""
+
+    SPEC = BackendSpec(
+        "the planar arm over ROS 2 (DDS, Cyclone DDS; no ROS 2 install): JointTrajectory "
+        "out, joint_states back, ROS 2 default QoS, loopback only (needs cyclonedds)",
+        options=(
+            Option("command_topic", str, topics.ARM_COMMAND, "trajectory_msgs/JointTrajectory"),
+            Option("joint_states_topic", str, topics.JOINT_STATES, "sensor_msgs/JointState"),
+            Option(
+                "time_from_start_s",
+                float,
+                0.01,
+                "each point is reached this long after",
+                "s",
+                gt=0.0,
+            ),
+            STALE,
+            WAIT,
+        ),
+        clock="wall",
+        needs=("ros2",),
+    )
+    dims = 2
+
+    def __init__(
+        self,
+        context: BackendContext,
+        *,
+        command_topic: str = topics.ARM_COMMAND,
+        joint_states_topic: str = topics.JOINT_STATES,
+        time_from_start_s: float = 0.01,
+        stale_after_s: float = 0.1,
+        connect_timeout_s: float = 5.0,
+    ) -> None:
+        super().__init__()
+        self.arm = PR2_RIGHT_ARM
+        self.topics = (command_topic, joint_states_topic)
+        self.time_from_start_s = float(time_from_start_s)
+        self.stale_after_s, self.timeout_s = float(stale_after_s), float(connect_timeout_s)
+        self._time = Ros2Time()
+        self._last = ArmState(0.0, 0.0, 0.0, 0.0, 0.0, False)
+        self._fault = ""
+        self._writer: Any = None
+        self._reader: Any = None
+        self._pending: list[Any] = []
+        self.received = 0  # joint states taken
+
+    def controller(self) -> ArmController:
+        return ArmController(self.arm)
+
+    def _open(self) -> None:
+        from teleoplab.runtime.ros2 import dds
+        from teleoplab.runtime.ros2.messages import JointState, JointTrajectory
+
+        self._writer = dds.writer(self.topics[0], JointTrajectory)
+        self._reader = dds.reader(self.topics[1], JointState)
+        self._pending = _first(self._reader, self.timeout_s, f"JointState on {self.topics[1]}")
+        self.received = len(self._pending)
+
+    def on_start(self, clock: Clock) -> None:
+        self._time.on_start(clock)
+
+    def read(self, now_s: float) -> ArmState:
+        self._require_connected()
+        samples, self._pending = self._pending + _taken(self._reader), []
+        self.received += len(samples)
+        if samples:
+            self._last = self._state(samples[-1], now_s)
+        last = self._last
+        if now_s - last.t_s > self.stale_after_s:
+            self._fault = f"no {self.topics[1]} for {self.stale_after_s} s (the robot stopped)"
+            return ArmState(last.t_s, last.q0_rad, last.q1_rad, last.x_m, last.y_m, False)
+        self._fault = "" if last.valid else f"malformed {self.topics[1]}"
+        return last
+
+    def _state(self, msg: Any, now_s: float) -> ArmState:
+        t = max(min(self._time.session_s(msg.header.stamp), now_s), self._last.t_s)
+        names = list(msg.name)
+        pan, flex = topics.R_ARM_JOINTS[0], topics.R_ARM_JOINTS[3]
+        if pan not in names or flex not in names or len(msg.position) < len(names):
+            last = self._last
+            return ArmState(t, last.q0_rad, last.q1_rad, last.x_m, last.y_m, False)
+        q = from_pr2_joints(msg.position[names.index(pan)], msg.position[names.index(flex)])
+        x, y = fk(self.arm, float(q[0]), float(q[1]))
+        return ArmState(t, float(q[0]), float(q[1]), x, y, math.isfinite(x) and math.isfinite(y))
+
+    @property
+    def fault(self) -> str:
+        return self._fault
+
+    def command(self, cmd: JointCommand, now_s: float) -> JointCommand:
+        self._require_connected()
+        lo = (self.arm.shoulder_limits_rad[0], self.arm.elbow_limits_rad[0])
+        hi = (self.arm.shoulder_limits_rad[1], self.arm.elbow_limits_rad[1])
+        sent = JointCommand(min(max(cmd.q0_rad, lo[0]), hi[0]), min(max(cmd.q1_rad, lo[1]), hi[1]))
+        self._publish(sent, now_s)
+        return sent
+
+    def _publish(self, sent: JointCommand, now_s: float) -> None:
+        from teleoplab.runtime.ros2 import messages
+
+        m: Any = messages  # IDL structs: their field annotations are wire types, not for mypy
+        joints = to_pr2_joints(np.array([sent.q0_rad, sent.q1_rad]))
+        ns = round(self.time_from_start_s * 1e9)
+        point = m.JointTrajectoryPoint(
+            positions=[float(joints.get(n, 0.0)) for n in topics.R_ARM_JOINTS],
+            time_from_start=m.Duration(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000),
+        )
+        self._writer.write(m.JointTrajectory(header=m.Header(stamp=self._time.stamp(now_s)),
+                                           joint_names=list(topics.R_ARM_JOINTS),
+                                           points=[point]))  # fmt: skip
+
+    def _close(self) -> None:
+        """Hold the arm where it was last measured."""
+        last = self._last
+        if last.valid and self._writer is not None:
+            self._publish(JointCommand(last.q0_rad, last.q1_rad), last.t_s)
+        self._writer = self._reader = None
+
+
+class Ros2HandTracker(HandTracker):
+    """The operator's hand from a mocap pose topic over ROS 2's DDS, on its own stamps."""
+
+    SPEC = BackendSpec(
+        "a motion-capture hand over ROS 2 (DDS, Cyclone DDS; PoseStamped or TransformStamped),"
+        " stamped by the stream; metres (needs cyclonedds)",
+        options=(
+            Option("topic", str, topics.HAND_POSE, "the hand's pose topic"),
+            Option(
+                "message",
+                str,
+                "PoseStamped",
+                "its type (geometry_msgs)",
+                choices=("PoseStamped", "TransformStamped"),
+            ),
+            Option(
+                "dims",
+                int,
+                2,
+                "2: x, y in the human shoulder frame; 3: x, y, z (table)",
+                choices=(2, 3),
+            ),
+            WAIT,
+        ),
+        clock="wall",
+        needs=("ros2",),
+    )
+
+    def __init__(
+        self,
+        context: BackendContext,
+        *,
+        topic: str = topics.HAND_POSE,
+        message: str = "PoseStamped",
+        dims: int = 2,
+        connect_timeout_s: float = 5.0,
+    ) -> None:
+        super().__init__()
+        self.topic, self.message, self._dims = topic, message, int(dims)
+        self.timeout_s = float(connect_timeout_s)
+        self._time = Ros2Time()
+        self._reader: Any = None
+        self._pending: list[Any] = []
+        self._last_t = -math.inf
+        self.count = 0  # poses taken
+
+    @property
+    def dims(self) -> int:
+        return self._dims
+
+    @property
+    def received(self) -> int:
+        return self.count
+
+    def _open(self) -> None:
+        from teleoplab.runtime.ros2 import dds, messages
+
+        self._reader = dds.reader(self.topic, getattr(messages, self.message))
+        self._pending = _first(self._reader, self.timeout_s, f"{self.message} on {self.topic}")
+
+    def on_start(self, clock: Clock) -> None:
+        self._time.on_start(clock)
+
+    def read(self, now_s: float) -> HandSample | None:
+        self._require_connected()
+        samples, self._pending = self._pending + _taken(self._reader), []
+        if not samples:
+            return None
+        self.count += len(samples)
+        msg = samples[-1]
+        p = msg.pose.position if self.message == "PoseStamped" else msg.transform.translation
+        t = min(self._time.session_s(msg.header.stamp), now_s)
+        if t < self._last_t:  # a stamp going back
+            return HandSample(self._last_t, float(p.x), float(p.y), False)
+        self._last_t = t
+        z = float(p.z) if self._dims == 3 else 0.0
+        return HandSample(t, float(p.x), float(p.y), True, z)
+
+    def _close(self) -> None:
+        self._reader = None
+
+
+__all__ = ["Ros2Arm", "Ros2HandTracker", "Ros2Time"]
