@@ -14,6 +14,7 @@ from teleoplab.io.sessionlog import SessionLogWriter, read_session
 
 if TYPE_CHECKING:
     from .ros1_world import RosWorld
+    from .ros2_world import Ros2World
 
 GRIP_ONLY = HapticModes(grip=True, contact=False, vibration=False)
 PICK_AND_PLACE_TRIAL_S = 5.0  # reach, grasp and lift, then the trial is cut short (fast)
@@ -40,6 +41,16 @@ def ros1_world(tmp_path_factory: pytest.TempPathFactory) -> Iterator[RosWorld]:
     from .ros1_world import RosWorld
 
     world = RosWorld(tmp_path_factory.mktemp("ros1"))
+    yield world
+    world.close()
+
+
+@pytest.fixture(scope="session")
+def ros2_world() -> Iterator[Ros2World]:
+    """A robot and a mocap hand over DDS in another process (tests/runtime/ros2_world.py)."""
+    from .ros2_world import Ros2World
+
+    world = Ros2World()
     yield world
     world.close()
 

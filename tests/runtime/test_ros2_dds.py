@@ -4,11 +4,7 @@ definitions), and the ``ros2`` backends talk to another process over DDS on the 
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,18 +12,12 @@ import pytest
 from teleoplab.arm import pr2_topics as topics
 from teleoplab.arm.pr2 import to_pr2_joints
 
-SRC = Path(__file__).resolve().parents[2] / "src"
+from .ros2_world import START_Q_RAD, Ros2World, require_dds
 
 
 @pytest.fixture(autouse=True)
 def _dds() -> None:
-    for module in ("cyclonedds", "rosbags"):
-        try:
-            __import__(module)
-        except ImportError:
-            if os.environ.get("CI") == "true":
-                pytest.fail(f"CI must run the ROS 2 tests: {module} is missing (.[test])")
-            pytest.skip(f"needs {module} (pip install 'teleoplab[test]')")
+    require_dds()
 
 
 def _pairs():  # type: ignore[no-untyped-def]
@@ -76,64 +66,34 @@ def test_the_dds_types_are_ros2s_bytes_and_names() -> None:
         assert type(ours).__idl_typename__ == f"{pkg}::msg::dds_::{kind}_"
 
 
-ROBOT = """
-import sys, time
-from teleoplab.arm import pr2_topics as topics
-from teleoplab.runtime.ros2 import dds
-from teleoplab.runtime.ros2.messages import Header, JointState, JointTrajectory, PoseStamped
-from teleoplab.runtime.ros2.messages import Pose, Point, Time
-
-joints = dds.writer(topics.JOINT_STATES, JointState)
-hand = dds.writer(topics.HAND_POSE, PoseStamped)
-commands = dds.reader(topics.ARM_COMMAND, JointTrajectory)
-q = [float(v) for v in sys.argv[1:8]]
-end = time.monotonic() + 60
-while time.monotonic() < end:
-    ns = time.time_ns()
-    stamp = Time(ns // 10**9, ns % 10**9)
-    joints.write(JointState(Header(stamp), list(topics.R_ARM_JOINTS), q, [], []))
-    hand.write(PoseStamped(Header(stamp, "shoulder"), Pose(Point(0.05, 0.4, 0.0))))
-    got = commands.take(8)
-    if got:
-        print(" ".join(repr(v) for v in got[-1].points[0].positions), flush=True)
-        break
-    time.sleep(0.002)
-"""
-
-
-def test_the_ros2_backends_talk_to_another_process_over_dds() -> None:
+def test_the_ros2_backends_talk_to_another_process_over_dds(ros2_world: Ros2World) -> None:
+    """The arm commands the robot process and reads back where it went; the hand comes with
+    the stream's own stamps."""
     from teleoplab.runtime.clock import WallClock
     from teleoplab.runtime.devices import JointCommand
     from teleoplab.runtime.registry import BackendContext, create_device
 
-    q = to_pr2_joints(np.array([1.2, 0.9]))
-    positions = [float(q.get(n, 0.0)) for n in topics.R_ARM_JOINTS]
-    env = dict(os.environ, PYTHONPATH=str(SRC), ROS_DOMAIN_ID="17")
-    os.environ["ROS_DOMAIN_ID"] = "17"  # this process's participant, made on first use
-    robot = subprocess.Popen([sys.executable, "-c", ROBOT, *map(repr, positions)], env=env,
-                             stdout=subprocess.PIPE, text=True)  # fmt: skip
-    try:
-        clock = WallClock(spin_s=0.0)
-        arm = create_device("robot", "ros2", BackendContext(), connect_timeout_s=30.0)
-        tracker = create_device("tracker", "ros2", BackendContext(), connect_timeout_s=30.0)
-        with arm, tracker:
-            clock.start()
-            arm.on_start(clock)
-            tracker.on_start(clock)
-            state = arm.read(clock.now_s())
-            assert state.valid and (state.q0_rad, state.q1_rad) == pytest.approx((1.2, 0.9))
-            hand = tracker.read(clock.now_s())
-            assert hand is not None and hand.valid and (hand.x_m, hand.y_m) == (0.05, 0.4)
-            assert abs(hand.t_s - clock.now_s()) < 30.0  # its own stamp, on the session clock
-            deadline = time.monotonic() + 60.0
-            while robot.poll() is None and time.monotonic() < deadline:  # until it matched
-                sent = arm.command(JointCommand(0.8, 1.1), clock.now_s())
-                time.sleep(0.01)
-            out, _ = robot.communicate(timeout=10)
-    finally:
-        robot.kill()
-        robot.wait()
-    got = [float(v) for v in out.split()]
+    clock = WallClock(spin_s=0.0)
+    arm = create_device("robot", "ros2", BackendContext(), connect_timeout_s=30.0)
+    tracker = create_device("tracker", "ros2", BackendContext(), connect_timeout_s=30.0)
+    target = (START_Q_RAD[0] - 0.4, START_Q_RAD[1] + 0.2)
+    with arm, tracker:
+        clock.start()
+        arm.on_start(clock)
+        tracker.on_start(clock)
+        assert arm.read(clock.now_s()).valid
+        hand = tracker.read(clock.now_s())
+        assert hand is not None and hand.valid and hand.y_m == 0.4
+        assert abs(hand.x_m - 0.05) <= 0.02  # the bridge's hand, metres
+        assert abs(hand.t_s - clock.now_s()) < 30.0  # its own stamp, on the session clock
+        sent = arm.command(JointCommand(*target), clock.now_s())  # matched at connect
+        deadline = time.monotonic() + 30.0
+        while (arm.read(clock.now_s()).q0_rad, arm.read(clock.now_s()).q1_rad) != pytest.approx(
+            target
+        ):
+            assert time.monotonic() < deadline, "the robot never went where it was sent"
+            time.sleep(0.005)
     want = to_pr2_joints(np.array([sent.q0_rad, sent.q1_rad]))
-    assert got[0] == pytest.approx(want["r_shoulder_pan_joint"])
-    assert got[3] == pytest.approx(want["r_elbow_flex_joint"])
+    pan, flex = want["r_shoulder_pan_joint"], want["r_elbow_flex_joint"]
+    assert any(c[0] == pytest.approx(pan) and c[3] == pytest.approx(flex)
+               for c in ros2_world.commands), "the robot executed the seven joints sent"  # fmt: skip

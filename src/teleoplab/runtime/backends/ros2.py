@@ -63,9 +63,11 @@ class Ros2Time(RosTime):
 
 
 def _taken(reader: Any) -> list[Any]:
-    """Every valid sample the reader holds, oldest first (all taken from it)."""
-    return [s for s in reader.take(TAKE) if not getattr(s, "sample_info", None)
-            or s.sample_info.valid_data]  # fmt: skip
+    """Every sample with data the reader holds, oldest first (all taken from it); a writer
+    leaving shows up as an ``InvalidSample`` (no data), skipped."""
+    from cyclonedds.internal import InvalidSample
+
+    return [s for s in reader.take(TAKE) if not isinstance(s, InvalidSample)]
 
 
 def _first(reader: Any, timeout_s: float, what: str) -> list[Any]:
