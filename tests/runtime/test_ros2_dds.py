@@ -95,5 +95,6 @@ def test_the_ros2_backends_talk_to_another_process_over_dds(ros2_world: Ros2Worl
             time.sleep(0.005)
     want = to_pr2_joints(np.array([sent.q0_rad, sent.q1_rad]))
     pan, flex = want["r_shoulder_pan_joint"], want["r_elbow_flex_joint"]
-    assert any(c[0] == pytest.approx(pan) and c[3] == pytest.approx(flex)
-               for c in ros2_world.commands), "the robot executed the seven joints sent"  # fmt: skip
+    executed = [c[0] == pytest.approx(pan) and c[3] == pytest.approx(flex)
+                for c in ros2_world.commands]  # fmt: skip
+    assert any(executed), "the robot executed the seven joints sent"
