@@ -388,30 +388,42 @@ class RosGripper(Gripper):
             self._handles, self._pub = [], None
 
 
+#: a mocap pose topic's options (the ``ros1`` and ``ros2`` trackers)
+POSE_OPTIONS = (
+    Option("topic", str, topics.HAND_POSE, "the hand's pose topic"),
+    Option(
+        "message",
+        str,
+        "PoseStamped",
+        "its type (geometry_msgs)",
+        choices=("PoseStamped", "TransformStamped"),
+    ),
+    Option(
+        "dims",
+        int,
+        2,
+        "2: x, y in the human shoulder frame; 3: x, y, z in the table frame",
+        choices=(2, 3),
+    ),
+)
+
+
+def pose_sample(msg: Any, message: str, dims: int, t_s: float, last_t_s: float) -> HandSample:
+    """The hand of a PoseStamped/TransformStamped stamped ``t_s``; invalid if its stamp went
+    back before ``last_t_s`` (a bag looped, a clock stepped)."""
+    p = msg.pose.position if message == "PoseStamped" else msg.transform.translation
+    if t_s < last_t_s:
+        return HandSample(last_t_s, float(p.x), float(p.y), False)
+    return HandSample(t_s, float(p.x), float(p.y), True, float(p.z) if dims == 3 else 0.0)
+
+
 class RosHandTracker(HandTracker):
     """The operator's hand from a mocap bridge's pose topic, on the stream's own stamps."""
 
     SPEC = BackendSpec(
         "a motion-capture hand over ROS 1 (vrpn_client_ros, mocap_optitrack: PoseStamped or "
         "TransformStamped), stamped by the stream; metres (needs rospy)",
-        options=(
-            Option("topic", str, topics.HAND_POSE, "the hand's pose topic"),
-            Option(
-                "message",
-                str,
-                "PoseStamped",
-                "its type (geometry_msgs)",
-                choices=("PoseStamped", "TransformStamped"),
-            ),
-            Option(
-                "dims",
-                int,
-                2,
-                "2: x, y in the human shoulder frame; 3: x, y, z in the table frame",
-                choices=(2, 3),
-            ),
-            WAIT,
-        ),
+        options=(*POSE_OPTIONS, WAIT),
         clock="wall",
         needs=("ros1",),
     )
@@ -471,14 +483,11 @@ class RosHandTracker(HandTracker):
         if msg is self._seen:
             return None
         self._seen = msg
-        p = msg.pose.position if self.message == "PoseStamped" else msg.transform.translation
         # the stream's own stamp; never after the tick that read it (clocks a hair apart)
         t = min(self._time.session_s(msg.header.stamp), now_s)
-        if t < self._last_t:  # a stamp going back (a bag looped, a clock stepped)
-            return HandSample(self._last_t, float(p.x), float(p.y), False)
-        self._last_t = t
-        z = float(p.z) if self._dims == 3 else 0.0
-        return HandSample(t, float(p.x), float(p.y), True, z)
+        sample = pose_sample(msg, self.message, self._dims, t, self._last_t)
+        self._last_t = max(self._last_t, t)
+        return sample
 
     def _close(self) -> None:
         if self._sub is not None:
@@ -486,4 +495,11 @@ class RosHandTracker(HandTracker):
             self._sub = None
 
 
-__all__ = ["TWIN_N_PER_COUNT", "RosArm", "RosGripper", "RosHandTracker"]
+__all__ = [
+    "POSE_OPTIONS",
+    "TWIN_N_PER_COUNT",
+    "RosArm",
+    "RosGripper",
+    "RosHandTracker",
+    "pose_sample",
+]

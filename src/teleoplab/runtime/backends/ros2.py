@@ -27,6 +27,7 @@ from teleoplab.arm.pr2 import from_pr2_joints
 from teleoplab.errors import DeviceError
 from teleoplab.runtime.arm_control import ArmController, fk
 from teleoplab.runtime.backend_spec import BackendSpec, Option
+from teleoplab.runtime.backends.ros1 import POSE_OPTIONS, STALE, WAIT, pose_sample
 from teleoplab.runtime.devices import (
     ArmState,
     HandSample,
@@ -40,12 +41,6 @@ from teleoplab.runtime.ros1.node import RosTime
 if TYPE_CHECKING:
     from teleoplab.runtime.clock import Clock
 
-STALE = Option(
-    "stale_after_s", float, 0.1, "a reading this old is invalid (link lost)", "s", gt=0.0
-)
-WAIT = Option(
-    "connect_timeout_s", float, 5.0, "how long connect waits for the first message", "s", gt=0.0
-)
 TAKE = 64  # samples taken from a reader per tick at most (64 ms of a 1 kHz stream)
 
 
@@ -210,24 +205,7 @@ class Ros2HandTracker(HandTracker):
     SPEC = BackendSpec(
         "a motion-capture hand over ROS 2 (DDS, Cyclone DDS; PoseStamped or TransformStamped),"
         " stamped by the stream; metres (needs cyclonedds)",
-        options=(
-            Option("topic", str, topics.HAND_POSE, "the hand's pose topic"),
-            Option(
-                "message",
-                str,
-                "PoseStamped",
-                "its type (geometry_msgs)",
-                choices=("PoseStamped", "TransformStamped"),
-            ),
-            Option(
-                "dims",
-                int,
-                2,
-                "2: x, y in the human shoulder frame; 3: x, y, z (table)",
-                choices=(2, 3),
-            ),
-            WAIT,
-        ),
+        options=(*POSE_OPTIONS, WAIT),
         clock="wall",
         needs=("ros2",),
     )
@@ -274,13 +252,10 @@ class Ros2HandTracker(HandTracker):
             return None
         self.count += len(samples)
         msg = samples[-1]
-        p = msg.pose.position if self.message == "PoseStamped" else msg.transform.translation
         t = min(self._time.session_s(msg.header.stamp), now_s)
-        if t < self._last_t:  # a stamp going back
-            return HandSample(self._last_t, float(p.x), float(p.y), False)
-        self._last_t = t
-        z = float(p.z) if self._dims == 3 else 0.0
-        return HandSample(t, float(p.x), float(p.y), True, z)
+        sample = pose_sample(msg, self.message, self._dims, t, self._last_t)
+        self._last_t = max(self._last_t, t)
+        return sample
 
     def _close(self) -> None:
         self._reader = None
