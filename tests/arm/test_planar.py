@@ -130,6 +130,15 @@ def test_pr2_joint_conversion() -> None:
     assert joints["r_upper_arm_roll_joint"][0] == pytest.approx(-np.pi / 2)
 
 
+def test_pr2_joints_convert_back_to_the_planar_angles() -> None:
+    from teleoplab.arm.pr2 import from_pr2_joints
+
+    q = np.random.default_rng(3).uniform([-0.7, 0.0], [2.28, 2.32], (50, 2))
+    joints = to_pr2_joints(q)
+    back = from_pr2_joints(joints["r_shoulder_pan_joint"], joints["r_elbow_flex_joint"])
+    np.testing.assert_allclose(back, q, atol=1e-15)
+
+
 def test_scalar_paths_agree_with_the_array_paths() -> None:
     rng = np.random.default_rng(7)
     xy = rng.uniform(-1.1, 1.1, (3000, 2))
