@@ -3,7 +3,8 @@
 Bodies: a table with a white target (on the table) and a blue target platform (on a one-axis
 load cell: a stiff z spring, plus stiff x/y mounts so its two ADXL321s feel lateral shocks);
 the robot hand on a 3-DOF Cartesian base whose position actuators are the Cartesian controller
-of §5.2.3 (for a Cartesian base the Jacobian-transpose law is a PD in Cartesian space); the
+of §5.2.3 (for a Cartesian base the Jacobian-transpose law is a PD in Cartesian space), or
+on the PR2's seven-joint right arm (``robot="pr2-arm"``, :mod:`.pr2_arm_mjcf`); the
 PR2-like parallel-jaw gripper (two slide fingers coupled by an equality, driven through a
 fixed "aperture" tendon; the finger joints' large damping is the gearbox that limits the
 aperture rate to 0.04 m/s at stall force, §4.2.1); 22 touch cells per finger (15 on the pad,
@@ -15,7 +16,9 @@ from __future__ import annotations
 
 import itertools
 
+from teleoplab.errors import ConfigError
 from teleoplab.sim.objects import CupWallSpec, ObjectSpec
+from teleoplab.sim.pr2_arm_mjcf import arm_actuators_xml, arm_xml
 
 WHITE_XY_M = (0.0, 0.15)
 BLUE_XY_M = (0.0, -0.15)
@@ -155,8 +158,64 @@ def _wall_actuators(wall: CupWallSpec | None) -> str:
     )
 
 
-def scene_xml(spec: ObjectSpec, wall: CupWallSpec | None, timestep_s: float = 0.001) -> str:
-    """The whole scene; ``wall`` is given for the cup and ``None`` for the rigid block."""
+#: What carries the gripper: its 3-DOF Cartesian base, or the PR2's 7-DOF right arm.
+ROBOTS = ("slides", "pr2-arm")
+#: The gripper's own mass on the arm: the palm's inertial is the wrist roll body's
+#: (``r_gripper_palm_link``, :mod:`teleoplab.sim.pr2_description`), so the hand's palm geom
+#: only shapes contacts.
+ARM_PALM_GEOM_MASS_KG = 0.001
+
+
+def _hand_parts(palm_mass_kg: float) -> str:
+    """The gripper in its own frame (x along the fingers, y across the jaw, origin between the
+    fingertip pads): palm, wrist, the wrist accelerometer's site and the two fingers."""
+    return f"""
+      <geom name="palm" type="box" pos="-0.075 0 0.004" size="0.02 0.05 0.02" mass="{palm_mass_kg}"
+            rgba=".25 .25 .3 1"/>
+      <geom name="wrist" type="cylinder" pos="-0.14 0 0.012" size="0.03 0.045" euler="0 1.5708 0"
+            mass="0.01" rgba=".25 .25 .3 1"/>
+      <site name="wrist_imu" pos="-0.09 0 0"/>
+      {_finger("left", 1)}
+      {_finger("right", -1)}"""
+
+
+def _robot(robot: str) -> str:
+    """The gripper on its carrier."""
+    if robot == "pr2-arm":
+        return arm_xml(
+            f'<body name="hand" gravcomp="1">{_hand_parts(ARM_PALM_GEOM_MASS_KG)}</body>'
+        )
+    return f"""<body name="hand" pos="0 0 0" gravcomp="1">
+      <joint name="hand_x" type="slide" axis="1 0 0" range="-0.45 0.3"
+             damping="{CARTESIAN_KD_NS_PER_M}"/>
+      <joint name="hand_y" type="slide" axis="0 1 0" range="-0.4 0.4"
+             damping="{CARTESIAN_KD_NS_PER_M}"/>
+      <joint name="hand_z" type="slide" axis="0 0 1" range="-0.1 0.4"
+             damping="{CARTESIAN_KD_NS_PER_M}"/>
+      {_hand_parts(HAND_MASS_KG)}
+    </body>"""
+
+
+def _robot_actuators(robot: str) -> str:
+    if robot == "pr2-arm":
+        return arm_actuators_xml()
+    return f"""<position name="hand_x" joint="hand_x" kp="{CARTESIAN_KP_N_PER_M}" ctrlrange="-0.45 0.3"/>
+    <position name="hand_y" joint="hand_y" kp="{CARTESIAN_KP_N_PER_M}" ctrlrange="-0.4 0.4"/>
+    <position name="hand_z" joint="hand_z" kp="{CARTESIAN_KP_N_PER_M}" ctrlrange="-0.1 0.4"/>"""
+
+
+
+def scene_xml(
+    spec: ObjectSpec,
+    wall: CupWallSpec | None,
+    timestep_s: float = 0.001,
+    robot: str = "slides",
+) -> str:
+    """The whole scene; ``wall`` is given for the cup and ``None`` for the rigid block;
+    ``robot`` (one of :data:`ROBOTS`) carries the gripper: the three Cartesian slides, or the
+    PR2 right arm (:mod:`teleoplab.sim.pr2_arm_mjcf`)."""
+    if robot not in ROBOTS:
+        raise ConfigError(f"unknown robot {robot!r}; choose one of {', '.join(ROBOTS)}")
     tx, ty = TABLE_HALF_M
     bx, by = BLUE_XY_M
     pad_sensors = "".join(
@@ -185,21 +244,7 @@ def scene_xml(spec: ObjectSpec, wall: CupWallSpec | None, timestep_s: float = 0.
       <site name="adxl_b" pos="-0.045 0 {PLATFORM_TOP_M / 2}"/>
     </body>
     {_object(spec, wall)}
-    <body name="hand" pos="0 0 0" gravcomp="1">
-      <joint name="hand_x" type="slide" axis="1 0 0" range="-0.45 0.3"
-             damping="{CARTESIAN_KD_NS_PER_M}"/>
-      <joint name="hand_y" type="slide" axis="0 1 0" range="-0.4 0.4"
-             damping="{CARTESIAN_KD_NS_PER_M}"/>
-      <joint name="hand_z" type="slide" axis="0 0 1" range="-0.1 0.4"
-             damping="{CARTESIAN_KD_NS_PER_M}"/>
-      <geom name="palm" type="box" pos="-0.075 0 0.004" size="0.02 0.05 0.02" mass="{HAND_MASS_KG}"
-            rgba=".25 .25 .3 1"/>
-      <geom name="wrist" type="cylinder" pos="-0.14 0 0.012" size="0.03 0.045" euler="0 1.5708 0"
-            mass="0.01" rgba=".25 .25 .3 1"/>
-      <site name="wrist_imu" pos="-0.09 0 0"/>
-      {_finger("left", 1)}
-      {_finger("right", -1)}
-    </body>
+    {_robot(robot)}
     <body name="device" pos="0 0 -2" gravcomp="1">
       <joint name="device" type="hinge" axis="0 1 0" range="0 1.75"
              armature="{DEVICE_ARMATURE_KGM2}" damping="0.002"/>
@@ -219,9 +264,7 @@ def scene_xml(spec: ObjectSpec, wall: CupWallSpec | None, timestep_s: float = 0.
       <joint joint="finger_right" coef="1"/></fixed>
   </tendon>
   <actuator>
-    <position name="hand_x" joint="hand_x" kp="{CARTESIAN_KP_N_PER_M}" ctrlrange="-0.45 0.3"/>
-    <position name="hand_y" joint="hand_y" kp="{CARTESIAN_KP_N_PER_M}" ctrlrange="-0.4 0.4"/>
-    <position name="hand_z" joint="hand_z" kp="{CARTESIAN_KP_N_PER_M}" ctrlrange="-0.1 0.4"/>
+    {_robot_actuators(robot)}
     <motor name="gripper" tendon="aperture" ctrlrange="{-STALL_FORCE_N} {STALL_FORCE_N}"/>
     <position name="loadcell" joint="loadcell" kp="{LOADCELL_K_N_PER_M}" ctrlrange="-0.01 0.01"/>
     <position name="finger_impedance" joint="device" kp="1.0" kv="0.01" ctrlrange="0 1.75"/>

@@ -8,6 +8,7 @@ tick at a time only because the haptic renderer must see every tick (§4.3, 1 kH
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mujoco
@@ -40,8 +41,20 @@ class SensorSlices:
     aperture_rate: int
 
 
+#: The PR2 arm's starting posture before :func:`~teleoplab.sim.jt_controller.solve_home`
+#: puts its gripper at the hand's home, level and forward: shoulder pan, lift, upper-arm roll,
+#: elbow flex, forearm roll, wrist flex, wrist roll [rad] (elbow bent out to the side and
+#: down, as the PR2 holds its arm over a table).
+ARM_SEED_RAD = (0.3, 0.4, -1.2, -1.6, 1.2, -0.6, 0.0)
+
+
 class PickPlaceScene:
-    """The scene of Fig. 5.1 with one object (``"block"`` or ``"cup"``)."""
+    """The scene of Fig. 5.1 with one object (``"block"`` or ``"cup"``), the gripper on its
+    Cartesian slides or on the PR2 right arm (``robot``, one of :data:`mjcf.ROBOTS`).
+
+    On the arm, ``control`` (set by its controller) is called before every physics step, with
+    the kinematics of the state about to be integrated (``mj_step1``), to write the joint
+    torques."""
 
     def __init__(
         self,
@@ -49,16 +62,25 @@ class PickPlaceScene:
         *,
         timestep_s: float = 0.001,
         cup_wall: CupWallSpec | None = None,
+        robot: str = "slides",
     ) -> None:
         self.object: ObjectSpec = object_spec(object_name)
         self.wall = (cup_wall or CupWallSpec()) if object_name == "cup" else None
+        self.robot = robot
         self.model = mujoco.MjModel.from_xml_string(
-            mjcf.scene_xml(self.object, self.wall, timestep_s)
+            mjcf.scene_xml(self.object, self.wall, timestep_s, robot=robot)
         )
         self.data = mujoco.MjData(self.model)
         self.dt_s = float(self.model.opt.timestep)
+        self.control: Callable[[], object] | None = None
         self._ids()
+        self.arm_home_rad = self._arm_home() if robot == "pr2-arm" else None
         self.reset()
+
+    def _arm_home(self) -> np.ndarray:
+        from teleoplab.sim.jt_controller import solve_home
+
+        return solve_home(self.model, self.data, mjcf.HAND_HOME_M, ARM_SEED_RAD)
 
     # -- names ---------------------------------------------------------------------------
     def _ids(self) -> None:
@@ -67,13 +89,19 @@ class PickPlaceScene:
         jid = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)  # noqa: E731
         gid = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n)  # noqa: E731
         sadr = lambda n: int(m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, n)])  # noqa: E731
-        self.act_hand = [aid(f"hand_{a}") for a in "xyz"]
+        arm = self.robot == "pr2-arm"
+        self.act_hand = [] if arm else [aid(f"hand_{a}") for a in "xyz"]
         self.act_gripper = aid("gripper")
         self.act_finger = aid("finger_impedance")
         self.act_motor = aid("device_motor")
         self.act_walls = [aid("wall_left"), aid("wall_right")] if self.wall else []
-        self.qadr_hand = [int(m.jnt_qposadr[jid(f"hand_{a}")]) for a in "xyz"]
-        self.vadr_hand = [int(m.jnt_dofadr[jid(f"hand_{a}")]) for a in "xyz"]
+        self.qadr_hand = [] if arm else [int(m.jnt_qposadr[jid(f"hand_{a}")]) for a in "xyz"]
+        self.vadr_hand = [] if arm else [int(m.jnt_dofadr[jid(f"hand_{a}")]) for a in "xyz"]
+        self.site_tool = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "tool")
+        self.qadr_arm = self.vadr_arm = slice(0, 0)  # the arm's seven joints, if any
+        if arm:
+            q0, v0 = (int(a[jid("r_shoulder_pan_joint")]) for a in (m.jnt_qposadr, m.jnt_dofadr))
+            self.qadr_arm, self.vadr_arm = slice(q0, q0 + 7), slice(v0, v0 + 7)
         self.qadr_fingers = [int(m.jnt_qposadr[jid(f"finger_{s}")]) for s in ("left", "right")]
         self.qadr_device = int(m.jnt_qposadr[jid("device")])
         self.vadr_device = int(m.jnt_dofadr[jid("device")])
@@ -118,8 +146,11 @@ class PickPlaceScene:
         """Everything at rest: hand home and open, object upright on ``object_at``."""
         mujoco.mj_resetData(self.model, self.data)
         d = self.data
-        d.qpos[self.qadr_hand] = mjcf.HAND_HOME_M
-        d.ctrl[self.act_hand] = mjcf.HAND_HOME_M
+        if self.arm_home_rad is not None:
+            d.qpos[self.qadr_arm] = self.arm_home_rad
+        else:
+            d.qpos[self.qadr_hand] = mjcf.HAND_HOME_M
+            d.ctrl[self.act_hand] = mjcf.HAND_HOME_M
         half = mjcf.MAX_APERTURE_M / 2
         d.qpos[self.qadr_fingers] = half
         d.ctrl[self.act_gripper] = mjcf.STALL_FORCE_N * 0.3
@@ -147,7 +178,15 @@ class PickPlaceScene:
 
     # -- per tick ------------------------------------------------------------------------
     def step(self, nstep: int = 1) -> None:
-        mujoco.mj_step(self.model, self.data, nstep)
+        control = self.control
+        if control is None:
+            mujoco.mj_step(self.model, self.data, nstep)
+            return
+        m, d = self.model, self.data
+        for _ in range(nstep):
+            mujoco.mj_step1(m, d)
+            control()
+            mujoco.mj_step2(m, d)
 
     def update_cup_plasticity(self) -> None:
         """Yield each buckled wall (the dent follows), softening its buckling force."""
@@ -169,6 +208,9 @@ class PickPlaceScene:
         return float(self.data.time)
 
     def hand_pos_m(self) -> np.ndarray:
+        """The gripper's tool frame, between the fingertip pads (table frame, m)."""
+        if self.arm_home_rad is not None:
+            return self.data.site_xpos[self.site_tool].copy()
         return self.data.qpos[self.qadr_hand].copy()
 
     def aperture_m(self) -> float:
