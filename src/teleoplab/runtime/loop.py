@@ -39,6 +39,7 @@ from teleoplab.runtime.blocks import (
 from teleoplab.runtime.chain_counts import ChainCounts
 from teleoplab.runtime.clock import Clock, SimClock
 from teleoplab.runtime.devices import (
+    CartesianCommand,
     CartesianState,
     DeviceProtocol,
     DeviceState,
@@ -56,7 +57,7 @@ from teleoplab.runtime.haptic_chain import HapticChain
 from teleoplab.runtime.log_process import LogLostError
 from teleoplab.runtime.realtime import pinned, realtime_process
 from teleoplab.runtime.recorder import ArmCommand, ArmReading, RuntimeRecorder
-from teleoplab.runtime.safety import SafetyEvent, SafetyOutput, SafetySupervisor
+from teleoplab.runtime.safety import SafetyEvent, SafetyOutput, SafetyState, SafetySupervisor
 from teleoplab.runtime.seams import ArmControl, EfferentPath, PointMapping, efferent_path
 from teleoplab.runtime.timing import LoopTiming
 from teleoplab.runtime.watchdog import Watchdog
@@ -177,6 +178,9 @@ class Runtime:
         self._haptic_safe = False  # the device held safe this tick (supervisor or its fault)
         self._inputs: list[OperatorInput] = []  # appended from any thread
         self._robot_valid = True  # the robot's last reading was valid (a change is an input)
+        # the newest orientation of a hand sample the supervisor followed (a pose-controlled
+        # 3-D arm takes it with each command; None: the tracker gives none, or none yet)
+        self._quat_wxyz: tuple[float, float, float, float] | None = None
         self._wd: Watchdog | None = None
         self._stop_requested = False
         self._terminate: str | None = None
@@ -492,6 +496,9 @@ class Runtime:
         mapped = self._map(sample)
         s2 = pc()
         out = self.safety.step(t, sample, mapped)
+        if sample is not None and sample.quat_wxyz is not None and out.state is _RUNNING:
+            if not out.rejected:  # the orientation of a sample the supervisor took
+                self._quat_wxyz = sample.quat_wxyz
         s3 = pc()
         self._efferent(t, out)
         s4 = pc()
@@ -558,7 +565,10 @@ class Runtime:
                 self._inputs.append(("device_fault", {"device": "robot", "reason": why}))
         path = self._path
         if path.dims == 3:
-            self._joint_sent = path.robot.command(path.arm.step(out.x_m, out.y_m, out.z_m), t)
+            cmd = path.arm.step(out.x_m, out.y_m, out.z_m)
+            if self._quat_wxyz is not None:  # the hand's orientation, for a pose-controlled arm
+                cmd = CartesianCommand(cmd.x_m, cmd.y_m, cmd.z_m, self._quat_wxyz)
+            self._joint_sent = path.robot.command(cmd, t)
         else:
             self._joint_sent = path.robot.command(path.arm.step(out.x_m, out.y_m), t)
 
@@ -647,6 +657,8 @@ class _TickFailedError(Exception):
 class _TerminatedError(Exception):
     """:meth:`Runtime.terminate` was called: stop safely."""
 
+
+_RUNNING = SafetyState.RUNNING
 
 ROBOT_LOST = "the robot's state is invalid (stale: its link, driver or the robot stopped)"
 

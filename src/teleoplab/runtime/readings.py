@@ -62,11 +62,14 @@ class CartesianState:
 
 @dataclass(frozen=True, slots=True)
 class CartesianCommand:
-    """A Cartesian arm's hand position target for its position servo, table frame [m]."""
+    """A Cartesian arm's hand position target for its position servo, table frame [m]; an
+    arm under pose control (``pr2-arm``) also takes the hand's orientation, a unit quaternion
+    scalar first in the same frame (None: keep the present orientation target)."""
 
     x_m: float
     y_m: float
     z_m: float
+    quat_wxyz: tuple[float, float, float, float] | None = None
 
 
 @dataclass(frozen=True, slots=True)

@@ -44,6 +44,7 @@ BUILTIN: dict[str, str] = {
     "tracker.sim": "teleoplab.runtime.backends.sim:SimHandTracker",
     "robot.sim": "teleoplab.runtime.backends.sim:SimRobotArm",
     "robot.cartesian": "teleoplab.runtime.backends.sim_cartesian:SimCartesianArm",
+    "robot.pr2-arm": "teleoplab.runtime.backends.sim_pr2_arm:SimPR2Arm",
     "gripper.sim": "teleoplab.runtime.backends.sim_grasp:SimGripper",
     "haptic.sim": "teleoplab.runtime.backends.sim_grasp:SimHapticDevice",
     "tracker.replay": "teleoplab.runtime.backends.replay:ReplayHandTracker",

@@ -167,15 +167,22 @@ class JTCartesianController:
         return self.peak > 1.0
 
     # -- what it can say about the arm ---------------------------------------------------------
-    def pose_error(self) -> tuple[float, float]:
-        """Distance [m] and angle [rad] from the gripper to the (unfiltered) command."""
+    def pose_error(self, *, filtered: bool = False) -> tuple[float, float]:
+        """Distance [m] and angle [rad] from the gripper to the command (or, ``filtered``,
+        to the filtered target the law is tracking)."""
         d = self.data
-        pos = float(np.linalg.norm(d.site_xpos[self.site] - self.pos_des))
+        pos_des, quat_des = (self.pos_f, self.quat_f) if filtered else (self.pos_des, self.quat_des)
+        pos = float(np.linalg.norm(d.site_xpos[self.site] - pos_des))
         mujoco.mju_mat2Quat(self._quat, d.site_xmat[self.site])
-        mujoco.mju_negQuat(self._qneg, self.quat_des)
+        mujoco.mju_negQuat(self._qneg, quat_des)
         mujoco.mju_mulQuat(self._qerr, self._quat, self._qneg)
         angle = 2.0 * math.atan2(float(np.linalg.norm(self._qerr[1:])), abs(self._qerr[0]))
         return pos, angle
+
+    def tool_speed_m_s(self) -> float:
+        """The tool frame's speed [m/s], from the last step's Jacobian."""
+        jac = self._jac[:3, self.dadr : self.dadr + 7]
+        return float(np.linalg.norm(jac @ self._qvel[self.dadr : self.dadr + 7]))
 
     def joints_at_limits(self, margin_rad: float = 0.02) -> list[str]:
         """The limited joints within ``margin_rad`` of a limit."""

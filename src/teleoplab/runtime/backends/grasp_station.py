@@ -8,7 +8,10 @@ together. With the planar PR2 arm of chapter 3 as the session's robot, the robot
 held at a grasp pose around the object (the jaws straddle it at ``grasp_height_m`` above its
 base), and the arm's motion reaches the gripper only through the accelerometer's arm-motion
 noise. With the ``cartesian`` robot (:mod:`.sim_cartesian`) the hand is free: the robot
-moves it through the scene's Cartesian position servos, and the station can be built around a
+moves it through the scene's Cartesian position servos; with the ``pr2-arm`` robot
+(:mod:`.sim_pr2_arm`) the gripper is on the PR2's seven-joint arm under pose control, whose
+torques the scene asks for before every step (``PickPlaceScene.control``); and the station
+can be built around a
 scene someone else set up (:meth:`GraspStation.around`: the pick-and-place protocol's world).
 
 After every physics step the robot's sensors are read through the sensor models of
@@ -69,6 +72,7 @@ class GraspStation:
         settle_s: float = 0.1,
         parts: Parts | None = None,
         start_s: float = 0.0,
+        robot: str = "slides",
     ) -> None:
         from teleoplab.sim import NOT_TOUCHING, drive_lag_step, mjcf, start_contact_transients
         from teleoplab.sim.device import DevicePlant
@@ -79,7 +83,7 @@ class GraspStation:
             raise ConfigError(f"grasp_height_m must be in [0, 0.1] m, got {grasp_height_m}")
         self.object_name = object_name
         if parts is None:
-            self.scene = PickPlaceScene(object_name)
+            self.scene = PickPlaceScene(object_name, robot=robot)
             self.device = DevicePlant(self.scene)
             self.pressure = PressureArrays(seed=seed + 1)
             self.wrist = WristAccelerometer(seed=seed + 2)
@@ -100,7 +104,9 @@ class GraspStation:
         self._ctrl, self._sensordata = data.ctrl, data.sensordata
         self._actuator_force = data.actuator_force
         self._pads, self._wrist_imu = self._sensordata[ss.pads], self._sensordata[ss.wrist]
-        if parts is None:
+        if parts is None and robot == "pr2-arm":
+            self._settle(settle_s)  # the arm's gripper at home, its controller holding it
+        elif parts is None:
             self._grasp_pose(grasp_height_m, settle_s)
         else:  # set up by its owner: keep its state, and its clock as session time 0
             self._drive_n = self.effort_n = float(self.scene.data.ctrl[self.scene.act_gripper])
@@ -141,13 +147,25 @@ class GraspStation:
         *,
         object_name: str | None = None,
         grasp_height_m: float = 0.03,
+        robot: str | None = None,
     ) -> GraspStation:
         """The session's station (built by the first sim gripper, device or arm that asks,
-        around ``object_name``, default the block)."""
+        around ``object_name``, default the block, with the gripper on ``robot``: its
+        Cartesian slides by default, or the PR2 arm, :data:`teleoplab.sim.mjcf.ROBOTS`)."""
         station = context.shared.get(_SHARED_KEY)
         if not isinstance(station, GraspStation):
-            station = cls(object_name or "block", seed=context.seed, grasp_height_m=grasp_height_m)
+            station = cls(
+                object_name or "block",
+                seed=context.seed,
+                grasp_height_m=grasp_height_m,
+                robot=robot or "slides",
+            )
             context.shared[_SHARED_KEY] = station
+        elif robot is not None and robot != station.scene.robot:
+            raise ConfigError(
+                f"this session's simulated scene carries its gripper on {station.scene.robot}; "
+                f"cannot also have it on {robot}"
+            )
         elif object_name is not None and object_name != station.object_name:
             raise ConfigError(
                 f"the sim gripper and device share one scene with a {station.object_name}; "
@@ -164,6 +182,14 @@ class GraspStation:
         sc.step(max(1, round(settle_s / sc.dt_s)))
         sc.data.time = 0.0
         self._drive_n = float(sc.data.ctrl[sc.act_gripper])  # the reset's gentle opening push
+        self.effort_n = self._drive_n
+
+    def _settle(self, settle_s: float) -> None:
+        """The scene as reset (the arm's gripper at home, open), settled; the clock at 0."""
+        sc = self.scene
+        sc.step(max(1, round(settle_s / sc.dt_s)))
+        sc.data.time = 0.0
+        self._drive_n = float(sc.data.ctrl[sc.act_gripper])
         self.effort_n = self._drive_n
 
     @property

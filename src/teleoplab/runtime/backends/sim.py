@@ -52,6 +52,11 @@ class SimHandTracker(HandTracker):
     directional errors, drift, signal-dependent noise); viewings repeat as long as the run
     lasts. ``motion="reaches"``: minimum-jerk reaches (Flash & Hogan 1985) of ``reach_s``
     with ``pause_s`` rests between targets drawn in a ``span_m`` box around ``centre_m``.
+
+    For a session whose robot works in 3-D (the ``pr2-arm``, built first, says so in the
+    context) the same planar hand is given in the frame of §5.2.3: centred at the hand's
+    initial position, X forward, Y left, Z up (the motion stays in the horizontal plane, and
+    the tracker gives no orientation).
     """
 
     SPEC = BackendSpec(
@@ -74,7 +79,6 @@ class SimHandTracker(HandTracker):
         ),
         deterministic=True,
     )
-    dims = 2
 
     def __init__(
         self,
@@ -89,6 +93,8 @@ class SimHandTracker(HandTracker):
     ) -> None:
         super().__init__()
         self.rate_hz = float(rate_hz)
+        self._dims = 3 if context.shared.get("robot_dims") == 3 else 2
+        self._origin: tuple[float, float] | None = None  # 3-D: the hand's initial position
         rng = np.random.default_rng(context.seed)
         self._next_index = 0
         self._duration_s = context.duration_s
@@ -122,7 +128,17 @@ class SimHandTracker(HandTracker):
         self._next_index = newest + 1
         t = newest / self.rate_hz
         x, y = self._motion.position(t)
-        return HandSample(t, x, y, True)
+        if self._dims == 2:
+            return HandSample(t, x, y, True)
+        if self._origin is None:
+            self._origin = self._motion.position(0.0)
+        # shoulder frame (x right, y forward) -> §5.2.3 (X forward, Y left), from the start
+        return HandSample(t, y - self._origin[1], self._origin[0] - x, True, 0.0)
+
+    @property
+    def dims(self) -> int:
+        """2 (shoulder frame), or 3 for a session whose robot works in 3-D (§5.2.3 frame)."""
+        return self._dims
 
 
 class _Reaches:
