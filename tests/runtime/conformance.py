@@ -138,11 +138,16 @@ def check_commands(rig: Rig) -> None:
             sent = device.command(request, 0.0)
             assert type(sent) is type(ok), f"command returned a {type(sent).__name__}"
             assert sent != request, f"{request} cannot be sent as it is; {sent} was returned"
-            for f in dataclasses.fields(sent):
+            for f in _numeric_fields(sent):
                 got, asked, good = (getattr(c, f.name) for c in (sent, request, ok))
                 assert math.isfinite(got)
                 assert min(asked, good) <= got <= max(asked, good), (f.name, got, asked, good)
             _check_recorded(device, sent)
+            assert device.command(sent, 0.0) == sent, "what was sent must be sendable as it is"
+        if hasattr(ok, "quat_wxyz"):  # an orientation sent is a unit quaternion, or none
+            sent = device.command(dataclasses.replace(ok, quat_wxyz=(2.0, 0.0, 0.0, 0.0)), 0.0)
+            quat = sent.quat_wxyz
+            assert quat is None or abs(math.fsum(v * v for v in quat) - 1.0) < 1e-9, quat
             assert device.command(sent, 0.0) == sent, "what was sent must be sendable as it is"
     _check_safe(rig.kind, device)
 
@@ -229,8 +234,13 @@ def _in_range(kind: str, device: typing.Any, state: typing.Any) -> typing.Any:
     return CartesianCommand(state.x_m, state.y_m, state.z_m)
 
 
+def _numeric_fields(cmd: object) -> list[dataclasses.Field[typing.Any]]:
+    """A command's numbers (an optional field, such as a pose arm's orientation, is not)."""
+    return [f for f in dataclasses.fields(cmd) if f.default is not None]  # type: ignore[arg-type]
+
+
 def _scaled(cmd: typing.Any, value: float) -> typing.Any:
-    return type(cmd)(*(value for _ in dataclasses.fields(cmd)))
+    return type(cmd)(*(value for _ in _numeric_fields(cmd)))
 
 
 def _command_refused(rig: Rig, device: typing.Any) -> None:

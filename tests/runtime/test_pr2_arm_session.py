@@ -1,0 +1,89 @@
+"""The ``pr2-arm`` robot on the chain: the gripper follows a 3-D hand and its orientation in
+the frame of §5.2.3; a target out of reach does not blow up, the arm says why, the
+supervisor stops the command and logs the reason."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from teleoplab.io.sessionlog import read_session
+from teleoplab.runtime.backends.sim_pr2_arm import SimPR2Arm
+from teleoplab.runtime.devices import CartesianCommand, HandSample, HandTracker
+from teleoplab.runtime.loop import Devices
+from teleoplab.runtime.registry import BackendContext
+from teleoplab.runtime.session import SessionConfig, run_session
+
+
+class _Line(HandTracker):
+    """A 120 Hz hand moving along ``direction`` at ``speed_m_s`` from the start (the frame of
+    §5.2.3), turning about Z at ``yaw_rad_s``."""
+
+    dims = 3
+
+    def __init__(self, direction: tuple[float, float, float], speed_m_s: float, yaw_rad_s: float):
+        super().__init__()
+        self.direction, self.speed, self.yaw = np.asarray(direction), speed_m_s, yaw_rad_s
+        self._next = 0
+
+    def read(self, now_s: float) -> HandSample | None:
+        k = math.floor(now_s * 120 + 1e-9)
+        if k < self._next:
+            return None
+        self._next = k + 1
+        t = k / 120
+        x, y, z = (float(v) for v in self.direction * self.speed * t)
+        quat = Rotation.from_rotvec((0.0, 0.0, self.yaw * t)).as_quat(scalar_first=True)
+        return HandSample(t, x, y, True, z, tuple(float(v) for v in quat))  # type: ignore[arg-type]
+
+
+def _session(tmp_path: Path, tracker: HandTracker, duration_s: float):  # noqa: ANN202
+    config = SessionConfig(
+        tracker="sim", robot="pr2-arm", gripper="none", haptic="none", clock="sim",
+        duration_s=duration_s, view3d=False,
+    )  # fmt: skip
+    context = BackendContext(duration_s=duration_s)
+    robot = SimPR2Arm(context)
+    devices = Devices(tracker=tracker, robot=robot, gripper=None, haptic=None)
+    log = tmp_path / "arm.mcap"
+    run_session(config, log, devices=devices)
+    return read_session(log), robot
+
+
+def test_the_gripper_follows_the_hands_position_and_orientation(tmp_path: Path) -> None:
+    session, robot = _session(tmp_path, _Line((1.0, 0.5, 0.2), 0.1, 0.3), 1.5)
+    hand, cmd = session.streams["robot_hand"], session.streams["robot_command"]
+    # after 1.5 s the hand is 0.15 m along the line: the gripper within the filter's lag of it
+    np.testing.assert_allclose(cmd.values[-1, :3], 0.1 * 1.5 * np.array([1.0, 0.5, 0.2]), atol=2e-3)
+    assert np.linalg.norm(hand.values[-1, :3] - cmd.values[-1, :3]) < 0.03
+    yaw = Rotation.from_matrix(robot.station.scene.data.site_xmat[robot.jt.site].reshape(3, 3))
+    assert abs(yaw.as_rotvec()[2] - 0.3 * 1.5) < 0.15  # turning with the hand, lagging a little
+    assert hand.values[:, 3].all()  # valid throughout
+
+
+def test_a_target_out_of_reach_stops_the_arm_with_the_reason(tmp_path: Path) -> None:
+    # forward 0.4 m/s: the supervisor's box lets the target reach x = 0.3 m on the table,
+    # past the arm's reach (the shoulder is 1.05 m behind it)
+    session, robot = _session(tmp_path, _Line((1.0, 0.0, 0.0), 0.4, 0.0), 3.0)
+    faults = [e for e in session.events if e.data.get("input") == "device_fault"]
+    assert faults, [e.kind for e in session.events]
+    reason = str(faults[0].data["reason"])
+    assert "from its target" in reason and ("limit" in reason or "reach" in reason), reason
+    states = session.streams["robot_command"].column("state")
+    assert states[-1] >= 2  # stopping or stopped: the command no longer follows the hand
+    assert robot.station.physics_problem is None
+    assert np.all(np.abs(robot.jt.tau) <= np.array([30, 30, 30, 30, 30, 10, 10]) + 1e-9)
+
+
+def test_a_command_without_orientation_keeps_the_initial_one() -> None:
+    robot = SimPR2Arm(BackendContext())
+    with robot:
+        robot.command(CartesianCommand(0.05, 0.0, 0.0), 0.0)
+        robot.advance(1.0)
+        state = robot.read(1.0)
+        _, angle = robot.jt.pose_error()
+    assert state.valid and abs(state.x_m - 0.05) < 0.01
+    assert angle < math.radians(2)
