@@ -40,7 +40,7 @@ class _Line(HandTracker):
         return HandSample(t, x, y, True, z, tuple(float(v) for v in quat))  # type: ignore[arg-type]
 
 
-def _session(tmp_path: Path, tracker: HandTracker, duration_s: float):  # noqa: ANN202
+def _session(tmp_path: Path, tracker: HandTracker, duration_s: float):
     config = SessionConfig(
         tracker="sim", robot="pr2-arm", gripper="none", haptic="none", clock="sim",
         duration_s=duration_s, view3d=False,

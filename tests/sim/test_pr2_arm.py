@@ -93,7 +93,8 @@ def test_with_the_wrist_fixed_it_is_the_planar_arm_of_chapter_3(scene: PickPlace
         planar = PR2_RIGHT_ARM.fk(np.array([q1, q2]))
         np.testing.assert_allclose((-rel[1], rel[0]), planar, atol=1e-9)
         assert abs(rel[2]) < 1e-9
-    elbow = scene.data.xpos[mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_BODY, "r_elbow_flex_link")]
+    elbow_id = mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_BODY, "r_elbow_flex_link")
+    elbow = scene.data.xpos[elbow_id]
     assert np.linalg.norm(elbow - shoulder) == pytest.approx(PR2_RIGHT_ARM.upper_arm_m)
     assert np.linalg.norm(scene.hand_pos_m() - elbow) == pytest.approx(PR2_RIGHT_ARM.forearm_m)
 
@@ -123,9 +124,10 @@ def test_the_compiled_law_is_the_controllers_law() -> None:
     jt = JTCartesianController(scene.model, scene.data)
     scene.data.qvel[scene.vadr_arm] = np.linspace(-0.5, 0.5, 7)
     scene.data.qpos[scene.qadr_arm] += np.linspace(0.1, -0.1, 7)
-    jt.command((-0.1, 0.05, 0.2), Rotation.from_euler("zy", (40, -20), degrees=True).as_quat(
-        scalar_first=True
-    ))
+    jt.command(
+        (-0.1, 0.05, 0.2),
+        Rotation.from_euler("zy", (40, -20), degrees=True).as_quat(scalar_first=True),
+    )
     mujoco.mj_fwdPosition(scene.model, scene.data)
     tau = jt.step().copy()
     np.testing.assert_allclose(tau, _numpy_jt(jt, scene), rtol=1e-9, atol=1e-9)
@@ -135,7 +137,7 @@ def test_jt_control_reaches_a_pose_within_the_effort_limits() -> None:
     scene = PickPlaceScene("block", robot="pr2-arm")
     jt = JTCartesianController(scene.model, scene.data)
     scene.control = jt.step
-    target = np.array(mjcf.HAND_HOME_M) + (0.08, -0.1, -0.05)
+    target = np.add(mjcf.HAND_HOME_M, (0.08, -0.1, -0.05))
     jt.command(target, Rotation.from_euler("z", 25, degrees=True).as_quat(scalar_first=True))
     peak = 0.0
     for _ in range(20):  # 2 s

@@ -496,9 +496,9 @@ class Runtime:
         mapped = self._map(sample)
         s2 = pc()
         out = self.safety.step(t, sample, mapped)
-        if sample is not None and sample.quat_wxyz is not None and out.state is _RUNNING:
-            if not out.rejected:  # the orientation of a sample the supervisor took
-                self._quat_wxyz = sample.quat_wxyz
+        quat = sample.quat_wxyz if sample is not None else None
+        if quat is not None and out.state is _RUNNING and not out.rejected:
+            self._quat_wxyz = quat  # the orientation of a sample the supervisor took
         s3 = pc()
         self._efferent(t, out)
         s4 = pc()

@@ -78,7 +78,7 @@ class JTCartesianController:
         self.model, self.data = model, data
         self.site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site)
         jids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in JOINT_NAMES]
-        if min(jids + [self.site]) < 0:
+        if min(*jids, self.site) < 0:
             raise ConfigError(f"the model has no PR2 arm (joints {JOINT_NAMES}, site {site!r})")
         self.qadr = int(model.jnt_qposadr[jids[0]])
         self.dadr = int(model.jnt_dofadr[jids[0]])

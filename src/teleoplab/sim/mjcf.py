@@ -199,10 +199,10 @@ def _robot(robot: str) -> str:
 def _robot_actuators(robot: str) -> str:
     if robot == "pr2-arm":
         return arm_actuators_xml()
-    return f"""<position name="hand_x" joint="hand_x" kp="{CARTESIAN_KP_N_PER_M}" ctrlrange="-0.45 0.3"/>
+    return f"""
+    <position name="hand_x" joint="hand_x" kp="{CARTESIAN_KP_N_PER_M}" ctrlrange="-0.45 0.3"/>
     <position name="hand_y" joint="hand_y" kp="{CARTESIAN_KP_N_PER_M}" ctrlrange="-0.4 0.4"/>
     <position name="hand_z" joint="hand_z" kp="{CARTESIAN_KP_N_PER_M}" ctrlrange="-0.1 0.4"/>"""
-
 
 
 def scene_xml(

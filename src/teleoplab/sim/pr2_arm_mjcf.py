@@ -110,14 +110,14 @@ def arm_xml(hand_body: str) -> str:
         '<geom name="torso" type="box" pos="0 0 -0.3" size="0.12 0.15 0.35" '
         'contype="0" conaffinity="0" rgba=".35 .35 .4 1"/>'
     )
-    return f'<body name="torso_lift_link" pos="{tx:.6g} {ty:.6g} {tz:.6g}">{torso}\n{inner}\n</body>'
+    pos = f"{tx:.6g} {ty:.6g} {tz:.6g}"
+    return f'<body name="torso_lift_link" pos="{pos}">{torso}\n{inner}\n</body>'
 
 
 def arm_actuators_xml() -> str:
     """One torque motor per joint, limited to the description's effort limit [N m]."""
     return "".join(
-        f'<motor name="{j.name}" joint="{j.name}" '
-        f'ctrlrange="{-j.effort_nm:g} {j.effort_nm:g}"/>'
+        f'<motor name="{j.name}" joint="{j.name}" ctrlrange="{-j.effort_nm:g} {j.effort_nm:g}"/>'
         for j in JOINTS
     )
 

@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from teleoplab.runtime.backend_spec import BackendSpec
+from teleoplab.runtime.backend_spec import BackendSpec, Option
 from teleoplab.runtime.backends.grasp_station import OBJECT_OPTION, GraspStation
 from teleoplab.runtime.cartesian import Box, CartesianController, clip_to_box
 from teleoplab.runtime.devices import CartesianCommand, CartesianState, RobotArm
@@ -61,18 +61,34 @@ class SimPR2Arm(RobotArm[CartesianCommand, CartesianState]):
         "pose controller (5.2.3), carrying the sim gripper in the pick-and-place scene "
         "(MuJoCo); frame of 5.2.3 centred at the gripper's start, takes a 3-D tracker "
         "and its orientation",
-        options=(OBJECT_OPTION,),
+        options=(
+            OBJECT_OPTION,
+            Option(
+                "k_posture",
+                float,
+                15.0,
+                "the JT controller's posture gain toward the starting posture (the PR2 "
+                "teleoperation configuration's 15; 0: no posture term, the PR2 controller's "
+                "behaviour until a posture is commanded)",
+                "1/s^2",
+                ge=0.0,
+            ),
+        ),
         deterministic=True,
     )
     dims = 3
 
-    def __init__(self, context: BackendContext, *, object_name: str = "block") -> None:
+    def __init__(
+        self, context: BackendContext, *, object_name: str = "block", k_posture: float = 15.0
+    ) -> None:
         super().__init__()
         from teleoplab.sim.jt_controller import JTCartesianController
 
         self.station = GraspStation.shared(context, object_name=object_name, robot="pr2-arm")
         sc = self.station.scene
-        self.jt: JTCartesianController = JTCartesianController(sc.model, sc.data)
+        self.jt: JTCartesianController = JTCartesianController(
+            sc.model, sc.data, k_posture=k_posture
+        )
         self.origin_m = sc.hand_pos_m()
         self.workspace: Box = tuple(  # type: ignore[assignment]
             (lo - o, hi - o) for (lo, hi), o in zip(TABLE_BOX_M, self.origin_m, strict=True)
