@@ -7,6 +7,7 @@ gripper's start to above the block, turning the wrist on the way, and down to gr
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 
@@ -51,7 +52,7 @@ class _ScriptedHand(HandTracker):
 
 def pose_at(t_s: float) -> tuple[np.ndarray, float]:
     """The scripted hand's position [m] and yaw [deg] at ``t_s``."""
-    for (t0, p0, y0), (t1, p1, y1) in zip(WAYPOINTS, WAYPOINTS[1:], strict=False):
+    for (t0, p0, y0), (t1, p1, y1) in itertools.pairwise(WAYPOINTS):
         if t_s <= t1:
             s = minimum_jerk((t_s - t0) / (t1 - t0))
             return np.add(p0, s * np.subtract(p1, p0)), y0 + s * (y1 - y0)
@@ -101,7 +102,7 @@ def run(out_dir: Path, *, quick: bool, seed: int) -> DemoSection:
             "from the command (docs/arm.md)."
         ),
         figures=figures,
-        numbers={"end_error_mm": end_err_mm, "ticks": int(len(q))},
+        numbers={"end_error_mm": end_err_mm, "ticks": len(q)},
     )
 
 

@@ -1,7 +1,8 @@
 """MuJoCo physics and sensor models: the simulated PR2 gripper, the pick-and-place scene and the
 wearable device plant (chapters 4-5), the planar PR2 arm of the targeting study (chapter 3,
 :mod:`.planar_arm`), and the PR2's seven-joint right arm under Jacobian-transpose pose control
-(§5.2.3: :mod:`.pr2_description`, :mod:`.pr2_arm_mjcf`, :mod:`.jt_controller`). This is the only package that imports ``mujoco``.
+(§5.2.3: :mod:`.pr2_description`, :mod:`.pr2_arm_mjcf`, :mod:`.jt_controller`). This is the
+only package that imports ``mujoco``.
 
 Frame of chapters 4-5: the *table frame* of §5.2.3 (x forward away from the robot, y to the
 left, z up), with its origin on the table surface between the two targets. The planar arm uses
