@@ -15,7 +15,6 @@ import numpy as np
 
 from teleoplab.demo import DemoSection, Figure
 from teleoplab.demo._plots import save_figure
-from teleoplab.runtime.backends.sim import minimum_jerk
 from teleoplab.runtime.devices import HandSample, HandTracker
 
 ORDER = 55
@@ -52,6 +51,8 @@ class _ScriptedHand(HandTracker):
 
 def pose_at(t_s: float) -> tuple[np.ndarray, float]:
     """The scripted hand's position [m] and yaw [deg] at ``t_s``."""
+    from teleoplab.runtime.backends.sim import minimum_jerk
+
     for (t0, p0, y0), (t1, p1, y1) in itertools.pairwise(WAYPOINTS):
         if t_s <= t1:
             s = minimum_jerk((t_s - t0) / (t1 - t0))
