@@ -11,6 +11,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from teleoplab.io.sessionlog import read_session
+from teleoplab.runtime.backends.sim import SimHandTracker
 from teleoplab.runtime.backends.sim_pr2_arm import SimPR2Arm
 from teleoplab.runtime.devices import CartesianCommand, HandSample, HandTracker
 from teleoplab.runtime.loop import Devices
@@ -87,3 +88,24 @@ def test_a_command_without_orientation_keeps_the_initial_one() -> None:
         _, angle = robot.jt.pose_error()
     assert state.valid and abs(state.x_m - 0.05) < 0.01
     assert angle < math.radians(2)
+
+
+def test_the_sim_operator_gives_a_3d_robot_its_hand_in_the_frame_of_5_2_3(tmp_path: Path) -> None:
+    """``--robot pr2-arm --tracker sim``: the registry's backends, the planar person's hand
+    re-expressed from its start (X forward = shoulder-frame y, Y left = -x, Z = 0)."""
+    config = SessionConfig(
+        tracker="sim", robot="pr2-arm", gripper="none", haptic="none", clock="sim",
+        duration_s=0.5, view3d=False,
+    )  # fmt: skip
+    run_session(config, tmp_path / "sim.mcap")
+    session = read_session(tmp_path / "sim.mcap")
+    hand = session.streams["hand"]
+    assert "z_m" in hand.fields and hand.values[0, :3].tolist() == [0.0, 0.0, 0.0]
+    planar = SimHandTracker(BackendContext(duration_s=0.5))  # the same person, 2-D
+    with planar:
+        first = planar.read(0.0)
+        later = planar.read(0.4)
+    assert first is not None and later is not None
+    k = int(np.searchsorted(hand.t_s, later.t_s))
+    expected = (later.y_m - first.y_m, first.x_m - later.x_m, 0.0)
+    np.testing.assert_allclose(hand.values[k, :3], expected, atol=1e-12)

@@ -113,6 +113,17 @@ class JTCartesianController:
         self.tau = np.zeros(7)
         self.peak = 0.0  # the last step's largest |tau_i| / saturation_i before scaling
         self.start()
+        self._warm_up()
+
+    def _warm_up(self) -> None:
+        """Load the compiled kernel now (numba's first call reads its cache: tens of ms, past
+        a real-time loop's watchdog), then undo what the call did."""
+        mujoco.mj_fwdPosition(self.model, self.data)
+        self.step()
+        self._ctrl[self._act0 : self._act0 + 7] = 0.0
+        self.tau[:] = 0.0
+        self.peak = 0.0
+        self.start()
 
     # -- commands --------------------------------------------------------------------------
     def start(self) -> None:
