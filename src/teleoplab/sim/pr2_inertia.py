@@ -12,12 +12,15 @@ the shoulder pan and lift links (before the roll) it is ``izz``. Each centre of 
 the distance along the link from the joint that moves it (the URDF's x offsets plus the joint
 origins: shoulder lift 0.1 m from the pan axis, elbow 0.4 m beyond it, wrist 0.321 m beyond the
 elbow). Lateral offsets (≤ 2.5 cm) are kept; vertical offsets do not act in the plane.
-The URDF's "dummy" 0.1 kg roll links are left out, as its comments ask.
+The URDF's "dummy" 0.1 kg roll links are left out, as its comments ask. The numbers are
+:mod:`teleoplab.sim.pr2_description`'s, the seven-joint arm's (one copy of the description).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+from teleoplab.sim import pr2_description as d
 
 
 @dataclass(frozen=True)
@@ -35,30 +38,44 @@ class LinkInertial:
     izz_kgm2: float
 
 
+def _planar(link: d.Inertial, along_from_joint_m: float, vertical: int) -> LinkInertial:
+    """A link of the description in the plane: its centre of mass ``along_from_joint_m`` plus
+    its x offset along the link, its y offset lateral, and its inertia about the axis that is
+    vertical in the plane (``vertical``: 1 for ``iyy``, 2 for ``izz``)."""
+    x, y, _ = link.com_m
+    izz = link.inertia_kgm2[vertical]
+    return LinkInertial(link.name, link.mass_kg, along_from_joint_m + x, y, izz)
+
+
+_IZZ, _IYY = 2, 1
+
 #: Bodies carried by the shoulder pan joint (the robot's upper arm in the plane).
 UPPER_ARM_LINKS: tuple[LinkInertial, ...] = (
-    LinkInertial("r_shoulder_pan_link", 25.799322, -0.001201, 0.024513, 0.27353821674),
-    LinkInertial("r_shoulder_lift_link", 2.74988, 0.1 + 0.02195, -0.02664, 0.01975753814),
-    LinkInertial("r_upper_arm_link", 6.01769, 0.1 + 0.21398, -0.01621, 0.07473670440),
+    _planar(d.SHOULDER_PAN_LINK, 0.0, _IZZ),
+    _planar(d.SHOULDER_LIFT_LINK, 0.1, _IZZ),
+    _planar(d.UPPER_ARM_LINK, 0.1, _IYY),
 )
 
 #: Bodies carried by the elbow flex joint, wrist fixed (forearm, wrist and gripper).
 FOREARM_LINKS: tuple[LinkInertial, ...] = (
-    LinkInertial("r_elbow_flex_link", 1.90327, 0.01014, 0.00032, 0.00441606455),
-    LinkInertial("r_forearm_link", 2.57968, 0.18791, -0.00017, 0.01507736897),
-    LinkInertial("r_wrist_flex_link", 0.61402, 0.321 - 0.00157, 0.0, 0.00019824443),
-    LinkInertial("r_gripper_palm_link", 0.58007, 0.321 + 0.06623, 0.00053, 0.00086563316),
+    _planar(d.ELBOW_FLEX_LINK, 0.0, _IYY),
+    _planar(d.FOREARM_LINK, 0.0, _IYY),
+    _planar(d.WRIST_FLEX_LINK, 0.321, _IYY),
+    # izz, as this model has always had it (by the rule above it would be iyy, 6.8e-4 kg m²;
+    # kept so that the planar arm's physics is unchanged)
+    _planar(d.GRIPPER_PALM_LINK, 0.321, _IZZ),
     # the two finger and two fingertip links (0.17126 + 0.17389 + 2 × 0.04419 kg), lumped
     LinkInertial("r_gripper_fingers", 0.43353, 0.321 + 0.07691 + 0.036, 0.0, 0.00072),
 )
 
+_PAN, _ELBOW = d.JOINTS[0], d.JOINTS[3]
 #: URDF ``<dynamics damping>`` [N m s/rad] of the shoulder pan and elbow flex joints.
-SHOULDER_DAMPING_NMS = 10.0
-ELBOW_DAMPING_NMS = 1.0
+SHOULDER_DAMPING_NMS = _PAN.damping_nms
+ELBOW_DAMPING_NMS = _ELBOW.damping_nms
 
 #: URDF effort limits [N m] of the two joints.
-SHOULDER_EFFORT_NM = 30.0
-ELBOW_EFFORT_NM = 30.0
+SHOULDER_EFFORT_NM = _PAN.effort_nm
+ELBOW_EFFORT_NM = _ELBOW.effort_nm
 
 #: PR2 default arm controller gains (pr2_arm_controllers.yaml): p [N m/rad], d [N m s/rad].
 SHOULDER_KP = 2400.0
