@@ -136,7 +136,9 @@ class JTCartesianController:
         self.quat_f = self.quat_des.copy()
         self.q_posture = self.data.qpos[self.qadr : self.qadr + 7].copy()
 
-    def command(self, pos_m: Sequence[float], quat_wxyz: Sequence[float] | None = None) -> None:
+    def command(
+        self, pos_m: Sequence[float] | np.ndarray, quat_wxyz: Sequence[float] | None = None
+    ) -> None:
         """The target pose: tool-frame position [m] and, if given, orientation (unit
         quaternion, scalar first) in the model's world frame; None keeps the orientation."""
         self.pos_des[:] = pos_m
@@ -191,9 +193,11 @@ class JTCartesianController:
         return pos, angle
 
     def tool_speed_m_s(self) -> float:
-        """The tool frame's speed [m/s], from the last step's Jacobian."""
+        """The tool frame's speed as the scene's hand speed is measured, the sum of the axis
+        speeds [m/s] (:mod:`teleoplab.sim.sensors`' arm-motion noise), from the last step's
+        Jacobian."""
         jac = self._jac[:3, self.dadr : self.dadr + 7]
-        return float(np.linalg.norm(jac @ self._qvel[self.dadr : self.dadr + 7]))
+        return float(np.abs(jac @ self._qvel[self.dadr : self.dadr + 7]).sum())
 
     def joints_at_limits(self, margin_rad: float = 0.02) -> list[str]:
         """The limited joints within ``margin_rad`` of a limit."""

@@ -6,7 +6,8 @@ device: :mod:`.grasp_station`); the PR2's JT Cartesian controller
 (:class:`teleoplab.sim.jt_controller.JTCartesianController`) turns the commanded gripper pose
 into joint torques before every 1 ms physics step.
 
-Frame (§5.2.3): positions are in a frame centred at the gripper's initial position, X
+Frame (§5.2.3; option ``frame="start"``, the default): positions are in a frame centred at
+the gripper's initial position (``frame="table"``: the table frame itself), X
 forward, Y left, Z up (the table frame's axes), so a hand tracker in the same kind of frame
 centred at the hand's initial position, through the identity (``TableMapping``), commands
 "the position and orientation of the robot's gripper ... to match the subject's". The
@@ -64,6 +65,14 @@ class SimPR2Arm(RobotArm[CartesianCommand, CartesianState]):
         options=(
             OBJECT_OPTION,
             Option(
+                "frame",
+                str,
+                "start",
+                "start: the frame of 5.2.3, centred at the gripper's start; table: the table "
+                "frame itself (a person who works in it, the pick-and-place study's)",
+                choices=("start", "table"),
+            ),
+            Option(
                 "k_posture",
                 float,
                 15.0,
@@ -79,7 +88,12 @@ class SimPR2Arm(RobotArm[CartesianCommand, CartesianState]):
     dims = 3
 
     def __init__(
-        self, context: BackendContext, *, object_name: str = "block", k_posture: float = 15.0
+        self,
+        context: BackendContext,
+        *,
+        object_name: str = "block",
+        frame: str = "start",
+        k_posture: float = 15.0,
     ) -> None:
         super().__init__()
         from teleoplab.sim.jt_controller import JTCartesianController
@@ -89,7 +103,7 @@ class SimPR2Arm(RobotArm[CartesianCommand, CartesianState]):
         self.jt: JTCartesianController = JTCartesianController(
             sc.model, sc.data, k_posture=k_posture
         )
-        self.origin_m = sc.hand_pos_m()
+        self.origin_m = sc.hand_pos_m() if frame == "start" else np.zeros(3)
         self.workspace: Box = tuple(  # type: ignore[assignment]
             (lo - o, hi - o) for (lo, hi), o in zip(TABLE_BOX_M, self.origin_m, strict=True)
         )
@@ -108,7 +122,8 @@ class SimPR2Arm(RobotArm[CartesianCommand, CartesianState]):
         return self._fault or (self.station.physics_problem or "")
 
     def hand_speed_m_s(self) -> float:
-        """The gripper's speed [m/s] (the wrist accelerometer's arm-motion noise)."""
+        """The gripper's speed, the sum of the axis speeds [m/s], as the slides' (the wrist
+        accelerometer's arm-motion noise)."""
         return self.jt.tool_speed_m_s()
 
     def _control(self) -> None:

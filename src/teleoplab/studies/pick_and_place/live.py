@@ -102,6 +102,7 @@ class RuntimeTrials:
     block: int = 0  # the block's index in the subject's session (the study runs several)
     label: str = "condition 1"  # what the experimenters see (blinded, §5.3)
     log_wrist: bool = False  # also log the 3 kHz wrist accelerometer (``wrist_accel``)
+    robot: str = "slides"  # what carries the gripper: its slides, or the PR2 arm ("pr2-arm")
 
 
 class GraspingTracker(HandTracker):
@@ -151,6 +152,7 @@ def world_recipe(spec: RuntimeTrials, traits: GraspTraits, *, world_seed: int) -
         "finger_damping_ns_per_m": traits.finger_damping_ns_per_m,
         "modes": asdict(spec.modes),
         "object_at": "white",
+        "robot": spec.robot,
     }
 
 
@@ -164,6 +166,7 @@ def world_from_recipe(recipe: JSONObject) -> PickPlaceWorld:
             grip_controller=recipe["grip_controller"],
             finger_stiffness_n_per_m=float(recipe["finger_stiffness_n_per_m"]),
             finger_damping_ns_per_m=float(recipe["finger_damping_ns_per_m"]),
+            robot=str(recipe.get("robot", "slides")),  # (logs before the arm: the slides)
         )
         modes = HapticModes(**recipe["modes"])
         object_at = recipe["object_at"]
@@ -411,10 +414,10 @@ def session_config(
     ]
     return SessionConfig(
         tracker="grasping",
-        robot="cartesian",
+        robot="cartesian" if spec.robot == "slides" else "pr2-arm",
         options={
             "tracker": {"protocol": protocol},
-            "robot": {"object_name": spec.object_name},
+            "robot": {"object_name": spec.object_name, **_ROBOT_OPTIONS[spec.robot]},
             "gripper": {"object_name": spec.object_name},
             "haptic": {
                 "finger_stiffness_n_per_m": traits.finger_stiffness_n_per_m,
@@ -477,6 +480,11 @@ def run_pick_and_place_session(
     return result, protocol
 
 
+#: The robot backend's options besides the object: the arm works in the table frame, the
+#: grasping person's.
+_ROBOT_OPTIONS: dict[str, dict[str, object]] = {"slides": {}, "pr2-arm": {"frame": "table"}}
+
+
 def _servo_box(devices: Devices) -> list[list[float]] | None:
     """The Cartesian servos' box (the 3-D view's workspace outline)."""
     doc = devices.robot.controller().to_dict()
@@ -507,7 +515,10 @@ def run_block(
         clock=SimClock(),
         safety=SafetySupervisor(config.limits, clamp=arm.clamp, dims=3),
         haptics=HapticChain(
-            config.modalities, renderer=protocol.world.renderer, period_s=config.period_s
+            config.modalities,
+            renderer=protocol.world.renderer,
+            period_s=config.period_s,
+            index_is_left=protocol.world.index_is_left(),  # §4.3.2, from the arm's configuration
         ),
         recorder=recorder,
         on_tick=protocol,

@@ -100,6 +100,7 @@ class SubjectSpec:
     max_trial_s: float = 30.0
     conditions: tuple[HapticModes, ...] = ()
     ablate: tuple[str, ...] = ()  # mechanisms switched off (operator.mechanisms)
+    robot: str = "slides"  # what carries the gripper: "slides" or "pr2-arm" (docs/arm.md)
 
 
 @dataclass
@@ -185,6 +186,7 @@ def _run_block(
         block=b,
         label=block.label,
         log_wrist=spec.log_wrist,
+        robot=spec.robot,
     )
     protocol = PickPlaceOnRuntime(trials, traits, rng, start_s=start_s, resume_after_problem=True)
     run_block(recorder, protocol)
@@ -214,6 +216,7 @@ def design_study(
     log_wrist: bool = False,
     conditions: list[HapticModes] | None = None,
     ablate: tuple[str, ...] = (),
+    robot: str = "slides",
 ) -> list[SubjectSpec]:
     """Subjects S01.. with the first half on the cup and the second half on the block (§5.3)."""
     if n_subjects < 2:
@@ -234,6 +237,7 @@ def design_study(
             log_wrist,
             conditions=conds,
             ablate=tuple(ablate),
+            robot=robot,
         )
         for i in range(n_subjects)
     ]

@@ -38,6 +38,12 @@ class PickAndPlaceStudyConfig(StudyConfig):
         "compared with switching.",
     )
     wrist: bool = setting(False, "Also log the 3 kHz wrist accelerometer.")
+    robot: str = setting(
+        "slides",
+        "What carries the gripper: its 3-axis Cartesian slides, or the PR2's 7-joint right arm "
+        "under Jacobian-transpose pose control (5.2.3; docs/arm.md).",
+        choices=("slides", "pr2-arm"),
+    )
     conditions: str | None = setting(
         None,
         "The design as comma-separated labels (default all eight: none,G,C,A,G+C,G+A,C+A,"
@@ -92,6 +98,7 @@ class PickAndPlaceStudy(Study[PickAndPlaceStudyConfig, "PickAndPlaceResults"]):
             log_wrist=config.wrist,
             conditions=design,
             ablate=config.ablate,
+            robot=config.robot,
         )
         run_study(specs, scheduler=config.scheduler, workers=config.workers,
                   progress=config.progress)  # fmt: skip

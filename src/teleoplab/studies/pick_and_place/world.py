@@ -26,6 +26,7 @@ from teleoplab.haptics import (
     HapticRenderer,
     RobotGripperPD,
     RobotSensors,
+    index_finger_is_left,
 )
 from teleoplab.sim import (
     NOT_TOUCHING,
@@ -45,6 +46,10 @@ GRIP_CONTROLLERS = {
 
 
 _NO_PACKET = np.zeros((0, 3))  # RobotSensors' packet slot: the packets go to flush()
+#: Where the operator's right index finger is from the hand, in the table frame [m]: lateral,
+#: to the right (§4.3.2: with "the gripper facing directly outward ... the lateral finger is
+#: labeled as the index finger"); the size only needs to exceed the jaw's offsets.
+INDEX_FROM_HAND_M = np.array([0.0, -0.05, 0.0])
 
 
 class PickPlaceWorld:
@@ -58,8 +63,15 @@ class PickPlaceWorld:
         grip_controller: str = "switching",
         finger_stiffness_n_per_m: float = 300.0,
         finger_damping_ns_per_m: float = 4.0,
+        robot: str = "slides",
     ) -> None:
-        self.scene = PickPlaceScene(object_name)
+        self.scene = PickPlaceScene(object_name, robot=robot)
+        self.arm = None  # the PR2 arm's JT pose controller (robot "pr2-arm")
+        if robot == "pr2-arm":
+            from teleoplab.sim.jt_controller import JTCartesianController
+
+            self.arm = JTCartesianController(self.scene.model, self.scene.data)
+            self.scene.control = self.arm.step
         self.device = DevicePlant(
             self.scene,
             finger_stiffness_n_per_m=finger_stiffness_n_per_m,
@@ -80,8 +92,7 @@ class PickPlaceWorld:
         self._touching = NOT_TOUCHING  # left pad, right pad, object base
         self.out: HapticOutput | None = None
         self._effort_n = 0.0
-        a, v = self.scene.act_hand, self.scene.vadr_hand
-        assert a == list(range(a[0], a[0] + 3)) and v == list(range(v[0], v[0] + 3))
+        a, v = self.scene.act_hand or [0], self.scene.vadr_hand or [0]  # (none on the arm)
         self._hand_ctrl = slice(a[0], a[0] + 3)  # slices, not index lists: this runs at 1 kHz
         self._hand_dofs = slice(v[0], v[0] + 3)
         ss = self.scene.sensors  # the platform's sensors, one slice when MuJoCo laid them out
@@ -97,6 +108,8 @@ class PickPlaceWorld:
         """A new block: reset the scene and renderer, let it settle (the tare window)."""
         self.flush()  # nothing of the last block left queued
         self.scene.reset(object_at)
+        if self.arm is not None:
+            self.arm.start()  # hold the reset's pose and posture
         self.renderer.reset()
         self.renderer.set_modes(modes)
         self._effort_n = 0.0
@@ -111,6 +124,16 @@ class PickPlaceWorld:
     def held(self) -> bool:
         return held(self.scene)
 
+    def index_is_left(self) -> bool:
+        """§4.3.2's finger assignment from the arm's configuration: the robot finger nearer
+        the operator's index finger (:data:`INDEX_FROM_HAND_M` from the hand) is the index.
+        On the slides the gripper never turns and the renderer keeps its default (left)."""
+        if self.arm is None:
+            return True
+        sc, body = self.scene, self.scene.model.body
+        left, right = (sc.data.xpos[body(f"finger_{s}").id] for s in ("left", "right"))
+        return index_finger_is_left(left, right, sc.hand_pos_m() + INDEX_FROM_HAND_M)
+
     def tick(
         self, hand_target_m: np.ndarray | None = None, intended_aperture_m: float | None = None
     ) -> None:
@@ -121,7 +144,9 @@ class PickPlaceWorld:
         """
         sc, d = self.scene, self.scene.data
         sd, ss = d.sensordata, sc.sensors
-        if hand_target_m is not None:
+        if hand_target_m is not None and self.arm is not None:
+            self.arm.command(hand_target_m)
+        elif hand_target_m is not None:
             d.ctrl[self._hand_ctrl] = hand_target_m
         if intended_aperture_m is not None:
             self.device.intend_aperture(intended_aperture_m)
@@ -133,8 +158,11 @@ class PickPlaceWorld:
                 self._sensors.pressure_left_n, self._sensors.pressure_right_n = frame
                 self._sensors.pressure_stamp_s = t
         self._touching, _ = start_contact_transients(sc, self.wrist, self._touching)
-        vx, vy, vz = d.qvel[self._hand_dofs].tolist()
-        hand_speed = abs(vx) + abs(vy) + abs(vz)
+        if self.arm is None:
+            vx, vy, vz = d.qvel[self._hand_dofs].tolist()
+            hand_speed = abs(vx) + abs(vy) + abs(vz)
+        else:
+            hand_speed = self.arm.tool_speed_m_s()
         rate = float(sd[ss.aperture_rate])
         self.wrist.queue(sd[ss.wrist], rate, hand_speed)
         sensors = self._sensors  # one record, refilled each tick
