@@ -84,6 +84,8 @@ def replay_log(path: str | Path, out: str | Path | None = None) -> ReplayReport:
     config = _replay_config(original, dims)
     mapping = replay_mapping(original, dims)
     renderer = replay_renderer(original)
+    recipe = original.metadata.get("renderer")  # a protocol's finger assignment (4.3.2)
+    index_is_left = bool(recipe.get("index_is_left", True)) if isinstance(recipe, dict) else True
     with tempfile.TemporaryDirectory(prefix="teleoplab-replay-") as scratch:
         out_path = Path(out) if out is not None else Path(scratch) / "replay.mcap"
         run_session(
@@ -93,6 +95,7 @@ def replay_log(path: str | Path, out: str | Path | None = None) -> ReplayReport:
             tick_times_s=original.streams["robot_command"].t_s,  # a row every tick
             start_xy_m=_start_point(start[0].data, dims),
             renderer=renderer,
+            index_is_left=index_is_left,
         )
         replayed = read_session(out_path)  # the scratch copy is removed on the way out
     names = [n for n in COMMAND_STREAMS if n in original.streams and len(original.streams[n])]

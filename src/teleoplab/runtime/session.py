@@ -78,13 +78,16 @@ def run_session(
     start_xy_m: tuple[float, ...] | None = None,
     on_tick: Callable[[Runtime, float], None] | None = None,
     renderer: HapticRenderer | None = None,
+    index_is_left: bool = True,
     streams: list[StreamSpec] | None = None,
     view: ViewSpec | None = None,
 ) -> RunResult:
     """Run one session and log it; devices are connected and closed here.
 
     ``renderer``: the :class:`teleoplab.haptics.HapticRenderer` to run (a protocol's, with its
-    grip controller); ``streams``: extra streams a protocol's ``on_tick`` writes to the log.
+    grip controller); ``index_is_left``: the robot's left finger is the operator's index
+    (4.3.2; a pose-controlled arm's protocol says from its configuration); ``streams``:
+    extra streams a protocol's ``on_tick`` writes to the log.
     The robot brings its arm controller (``controller()``: the planar arm's elbow-out IK, the
     Cartesian arm's servo box); without a ``mapping`` the session uses
     :func:`default_mapping` for the arm's dimensions. ``view``: the Foxglove 3-D view's scene
@@ -103,7 +106,7 @@ def run_session(
         else nullcontext(),
         _Connected(devices),
     ):
-        haptics = _haptic_chain(config, devices, renderer)
+        haptics = _haptic_chain(config, devices, renderer, index_is_left)
         recorder = RuntimeRecorder(log, 1.0 / config.period_s, config.tracker_rate_hz, dims)
         for spec in streams or ():
             log.add_stream(spec)
@@ -240,11 +243,19 @@ def _sinks(config: SessionConfig, dims: int) -> list[LslOutlets]:
 
 
 def _haptic_chain(
-    config: SessionConfig, devices: Devices, renderer: HapticRenderer | None
+    config: SessionConfig,
+    devices: Devices,
+    renderer: HapticRenderer | None,
+    index_is_left: bool = True,
 ) -> HapticChain | None:
     if devices.gripper is None or devices.haptic is None:
         return None
-    return HapticChain(config.modalities, renderer=renderer, period_s=config.period_s)
+    return HapticChain(
+        config.modalities,
+        renderer=renderer,
+        period_s=config.period_s,
+        index_is_left=index_is_left,
+    )
 
 
 def _metadata(

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from teleoplab.io.sessionlog import read_session
+from teleoplab.runtime.replay import replay_log
 from teleoplab.studies.pick_and_place.live import RuntimeTrials, run_pick_and_place_session
 from teleoplab.studies.pick_and_place.world import PickPlaceWorld
 
@@ -34,3 +35,5 @@ def test_a_trial_runs_on_the_arm(tmp_path: Path) -> None:
     assert protocol.world.arm is not None
     assert session.metadata["renderer"]["robot"] == "pr2-arm"
     assert "trial_start" in {e.kind for e in session.events}
+    assert session.metadata["renderer"]["index_is_left"] is False  # the arm's, at its start
+    assert replay_log(tmp_path / "arm.mcap").reproduced  # the same assignment on replay

@@ -200,6 +200,8 @@ class PickPlaceOnRuntime:
         self.resume_after_problem = resume_after_problem
         self.recipe = world_recipe(spec, traits, world_seed=int(rng.integers(1 << 30)))
         self.world = world_from_recipe(self.recipe)
+        # §4.3.2's finger assignment at the start (the log's, so that a replay renders alike)
+        self.recipe["index_is_left"] = self.world.index_is_left()
         self.memory = GraspMemory()
         self.felt = trial_steps.FeltCoils()
         self.aperture_m = float(self.world.scene.aperture_m())
@@ -474,6 +476,7 @@ def run_pick_and_place_session(
         devices=devices,
         on_tick=on_tick,
         renderer=protocol.world.renderer,
+        index_is_left=bool(protocol.recipe["index_is_left"]),
         streams=session_streams(log_wrist=spec.log_wrist),
         view=table_view(_servo_box(devices), spec.object_name),
     )
@@ -518,7 +521,7 @@ def run_block(
             config.modalities,
             renderer=protocol.world.renderer,
             period_s=config.period_s,
-            index_is_left=protocol.world.index_is_left(),  # §4.3.2, from the arm's configuration
+            index_is_left=bool(protocol.recipe["index_is_left"]),  # §4.3.2, the arm's
         ),
         recorder=recorder,
         on_tick=protocol,
