@@ -1,8 +1,9 @@
 """Demo section: the PR2 right arm under Jacobian-transpose pose control (§5.2.3), driven by a
 scripted hand pose over the pick-and-place table: an overhead view and the joints over time.
 
-Not yet a whole pick-and-place trial on the arm (issue 17, item 4): the hand reaches from the
-gripper's start to above the block, turning the wrist on the way, and down to grasp height.
+A reach, not a whole pick-and-place trial (``teleoplab study pick-and-place --robot pr2-arm``
+runs those): the hand goes from the gripper's start to above the block, turning the wrist on
+the way, and down to grasp height.
 """
 
 from __future__ import annotations
