@@ -103,6 +103,7 @@ class RuntimeTrials:
     block: int = 0  # the block's index in the subject's session (the study runs several)
     label: str = "condition 1"  # what the experimenters see (blinded, §5.3)
     log_wrist: bool = False  # also log the 3 kHz wrist accelerometer (``wrist_accel``)
+    robot: str = "slides"  # what carries the gripper: its slides, or the PR2 arm ("pr2-arm")
 
 
 class GraspingTracker(HandTracker):
@@ -152,6 +153,7 @@ def world_recipe(spec: RuntimeTrials, traits: GraspTraits, *, world_seed: int) -
         "finger_damping_ns_per_m": traits.finger_damping_ns_per_m,
         "modes": asdict(spec.modes),
         "object_at": "white",
+        "robot": spec.robot,
     }
 
 
@@ -165,6 +167,7 @@ def world_from_recipe(recipe: JSONObject) -> PickPlaceWorld:
             grip_controller=recipe["grip_controller"],
             finger_stiffness_n_per_m=float(recipe["finger_stiffness_n_per_m"]),
             finger_damping_ns_per_m=float(recipe["finger_damping_ns_per_m"]),
+            robot=str(recipe.get("robot", "slides")),  # (logs before the arm: the slides)
         )
         modes = HapticModes(**recipe["modes"])
         object_at = recipe["object_at"]
@@ -198,6 +201,8 @@ class PickPlaceOnRuntime:
         self.resume_after_problem = resume_after_problem
         self.recipe = world_recipe(spec, traits, world_seed=int(rng.integers(1 << 30)))
         self.world = world_from_recipe(self.recipe)
+        # §4.3.2's finger assignment at the start (the log's, so that a replay renders alike)
+        self.recipe["index_is_left"] = self.world.index_is_left()
         self.memory = GraspMemory()
         self.felt = FeltCoils()
         self.aperture_m = float(self.world.scene.aperture_m())
@@ -419,10 +424,10 @@ def session_config(
     ]
     return SessionConfig(
         tracker="grasping",
-        robot="cartesian",
+        robot="cartesian" if spec.robot == "slides" else "pr2-arm",
         options={
             "tracker": {"protocol": protocol},
-            "robot": {"object_name": spec.object_name},
+            "robot": {"object_name": spec.object_name, **_ROBOT_OPTIONS[spec.robot]},
             "gripper": {"object_name": spec.object_name},
             "haptic": {
                 "finger_stiffness_n_per_m": traits.finger_stiffness_n_per_m,
@@ -479,10 +484,16 @@ def run_pick_and_place_session(
         devices=devices,
         on_tick=on_tick,
         renderer=protocol.world.renderer,
+        index_is_left=bool(protocol.recipe["index_is_left"]),
         streams=session_streams(log_wrist=spec.log_wrist),
         view=table_view(_servo_box(devices), spec.object_name),
     )
     return result, protocol
+
+
+#: The robot backend's options besides the object: the arm works in the table frame, the
+#: grasping person's.
+_ROBOT_OPTIONS: dict[str, dict[str, object]] = {"slides": {}, "pr2-arm": {"frame": "table"}}
 
 
 def _servo_box(devices: Devices) -> list[list[float]] | None:
@@ -515,7 +526,10 @@ def run_block(
         clock=SimClock(),
         safety=SafetySupervisor(config.limits, clamp=arm.clamp, dims=3),
         haptics=HapticChain(
-            config.modalities, renderer=protocol.world.renderer, period_s=config.period_s
+            config.modalities,
+            renderer=protocol.world.renderer,
+            period_s=config.period_s,
+            index_is_left=bool(protocol.recipe["index_is_left"]),  # §4.3.2, the arm's
         ),
         recorder=recorder,
         on_tick=protocol,
