@@ -135,7 +135,7 @@ def test_a_log_of_the_blocks_replays_exactly(logs) -> None:  # type: ignore[no-u
     assert len(replayed.streams["timing"]) < len(replayed.streams["robot_command"])  # in blocks
 
 
-@pytest.mark.parametrize("engine", ["mujoco", "analytic"])
+@pytest.mark.parametrize("engine", ["mujoco", "compiled", "analytic"])
 def test_a_coast_is_the_per_tick_calls_and_leaves_the_robot_at_the_next_tick(engine: str) -> None:
     """SimRobotArm.coast against advance/read tick by tick, each block ending with the advance
     to the next tick (the loop's next tick then finds its robot there), a command between."""

@@ -34,13 +34,25 @@ class PlanarArmGeometry:
     q1_offset_rad: float = 0.0
 
 
-def _lumped_inertial(links: tuple[pr2.LinkInertial, ...]) -> str:
-    """One ``<inertial>`` for the links one joint carries (they move as one rigid body).
+@dataclass(frozen=True)
+class LumpedInertial:
+    """The links one joint carries as one rigid body, as the MJCF states it (8 digits).
 
-    Mass and centre of mass add up; the vertical inertia about the combined centre follows the
-    parallel-axis theorem. Lumping keeps the model at two bodies, which MuJoCo steps fastest.
-    Off-vertical inertias (a few 1e-4 kg m²) do not act in the plane; they are set equal.
+    mass_kg [kg]; along_m, lateral_m: centre of mass in the joint's link frame [m];
+    izz_kgm2: inertia about the vertical through that centre [kg m²].
     """
+
+    mass_kg: float
+    along_m: float
+    lateral_m: float
+    izz_kgm2: float
+
+
+def lumped_inertial(links: tuple[pr2.LinkInertial, ...]) -> LumpedInertial:
+    """Mass and centre of mass add up; the vertical inertia about the combined centre follows
+    the parallel-axis theorem. Lumping keeps the model at two bodies, which MuJoCo steps
+    fastest. Each number is rounded to the 8 digits the MJCF writes, so MuJoCo's model and the
+    compiled one (:mod:`teleoplab.sim.planar_arm_compiled`) hold the same values."""
     mass = sum(link.mass_kg for link in links)
     cx = sum(link.mass_kg * link.along_m for link in links) / mass
     cy = sum(link.mass_kg * link.lateral_m for link in links) / mass
@@ -48,9 +60,18 @@ def _lumped_inertial(links: tuple[pr2.LinkInertial, ...]) -> str:
         link.izz_kgm2 + link.mass_kg * ((link.along_m - cx) ** 2 + (link.lateral_m - cy) ** 2)
         for link in links
     )
+    return LumpedInertial(*(float(f"{v:.8g}") for v in (mass, cx, cy, izz)))
+
+
+def _inertial_xml(links: tuple[pr2.LinkInertial, ...]) -> str:
+    """One ``<inertial>`` for the links one joint carries (:func:`lumped_inertial`).
+
+    Off-vertical inertias (a few 1e-4 kg m²) do not act in the plane; they are set equal.
+    """
+    b = lumped_inertial(links)
     return (
-        f'<inertial pos="{cx:.8g} {cy:.8g} 0" mass="{mass:.8g}" '
-        f'diaginertia="{izz:.8g} {izz:.8g} {izz:.8g}"/>'
+        f'<inertial pos="{b.along_m:.8g} {b.lateral_m:.8g} 0" mass="{b.mass_kg:.8g}" '
+        f'diaginertia="{b.izz_kgm2:.8g} {b.izz_kgm2:.8g} {b.izz_kgm2:.8g}"/>'
     )
 
 
@@ -92,7 +113,7 @@ def planar_pr2_mjcf(geometry: PlanarArmGeometry, *, timestep_s: float = 0.001) -
              range="{s_lo:.10g} {s_hi:.10g}" damping="{pr2.SHOULDER_DAMPING_NMS}"
              actuatorfrcrange="{-pr2.SHOULDER_EFFORT_NM} {pr2.SHOULDER_EFFORT_NM}"/>
       <geom type="capsule" fromto="0 0 0 {l1:.6g} 0 0" size="0.045" rgba="0.3 0.6 0.3 1"/>
-      {_lumped_inertial(pr2.UPPER_ARM_LINKS)}
+      {_inertial_xml(pr2.UPPER_ARM_LINKS)}
       <body name="forearm" pos="{l1:.10g} 0 0">
         <joint name="elbow" type="hinge" axis="0 0 1" limited="true"
                range="{e_lo:.10g} {e_hi:.10g}" damping="{pr2.ELBOW_DAMPING_NMS}"
@@ -101,7 +122,7 @@ def planar_pr2_mjcf(geometry: PlanarArmGeometry, *, timestep_s: float = 0.001) -
               rgba="0.6 0.6 0.6 1"/>
         <geom type="box" pos="{l2 - 0.04:.6g} 0 0" size="0.04 0.03 0.02"
               rgba="0.8 0.2 0.2 1"/>
-        {_lumped_inertial(pr2.FOREARM_LINKS)}
+        {_inertial_xml(pr2.FOREARM_LINKS)}
         <site name="hand" pos="{l2:.10g} 0 0" size="0.01" rgba="1 1 0 1"/>
       </body>
     </body>

@@ -2,7 +2,8 @@
 
 Every device advances in simulated time to the tick's time (``advance``), so a run is
 deterministic for a seed. The robot arm is the MuJoCo twin of the planar PR2 arm
-(:mod:`teleoplab.sim.planar_arm`), or the analytic arm of :mod:`teleoplab.arm` with a
+(:mod:`teleoplab.sim.planar_arm`), its compiled copy (:mod:`teleoplab.sim.planar_arm_compiled`),
+or the analytic arm of :mod:`teleoplab.arm` with a
 critically damped joint response. The gripper and the haptic device are in
 :mod:`.sim_grasp` (the MuJoCo pick-and-place scene and the device plant).
 
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -32,6 +34,10 @@ from teleoplab.runtime.devices import (
     RobotArm,
 )
 from teleoplab.runtime.registry import BackendContext
+
+if TYPE_CHECKING:
+    from teleoplab.sim.planar_arm import SimulatedPlanarArm
+    from teleoplab.sim.planar_arm_compiled import CompiledPlanarArm
 
 #: the operator's motions: a person copying a calibration motion, or minimum-jerk reaches
 MOTIONS = ("reaches", *(f"mimic:{name}" for name in {**CHAPTER2_MOTIONS, **CHAPTER3_MOTIONS}))
@@ -201,9 +207,12 @@ class SimRobotArm(RobotArm[JointCommand, ArmState]):
 
     ``engine="mujoco"`` (default): the MuJoCo twin of :mod:`teleoplab.sim.planar_arm` (PR2
     link inertias, the ROS joint PD with the command's rate, effort limits), stepped in C to
-    each tick's time. ``engine="analytic"``: the arm of :mod:`teleoplab.arm` with each joint a
-    critically damped second-order follower of natural frequency ``omega_rad_s`` (no mujoco
-    needed). Joint targets are clipped to the joint limits either way.
+    each tick's time. ``engine="compiled"``: the same model and integrator compiled with numba
+    (:mod:`teleoplab.sim.planar_arm_compiled`; agrees with MuJoCo to rounding, no MuJoCo
+    needed; the simulated studies' default). ``engine="analytic"``: the arm of
+    :mod:`teleoplab.arm` with each joint a critically damped second-order follower of natural
+    frequency ``omega_rad_s`` (no mujoco needed). Joint targets are clipped to the joint
+    limits either way.
     """
 
     SPEC = BackendSpec(
@@ -211,7 +220,13 @@ class SimRobotArm(RobotArm[JointCommand, ArmState]):
         "follower), elbow-out IK; robot shoulder frame",
         options=(
             Option("arm", PlanarArm, None, "the arm's geometry (default: the PR2 right arm)"),
-            Option("engine", str, "mujoco", "the joint dynamics", choices=("mujoco", "analytic")),
+            Option(
+                "engine",
+                str,
+                "mujoco",
+                "the joint dynamics",
+                choices=("mujoco", "compiled", "analytic"),
+            ),
             Option("home_xy_m", float, (0.15, 0.60), "the hand at the start", "m", length=2),
             Option(
                 "omega_rad_s",
@@ -242,6 +257,7 @@ class SimRobotArm(RobotArm[JointCommand, ArmState]):
         q0 = np.array(self.arm.ik(home_xy_m), dtype=np.float64)
         engines: dict[str, type[_MujocoJoints] | type[_AnalyticJoints]] = {
             "mujoco": _MujocoJoints,
+            "compiled": _CompiledJoints,
             "analytic": _AnalyticJoints,
         }
         if engine not in engines:
@@ -324,10 +340,14 @@ class SimRobotArm(RobotArm[JointCommand, ArmState]):
 
 class _MujocoJoints:
     def __init__(self, arm: PlanarArm, q0: np.ndarray, omega_rad_s: float, dt_s: float) -> None:
+        self.sim = self._physics(arm, dt_s)
+        self.reset(q0, 0.0)
+
+    @staticmethod
+    def _physics(arm: PlanarArm, dt_s: float) -> SimulatedPlanarArm | CompiledPlanarArm:
         from teleoplab.sim.planar_arm import SimulatedPlanarArm, geometry_of
 
-        self.sim = SimulatedPlanarArm(geometry_of(arm), timestep_s=dt_s)
-        self.reset(q0, 0.0)
+        return SimulatedPlanarArm(geometry_of(arm), timestep_s=dt_s)
 
     def reset(self, q0: np.ndarray, t_s: float) -> None:
         self.sim.reset(q0, t_s)
@@ -341,6 +361,17 @@ class _MujocoJoints:
         q = self.sim.hold_ticks(target[0], target[1], times)
         self.q = np.array(q[-1])
         return q
+
+
+class _CompiledJoints(_MujocoJoints):
+    """The MuJoCo arm's model and integrator, compiled (same methods, same semantics)."""
+
+    @staticmethod
+    def _physics(arm: PlanarArm, dt_s: float) -> SimulatedPlanarArm | CompiledPlanarArm:
+        from teleoplab.sim.planar_arm import geometry_of
+        from teleoplab.sim.planar_arm_compiled import CompiledPlanarArm
+
+        return CompiledPlanarArm(geometry_of(arm), timestep_s=dt_s)
 
 
 class _AnalyticJoints:

@@ -95,6 +95,7 @@ class SubjectPlan:
     population_file: str | None = None
     ask_preference: bool = True
     ablate: tuple[str, ...] = ()  # mechanisms switched off (operator.mechanisms)
+    physics: str = "compiled"  # the arm's engine (runtime.backends.sim): compiled or mujoco
 
 
 @dataclass(frozen=True)
@@ -115,6 +116,7 @@ class SubjectResult:
     folds: dict[str, str]
     simulated_s: float
     wall_s: float
+    cpu_s: float = 0.0  # the subject's process CPU time [s] (its worker's, while it ran)
 
 
 def plan_study(
@@ -129,6 +131,7 @@ def plan_study(
     allow_folded_fit: bool = True,
     population_file: str | Path | None = None,
     ablate: tuple[str, ...] = (),
+    physics: str = "compiled",
 ) -> list[SubjectPlan]:
     """Plans for ``subjects`` people drawn with ``seed``; orders counterbalanced (3.3.2).
 
@@ -136,6 +139,7 @@ def plan_study(
     subject's workspace; allow_folded_fit: use an individual fit that folds (outside the
     calibrated region, typically), as the dissertation used every subject's fit; either way the
     fold is reported. population_file: a saved mapping to use instead of Table 3.1's preset.
+    physics: the arm's engine, ``compiled`` (default) or ``mujoco`` (the 1 ms reference).
     """
     people = draw_population(subjects, seed)
     return [
@@ -146,6 +150,7 @@ def plan_study(
             allow_fold=allow_fold, allow_folded_fit=allow_folded_fit,
             population_file=None if population_file is None else str(population_file),
             ask_preference=i >= NOT_ASKED_FIRST or subjects < 4, ablate=tuple(ablate),
+            physics=physics,
         )
         for i, p in enumerate(people)
     ]  # fmt: skip
@@ -153,7 +158,7 @@ def plan_study(
 
 def run_subject(plan: SubjectPlan) -> SubjectResult:
     """Simulate one subject's whole session and write its files."""
-    wall0 = time.perf_counter()
+    wall0, cpu0 = time.perf_counter(), time.process_time()
     rng = np.random.default_rng(subject_seed(plan.study_seed, plan.index))
     person = ablate_mechanisms(with_reach_traits(plan.person, rng), plan.ablate)
     folder = plan.out_dir / "subjects" / person.person_id
@@ -166,7 +171,9 @@ def run_subject(plan: SubjectPlan) -> SubjectResult:
     }
     survey = draw_survey_traits(rng)
     op = ReachingOperator(person, robot_arm_length_m=PR2_RIGHT_ARM.reach_m, rng=rng)
-    robot = create_device("robot", "sim", BackendContext(period_s=PERIOD_S, seed=plan.index))
+    robot = create_device(
+        "robot", "sim", BackendContext(period_s=PERIOD_S, seed=plan.index), engine=plan.physics
+    )
     if not isinstance(robot, SimRobotArm):  # run_block puts the simulated arm at rest
         raise ConfigError(f"the study simulates the PR2 arm (SimRobotArm), not {type(robot)}")
     targets = TargetGenerator(PR2_RIGHT_ARM, rng)
@@ -216,6 +223,7 @@ def run_subject(plan: SubjectPlan) -> SubjectResult:
         arm_length_m=arm_length_m, session=str(session_path), calibration=calib_paths,
         washout=washouts, mappings=mapping_paths, tlx=tlx, preference=preference,
         counts=counts, folds=folds, simulated_s=simulated, wall_s=time.perf_counter() - wall0,
+        cpu_s=time.process_time() - cpu0,
     )  # fmt: skip
     (folder / "subject.json").write_text(json.dumps(result.__dict__, indent=2, default=str))
     return result

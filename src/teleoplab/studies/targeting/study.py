@@ -42,6 +42,12 @@ class TargetingStudyConfig(StudyConfig):
     subjects: int = setting(12, "Simulated subjects (3.3: twelve; orders balanced per 6).", low=1)
     sets: int = setting(3, "Sets per mapping (3.3.2: three).", low=1)
     targets_per_set: int = setting(40, "Targets per set (3.3.2: forty).", low=1)
+    physics: str = setting(
+        "compiled",
+        "The arm's physics: compiled (the MuJoCo model and integrator in numba, the fast "
+        "default) or mujoco (MuJoCo at 1 ms, the reference).",
+        choices=("compiled", "mujoco"),
+    )
     calibration_loops: int | None = setting(
         None, "Loops per calibration motion (default: the motion's own).", low=1
     )
@@ -122,6 +128,7 @@ class TargetingStudy(Study[TargetingStudyConfig, "TargetingAnalysis"]):
             allow_folded_fit=not config.refuse_folded_fits,
             population_file=config.population_mapping,
             ablate=config.ablate,
+            physics=config.physics,
         )
         results = run_subjects(run_subject, plans, scheduler=config.scheduler,
                                workers=config.workers, progress=config.progress,
@@ -152,16 +159,22 @@ class TargetingStudy(Study[TargetingStudyConfig, "TargetingAnalysis"]):
 
 def _write_summary(out: Path, subjects: list[SubjectResult], wall_s: float) -> None:
     """study.json: the simulation's timing, and per subject the order, the chain's counts and
-    the preference."""
+    the preference. ``realtime_factor`` is simulated over wall time of the whole run (all its
+    workers); ``realtime_factor_per_core`` simulated over the subjects' summed process CPU
+    time (a subject's CPU time is its worker's while it ran, so busy cores do not count)."""
     simulated_s = sum(s.simulated_s for s in subjects)
+    cpu_s = sum(s.cpu_s for s in subjects)
     doc = {
         "timing": {"simulated_s": simulated_s, "wall_subjects_s": wall_s,
-                   "subject_cpu_s": sum(s.wall_s for s in subjects),
-                   "realtime_factor": simulated_s / wall_s},
+                   "subject_cpu_s": cpu_s,
+                   "subject_wall_s": sum(s.wall_s for s in subjects),
+                   "realtime_factor": simulated_s / wall_s,
+                   "realtime_factor_per_core": simulated_s / cpu_s if cpu_s > 0 else None},
         "subjects": [
             {"subject": s.subject, "order": list(s.order), "arm_length_m": s.arm_length_m,
              "preference": s.preference, "chain_counts": s.counts, "mapping_folds": s.folds,
-             "simulated_s": s.simulated_s, "wall_s": s.wall_s, "session": s.session}
+             "simulated_s": s.simulated_s, "wall_s": s.wall_s, "cpu_s": s.cpu_s,
+             "session": s.session}
             for s in subjects
         ],
     }  # fmt: skip

@@ -1,0 +1,296 @@
+"""The planar PR2 arm of §3.2.1 as a compiled model: MuJoCo's physics, without MuJoCo.
+
+The same rigid-body model as :mod:`teleoplab.sim.planar_arm` (two hinges about the vertical,
+the lumped PR2 URDF inertias of :func:`~teleoplab.sim.pr2_planar_mjcf.lumped_inertial`, joint
+damping, the ROS joint PD with the command's rate feed-forward, the URDF effort limits on
+their sum) and the same integrator as that model's MJCF (MuJoCo's ``implicitfast`` at 1 ms):
+
+- mass matrix and Coriolis/centrifugal forces of the 2-link arm in closed form (Spong,
+  Hutchinson & Vidyasagar, *Robot Modeling and Control*, 2006, §7.4.1, with each centre of
+  mass off its link's axis by the URDF's lateral offset);
+- actuator force ``kp (q_d − q) − kv q̇ + kd q̇_d`` clamped to ±effort, as the joint's
+  ``actuatorfrcrange`` does;
+- ``(M + h (b + kv)) q̈ = f − b q̇ − c(q, q̇)``, then ``q̇ += h q̈``, ``q += h q̇``: the velocity
+  derivative of damping and of each unclamped PD (MuJoCo drops it for a clamped actuator),
+  Coriolis left explicit (``implicitfast``).
+
+- past a joint limit, MuJoCo's soft limit constraint with its default ``solref``/``solimp``
+  (the arm is commanded up to its limits and the PD overshoots them: the elbow at full flexion).
+
+One step agrees with ``mj_step`` to rounding (1e-16 rad/s), limits included; the joint angles
+of a block of trials agree to rounding (``tests/sim/test_planar_arm_compiled.py``).
+
+Each step is about 20 ns compiled against ~4.6 µs for ``mj_step`` called from Python, so a
+hold of several 1 ms ticks (the virtual clock's coast between 120 Hz samples) is one call.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from teleoplab.errors import InputError, SimulationError
+from teleoplab.sim import pr2_inertia as pr2
+from teleoplab.sim.pr2_planar_mjcf import PlanarArmGeometry, lumped_inertial
+
+FloatArray = NDArray[np.float64]
+
+# the parameter vector's slots (a float64 array: what the kernels read)
+_A1, _A2, _B, _CX, _CY, _B1, _B2, _KP1, _KP2, _KV1, _KV2, _E1, _E2, _H = range(14)
+_LO1, _HI1, _LO2, _HI2, _IW1, _IW2 = range(14, 20)
+
+# MuJoCo's default soft-constraint parameters (MuJoCo documentation, "Solver parameters"):
+# solref = (timeconst 0.02 s, dampratio 1), solimp = (0.9, 0.95, 0.001, 0.5, power 2)
+_SOLREF_TAU_S, _SOLREF_ZETA = 0.02, 1.0
+_IMP_D0, _IMP_D1, _IMP_WIDTH, _IMP_MID = 0.9, 0.95, 0.001, 0.5
+
+
+def arm_parameters(geometry: PlanarArmGeometry, timestep_s: float) -> FloatArray:
+    """The compiled model's constants from the same sources as the MJCF (§3.2.1, the PR2 URDF
+    and controller gains of :mod:`teleoplab.sim.pr2_inertia`)."""
+    up, fore = lumped_inertial(pr2.UPPER_ARM_LINKS), lumped_inertial(pr2.FOREARM_LINKS)
+    l1 = geometry.upper_arm_m
+    a1 = up.izz_kgm2 + up.mass_kg * (up.along_m**2 + up.lateral_m**2)  # link 1 about the joint
+    a2 = fore.izz_kgm2 + fore.mass_kg * (fore.along_m**2 + fore.lateral_m**2)  # link 2
+    m0 = np.array(  # the mass matrix at zero angles: MuJoCo's invweight0 is its inverse's diagonal
+        [[a1 + a2 + fore.mass_kg * (l1 * l1 + 2 * l1 * fore.along_m), a2 + fore.mass_kg * l1
+          * fore.along_m], [a2 + fore.mass_kg * l1 * fore.along_m, a2]]
+    )  # fmt: skip
+    invweight0 = np.diag(np.linalg.inv(m0))
+    return np.array(
+        [
+            a1,
+            a2,
+            fore.mass_kg * l1 * l1,
+            fore.mass_kg * l1 * fore.along_m,
+            fore.mass_kg * l1 * fore.lateral_m,
+            pr2.SHOULDER_DAMPING_NMS,
+            pr2.ELBOW_DAMPING_NMS,
+            pr2.SHOULDER_KP,
+            pr2.ELBOW_KP,
+            pr2.SHOULDER_KD,
+            pr2.ELBOW_KD,
+            pr2.SHOULDER_EFFORT_NM,
+            pr2.ELBOW_EFFORT_NM,
+            timestep_s,
+            *geometry.shoulder_range_rad,
+            *geometry.elbow_range_rad,
+            *invweight0,
+        ]
+    )
+
+
+@njit(cache=True)
+def _impedance(r: float) -> float:
+    """MuJoCo's constraint impedance ``d(r)`` of the default ``solimp`` at violation ``r``."""
+    x = abs(r) / _IMP_WIDTH
+    if x >= 1.0:
+        return _IMP_D1
+    y = x * x / _IMP_MID if x <= _IMP_MID else 1.0 - (1.0 - x) * (1.0 - x) / (1.0 - _IMP_MID)
+    return _IMP_D0 + y * (_IMP_D1 - _IMP_D0)
+
+
+@njit(cache=True)
+def _limit(p: np.ndarray, q: float, v: float, acc: float, lo: int, iw: int) -> tuple[float, ...]:
+    """One joint's soft limit: (sign, a_ref − a_0, R) of the side it is past, sign 0 within range.
+
+    MuJoCo's soft constraint with the default ``solref`` and ``solimp``: reference
+    acceleration ``-b v - k d r`` (``b = 2 / (d_max τ)``, ``k = 1 / (d_max τ ζ)²``, ``r`` the
+    violation, ``v`` and ``a_0`` the velocity and unconstrained acceleration along it),
+    regulariser ``R = (1 − d) / d · invweight0``."""
+    r_lo, r_hi = q - p[lo], p[lo + 1] - q
+    if r_lo < 0.0:
+        r, sign = r_lo, 1.0
+    elif r_hi < 0.0:
+        r, sign = r_hi, -1.0
+    else:
+        return 0.0, 0.0, 1.0
+    d = _impedance(r)
+    b = 2.0 / (_IMP_D1 * _SOLREF_TAU_S)
+    k = 1.0 / (_IMP_D1 * _IMP_D1 * _SOLREF_TAU_S * _SOLREF_TAU_S * _SOLREF_ZETA * _SOLREF_ZETA)
+    return sign, -b * (sign * v) - k * d * r - sign * acc, (1.0 - d) / d * p[iw]
+
+
+@njit(cache=True)
+def _step(s: np.ndarray, p: np.ndarray, c0: float, c1: float, r0: float, r1: float) -> None:
+    """One ``implicitfast`` step of state ``s`` = (q1, q2, q̇1, q̇2, limit steps) in place."""
+    q0, q1, v0, v1 = s[0], s[1], s[2], s[3]
+    h = p[_H]
+    cos, sin = math.cos(q1), math.sin(q1)
+    cross = p[_CX] * cos - p[_CY] * sin  # link 2's centre along link 1, times m2 l1
+    hh = p[_CX] * sin + p[_CY] * cos  # -dM12/dq2: the Coriolis coefficient
+    m11 = p[_A1] + p[_A2] + p[_B] + 2.0 * cross
+    m12 = p[_A2] + cross
+    m22 = p[_A2]
+    bias0 = -hh * (2.0 * v0 * v1 + v1 * v1)
+    bias1 = hh * v0 * v0
+    f0 = p[_KP1] * (c0 - q0) - p[_KV1] * v0 + p[_KV1] * r0
+    f1 = p[_KP2] * (c1 - q1) - p[_KV2] * v1 + p[_KV2] * r1
+    d0, d1 = p[_B1], p[_B2]
+    if -p[_E1] < f0 < p[_E1]:
+        d0 += p[_KV1]
+    if -p[_E2] < f1 < p[_E2]:
+        d1 += p[_KV2]
+    f0 = min(max(f0, -p[_E1]), p[_E1])
+    f1 = min(max(f1, -p[_E2]), p[_E2])
+    g0 = f0 - p[_B1] * v0 - bias0
+    g1 = f1 - p[_B2] * v1 - bias1
+    if not (p[_LO1] <= q0 <= p[_HI1] and p[_LO2] <= q1 <= p[_HI2]):
+        g0, g1 = _with_limits(p, q0, q1, v0, v1, m11, m12, m22, g0, g1)
+        s[4] += 1.0
+    a11, a22 = m11 + h * d0, m22 + h * d1
+    det = a11 * a22 - m12 * m12
+    v0 += h * ((a22 * g0 - m12 * g1) / det)
+    v1 += h * ((a11 * g1 - m12 * g0) / det)
+    s[0], s[1], s[2], s[3] = q0 + h * v0, q1 + h * v1, v0, v1
+
+
+@njit(cache=True)
+def _with_limits(
+    p: np.ndarray, q0: float, q1: float, v0: float, v1: float,
+    m11: float, m12: float, m22: float, g0: float, g1: float,
+) -> tuple[float, float]:  # fmt: skip
+    """The joint forces ``g`` plus the soft limits' (MuJoCo's constraint solve, on the plain
+    mass matrix; the implicit step then takes the sum): ``(A + R) f = a_ref − a_0`` with
+    ``f ≥ 0``, ``A`` the inverse inertia along the active limits: with both joints past a
+    limit, the active set whose forces push and whose idle limit is not pressed further."""
+    det = m11 * m22 - m12 * m12
+    i11, i12, i22 = m22 / det, -m12 / det, m11 / det  # inverse mass matrix
+    s0, b0, r0 = _limit(p, q0, v0, i11 * g0 + i12 * g1, _LO1, _IW1)
+    s1, b1, r1 = _limit(p, q1, v1, i12 * g0 + i22 * g1, _LO2, _IW2)
+    c11, c12, c22 = i11 + r0, s0 * s1 * i12, i22 + r1
+    f0, f1 = 0.0, 0.0
+    if s0 != 0.0 and s1 != 0.0:  # both active: the pair, if both push
+        dd = c11 * c22 - c12 * c12
+        f0, f1 = (c22 * b0 - c12 * b1) / dd, (c11 * b1 - c12 * b0) / dd
+        if not (f0 >= 0.0 and f1 >= 0.0):
+            f0, f1 = 0.0, 0.0
+    if f0 == 0.0 and f1 == 0.0:  # one alone, the other then not pushed into its limit
+        if s0 != 0.0 and b0 > 0.0 and (s1 == 0.0 or b1 - c12 * b0 / c11 <= 0.0):
+            f0 = b0 / c11
+        elif s1 != 0.0 and b1 > 0.0 and (s0 == 0.0 or b0 - c12 * b1 / c22 <= 0.0):
+            f1 = b1 / c22
+    return g0 + s0 * f0, g1 + s1 * f1
+
+
+@njit(cache=True)
+def _hold(
+    s: np.ndarray, p: np.ndarray, ctrl: np.ndarray, ends: np.ndarray, step: int, out: np.ndarray
+) -> int:
+    """Hold set-points ``ctrl[:2]`` to each physics step ``ends[k]`` (rising), the rates
+    ``ctrl[2:]`` over the first hold only; the angles at each end go to ``out[k]``. Returns the
+    step reached."""
+    r0, r1 = ctrl[2], ctrl[3]
+    for k in range(ends.shape[0]):
+        while step < ends[k]:
+            _step(s, p, ctrl[0], ctrl[1], r0, r1)
+            step += 1
+        out[k, 0], out[k, 1] = s[0], s[1]
+        r0, r1 = 0.0, 0.0
+    return step
+
+
+class CompiledPlanarArm:
+    """The planar PR2 arm, compiled: the methods of
+    :class:`~teleoplab.sim.planar_arm.SimulatedPlanarArm` that a chain steps, without MuJoCo.
+
+    geometry: link lengths, joint limits and angles of :mod:`teleoplab.arm`; timestep_s:
+    physics and PD period [s] (1 ms: the 1 kHz loop of §3.2.1).
+    """
+
+    def __init__(self, geometry: PlanarArmGeometry, *, timestep_s: float = 0.001) -> None:
+        if not 0.0 < timestep_s <= 0.01:
+            raise InputError(f"timestep_s must be in (0, 0.01] s, got {timestep_s}")
+        self.geometry = geometry
+        self.timestep_s = float(timestep_s)
+        self._p = arm_parameters(geometry, self.timestep_s)
+        self._s = np.zeros(5)  # q1, q2, q̇1, q̇2, steps past a joint limit
+        self._ctrl = np.zeros(4)
+        self._ends = np.zeros(1, dtype=np.int64)
+        self._one = np.zeros((1, 2))
+        self._step = 0
+        self._q_cmd = (0.0, 0.0)
+
+    @property
+    def t_s(self) -> float:
+        """Simulated time since the last reset [s]."""
+        return self._step * self.timestep_s
+
+    @property
+    def limit_steps(self) -> int:
+        """Physics steps since the last reset that began past a joint limit (the soft limit
+        acted)."""
+        return int(self._s[4])
+
+    def reset(self, q_rad: FloatArray, t_s: float = 0.0) -> None:
+        """Put the arm at rest at joint angles ``q_rad`` (shoulder, elbow); clock at ``t_s``."""
+        q = np.asarray(q_rad, dtype=np.float64).reshape(2)
+        self._s[:] = (q[0], q[1], 0.0, 0.0, 0.0)
+        self._step = round(t_s / self.timestep_s)
+        self._q_cmd = (float(q[0]), float(q[1]))
+
+    def joint_angles_rad(self) -> FloatArray:
+        return self._s[:2].copy()
+
+    def hand_xy_m(self) -> FloatArray:
+        """The hand (gripper tool point) in the robot shoulder frame [m]."""
+        return self.fk(self._s[None, :2])[0]
+
+    def follow(self, q_cmd_rad: FloatArray, until_t_s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Hold each command ``q_cmd_rad[k]`` until ``until_t_s[k]``; the angles and hand
+        positions reached at each (:meth:`SimulatedPlanarArm.follow`)."""
+        q_cmd = np.asarray(q_cmd_rad, dtype=np.float64)
+        times = np.asarray(until_t_s, dtype=np.float64)
+        if q_cmd.shape != (times.size, 2):
+            raise InputError(f"expected commands of shape ({times.size}, 2), got {q_cmd.shape}")
+        q_out = np.empty((times.size, 2))
+        for k in range(times.size):
+            q_out[k] = self.follow_one(float(q_cmd[k, 0]), float(q_cmd[k, 1]), float(times[k]))
+        return q_out, self.fk(q_out)
+
+    def follow_one(self, q0_rad: float, q1_rad: float, until_t_s: float) -> FloatArray:
+        """One command held until ``until_t_s`` (a 1 kHz tick); the joint angles reached."""
+        return np.array(self.hold_ticks(q0_rad, q1_rad, (until_t_s,))[0])
+
+    def hold_ticks(
+        self, q0_rad: float, q1_rad: float, until_t_s: Sequence[float]
+    ) -> list[list[float]]:
+        """One command held over the ticks ``until_t_s`` (rising), its rate feed-forward over
+        the first hold only; the angles ``[q0, q1]`` at each (the MuJoCo arm's semantics)."""
+        dt_s, n = self.timestep_s, len(until_t_s)
+        if n == 1:
+            ends, out = self._ends, self._one
+            ends[0] = round(until_t_s[0] / dt_s)
+        else:
+            ends = np.rint(np.asarray(until_t_s, dtype=np.float64) / dt_s).astype(np.int64)
+            out = np.empty((n, 2))
+        hold_s = max(int(ends[0]) - self._step, 1) * dt_s
+        ctrl = self._ctrl
+        ctrl[0], ctrl[1] = q0_rad, q1_rad
+        ctrl[2] = (q0_rad - self._q_cmd[0]) / hold_s
+        ctrl[3] = (q1_rad - self._q_cmd[1]) / hold_s
+        self._step = _hold(self._s, self._p, ctrl, ends, self._step, out)
+        self._q_cmd = (q0_rad, q1_rad)
+        q: list[list[float]] = out.tolist()
+        if not (math.isfinite(q[-1][0]) and math.isfinite(q[-1][1])):
+            raise SimulationError("the arm's physics diverged (non-finite joint angles)")
+        return q
+
+    def fk(self, q_rad: FloatArray) -> FloatArray:
+        """Hand positions ``(n, 2)`` [m] of joint angles ``(n, 2)`` (the MJCF's hand site)."""
+        g = self.geometry
+        q1 = q_rad[:, 0] + g.q1_offset_rad
+        q12 = q1 + q_rad[:, 1]
+        return np.column_stack(
+            (
+                g.upper_arm_m * np.cos(q1) + g.forearm_m * np.cos(q12),
+                g.upper_arm_m * np.sin(q1) + g.forearm_m * np.sin(q12),
+            )
+        )
+
+
+__all__ = ["CompiledPlanarArm", "arm_parameters"]
