@@ -1,0 +1,103 @@
+"""The compiled arm against the 1 ms MuJoCo reference on the same trials (issue 19, item 4).
+
+One step from states across the workspace, at the effort limits and past the joint limits,
+agrees with ``mj_step`` within MuJoCo's own solver tolerance; a block of targeting trials on the
+chain (same person, seed, mapping) gives the same events, the same joint angles and hand paths
+within 1e-9, and the same per-trial metrics (3.4.1) within 1e-6 relative.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pandas as pd
+import pytest
+
+from teleoplab.arm import PR2_RIGHT_ARM
+from teleoplab.io.sessionlog import SessionLogWriter, read_session
+from teleoplab.mapping import CartesianScaling
+from teleoplab.operator import draw_person
+from teleoplab.operator.reach_traits import with_reach_traits
+from teleoplab.operator.reaching import ReachingOperator
+from teleoplab.runtime.recorder import RuntimeRecorder
+from teleoplab.runtime.registry import BackendContext, create_device
+from teleoplab.sim.planar_arm import SimulatedPlanarArm, geometry_of
+from teleoplab.sim.planar_arm_compiled import CompiledPlanarArm, _step, arm_parameters
+from teleoplab.studies.targeting.metrics import score_session
+from teleoplab.studies.targeting.targets import TargetGenerator
+from teleoplab.studies.targeting.trial import TargetingConfig, run_block
+
+CONFIG = TargetingConfig(n_sets=1, targets_per_set=6)
+HOME_NEAR_ELBOW_LIMIT_XY_M = (0.19, 0.35)  # a flexed elbow: the PD overshoots its limit here
+
+
+def test_one_step_is_mujocos_within_its_solver_tolerance() -> None:
+    geometry = geometry_of(PR2_RIGHT_ARM)
+    mj = SimulatedPlanarArm(geometry)
+    model, data = mj.model, mj.data
+    p = arm_parameters(geometry, mj.timestep_s)
+    (s_lo, s_hi), (e_lo, e_hi) = model.jnt_range
+    rng = np.random.default_rng(4)
+    past_limit = clamped = 0
+    for k in range(300):
+        near = np.array([rng.choice([s_lo, s_hi]), rng.choice([e_lo, e_hi])])
+        near += rng.uniform(-3e-3, 3e-3, 2)
+        inside = rng.uniform((s_lo, e_lo), (s_hi, e_hi))
+        q = np.where([k % 3 == 0, k % 2 == 0], near, inside)
+        v = rng.normal(0.0, 0.5, 2)
+        ctrl = np.r_[q + rng.normal(0.0, 0.01 if k % 4 else 0.2, 2), rng.normal(0.0, 0.5, 2)]
+        mujoco.mj_resetData(model, data)
+        data.qpos[:], data.qvel[:], data.ctrl[:] = q, v, ctrl
+        mujoco.mj_step(model, data)
+        state = np.r_[q, v, 0.0]
+        _step(state, p, *ctrl)
+        # MuJoCo's Newton solve stops at its tolerance (1e-8): a few 1e-9 rad/s at a limit
+        np.testing.assert_allclose(state[2:4], data.qvel, rtol=0, atol=1e-8)
+        np.testing.assert_allclose(state[:2], data.qpos, rtol=0, atol=1e-11)
+        past_limit += state[4] > 0
+        clamped += np.any(np.abs(data.qfrc_actuator) >= 30.0 - 1e-12)
+    assert past_limit > 50 and clamped > 50  # both nonlinear parts were exercised
+
+
+def _block(engine: str, path: Path) -> tuple[object, object]:
+    rng = np.random.default_rng(3)
+    person = with_reach_traits(draw_person(rng, "s01"), rng)
+    op = ReachingOperator(person, robot_arm_length_m=PR2_RIGHT_ARM.reach_m, rng=rng)
+    op.place_hand(op.comfortable_hand(np.array(HOME_NEAR_ELBOW_LIMIT_XY_M), 0.0))
+    hand0 = op.hand_at(np.array([0.0]))  # mapped onto the start near the limit (the means)
+    scale, spread = PR2_RIGHT_ARM.reach_m / person.body.arm_length_m, np.array([[-0.1], [0.1]])
+    mapping = CartesianScaling(
+        human_arm_length_m=person.body.arm_length_m, robot_arm_length_m=PR2_RIGHT_ARM.reach_m
+    ).fit(hand0 + spread, np.array([HOME_NEAR_ELBOW_LIMIT_XY_M]) + scale * spread)
+    robot = create_device("robot", "sim", BackendContext(), engine=engine)
+    with SessionLogWriter(path, {}) as log:
+        recorder = RuntimeRecorder(log, 1000.0, CONFIG.rate_hz)
+        run_block(recorder, op, mapping, "cartesian", TargetGenerator(PR2_RIGHT_ARM, rng),
+                  CONFIG, robot=robot)  # fmt: skip
+    return robot, read_session(path)
+
+
+@pytest.fixture(scope="module")
+def blocks(tmp_path_factory: pytest.TempPathFactory):  # type: ignore[no-untyped-def]
+    folder = tmp_path_factory.mktemp("physics")
+    return {engine: _block(engine, folder / f"{engine}.mcap") for engine in ("mujoco", "compiled")}
+
+
+def test_a_block_of_trials_is_the_references(blocks) -> None:  # type: ignore[no-untyped-def]
+    (_, ref), (robot, fast) = blocks["mujoco"], blocks["compiled"]
+    assert [(e.t_s, e.kind) for e in fast.events] == [(e.t_s, e.kind) for e in ref.events]
+    for name in ("hand", "robot_command", "robot_hand"):
+        a, b = ref.streams[name], fast.streams[name]
+        np.testing.assert_array_equal(b.t_s, a.t_s)
+        np.testing.assert_allclose(b.values, a.values, rtol=0, atol=1e-9, err_msg=name)
+    hand = ref.streams["robot_hand"]
+    assert np.max(hand.column("q1_rad")) > PR2_RIGHT_ARM.elbow_limits_rad[1]  # the limit acted
+    assert isinstance(robot._joints.sim, CompiledPlanarArm) and robot._joints.sim.limit_steps > 0
+
+
+def test_the_trials_metrics_are_the_references(blocks) -> None:  # type: ignore[no-untyped-def]
+    ref, fast = score_session(blocks["mujoco"][1]), score_session(blocks["compiled"][1])
+    assert len(ref) == CONFIG.targets_per_set
+    pd.testing.assert_frame_equal(fast, ref, check_exact=False, rtol=1e-6, atol=1e-9)
