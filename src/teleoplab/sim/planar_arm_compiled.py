@@ -179,15 +179,22 @@ def _with_limits(
 
 @njit(cache=True)
 def _hold(
-    s: np.ndarray, p: np.ndarray, ctrl: np.ndarray, ends: np.ndarray, step: int, out: np.ndarray
-) -> int:
-    """Hold set-points ``ctrl[:2]`` to each physics step ``ends[k]`` (rising), the rates
-    ``ctrl[2:]`` over the first hold only; the angles at each end go to ``out[k]``. Returns the
-    step reached."""
-    r0, r1 = ctrl[2], ctrl[3]
-    for k in range(ends.shape[0]):
-        while step < ends[k]:
-            _step(s, p, ctrl[0], ctrl[1], r0, r1)
+    s: np.ndarray, p: np.ndarray, cmd: np.ndarray, until_t_s: np.ndarray, step: int,
+    out: np.ndarray,
+) -> int:  # fmt: skip
+    """Hold the set-points ``cmd[:2]`` (the last ones were ``cmd[2:]``) to each tick of
+    ``until_t_s`` (rising) from physics step ``step``; the angles at each go to ``out[k]``.
+    The set-points' rate (their change over the first hold, as
+    :func:`teleoplab.sim.planar_arm._command_rates`) acts over the first hold only, the ROS
+    PID's error derivative. Returns the step reached."""
+    h = p[_H]
+    first = np.rint(until_t_s[0] / h)
+    hold_s = max(first - step, 1.0) * h
+    r0, r1 = (cmd[0] - cmd[2]) / hold_s, (cmd[1] - cmd[3]) / hold_s
+    for k in range(until_t_s.shape[0]):
+        end = np.rint(until_t_s[k] / h)
+        while step < end:
+            _step(s, p, cmd[0], cmd[1], r0, r1)
             step += 1
         out[k, 0], out[k, 1] = s[0], s[1]
         r0, r1 = 0.0, 0.0
@@ -209,11 +216,9 @@ class CompiledPlanarArm:
         self.timestep_s = float(timestep_s)
         self._p = arm_parameters(geometry, self.timestep_s)
         self._s = np.zeros(5)  # q1, q2, q̇1, q̇2, steps past a joint limit
-        self._ctrl = np.zeros(4)
-        self._ends = np.zeros(1, dtype=np.int64)
-        self._one = np.zeros((1, 2))
+        self._cmd = np.zeros(4)  # the set-points being held, then the last ones [rad]
+        self._one_t, self._one = np.zeros(1), np.zeros((1, 2))  # a single tick's buffers
         self._step = 0
-        self._q_cmd = (0.0, 0.0)
 
     @property
     def t_s(self) -> float:
@@ -231,7 +236,7 @@ class CompiledPlanarArm:
         q = np.asarray(q_rad, dtype=np.float64).reshape(2)
         self._s[:] = (q[0], q[1], 0.0, 0.0, 0.0)
         self._step = round(t_s / self.timestep_s)
-        self._q_cmd = (float(q[0]), float(q[1]))
+        self._cmd[:] = (q[0], q[1], q[0], q[1])
 
     def joint_angles_rad(self) -> FloatArray:
         return self._s[:2].copy()
@@ -254,31 +259,27 @@ class CompiledPlanarArm:
 
     def follow_one(self, q0_rad: float, q1_rad: float, until_t_s: float) -> FloatArray:
         """One command held until ``until_t_s`` (a 1 kHz tick); the joint angles reached."""
-        return np.array(self.hold_ticks(q0_rad, q1_rad, (until_t_s,))[0])
+        self._one_t[0] = until_t_s
+        self._run(q0_rad, q1_rad, self._one_t, self._one)
+        return self._one[0].copy()
 
     def hold_ticks(
         self, q0_rad: float, q1_rad: float, until_t_s: Sequence[float]
     ) -> list[list[float]]:
         """One command held over the ticks ``until_t_s`` (rising), its rate feed-forward over
         the first hold only; the angles ``[q0, q1]`` at each (the MuJoCo arm's semantics)."""
-        dt_s, n = self.timestep_s, len(until_t_s)
-        if n == 1:
-            ends, out = self._ends, self._one
-            ends[0] = round(until_t_s[0] / dt_s)
-        else:
-            ends = np.rint(np.asarray(until_t_s, dtype=np.float64) / dt_s).astype(np.int64)
-            out = np.empty((n, 2))
-        hold_s = max(int(ends[0]) - self._step, 1) * dt_s
-        ctrl = self._ctrl
-        ctrl[0], ctrl[1] = q0_rad, q1_rad
-        ctrl[2] = (q0_rad - self._q_cmd[0]) / hold_s
-        ctrl[3] = (q1_rad - self._q_cmd[1]) / hold_s
-        self._step = _hold(self._s, self._p, ctrl, ends, self._step, out)
-        self._q_cmd = (q0_rad, q1_rad)
+        out = np.empty((len(until_t_s), 2))
+        self._run(q0_rad, q1_rad, np.asarray(until_t_s, dtype=np.float64), out)
         q: list[list[float]] = out.tolist()
-        if not (math.isfinite(q[-1][0]) and math.isfinite(q[-1][1])):
-            raise SimulationError("the arm's physics diverged (non-finite joint angles)")
         return q
+
+    def _run(self, q0_rad: float, q1_rad: float, until_t_s: FloatArray, out: FloatArray) -> None:
+        cmd = self._cmd  # this command, then the last one
+        cmd[0], cmd[1] = q0_rad, q1_rad
+        self._step = _hold(self._s, self._p, cmd, until_t_s, self._step, out)
+        cmd[2], cmd[3] = q0_rad, q1_rad
+        if not (math.isfinite(out[-1, 0]) and math.isfinite(out[-1, 1])):
+            raise SimulationError("the arm's physics diverged (non-finite joint angles)")
 
     def fk(self, q_rad: FloatArray) -> FloatArray:
         """Hand positions ``(n, 2)`` [m] of joint angles ``(n, 2)`` (the MJCF's hand site)."""
