@@ -17,8 +17,11 @@ their sum) and the same integrator as that model's MJCF (MuJoCo's ``implicitfast
 - past a joint limit, MuJoCo's soft limit constraint with its default ``solref``/``solimp``
   (the arm is commanded up to its limits and the PD overshoots them: the elbow at full flexion).
 
-One step agrees with ``mj_step`` to rounding (1e-16 rad/s), limits included; the joint angles
-of a block of trials agree to rounding (``tests/sim/test_planar_arm_compiled.py``).
+Every number is the one MuJoCo reads from the MJCF
+(:func:`~teleoplab.sim.pr2_planar_mjcf.as_written`: a joint limit rounded to 10 digits moves
+the soft limit's force enough for ~1e-8 rad/s a step). One
+step agrees with ``mj_step`` to rounding (~1e-15 rad/s), limits included; a block of trials'
+joint angles agree to rounding (``tests/studies/targeting/test_compiled_physics.py``).
 
 Each step is about 20 ns compiled against ~4.6 µs for ``mj_step`` called from Python, so a
 hold of several 1 ms ticks (the virtual clock's coast between 120 Hz samples) is one call.
@@ -35,7 +38,7 @@ from numpy.typing import NDArray
 
 from teleoplab.errors import InputError, SimulationError
 from teleoplab.sim import pr2_inertia as pr2
-from teleoplab.sim.pr2_planar_mjcf import PlanarArmGeometry, lumped_inertial
+from teleoplab.sim.pr2_planar_mjcf import PlanarArmGeometry, as_written, lumped_inertial
 
 FloatArray = NDArray[np.float64]
 
@@ -53,7 +56,8 @@ def arm_parameters(geometry: PlanarArmGeometry, timestep_s: float) -> FloatArray
     """The compiled model's constants from the same sources as the MJCF (§3.2.1, the PR2 URDF
     and controller gains of :mod:`teleoplab.sim.pr2_inertia`)."""
     up, fore = lumped_inertial(pr2.UPPER_ARM_LINKS), lumped_inertial(pr2.FOREARM_LINKS)
-    l1 = geometry.upper_arm_m
+    l1 = as_written(geometry.upper_arm_m)  # the numbers MuJoCo reads from the MJCF
+    limits = [as_written(a) for a in (*geometry.shoulder_range_rad, *geometry.elbow_range_rad)]
     a1 = up.izz_kgm2 + up.mass_kg * (up.along_m**2 + up.lateral_m**2)  # link 1 about the joint
     a2 = fore.izz_kgm2 + fore.mass_kg * (fore.along_m**2 + fore.lateral_m**2)  # link 2
     m0 = np.array(  # the mass matrix at zero angles: MuJoCo's invweight0 is its inverse's diagonal
@@ -77,8 +81,7 @@ def arm_parameters(geometry: PlanarArmGeometry, timestep_s: float) -> FloatArray
             pr2.SHOULDER_EFFORT_NM,
             pr2.ELBOW_EFFORT_NM,
             timestep_s,
-            *geometry.shoulder_range_rad,
-            *geometry.elbow_range_rad,
+            *limits,
             *invweight0,
         ]
     )

@@ -63,6 +63,11 @@ def lumped_inertial(links: tuple[pr2.LinkInertial, ...]) -> LumpedInertial:
     return LumpedInertial(*(float(f"{v:.8g}") for v in (mass, cx, cy, izz)))
 
 
+def as_written(value: float) -> float:
+    """A length or angle as the MJCF writes it (10 significant digits): what MuJoCo reads."""
+    return float(f"{value:.10g}")
+
+
 def _inertial_xml(links: tuple[pr2.LinkInertial, ...]) -> str:
     """One ``<inertial>`` for the links one joint carries (:func:`lumped_inertial`).
 

@@ -1,9 +1,10 @@
 """The compiled arm against the 1 ms MuJoCo reference on the same trials (issue 19, item 4).
 
 One step from states across the workspace, at the effort limits and past the joint limits,
-agrees with ``mj_step`` within MuJoCo's own solver tolerance; a block of targeting trials on the
-chain (same person, seed, mapping) gives the same events, the same joint angles and hand paths
-within 1e-9, and the same per-trial metrics (3.4.1) within 1e-6 relative.
+agrees with ``mj_step`` to rounding; a block of targeting trials on the chain (same person,
+seed, mapping) gives the same events, the same joint angles and hand paths within 1e-9, and the
+same per-trial metrics (3.4.1) within 1e-6 relative. (The closed loop of a whole study
+amplifies differences: docs/targeting-study.md, "Physics".)
 """
 
 from __future__ import annotations
@@ -53,9 +54,8 @@ def test_one_step_is_mujocos_within_its_solver_tolerance() -> None:
         mujoco.mj_step(model, data)
         state = np.r_[q, v, 0.0]
         _step(state, p, *ctrl)
-        # MuJoCo's Newton solve stops at its tolerance (1e-8): a few 1e-9 rad/s at a limit
-        np.testing.assert_allclose(state[2:4], data.qvel, rtol=0, atol=1e-8)
-        np.testing.assert_allclose(state[:2], data.qpos, rtol=0, atol=1e-11)
+        np.testing.assert_allclose(state[2:4], data.qvel, rtol=0, atol=1e-13)
+        np.testing.assert_allclose(state[:2], data.qpos, rtol=0, atol=1e-15)
         past_limit += state[4] > 0
         clamped += np.any(np.abs(data.qfrc_actuator) >= 30.0 - 1e-12)
     assert past_limit > 50 and clamped > 50  # both nonlinear parts were exercised
