@@ -15,7 +15,7 @@ their sum) and the same integrator as that model's MJCF (MuJoCo's ``implicitfast
   Coriolis left explicit (``implicitfast``).
 
 - past a joint limit, MuJoCo's soft limit constraint with its default ``solref``/``solimp``
-  (the arm is commanded up to its limits and the PD overshoots them: the elbow at full flexion).
+  (the arm is commanded up to its limits and the PD overshoots them, in every study subject).
 
 Every number is the one MuJoCo reads from the MJCF
 (:func:`~teleoplab.sim.pr2_planar_mjcf.as_written`: a joint limit rounded to 10 digits moves
