@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from teleoplab.errors import InputError, SimulationError
-from teleoplab.sim.pr2_planar_mjcf import PlanarArmGeometry, planar_pr2_mjcf
+from teleoplab.sim.pr2_planar_mjcf import PlanarArmGeometry, hand_xy_of, planar_pr2_mjcf
 
 FloatArray = NDArray[np.float64]
 
@@ -177,15 +177,7 @@ class SimulatedPlanarArm:
     def fk(self, q_rad: FloatArray) -> FloatArray:
         """Hand positions ``(n, 2)`` [m] of joint angles ``(n, 2)``: the MJCF's own geometry
         (the ``hand`` site), in closed form so a block needs no per-sample site reads."""
-        g = self.geometry
-        q1 = q_rad[:, 0] + g.q1_offset_rad
-        q12 = q1 + q_rad[:, 1]
-        return np.column_stack(
-            (
-                g.upper_arm_m * np.cos(q1) + g.forearm_m * np.cos(q12),
-                g.upper_arm_m * np.sin(q1) + g.forearm_m * np.sin(q12),
-            )
-        )
+        return hand_xy_of(self.geometry, q_rad)
 
 
 def _command_rates(

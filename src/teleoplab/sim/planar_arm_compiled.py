@@ -38,7 +38,12 @@ from numpy.typing import NDArray
 
 from teleoplab.errors import InputError, SimulationError
 from teleoplab.sim import pr2_inertia as pr2
-from teleoplab.sim.pr2_planar_mjcf import PlanarArmGeometry, as_written, lumped_inertial
+from teleoplab.sim.pr2_planar_mjcf import (
+    PlanarArmGeometry,
+    as_written,
+    hand_xy_of,
+    lumped_inertial,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -286,15 +291,7 @@ class CompiledPlanarArm:
 
     def fk(self, q_rad: FloatArray) -> FloatArray:
         """Hand positions ``(n, 2)`` [m] of joint angles ``(n, 2)`` (the MJCF's hand site)."""
-        g = self.geometry
-        q1 = q_rad[:, 0] + g.q1_offset_rad
-        q12 = q1 + q_rad[:, 1]
-        return np.column_stack(
-            (
-                g.upper_arm_m * np.cos(q1) + g.forearm_m * np.cos(q12),
-                g.upper_arm_m * np.sin(q1) + g.forearm_m * np.sin(q12),
-            )
-        )
+        return hand_xy_of(self.geometry, q_rad)
 
 
 __all__ = ["CompiledPlanarArm", "arm_parameters"]

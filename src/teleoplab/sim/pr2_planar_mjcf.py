@@ -16,6 +16,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+from numpy.typing import NDArray
+
 from teleoplab.sim import pr2_inertia as pr2
 
 
@@ -61,6 +64,20 @@ def lumped_inertial(links: tuple[pr2.LinkInertial, ...]) -> LumpedInertial:
         for link in links
     )
     return LumpedInertial(*(float(f"{v:.8g}") for v in (mass, cx, cy, izz)))
+
+
+def hand_xy_of(geometry: PlanarArmGeometry, q_rad: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Hand positions ``(n, 2)`` [m] of joint angles ``(n, 2)``: the MJCF's ``hand`` site in
+    closed form (so a block of physics steps needs no per-sample site reads)."""
+    g = geometry
+    q1 = q_rad[:, 0] + g.q1_offset_rad
+    q12 = q1 + q_rad[:, 1]
+    return np.column_stack(
+        (
+            g.upper_arm_m * np.cos(q1) + g.forearm_m * np.cos(q12),
+            g.upper_arm_m * np.sin(q1) + g.forearm_m * np.sin(q12),
+        )
+    )
 
 
 def as_written(value: float) -> float:
