@@ -71,7 +71,7 @@ def recording_streams(rec: object) -> list[dict]:
     names = list(markers.positions_m)
     return [
         {"name": "Vicon mocap", "type": "MoCap", "srate": 120,
-         "labels": [f"{n}_{a}" for n in names for a in "xyz"], "units": ["mm"] * 9,
+         "labels": [f"{n}_{a}" for n in names for a in "xyz"], "units": ["mm"] * 3 * len(names),
          "t_s": markers.t_s, "values": np.hstack([markers.positions_m[n] for n in names]) * 1000},
         {"name": "robot", "type": "Robot", "srate": 0, "labels": list(ROBOT_FIELDS),
          "units": ["rad", "rad", "m", "m"], "t_s": robot.t_s,

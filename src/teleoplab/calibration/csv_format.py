@@ -18,6 +18,11 @@ robot stream; ``mocap`` rows hold the 120 Hz capture: the hand in the right-shou
 (``x_m, y_m``), marker columns ``<NAME>_x/_y/_z`` in the lab frame in ``marker_units``
 (``mm`` or ``m``), or both. Without ``x_m, y_m`` the hand is derived from the markers. Empty
 cells (and ``nan``) are missing values: an occluded marker.
+
+The hand's orientation, when the recording has one: columns ``qw, qx, qy, qz`` next to
+``x_m, y_m`` (a unit quaternion, scalar first, in the right-shoulder frame), or, from the
+markers, a ``# rigid_body: {"markers": [...], "origin": "..."}`` line naming the hand's rigid
+body (5.2.3; :mod:`teleoplab.calibration.rigid_body`).
 """
 
 from __future__ import annotations
@@ -30,9 +35,14 @@ import numpy as np
 import pandas as pd
 
 from teleoplab.calibration.importers import metadata_from
-from teleoplab.calibration.recording import HAND_FIELDS, ROBOT_FIELDS, Recording
+from teleoplab.calibration.recording import (
+    HAND_FIELDS,
+    HAND_QUAT_FIELDS,
+    ROBOT_FIELDS,
+    Recording,
+)
 from teleoplab.calibration.streams import HandStream, MarkerStream, RobotStream
-from teleoplab.errors import FileFormatError
+from teleoplab.errors import FileFormatError, InputError
 from teleoplab.validation import load_json
 
 _SCALE = {"mm": 1e-3, "m": 1.0}
@@ -99,7 +109,13 @@ def read_csv(
     metadata = metadata_from(meta, overrides, path, defaults)
     has_hand = set(HAND_FIELDS) <= set(table.columns)
     if has_hand and mocap_rows[list(HAND_FIELDS)].notna().any().all():
-        hand = HandStream(t, _num(mocap_rows, list(HAND_FIELDS)))
+        quat = None
+        if set(HAND_QUAT_FIELDS) <= set(table.columns):
+            quat = _num(mocap_rows, list(HAND_QUAT_FIELDS))
+        try:
+            hand = HandStream(t, _num(mocap_rows, list(HAND_FIELDS)), quat)
+        except InputError as exc:  # an orientation that is not a unit quaternion
+            raise FileFormatError(f"{path}: {exc}") from None
         return Recording(metadata, robot, hand, markers)
     if markers is None:
         raise FileFormatError(f"{path}: 'mocap' rows have neither x_m, y_m nor marker columns")
@@ -138,6 +154,9 @@ def write_csv(
     robot.insert(0, "stream", "robot")
     capture = pd.DataFrame({"stream": "mocap", "t_s": rec.hand.t_s, "x_m": rec.hand.xy_m[:, 0],
                           "y_m": rec.hand.xy_m[:, 1]})  # fmt: skip
+    if rec.hand.quat_wxyz is not None:
+        for k, name in enumerate(HAND_QUAT_FIELDS):
+            capture[name] = rec.hand.quat_wxyz[:, k]
     for name, xyz in (rec.markers.positions_m if rec.markers else {}).items():
         for k, axis in enumerate("xyz"):
             capture[f"{name}_{axis}"] = xyz[:, k] / _SCALE[marker_units]

@@ -11,6 +11,8 @@ stream            fields                                                      fr
 ``markers``       ``<marker>_x, <marker>_y, <marker>_z`` per marker [m],       lab     120 Hz
                   NaN while occluded (marker names in lower case)
 ``hand``          ``x_m, y_m``: the human hand in the right-shoulder frame    shoulder  120 Hz
+                  [, ``qw, qx, qy, qz``: its orientation, unit quaternion,
+                  scalar first, same frame; NaN where unknown]
 ================  ==========================================================  ======  ========
 
 ``markers`` is optional (a CSV may carry only the derived hand). Session metadata keys:
@@ -18,7 +20,8 @@ stream            fields                                                      fr
 (``mimicry-ch2``, ``calibration-ch3``, ``washout-ch3``), ``motion`` (``ch2/3`` ...), ``trial``,
 ``human_arm_length_m``, ``robot_arm_length_m``, ``robot``, ``source``, ``marker_names``
 (roles -> names as in the file), ``lab_up_axis``, ``extra`` (anything else) and
-``marker_stream_names`` (the markers of the ``markers`` stream, in field order).
+``marker_stream_names`` (the markers of the ``markers`` stream, in field order) and
+``rigid_body`` (the hand's markers whose fit gives the orientation, 5.2.3; absent: none).
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ import numpy as np
 
 from teleoplab.arm import PR2_RIGHT_ARM
 from teleoplab.calibration.frames import MarkerNames, hand_in_shoulder_frame
+from teleoplab.calibration.rigid_body import rigid_body_from
 from teleoplab.calibration.streams import HandStream, MarkerStream, RobotStream
 from teleoplab.errors import FileFormatError, InputError, TeleoplabError
 from teleoplab.validation import parse_document
@@ -42,6 +46,7 @@ HAND_STREAM = "hand"
 ROBOT_FIELDS = ("shoulder_rad", "elbow_rad", "hand_x_m", "hand_y_m")
 ROBOT_UNITS = ("rad", "rad", "m", "m")
 HAND_FIELDS = ("x_m", "y_m")
+HAND_QUAT_FIELDS = ("qw", "qx", "qy", "qz")  # unit quaternion, scalar first (w, x, y, z)
 MARKER_NAMES_KEY = "marker_stream_names"  # session metadata: marker names, in field order
 PROTOCOLS = ("mimicry-ch2", "calibration-ch3", "washout-ch3")
 _AXIS = ("x", "y", "z")
@@ -65,6 +70,9 @@ class RecordingMetadata:
         extra: anything else (JSON-serialisable).
         import_warnings: what the importer assumed (e.g. a C3D without ``POINT:UNITS`` read
             as mm); the calibration report prints them.
+        rigid_body: the hand's rigid body (``RigidBodyDoc`` fields: ``markers``, ``origin``,
+            ``reference_m``, ``min_spread_m``), whose fit gives the hand's orientation (5.2.3);
+            None: position only.
     """
 
     subject: str
@@ -79,6 +87,7 @@ class RecordingMetadata:
     lab_up_axis: str = "+z"
     extra: dict[str, Any] = field(default_factory=dict)
     import_warnings: tuple[str, ...] = ()
+    rigid_body: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         if self.protocol not in PROTOCOLS:
@@ -92,6 +101,8 @@ class RecordingMetadata:
         d = {k: getattr(self, k) for k in self.__dataclass_fields__}
         d["trial"] = int(d["trial"])
         d["import_warnings"] = list(self.import_warnings)
+        if self.rigid_body is None:  # a position-only recording's metadata stays as it was
+            del d["rigid_body"]
         return {"recording": "mimicry", "mimicry_format_version": MIMICRY_FORMAT_VERSION, **d}
 
     @classmethod
@@ -134,9 +145,13 @@ class Recording:
     def from_markers(
         cls, metadata: RecordingMetadata, robot: RobotStream, markers: MarkerStream
     ) -> Recording:
-        """Derive the hand in the right-shoulder frame from the markers (2.3)."""
+        """Derive the hand in the right-shoulder frame from the markers (2.3), and its
+        orientation when the metadata names a rigid body (5.2.3)."""
         names = MarkerNames.from_dict(metadata.marker_names)
-        hand = hand_in_shoulder_frame(markers, names, lab_up_axis=metadata.lab_up_axis)
+        body = rigid_body_from(metadata.rigid_body)
+        hand = hand_in_shoulder_frame(
+            markers, names, lab_up_axis=metadata.lab_up_axis, rigid_body=body
+        )
         return cls(metadata, robot, hand, markers)
 
     def with_metadata(self, **changes: Any) -> Recording:
@@ -164,13 +179,19 @@ def _stream_blocks(rec: Recording) -> list[tuple[Any, np.ndarray, np.ndarray]]:
         ROBOT_STREAM, ROBOT_FIELDS, ROBOT_UNITS, frame="shoulder", rate_hz=0.0,
         description="robot joints (elbow-out) and hand; irregular ~1 kHz (2.3)",
     )  # fmt: skip
+    quat = rec.hand.quat_wxyz
     hand = StreamSpec(
-        HAND_STREAM, HAND_FIELDS, "m", frame="shoulder", rate_hz=_nominal_rate(rec.hand.t_s),
-        description="human hand in the right-shoulder frame (2.3); NaN = gap",
+        HAND_STREAM, HAND_FIELDS if quat is None else (*HAND_FIELDS, *HAND_QUAT_FIELDS),
+        ("m", "m") if quat is None else ("m", "m", "1", "1", "1", "1"), frame="shoulder",
+        rate_hz=_nominal_rate(rec.hand.t_s),
+        description="human hand in the right-shoulder frame (2.3); NaN = gap"
+        + ("" if quat is None else "; qw..qz: its orientation in that frame, unit quaternion "
+           "scalar first (w, x, y, z), from the rigid body's fit (5.2.3)"),
     )  # fmt: skip
+    hand_values = rec.hand.xy_m if quat is None else np.hstack((rec.hand.xy_m, quat))
     blocks = [
         (robot, rec.robot.t_s, np.hstack((rec.robot.q_rad, rec.robot.hand_xy_m))),
-        (hand, rec.hand.t_s, rec.hand.xy_m),
+        (hand, rec.hand.t_s, hand_values),
     ]
     if rec.markers is not None and rec.markers.positions_m:
         names = list(rec.markers.positions_m)
@@ -199,7 +220,8 @@ def read_recording(path: str | Path) -> Recording:
     r = session.streams[ROBOT_STREAM]
     robot = RobotStream(r.t_s, _cols(r, ROBOT_FIELDS[:2]), _cols(r, ROBOT_FIELDS[2:]))
     h = session.streams[HAND_STREAM]
-    hand = HandStream(h.t_s, _cols(h, HAND_FIELDS))
+    quat = _cols(h, HAND_QUAT_FIELDS) if HAND_QUAT_FIELDS[0] in h.fields else None
+    hand = HandStream(h.t_s, _cols(h, HAND_FIELDS), quat)
     markers = None
     if MARKER_STREAM in session.streams:
         m = session.streams[MARKER_STREAM]
@@ -238,6 +260,7 @@ def _nominal_rate(t_s: np.ndarray) -> float:
 
 __all__ = [
     "HAND_FIELDS",
+    "HAND_QUAT_FIELDS",
     "HAND_STREAM",
     "MARKER_STREAM",
     "MIMICRY_FORMAT_VERSION",

@@ -15,6 +15,20 @@ from pydantic import BaseModel, ConfigDict, Field
 from teleoplab.arm import PR2_RIGHT_ARM
 
 
+class RigidBodyDoc(BaseModel):
+    """Markers fixed on the hand (5.2.3: the device's five and the wrist marker; or a triad):
+    their names as in the file, the one whose position is the body's (``origin``), optionally
+    their shape in the body frame [m] (default: the first frame that sees them all). Poses are
+    lab-frame, unit quaternions scalar first (:mod:`teleoplab.calibration.rigid_body`)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    markers: tuple[str, ...] = Field(min_length=3, max_length=64)
+    origin: str = Field(min_length=1, max_length=200)
+    reference_m: dict[str, tuple[float, float, float]] | None = None
+    min_spread_m: float = Field(default=0.005, gt=0.0, lt=1.0, allow_inf_nan=False)
+
+
 class MetadataDoc(BaseModel):
     """Who, what and how of one recording (the fields of ``RecordingMetadata``, 2.3, 3.3.1)."""
 
@@ -34,6 +48,7 @@ class MetadataDoc(BaseModel):
     lab_up_axis: Literal["+x", "-x", "+y", "-y", "+z", "-z"] = "+z"
     extra: dict[str, Any] = {}
     import_warnings: tuple[str, ...] = ()
+    rigid_body: RigidBodyDoc | None = None
 
 
-__all__ = ["MetadataDoc"]
+__all__ = ["MetadataDoc", "RigidBodyDoc"]

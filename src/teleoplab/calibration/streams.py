@@ -5,7 +5,9 @@
 - :class:`MarkerStream`: motion-capture markers, 3-D in the lab frame [m], "at a constant rate
   of 120 Hz" (2.3), NaN while a marker is occluded.
 - :class:`HandStream`: the human's hand in the right-shoulder frame [m] (2.3), derived from the
-  markers (:func:`teleoplab.calibration.frames.hand_in_shoulder_frame`) or imported directly.
+  markers (:func:`teleoplab.calibration.frames.hand_in_shoulder_frame`) or imported directly;
+  with a rigid body (5.2.3, :mod:`teleoplab.calibration.rigid_body`) also its orientation in
+  that frame, a unit quaternion scalar first ``(w, x, y, z)``.
 
 The containers check shapes only; time order, gaps and rates are preprocessing's business
 (:mod:`teleoplab.calibration.preprocess`), which repairs or refuses them with a report.
@@ -91,15 +93,30 @@ class MarkerStream:
 
 @dataclass(frozen=True, eq=False)
 class HandStream:
-    """The human hand in the right-shoulder frame: ``t_s (n,)`` [s], ``xy_m (n, 2)``, NaN = gap."""
+    """The human hand in the right-shoulder frame: ``t_s (n,)`` [s], ``xy_m (n, 2)``, NaN = gap;
+    ``quat_wxyz (n, 4)``: its orientation in the same frame (unit quaternion, scalar first;
+    NaN rows where unknown), None for a position-only recording."""
 
     t_s: FloatArray
     xy_m: FloatArray
+    quat_wxyz: FloatArray | None = None
 
     def __post_init__(self) -> None:
         t = _vector(self.t_s, "hand t_s")
         object.__setattr__(self, "t_s", t)
         object.__setattr__(self, "xy_m", _columns(self.xy_m, "hand xy_m", 2, len(t)))
+        if self.quat_wxyz is not None:
+            q = _columns(self.quat_wxyz, "hand quat_wxyz", 4, len(t))
+            norm = np.linalg.norm(q, axis=1)
+            seen = np.isfinite(norm)
+            if not np.all(np.abs(norm[seen] - 1.0) < 1e-3):
+                raise InputError(
+                    "hand quat_wxyz: every orientation must be a unit quaternion (w, x, y, z); "
+                    f"found norms from {norm[seen].min():.6g} to {norm[seen].max():.6g}"
+                )
+            # rounding in a file (a few digits) is renormalised; a row with a NaN is all NaN
+            q = np.where(seen[:, None], q / np.where(seen, norm, 1.0)[:, None], np.nan)
+            object.__setattr__(self, "quat_wxyz", q)
 
     def __len__(self) -> int:
         return len(self.t_s)

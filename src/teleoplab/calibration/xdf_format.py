@@ -8,10 +8,13 @@ records both on one clock in one XDF file. teleoplab expects:
   ``<marker>`` and ``<type>`` ``PositionX``/``PositionY``/``PositionZ``) or by labels
   ``<MARKER>_x``, ``<MARKER>_y``, ``<MARKER>_z`` (either case), units from the channels'
   ``<unit>`` (``mm``/``millimeters`` or ``m``/``meters``; ``mm`` if absent), or ``x_m``,
-  ``y_m`` for a hand already in the right-shoulder frame;
+  ``y_m`` for a hand already in the right-shoulder frame (with ``qw, qx, qy, qz``: its
+  orientation in that frame, a unit quaternion scalar first);
 - a **robot** stream (type ``Robot``, or named ``robot``), irregular rate, with the channels
   ``shoulder_rad, elbow_rad, hand_x_m, hand_y_m``;
-- optionally the recording's metadata as JSON in the file header's ``<info><teleoplab>``.
+- optionally the recording's metadata as JSON in the file header's ``<info><teleoplab>``; its
+  ``rigid_body`` names the hand's markers whose fit gives the hand's orientation (5.2.3,
+  :mod:`teleoplab.calibration.rigid_body`).
 
 pyxdf synchronises the clocks and de-jitters the regular mocap stream; the robot keeps its own
 irregular timestamps, as it was recorded.
@@ -28,9 +31,14 @@ from typing import Any
 import numpy as np
 
 from teleoplab.calibration.importers import metadata_from, with_warnings
-from teleoplab.calibration.recording import HAND_FIELDS, ROBOT_FIELDS, Recording
+from teleoplab.calibration.recording import (
+    HAND_FIELDS,
+    HAND_QUAT_FIELDS,
+    ROBOT_FIELDS,
+    Recording,
+)
 from teleoplab.calibration.streams import HandStream, MarkerStream, RobotStream
-from teleoplab.errors import FileFormatError
+from teleoplab.errors import FileFormatError, InputError
 from teleoplab.validation import load_json
 
 _SCALE = {"mm": 1e-3, "millimeters": 1e-3, "millimetres": 1e-3, "m": 1.0, "meters": 1.0,
@@ -204,7 +212,12 @@ def read_xdf(
     meta = with_warnings(meta, skipped[:1])
     metadata = metadata_from(meta, overrides, path, defaults)
     if all(lab in _labels(mocap) for lab in HAND_FIELDS):
-        hand = HandStream(t, _columns(mocap, list(HAND_FIELDS), path))
+        oriented = all(lab in _labels(mocap) for lab in HAND_QUAT_FIELDS)
+        quat = _columns(mocap, list(HAND_QUAT_FIELDS), path) if oriented else None
+        try:
+            hand = HandStream(t, _columns(mocap, list(HAND_FIELDS), path), quat)
+        except InputError as exc:  # an orientation that is not a unit quaternion
+            raise FileFormatError(f"{path}: {exc}") from None
         return Recording(metadata, robot, hand, markers)
     if markers is None:
         raise FileFormatError(
