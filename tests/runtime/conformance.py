@@ -197,6 +197,9 @@ def _check_reading(kind: str, device: Device, reading: object) -> None:
             assert np.isfinite(value).all() or not valid, f.name
     if kind == "tracker" and device.dims == 2:  # type: ignore[attr-defined]
         assert reading.z_m == 0.0  # type: ignore[attr-defined]
+    if kind == "tracker" and valid:  # an oriented tracker's samples carry the orientation
+        oriented = bool(getattr(device, "oriented", False))
+        assert (reading.quat_wxyz is not None) is oriented, (oriented, reading)  # type: ignore[attr-defined]
 
 
 def _check_tracker(device: typing.Any, samples: int) -> None:

@@ -112,16 +112,29 @@ class _Environment:
             self.emulator.stop()
 
 
-class _LslStream:
-    """A 120 Hz hand stream (x, y, valid) pushed from a thread of this process."""
+def _planar_row(n: int) -> list[float]:
+    return [0.05 + 0.02 * math.sin(n / 60.0), 0.40, 1.0]
 
-    def __init__(self) -> None:
+
+class _LslStream:
+    """A 120 Hz hand stream pushed from a thread of this process: ``row(n)`` (default x, y,
+    valid), with channel ``labels`` declared in its description when given."""
+
+    def __init__(
+        self,
+        row: Callable[[int], list[float]] = _planar_row,
+        labels: tuple[str, ...] = (),
+    ) -> None:
         if not LSL_API_CFG.exists():
             pytest.skip(f"no loopback LSL configuration at {LSL_API_CFG}")
         os.environ.setdefault("LSLAPICFG", str(LSL_API_CFG))  # before pylsl is imported
         pylsl = pytest.importorskip("pylsl")
         self.name = f"teleoplab_conformance_{os.getpid()}_{time.monotonic_ns()}"
-        info = pylsl.StreamInfo(self.name, "Mocap", 3, 120.0, "double64", self.name)
+        self.row = row
+        info = pylsl.StreamInfo(self.name, "Mocap", len(row(0)), 120.0, "double64", self.name)
+        chans = info.desc().append_child("channels")
+        for label in labels:
+            chans.append_child("channel").append_child_value("label", label)
         self._outlet = pylsl.StreamOutlet(info)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._push, daemon=True)
@@ -130,7 +143,7 @@ class _LslStream:
     def _push(self) -> None:
         t0, n = time.perf_counter(), 0
         while not self._stop.is_set():
-            self._outlet.push_sample([0.05 + 0.02 * math.sin(n / 60.0), 0.40, 1.0])
+            self._outlet.push_sample(self.row(n))
             n += 1
             self._stop.wait(max(0.0, t0 + n / 120.0 - time.perf_counter()))
 
@@ -143,6 +156,67 @@ class _LslStream:
 @pytest.mark.parametrize("check", CHECKS, ids=lambda c: c.__name__.removeprefix("check_"))
 def test_backend_keeps_the_device_contract(rig: Rig, check: Callable[[Rig], None]) -> None:
     check(rig)
+
+
+def _posed_row(n: int) -> list[float]:
+    """A 6-DOF hand: x, y, z [m, table frame] and a yaw about +z as qw, qx, qy, qz."""
+    half_yaw = 0.5 * 0.6 * math.sin(n / 60.0)
+    return [0.05, 0.40 + 0.01 * math.sin(n / 60.0), 0.9, math.cos(half_yaw), 0.0, 0.0,
+            math.sin(half_yaw)]  # fmt: skip
+
+
+POSED_LABELS = ("x_m", "y_m", "z_m", "qw", "qx", "qy", "qz")
+
+
+@pytest.fixture
+def posed_stream() -> Iterator[_LslStream]:
+    stream = _LslStream(_posed_row, POSED_LABELS)
+    yield stream
+    stream.stop()
+
+
+def _posed_tracker(stream: _LslStream, **options: object) -> Device:
+    options = {"z_channel": 2, "valid_channel": None, **options}
+    return create_device(
+        "tracker",
+        "lsl",
+        BackendContext(seed=0),
+        name=stream.name,
+        resolve_timeout_s=20.0,
+        **options,
+    )
+
+
+@pytest.mark.lsl
+@pytest.mark.parametrize("check", CHECKS, ids=lambda c: c.__name__.removeprefix("check_"))
+def test_an_lsl_stream_with_a_quaternion_keeps_the_device_contract(
+    posed_stream: _LslStream, check: Callable[[Rig], None]
+) -> None:
+    """x, y, z, qw, qx, qy, qz with labels: the orientation is found by its labels."""
+    check(Rig("tracker", lambda seed: _posed_tracker(posed_stream), lambda: WallClock(0.0)))
+
+
+@pytest.mark.lsl
+def test_the_lsl_orientation_is_the_streamed_quaternion(posed_stream: _LslStream) -> None:
+    with _posed_tracker(posed_stream) as tracker:
+        assert tracker.oriented  # type: ignore[attr-defined]
+        clock = WallClock(spin_s=0.0)
+        clock.start()
+        tracker.on_start(clock)
+        sample = None
+        while sample is None:
+            clock.wait_until(clock.now_s() + 0.01)
+            sample = tracker.read(clock.now_s())  # type: ignore[attr-defined]
+    w, _, _, z = sample.quat_wxyz
+    yaw = 2.0 * math.atan2(z, w)
+    assert math.isclose(yaw, 60.0 * (sample.y_m - 0.40), abs_tol=1e-9), sample  # same row
+
+
+@pytest.mark.lsl
+def test_a_quat_channel_that_points_elsewhere_is_refused(posed_stream: _LslStream) -> None:
+    tracker = _posed_tracker(posed_stream, z_channel=None, quat_channel=2)  # z_m, qw, qx, qy
+    with pytest.raises(DeviceError, match=r"quat_channel 2 .*\['z_m', 'qw', 'qx', 'qy'\]"):
+        tracker.connect()
 
 
 def test_every_kind_has_a_checked_backend() -> None:

@@ -231,6 +231,12 @@ class HandTracker(Device):
         one tick); None for a tracker that does not count them."""
         return None
 
+    @property
+    def oriented(self) -> bool:
+        """True if its samples carry the hand's orientation (``quat_wxyz``), known once
+        connected; the session log then records it (docs/session-log.md)."""
+        return False
+
     @abstractmethod
     def read(self, now_s: float) -> HandSample | None:
         """The newest sample that arrived since the last read, or None if none did."""

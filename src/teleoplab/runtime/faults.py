@@ -133,6 +133,10 @@ class FaultyTracker(HandTracker):
     def received(self) -> int | None:
         return self.inner.received
 
+    @property
+    def oriented(self) -> bool:
+        return bool(getattr(self.inner, "oriented", False))
+
     def operator_inputs(self, now_s: float) -> list[OperatorInput]:
         return self.inner.operator_inputs(now_s)
 

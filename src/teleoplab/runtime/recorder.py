@@ -8,7 +8,8 @@ them bit for bit.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import replace
 from itertools import chain
 from typing import TYPE_CHECKING
 
@@ -53,10 +54,48 @@ def _state_row(state: ArmReading) -> tuple[float, ...]:
     return (state.x_m, state.y_m, state.z_m, float(state.valid))
 
 
-def runtime_streams(rate_hz: float, tracker_rate_hz: float, dims: int = 2) -> list[StreamSpec]:
-    """The streams of a session whose arm is planar (``dims`` 2) or Cartesian (3)."""
+#: the hand stream's orientation fields (a tracker that gives one): unit quaternion, scalar first
+QUAT_FIELDS = ("qw", "qx", "qy", "qz")
+_NO_QUAT = (float("nan"),) * 4
+
+
+def runtime_streams(
+    rate_hz: float, tracker_rate_hz: float, dims: int = 2, *, oriented: bool = False
+) -> list[StreamSpec]:
+    """The streams of a session whose arm is planar (``dims`` 2) or Cartesian (3); with
+    ``oriented`` (the tracker gives the hand's orientation) the ``hand`` stream ends in
+    :data:`QUAT_FIELDS`, the orientation in the hand's frame (NaN for a sample without one)."""
     arm_streams = _planar_streams if dims == 2 else _cartesian_streams
-    return [*arm_streams(rate_hz, tracker_rate_hz), *_haptic_streams(rate_hz)]
+    streams = [*arm_streams(rate_hz, tracker_rate_hz), *_haptic_streams(rate_hz)]
+    if oriented:
+        hand = streams[0]
+        streams[0] = replace(
+            hand,
+            fields=(*hand.fields, *QUAT_FIELDS),
+            units=(*hand.units, *("1",) * len(QUAT_FIELDS)),
+            description=hand.description + "; qw, qx, qy, qz: the hand's orientation in its "
+            "frame, a unit quaternion scalar first (w, x, y, z), NaN when the sample had none",
+        )
+    return streams
+
+
+def _hand_row2(s: HandSample, mapped: tuple[float, ...] | None) -> tuple[float, ...]:
+    mx, my = mapped if mapped is not None else (float("nan"), float("nan"))
+    return (s.x_m, s.y_m, float(s.valid), s.t_s, mx, my)
+
+
+def _hand_row3(s: HandSample, mapped: tuple[float, ...] | None) -> tuple[float, ...]:
+    mx, my, mz = mapped if mapped is not None else (float("nan"),) * 3
+    return (s.x_m, s.y_m, s.z_m, float(s.valid), s.t_s, mx, my, mz)
+
+
+def _oriented(
+    row: Callable[[HandSample, tuple[float, ...] | None], tuple[float, ...]],
+) -> Callable[[HandSample, tuple[float, ...] | None], tuple[float, ...]]:
+    def with_quat(s: HandSample, mapped: tuple[float, ...] | None) -> tuple[float, ...]:
+        return (*row(s, mapped), *(s.quat_wxyz or _NO_QUAT))
+
+    return with_quat
 
 
 def _planar_streams(rate_hz: float, tracker_rate_hz: float) -> list[StreamSpec]:
@@ -226,29 +265,28 @@ class RuntimeRecorder:
         rate_hz: float,
         tracker_rate_hz: float,
         dims: int = 2,
+        *,
+        oriented: bool = False,
     ) -> None:
         self.log = log
-        for spec in runtime_streams(rate_hz, tracker_rate_hz, dims):
+        for spec in runtime_streams(rate_hz, tracker_rate_hz, dims, oriented=oriented):
             log.add_stream(spec)
         self._last_stamp = float("nan")
         self._buffering = False  # the virtual clock's runs: rows gathered in arrays
         self._dims = dims
-        width = {spec.name: len(spec.fields) for spec in runtime_streams(1.0, 1.0, dims)}
+        width = {s.name: len(s.fields) for s in runtime_streams(1.0, 1.0, dims, oriented=oriented)}
         self._hand, self._command, self._state, self._timing = (
             _Rows(log, name, width[name])
             for name in ("hand", "robot_command", "robot_hand", "timing")
         )
-        if dims == 3:  # bound once: the tick writes without asking which arm it has
-            self.hand = self._hand3  # type: ignore[method-assign]
+        # bound once: the tick writes without asking which arm or tracker it has
+        row = _hand_row2 if dims == 2 else _hand_row3
+        self._hand_row = _oriented(row) if oriented else row
+        if dims == 3:
             self.robot = self._robot3  # type: ignore[method-assign,assignment]
 
     def hand(self, t_s: float, s: HandSample, mapped: tuple[float, ...] | None) -> None:
-        mx, my = mapped if mapped is not None else (float("nan"), float("nan"))
-        self.log.write("hand", t_s, (s.x_m, s.y_m, float(s.valid), s.t_s, mx, my))
-
-    def _hand3(self, t_s: float, s: HandSample, mapped: tuple[float, ...] | None) -> None:
-        mx, my, mz = mapped if mapped is not None else (float("nan"),) * 3
-        self.log.write("hand", t_s, (s.x_m, s.y_m, s.z_m, float(s.valid), s.t_s, mx, my, mz))
+        self.log.write("hand", t_s, self._hand_row(s, mapped))
 
     def _robot3(
         self, t_s: float, out: SafetyOutput, sent: CartesianCommand, state: CartesianState
@@ -283,7 +321,7 @@ class RuntimeRecorder:
         larger writes (the virtual clock's runs)."""
         if on and not self._buffering:
             self._direct = (self.hand, self.robot, self.timing)
-            self.hand = self._hand_to_buffer if self._dims == 2 else self._hand3_to_buffer  # type: ignore[method-assign]
+            self.hand = self._hand_to_buffer  # type: ignore[method-assign]
             self.robot = self._robot_to_buffer  # type: ignore[method-assign]
             self.timing = self._timing_to_buffer  # type: ignore[method-assign]
         elif not on and self._buffering:
@@ -306,12 +344,7 @@ class RuntimeRecorder:
             hand.flush()
 
     def _hand_to_buffer(self, t_s: float, s: HandSample, mapped: tuple[float, ...] | None) -> None:
-        mx, my = mapped if mapped is not None else (float("nan"), float("nan"))
-        self._hand.add(t_s, (s.x_m, s.y_m, float(s.valid), s.t_s, mx, my))
-
-    def _hand3_to_buffer(self, t_s: float, s: HandSample, mapped: tuple[float, ...] | None) -> None:
-        mx, my, mz = mapped if mapped is not None else (float("nan"),) * 3
-        self._hand.add(t_s, (s.x_m, s.y_m, s.z_m, float(s.valid), s.t_s, mx, my, mz))
+        self._hand.add(t_s, self._hand_row(s, mapped))
 
     def _robot_to_buffer(
         self, t_s: float, out: SafetyOutput, sent: ArmCommand, state: ArmReading
@@ -394,4 +427,4 @@ class _Rows:
             self.t_s, self.values = [], []
 
 
-__all__ = ["RuntimeRecorder", "runtime_streams"]
+__all__ = ["QUAT_FIELDS", "RuntimeRecorder", "runtime_streams"]

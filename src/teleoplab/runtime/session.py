@@ -104,7 +104,10 @@ def run_session(
         _Connected(devices),
     ):
         haptics = _haptic_chain(config, devices, renderer)
-        recorder = RuntimeRecorder(log, 1.0 / config.period_s, config.tracker_rate_hz, dims)
+        oriented = bool(getattr(devices.tracker, "oriented", False))  # known once connected
+        recorder = RuntimeRecorder(
+            log, 1.0 / config.period_s, config.tracker_rate_hz, dims, oriented=oriented
+        )
         for spec in streams or ():
             log.add_stream(spec)
         view3d = _attach_view(config, log, view or _default_view(dims, arm))

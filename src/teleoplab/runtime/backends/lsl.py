@@ -11,7 +11,10 @@ Channel layouts (double64; labels in each stream's ``desc/channels``, its frame 
 
 * hand (read): ``x_channel``, ``y_channel`` (default 0, 1), optionally ``z_channel`` (a 3-D
   mocap stream driving a Cartesian session, table frame) and ``valid_channel`` (default 2,
-  0 = invalid), metres;
+  0 = invalid), metres; and the hand's orientation when the stream has one: four channels
+  labelled ``qw, qx, qy, qz`` in its ``desc/channels`` (found by label), or from
+  ``quat_channel`` on (qw, then qx, qy, qz): a unit quaternion, scalar first, in the
+  position's frame (a 6-DOF rigid body: ``x_m, y_m, z_m, qw, qx, qy, qz``);
 * ``teleoplab_robot``, planar session (robot shoulder frame):
   ``cmd_x_m, cmd_y_m, q0_rad, q1_rad, x_m, y_m, safety_state`` (the safety-filtered hand
   command, the joint targets sent, the measured hand, the supervisor state);
@@ -38,6 +41,7 @@ from teleoplab.runtime.devices import (
     JointCommand,
 )
 from teleoplab.runtime.lsl_config import ensure_lsl_config
+from teleoplab.runtime.orientation import unit_quaternion
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.safety import SafetyOutput
 from teleoplab.validation import FloatArray
@@ -85,6 +89,15 @@ class LslHandTracker(HandTracker):
                 "the channel of z: a 3-D hand in the table frame (none: a 2-D hand)",
                 ge=0,
             ),
+            Option(
+                "quat_channel",
+                int,
+                None,
+                "the channel of qw, with qx, qy, qz after it: the hand's orientation, a unit "
+                "quaternion scalar first (none: the channels labelled qw, qx, qy, qz if the "
+                "stream declares them, else position only)",
+                ge=0,
+            ),
         ),
         clock="wall",
         needs=("lsl_stream",),
@@ -100,6 +113,7 @@ class LslHandTracker(HandTracker):
         y_channel: int = 1,
         valid_channel: int | None = 2,
         z_channel: int | None = None,
+        quat_channel: int | None = None,
     ) -> None:
         super().__init__()
         self.name = name
@@ -107,10 +121,16 @@ class LslHandTracker(HandTracker):
         self.channels = (int(x_channel), int(y_channel))
         self.valid_channel = valid_channel
         self.z_channel = None if z_channel is None else int(z_channel)
+        self.quat_channel = None if quat_channel is None else int(quat_channel)
+        quat = (
+            range(self.quat_channel, self.quat_channel + 4) if self.quat_channel is not None else ()
+        )
         used = [*self.channels, *(c for c in (valid_channel, self.z_channel) if c is not None)]
+        used += list(quat)
         if len(set(used)) != len(used) or min(used) < 0:
             raise ConfigError(f"LSL hand channels must be distinct and >= 0, got {used}")
         self._needed = max(used) + 1
+        self._quat: tuple[int, int, int, int] | None = None  # qw, qx, qy, qz once open
         self._inlet: Any = None  # a pylsl.StreamInlet once open (pylsl is untyped)
         self._room = 0  # samples one pull may return: all the inlet holds
         self._origin = 0.0
@@ -124,6 +144,11 @@ class LslHandTracker(HandTracker):
     @property
     def received(self) -> int:
         return self._received
+
+    @property
+    def oriented(self) -> bool:
+        """True once connected to a stream with an orientation (qw, qx, qy, qz)."""
+        return self._quat is not None
 
     def _open(self) -> None:
         pylsl = _pylsl()
@@ -147,6 +172,8 @@ class LslHandTracker(HandTracker):
             )
         if self._inlet.np_dtype is None:
             raise DeviceError(f"LSL stream {self.name!r} carries strings, not coordinates")
+        full = self._inlet.info(timeout=self.resolve_timeout_s)  # with its desc (labels)
+        self._quat = self._orientation_channels(_labels(full), count)
         # One pull's room: all the inlet buffers (max_buflen 1: a second of samples, or 100 of
         # an irregular stream), so the newest sample is always in it.
         self._room = (int(self.rate_hz) if self.rate_hz > 0 else 100) + 16
@@ -155,6 +182,26 @@ class LslHandTracker(HandTracker):
         if stamp is None:
             raise DeviceError(f"LSL stream {self.name!r} resolved but sent nothing")
         self._pull()  # the first pull is the dearest (ms): here, not in the loop's first tick
+
+    def _orientation_channels(
+        self, labels: list[str], count: int
+    ) -> tuple[int, int, int, int] | None:
+        """qw, qx, qy, qz's channels: ``quat_channel`` on (checked against the labels the
+        stream declares), else those labelled so, else None (position only)."""
+        names = ("qw", "qx", "qy", "qz")
+        if self.quat_channel is None:
+            if not all(n in labels for n in names):
+                return None
+            iw, ix, iy, iz = (labels.index(n) for n in names)
+            return iw, ix, iy, iz
+        c = self.quat_channel
+        declared = labels[c : c + 4]
+        if len(labels) == count and declared != list(names):
+            raise DeviceError(
+                f"LSL stream {self.name!r}: quat_channel {c} points at channels labelled "
+                f"{declared}, not qw, qx, qy, qz (its labels: {labels})"
+            )
+        return c, c + 1, c + 2, c + 3
 
     def _pull(self) -> tuple[FloatArray, FloatArray]:
         """What the inlet holds now, oldest first: ``(samples, channels)`` and timestamps.
@@ -187,7 +234,20 @@ class LslHandTracker(HandTracker):
         ix, iy = self.channels
         z = float(row[self.z_channel]) if self.z_channel is not None else 0.0
         t = float(stamps[-1]) - self._origin
-        return HandSample(t, float(row[ix]), float(row[iy]), valid, z)
+        if self._quat is None:
+            return HandSample(t, float(row[ix]), float(row[iy]), valid, z)
+        quat = unit_quaternion(row[list(self._quat)])
+        return HandSample(t, float(row[ix]), float(row[iy]), valid and quat is not None, z, quat)
+
+
+def _labels(info: Any) -> list[str]:  # a pylsl.StreamInfo
+    """The channel labels a stream declares in its ``desc/channels`` (empty if none)."""
+    labels: list[str] = []
+    channel = info.desc().child("channels").child("channel")
+    while not channel.empty():
+        labels.append(str(channel.child_value("label")).strip())
+        channel = channel.next_sibling()
+    return labels
 
 
 class LslOutlets:

@@ -8,11 +8,15 @@ simulated robot the same way.
 
 A Cartesian (3-D) session replays on :class:`ReplayCartesianArm`: the log's measured hand
 (``robot_hand``) as the arm's reading, and the servo box of its ``arm`` metadata limiting the
-commands as the arm did; its hand stream's ``z_m`` reaches the tracker's samples.
+commands as the arm did; its hand stream's ``z_m`` reaches the tracker's samples. A hand
+stream with ``qw, qx, qy, qz`` (an oriented tracker's session, a recording with a rigid body)
+replays the orientation as ``quat_wxyz``; a log without them (every log before issue 17)
+replays position only, as it was recorded.
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -37,6 +41,8 @@ from teleoplab.runtime.devices import (
     RobotArm,
     safe_haptic_command,
 )
+from teleoplab.runtime.orientation import Quaternion
+from teleoplab.runtime.recorder import QUAT_FIELDS
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.session_config import JSONObject
 from teleoplab.validation import FloatArray
@@ -134,6 +140,7 @@ class ReplayHandTracker(HandTracker):
         self._dims = 2 if self._iz is None else 3
         self._ivalid = f.index("valid") if "valid" in f else None
         self._isrc = f.index("source_t_s") if "source_t_s" in f else None
+        self._iquat = [f.index(q) for q in QUAT_FIELDS] if set(QUAT_FIELDS) <= set(f) else None
         inputs = [e for e in self.session.events if e.kind == "input"]
         self._inputs = [(e.t_s, e.data["input"], _input_data(e.data)) for e in inputs]
         self._next_input = 0
@@ -142,6 +149,11 @@ class ReplayHandTracker(HandTracker):
     def dims(self) -> int:
         """3 for a stream with ``z_m`` (a Cartesian session's, a 3-D recording), else 2."""
         return self._dims
+
+    @property
+    def oriented(self) -> bool:
+        """True for a hand stream with an orientation (``qw, qx, qy, qz``)."""
+        return self._iquat is not None
 
     @property
     def end_s(self) -> float:
@@ -164,7 +176,15 @@ class ReplayHandTracker(HandTracker):
         t = float(row[self._isrc]) if self._isrc is not None else row_t
         valid = bool(row[self._ivalid]) if self._ivalid is not None else True
         z = float(row[self._iz]) if self._iz is not None else 0.0
-        return HandSample(t, float(row[self._ix]), float(row[self._iy]), valid, z)
+        return HandSample(t, float(row[self._ix]), float(row[self._iy]), valid, z, self._quat(row))
+
+    def _quat(self, row: FloatArray) -> Quaternion | None:
+        """The logged orientation exactly as logged (a replay is bit for bit), None where the
+        sample had none (NaN) or the log has no orientation."""
+        if self._iquat is None:
+            return None
+        w, x, y, z = (float(row[i]) for i in self._iquat)
+        return (w, x, y, z) if math.isfinite(w + x + y + z) else None
 
     def operator_inputs(self, now_s: float) -> list[OperatorInput]:
         out: list[OperatorInput] = []
