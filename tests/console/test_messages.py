@@ -17,6 +17,7 @@ GOOD = [
     {"type": "hello", "role": "driver"},
     {"type": "hello", "role": "viewer"},
     {"type": "pointer", "seq": 3, "canvas_px": [800, 600], "samples": [[1.7e12, 10.5, 20, 1]]},
+    {"type": "pointer", "seq": 4, "canvas_px": [8, 6], "samples": [[1, 1, 2, 0]], "yaw_rad": -0.5},
     {"type": "aperture", "seq": 0, "value": 0.25},
     {"type": "start", "activity": "free", "options": {"mapping": "population"}},
     {"type": "stop"},
@@ -78,6 +79,13 @@ BAD = [
     (json.dumps(_sample(samples=[[1.0, "1", 2, 0]])), "bad_message"),
     (
         '{"type": "pointer", "seq": 1, "canvas_px": [8, 6], "samples": [[NaN, 1, 2, 0]]}',
+        "bad_message",
+    ),
+    (json.dumps(_sample(yaw_rad=4.0)), "bad_message"),  # beyond pi: not a yaw
+    (json.dumps(_sample(yaw_rad="0")), "bad_message"),
+    (
+        '{"type": "pointer", "seq": 1, "canvas_px": [8, 6], "samples": [[1, 1, 2, 0]], '
+        '"yaw_rad": NaN}',
         "bad_message",
     ),
     ('{"type": "aperture", "seq": 1, "value": 1.5}', "bad_message"),

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
 
 from teleoplab.console.pointer import PointerFeed, PointerPad, PointerTracker
 from teleoplab.errors import ConfigError, DeviceError
@@ -49,12 +51,13 @@ class FakeWallClock:
         self.origin = origin
 
 
-def _msg(seq, t_ms, x_px=350.0, y_px=300.0):
+def _msg(seq, t_ms, x_px=350.0, y_px=300.0, **more):
     return {
         "type": "pointer",
         "seq": seq,
         "canvas_px": [700, 600],
         "samples": [[t_ms, x_px, y_px, 0]],
+        **more,
     }
 
 
@@ -133,3 +136,23 @@ def test_the_backend_needs_its_feed_and_the_wall_clock():
     tr = create_device("tracker", "console", BackendContext(), feed=PointerFeed())
     with pytest.raises(DeviceError, match="wall clock"):
         tr.on_start(SimClock())
+
+
+def test_the_pages_yaw_is_the_samples_orientation_about_the_vertical():
+    feed = PointerFeed(PAD)
+    tr = _tracker(feed, origin=0.0)
+    feed.push(_msg(1, 1e6, yaw_rad=0.7), now_perf_s=0.0)
+    turned = tr.read(0.0)
+    expected = Rotation.from_rotvec([0.0, 0.0, 0.7]).as_quat(scalar_first=True)
+    assert np.allclose(turned.quat_wxyz, expected, atol=1e-15)
+    held = next(s for k in range(1, 20) if (s := tr.read(k * 1e-3)) is not None)
+    assert held.quat_wxyz == turned.quat_wxyz  # a held pointer keeps its turn
+    feed.push(_msg(2, 1e6 + 30), now_perf_s=0.03)  # a page that sends no yaw: not turned
+    assert tr.read(0.03).quat_wxyz == (1.0, 0.0, 0.0, 0.0)
+
+
+def test_an_unoriented_console_tracker_gives_position_only():
+    feed = PointerFeed(PAD)
+    tr = _tracker(feed, origin=0.0, oriented=False)
+    feed.push(_msg(1, 1e6, yaw_rad=0.7), now_perf_s=0.0)
+    assert not tr.oriented and tr.read(0.0).quat_wxyz is None

@@ -573,6 +573,7 @@ def idle_state() -> dict[str, Any]:
         "t_s": 0.0,
         "ack_seq": -1,
         "hand_m": None,
+        "hand_quat_wxyz": None,
         "robot": {"joints_m": [[0.0, 0.0], elbow, hand], "command_m": hand},
         "safety": {"state": "IDLE", "estop": False, "clutch": False, "dropout": False},
         "activity": None,

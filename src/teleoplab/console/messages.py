@@ -10,7 +10,9 @@ code. Free-form JSON (``answer.data``, ``start.options``) must be finite (no NaN
 1e400), its integers exact in a JavaScript number, and at most :data:`MAX_JSON_DEPTH` deep, so
 nothing the runtime thread later logs or computes with can fail on it. A pointer sample must
 lie on the canvas it names (the page clamps to it): a sample far outside the view would map
-to a hand the person never showed.
+to a hand the person never showed. A pointer message may carry ``yaw_rad``, the hand's turn
+about the vertical (the human shoulder frame's +z, counterclockwise seen from above positive)
+in [-pi, pi] at its samples, from the page's wheel or keys.
 """
 
 from __future__ import annotations
@@ -92,6 +94,7 @@ Seq = Annotated[int, Field(ge=0, le=MAX_SEQ)]
 CanvasPx = Annotated[float, Field(ge=1, le=MAX_CANVAS_PX, allow_inf_nan=False)]
 FreeJson = Annotated[dict[str, JsonValue], AfterValidator(_plain_json)]
 Sample: TypeAlias = tuple[TimeMs, Finite, Finite, Annotated[int, Field(ge=0, le=0xFFFF)]]
+YawRad = Annotated[float, Field(ge=-math.pi, le=math.pi, allow_inf_nan=False)]
 
 
 class _Message(TypedDict):
@@ -108,6 +111,7 @@ class Pointer(_Message):
     seq: Seq
     canvas_px: tuple[CanvasPx, CanvasPx]
     samples: Annotated[list[Sample], Field(min_length=1, max_length=MAX_SAMPLES)]
+    yaw_rad: NotRequired[YawRad]  # the hand's yaw about the vertical (absent: not turned)
 
 
 def _on_canvas(msg: Pointer) -> Pointer:

@@ -6,6 +6,12 @@ operator's hand in the human shoulder frame [m]; :class:`PointerFeed` is the thr
 hand-off from the server's asyncio thread; :class:`PointerTracker` is the
 :class:`~teleoplab.runtime.devices.HandTracker` the runtime reads every tick.
 
+The page also turns the hand (the wheel, the q and e keys): each message's ``yaw_rad`` is the
+hand's yaw about the vertical, the shoulder frame's +z (2.3: Z up), counterclockwise seen from
+above positive. The tracker's samples carry it as ``quat_wxyz`` (a unit quaternion, scalar
+first, in the shoulder frame: ``(cos(yaw/2), 0, 0, sin(yaw/2))``); a page that sends no yaw
+has not turned the hand (yaw 0).
+
 A pointer held still is still a measurement: browsers fire no event while it does not move,
 so between samples the tracker repeats the latest position at ``rate_hz`` for as long as the
 driver's newest message (a sample or a ping) is at most ``hold_s`` old. When messages stop it
@@ -24,6 +30,7 @@ from typing import Any
 from teleoplab.errors import ConfigError, DeviceError
 from teleoplab.runtime.backend_spec import BackendSpec, Option
 from teleoplab.runtime.devices import HandSample, HandTracker
+from teleoplab.runtime.orientation import yaw_quaternion
 from teleoplab.runtime.registry import BackendContext, register_backend
 
 
@@ -78,6 +85,7 @@ class PointerSample:
     x_m: float
     y_m: float
     seq: int
+    yaw_rad: float = 0.0  # the hand's turn about the vertical (+z up), counterclockwise +
 
 
 class PointerFeed:
@@ -107,7 +115,8 @@ class PointerFeed:
         self._offsets.append(now - t_ms * 1e-3)
         offset = min(self._offsets)
         x_m, y_m = self.pad.to_m(float(x_px), float(y_px), canvas)
-        sample = PointerSample(t_ms * 1e-3 + offset, x_m, y_m, int(msg["seq"]))
+        yaw = float(msg.get("yaw_rad", 0.0))
+        sample = PointerSample(t_ms * 1e-3 + offset, x_m, y_m, int(msg["seq"]), yaw)
         with self._lock:
             self._pending = sample
             self.latest = sample
@@ -142,6 +151,8 @@ class PointerTracker(HandTracker):
     ``hold_s``: how old the driver's newest message may be for the repeat to go on (75 ms,
     so the runtime's dropout path, 30 ms later and 100 ms timeout, sees a silent driver).
     ``consumed_seq`` is the highest message ``seq`` delivered to the runtime (``ack_seq``).
+    ``oriented``: the samples carry the page's yaw as ``quat_wxyz`` (the session log records
+    it); off, position only, as before issue 17.
     """
 
     # The wall clock is checked when the run starts (on_start), not declared as the spec's
@@ -160,6 +171,13 @@ class PointerTracker(HandTracker):
                 "s",
                 gt=0.0,
             ),
+            Option(
+                "oriented",
+                bool,
+                True,
+                "the samples carry the hand's yaw from the page's wheel or q/e keys, as a "
+                "quaternion about the vertical (off: position only)",
+            ),
         ),
         needs=("pointer_feed",),
     )
@@ -171,6 +189,7 @@ class PointerTracker(HandTracker):
         feed: PointerFeed | None = None,
         rate_hz: float = 120.0,
         hold_s: float = 0.075,
+        oriented: bool = True,
     ) -> None:
         super().__init__()
         if feed is None:
@@ -180,6 +199,7 @@ class PointerTracker(HandTracker):
         self.feed = feed
         self.rate_hz = float(rate_hz)
         self.hold_s = float(hold_s)
+        self._oriented = bool(oriented)
         self.consumed_seq = -1
         self._generation = feed.generation
         self._origin = 0.0
@@ -188,6 +208,14 @@ class PointerTracker(HandTracker):
     @property
     def received(self) -> int:
         return self.feed.received
+
+    @property
+    def oriented(self) -> bool:
+        return self._oriented
+
+    def _sample(self, t_s: float, sample: PointerSample) -> HandSample:
+        quat = yaw_quaternion(sample.yaw_rad) if self._oriented else None
+        return HandSample(t_s, sample.x_m, sample.y_m, True, 0.0, quat)
 
     def on_start(self, clock: Any) -> None:
         if not getattr(clock, "realtime", False):
@@ -207,7 +235,7 @@ class PointerTracker(HandTracker):
             self.consumed_seq = max(self.consumed_seq, sample.seq)
             t_s = min(sample.t_perf_s - self._origin, now_s)
             self._next_repeat_s = now_s + 1.0 / self.rate_hz
-            return HandSample(t_s, sample.x_m, sample.y_m, True)
+            return self._sample(t_s, sample)
         return self._repeat(now_s)
 
     def _repeat(self, now_s: float) -> HandSample | None:
@@ -221,7 +249,7 @@ class PointerTracker(HandTracker):
         period = 1.0 / self.rate_hz
         late = now_s - self._next_repeat_s >= period
         self._next_repeat_s = (now_s if late else self._next_repeat_s) + period
-        return HandSample(now_s, latest.x_m, latest.y_m, True)
+        return self._sample(now_s, latest)
 
 
 register_backend("tracker", "console", PointerTracker)

@@ -431,6 +431,7 @@ class ActivityRunner:
             "t_s": t_s,
             "ack_seq": self._ack,
             "hand_m": [hand.x_m, hand.y_m] if hand is not None else None,
+            "hand_quat_wxyz": list(hand.quat_wxyz) if hand and hand.quat_wxyz else None,
             "robot": {
                 "joints_m": [[0.0, 0.0], list(elbow), [robot.x_m, robot.y_m]],
                 "command_m": list(safety.cmd),

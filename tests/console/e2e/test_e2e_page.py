@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import math
 import re
 import time
 from pathlib import Path
@@ -72,6 +73,22 @@ def test_free_teleoperation_follows_the_pointer(console_page):
     assert hands[1][0] > hands[0][0] + 0.05, f"pointer moved right, hand did not: {hands}"
     rtts = page.evaluate("() => window.teleoplab.pointer_rtt_ms")
     assert rtts and min(rtts) < 200
+    stop_activity(page)
+
+
+def test_the_wheel_turns_the_hand_the_server_reads(console_page):
+    """The page's yaw reaches the tracker: the state's hand orientation is the wheel's turn."""
+    page = console_page
+    page.get_by_test_id("start-free").click()
+    page.wait_for_function("() => window.teleoplab.state && window.teleoplab.state.activity")
+    box = page.get_by_test_id("view-canvas").bounding_box()
+    page.mouse.move(box["x"] + 0.5 * box["width"], box["y"] + 0.5 * box["height"], steps=3)
+    page.mouse.wheel(0, -100)  # one notch away: 5 degrees counterclockwise
+    page.wait_for_function(
+        "() => { const q = window.teleoplab.state.hand_quat_wxyz; return q && q[3] > 0.01; }"
+    )
+    w, x, y, z = page.evaluate("() => window.teleoplab.state.hand_quat_wxyz")
+    assert (x, y) == (0.0, 0.0) and math.degrees(2 * math.atan2(z, w)) == pytest.approx(5.0)
     stop_activity(page)
 
 

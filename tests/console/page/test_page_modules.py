@@ -189,6 +189,31 @@ def test_arrow_keys_move_the_hand_from_its_last_position(page: Any) -> None:
     assert [s[1:3] for s in samples] == [[200 + step, 150], [200 + step, 150 - 5 * step]]
 
 
+@pytest.mark.slow
+def test_the_wheel_and_the_q_e_keys_turn_the_hand_about_the_vertical(page: Any) -> None:
+    """A wheel notch away turns counterclockwise by 5 degrees (Shift: 15), q and e by key;
+    each turn is a sample at the last position, and the message's yaw_rad is the pad's."""
+    page.evaluate(SETUP_PAD)
+    page.mouse.move(250, 190)  # canvas (200, 150)
+    page.evaluate(
+        "() => { window.pad.drain(); window.pad.element.tabIndex = 0; window.pad.element.focus(); }"
+    )
+    yaws = []
+    for act in ("wheel-away", "wheel-away", "e", "Shift+q", "wheel-toward"):
+        if act.startswith("wheel"):
+            page.mouse.wheel(0, -100 if act == "wheel-away" else 100)
+            page.wait_for_function(f"() => window.pad.pending.length === {len(yaws) + 1}")
+        else:
+            page.keyboard.press(act)
+        yaws.append(page.evaluate("() => window.pad.yawRad"))
+    step = math.radians(5)
+    assert yaws == pytest.approx([step, 2 * step, step, 4 * step, 3 * step], abs=1e-12)
+    samples = [s for c in page.evaluate("() => window.pad.drain()") for s in c]
+    assert [s[1:3] for s in samples] == [[200, 150]] * 5  # turned where the hand was
+    scrolled = page.evaluate("() => window.scrollY")
+    assert scrolled == 0  # the wheel turned the hand, it did not scroll the page
+
+
 # -- view --------------------------------------------------------------------------------------
 @pytest.mark.slow
 def test_the_view_draws_the_target_where_view_m_puts_it(page: Any) -> None:

@@ -223,7 +223,7 @@ function flushPointer() {
   }
   const canvasPx = pad.sizePx();
   for (const samples of pad.drain()) {
-    if (sendWithSeq({ type: 'pointer', canvas_px: canvasPx, samples })) hooks.samples_sent += samples.length;
+    if (sendWithSeq({ type: 'pointer', canvas_px: canvasPx, yaw_rad: pad.yawRad, samples })) hooks.samples_sent += samples.length;
     if (liftReleaseAfterSeq === Infinity) liftReleaseAfterSeq = hooks.seq;
   }
   lastPointerSendMs = performance.now();

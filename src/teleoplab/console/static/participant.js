@@ -91,7 +91,7 @@ function flushPointer() {
   const canvasPx = pad.sizePx();
   for (const samples of pad.drain()) {
     hooks.seq += 1;
-    send({ type: 'pointer', seq: hooks.seq, canvas_px: canvasPx, samples });
+    send({ type: 'pointer', seq: hooks.seq, canvas_px: canvasPx, yaw_rad: pad.yawRad, samples });
   }
   lastSend = performance.now();
 }

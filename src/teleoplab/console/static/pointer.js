@@ -2,7 +2,10 @@
 // device's native rate, not the display's), stamped `performance.timeOrigin + e.timeStamp`
 // (the protocol's `t_ms`); the page sends what is pending as one `pointer` message
 // (docs/console-protocol.md). Positions are CSS px from the canvas's top-left corner,
-// clamped to the canvas (pointer capture keeps delivering outside it).
+// clamped to the canvas (pointer capture keeps delivering outside it). The hand's yaw, its
+// turn about the vertical (+z up, counterclockwise seen from above positive, rad in [-pi, pi]),
+// is the wheel's (one notch, 5 degrees) or the keys q (counterclockwise) and e (clockwise) on
+// the focused view (Shift: 15 degrees); each message carries it as `yaw_rad`.
 
 export const MAX_SAMPLES_PER_MESSAGE = 256;
 // `pointerrawupdate` fires as each input arrives (secure contexts: 127.0.0.1 is one);
@@ -11,6 +14,8 @@ export const MAX_SAMPLES_PER_MESSAGE = 256;
 const MOVE_EVENT = 'onpointerrawupdate' in window ? 'pointerrawupdate' : 'pointermove';
 const KEY_STEP = 0.01; // arrow keys move the hand by 1 % of the pad (Shift: 5 %)
 const KEY_DIRECTIONS = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, -1], ArrowDown: [0, 1] };
+export const YAW_STEP_RAD = (5 * Math.PI) / 180; // a wheel notch or a key press (Shift: 3 x)
+const KEY_TURNS = { q: 1, Q: 1, e: -1, E: -1 };
 
 function round2(v) {
   return Math.round(v * 100) / 100;
@@ -21,6 +26,7 @@ export class PointerPad {
     this.element = element;
     this.pending = [];
     this.last = null; // the latest position [x, y] px, for the arrow keys
+    this.yawRad = 0; // the hand's turn about the vertical, from the wheel and the q/e keys
     this.onContact = () => {}; // (pointerType, down) for lift-to-clutch
     this.onSamples = () => {}; // new samples are pending
     this.rect = element.getBoundingClientRect();
@@ -45,7 +51,8 @@ export class PointerPad {
       this.record(events.length ? events : [e]);
     });
     el.addEventListener('pointerup', (e) => { this.record([e]); this.onContact(e.pointerType, false); });
-    el.addEventListener('keydown', (e) => this.nudge(e));
+    el.addEventListener('keydown', (e) => { this.nudge(e); this.turnKey(e); });
+    el.addEventListener('wheel', (e) => this.wheel(e), { passive: false });
     el.addEventListener('pointercancel', (e) => { this.record([e]); this.onContact(e.pointerType, false); });
     new ResizeObserver(() => { this.rect = el.getBoundingClientRect(); }).observe(el);
     window.addEventListener('scroll', () => { this.rect = el.getBoundingClientRect(); }, { passive: true });
@@ -62,6 +69,30 @@ export class PointerPad {
     const nx = Math.min(width, Math.max(0, x + dir[0] * step));
     const ny = Math.min(height, Math.max(0, y + dir[1] * step));
     this.push(performance.timeOrigin + e.timeStamp, nx, ny, 0);
+  }
+
+  /** The wheel turns the hand: a notch away from the person counterclockwise (any delta
+   * mode: one event is one step, so a trackpad's many small events turn it smoothly too). */
+  wheel(e) {
+    if (!e.deltaY) return;
+    e.preventDefault(); // the page does not scroll under the view
+    this.turn(-Math.sign(e.deltaY) * YAW_STEP_RAD * (e.shiftKey ? 3 : 1), e.timeStamp);
+  }
+
+  turnKey(e) {
+    const sign = KEY_TURNS[e.key];
+    if (!sign || e.ctrlKey || e.metaKey || e.altKey) return;
+    e.preventDefault();
+    this.turn(sign * YAW_STEP_RAD * (e.shiftKey ? 3 : 1), e.timeStamp);
+  }
+
+  /** Turn by `deltaRad`, wrapped to [-pi, pi]; a sample at the last position carries it. */
+  turn(deltaRad, timeStamp) {
+    const yaw = this.yawRad + deltaRad;
+    this.yawRad = Math.atan2(Math.sin(yaw), Math.cos(yaw));
+    const { width, height } = this.rect;
+    const [x, y] = this.last || [width / 2, height / 2];
+    this.push(performance.timeOrigin + timeStamp, x, y, 0);
   }
 
   push(tMs, x, y, buttons) {
