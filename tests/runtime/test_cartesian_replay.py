@@ -128,6 +128,10 @@ def test_export_writes_the_z_columns(pick_and_place_log: Path, tmp_path: Path):
             "mapped_x_m",
             "mapped_y_m",
             "mapped_z_m",
+            "qw",  # the grasping person's hand turns (issue 17)
+            "qx",
+            "qy",
+            "qz",
         ],
         "robot_command": ["x_m", "y_m", "z_m", "state", "clamped"],
         "robot_hand": ["x_m", "y_m", "z_m", "valid"],

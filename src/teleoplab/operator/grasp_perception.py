@@ -33,6 +33,7 @@ class Stimuli:
     felt_force_n: float  # motor force pushing the fingers open (N)
     pressure_n: tuple[float, float]  # coil platforms on index and thumb (N)
     vibration_n: tuple[float, float]  # RMS vibratory force on index and thumb (N)
+    object_yaw_rad: float = 0.0  # the object's heading about the vertical, as the camera shows
 
 
 class StimulusHistory:

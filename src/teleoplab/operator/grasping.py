@@ -13,14 +13,28 @@ coils' pressure and vibration on the fingertips. Nothing here knows the feedback
 modality that is off delivers nothing, so the cue it would have given simply never arrives and
 the next slowest cue (usually vision) decides. Knock-overs, failed pickups, crushes, slips,
 drops, premature releases and table hits therefore come from the physics and these delays.
+
+The hand also turns (issue 17): while it reaches, the person turns it about the vertical so
+the gripper's jaws come square to the object's faces, the nearest of the headings
+``object yaw + k * object_period_rad`` (the object looks the same to the jaws turned by its
+period: a quarter turn for the square block, half a turn for the cup and its two soft walls).
+The turn is planned with the transport and ends with it (Desmurget et al. 1996, Exp Brain Res
+110:265: hand orientation and transport are one integrated, synchronised movement in
+prehension), along the same minimum-jerk profile, applied to the yaw angle (Flash & Hogan
+1985; a rotation about one fixed axis, so the profile runs along the rotation's geodesic). The
+object's heading is read off the camera without error: no source here gives a figure for
+seeing an object's heading, and none is invented; no random number is drawn for the turn, so
+the person's positions and grip are those of the position-only model.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from teleoplab.errors import ConfigError
 from teleoplab.operator.grasp_motion import MinJerkSegment
 from teleoplab.operator.grasp_perception import Stimuli, StimulusHistory
 from teleoplab.operator.grasp_traits import GraspTraits
@@ -69,10 +83,22 @@ class Experience:
 class Command:
     hand_m: np.ndarray  # where the person's hand is (the robot follows, §5.2.3)
     aperture_m: float  # the finger-thumb aperture the person intends
+    yaw_rad: float = 0.0  # the hand's turn about the vertical (table frame, counterclockwise +)
+
+
+def aligned_yaw_rad(hand_yaw_rad: float, object_yaw_rad: float, period_rad: float) -> float:
+    """The heading nearest ``hand_yaw_rad`` at which the jaws are square to the object:
+    ``object_yaw_rad + k * period_rad`` for the integer k that makes the turn smallest."""
+    turn = (object_yaw_rad - hand_yaw_rad + 0.5 * period_rad) % period_rad - 0.5 * period_rad
+    return hand_yaw_rad + turn
 
 
 class PickAndPlaceOperator:
-    """One person moving the object from ``start`` to ``goal`` (target surface centres, m)."""
+    """One person moving the object from ``start`` to ``goal`` (target surface centres, m).
+
+    ``hand_yaw_rad``: the hand's heading at the start (5.2.3: the subject matched the robot's
+    pose before the controller engaged); ``object_period_rad``: the turn that shows the jaws
+    the same faces of the object (module docstring)."""
 
     def __init__(
         self,
@@ -84,7 +110,11 @@ class PickAndPlaceOperator:
         goal_surface_m: np.ndarray,
         hand_m: np.ndarray,
         memory: GraspMemory | None = None,
+        hand_yaw_rad: float = 0.0,
+        object_period_rad: float = math.pi,
     ) -> None:
+        if not (math.isfinite(object_period_rad) and 0.0 < object_period_rad <= 2.0 * math.pi):
+            raise ConfigError(f"object_period_rad must be in (0, 2 pi], got {object_period_rad}")
         self.tr = traits
         self.rng = rng
         self.width_m = object_width_m  # learned in the practice trial with the own hand (§5.3)
@@ -96,6 +126,9 @@ class PickAndPlaceOperator:
         self.phase = "reach"
         self.hand = np.asarray(hand_m, dtype=float).copy()
         self.aperture = OPEN_APERTURE_M
+        self.yaw_rad = float(hand_yaw_rad)
+        self.object_period_rad = float(object_period_rad)
+        self._yaw_seg: MinJerkSegment | None = None
         self._seg: MinJerkSegment | None = None
         self._grip_seg: MinJerkSegment | None = None
         self._mark_t = 0.0
@@ -132,6 +165,15 @@ class PickAndPlaceOperator:
         noise = self.rng.normal(0.0, self.tr.motor_noise_cv * dist / np.sqrt(3), 3)
         duration = max(min_s, self.tr.movement_time_s_per_m * dist + 0.25)
         self._seg = MinJerkSegment(self.hand, target + noise, t, duration)
+
+    def _turn_with_reach(self, t: float, s: Stimuli) -> None:
+        """Turn the hand square to the object over the reach just planned (module docstring)."""
+        if self._seg is None:
+            return
+        target = aligned_yaw_rad(self.yaw_rad, s.object_yaw_rad, self.object_period_rad)
+        self._yaw_seg = MinJerkSegment(
+            np.array([self.yaw_rad]), np.array([target]), t, self._seg.duration_s
+        )
 
     def _grip_to(self, t: float, aperture_m: float, speed_m_s: float) -> None:
         delta = abs(aperture_m - self.aperture)
@@ -173,6 +215,8 @@ class PickAndPlaceOperator:
             self.hand = self._seg.at(t)
         if self._grip_seg is not None:
             self.aperture = float(self._grip_seg.at(t)[0])
+        if self._yaw_seg is not None:
+            self.yaw_rad = float(self._yaw_seg.at(t)[0])
         if self.phase in ("lift", "carry", "lower", "confirm"):
             self.experience.hold_time_s += 0.01
             felt = (
@@ -181,7 +225,7 @@ class PickAndPlaceOperator:
             )
             self.experience.hold_felt_s += 0.01 * felt
         self.experience.effort.append(abs(self.aperture - stimuli.own_aperture_m))
-        return Command(self.hand.copy(), self.aperture)
+        return Command(self.hand.copy(), self.aperture, self.yaw_rad)
 
     def _watch_deformation(self, t: float) -> None:
         """Ease off when the cup is seen denting more and more (vision, §5.5.2)."""
@@ -209,6 +253,7 @@ class PickAndPlaceOperator:
             self._grip_to(t, OPEN_APERTURE_M, self.tr.close_speed_m_s)
             obj = self._look_at_object(s)
             self._move(t, obj + np.array([-0.075, 0.0, self.tr.grasp_height_m + 0.01]))
+            self._turn_with_reach(t, s)
         elif self._seg.done(t):
             self._corrections = 0
             obj = self._look_at_object(s)

@@ -184,6 +184,12 @@ class PickPlaceScene:
         cos_tilt = 1.0 - 2.0 * (x * x + y * y) / max(w * w + x * x + y * y + z * z, 1e-12)
         return math.acos(min(max(cos_tilt, -1.0), 1.0))
 
+    def object_yaw_rad(self) -> float:
+        """The object's heading about the vertical: the angle of its x axis projected on the
+        table, from the table frame's x (counterclockwise seen from above positive)."""
+        w, x, y, z = self.data.qpos[self.qadr_object + 3 : self.qadr_object + 7].tolist()
+        return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
     def object_velocity(self) -> np.ndarray:
         return self.data.qvel[self.vadr_object : self.vadr_object + 3].copy()
 

@@ -34,6 +34,7 @@ reproduces the session's robot, gripper and haptic commands bit for bit.
 
 from __future__ import annotations
 
+import math
 from contextlib import ExitStack
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -52,13 +53,14 @@ from teleoplab.runtime.clock import SimClock
 from teleoplab.runtime.devices import HandSample, HandTracker
 from teleoplab.runtime.haptic_chain import HapticChain
 from teleoplab.runtime.loop import Devices, RunResult, Runtime
+from teleoplab.runtime.orientation import yaw_quaternion
 from teleoplab.runtime.recorder import RuntimeRecorder
 from teleoplab.runtime.registry import BackendContext, register_backend
 from teleoplab.runtime.replay import register_replay_renderer
 from teleoplab.runtime.safety import SafetyLimits, SafetyState, SafetySupervisor
 from teleoplab.runtime.session import SessionConfig, build_devices, run_session
 from teleoplab.runtime.view3d import table_view
-from teleoplab.sim.scene import target_surface_m
+from teleoplab.sim.scene import PickPlaceScene, target_surface_m
 from teleoplab.studies.pick_and_place import trial as trial_steps
 from teleoplab.studies.pick_and_place.events import EventTally
 from teleoplab.studies.pick_and_place.survey import rate_block
@@ -125,14 +127,29 @@ class GraspingTracker(HandTracker):
     def advance(self, now_s: float) -> None:
         self.station.advance(now_s)
 
+    @property
+    def oriented(self) -> bool:
+        """The person turns the hand (the jaws square to the object): samples carry it."""
+        return True
+
     def read(self, now_s: float) -> HandSample | None:
         hand = self.protocol.decide(now_s)
         if hand is None:
             return None
-        return HandSample(now_s, float(hand[0]), float(hand[1]), True, float(hand[2]))
+        quat = yaw_quaternion(self.protocol.yaw_rad)  # about the table frame's +z (up)
+        return HandSample(now_s, float(hand[0]), float(hand[1]), True, float(hand[2]), quat)
 
 
 register_backend("tracker", "grasping", GraspingTracker)
+
+
+def jaw_period_rad(sc: PickPlaceScene) -> float:
+    """The turn that shows the jaws the same pair of faces of the scene's object: a quarter
+    turn for a square block, half a turn otherwise (the cup's two soft walls)."""
+    o = sc.object
+    square = sc.wall is None and o.half_width_m == o.half_depth_m
+    return 0.5 * math.pi if square else math.pi
+
 
 RENDERER_BUILDER = "pick_and_place_world"
 
@@ -201,6 +218,7 @@ class PickPlaceOnRuntime:
         self.felt = trial_steps.FeltCoils()
         self.aperture_m = float(self.world.scene.aperture_m())
         self.hand = self.world.scene.hand_pos_m()
+        self.yaw_rad = 0.0  # the hand's heading (table frame): the robot's at the start, 5.2.3
         self.index = 0  # the trial running or next
         self.person: PickAndPlaceOperator | None = None
         self.tally: EventTally | None = None
@@ -230,6 +248,7 @@ class PickPlaceOnRuntime:
             stimuli = trial_steps.person_stimuli(self.world, t_s, self.felt)
             command = self.person.step(stimuli)
             self.hand, self.aperture_m = command.hand_m, float(command.aperture_m)
+            self.yaw_rad = command.yaw_rad
         return self.hand
 
     def _start_trial(self, t_s: float) -> None:
@@ -244,6 +263,8 @@ class PickPlaceOnRuntime:
             goal_surface_m=target_surface_m(goal),
             hand_m=sc.hand_pos_m(),
             memory=self.memory,
+            hand_yaw_rad=self.yaw_rad,
+            object_period_rad=jaw_period_rad(sc),
         )
         self.tally = EventTally(goal_xy_m=target_surface_m(goal)[:2], wall=sc.wall)
         self.t_start, self.lost_at = t_s, None

@@ -150,7 +150,9 @@ def run_subject(spec: SubjectSpec) -> SubjectResult:
         "unblinding": {b.label: {**asdict(b.modes), "controller": b.controller} for b in blocks},
     }
     with SessionLogWriter(path, meta) as log:
-        recorder = RuntimeRecorder(log, 1.0 / PERIOD_S, 1.0 / (DECISION_TICKS * PERIOD_S), dims=3)
+        recorder = RuntimeRecorder(  # the grasping person's hand: position and heading
+            log, 1.0 / PERIOD_S, 1.0 / (DECISION_TICKS * PERIOD_S), dims=3, oriented=True
+        )
         for stream in session_streams(spec.log_wrist):
             log.add_stream(stream)
         FoxgloveView.on_writer(log, table_view(object_name=spec.group))  # docs/foxglove.md

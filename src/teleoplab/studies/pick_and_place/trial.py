@@ -109,12 +109,16 @@ class _Look:
     tilt_rad: float
     deflection_m: tuple[float, float]
     lift_m: float
+    yaw_rad: float = 0.0
 
 
 def _look(sc: PickPlaceScene) -> _Look:
     obj = sc.object_pos_m()
     lift = float(obj[2] - _support_height(obj[:2]))
-    return _Look(sc.hand_pos_m(), obj, sc.object_tilt_rad(), sc.wall_deflection_m(), lift)
+    return _Look(
+        sc.hand_pos_m(), obj, sc.object_tilt_rad(), sc.wall_deflection_m(), lift,
+        sc.object_yaw_rad(),
+    )  # fmt: skip
 
 
 def _gaps(world: PickPlaceWorld, look: _Look) -> tuple[float, float]:
@@ -240,6 +244,7 @@ def person_stimuli(
         felt_force_n=world.device.felt_motor_force_n(),
         pressure_n=pressure,
         vibration_n=vibration,
+        object_yaw_rad=look.yaw_rad,
     )
 
 
