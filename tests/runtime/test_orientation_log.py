@@ -12,6 +12,7 @@ from scipy.spatial.transform import Rotation
 
 from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec, read_session
 from teleoplab.runtime.backends.replay import ReplayHandTracker
+from teleoplab.runtime.lsl_source import recorded_hand
 from teleoplab.runtime.recorder import QUAT_FIELDS, runtime_streams
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.replay import replay_log
@@ -69,3 +70,12 @@ def test_a_log_without_orientation_replays_position_only(recorded_pose: Path, tm
         sample = tracker.read(0.0)
     assert sample is not None and sample.quat_wxyz is None and sample.x_m == 0.05
     assert not set(QUAT_FIELDS) & set(planar.fields)  # a position-only log's layout is as before
+
+
+def test_a_recorded_orientation_is_streamed_with_its_labels(recorded_pose: Path) -> None:
+    """``lsl_source --from-log`` sends qw..qz labelled so: the lsl tracker finds them."""
+    _, rows, labels = recorded_hand(recorded_pose)
+    assert labels[-4:] == QUAT_FIELDS
+    source = read_session(recorded_pose).streams["hand"]
+    recorded = np.column_stack([source.column(q) for q in QUAT_FIELDS])
+    assert np.array_equal(rows[:, -4:], recorded, equal_nan=True)

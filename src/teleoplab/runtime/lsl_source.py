@@ -9,7 +9,8 @@ Point ``teleoplab run --tracker lsl`` at it to try the real-time path without a 
 measured: ``x_m, y_m, valid, index``, or ``x_m, y_m, z_m, valid, index`` when the log is a
 Cartesian (3-D) session's — a real recording, or a runtime pick-and-place session, as a live
 tracker (``teleoplab run --robot cartesian --tracker lsl -o tracker.z_channel=2
--o tracker.valid_channel=3``).
+-o tracker.valid_channel=3``). A log whose hand has an orientation adds ``qw, qx, qy, qz``
+after them, labelled so: the ``lsl`` tracker finds them by their labels.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ import numpy as np
 
 from teleoplab.errors import InputError, TeleoplabError
 from teleoplab.runtime.lsl_config import ensure_lsl_config
+from teleoplab.runtime.orientation import QUAT_FIELDS
 from teleoplab.validation import FloatArray
 
 CHANNELS = ("x_m", "y_m", "valid", "index")
@@ -76,11 +78,14 @@ def recorded_hand(log_path: str | Path) -> tuple[FloatArray, FloatArray, tuple[s
     if len(hand) < 2:
         raise InputError(f"{log_path}: the hand stream has {len(hand)} sample(s); need 2 or more")
     dims = 3 if "z_m" in hand.fields else 2
-    labels = CHANNELS_3D if dims == 3 else CHANNELS
+    labels: tuple[str, ...] = CHANNELS_3D if dims == 3 else CHANNELS
     cols = [hand.column(c) for c in labels[:dims]]
     valid = hand.column("valid") if "valid" in hand.fields else np.ones(len(hand))
     times = hand.column("source_t_s") if "source_t_s" in hand.fields else hand.t_s
     rows = np.column_stack([*cols, valid, np.arange(len(hand), dtype=float)])
+    if set(QUAT_FIELDS) <= set(hand.fields):  # an oriented tracker's log
+        rows = np.column_stack([rows, *(hand.column(q) for q in QUAT_FIELDS)])
+        labels = (*labels, *QUAT_FIELDS)
     return times - times[0], rows, labels
 
 

@@ -12,6 +12,8 @@ import math
 from collections.abc import Iterable
 
 Quaternion = tuple[float, float, float, float]
+#: its fields in session logs, files and LSL channel labels, in this order
+QUAT_FIELDS = ("qw", "qx", "qy", "qz")
 
 #: how far from 1 a received quaternion's norm may be (float32 transport, a few printed
 #: digits) before it is taken for a broken sample rather than rounding
@@ -34,4 +36,4 @@ def yaw_quaternion(yaw_rad: float) -> Quaternion:
     return (math.cos(half), 0.0, 0.0, math.sin(half))
 
 
-__all__ = ["NORM_TOLERANCE", "Quaternion", "unit_quaternion", "yaw_quaternion"]
+__all__ = ["NORM_TOLERANCE", "QUAT_FIELDS", "Quaternion", "unit_quaternion", "yaw_quaternion"]

@@ -28,6 +28,7 @@ from teleoplab.runtime.devices import (
     HapticCommand,
     JointCommand,
 )
+from teleoplab.runtime.orientation import QUAT_FIELDS
 from teleoplab.runtime.safety import SafetyOutput
 from teleoplab.runtime.timing import STAGES
 
@@ -54,8 +55,6 @@ def _state_row(state: ArmReading) -> tuple[float, ...]:
     return (state.x_m, state.y_m, state.z_m, float(state.valid))
 
 
-#: the hand stream's orientation fields (a tracker that gives one): unit quaternion, scalar first
-QUAT_FIELDS = ("qw", "qx", "qy", "qz")
 _NO_QUAT = (float("nan"),) * 4
 
 

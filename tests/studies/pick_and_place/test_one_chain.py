@@ -48,7 +48,7 @@ def _study_block(path: Path, start_s: float = 0.0) -> PickPlaceOnRuntime:
     rng = np.random.default_rng(SPEC.seed)
     protocol = PickPlaceOnRuntime(SPEC, draw_grasp_traits(rng), rng, start_s=start_s)
     with SessionLogWriter(path, {}) as log:
-        recorder = RuntimeRecorder(log, 1000.0, 100.0, dims=3)
+        recorder = RuntimeRecorder(log, 1000.0, 100.0, dims=3, oriented=True)
         for stream in session_streams(SPEC.log_wrist):
             log.add_stream(stream)
         run_block(recorder, protocol)

@@ -148,7 +148,7 @@ def _block(
     if setup is not None:
         setup(protocol.world)
     with SessionLogWriter(path, {"subject": "T", "group": "block"}) as log:
-        recorder = RuntimeRecorder(log, 1000.0, 100.0, dims=3)
+        recorder = RuntimeRecorder(log, 1000.0, 100.0, dims=3, oriented=True)
         for spec in session_streams(False):
             log.add_stream(spec)
         run_block(recorder, protocol)
@@ -192,7 +192,7 @@ def test_a_study_block_sets_the_world_up_again_after_unstable_physics(tmp_path: 
     assert protocol.restart_s is None and protocol.start_s > 0.0
     assert protocol.world.scene.physics_problem() is None  # a settled scene again
     with SessionLogWriter(tmp_path / "rest.mcap", {}) as log:  # the block's second trial
-        recorder = RuntimeRecorder(log, 1000.0, 100.0, dims=3)
+        recorder = RuntimeRecorder(log, 1000.0, 100.0, dims=3, oriented=True)
         for spec in session_streams(False):
             log.add_stream(spec)
         run_block(recorder, protocol)

@@ -41,7 +41,7 @@ from teleoplab.runtime.devices import (
     JointCommand,
 )
 from teleoplab.runtime.lsl_config import ensure_lsl_config
-from teleoplab.runtime.orientation import unit_quaternion
+from teleoplab.runtime.orientation import QUAT_FIELDS, unit_quaternion
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.safety import SafetyOutput
 from teleoplab.validation import FloatArray
@@ -188,7 +188,7 @@ class LslHandTracker(HandTracker):
     ) -> tuple[int, int, int, int] | None:
         """qw, qx, qy, qz's channels: ``quat_channel`` on (checked against the labels the
         stream declares), else those labelled so, else None (position only)."""
-        names = ("qw", "qx", "qy", "qz")
+        names = QUAT_FIELDS
         if self.quat_channel is None:
             if not all(n in labels for n in names):
                 return None

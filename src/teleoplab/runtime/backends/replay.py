@@ -41,8 +41,7 @@ from teleoplab.runtime.devices import (
     RobotArm,
     safe_haptic_command,
 )
-from teleoplab.runtime.orientation import Quaternion
-from teleoplab.runtime.recorder import QUAT_FIELDS
+from teleoplab.runtime.orientation import QUAT_FIELDS, Quaternion
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.session_config import JSONObject
 from teleoplab.validation import FloatArray
