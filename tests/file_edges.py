@@ -16,7 +16,7 @@ import json
 import random
 import signal
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -50,8 +50,13 @@ def _recording() -> Any:
     r = fake_recording("ch2/3")
     rk, mk = r.robot.t_s < 1.0, r.markers.t_s < 1.0  # a second: small files, fast reads
     robot = RobotStream(r.robot.t_s[rk], r.robot.q_rad[rk], r.robot.hand_xy_m[rk])
-    markers = MarkerStream(r.markers.t_s[mk], {k: v[mk] for k, v in r.markers.positions_m.items()})
-    return Recording.from_markers(r.metadata, robot, markers)
+    positions = {k: v[mk] for k, v in r.markers.positions_m.items()}
+    # a marker triad on the hand (5.2.3's rigid body): every recording edge carries one
+    positions["DEV1"] = positions["RWRA"] + [0.05, 0.0, 0.02]
+    positions["DEV2"] = positions["RWRA"] + [0.0, 0.04, 0.03]
+    body = {"markers": ["RWRA", "DEV1", "DEV2"], "origin": "RWRA"}
+    meta = replace(r.metadata, rigid_body=body)
+    return Recording.from_markers(meta, robot, MarkerStream(r.markers.t_s[mk], positions))
 
 
 def _mapping(folder: Path) -> Path:
