@@ -79,3 +79,15 @@ def test_a_recorded_orientation_is_streamed_with_its_labels(recorded_pose: Path)
     source = read_session(recorded_pose).streams["hand"]
     recorded = np.column_stack([source.column(q) for q in QUAT_FIELDS])
     assert np.array_equal(rows[:, -4:], recorded, equal_nan=True)
+
+
+def test_a_received_quaternion_is_renormalised_or_refused() -> None:
+    """What an LSL stream or a file sends becomes a unit quaternion, or no orientation."""
+    from teleoplab.runtime.orientation import unit_quaternion, yaw_quaternion
+
+    rounded = unit_quaternion((0.7071, 0.0, 0.0, 0.7071))  # four printed digits
+    assert rounded is not None and abs(sum(c * c for c in rounded) - 1.0) < 1e-15
+    assert unit_quaternion((2.0, 0.0, 0.0, 0.0)) is None  # not a rotation: a broken sample
+    assert unit_quaternion((float("nan"), 0.0, 0.0, 1.0)) is None  # the rigid body lost
+    expected = Rotation.from_rotvec([0.0, 0.0, -2.5]).as_quat(scalar_first=True)
+    np.testing.assert_allclose(yaw_quaternion(-2.5), expected, atol=1e-15)
