@@ -59,7 +59,8 @@ class RigidBody:
     body's (``origin``), and optionally their shape in the body frame (``reference_m`` [m]).
 
     ``min_spread_m``: the least RMS distance of the seen markers from their best-fit line for
-    a frame's orientation to count as defined [m]."""
+    a frame's orientation to count as defined [m]; 5 mm is this module's choice (a device's
+    markers span centimetres), not a published figure."""
 
     markers: tuple[str, ...]
     origin: str
