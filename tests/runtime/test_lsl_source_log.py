@@ -19,6 +19,7 @@ pylsl = pytest.importorskip("pylsl")
 from teleoplab.errors import InputError  # noqa: E402
 from teleoplab.io.sessionlog import SessionLogWriter, StreamSpec, read_session  # noqa: E402
 from teleoplab.runtime.lsl_source import CHANNELS_3D, recorded_hand  # noqa: E402
+from teleoplab.runtime.orientation import QUAT_FIELDS  # noqa: E402
 
 pytestmark = pytest.mark.lsl
 SRC = Path(__file__).parents[2] / "src"
@@ -47,7 +48,8 @@ def test_a_recorded_3d_hand_is_streamed_sample_for_sample(pick_and_place_log: Pa
         found = pylsl.resolve_byprop("name", name, 1, 30.0)
         assert found
         inlet = pylsl.StreamInlet(found[0], max_buflen=30)
-        assert _labels(inlet.info(timeout=10.0)) == list(CHANNELS_3D)
+        # the grasping person's hand turns: its orientation follows, labelled (issue 17)
+        assert _labels(inlet.info(timeout=10.0)) == [*CHANNELS_3D, *QUAT_FIELDS]
         rows, stamps = [], []
         while len(rows) < 120:  # the first second of it
             sample, stamp = inlet.pull_sample(timeout=10.0)
@@ -62,6 +64,8 @@ def test_a_recorded_3d_hand_is_streamed_sample_for_sample(pick_and_place_log: Pa
     expected = hand.values[first : first + len(rows), :4]  # x, y, z, valid
     assert np.array_equal(rows_a[:, :4], expected)
     assert np.array_equal(rows_a[:, 4], np.arange(first, first + len(rows)))
+    quat = np.column_stack([hand.column(q) for q in QUAT_FIELDS])[first : first + len(rows)]
+    assert np.array_equal(rows_a[:, 5:], quat)
     recorded = np.diff(hand.column("source_t_s")[first : first + len(rows)])
     assert np.median(np.diff(stamps)) == pytest.approx(np.median(recorded), rel=0.1)
 
