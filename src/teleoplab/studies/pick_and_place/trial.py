@@ -112,6 +112,7 @@ class Look:
     tilt_rad: float
     deflection_m: tuple[float, float]
     lift_m: float
+    yaw_rad: float = 0.0
 
 
 def look_at(sc: PickPlaceScene) -> Look:
@@ -119,7 +120,7 @@ def look_at(sc: PickPlaceScene) -> Look:
     obj, hand = sc.object_pos_m(), sc.hand_pos_m()
     obj.flags.writeable = hand.flags.writeable = False
     lift = float(obj[2] - _support_height(float(obj[0]), float(obj[1])))
-    return Look(hand, obj, sc.object_tilt_rad(), sc.wall_deflection_m(), lift)
+    return Look(hand, obj, sc.object_tilt_rad(), sc.wall_deflection_m(), lift, sc.object_yaw_rad())
 
 
 def _gaps(world: PickPlaceWorld, look: Look) -> tuple[float, float]:
@@ -200,6 +201,7 @@ def person_stimuli(
         felt_force_n=world.device.felt_motor_force_n(),
         pressure_n=pressure,
         vibration_n=vibration,
+        object_yaw_rad=look.yaw_rad,
     )
 
 
