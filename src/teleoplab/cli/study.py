@@ -39,6 +39,9 @@ def register(parent: typer.Typer) -> None:
         study_app.command(study.name, help=_help(study), short_help=study.summary)(
             study_command(study)
         )
+    from teleoplab.cli._power import power_app
+
+    study_app.add_typer(power_app(STUDIES), name="power")
     parent.add_typer(study_app, name="study")
 
 

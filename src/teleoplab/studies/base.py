@@ -23,9 +23,12 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from numbers import Real
 from pathlib import Path
-from typing import Any, ClassVar, Generic, Protocol, Self, TypeAlias, TypeVar
+from typing import TYPE_CHECKING, Any, ClassVar, Generic, Protocol, Self, TypeAlias, TypeVar
 
 from teleoplab.errors import ConfigError
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 T = TypeVar("T")
 
@@ -142,6 +145,18 @@ class Study(ABC, Generic[C, R]):
     @abstractmethod
     def report(self, results: R, out_dir: Path) -> list[Path]:
         """Write results.json, tables, figures and the study's page; return the files."""
+
+    def tested_effects(self, results: R) -> pd.DataFrame:
+        """Every effect ``analyze`` tested, one row each
+        (:data:`teleoplab.studies.power.effects.EFFECT_COLUMNS`): what ``teleoplab study
+        power`` counts. A study that does not say cannot be planned with it."""
+        raise ConfigError(f"study {self.name} does not list the effects it tests, so its "
+                          "power cannot be estimated (Study.tested_effects)")  # fmt: skip
+
+    def subject_table(self, results: R) -> pd.DataFrame:
+        """The per-subject values the study's tests ran on (what a power run stores)."""
+        raise ConfigError(f"study {self.name} does not give its per-subject table "
+                          "(Study.subject_table)")  # fmt: skip
 
 
 #: A study of some config and results: what a registry of studies holds (each study's config

@@ -19,6 +19,8 @@ from typing import TYPE_CHECKING, ClassVar
 from teleoplab.studies.base import Study, StudyConfig, setting
 
 if TYPE_CHECKING:
+    import pandas as pd
+
     from teleoplab.studies.mimicry.statistics import MimicryResults
 
 # Kept light (no numpy, no scipy): the command line builds its options from this module.
@@ -92,6 +94,16 @@ class MimicryStudy(Study[MimicryStudyConfig, "MimicryResults"]):
         from teleoplab.studies.mimicry.report import write_report
 
         return list(write_report(results, out_dir).values())
+
+    def tested_effects(self, results: MimicryResults) -> pd.DataFrame:
+        from teleoplab.studies.mimicry.effects import tested_effects
+
+        return tested_effects(results)
+
+    def subject_table(self, results: MimicryResults) -> pd.DataFrame:
+        from teleoplab.studies.mimicry.effects import subject_table
+
+        return subject_table(results)
 
 
 STUDY = MimicryStudy()

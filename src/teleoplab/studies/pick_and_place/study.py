@@ -18,6 +18,8 @@ from typing import TYPE_CHECKING, ClassVar
 from teleoplab.studies.base import Study, StudyConfig, setting
 
 if TYPE_CHECKING:
+    import pandas as pd
+
     from teleoplab.studies.pick_and_place.statistics import PickAndPlaceResults
 
 
@@ -119,6 +121,16 @@ class PickAndPlaceStudy(Study[PickAndPlaceStudyConfig, "PickAndPlaceResults"]):
         from teleoplab.studies.pick_and_place.report import write_report
 
         return write_report(results, out_dir)
+
+    def tested_effects(self, results: PickAndPlaceResults) -> pd.DataFrame:
+        from teleoplab.studies.pick_and_place.effects import tested_effects
+
+        return tested_effects(results)
+
+    def subject_table(self, results: PickAndPlaceResults) -> pd.DataFrame:
+        from teleoplab.studies.pick_and_place.effects import subject_table
+
+        return subject_table(results)
 
 
 STUDY = PickAndPlaceStudy()

@@ -24,6 +24,8 @@ from teleoplab.errors import ConfigError
 from teleoplab.studies.base import Study, StudyConfig, setting
 
 if TYPE_CHECKING:
+    import pandas as pd
+
     from teleoplab.studies.targeting.logs import TargetingAnalysis
     from teleoplab.studies.targeting.protocol import SubjectResult
 
@@ -148,6 +150,16 @@ class TargetingStudy(Study[TargetingStudyConfig, "TargetingAnalysis"]):
         from teleoplab.studies.targeting.logs import write_logs_report
 
         return write_logs_report(results, out_dir)
+
+    def tested_effects(self, results: TargetingAnalysis) -> pd.DataFrame:
+        from teleoplab.studies.targeting.effects import tested_effects
+
+        return tested_effects(results)
+
+    def subject_table(self, results: TargetingAnalysis) -> pd.DataFrame:
+        from teleoplab.studies.targeting.effects import subject_table
+
+        return subject_table(results)
 
 
 def _write_summary(out: Path, subjects: list[SubjectResult], wall_s: float) -> None:
