@@ -88,4 +88,3 @@ class SyntheticStudy(Study[SyntheticConfig, SyntheticResults]):
 
 
 STUDY = SyntheticStudy()
-

@@ -33,7 +33,7 @@ def test_a_real_effect_gains_power_with_subjects_and_a_null_one_stays_at_chance(
     assert ((table["ci_low"] <= table["power"]) & (table["power"] <= table["ci_high"])).all()
 
 
-class Interrupt(Exception):
+class InterruptedRunError(Exception):
     pass
 
 
@@ -44,9 +44,9 @@ def test_an_interrupted_run_resumes_and_equals_an_uninterrupted_one(tmp_path):
     def stop_after_two(task, result):
         seen.append(task.name)
         if len(seen) == 2:
-            raise Interrupt
+            raise InterruptedRunError
 
-    with pytest.raises(Interrupt):
+    with pytest.raises(InterruptedRunError):
         run_power(p, tmp_path / "a", workers=0, progress=False, on_stored=stop_after_two)
     resumed_names = []
     resumed = run_power(p, tmp_path / "a", workers=0, progress=False,

@@ -48,7 +48,7 @@ def stream(
         from distributed import as_completed
 
         futures = {client.submit(fn, t, key=f"power-{names(t)}", pure=False): t for t in tasks}
-        for future in as_completed(futures):  # type: ignore[no-untyped-call]
+        for future in as_completed(futures, loop=client.loop):  # type: ignore[no-untyped-call]
             task = futures[future]
             error = future.exception()
             if error is None:
