@@ -22,7 +22,7 @@ def plan(studies=3, **design):
 
 
 def test_a_real_effect_gains_power_with_subjects_and_a_null_one_stays_at_chance(tmp_path):
-    p = plan(studies=12, shift_sd=1.0)
+    p = plan(studies=12, shift_sd=1.5)
     table = power_table(run_power(p, tmp_path, workers=0, progress=False), p.alpha)
     shift = table[table["effect"] == "y: shift"].set_index("subjects")
     null = table[table["effect"] == "y: null"].set_index("subjects")

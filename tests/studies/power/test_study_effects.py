@@ -41,9 +41,18 @@ def _pick_and_place_trials(seed=0, subjects=6, grip_effect_n=3.0):
             values = rng.normal(size=len(METRICS)) + rng.normal()
             row = dict(zip(METRICS, values, strict=True))
             row["peak_grip_force_n"] += grip_effect_n * (1 - grip)  # feedback lowers grip force
-            rows.append({"group": "flexible" if s % 2 else "rigid", "subject": f"S{s}",
-                         **dict(zip(FACTORS, map(bool, (grip, contact, vibration)), strict=True)),
-                         "condition": f"{grip}{contact}{vibration}", "controller": "switching", "physics_unstable": False, **row})  # fmt: skip
+            flags = dict(zip(FACTORS, map(bool, (grip, contact, vibration)), strict=True))
+            rows.append(
+                {
+                    "group": "flexible" if s % 2 else "rigid",
+                    "subject": f"S{s}",
+                    "condition": f"{grip}{contact}{vibration}",
+                    **flags,
+                    "controller": "switching",
+                    "physics_unstable": False,
+                    **row,
+                }
+            )
     return pd.DataFrame(rows)
 
 

@@ -63,6 +63,11 @@ def design_settings(config: StudyConfig) -> dict[str, Any]:
             for f in dataclasses.fields(config) if f.name not in RUN_FIELDS}  # fmt: skip
 
 
+def _with(config: StudyConfig, **changes: Any) -> StudyConfig:
+    """``config`` with ``changes`` (fields of the study's own Config; it checks them)."""
+    return dataclasses.replace(config, **changes)
+
+
 @dataclass(frozen=True)
 class PowerTask:
     """One simulated study of the grid: the study, its full config (subjects and seed set, run
@@ -107,7 +112,7 @@ class PowerPlan:
         if self.base.seed < 0:
             raise ConfigError(f"--seed must be 0 or more for a power run, got {self.base.seed}")
         for n in self.subject_counts:  # the study's own bounds on subjects, by its own message
-            dataclasses.replace(self.base, subjects=n)
+            _with(self.base, subjects=n)
 
     @property
     def key(self) -> str:
@@ -122,8 +127,8 @@ class PowerPlan:
     def _config(self, subjects: int, index: int) -> StudyConfig:
         """Study ``index`` of the ``subjects`` cell: its own seed, run inline, no bars."""
         seed = study_seed(self.base.seed, subjects, index)
-        return dataclasses.replace(self.base, subjects=subjects, seed=seed, workers=0,
-                                   progress=False, scheduler=None)  # fmt: skip
+        return _with(self.base, subjects=subjects, seed=seed, workers=0, progress=False,
+                     scheduler=None)  # fmt: skip
 
 
 __all__ = ["PowerPlan", "PowerTask", "config_key", "parse_subjects", "study_seed"]

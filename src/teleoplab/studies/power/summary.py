@@ -44,14 +44,20 @@ def power_table(effects: pd.DataFrame, alpha: float) -> pd.DataFrame:
         low, high = proportion_confint(hits, total, alpha=1 - CI_LEVEL, method=CI_METHOD)
         rows.append({
             "family": family, "effect": effect, "subjects": int(n), "studies": total,
-            "significant": hits, "power": hits / total, "ci_low": float(low),
-            "ci_high": float(high), "power_corrected": int(cell["hit_corrected"].sum()) / total,
+            "significant": hits, "power": hits / total, "ci_low": _share(low),
+            "ci_high": _share(high), "power_corrected": int(cell["hit_corrected"].sum()) / total,
             "median_effect_size": float(cell["effect_size"].median()),
             "effect_size_name": str(cell["effect_size_name"].iloc[0]),
             "not_computed": int(cell["missing"].sum()),
         })  # fmt: skip
     rows.sort(key=lambda r: (order.index((r["family"], r["effect"])), r["subjects"]))
     return pd.DataFrame(rows, columns=list(POWER_COLUMNS))
+
+
+def _share(value: float) -> float:
+    """A bound of the interval inside [0, 1] (Wilson's bounds of 0 or n successes are 0 and
+    1, give or take a rounding error)."""
+    return min(1.0, max(0.0, float(value)))
 
 
 def chance_level_effects(table: pd.DataFrame, alpha: float) -> pd.DataFrame:
