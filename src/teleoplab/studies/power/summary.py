@@ -57,7 +57,7 @@ def power_table(effects: pd.DataFrame, alpha: float) -> pd.DataFrame:
 def _share(value: float) -> float:
     """A bound of the interval inside [0, 1] (Wilson's bounds of 0 or n successes are 0 and
     1, give or take a rounding error)."""
-    return min(1.0, max(0.0, float(value)))
+    return min(1.0, max(0.0, round(float(value), 12)))
 
 
 def chance_level_effects(table: pd.DataFrame, alpha: float) -> pd.DataFrame:
