@@ -87,3 +87,15 @@ def test_the_report_marks_the_effect_found_only_by_chance(tmp_path):
     assert "no more often than chance" in page and "y: null" in page
     csv = pd.read_csv(tmp_path / "power.csv")
     assert set(csv["effect"]) == {"y: shift", "y: null"} and set(csv["subjects"]) == {4, 8}
+
+
+def test_a_damaged_stored_study_is_a_clear_error(tmp_path):
+    from teleoplab.errors import FileFormatError
+
+    p = plan(studies=1)
+    run_power(p, tmp_path, workers=0, progress=False)
+    task = p.tasks()[0]
+    stored = tmp_path / "runs" / p.key / f"{task.name}.effects.parquet"
+    stored.write_bytes(stored.read_bytes()[:40])
+    with pytest.raises(FileFormatError, match="not a readable stored study"):
+        run_power(p, tmp_path, workers=0, progress=False)

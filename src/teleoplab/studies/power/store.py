@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 
 import pandas as pd
 
-from teleoplab.errors import ConfigError
+from teleoplab.errors import ConfigError, FileFormatError
 from teleoplab.io.outputs import writing
 from teleoplab.studies.power.task import TaskResult
 
@@ -76,15 +76,31 @@ class PowerStore:
 
     def load(self, task: PowerTask) -> TaskResult:
         """A stored study, as it was stored."""
-        effects = pd.read_parquet(self._path(task, "effects"))
+        effects = self._read(task, "effects")
         cpu_s = float(effects["cpu_s"].iloc[0]) if len(effects) else float("nan")
-        subjects = pd.read_parquet(self._path(task, "subjects"))
+        subjects = self._read(task, "subjects")
         return TaskResult(subjects, effects.drop(columns=list(TASK_COLUMNS)), cpu_s)
 
     def effects(self, tasks: list[PowerTask]) -> pd.DataFrame:
         """The stored effects of ``tasks``, one table, with :data:`TASK_COLUMNS`."""
-        frames = [pd.read_parquet(self._path(t, "effects")) for t in tasks]
-        return pd.concat(frames, ignore_index=True)
+        return pd.concat([self._read(t, "effects") for t in tasks], ignore_index=True)
+
+    def _read(self, task: PowerTask, part: str) -> pd.DataFrame:
+        """One stored table; a damaged or foreign file is one clear error naming it."""
+        path = self._path(task, part)
+        try:
+            table = pd.read_parquet(path)
+        except Exception as exc:  # pyarrow raises its own errors for a damaged file
+            raise FileFormatError(
+                f"{path}: not a readable stored study ({type(exc).__name__}); "
+                "delete it and run again to simulate that study anew"
+            ) from None
+        if part == "effects" and not set(TASK_COLUMNS) <= set(table.columns):
+            raise FileFormatError(
+                f"{path}: not a stored study's effects (no "
+                f"{', '.join(TASK_COLUMNS)}); delete it and run again"
+            )
+        return table
 
 
 __all__ = ["TASK_COLUMNS", "PowerStore"]
