@@ -84,7 +84,7 @@ def _grid(args: argparse.Namespace) -> dict[str, float]:
     plan = PowerPlan(study, base, counts, args.grid_studies)
     with tempfile.TemporaryDirectory(prefix="power-grid-bench-") as tmp:
         wall0 = time.perf_counter()
-        effects = run_power(plan, Path(tmp), workers=args.workers, progress=False)
+        effects = run_power(plan, Path(tmp), workers=args.workers)  # the bar: on stderr
         wall_s = time.perf_counter() - wall0
     cpu_s = float(effects.groupby("seed")["cpu_s"].first().sum())
     n = len(plan.tasks())

@@ -151,6 +151,24 @@ def _read_session(path: Path) -> object:
     return read_session(path)
 
 
+def _power_stored(folder: Path) -> Path:
+    import pandas as pd
+
+    path = folder / "n004-k0000-seed1.effects.parquet"
+    pd.DataFrame({"family": ["factor"], "effect": ["y: shift"], "p": [0.01],
+                  "p_corrected": [0.02], "effect_size": [0.4],
+                  "effect_size_name": ["partial eta squared"], "not_computed": [""],
+                  "subjects": [4], "study_index": [0], "seed": [1],
+                  "cpu_s": [0.1]}).to_parquet(path, index=False)  # fmt: skip
+    return path
+
+
+def _read_power(path: Path) -> object:
+    from teleoplab.studies.power.store import read_stored
+
+    return read_stored(path)
+
+
 # The console's message edge (one client frame, docs/console-protocol.md): the same damage as
 # a file, read by the server's parser; a frame is either a message or a MessageError.
 _CONSOLE_FRAMES = {
@@ -190,6 +208,7 @@ EDGES = {
         Edge("recording_xdf", "r.xdf", _xdf, _read_recording),
         Edge("recording_mcap", "r.mcap", _session_log, _read_recording),
         Edge("session_log", "r.mcap", _session_log, _read_session),
+        Edge("power_store", "n004-k0000-seed1.effects.parquet", _power_stored, _read_power),
         *(Edge(n, f"{n}.json", _frame(n), _read_frame, is_json=True) for n in _CONSOLE_FRAMES),
     )
 }

@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from .file_edges import EDGES, mutate, outcome
 
 FAST = ["mapping", "protocol", "kept_calibration", "xy_csv", "recording_csv", "session_log",
-        "console_pointer", "console_answer", "console_start"]  # fmt: skip
+        "console_pointer", "console_answer", "console_start", "power_store"]  # fmt: skip
 SLOW = ["recording_mcap", "recording_xdf", "recording_c3d"]  # a child process per C3D read
 
 

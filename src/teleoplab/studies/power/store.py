@@ -86,21 +86,23 @@ class PowerStore:
         return pd.concat([self._read(t, "effects") for t in tasks], ignore_index=True)
 
     def _read(self, task: PowerTask, part: str) -> pd.DataFrame:
-        """One stored table; a damaged or foreign file is one clear error naming it."""
-        path = self._path(task, part)
-        try:
-            table = pd.read_parquet(path)
-        except Exception as exc:  # pyarrow raises its own errors for a damaged file
-            raise FileFormatError(
-                f"{path}: not a readable stored study ({type(exc).__name__}); "
-                "delete it and run again to simulate that study anew"
-            ) from None
-        if part == "effects" and not set(TASK_COLUMNS) <= set(table.columns):
-            raise FileFormatError(
-                f"{path}: not a stored study's effects (no "
-                f"{', '.join(TASK_COLUMNS)}); delete it and run again"
-            )
-        return table
+        return read_stored(self._path(task, part))
 
 
-__all__ = ["TASK_COLUMNS", "PowerStore"]
+def read_stored(path: Path) -> pd.DataFrame:
+    """One stored table (``*.subjects.parquet`` or ``*.effects.parquet``); a damaged or
+    foreign file is one clear error naming it and what to do."""
+    try:
+        table = pd.read_parquet(path)
+    except Exception as exc:  # pyarrow raises its own errors for a damaged file
+        raise FileFormatError(
+            f"{path}: not a readable stored study ({type(exc).__name__}); "
+            "delete it and run again to simulate that study anew"
+        ) from None
+    if path.name.endswith(".effects.parquet") and not set(TASK_COLUMNS) <= set(table.columns):
+        raise FileFormatError(f"{path}: not a stored study's effects (no "
+                              f"{', '.join(TASK_COLUMNS)}); delete it and run again")  # fmt: skip
+    return table
+
+
+__all__ = ["TASK_COLUMNS", "PowerStore", "read_stored"]
