@@ -84,7 +84,7 @@ def test_the_report_marks_the_effect_found_only_by_chance(tmp_path):
     doc = json.loads((tmp_path / "power.json").read_text())
     assert doc["chance_level_effects"] == ["y: null"]
     page = (tmp_path / "index.html").read_text()
-    assert "no more often than chance" in page and "y: null" in page
+    assert "no more often than chance could explain" in page and "y: null" in page
     csv = pd.read_csv(tmp_path / "power.csv")
     assert set(csv["effect"]) == {"y: shift", "y: null"} and set(csv["subjects"]) == {4, 8}
 

@@ -27,6 +27,9 @@ from teleoplab.studies.power.summary import (
     subjects_for_power,
 )
 
+#: An interval whose upper end is above this is too wide to call an effect absent.
+WIDE_UPPER = 0.5
+
 _STYLE = (
     "body{font:15px/1.45 system-ui,sans-serif;max-width:62em;margin:1em auto;padding:0 1em}"
     "table{border-collapse:collapse;margin:.6em 0;font-size:13px}td,th{border:1px solid #ccc;"
@@ -117,12 +120,19 @@ def _chance_sentence(chance: pd.DataFrame, alpha: float) -> str:
                 "gives at the largest subject count.")  # fmt: skip
     n = int(chance["subjects"].iloc[0])
     names = ", ".join(chance["effect"])
-    return (
-        f"{len(chance)} effects are found at {n} subjects no more often than chance (their "
-        f"interval reaches down to alpha = {alpha:g}): {names}. The simulated people do not "
-        "produce these effects, or too weakly for these subject counts: low power here is the "
-        "honest answer, and more simulated subjects will not reveal them."
+    text = (
+        f"At {n} subjects, {len(chance)} effect(s) are found no more often than chance could "
+        f"explain (the 95 % interval of their power reaches down to alpha = {alpha:g}): "
+        f"{names}. Either the simulated people do not produce these effects, or produce them "
+        "too weakly for these subject counts: low power here is the honest answer, and more "
+        "subjects of this model are not the way to find them."
     )
+    wide = int((chance["ci_high"] > WIDE_UPPER).sum())
+    if wide:
+        text += (f" For {wide} of them the interval is still wide (its upper end above "
+                 f"{WIDE_UPPER:g}): more --studies would tell chance from a weak "
+                 "effect.")  # fmt: skip
+    return text
 
 
 def _table_html(table: pd.DataFrame) -> str:
