@@ -31,7 +31,11 @@ def plot_power_curves(table: pd.DataFrame, study: str, alpha: float, path: Path)
         _panel(ax, table[table["family"] == family], family, alpha)
     counts = sorted(table["subjects"].unique())
     studies = int(table["studies"].max())
-    fig.suptitle(f"{study}: power against subjects ({studies} simulated studies per count)")
+    fig.suptitle(
+        f"{study}: power against subjects ({studies} simulated studies per count)"
+        if studies != 1
+        else f"{study}: power against subjects (1 simulated study)"
+    )
     axes[-1, 0].set_xlabel("subjects")
     for ax in axes[:, 0]:
         ax.set_xticks(counts)
