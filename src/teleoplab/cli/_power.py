@@ -116,7 +116,7 @@ def run_power_command(
     overwrite: bool,
 ) -> None:
     """Plan, check OUT, run (resuming), report; a teleoplab error is one line and exit 2."""
-    from teleoplab.studies.power.grid import resumable, run_power
+    from teleoplab.studies.power.grid import refused_studies, resumable, run_power
     from teleoplab.studies.power.plan import PowerPlan, parse_subjects
     from teleoplab.studies.power.report import write_power_report
 
@@ -130,7 +130,7 @@ def run_power_command(
         if stored:
             typer.echo(f"resuming: {stored} of {len(plan.tasks())} studies already in {out}/runs")
         effects = run_power(plan, out, scheduler=scheduler, workers=workers)
-        files = write_power_report(plan, effects, out)
+        files = write_power_report(plan, effects, out, refused_studies(plan, out))
     except TeleoplabError as exc:
         raise fail(str(exc)) from None
     typer.echo(f"{len(files)} files in {out}; start with {files[0]}")

@@ -99,3 +99,31 @@ def test_a_damaged_stored_study_is_a_clear_error(tmp_path):
     stored.write_bytes(stored.read_bytes()[:40])
     with pytest.raises(FileFormatError, match="not a readable stored study"):
         run_power(p, tmp_path, workers=0, progress=False)
+
+
+def test_a_study_its_own_analysis_refuses_is_stored_counted_and_not_retried(tmp_path, monkeypatch):
+    from teleoplab.errors import InputError
+    from teleoplab.studies.power.grid import refused_studies
+
+    p = plan(studies=2)
+    refused = p.tasks()[0]
+    original = STUDY.analyze
+
+    def analyze(logs, config):
+        if config.seed == refused.seed:
+            raise InputError("a fit the reader refuses")
+        return original(logs, config)
+
+    monkeypatch.setattr(STUDY, "analyze", analyze)
+    effects = run_power(p, tmp_path, workers=0, progress=False)
+    failures = refused_studies(p, tmp_path)
+    assert list(failures["seed"]) == [refused.seed]
+    assert failures["failed"].iloc[0] == "InputError: a fit the reader refuses"
+    table = power_table(effects, p.alpha, failures).set_index(["effect", "subjects"])
+    assert table.loc[("y: shift", 4), ["studies", "refused_studies"]].tolist() == [1, 1]
+    assert table.loc[("y: shift", 8), ["studies", "refused_studies"]].tolist() == [2, 0]
+    again = []
+    run_power(p, tmp_path, workers=0, progress=False, on_stored=lambda t, r: again.append(t))
+    assert again == []  # the refusal is the seed's: stored, not retried
+    page = write_power_report(p, effects, tmp_path, failures)[0].read_text()
+    assert "1 of 4 simulated studies were refused" in page

@@ -71,10 +71,15 @@ def _name(task: PowerTask) -> str:
     return f"{task.key}-{task.name}"
 
 
+def refused_studies(plan: PowerPlan, out_dir: Path) -> pd.DataFrame:
+    """The plan's studies that the study's own code refused (subjects, seed, the reason)."""
+    return PowerStore(Path(out_dir) / "runs", plan).failures(plan.tasks())
+
+
 def resumable(plan: PowerPlan, out_dir: Path) -> int:
     """How many of the plan's studies ``out_dir`` already holds."""
     store = PowerStore(Path(out_dir) / "runs", plan)
     return sum(store.has(t) for t in plan.tasks())
 
 
-__all__ = ["PowerTasksFailedError", "resumable", "run_power"]
+__all__ = ["PowerTasksFailedError", "refused_studies", "resumable", "run_power"]

@@ -38,11 +38,15 @@ _STYLE = (
 )
 
 
-def write_power_report(plan: PowerPlan, effects: pd.DataFrame, out_dir: Path) -> list[Path]:
+def write_power_report(
+    plan: PowerPlan, effects: pd.DataFrame, out_dir: Path, failures: pd.DataFrame | None = None
+) -> list[Path]:
     """power.csv, power_curves.png, power.json and index.html into ``out_dir``; the files
-    written, the page first."""
+    written, the page first. ``failures``: the studies the study's own code refused."""
     out = Path(out_dir)
-    table = power_table(effects, plan.alpha)
+    failures = failures if failures is not None else pd.DataFrame(
+        columns=["subjects", "seed", "failed"])  # fmt: skip
+    table = power_table(effects, plan.alpha, failures)
     files = {"csv": out / "power.csv", "figure": out / "power_curves.png",
              "json": out / "power.json", "page": out / "index.html"}  # fmt: skip
     from teleoplab.studies.power.figures import plot_power_curves
@@ -57,26 +61,29 @@ def write_power_report(plan: PowerPlan, effects: pd.DataFrame, out_dir: Path) ->
         "studies_per_count": plan.studies, "alpha": plan.alpha, "ci": f"95 % {CI_METHOD}",
         "chance_level_effects": list(chance["effect"]),
         "cpu_s_per_study": float(effects.groupby("seed")["cpu_s"].first().mean()),
+        "refused_studies": failures.to_dict(orient="records"),
     }  # fmt: skip
-    page = _page(plan, table, files["figure"].name)
+    page = _page(plan, table, files["figure"].name, failures)
     with writing(out):
         files["json"].write_text(json.dumps(doc, indent=2), encoding="utf-8")
         files["page"].write_text(page, encoding="utf-8")
     return [files["page"], files["csv"], files["figure"], files["json"]]
 
 
-def _page(plan: PowerPlan, table: pd.DataFrame, figure: str) -> str:
+def _page(plan: PowerPlan, table: pd.DataFrame, figure: str, failures: pd.DataFrame) -> str:
     name = html.escape(plan.study.name)
     return (
         "<!doctype html><html lang='en'><head><meta charset='utf-8'>"
         f"<title>Power of the {name} study</title><style>{_STYLE}</style></head><body>"
         f"<h1>Power of the {name} study, from simulated studies</h1>"
-        + html_section(plan, table, figure)
+        + html_section(plan, table, figure, failures)
         + "</body></html>"
     )
 
 
-def html_section(plan: PowerPlan, table: pd.DataFrame, figure: str) -> str:
+def html_section(
+    plan: PowerPlan, table: pd.DataFrame, figure: str, failures: pd.DataFrame | None = None
+) -> str:
     """The power section: the grid, the curves with what they do not say, the table."""
     esc = html.escape
     alpha = plan.alpha
@@ -107,6 +114,16 @@ def html_section(plan: PowerPlan, table: pd.DataFrame, figure: str) -> str:
         "people, and one the model lacks may be there. Plan with a margin, and only on the "
         "effects whose mechanism the model has.</p>",
     ]
+    if failures is not None and len(failures):
+        reasons = failures["failed"].str.split(":").str[0].value_counts()
+        why = ", ".join(f"{n} x {r}" for r, n in reasons.items())
+        parts.append(
+            f"<p class='caveat'>{len(failures)} of {len(plan.tasks())} simulated studies were "
+            f"refused by the study's own code ({esc(why)}; each reason is in power.json): "
+            "a lab's analysis would stop there too. The power above is among the studies "
+            "that could be analyzed (<code>studies</code>); <code>refused_studies</code> in "
+            "power.csv counts the others per subject count.</p>"
+        )
     if never:
         parts.append(f"<p>Never computed (too few subjects for the test, or no spread): "
                      f"{esc(', '.join(never))}.</p>")  # fmt: skip

@@ -59,12 +59,22 @@ class PowerStore:
     def _path(self, task: PowerTask, part: str) -> Path:
         return self.folder / f"{task.name}.{part}.parquet"
 
+    def _failed_path(self, task: PowerTask) -> Path:
+        return self.folder / f"{task.name}.failed.json"
+
     def has(self, task: PowerTask) -> bool:
-        """Whether ``task`` finished and was stored (its effects file is there)."""
-        return self._path(task, "effects").is_file()
+        """Whether ``task`` finished and was stored (its effects, or its refusal)."""
+        return self._path(task, "effects").is_file() or self._failed_path(task).is_file()
 
     def save(self, task: PowerTask, result: TaskResult) -> None:
-        """Store one finished study: its subjects, then its effects (the completion mark)."""
+        """Store one finished study: its subjects, then its effects (the completion mark); a
+        refused study as ``NAME.failed.json`` with the reason."""
+        if result.failed or result.effects is None or result.subjects is None:
+            doc = {"study": task.name, "subjects": task.subjects, "study_index": task.index,
+                   "seed": task.seed, "cpu_s": result.cpu_s, "failed": result.failed}  # fmt: skip
+            with writing(self._failed_path(task)):
+                self._failed_path(task).write_text(json.dumps(doc, indent=2))
+            return
         effects = result.effects.assign(subjects=task.subjects, study_index=task.index,
                                         seed=task.seed, cpu_s=result.cpu_s)  # fmt: skip
         for part, table in (("subjects", result.subjects), ("effects", effects)):
@@ -76,14 +86,30 @@ class PowerStore:
 
     def load(self, task: PowerTask) -> TaskResult:
         """A stored study, as it was stored."""
+        if self._failed_path(task).is_file():
+            doc = json.loads(self._failed_path(task).read_text())
+            return TaskResult(None, None, float(doc["cpu_s"]), failed=str(doc["failed"]))
         effects = self._read(task, "effects")
         cpu_s = float(effects["cpu_s"].iloc[0]) if len(effects) else float("nan")
         subjects = self._read(task, "subjects")
         return TaskResult(subjects, effects.drop(columns=list(TASK_COLUMNS)), cpu_s)
 
     def effects(self, tasks: list[PowerTask]) -> pd.DataFrame:
-        """The stored effects of ``tasks``, one table, with :data:`TASK_COLUMNS`."""
-        return pd.concat([self._read(t, "effects") for t in tasks], ignore_index=True)
+        """The stored effects of ``tasks``, one table, with :data:`TASK_COLUMNS` (refused
+        studies have none: :meth:`failures`)."""
+        done = [self._read(t, "effects") for t in tasks if self._path(t, "effects").is_file()]
+        if not done:
+            raise ConfigError(f"none of the {len(tasks)} simulated studies could be analyzed; "
+                              f"the reasons are in {self.folder}/*.failed.json")  # fmt: skip
+        return pd.concat(done, ignore_index=True)
+
+    def failures(self, tasks: list[PowerTask]) -> pd.DataFrame:
+        """The refused studies of ``tasks``: subjects, seed, the reason."""
+        rows = [self.load(t) for t in tasks if self._failed_path(t).is_file()]
+        names = [t for t in tasks if self._failed_path(t).is_file()]
+        return pd.DataFrame([{"subjects": t.subjects, "seed": t.seed, "failed": r.failed}
+                             for t, r in zip(names, rows, strict=True)],
+                            columns=["subjects", "seed", "failed"])  # fmt: skip
 
     def _read(self, task: PowerTask, part: str) -> pd.DataFrame:
         return read_stored(self._path(task, part))

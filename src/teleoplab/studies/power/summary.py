@@ -26,13 +26,18 @@ TARGET_POWER = 0.8
 
 POWER_COLUMNS = ("family", "effect", "subjects", "studies", "significant", "power", "ci_low",
                  "ci_high", "power_corrected", "median_effect_size", "effect_size_name",
-                 "not_computed")  # fmt: skip
+                 "not_computed", "refused_studies")  # fmt: skip
 
 
-def power_table(effects: pd.DataFrame, alpha: float) -> pd.DataFrame:
+def power_table(
+    effects: pd.DataFrame, alpha: float, failures: pd.DataFrame | None = None
+) -> pd.DataFrame:
     """One row per effect and subject count (:data:`POWER_COLUMNS`), from the stored effects
-    (one row per effect and study, with ``subjects`` and ``seed``)."""
+    (one row per effect and study, with ``subjects`` and ``seed``). ``failures`` (subjects,
+    seed, failed): the studies the study's own code refused; they are not in ``studies`` (the
+    power is among the analyzed studies) and are counted in ``refused_studies``."""
     studies = effects.groupby("subjects")["seed"].nunique()
+    refused = failures.groupby("subjects").size() if failures is not None else pd.Series()
     p_corr = effects["p_corrected"].where(np.isfinite(effects["p_corrected"]), effects["p"])
     marked = effects.assign(hit=effects["p"] < alpha, hit_corrected=p_corr < alpha,
                             missing=effects["not_computed"].fillna("") != "")  # fmt: skip
@@ -49,6 +54,7 @@ def power_table(effects: pd.DataFrame, alpha: float) -> pd.DataFrame:
             "median_effect_size": float(cell["effect_size"].median()),
             "effect_size_name": str(cell["effect_size_name"].iloc[0]),
             "not_computed": int(cell["missing"].sum()),
+            "refused_studies": int(refused.get(n, 0)),
         })  # fmt: skip
     rows.sort(key=lambda r: (order.index((r["family"], r["effect"])), r["subjects"]))
     return pd.DataFrame(rows, columns=list(POWER_COLUMNS))
