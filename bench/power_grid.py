@@ -85,15 +85,17 @@ def _grid(args: argparse.Namespace) -> dict[str, float]:
     with tempfile.TemporaryDirectory(prefix="power-grid-bench-") as tmp:
         wall0 = time.perf_counter()
         effects = run_power(plan, Path(tmp), workers=args.workers)  # the bar: on stderr
+        # (a study the study's own code refuses is stored as such: not in ``effects``)
         wall_s = time.perf_counter() - wall0
-    cpu_s = float(effects.groupby("seed")["cpu_s"].first().sum())
-    n = len(plan.tasks())
+    cpu_s = float(effects.groupby("seed")["cpu_s"].first().sum())  # the analyzed studies
+    n = int(effects["seed"].nunique())
     return {
-        "grid_studies": float(n),
+        "grid_studies": float(len(plan.tasks())),
+        "grid_studies_analyzed": float(n),
         "grid_wall_s": wall_s,
         "grid_study_cpu_s_sum": cpu_s,
         "grid_cpu_s_per_study": cpu_s / n,
-        "grid_parallel_efficiency": cpu_s / (wall_s * args.workers),
+        "grid_parallel_efficiency_analyzed": cpu_s / (wall_s * args.workers),
         "grid_workers": float(args.workers),
     }
 
