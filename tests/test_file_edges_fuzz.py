@@ -19,7 +19,8 @@ from hypothesis import strategies as st
 from .file_edges import EDGES, mutate, outcome
 
 FAST = ["mapping", "mapping_3d", "protocol", "kept_calibration", "xy_csv", "recording_csv",
-        "session_log", "console_pointer", "console_answer", "console_start"]  # fmt: skip
+        "session_log", "console_pointer", "console_answer", "console_start",
+        "power_store"]  # fmt: skip
 SLOW = ["recording_mcap", "recording_xdf", "recording_c3d"]  # a child process per C3D read
 ROS = ["recording_bag"]  # ROS 1 bags: Debian's rosbag (the ROS test run)
 
