@@ -13,7 +13,9 @@ from teleoplab.mapping import (
     Similarity,
     SimilarityParams,
     VariableSimilarity,
+    load_mapping,
     population_mapping,
+    save_mapping,
 )
 from teleoplab.mapping.synthetic import synthetic_recordings
 from teleoplab.mapping.vs_field import jacobian_params
@@ -234,3 +236,29 @@ def test_thinning_is_undone_for_white_noise() -> None:
     white = np.random.default_rng(0).normal(size=(2, 20000))
     assert thinning_inflation(white, 12) == pytest.approx(12, rel=0.3)
     assert thinning_inflation(np.cumsum(white, axis=1), 12) < 1.01
+
+
+def test_a_refinement_that_walks_to_infinity_keeps_the_segment_fit(tmp_path) -> None:
+    """A curvature eq. 2.4.6 reaches only in a limit (c_s -> inf with a flattening θ field:
+    ``x + k·x·x⊥``) sends Levenberg–Marquardt out along c_s and the offset slopes together;
+    such numbers are refused by the mapping file, so the fit keeps the segment-plane start,
+    says why, and the saved mapping loads (the targeting study's seed 845058081 wrote one its
+    own reader refused)."""
+    rng = np.random.default_rng(1)
+    t = np.arange(0, 60, 1 / 120)
+    hx = 0.15 * np.sin(2 * np.pi * t / 7.3) + 0.05 * np.sin(2 * np.pi * t / 2.1)
+    hy = 0.45 + 0.12 * np.sin(2 * np.pi * t / 5.9 + 1) + 0.04 * np.sin(2 * np.pi * t / 1.7)
+    human = np.column_stack([hx, hy])
+    perp = np.column_stack([-human[:, 1], human[:, 0]])
+    robot = human + 2.0 * human[:, :1] * perp + rng.normal(0, 0.002, human.shape)
+    model = VariableSimilarity(allow_fold=True).fit(human, robot)
+    assert "c_s" in model.refinement_.rejected and "cannot be right" in model.refinement_.rejected
+    assert model.params_ == model.segment_params_
+    path = tmp_path / "vs.json"
+    save_mapping(path, model)
+    assert load_mapping(path).params_ == model.params_
+    # without the walk the refinement is kept as before
+    plain = VariableSimilarity(allow_fold=True).fit(
+        human, human + rng.normal(0, 0.002, human.shape)
+    )
+    assert plain.refinement_.rejected == "" and plain.params_ != plain.segment_params_

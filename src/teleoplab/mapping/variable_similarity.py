@@ -6,13 +6,14 @@ blind reaching vary about linearly with hand position (Ghez et al., cited in 2.4
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from teleoplab.errors import ConfigError, FitError
+from teleoplab.errors import ConfigError, FileFormatError, FitError
 from teleoplab.mapping import vs_field, vs_refine, vs_segments
 from teleoplab.mapping._base import MotionMapping
 from teleoplab.mapping._threads import single_blas_thread
@@ -29,6 +30,7 @@ class VariableSimilaritySettings:
     :class:`VariableSimilarity` for their meaning)."""
 
     name: ClassVar[str] = "variable-similarity"
+    params_type: ClassVar[type[MappingParams]]  # the planar or the 3-D numbers
     fit_keywords: ClassVar[frozenset[str]] = frozenset({"recording_ids"})
 
     def __init__(
@@ -76,6 +78,38 @@ class VariableSimilaritySettings:
         """The refinement first fits the rotation field on every n-th sample
         (``THINNED_RATE_HZ``)."""
         return max(1, int(self.rate_hz // vs_refine.THINNED_RATE_HZ))
+
+    def accepted(
+        self, start: FloatArray, refinement: vs_refine.Refinement | None
+    ) -> tuple[FloatArray, vs_refine.Refinement | None]:
+        """The numbers the fit keeps: the refinement's, unless they cannot be right.
+
+        Eq. 2.4.6 has a limit it reaches only at infinity: with a flat rotation field
+        (``a_θ = b_θ = 0``) ``c_s·T(c_θ)·x`` and the offset planes' slopes are the same
+        columns, so a recording with a curvature the model cannot express lets
+        Levenberg–Marquardt walk out along that direction (``c_s`` and the slopes growing
+        together, their sum still fitting the samples). Such numbers are what the mapping
+        file refuses (:func:`~teleoplab.mapping.file_schema.check_plausible`) and extrapolate
+        wildly, so the fit keeps the segment-plane start (§2.4.4's own fit) and says why in
+        ``refinement_.rejected``. A start that cannot be right either is a :class:`FitError`.
+        """
+        from teleoplab.mapping.file_schema import check_plausible
+
+        def wrong(p: FloatArray) -> str:
+            numbers = dict(zip(self.params_type.units(), map(float, p), strict=True))
+            try:
+                check_plausible(self.name, numbers)
+            except FileFormatError as e:
+                return str(e)
+            return ""
+
+        if refinement is not None and (why := wrong(refinement.params)):
+            refinement = dataclasses.replace(refinement, rejected=why)
+        if refinement is not None and not refinement.rejected:
+            return refinement.params, refinement
+        if why := wrong(start):
+            raise FitError(f"the recordings do not determine a variable similarity: {why}")
+        return start, refinement
 
     @staticmethod
     def recording_labels(recording_ids: ArrayLike | None, n: int) -> FloatArray | None:
@@ -126,7 +160,7 @@ class VariableSimilarity(VariableSimilaritySettings, MotionMapping[VariableSimil
                 if self.method == "refined"
                 else None
             )
-            p = start if refinement is None else refinement.params
+            p, refinement = self.accepted(start, refinement)
             params = VariableSimilarityParams.from_vector(p)
             self._refuse_fold(params, human)
         # only a fit that is accepted replaces what the model learned before

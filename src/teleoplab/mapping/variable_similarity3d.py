@@ -60,7 +60,7 @@ class VariableSimilarity3D(VariableSimilaritySettings, MotionMapping3D[VariableS
                 if self.method == "refined"
                 else None
             )
-            p = segments if refinement is None else refinement.params
+            p, refinement = self.accepted(segments, refinement)
             params = VariableSimilarity3DParams.from_vector(p)
             self._refuse_fold(params, human)
         self.segment_params_ = VariableSimilarity3DParams.from_vector(segments)

@@ -31,6 +31,7 @@ class Refinement:
     converged: bool
     step: int = 1  # the θ plane was fitted on every step-th sample (1: on all of them)
     inflation: float = 1.0  # variance inflation that thinning was estimated to cost
+    rejected: str = ""  # why the fit kept the segment-plane start instead ("": it did not)
 
 
 class _LinearGivenRotation:
