@@ -27,6 +27,10 @@ from teleoplab.operator.grasp_traits import GraspTraits
 
 OPEN_APERTURE_M = 0.085  # the person opens as wide as the PR2 (0.086 m)
 TIGHTEN_SPEED_M_S = 0.02  # slow squeeze once contact is sensed
+#: How long the seen robot hand must look still before the person judges its position [s]
+#: (a few camera frames), and the longest they wait for it (:meth:`_seen_at_rest`).
+REST_LOOK_S = 0.1
+REST_WAIT_MAX_S = 1.0
 PHASES = (
     "reach",
     "approach",
@@ -221,10 +225,30 @@ class PickAndPlaceOperator:
         ):
             self._enter("correct", t)
 
+    def _seen_at_rest(self, t: float) -> bool:
+        """Has the person *seen* the robot's hand come to rest after their last movement?
+
+        Move-and-wait (Ferrell 1965, IEEE Trans. Hum. Factors Electron. HFE-6:24): an operator
+        whose remote hand lags behind their own makes a movement, then waits until the camera
+        shows the remote hand at rest before judging its error and correcting. The camera frame
+        judged must postdate the end of the movement, and the hand must look still over the last
+        :data:`REST_LOOK_S` of frames (moved less than a visible gap); after
+        :data:`REST_WAIT_MAX_S` the person judges what they see anyway.
+        """
+        seg_end = -np.inf if self._seg is None else self._seg.t0_s + self._seg.duration_s
+        if t - seg_end > REST_WAIT_MAX_S:
+            return True
+        now = self._seen(t)
+        before = self.history.seen(t, self.tr.visual_latency_s + REST_LOOK_S)
+        if now is None or before is None or t - self.tr.visual_latency_s - REST_LOOK_S < seg_end:
+            return False
+        return bool(np.linalg.norm(now.hand_m - before.hand_m) < self.tr.gap_visible_m)
+
     def _phase_correct(self, t: float) -> None:
-        """Visual correction of the hand relative to the object (Saunders & Knill 2005)."""
+        """Visual correction of the hand relative to the object (Saunders & Knill 2005), judged
+        on a view of the robot's hand at rest (:meth:`_seen_at_rest`)."""
         s = self._seen(t)
-        if s is None or (self._seg is not None and not self._seg.done(t)):
+        if s is None or not self._seen_at_rest(t):
             return
         # hand and object side by side: a relative judgement, finer than an absolute look
         rel_sd = 0.5 * np.array([self.tr.depth_sd_m, self.tr.lateral_sd_m, self.tr.height_sd_m])
