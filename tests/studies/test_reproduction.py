@@ -158,3 +158,16 @@ def test_pick_and_place_results_json_holds_what_its_reproduction_reads() -> None
     assert table.loc["block trial_time_s: on - off (vibration)", "direction_agrees"]
     assert table.loc["block - cup closing speed [m/s]", "simulated"] == pytest.approx(0.003)
     assert table.loc["questionnaire: highest condition mean [0-100]", "simulated"] == 60.0
+
+
+def test_each_row_says_which_robot_carried_the_gripper() -> None:
+    from teleoplab.studies.pick_and_place.statistics import PickAndPlaceResults
+
+    empty = pd.DataFrame()
+    trials = pd.DataFrame({"subject": ["S01"], "group": ["block"], "robot": ["pr2-arm"],
+                           "controller": "switching", "physics_unstable": False,
+                           "closing_speed_m_s": [0.03]})  # fmt: skip
+    doc = PickAndPlaceResults(trials, empty, empty, empty, empty, empty, empty).to_json()
+    assert doc["robot"] == "pr2-arm"
+    assert set(reproduction_table("pick-and-place", doc)["robot"]) == {"pr2-arm"}
+    assert set(reproduction_table("targeting", {})["robot"]) == {""}  # no robot in its results

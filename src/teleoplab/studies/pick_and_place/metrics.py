@@ -160,6 +160,7 @@ def trial_table(session: Session) -> pd.DataFrame:
         row = {
             "subject": meta["subject"],
             "group": meta["group"],
+            "robot": _robot(meta),
             "block": key[0],
             "label": block["label"],
             "controller": block["controller"],
@@ -185,6 +186,13 @@ def trial_table(session: Session) -> pd.DataFrame:
     table = pd.DataFrame(rows)
     table["condition"] = table.apply(_condition_name, axis=1)
     return table
+
+
+def _robot(meta: JSONObject) -> str:
+    """What carried the gripper (the world recipe's ``robot``; logs from before the arm: the
+    slides)."""
+    recipe = meta.get("renderer")
+    return str(recipe.get("robot", "slides")) if isinstance(recipe, dict) else "slides"
 
 
 def _condition_name(row: pd.Series) -> str:

@@ -195,6 +195,7 @@ class PickAndPlaceResults:
         )
         doc: dict[str, object] = clean({
             "trials": len(self.trials),
+            "robot": ",".join(sorted(set(self.trials.get("robot", pd.Series(["slides"]))))),
             "unstable_trials": len(self.unstable),
             "subjects": int(self.trials["subject"].nunique()),
             "anova": self.anova.to_dict(orient="records"),

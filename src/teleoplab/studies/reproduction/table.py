@@ -43,8 +43,8 @@ from teleoplab.errors import InputError
 
 ALPHA = 0.05
 CHANGE_DEAD_ZONE = 0.10
-COLUMNS = ("study", "quantity", "section", "dissertation", "simulated", "direction_agrees",
-           "note")  # fmt: skip
+COLUMNS = ("study", "robot", "quantity", "section", "dissertation", "simulated",
+           "direction_agrees", "note")  # fmt: skip
 RULES = ("p", "sign", "change10", "bool", "range", "value")
 
 
@@ -149,14 +149,18 @@ def _change_class(change: float) -> int:
 
 def reproduction_table(study: str, results: Mapping[str, object]) -> pd.DataFrame:
     """One row per reported number of ``study``, with the value from ``results`` (the
-    study's results.json as a dict) and whether their directions agree."""
+    study's results.json as a dict) and whether their directions agree. ``robot``: what
+    carried the gripper, where the results say (``results["robot"]``: the pick-and-place
+    study's ``slides`` or ``pr2-arm``), else blank; tables of runs on both robots concatenate
+    into one (docs/reproduction.md)."""
+    robot = str(results.get("robot", ""))
     rows = []
     for v in load_values(study):
         simulated = resolve(results, v.simulated_from)
         verdict = agrees(v.rule, v.dissertation, simulated)
         note = v.note if simulated is not None or not v.simulated_from else (
             f"{v.note}; not in this run's results".lstrip("; "))  # fmt: skip
-        rows.append({"study": v.study, "quantity": v.quantity, "section": v.section,
+        rows.append({"study": v.study, "robot": robot, "quantity": v.quantity, "section": v.section,
                      "dissertation": v.dissertation, "simulated": simulated,
                      "direction_agrees": verdict, "note": note})  # fmt: skip
     return pd.DataFrame(rows, columns=list(COLUMNS))
