@@ -109,3 +109,13 @@ def test_the_sim_operator_gives_a_3d_robot_its_hand_in_the_frame_of_5_2_3(tmp_pa
     k = int(np.searchsorted(hand.t_s, later.t_s))
     expected = (later.y_m - first.y_m, first.x_m - later.x_m, 0.0)
     np.testing.assert_allclose(hand.values[k, :3], expected, atol=1e-12)
+
+
+def test_a_gripper_lagging_a_fast_hand_is_not_stuck(tmp_path: Path) -> None:
+    # 0.3 m/s to the right, within reach: the compliant arm lags the command by more than
+    # STUCK_M for more than STUCK_S, but it is on its way, so no fault stops the session
+    session, _ = _session(tmp_path, _Line((0.0, -1.0, 0.0), 0.3, 0.0), 1.5)
+    hand, cmd = session.streams["robot_hand"], session.streams["robot_command"]
+    assert np.linalg.norm(hand.values[:, :3] - cmd.values[:, :3], axis=1).max() > 0.05
+    assert not [e for e in session.events if e.data.get("input") == "device_fault"]
+    assert hand.values[:, 3].all()  # valid throughout

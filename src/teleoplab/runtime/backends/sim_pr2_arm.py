@@ -20,10 +20,11 @@ it first, :class:`~teleoplab.runtime.cartesian.CartesianController`); at a joint
 joint stops on MuJoCo's limit constraint, near a singularity the JT law only loses authority
 (it inverts nothing but the damped ``J Jᵀ``), and torques never exceed the effort limits.
 When the gripper stays more than ``STUCK_M`` (or ``STUCK_RAD``) from the controller's
-filtered target for ``STUCK_S``, the arm reports why (``fault``: the joints at their limits,
-a near-singular Jacobian, or a target out of reach) and its readings turn invalid, so the
-chain's supervisor ramps the command to a stop and logs the reason; the reading is valid
-again once the arm is within half those bounds.
+filtered target for ``STUCK_S`` without moving (slower than ``STUCK_SPEED_M_S``: a gripper
+still on its way lags, it is not stuck), the arm reports why (``fault``: the joints at their
+limits, a near-singular Jacobian, or a target out of reach) and its readings turn invalid, so
+the chain's supervisor ramps the command to a stop and logs the reason; the reading is valid
+again once the arm moves or is within half those bounds.
 """
 
 from __future__ import annotations
@@ -47,6 +48,10 @@ TABLE_BOX_M: Box = ((-0.45, 0.3), (-0.4, 0.4), (-0.1, 0.4))
 STUCK_M = 0.05
 STUCK_RAD = 0.35
 STUCK_S = 0.5
+#: ... while it moves slower than this [m/s] (sum of the axis speeds): a gripper still on its
+#: way (the compliant arm lags a fast hand by several cm, docs/arm.md) is not stuck; at this
+#: speed it would close at most 5 mm of the gap in ``STUCK_S``.
+STUCK_SPEED_M_S = 0.01
 #: Below this smallest singular value of the 6 x 7 Jacobian the arm is called near-singular.
 SINGULAR_BELOW = 0.02
 _WATCH_EVERY_STEPS = 10
@@ -137,11 +142,12 @@ class SimPR2Arm(RobotArm[CartesianCommand, CartesianState]):
         jt, d = self.jt, self.station.scene.data
         pos_err = float(np.linalg.norm(d.site_xpos[jt.site] - jt.pos_f))
         _, angle = jt.pose_error(filtered=True)
-        if pos_err > STUCK_M or angle > STUCK_RAD:
+        moving = jt.tool_speed_m_s() > STUCK_SPEED_M_S
+        if (pos_err > STUCK_M or angle > STUCK_RAD) and not moving:
             self._stuck_s += dt_s
             if self._stuck_s >= STUCK_S and not self._fault:
                 self._fault = self._why(pos_err, angle)
-        elif pos_err < STUCK_M / 2 and angle < STUCK_RAD / 2:
+        elif moving or (pos_err < STUCK_M / 2 and angle < STUCK_RAD / 2):
             self._stuck_s = 0.0
             self._fault = ""
 

@@ -563,6 +563,7 @@ def _metadata(spec: RuntimeTrials, traits: GraspTraits) -> dict[str, object]:
         "subject": spec.subject,
         "group": spec.object_name,
         "object": spec.object_name,
+        "robot": spec.robot,
         "study_seed": spec.seed,
         "grasp_traits": asdict(traits),
         "trials_per_block": spec.trials,

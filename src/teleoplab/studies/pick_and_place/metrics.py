@@ -189,10 +189,12 @@ def trial_table(session: Session) -> pd.DataFrame:
 
 
 def _robot(meta: JSONObject) -> str:
-    """What carried the gripper (the world recipe's ``robot``; logs from before the arm: the
-    slides)."""
+    """What carried the gripper (the subject's ``robot``, else the world recipe's; logs from
+    before the arm: the slides)."""
     recipe = meta.get("renderer")
-    return str(recipe.get("robot", "slides")) if isinstance(recipe, dict) else "slides"
+    if "robot" not in meta and isinstance(recipe, dict):
+        return str(recipe.get("robot", "slides"))
+    return str(meta.get("robot", "slides"))
 
 
 def _condition_name(row: pd.Series) -> str:

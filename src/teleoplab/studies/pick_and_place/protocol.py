@@ -144,6 +144,7 @@ def run_subject(spec: SubjectSpec) -> SubjectResult:
         "subject": spec.subject_id,
         "group": spec.group,
         "object": spec.group,
+        "robot": spec.robot,
         "study_seed": spec.study_seed,
         "grasp_traits": asdict(traits),
         "body": asdict(person.body),
