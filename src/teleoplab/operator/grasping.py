@@ -213,10 +213,16 @@ class PickAndPlaceOperator:
             self._grip_to(t, OPEN_APERTURE_M, self.tr.close_speed_m_s)
             obj = self._look_at_object(s)
             self._move(t, obj + np.array([-0.075, 0.0, self.tr.grasp_height_m + 0.01]))
-        elif self._seg.done(t):
+        elif self._seg.done(t) and self._seen_at_rest(t):
+            # the move in is planned from where the robot's hand is seen, not from where the
+            # person's own hand is (the endpoint seen, Saunders & Knill 2005): a hand that the
+            # robot follows with an offset comes in on the object's line all the same
             self._corrections = 0
             obj = self._look_at_object(s)
-            self._move(t, obj + np.array([0.0, 0.0, self.tr.grasp_height_m]), min_s=0.6)
+            seen_offset = self.hand - s.hand_m  # own hand minus the robot's, as seen
+            self._move(
+                t, obj + np.array([0.0, 0.0, self.tr.grasp_height_m]) + seen_offset, min_s=0.6
+            )
             self._enter("approach", t)
 
     def _phase_approach(self, t: float) -> None:
