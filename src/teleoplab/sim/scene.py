@@ -214,6 +214,13 @@ class PickPlaceScene:
             return self.data.site_xpos[self.site_tool].copy()
         return self.data.qpos[self.qadr_hand].copy()
 
+    def jaw_axis(self) -> np.ndarray:
+        """The unit vector across the jaw, toward the left finger (table frame): the tool
+        frame's y on the arm (it turns with the wrist), the table's y on the slides."""
+        if self.arm_home_rad is not None:
+            return self.data.site_xmat[self.site_tool].reshape(3, 3)[:, 1].copy()
+        return np.array([0.0, 1.0, 0.0])
+
     def aperture_m(self) -> float:
         return float(self.data.sensordata[self.sensors.aperture])
 

@@ -37,3 +37,17 @@ def test_a_trial_runs_on_the_arm(tmp_path: Path) -> None:
     assert "trial_start" in {e.kind for e in session.events}
     assert session.metadata["renderer"]["index_is_left"] is False  # the arm's, at its start
     assert replay_log(tmp_path / "arm.mcap").reproduced  # the same assignment on replay
+
+
+def test_the_gaps_are_measured_across_the_jaw_as_the_wrist_turns() -> None:
+    world = PickPlaceWorld("block", robot="pr2-arm")
+    sc = world.scene
+    left, home = sc.model.body("finger_left").id, float(sc.data.qpos[sc.qadr_arm.start + 6])
+    for roll in (0.0, 0.5, np.pi):
+        sc.data.qpos[sc.qadr_arm.start + 6] = home + roll
+        mujoco.mj_kinematics(sc.model, sc.data)
+        axis = sc.jaw_axis()
+        across = float(np.dot(sc.data.xpos[left] - sc.hand_pos_m(), axis))
+        assert across > 0.01  # the left finger is on the axis' side, whichever way it turned
+    np.testing.assert_allclose(axis, [0.0, -1.0, 0.0], atol=0.02)  # rolled half a turn
+    np.testing.assert_allclose(PickPlaceWorld("block").scene.jaw_axis(), [0.0, 1.0, 0.0])

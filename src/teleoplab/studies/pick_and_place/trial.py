@@ -123,7 +123,8 @@ def look_at(sc: PickPlaceScene) -> Look:
 
 
 def _gaps(world: PickPlaceWorld, look: Look) -> tuple[float, float]:
-    """Finger pad to object surface on each side (m); large when the pads are not beside it."""
+    """Finger pad to object surface on each side (m), along the jaw (:meth:`PickPlaceScene.
+    jaw_axis`: on the arm the wrist may be turned); large when the pads are not beside it."""
     sc = world.scene
     hand, obj = look.hand_m, look.object_m
     q = sc.data.qpos
@@ -133,7 +134,8 @@ def _gaps(world: PickPlaceWorld, look: Look) -> tuple[float, float]:
         return (1.0, 1.0)
     dl, dr = look.deflection_m
     hw = sc.object.half_width_m
-    return (hand[1] + ql - (obj[1] + hw - dl), obj[1] - hw + dr - (hand[1] - qr))
+    across = float(np.dot(hand - obj, sc.jaw_axis()))  # the tool's offset from the object
+    return (across + ql - (hw - dl), -hw + dr - (across - qr))
 
 
 def _support_height(x_m: float, y_m: float) -> float:
