@@ -217,7 +217,7 @@ def design_study(
     log_wrist: bool = False,
     conditions: list[HapticModes] | None = None,
     ablate: tuple[str, ...] = (),
-    robot: str = "slides",
+    robot: str = "pr2-arm",
 ) -> list[SubjectSpec]:
     """Subjects S01.. with the first half on the cup and the second half on the block (§5.3)."""
     if n_subjects < 2:

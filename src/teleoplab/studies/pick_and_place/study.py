@@ -39,10 +39,11 @@ class PickAndPlaceStudyConfig(StudyConfig):
     )
     wrist: bool = setting(False, "Also log the 3 kHz wrist accelerometer.")
     robot: str = setting(
-        "slides",
-        "What carries the gripper: its 3-axis Cartesian slides, or the PR2's 7-joint right arm "
-        "under Jacobian-transpose pose control (5.2.3; docs/arm.md).",
-        choices=("slides", "pr2-arm"),
+        "pr2-arm",
+        "What carries the gripper: the PR2's 7-joint right arm under Jacobian-transpose pose "
+        "control (5.2.3; docs/arm.md), or its 3-axis Cartesian slides (a stiff servo, the "
+        "faster option; docs/pick-and-place.md).",
+        choices=("pr2-arm", "slides"),
     )
     conditions: str | None = setting(
         None,
