@@ -160,6 +160,7 @@ def trial_table(session: Session) -> pd.DataFrame:
         row = {
             "subject": meta["subject"],
             "group": meta["group"],
+            "robot": _robot(meta),
             "block": key[0],
             "label": block["label"],
             "controller": block["controller"],
@@ -185,6 +186,15 @@ def trial_table(session: Session) -> pd.DataFrame:
     table = pd.DataFrame(rows)
     table["condition"] = table.apply(_condition_name, axis=1)
     return table
+
+
+def _robot(meta: JSONObject) -> str:
+    """What carried the gripper (the subject's ``robot``, else the world recipe's; logs from
+    before the arm: the slides)."""
+    recipe = meta.get("renderer")
+    if "robot" not in meta and isinstance(recipe, dict):
+        return str(recipe.get("robot", "slides"))
+    return str(meta.get("robot", "slides"))
 
 
 def _condition_name(row: pd.Series) -> str:

@@ -144,6 +144,7 @@ def run_subject(spec: SubjectSpec) -> SubjectResult:
         "subject": spec.subject_id,
         "group": spec.group,
         "object": spec.group,
+        "robot": spec.robot,
         "study_seed": spec.study_seed,
         "grasp_traits": asdict(traits),
         "body": asdict(person.body),
@@ -218,7 +219,7 @@ def design_study(
     log_wrist: bool = False,
     conditions: list[HapticModes] | None = None,
     ablate: tuple[str, ...] = (),
-    robot: str = "slides",
+    robot: str = "pr2-arm",
 ) -> list[SubjectSpec]:
     """Subjects S01.. with the first half on the cup and the second half on the block (§5.3)."""
     if n_subjects < 2:
