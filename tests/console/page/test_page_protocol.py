@@ -12,7 +12,6 @@ e-stop, and touch lift-to-clutch released only once the runtime consumed the new
 
 from __future__ import annotations
 
-import itertools
 from typing import Any
 
 import pytest
@@ -33,6 +32,14 @@ FAKE_WS_JS = """(() => {
     close() { this.readyState = 3; this.onclose && this.onclose({}); }
   }
   window.WebSocket = FakeSocket;
+  // the period of the timer that sends pings, as the page asked for it (a timer's real gaps
+  // depend on how busy the machine is: the test checks what the page schedules)
+  const setIntervalOf = window.setInterval.bind(window);
+  window.setInterval = (fn, ms, ...args) => setIntervalOf(() => {
+    const before = window.__sent.length;
+    fn(...args);
+    if (window.__sent.slice(before).some((s) => s.msg.type === 'ping')) window.__pingEveryMs = ms;
+  }, ms);
   window.__serve = (msg) => { const ws = window.__sockets[window.__sockets.length - 1]; ws.onmessage({ data: JSON.stringify(msg) }); };
 })()"""
 
@@ -102,14 +109,10 @@ def test_hello_first_then_pings_only_after_welcome(page: Any, static_url: str) -
     assert sent(page) == [{"type": "hello", "role": "driver"}]  # nothing else before welcome
     assert page.evaluate("() => window.__sockets[0].url").endswith("/ws?token=abc")
     serve(page, WELCOME)
-    page.wait_for_timeout(600)
-    times = page.evaluate(
-        "() => window.__sent.filter((s) => s.msg.type === 'ping').map((s) => s.t)"
-    )
-    assert len(times) >= 10
-    gaps = sorted(b - a for a, b in itertools.pairwise(times))
-    # at least every 50 ms (the contract), well inside the server's 75 ms held-pointer rule
-    assert gaps[len(gaps) // 2] <= 40, f"median ping gap {gaps[len(gaps) // 2]:.1f} ms"
+    page.wait_for_function("() => window.__sent.filter((s) => s.msg.type === 'ping').length > 2")
+    # every 25 ms or more often: three pings inside the server's 75 ms held-pointer rule, well
+    # inside the contract's 50 ms (what the page schedules: a busy machine delays the timer)
+    assert page.evaluate("() => window.__pingEveryMs") <= 25
     assert page.get_by_test_id("conn-status").get_attribute("data-state") == "open"
 
 
