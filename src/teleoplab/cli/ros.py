@@ -27,8 +27,9 @@ def twin(
     robot: Annotated[
         str,
         typer.Option(
-            help="The arm: planar (r_arm_controller, chapters 2-3) or cartesian (the JT "
-            "Cartesian controller's r_cart topics on chapter 5's hand)."
+            help="The arm: planar (r_arm_controller, chapters 2-3), cartesian (the JT "
+            "Cartesian controller's r_cart topics on chapter 5's slides) or pr2-arm (the "
+            "PR2's seven-joint right arm under its JT Cartesian controller, r_cart)."
         ),
     ] = "planar",
     spin_s: Annotated[

@@ -4,12 +4,19 @@ Chapter 5 drove the PR2's right arm with a Jacobian-transpose Cartesian controll
 takes a hand pose on ``r_cart/command_pose`` (``geometry_msgs/PoseStamped``), a null-space
 posture of the seven joints on ``r_cart/command_posture`` (``std_msgs/Float64MultiArray``)
 and reports the hand on ``r_cart/state/x`` (:mod:`teleoplab.arm.pr2_topics`; every name an
-option). teleoplab commands a position: each command keeps the orientation and the frame
-(``frame_id``, the controller's root link) of the first ``state/x`` received, so the hand
-holds the attitude it had when the session started. The box commands are clamped to is the
-ROS parameter ``r_cart/workspace_m`` (``[[x0, x1], [y0, y1], [z0, z1]]``; the twin sets it to
-its servos' range). Against ``teleoplab ros twin --robot cartesian`` the session is the
-pick-and-place scene's (the ``cartesian`` sim robot's) over ROS.
+option). Commands are sent in the frame (``frame_id``, the controller's root link) of the first
+``state/x`` received; a command with an orientation (a pose tracker, ``quat_wxyz``) sends it,
+absolute in the root frame's axes; one without keeps the orientation of that first
+``state/x``, so the hand holds the attitude it had when the session started. The box commands
+are clamped to is the ROS parameter ``r_cart/workspace_m`` (``[[x0, x1], [y0, y1], [z0,
+z1]]`` in the root frame; the twin sets it to its servos' range).
+
+Frame (option ``frame``): ``start`` (the default, §5.2.3's frame as ``robot.pr2-arm``'s):
+positions are metres from the hand's first ``state/x``, so a tracker centred at the hand's
+initial position (``--tracker sim`` for a 3-D robot) moves the hand from where it is;
+``controller``: the root frame itself (a tracker already in it). Against ``teleoplab ros twin
+--robot pr2-arm`` the session is ``robot.pr2-arm``'s over ROS; against ``--robot cartesian``
+the pick-and-place scene's slides (the ``cartesian`` sim robot's).
 """
 
 from __future__ import annotations
@@ -45,6 +52,21 @@ def _posture(text: str) -> tuple[float, ...]:
     return q
 
 
+Quat = tuple[float, float, float, float]
+
+
+def _unit(quat: Quat | None) -> Quat | None:
+    """A unit quaternion (w, x, y, z), or None for no orientation or one that is none (not
+    finite, norm far from 1: the held orientation is sent)."""
+    if quat is None or not all(math.isfinite(v) for v in quat):
+        return None
+    n = math.sqrt(math.fsum(v * v for v in quat))
+    if not 0.5 < n < 2.0:
+        return None
+    w, x, y, z = quat
+    return (w / n, x / n, y / n, z / n)
+
+
 class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
     """The hand through the JT Cartesian controller's topics (position commands, pose back)."""
 
@@ -69,6 +91,14 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
                 "a null-space posture sent once at connect: seven comma-separated joint "
                 "angles (r_arm_controller's order); empty: none",
             ),
+            Option(
+                "frame",
+                str,
+                "start",
+                "start: metres from the hand's first state/x (5.2.3, as robot.pr2-arm); "
+                "controller: the controller's root frame itself",
+                choices=("start", "controller"),
+            ),
             STALE,
             WAIT,
         ),
@@ -86,6 +116,7 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         state_topic: str = topics.CART_STATE_X,
         workspace_param: str = topics.CART_WORKSPACE_PARAM,
         posture_rad: str = "",
+        frame: str = "start",
         stale_after_s: float = 0.1,
         connect_timeout_s: float = 5.0,
     ) -> None:
@@ -93,6 +124,11 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         self.topics = (command_topic, posture_topic, state_topic)
         self.workspace_param = workspace_param
         self.posture_rad = _posture(posture_rad)
+        if frame not in ("start", "controller"):
+            raise ConfigError(f"frame is start or controller, got {frame!r}")
+        self.frame = frame
+        self.origin_m = (0.0, 0.0, 0.0)  # the root frame's point the session's 0 is at
+        context.shared["robot_dims"] = 3  # a simulated operator gives 3-D hands (sim.py)
         self.stale_after_s, self.timeout_s = float(stale_after_s), float(connect_timeout_s)
         self._state = _Latest()
         self._time = RosTime()
@@ -103,18 +139,22 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         self._handles: list[Any] = []
         self._ctrl: CartesianController | None = None
         self._msg: Any = None
+        self._state_sub: Any = None
+        self._hold_quat: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)  # x, y, z, w
 
     def controller(self) -> CartesianController:
         """The servo box, read from the ROS parameter the first time (the session asks before
-        it connects the devices)."""
+        it connects the devices; in frame ``start`` this waits for the first ``state/x``)."""
         if self._ctrl is None:
             ensure_node()
             import rospy
 
+            if self.frame == "start":
+                self._first_state()
             box = rospy.get_param(self.workspace_param, None)
             try:
-                self._ctrl = CartesianController(box)
-            except (ConfigError, TypeError) as exc:
+                self._ctrl = CartesianController(self._shifted(box))
+            except (ConfigError, TypeError, ValueError) as exc:
                 raise DeviceError(
                     f"ROS parameter {self.workspace_param} must be the box [[x0, x1], [y0, y1],"
                     f" [z0, z1]] in metres the hand may be commanded in ({exc}); set it "
@@ -122,18 +162,33 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
                 ) from None
         return self._ctrl
 
+    def _first_state(self) -> None:
+        """Subscribe to ``state/x`` (once) and take the frame, attitude and (frame ``start``)
+        origin of its first message."""
+        if self._state_sub is not None:
+            return
+        from geometry_msgs.msg import PoseStamped
+
+        self._state_sub = subscriber(self.topics[2], PoseStamped, self._state)
+        first = self._state.wait(self.timeout_s, f"geometry_msgs/PoseStamped on {self.topics[2]}")
+        self._msg = PoseStamped(header=first.header, pose=first.pose)  # its frame, its attitude
+        o, p = first.pose.orientation, first.pose.position
+        self._hold_quat = (o.x, o.y, o.z, o.w)
+        if self.frame == "start":
+            self.origin_m = (float(p.x), float(p.y), float(p.z))
+            if not all(math.isfinite(v) for v in self.origin_m):
+                raise DeviceError(f"the first {self.topics[2]} is not a position: {self.origin_m}")
+
     def _open(self) -> None:
         ensure_node()
         from geometry_msgs.msg import PoseStamped
         from std_msgs.msg import Float64MultiArray
 
+        self._first_state()
         self.controller()
         pose_pub = publisher(self.topics[0], PoseStamped)
         posture_pub = publisher(self.topics[1], Float64MultiArray)
-        self._handles = [pose_pub, posture_pub,
-                         subscriber(self.topics[2], PoseStamped, self._state)]  # fmt: skip
-        first = self._state.wait(self.timeout_s, f"geometry_msgs/PoseStamped on {self.topics[2]}")
-        self._msg = PoseStamped(header=first.header, pose=first.pose)  # its frame, its attitude
+        self._handles = [pose_pub, posture_pub]
         _wait_subscribed(pose_pub, self.timeout_s, "the JT Cartesian controller's pose commands")
         if self.posture_rad:
             _wait_subscribed(posture_pub, self.timeout_s, "the controller's posture")
@@ -150,7 +205,8 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
             self._seen = msg
             p = msg.pose.position
             t = max(min(self._time.session_s(msg.header.stamp), now_s), self._last.t_s)
-            xyz = (float(p.x), float(p.y), float(p.z))
+            o = self.origin_m
+            xyz = (float(p.x) - o[0], float(p.y) - o[1], float(p.z) - o[2])
             self._last = CartesianState(t, *xyz, all(math.isfinite(v) for v in xyz))
         return self._aged(now_s)
 
@@ -171,17 +227,28 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
 
     def command(self, cmd: CartesianCommand, now_s: float) -> CartesianCommand:
         self._require_connected()
-        sent = CartesianCommand(*clip_to_box(self.controller().workspace, cmd.x_m, cmd.y_m,
-                                             cmd.z_m))  # fmt: skip
+        xyz = clip_to_box(self.controller().workspace, cmd.x_m, cmd.y_m, cmd.z_m)
+        sent = CartesianCommand(*xyz, _unit(cmd.quat_wxyz))
         self._publish(sent, now_s)
         return sent
 
     def _publish(self, sent: CartesianCommand, now_s: float) -> None:
-        msg = self._msg
+        msg, o = self._msg, self.origin_m
         msg.header.stamp = self._time.stamp(now_s)
-        p = msg.pose.position
-        p.x, p.y, p.z = sent.x_m, sent.y_m, sent.z_m
+        p, q = msg.pose.position, msg.pose.orientation
+        p.x, p.y, p.z = sent.x_m + o[0], sent.y_m + o[1], sent.z_m + o[2]
+        w = sent.quat_wxyz
+        if w is not None:  # held from now on by a command without one, and at close
+            self._hold_quat = (w[1], w[2], w[3], w[0])
+        q.x, q.y, q.z, q.w = self._hold_quat
         self._handles[0].publish(msg)
+
+    def _shifted(self, box: Any) -> Any:
+        """The root frame's box in the session's frame (``start``: less the origin)."""
+        if box is None or self.frame == "controller":
+            return box
+        origin = self.origin_m
+        return [[float(lo) - o, float(hi) - o] for (lo, hi), o in zip(box, origin, strict=True)]
 
     def _close(self) -> None:
         """Hold the hand where it was last measured, then leave the topics."""
@@ -191,9 +258,10 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
             if last.valid and self._msg is not None:
                 self._publish(CartesianCommand(last.x_m, last.y_m, last.z_m), last.t_s)
         finally:
-            for handle in self._handles:
-                handle.unregister()
-            self._handles = []
+            for handle in (*self._handles, self._state_sub):
+                if handle is not None:
+                    handle.unregister()
+            self._handles, self._state_sub = [], None
 
 
 __all__ = ["RosCartesianArm"]

@@ -198,7 +198,7 @@ class PR2Twin:
         msg = self._joint_msg
         msg.header.stamp = stamp
         msg.position = [*arm_q, aperture_m]
-        msg.effort = [0.0] * len(arm_q) + [effort_n]
+        msg.effort = [*self.arm.efforts, effort_n]
         self._pubs["joints"].publish(msg)
 
     def _publish_gripper(self, stamp: Any, grip: Any) -> None:

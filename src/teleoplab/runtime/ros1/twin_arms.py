@@ -13,6 +13,12 @@ ros twin --robot NAME``); an arm here owns its command topics and what it adds t
   ``r_cart/command_posture`` (kept and counted: slides have no null space to hold a posture
   in), ``r_cart/state/x`` back every tick in the ``table`` frame; the servo box is the ROS
   parameter ``r_cart/workspace_m`` (which ``robot.ros1_cartesian`` reads).
+* ``pr2-arm`` — the PR2's seven-joint right arm under its JT Cartesian controller (:class:`~
+  teleoplab.runtime.backends.sim_pr2_arm.SimPR2Arm`, §5.2.3), on the same topics as the PR2's
+  ``JTCartesianController`` loaded as ``r_cart`` with root ``torso_lift_link`` and tip
+  ``r_gripper_tool_frame`` (:class:`PR2ArmTwinArm`); its seven joints, named as in
+  ``pr2_description`` (:data:`teleoplab.sim.pr2_description.JOINT_NAMES`), go out in
+  ``joint_states`` with the controller's torques as their efforts.
 """
 
 from __future__ import annotations
@@ -26,10 +32,12 @@ from teleoplab.arm import pr2_topics as topics
 from teleoplab.arm import to_pr2_joints
 from teleoplab.runtime.backends.sim import SimRobotArm
 from teleoplab.runtime.backends.sim_cartesian import SimCartesianArm
+from teleoplab.runtime.backends.sim_pr2_arm import TABLE_BOX_M, SimPR2Arm
 from teleoplab.runtime.cartesian import FRAME
 from teleoplab.runtime.devices import CartesianCommand, JointCommand
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.ros1.node import publisher, subscriber
+from teleoplab.sim.pr2_description import JOINT_NAMES
 
 QUEUE = 8  # messages a slow subscriber may fall behind before it loses the oldest
 
@@ -42,6 +50,7 @@ class PlanarTwinArm:
     def __init__(self, context: BackendContext) -> None:
         self.device = SimRobotArm(context)  # built first: the gripper's station finds it
         self.commands = 0
+        self.efforts: list[float] = [0.0] * len(self.joint_names)  # joint_states' efforts [N m]
         self._target: tuple[float, float] | None = None
         self._handles: list[Any] = []
 
@@ -88,6 +97,7 @@ class CartesianTwinArm:
     def __init__(self, context: BackendContext) -> None:
         self.device = SimCartesianArm(context)
         self.commands = 0
+        self.efforts: list[float] = []
         self.postures = 0
         self.posture_rad: tuple[float, ...] = ()
         self._target: tuple[float, float, float] | None = None
@@ -140,9 +150,164 @@ class CartesianTwinArm:
         self.device.close()
 
 
-TWIN_ARMS: dict[str, type[PlanarTwinArm] | type[CartesianTwinArm]] = {
+#: ``JTCartesianController::update`` publishes its state every 10th cycle (``loop_count_ % 10``,
+#: ``robot_mechanism_controllers/src/jt_cartesian_controller.cpp``, ``PR2/pr2_controllers``
+#: commit 8e8dfa0c): 100 Hz at the PR2's 1 kHz.
+JT_STATE_EVERY_TICKS = 10
+#: The controller's root link (the PR2 teleoperation configuration's ``root_name``): the frame
+#: of ``state/x`` and of the pose commands it takes.
+JT_ROOT = "torso_lift_link"
+#: A ``command_posture`` entry of this value leaves its joint free (the PR2 controller zeroes
+#: that joint's posture error: ``fabs(q_posture_[j] - 9999) < 1e-5``).
+POSTURE_FREE_RAD = 9999.0
+_K_POSTURE = 4  # the posture gain's place in JTCartesianController.gains
+
+
+def _quat_xyzw_to_wxyz(q: Any) -> tuple[float, float, float, float]:
+    return (float(q.w), float(q.x), float(q.y), float(q.z))
+
+
+class PR2ArmTwinArm:
+    """The PR2 right arm (seven joints) under the JT Cartesian controller's topics.
+
+    As the PR2's controller (``jt_cartesian_controller.cpp``): ``r_cart/command_pose`` is the
+    tool frame's pose target in the root frame ``torso_lift_link`` (a ``frame_id`` that is
+    neither it nor empty is refused and counted: the twin has no tf to transform it);
+    ``r_cart/command_posture`` with seven angles sets the posture term's target (an entry of
+    9999 leaves that joint free), an empty one turns the posture term off, another length is
+    refused; ``r_cart/state/x`` (the tool frame's pose in the root frame) goes out every 10th
+    tick. Unlike the PR2, whose controller starts without a posture term, the twin holds the
+    starting posture until told otherwise (as ``robot.pr2-arm``). The servo box (the ROS
+    parameter ``r_cart/workspace_m``) is ``robot.pr2-arm``'s, in the root frame."""
+
+    joint_names: ClassVar[tuple[str, ...]] = JOINT_NAMES
+
+    def __init__(self, context: BackendContext) -> None:
+        self.device = SimPR2Arm(context, frame="table")
+        self.jt = self.device.jt
+        self.commands = 0
+        self.postures = 0
+        self.refused = 0
+        self.efforts: list[float] = [0.0] * len(self.joint_names)
+        self._k_posture = float(self.jt.gains[_K_POSTURE])
+        self._target: tuple[tuple[float, float, float], tuple[float, ...]] | None = None
+        self._posture: tuple[float, ...] | None = None
+        self._free = np.zeros(len(self.joint_names), dtype=bool)
+        self._handles: list[Any] = []
+        self._state: Any = None
+        self._ticks = 0
+        sc = self.device.station.scene
+        body = sc.model.body(JT_ROOT).id
+        self._root_pos, self._root_quat = sc.data.xpos[body], sc.data.xquat[body]
+        self._site = self.jt.site
+
+    def _on_pose(self, msg: Any) -> None:
+        p, q = msg.pose.position, _quat_xyzw_to_wxyz(msg.pose.orientation)
+        pos = (float(p.x), float(p.y), float(p.z))
+        if msg.header.frame_id.lstrip("/") not in ("", JT_ROOT) or not all(
+            math.isfinite(v) for v in (*pos, *q)
+        ):
+            self.refused += 1
+            return
+        self._target = (pos, q)
+        self.commands += 1
+
+    def _on_posture(self, msg: Any) -> None:
+        q = tuple(float(v) for v in msg.data)
+        if (q and len(q) != len(self.joint_names)) or not all(math.isfinite(v) for v in q):
+            self.refused += 1
+            return
+        self._posture = q
+        self.postures += 1
+
+    def connect(self) -> None:
+        import rospy
+        from geometry_msgs.msg import PoseStamped
+        from std_msgs.msg import Float64MultiArray
+
+        root = self._root_pos  # the root's axes are the table's (the PR2 faces +x)
+        box = [[lo - o, hi - o] for (lo, hi), o in zip(TABLE_BOX_M, root, strict=True)]
+        rospy.set_param(topics.CART_WORKSPACE_PARAM, box)
+        self._state = publisher(topics.CART_STATE_X, PoseStamped, QUEUE)
+        self._handles = [
+            self._state,
+            subscriber(topics.CART_COMMAND_POSE, PoseStamped, self._on_pose),
+            subscriber(topics.CART_COMMAND_POSTURE, Float64MultiArray, self._on_posture),
+        ]
+        self._msg = PoseStamped()
+        self._msg.header.frame_id = JT_ROOT
+
+    def _apply(self, t: float) -> None:
+        """The newest pose target and posture, from the root frame to the table frame."""
+        import mujoco
+
+        jt = self.jt
+        if self._posture is not None:
+            posture, self._posture = self._posture, None
+            if posture:
+                self._free = np.array([abs(v - POSTURE_FREE_RAD) < 1e-5 for v in posture])
+                jt.q_posture[:] = np.where(self._free, jt.q_posture, posture)
+                jt.gains[_K_POSTURE] = self._k_posture
+            else:
+                jt.gains[_K_POSTURE] = 0.0  # "Posture turned off"
+        if self._free.any():  # a free joint's posture error is zero
+            q = self.device.station.scene.data.qpos[jt.qadr : jt.qadr + 7]
+            jt.q_posture[self._free] = q[self._free]
+        if self._target is not None:
+            (pos, quat), self._target = self._target, None
+            world = np.zeros(3)
+            mujoco.mju_rotVecQuat(world, np.asarray(pos), self._root_quat)
+            world += self._root_pos
+            q_world = np.zeros(4)
+            mujoco.mju_mulQuat(q_world, self._root_quat, np.asarray(quat))
+            w, x, y, z = (float(v) for v in q_world)
+            cmd = CartesianCommand(float(world[0]), float(world[1]), float(world[2]), (w, x, y, z))
+            self.device.command(cmd, t)
+
+    def step(self, t: float) -> list[float]:
+        self._apply(t)
+        self.device.advance(t)
+        d = self.device.station.scene.data
+        self.efforts = [float(v) for v in self.jt.tau]
+        return [float(v) for v in d.qpos[self.jt.qadr : self.jt.qadr + 7]]
+
+    def state_x(self) -> tuple[np.ndarray, np.ndarray]:
+        """The tool frame's position [m] and orientation (w, x, y, z) in the root frame."""
+        import mujoco
+
+        d = self.device.station.scene.data
+        inv = np.zeros(4)
+        mujoco.mju_negQuat(inv, self._root_quat)
+        pos = np.zeros(3)
+        mujoco.mju_rotVecQuat(pos, d.site_xpos[self._site] - self._root_pos, inv)
+        site_quat, quat = np.zeros(4), np.zeros(4)
+        mujoco.mju_mat2Quat(site_quat, d.site_xmat[self._site])
+        mujoco.mju_mulQuat(quat, inv, site_quat)
+        return pos, quat
+
+    def publish(self, stamp: Any) -> None:
+        self._ticks += 1
+        if (self._ticks - 1) % JT_STATE_EVERY_TICKS:
+            return
+        pos, quat = self.state_x()
+        msg = self._msg
+        msg.header.stamp = stamp
+        p, o = msg.pose.position, msg.pose.orientation
+        p.x, p.y, p.z = (float(v) for v in pos)
+        o.w, o.x, o.y, o.z = (float(v) for v in quat)
+        self._state.publish(msg)
+
+    def close(self) -> None:
+        for handle in self._handles:
+            handle.unregister()
+        self.device.close()
+
+
+TwinArm = PlanarTwinArm | CartesianTwinArm | PR2ArmTwinArm
+TWIN_ARMS: dict[str, type[TwinArm]] = {
     "planar": PlanarTwinArm,
     "cartesian": CartesianTwinArm,
+    "pr2-arm": PR2ArmTwinArm,
 }
 
-__all__ = ["TWIN_ARMS", "CartesianTwinArm", "PlanarTwinArm"]
+__all__ = ["TWIN_ARMS", "CartesianTwinArm", "PR2ArmTwinArm", "PlanarTwinArm", "TwinArm"]
