@@ -226,7 +226,9 @@ class PR2ArmTwinArm:
         from std_msgs.msg import Float64MultiArray
 
         root = self._root_pos  # the root's axes are the table's (the PR2 faces +x)
-        box = [[lo - o, hi - o] for (lo, hi), o in zip(TABLE_BOX_M, root, strict=True)]
+        box = [
+            [float(lo - o), float(hi - o)] for (lo, hi), o in zip(TABLE_BOX_M, root, strict=True)
+        ]
         rospy.set_param(topics.CART_WORKSPACE_PARAM, box)
         self._state = publisher(topics.CART_STATE_X, PoseStamped, QUEUE)
         self._handles = [
