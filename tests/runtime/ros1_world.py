@@ -127,10 +127,14 @@ class RosWorld:
         return twin
 
     def cartesian(self, namespace: str = "cart") -> dict[str, str]:
-        """A twin of the Cartesian arm (started once, in ``namespace``) and the options of
-        ``robot.ros1_cartesian`` for its topics."""
+        """A twin of the PR2's 7-DOF arm under the JT Cartesian topics (started once, in
+        ``namespace``, its scene served live to Foxglove on :attr:`foxglove_port`) and the
+        options of ``robot.ros1_cartesian`` for its topics."""
         if self._cartesian is None:
-            self._cartesian = self.start_twin(namespace, "--robot", "cartesian")
+            self.foxglove_port = free_port()
+            self._cartesian = self.start_twin(
+                namespace, "--robot", "pr2-arm", "--foxglove", str(self.foxglove_port)
+            )
         names = {"command_topic": topics.CART_COMMAND_POSE,
                  "posture_topic": topics.CART_COMMAND_POSTURE,
                  "state_topic": topics.CART_STATE_X,

@@ -8,7 +8,7 @@ surroundings, which this suite provides: ``session_log`` (the runtime pick-and-p
 live stream on the loopback; skipped without pylsl or the loopback config),
 ``serial_device`` (the device emulator on a pseudo-terminal, MuJoCo device model behind it),
 ``ros1`` (a roscore, the PR2 twin and a mocap hand: ``ros1_world.py``; skipped without ROS,
-a failure under CI=true), ``ros1_cartesian`` (a second twin, ``--robot cartesian``) and
+a failure under CI=true), ``ros1_cartesian`` (a second twin, ``--robot pr2-arm``) and
 ``ros2`` (a robot and a hand over DDS in another process: ``ros2_world.py``). A
 backend that needs something this suite cannot provide is skipped, saying so. The last tests
 break the contract on purpose, one way at a time, and show that the checks catch each breach.

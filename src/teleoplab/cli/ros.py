@@ -32,6 +32,15 @@ def twin(
             "PR2's seven-joint right arm under its JT Cartesian controller, r_cart)."
         ),
     ] = "planar",
+    foxglove: Annotated[
+        int | None,
+        typer.Option(
+            "--foxglove",
+            metavar="PORT",
+            help="Serve the twin's scene live to a Foxglove viewer on ws://127.0.0.1:PORT "
+            "(0: a free port; docs/foxglove.md).",
+        ),
+    ] = None,
     spin_s: Annotated[
         float,
         typer.Option(help="Spin this long before each deadline (0: sleep only: a busy machine)."),
@@ -46,6 +55,8 @@ def twin(
     from teleoplab.runtime.ros1.twin_arms import TWIN_ARMS
 
     require_ros()  # before anything is built: say how to install ROS, not that it serves
+    if foxglove is not None and not 0 <= foxglove < 65536:
+        raise typer.BadParameter(f"a port in [0, 65535], got {foxglove}", param_hint="--foxglove")
     if robot not in TWIN_ARMS:
         raise typer.BadParameter(
             f"one of {', '.join(TWIN_ARMS)}, got {robot!r}", param_hint="--robot"
@@ -57,8 +68,11 @@ def twin(
         pressure=pressure,
         spin_s=spin_s,
         robot=robot,
+        foxglove_port=foxglove,
     )
     typer.echo("PR2 twin: serving the PR2's topics at 1 kHz (Ctrl-C stops)", err=True)
+    if node.view is not None:
+        typer.echo(f"PR2 twin: Foxglove view on ws://127.0.0.1:{node.view.port}", err=True)
     try:
         stats = node.run(duration)
     except KeyboardInterrupt:

@@ -48,7 +48,7 @@ def _command_row(out: SafetyOutput, sent: ArmCommand) -> tuple[float, ...]:
     return (sent.x_m, sent.y_m, sent.z_m, float(out.state), float(out.clamped))
 
 
-def _state_row(state: ArmReading) -> tuple[float, ...]:
+def state_row(state: ArmReading) -> tuple[float, ...]:
     """A ``robot_hand`` row, as :meth:`RuntimeRecorder.robot` writes it."""
     if isinstance(state, ArmState):
         return (state.x_m, state.y_m, state.q0_rad, state.q1_rad, float(state.valid))
@@ -334,7 +334,7 @@ class RuntimeRecorder:
         self, t_s: float, out: SafetyOutput, sent: ArmCommand, state: ArmReading
     ) -> None:
         self._command.add(t_s, _command_row(out, sent))
-        self._state.add(t_s, _state_row(state))
+        self._state.add(t_s, state_row(state))
 
     def _timing_to_buffer(self, t_s: float, row: Sequence[float] | np.ndarray) -> None:
         self._timing.add(t_s, row.tolist() if isinstance(row, np.ndarray) else row)
@@ -412,4 +412,4 @@ class _Rows:
             self.t_s, self.values = [], []
 
 
-__all__ = ["RuntimeRecorder", "runtime_streams"]
+__all__ = ["RuntimeRecorder", "runtime_streams", "state_row"]

@@ -18,6 +18,9 @@ runtime.backends.sim_grasp.SimGripper`) and serves, at the PR2's rates
   ``pressure/r_gripper_motor`` at each new fingertip frame (24.4 Hz), in raw counts
   (:data:`~teleoplab.runtime.backends.ros1.TWIN_N_PER_COUNT` N each).
 
+With ``foxglove_port`` the twin's scene is served live to a Foxglove viewer on the loopback
+(:mod:`.twin_view`, the session's 3-D view).
+
 A session against the twin is a session against a PR2: ``teleoplab run --robot ros1`` (planar)
 or ``--robot ros1_cartesian`` (``teleoplab ros twin --robot cartesian``).
 """
@@ -36,6 +39,7 @@ import numpy as np
 from teleoplab.arm import pr2_topics as topics
 from teleoplab.errors import ConfigError
 from teleoplab.haptics.robot_gripper import PR2_GRIPPER_KD_N_S_PER_M, PR2_GRIPPER_KP_N_PER_M
+from teleoplab.io.foxglove_sink import DEFAULT_HOST
 from teleoplab.runtime.backends.ros1 import TWIN_N_PER_COUNT
 from teleoplab.runtime.backends.sim_grasp import SimGripper
 from teleoplab.runtime.clock import WallClock
@@ -43,6 +47,7 @@ from teleoplab.runtime.devices import GripperCommand
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.ros1.node import ensure_node, publisher, subscriber
 from teleoplab.runtime.ros1.twin_arms import QUEUE, TWIN_ARMS
+from teleoplab.runtime.ros1.twin_view import TwinView
 
 INT16_MAX = 32767
 SKIP_AFTER_S = 0.01  # a tick this late: the ticks missed meanwhile are skipped, not caught up
@@ -77,6 +82,7 @@ class PR2Twin:
         pressure: bool = True,
         spin_s: float = 6e-4,
         robot: str = "planar",
+        foxglove_port: int | None = None,
     ) -> None:
         if robot not in TWIN_ARMS:
             raise ConfigError(f"the twin's robot is one of {sorted(TWIN_ARMS)}, got {robot!r}")
@@ -89,6 +95,16 @@ class PR2Twin:
         self.stats = TwinStats()
         self._stop = threading.Event()
         self._grip_target: tuple[float, float] = (0.0, 0.0)  # position, max_effort
+        self.view: TwinView | None = None
+        if foxglove_port is not None:
+            self.view = TwinView(
+                self.arm.dims,
+                workspace_m=getattr(self.arm.device, "workspace", None),
+                object_name=object_name,
+                host=DEFAULT_HOST,  # loopback only
+                port=foxglove_port,
+                period_s=period_s,
+            )
 
     def stop(self) -> None:
         self._stop.set()
@@ -123,6 +139,8 @@ class PR2Twin:
             handle.unregister()
         self.arm.close()
         self.gripper.close()
+        if self.view is not None:
+            self.view.close()
 
     def run(self, duration_s: float | None = None) -> TwinStats:
         """Serve the topics at 1 kHz on the wall clock (until ``duration_s``, if given)."""
@@ -179,6 +197,9 @@ class PR2Twin:
         self._publish_joints(stamp, arm_q, grip.aperture_m, grip.effort_n)
         self.arm.publish(stamp)
         self._publish_gripper(stamp, grip)
+        if self.view is not None:
+            scene = self.gripper.station.scene
+            self.view.tick(t, self.arm.device.read(t), grip, scene.object_pos_m())
         if self.publish_pressure and grip.pressure_stamp_s > last_pressure_stamp:
             self._publish_pressure(grip)
             last_pressure_stamp = grip.pressure_stamp_s

@@ -46,6 +46,7 @@ class PlanarTwinArm:
     """The planar arm under ``r_arm_controller`` (JointTrajectory in)."""
 
     joint_names: ClassVar[tuple[str, ...]] = topics.R_ARM_JOINTS
+    dims: ClassVar[int] = 2  # its scene: the planar arm's
 
     def __init__(self, context: BackendContext) -> None:
         self.device = SimRobotArm(context)  # built first: the gripper's station finds it
@@ -93,6 +94,7 @@ class CartesianTwinArm:
     """The Cartesian slides under the JT Cartesian controller's topics."""
 
     joint_names: ClassVar[tuple[str, ...]] = ()  # slides are no PR2 joints
+    dims: ClassVar[int] = 3  # its scene: the table's
 
     def __init__(self, context: BackendContext) -> None:
         self.device = SimCartesianArm(context)
@@ -181,6 +183,7 @@ class PR2ArmTwinArm:
     parameter ``r_cart/workspace_m``) is ``robot.pr2-arm``'s, in the root frame."""
 
     joint_names: ClassVar[tuple[str, ...]] = JOINT_NAMES
+    dims: ClassVar[int] = 3
 
     def __init__(self, context: BackendContext) -> None:
         self.device = SimPR2Arm(context, frame="table")
