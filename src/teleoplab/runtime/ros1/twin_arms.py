@@ -27,6 +27,7 @@ import math
 from typing import Any, ClassVar
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from teleoplab.arm import pr2_topics as topics
 from teleoplab.arm import to_pr2_joints
@@ -201,7 +202,8 @@ class PR2ArmTwinArm:
         self._ticks = 0
         sc = self.device.station.scene
         body = sc.model.body(JT_ROOT).id
-        self._root_pos, self._root_quat = sc.data.xpos[body], sc.data.xquat[body]
+        self._root_pos = sc.data.xpos[body].copy()  # the torso stands still
+        self._root = Rotation.from_quat(sc.data.xquat[body], scalar_first=True)
         self._site = self.jt.site
 
     def _on_pose(self, msg: Any) -> None:
@@ -244,8 +246,6 @@ class PR2ArmTwinArm:
 
     def _apply(self, t: float) -> None:
         """The newest pose target and posture, from the root frame to the table frame."""
-        import mujoco
-
         jt = self.jt
         if self._posture is not None:
             posture, self._posture = self._posture, None
@@ -260,12 +260,9 @@ class PR2ArmTwinArm:
             jt.q_posture[self._free] = q[self._free]
         if self._target is not None:
             (pos, quat), self._target = self._target, None
-            world = np.zeros(3)
-            mujoco.mju_rotVecQuat(world, np.asarray(pos), self._root_quat)
-            world += self._root_pos
-            q_world = np.zeros(4)
-            mujoco.mju_mulQuat(q_world, self._root_quat, np.asarray(quat))
-            w, x, y, z = (float(v) for v in q_world)
+            world = self._root_pos + self._root.apply(pos)
+            rot = self._root * Rotation.from_quat(quat, scalar_first=True)
+            w, x, y, z = (float(v) for v in rot.as_quat(canonical=True, scalar_first=True))
             cmd = CartesianCommand(float(world[0]), float(world[1]), float(world[2]), (w, x, y, z))
             self.device.command(cmd, t)
 
@@ -278,17 +275,10 @@ class PR2ArmTwinArm:
 
     def state_x(self) -> tuple[np.ndarray, np.ndarray]:
         """The tool frame's position [m] and orientation (w, x, y, z) in the root frame."""
-        import mujoco
-
-        d = self.device.station.scene.data
-        inv = np.zeros(4)
-        mujoco.mju_negQuat(inv, self._root_quat)
-        pos = np.zeros(3)
-        mujoco.mju_rotVecQuat(pos, d.site_xpos[self._site] - self._root_pos, inv)
-        site_quat, quat = np.zeros(4), np.zeros(4)
-        mujoco.mju_mat2Quat(site_quat, d.site_xmat[self._site])
-        mujoco.mju_mulQuat(quat, inv, site_quat)
-        return pos, quat
+        d, inv = self.device.station.scene.data, self._root.inv()
+        pos = inv.apply(d.site_xpos[self._site] - self._root_pos)
+        rot = inv * Rotation.from_matrix(d.site_xmat[self._site].reshape(3, 3))
+        return pos, rot.as_quat(canonical=True, scalar_first=True)
 
     def publish(self, stamp: Any) -> None:
         self._ticks += 1
