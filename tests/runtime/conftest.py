@@ -17,7 +17,9 @@ if TYPE_CHECKING:
     from .ros2_world import Ros2World
 
 GRIP_ONLY = HapticModes(grip=True, contact=False, vibration=False)
-PICK_AND_PLACE_TRIAL_S = 5.0  # reach, grasp and lift, then the trial is cut short (fast)
+# reach, grasp and lift (at 5.2 s for seed 0: the person waits to see the gripper at rest
+# before each correction, operator/grasping.py), then the trial is cut short (fast)
+PICK_AND_PLACE_TRIAL_S = 6.5
 
 
 @pytest.fixture(scope="session")
@@ -31,7 +33,8 @@ def pick_and_place_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
     path = tmp_path_factory.mktemp("pp") / "runtime.mcap"
     spec = RuntimeTrials(modes=GRIP_ONLY, trials=1, max_trial_s=PICK_AND_PLACE_TRIAL_S, seed=0)
     result, protocol = run_pick_and_place_session(spec, path)
-    assert protocol.done and result.ticks < 6_000  # the protocol ended the run itself
+    # the protocol ended the run itself, at the trial's cut
+    assert protocol.done and result.ticks < (PICK_AND_PLACE_TRIAL_S + 0.5) * 1000
     return path
 
 
