@@ -45,11 +45,13 @@ def test_pd_arm_reaches_a_commanded_point_and_settles(arm: SimulatedPlanarArm) -
     path = _min_jerk(p0, p1, 0.5, t)
     _, hand = arm.follow(PR2_RIGHT_ARM.ik(path), t)
     tracking = np.hypot(*(hand - path).T)
-    assert tracking.max() < 0.015  # a PR2 with its default gains lags a 0.5 s reach by < 1.5 cm
+    # the PR2's safety limits hold the efforts at rest to 20.9 / 9.9 N m (k_velocity times the
+    # velocity limit, :mod:`teleoplab.sim.pr2_safety`): a 0.5 s reach of 18 cm lags < 4.5 cm
+    assert tracking.max() < 0.045
     near = t >= 1.0
-    assert np.hypot(*(hand[near] - p1).T).max() < 1e-3
+    assert np.hypot(*(hand[near] - p1).T).max() < 2e-3
     # lightly damped (the PR2 gains), the ringing dies out: still by the §3.4.1 threshold
-    settled = t >= 1.5
+    settled = t >= 1.8
     speed = np.hypot(*np.diff(hand[settled], axis=0).T) * RATE_HZ
     assert speed.max() < 2e-3
     assert np.hypot(*(hand[-1] - p1)) < 1e-4
@@ -64,11 +66,14 @@ def test_clock_counts_whole_physics_steps(arm: SimulatedPlanarArm) -> None:
 
 
 def test_torque_never_exceeds_the_urdf_effort_limit(arm: SimulatedPlanarArm) -> None:
-    arm.reset(np.array([0.5, 1.0]))
+    arm.reset(np.array([0.5, 1.0]), v_rad_s=np.array([-1.5, 0.0]))
     q_far = np.array([[1.5, 0.3]])  # a 1 rad step: the PD asks for far more than 30 N m
-    arm.follow(q_far, np.array([0.002]))
-    assert np.all(np.abs(arm.data.qfrc_actuator) <= pr2_inertia.SHOULDER_EFFORT_NM + 1e-9)
+    arm.follow(q_far, np.array([0.001]))
+    # moving at -1.5 rad/s away from the command, the safety bound -10 (v - 2.088) = 35.9 N m
+    # is above the URDF's 30 N m: the effort limit holds
     assert np.abs(arm.data.qfrc_actuator[0]) == pytest.approx(pr2_inertia.SHOULDER_EFFORT_NM)
+    arm.follow(np.tile(q_far, (30, 1)), 0.001 + np.arange(1, 31) * 0.001)
+    assert np.all(np.abs(arm.data.qfrc_actuator) <= pr2_inertia.SHOULDER_EFFORT_NM + 1e-9)
 
 
 def test_follow_rejects_mismatched_commands(arm: SimulatedPlanarArm) -> None:

@@ -1,8 +1,12 @@
 """The simulated PR2 arm: MuJoCo physics of the planar arm under joint PD control (§3.2.1).
 
 Commands arrive at the hand tracker's rate (120 Hz, §3.2.2) and are held while MuJoCo advances
-its 1 kHz PD loop in C (``mj_step(model, data, nstep)``); the controller therefore sees each
-command for 8 or 9 physics steps, as the ROS real-time loop saw the latest Vicon sample.
+its 1 kHz PD loop in C (``mj_step``); the controller therefore sees each command for 8 or 9
+physics steps, as the ROS real-time loop saw the latest Vicon sample. Before each step the
+PR2 mechanism's safety limits (:mod:`teleoplab.sim.pr2_safety`, computed from that step's
+angles and velocities, as the PR2's controller manager does each cycle) become the joints'
+``actuatorfrcrange``, so MuJoCo clips the PD's effort to them exactly as it clipped it to the
+URDF's fixed effort limit.
 """
 
 from __future__ import annotations
@@ -17,10 +21,13 @@ from numpy.typing import NDArray
 
 from teleoplab.errors import InputError, SimulationError
 from teleoplab.sim.pr2_planar_mjcf import PlanarArmGeometry, hand_xy_of, planar_pr2_mjcf
+from teleoplab.sim.pr2_safety import ELBOW_SAFETY, SHOULDER_SAFETY, effort_bounds
 
 FloatArray = NDArray[np.float64]
 
 _CTRL = struct.Struct("4d")  # the actuators' ctrl: shoulder, elbow set-points; their rates
+_RANGE = struct.Struct("4d")  # the joints' actuatorfrcrange: shoulder low, high; elbow low, high
+_SAFETY = (SHOULDER_SAFETY.as_args(), ELBOW_SAFETY.as_args())
 
 
 def geometry_of(arm: object) -> PlanarArmGeometry:
@@ -55,17 +62,22 @@ class SimulatedPlanarArm:
         self._q_cmd = np.zeros(2)  # the last joint command, for the command's rate
         # ctrl written through its buffer: a numpy slice assignment from a tuple costs 4x more
         self._ctrl = memoryview(self.data.ctrl).cast("B")
+        self._range = memoryview(self.model.jnt_actfrcrange).cast("B")
+        self._qpos, self._qvel = memoryview(self.data.qpos), memoryview(self.data.qvel)
 
     @property
     def t_s(self) -> float:
         """Simulated time since the last reset [s]."""
         return self._step * self.timestep_s
 
-    def reset(self, q_rad: FloatArray, t_s: float = 0.0) -> None:
-        """Put the arm at rest at joint angles ``q_rad`` (shoulder, elbow); clock at ``t_s``."""
+    def reset(self, q_rad: FloatArray, t_s: float = 0.0, v_rad_s: FloatArray | None = None) -> None:
+        """Put the arm at joint angles ``q_rad`` (shoulder, elbow), at rest or moving at
+        ``v_rad_s``; clock at ``t_s``."""
         q = np.asarray(q_rad, dtype=np.float64).reshape(2)
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = q
+        if v_rad_s is not None:
+            self.data.qvel[:] = np.asarray(v_rad_s, dtype=np.float64).reshape(2)
         self.data.ctrl[:2] = q
         self.data.ctrl[2:] = 0.0
         mujoco.mj_forward(self.model, self.data)
@@ -97,12 +109,12 @@ class SimulatedPlanarArm:
         q_out = np.empty((ends.size, 2))
         rates = _command_rates(q_cmd, self._q_cmd, ends, self._step, self.timestep_s)
         ctrl = np.hstack([q_cmd, rates])  # position set-points, then the rates' feed-forward
-        model, data = self.model, self.data
+        data = self.data
         for k in range(ends.size):
             nstep = int(ends[k] - self._step)
             data.ctrl[:] = ctrl[k]
             if nstep > 0:
-                mujoco.mj_step(model, data, nstep)
+                self._advance(nstep)
                 self._step += nstep
             q_out[k] = data.qpos
         if ends.size:
@@ -127,7 +139,7 @@ class SimulatedPlanarArm:
         )
         nstep = end - self._step
         if nstep > 0:
-            mujoco.mj_step(self.model, data, nstep)
+            self._advance(nstep)
             self._step += nstep
         q = data.qpos.copy()
         self._q_cmd[0], self._q_cmd[1] = q0_rad, q1_rad  # (a private copy: in place)
@@ -143,11 +155,9 @@ class SimulatedPlanarArm:
         The same arithmetic as successive :meth:`follow_one` calls, so the same bits: the
         command's rate feed-forward acts over the first hold only (the set-point then stays
         put, its rate is zero). Returns the joint angles ``[q0, q1]`` reached at each time; the
-        virtual clock coasts the robot with it between event horizons. (A block is ~8 ticks,
-        one physics step each: ``mujoco.rollout`` gives the same bits but its fixed cost per
-        call is about what it saves on 8 steps.)
+        virtual clock coasts the robot with it between event horizons.
         """
-        model, data, dt_s, qpos = self.model, self.data, self.timestep_s, self.data.qpos
+        dt_s, qpos = self.timestep_s, self.data.qpos
         step, first = self._step, round(until_t_s[0] / dt_s)
         hold_s = max(first - step, 1) * dt_s
         prev0, prev1 = float(self._q_cmd[0]), float(self._q_cmd[1])
@@ -156,7 +166,7 @@ class SimulatedPlanarArm:
             ctrl, 0, q0_rad, q1_rad, (q0_rad - prev0) / hold_s, (q1_rad - prev1) / hold_s
         )
         if first > step:
-            mujoco.mj_step(model, data, first - step)
+            self._advance(first - step)
             step = first
         out = [qpos.tolist()]
         if len(until_t_s) > 1:  # every later hold's rates are zero, as the second's
@@ -164,7 +174,7 @@ class SimulatedPlanarArm:
         for t in until_t_s[1:]:
             end = round(t / dt_s)
             if end > step:
-                mujoco.mj_step(model, data, end - step)
+                self._advance(end - step)
                 step = end
             out.append(qpos.tolist())
         q = out[-1]  # MuJoCo resets a diverging state, so a non-finite angle stays to the end
@@ -173,6 +183,20 @@ class SimulatedPlanarArm:
         self._step = step
         self._q_cmd[0], self._q_cmd[1] = q0_rad, q1_rad
         return out
+
+    def apply_safety(self) -> None:
+        """Set the joints' effort ranges to the PR2 safety limits of the present state."""
+        q, v, (s0, s1) = self._qpos, self._qvel, _SAFETY
+        _RANGE.pack_into(
+            self._range, 0, *effort_bounds(q[0], v[0], *s0), *effort_bounds(q[1], v[1], *s1)
+        )
+
+    def _advance(self, nstep: int) -> None:
+        """``nstep`` physics steps, each under the safety limits of the state it starts from."""
+        model, data, apply = self.model, self.data, self.apply_safety
+        for _ in range(nstep):
+            apply()
+            mujoco.mj_step(model, data)
 
     def fk(self, q_rad: FloatArray) -> FloatArray:
         """Hand positions ``(n, 2)`` [m] of joint angles ``(n, 2)``: the MJCF's own geometry

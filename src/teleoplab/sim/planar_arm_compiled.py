@@ -8,8 +8,9 @@ their sum) and the same integrator as that model's MJCF (MuJoCo's ``implicitfast
 - mass matrix and Coriolis/centrifugal forces of the 2-link arm in closed form (Spong,
   Hutchinson & Vidyasagar, *Robot Modeling and Control*, 2006, §7.4.1, with each centre of
   mass off its link's axis by the URDF's lateral offset);
-- actuator force ``kp (q_d − q) − kv q̇ + kd q̇_d`` clamped to ±effort, as the joint's
-  ``actuatorfrcrange`` does;
+- actuator force ``kp (q_d − q) − kv q̇ + kd q̇_d`` clamped to the PR2 mechanism's safety
+  limits of the step's state (:mod:`teleoplab.sim.pr2_safety`, within ±effort), as the joint's
+  ``actuatorfrcrange`` does in the MuJoCo arm, which sets it to them before each step;
 - ``(M + h (b + kv)) q̈ = f − b q̇ − c(q, q̇)``, then ``q̇ += h q̈``, ``q += h q̇``: the velocity
   derivative of damping and of each unclamped PD (MuJoCo drops it for a clamped actuator),
   Coriolis left explicit (``implicitfast``).
@@ -44,12 +45,15 @@ from teleoplab.sim.pr2_planar_mjcf import (
     hand_xy_of,
     lumped_inertial,
 )
+from teleoplab.sim.pr2_safety import ELBOW_SAFETY, SHOULDER_SAFETY, effort_bounds_compiled
 
 FloatArray = NDArray[np.float64]
 
 # the parameter vector's slots (a float64 array: what the kernels read)
 _A1, _A2, _B, _CX, _CY, _B1, _B2, _KP1, _KP2, _KV1, _KV2, _E1, _E2, _H = range(14)
 _LO1, _HI1, _LO2, _HI2, _IW1, _IW2 = range(14, 20)
+_KPOS1, _KVEL1, _SLO1, _SHI1, _V1 = range(20, 25)  # the safety limits (pr2_safety), shoulder
+_KPOS2, _KVEL2, _SLO2, _SHI2, _V2 = range(25, 30)  # elbow
 
 # MuJoCo's default soft-constraint parameters (MuJoCo documentation, "Solver parameters"):
 # solref = (timeconst 0.02 s, dampratio 1), solimp = (0.9, 0.95, 0.001, 0.5, power 2)
@@ -88,6 +92,8 @@ def arm_parameters(geometry: PlanarArmGeometry, timestep_s: float) -> FloatArray
             timestep_s,
             *limits,
             *invweight0,
+            *SHOULDER_SAFETY.as_args()[:5],
+            *ELBOW_SAFETY.as_args()[:5],
         ]
     )
 
@@ -125,7 +131,8 @@ def _limit(p: np.ndarray, q: float, v: float, acc: float, lo: int, iw: int) -> t
 
 @njit(cache=True)
 def _step(s: np.ndarray, p: np.ndarray, c0: float, c1: float, r0: float, r1: float) -> None:
-    """One ``implicitfast`` step of state ``s`` = (q1, q2, q̇1, q̇2, limit steps) in place."""
+    """One ``implicitfast`` step of state ``s`` = (q1, q2, q̇1, q̇2, limit steps, safety
+    steps, the joints' PD efforts after the limits) in place."""
     q0, q1, v0, v1 = s[0], s[1], s[2], s[3]
     h = p[_H]
     cos, sin = math.cos(q1), math.sin(q1)
@@ -138,13 +145,26 @@ def _step(s: np.ndarray, p: np.ndarray, c0: float, c1: float, r0: float, r1: flo
     bias1 = hh * v0 * v0
     f0 = p[_KP1] * (c0 - q0) - p[_KV1] * v0 + p[_KV1] * r0
     f1 = p[_KP2] * (c1 - q1) - p[_KV2] * v1 + p[_KV2] * r1
+    lo0, hi0 = effort_bounds_compiled(
+        q0, v0, p[_KPOS1], p[_KVEL1], p[_SLO1], p[_SHI1], p[_V1], p[_E1]
+    )
+    lo1, hi1 = effort_bounds_compiled(
+        q1, v1, p[_KPOS2], p[_KVEL2], p[_SLO2], p[_SHI2], p[_V2], p[_E2]
+    )
+    if (
+        (f0 > hi0 and hi0 < p[_E1])
+        or (f0 < lo0 and lo0 > -p[_E1])
+        or ((f1 > hi1 and hi1 < p[_E2]) or (f1 < lo1 and lo1 > -p[_E2]))
+    ):
+        s[5] += 1.0  # a safety limit below the effort limit held the PD back
     d0, d1 = p[_B1], p[_B2]
-    if -p[_E1] < f0 < p[_E1]:
+    if lo0 < f0 < hi0:
         d0 += p[_KV1]
-    if -p[_E2] < f1 < p[_E2]:
+    if lo1 < f1 < hi1:
         d1 += p[_KV2]
-    f0 = min(max(f0, -p[_E1]), p[_E1])
-    f1 = min(max(f1, -p[_E2]), p[_E2])
+    f0 = min(max(f0, lo0), hi0)
+    f1 = min(max(f1, lo1), hi1)
+    s[6], s[7] = f0, f1
     g0 = f0 - p[_B1] * v0 - bias0
     g1 = f1 - p[_B2] * v1 - bias1
     if not (p[_LO1] <= q0 <= p[_HI1] and p[_LO2] <= q1 <= p[_HI2]):
@@ -223,7 +243,7 @@ class CompiledPlanarArm:
         self.geometry = geometry
         self.timestep_s = float(timestep_s)
         self._p = arm_parameters(geometry, self.timestep_s)
-        self._s = np.zeros(5)  # q1, q2, q̇1, q̇2, steps past a joint limit
+        self._s = np.zeros(8)  # q1, q2, q̇1, q̇2, limit steps, safety steps, efforts
         self._cmd = np.zeros(4)  # the set-points being held, then the last ones [rad]
         self._one_t, self._one = np.zeros(1), np.zeros((1, 2))  # a single tick's buffers
         self._step = 0
@@ -239,10 +259,24 @@ class CompiledPlanarArm:
         acted)."""
         return int(self._s[4])
 
-    def reset(self, q_rad: FloatArray, t_s: float = 0.0) -> None:
-        """Put the arm at rest at joint angles ``q_rad`` (shoulder, elbow); clock at ``t_s``."""
+    @property
+    def safety_steps(self) -> int:
+        """Physics steps since the last reset in which a PR2 safety limit tighter than the
+        effort limit clipped a joint's PD effort (:mod:`teleoplab.sim.pr2_safety`)."""
+        return int(self._s[5])
+
+    @property
+    def effort_nm(self) -> FloatArray:
+        """The joints' PD efforts of the last step after the limits [N m] (MuJoCo's
+        ``qfrc_actuator``)."""
+        return self._s[6:8].copy()
+
+    def reset(self, q_rad: FloatArray, t_s: float = 0.0, v_rad_s: FloatArray | None = None) -> None:
+        """Put the arm at joint angles ``q_rad`` (shoulder, elbow), at rest or moving at
+        ``v_rad_s``; clock at ``t_s``."""
         q = np.asarray(q_rad, dtype=np.float64).reshape(2)
-        self._s[:] = (q[0], q[1], 0.0, 0.0, 0.0)
+        v = np.zeros(2) if v_rad_s is None else np.asarray(v_rad_s, dtype=np.float64).reshape(2)
+        self._s[:] = (q[0], q[1], v[0], v[1], 0.0, 0.0, 0.0, 0.0)
         self._step = round(t_s / self.timestep_s)
         self._cmd[:] = (q[0], q[1], q[0], q[1])
 

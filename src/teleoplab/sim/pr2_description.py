@@ -12,6 +12,8 @@ side (``reflect = -1``):
   the wrist flex link;
 - ``urdf/gripper_v0/gripper.urdf.xacro``: the palm link and ``r_gripper_tool_frame``, 0.18 m
   ahead of the wrist roll axis;
+- each joint's ``<safety_controller>`` tag in the same three arm files (soft limits as the
+  xacro writes them: ``limit + margin``);
 - ``robots/pr2.urdf.xacro``: the right shoulder 0.188 m to the right of ``torso_lift_link``,
   ``torso_lift_link`` at (-0.05, 0, 0.739675) m from ``base_link`` plus the torso's lift,
   ``base_link`` 0.051 m above ``base_footprint`` (``urdf/base_v0/base.urdf.xacro``).
@@ -43,6 +45,19 @@ class Inertial:
 
 
 @dataclass(frozen=True)
+class SafetyController:
+    """A joint's ``<safety_controller>``: the PR2 mechanism's bound on its commanded effort
+    (:mod:`teleoplab.sim.pr2_safety`). k_position [1/s]: the velocity bound's pull per radian
+    inside a soft limit; k_velocity [N m s/rad]: the effort bound's per rad/s of velocity below
+    that bound; soft_lower_rad, soft_upper_rad [rad], None on a continuous joint."""
+
+    k_position: float
+    k_velocity: float
+    soft_lower_rad: float | None = None
+    soft_upper_rad: float | None = None
+
+
+@dataclass(frozen=True)
 class Joint:
     """One revolute (``limits_rad`` given) or continuous (None) joint of the arm.
 
@@ -50,7 +65,7 @@ class Joint:
     frame; effort_nm: the description's effort limit [N m] (the JT controller's saturation);
     damping_nms [N m s/rad]; velocity_rad_s: its velocity limit, already scaled by the
     description's ``VELOCITY_LIMIT_SCALE`` (0.6); links: the links this joint moves up to the
-    next joint (fixed joints weld them on)."""
+    next joint (fixed joints weld them on); safety: its ``<safety_controller>``."""
 
     name: str
     origin_m: Vec3
@@ -60,6 +75,7 @@ class Joint:
     damping_nms: float
     velocity_rad_s: float
     links: tuple[Inertial, ...]
+    safety: SafetyController
 
 
 _SCALE = 0.6  # common.xacro: VELOCITY_LIMIT_SCALE
@@ -119,6 +135,9 @@ JOINTS: tuple[Joint, ...] = (
         10.0,
         _SCALE * 3.48,
         (SHOULDER_PAN_LINK,),
+        SafetyController(
+            100.0, 10.0, _REFLECT * math.pi / 4 - 1.5 + 0.15, _REFLECT * math.pi / 4 + 1.5 - 0.15
+        ),
     ),
     Joint(
         "r_shoulder_lift_joint",
@@ -129,6 +148,7 @@ JOINTS: tuple[Joint, ...] = (
         10.0,
         _SCALE * 3.47,
         (SHOULDER_LIFT_LINK,),
+        SafetyController(100.0, 10.0, -0.5236 + 0.17, 1.3963 - 0.10),
     ),
     Joint(
         "r_upper_arm_roll_joint",
@@ -139,6 +159,7 @@ JOINTS: tuple[Joint, ...] = (
         0.1,
         _SCALE * 5.45,
         (UPPER_ARM_LINK,),
+        SafetyController(100.0, 2.0, _REFLECT * 1.55 - 2.35 + 0.15, _REFLECT * 1.55 + 2.35 - 0.15),
     ),
     Joint(
         "r_elbow_flex_joint",
@@ -149,6 +170,7 @@ JOINTS: tuple[Joint, ...] = (
         1.0,
         _SCALE * 5.5,
         (ELBOW_FLEX_LINK,),
+        SafetyController(100.0, 3.0, -2.3213 + 0.2, 0.0 - 0.15),
     ),
     Joint(
         "r_forearm_roll_joint",
@@ -159,6 +181,7 @@ JOINTS: tuple[Joint, ...] = (
         0.1,
         _SCALE * 6.0,
         (FOREARM_LINK,),
+        SafetyController(0.0, 1.0),
     ),
     Joint(
         "r_wrist_flex_joint",
@@ -169,6 +192,7 @@ JOINTS: tuple[Joint, ...] = (
         0.1,
         _SCALE * 5.13,
         (WRIST_FLEX_LINK,),
+        SafetyController(20.0, 4.0, -2.18 + 0.18, 0.0 - 0.10),
     ),
     Joint(
         "r_wrist_roll_joint",
@@ -179,6 +203,7 @@ JOINTS: tuple[Joint, ...] = (
         0.1,
         _SCALE * 6.0,
         (GRIPPER_PALM_LINK,),
+        SafetyController(0.0, 2.0),
     ),
 )
 
@@ -202,4 +227,5 @@ __all__ = [
     "TORSO_LIFT_Z0_M",
     "Inertial",
     "Joint",
+    "SafetyController",
 ]

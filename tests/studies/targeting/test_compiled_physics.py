@@ -1,7 +1,8 @@
 """The compiled arm against the 1 ms MuJoCo reference on the same trials (issue 19, item 4).
 
-One step from states across the workspace, at the effort limits and past the joint limits,
-agrees with ``mj_step`` to rounding; a block of targeting trials on the chain (same person,
+One step from states across the workspace, at the effort limits, under the PR2 safety limits
+(inside the soft limits and at speed) and past the joint limits, agrees with ``mj_step`` to
+rounding; a block of targeting trials on the chain (same person,
 seed, mapping) gives the same events, the same joint angles and hand paths within 1e-9, and the
 same per-trial metrics (3.4.1) within 1e-6 relative. (The closed loop of a whole study
 amplifies differences: docs/targeting-study.md, "Physics".)
@@ -26,12 +27,13 @@ from teleoplab.runtime.recorder import RuntimeRecorder
 from teleoplab.runtime.registry import BackendContext, create_device
 from teleoplab.sim.planar_arm import SimulatedPlanarArm, geometry_of
 from teleoplab.sim.planar_arm_compiled import CompiledPlanarArm, _step, arm_parameters
+from teleoplab.sim.pr2_safety import ELBOW_SAFETY, SHOULDER_SAFETY
 from teleoplab.studies.targeting.metrics import score_session
 from teleoplab.studies.targeting.targets import TargetGenerator
 from teleoplab.studies.targeting.trial import TargetingConfig, run_block
 
 CONFIG = TargetingConfig(n_sets=1, targets_per_set=6)
-HOME_NEAR_ELBOW_LIMIT_XY_M = (0.19, 0.35)  # a flexed elbow: the PD overshoots its limit here
+HOME_NEAR_ELBOW_LIMIT_XY_M = (0.19, 0.35)  # a flexed elbow: past its soft limit
 
 
 def test_one_step_is_mujocos_within_its_solver_tolerance() -> None:
@@ -41,24 +43,33 @@ def test_one_step_is_mujocos_within_its_solver_tolerance() -> None:
     p = arm_parameters(geometry, mj.timestep_s)
     (s_lo, s_hi), (e_lo, e_hi) = model.jnt_range
     rng = np.random.default_rng(4)
-    past_limit = clamped = 0
-    for k in range(300):
+    soft = [(s.soft_lower_rad, s.soft_upper_rad) for s in (SHOULDER_SAFETY, ELBOW_SAFETY)]
+    past_limit = clamped = safety = 0
+    for k in range(400):
         near = np.array([rng.choice([s_lo, s_hi]), rng.choice([e_lo, e_hi])])
         near += rng.uniform(-3e-3, 3e-3, 2)
         inside = rng.uniform((s_lo, e_lo), (s_hi, e_hi))
+        edge = [lo if n < (lo + hi) / 2 else hi for (lo, hi), n in zip(soft, near, strict=True)]
+        in_soft_margin = rng.uniform(np.minimum(edge, near), np.maximum(edge, near))
         q = np.where([k % 3 == 0, k % 2 == 0], near, inside)
-        v = rng.normal(0.0, 0.5, 2)
+        q = in_soft_margin if k % 5 == 0 else q
+        v = rng.normal(0.0, 0.5 if k % 7 else 2.5, 2)
         ctrl = np.r_[q + rng.normal(0.0, 0.01 if k % 4 else 0.2, 2), rng.normal(0.0, 0.5, 2)]
         mujoco.mj_resetData(model, data)
         data.qpos[:], data.qvel[:], data.ctrl[:] = q, v, ctrl
+        mj.apply_safety()
         mujoco.mj_step(model, data)
-        state = np.r_[q, v, 0.0]
+        state = np.r_[q, v, np.zeros(4)]  # and the counters, the efforts
         _step(state, p, *ctrl)
         np.testing.assert_allclose(state[2:4], data.qvel, rtol=0, atol=1e-13)
         np.testing.assert_allclose(state[:2], data.qpos, rtol=0, atol=1e-15)
         past_limit += state[4] > 0
-        clamped += np.any(np.abs(data.qfrc_actuator) >= 30.0 - 1e-12)
-    assert past_limit > 50 and clamped > 50  # both nonlinear parts were exercised
+        at_bound = np.abs(data.qfrc_actuator[:, None] - model.jnt_actfrcrange) < 1e-12
+        clamped += np.any(at_bound)
+        safety += state[5] > 0
+        np.testing.assert_allclose(state[6:], data.qfrc_actuator, rtol=0, atol=1e-12)
+    # the nonlinear parts acted, and the PD's derivative unclipped too
+    assert past_limit > 50 and 100 < clamped < 380 and safety > 100
 
 
 def _block(engine: str, path: Path) -> tuple[object, object]:
@@ -93,8 +104,10 @@ def test_a_block_of_trials_is_the_references(blocks) -> None:  # type: ignore[no
         np.testing.assert_array_equal(b.t_s, a.t_s)
         np.testing.assert_allclose(b.values, a.values, rtol=0, atol=1e-9, err_msg=name)
     hand = ref.streams["robot_hand"]
-    assert np.max(hand.column("q1_rad")) > PR2_RIGHT_ARM.elbow_limits_rad[1]  # the limit acted
-    assert isinstance(robot._joints.sim, CompiledPlanarArm) and robot._joints.sim.limit_steps > 0
+    # the block works inside the elbow's soft limit, where the PR2 safety limits bind
+    assert np.max(hand.column("q1_rad")) > ELBOW_SAFETY.soft_upper_rad
+    sim = robot._joints.sim
+    assert isinstance(sim, CompiledPlanarArm) and sim.safety_steps > 1000
 
 
 def test_the_trials_metrics_are_the_references(blocks) -> None:  # type: ignore[no-untyped-def]
