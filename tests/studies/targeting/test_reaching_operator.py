@@ -16,6 +16,7 @@ from teleoplab.operator.reach_traits import with_reach_traits
 from teleoplab.operator.reaching import ReachingOperator
 from teleoplab.runtime.recorder import RuntimeRecorder
 from teleoplab.runtime.registry import BackendContext, create_device
+from teleoplab.sim.pr2_safety import ELBOW_SAFETY, SHOULDER_SAFETY
 from teleoplab.studies.targeting.targets import TargetGenerator
 from teleoplab.studies.targeting.trial import TargetingConfig, run_block
 
@@ -46,7 +47,16 @@ def _their_own_mapping(person, gain: float = 1.0) -> Similarity:  # type: ignore
     )
 
 
-def _run(person, mapping, n_targets: int, folder: Path, seed: int = 0):  # type: ignore[no-untyped-def]
+#: The PR2 arm within its safety controller's soft limits (teleoplab.sim.pr2_safety): the arm
+#: cannot come to rest beyond them, so targets there are never reached.
+WITHIN_SOFT_LIMITS = dataclasses.replace(
+    PR2_RIGHT_ARM,
+    shoulder_limits_rad=(SHOULDER_SAFETY.soft_lower_rad, SHOULDER_SAFETY.soft_upper_rad),
+    elbow_limits_rad=(ELBOW_SAFETY.soft_lower_rad, ELBOW_SAFETY.soft_upper_rad),
+)
+
+
+def _run(person, mapping, n_targets: int, folder: Path, seed: int = 0, arm=PR2_RIGHT_ARM):  # type: ignore[no-untyped-def]
     op = ReachingOperator(
         person, robot_arm_length_m=PR2_RIGHT_ARM.reach_m, rng=np.random.default_rng(seed)
     )
@@ -58,7 +68,7 @@ def _run(person, mapping, n_targets: int, folder: Path, seed: int = 0):  # type:
             op,
             mapping,
             "test",
-            TargetGenerator(PR2_RIGHT_ARM, np.random.default_rng(seed + 1)),
+            TargetGenerator(arm, np.random.default_rng(seed + 1)),
             TargetingConfig(n_sets=1, targets_per_set=n_targets),
             robot=create_device("robot", "sim", BackendContext()),
         )
@@ -115,8 +125,10 @@ def _within_reach_of_the_targets(person):  # type: ignore[no-untyped-def]
 def test_it_adapts_to_a_gain_it_was_never_told_about(tmp_path: Path) -> None:
     person = _within_reach_of_the_targets(_person(quiet=True))
     # 20 targets: this seed's 23rd lies on the robot's reach (r = 0.999 m), where the robot's
-    # clamp, not the mapping, stops the 1.3x overshoot and the person learns a smaller gain
-    op, _, summary = _run(person, _their_own_mapping(person, gain=1.3), 20, tmp_path, seed=7)
+    # clamp, not the mapping, stops the 1.3x overshoot and the person learns a smaller gain;
+    # targets the robot can reach under its safety limits, for the same reason
+    mapping = _their_own_mapping(person, gain=1.3)
+    op, _, summary = _run(person, mapping, 20, tmp_path, seed=7, arm=WITHIN_SOFT_LIMITS)
     # the robot went 30 % further than expected; the person's mapping gain rises toward that
     assert 0.5 * np.log(1.3) < op.adaptation.log_gain < 1.5 * np.log(1.3)
     first, last = summary.trials[:5], summary.trials[-5:]
