@@ -187,9 +187,11 @@ def _washout_metadata(w: WashoutSettings) -> dict[str, Any] | None:
             "n_loops": m.n_loops, "loop_period_s": m.loop_period_s}  # fmt: skip
 
 
-def _settled(runtime: Any, t_s: float, tol_m: float = 0.01) -> bool:
+def _settled(runtime: Any, t_s: float, robot_still: bool, tol_m: float = 0.01) -> bool:
     """The person has the robot: the supervisor runs on their samples and the robot hand is
-    where they put it (a target is drawn around where the robot hand is, 3.3.2)."""
+    where they put it (a target is drawn around where the robot hand is, 3.3.2), or is still
+    short of it (``robot_still``: the PR2's safety limits hold an arm at its soft joint limits,
+    ``teleoplab.sim.pr2_safety``, so a command past them is never reached)."""
     sup = runtime.safety
     if sup.state.name != "RUNNING":
         return False
@@ -197,9 +199,8 @@ def _settled(runtime: Any, t_s: float, tol_m: float = 0.01) -> bool:
     cmd = sup.cmd
     target = sup.clamp(*sup.target) if sup.clamp is not None else sup.target  # as it follows
     return (
-        math.hypot(robot.x_m - cmd[0], robot.y_m - cmd[1]) < tol_m
-        and math.hypot(target[0] - cmd[0], target[1] - cmd[1]) < tol_m
-    )
+        robot_still or math.hypot(robot.x_m - cmd[0], robot.y_m - cmd[1]) < tol_m
+    ) and math.hypot(target[0] - cmd[0], target[1] - cmd[1]) < tol_m
 
 
 class TargetingActivity(Activity):
@@ -227,6 +228,7 @@ class TargetingActivity(Activity):
         self._paused_phase: str | None = None
         self._trials_done = 0
         self._samples = 0  # hand samples mapped since the last switch
+        self._robot_seen: tuple[float, float, float] | None = None  # (t_s, x_m, y_m)
         washout = self.plan.washout
         # sampled once here (server thread), so a washout starts within a tick
         self.washout_motion = SampledMotion(washout.motion) if washout.enabled else None
@@ -351,7 +353,18 @@ class TargetingActivity(Activity):
     def _ready(self, runtime: Any, t_s: float) -> bool:
         """A block starts once a tenth of a second of the person's samples came through since
         the switch and the robot hand has settled where they put it."""
-        return self._samples >= SETTLE_SAMPLES and _settled(runtime, t_s)
+        return self._samples >= SETTLE_SAMPLES and _settled(
+            runtime, t_s, self._robot_still(runtime, t_s)
+        )
+
+    def _robot_still(self, runtime: Any, t_s: float) -> bool:
+        """The robot hand moved slower than the protocol's still speed since the last call."""
+        robot = runtime.devices.robot.read(t_s)
+        last, self._robot_seen = self._robot_seen, (t_s, robot.x_m, robot.y_m)
+        if last is None or t_s <= last[0]:
+            return False
+        moved_m = math.hypot(robot.x_m - last[1], robot.y_m - last[2])
+        return moved_m <= self.plan.config.still_speed_m_s * (t_s - last[0])
 
     def _start_block(self) -> None:
         name = self.plan.order[self.position]
