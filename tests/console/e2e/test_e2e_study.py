@@ -324,7 +324,10 @@ def targeting_run(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
         if not new:
             time.sleep(0.03)  # holding still: the pointer's last position keeps being measured
             continue
-        if len(run.target_shots) < 3:  # a few views of a shown target (0.25 s)
+        # a few views of a shown target: the target shows for 0.25 s, and on a busy machine a
+        # shot can come after it has gone, so shots go on (at most 10) until three show it
+        shown = sum(green_pixels(shot) > 0 for shot in run.target_shots)
+        if shown < 3 and len(run.target_shots) < 10:
             shot = tmp / f"target{len(run.target_shots)}.png"
             run.target_shots.append(screenshot_canvas(page, shot))
         run.targets_seen += [(float(t[0]), float(t[1])) for t in new]
