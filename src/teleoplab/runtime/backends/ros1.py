@@ -95,6 +95,21 @@ def _wait_subscribed(pub: Any, timeout_s: float, what: str) -> None:
         time.sleep(0.01)
 
 
+# the joint-level arm's topics and timing, over ROS 1 and over ROS 2 (backends.ros2)
+JOINT_LEVEL_OPTIONS = (
+    Option("command_topic", str, topics.ARM_COMMAND, "trajectory_msgs/JointTrajectory"),
+    Option("joint_states_topic", str, topics.JOINT_STATES, "sensor_msgs/JointState"),
+    Option(
+        "time_from_start_s",
+        float,
+        0.01,
+        "each command's point is reached this long after it is sent",
+        "s",
+        gt=0.0,
+    ),
+)
+
+
 class RosArm(RobotArm[JointCommand, ArmState]):
     """The PR2's right arm in the planar configuration of 3.2.1, through ``r_arm_controller``."""
 
@@ -102,16 +117,7 @@ class RosArm(RobotArm[JointCommand, ArmState]):
         "the PR2's right arm over ROS 1 at joint level (chapters 2-3): JointTrajectory "
         "commands to r_arm_controller, joint_states back (needs rospy)",
         options=(
-            Option("command_topic", str, topics.ARM_COMMAND, "trajectory_msgs/JointTrajectory"),
-            Option("joint_states_topic", str, topics.JOINT_STATES, "sensor_msgs/JointState"),
-            Option(
-                "time_from_start_s",
-                float,
-                0.01,
-                "each command's point is reached this long after it is sent",
-                "s",
-                gt=0.0,
-            ),
+            *JOINT_LEVEL_OPTIONS,
             Option("arm", PlanarArm, None, "the arm's geometry (default: the PR2 right arm)"),
             STALE,
             WAIT,

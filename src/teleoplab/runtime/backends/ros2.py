@@ -26,8 +26,14 @@ from teleoplab.arm import pr2_topics as topics
 from teleoplab.arm.pr2 import from_pr2_joints
 from teleoplab.errors import DeviceError
 from teleoplab.runtime.arm_control import ArmController, fk
-from teleoplab.runtime.backend_spec import BackendSpec, Option
-from teleoplab.runtime.backends.ros1 import POSE_OPTIONS, STALE, WAIT, pose_sample
+from teleoplab.runtime.backend_spec import BackendSpec
+from teleoplab.runtime.backends.ros1 import (
+    JOINT_LEVEL_OPTIONS,
+    POSE_OPTIONS,
+    STALE,
+    WAIT,
+    pose_sample,
+)
 from teleoplab.runtime.devices import (
     ArmState,
     HandSample,
@@ -84,20 +90,7 @@ class Ros2Arm(RobotArm[JointCommand, ArmState]):
     SPEC = BackendSpec(
         "the planar arm over ROS 2 (DDS, Cyclone DDS; no ROS 2 install): JointTrajectory "
         "out, joint_states back, ROS 2 default QoS, loopback only (needs cyclonedds)",
-        options=(
-            Option("command_topic", str, topics.ARM_COMMAND, "trajectory_msgs/JointTrajectory"),
-            Option("joint_states_topic", str, topics.JOINT_STATES, "sensor_msgs/JointState"),
-            Option(
-                "time_from_start_s",
-                float,
-                0.01,
-                "each point is reached this long after",
-                "s",
-                gt=0.0,
-            ),
-            STALE,
-            WAIT,
-        ),
+        options=(*JOINT_LEVEL_OPTIONS, STALE, WAIT),
         clock="wall",
         needs=("ros2",),
     )
@@ -115,6 +108,8 @@ class Ros2Arm(RobotArm[JointCommand, ArmState]):
     ) -> None:
         super().__init__()
         self.arm = PR2_RIGHT_ARM
+        self._lo = (self.arm.shoulder_limits_rad[0], self.arm.elbow_limits_rad[0])
+        self._hi = (self.arm.shoulder_limits_rad[1], self.arm.elbow_limits_rad[1])
         self.topics = (command_topic, joint_states_topic)
         self.time_from_start_s = float(time_from_start_s)
         self.stale_after_s, self.timeout_s = float(stale_after_s), float(connect_timeout_s)
@@ -171,8 +166,7 @@ class Ros2Arm(RobotArm[JointCommand, ArmState]):
 
     def command(self, cmd: JointCommand, now_s: float) -> JointCommand:
         self._require_connected()
-        lo = (self.arm.shoulder_limits_rad[0], self.arm.elbow_limits_rad[0])
-        hi = (self.arm.shoulder_limits_rad[1], self.arm.elbow_limits_rad[1])
+        lo, hi = self._lo, self._hi
         sent = JointCommand(min(max(cmd.q0_rad, lo[0]), hi[0]), min(max(cmd.q1_rad, lo[1]), hi[1]))
         self._publish(sent, now_s)
         return sent
