@@ -6,10 +6,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from teleoplab.operator import draw_population
 from teleoplab.operator.grasp_motion import MinJerkSegment
 from teleoplab.operator.grasp_perception import Stimuli
 from teleoplab.operator.grasp_traits import GraspTraits
 from teleoplab.operator.grasping import PickAndPlaceOperator
+from teleoplab.operator.mechanisms import ablate
 
 OBJECT_M = np.array([0.0, 0.15, 0.0])
 
@@ -22,8 +24,9 @@ def _look(t: float, hand_m: np.ndarray) -> Stimuli:
     )  # fmt: skip
 
 
-def test_no_correction_from_a_view_of_the_robot_hand_still_moving() -> None:
-    traits = GraspTraits()
+def _correct_a_lagging_robot_hand(traits: GraspTraits) -> tuple[bool, str]:
+    """(whether the person corrected from a view of the robot hand still moving, the phase
+    after 1.5 s) for a robot hand that arrives 0.6 s after the person's hand stopped."""
     goal = OBJECT_M + np.array([0.0, 0.0, traits.grasp_height_m])
     op = PickAndPlaceOperator(
         traits, np.random.default_rng(0), object_width_m=0.045, start_surface_m=OBJECT_M,
@@ -41,5 +44,19 @@ def test_no_correction_from_a_view_of_the_robot_hand_still_moving() -> None:
         seen = op._seen(t)
         if seen is not None and t - traits.visual_latency_s < 0.6:
             corrected_while_moving |= op._corrections > 0
+    return corrected_while_moving, op.phase
+
+
+def test_no_correction_from_a_view_of_the_robot_hand_still_moving() -> None:
+    corrected_while_moving, phase = _correct_a_lagging_robot_hand(GraspTraits())
     assert not corrected_while_moving
-    assert op.phase == "close"  # it came to rest where it should: the person closes the hand
+    assert phase == "close"  # it came to rest where it should: the person closes the hand
+
+
+def test_without_move_and_wait_the_person_corrects_a_hand_still_moving() -> None:
+    """``--ablate move-and-wait``: the person judges the first view they get."""
+    person = draw_population(1, seed=3)[0].with_traits("grasp", GraspTraits())
+    traits = ablate(person, ["move-and-wait"]).traits("grasp")
+    assert "move-and-wait" in traits.ablated
+    corrected_while_moving, _ = _correct_a_lagging_robot_hand(traits)
+    assert corrected_while_moving

@@ -42,7 +42,9 @@ from teleoplab.operator.grasp_traits import GraspTraits
 OPEN_APERTURE_M = 0.085  # the person opens as wide as the PR2 (0.086 m)
 TIGHTEN_SPEED_M_S = 0.02  # slow squeeze once contact is sensed
 #: How long the seen robot hand must look still before the person judges its position [s]
-#: (a few camera frames), and the longest they wait for it (:meth:`_seen_at_rest`).
+#: (a few camera frames), and the longest they wait for it (:meth:`_seen_at_rest`). Ferrell
+#: (1965) gives the strategy, not these durations: they are the project's choice, and
+#: ``--ablate move-and-wait`` shows what the waiting does.
 REST_LOOK_S = 0.1
 REST_WAIT_MAX_S = 1.0
 PHASES = (
@@ -287,7 +289,7 @@ class PickAndPlaceOperator:
         :data:`REST_WAIT_MAX_S` the person judges what they see anyway.
         """
         seg_end = -np.inf if self._seg is None else self._seg.t0_s + self._seg.duration_s
-        if t - seg_end > REST_WAIT_MAX_S:
+        if t - seg_end > REST_WAIT_MAX_S or "move-and-wait" in self.tr.ablated:
             return True
         now = self._seen(t)
         before = self.history.seen(t, self.tr.visual_latency_s + REST_LOOK_S)

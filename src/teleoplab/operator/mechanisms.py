@@ -117,6 +117,8 @@ MECHANISMS: dict[str, Mechanism] = {
                   (PICK_AND_PLACE,), _record_rule(*_GRASP, "vibration-cue")),
         Mechanism("visual-grasp-cues", "contact, dents and placement judged from the camera "
                   "image", (PICK_AND_PLACE,), _record_rule(*_GRASP, "visual-grasp-cues")),
+        Mechanism("move-and-wait", "corrections judged only once the robot's hand is seen at "
+                  "rest (Ferrell 1965)", (PICK_AND_PLACE,), _record_rule(*_GRASP, "move-and-wait")),
         Mechanism("slip-response", "tightening when the object is seen or felt slipping",
                   (PICK_AND_PLACE,), _record_rule(*_GRASP, "slip-response")),
     )
