@@ -209,6 +209,11 @@ class Runtime:
     def arm(self) -> ArmControl:
         return self._path.arm
 
+    @property
+    def gripper_reading(self) -> GripperState:
+        """The robot gripper's reading of the last tick (a protocol's ``on_tick`` logs it)."""
+        return self._grip_state
+
     # -- operator inputs ---------------------------------------------------------------------
     def clutch(self, engaged: bool) -> None:
         """Press (True) or release the clutch; applied at the next tick."""

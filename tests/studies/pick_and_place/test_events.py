@@ -14,6 +14,7 @@ import pytest
 from teleoplab.sim import mjcf
 from teleoplab.sim.scene import PickPlaceScene, target_surface_m
 from teleoplab.studies.pick_and_place.events import EventTally
+from teleoplab.studies.pick_and_place.seen import LocalScene
 from teleoplab.studies.pick_and_place.trial import world_view
 
 Path = Callable[[float], tuple[np.ndarray, float, float]]  # t -> (hand, aperture, max effort)
@@ -24,6 +25,7 @@ BLOCK_W = 0.05
 def run(obj: str, path: Path, seconds: float) -> dict[str, int]:
     """Script the robot: hand target, and the PR2-style aperture PD with an effort cap."""
     scene = PickPlaceScene(obj)
+    seen = LocalScene(scene)  # the experimenter sees the scene itself
     scene.data.qpos[scene.qadr_hand] = path(0.0)[0]
     tally = EventTally(goal_xy_m=target_surface_m("blue")[:2], wall=scene.wall)
     sd = scene.data.sensordata
@@ -39,10 +41,10 @@ def run(obj: str, path: Path, seconds: float) -> dict[str, int]:
             scene.data.ctrl[scene.act_gripper] = float(np.clip(effort, -cap, cap))
             scene.step(1)
         scene.update_cup_plasticity()
-        tally.observe(world_view(scene, float(scene.data.time)))
+        tally.observe(world_view(seen, float(scene.data.time)))
         if tally.object_lost:
             break
-    tally.finish(world_view(scene, float(scene.data.time)))  # as a trial's end does
+    tally.finish(world_view(seen, float(scene.data.time)))  # as a trial's end does
     return tally.counts()
 
 

@@ -35,6 +35,7 @@ reproduces the session's robot, gripper and haptic commands bit for bit.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from contextlib import ExitStack
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -64,6 +65,7 @@ from teleoplab.sim.scene import PickPlaceScene, target_surface_m
 from teleoplab.studies.pick_and_place import trial as trial_steps
 from teleoplab.studies.pick_and_place.events import EventTally
 from teleoplab.studies.pick_and_place.felt import FeltCoils
+from teleoplab.studies.pick_and_place.seen import LocalScene, Look, SceneSeen
 from teleoplab.studies.pick_and_place.survey import rate_block
 from teleoplab.studies.pick_and_place.trial import (
     TrialRecord,
@@ -213,6 +215,7 @@ class PickPlaceOnRuntime:
         *,
         start_s: float = 0.0,
         resume_after_problem: bool = False,
+        seen: Callable[[PickPlaceWorld], SceneSeen] | None = None,
     ) -> None:
         self.spec, self.traits, self.rng = spec, traits, rng
         self.resume_after_problem = resume_after_problem
@@ -220,6 +223,11 @@ class PickPlaceOnRuntime:
         self.world = world_from_recipe(self.recipe)
         # §4.3.2's finger assignment at the start (the log's, so that a replay renders alike)
         self.recipe["index_is_left"] = self.world.index_is_left()
+        #: the robot's scene as the person and the experimenter see it (:mod:`.seen`): the
+        #: world's own scene, or ``seen(world)`` (a robot's over ROS, :mod:`.seen_ros1`)
+        self.seen: SceneSeen = (
+            LocalScene(self.world.scene, self.world) if seen is None else seen(self.world)
+        )
         self.memory = GraspMemory()
         self.felt = FeltCoils()
         self.aperture_m = float(self.world.scene.aperture_m())
@@ -242,7 +250,7 @@ class PickPlaceOnRuntime:
         self.ratings: dict[str, float] = {}  # the presence survey, once the block is done
         self.end_s = start_s  # the block's last tick (the survey's)
         self.done = False
-        self._look: trial_steps.Look | None = None  # the scene as seen at decision tick
+        self._look: Look | None = None  # the scene as seen at decision tick
         self._look_ms = -1  # ... this one (ms)
 
     # -- the tracker's side -------------------------------------------------------------------
@@ -255,9 +263,9 @@ class PickPlaceOnRuntime:
         if self.person is not None:
             # nothing moves the scene between this and the tick's on_tick (the physics stepped
             # to t_s before): the person and the experimenter see one look
-            look = self._look = trial_steps.look_at(self.world.scene)
+            look = self._look = self.seen.look()
             self._look_ms = _ms(t_s)
-            stimuli = trial_steps.person_stimuli(self.world, t_s, self.felt, look)
+            stimuli = trial_steps.person_stimuli(self.world, self.seen, t_s, self.felt, look)
             command = self.person.step(stimuli)
             self.hand, self.aperture_m = command.hand_m, float(command.aperture_m)
             self.yaw_rad = command.yaw_rad
@@ -273,7 +281,7 @@ class PickPlaceOnRuntime:
             object_width_m=2 * sc.object.half_width_m,
             start_surface_m=target_surface_m(start),
             goal_surface_m=target_surface_m(goal),
-            hand_m=sc.hand_pos_m(),
+            hand_m=self.seen.hand_pos_m(),
             memory=self.memory,
             hand_yaw_rad=self.yaw_rad,
             object_period_rad=jaw_period_rad(sc),
@@ -289,9 +297,9 @@ class PickPlaceOnRuntime:
         if not self.opened:
             self.opened = True
             _block_start(log, self.spec, t_s)
-        self.world.queue_platform(t_s)  # logged in blocks, at decision ticks (_log_platform)
+        self.seen.queue_platform(t_s)  # logged in blocks, at decision ticks (_log_platform)
         if self.spec.log_wrist:  # the tick's three 3 kHz samples
-            packet = self._station(runtime).packet
+            packet = runtime.gripper_reading.accel_m_s2
             log.write_block("wrist_accel", t_s + _WRIST_OFFSETS_S, packet)
         chain = runtime.haptics
         out = chain.last_output if chain is not None else None
@@ -305,19 +313,20 @@ class PickPlaceOnRuntime:
             return
         assert self.tally is not None and self.trial is not None
         look = self._look if self._look_ms == _ms(t_s) else None
-        self.tally.observe(world_view(self.world.scene, t_s, look))
-        problem = self._station(runtime).physics_problem
+        self.tally.observe(world_view(self.seen, t_s, look))
+        problem = _physics_problem(runtime)
         self.lost_at = trial_steps.experimenter_resets(
-            self.world, self.person, self.tally, self.trial, t_s, self.lost_at
+            self.seen, self.person, self.tally, self.trial, t_s, self.lost_at
         )
-        log.write("gripper", t_s, trial_steps.gripper_row(self.world, t_s, self.person.phase)[1:])
+        row = trial_steps.gripper_row(self.world, self.seen, t_s, self.person.phase)
+        log.write("gripper", t_s, row[1:])
         timed_out = _ms(t_s) - _ms(self.t_start) >= _ms(self.trial.max_time_s)
         if problem is not None or self.person.phase == "done" or timed_out:
             self._end_trial(runtime, t_s, problem)
 
     def _log_platform(self) -> None:
         """The platform's samples of the ticks since the last call, as one block."""
-        t, values = self.world.platform_block()
+        t, values = self.seen.platform_block()
         if len(t):
             self.log.write_block("platform", t, values)
 
@@ -334,7 +343,7 @@ class PickPlaceOnRuntime:
     def _end_trial(self, runtime: Runtime, t_s: float, problem: str | None) -> None:
         assert self.person is not None and self.tally is not None and self.trial is not None
         tally, spec, log = self.tally, self.trial, self.log
-        tally.finish(world_view(self.world.scene, t_s))
+        tally.finish(world_view(self.seen, t_s))
         for t, kind, data in tally.events:
             log.event(t, kind, {"block": self.spec.block, "trial": spec.index, **data})
         if problem is not None:
@@ -355,7 +364,7 @@ class PickPlaceOnRuntime:
             problem,
             completed=completed,
         )
-        trial_steps.tidy_after_trial(self.world, spec, record)
+        trial_steps.tidy_after_trial(self.seen, spec, record)
         log.event(
             t_s,
             "trial_end",
@@ -416,10 +425,12 @@ class PickPlaceOnRuntime:
         self.done = True
         runtime.stop()
 
-    @staticmethod
-    def _station(runtime: Runtime) -> GraspStation:
-        station: GraspStation = runtime.devices.robot.station  # type: ignore[union-attr]
-        return station
+
+def _physics_problem(runtime: Runtime) -> str | None:
+    """Why the session's simulated robot scene can no longer be trusted (its physics guard),
+    or None; a robot that is not simulated here (over ROS) has no such guard in this process."""
+    station = getattr(runtime.devices.robot, "station", None)
+    return station.physics_problem if isinstance(station, GraspStation) else None
 
 
 GraspingTracker.SPEC = BackendSpec(

@@ -3,7 +3,8 @@ other through the teleoperator while the experimenter tallies events and the sen
 
 The pieces of a trial that run on the chain (:mod:`teleoplab.studies.pick_and_place.live`,
 for the simulated study and a live session alike): every 10 ms the person receives the
-stimuli of that moment (:func:`person_stimuli`, :class:`FeltCoils`) and decides
+stimuli of that moment (:func:`person_stimuli`, :class:`FeltCoils`: the scene as seen,
+:mod:`.seen`) and decides
 (:class:`~teleoplab.operator.grasping.PickAndPlaceOperator`), the experimenter watches
 (:func:`world_view`, :class:`~teleoplab.studies.pick_and_place.events.EventTally`) and resets
 (:func:`experimenter_resets`), the study's rows are logged (:func:`gripper_row`,
@@ -12,7 +13,6 @@ stimuli of that moment (:func:`person_stimuli`, :class:`FeltCoils`) and decides
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,9 +22,10 @@ from teleoplab.io.sessionlog import StreamSpec
 from teleoplab.operator.grasp_perception import Stimuli
 from teleoplab.operator.grasping import PHASES, Experience, PickAndPlaceOperator
 from teleoplab.sim import mjcf
-from teleoplab.sim.scene import PickPlaceScene, target_surface_m
+from teleoplab.sim.scene import target_surface_m
 from teleoplab.studies.pick_and_place.events import EventTally, WorldView
 from teleoplab.studies.pick_and_place.felt import FeltCoils
+from teleoplab.studies.pick_and_place.seen import Look, SceneSeen, support_height_m
 from teleoplab.studies.pick_and_place.world import PickPlaceWorld
 
 GRIPPER_FIELDS = (
@@ -101,50 +102,6 @@ class TrialRecord:
     notes: list[str] = field(default_factory=list)
 
 
-@dataclass(slots=True)
-class Look:
-    """The scene's state read once per 10 ms decision (the person's stimuli and the
-    experimenter's view both come from it: :func:`look_at`). Its arrays are read-only, so
-    one look can be handed to both."""
-
-    hand_m: np.ndarray
-    object_m: np.ndarray
-    tilt_rad: float
-    deflection_m: tuple[float, float]
-    lift_m: float
-    yaw_rad: float = 0.0
-
-
-def look_at(sc: PickPlaceScene) -> Look:
-    """The scene's state now, as the person and the experimenter see it."""
-    obj, hand = sc.object_pos_m(), sc.hand_pos_m()
-    obj.flags.writeable = hand.flags.writeable = False
-    lift = float(obj[2] - _support_height(float(obj[0]), float(obj[1])))
-    return Look(hand, obj, sc.object_tilt_rad(), sc.wall_deflection_m(), lift, sc.object_yaw_rad())
-
-
-def _gaps(world: PickPlaceWorld, look: Look) -> tuple[float, float]:
-    """Finger pad to object surface on each side (m), along the jaw (:meth:`PickPlaceScene.
-    jaw_axis`: on the arm the wrist may be turned); large when the pads are not beside it."""
-    sc = world.scene
-    hand, obj = look.hand_m, look.object_m
-    q = sc.data.qpos
-    ql, qr = float(q[sc.qadr_fingers[0]]), float(q[sc.qadr_fingers[1]])
-    beside = abs(hand[0] - obj[0]) < 0.045 and 0.0 < hand[2] - obj[2] < sc.object.height_m
-    if not beside or look.tilt_rad > 0.5:
-        return (1.0, 1.0)
-    dl, dr = look.deflection_m
-    hw = sc.object.half_width_m
-    across = float(np.dot(hand - obj, sc.jaw_axis()))  # the tool's offset from the object
-    return (across + ql - (hw - dl), -hw + dr - (across - qr))
-
-
-def _support_height(x_m: float, y_m: float) -> float:
-    dx, dy = x_m - mjcf.BLUE_XY_M[0], y_m - mjcf.BLUE_XY_M[1]
-    on_blue = math.sqrt(dx * dx + dy * dy) < mjcf.TARGET_RADIUS_M + 0.02
-    return mjcf.PLATFORM_TOP_M if on_blue else 0.0
-
-
 def session_streams(log_wrist: bool) -> list[StreamSpec]:
     """The study's own streams of a pick-and-place session log (docs/pick-and-place.md):
     ``gripper`` (100 Hz), ``platform`` (1 kHz) and, with ``log_wrist``, ``wrist_accel``
@@ -183,20 +140,21 @@ def session_streams(log_wrist: bool) -> list[StreamSpec]:
 
 
 def person_stimuli(
-    world: PickPlaceWorld, t: float, felt: FeltCoils, look: Look | None = None
+    world: PickPlaceWorld, seen: SceneSeen, t: float, felt: FeltCoils, look: Look | None = None
 ) -> Stimuli:
     """What the person perceives at ``t`` (§5.3): the scene seen through the camera view
-    (hand, object, its tilt and lift, the finger-to-object gaps, the cup's wall deflection),
-    their own pinch and the device's motor force on it, and the coils' feel since the last
-    decision (``felt``, emptied). ``look``: the scene already read at ``t``, if it was."""
-    look = look or look_at(world.scene)
+    (``seen``: hand, object, its tilt and lift, the finger-to-object gaps, the cup's wall
+    deflection), their own pinch and the device's motor force on it (``world``'s device, on
+    their fingers), and the coils' feel since the last decision (``felt``, emptied).
+    ``look``: the scene already read at ``t``, if it was."""
+    look = look or seen.look()
     pressure, vibration = felt.take()
     return Stimuli(
         t_s=t,
         hand_m=look.hand_m,
         object_m=look.object_m,
         object_tilt_rad=look.tilt_rad,
-        gaps_m=_gaps(world, look),
+        gaps_m=seen.gaps_m(look),
         object_lift_m=look.lift_m,
         wall_deflection_m=max(look.deflection_m),
         own_aperture_m=world.device.aperture_m(),
@@ -207,27 +165,27 @@ def person_stimuli(
     )
 
 
-def world_view(sc: PickPlaceScene, t: float, look: Look | None = None) -> WorldView:
+def world_view(seen: SceneSeen, t: float, look: Look | None = None) -> WorldView:
     """What the experimenter sees of the scene at ``t``."""
-    look = look or look_at(sc)
-    hits, _ = sc.hand_contacts()
+    look = look or seen.look()
+    hits = seen.hand_hits_support()
     return WorldView(
         t_s=t,
         hand_m=look.hand_m,
-        aperture_m=sc.aperture_m(),
+        aperture_m=seen.aperture_m(),
         object_m=look.object_m,
         object_tilt_rad=look.tilt_rad,
-        finger_forces_n=sc.finger_forces_n(),
+        finger_forces_n=seen.finger_forces_n(),
         object_lift_m=look.lift_m,
-        on_support=bool(sc.data.sensordata[sc.sensors.object_base] > 0.0),
+        on_support=seen.on_support(),
         hand_hits_support=hits,
         wall_deflection_m=max(look.deflection_m),
-        wall_dent_m=sc.wall_dent_m(),
+        wall_dent_m=seen.wall_dent_m(),
     )
 
 
 def experimenter_resets(
-    world: PickPlaceWorld,
+    seen: SceneSeen,
     person: PickAndPlaceOperator,
     tally: EventTally,
     spec: TrialSpec,
@@ -239,41 +197,45 @@ def experimenter_resets(
     pick again, if they were still picking it; else on the goal); one dropped and not
     picked up again within 1 s is put on the goal. ``lost_at``: when the object was first
     seen lost (None if it is not); returns the new value."""
-    sc = world.scene
     if tally.reset_object:
         tally.reset_object = False
         picking = person.phase in ("reach", "approach", "correct", "close", "tighten")
-        if picking and not world.held():
-            sc.place_object(spec.start)
+        if picking and not seen.held():
+            seen.place_object(spec.start)
             person.restart(t)
         else:
-            sc.place_object(spec.goal)
+            seen.place_object(spec.goal)
     if tally.object_lost:
         lost_at = t if lost_at is None else lost_at
-        if t - lost_at > 1.0 and not world.held():
+        if t - lost_at > 1.0 and not seen.held():
             tally.object_lost = False
-            sc.place_object(spec.goal)
+            seen.place_object(spec.goal)
             return None
     return lost_at
 
 
 def gripper_row(
-    world: PickPlaceWorld, t: float, phase: str, hand: np.ndarray | None = None
+    world: PickPlaceWorld,
+    seen: SceneSeen,
+    t: float,
+    phase: str,
+    hand: np.ndarray | None = None,
 ) -> list[float]:
     """The 100 Hz ``gripper`` log row at ``t``: ``t`` then :data:`GRIPPER_FIELDS` (the
-    renderer's last output, zeros before the first; the person's ``phase`` as its code).
-    ``hand``: the hand position, if already read this tick."""
-    sc, out = world.scene, world.out
-    hand = sc.hand_pos_m() if hand is None else hand
-    # read again: the experimenter may have just moved it
-    obj = sc.data.qpos[sc.qadr_object : sc.qadr_object + 3].tolist()
-    lift = obj[2] - _support_height(obj[0], obj[1])
+    renderer's last output, zeros before the first; the person's ``phase`` as its code; the
+    scene as ``seen``; the device's aperture ``world``'s). ``hand``: the hand position, if
+    already read this tick."""
+    out = world.out
+    hand = seen.hand_pos_m() if hand is None else hand
+    obj = seen.object_now_m()  # read again: the experimenter may have just moved it
+    lift = obj[2] - support_height_m(obj[0], obj[1])
+    aperture = seen.aperture_m()
     if out is None:
         return [
             t,
-            sc.aperture_m(),
+            aperture,
             world.device.aperture_m(),
-            sc.aperture_m(),
+            aperture,
             0.0,
             0.0,
             0.0,
@@ -284,12 +246,12 @@ def gripper_row(
             *hand.tolist(),
             *obj,
             lift,
-            max(sc.wall_deflection_m()),
+            max(seen.wall_deflection_m()),
             _PHASE_CODE[phase],
         ]
     return [
         t,
-        sc.aperture_m(),
+        aperture,
         world.device.aperture_m(),
         out.robot_setpoint_m,
         out.pressure_index_n,
@@ -302,22 +264,21 @@ def gripper_row(
         *hand.tolist(),  # Python floats: numpy fills a row from them fastest
         *obj,
         lift,
-        max(sc.wall_deflection_m()),
+        max(seen.wall_deflection_m()),
         _PHASE_CODE[phase],
     ]
 
 
-def tidy_after_trial(world: PickPlaceWorld, spec: TrialSpec, record: TrialRecord) -> None:
+def tidy_after_trial(seen: SceneSeen, spec: TrialSpec, record: TrialRecord) -> None:
     """The experimenter between trials (§5.3): a new cup after a crush; the object set on
     the goal if it is not on it (and not in the robot's hand). Notes what was done in
     ``record.notes``."""
-    sc = world.scene
     if record.counts.get("crush"):
-        sc.renew_cup()
+        seen.renew_cup()
         record.notes.append("cup replaced")
-    obj = sc.object_pos_m()
-    goal = target_surface_m(spec.goal)
-    off = np.linalg.norm(obj[:2] - goal[:2]) > mjcf.TARGET_RADIUS_M or sc.object_tilt_rad() > 0.3
-    if off and not world.held():
-        sc.place_object(spec.goal)
+    look = seen.look()
+    obj, goal = look.object_m, target_surface_m(spec.goal)
+    off = np.linalg.norm(obj[:2] - goal[:2]) > mjcf.TARGET_RADIUS_M or look.tilt_rad > 0.3
+    if off and not seen.held():
+        seen.place_object(spec.goal)
         record.notes.append("object re-placed on the goal")
