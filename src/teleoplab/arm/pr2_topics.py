@@ -26,6 +26,22 @@ CART_STATE_X = "r_cart/state/x"  # geometry_msgs/PoseStamped, in the controller'
 #: teleoplab's own parameter: the box [m] the Cartesian arm may be commanded in (the twin sets
 #: it to its servos' range; on a PR2 set it to the reach the lab allows)
 CART_WORKSPACE_PARAM = "r_cart/workspace_m"
+#: teleoplab's own parameter: where the controller's root link is in the lab's table frame [m]
+#: (x, y, z; the root's axes are the table's: the PR2 faces +x); the twin sets it, on a PR2 set
+#: it from the lab's calibration of the robot against the motion capture
+CART_ROOT_IN_TABLE_PARAM = "r_cart/root_in_table_m"
+
+#: The pick-and-place scene as a lab observes it (§5.3; docs/ros.md): the object's pose from a
+#: motion-capture rigid body on it, in the table frame (as a mocap bridge publishes it)
+OBJECT_POSE = "object_pose"  # geometry_msgs/PoseStamped
+#: the load-cell platform's DAQ (§5.3: a load cell and two ADXL321 under the blue target): its
+#: samples in blocks, rows of (stamp s since the epoch, force N, A x, A z, B y, B z m/s^2)
+PLATFORM = "platform"  # std_msgs/Float64MultiArray
+PLATFORM_COLUMNS = ("stamp_s", "force_n", "a_x_m_s2", "a_z_m_s2", "b_y_m_s2", "b_z_m_s2")
+#: the experimenter's hands: stand the object upright at this pose (table frame); on a PR2 a
+#: person does it when asked, in the twin the scene does it at its next tick
+RESET_OBJECT = "teleoplab/reset_object"  # geometry_msgs/PoseStamped
+TABLE_FRAME = "table"
 
 #: The right arm's joints in ``r_arm_controller``'s order (pr2_controller_configuration).
 R_ARM_JOINTS = (
@@ -52,6 +68,7 @@ __all__ = [
     "ARM_COMMAND",
     "CART_COMMAND_POSE",
     "CART_COMMAND_POSTURE",
+    "CART_ROOT_IN_TABLE_PARAM",
     "CART_STATE_X",
     "CART_WORKSPACE_PARAM",
     "GRIPPER_COMMAND",
@@ -61,7 +78,12 @@ __all__ = [
     "HAND_POSE",
     "JOINT_STATES",
     "JOINT_STATES_HZ",
+    "OBJECT_POSE",
+    "PLATFORM",
+    "PLATFORM_COLUMNS",
     "PRESSURE",
     "PRESSURE_HZ",
+    "RESET_OBJECT",
     "R_ARM_JOINTS",
+    "TABLE_FRAME",
 ]

@@ -21,6 +21,18 @@ from teleoplab.sim.objects import CupWallSpec, ObjectSpec, object_spec
 _TARGETS = {"white": (*mjcf.WHITE_XY_M, 0.0), "blue": (*mjcf.BLUE_XY_M, mjcf.PLATFORM_TOP_M)}
 
 
+def tilt_rad(w: float, x: float, y: float, z: float) -> float:
+    """The angle between a body's z axis and the vertical, from its orientation (w, x, y, z)."""
+    cos_tilt = 1.0 - 2.0 * (x * x + y * y) / max(w * w + x * x + y * y + z * z, 1e-12)
+    return math.acos(min(max(cos_tilt, -1.0), 1.0))
+
+
+def yaw_rad(w: float, x: float, y: float, z: float) -> float:
+    """A body's heading about the vertical: the angle of its x axis projected on the table,
+    from the table frame's x (counterclockwise seen from above positive)."""
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
 def target_surface_m(target: str) -> np.ndarray:
     """Centre of a target's top surface (table frame, m)."""
     try:
@@ -230,15 +242,11 @@ class PickPlaceScene:
 
     def object_tilt_rad(self) -> float:
         """Angle between the object's axis and the vertical."""
-        w, x, y, z = self.data.qpos[self.qadr_object + 3 : self.qadr_object + 7].tolist()
-        cos_tilt = 1.0 - 2.0 * (x * x + y * y) / max(w * w + x * x + y * y + z * z, 1e-12)
-        return math.acos(min(max(cos_tilt, -1.0), 1.0))
+        return tilt_rad(*self.data.qpos[self.qadr_object + 3 : self.qadr_object + 7].tolist())
 
     def object_yaw_rad(self) -> float:
-        """The object's heading about the vertical: the angle of its x axis projected on the
-        table, from the table frame's x (counterclockwise seen from above positive)."""
-        w, x, y, z = self.data.qpos[self.qadr_object + 3 : self.qadr_object + 7].tolist()
-        return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        """The object's heading about the vertical (:func:`yaw_rad`)."""
+        return yaw_rad(*self.data.qpos[self.qadr_object + 3 : self.qadr_object + 7].tolist())
 
     def object_velocity(self) -> np.ndarray:
         return self.data.qvel[self.vadr_object : self.vadr_object + 3].copy()

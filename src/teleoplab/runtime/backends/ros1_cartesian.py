@@ -14,7 +14,10 @@ z1]]`` in the root frame; the twin sets it to its servos' range).
 Frame (option ``frame``): ``start`` (the default, §5.2.3's frame as ``robot.pr2-arm``'s):
 positions are metres from the hand's first ``state/x``, so a tracker centred at the hand's
 initial position (``--tracker sim`` for a 3-D robot) moves the hand from where it is;
-``controller``: the root frame itself (a tracker already in it). Against ``teleoplab ros twin
+``controller``: the root frame itself (a tracker already in it); ``table``: the lab's table
+frame, the root's position in it read from the ROS parameter ``r_cart/root_in_table_m``
+(the root's axes are the table's; the twin sets it; a person who works in the table frame,
+the pick-and-place study's). Against ``teleoplab ros twin
 --robot pr2-arm`` the session is ``robot.pr2-arm``'s over ROS; against ``--robot cartesian``
 the pick-and-place scene's slides (the ``cartesian`` sim robot's).
 """
@@ -53,6 +56,7 @@ def _posture(text: str) -> tuple[float, ...]:
 
 
 Quat = tuple[float, float, float, float]
+FRAMES = ("start", "controller", "table")
 
 
 def _unit(quat: Quat | None) -> Quat | None:
@@ -96,8 +100,16 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
                 str,
                 "start",
                 "start: metres from the hand's first state/x (5.2.3, as robot.pr2-arm); "
-                "controller: the controller's root frame itself",
-                choices=("start", "controller"),
+                "controller: the controller's root frame itself; table: the lab's table frame "
+                "(the root in it from root_in_table_param)",
+                choices=FRAMES,
+            ),
+            Option(
+                "root_in_table_param",
+                str,
+                topics.CART_ROOT_IN_TABLE_PARAM,
+                "the ROS parameter holding the root's position [x, y, z] in the table frame "
+                "(m; frame=table)",
             ),
             STALE,
             WAIT,
@@ -117,6 +129,7 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         workspace_param: str = topics.CART_WORKSPACE_PARAM,
         posture_rad: str = "",
         frame: str = "start",
+        root_in_table_param: str = topics.CART_ROOT_IN_TABLE_PARAM,
         stale_after_s: float = 0.1,
         connect_timeout_s: float = 5.0,
     ) -> None:
@@ -124,9 +137,10 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         self.topics = (command_topic, posture_topic, state_topic)
         self.workspace_param = workspace_param
         self.posture_rad = _posture(posture_rad)
-        if frame not in ("start", "controller"):
-            raise ConfigError(f"frame is start or controller, got {frame!r}")
+        if frame not in FRAMES:
+            raise ConfigError(f"frame is one of {', '.join(FRAMES)}, got {frame!r}")
         self.frame = frame
+        self.root_in_table_param = root_in_table_param
         self.origin_m = (0.0, 0.0, 0.0)  # the root frame's point the session's 0 is at
         context.shared["robot_dims"] = 3  # a simulated operator gives 3-D hands (sim.py)
         self.stale_after_s, self.timeout_s = float(stale_after_s), float(connect_timeout_s)
@@ -151,6 +165,8 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
 
             if self.frame == "start":
                 self._first_state()
+            elif self.frame == "table":
+                self.origin_m = self._table_origin()
             box = rospy.get_param(self.workspace_param, None)
             try:
                 self._ctrl = CartesianController(self._shifted(box))
@@ -161,6 +177,24 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
                     "(rosparam set) or run the twin"
                 ) from None
         return self._ctrl
+
+    def _table_origin(self) -> tuple[float, float, float]:
+        """The root frame's point at the table frame's origin: minus the root's position in
+        the table (the parameter)."""
+        import rospy
+
+        root = rospy.get_param(self.root_in_table_param, None)
+        try:
+            x, y, z = (float(v) for v in root)
+            if not all(math.isfinite(v) for v in (x, y, z)):
+                raise ValueError("not finite")
+        except (TypeError, ValueError) as exc:
+            raise DeviceError(
+                f"ROS parameter {self.root_in_table_param} must be the controller root's "
+                f"position [x, y, z] in metres in the table frame ({exc}, got {root!r}); set it "
+                "(rosparam set) from the lab's calibration, or run the twin"
+            ) from None
+        return (-x, -y, -z)
 
     def _first_state(self) -> None:
         """Subscribe to ``state/x`` (once) and take the frame, attitude and (frame ``start``)
@@ -244,7 +278,8 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         self._handles[0].publish(msg)
 
     def _shifted(self, box: Any) -> Any:
-        """The root frame's box in the session's frame (``start``: less the origin)."""
+        """The root frame's box in the session's frame (``start``, ``table``: less the
+        origin)."""
         if box is None or self.frame == "controller":
             return box
         origin = self.origin_m

@@ -16,7 +16,10 @@ runtime.backends.sim_grasp.SimGripper`) and serves, at the PR2's rates
   ``max_effort``;
 * ``accelerometer/r_gripper_motor`` every tick with that tick's three 3 kHz samples;
   ``pressure/r_gripper_motor`` at each new fingertip frame (24.4 Hz), in raw counts
-  (:data:`~teleoplab.runtime.backends.ros1.TWIN_N_PER_COUNT` N each).
+  (:data:`~teleoplab.runtime.backends.ros1.TWIN_N_PER_COUNT` N each);
+* the scene as a lab observes it (:mod:`.twin_scene`): ``object_pose`` (a mocap rigid body on
+  the object) and ``platform`` (the load-cell platform's DAQ) out, ``teleoplab/reset_object``
+  (the experimenter's hands) in.
 
 With ``foxglove_port`` the twin's scene is served live to a Foxglove viewer on the loopback
 (:mod:`.twin_view`, the session's 3-D view).
@@ -47,6 +50,7 @@ from teleoplab.runtime.devices import GripperCommand
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.ros1.node import ensure_node, publisher, subscriber
 from teleoplab.runtime.ros1.twin_arms import QUEUE, TWIN_ARMS
+from teleoplab.runtime.ros1.twin_scene import SceneTopics
 from teleoplab.runtime.ros1.twin_view import TwinView
 
 INT16_MAX = 32767
@@ -91,6 +95,7 @@ class PR2Twin:
         self.spin_s = float(spin_s)  # the wall clock's spin before each deadline
         self.arm = TWIN_ARMS[robot](context)  # first: the gripper's station finds it
         self.gripper = SimGripper(context, object_name=object_name)
+        self.scene = SceneTopics(self.gripper.station, seed=seed)  # object pose, platform
         self.publish_accel, self.publish_pressure = bool(accelerometer), bool(pressure)
         self.stats = TwinStats()
         self._stop = threading.Event()
@@ -132,6 +137,7 @@ class PR2Twin:
         self.arm.connect()
         self.arm.device.connect()
         self.gripper.connect()
+        self.scene.connect()
         self._joint_msg = JointState(name=[*self.arm.joint_names, topics.GRIPPER_JOINT])
 
     def _close(self) -> None:
@@ -139,6 +145,7 @@ class PR2Twin:
             handle.unregister()
         self.arm.close()
         self.gripper.close()
+        self.scene.close()
         if self.view is not None:
             self.view.close()
 
@@ -197,6 +204,7 @@ class PR2Twin:
         self._publish_joints(stamp, arm_q, grip.aperture_m, grip.effort_n)
         self.arm.publish(stamp)
         self._publish_gripper(stamp, grip)
+        self.scene.tick(stamp)
         if self.view is not None:
             scene = self.gripper.station.scene
             self.view.tick(t, self.arm.device.read(t), grip, scene.object_pos_m())

@@ -124,6 +124,7 @@ class CartesianTwinArm:
         from std_msgs.msg import Float64MultiArray
 
         rospy.set_param(topics.CART_WORKSPACE_PARAM, [list(a) for a in self.device.workspace])
+        rospy.set_param(topics.CART_ROOT_IN_TABLE_PARAM, [0.0, 0.0, 0.0])  # the root: table
         self._state = publisher(topics.CART_STATE_X, PoseStamped, QUEUE)
         self._handles = [
             self._state,
@@ -235,6 +236,7 @@ class PR2ArmTwinArm:
             [float(lo - o), float(hi - o)] for (lo, hi), o in zip(TABLE_BOX_M, root, strict=True)
         ]
         rospy.set_param(topics.CART_WORKSPACE_PARAM, box)
+        rospy.set_param(topics.CART_ROOT_IN_TABLE_PARAM, [float(v) for v in root])
         self._state = publisher(topics.CART_STATE_X, PoseStamped, QUEUE)
         self._handles = [
             self._state,

@@ -43,7 +43,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from teleoplab.errors import FileFormatError, SimulationError
+from teleoplab.errors import ConfigError, FileFormatError, SimulationError
 from teleoplab.haptics import HapticModes
 from teleoplab.operator.grasp_traits import GraspTraits, draw_grasp_traits
 from teleoplab.operator.grasping import Experience, GraspMemory, PickAndPlaceOperator
@@ -108,6 +108,7 @@ class RuntimeTrials:
     label: str = "condition 1"  # what the experimenters see (blinded, §5.3)
     log_wrist: bool = False  # also log the 3 kHz wrist accelerometer (``wrist_accel``)
     robot: str = "slides"  # what carries the gripper: its slides, or the PR2 arm ("pr2-arm")
+    link: str = "sim"  # "ros1": the robot, its gripper and its scene over ROS 1 (docs/ros.md)
 
 
 class GraspingTracker(HandTracker):
@@ -231,7 +232,8 @@ class PickPlaceOnRuntime:
         self.memory = GraspMemory()
         self.felt = FeltCoils()
         self.aperture_m = float(self.world.scene.aperture_m())
-        self.hand = self.world.scene.hand_pos_m()
+        # the person's hand starts where the robot's is seen (a remote robot's may not be home)
+        self.hand = self.world.scene.hand_pos_m() if seen is None else self.seen.hand_pos_m()
         self.yaw_rad = 0.0  # the hand's heading (table frame): the robot's at the start, 5.2.3
         self.index = 0  # the trial running or next
         self.person: PickAndPlaceOperator | None = None
@@ -296,6 +298,7 @@ class PickPlaceOnRuntime:
         log = self.log
         if not self.opened:
             self.opened = True
+            self.seen.on_start(runtime.clock)
             _block_start(log, self.spec, t_s)
         self.seen.queue_platform(t_s)  # logged in blocks, at decision ticks (_log_platform)
         if self.spec.log_wrist:  # the tick's three 3 kHz samples
@@ -446,21 +449,38 @@ def session_config(
     clock: str = "sim",
     rt_priority: int | None = None,
     limits: SafetyLimits | None = None,
+    options: dict[str, dict[str, object]] | None = None,
 ) -> SessionConfig:
     """The chain a block of trials runs on, for a live session and the study alike: the
-    ``grasping`` person as tracker, the ``cartesian`` arm, the ``sim`` gripper and device on
-    the protocol's world, the supervisor's ``limits``, the block's feedback modalities."""
+    ``grasping`` person as tracker, the ``cartesian`` (or ``pr2-arm``) arm, the ``sim``
+    gripper and device on the protocol's world, the supervisor's ``limits``, the block's
+    feedback modalities. With ``spec.link == "ros1"`` the arm is ``ros1_cartesian`` in the
+    table frame and the gripper ``ros1`` (the robot or its twin over ROS 1); the device stays
+    the person's, on the world. ``options``: more backend options by kind (``robot``,
+    ``gripper``), e.g. ``stale_after_s``."""
     spec, traits = protocol.spec, protocol.traits
     modalities = [
         m for m, on in zip(("grip", "contact", "accel"), _flags(spec.modes), strict=True) if on
     ]
+    if spec.link == "ros1":  # the robot's arm and gripper over ROS, on its own clock
+        robot, gripper = "ros1_cartesian", "ros1"
+        robot_options: dict[str, object] = {"frame": "table"}
+        gripper_options: dict[str, object] = {}
+    elif spec.link == "sim":
+        robot, gripper = ("cartesian" if spec.robot == "slides" else "pr2-arm"), "sim"
+        robot_options = {"object_name": spec.object_name, **_ROBOT_OPTIONS[spec.robot]}
+        gripper_options = {"object_name": spec.object_name}
+    else:
+        raise ConfigError(f"the task's link to the robot is sim or ros1, got {spec.link!r}")
+    extra = options or {}
     return SessionConfig(
         tracker="grasping",
-        robot="cartesian" if spec.robot == "slides" else "pr2-arm",
+        robot=robot,
+        gripper=gripper,
         options={
             "tracker": {"protocol": protocol},
-            "robot": {"object_name": spec.object_name, **_ROBOT_OPTIONS[spec.robot]},
-            "gripper": {"object_name": spec.object_name},
+            "robot": {**robot_options, **extra.get("robot", {})},
+            "gripper": {**gripper_options, **extra.get("gripper", {})},
             "haptic": {
                 "finger_stiffness_n_per_m": traits.finger_stiffness_n_per_m,
                 "finger_damping_ns_per_m": traits.finger_damping_ns_per_m,
@@ -495,13 +515,43 @@ def run_pick_and_place_session(
     clock: str = "sim",
     rt_priority: int | None = None,
     limits: SafetyLimits | None = None,
+    options: dict[str, dict[str, object]] | None = None,
 ) -> tuple[RunResult, PickPlaceOnRuntime]:
     """Run ``spec.trials`` trials through :func:`run_session` and log them (see the module
-    docstring); the subject's traits are drawn from ``spec.seed``."""
+    docstring); the subject's traits are drawn from ``spec.seed``. With ``spec.link ==
+    "ros1"`` (and ``clock="wall"``) the robot is a PR2 or its twin over ROS 1 and the scene
+    is seen over its topics (:class:`~teleoplab.studies.pick_and_place.seen_ros1.TwinScene`);
+    ``options["scene"]``: that scene's topic names."""
     rng = np.random.default_rng(spec.seed)
     traits = draw_grasp_traits(rng)
-    protocol = PickPlaceOnRuntime(spec, traits, rng)
-    config = session_config(protocol, clock=clock, rt_priority=rt_priority, limits=limits)
+    seen = None
+    if spec.link == "ros1":
+        from teleoplab.studies.pick_and_place.seen_ros1 import TwinScene
+
+        scene_options = dict((options or {}).get("scene", {}))
+
+        def seen(world: PickPlaceWorld) -> SceneSeen:
+            return TwinScene(world, **scene_options)  # type: ignore[arg-type]
+
+    protocol = PickPlaceOnRuntime(spec, traits, rng, seen=seen)
+    try:
+        return _run_session(spec, protocol, log_path, clock, rt_priority, limits, options)
+    finally:
+        protocol.seen.close()
+
+
+def _run_session(
+    spec: RuntimeTrials,
+    protocol: PickPlaceOnRuntime,
+    log_path: str | Path,
+    clock: str,
+    rt_priority: int | None,
+    limits: SafetyLimits | None,
+    options: dict[str, dict[str, object]] | None,
+) -> tuple[RunResult, PickPlaceOnRuntime]:
+    config = session_config(
+        protocol, clock=clock, rt_priority=rt_priority, limits=limits, options=options
+    )
     devices = chain_devices(config, protocol)
 
     def on_tick(runtime: Runtime, t_s: float) -> None:

@@ -29,6 +29,7 @@ from teleoplab.errors import ConfigError
 from teleoplab.sim import held, mjcf
 
 if TYPE_CHECKING:
+    from teleoplab.runtime.clock import Clock
     from teleoplab.sim.scene import PickPlaceScene
     from teleoplab.studies.pick_and_place.world import PickPlaceWorld
 
@@ -124,6 +125,14 @@ class SceneSeen(Protocol):
         (tared load cell N, ADXL A x, z, B y, z m/s²)."""
         ...
 
+    def on_start(self, clock: Clock) -> None:
+        """The session's clock has started (a remote scene's stamps become session times)."""
+        ...
+
+    def close(self) -> None:
+        """The session is over."""
+        ...
+
 
 class LocalScene:
     """The session's own MuJoCo scene, read as ground truth (the simulated study); the
@@ -191,6 +200,12 @@ class LocalScene:
 
     def platform_block(self) -> tuple[np.ndarray, np.ndarray]:
         return self._world().platform_block()
+
+    def on_start(self, clock: Clock) -> None:
+        pass  # the scene steps on the session's clock
+
+    def close(self) -> None:
+        pass
 
     def _world(self) -> PickPlaceWorld:
         if self.world is None:
