@@ -30,7 +30,9 @@ from teleoplab.studies.pick_and_place.live import RuntimeTrials, run_pick_and_pl
 spec = RuntimeTrials(modes=HapticModes(grip=True, contact=False, vibration=False), trials=1,
                      max_trial_s={TRIAL_S}, seed=0, robot="pr2-arm", link="ros1")
 patient = {{"stale_after_s": 5.0}}  # a busy test machine delays the twin's ticks by tens of ms
-_, protocol = run_pick_and_place_session(spec, sys.argv[1], clock="wall", rt_priority=20,
+# normal priority: a SCHED_FIFO session (its loop spinning on one of two cores) starved the
+# twin process here to a few ticks a second; this one's ticks may be late instead
+_, protocol = run_pick_and_place_session(spec, sys.argv[1], clock="wall",
                                          options={{"robot": patient, "gripper": patient}})
 assert protocol.done
 """
@@ -67,11 +69,12 @@ def test_a_pick_and_place_trial_runs_against_the_twin_and_is_scored(
     assert len(p) >= 10 and np.all(np.diff(p.t_s) > 0)
     assert 0.0 <= p.t_s[0] < p.t_s[-1] <= g.t_s[-1] + 0.1
     assert np.abs(np.median(p.column("force_n"))) < 0.5  # tared at rest: nothing on the blue
-    # the person reached for the object they saw: the hand commands went toward it
-    cmd = s.streams["robot_command"]
-    xyz = np.column_stack([cmd.column(f"{a}_m") for a in "xyz"])
-    to_object = np.linalg.norm(xyz[:, :2] - first[:2], axis=1)
-    assert to_object.min() < to_object[0] - 0.05, (to_object[0], to_object.min())
+    # the person reached for the object they saw: their hand (the tracker's samples, whatever
+    # the supervisor then let through to a late twin) came over it
+    person = s.streams["hand"]
+    xy = np.column_stack([person.column("x_m"), person.column("y_m")])
+    to_object = np.linalg.norm(xy - first[:2], axis=1)
+    assert to_object[0] > 0.1 and to_object.min() < 0.02, (to_object[0], to_object.min())
     hand = s.streams["robot_hand"]
     if hand.column("valid").all() and g.column("object_lift_m").max() > 0.01:
         # the twin kept up (not starved): the lift is scored as on the sim chain
