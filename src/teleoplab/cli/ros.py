@@ -82,7 +82,9 @@ def twin(
         f"PR2 twin: {stats.ticks} ticks, {stats.late_ticks} over a period late "
         f"(worst {stats.worst_late_s * 1e3:.2f} ms), {stats.skipped_ticks} skipped, "
         f"{stats.arm_commands} arm and "
-        f"{stats.gripper_commands} gripper commands, {stats.pressure_frames} pressure frames",
+        f"{stats.gripper_commands} gripper commands, {stats.pressure_frames} pressure frames; "
+        f"{stats.ticks / max(stats.elapsed_s, 1e-9):.1f} ticks/s over {stats.elapsed_s:.1f} s, "
+        f"{stats.missed_messages} messages a subscriber could not take",
         err=True,
     )
 

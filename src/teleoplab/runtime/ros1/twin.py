@@ -45,8 +45,9 @@ from teleoplab.runtime.backends.sim_grasp import SimGripper
 from teleoplab.runtime.clock import WallClock
 from teleoplab.runtime.devices import GripperCommand
 from teleoplab.runtime.registry import BackendContext
-from teleoplab.runtime.ros1.node import ensure_node, publisher, subscriber
-from teleoplab.runtime.ros1.twin_arms import QUEUE, TWIN_ARMS
+from teleoplab.runtime.ros1.loop_publisher import LoopPublisher
+from teleoplab.runtime.ros1.node import ensure_node, subscriber
+from teleoplab.runtime.ros1.twin_arms import TWIN_ARMS
 from teleoplab.runtime.ros1.twin_view import TwinView
 
 INT16_MAX = 32767
@@ -64,6 +65,8 @@ class TwinStats:
     gripper_commands: int = 0
     skipped_ticks: int = 0
     pressure_frames: int = 0
+    elapsed_s: float = 0.0  # from tick 0 to the end of the last tick
+    missed_messages: int = 0  # state messages a subscriber's full socket could not take
     lateness_s: collections.deque[float] = field(
         default_factory=lambda: collections.deque(maxlen=600_000)
     )  # the last 10 minutes
@@ -123,16 +126,22 @@ class PR2Twin:
         m = self.messages = pr2_messages()
 
         self._pubs = {
-            "joints": publisher(topics.JOINT_STATES, JointState, QUEUE),
-            "gripper": publisher(topics.GRIPPER_STATE, m.JointControllerState, QUEUE),
-            "accel": publisher(topics.ACCELEROMETER, m.AccelerometerState, QUEUE),
-            "pressure": publisher(topics.PRESSURE, m.PressureState, QUEUE),
+            "joints": LoopPublisher(topics.JOINT_STATES, JointState),
+            "gripper": LoopPublisher(topics.GRIPPER_STATE, m.JointControllerState),
+            "accel": LoopPublisher(topics.ACCELEROMETER, m.AccelerometerState),
+            "pressure": LoopPublisher(topics.PRESSURE, m.PressureState),
         }
         self._subs = [subscriber(topics.GRIPPER_COMMAND, m.Pr2GripperCommand, self._on_gripper)]
         self.arm.connect()
         self.arm.device.connect()
         self.gripper.connect()
+        # each message built once, its fields set every tick (published before the next)
         self._joint_msg = JointState(name=[*self.arm.joint_names, topics.GRIPPER_JOINT])
+        self._gripper_msg = m.JointControllerState(
+            time_step=self.period_s, p=PR2_GRIPPER_KP_N_PER_M, d=PR2_GRIPPER_KD_N_S_PER_M
+        )
+        self._accel_msg = m.AccelerometerState()
+        self._pressure_msg = m.PressureState()
 
     def _close(self) -> None:
         for handle in (*self._subs, *self._pubs.values()):
@@ -165,6 +174,9 @@ class PR2Twin:
                     self.stats.skipped_ticks += max(now_k - k, 0)
                     k = max(k, now_k)
         finally:
+            self.stats.elapsed_s = clock.now_s()
+            pubs = [*self._pubs.values(), *self.arm.publishers]
+            self.stats.missed_messages = sum(p.missed for p in pubs)
             self._close()
         return self.stats
 
@@ -223,34 +235,34 @@ class PR2Twin:
         self._pubs["joints"].publish(msg)
 
     def _publish_gripper(self, stamp: Any, grip: Any) -> None:
-        m = self.messages
-        state = m.JointControllerState(
-            set_point=self._grip_target[0],
-            process_value=grip.aperture_m,
-            process_value_dot=grip.velocity_m_s,
-            error=grip.aperture_m - self._grip_target[0],
-            time_step=self.period_s,
-            command=grip.effort_n,
-            p=PR2_GRIPPER_KP_N_PER_M,
-            d=PR2_GRIPPER_KD_N_S_PER_M,
-        )
+        state, set_point = self._gripper_msg, self._grip_target[0]
         state.header.stamp = stamp
+        state.set_point = set_point
+        state.process_value = grip.aperture_m
+        state.process_value_dot = grip.velocity_m_s
+        state.error = grip.aperture_m - set_point
+        state.command = grip.effort_n
         self._pubs["gripper"].publish(state)
         if self.publish_accel:
-            from geometry_msgs.msg import Vector3
+            accel = self._accel_msg
+            rows = grip.accel_m_s2.tolist()
+            if len(accel.samples) != len(rows):
+                from geometry_msgs.msg import Vector3
 
-            accel = m.AccelerometerState(samples=[Vector3(*row) for row in grip.accel_m_s2])
+                accel.samples = [Vector3() for _ in rows]
+            for sample, (x, y, z) in zip(accel.samples, rows, strict=True):
+                sample.x, sample.y, sample.z = x, y, z
             accel.header.stamp = stamp
             self._pubs["accel"].publish(accel)
 
     def _publish_pressure(self, grip: Any) -> None:
         import rospy
 
-        counts = [
+        msg = self._pressure_msg
+        msg.l_finger_tip, msg.r_finger_tip = (
             np.clip(np.rint(f / TWIN_N_PER_COUNT), -INT16_MAX, INT16_MAX).astype(int).tolist()
             for f in (grip.pressure_left_n, grip.pressure_right_n)
-        ]
-        msg = self.messages.PressureState(l_finger_tip=counts[0], r_finger_tip=counts[1])
+        )
         msg.header.stamp = rospy.Time.now()
         self._pubs["pressure"].publish(msg)
         self.stats.pressure_frames += 1

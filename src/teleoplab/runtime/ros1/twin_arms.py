@@ -37,10 +37,9 @@ from teleoplab.runtime.backends.sim_pr2_arm import TABLE_BOX_M, SimPR2Arm
 from teleoplab.runtime.cartesian import FRAME
 from teleoplab.runtime.devices import CartesianCommand, JointCommand
 from teleoplab.runtime.registry import BackendContext
-from teleoplab.runtime.ros1.node import publisher, subscriber
+from teleoplab.runtime.ros1.loop_publisher import LoopPublisher
+from teleoplab.runtime.ros1.node import subscriber
 from teleoplab.sim.pr2_description import JOINT_NAMES
-
-QUEUE = 8  # messages a slow subscriber may fall behind before it loses the oldest
 
 
 class PlanarTwinArm:
@@ -55,6 +54,7 @@ class PlanarTwinArm:
         self.efforts: list[float] = [0.0] * len(self.joint_names)  # joint_states' efforts [N m]
         self._target: tuple[float, float] | None = None
         self._handles: list[Any] = []
+        self.publishers: list[LoopPublisher] = []  # its state topics (none)
 
     def _on_command(self, msg: Any) -> None:
         if not msg.points:
@@ -106,6 +106,7 @@ class CartesianTwinArm:
         self._target: tuple[float, float, float] | None = None
         self._handles: list[Any] = []
         self._state: Any = None
+        self.publishers: list[LoopPublisher] = []  # its state topics, once connected
 
     def _on_pose(self, msg: Any) -> None:
         p = msg.pose.position
@@ -124,7 +125,8 @@ class CartesianTwinArm:
         from std_msgs.msg import Float64MultiArray
 
         rospy.set_param(topics.CART_WORKSPACE_PARAM, [list(a) for a in self.device.workspace])
-        self._state = publisher(topics.CART_STATE_X, PoseStamped, QUEUE)
+        self._state = LoopPublisher(topics.CART_STATE_X, PoseStamped)
+        self.publishers = [self._state]
         self._handles = [
             self._state,
             subscriber(topics.CART_COMMAND_POSE, PoseStamped, self._on_pose),
@@ -199,6 +201,7 @@ class PR2ArmTwinArm:
         self._free = np.zeros(len(self.joint_names), dtype=bool)
         self._handles: list[Any] = []
         self._state: Any = None
+        self.publishers: list[LoopPublisher] = []  # its state topics, once connected
         self._ticks = 0
         sc = self.device.station.scene
         body = sc.model.body(JT_ROOT).id
@@ -235,7 +238,8 @@ class PR2ArmTwinArm:
             [float(lo - o), float(hi - o)] for (lo, hi), o in zip(TABLE_BOX_M, root, strict=True)
         ]
         rospy.set_param(topics.CART_WORKSPACE_PARAM, box)
-        self._state = publisher(topics.CART_STATE_X, PoseStamped, QUEUE)
+        self._state = LoopPublisher(topics.CART_STATE_X, PoseStamped)
+        self.publishers = [self._state]
         self._handles = [
             self._state,
             subscriber(topics.CART_COMMAND_POSE, PoseStamped, self._on_pose),
