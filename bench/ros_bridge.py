@@ -12,9 +12,20 @@ ros1``, ``gripper ros1``, the haptic chain on, the loop under ``SCHED_FIFO``) fo
   the next tick, mapping, supervisor, IK and the JointTrajectory's publish);
 - ``dropped``: mocap messages lost on the way to the session's tracker (gaps in the
   ``header.seq`` rospy numbers each publisher's messages with);
-- the twin's rates as this process received them (``*_hz``), the share of the twin's ticks
-  that started over a period late (it runs with ``--spin-s 0`` here: sleeping, not spinning,
-  on a shared machine) and the session's deadline misses.
+- the twin's rates as a counting process received them during the session (``*_hz``; its
+  subscribers pass every message to the count), the share of the twin's ticks that started
+  over a period late (it runs with ``--spin-s 0`` here: sleeping, not spinning, on a shared
+  machine) and the session's deadline misses;
+- then the twin alone, once per arm with the accelerometer and pressure on (``--robot planar``,
+  ``cartesian``, ``pr2-arm``), for ``--twin-seconds``: ``twin_<robot>_hz`` its ticks per
+  second (each tick publishes ``joint_states``, the gripper state and the accelerometer),
+  ``twin_<robot>_accel_hz`` and ``twin_<robot>_pressure_hz`` as the counting process received
+  them.
+
+The twin runs under ``SCHED_FIFO`` at ``--twin-rt-priority`` (0: normal priority), as the
+PR2 runs its controllers; the session as ``teleoplab run --rt-priority 20`` does: its ROS node
+is started inside the real-time context, so rospy's threads (its receiving ones among them)
+inherit the policy.
 
 Run it in a loopback-only namespace (``unshare -n sh -c 'ip link set lo up && python
 bench/ros_bridge.py'``), with Debian's Python (a venv with ``--system-site-packages``).
@@ -23,6 +34,7 @@ bench/ros_bridge.py'``), with Debian's Python (a venv with ``--system-site-packa
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import signal
@@ -30,7 +42,6 @@ import socket
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 from typing import Any
 
@@ -66,6 +77,39 @@ print(n, flush=True)
 """
 
 
+COUNTER = """
+import json, sys, time, rospy
+from sensor_msgs.msg import JointState
+from teleoplab.runtime.ros1.messages import pr2_messages
+from teleoplab.runtime.ros1.node import ensure_node, subscriber
+ensure_node("bench_counter", timeout_s=30.0)
+m = pr2_messages()
+types = {"joint_states": JointState, "accelerometer/r_gripper_motor": m.AccelerometerState,
+         "pressure/r_gripper_motor": m.PressureState}
+counts = dict.fromkeys(types, 0)
+def counter(topic):
+    def count(_):
+        counts[topic] += 1
+    return count
+rospy.wait_for_message("joint_states", JointState, timeout=600)
+# every message to the callback: what the twin sent, not what a reader of the newest keeps
+subs = [subscriber(t, cls, counter(t), queue_size=10_000) for t, cls in types.items()]
+seconds = float(sys.argv[1])
+time.sleep(2.0)
+if seconds <= 0:
+    print("ready", flush=True)
+    sys.stdin.readline()
+before, t0 = dict(counts), time.monotonic()
+if seconds > 0:
+    time.sleep(seconds)
+else:
+    sys.stdin.readline()
+window = time.monotonic() - t0
+print(json.dumps({t.split("/")[0]: (counts[t] - before[t]) / window for t in counts}), flush=True)
+"""
+TWIN_ROBOTS = ("planar", "cartesian", "pr2-arm")
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -76,6 +120,12 @@ def main() -> None:
     extra = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     extra.add_argument("--seconds", type=float, default=60.0, help="session length [s]")
     extra.add_argument("--rate", type=float, default=1000.0, help="mocap rate [Hz]")
+    extra.add_argument(
+        "--twin-seconds", type=float, default=20.0, help="each arm's twin alone [s] (0: none)"
+    )
+    extra.add_argument(
+        "--twin-rt-priority", type=int, default=10, help="the twin's SCHED_FIFO (0: normal)"
+    )
     args = parse_args(__doc__.splitlines()[0], extra)
     tmp = Path(tempfile.mkdtemp())
     port = _free_port()
@@ -83,54 +133,73 @@ def main() -> None:
     env.update(ROS_HOSTNAME="127.0.0.1", ROS_LOG_DIR=str(tmp), PYTHONPATH=str(SRC))
     os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME")})
     os.environ["ROS_LOG_DIR"] = str(tmp)
-    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
-    master = subprocess.Popen(["roscore", "-p", str(port)], env=env, **quiet)
-    twin = subprocess.Popen(
-        [sys.executable, "-m", "teleoplab", "ros", "twin", "--spin-s", "0"],
+    quiet = subprocess.DEVNULL
+    master = subprocess.Popen(["roscore", "-p", str(port)], env=env, stdout=quiet, stderr=quiet)
+    priority = ["--rt-priority", str(args.twin_rt_priority)] if args.twin_rt_priority else []
+    try:
+        twin = _twin("planar", env, priority)
+        try:
+            figures = _measure(env, tmp, args.seconds, args.rate)
+        finally:
+            summary = _stop(twin)
+        figures |= _twin_figures(summary)
+        for robot in TWIN_ROBOTS if args.twin_seconds > 0 else ():
+            figures |= _twin_alone(robot, env, priority, args.twin_seconds)
+    finally:
+        master.send_signal(signal.SIGINT)
+        master.wait(timeout=30)
+    targets = {"e2e_p99_ms": "<= 2", "dropped": "<= 0", "joint_states_hz": ">= 990"}
+    targets |= {f"twin_{r.replace('-', '_')}_hz": ">= 990" for r in TWIN_ROBOTS}
+    emit("ROS 1 bridge: session against the PR2 twin", figures, targets, as_json=args.json)
+
+
+def _twin(robot: str, env: dict[str, str], priority: list[str]) -> subprocess.Popen[str]:
+    command = [sys.executable, "-m", "teleoplab", "ros", "twin", "--robot", robot]
+    return subprocess.Popen(
+        [*command, "--spin-s", "0", *priority],
         env=env,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
     )
+
+
+def _stop(twin: subprocess.Popen[str]) -> str:
+    """Ctrl-C the twin; its summary (stderr)."""
+    twin.send_signal(signal.SIGINT)
+    return twin.communicate(timeout=60)[1]
+
+
+def _counter(env: dict[str, str], seconds: float) -> subprocess.Popen[str]:
+    pipe = subprocess.PIPE
+    command = [sys.executable, "-c", COUNTER, str(seconds)]
+    return subprocess.Popen(command, env=env, text=True, stdin=pipe, stdout=pipe)
+
+
+def _twin_alone(
+    robot: str, env: dict[str, str], priority: list[str], seconds: float
+) -> dict[str, float]:
+    """The twin of ``robot`` with nothing but the counting process subscribed."""
+    twin = _twin(robot, env, priority)
     try:
-        figures = _measure(env, tmp, args.seconds, args.rate)
+        rates = json.loads(_counter(env, seconds).communicate(timeout=seconds + 600)[0])
     finally:
-        twin.send_signal(signal.SIGINT)
-        summary = twin.communicate(timeout=30)[1]
-        master.send_signal(signal.SIGINT)
-        master.wait(timeout=30)
-    figures |= _twin_figures(summary)
-    targets = {"e2e_p99_ms": "<= 2", "dropped": "<= 0", "joint_states_hz": ">= 990"}
-    emit("ROS 1 bridge: session against the PR2 twin", figures, targets, as_json=args.json)
+        summary = _stop(twin)
+    key = f"twin_{robot.replace('-', '_')}"
+    found = re.search(r"([\d.]+) ticks/s", summary)
+    return {
+        f"{key}_hz": float(found[1]) if found else float("nan"),
+        f"{key}_accel_hz": rates["accelerometer"],
+        f"{key}_pressure_hz": rates["pressure"],
+    }
 
 
 def _measure(env: dict[str, str], tmp: Path, seconds: float, rate_hz: float) -> dict[str, float]:
-    import rospy
-
-    from teleoplab.runtime.ros1.node import ensure_node, subscriber
     from teleoplab.runtime.session import SessionConfig, build_devices, run_session
 
-    ensure_node("bench", timeout_s=30.0)
-    from sensor_msgs.msg import JointState
-
-    from teleoplab.runtime.ros1.messages import pr2_messages
-
-    m = pr2_messages()  # the classes the session's backends use: rospy shares one per topic
-    types = {
-        "joint_states": JointState,
-        "accelerometer/r_gripper_motor": m.AccelerometerState,
-        "pressure/r_gripper_motor": m.PressureState,
-    }
-    counts = dict.fromkeys(types, 0)
-
-    def counter(topic: str) -> object:
-        def count(_: object) -> None:
-            counts[topic] += 1
-
-        return count
-
-    rospy.wait_for_message("joint_states", JointState, timeout=600)
-    subs = [subscriber(t, cls, counter(t)) for t, cls in types.items()]
+    counter = _counter(env, 0.0)  # counts the twin's topics in a process of its own
+    assert counter.stdin is not None and counter.stdout is not None
+    counter.stdout.readline()  # "ready": the twin serves, the counter is subscribed
     settle_s = 20.0  # the session builds its devices (MuJoCo, numba kernels) before tick 0
     mocap = subprocess.Popen(
         [sys.executable, "-c", PUBLISHER, str(rate_hz), str(seconds + 5), str(settle_s)],
@@ -147,13 +216,13 @@ def _measure(env: dict[str, str], tmp: Path, seconds: float, rate_hz: float) -> 
         options={"tracker": {"connect_timeout_s": 120.0}},
     )
     devices = build_devices(config)
-    before = dict(counts)
-    t0 = time.monotonic()
+    counter.stdin.write("start\n")
+    counter.stdin.flush()
     result = run_session(config, tmp / "bench.mcap", devices=devices)
-    window_s = time.monotonic() - t0
-    rates = {f"{t.split('/')[0]}_hz": (counts[t] - before[t]) / window_s for t in counts}
-    for s in subs:
-        s.unregister()
+    counter.stdin.write("stop\n")
+    counter.stdin.flush()
+    received = json.loads(counter.communicate(timeout=60)[0])
+    rates = {f"{topic}_hz": rate for topic, rate in received.items()}
     sent = int(mocap.communicate(timeout=120)[0].split()[-1])
     e2e_ms = np.asarray(result.e2e_latency_s) * 1e3
     tracker: Any = devices.tracker

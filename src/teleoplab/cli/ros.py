@@ -45,6 +45,13 @@ def twin(
         float,
         typer.Option(help="Spin this long before each deadline (0: sleep only: a busy machine)."),
     ] = 6e-4,
+    rt_priority: Annotated[
+        int | None,
+        typer.Option(
+            help="Run the twin (its tick and rospy's threads) under SCHED_FIFO at this "
+            "priority (Linux, root), as the PR2 runs its controllers."
+        ),
+    ] = None,
 ) -> None:
     """Serve the PR2's topics from teleoplab's MuJoCo PR2 (an arm, the gripper scene) at the
     PR2's rates: joint_states, the arm's controller (r_arm_controller/command, or
@@ -57,6 +64,8 @@ def twin(
     require_ros()  # before anything is built: say how to install ROS, not that it serves
     if foxglove is not None and not 0 <= foxglove < 65536:
         raise typer.BadParameter(f"a port in [0, 65535], got {foxglove}", param_hint="--foxglove")
+    if rt_priority is not None and not 1 <= rt_priority <= 99:
+        raise typer.BadParameter(f"in 1..99, got {rt_priority}", param_hint="--rt-priority")
     if robot not in TWIN_ARMS:
         raise typer.BadParameter(
             f"one of {', '.join(TWIN_ARMS)}, got {robot!r}", param_hint="--robot"
@@ -69,6 +78,7 @@ def twin(
         spin_s=spin_s,
         robot=robot,
         foxglove_port=foxglove,
+        rt_priority=rt_priority,
     )
     typer.echo("PR2 twin: serving the PR2's topics at 1 kHz (Ctrl-C stops)", err=True)
     if node.view is not None:

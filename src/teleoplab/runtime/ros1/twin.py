@@ -44,6 +44,7 @@ from teleoplab.runtime.backends.ros1 import TWIN_N_PER_COUNT
 from teleoplab.runtime.backends.sim_grasp import SimGripper
 from teleoplab.runtime.clock import WallClock
 from teleoplab.runtime.devices import GripperCommand
+from teleoplab.runtime.realtime import realtime_process
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.ros1.loop_publisher import LoopPublisher
 from teleoplab.runtime.ros1.node import ensure_node, subscriber
@@ -86,12 +87,16 @@ class PR2Twin:
         spin_s: float = 6e-4,
         robot: str = "planar",
         foxglove_port: int | None = None,
+        rt_priority: int | None = None,
     ) -> None:
         if robot not in TWIN_ARMS:
             raise ConfigError(f"the twin's robot is one of {sorted(TWIN_ARMS)}, got {robot!r}")
         context = BackendContext(period_s=period_s, seed=seed)
         self.period_s = float(period_s)
         self.spin_s = float(spin_s)  # the wall clock's spin before each deadline
+        if rt_priority is not None and not 1 <= rt_priority <= 99:
+            raise ConfigError(f"rt_priority must be None or in 1..99, got {rt_priority!r}")
+        self.rt_priority = rt_priority
         self.arm = TWIN_ARMS[robot](context)  # first: the gripper's station finds it
         self.gripper = SimGripper(context, object_name=object_name)
         self.publish_accel, self.publish_pressure = bool(accelerometer), bool(pressure)
@@ -152,7 +157,16 @@ class PR2Twin:
             self.view.close()
 
     def run(self, duration_s: float | None = None) -> TwinStats:
-        """Serve the topics at 1 kHz on the wall clock (until ``duration_s``, if given)."""
+        """Serve the topics at 1 kHz on the wall clock (until ``duration_s``, if given); with
+        ``rt_priority``, under ``SCHED_FIFO`` (:func:`~teleoplab.runtime.realtime.
+        realtime_process`: no garbage-collector pauses, memory locked; rospy's threads,
+        started inside, inherit the policy; no core held out of halt)."""
+        if self.rt_priority is None:
+            return self._serve(duration_s)
+        with realtime_process(self.rt_priority, poll_idle=False):
+            return self._serve(duration_s)
+
+    def _serve(self, duration_s: float | None) -> TwinStats:
         self._connect()
         clock = WallClock(spin_s=self.spin_s)
         clock.start()
