@@ -23,9 +23,11 @@ ros1``, ``gripper ros1``, the haptic chain on, the loop under ``SCHED_FIFO``) fo
   them.
 
 The twin runs under ``SCHED_FIFO`` at ``--twin-rt-priority`` (0: normal priority), as the
-PR2 runs its controllers; the session as ``teleoplab run --rt-priority 20`` does: its ROS node
-is started inside the real-time context, so rospy's threads (its receiving ones among them)
-inherit the policy.
+PR2 runs its controllers, and the mocap publisher at ``--mocap-rt-priority`` (it stands for a
+mocap PC's bridge: its stamp is taken just before it sends, so a publisher preempted between
+the two would count against the session); the session as ``teleoplab run --rt-priority 20``
+does: its ROS node is started inside the real-time context, so rospy's threads (its receiving
+ones among them) inherit the policy.
 
 Run it in a loopback-only namespace (``unshare -n sh -c 'ip link set lo up && python
 bench/ros_bridge.py'``), with Debian's Python (a venv with ``--system-site-packages``).
@@ -53,9 +55,11 @@ SRC = Path(__file__).parents[1] / "src"
 sys.path.insert(0, str(SRC))
 
 PUBLISHER = """
-import sys, rospy
+import os, sys, rospy
 from geometry_msgs.msg import PoseStamped
-rate_hz, seconds = float(sys.argv[1]), float(sys.argv[2])
+rate_hz, seconds, priority = float(sys.argv[1]), float(sys.argv[2]), int(sys.argv[4])
+if priority:  # the mocap PC's bridge: here a process among the machine's others
+    os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
 rospy.init_node("mocap", anonymous=True, disable_rosout=True)
 import warnings; warnings.simplefilter("ignore")
 pub = rospy.Publisher("vrpn_client_node/hand/pose", PoseStamped, queue_size=None, tcp_nodelay=True)
@@ -126,6 +130,9 @@ def main() -> None:
     extra.add_argument(
         "--twin-rt-priority", type=int, default=10, help="the twin's SCHED_FIFO (0: normal)"
     )
+    extra.add_argument(
+        "--mocap-rt-priority", type=int, default=10, help="the mocap's SCHED_FIFO (0: normal)"
+    )
     args = parse_args(__doc__.splitlines()[0], extra)
     tmp = Path(tempfile.mkdtemp())
     port = _free_port()
@@ -139,7 +146,7 @@ def main() -> None:
     try:
         twin = _twin("planar", env, priority)
         try:
-            figures = _measure(env, tmp, args.seconds, args.rate)
+            figures = _measure(env, tmp, args.seconds, args.rate, str(args.mocap_rt_priority))
         finally:
             summary = _stop(twin)
         figures |= _twin_figures(summary)
@@ -194,7 +201,9 @@ def _twin_alone(
     }
 
 
-def _measure(env: dict[str, str], tmp: Path, seconds: float, rate_hz: float) -> dict[str, float]:
+def _measure(
+    env: dict[str, str], tmp: Path, seconds: float, rate_hz: float, mocap_priority: str
+) -> dict[str, float]:
     from teleoplab.runtime.session import SessionConfig, build_devices, run_session
 
     counter = _counter(env, 0.0)  # counts the twin's topics in a process of its own
@@ -202,7 +211,15 @@ def _measure(env: dict[str, str], tmp: Path, seconds: float, rate_hz: float) -> 
     counter.stdout.readline()  # "ready": the twin serves, the counter is subscribed
     settle_s = 20.0  # the session builds its devices (MuJoCo, numba kernels) before tick 0
     mocap = subprocess.Popen(
-        [sys.executable, "-c", PUBLISHER, str(rate_hz), str(seconds + 5), str(settle_s)],
+        [
+            sys.executable,
+            "-c",
+            PUBLISHER,
+            str(rate_hz),
+            str(seconds + 5),
+            str(settle_s),
+            mocap_priority,
+        ],
         env=env,
         stdout=subprocess.PIPE,
         text=True,
