@@ -12,8 +12,10 @@ ros1``, ``gripper ros1``, the haptic chain on, the loop under ``SCHED_FIFO``) fo
   the next tick, mapping, supervisor, IK and the JointTrajectory's publish);
 - ``dropped``: mocap messages lost on the way to the session's tracker (gaps in the
   ``header.seq`` rospy numbers each publisher's messages with);
-- the twin's rates as a counting process received them during the session (``*_hz``; its
-  subscribers pass every message to the count), the share of the twin's ticks that started
+- the twin's rates as a counting process (under the mocap's priority, as the session's own
+  subscribers run under the session's) received them during the session (``*_hz``; its
+  subscribers pass every message to the count), the twin's own ticks per second
+  (``twin_hz``, over its whole run), the share of the twin's ticks that started
   over a period late (it runs with ``--spin-s 0`` here: sleeping, not spinning, on a shared
   machine) and the session's deadline misses;
 - then the twin alone, once per arm with the accelerometer and pressure on (``--robot planar``,
@@ -82,7 +84,9 @@ print(n, flush=True)
 
 
 COUNTER = """
-import json, sys, time, rospy
+import json, os, sys, time, rospy
+if int(sys.argv[2]):  # as the session's own subscribers, which run under its SCHED_FIFO
+    os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(int(sys.argv[2])))
 from sensor_msgs.msg import JointState
 from teleoplab.runtime.ros1.messages import pr2_messages
 from teleoplab.runtime.ros1.node import ensure_node, subscriber
@@ -156,6 +160,7 @@ def main() -> None:
         master.send_signal(signal.SIGINT)
         master.wait(timeout=30)
     targets = {"e2e_p99_ms": "<= 2", "dropped": "<= 0", "joint_states_hz": ">= 990"}
+    targets |= {"accelerometer_hz": ">= 990", "twin_hz": ">= 990"}
     targets |= {f"twin_{r.replace('-', '_')}_hz": ">= 990" for r in TWIN_ROBOTS}
     emit("ROS 1 bridge: session against the PR2 twin", figures, targets, as_json=args.json)
 
@@ -177,9 +182,9 @@ def _stop(twin: subprocess.Popen[str]) -> str:
     return twin.communicate(timeout=60)[1]
 
 
-def _counter(env: dict[str, str], seconds: float) -> subprocess.Popen[str]:
+def _counter(env: dict[str, str], seconds: float, priority: int) -> subprocess.Popen[str]:
     pipe = subprocess.PIPE
-    command = [sys.executable, "-c", COUNTER, str(seconds)]
+    command = [sys.executable, "-c", COUNTER, str(seconds), str(priority)]
     return subprocess.Popen(command, env=env, text=True, stdin=pipe, stdout=pipe)
 
 
@@ -189,7 +194,8 @@ def _twin_alone(
     """The twin of ``robot`` with nothing but the counting process subscribed."""
     twin = _twin(robot, env, priority)
     try:
-        rates = json.loads(_counter(env, seconds).communicate(timeout=seconds + 600)[0])
+        counter = _counter(env, seconds, int(priority[-1]) if priority else 0)
+        rates = json.loads(counter.communicate(timeout=seconds + 600)[0])
     finally:
         summary = _stop(twin)
     key = f"twin_{robot.replace('-', '_')}"
@@ -206,7 +212,7 @@ def _measure(
 ) -> dict[str, float]:
     from teleoplab.runtime.session import SessionConfig, build_devices, run_session
 
-    counter = _counter(env, 0.0)  # counts the twin's topics in a process of its own
+    counter = _counter(env, 0.0, int(mocap_priority))  # the twin's topics, counted apart
     assert counter.stdin is not None and counter.stdout is not None
     counter.stdout.readline()  # "ready": the twin serves, the counter is subscribed
     settle_s = 20.0  # the session builds its devices (MuJoCo, numba kernels) before tick 0
@@ -263,7 +269,9 @@ def _twin_figures(summary: str) -> dict[str, float]:
     if found is None:
         return {}
     ticks, late, worst, skipped = int(found[1]), int(found[2]), float(found[3]), int(found[4])
+    rate = re.search(r"([\d.]+) ticks/s", summary)
     return {
+        "twin_hz": float(rate[1]) if rate else float("nan"),
         "twin_late_pct": 100.0 * late / max(ticks, 1),
         "twin_worst_late_ms": worst,
         "twin_skipped_pct": 100.0 * skipped / max(ticks + skipped, 1),

@@ -15,8 +15,11 @@ has filled its socket buffer.
 buffer) and rospy's connections (``TCPROSTransport.write_data``), and one difference: a
 subscriber whose socket cannot take a message now (``select`` says not writable) misses that
 message (counted in :attr:`LoopPublisher.missed`) instead of stopping the loop, as a queued
-publisher's full queue loses its oldest. Subscribers connect and leave through rospy as with
-any publisher; a message is sent to the subscribers connected when it is published.
+publisher's full queue loses its oldest. Linux reports a TCP socket writable while a third of
+its send buffer is free (at least 5 KB: 16 KB to start, ``net.ipv4.tcp_wmem``), so a message
+smaller than that (the twin's are under 0.5 KB) never waits. Subscribers connect and leave
+through rospy as with any publisher; a message goes to the subscribers connected when it is
+published.
 """
 
 from __future__ import annotations

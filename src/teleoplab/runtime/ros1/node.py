@@ -99,9 +99,10 @@ def publisher(topic: str, cls: Any, queue_size: int | None = None) -> Any:
     synchronous, ``publish`` writes to each subscriber's socket in the caller's thread.
     rospy's queued publisher hands each message to a thread and then calls ``time.sleep(0)``,
     which on a busy machine gives the core away for milliseconds, every message (measured:
-    2 ms a command at 1 kHz). A number (a robot's state topics: the twin's): queued, so a
-    subscriber that stops reading (a session compiling its kernels) loses messages instead of
-    blocking the publisher once its socket buffer is full."""
+    2 ms a command at 1 kHz). A number: queued, so a subscriber that stops reading loses
+    messages instead of blocking the publisher once its socket buffer is full. A 1 kHz loop's
+    state topics (the twin's) use :class:`~teleoplab.runtime.ros1.loop_publisher.
+    LoopPublisher`: synchronous, and a full socket misses the message."""
     import rospy
 
     with warnings.catch_warnings():  # rospy warns that queue_size=None is synchronous

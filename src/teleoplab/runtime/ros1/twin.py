@@ -18,6 +18,12 @@ runtime.backends.sim_grasp.SimGripper`) and serves, at the PR2's rates
   ``pressure/r_gripper_motor`` at each new fingertip frame (24.4 Hz), in raw counts
   (:data:`~teleoplab.runtime.backends.ros1.TWIN_N_PER_COUNT` N each).
 
+Each message is built once and refilled every tick, and goes out through a
+:class:`~teleoplab.runtime.ros1.loop_publisher.LoopPublisher` in the tick's own thread (rospy's
+queued publisher cost 0.55 ms a tick in thread hand-offs; a subscriber whose socket is full
+misses a message rather than stopping the twin). With ``rt_priority`` the twin runs under
+``SCHED_FIFO``, as the PR2's controllers do.
+
 With ``foxglove_port`` the twin's scene is served live to a Foxglove viewer on the loopback
 (:mod:`.twin_view`, the session's 3-D view).
 
