@@ -10,8 +10,11 @@ ros1``, ``gripper ros1``, the haptic chain on, the loop under ``SCHED_FIFO``) fo
 - ``e2e_p50_ms``/``e2e_p99_ms``: tracker message (its header stamp) to the robot command that
   used it, sent (the loop's end-to-end figure: the message's trip through ROS, the wait for
   the next tick, mapping, supervisor, IK and the JointTrajectory's publish);
-- ``dropped``: mocap messages lost on the way to the session's tracker (gaps in the
-  ``header.seq`` rospy numbers each publisher's messages with);
+- ``dropped``: mocap messages lost on the way to the session's tracker from the loop's first
+  tick on (gaps in the ``header.seq`` rospy numbers each publisher's messages with);
+  ``dropped_before_tick0``: those lost while the session started (the stream runs from the
+  tracker's connection, as a lab's does; the start-up between the first pose and tick 0 held
+  the tracker's receiving thread back for ~0.4 s in one run and lost 332);
 - the twin's rates as a counting process (under the mocap's priority, as the session's own
   subscribers run under the session's) received them during the session (``*_hz``; its
   subscribers pass every message to the count), the twin's own ticks per second
@@ -241,21 +244,28 @@ def _measure(
     devices = build_devices(config)
     counter.stdin.write("start\n")
     counter.stdin.flush()
-    result = run_session(config, tmp / "bench.mcap", devices=devices)
+    tracker: Any = devices.tracker
+    at_tick0: list[int] = []  # the tracker's losses before the loop's first tick
+
+    def first_tick(_: object, __: float) -> None:
+        if not at_tick0:
+            at_tick0.append(tracker.missed)
+
+    result = run_session(config, tmp / "bench.mcap", devices=devices, on_tick=first_tick)
     counter.stdin.write("stop\n")
     counter.stdin.flush()
     received = json.loads(counter.communicate(timeout=60)[0])
     rates = {f"{topic}_hz": rate for topic, rate in received.items()}
     sent = int(mocap.communicate(timeout=120)[0].split()[-1])
     e2e_ms = np.asarray(result.e2e_latency_s) * 1e3
-    tracker: Any = devices.tracker
     return {
         "seconds_s": seconds,
         "e2e_p50_ms": float(np.percentile(e2e_ms, 50)),
         "e2e_p99_ms": float(np.percentile(e2e_ms, 99)),
         "mocap_sent": float(sent),
         "mocap_received": float(tracker.received),
-        "dropped": float(tracker.missed),
+        "dropped": float(tracker.missed - at_tick0[0]),
+        "dropped_before_tick0": float(at_tick0[0]),
         **rates,
         "miss_pct": float(result.timing.get("miss_pct", 0.0)),
         "tick_p99_ms": float(result.timing.get("tick_p99_ms", 0.0)),
