@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import signal
 import sys
+from types import FrameType
 
 import typer
 
 from teleoplab.errors import TeleoplabError
 
 EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130  # the shell's code for a command ended by Ctrl-C (128 + SIGINT)
 
 
 def run_with_clean_errors(app: typer.Typer) -> None:
@@ -16,6 +19,10 @@ def run_with_clean_errors(app: typer.Typer) -> None:
     so does an ``OSError`` (a full disk, a read-only folder), named by its path."""
     from teleoplab.io.outputs import disk_error
 
+    # SIGTERM (a scheduler's or a supervisor's stop) unwinds as Ctrl-C does, so that every
+    # `with` closes: a log being written is finished, a Dask cluster's workers are shut down.
+    # Commands that stop more gently (`teleoplab run` ramps the robot) install their own.
+    signal.signal(signal.SIGTERM, _interrupt)
     try:
         app(standalone_mode=True)
     except TeleoplabError as exc:
@@ -24,6 +31,17 @@ def run_with_clean_errors(app: typer.Typer) -> None:
     except OSError as exc:
         print(f"error: {disk_error(exc)}", file=sys.stderr)
         raise SystemExit(EXIT_USAGE) from None
+
+
+def _interrupt(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
+def interrupted(message: str) -> typer.Exit:
+    """Print ``interrupted: message`` and return an Exit (130) to raise, for a command stopped
+    by Ctrl-C or SIGTERM that says what was kept."""
+    typer.echo(f"interrupted: {message}", err=True)
+    return typer.Exit(EXIT_INTERRUPTED)
 
 
 def fail(message: str) -> typer.Exit:

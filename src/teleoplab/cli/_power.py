@@ -20,7 +20,7 @@ from typing import Annotated, Any
 
 import typer
 
-from teleoplab.cli._errors import fail
+from teleoplab.cli._errors import fail, interrupted
 from teleoplab.errors import ConfigError, TeleoplabError
 from teleoplab.studies.base import Study
 
@@ -133,6 +133,9 @@ def run_power_command(
         files = write_power_report(plan, effects, out, refused_studies(plan, out))
     except TeleoplabError as exc:
         raise fail(str(exc)) from None
+    except KeyboardInterrupt:
+        raise interrupted(f"the studies finished so far are stored in {out}/runs; the same "
+                          "command resumes the run") from None  # fmt: skip
     typer.echo(f"{len(files)} files in {out}; start with {files[0]}")
 
 
