@@ -148,8 +148,34 @@ def check_power_out(out: Path, plan: Any, *, overwrite: bool) -> None:
     try:
         check_output_dir(out, overwrite=overwrite or resuming)
     except TeleoplabError as exc:
+        older = _made_by_other_code(Path(out), plan)
+        if older:
+            raise ConfigError(
+                f"{out} holds this design's studies made by other teleoplab code (source "
+                f"{', '.join(older)}; now {plan.code}), which are not reused; pass --overwrite "
+                "to simulate anew beside them, or use a new OUT"
+            ) from None
         raise ConfigError(f"{exc} (an OUT holding this same design's power run is resumed "
                           "without it)") from None  # fmt: skip
+
+
+def _made_by_other_code(out: Path, plan: Any) -> list[str]:
+    """The source fingerprints of OUT's stored runs of this very design made by other code."""
+    import json
+
+    from teleoplab.studies.power.plan import design_settings
+
+    settings = json.loads(json.dumps(design_settings(plan.base), sort_keys=True))
+    codes = []
+    for design in sorted((out / "runs").glob("*/design.json")):
+        try:
+            doc = json.loads(design.read_text())
+        except (OSError, ValueError):
+            continue  # not a run this command made: check_output_dir's message stands
+        if (doc.get("study") == plan.study.name and doc.get("settings") == settings
+                and doc.get("code") != plan.code):  # fmt: skip
+            codes.append(str(doc.get("code", "unknown")))
+    return codes
 
 
 __all__ = ["check_power_out", "power_app", "power_command", "run_power_command"]

@@ -40,6 +40,23 @@ def test_an_out_holding_other_files_needs_overwrite(tmp_path):
     assert (tmp_path / "notes.txt").read_text() == "mine"
 
 
+def test_an_out_of_this_design_made_by_other_code_is_named(tmp_path):
+    import json
+
+    from teleoplab.studies.power.plan import design_settings
+    from teleoplab.studies.registry import load_studies
+
+    study = load_studies()["mimicry"]
+    run = tmp_path / "runs" / "0ldkey000000"
+    run.mkdir(parents=True)
+    settings = design_settings(study.Config.quick(seed=0, subjects=2))
+    doc = {"study": "mimicry", "key": run.name, "code": "0ldc0de00000", "settings": settings}
+    (run / "design.json").write_text(json.dumps(doc))
+    result = power("mimicry", "--out", str(tmp_path), "--quick", "--subjects", "2")
+    assert result.exit_code == 2, result.output
+    assert "studies made by other teleoplab code (source 0ldc0de00000; now" in result.output
+
+
 def test_an_interrupted_power_run_says_what_was_kept(tmp_path, monkeypatch):
     import teleoplab.studies.power.grid as grid
 

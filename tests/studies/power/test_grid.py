@@ -76,6 +76,19 @@ def test_a_failing_study_is_named_and_the_others_are_stored(tmp_path, monkeypatc
     assert [store.has(t) for t in p.tasks()] == [t.name != failing.name for t in p.tasks()]
 
 
+def test_a_study_run_by_other_code_is_named_and_not_stored(tmp_path, monkeypatch):
+    """A worker of a remote cluster with another teleoplab install: its studies would be
+    filed under this code's key, so they are refused."""
+    import teleoplab.studies.power.task as task_module
+
+    monkeypatch.setattr(task_module, "source_fingerprint", lambda: "0123456789ab")
+    p = plan(studies=1)
+    with pytest.raises(PowerTasksFailedError, match="runs other teleoplab code .source 0123"):
+        run_power(p, tmp_path, workers=0, progress=False)
+    store = PowerStore(tmp_path / "runs", p)
+    assert not any(store.has(t) for t in p.tasks())
+
+
 def test_the_report_marks_the_effect_found_only_by_chance(tmp_path):
     p = plan(studies=6, shift_sd=4.0)
     files = write_power_report(p, run_power(p, tmp_path, workers=0, progress=False), tmp_path)

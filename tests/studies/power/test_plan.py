@@ -47,3 +47,11 @@ def test_the_key_names_the_design_not_the_seed_or_the_machine():
     same = dataclasses.replace(base, seed=9, subjects=12, workers=3, scheduler="tcp://x:1")
     assert config_key(STUDY, same) == config_key(STUDY, base)
     assert config_key(STUDY, dataclasses.replace(base, shift_sd=0.5)) != config_key(STUDY, base)
+
+
+def test_the_key_changes_with_the_code(monkeypatch):
+    import teleoplab.studies.power.plan as plan_module
+
+    before = config_key(STUDY, STUDY.Config())
+    monkeypatch.setattr(plan_module, "source_fingerprint", lambda: "0123456789ab")
+    assert config_key(STUDY, STUDY.Config()) != before

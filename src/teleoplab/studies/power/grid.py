@@ -16,6 +16,7 @@ import pandas as pd
 from tqdm.auto import tqdm
 
 from teleoplab.errors import TeleoplabError
+from teleoplab.io.provenance import source_fingerprint
 from teleoplab.studies.power.cluster import stream
 from teleoplab.studies.power.plan import PowerPlan, PowerTask, design_settings
 from teleoplab.studies.power.store import PowerStore
@@ -51,12 +52,18 @@ def run_power(
     failures: dict[str, str] = {}
     bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), unit="study",
                desc=f"{plan.study.name} power grid", disable=not progress)  # fmt: skip
+    code = source_fingerprint()
     with bar:
         if todo:
             for task, result, error in stream(run_power_task, todo, names=_name,
                                               scheduler=scheduler, workers=workers):  # fmt: skip
                 if result is None:
                     failures[task.name] = error or "failed"
+                elif result.code != code:  # a worker with another install: not this design
+                    failures[task.name] = (
+                        f"its worker runs other teleoplab code (source {result.code}, this "
+                        f"run's {code}); install the same teleoplab on every worker"
+                    )
                 else:
                     store.save(task, result)
                     if on_stored is not None:

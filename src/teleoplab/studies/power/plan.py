@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from teleoplab.errors import ConfigError
+from teleoplab.io.provenance import source_fingerprint
 
 if TYPE_CHECKING:
     from teleoplab.studies.base import AnyStudy, StudyConfig
@@ -49,11 +50,14 @@ def study_seed(base_seed: int, subjects: int, index: int) -> int:
 
 
 def config_key(study: AnyStudy, config: StudyConfig) -> str:
-    """12 hex digits naming the study and every design setting of ``config`` except those a
-    power run sets per task (:data:`RUN_FIELDS`): the key its stored studies are filed by."""
+    """12 hex digits naming the study, the code that runs it
+    (:func:`~teleoplab.io.provenance.source_fingerprint`) and every design setting of
+    ``config`` except those a power run sets per task (:data:`RUN_FIELDS`): the key its stored
+    studies are filed by, so studies made by other code are never mixed in."""
     fields = {f.name: getattr(config, f.name) for f in dataclasses.fields(config)
               if f.name not in RUN_FIELDS}  # fmt: skip
-    text = json.dumps({"study": study.name, **fields}, sort_keys=True, default=str)
+    doc = {"study": study.name, "code": source_fingerprint(), **fields}
+    text = json.dumps(doc, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
@@ -117,6 +121,11 @@ class PowerPlan:
     @property
     def key(self) -> str:
         return config_key(self.study, self.base)
+
+    @property
+    def code(self) -> str:
+        """The source fingerprint of the code this run is planned with (part of :attr:`key`)."""
+        return source_fingerprint()
 
     def tasks(self) -> list[PowerTask]:
         """Every study of the grid, smallest subject count first."""

@@ -46,7 +46,7 @@ class PowerStore:
     def __init__(self, root: Path, plan: PowerPlan) -> None:
         _check_parquet()
         self.folder = Path(root) / plan.key
-        self._design = {"study": plan.study.name, "key": plan.key}
+        self._design = {"study": plan.study.name, "key": plan.key, "code": plan.code}
 
     def open(self, settings: dict[str, object]) -> PowerStore:
         """Create the folder and its ``design.json`` (the settings the key stands for)."""
@@ -88,11 +88,13 @@ class PowerStore:
         """A stored study, as it was stored."""
         if self._failed_path(task).is_file():
             doc = json.loads(self._failed_path(task).read_text())
-            return TaskResult(None, None, float(doc["cpu_s"]), failed=str(doc["failed"]))
+            return TaskResult(None, None, float(doc["cpu_s"]), failed=str(doc["failed"]),
+                              code=self._design["code"])  # fmt: skip
         effects = self._read(task, "effects")
         cpu_s = float(effects["cpu_s"].iloc[0]) if len(effects) else float("nan")
         subjects = self._read(task, "subjects")
-        return TaskResult(subjects, effects.drop(columns=list(TASK_COLUMNS)), cpu_s)
+        return TaskResult(subjects, effects.drop(columns=list(TASK_COLUMNS)), cpu_s,
+                          code=self._design["code"])  # fmt: skip
 
     def effects(self, tasks: list[PowerTask]) -> pd.DataFrame:
         """The stored effects of ``tasks``, one table, with :data:`TASK_COLUMNS` (refused

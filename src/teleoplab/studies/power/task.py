@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from teleoplab.errors import TeleoplabError
+from teleoplab.io.provenance import source_fingerprint
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -33,12 +34,15 @@ if TYPE_CHECKING:
 class TaskResult:
     """What a finished study gives: its per-subject table, its effects, its CPU time [s];
     or, for a study its own run or analysis refused (``failed``: the error, one line), no
-    tables. Such a refusal is a property of the seed and the design, so it is stored too."""
+    tables. Such a refusal is a property of the seed and the design, so it is stored too.
+    ``code``: the source fingerprint of the teleoplab that ran it (on a worker of a remote
+    cluster, that worker's install)."""
 
     subjects: pd.DataFrame | None
     effects: pd.DataFrame | None
     cpu_s: float
     failed: str = ""
+    code: str = ""
 
 
 def run_power_task(task: PowerTask) -> TaskResult:
@@ -53,10 +57,11 @@ def run_power_task(task: PowerTask) -> TaskResult:
             results = study.analyze(logs, task.config)
         except TeleoplabError as exc:  # the study's own refusal: the same for this seed
             why = f"{type(exc).__name__}: {str(exc).replace(tmp, '<study>')}"
-            return TaskResult(None, None, time.process_time() - cpu0, failed=why)
+            return TaskResult(None, None, time.process_time() - cpu0, failed=why,
+                              code=source_fingerprint())  # fmt: skip
         subjects = study.subject_table(results)
         effects = study.tested_effects(results)
-    return TaskResult(subjects, effects, time.process_time() - cpu0)
+    return TaskResult(subjects, effects, time.process_time() - cpu0, code=source_fingerprint())
 
 
 __all__ = ["TaskResult", "run_power_task"]
