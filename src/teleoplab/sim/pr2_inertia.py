@@ -61,9 +61,7 @@ FOREARM_LINKS: tuple[LinkInertial, ...] = (
     _planar(d.ELBOW_FLEX_LINK, 0.0, _IYY),
     _planar(d.FOREARM_LINK, 0.0, _IYY),
     _planar(d.WRIST_FLEX_LINK, 0.321, _IYY),
-    # izz, as this model has always had it (by the rule above it would be iyy, 6.8e-4 kg m²;
-    # kept so that the planar arm's physics is unchanged)
-    _planar(d.GRIPPER_PALM_LINK, 0.321, _IZZ),
+    _planar(d.GRIPPER_PALM_LINK, 0.321, _IYY),
     # the two finger and two fingertip links (0.17126 + 0.17389 + 2 × 0.04419 kg), lumped
     LinkInertial("r_gripper_fingers", 0.43353, 0.321 + 0.07691 + 0.036, 0.0, 0.00072),
 )
