@@ -121,7 +121,7 @@ def _numpy_jt(jt: JTCartesianController, scene: PickPlaceScene) -> np.ndarray:
 
 def test_the_compiled_law_is_the_controllers_law() -> None:
     scene = PickPlaceScene("block", robot="pr2-arm")
-    jt = JTCartesianController(scene.model, scene.data)
+    jt = JTCartesianController(scene.model, scene.data, mechanism_safety=False)
     scene.data.qvel[scene.vadr_arm] = np.linspace(-0.5, 0.5, 7)
     scene.data.qpos[scene.qadr_arm] += np.linspace(0.1, -0.1, 7)
     jt.command(
@@ -131,6 +131,39 @@ def test_the_compiled_law_is_the_controllers_law() -> None:
     mujoco.mj_fwdPosition(scene.model, scene.data)
     tau = jt.step().copy()
     np.testing.assert_allclose(tau, _numpy_jt(jt, scene), rtol=1e-9, atol=1e-9)
+
+
+def test_the_arm_clips_the_laws_efforts_to_the_mechanisms_bounds() -> None:
+    """After the law, every joint's effort is clipped to getLimits' bounds at its angle and
+    velocity (pr2_mechanism_model joint.cpp @3b10e3ec); continuous joints have no position
+    bounds. Reference: the bounds computed here, joint by joint, from the description."""
+    scene = PickPlaceScene("block", robot="pr2-arm")
+    law = JTCartesianController(scene.model, scene.data, mechanism_safety=False)
+    arm = JTCartesianController(scene.model, scene.data)
+    # fast joints, some towards their soft limits: the bounds bind
+    scene.data.qvel[scene.vadr_arm] = (1.5, -1.0, 2.0, -2.5, 3.0, 1.0, -3.0)
+    scene.data.qpos[scene.qadr_arm] += np.linspace(0.1, -0.1, 7)
+    target = (
+        (-0.1, 0.05, 0.2),
+        Rotation.from_euler("z", 40, degrees=True).as_quat(scalar_first=True),
+    )
+    for jt in (law, arm):
+        jt.command(*target)
+    mujoco.mj_fwdPosition(scene.model, scene.data)
+    asked = law.step().copy()
+    given = arm.step().copy()
+    q = scene.data.qpos[scene.qadr_arm]
+    v = scene.data.qvel[scene.vadr_arm]
+    for j, joint in enumerate(JOINTS):
+        s, vmax, emax = joint.safety, joint.velocity_rad_s, joint.effort_nm
+        v_hi, v_lo = vmax, -vmax
+        if joint.limits_rad is not None:
+            v_hi = float(np.clip(-s.k_position * (q[j] - s.soft_upper_rad), -vmax, vmax))
+            v_lo = float(np.clip(-s.k_position * (q[j] - s.soft_lower_rad), -vmax, vmax))
+        e_hi = float(np.clip(-s.k_velocity * (v[j] - v_hi), -emax, emax))
+        e_lo = float(np.clip(-s.k_velocity * (v[j] - v_lo), -emax, emax))
+        assert given[j] == pytest.approx(min(max(asked[j], e_lo), e_hi), abs=1e-12), joint.name
+    assert arm.safety_clipped == int(np.sum(given != asked)) > 0
 
 
 def test_jt_control_reaches_a_pose_within_the_effort_limits() -> None:

@@ -14,7 +14,11 @@ commit ``2f47f65b81a29fe282157978d8cf5add1a4c8795``), per tick:
   ``f`` the per-joint ``joint_feedforward``, an inertia scale), ``q_posture`` the joint
   angles at start;
 - ``τ = τ_pose + τ_posture`` scaled down as a whole, direction kept, until no joint exceeds
-  its saturation: here the description's effort limits (:data:`EFFORT_LIMITS_NM`).
+  its saturation: here the description's effort limits (:data:`EFFORT_LIMITS_NM`);
+- then, as on the robot (the controller manager's ``enforceSafety`` after every controller),
+  each joint's effort clipped to the mechanism's safety bounds at its angle and velocity
+  (:func:`teleoplab.sim.pr2_safety.enforce_safety`): near a soft limit, or moving fast, a
+  joint pushes less than the controller asked.
 
 Gains are the PR2 teleoperation configuration of that controller (``JTTeleopController``
 for ``r_cart``, root ``torso_lift_link``, tip ``r_gripper_tool_frame``): translation p = 400
@@ -37,6 +41,7 @@ import numpy as np
 from teleoplab.errors import ConfigError
 from teleoplab.sim.jt_kernel import jt_step
 from teleoplab.sim.pr2_description import EFFORT_LIMITS_NM, JOINT_NAMES, JOINTS
+from teleoplab.sim.pr2_safety import ARM_SAFETY, enforce_safety
 
 #: ``joint_feedforward`` of the PR2's JT teleoperation controller, shoulder pan to wrist roll.
 JOINT_FEEDFORWARD = (3.33, 1.16, 0.1, 0.25, 0.133, 0.0727, 0.0727)
@@ -48,7 +53,8 @@ class JTCartesianController:
     kp_trans_n_m [N/m], kd_trans_ns_m [N s/m], kp_rot_nm_rad [N m/rad], kd_rot_nms_rad
     [N m s/rad], k_posture [1/s²], jacobian_inverse_damping [-], pose_command_filter: the
     fraction of the way to the command the filtered target moves per tick [-],
-    saturation_nm: per-joint torque bound [N m]."""
+    saturation_nm: per-joint torque bound [N m]; mechanism_safety: apply the PR2 mechanism's
+    safety bounds after the law (the robot always does; off only to study the law alone)."""
 
     def __init__(
         self,
@@ -65,6 +71,7 @@ class JTCartesianController:
         pose_command_filter: float = 0.01,
         joint_feedforward: Sequence[float] = JOINT_FEEDFORWARD,
         saturation_nm: Sequence[float] = EFFORT_LIMITS_NM,
+        mechanism_safety: bool = True,
     ) -> None:
         gains = (kp_trans_n_m, kd_trans_ns_m, kp_rot_nm_rad, kd_rot_nms_rad, k_posture)
         if not all(math.isfinite(g) and g >= 0 for g in gains) or kd_trans_ns_m <= 0:
@@ -112,6 +119,8 @@ class JTCartesianController:
         self._qneg = np.zeros(4)
         self.tau = np.zeros(7)
         self.peak = 0.0  # the last step's largest |tau_i| / saturation_i before scaling
+        self._safety = ARM_SAFETY if mechanism_safety else None
+        self.safety_clipped = 0  # joints the mechanism's bounds clipped in the last step
         self.start()
         self._warm_up()
 
@@ -123,6 +132,7 @@ class JTCartesianController:
         self._ctrl[self._act0 : self._act0 + 7] = 0.0
         self.tau[:] = 0.0
         self.peak = 0.0
+        self.safety_clipped = 0
         self.start()
 
     # -- commands --------------------------------------------------------------------------
@@ -149,7 +159,7 @@ class JTCartesianController:
     # -- the law -----------------------------------------------------------------------------
     def step(self) -> np.ndarray:
         """Torques for the state in ``data`` (kinematics current), written to ``data.ctrl``;
-        returns them [N m] (after saturation)."""
+        returns them [N m] (after saturation and the mechanism's safety bounds)."""
         mujoco.mj_jacSite(self.model, self.data, self._jacp, self._jacr, self.site)
         tau = self.tau
         self.peak = jt_step(
@@ -171,6 +181,10 @@ class JTCartesianController:
             self.saturation,
             tau,
         )
+        if self._safety is not None:
+            self.safety_clipped = enforce_safety(
+                self._qpos, self._qvel, self.qadr, self.dadr, self._safety, tau
+            )
         self._ctrl[self._act0 : self._act0 + 7] = tau
         return tau
 

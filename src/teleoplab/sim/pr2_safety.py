@@ -17,7 +17,13 @@ bounds act. With the URDF's effort limit ``E``, velocity limit ``V`` and the joi
 
 So a joint at rest inside its soft limits may push with ``k_velocity V`` at most (20.9 N m for
 the shoulder pan, 9.9 N m for the elbow flex, against their 30 N m effort limit), and the
-push towards a soft limit falls to zero at it.
+push towards a soft limit falls to zero at it. A continuous joint (forearm and wrist roll) has
+no position bounds: its velocity bounds are ``±V`` (``getLimits`` skips the soft limits of
+joints that are not revolute or prismatic), its effort bounds as above.
+
+The planar arm applies the bounds of its two joints (:data:`SHOULDER_SAFETY`,
+:data:`ELBOW_SAFETY`); the 7-DOF arm those of all seven (:data:`ARM_SAFETY`,
+:func:`enforce_safety`).
 """
 
 from __future__ import annotations
@@ -25,6 +31,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
 from numba import njit
 
 from teleoplab.errors import InputError
@@ -101,11 +108,59 @@ def planar_safety(joint: d.Joint, sign: float, offset_rad: float) -> JointSafety
 SHOULDER_SAFETY = planar_safety(d.JOINTS[0], 1.0, math.pi / 2)
 ELBOW_SAFETY = planar_safety(d.JOINTS[3], -1.0, 0.0)
 
+
+def _arm_safety_row(joint: d.Joint) -> tuple[float, ...]:
+    s = joint.safety
+    bounded = s.soft_lower_rad is not None and s.soft_upper_rad is not None
+    return (
+        s.k_position,
+        s.k_velocity,
+        s.soft_lower_rad if s.soft_lower_rad is not None else 0.0,
+        s.soft_upper_rad if s.soft_upper_rad is not None else 0.0,
+        joint.velocity_rad_s,
+        joint.effort_nm,
+        1.0 if bounded else 0.0,
+    )
+
+
+#: The 7-DOF arm's bounds, shoulder pan to wrist roll, in the joints' own angles: one row per
+#: joint of (k_position, k_velocity, soft_lower, soft_upper, V, E, has soft limits).
+ARM_SAFETY = np.array([_arm_safety_row(j) for j in d.JOINTS])
+
+
+@njit(cache=True)
+def enforce_safety(
+    qpos: np.ndarray, qvel: np.ndarray, qadr: int, dadr: int, safety: np.ndarray, tau: np.ndarray
+) -> int:
+    """Clip each of the arm's efforts ``tau`` [N m] (in place) to ``getLimits``' bounds at the
+    joint's angle ``qpos[qadr + j]`` and velocity ``qvel[dadr + j]`` (``safety``: rows of
+    :data:`ARM_SAFETY`), as ``enforceSafety`` does after the controllers; returns how many
+    efforts were clipped."""
+    clipped = 0
+    for j in range(tau.shape[0]):
+        k_p, k_v, lo, hi, v_max, e_max, bounded = safety[j]
+        v_hi, v_lo = v_max, -v_max
+        if bounded > 0.0:
+            q = qpos[qadr + j]
+            v_hi = max(-v_max, min(v_max, -k_p * (q - hi)))
+            v_lo = min(v_max, max(-v_max, -k_p * (q - lo)))
+        v = qvel[dadr + j]
+        e_hi = max(-e_max, min(e_max, -k_v * (v - v_hi)))
+        e_lo = min(e_max, max(-e_max, -k_v * (v - v_lo)))
+        t = min(max(tau[j], e_lo), e_hi)
+        if t != tau[j]:
+            clipped += 1
+            tau[j] = t
+    return clipped
+
+
 __all__ = [
+    "ARM_SAFETY",
     "ELBOW_SAFETY",
     "SHOULDER_SAFETY",
     "JointSafety",
     "effort_bounds",
     "effort_bounds_compiled",
+    "enforce_safety",
     "planar_safety",
 ]
