@@ -45,6 +45,9 @@ def test_generated_classes_have_the_pr2s_md5_sums(tmp_path: Path) -> None:
         assert cls._type == full_name  # type: ignore[attr-defined]
         assert cls._md5sum == md5, full_name  # type: ignore[attr-defined]
     assert PR2_MD5["pr2_msgs/PressureState"] == "756fb3b75fa8884524fd0789a78eb04b"
+    # the JT Cartesian controller's state (robot_mechanism_controllers' rosserial getMD5)
+    jt = "robot_mechanism_controllers/JTCartesianControllerState"
+    assert PR2_MD5[jt] == "6ecdaa599ea0d27643819ae4cd4c43d0"
 
 
 def test_pr2_messages_are_the_classes_the_backends_use() -> None:

@@ -1,16 +1,19 @@
 """The PR2's own message classes, generated with genpy from their definitions (no catkin).
 
-Debian ships rospy, genpy and the standard messages, but no PR2 packages. The four PR2 types
+Debian ships rospy, genpy and the standard messages, but no PR2 packages. The five PR2 types
 teleoplab speaks are defined in ``msg/`` beside this module, copied field for field from
 Willow Garage's packages: ``pr2_msgs/PressureState`` and ``AccelerometerState``
 (github.com/PR2/pr2_common, ``pr2_msgs/msg/``), ``pr2_controllers_msgs/Pr2GripperCommand`` and
-``JointControllerState`` (github.com/PR2/pr2_controllers, ``pr2_controllers_msgs/msg/``).
+``JointControllerState`` (github.com/PR2/pr2_controllers, ``pr2_controllers_msgs/msg/``), and
+the JT Cartesian controller's ``robot_mechanism_controllers/JTCartesianControllerState``
+(github.com/PR2/pr2_controllers commit 8e8dfa0c, ``robot_mechanism_controllers/msg/``: what it
+publishes on ``state``, its ``x`` the tool frame's pose).
 :func:`generate` runs genpy's message generator (what ``genmsg_py.py`` does in a catkin build)
 into a cache folder the first time they are needed; :func:`pr2_messages` imports them, and
 refuses classes whose MD5 sum is not the PR2's (:data:`PR2_MD5`, as the PR2's own generated
 headers declare them): a node with another sum cannot talk to the robot.
 
-A lab whose workspace already provides ``pr2_msgs`` and ``pr2_controllers_msgs`` gets those.
+A lab whose workspace already provides these three packages gets those.
 """
 
 from __future__ import annotations
@@ -38,7 +41,11 @@ PR2_MD5: dict[str, str] = {
     "pr2_msgs/AccelerometerState": "26492e97ed8c13252c4a85592d3e93fd",
     "pr2_controllers_msgs/Pr2GripperCommand": "680acaff79486f017132a7f198d40f08",
     "pr2_controllers_msgs/JointControllerState": "c0d034a7bf20aeb1c37f3eccb7992b69",
+    # as the rosserial header of robot_mechanism_controllers declares it (getMD5)
+    "robot_mechanism_controllers/JTCartesianControllerState": "6ecdaa599ea0d27643819ae4cd4c43d0",
 }
+#: The packages of :data:`PR2_MD5`; a workspace that provides them all is used instead.
+PR2_PACKAGES = ("pr2_msgs", "pr2_controllers_msgs", "robot_mechanism_controllers")
 
 #: Where Debian puts the standard messages' definitions (genpy resolves nested types there).
 SYSTEM_MSG_ROOT = Path("/usr/share")
@@ -110,15 +117,16 @@ class Pr2Messages:
     AccelerometerState: Any
     Pr2GripperCommand: Any
     JointControllerState: Any
+    JTCartesianControllerState: Any
 
 
 @cache
 def pr2_messages() -> Pr2Messages:
     """Import the PR2 message classes, generating them first if no workspace has them."""
     require_ros()
-    if not all(importlib.util.find_spec(p) for p in ("pr2_msgs", "pr2_controllers_msgs")):
+    if not all(importlib.util.find_spec(p) for p in PR2_PACKAGES):
         root = cache_root()
-        if not (root / "pr2_controllers_msgs" / "msg" / "__init__.py").exists():
+        if not all((root / p / "msg" / "__init__.py").exists() for p in PR2_PACKAGES):
             root.parent.mkdir(parents=True, exist_ok=True)
             scratch = Path(tempfile.mkdtemp(dir=root.parent))
             generate(scratch)
@@ -127,8 +135,13 @@ def pr2_messages() -> Pr2Messages:
         sys.path.insert(0, str(root))
     pr2 = importlib.import_module("pr2_msgs.msg")
     ctrl = importlib.import_module("pr2_controllers_msgs.msg")
+    jt = importlib.import_module("robot_mechanism_controllers.msg")
     messages = Pr2Messages(
-        pr2.PressureState, pr2.AccelerometerState, ctrl.Pr2GripperCommand, ctrl.JointControllerState
+        pr2.PressureState,
+        pr2.AccelerometerState,
+        ctrl.Pr2GripperCommand,
+        ctrl.JointControllerState,
+        jt.JTCartesianControllerState,
     )
     for cls in vars(messages).values():
         if cls._md5sum != PR2_MD5[cls._type]:
@@ -142,6 +155,7 @@ def pr2_messages() -> Pr2Messages:
 __all__ = [
     "MSG_DIR",
     "PR2_MD5",
+    "PR2_PACKAGES",
     "Pr2Messages",
     "cache_root",
     "generate",
