@@ -87,7 +87,7 @@ def test_all_nan_markers_and_a_still_subject_are_refused() -> None:
 def test_swapped_or_irregular_streams_are_refused() -> None:
     rec = fake_recording()
     slow_robot = RobotStream(rec.robot.t_s[::20], rec.robot.q_rad[::20], rec.robot.hand_xy_m[::20])
-    with pytest.raises(InputError, match="slower than the hand"):
+    with pytest.raises(InputError, match="much slower than the hand"):  # 50 Hz, hand 120 Hz
         preprocess(replace(rec, robot=slow_robot))
     t = rec.hand.t_s + np.random.default_rng(0).uniform(0, 0.004, len(rec.hand))
     t.sort()

@@ -26,10 +26,22 @@ from .fakes import fake_recording
 
 pytestmark = pytest.mark.ros
 JOINTS, HAND = "/" + topics.JOINT_STATES, "/" + topics.HAND_POSE
-#: joint_states of a PR2 names every joint of the robot; the right arm's are among them
-PR2_JOINTS = ("torso_lift_joint", "head_pan_joint", "head_tilt_joint",
-              *(n.replace("r_", "l_", 1) for n in topics.R_ARM_JOINTS), *topics.R_ARM_JOINTS,
-              topics.GRIPPER_JOINT)  # fmt: skip
+ARM_STATE = "/r_arm_controller/state"
+#: joint_states of a PR2 names every joint of the robot, in the mechanism's order (not the arm
+#: controller's): the 45 names of jsk_pr2eus' pr2eus/test/pr1012_sensors.bag (commit 67b1b5a),
+#: recorded on the PR2 "pr1012"
+_SIDE = ("upper_arm_roll", "shoulder_pan", "shoulder_lift", "forearm_roll", "elbow_flex",
+         "wrist_flex", "wrist_roll", "gripper", "gripper_l_finger", "gripper_r_finger",
+         "gripper_r_finger_tip", "gripper_l_finger_tip", "gripper_motor_screw",
+         "gripper_motor_slider")  # fmt: skip
+PR2_JOINTS = (*(f"{c}_caster_{j}_joint" for c in ("fl", "fr", "bl", "br")
+                for j in ("rotation", "l_wheel", "r_wheel")),
+              "torso_lift_joint", "torso_lift_motor_screw_joint", "head_pan_joint",
+              "head_tilt_joint", "laser_tilt_mount_joint",
+              *(f"{s}_{j}_joint" for s in "rl" for j in _SIDE))  # fmt: skip
+#: what that bag shows: joint_states at 100 Hz (pr2_controller_manager's default
+#: joint_state_publish_rate), each recorded ~20 ms after its stamp (median 15-21 ms)
+PR2_JOINT_STATES_EVERY_S, PR2_RECORD_LAG_S = 1 / topics.JOINT_STATES_HZ, 0.02
 META = ["--subject", "s07", "--arm-length-m", "0.62", "--motion", "ch3/top-right",
         "--protocol", "calibration-ch3", "--model", "similarity"]  # fmt: skip
 
@@ -60,20 +72,39 @@ def _time(t_s: float) -> Any:
     return genpy.Time.from_sec(1.8e9 + t_s)  # a 2027 date, as a PR2's clock would give
 
 
-def _pr2_bag(path: Path, rec: Recording, *, every: int = 1, edit: Callable | None = None) -> Path:
+def _pr2_bag(
+    path: Path,
+    rec: Recording,
+    *,
+    every: int = 1,
+    edit: Callable | None = None,
+    controller_state: bool = False,
+) -> Path:
     """``rec`` as ``rosbag record joint_states /vrpn_client_node/hand/pose`` on a PR2 writes
-    it: every joint named, a TransformStamped mocap, stamps a little before the receive time.
+    it: every joint named in the PR2's order, a TransformStamped mocap, stamps
+    :data:`PR2_RECORD_LAG_S` before the receive time; with ``controller_state`` the arm as
+    ``r_arm_controller/state`` (its seven joints' ``actual`` positions) instead.
     ``edit(kind, i, msg, t_s)`` may change a message or its receive time."""
     import rosbag
     from geometry_msgs.msg import TransformStamped
     from sensor_msgs.msg import JointState
+
+    from teleoplab.runtime.ros1.messages import pr2_messages
 
     arm = to_pr2_joints(rec.robot.q_rad)
     rows = [(t, "joint", i) for i, t in enumerate(rec.robot.t_s[::every])]
     rows += [(t, "hand", i) for i, t in enumerate(rec.hand.t_s)]
     with rosbag.Bag(str(path), "w") as bag:
         for t_s, kind, i in sorted(rows):
-            if kind == "joint":
+            if kind == "joint" and controller_state:
+                msg = pr2_messages().JointTrajectoryControllerState(
+                    joint_names=list(topics.R_ARM_JOINTS)
+                )
+                k = i * every
+                msg.actual.positions = [float(arm[n][k]) if n in arm else 0.0
+                                        for n in topics.R_ARM_JOINTS]  # fmt: skip
+                topic = ARM_STATE
+            elif kind == "joint":
                 k = i * every
                 msg = JointState(name=list(PR2_JOINTS),
                                  position=[float(arm[n][k]) if n in arm else 0.0
@@ -85,7 +116,7 @@ def _pr2_bag(path: Path, rec: Recording, *, every: int = 1, edit: Callable | Non
                 msg.transform.translation.x, msg.transform.translation.y = rec.hand.xy_m[i]
                 msg.transform.rotation.w = 1.0
             msg.header.seq, msg.header.stamp = i, _time(t_s)
-            received = t_s + 0.0004
+            received = t_s + PR2_RECORD_LAG_S
             if edit is not None:
                 received = edit(kind, i, msg, received)
             bag.write(topic, msg, _time(received))
@@ -125,11 +156,26 @@ def test_export_writes_standard_messages_that_read_back(tmp_path: Path) -> None:
 
 
 def test_calibrate_runs_on_a_bag_recorded_as_on_a_pr2(tmp_path: Path) -> None:
-    bag = _pr2_bag(tmp_path / "pr2.bag", fake_recording("ch3/top-right", seed=3), every=6)
+    """joint_states at the PR2's 100 Hz (every 10th of the 1 kHz robot stream)."""
+    every = round(PR2_JOINT_STATES_EVERY_S * 1000)
+    bag = _pr2_bag(tmp_path / "pr2.bag", fake_recording("ch3/top-right", seed=3), every=every)
     result = CliRunner().invoke(app, ["calibrate", "--recording", str(bag),
                                       "--bag-tracker", topics.HAND_POSE, *META])  # fmt: skip
     assert result.exit_code == 0, result.output
     assert "GO:" in result.output and "s07 ch3/top-right" in result.output
+
+
+def test_the_arm_controllers_state_reads_as_the_joint_states(tmp_path: Path) -> None:
+    """r_arm_controller/state (its seven joints' actual positions) gives the same robot."""
+    rec = _short(fake_recording("ch2/3"), 0.3)
+    meta = {"subject": "s01", "motion": "ch2/3", "trial": 1, "human_arm_length_m": 0.62,
+            "protocol": "mimicry-ch2"}  # fmt: skip
+    a = load_recording(_pr2_bag(tmp_path / "js.bag", rec, every=10), overrides=meta)
+    b = load_recording(_pr2_bag(tmp_path / "arm.bag", rec, every=10, controller_state=True),
+                       overrides=meta, joint_states_topic=ARM_STATE)  # fmt: skip
+    assert len(b.robot.t_s) == len(rec.robot.t_s[::10]) > 10
+    np.testing.assert_array_equal(b.robot.t_s, a.robot.t_s)
+    np.testing.assert_allclose(b.robot.q_rad, rec.robot.q_rad[::10], atol=1e-12)
 
 
 def _jump_back(kind: str, i: int, msg: Any, received: float) -> float:

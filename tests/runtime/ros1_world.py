@@ -137,7 +137,7 @@ class RosWorld:
             )
         names = {"command_topic": topics.CART_COMMAND_POSE,
                  "posture_topic": topics.CART_COMMAND_POSTURE,
-                 "state_topic": topics.CART_STATE_X,
+                 "state_topic": topics.CART_STATE,
                  "workspace_param": topics.CART_WORKSPACE_PARAM}  # fmt: skip
         return {k: f"{namespace}/{v}" for k, v in names.items()}
 

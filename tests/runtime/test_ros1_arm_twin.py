@@ -16,6 +16,7 @@ from mcap.records import Schema
 from mcap_protobuf.decoder import DecoderFactory
 
 from teleoplab.arm import pr2_topics as topics
+from teleoplab.runtime.ros1.messages import pr2_messages
 from teleoplab.sim.pr2_description import JOINT_NAMES
 
 from .test_foxglove_live import SUBPROTOCOL, _channels, _connect
@@ -25,6 +26,7 @@ if TYPE_CHECKING:
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 NS = "cart"
+JT_STATE = "robot_mechanism_controllers/JTCartesianControllerState"
 
 
 def test_the_arm_twin_takes_a_pose_and_shows_its_scene(ros1_world: RosWorld) -> None:
@@ -35,8 +37,11 @@ def test_the_arm_twin_takes_a_pose_and_shows_its_scene(ros1_world: RosWorld) -> 
     joints = ros1_world.wait_for(f"{NS}/{topics.JOINT_STATES}", "sensor_msgs/JointState")
     assert tuple(joints.name) == (*JOINT_NAMES, topics.GRIPPER_JOINT)  # pr2_description's
     assert len(joints.position) == len(joints.effort) == 8
-    x0 = ros1_world.wait_for(f"{NS}/{topics.CART_STATE_X}", "geometry_msgs/PoseStamped")
-    assert x0.header.frame_id == "torso_lift_link"
+    pr2_messages()  # the controller's state type, generated (roslib finds it then)
+    state = ros1_world.wait_for(f"{NS}/{topics.CART_STATE}", JT_STATE)
+    x0 = state.x  # as the PR2's JT Cartesian controller publishes it: the pose is the state's x
+    assert x0.header.frame_id == state.x_desi.header.frame_id == "torso_lift_link"
+    assert len(state.tau) == 7 and all(math.isfinite(v) for v in state.tau)
 
     # a pose 4 cm forward, turned 20 deg about z, in the controller's root frame
     half = math.radians(20) / 2
@@ -54,11 +59,13 @@ def test_the_arm_twin_takes_a_pose_and_shows_its_scene(ros1_world: RosWorld) -> 
         pub.publish(target)
         time.sleep(0.05)
     time.sleep(1.5)  # the JT law settles in ~0.6 s (bench/jt_controller.py); a busy box is slower
-    x = ros1_world.wait_for(f"{NS}/{topics.CART_STATE_X}", "geometry_msgs/PoseStamped")
+    x = ros1_world.wait_for(f"{NS}/{topics.CART_STATE}", JT_STATE).x
+    desi = ros1_world.wait_for(f"{NS}/{topics.CART_STATE_X_DESI}", "geometry_msgs/PoseStamped")
     back = PoseStamped(header=target.header, pose=x0.pose)  # hold where it started
     pub.publish(back)
     pub.unregister()
     assert abs(x.pose.position.x - (p.x + 0.04)) < 0.01
+    assert desi.pose.position.x == pytest.approx(p.x + 0.04, abs=1e-9)  # the setpoint itself
     assert 2 * math.degrees(math.atan2(x.pose.orientation.z, x.pose.orientation.w)) == (
         pytest.approx(20, abs=3)
     )

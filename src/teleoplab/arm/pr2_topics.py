@@ -19,10 +19,14 @@ PRESSURE = "pressure/r_gripper_motor"  # pr2_msgs/PressureState
 ACCELEROMETER = "accelerometer/r_gripper_motor"  # pr2_msgs/AccelerometerState
 HAND_POSE = "vrpn_client_node/hand/pose"  # geometry_msgs/PoseStamped (vrpn_client_ros)
 #: the JT Cartesian controller of chapter 5 (robot_mechanism_controllers' JTCartesianController,
-#: loaded as ``r_cart``): a pose target, a null-space posture for the seven joints, the pose
+#: loaded as ``r_cart`` by pr2_controller_configuration's ``pr2_jt_controllers.launch``): a pose
+#: target, a null-space posture for the seven joints, and its state, as
+#: ``jt_cartesian_controller.cpp`` names them (PR2/pr2_controllers 8e8dfa0c): ``state`` with
+#: the tool frame's pose as its ``x``, and the setpoint alone on ``state/x_desi``
 CART_COMMAND_POSE = "r_cart/command_pose"  # geometry_msgs/PoseStamped
 CART_COMMAND_POSTURE = "r_cart/command_posture"  # std_msgs/Float64MultiArray (7 joints)
-CART_STATE_X = "r_cart/state/x"  # geometry_msgs/PoseStamped, in the controller's root frame
+CART_STATE = "r_cart/state"  # robot_mechanism_controllers/JTCartesianControllerState
+CART_STATE_X_DESI = "r_cart/state/x_desi"  # geometry_msgs/PoseStamped: the setpoint
 #: teleoplab's own parameter: the box [m] the Cartesian arm may be commanded in (the twin sets
 #: it to its servos' range; on a PR2 set it to the reach the lab allows)
 CART_WORKSPACE_PARAM = "r_cart/workspace_m"
@@ -39,11 +43,17 @@ R_ARM_JOINTS = (
 )
 GRIPPER_JOINT = "r_gripper_joint"
 
-JOINT_STATES_HZ = 1000.0  # the PR2's mechanism state, every realtime cycle
+#: pr2_controller_manager publishes ``joint_states`` at its parameter
+#: ``joint_state_publish_rate``, default 100 Hz (``controller_manager.cpp``, PR2/pr2_mechanism
+#: 3b10e3ec); real PR2 bags show it (jsk_pr2eus ``pr1012_sensors.bag``: 10.0 ms apart)
+JOINT_STATES_HZ = 100.0
 ACCEL_HZ = 1000.0  # one AccelerometerState per cycle
 ACCEL_SAMPLES_PER_MESSAGE = 3  # ~3 kHz read, normally 3 (at most 4) per 1 ms message
 PRESSURE_HZ = 24.4  # a new fingertip frame (4.2.1)
-GRIPPER_STATE_HZ = 1000.0
+#: the gripper, arm and JT Cartesian controllers publish their state every 10th 1 kHz cycle
+#: (``loop_count_ % 10`` in ``pr2_gripper_controller.cpp``, ``joint_trajectory_action_
+#: controller.cpp``, ``jt_cartesian_controller.cpp``, PR2/pr2_controllers 8e8dfa0c)
+GRIPPER_STATE_HZ = 100.0
 
 __all__ = [
     "ACCELEROMETER",
@@ -52,7 +62,8 @@ __all__ = [
     "ARM_COMMAND",
     "CART_COMMAND_POSE",
     "CART_COMMAND_POSTURE",
-    "CART_STATE_X",
+    "CART_STATE",
+    "CART_STATE_X_DESI",
     "CART_WORKSPACE_PARAM",
     "GRIPPER_COMMAND",
     "GRIPPER_JOINT",

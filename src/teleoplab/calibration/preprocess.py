@@ -38,6 +38,12 @@ TRIM_CH2 = Trim(20.0, 2.0)
 TRIM_WASHOUT = Trim(2.0, 0.5)
 """The shorter trim for the one-minute washout segments (3.3.4)."""
 MIN_KEPT_S = 5.0  # a recording must keep at least this much after trimming
+MIN_ROBOT_RATE_SHARE = 0.5
+"""The robot stream may be this much slower than the hand's. 2.3 recorded the robot at
+~1000 Hz and down-sampled it; a PR2's ``joint_states`` come at 100 Hz by default
+(pr2_controller_manager's ``joint_state_publish_rate``), below a 120 Hz mocap. Interpolated
+linearly from samples 1/60 s apart, every motion of chapters 2-3 is off its path by at most
+0.014 mm (0.005 mm from 100 Hz), so half the hand's rate loses nothing; slower is refused."""
 
 
 def default_trim(protocol: str) -> Trim:
@@ -204,7 +210,8 @@ def _check_duration(t_h: FloatArray, trim: Trim) -> None:
 
 
 def _check_rates(t_h: FloatArray, t_r: FloatArray) -> tuple[float, float]:
-    """Hand at a constant rate (dropped frames allowed), robot at least as fast."""
+    """Hand at a constant rate (dropped frames allowed), robot at least
+    :data:`MIN_ROBOT_RATE_SHARE` as fast."""
     dt = np.diff(t_h)
     step = float(np.median(dt))
     frames = dt / step
@@ -216,11 +223,11 @@ def _check_rates(t_h: FloatArray, t_r: FloatArray) -> tuple[float, float]:
         )
     hand_rate = 1.0 / step
     robot_rate = (len(t_r) - 1) / float(t_r[-1] - t_r[0])
-    if robot_rate < hand_rate:
+    if robot_rate < MIN_ROBOT_RATE_SHARE * hand_rate:
         raise InputError(
-            f"the robot stream ({robot_rate:.1f} Hz) is slower than the hand stream "
-            f"({hand_rate:.1f} Hz); 2.3 down-samples the robot, so it must be the faster one "
-            "(are the two files swapped?)"
+            f"the robot stream ({robot_rate:.1f} Hz) is much slower than the hand stream "
+            f"({hand_rate:.1f} Hz); 2.3 resamples the robot onto the hand's clock, so it must "
+            f"come at least {MIN_ROBOT_RATE_SHARE:g} x as fast (are the two files swapped?)"
         )
     return hand_rate, robot_rate
 

@@ -3,8 +3,12 @@
 Chapter 2 recorded the PR2's joints and the motion capture "with timestamps" (2.3); a lab
 with a PR2 records the same with ``rosbag record``. teleoplab reads two topics:
 
-- ``joint_states`` (``sensor_msgs/JointState``): the PR2's mechanism state, ~1 kHz; the
-  planar arm is ``r_shoulder_pan_joint`` and ``r_elbow_flex_joint``
+- ``joint_states`` (``sensor_msgs/JointState``): the PR2's mechanism state, every joint of the
+  robot (45 on the PR2 that recorded jsk_pr2eus' ``pr1012_sensors.bag``) at 100 Hz
+  (:data:`teleoplab.arm.pr2_topics.JOINT_STATES_HZ`); or the arm controller's state,
+  ``r_arm_controller/state`` (``pr2_controllers_msgs/JointTrajectoryControllerState``, its
+  ``actual`` positions of the seven arm joints, 100 Hz), which PR2 labs also record. The
+  planar arm is ``r_shoulder_pan_joint`` and ``r_elbow_flex_joint``, found by name
   (:func:`teleoplab.arm.pr2.from_pr2_joints`, 3.2.1), the hand from forward kinematics;
 - a tracker topic (``geometry_msgs/PoseStamped`` or ``TransformStamped``, as vrpn_client_ros
   and mocap_optitrack publish; default ``vrpn_client_node/hand/pose``): the human hand's
@@ -36,7 +40,11 @@ from teleoplab.calibration.recording import Recording
 from teleoplab.calibration.streams import HandStream, RobotStream
 from teleoplab.errors import FileFormatError, TeleoplabError
 
-JOINT_STATE_TYPE = "sensor_msgs/JointState"
+#: the mechanism's joint states, or the arm controller's state (``actual`` is measured)
+JOINT_STATE_TYPES = (
+    "sensor_msgs/JointState",
+    "pr2_controllers_msgs/JointTrajectoryControllerState",
+)
 POSE_TYPES = ("geometry_msgs/PoseStamped", "geometry_msgs/TransformStamped")
 METADATA_TOPIC = "/teleoplab/metadata"
 #: a header stamp may drift against the recorder's clock (queueing, a loaded PC) but not step:
@@ -123,12 +131,19 @@ def _check_clock(ns: np.ndarray, topic: str, path: Path) -> None:
         )
 
 
+def _names_positions(msg: Any) -> tuple[tuple[str, ...], Any]:
+    """A JointState's names and positions, or a controller state's and its measured ones."""
+    if hasattr(msg, "joint_names"):
+        return tuple(msg.joint_names), msg.actual.positions
+    return tuple(msg.name), msg.position
+
+
 def _joints(msgs: list[Any], topic: str, path: Path) -> np.ndarray:
     """``(n, 2)`` planar angles from each message's pan and flex (found by name)."""
     out = np.empty((len(msgs), 2))
     index: dict[tuple[str, ...], tuple[int, int]] = {}
     for k, msg in enumerate(msgs):
-        names = tuple(msg.name)
+        names, position = _names_positions(msg)
         if names not in index:
             if PAN not in names or FLEX not in names:
                 raise FileFormatError(
@@ -137,12 +152,12 @@ def _joints(msgs: list[Any], topic: str, path: Path) -> np.ndarray:
                 )
             index[names] = (names.index(PAN), names.index(FLEX))
         i, j = index[names]
-        if len(msg.position) <= max(i, j):
+        if len(position) <= max(i, j):
             raise FileFormatError(
                 f"{path}: {topic} message {k} names {len(names)} joints but has "
-                f"{len(msg.position)} positions"
+                f"{len(position)} positions"
             )
-        out[k] = msg.position[i], msg.position[j]
+        out[k] = position[i], position[j]
     return from_pr2_joints(out[:, 0], out[:, 1])
 
 
@@ -181,7 +196,7 @@ def read_rosbag(
     path = Path(path)
     joint_topic, hand_topic = _absolute(joint_states_topic), _absolute(tracker_topic)
     with _bag(path) as bag:
-        _check_topic(bag, joint_topic, (JOINT_STATE_TYPE,), path, "joint states")
+        _check_topic(bag, joint_topic, JOINT_STATE_TYPES, path, "joint states")
         _check_topic(bag, hand_topic, POSE_TYPES, path, "tracker")
         joint_msgs, joint_ns = _read(bag, joint_topic, path)
         hand_msgs, hand_ns = _read(bag, hand_topic, path)

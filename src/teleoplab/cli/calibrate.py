@@ -32,7 +32,12 @@ def calibrate(
         ),
     ] = None,
     bag_joint_states: Annotated[
-        str, typer.Option(help="ROS bags: the sensor_msgs/JointState topic.")
+        str,
+        typer.Option(
+            help="ROS bags: the sensor_msgs/JointState topic, or an arm controller's "
+            "state (pr2_controllers_msgs/JointTrajectoryControllerState, e.g. "
+            "r_arm_controller/state)."
+        ),
     ] = topics.JOINT_STATES,
     bag_tracker: Annotated[
         str,

@@ -48,8 +48,9 @@ def twin(
 ) -> None:
     """Serve the PR2's topics from teleoplab's MuJoCo PR2 (an arm, the gripper scene) at the
     PR2's rates: joint_states, the arm's controller (r_arm_controller/command, or
-    r_cart/command_pose, command_posture and state/x), r_gripper_controller/command and
-    state, pressure/ and accelerometer/r_gripper_motor. Needs a ROS master (roscore)."""
+    r_cart/command_pose, command_posture, state and state/x_desi),
+    r_gripper_controller/command and state, pressure/ and accelerometer/r_gripper_motor. Needs
+    a ROS master (roscore)."""
     from teleoplab.runtime.ros1.messages import require_ros
     from teleoplab.runtime.ros1.twin import PR2Twin
     from teleoplab.runtime.ros1.twin_arms import TWIN_ARMS

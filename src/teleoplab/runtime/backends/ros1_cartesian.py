@@ -3,16 +3,18 @@
 Chapter 5 drove the PR2's right arm with a Jacobian-transpose Cartesian controller; over ROS it
 takes a hand pose on ``r_cart/command_pose`` (``geometry_msgs/PoseStamped``), a null-space
 posture of the seven joints on ``r_cart/command_posture`` (``std_msgs/Float64MultiArray``)
-and reports the hand on ``r_cart/state/x`` (:mod:`teleoplab.arm.pr2_topics`; every name an
-option). Commands are sent in the frame (``frame_id``, the controller's root link) of the first
-``state/x`` received; a command with an orientation (a pose tracker, ``quat_wxyz``) sends it,
-absolute in the root frame's axes; one without keeps the orientation of that first
-``state/x``, so the hand holds the attitude it had when the session started. The box commands
+and reports the hand as the ``x`` of its state, ``r_cart/state``
+(``robot_mechanism_controllers/JTCartesianControllerState``, what ``jt_cartesian_controller.cpp``
+publishes at 100 Hz; :mod:`teleoplab.arm.pr2_topics`; every name an option). Commands are sent
+in the frame (``frame_id``, the controller's root link) of the first state's ``x``; a command
+with an orientation (a pose tracker, ``quat_wxyz``) sends it, absolute in the root frame's
+axes; one without keeps the orientation of that first ``x``, so the hand holds the attitude it
+had when the session started. The box commands
 are clamped to is the ROS parameter ``r_cart/workspace_m`` (``[[x0, x1], [y0, y1], [z0,
 z1]]`` in the root frame; the twin sets it to its servos' range).
 
 Frame (option ``frame``): ``start`` (the default, §5.2.3's frame as ``robot.pr2-arm``'s):
-positions are metres from the hand's first ``state/x``, so a tracker centred at the hand's
+positions are metres from the hand's first ``x``, so a tracker centred at the hand's
 initial position (``--tracker sim`` for a 3-D robot) moves the hand from where it is;
 ``controller``: the root frame itself (a tracker already in it). Against ``teleoplab ros twin
 --robot pr2-arm`` the session is ``robot.pr2-arm``'s over ROS; against ``--robot cartesian``
@@ -31,6 +33,7 @@ from teleoplab.runtime.backends.ros1 import STALE, WAIT, _Latest, _wait_subscrib
 from teleoplab.runtime.cartesian import CartesianController, clip_to_box
 from teleoplab.runtime.devices import CartesianCommand, CartesianState, RobotArm
 from teleoplab.runtime.registry import BackendContext
+from teleoplab.runtime.ros1.messages import pr2_messages
 from teleoplab.runtime.ros1.node import MasterWatch, RosTime, ensure_node, publisher, subscriber
 
 if TYPE_CHECKING:
@@ -72,12 +75,17 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
 
     SPEC = BackendSpec(
         "the PR2's right arm over ROS 1 under its JT Cartesian controller (chapter 5): "
-        "PoseStamped targets on r_cart/command_pose, r_cart/state/x back; takes a 3-D "
+        "PoseStamped targets on r_cart/command_pose, the hand from r_cart/state; takes a 3-D "
         "tracker (needs rospy)",
         options=(
             Option("command_topic", str, topics.CART_COMMAND_POSE, "geometry_msgs/PoseStamped"),
             Option("posture_topic", str, topics.CART_COMMAND_POSTURE, "std_msgs/Float64MultiArray"),
-            Option("state_topic", str, topics.CART_STATE_X, "geometry_msgs/PoseStamped"),
+            Option(
+                "state_topic",
+                str,
+                topics.CART_STATE,
+                "robot_mechanism_controllers/JTCartesianControllerState (the hand: its x)",
+            ),
             Option(
                 "workspace_param",
                 str,
@@ -95,7 +103,7 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
                 "frame",
                 str,
                 "start",
-                "start: metres from the hand's first state/x (5.2.3, as robot.pr2-arm); "
+                "start: metres from the hand's first state (5.2.3, as robot.pr2-arm); "
                 "controller: the controller's root frame itself",
                 choices=("start", "controller"),
             ),
@@ -113,7 +121,7 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         *,
         command_topic: str = topics.CART_COMMAND_POSE,
         posture_topic: str = topics.CART_COMMAND_POSTURE,
-        state_topic: str = topics.CART_STATE_X,
+        state_topic: str = topics.CART_STATE,
         workspace_param: str = topics.CART_WORKSPACE_PARAM,
         posture_rad: str = "",
         frame: str = "start",
@@ -144,7 +152,7 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
 
     def controller(self) -> CartesianController:
         """The servo box, read from the ROS parameter the first time (the session asks before
-        it connects the devices; in frame ``start`` this waits for the first ``state/x``)."""
+        it connects the devices; in frame ``start`` this waits for the first state)."""
         if self._ctrl is None:
             ensure_node()
             import rospy
@@ -163,14 +171,15 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         return self._ctrl
 
     def _first_state(self) -> None:
-        """Subscribe to ``state/x`` (once) and take the frame, attitude and (frame ``start``)
-        origin of its first message."""
+        """Subscribe to the controller's state (once) and take the frame, attitude and (frame
+        ``start``) origin of its first ``x``."""
         if self._state_sub is not None:
             return
         from geometry_msgs.msg import PoseStamped
 
-        self._state_sub = subscriber(self.topics[2], PoseStamped, self._state)
-        first = self._state.wait(self.timeout_s, f"geometry_msgs/PoseStamped on {self.topics[2]}")
+        cls = pr2_messages().JTCartesianControllerState
+        self._state_sub = subscriber(self.topics[2], cls, self._state)
+        first = self._state.wait(self.timeout_s, f"{cls._type} on {self.topics[2]}").x
         self._msg = PoseStamped(header=first.header, pose=first.pose)  # its frame, its attitude
         o, p = first.pose.orientation, first.pose.position
         self._hold_quat = (o.x, o.y, o.z, o.w)
@@ -202,7 +211,7 @@ class RosCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         self._require_connected()
         msg = self._state.msg
         if msg is not self._seen:
-            self._seen = msg
+            self._seen, msg = msg, msg.x
             p = msg.pose.position
             t = max(min(self._time.session_s(msg.header.stamp), now_s), self._last.t_s)
             o = self.origin_m

@@ -1,10 +1,11 @@
 """The PR2's own message classes, generated with genpy from their definitions (no catkin).
 
-Debian ships rospy, genpy and the standard messages, but no PR2 packages. The five PR2 types
+Debian ships rospy, genpy and the standard messages, but no PR2 packages. The six PR2 types
 teleoplab speaks are defined in ``msg/`` beside this module, copied field for field from
 Willow Garage's packages: ``pr2_msgs/PressureState`` and ``AccelerometerState``
 (github.com/PR2/pr2_common, ``pr2_msgs/msg/``), ``pr2_controllers_msgs/Pr2GripperCommand`` and
-``JointControllerState`` (github.com/PR2/pr2_controllers, ``pr2_controllers_msgs/msg/``), and
+``JointControllerState`` and ``JointTrajectoryControllerState`` (the arm controller's state,
+which PR2 bags hold; github.com/PR2/pr2_controllers, ``pr2_controllers_msgs/msg/``), and
 the JT Cartesian controller's ``robot_mechanism_controllers/JTCartesianControllerState``
 (github.com/PR2/pr2_controllers commit 8e8dfa0c, ``robot_mechanism_controllers/msg/``: what it
 publishes on ``state``, its ``x`` the tool frame's pose).
@@ -41,6 +42,9 @@ PR2_MD5: dict[str, str] = {
     "pr2_msgs/AccelerometerState": "26492e97ed8c13252c4a85592d3e93fd",
     "pr2_controllers_msgs/Pr2GripperCommand": "680acaff79486f017132a7f198d40f08",
     "pr2_controllers_msgs/JointControllerState": "c0d034a7bf20aeb1c37f3eccb7992b69",
+    # the definition of control_msgs' type of that name, whose generated code declares this sum;
+    # a 2010 PR2 bag holds b11d532a92ee589417fdd76559eb1d9e: JointTrajectoryPoint had no effort
+    "pr2_controllers_msgs/JointTrajectoryControllerState": "10817c60c2486ef6b33e97dcd87f4474",
     # as the rosserial header of robot_mechanism_controllers declares it (getMD5)
     "robot_mechanism_controllers/JTCartesianControllerState": "6ecdaa599ea0d27643819ae4cd4c43d0",
 }
@@ -117,6 +121,7 @@ class Pr2Messages:
     AccelerometerState: Any
     Pr2GripperCommand: Any
     JointControllerState: Any
+    JointTrajectoryControllerState: Any
     JTCartesianControllerState: Any
 
 
@@ -141,6 +146,7 @@ def pr2_messages() -> Pr2Messages:
         pr2.AccelerometerState,
         ctrl.Pr2GripperCommand,
         ctrl.JointControllerState,
+        ctrl.JointTrajectoryControllerState,
         jt.JTCartesianControllerState,
     )
     for cls in vars(messages).values():

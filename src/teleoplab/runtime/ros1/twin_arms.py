@@ -11,8 +11,9 @@ ros twin --robot NAME``); an arm here owns its command topics and what it adds t
   backends.sim_cartesian.SimCartesianArm`, one scene with the gripper) under the JT Cartesian
   controller's topics: ``r_cart/command_pose`` (its position is the target),
   ``r_cart/command_posture`` (kept and counted: slides have no null space to hold a posture
-  in), ``r_cart/state/x`` back every tick in the ``table`` frame; the servo box is the ROS
-  parameter ``r_cart/workspace_m`` (which ``robot.ros1_cartesian`` reads).
+  in), ``r_cart/state`` and ``r_cart/state/x_desi`` back every tick in the ``table`` frame
+  (:class:`JTState`); the servo box is the ROS parameter ``r_cart/workspace_m`` (which
+  ``robot.ros1_cartesian`` reads).
 * ``pr2-arm`` — the PR2's seven-joint right arm under its JT Cartesian controller (:class:`~
   teleoplab.runtime.backends.sim_pr2_arm.SimPR2Arm`, §5.2.3), on the same topics as the PR2's
   ``JTCartesianController`` loaded as ``r_cart`` with root ``torso_lift_link`` and tip
@@ -37,10 +38,64 @@ from teleoplab.runtime.backends.sim_pr2_arm import TABLE_BOX_M, SimPR2Arm
 from teleoplab.runtime.cartesian import FRAME
 from teleoplab.runtime.devices import CartesianCommand, JointCommand
 from teleoplab.runtime.registry import BackendContext
+from teleoplab.runtime.ros1.messages import pr2_messages
 from teleoplab.runtime.ros1.node import publisher, subscriber
 from teleoplab.sim.pr2_description import JOINT_NAMES
 
 QUEUE = 8  # messages a slow subscriber may fall behind before it loses the oldest
+#: A pose: position [m] and orientation (w, x, y, z), in the controller's root frame.
+Pose = tuple[Any, Any]
+_IDENTITY = (1.0, 0.0, 0.0, 0.0)
+
+
+def _set_pose(msg: Any, pose: Pose) -> None:
+    p, o = msg.position, msg.orientation
+    p.x, p.y, p.z = (float(v) for v in pose[0])
+    o.w, o.x, o.y, o.z = (float(v) for v in pose[1])
+
+
+class JTState:
+    """The JT Cartesian controller's state topics, as ``jt_cartesian_controller.cpp`` publishes
+    them (PR2/pr2_controllers 8e8dfa0c): ``r_cart/state``
+    (``robot_mechanism_controllers/JTCartesianControllerState``: the tool frame's pose ``x``,
+    the setpoint ``x_desi``, its filtered ``x_desi_filtered``, the torques ``tau``) and the
+    setpoint alone on ``r_cart/state/x_desi`` (``geometry_msgs/PoseStamped``), every pose in
+    the root frame. The twin fills these fields; the rest (errors, twists, wrench, Jacobian,
+    null-space projector, the torque split into pose and posture terms) stay empty."""
+
+    def __init__(self, frame: str) -> None:
+        self.frame = frame
+        self._pubs: tuple[Any, Any] | None = None
+
+    def connect(self) -> list[Any]:
+        from geometry_msgs.msg import PoseStamped
+
+        cls = pr2_messages().JTCartesianControllerState
+        self.msg, self.desi = cls(), PoseStamped()
+        for header in (self.msg.header, self.msg.x.header, self.msg.x_desi.header,
+                       self.msg.x_desi_filtered.header, self.desi.header):  # fmt: skip
+            header.frame_id = self.frame
+        self._pubs = (
+            publisher(topics.CART_STATE, cls, QUEUE),
+            publisher(topics.CART_STATE_X_DESI, PoseStamped, QUEUE),
+        )
+        return list(self._pubs)
+
+    def publish(
+        self, stamp: Any, x: Pose, x_desi: Pose, x_desi_filtered: Pose, tau: list[float]
+    ) -> None:
+        assert self._pubs is not None, "connect first"
+        msg = self.msg
+        for header in (msg.header, msg.x.header, msg.x_desi.header,
+                       msg.x_desi_filtered.header, self.desi.header):  # fmt: skip
+            header.stamp = stamp
+        _set_pose(msg.x.pose, x)
+        _set_pose(msg.x_desi.pose, x_desi)
+        _set_pose(msg.x_desi_filtered.pose, x_desi_filtered)
+        _set_pose(self.desi.pose, x_desi)
+        msg.tau = tau
+        self._pubs[0].publish(msg)
+        self._pubs[1].publish(self.desi)
 
 
 class PlanarTwinArm:
@@ -105,7 +160,8 @@ class CartesianTwinArm:
         self.posture_rad: tuple[float, ...] = ()
         self._target: tuple[float, float, float] | None = None
         self._handles: list[Any] = []
-        self._state: Any = None
+        self._state = JTState(FRAME)
+        self._x: Pose = ((0.0, 0.0, 0.0), _IDENTITY)
 
     def _on_pose(self, msg: Any) -> None:
         p = msg.pose.position
@@ -124,28 +180,24 @@ class CartesianTwinArm:
         from std_msgs.msg import Float64MultiArray
 
         rospy.set_param(topics.CART_WORKSPACE_PARAM, [list(a) for a in self.device.workspace])
-        self._state = publisher(topics.CART_STATE_X, PoseStamped, QUEUE)
         self._handles = [
-            self._state,
+            *self._state.connect(),
             subscriber(topics.CART_COMMAND_POSE, PoseStamped, self._on_pose),
             subscriber(topics.CART_COMMAND_POSTURE, Float64MultiArray, self._on_posture),
         ]
-        self._msg = PoseStamped()
-        self._msg.header.frame_id = FRAME
-        self._msg.pose.orientation.w = 1.0
 
     def step(self, t: float) -> list[float]:
         if self._target is not None:
             self.device.command(CartesianCommand(*self._target), t)
         self.device.advance(t)
         hand = self.device.read(t)
-        p = self._msg.pose.position
-        p.x, p.y, p.z = hand.x_m, hand.y_m, hand.z_m
+        self._x = ((hand.x_m, hand.y_m, hand.z_m), _IDENTITY)
         return []
 
     def publish(self, stamp: Any) -> None:
-        self._msg.header.stamp = stamp
-        self._state.publish(self._msg)
+        """Every tick; the slides' setpoint is the newest target (none yet: where they are)."""
+        desi = self._x if self._target is None else (self._target, _IDENTITY)
+        self._state.publish(stamp, self._x, desi, desi, [])
 
     def close(self) -> None:
         for handle in self._handles:
@@ -158,7 +210,7 @@ class CartesianTwinArm:
 #: commit 8e8dfa0c): 100 Hz at the PR2's 1 kHz.
 JT_STATE_EVERY_TICKS = 10
 #: The controller's root link (the PR2 teleoperation configuration's ``root_name``): the frame
-#: of ``state/x`` and of the pose commands it takes.
+#: of its state and of the pose commands it takes.
 JT_ROOT = "torso_lift_link"
 #: A ``command_posture`` entry of this value leaves its joint free (the PR2 controller zeroes
 #: that joint's posture error: ``fabs(q_posture_[j] - 9999) < 1e-5``).
@@ -178,9 +230,10 @@ class PR2ArmTwinArm:
     neither it nor empty is refused and counted: the twin has no tf to transform it);
     ``r_cart/command_posture`` with seven angles sets the posture term's target (an entry of
     9999 leaves that joint free), an empty one turns the posture term off, another length is
-    refused; ``r_cart/state/x`` (the tool frame's pose in the root frame) goes out every 10th
-    tick. Unlike the PR2, whose controller starts without a posture term, the twin holds the
-    starting posture until told otherwise (as ``robot.pr2-arm``). The servo box (the ROS
+    refused; ``r_cart/state`` and ``r_cart/state/x_desi`` (:class:`JTState`: the tool
+    frame's pose, the setpoint and its filtered value, in the root frame; the torques) go out
+    every 10th tick. Unlike the PR2, whose controller starts without a posture term, the twin
+    holds the starting posture until told otherwise (as ``robot.pr2-arm``). The servo box (the ROS
     parameter ``r_cart/workspace_m``) is ``robot.pr2-arm``'s, in the root frame."""
 
     joint_names: ClassVar[tuple[str, ...]] = JOINT_NAMES
@@ -198,7 +251,7 @@ class PR2ArmTwinArm:
         self._posture: tuple[float, ...] | None = None
         self._free = np.zeros(len(self.joint_names), dtype=bool)
         self._handles: list[Any] = []
-        self._state: Any = None
+        self._state = JTState(JT_ROOT)
         self._ticks = 0
         sc = self.device.station.scene
         body = sc.model.body(JT_ROOT).id
@@ -235,14 +288,11 @@ class PR2ArmTwinArm:
             [float(lo - o), float(hi - o)] for (lo, hi), o in zip(TABLE_BOX_M, root, strict=True)
         ]
         rospy.set_param(topics.CART_WORKSPACE_PARAM, box)
-        self._state = publisher(topics.CART_STATE_X, PoseStamped, QUEUE)
         self._handles = [
-            self._state,
+            *self._state.connect(),
             subscriber(topics.CART_COMMAND_POSE, PoseStamped, self._on_pose),
             subscriber(topics.CART_COMMAND_POSTURE, Float64MultiArray, self._on_posture),
         ]
-        self._msg = PoseStamped()
-        self._msg.header.frame_id = JT_ROOT
 
     def _apply(self, t: float) -> None:
         """The newest pose target and posture, from the root frame to the table frame."""
@@ -273,24 +323,26 @@ class PR2ArmTwinArm:
         self.efforts = [float(v) for v in self.jt.tau]
         return [float(v) for v in d.qpos[self.jt.qadr : self.jt.qadr + 7]]
 
-    def state_x(self) -> tuple[np.ndarray, np.ndarray]:
+    def _in_root(self, pos_m: np.ndarray, rot: Rotation) -> Pose:
+        """A table-frame pose in the root frame, orientation (w, x, y, z)."""
+        inv = self._root.inv()
+        root = inv * rot
+        return inv.apply(pos_m - self._root_pos), root.as_quat(canonical=True, scalar_first=True)
+
+    def state_x(self) -> Pose:
         """The tool frame's position [m] and orientation (w, x, y, z) in the root frame."""
-        d, inv = self.device.station.scene.data, self._root.inv()
-        pos = inv.apply(d.site_xpos[self._site] - self._root_pos)
-        rot = inv * Rotation.from_matrix(d.site_xmat[self._site].reshape(3, 3))
-        return pos, rot.as_quat(canonical=True, scalar_first=True)
+        d = self.device.station.scene.data
+        rot = Rotation.from_matrix(d.site_xmat[self._site].reshape(3, 3))
+        return self._in_root(d.site_xpos[self._site], rot)
 
     def publish(self, stamp: Any) -> None:
         self._ticks += 1
         if (self._ticks - 1) % JT_STATE_EVERY_TICKS:
             return
-        pos, quat = self.state_x()
-        msg = self._msg
-        msg.header.stamp = stamp
-        p, o = msg.pose.position, msg.pose.orientation
-        p.x, p.y, p.z = (float(v) for v in pos)
-        o.w, o.x, o.y, o.z = (float(v) for v in quat)
-        self._state.publish(msg)
+        jt = self.jt
+        desi = self._in_root(jt.pos_des, Rotation.from_quat(jt.quat_des, scalar_first=True))
+        filtered = self._in_root(jt.pos_f, Rotation.from_quat(jt.quat_f, scalar_first=True))
+        self._state.publish(stamp, self.state_x(), desi, filtered, list(self.efforts))
 
     def close(self) -> None:
         for handle in self._handles:
