@@ -53,10 +53,6 @@ MAX_CLOCK_STEP_S = 0.5
 PAN, FLEX = topics.R_ARM_JOINTS[0], topics.R_ARM_JOINTS[3]
 
 
-def _absolute(topic: str) -> str:
-    return topic if topic.startswith("/") else "/" + topic
-
-
 @contextmanager
 def _bag(path: Path) -> Iterator[Any]:
     """The bag open for reading; whatever rosbag or genpy raise on a damaged file (struct,
@@ -80,8 +76,13 @@ def _bag(path: Path) -> Iterator[Any]:
         ) from None
 
 
-def _check_topic(bag: Any, topic: str, types: tuple[str, ...], path: Path, role: str) -> None:
+def _check_topic(bag: Any, topic: str, types: tuple[str, ...], path: Path, role: str) -> str:
+    """The topic's name as the bag stores it (older rosbag versions stored names without the
+    leading slash: ``r_arm_controller/state`` in a 2010 PR2 bag), its type checked."""
     found = {t: info.msg_type for t, info in bag.get_type_and_topic_info().topics.items()}
+    names = {"/" + t.lstrip("/"): t for t in found}
+    want = "/" + topic.lstrip("/")
+    topic = names.get(want, want)
     if topic not in found:
         listing = ", ".join(f"{t} ({m})" for t, m in sorted(found.items())) or "none"
         raise FileFormatError(
@@ -92,6 +93,7 @@ def _check_topic(bag: Any, topic: str, types: tuple[str, ...], path: Path, role:
         raise FileFormatError(
             f"{path}: topic {topic} is {found[topic]}, not {' or '.join(types)} ({role})"
         )
+    return str(topic)
 
 
 def _read(bag: Any, topic: str, path: Path) -> tuple[list[Any], np.ndarray]:
@@ -194,10 +196,9 @@ def read_rosbag(
 ) -> Recording:
     """A recording from a ROS 1 bag's joint states and tracker topic (layout above)."""
     path = Path(path)
-    joint_topic, hand_topic = _absolute(joint_states_topic), _absolute(tracker_topic)
     with _bag(path) as bag:
-        _check_topic(bag, joint_topic, JOINT_STATE_TYPES, path, "joint states")
-        _check_topic(bag, hand_topic, POSE_TYPES, path, "tracker")
+        joint_topic = _check_topic(bag, joint_states_topic, JOINT_STATE_TYPES, path, "joint states")
+        hand_topic = _check_topic(bag, tracker_topic, POSE_TYPES, path, "tracker")
         joint_msgs, joint_ns = _read(bag, joint_topic, path)
         hand_msgs, hand_ns = _read(bag, hand_topic, path)
         meta = _bag_metadata(bag, path)
