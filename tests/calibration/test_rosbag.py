@@ -26,7 +26,7 @@ from .fakes import fake_recording
 
 pytestmark = pytest.mark.ros
 JOINTS, HAND = "/" + topics.JOINT_STATES, "/" + topics.HAND_POSE
-ARM_STATE = "/r_arm_controller/state"
+ARM_STATE = "r_arm_controller/state"  # without the slash, as a 2010 PR2 bag stores it
 #: joint_states of a PR2 names every joint of the robot, in the mechanism's order (not the arm
 #: controller's): the 45 names of jsk_pr2eus' pr2eus/test/pr1012_sensors.bag (commit 67b1b5a),
 #: recorded on the PR2 "pr1012"
@@ -166,13 +166,14 @@ def test_calibrate_runs_on_a_bag_recorded_as_on_a_pr2(tmp_path: Path) -> None:
 
 
 def test_the_arm_controllers_state_reads_as_the_joint_states(tmp_path: Path) -> None:
-    """r_arm_controller/state (its seven joints' actual positions) gives the same robot."""
+    """r_arm_controller/state (its seven joints' actual positions) gives the same robot; the
+    name is found with or without its leading slash."""
     rec = _short(fake_recording("ch2/3"), 0.3)
     meta = {"subject": "s01", "motion": "ch2/3", "trial": 1, "human_arm_length_m": 0.62,
             "protocol": "mimicry-ch2"}  # fmt: skip
     a = load_recording(_pr2_bag(tmp_path / "js.bag", rec, every=10), overrides=meta)
     b = load_recording(_pr2_bag(tmp_path / "arm.bag", rec, every=10, controller_state=True),
-                       overrides=meta, joint_states_topic=ARM_STATE)  # fmt: skip
+                       overrides=meta, joint_states_topic="/" + ARM_STATE)  # fmt: skip
     assert len(b.robot.t_s) == len(rec.robot.t_s[::10]) > 10
     np.testing.assert_array_equal(b.robot.t_s, a.robot.t_s)
     np.testing.assert_allclose(b.robot.q_rad, rec.robot.q_rad[::10], atol=1e-12)
