@@ -72,8 +72,7 @@ class JTState:
 
         cls = pr2_messages().JTCartesianControllerState
         self.msg, self.desi = cls(), PoseStamped()
-        for header in (self.msg.header, self.msg.x.header, self.msg.x_desi.header,
-                       self.msg.x_desi_filtered.header, self.desi.header):  # fmt: skip
+        for header in self._headers():
             header.frame_id = self.frame
         self._pubs = (
             publisher(topics.CART_STATE, cls, QUEUE),
@@ -81,13 +80,16 @@ class JTState:
         )
         return list(self._pubs)
 
+    def _headers(self) -> tuple[Any, ...]:
+        m = self.msg
+        return m.header, m.x.header, m.x_desi.header, m.x_desi_filtered.header, self.desi.header
+
     def publish(
         self, stamp: Any, x: Pose, x_desi: Pose, x_desi_filtered: Pose, tau: list[float]
     ) -> None:
         assert self._pubs is not None, "connect first"
         msg = self.msg
-        for header in (msg.header, msg.x.header, msg.x_desi.header,
-                       msg.x_desi_filtered.header, self.desi.header):  # fmt: skip
+        for header in self._headers():
             header.stamp = stamp
         _set_pose(msg.x.pose, x)
         _set_pose(msg.x_desi.pose, x_desi)
