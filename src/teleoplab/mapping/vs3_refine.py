@@ -11,13 +11,17 @@ Kaufman's correction, as ``w ⊥ w⊥`` does in the plane.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from teleoplab.mapping import vs3_field
 from teleoplab.mapping.vs3_segments import N_FIELDS, Features
 from teleoplab.mapping.vs_refine import (
     MIN_THINNED_SAMPLES,
+    BoundedNormal,
     Refinement,
+    ScaleBound,
     refine_projected,
 )
 from teleoplab.validation import FloatArray
@@ -34,7 +38,14 @@ class LinearGivenRotation3D:
     row by row (``3 q``).
     """
 
-    def __init__(self, human: FloatArray, robot: FloatArray, features: Features) -> None:
+    def __init__(
+        self,
+        human: FloatArray,
+        robot: FloatArray,
+        features: Features,
+        bound: ScaleBound | None = None,
+    ) -> None:
+        self.bound = bound  # on the scale at the motion's centre (None: unbounded)
         self.phi = np.ascontiguousarray(features.phi(human))  # (q, n)
         self.q = self.phi.shape[0]
         # the q(q+1)/2 distinct products φ_a φ_b: every weighted Gram matrix Σ w φ φᵀ is then
@@ -47,7 +58,7 @@ class LinearGivenRotation3D:
         self.gram_r2 = (self.phi * (self.x * self.x).sum(axis=0)) @ self.phi.T
         self.phi_r = self.robot @ self.phi.T  # (3, q)
 
-    def solve(self, t: FloatArray) -> tuple[tuple[FloatArray, ...], FloatArray, FloatArray]:
+    def solve(self, t: FloatArray) -> tuple[tuple[FloatArray, ...], BoundedNormal, FloatArray]:
         """((w, r, and r's half-angle terms), normal matrix, the linear numbers) for the
         rotation field ``t``."""
         q = self.q
@@ -66,7 +77,8 @@ class LinearGivenRotation3D:
         )
         wr = (w * self.robot).sum(axis=0)
         rhs = np.concatenate([self.phi @ wr, self.phi_r.ravel()])
-        return (w, r, *half), G, np.linalg.solve(G, rhs)
+        normal, c = BoundedNormal.least_squares(G, rhs, self.bound)
+        return (w, r, *half), normal, c
 
     def grams(self, weights: FloatArray) -> FloatArray:
         """``Σ_n w_k φ φᵀ`` for each row ``w_k`` of ``(m, n)`` weights -> ``(m, q, q)``."""
@@ -87,7 +99,7 @@ class LinearGivenRotation3D:
         return c, self.residuals_from(w, c)
 
     def normal_equations(
-        self, w: tuple[FloatArray, ...], G: FloatArray, c: FloatArray, r: FloatArray
+        self, w: tuple[FloatArray, ...], G: BoundedNormal, c: FloatArray, r: FloatArray
     ) -> tuple[FloatArray, FloatArray]:
         """``(JᵀJ, Jᵀr)`` of Kaufman's projected Jacobian, from weighted Gram matrices of the
         features: the ``3 n × 3 q`` Jacobian itself is never formed.
@@ -121,7 +133,7 @@ class LinearGivenRotation3D:
         for i in range(3):
             for j in range(3):
                 BtJ[(1 + i) * q : (2 + i) * q, j * q : (j + 1) * q] = grams[6 + 3 * i + j]
-        JtJ -= BtJ.T @ np.linalg.solve(G, BtJ)
+        JtJ -= BtJ.T @ G.solve(BtJ)
         Jtr = np.concatenate(
             [phi @ (sD[0, j] * res[0] + sD[1, j] * res[1] + sD[2, j] * res[2]) for j in range(3)]
         )
@@ -145,19 +157,17 @@ def refine3(
     """All numbers by nonlinear least squares from the segment fit ``start`` (planes over the
     features, ``7 q``); thinning as in :func:`teleoplab.mapping.vs_refine.refine`. The result's
     ``params`` are the 28 numbers over (x, y, z, 1)."""
-    lin = LinearGivenRotation3D(human, robot, features)
+    q = features.n
+    # the scale at the centre: the s plane's constant over the centred features
+    bound = ScaleBound.of(np.eye(4 * q)[q - 1], human, robot)
+    lin = LinearGivenRotation3D(human, robot, features, bound)
     step = max_step if len(human) >= MIN_THINNED_SAMPLES * max_step else 1
-    thinned = LinearGivenRotation3D(human[::step], robot[::step], features) if step > 1 else None
+    thinned = (
+        LinearGivenRotation3D(human[::step], robot[::step], features, bound) if step > 1 else None
+    )
     result = refine_projected(lin, thinned, np.asarray(start, dtype=np.float64), step)
     xyz = features.to_xyz(result.params.reshape(N_FIELDS, features.n)).ravel()
-    return Refinement(
-        params=xyz,
-        rms_m=result.rms_m,
-        evaluations=result.evaluations,
-        converged=result.converged,
-        step=result.step,
-        inflation=result.inflation,
-    )
+    return replace(result, params=xyz)
 
 
 __all__ = ["LinearGivenRotation3D", "refine3"]

@@ -12,7 +12,7 @@ planar one here (the θ plane, three numbers) or the 3-D one of
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Protocol
 
 import numpy as np
@@ -32,6 +32,102 @@ class Refinement:
     step: int = 1  # the θ plane was fitted on every step-th sample (1: on all of them)
     inflation: float = 1.0  # variance inflation that thinning was estimated to cost
     rejected: str = ""  # why the fit kept the segment-plane start instead ("": it did not)
+    scale_at_bound: bool = False  # the scale at the motion's centre ended on its bound
+
+
+MAX_SCALE_PER_GAIN = 10.0  # |s(x̄)| ≤ 10 · gain: see ScaleBound
+
+
+@dataclass(frozen=True)
+class ScaleBound:
+    """``|dᵀc| ≤ limit`` on the linear numbers ``c``: ``dᵀc`` is the scale at the centre of
+    the human's motion, ``limit`` :data:`MAX_SCALE_PER_GAIN` times the gain (the ratio of the
+    robot's to the human's motion spread): ``|s(x̄)| ≤ 10 · gain``.
+
+    Why a bound: eq. 2.4.6 reaches one family of maps only at infinity (docs/mapping.md, "The limit at
+    infinity"): with ``s(x̄) → ±∞``, rotation slopes ``κ / s(x̄) → 0`` and offset slopes
+    ``G' - s(x̄) T(c_θ)``, the field tends to ``G' x + T(c_θ) (ℓ_s + κ J) x + γ`` (J the quarter
+    turn), a multiplier affine in position with no curvature, which finite numbers never reach.
+    Data that want it put the least-squares infimum at infinity, and Levenberg-Marquardt walks
+    out. The scale of a similarity is its gain, robot over human displacement; where the fit is
+    determined it is near the data's gain (1-2 in the study), so ten times it leaves an order
+    of magnitude for a varying field, while a fit the bound stops is within about
+    ``κ² |x - x̄|³ / (2 · 10 · gain)`` of the limiting map: the bounded family approximates what
+    the limit offers (at κ = 2 /m and 2 mm noise: 2.89 mm RMS against 2.81 mm where the walk
+    stopped, s = 146; tests/mapping/test_recovery.py).
+    """
+
+    d: FloatArray
+    limit: float
+
+    @staticmethod
+    def gain(human: FloatArray, robot: FloatArray) -> float:
+        """The ratio of the robot's to the human's motion spread (RMS about their means)."""
+        spread = [float(np.sum(np.var(a, axis=0))) for a in (robot, human)]
+        return float(np.sqrt(spread[0] / spread[1])) if spread[1] > 0 else 1.0
+
+    def holds(self, c: FloatArray) -> bool:
+        """Whether the linear numbers ``c`` sit on the bound (to rounding)."""
+        return abs(float(self.d @ c)) >= self.limit * (1.0 - 1e-9)
+
+    @classmethod
+    def of(cls, d: FloatArray, human: FloatArray, robot: FloatArray) -> ScaleBound:
+        return cls(np.asarray(d, dtype=np.float64), MAX_SCALE_PER_GAIN * cls.gain(human, robot))
+
+
+class BoundedNormal:
+    """The normal matrix ``G = BᵀB`` of the linear numbers, with the scale bound when it is
+    active (then ``dᵀc`` is held at ``±limit``: a convex problem whose minimiser lies on
+    the bound whenever the unconstrained one is beyond it).
+
+    :meth:`solve` applies the matrix that projects onto the design's span *within* the
+    constraint (``M = G⁻¹ − G⁻¹ddᵀG⁻¹/(dᵀG⁻¹d)``, computed through the KKT system, which
+    stays regular when ``G`` is near-singular along the walk): Kaufman's Jacobian with the
+    bound active is ``(I − B M Bᵀ) ∂B c``, and ``Jᵀr`` still needs no projection because the
+    constrained residual's ``Bᵀr = −λ d`` and ``M d = 0``.
+    """
+
+    def __init__(self, G: FloatArray, d: FloatArray | None = None) -> None:
+        self.G = G
+        self.d = d  # the held direction, or None when the bound is inactive
+        if d is not None:
+            m = len(d)
+            self.kkt = np.zeros((m + 1, m + 1))
+            self.kkt[:m, :m] = G
+            self.kkt[:m, m] = d
+            self.kkt[m, :m] = d
+
+    @property
+    def active(self) -> bool:
+        return self.d is not None
+
+    def solve(self, X: FloatArray) -> FloatArray:
+        if self.d is None:
+            return np.asarray(np.linalg.solve(self.G, X), dtype=np.float64)
+        pad = np.zeros((1, *X.shape[1:])) if X.ndim > 1 else np.zeros(1)
+        out = np.linalg.solve(self.kkt, np.concatenate([X, pad]))[: len(self.d)]
+        return np.asarray(out, dtype=np.float64)
+
+    @classmethod
+    def least_squares(
+        cls, G: FloatArray, rhs: FloatArray, bound: ScaleBound | None
+    ) -> tuple[BoundedNormal, FloatArray]:
+        """The linear numbers minimising ``|Bc − y|²`` (``G = BᵀB``, ``rhs = Bᵀy``) subject
+        to ``|dᵀc| ≤ limit``."""
+        try:
+            c: FloatArray = np.asarray(np.linalg.solve(G, rhs), dtype=np.float64)
+            beyond = bound is not None and abs(float(bound.d @ c)) > bound.limit
+        except np.linalg.LinAlgError:  # exactly singular: only the walk's direction can be
+            if bound is None:
+                raise
+            c, beyond = np.zeros_like(rhs), True
+        if not beyond or bound is None:
+            return cls(G), c
+        held = cls(G, bound.d)
+        sign = 1.0 if float(bound.d @ c) >= 0 else -1.0
+        m = len(rhs)
+        kkt_rhs = np.concatenate([rhs, [sign * bound.limit]])
+        return held, np.asarray(np.linalg.solve(held.kkt, kkt_rhs)[:m], dtype=np.float64)
 
 
 class _LinearGivenRotation:
@@ -45,7 +141,10 @@ class _LinearGivenRotation:
     only three weighted 3×3 Gram matrices, so each step costs a few passes over the samples.
     """
 
-    def __init__(self, human: FloatArray, robot: FloatArray) -> None:
+    def __init__(
+        self, human: FloatArray, robot: FloatArray, bound: ScaleBound | None = None
+    ) -> None:
+        self.bound = bound  # on the scale at the motion's centre (None: unbounded)
         self.phi = np.ascontiguousarray(np.vstack([human.T, np.ones(len(human))]))  # (3, n)
         self.x, self.y = self.phi[0], self.phi[1]  # contiguous rows: every pass is strided-free
         self.ru, self.rv = np.ascontiguousarray(robot.T)
@@ -67,12 +166,13 @@ class _LinearGivenRotation:
         z = np.zeros((3, 3))
         return np.block([[self.gram_r2, g1, g2], [g1, self.gram_phi, z], [g2, z, self.gram_phi]])
 
-    def solve(self, t: FloatArray) -> tuple[tuple[FloatArray, ...], FloatArray, FloatArray]:
+    def solve(self, t: FloatArray) -> tuple[tuple[FloatArray, ...], BoundedNormal, FloatArray]:
         """((w1, w2), normal matrix, the nine linear parameters) for the θ plane ``t``."""
         w1, w2 = self.rotate(t)
         G = self.normal_matrix(w1, w2)
         rhs = np.concatenate([self.phi @ (w1 * self.ru + w2 * self.rv), self.phi_ru, self.phi_rv])
-        return (w1, w2), G, np.linalg.solve(G, rhs)
+        normal, c = BoundedNormal.least_squares(G, rhs, self.bound)
+        return (w1, w2), normal, c
 
     def residuals_from(self, w: tuple[FloatArray, ...], c: FloatArray) -> FloatArray:
         """``(2, n)`` residuals (x row, y row) of the nine parameters ``c`` with ``w = T x``."""
@@ -90,7 +190,9 @@ class _LinearGivenRotation:
         w, _G, c = self.solve(t)
         return c, self.residuals_from(w, c)
 
-    def jacobian_t(self, w: tuple[FloatArray, ...], G: FloatArray, c: FloatArray) -> FloatArray:
+    def jacobian_t(
+        self, w: tuple[FloatArray, ...], G: BoundedNormal, c: FloatArray
+    ) -> FloatArray:
         """Kaufman's Jacobian of the projected residual, transposed: ``(3, 2n)``."""
         phi = self.phi
         n = phi.shape[1]
@@ -101,7 +203,7 @@ class _LinearGivenRotation:
         du, dv = Jt[:, :n], Jt[:, n:]
         np.multiply(-(s * w2), phi, out=du)
         np.multiply(s * w1, phi, out=dv)
-        k = np.linalg.solve(G, np.vstack([np.zeros((3, 3)), phi @ du.T, phi @ dv.T]))
+        k = G.solve(np.vstack([np.zeros((3, 3)), phi @ du.T, phi @ dv.T]))
         ks = k[:3].T @ phi
         du -= w1 * ks
         du -= k[3:6].T @ phi
@@ -110,7 +212,7 @@ class _LinearGivenRotation:
         return Jt
 
     def normal_equations(
-        self, w: tuple[FloatArray, ...], G: FloatArray, c: FloatArray, r: FloatArray
+        self, w: tuple[FloatArray, ...], G: BoundedNormal, c: FloatArray, r: FloatArray
     ) -> tuple[FloatArray, FloatArray]:
         """``(JᵀJ, Jᵀr)`` of Kaufman's Jacobian (:meth:`jacobian_t`) and the residual ``r``
         (raveled)."""
@@ -132,8 +234,11 @@ class LinearGivenRotation(Protocol):
     """What :func:`refine_projected` needs of a variable similarity in some dimension: the
     model is linear in all numbers but those of its rotation field ``t``."""
 
-    def solve(self, t: FloatArray) -> tuple[tuple[FloatArray, ...], FloatArray, FloatArray]:
-        """(rotated points, normal matrix, best linear numbers) for the rotation field ``t``."""
+    bound: ScaleBound | None  # on the linear numbers: the scale at the motion's centre
+
+    def solve(self, t: FloatArray) -> tuple[tuple[FloatArray, ...], BoundedNormal, FloatArray]:
+        """(rotated points, normal matrix, best linear numbers within the scale bound) for the
+        rotation field ``t``."""
         ...
 
     def residuals_from(self, w: tuple[FloatArray, ...], c: FloatArray) -> FloatArray:
@@ -143,7 +248,7 @@ class LinearGivenRotation(Protocol):
     def solution(self, t: FloatArray) -> tuple[FloatArray, FloatArray]: ...
 
     def normal_equations(
-        self, w: tuple[FloatArray, ...], G: FloatArray, c: FloatArray, r: FloatArray
+        self, w: tuple[FloatArray, ...], G: BoundedNormal, c: FloatArray, r: FloatArray
     ) -> tuple[FloatArray, FloatArray]:
         """``(JᵀJ, Jᵀr)`` of Kaufman's projected Jacobian ``J`` (``d n × len(t)``) and the
         raveled residual ``r``."""
@@ -206,19 +311,15 @@ def refine(
     residuals are dominated by drift (correlation > 0.99 at 0.1 s), where 10 Hz loses < 0.1 %.
     """
     full_start = np.asarray(start, dtype=np.float64)
-    lin = _LinearGivenRotation(human, robot)
+    centre = np.array([human[:, 0].mean(), human[:, 1].mean()])
+    # the scale plane at the centre: (a_s, b_s, c_s) · (x̄, ȳ, 1)
+    bound = ScaleBound.of(np.concatenate([centre, [1.0], np.zeros(6)]), human, robot)
+    lin = _LinearGivenRotation(human, robot, bound)
     step = max_step if len(human) >= MIN_THINNED_SAMPLES * max_step else 1
-    thinned = _LinearGivenRotation(human[::step], robot[::step]) if step > 1 else None
+    thinned = _LinearGivenRotation(human[::step], robot[::step], bound) if step > 1 else None
     result = refine_projected(lin, thinned, full_start, step)
-    params = canonical(result.params, np.array([human[:, 0].mean(), human[:, 1].mean()]))
-    return Refinement(
-        params=params,  # canonical() keeps the field, so rms_m still holds
-        rms_m=result.rms_m,
-        evaluations=result.evaluations,
-        converged=result.converged,
-        step=result.step,
-        inflation=result.inflation,
-    )
+    params = canonical(result.params, centre)
+    return replace(result, params=params)  # canonical() keeps the field, so rms_m still holds
 
 
 def refine_projected(
@@ -240,6 +341,7 @@ def refine_projected(
         evaluations, step = evaluations + more, 1
         c, r = lin.solution(t)
     return Refinement(
+        scale_at_bound=lin.bound is not None and lin.bound.holds(c),
         params=lin.assemble(c, t),
         rms_m=float(np.sqrt(np.sum(r * r) / r.shape[1])),
         evaluations=evaluations,
@@ -279,8 +381,9 @@ def _fit_theta(lin: LinearGivenRotation, t0: FloatArray) -> tuple[FloatArray, in
 
     def jac(t: FloatArray) -> FloatArray:
         w, G, c, r = state(t)
-        assert isinstance(r, np.ndarray) and isinstance(G, np.ndarray)
+        assert isinstance(r, np.ndarray)
         assert isinstance(c, np.ndarray) and isinstance(w, tuple)
+        assert isinstance(G, BoundedNormal)
         JtJ, Jtr = lin.normal_equations(w, G, c, r)
         return _equivalent_jacobian(JtJ, Jtr, float(np.sqrt(r @ r)))
 
@@ -324,10 +427,13 @@ def rms_distance_m(p: FloatArray, human: FloatArray, robot: FloatArray) -> float
 
 __all__ = [
     "MAX_INFLATION",
+    "MAX_SCALE_PER_GAIN",
     "MIN_THINNED_SAMPLES",
     "THINNED_RATE_HZ",
+    "BoundedNormal",
     "LinearGivenRotation",
     "Refinement",
+    "ScaleBound",
     "canonical",
     "refine",
     "refine_projected",
