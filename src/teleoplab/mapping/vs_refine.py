@@ -44,8 +44,8 @@ class ScaleBound:
     the human's motion, ``limit`` :data:`MAX_SCALE_PER_GAIN` times the gain (the ratio of the
     robot's to the human's motion spread): ``|s(x̄)| ≤ 10 · gain``.
 
-    Why a bound: eq. 2.4.6 reaches one family of maps only at infinity (docs/mapping.md, "The limit at
-    infinity"): with ``s(x̄) → ±∞``, rotation slopes ``κ / s(x̄) → 0`` and offset slopes
+    Why a bound: eq. 2.4.6 reaches one family of maps only at infinity (docs/mapping.md,
+    "The limit at infinity"): with ``s(x̄) → ±∞``, rotation slopes ``κ / s(x̄) → 0`` and offset slopes
     ``G' - s(x̄) T(c_θ)``, the field tends to ``G' x + T(c_θ) (ℓ_s + κ J) x + γ`` (J the quarter
     turn), a multiplier affine in position with no curvature, which finite numbers never reach.
     Data that want it put the least-squares infimum at infinity, and Levenberg-Marquardt walks
@@ -190,9 +190,7 @@ class _LinearGivenRotation:
         w, _G, c = self.solve(t)
         return c, self.residuals_from(w, c)
 
-    def jacobian_t(
-        self, w: tuple[FloatArray, ...], G: BoundedNormal, c: FloatArray
-    ) -> FloatArray:
+    def jacobian_t(self, w: tuple[FloatArray, ...], G: BoundedNormal, c: FloatArray) -> FloatArray:
         """Kaufman's Jacobian of the projected residual, transposed: ``(3, 2n)``."""
         phi = self.phi
         n = phi.shape[1]
