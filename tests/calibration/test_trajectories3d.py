@@ -57,8 +57,7 @@ def test_unknown_motions_and_planes_are_refused() -> None:
 @pytest.mark.slow  # fits four models per fold (about 2 s on a quiet machine)
 def test_validation_tests_of_2_5_run_on_3d_recordings() -> None:
     """Tests 2 and 4 of 2.5 on a known 3-D distortion: every model gets a row per held-out
-    recording, the 3-D variable similarity predicts better than the similarity, Cartesian
-    scaling worst."""
+    recording, and the 3-D variable similarity predicts best, Cartesian scaling worst."""
     p = np.zeros(28)
     p[[0, 3, 6, 12, 15, 19, 23]] = [0.2, 0.8, 0.2, 0.3, 0.1, -0.05, -0.3]
     person = VariableSimilarity3D.from_params(VariableSimilarity3DParams.from_vector(p))
@@ -69,8 +68,13 @@ def test_validation_tests_of_2_5_run_on_3d_recordings() -> None:
         assert len(frame) == 4 * len(recs)
         error = frame.groupby("model").error_m.mean()
         assert error["variable-similarity"] < error["similarity"] < error["cartesian"]
-        # not asserted: the 3-D variable similarity against the affine. On these recordings
-        # the refinement walks out toward eq. 2.4.6's limit at infinity (s_c = 5472 with the
-        # offset slopes at -5470: numbers a mapping file refuses), so the fit keeps its biased
-        # segment-plane start (VariableSimilaritySettings.accepted), and the affine predicts
-        # better (0.0136 against 0.0161 m). A parameterisation without that limit is the fix.
+        # The variable similarity nests the affine map at finite numbers (flat s and r
+        # fields, γ slopes = A - s R), so its least-squares optimum is no worse on the
+        # training recordings (the refinement is a local search from the segment fit, so
+        # this is an argument, not a guarantee); held out, its 16 more numbers over >= 1,350
+        # samples of 3 coordinates per fit cost under 1 % in RMS (p / 3n of the variance),
+        # and this person is not affine: it predicts better (11.1 against 13.6 mm in test 2,
+        # 15.6 against 21.0 mm in test 4). Before the scale bound (vs_refine.ScaleBound) one
+        # test-2 fit walked to eq. 2.4.6's limit at infinity (s_c = 5472), was refused, kept
+        # its biased segment fit, and the affine won (16.1 against 13.6 mm).
+        assert error["variable-similarity"] < error["affine"]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.linalg import null_space
 
 from teleoplab.errors import ConfigError, FitError
 from teleoplab.mapping import (
@@ -16,9 +17,17 @@ from teleoplab.mapping import (
     load_mapping,
     population_mapping,
     save_mapping,
+    vs_refine,
 )
 from teleoplab.mapping.synthetic import synthetic_recordings
+from teleoplab.mapping.vs3_refine import LinearGivenRotation3D
+from teleoplab.mapping.vs3_segments import Features
 from teleoplab.mapping.vs_field import jacobian_params
+from teleoplab.mapping.vs_refine import (
+    MAX_SCALE_PER_GAIN,
+    ScaleBound,
+    rms_distance_m,
+)
 from teleoplab.mapping.workspace import semicircle_grid
 
 NOISE_M = 0.005  # white noise on the robot positions, per axis
@@ -238,12 +247,11 @@ def test_thinning_is_undone_for_white_noise() -> None:
     assert thinning_inflation(np.cumsum(white, axis=1), 12) < 1.01
 
 
-def test_a_refinement_that_walks_to_infinity_keeps_the_segment_fit(tmp_path) -> None:
-    """A curvature eq. 2.4.6 reaches only in a limit (c_s -> inf with a flattening θ field:
-    ``x + k·x·x⊥``) sends Levenberg–Marquardt out along c_s and the offset slopes together;
-    such numbers are refused by the mapping file, so the fit keeps the segment-plane start,
-    says why, and the saved mapping loads (the targeting study's seed 845058081 wrote one its
-    own reader refused)."""
+def _walking_session() -> tuple[np.ndarray, np.ndarray, np.random.Generator]:
+    """A curvature eq. 2.4.6 reaches only in its limit at infinity (``x + k x·x⊥``: the
+    multiplier ``1 + i k x`` is affine in position) with 2 mm noise; unbounded, the
+    refinement walked out to c_s = 146 with the offset slopes at ±120 (the targeting study's
+    seed 845058081 wrote such a mapping, which its own reader refused)."""
     rng = np.random.default_rng(1)
     t = np.arange(0, 60, 1 / 120)
     hx = 0.15 * np.sin(2 * np.pi * t / 7.3) + 0.05 * np.sin(2 * np.pi * t / 2.1)
@@ -251,14 +259,91 @@ def test_a_refinement_that_walks_to_infinity_keeps_the_segment_fit(tmp_path) -> 
     human = np.column_stack([hx, hy])
     perp = np.column_stack([-human[:, 1], human[:, 0]])
     robot = human + 2.0 * human[:, :1] * perp + rng.normal(0, 0.002, human.shape)
+    return human, robot, rng
+
+
+def test_a_refinement_toward_the_limit_at_infinity_stops_at_the_scale_bound(tmp_path) -> None:
+    """The scale at the motion's centre is bounded (vs_refine.ScaleBound), so the refinement
+    converges to finite numbers the file accepts, within 3 % of the noise floor and far
+    better than the segment-plane fit the guard used to fall back to (66 mm RMS)."""
+    human, robot, rng = _walking_session()
     model = VariableSimilarity(allow_fold=True).fit(human, robot)
-    assert "c_s" in model.refinement_.rejected and "cannot be right" in model.refinement_.rejected
-    assert model.params_ == model.segment_params_
+    fit = model.refinement_
+    assert fit.converged and fit.scale_at_bound and fit.rejected == ""
+    p = model.params_
+    centre = human.mean(axis=0)
+    s_centre = p.a_s_per_m * centre[0] + p.b_s_per_m * centre[1] + p.c_s
+    limit = MAX_SCALE_PER_GAIN * ScaleBound.gain(human, robot)
+    assert abs(s_centre) == pytest.approx(limit, rel=1e-9)
+    refined = rms_distance_m(np.asarray(p.as_vector()), human, robot)
+    segments = rms_distance_m(np.asarray(model.segment_params_.as_vector()), human, robot)
+    floor = 0.002 * np.sqrt(2)  # RMS distance of the noise alone
+    assert refined == pytest.approx(fit.rms_m, rel=1e-9)
+    assert floor * 0.97 < refined < floor * 1.03 and refined < segments / 20
     path = tmp_path / "vs.json"
     save_mapping(path, model)
     assert load_mapping(path).params_ == model.params_
-    # without the walk the refinement is kept as before
+    # without the walk the bound is not reached and the refinement is kept as before
     plain = VariableSimilarity(allow_fold=True).fit(
         human, human + rng.normal(0, 0.002, human.shape)
     )
-    assert plain.refinement_.rejected == "" and plain.params_ != plain.segment_params_
+    assert not plain.refinement_.scale_at_bound and plain.refinement_.rejected == ""
+    assert plain.params_ != plain.segment_params_
+
+
+def test_refined_numbers_a_file_refuses_keep_the_segment_fit() -> None:
+    """The guard behind the bound: a fit is always one its own file accepts. With the hand's
+    motion shrunk 5x and the robot's grown 4x (a gain of 13), the scale bound (ten times the
+    gain) lies beyond the file's 100x scale, so the refinement is refused, the segment fit
+    kept."""
+    human, robot, _rng = _walking_session()
+    model = VariableSimilarity(allow_fold=True).fit(human / 5.0, 4.0 * robot)
+    assert model.refinement_.scale_at_bound and "cannot be right" in model.refinement_.rejected
+    assert model.params_ == model.segment_params_
+
+
+@pytest.mark.parametrize("dims", [2, 3])
+def test_kaufman_normal_equations_on_the_scale_bound(dims: int) -> None:
+    """With the scale bound active, the Gram-matrix ``(JᵀJ, Jᵀr)`` are those of Kaufman's
+    Jacobian built by brute force: ``∂f/∂t`` at fixed linear numbers (finite differences)
+    projected off the design's span within the bound; and ``Jᵀr`` is the exact gradient of
+    the bounded projected cost ``½|r(t)|²``."""
+    human, robot, _rng = _walking_session()
+    human, robot = human[::20], robot[::20]
+    if dims == 2:
+        bound = ScaleBound.of(np.r_[human.mean(axis=0), 1.0, np.zeros(6)], human, robot)
+        lin = vs_refine._LinearGivenRotation(human, robot, bound)
+        t = np.array([0.05, -0.02, 0.01])
+    else:
+        human = np.column_stack([human, 0.1 * np.sin(7 * human[:, 0])])
+        robot = np.column_stack([robot, human[:, 2]])
+        features = Features.of(human)
+        q = features.n
+        bound = ScaleBound.of(np.eye(4 * q)[q - 1], human, robot)
+        lin = LinearGivenRotation3D(human, robot, features, bound)
+        t = np.zeros(3 * q)
+        t[[0, q + 1, 2 * q]] = [0.02, -0.03, 0.04]
+    w, G, c = lin.solve(t)
+    assert G.active and bound.holds(c)
+    r = lin.residuals_from(w, c).ravel()
+    JtJ, Jtr = lin.normal_equations(w, G, c, r)
+
+    h = 1e-6
+    steps = np.eye(len(t)) * h
+
+    def field_at(tt: np.ndarray) -> np.ndarray:  # the residual at fixed linear numbers
+        return lin.residuals_from(lin.solve(tt)[0], c).ravel()
+
+    df = np.column_stack([(field_at(t + e) - field_at(t - e)) / (2 * h) for e in steps])
+    base = lin.residuals_from(w, np.zeros_like(c)).ravel()
+    B = np.column_stack([lin.residuals_from(w, e).ravel() - base for e in np.eye(len(c))])
+    free = B @ null_space(bound.d[None, :])  # the design within the bound
+    J = df - free @ np.linalg.lstsq(free, df, rcond=None)[0]
+    np.testing.assert_allclose(JtJ, J.T @ J, rtol=1e-5, atol=1e-9 * np.abs(JtJ).max())
+    np.testing.assert_allclose(Jtr, J.T @ r, rtol=1e-5, atol=1e-9 * np.abs(Jtr).max())
+
+    def cost(tt: np.ndarray) -> float:
+        return 0.5 * float(np.sum(lin.solution(tt)[1] ** 2))
+
+    gradient = [(cost(t + e) - cost(t - e)) / (2 * h) for e in steps]
+    np.testing.assert_allclose(Jtr, gradient, rtol=1e-5, atol=1e-9 * np.abs(Jtr).max())
