@@ -84,14 +84,16 @@ class VariableSimilaritySettings:
     ) -> tuple[FloatArray, vs_refine.Refinement | None]:
         """The numbers the fit keeps: the refinement's, unless they cannot be right.
 
-        Eq. 2.4.6 has a limit it reaches only at infinity: with a flat rotation field
-        (``a_θ = b_θ = 0``) ``c_s·T(c_θ)·x`` and the offset planes' slopes are the same
-        columns, so a recording with a curvature the model cannot express lets
-        Levenberg–Marquardt walk out along that direction (``c_s`` and the slopes growing
-        together, their sum still fitting the samples). Such numbers are what the mapping
-        file refuses (:func:`~teleoplab.mapping.file_schema.check_plausible`) and extrapolate
-        wildly, so the fit keeps the segment-plane start (§2.4.4's own fit) and says why in
-        ``refinement_.rejected``. A start that cannot be right either is a :class:`FitError`.
+        Eq. 2.4.6 has a limit it reaches only at infinity (a flat rotation field with the
+        scale and the offset slopes growing together; docs/mapping.md, "The limit at
+        infinity"). The refinement keeps the scale at the motion's centre within ten times
+        the data's gain (:class:`~teleoplab.mapping.vs_refine.ScaleBound`), so it no longer
+        walks there; this guard stays behind it so that every fit is one its own file
+        accepts (:func:`~teleoplab.mapping.file_schema.check_plausible`) whatever the
+        optimiser returns: at a gain above 10 the bound itself lies beyond the file's 100x
+        scale. Refused numbers keep the segment-plane start (§2.4.4's own fit), and
+        ``refinement_.rejected`` says why. A start that cannot be right either is a
+        :class:`FitError`.
         """
         from teleoplab.mapping.file_schema import check_plausible
 

@@ -45,16 +45,17 @@ class ScaleBound:
     robot's to the human's motion spread): ``|s(x̄)| ≤ 10 · gain``.
 
     Why a bound: eq. 2.4.6 reaches one family of maps only at infinity (docs/mapping.md,
-    "The limit at infinity"): with ``s(x̄) → ±∞``, rotation slopes ``κ / s(x̄) → 0`` and offset slopes
-    ``G' - s(x̄) T(c_θ)``, the field tends to ``G' x + T(c_θ) (ℓ_s + κ J) x + γ`` (J the quarter
-    turn), a multiplier affine in position with no curvature, which finite numbers never reach.
-    Data that want it put the least-squares infimum at infinity, and Levenberg-Marquardt walks
-    out. The scale of a similarity is its gain, robot over human displacement; where the fit is
-    determined it is near the data's gain (1-2 in the study), so ten times it leaves an order
-    of magnitude for a varying field, while a fit the bound stops is within about
-    ``κ² |x - x̄|³ / (2 · 10 · gain)`` of the limiting map: the bounded family approximates what
-    the limit offers (at κ = 2 /m and 2 mm noise: 2.89 mm RMS against 2.81 mm where the walk
-    stopped, s = 146; tests/mapping/test_recovery.py).
+    "The limit at infinity"): with ``s(x̄) → ±∞``, rotation slopes ``κ / s(x̄) → 0`` and
+    offset slopes ``G' - s(x̄) T(c_θ)``, the field tends to ``G' x + T(c_θ)(ℓ_s + κ J) x + γ``
+    (J the quarter turn), a multiplier affine in position with no curvature, which finite
+    numbers never reach. Data that want it put the least-squares infimum at infinity, and
+    Levenberg-Marquardt walks out. The scale of a similarity is its gain, robot over human
+    displacement; where the fit is determined it is near the data's gain (1-2 in the
+    study), so ten times it leaves an order of magnitude for a varying field, while a fit
+    the bound stops is within about ``κ² |x - x̄|³ / (2 · 10 · gain)`` of the limiting map:
+    the bounded family approximates what the limit offers (at κ = 2 /m and 2 mm noise:
+    2.89 mm RMS against 2.81 mm where the unbounded walk stopped, s = 146, and 66 mm for
+    the segment fit the guard fell back to; tests/mapping/test_recovery.py).
     """
 
     d: FloatArray
