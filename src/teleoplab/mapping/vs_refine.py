@@ -51,11 +51,12 @@ class ScaleBound:
     numbers never reach. Data that want it put the least-squares infimum at infinity, and
     Levenberg-Marquardt walks out. The scale of a similarity is its gain, robot over human
     displacement; where the fit is determined it is near the data's gain (1-2 in the
-    study), so ten times it leaves an order of magnitude for a varying field, while a fit
-    the bound stops is within about ``κ² |x - x̄|³ / (2 · 10 · gain)`` of the limiting map:
-    the bounded family approximates what the limit offers (at κ = 2 /m and 2 mm noise:
-    2.89 mm RMS against 2.81 mm where the unbounded walk stopped, s = 146, and 66 mm for
-    the segment fit the guard fell back to; tests/mapping/test_recovery.py).
+    study), so ten times it leaves an order of magnitude for a varying field, while on the
+    bound the family is within the curvature term ``|μ (i ℓ_s κ - κ²/2) z|`` of the limiting
+    map at ``μ = 1 / (10 · gain)``, before the other numbers absorb part of it: the bounded
+    family approximates what the limit offers (at κ = 2 /m and 2 mm noise: 2.89 mm RMS
+    against 2.81 mm where the unbounded walk stopped, s = 146, and 66 mm for the segment fit
+    the guard fell back to; tests/mapping/test_recovery.py).
     """
 
     d: FloatArray
