@@ -19,6 +19,7 @@ from teleoplab.mapping import (
     save_mapping,
     vs_refine,
 )
+from teleoplab.mapping.fit_report import fit_with_report
 from teleoplab.mapping.synthetic import synthetic_recordings
 from teleoplab.mapping.vs3_refine import LinearGivenRotation3D
 from teleoplab.mapping.vs3_segments import Features
@@ -267,7 +268,11 @@ def test_a_refinement_toward_the_limit_at_infinity_stops_at_the_scale_bound(tmp_
     converges to finite numbers the file accepts, within 3 % of the noise floor and far
     better than the segment-plane fit the guard used to fall back to (66 mm RMS)."""
     human, robot, rng = _walking_session()
-    model = VariableSimilarity(allow_fold=True).fit(human, robot)
+    model, report = fit_with_report(
+        "variable-similarity", human, robot, settings={"allow_fold": True}
+    )
+    assert isinstance(model, VariableSimilarity)
+    assert report.methods["refined"].scale_at_bound and not report.methods["refined"].rejected
     fit = model.refinement_
     assert fit.converged and fit.scale_at_bound and fit.rejected == ""
     p = model.params_
@@ -297,9 +302,15 @@ def test_refined_numbers_a_file_refuses_keep_the_segment_fit() -> None:
     gain) lies beyond the file's 100x scale, so the refinement is refused, the segment fit
     kept."""
     human, robot, _rng = _walking_session()
-    model = VariableSimilarity(allow_fold=True).fit(human / 5.0, 4.0 * robot)
+    model, report = fit_with_report(
+        "variable-similarity", human / 5.0, 4.0 * robot, settings={"allow_fold": True}
+    )
+    assert isinstance(model, VariableSimilarity)
     assert model.refinement_.scale_at_bound and "cannot be right" in model.refinement_.rejected
     assert model.params_ == model.segment_params_
+    # the report shows the refused numbers, and why they were not kept
+    assert report.methods["refined"].rejected == model.refinement_.rejected
+    assert report.methods["refined"].params != report.methods["segments"].params
 
 
 @pytest.mark.parametrize("dims", [2, 3])

@@ -185,6 +185,8 @@ def _print_report(report: Any, out: Path) -> None:
         typer.echo(
             f"  method {name}{selected}: mapping_error_m {summary.mapping_error_m:.5f}, "
             f"rms_m {summary.rms_m:.5f}, bijective {summary.bijective}"
+            + (", scale at its bound (docs/mapping.md)" if summary.scale_at_bound else "")
+            + (f"; not kept: {summary.rejected}" if summary.rejected else "")
         )
 
 

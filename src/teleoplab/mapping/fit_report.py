@@ -23,7 +23,7 @@ from teleoplab.mapping.params import VariableSimilarityParams
 from teleoplab.mapping.protocol import AnyMappingModel, Mapping, MappingModel, SpatialMapping
 from teleoplab.mapping.registry import make_model
 from teleoplab.mapping.variable_similarity import VariableSimilarity
-from teleoplab.mapping.vs_refine import refine, rms_distance_m
+from teleoplab.mapping.vs_refine import Refinement, refine, rms_distance_m
 
 
 @dataclass(frozen=True)
@@ -37,6 +37,10 @@ class MethodSummary:
     #: standard errors of the least-squares parameters, from σ̂²(JᵀJ)⁻¹ (refined only): large
     #: ones flag numbers the data do not determine (see docs/mapping.md, identifiability)
     param_stderr: dict[str, float] | None = None
+    #: refined only: the scale at the motion's centre ended on its bound (docs/mapping.md,
+    #: "The limit at infinity"), and why the fit kept the segment planes instead ("": it did not)
+    scale_at_bound: bool | None = None
+    rejected: str = ""
 
 
 @dataclass(frozen=True)
@@ -118,13 +122,16 @@ def _both_methods(
 ) -> dict[str, MethodSummary]:
     segments = model.segment_params_
     refined: VariableSimilarityParams | None = model.params_
+    refinement: Refinement | None = getattr(model, "refinement_", None)
     if model.method == "segments":  # refine only to report it; the saved mapping stays as is
         try:
             with single_blas_thread():
-                p = refine(human, robot, np.asarray(segments.as_vector())).params
-            refined = VariableSimilarityParams.from_vector(p)
+                refinement = refine(human, robot, np.asarray(segments.as_vector()))
+            refined = VariableSimilarityParams.from_vector(refinement.params)
         except FitError:  # a report must not lose the fit the user asked for
-            refined = None
+            refined, refinement = None, None
+    elif refinement is not None and refinement.rejected:  # show what was refused, and why
+        refined = VariableSimilarityParams.from_vector(refinement.params)
     radius = model.workspace_radius_m or float(np.max(np.hypot(human[:, 0], human[:, 1])))
     out = {}
     for name, params in (("segments", segments), ("refined", refined)):
@@ -137,6 +144,8 @@ def _both_methods(
             bijective=check_bijective(m, radius).bijective,
             params=dict(params.numbers()),
             param_stderr=_stderr(params, human, robot) if name == "refined" else None,
+            scale_at_bound=refinement.scale_at_bound if name == "refined" and refinement else None,
+            rejected=refinement.rejected if name == "refined" and refinement else "",
         )
     return out
 
