@@ -83,7 +83,7 @@ def test_a_study_run_by_other_code_is_named_and_not_stored(tmp_path, monkeypatch
 
     monkeypatch.setattr(task_module, "source_fingerprint", lambda: "0123456789ab")
     p = plan(studies=1)
-    with pytest.raises(PowerTasksFailedError, match="runs other teleoplab code .source 0123"):
+    with pytest.raises(PowerTasksFailedError, match=r"runs other teleoplab code \(source 0123"):
         run_power(p, tmp_path, workers=0, progress=False)
     store = PowerStore(tmp_path / "runs", p)
     assert not any(store.has(t) for t in p.tasks())
