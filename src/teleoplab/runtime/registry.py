@@ -59,6 +59,8 @@ BUILTIN: dict[str, str] = {
     "gripper.ros1": "teleoplab.runtime.backends.ros1:RosGripper",
     "tracker.ros2": "teleoplab.runtime.backends.ros2:Ros2HandTracker",
     "robot.ros2": "teleoplab.runtime.backends.ros2:Ros2Arm",
+    "robot.ros2_cartesian": "teleoplab.runtime.backends.ros2_cartesian:Ros2CartesianArm",
+    "gripper.ros2": "teleoplab.runtime.backends.ros2:Ros2Gripper",
 }
 
 

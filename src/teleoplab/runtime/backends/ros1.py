@@ -21,7 +21,6 @@ than ``stale_after_s`` is ``valid=False`` (the link, the robot or its driver sto
 
 from __future__ import annotations
 
-import collections
 import math
 import threading
 import time
@@ -34,12 +33,13 @@ from teleoplab.arm import pr2_topics as topics
 from teleoplab.errors import DeviceError
 from teleoplab.runtime.arm_control import ArmController, fk
 from teleoplab.runtime.backend_spec import BackendSpec, Option
-from teleoplab.runtime.backends.limits import clip_gripper
+from teleoplab.runtime.backends.pr2_gripper import (
+    GRIPPER_OPTIONS,
+    AccelSamples,
+    PR2Gripper,
+)
 from teleoplab.runtime.devices import (
     ArmState,
-    Gripper,
-    GripperCommand,
-    GripperState,
     HandSample,
     HandTracker,
     JointCommand,
@@ -57,9 +57,6 @@ STALE = Option(
 WAIT = Option(
     "connect_timeout_s", float, 5.0, "how long connect waits for the first message", "s", gt=0.0
 )
-#: teleoplab's pressure scale for its own twin (the PR2 reports raw counts with "no explicit
-#: unit", pr2_msgs/PressureState.msg): calibrate a real robot's and set pressure_n_per_count.
-TWIN_N_PER_COUNT = 1e-3
 
 
 class _Latest:
@@ -250,67 +247,18 @@ class RosArm(RobotArm[JointCommand, ArmState]):
             self._sub = self._pub = None
 
 
-class RosGripper(Gripper):
-    """The PR2's right gripper: ``r_gripper_controller`` and the two sensor topics of its motor."""
+class RosGripper(PR2Gripper):
+    """The PR2's right gripper over rospy (:class:`~teleoplab.runtime.backends.pr2_gripper.
+    PR2Gripper`: the messages' meaning): each topic's newest message from its receive thread."""
 
     SPEC = BackendSpec(
         "the PR2's right gripper over ROS 1: Pr2GripperCommand out, its controller state, "
         "fingertip PressureState and AccelerometerState back (needs rospy)",
-        options=(
-            Option("command_topic", str, topics.GRIPPER_COMMAND, "Pr2GripperCommand"),
-            Option("state_topic", str, topics.GRIPPER_STATE, "JointControllerState"),
-            Option("pressure_topic", str, topics.PRESSURE, "pr2_msgs/PressureState"),
-            Option("accelerometer_topic", str, topics.ACCELEROMETER, "AccelerometerState"),
-            Option(
-                "pressure_n_per_count",
-                float,
-                TWIN_N_PER_COUNT,
-                "force of one raw pressure count (calibrate a real PR2's)",
-                "N",
-                gt=0.0,
-            ),
-            STALE,
-            WAIT,
-        ),
+        options=(*GRIPPER_OPTIONS, STALE, WAIT),
         clock="wall",
         needs=("ros1",),
     )
-    SAMPLES_PER_TICK = 3
-    MAX_QUEUED = 12  # 4 ms of 3 kHz samples: older ones are dropped, not played late
-
-    def __init__(
-        self,
-        context: BackendContext,
-        *,
-        command_topic: str = topics.GRIPPER_COMMAND,
-        state_topic: str = topics.GRIPPER_STATE,
-        pressure_topic: str = topics.PRESSURE,
-        accelerometer_topic: str = topics.ACCELEROMETER,
-        pressure_n_per_count: float = TWIN_N_PER_COUNT,
-        stale_after_s: float = 0.1,
-        connect_timeout_s: float = 5.0,
-    ) -> None:
-        super().__init__()
-        self.topics = (command_topic, state_topic, pressure_topic, accelerometer_topic)
-        self.n_per_count = float(pressure_n_per_count)
-        self.stale_after_s, self.timeout_s = float(stale_after_s), float(connect_timeout_s)
-        self._state, self._pressure = _Latest(), _Latest()
-        self._samples: collections.deque[tuple[float, float, float]] = collections.deque(
-            maxlen=self.MAX_QUEUED
-        )
-        self._accel_msgs = 0
-        self._accel_last = (0.0, 0.0, 0.0)
-        self._frame = (np.zeros(22), np.zeros(22), -math.inf)
-        self._time = RosTime()
-        self._handles: list[Any] = []
-        self._pub: Any = None
-        self._t_last = -math.inf
-        self._p_seen: Any = None  # the PressureState message last read
-        self._pressure_ok = True  # its arrays had 22 cells each
-
-    def _on_accel(self, msg: Any) -> None:
-        self._samples.extend((s.x, s.y, s.z) for s in msg.samples)
-        self._accel_msgs += 1
+    TIME = RosTime
 
     def _open(self) -> None:
         ensure_node()
@@ -318,80 +266,29 @@ class RosGripper(Gripper):
 
         m = pr2_messages()
         command, state, pressure, accel = self.topics
+        queued = AccelSamples.MAX_QUEUED
+        self._state, self._pressure = _Latest(), _Latest()
         self._pub = publisher(command, m.Pr2GripperCommand)
+        self._command = m.Pr2GripperCommand
         self._handles = [
             subscriber(state, m.JointControllerState, self._state),
             subscriber(pressure, m.PressureState, self._pressure),
-            subscriber(accel, m.AccelerometerState, self._on_accel, queue_size=self.MAX_QUEUED),
+            subscriber(accel, m.AccelerometerState, self.accel.add, queue_size=queued),
         ]
         self._state.wait(self.timeout_s, f"JointControllerState on {state}")
         self._pressure.wait(self.timeout_s, f"pr2_msgs/PressureState on {pressure}")
         _wait_subscribed(self._pub, self.timeout_s, "the gripper's Pr2GripperCommand")
 
-    def on_start(self, clock: Clock) -> None:
-        self._time.on_start(clock)
+    def _receive(self) -> None:  # the accelerometer's messages are added as they come
+        self._state_msg, self._pressure_msg = self._state.msg, self._pressure.msg
 
-    def read(self, now_s: float) -> GripperState:
-        self._require_connected()
-        st = self._state.msg
-        t = min(self._time.session_s(st.header.stamp), now_s)
-        self._t_last = t = max(t, self._t_last)
-        p = self._pressure.msg
-        if p is not self._p_seen:
-            self._p_seen = p
-            left = np.asarray(p.l_finger_tip, dtype=np.float64) * self.n_per_count
-            right = np.asarray(p.r_finger_tip, dtype=np.float64) * self.n_per_count
-            stamp = self._time.session_s(p.header.stamp)
-            ok = left.shape == right.shape == (22,)
-            self._frame = (left, right, stamp) if ok else (np.zeros(22), np.zeros(22), stamp)
-            self._pressure_ok = ok
-        left, right, stamp = self._frame
-        accel = self._take_accel()
-        fresh = now_s - t <= self.stale_after_s
-        valid = fresh and self._pressure_ok
-        return GripperState(
-            t,
-            float(st.process_value),
-            float(st.process_value_dot),
-            left,
-            right,
-            min(stamp, now_s),
-            accel,
-            float(st.command),
-            bool(valid and math.isfinite(st.process_value)),
-        )
+    def _send(self, position_m: float, max_effort_n: float) -> None:
+        self._pub.publish(self._command(position_m, max_effort_n))
 
-    def _take_accel(self) -> np.ndarray:
-        """The oldest three queued 3 kHz samples (the last one repeated if fewer came)."""
-        out = np.empty((self.SAMPLES_PER_TICK, 3))
-        for k in range(self.SAMPLES_PER_TICK):
-            if self._samples:
-                self._accel_last = self._samples.popleft()
-            out[k] = self._accel_last
-        return out
-
-    def command(self, cmd: GripperCommand, now_s: float) -> GripperCommand:
-        self._require_connected()
-        sent = self.last_command = clip_gripper(cmd)
-        self._send(sent)
-        return sent
-
-    def _send(self, sent: GripperCommand) -> None:
-        from teleoplab.runtime.ros1.messages import pr2_messages
-
-        # the PR2's controller: go to position with at most max_effort (0: the motor off)
-        self._pub.publish(pr2_messages().Pr2GripperCommand(sent.setpoint_m, abs(sent.effort_n)))
-
-    def _close(self) -> None:
-        self.last_command = GripperCommand(self.last_command.setpoint_m, 0.0)
-        try:
-            if self._pub is not None:
-                self._send(self.last_command)
-        finally:
-            for handle in (*self._handles, self._pub):
-                if handle is not None:
-                    handle.unregister()
-            self._handles, self._pub = [], None
+    def _leave(self) -> None:
+        for handle in (*self._handles, self._pub):
+            handle.unregister()
+        self._handles = []
 
 
 #: a mocap pose topic's options (the ``ros1`` and ``ros2`` trackers)
@@ -503,7 +400,6 @@ class RosHandTracker(HandTracker):
 
 __all__ = [
     "POSE_OPTIONS",
-    "TWIN_N_PER_COUNT",
     "RosArm",
     "RosGripper",
     "RosHandTracker",

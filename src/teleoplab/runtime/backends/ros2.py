@@ -7,6 +7,9 @@ Type_`` types, ROS 2's default QoS, loopback only):
 * ``robot.ros2`` — ``trajectory_msgs/JointTrajectory`` of one point for the seven joints of
   ``r_arm_controller`` out (:func:`teleoplab.arm.to_pr2_joints`), ``sensor_msgs/JointState``
   back (``r_shoulder_pan_joint`` and ``r_elbow_flex_joint`` found by name);
+* ``gripper.ros2`` — ``Pr2GripperCommand`` out, ``JointControllerState``, ``PressureState``
+  and ``AccelerometerState`` back, meaning what they mean over ROS 1
+  (:class:`~teleoplab.runtime.backends.pr2_gripper.PR2Gripper`);
 * ``tracker.ros2`` — ``geometry_msgs/PoseStamped`` or ``TransformStamped``, on its own stamps.
 
 Readings are taken from the DDS reader each tick (no receive thread of teleoplab's own); a
@@ -27,6 +30,7 @@ from teleoplab.arm.pr2 import from_pr2_joints
 from teleoplab.errors import DeviceError
 from teleoplab.runtime.arm_control import ArmController, fk
 from teleoplab.runtime.backend_spec import BackendSpec
+from teleoplab.runtime.backends.pr2_gripper import GRIPPER_OPTIONS, PR2Gripper
 from teleoplab.runtime.backends.ros1 import (
     JOINT_LEVEL_OPTIONS,
     POSE_OPTIONS,
@@ -82,6 +86,18 @@ def _first(reader: Any, timeout_s: float, what: str) -> list[Any]:
         f"no {what} within {timeout_s} s over DDS: is the robot (or its bridge) publishing on "
         "the loopback, in this ROS_DOMAIN_ID?"
     )
+
+
+def _wait_matched(writer: Any, timeout_s: float, what: str) -> None:
+    """Until a reader matches ``writer`` (a reliable, volatile write before that is lost)."""
+    deadline = time.monotonic() + timeout_s
+    while writer.get_publication_matched_status().current_count == 0:
+        if time.monotonic() > deadline:
+            raise DeviceError(
+                f"nobody reads {what} over DDS within {timeout_s} s: is the controller (or its "
+                "bridge) running, on the loopback, in this ROS_DOMAIN_ID?"
+            )
+        time.sleep(0.005)
 
 
 class Ros2Arm(RobotArm[JointCommand, ArmState]):
@@ -193,6 +209,54 @@ class Ros2Arm(RobotArm[JointCommand, ArmState]):
         self._writer = self._reader = None
 
 
+class Ros2Gripper(PR2Gripper):
+    """The PR2's right gripper over ROS 2's DDS (:class:`~teleoplab.runtime.backends.
+    pr2_gripper.PR2Gripper`: the messages' meaning): each reader drained every tick."""
+
+    SPEC = BackendSpec(
+        "the PR2's right gripper over ROS 2 (DDS, Cyclone DDS; no ROS 2 install): "
+        "Pr2GripperCommand out, its controller state, PressureState and AccelerometerState "
+        "back, ROS 2 default QoS, loopback only (needs cyclonedds)",
+        options=(*GRIPPER_OPTIONS, STALE, WAIT),
+        clock="wall",
+        needs=("ros2",),
+    )
+    TIME = Ros2Time
+
+    def _open(self) -> None:
+        from teleoplab.runtime.ros2 import dds
+        from teleoplab.runtime.ros2 import messages as m
+
+        command, state, pressure, accel = self.topics
+        self._writer = dds.writer(command, m.Pr2GripperCommand)
+        self._readers: tuple[Any, ...] = (
+            dds.reader(state, m.JointControllerState),
+            dds.reader(pressure, m.PressureState),
+            dds.reader(accel, m.AccelerometerState),
+        )
+        wait = self.timeout_s
+        self._state_msg = _first(self._readers[0], wait, f"JointControllerState on {state}")[-1]
+        self._pressure_msg = _first(self._readers[1], wait, f"PressureState on {pressure}")[-1]
+        _wait_matched(self._writer, self.timeout_s, f"Pr2GripperCommand on {command}")
+
+    def _receive(self) -> None:
+        state, pressure, accel = (_taken(r) for r in self._readers)
+        if state:
+            self._state_msg = state[-1]
+        if pressure:
+            self._pressure_msg = pressure[-1]
+        for msg in accel:
+            self.accel.add(msg)
+
+    def _send(self, position_m: float, max_effort_n: float) -> None:
+        from teleoplab.runtime.ros2.messages import Pr2GripperCommand
+
+        self._writer.write(Pr2GripperCommand(position_m, max_effort_n))
+
+    def _leave(self) -> None:
+        self._writer, self._readers = None, ()
+
+
 class Ros2HandTracker(HandTracker):
     """The operator's hand from a mocap pose topic over ROS 2's DDS, on its own stamps."""
 
@@ -255,4 +319,4 @@ class Ros2HandTracker(HandTracker):
         self._reader = None
 
 
-__all__ = ["Ros2Arm", "Ros2HandTracker", "Ros2Time"]
+__all__ = ["Ros2Arm", "Ros2Gripper", "Ros2HandTracker", "Ros2Time"]

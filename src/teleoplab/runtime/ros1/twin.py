@@ -16,7 +16,7 @@ runtime.backends.sim_grasp.SimGripper`) and serves, at the PR2's rates
   ``max_effort``;
 * ``accelerometer/r_gripper_motor`` every tick with that tick's three 3 kHz samples;
   ``pressure/r_gripper_motor`` at each new fingertip frame (24.4 Hz), in raw counts
-  (:data:`~teleoplab.runtime.backends.ros1.TWIN_N_PER_COUNT` N each).
+  (:data:`~teleoplab.runtime.backends.pr2_gripper.TWIN_N_PER_COUNT` N each).
 
 With ``foxglove_port`` the twin's scene is served live to a Foxglove viewer on the loopback
 (:mod:`.twin_view`, the session's 3-D view).
@@ -34,13 +34,11 @@ import threading
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from teleoplab.arm import pr2_topics as topics
 from teleoplab.errors import ConfigError
 from teleoplab.haptics.robot_gripper import PR2_GRIPPER_KD_N_S_PER_M, PR2_GRIPPER_KP_N_PER_M
 from teleoplab.io.foxglove_sink import DEFAULT_HOST
-from teleoplab.runtime.backends.ros1 import TWIN_N_PER_COUNT
+from teleoplab.runtime.backends.pr2_gripper import pressure_counts
 from teleoplab.runtime.backends.sim_grasp import SimGripper
 from teleoplab.runtime.clock import WallClock
 from teleoplab.runtime.devices import GripperCommand
@@ -49,7 +47,6 @@ from teleoplab.runtime.ros1.node import ensure_node, publisher, subscriber
 from teleoplab.runtime.ros1.twin_arms import QUEUE, TWIN_ARMS
 from teleoplab.runtime.ros1.twin_view import TwinView
 
-INT16_MAX = 32767
 SKIP_AFTER_S = 0.01  # a tick this late: the ticks missed meanwhile are skipped, not caught up
 
 
@@ -246,11 +243,10 @@ class PR2Twin:
     def _publish_pressure(self, grip: Any) -> None:
         import rospy
 
-        counts = [
-            np.clip(np.rint(f / TWIN_N_PER_COUNT), -INT16_MAX, INT16_MAX).astype(int).tolist()
-            for f in (grip.pressure_left_n, grip.pressure_right_n)
-        ]
-        msg = self.messages.PressureState(l_finger_tip=counts[0], r_finger_tip=counts[1])
+        msg = self.messages.PressureState(
+            l_finger_tip=pressure_counts(grip.pressure_left_n),
+            r_finger_tip=pressure_counts(grip.pressure_right_n),
+        )
         msg.header.stamp = rospy.Time.now()
         self._pubs["pressure"].publish(msg)
         self.stats.pressure_frames += 1

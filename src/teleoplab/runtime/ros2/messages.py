@@ -8,13 +8,21 @@ the same structs field for field (``builtin_interfaces``, ``std_msgs``, ``geomet
 are tested against the ``rosbags`` package's ROS 2 CDR serialiser (tests/runtime/
 test_ros2_dds.py), which builds its types from ROS 2's own definitions. Only the types of
 :mod:`teleoplab.runtime.backends.ros2` are here.
+
+The PR2's own types have no ROS 2 release. ``pr2_msgs`` was ported by the community
+(github.com/sarthou/pr2_common, branch ros2, commit df0310f: ``PressureState.msg`` and
+``AccelerometerState.msg`` are the ROS 1 fields with ``std_msgs/Header``); no ROS 2 port of
+``pr2_controllers_msgs`` was found, so ``Pr2GripperCommand`` and ``JointControllerState`` are
+the ROS 1 definitions (``teleoplab/runtime/ros1/msg``) read as ROS 2 ``.msg`` files, as
+rosidl would build them (ROS 2's Header has no ``seq``). rosbags' types for the test are built
+from those same ``.msg`` files.
 """
 
 # no ``from __future__ import annotations``: Cyclone DDS reads the field types at class creation
 from dataclasses import dataclass, field
 
 from cyclonedds.idl import IdlStruct
-from cyclonedds.idl.types import float64, int32, sequence, uint32
+from cyclonedds.idl.types import float64, int16, int32, sequence, uint32
 
 
 @dataclass
@@ -107,6 +115,61 @@ class JointTrajectory(IdlStruct, typename="trajectory_msgs::msg::dds_::JointTraj
     points: sequence[JointTrajectoryPoint] = field(default_factory=list)
 
 
+@dataclass
+class MultiArrayDimension(IdlStruct, typename="std_msgs::msg::dds_::MultiArrayDimension_"):
+    label: str = ""
+    size: uint32 = 0
+    stride: uint32 = 0
+
+
+@dataclass
+class MultiArrayLayout(IdlStruct, typename="std_msgs::msg::dds_::MultiArrayLayout_"):
+    dim: sequence[MultiArrayDimension] = field(default_factory=list)
+    data_offset: uint32 = 0
+
+
+@dataclass
+class Float64MultiArray(IdlStruct, typename="std_msgs::msg::dds_::Float64MultiArray_"):
+    layout: MultiArrayLayout = field(default_factory=MultiArrayLayout)
+    data: sequence[float64] = field(default_factory=list)
+
+
+@dataclass
+class PressureState(IdlStruct, typename="pr2_msgs::msg::dds_::PressureState_"):
+    header: Header = field(default_factory=Header)
+    l_finger_tip: sequence[int16] = field(default_factory=list)
+    r_finger_tip: sequence[int16] = field(default_factory=list)
+
+
+@dataclass
+class AccelerometerState(IdlStruct, typename="pr2_msgs::msg::dds_::AccelerometerState_"):
+    header: Header = field(default_factory=Header)
+    samples: sequence[Vector3] = field(default_factory=list)
+
+
+@dataclass
+class Pr2GripperCommand(IdlStruct, typename="pr2_controllers_msgs::msg::dds_::Pr2GripperCommand_"):
+    position: float64 = 0.0
+    max_effort: float64 = 0.0
+
+
+@dataclass
+class JointControllerState(
+    IdlStruct, typename="pr2_controllers_msgs::msg::dds_::JointControllerState_"
+):
+    header: Header = field(default_factory=Header)
+    set_point: float64 = 0.0
+    process_value: float64 = 0.0
+    process_value_dot: float64 = 0.0
+    error: float64 = 0.0
+    time_step: float64 = 0.0
+    command: float64 = 0.0
+    p: float64 = 0.0
+    i: float64 = 0.0
+    d: float64 = 0.0
+    i_clamp: float64 = 0.0
+
+
 #: ROS 2 type name -> class (what :mod:`teleoplab.runtime.ros2.dds` publishes them as)
 ROS2_TYPES: dict[str, type[IdlStruct]] = {
     "builtin_interfaces/msg/Time": Time,
@@ -122,18 +185,32 @@ ROS2_TYPES: dict[str, type[IdlStruct]] = {
     "sensor_msgs/msg/JointState": JointState,
     "trajectory_msgs/msg/JointTrajectoryPoint": JointTrajectoryPoint,
     "trajectory_msgs/msg/JointTrajectory": JointTrajectory,
+    "std_msgs/msg/MultiArrayDimension": MultiArrayDimension,
+    "std_msgs/msg/MultiArrayLayout": MultiArrayLayout,
+    "std_msgs/msg/Float64MultiArray": Float64MultiArray,
+    "pr2_msgs/msg/PressureState": PressureState,
+    "pr2_msgs/msg/AccelerometerState": AccelerometerState,
+    "pr2_controllers_msgs/msg/Pr2GripperCommand": Pr2GripperCommand,
+    "pr2_controllers_msgs/msg/JointControllerState": JointControllerState,
 }
 
 __all__ = [
     "ROS2_TYPES",
+    "AccelerometerState",
     "Duration",
+    "Float64MultiArray",
     "Header",
+    "JointControllerState",
     "JointState",
     "JointTrajectory",
     "JointTrajectoryPoint",
+    "MultiArrayDimension",
+    "MultiArrayLayout",
     "Point",
     "Pose",
     "PoseStamped",
+    "Pr2GripperCommand",
+    "PressureState",
     "Quaternion",
     "Time",
     "Transform",
