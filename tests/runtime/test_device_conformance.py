@@ -9,7 +9,8 @@ live stream on the loopback; skipped without pylsl or the loopback config),
 ``serial_device`` (the device emulator on a pseudo-terminal, MuJoCo device model behind it),
 ``ros1`` (a roscore, the PR2 twin and a mocap hand: ``ros1_world.py``; skipped without ROS,
 a failure under CI=true), ``ros1_cartesian`` (a second twin, ``--robot pr2-arm``) and
-``ros2`` (a robot and a hand over DDS in another process: ``ros2_world.py``). A
+``ros2`` (a robot, its gripper and a hand over DDS in another process: ``ros2_world.py``),
+``ros2_cartesian`` (that robot's JT Cartesian topics and its box). A
 backend that needs something this suite cannot provide is skipped, saying so. The last tests
 break the contract on purpose, one way at a time, and show that the checks catch each breach.
 """
@@ -99,6 +100,8 @@ class _Environment:
                 self.request.getfixturevalue("ros1_world")  # roscore, the twin, a hand
             elif need == "ros2":  # a robot and a mocap hand over DDS, in another process
                 self.request.getfixturevalue("ros2_world")
+            elif need == "ros2_cartesian":  # the same robot's JT Cartesian topics and its box
+                self.options.update(self.request.getfixturevalue("ros2_world").cartesian())
             elif need == "ros1_cartesian":  # a second twin, its arm under the JT Cartesian topics
                 self.options.update(self.request.getfixturevalue("ros1_world").cartesian())
             elif need == "lsl_stream":
