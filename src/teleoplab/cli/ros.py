@@ -1,12 +1,15 @@
-"""``teleoplab ros twin``: the PR2 twin node (docs/ros.md)."""
+"""``teleoplab ros twin``: the PR2 twin node, over ROS 1 or (``--ros2``) ROS 2 (docs/ros.md)."""
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-ros_app = typer.Typer(help="ROS 1: the PR2 twin node (docs/ros.md).", no_args_is_help=True)
+if TYPE_CHECKING:
+    from teleoplab.runtime.ros1.twin_link import TwinLink
+
+ros_app = typer.Typer(help="ROS: the PR2 twin node (docs/ros.md).", no_args_is_help=True)
 
 
 @ros_app.command()
@@ -45,16 +48,28 @@ def twin(
         float,
         typer.Option(help="Spin this long before each deadline (0: sleep only: a busy machine)."),
     ] = 6e-4,
+    ros2: Annotated[
+        bool,
+        typer.Option(
+            "--ros2",
+            help="Serve over ROS 2's DDS (Cyclone DDS, ROS_DOMAIN_ID, loopback) instead of ROS "
+            "1: for the ros2 backends; no roscore.",
+        ),
+    ] = False,
+    namespace: Annotated[
+        str,
+        typer.Option(help="ROS 2: every topic under this namespace (ROS 1: ROS_NAMESPACE)."),
+    ] = "",
 ) -> None:
     """Serve the PR2's topics from teleoplab's MuJoCo PR2 (an arm, the gripper scene) at the
     PR2's rates: joint_states, the arm's controller (r_arm_controller/command, or
     r_cart/command_pose, command_posture and state/x), r_gripper_controller/command and
-    state, pressure/ and accelerometer/r_gripper_motor. Needs a ROS master (roscore)."""
-    from teleoplab.runtime.ros1.messages import require_ros
+    state, pressure/ and accelerometer/r_gripper_motor. Needs a ROS master (roscore), or
+    with --ros2 Cyclone DDS."""
     from teleoplab.runtime.ros1.twin import PR2Twin
     from teleoplab.runtime.ros1.twin_arms import TWIN_ARMS
 
-    require_ros()  # before anything is built: say how to install ROS, not that it serves
+    link = _link(ros2, namespace)  # before anything is built: say how to install ROS
     if foxglove is not None and not 0 <= foxglove < 65536:
         raise typer.BadParameter(f"a port in [0, 65535], got {foxglove}", param_hint="--foxglove")
     if robot not in TWIN_ARMS:
@@ -69,8 +84,10 @@ def twin(
         spin_s=spin_s,
         robot=robot,
         foxglove_port=foxglove,
+        link=link,
     )
-    typer.echo("PR2 twin: serving the PR2's topics at 1 kHz (Ctrl-C stops)", err=True)
+    typer.echo(f"PR2 twin: serving the PR2's topics over {link.name} at 1 kHz (Ctrl-C stops)",
+               err=True)  # fmt: skip
     if node.view is not None:
         typer.echo(f"PR2 twin: Foxglove view on ws://127.0.0.1:{node.view.port}", err=True)
     try:
@@ -85,6 +102,29 @@ def twin(
         f"{stats.gripper_commands} gripper commands, {stats.pressure_frames} pressure frames",
         err=True,
     )
+
+
+def _link(ros2: bool, namespace: str) -> TwinLink:
+    """The twin's transport, after checking it can be used."""
+    if not ros2:
+        from teleoplab.runtime.ros1.messages import require_ros
+        from teleoplab.runtime.ros1.twin_link import Ros1Link
+
+        if namespace:
+            raise typer.BadParameter("over ROS 1 set ROS_NAMESPACE", param_hint="--namespace")
+        require_ros()
+        return Ros1Link()
+    from teleoplab.runtime.ros2.dds import require_dds
+    from teleoplab.runtime.ros2.twin_link import DdsLink
+
+    require_dds()
+
+    def announce(name: str, value: object) -> None:  # ROS 2 has no parameter server
+        if name.endswith("workspace_m"):
+            box = ",".join(f"{v:g}" for pair in value for v in pair)  # type: ignore[attr-defined]
+            typer.echo(f"PR2 twin: robot.ros2_cartesian needs -o robot.workspace_m={box}", err=True)
+
+    return DdsLink(namespace, announce)
 
 
 def register(parent: typer.Typer) -> None:

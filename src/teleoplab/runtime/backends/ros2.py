@@ -47,11 +47,10 @@ from teleoplab.runtime.devices import (
 )
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.ros1.node import RosTime
+from teleoplab.runtime.ros2 import dds
 
 if TYPE_CHECKING:
     from teleoplab.runtime.clock import Clock
-
-TAKE = 64  # samples taken from a reader per tick at most (64 ms of a 1 kHz stream)
 
 
 class Ros2Time(RosTime):
@@ -67,18 +66,10 @@ class Ros2Time(RosTime):
         return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
-def _taken(reader: Any) -> list[Any]:
-    """Every sample with data the reader holds, oldest first (all taken from it); a writer
-    leaving shows up as an ``InvalidSample`` (no data), skipped."""
-    from cyclonedds.internal import InvalidSample
-
-    return [s for s in reader.take(TAKE) if not isinstance(s, InvalidSample)]
-
-
 def _first(reader: Any, timeout_s: float, what: str) -> list[Any]:
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
-        samples = _taken(reader)
+        samples = dds.take(reader)
         if samples:
             return samples
         time.sleep(0.005)
@@ -141,7 +132,6 @@ class Ros2Arm(RobotArm[JointCommand, ArmState]):
         return ArmController(self.arm)
 
     def _open(self) -> None:
-        from teleoplab.runtime.ros2 import dds
         from teleoplab.runtime.ros2.messages import JointState, JointTrajectory
 
         self._writer = dds.writer(self.topics[0], JointTrajectory)
@@ -154,7 +144,7 @@ class Ros2Arm(RobotArm[JointCommand, ArmState]):
 
     def read(self, now_s: float) -> ArmState:
         self._require_connected()
-        samples, self._pending = self._pending + _taken(self._reader), []
+        samples, self._pending = self._pending + dds.take(self._reader), []
         self.received += len(samples)
         if samples:
             self._last = self._state(samples[-1], now_s)
@@ -224,7 +214,6 @@ class Ros2Gripper(PR2Gripper):
     TIME = Ros2Time
 
     def _open(self) -> None:
-        from teleoplab.runtime.ros2 import dds
         from teleoplab.runtime.ros2 import messages as m
 
         command, state, pressure, accel = self.topics
@@ -240,7 +229,7 @@ class Ros2Gripper(PR2Gripper):
         _wait_matched(self._writer, self.timeout_s, f"Pr2GripperCommand on {command}")
 
     def _receive(self) -> None:
-        state, pressure, accel = (_taken(r) for r in self._readers)
+        state, pressure, accel = (dds.take(r) for r in self._readers)
         if state:
             self._state_msg = state[-1]
         if pressure:
@@ -295,7 +284,7 @@ class Ros2HandTracker(HandTracker):
         return self.count
 
     def _open(self) -> None:
-        from teleoplab.runtime.ros2 import dds, messages
+        from teleoplab.runtime.ros2 import messages
 
         self._reader = dds.reader(self.topic, getattr(messages, self.message))
         self._pending = _first(self._reader, self.timeout_s, f"{self.message} on {self.topic}")
@@ -305,7 +294,7 @@ class Ros2HandTracker(HandTracker):
 
     def read(self, now_s: float) -> HandSample | None:
         self._require_connected()
-        samples, self._pending = self._pending + _taken(self._reader), []
+        samples, self._pending = self._pending + dds.take(self._reader), []
         if not samples:
             return None
         self.count += len(samples)

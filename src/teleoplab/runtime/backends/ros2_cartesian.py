@@ -23,8 +23,9 @@ from teleoplab.runtime.backends.jt_cartesian import (
     Quat,
 )
 from teleoplab.runtime.backends.ros1 import STALE, WAIT
-from teleoplab.runtime.backends.ros2 import Ros2Time, _first, _taken, _wait_matched
+from teleoplab.runtime.backends.ros2 import Ros2Time, _first, _wait_matched
 from teleoplab.runtime.registry import BackendContext
+from teleoplab.runtime.ros2 import dds
 
 
 def parse_box(text: str) -> list[list[float]] | None:
@@ -98,7 +99,6 @@ class Ros2CartesianArm(JTCartesianArm):
         self._newest: Any = None
 
     def _wait_first_state(self) -> Any:
-        from teleoplab.runtime.ros2 import dds
         from teleoplab.runtime.ros2.messages import PoseStamped
 
         self._reader = dds.reader(self.topics[2], PoseStamped)
@@ -106,7 +106,7 @@ class Ros2CartesianArm(JTCartesianArm):
         return self._newest
 
     def _newest_state(self) -> Any:
-        samples = _taken(self._reader)
+        samples = dds.take(self._reader)
         if samples:
             self._newest = samples[-1]
         return self._newest
@@ -115,7 +115,6 @@ class Ros2CartesianArm(JTCartesianArm):
         return self.workspace
 
     def _open_commands(self) -> None:
-        from teleoplab.runtime.ros2 import dds
         from teleoplab.runtime.ros2.messages import Float64MultiArray, PoseStamped
 
         self._writers = (

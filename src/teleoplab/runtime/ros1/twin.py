@@ -1,5 +1,6 @@
-"""The PR2 twin: teleoplab's MuJoCo PR2 as a ROS 1 node on the PR2's own topics (Gazebo's role in
-chapter 3).
+"""The PR2 twin: teleoplab's MuJoCo PR2 as a ROS node on the PR2's own topics (Gazebo's role in
+chapter 3), over ROS 1 (rospy) or ROS 2 (DDS): the transport is a
+:class:`~teleoplab.runtime.ros1.twin_link.TwinLink` (``teleoplab ros twin --ros2``).
 
 One 1 kHz wall-clock loop steps the ``sim`` backends a session would use (an arm of
 :data:`~teleoplab.runtime.ros1.twin_arms.TWIN_ARMS`: the planar arm's MuJoCo twin under
@@ -22,13 +23,13 @@ With ``foxglove_port`` the twin's scene is served live to a Foxglove viewer on t
 (:mod:`.twin_view`, the session's 3-D view).
 
 A session against the twin is a session against a PR2: ``teleoplab run --robot ros1`` (planar)
-or ``--robot ros1_cartesian`` (``teleoplab ros twin --robot cartesian``).
+or ``--robot ros1_cartesian`` (``teleoplab ros twin --robot cartesian``); over ROS 2 the
+``ros2`` backends.
 """
 
 from __future__ import annotations
 
 import collections
-import io
 import math
 import threading
 from dataclasses import dataclass, field
@@ -43,8 +44,8 @@ from teleoplab.runtime.backends.sim_grasp import SimGripper
 from teleoplab.runtime.clock import WallClock
 from teleoplab.runtime.devices import GripperCommand
 from teleoplab.runtime.registry import BackendContext
-from teleoplab.runtime.ros1.node import ensure_node, publisher, subscriber
-from teleoplab.runtime.ros1.twin_arms import QUEUE, TWIN_ARMS
+from teleoplab.runtime.ros1.twin_arms import TWIN_ARMS
+from teleoplab.runtime.ros1.twin_link import Ros1Link, TwinLink
 from teleoplab.runtime.ros1.twin_view import TwinView
 
 SKIP_AFTER_S = 0.01  # a tick this late: the ticks missed meanwhile are skipped, not caught up
@@ -80,10 +81,12 @@ class PR2Twin:
         spin_s: float = 6e-4,
         robot: str = "planar",
         foxglove_port: int | None = None,
+        link: TwinLink | None = None,
     ) -> None:
         if robot not in TWIN_ARMS:
             raise ConfigError(f"the twin's robot is one of {sorted(TWIN_ARMS)}, got {robot!r}")
         context = BackendContext(period_s=period_s, seed=seed)
+        self.link: TwinLink = link if link is not None else Ros1Link()
         self.period_s = float(period_s)
         self.spin_s = float(spin_s)  # the wall clock's spin before each deadline
         self.arm = TWIN_ARMS[robot](context)  # first: the gripper's station finds it
@@ -112,28 +115,23 @@ class PR2Twin:
         self.stats.gripper_commands += 1
 
     def _connect(self) -> None:
-        ensure_node("pr2_twin")
-        from sensor_msgs.msg import JointState
-
-        from teleoplab.runtime.ros1.messages import pr2_messages
-
-        m = self.messages = pr2_messages()
-
+        link = self.link
+        link.open()
+        m = self.messages = link.msgs
         self._pubs = {
-            "joints": publisher(topics.JOINT_STATES, JointState, QUEUE),
-            "gripper": publisher(topics.GRIPPER_STATE, m.JointControllerState, QUEUE),
-            "accel": publisher(topics.ACCELEROMETER, m.AccelerometerState, QUEUE),
-            "pressure": publisher(topics.PRESSURE, m.PressureState, QUEUE),
+            "joints": link.publisher(topics.JOINT_STATES, m.JointState),
+            "gripper": link.publisher(topics.GRIPPER_STATE, m.JointControllerState),
+            "accel": link.publisher(topics.ACCELEROMETER, m.AccelerometerState),
+            "pressure": link.publisher(topics.PRESSURE, m.PressureState),
         }
-        self._subs = [subscriber(topics.GRIPPER_COMMAND, m.Pr2GripperCommand, self._on_gripper)]
-        self.arm.connect()
+        link.subscribe(topics.GRIPPER_COMMAND, m.Pr2GripperCommand, self._on_gripper)
+        self.arm.connect(link)
         self.arm.device.connect()
         self.gripper.connect()
-        self._joint_msg = JointState(name=[*self.arm.joint_names, topics.GRIPPER_JOINT])
+        self._joint_msg = m.JointState(name=[*self.arm.joint_names, topics.GRIPPER_JOINT])
 
     def _close(self) -> None:
-        for handle in (*self._subs, *self._pubs.values()):
-            handle.unregister()
+        self.link.close()
         self.arm.close()
         self.gripper.close()
         if self.view is not None:
@@ -168,11 +166,9 @@ class PR2Twin:
     def _warm_up(self) -> None:
         """A tick's work once before the clock starts: the first message of each type and the
         sensor kernels' first call cost milliseconds, which would make tick 0 late."""
-        for handle in self._pubs.values():
-            handle.get_num_connections()
         grip = self.gripper.read(0.0)
         self._pd(grip.aperture_m, grip.velocity_m_s)
-        self._joint_msg.serialize(io.BytesIO())
+        self.link.warm(self._joint_msg)
 
     def _record_lateness(self, late_s: float) -> None:
         s = self.stats
@@ -183,14 +179,13 @@ class PR2Twin:
         s.worst_late_s = max(s.worst_late_s, late_s)
 
     def _tick(self, t: float, last_pressure_stamp: float) -> float:
+        self.link.poll()  # commands that came since the last tick (ROS 2; ROS 1: its threads)
         arm_q = self.arm.step(t)
         self.stats.arm_commands = self.arm.commands
         grip = self.gripper.read(t)
         self.gripper.command(self._pd(grip.aperture_m, grip.velocity_m_s), t)
         self.gripper.advance(t)
-        import rospy
-
-        stamp = rospy.Time.now()  # when measured: the tick's time, or later if the tick is late
+        stamp = self.link.now()  # when measured: the tick's time, or later if the tick is late
         self._publish_joints(stamp, arm_q, grip.aperture_m, grip.effort_n)
         self.arm.publish(stamp)
         self._publish_gripper(stamp, grip)
@@ -215,39 +210,36 @@ class PR2Twin:
     ) -> None:
         msg = self._joint_msg
         msg.header.stamp = stamp
-        msg.position = [*arm_q, aperture_m]
-        msg.effort = [*self.arm.efforts, effort_n]
+        msg.position = [*arm_q, float(aperture_m)]
+        msg.effort = [*self.arm.efforts, float(effort_n)]
         self._pubs["joints"].publish(msg)
 
     def _publish_gripper(self, stamp: Any, grip: Any) -> None:
         m = self.messages
         state = m.JointControllerState(
             set_point=self._grip_target[0],
-            process_value=grip.aperture_m,
-            process_value_dot=grip.velocity_m_s,
-            error=grip.aperture_m - self._grip_target[0],
+            process_value=float(grip.aperture_m),
+            process_value_dot=float(grip.velocity_m_s),
+            error=float(grip.aperture_m - self._grip_target[0]),
             time_step=self.period_s,
-            command=grip.effort_n,
+            command=float(grip.effort_n),
             p=PR2_GRIPPER_KP_N_PER_M,
             d=PR2_GRIPPER_KD_N_S_PER_M,
         )
         state.header.stamp = stamp
         self._pubs["gripper"].publish(state)
         if self.publish_accel:
-            from geometry_msgs.msg import Vector3
-
-            accel = m.AccelerometerState(samples=[Vector3(*row) for row in grip.accel_m_s2])
+            rows = grip.accel_m_s2.tolist()
+            accel = m.AccelerometerState(samples=[m.Vector3(*row) for row in rows])
             accel.header.stamp = stamp
             self._pubs["accel"].publish(accel)
 
     def _publish_pressure(self, grip: Any) -> None:
-        import rospy
-
         msg = self.messages.PressureState(
             l_finger_tip=pressure_counts(grip.pressure_left_n),
             r_finger_tip=pressure_counts(grip.pressure_right_n),
         )
-        msg.header.stamp = rospy.Time.now()
+        msg.header.stamp = self.link.now()
         self._pubs["pressure"].publish(msg)
         self.stats.pressure_frames += 1
 

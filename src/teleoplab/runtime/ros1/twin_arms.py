@@ -37,10 +37,19 @@ from teleoplab.runtime.backends.sim_pr2_arm import TABLE_BOX_M, SimPR2Arm
 from teleoplab.runtime.cartesian import FRAME
 from teleoplab.runtime.devices import CartesianCommand, JointCommand
 from teleoplab.runtime.registry import BackendContext
-from teleoplab.runtime.ros1.node import publisher, subscriber
+from teleoplab.runtime.ros1.twin_link import TwinLink
 from teleoplab.sim.pr2_description import JOINT_NAMES
 
-QUEUE = 8  # messages a slow subscriber may fall behind before it loses the oldest
+
+def _jt_topics(link: TwinLink, box: list[list[float]], on_pose: Any, on_posture: Any) -> Any:
+    """The JT Cartesian controller's topics: the box as the parameter ``r_cart/workspace_m``,
+    ``state/x``'s publisher and its message, the pose and posture subscriptions."""
+    m = link.msgs
+    link.set_param(topics.CART_WORKSPACE_PARAM, box)
+    state = link.publisher(topics.CART_STATE_X, m.PoseStamped)
+    link.subscribe(topics.CART_COMMAND_POSE, m.PoseStamped, on_pose)
+    link.subscribe(topics.CART_COMMAND_POSTURE, m.Float64MultiArray, on_posture)
+    return state, m.PoseStamped()
 
 
 class PlanarTwinArm:
@@ -54,7 +63,6 @@ class PlanarTwinArm:
         self.commands = 0
         self.efforts: list[float] = [0.0] * len(self.joint_names)  # joint_states' efforts [N m]
         self._target: tuple[float, float] | None = None
-        self._handles: list[Any] = []
 
     def _on_command(self, msg: Any) -> None:
         if not msg.points:
@@ -68,10 +76,8 @@ class PlanarTwinArm:
         self._target = (float(pan) + math.pi / 2, -float(flex))
         self.commands += 1
 
-    def connect(self) -> None:
-        from trajectory_msgs.msg import JointTrajectory
-
-        self._handles = [subscriber(topics.ARM_COMMAND, JointTrajectory, self._on_command)]
+    def connect(self, link: TwinLink) -> None:
+        link.subscribe(topics.ARM_COMMAND, link.msgs.JointTrajectory, self._on_command)
 
     def step(self, t: float) -> list[float]:
         """Command the newest target, advance, read: the joints' positions for joint_states."""
@@ -86,9 +92,7 @@ class PlanarTwinArm:
         pass  # joint_states is all the arm controller reports
 
     def close(self) -> None:
-        for handle in self._handles:
-            handle.unregister()
-        self.device.close()
+        self.device.close()  # the link leaves the topics
 
 
 class CartesianTwinArm:
@@ -104,7 +108,6 @@ class CartesianTwinArm:
         self.postures = 0
         self.posture_rad: tuple[float, ...] = ()
         self._target: tuple[float, float, float] | None = None
-        self._handles: list[Any] = []
         self._state: Any = None
 
     def _on_pose(self, msg: Any) -> None:
@@ -118,19 +121,9 @@ class CartesianTwinArm:
         self.posture_rad = tuple(float(v) for v in msg.data)
         self.postures += 1
 
-    def connect(self) -> None:
-        import rospy
-        from geometry_msgs.msg import PoseStamped
-        from std_msgs.msg import Float64MultiArray
-
-        rospy.set_param(topics.CART_WORKSPACE_PARAM, [list(a) for a in self.device.workspace])
-        self._state = publisher(topics.CART_STATE_X, PoseStamped, QUEUE)
-        self._handles = [
-            self._state,
-            subscriber(topics.CART_COMMAND_POSE, PoseStamped, self._on_pose),
-            subscriber(topics.CART_COMMAND_POSTURE, Float64MultiArray, self._on_posture),
-        ]
-        self._msg = PoseStamped()
+    def connect(self, link: TwinLink) -> None:
+        box = [[float(v) for v in a] for a in self.device.workspace]
+        self._state, self._msg = _jt_topics(link, box, self._on_pose, self._on_posture)
         self._msg.header.frame_id = FRAME
         self._msg.pose.orientation.w = 1.0
 
@@ -140,7 +133,7 @@ class CartesianTwinArm:
         self.device.advance(t)
         hand = self.device.read(t)
         p = self._msg.pose.position
-        p.x, p.y, p.z = hand.x_m, hand.y_m, hand.z_m
+        p.x, p.y, p.z = float(hand.x_m), float(hand.y_m), float(hand.z_m)
         return []
 
     def publish(self, stamp: Any) -> None:
@@ -148,9 +141,7 @@ class CartesianTwinArm:
         self._state.publish(self._msg)
 
     def close(self) -> None:
-        for handle in self._handles:
-            handle.unregister()
-        self.device.close()
+        self.device.close()  # the link leaves the topics
 
 
 #: ``JTCartesianController::update`` publishes its state every 10th cycle (``loop_count_ % 10``,
@@ -197,7 +188,6 @@ class PR2ArmTwinArm:
         self._target: tuple[tuple[float, float, float], tuple[float, ...]] | None = None
         self._posture: tuple[float, ...] | None = None
         self._free = np.zeros(len(self.joint_names), dtype=bool)
-        self._handles: list[Any] = []
         self._state: Any = None
         self._ticks = 0
         sc = self.device.station.scene
@@ -225,23 +215,12 @@ class PR2ArmTwinArm:
         self._posture = q
         self.postures += 1
 
-    def connect(self) -> None:
-        import rospy
-        from geometry_msgs.msg import PoseStamped
-        from std_msgs.msg import Float64MultiArray
-
+    def connect(self, link: TwinLink) -> None:
         root = self._root_pos  # the root's axes are the table's (the PR2 faces +x)
         box = [
             [float(lo - o), float(hi - o)] for (lo, hi), o in zip(TABLE_BOX_M, root, strict=True)
         ]
-        rospy.set_param(topics.CART_WORKSPACE_PARAM, box)
-        self._state = publisher(topics.CART_STATE_X, PoseStamped, QUEUE)
-        self._handles = [
-            self._state,
-            subscriber(topics.CART_COMMAND_POSE, PoseStamped, self._on_pose),
-            subscriber(topics.CART_COMMAND_POSTURE, Float64MultiArray, self._on_posture),
-        ]
-        self._msg = PoseStamped()
+        self._state, self._msg = _jt_topics(link, box, self._on_pose, self._on_posture)
         self._msg.header.frame_id = JT_ROOT
 
     def _apply(self, t: float) -> None:
@@ -293,9 +272,7 @@ class PR2ArmTwinArm:
         self._state.publish(msg)
 
     def close(self) -> None:
-        for handle in self._handles:
-            handle.unregister()
-        self.device.close()
+        self.device.close()  # the link leaves the topics
 
 
 TwinArm = PlanarTwinArm | CartesianTwinArm | PR2ArmTwinArm

@@ -96,6 +96,17 @@ def _topic(name: str, cls: type) -> Any:
     return topic
 
 
+TAKE = 64  # samples taken from a reader at a time at most (64 ms of a 1 kHz stream)
+
+
+def take(reader: Any) -> list[Any]:
+    """Every sample with data the reader holds, oldest first (all taken from it); a writer
+    leaving shows up as an ``InvalidSample`` (no data), skipped."""
+    from cyclonedds.internal import InvalidSample
+
+    return [s for s in reader.take(TAKE) if not isinstance(s, InvalidSample)]
+
+
 def writer(name: str, cls: type) -> Any:
     from cyclonedds.pub import DataWriter
 
@@ -108,4 +119,4 @@ def reader(name: str, cls: type) -> Any:
     return DataReader(participant(), _topic(name, cls), qos=default_qos())
 
 
-__all__ = ["DEFAULT_DEPTH", "dds_topic", "default_qos", "participant", "reader", "writer"]
+__all__ = ["DEFAULT_DEPTH", "dds_topic", "default_qos", "participant", "reader", "take", "writer"]
