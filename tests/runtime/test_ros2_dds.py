@@ -5,6 +5,7 @@ definitions and, for the PR2's types, from their ``.msg`` files), and the ``ros2
 
 from __future__ import annotations
 
+import threading
 import time
 from collections.abc import Callable
 
@@ -191,3 +192,47 @@ def test_the_ros2_gripper_and_cartesian_arm_talk_to_another_process(ros2_world: 
         _until(lambda: arm.read(clock.now_s()).x_m == pytest.approx(0.05), "the hand")
     _until(lambda: ros2_world.commands["gripper"][-1] == [sent.setpoint_m, 0.0],
            "closed, the gripper's motor is off")  # fmt: skip
+
+
+def test_the_twin_serves_the_ros2_backends_over_dds(ros2_world: Ros2World) -> None:
+    """``teleoplab ros twin --ros2``: the same twin as over ROS 1, its link DDS (here in this
+    process, under the namespace ``twin``): the gripper reads its sensors and is obeyed, the
+    planar arm goes where it is sent."""
+    from teleoplab.runtime.clock import WallClock
+    from teleoplab.runtime.devices import GripperCommand, JointCommand
+    from teleoplab.runtime.registry import BackendContext, create_device
+    from teleoplab.runtime.ros1.twin import PR2Twin
+    from teleoplab.runtime.ros2.twin_link import DdsLink
+
+    twin = PR2Twin(spin_s=0.0, link=DdsLink("twin"))
+    serving = threading.Thread(target=twin.run, args=(120.0,), daemon=True)
+    serving.start()
+    ns = "twin/"
+    try:
+        gripper = create_device("gripper", "ros2", BackendContext(), connect_timeout_s=30.0,
+                                command_topic=ns + topics.GRIPPER_COMMAND,
+                                state_topic=ns + topics.GRIPPER_STATE,
+                                pressure_topic=ns + topics.PRESSURE,
+                                accelerometer_topic=ns + topics.ACCELEROMETER)  # fmt: skip
+        arm = create_device("robot", "ros2", BackendContext(), connect_timeout_s=30.0,
+                            command_topic=ns + topics.ARM_COMMAND,
+                            joint_states_topic=ns + topics.JOINT_STATES)  # fmt: skip
+        clock = WallClock(spin_s=0.0)
+        with gripper, arm:
+            clock.start()
+            gripper.on_start(clock)
+            arm.on_start(clock)
+            grip = gripper.read(clock.now_s())
+            assert grip.valid and grip.pressure_left_n.shape == (22,)
+            gripper.command(GripperCommand(0.02, 30.0), clock.now_s())
+            _until(lambda: twin.stats.gripper_commands > 0, "the twin got no gripper command")
+            start = arm.read(clock.now_s())
+            assert start.valid
+            target = (start.q0_rad - 0.1, start.q1_rad + 0.1)
+            arm.command(JointCommand(*target), clock.now_s())
+            _until(lambda: twin.stats.arm_commands > 0, "the twin got no arm command")
+            _until(lambda: abs(arm.read(clock.now_s()).q0_rad - target[0]) < 0.02, "the arm")
+    finally:
+        twin.stop()
+        serving.join(timeout=30)
+    assert not serving.is_alive()
