@@ -3,12 +3,11 @@
 The same device interfaces as the ``sim`` backends, on the PR2's topics and message types
 (:mod:`teleoplab.arm.pr2_topics`; every name an option):
 
-* ``robot.ros1`` — the planar arm of chapters 2-3 at joint level: each command is a
-  ``trajectory_msgs/JointTrajectory`` of one point for the seven joints of
-  ``r_arm_controller`` (the planar angles on shoulder pan and elbow flex, the upper arm rolled
-  to the elbow-out plane, the rest straight: :func:`teleoplab.arm.to_pr2_joints`), reached
-  ``time_from_start_s`` later; ``sensor_msgs/JointState`` comes back;
-* ``gripper.ros1`` — ``pr2_controllers_msgs/Pr2GripperCommand`` out, ``JointControllerState``
+* ``robot.ros1`` — the planar arm of chapters 2-3 at joint level
+  (:mod:`~teleoplab.runtime.backends.pr2_joint_arm`): ``trajectory_msgs/JointTrajectory`` to
+  ``r_arm_controller``, ``sensor_msgs/JointState`` back;
+* ``gripper.ros1`` — (:mod:`~teleoplab.runtime.backends.pr2_gripper`)
+  ``pr2_controllers_msgs/Pr2GripperCommand`` out, ``JointControllerState``
   back, the fingertip arrays (``pr2_msgs/PressureState``, raw counts scaled by
   ``pressure_n_per_count``) and the wrist accelerometer (``pr2_msgs/AccelerometerState``, up
   to four 3 kHz samples a message, re-cut into the three a tick the renderer takes);
@@ -26,24 +25,18 @@ import threading
 import time
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
-from teleoplab.arm import PR2_RIGHT_ARM, PlanarArm, to_pr2_joints
 from teleoplab.arm import pr2_topics as topics
 from teleoplab.errors import DeviceError
-from teleoplab.runtime.arm_control import ArmController, fk
 from teleoplab.runtime.backend_spec import BackendSpec, Option
 from teleoplab.runtime.backends.pr2_gripper import (
     GRIPPER_OPTIONS,
     AccelSamples,
     PR2Gripper,
 )
+from teleoplab.runtime.backends.pr2_joint_arm import JOINT_LEVEL_OPTIONS, PR2JointArm
 from teleoplab.runtime.devices import (
-    ArmState,
     HandSample,
     HandTracker,
-    JointCommand,
-    RobotArm,
 )
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.ros1.node import MasterWatch, RosTime, ensure_node, publisher, subscriber
@@ -92,159 +85,57 @@ def _wait_subscribed(pub: Any, timeout_s: float, what: str) -> None:
         time.sleep(0.01)
 
 
-# the joint-level arm's topics and timing, over ROS 1 and over ROS 2 (backends.ros2)
-JOINT_LEVEL_OPTIONS = (
-    Option("command_topic", str, topics.ARM_COMMAND, "trajectory_msgs/JointTrajectory"),
-    Option("joint_states_topic", str, topics.JOINT_STATES, "sensor_msgs/JointState"),
-    Option(
-        "time_from_start_s",
-        float,
-        0.01,
-        "each command's point is reached this long after it is sent",
-        "s",
-        gt=0.0,
-    ),
-)
-
-
-class RosArm(RobotArm[JointCommand, ArmState]):
-    """The PR2's right arm in the planar configuration of 3.2.1, through ``r_arm_controller``."""
+class RosArm(PR2JointArm):
+    """The PR2's right arm at joint level over rospy (:class:`~teleoplab.runtime.backends.
+    pr2_joint_arm.PR2JointArm`: the messages' meaning); it watches the ROS master."""
 
     SPEC = BackendSpec(
         "the PR2's right arm over ROS 1 at joint level (chapters 2-3): JointTrajectory "
         "commands to r_arm_controller, joint_states back (needs rospy)",
-        options=(
-            *JOINT_LEVEL_OPTIONS,
-            Option("arm", PlanarArm, None, "the arm's geometry (default: the PR2 right arm)"),
-            STALE,
-            WAIT,
-        ),
+        options=(*JOINT_LEVEL_OPTIONS, STALE, WAIT),
         clock="wall",
         needs=("ros1",),
     )
-    dims = 2
-
-    def __init__(
-        self,
-        context: BackendContext,
-        *,
-        command_topic: str = topics.ARM_COMMAND,
-        joint_states_topic: str = topics.JOINT_STATES,
-        time_from_start_s: float = 0.01,
-        arm: PlanarArm | None = None,
-        stale_after_s: float = 0.1,
-        connect_timeout_s: float = 5.0,
-    ) -> None:
-        super().__init__()
-        self.arm = arm or PR2_RIGHT_ARM
-        self.topics = (command_topic, joint_states_topic)
-        self.time_from_start_s = float(time_from_start_s)
-        self.stale_after_s, self.timeout_s = float(stale_after_s), float(connect_timeout_s)
-        self._lo = (self.arm.shoulder_limits_rad[0], self.arm.elbow_limits_rad[0])
-        self._hi = (self.arm.shoulder_limits_rad[1], self.arm.elbow_limits_rad[1])
-        self._states = _Latest()
-        self._time = RosTime()
-        self._index: tuple[int, int] | None = None
-        self._last = ArmState(0.0, 0.0, 0.0, 0.0, 0.0, False)
-        self._seen: Any = None  # the JointState message last read
-        self.malformed = 0  # messages that lacked the arm's joints
-        self._fault = ""
-        self._master = MasterWatch()
-        self._sub: Any = None
-        self._pub: Any = None
-
-    def controller(self) -> ArmController:
-        return ArmController(self.arm)
+    TIME = RosTime
 
     def _open(self) -> None:
         ensure_node()
         from sensor_msgs.msg import JointState
         from trajectory_msgs.msg import JointTrajectory
 
+        self._states, self._master = _Latest(), MasterWatch()
         self._pub = publisher(self.topics[0], JointTrajectory)
         self._sub = subscriber(self.topics[1], JointState, self._states)
-        msg = self._states.wait(self.timeout_s, f"sensor_msgs/JointState on {self.topics[1]}")
-        names = list(msg.name)
-        try:
-            self._index = (names.index(topics.R_ARM_JOINTS[0]), names.index(topics.R_ARM_JOINTS[3]))
-        except ValueError:
-            raise DeviceError(
-                f"{self.topics[1]} has no {topics.R_ARM_JOINTS[0]} or {topics.R_ARM_JOINTS[3]}"
-                f" (it names {names[:8]})"
-            ) from None
+        self._check_first(
+            self._states.wait(self.timeout_s, f"sensor_msgs/JointState on {self.topics[1]}")
+        )
         _wait_subscribed(self._pub, self.timeout_s, "the arm's JointTrajectory commands")
         self._master.start()
 
-    def on_start(self, clock: Clock) -> None:
-        self._time.on_start(clock)
+    def _newest(self) -> Any:
+        return self._states.msg
 
-    def read(self, now_s: float) -> ArmState:
-        self._require_connected()
-        msg = self._states.msg
-        if msg is self._seen:
-            return self._aged(now_s)
-        self._seen = msg
-        i, j = self._index or (0, 0)
-        t = max(min(self._time.session_s(msg.header.stamp), now_s), self._last.t_s)
-        if len(msg.position) <= max(i, j):  # malformed: not the joints it named at connect
-            self.malformed += 1
-            last = self._last
-            self._last = ArmState(t, last.q0_rad, last.q1_rad, last.x_m, last.y_m, False)
-            return self._last
-        q0 = float(msg.position[i]) + math.pi / 2  # q1 = pan + pi/2 (teleoplab.arm.pr2)
-        q1 = -float(msg.position[j])  # q2 = -flex
-        x, y = fk(self.arm, q0, q1)
-        valid = math.isfinite(x) and math.isfinite(y)
-        self._last = ArmState(t, q0, q1, x, y, valid)
-        return self._aged(now_s)
+    def _link_fault(self) -> str:
+        if self._master.alive:
+            return ""
+        return f"the ROS master at {self._master.uri} stopped answering"
 
-    def _aged(self, now_s: float) -> ArmState:
-        last = self._last
-        if now_s - last.t_s > self.stale_after_s:
-            self._fault = f"no {self.topics[1]} for {self.stale_after_s} s (the robot stopped)"
-        elif not self._master.alive:
-            self._fault = f"the ROS master at {self._master.uri} stopped answering"
-        else:
-            self._fault = "" if last.valid else f"malformed {self.topics[1]}"
-            return last
-        return ArmState(last.t_s, last.q0_rad, last.q1_rad, last.x_m, last.y_m, False)
-
-    @property
-    def fault(self) -> str:
-        return self._fault
-
-    def command(self, cmd: JointCommand, now_s: float) -> JointCommand:
-        self._require_connected()
-        q0 = min(max(cmd.q0_rad, self._lo[0]), self._hi[0])
-        q1 = min(max(cmd.q1_rad, self._lo[1]), self._hi[1])
-        self._publish(q0, q1, now_s)
-        return JointCommand(q0, q1)
-
-    def _publish(self, q0: float, q1: float, now_s: float) -> None:
+    def _write(self, positions_rad: list[float], now_s: float) -> None:
         import rospy
         from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-        joints = to_pr2_joints(np.array([q0, q1]))
-        positions = [float(joints.get(name, 0.0)) for name in topics.R_ARM_JOINTS]
         point = JointTrajectoryPoint(
-            positions=positions, time_from_start=rospy.Duration.from_sec(self.time_from_start_s)
+            positions=positions_rad,
+            time_from_start=rospy.Duration.from_sec(self.time_from_start_s),
         )
         msg = JointTrajectory(joint_names=list(topics.R_ARM_JOINTS), points=[point])
         msg.header.stamp = self._time.stamp(now_s)
         self._pub.publish(msg)
 
-    def _close(self) -> None:
-        """Hold the arm where it was last measured, then leave the topics."""
+    def _leave(self) -> None:
         self._master.stop()
-        last = self._last
-        try:
-            if last.valid and self._pub is not None:
-                self._publish(last.q0_rad, last.q1_rad, last.t_s)
-        finally:
-            for handle in (self._sub, self._pub):
-                if handle is not None:
-                    handle.unregister()
-            self._sub = self._pub = None
+        for handle in (self._sub, self._pub):
+            handle.unregister()
 
 
 class RosGripper(PR2Gripper):

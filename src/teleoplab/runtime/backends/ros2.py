@@ -1,12 +1,12 @@
-"""``ros2`` backends: the planar arm and a mocap hand over ROS 2's DDS, without ROS 2 installed.
+"""``ros2`` backends: the arm, the gripper and a mocap hand over ROS 2's DDS, no ROS 2 installed.
 
 The ``ros1`` backends' topics and meaning (:mod:`teleoplab.runtime.backends.ros1`), spoken as a
 ROS 2 node speaks them (:mod:`teleoplab.runtime.ros2.dds`: ``rt/`` topics, ``pkg::msg::dds_::
 Type_`` types, ROS 2's default QoS, loopback only):
 
-* ``robot.ros2`` — ``trajectory_msgs/JointTrajectory`` of one point for the seven joints of
-  ``r_arm_controller`` out (:func:`teleoplab.arm.to_pr2_joints`), ``sensor_msgs/JointState``
-  back (``r_shoulder_pan_joint`` and ``r_elbow_flex_joint`` found by name);
+* ``robot.ros2`` — ``trajectory_msgs/JointTrajectory`` out, ``sensor_msgs/JointState`` back,
+  meaning what they mean over ROS 1 (:class:`~teleoplab.runtime.backends.pr2_joint_arm.
+  PR2JointArm`); the Cartesian arm is :mod:`.ros2_cartesian`;
 * ``gripper.ros2`` — ``Pr2GripperCommand`` out, ``JointControllerState``, ``PressureState``
   and ``AccelerometerState`` back, meaning what they mean over ROS 1
   (:class:`~teleoplab.runtime.backends.pr2_gripper.PR2Gripper`);
@@ -22,28 +22,20 @@ import math
 import time
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
-from teleoplab.arm import PR2_RIGHT_ARM, to_pr2_joints
 from teleoplab.arm import pr2_topics as topics
-from teleoplab.arm.pr2 import from_pr2_joints
 from teleoplab.errors import DeviceError
-from teleoplab.runtime.arm_control import ArmController, fk
 from teleoplab.runtime.backend_spec import BackendSpec
 from teleoplab.runtime.backends.pr2_gripper import GRIPPER_OPTIONS, PR2Gripper
+from teleoplab.runtime.backends.pr2_joint_arm import JOINT_LEVEL_OPTIONS, PR2JointArm
 from teleoplab.runtime.backends.ros1 import (
-    JOINT_LEVEL_OPTIONS,
     POSE_OPTIONS,
     STALE,
     WAIT,
     pose_sample,
 )
 from teleoplab.runtime.devices import (
-    ArmState,
     HandSample,
     HandTracker,
-    JointCommand,
-    RobotArm,
 )
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.ros1.node import RosTime
@@ -91,8 +83,9 @@ def _wait_matched(writer: Any, timeout_s: float, what: str) -> None:
         time.sleep(0.005)
 
 
-class Ros2Arm(RobotArm[JointCommand, ArmState]):
-    """The PR2-style planar arm through ``r_arm_controller`` over ROS 2's DDS."""
+class Ros2Arm(PR2JointArm):
+    """The PR2-style planar arm through ``r_arm_controller`` over ROS 2's DDS
+    (:class:`~teleoplab.runtime.backends.pr2_joint_arm.PR2JointArm`: the messages' meaning)."""
 
     SPEC = BackendSpec(
         "the planar arm over ROS 2 (DDS, Cyclone DDS; no ROS 2 install): JointTrajectory "
@@ -101,101 +94,40 @@ class Ros2Arm(RobotArm[JointCommand, ArmState]):
         clock="wall",
         needs=("ros2",),
     )
-    dims = 2
-
-    def __init__(
-        self,
-        context: BackendContext,
-        *,
-        command_topic: str = topics.ARM_COMMAND,
-        joint_states_topic: str = topics.JOINT_STATES,
-        time_from_start_s: float = 0.01,
-        stale_after_s: float = 0.1,
-        connect_timeout_s: float = 5.0,
-    ) -> None:
-        super().__init__()
-        self.arm = PR2_RIGHT_ARM
-        self._lo = (self.arm.shoulder_limits_rad[0], self.arm.elbow_limits_rad[0])
-        self._hi = (self.arm.shoulder_limits_rad[1], self.arm.elbow_limits_rad[1])
-        self.topics = (command_topic, joint_states_topic)
-        self.time_from_start_s = float(time_from_start_s)
-        self.stale_after_s, self.timeout_s = float(stale_after_s), float(connect_timeout_s)
-        self._time = Ros2Time()
-        self._last = ArmState(0.0, 0.0, 0.0, 0.0, 0.0, False)
-        self._fault = ""
-        self._writer: Any = None
-        self._reader: Any = None
-        self._pending: list[Any] = []
-        self.received = 0  # joint states taken
-
-    def controller(self) -> ArmController:
-        return ArmController(self.arm)
+    TIME = Ros2Time
 
     def _open(self) -> None:
         from teleoplab.runtime.ros2.messages import JointState, JointTrajectory
 
         self._writer = dds.writer(self.topics[0], JointTrajectory)
         self._reader = dds.reader(self.topics[1], JointState)
-        self._pending = _first(self._reader, self.timeout_s, f"JointState on {self.topics[1]}")
-        self.received = len(self._pending)
+        first = _first(self._reader, self.timeout_s, f"JointState on {self.topics[1]}")
+        self.received = len(first)  # joint states taken
+        self._check_first(first[-1])
+        self._newest_msg = first[-1]
+        _wait_matched(self._writer, self.timeout_s, f"JointTrajectory on {self.topics[0]}")
 
-    def on_start(self, clock: Clock) -> None:
-        self._time.on_start(clock)
-
-    def read(self, now_s: float) -> ArmState:
-        self._require_connected()
-        samples, self._pending = self._pending + dds.take(self._reader), []
+    def _newest(self) -> Any:
+        samples = dds.take(self._reader)
         self.received += len(samples)
         if samples:
-            self._last = self._state(samples[-1], now_s)
-        last = self._last
-        if now_s - last.t_s > self.stale_after_s:
-            self._fault = f"no {self.topics[1]} for {self.stale_after_s} s (the robot stopped)"
-            return ArmState(last.t_s, last.q0_rad, last.q1_rad, last.x_m, last.y_m, False)
-        self._fault = "" if last.valid else f"malformed {self.topics[1]}"
-        return last
+            self._newest_msg = samples[-1]
+        return self._newest_msg
 
-    def _state(self, msg: Any, now_s: float) -> ArmState:
-        t = max(min(self._time.session_s(msg.header.stamp), now_s), self._last.t_s)
-        names = list(msg.name)
-        pan, flex = topics.R_ARM_JOINTS[0], topics.R_ARM_JOINTS[3]
-        if pan not in names or flex not in names or len(msg.position) < len(names):
-            last = self._last
-            return ArmState(t, last.q0_rad, last.q1_rad, last.x_m, last.y_m, False)
-        q = from_pr2_joints(msg.position[names.index(pan)], msg.position[names.index(flex)])
-        x, y = fk(self.arm, float(q[0]), float(q[1]))
-        return ArmState(t, float(q[0]), float(q[1]), x, y, math.isfinite(x) and math.isfinite(y))
-
-    @property
-    def fault(self) -> str:
-        return self._fault
-
-    def command(self, cmd: JointCommand, now_s: float) -> JointCommand:
-        self._require_connected()
-        lo, hi = self._lo, self._hi
-        sent = JointCommand(min(max(cmd.q0_rad, lo[0]), hi[0]), min(max(cmd.q1_rad, lo[1]), hi[1]))
-        self._publish(sent, now_s)
-        return sent
-
-    def _publish(self, sent: JointCommand, now_s: float) -> None:
+    def _write(self, positions_rad: list[float], now_s: float) -> None:
         from teleoplab.runtime.ros2 import messages
 
         m: Any = messages  # IDL structs: their field annotations are wire types, not for mypy
-        joints = to_pr2_joints(np.array([sent.q0_rad, sent.q1_rad]))
         ns = round(self.time_from_start_s * 1e9)
         point = m.JointTrajectoryPoint(
-            positions=[float(joints.get(n, 0.0)) for n in topics.R_ARM_JOINTS],
+            positions=positions_rad,
             time_from_start=m.Duration(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000),
         )
         self._writer.write(m.JointTrajectory(header=m.Header(stamp=self._time.stamp(now_s)),
                                            joint_names=list(topics.R_ARM_JOINTS),
                                            points=[point]))  # fmt: skip
 
-    def _close(self) -> None:
-        """Hold the arm where it was last measured."""
-        last = self._last
-        if last.valid and self._writer is not None:
-            self._publish(JointCommand(last.q0_rad, last.q1_rad), last.t_s)
+    def _leave(self) -> None:
         self._writer = self._reader = None
 
 
