@@ -3,8 +3,8 @@ topics as a ROS 2 PR2 driver and mocap bridge would (``python -m tests.runtime.r
 Q2``), every 2 ms: ``joint_states`` with the arm where the newest ``JointTrajectory`` point put
 it (it starts at planar ``Q1, Q2``), the gripper's ``JointControllerState`` (its gap going to the
 newest ``Pr2GripperCommand``'s position) and an ``AccelerometerState`` of three samples, the JT
-Cartesian controller's ``state/x`` (the hand where the newest ``command_pose`` put it, in
-:data:`CART_FRAME`); a hand ``PoseStamped`` every 8 ms and a ``PressureState`` (22 cells a
+Cartesian controller's ``state`` (its ``x`` the hand where the newest ``command_pose`` put it,
+in :data:`CART_FRAME`); a hand ``PoseStamped`` every 8 ms and a ``PressureState`` (22 cells a
 finger) every 40 ms. Each command it executes is printed on stdout, tagged (``arm`` and the
 seven positions, ``gripper`` position max_effort, ``pose`` x y z qx qy qz qw, ``posture`` and
 the seven angles). ``ROS_DOMAIN_ID`` keeps tests apart."""
@@ -135,7 +135,7 @@ def serve(q_rad: tuple[float, float], duration_s: float = 600.0) -> None:
         "gripper": dds.writer(topics.GRIPPER_STATE, m.JointControllerState),
         "accel": dds.writer(topics.ACCELEROMETER, m.AccelerometerState),
         "pressure": dds.writer(topics.PRESSURE, m.PressureState),
-        "state_x": dds.writer(topics.CART_STATE_X, m.PoseStamped),
+        "cart": dds.writer(topics.CART_STATE, m.JTCartesianControllerState),
     }
     robot = _Robot(q_rad)
     commands = [
@@ -160,7 +160,8 @@ def serve(q_rad: tuple[float, float], duration_s: float = 600.0) -> None:
         out["accel"].write(m.AccelerometerState(header, samples))
         h = robot.hand
         pose = m.Pose(m.Point(*h[:3]), m.Quaternion(*h[3:]))
-        out["state_x"].write(m.PoseStamped(m.Header(header.stamp, CART_FRAME), pose))
+        x = m.PoseStamped(m.Header(header.stamp, CART_FRAME), pose)
+        out["cart"].write(m.JTCartesianControllerState(m.Header(header.stamp, CART_FRAME), x))
         if k % 4 == 0:
             hand_x = 0.05 + 0.02 * math.sin(k / 100.0)
             out["hand"].write(m.PoseStamped(m.Header(header.stamp, "shoulder"),

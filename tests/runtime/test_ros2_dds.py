@@ -91,7 +91,16 @@ def _pairs():  # type: ignore[no-untyped-def]
     s = "std_msgs/msg/"
     rposture = t[s + "Float64MultiArray"](t[s + "MultiArrayLayout"](
         [t[s + "MultiArrayDimension"]("joints", 7, 7)], 0), f64(q7))  # fmt: skip
-    return ts, [(js, rjs, "sensor_msgs/msg/JointState"),
+    jt_name = "robot_mechanism_controllers/msg/JTCartesianControllerState"
+    tw, wr = m.Twist(m.Vector3(0.1, 0.2, 0.3), m.Vector3(-0.1, 0, 0)), m.Wrench(m.Vector3(1, 2, 3))
+    jt = m.JTCartesianControllerState(header, pose, pose, pose, tw, tw, tw, wr, q7, [], q7,
+                                      posture, posture)  # fmt: skip
+    v3 = t[g + "Vector3"]
+    rtw = t[g + "Twist"](v3(0.1, 0.2, 0.3), v3(-0.1, 0.0, 0.0))
+    rwr = t[g + "Wrench"](v3(1.0, 2.0, 3.0), v3(0.0, 0.0, 0.0))
+    rjt = t[jt_name](rheader, rpose, rpose, rpose, rtw, rtw, rtw, rwr, f64(q7), f64([], float),
+                     f64(q7), rposture, rposture)  # fmt: skip
+    return ts, [(js, rjs, "sensor_msgs/msg/JointState"), (jt, rjt, jt_name),
                 (traj, rtraj, "trajectory_msgs/msg/JointTrajectory"),
                 (pose, rpose, g + "PoseStamped"), (tf, rtf, g + "TransformStamped"),
                 (pressure, rpressure, "pr2_msgs/msg/PressureState"),
@@ -154,7 +163,7 @@ def _until(ok: Callable[[], bool], what: str) -> None:
 def test_the_ros2_gripper_and_cartesian_arm_talk_to_another_process(ros2_world: Ros2World) -> None:
     """The gripper's counts arrive as forces and its accelerometer as consecutive samples, its
     command reaches the robot; the Cartesian hand is commanded in the frame of its first
-    state/x (from where it started, clipped to the box) and reads back where it went."""
+    state's x (from where it started, clipped to the box) and reads back where it went."""
     from teleoplab.runtime.backends.pr2_gripper import TWIN_N_PER_COUNT
     from teleoplab.runtime.clock import WallClock
     from teleoplab.runtime.devices import CartesianCommand, GripperCommand

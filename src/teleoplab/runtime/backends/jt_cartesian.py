@@ -3,17 +3,19 @@
 Chapter 5 drove the PR2's right arm with a Jacobian-transpose Cartesian controller; it takes a
 hand pose on ``r_cart/command_pose`` (``geometry_msgs/PoseStamped``), a null-space posture of
 the seven joints on ``r_cart/command_posture`` (``std_msgs/Float64MultiArray``) and reports
-the hand on ``r_cart/state/x`` (:mod:`teleoplab.arm.pr2_topics`). :class:`JTCartesianArm` is
+the hand as the ``x`` (a ``geometry_msgs/PoseStamped``) of its state on ``r_cart/state``
+(``robot_mechanism_controllers/JTCartesianControllerState``; :mod:`teleoplab.arm.pr2_topics`).
+:class:`JTCartesianArm` is
 that device for any transport (``robot.ros1_cartesian``: rospy; ``robot.ros2_cartesian``:
 DDS); a subclass says how messages come and go and where the workspace box is stated.
 
-Commands are sent in the frame (``frame_id``, the controller's root link) of the first
-``state/x`` received; a command with an orientation (a pose tracker, ``quat_wxyz``) sends it,
-absolute in the root frame's axes; one without keeps the orientation of that first
-``state/x``, so the hand holds the attitude it had when the session started.
+Commands are sent in the frame (``frame_id``, the controller's root link) of the first state's
+``x``; a command with an orientation (a pose tracker, ``quat_wxyz``) sends it, absolute in the
+root frame's axes; one without keeps the orientation of that first ``x``, so the hand holds
+the attitude it had when the session started.
 
 Frame (option ``frame``): ``start`` (the default, §5.2.3's frame as ``robot.pr2-arm``'s):
-positions are metres from the hand's first ``state/x``, so a tracker centred at the hand's
+positions are metres from the hand's first ``x``, so a tracker centred at the hand's
 initial position (``--tracker sim`` for a 3-D robot) moves the hand from where it is;
 ``controller``: the root frame itself (a tracker already in it).
 """
@@ -41,7 +43,12 @@ Quat = tuple[float, float, float, float]
 CARTESIAN_TOPIC_OPTIONS = (
     Option("command_topic", str, topics.CART_COMMAND_POSE, "geometry_msgs/PoseStamped"),
     Option("posture_topic", str, topics.CART_COMMAND_POSTURE, "std_msgs/Float64MultiArray"),
-    Option("state_topic", str, topics.CART_STATE_X, "geometry_msgs/PoseStamped"),
+    Option(
+        "state_topic",
+        str,
+        topics.CART_STATE,
+        "robot_mechanism_controllers/JTCartesianControllerState (the hand: its x)",
+    ),
 )
 CARTESIAN_OPTIONS = (
     Option(
@@ -55,7 +62,7 @@ CARTESIAN_OPTIONS = (
         "frame",
         str,
         "start",
-        "start: metres from the hand's first state/x (5.2.3, as robot.pr2-arm); "
+        "start: metres from the hand's first state (5.2.3, as robot.pr2-arm); "
         "controller: the controller's root frame itself",
         choices=("start", "controller"),
     ),
@@ -123,18 +130,18 @@ class JTCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         self._seen: Any = None  # the state message last read
         self._fault = ""
         self._ctrl: CartesianController | None = None
-        self._first: Any = None  # the first state/x: its frame, attitude and (start) origin
+        self._first: Any = None  # the first x: its frame, attitude and (start) origin
         self.frame_id = ""
         self._hold_quat: Quat = (0.0, 0.0, 0.0, 1.0)  # x, y, z, w (the message's order)
 
     # -- the transport ---------------------------------------------------------------------
     @abstractmethod
     def _wait_first_state(self) -> Any:
-        """Subscribe to ``state/x`` and return its first message (within ``timeout_s``)."""
+        """Subscribe to the state and return its first ``x`` (within ``timeout_s``)."""
 
     @abstractmethod
     def _newest_state(self) -> Any:
-        """The newest ``state/x`` received (the same object if none came since)."""
+        """The newest state's ``x`` (the same object if no state came since)."""
 
     @abstractmethod
     def _workspace_box(self) -> Any:
@@ -163,7 +170,7 @@ class JTCartesianArm(RobotArm[CartesianCommand, CartesianState]):
     # -- the device ------------------------------------------------------------------------
     def controller(self) -> CartesianController:
         """The servo box, read the first time (the session asks before it connects the
-        devices; in frame ``start`` this waits for the first ``state/x``)."""
+        devices; in frame ``start`` this waits for the first state)."""
         if self._ctrl is None:
             if self.frame == "start":
                 self._first_state()
@@ -178,7 +185,7 @@ class JTCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         return self._ctrl
 
     def _first_state(self) -> None:
-        """Take the frame, attitude and (frame ``start``) origin of the first ``state/x``."""
+        """Take the frame, attitude and (frame ``start``) origin of the first state's ``x``."""
         if self._first is not None:
             return
         first = self._first = self._wait_first_state()

@@ -2,7 +2,9 @@
 over ROS 1.
 
 The device is :class:`~teleoplab.runtime.backends.jt_cartesian.JTCartesianArm` (the topics,
-frames and orientation rule); here rospy carries it. The box commands are clamped to is the ROS
+frames and orientation rule); here rospy carries it. The hand is the ``x`` of the controller's
+state, ``r_cart/state`` (``robot_mechanism_controllers/JTCartesianControllerState``, what
+``jt_cartesian_controller.cpp`` publishes at 100 Hz). The box commands are clamped to is the ROS
 parameter ``r_cart/workspace_m`` (``[[x0, x1], [y0, y1], [z0, z1]]`` in the root frame; the twin
 sets it to its servos' range). The arm watches the ROS master as ``robot.ros1`` does. Against
 ``teleoplab ros twin --robot pr2-arm`` the session is ``robot.pr2-arm``'s over ROS; against
@@ -23,6 +25,7 @@ from teleoplab.runtime.backends.jt_cartesian import (
 )
 from teleoplab.runtime.backends.ros1 import STALE, WAIT, _Latest, _wait_subscribed
 from teleoplab.runtime.registry import BackendContext
+from teleoplab.runtime.ros1.messages import pr2_messages
 from teleoplab.runtime.ros1.node import MasterWatch, RosTime, ensure_node, publisher, subscriber
 
 
@@ -31,7 +34,7 @@ class RosCartesianArm(JTCartesianArm):
 
     SPEC = BackendSpec(
         "the PR2's right arm over ROS 1 under its JT Cartesian controller (chapter 5): "
-        "PoseStamped targets on r_cart/command_pose, r_cart/state/x back; takes a 3-D "
+        "PoseStamped targets on r_cart/command_pose, the hand from r_cart/state; takes a 3-D "
         "tracker (needs rospy)",
         options=(
             *CARTESIAN_TOPIC_OPTIONS,
@@ -56,7 +59,7 @@ class RosCartesianArm(JTCartesianArm):
         *,
         command_topic: str = topics.CART_COMMAND_POSE,
         posture_topic: str = topics.CART_COMMAND_POSTURE,
-        state_topic: str = topics.CART_STATE_X,
+        state_topic: str = topics.CART_STATE,
         workspace_param: str = topics.CART_WORKSPACE_PARAM,
         posture_rad: str = "",
         frame: str = "start",
@@ -79,19 +82,20 @@ class RosCartesianArm(JTCartesianArm):
         self._master = MasterWatch()
         self._state_sub: Any = None
         self._handles: list[Any] = []
-        self._msg: Any = None  # the PoseStamped sent, in the first state/x's frame
+        self._msg: Any = None  # the PoseStamped sent, in the first state's frame
 
     def _wait_first_state(self) -> Any:
         ensure_node()
         from geometry_msgs.msg import PoseStamped
 
-        self._state_sub = subscriber(self.topics[2], PoseStamped, self._state)
-        first = self._state.wait(self.timeout_s, f"geometry_msgs/PoseStamped on {self.topics[2]}")
+        cls = pr2_messages().JTCartesianControllerState
+        self._state_sub = subscriber(self.topics[2], cls, self._state)
+        first = self._state.wait(self.timeout_s, f"{cls._type} on {self.topics[2]}").x
         self._msg = PoseStamped(header=first.header, pose=first.pose)  # its frame, its attitude
         return first
 
     def _newest_state(self) -> Any:
-        return self._state.msg
+        return self._state.msg.x
 
     def _workspace_box(self) -> Any:
         ensure_node()

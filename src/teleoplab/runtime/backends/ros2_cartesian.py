@@ -49,8 +49,8 @@ class Ros2CartesianArm(JTCartesianArm):
 
     SPEC = BackendSpec(
         "the PR2-style arm over ROS 2 (DDS, Cyclone DDS; no ROS 2 install) under a JT "
-        "Cartesian controller (chapter 5): PoseStamped targets, state/x back, the box given "
-        "as workspace_m; takes a 3-D tracker (needs cyclonedds)",
+        "Cartesian controller (chapter 5): PoseStamped targets, the hand from its state, the box "
+        "given as workspace_m; takes a 3-D tracker (needs cyclonedds)",
         options=(
             *CARTESIAN_TOPIC_OPTIONS,
             Option(
@@ -75,7 +75,7 @@ class Ros2CartesianArm(JTCartesianArm):
         *,
         command_topic: str = topics.CART_COMMAND_POSE,
         posture_topic: str = topics.CART_COMMAND_POSTURE,
-        state_topic: str = topics.CART_STATE_X,
+        state_topic: str = topics.CART_STATE,
         workspace_m: str = "",
         posture_rad: str = "",
         frame: str = "start",
@@ -99,17 +99,17 @@ class Ros2CartesianArm(JTCartesianArm):
         self._newest: Any = None
 
     def _wait_first_state(self) -> Any:
-        from teleoplab.runtime.ros2.messages import PoseStamped
+        from teleoplab.runtime.ros2.messages import JTCartesianControllerState as State
 
-        self._reader = dds.reader(self.topics[2], PoseStamped)
-        self._newest = _first(self._reader, self.timeout_s, f"PoseStamped on {self.topics[2]}")[-1]
-        return self._newest
+        self._reader = dds.reader(self.topics[2], State)
+        self._newest = _first(self._reader, self.timeout_s, f"the state on {self.topics[2]}")[-1]
+        return self._newest.x
 
     def _newest_state(self) -> Any:
         samples = dds.take(self._reader)
         if samples:
             self._newest = samples[-1]
-        return self._newest
+        return self._newest.x
 
     def _workspace_box(self) -> Any:
         return self.workspace

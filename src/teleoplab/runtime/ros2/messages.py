@@ -12,7 +12,8 @@ test_ros2_dds.py), which builds its types from ROS 2's own definitions. Only the
 The PR2's own types have no ROS 2 release. ``pr2_msgs`` was ported by the community
 (github.com/sarthou/pr2_common, branch ros2, commit df0310f: ``PressureState.msg`` and
 ``AccelerometerState.msg`` are the ROS 1 fields with ``std_msgs/Header``); no ROS 2 port of
-``pr2_controllers_msgs`` was found, so ``Pr2GripperCommand`` and ``JointControllerState`` are
+``pr2_controllers_msgs`` or ``robot_mechanism_controllers`` was found, so ``Pr2GripperCommand``,
+``JointControllerState`` and the JT Cartesian controller's ``JTCartesianControllerState`` are
 the ROS 1 definitions (``teleoplab/runtime/ros1/msg``) read as ROS 2 ``.msg`` files, as
 rosidl would build them (ROS 2's Header has no ``seq``). rosbags' types for the test are built
 from those same ``.msg`` files.
@@ -170,6 +171,37 @@ class JointControllerState(
     i_clamp: float64 = 0.0
 
 
+@dataclass
+class Twist(IdlStruct, typename="geometry_msgs::msg::dds_::Twist_"):
+    linear: Vector3 = field(default_factory=Vector3)
+    angular: Vector3 = field(default_factory=Vector3)
+
+
+@dataclass
+class Wrench(IdlStruct, typename="geometry_msgs::msg::dds_::Wrench_"):
+    force: Vector3 = field(default_factory=Vector3)
+    torque: Vector3 = field(default_factory=Vector3)
+
+
+@dataclass
+class JTCartesianControllerState(
+    IdlStruct, typename="robot_mechanism_controllers::msg::dds_::JTCartesianControllerState_"
+):
+    header: Header = field(default_factory=Header)
+    x: PoseStamped = field(default_factory=PoseStamped)
+    x_desi: PoseStamped = field(default_factory=PoseStamped)
+    x_desi_filtered: PoseStamped = field(default_factory=PoseStamped)
+    x_err: Twist = field(default_factory=Twist)
+    xd: Twist = field(default_factory=Twist)
+    xd_desi: Twist = field(default_factory=Twist)
+    F: Wrench = field(default_factory=Wrench)
+    tau_pose: sequence[float64] = field(default_factory=list)
+    tau_posture: sequence[float64] = field(default_factory=list)
+    tau: sequence[float64] = field(default_factory=list)
+    J: Float64MultiArray = field(default_factory=Float64MultiArray)
+    N: Float64MultiArray = field(default_factory=Float64MultiArray)
+
+
 #: ROS 2 type name -> class (what :mod:`teleoplab.runtime.ros2.dds` publishes them as)
 ROS2_TYPES: dict[str, type[IdlStruct]] = {
     "builtin_interfaces/msg/Time": Time,
@@ -192,6 +224,9 @@ ROS2_TYPES: dict[str, type[IdlStruct]] = {
     "pr2_msgs/msg/AccelerometerState": AccelerometerState,
     "pr2_controllers_msgs/msg/Pr2GripperCommand": Pr2GripperCommand,
     "pr2_controllers_msgs/msg/JointControllerState": JointControllerState,
+    "geometry_msgs/msg/Twist": Twist,
+    "geometry_msgs/msg/Wrench": Wrench,
+    "robot_mechanism_controllers/msg/JTCartesianControllerState": JTCartesianControllerState,
 }
 
 __all__ = [
@@ -200,6 +235,7 @@ __all__ = [
     "Duration",
     "Float64MultiArray",
     "Header",
+    "JTCartesianControllerState",
     "JointControllerState",
     "JointState",
     "JointTrajectory",
@@ -215,5 +251,7 @@ __all__ = [
     "Time",
     "Transform",
     "TransformStamped",
+    "Twist",
     "Vector3",
+    "Wrench",
 ]
