@@ -38,11 +38,9 @@ from teleoplab.runtime.backends.sim_pr2_arm import TABLE_BOX_M, SimPR2Arm
 from teleoplab.runtime.cartesian import FRAME
 from teleoplab.runtime.devices import CartesianCommand, JointCommand
 from teleoplab.runtime.registry import BackendContext
-from teleoplab.runtime.ros1.messages import pr2_messages
-from teleoplab.runtime.ros1.node import publisher, subscriber
+from teleoplab.runtime.ros1.twin_link import TwinLink
 from teleoplab.sim.pr2_description import JOINT_NAMES
 
-QUEUE = 8  # messages a slow subscriber may fall behind before it loses the oldest
 #: A pose: position [m] and orientation (w, x, y, z), in the controller's root frame.
 Pose = tuple[Any, Any]
 _IDENTITY = (1.0, 0.0, 0.0, 0.0)
@@ -67,18 +65,22 @@ class JTState:
         self.frame = frame
         self._pubs: tuple[Any, Any] | None = None
 
-    def connect(self) -> list[Any]:
-        from geometry_msgs.msg import PoseStamped
-
-        cls = pr2_messages().JTCartesianControllerState
-        self.msg, self.desi = cls(), PoseStamped()
+    def connect(
+        self, link: TwinLink, box: list[list[float]], on_pose: Any, on_posture: Any
+    ) -> None:
+        """The controller's topics on ``link``: the box as the parameter ``r_cart/workspace_m``,
+        the two state publishers, the pose and posture subscriptions."""
+        m = link.msgs
+        link.set_param(topics.CART_WORKSPACE_PARAM, box)
+        self.msg, self.desi = m.JTCartesianControllerState(), m.PoseStamped()
         for header in self._headers():
             header.frame_id = self.frame
         self._pubs = (
-            publisher(topics.CART_STATE, cls, QUEUE),
-            publisher(topics.CART_STATE_X_DESI, PoseStamped, QUEUE),
+            link.publisher(topics.CART_STATE, m.JTCartesianControllerState),
+            link.publisher(topics.CART_STATE_X_DESI, m.PoseStamped),
         )
-        return list(self._pubs)
+        link.subscribe(topics.CART_COMMAND_POSE, m.PoseStamped, on_pose)
+        link.subscribe(topics.CART_COMMAND_POSTURE, m.Float64MultiArray, on_posture)
 
     def _headers(self) -> tuple[Any, ...]:
         m = self.msg
@@ -111,7 +113,6 @@ class PlanarTwinArm:
         self.commands = 0
         self.efforts: list[float] = [0.0] * len(self.joint_names)  # joint_states' efforts [N m]
         self._target: tuple[float, float] | None = None
-        self._handles: list[Any] = []
 
     def _on_command(self, msg: Any) -> None:
         if not msg.points:
@@ -125,10 +126,8 @@ class PlanarTwinArm:
         self._target = (float(pan) + math.pi / 2, -float(flex))
         self.commands += 1
 
-    def connect(self) -> None:
-        from trajectory_msgs.msg import JointTrajectory
-
-        self._handles = [subscriber(topics.ARM_COMMAND, JointTrajectory, self._on_command)]
+    def connect(self, link: TwinLink) -> None:
+        link.subscribe(topics.ARM_COMMAND, link.msgs.JointTrajectory, self._on_command)
 
     def step(self, t: float) -> list[float]:
         """Command the newest target, advance, read: the joints' positions for joint_states."""
@@ -143,9 +142,7 @@ class PlanarTwinArm:
         pass  # joint_states is all the arm controller reports
 
     def close(self) -> None:
-        for handle in self._handles:
-            handle.unregister()
-        self.device.close()
+        self.device.close()  # the link leaves the topics
 
 
 class CartesianTwinArm:
@@ -161,7 +158,6 @@ class CartesianTwinArm:
         self.postures = 0
         self.posture_rad: tuple[float, ...] = ()
         self._target: tuple[float, float, float] | None = None
-        self._handles: list[Any] = []
         self._state = JTState(FRAME)
         self._x: Pose = ((0.0, 0.0, 0.0), _IDENTITY)
 
@@ -176,17 +172,9 @@ class CartesianTwinArm:
         self.posture_rad = tuple(float(v) for v in msg.data)
         self.postures += 1
 
-    def connect(self) -> None:
-        import rospy
-        from geometry_msgs.msg import PoseStamped
-        from std_msgs.msg import Float64MultiArray
-
-        rospy.set_param(topics.CART_WORKSPACE_PARAM, [list(a) for a in self.device.workspace])
-        self._handles = [
-            *self._state.connect(),
-            subscriber(topics.CART_COMMAND_POSE, PoseStamped, self._on_pose),
-            subscriber(topics.CART_COMMAND_POSTURE, Float64MultiArray, self._on_posture),
-        ]
+    def connect(self, link: TwinLink) -> None:
+        box = [[float(v) for v in a] for a in self.device.workspace]
+        self._state.connect(link, box, self._on_pose, self._on_posture)
 
     def step(self, t: float) -> list[float]:
         if self._target is not None:
@@ -202,9 +190,7 @@ class CartesianTwinArm:
         self._state.publish(stamp, self._x, desi, desi, [])
 
     def close(self) -> None:
-        for handle in self._handles:
-            handle.unregister()
-        self.device.close()
+        self.device.close()  # the link leaves the topics
 
 
 #: ``JTCartesianController::update`` publishes its state every 10th cycle (``loop_count_ % 10``,
@@ -252,7 +238,6 @@ class PR2ArmTwinArm:
         self._target: tuple[tuple[float, float, float], tuple[float, ...]] | None = None
         self._posture: tuple[float, ...] | None = None
         self._free = np.zeros(len(self.joint_names), dtype=bool)
-        self._handles: list[Any] = []
         self._state = JTState(JT_ROOT)
         self._ticks = 0
         sc = self.device.station.scene
@@ -280,21 +265,12 @@ class PR2ArmTwinArm:
         self._posture = q
         self.postures += 1
 
-    def connect(self) -> None:
-        import rospy
-        from geometry_msgs.msg import PoseStamped
-        from std_msgs.msg import Float64MultiArray
-
+    def connect(self, link: TwinLink) -> None:
         root = self._root_pos  # the root's axes are the table's (the PR2 faces +x)
         box = [
             [float(lo - o), float(hi - o)] for (lo, hi), o in zip(TABLE_BOX_M, root, strict=True)
         ]
-        rospy.set_param(topics.CART_WORKSPACE_PARAM, box)
-        self._handles = [
-            *self._state.connect(),
-            subscriber(topics.CART_COMMAND_POSE, PoseStamped, self._on_pose),
-            subscriber(topics.CART_COMMAND_POSTURE, Float64MultiArray, self._on_posture),
-        ]
+        self._state.connect(link, box, self._on_pose, self._on_posture)
 
     def _apply(self, t: float) -> None:
         """The newest pose target and posture, from the root frame to the table frame."""
@@ -347,9 +323,7 @@ class PR2ArmTwinArm:
         self._state.publish(stamp, self.state_x(), desi, filtered, list(self.efforts))
 
     def close(self) -> None:
-        for handle in self._handles:
-            handle.unregister()
-        self.device.close()
+        self.device.close()  # the link leaves the topics
 
 
 TwinArm = PlanarTwinArm | CartesianTwinArm | PR2ArmTwinArm
