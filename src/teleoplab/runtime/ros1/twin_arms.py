@@ -38,9 +38,7 @@ from teleoplab.runtime.backends.sim_pr2_arm import TABLE_BOX_M, SimPR2Arm
 from teleoplab.runtime.cartesian import FRAME
 from teleoplab.runtime.devices import CartesianCommand, JointCommand
 from teleoplab.runtime.registry import BackendContext
-from teleoplab.runtime.ros1.loop_publisher import LoopPublisher
-from teleoplab.runtime.ros1.messages import pr2_messages
-from teleoplab.runtime.ros1.node import subscriber
+from teleoplab.runtime.ros1.twin_link import TwinLink
 from teleoplab.sim.pr2_description import JOINT_NAMES
 
 #: A pose: position [m] and orientation (w, x, y, z), in the controller's root frame.
@@ -65,24 +63,24 @@ class JTState:
 
     def __init__(self, frame: str) -> None:
         self.frame = frame
-        self._pubs: tuple[LoopPublisher, LoopPublisher] | None = None
+        self._pubs: tuple[Any, Any] | None = None
 
-    def connect(self) -> list[Any]:
-        from geometry_msgs.msg import PoseStamped
-
-        cls = pr2_messages().JTCartesianControllerState
-        self.msg, self.desi = cls(), PoseStamped()
+    def connect(
+        self, link: TwinLink, box: list[list[float]], on_pose: Any, on_posture: Any
+    ) -> None:
+        """The controller's topics on ``link``: the box as the parameter ``r_cart/workspace_m``,
+        the two state publishers, the pose and posture subscriptions."""
+        m = link.msgs
+        link.set_param(topics.CART_WORKSPACE_PARAM, box)
+        self.msg, self.desi = m.JTCartesianControllerState(), m.PoseStamped()
         for header in self._headers():
             header.frame_id = self.frame
         self._pubs = (
-            LoopPublisher(topics.CART_STATE, cls),
-            LoopPublisher(topics.CART_STATE_X_DESI, PoseStamped),
+            link.publisher(topics.CART_STATE, m.JTCartesianControllerState),
+            link.publisher(topics.CART_STATE_X_DESI, m.PoseStamped),
         )
-        return list(self._pubs)
-
-    @property
-    def publishers(self) -> list[LoopPublisher]:
-        return list(self._pubs or ())
+        link.subscribe(topics.CART_COMMAND_POSE, m.PoseStamped, on_pose)
+        link.subscribe(topics.CART_COMMAND_POSTURE, m.Float64MultiArray, on_posture)
 
     def _headers(self) -> tuple[Any, ...]:
         m = self.msg
@@ -115,8 +113,6 @@ class PlanarTwinArm:
         self.commands = 0
         self.efforts: list[float] = [0.0] * len(self.joint_names)  # joint_states' efforts [N m]
         self._target: tuple[float, float] | None = None
-        self._handles: list[Any] = []
-        self.publishers: list[LoopPublisher] = []  # its state topics (none)
 
     def _on_command(self, msg: Any) -> None:
         if not msg.points:
@@ -130,10 +126,8 @@ class PlanarTwinArm:
         self._target = (float(pan) + math.pi / 2, -float(flex))
         self.commands += 1
 
-    def connect(self) -> None:
-        from trajectory_msgs.msg import JointTrajectory
-
-        self._handles = [subscriber(topics.ARM_COMMAND, JointTrajectory, self._on_command)]
+    def connect(self, link: TwinLink) -> None:
+        link.subscribe(topics.ARM_COMMAND, link.msgs.JointTrajectory, self._on_command)
 
     def step(self, t: float) -> list[float]:
         """Command the newest target, advance, read: the joints' positions for joint_states."""
@@ -148,9 +142,7 @@ class PlanarTwinArm:
         pass  # joint_states is all the arm controller reports
 
     def close(self) -> None:
-        for handle in self._handles:
-            handle.unregister()
-        self.device.close()
+        self.device.close()  # the link leaves the topics
 
 
 class CartesianTwinArm:
@@ -166,7 +158,6 @@ class CartesianTwinArm:
         self.postures = 0
         self.posture_rad: tuple[float, ...] = ()
         self._target: tuple[float, float, float] | None = None
-        self._handles: list[Any] = []
         self._state = JTState(FRAME)
         self._x: Pose = ((0.0, 0.0, 0.0), _IDENTITY)
 
@@ -181,17 +172,9 @@ class CartesianTwinArm:
         self.posture_rad = tuple(float(v) for v in msg.data)
         self.postures += 1
 
-    def connect(self) -> None:
-        import rospy
-        from geometry_msgs.msg import PoseStamped
-        from std_msgs.msg import Float64MultiArray
-
-        rospy.set_param(topics.CART_WORKSPACE_PARAM, [list(a) for a in self.device.workspace])
-        self._handles = [
-            *self._state.connect(),
-            subscriber(topics.CART_COMMAND_POSE, PoseStamped, self._on_pose),
-            subscriber(topics.CART_COMMAND_POSTURE, Float64MultiArray, self._on_posture),
-        ]
+    def connect(self, link: TwinLink) -> None:
+        box = [[float(v) for v in a] for a in self.device.workspace]
+        self._state.connect(link, box, self._on_pose, self._on_posture)
 
     def step(self, t: float) -> list[float]:
         if self._target is not None:
@@ -206,15 +189,8 @@ class CartesianTwinArm:
         desi = self._x if self._target is None else (self._target, _IDENTITY)
         self._state.publish(stamp, self._x, desi, desi, [])
 
-    @property
-    def publishers(self) -> list[LoopPublisher]:
-        """Its state topics (once connected)."""
-        return self._state.publishers
-
     def close(self) -> None:
-        for handle in self._handles:
-            handle.unregister()
-        self.device.close()
+        self.device.close()  # the link leaves the topics
 
 
 #: ``JTCartesianController::update`` publishes its state every 10th cycle (``loop_count_ % 10``,
@@ -262,7 +238,6 @@ class PR2ArmTwinArm:
         self._target: tuple[tuple[float, float, float], tuple[float, ...]] | None = None
         self._posture: tuple[float, ...] | None = None
         self._free = np.zeros(len(self.joint_names), dtype=bool)
-        self._handles: list[Any] = []
         self._state = JTState(JT_ROOT)
         self._ticks = 0
         sc = self.device.station.scene
@@ -290,21 +265,12 @@ class PR2ArmTwinArm:
         self._posture = q
         self.postures += 1
 
-    def connect(self) -> None:
-        import rospy
-        from geometry_msgs.msg import PoseStamped
-        from std_msgs.msg import Float64MultiArray
-
+    def connect(self, link: TwinLink) -> None:
         root = self._root_pos  # the root's axes are the table's (the PR2 faces +x)
         box = [
             [float(lo - o), float(hi - o)] for (lo, hi), o in zip(TABLE_BOX_M, root, strict=True)
         ]
-        rospy.set_param(topics.CART_WORKSPACE_PARAM, box)
-        self._handles = [
-            *self._state.connect(),
-            subscriber(topics.CART_COMMAND_POSE, PoseStamped, self._on_pose),
-            subscriber(topics.CART_COMMAND_POSTURE, Float64MultiArray, self._on_posture),
-        ]
+        self._state.connect(link, box, self._on_pose, self._on_posture)
 
     def _apply(self, t: float) -> None:
         """The newest pose target and posture, from the root frame to the table frame."""
@@ -351,20 +317,24 @@ class PR2ArmTwinArm:
         self._ticks += 1
         if (self._ticks - 1) % JT_STATE_EVERY_TICKS:
             return
-        jt = self.jt
-        desi = self._in_root(jt.pos_des, Rotation.from_quat(jt.quat_des, scalar_first=True))
-        filtered = self._in_root(jt.pos_f, Rotation.from_quat(jt.quat_f, scalar_first=True))
-        self._state.publish(stamp, self.state_x(), desi, filtered, list(self.efforts))
-
-    @property
-    def publishers(self) -> list[LoopPublisher]:
-        """Its state topics (once connected)."""
-        return self._state.publishers
+        # the tool frame, the setpoint and its filtered value into the root frame as one stack
+        # (:meth:`_in_root`'s arithmetic, element by element): scipy's rotations cost
+        # ~0.1 ms a call on this machine, three calls each, and a tick has 1 ms
+        jt, d = self.jt, self.device.station.scene.data
+        rots = Rotation.concatenate(
+            [
+                Rotation.from_matrix(d.site_xmat[self._site].reshape(3, 3)),
+                Rotation.from_quat(np.stack([jt.quat_des, jt.quat_f]), scalar_first=True),
+            ]
+        )
+        inv = self._root.inv()
+        pos = inv.apply(np.stack([d.site_xpos[self._site], jt.pos_des, jt.pos_f]) - self._root_pos)
+        quat = (inv * rots).as_quat(canonical=True, scalar_first=True)
+        x, desi, filtered = ((pos[i], quat[i]) for i in range(3))
+        self._state.publish(stamp, x, desi, filtered, list(self.efforts))
 
     def close(self) -> None:
-        for handle in self._handles:
-            handle.unregister()
-        self.device.close()
+        self.device.close()  # the link leaves the topics
 
 
 TwinArm = PlanarTwinArm | CartesianTwinArm | PR2ArmTwinArm
