@@ -15,8 +15,8 @@ ros1``, ``gripper ros1``, the haptic chain on, the loop under ``SCHED_FIFO``) fo
   ``dropped_before_tick0``: those lost while the session started (the stream runs from the
   tracker's connection, as a lab's does; the start-up between the first pose and tick 0 held
   the tracker's receiving thread back for ~0.4 s in one run and lost 332);
-- the twin's rates as a counting process (under the mocap's priority, as the session's own
-  subscribers run under the session's) received them during the session (``*_hz``; its
+- the twin's rates as a counting process (``SCHED_FIFO`` below the twin's priority, as the
+  session's own subscribers run under the session's) received them during the session (``*_hz``; its
   subscribers pass every message to the count), the twin's own ticks per second
   (``twin_hz``, over its whole run), the share of the twin's ticks that started
   over a period late (it runs with ``--spin-s 0`` here: sleeping, not spinning, on a shared
@@ -30,9 +30,9 @@ ros1``, ``gripper ros1``, the haptic chain on, the loop under ``SCHED_FIFO``) fo
 The twin runs under ``SCHED_FIFO`` at ``--twin-rt-priority`` (0: normal priority), as the
 PR2 runs its controllers, and the mocap publisher at ``--mocap-rt-priority`` (it stands for a
 mocap PC's bridge: its stamp is taken just before it sends, so a publisher preempted between
-the two would count against the session); the session as ``teleoplab run --rt-priority 20``
-does: its ROS node is started inside the real-time context, so rospy's threads (its receiving
-ones among them) inherit the policy.
+the two would count against the session), the counting process 5 below the twin; the session
+as ``teleoplab run --rt-priority 20`` does: its ROS node is started inside the real-time
+context, so rospy's threads (its receiving ones among them) inherit the policy.
 
 Run it in a loopback-only namespace (``unshare -n sh -c 'ip link set lo up && python
 bench/ros_bridge.py'``), with Debian's Python (a venv with ``--system-site-packages``).
@@ -153,7 +153,8 @@ def main() -> None:
     try:
         twin = _twin("planar", env, priority)
         try:
-            figures = _measure(env, tmp, args.seconds, args.rate, str(args.mocap_rt_priority))
+            mocap = str(args.mocap_rt_priority)
+            figures = _measure(env, tmp, args.seconds, args.rate, mocap, priority)
         finally:
             summary = _stop(twin)
         figures |= _twin_figures(summary)
@@ -185,6 +186,12 @@ def _stop(twin: subprocess.Popen[str]) -> str:
     return twin.communicate(timeout=60)[1]
 
 
+def counter_priority(twin_priority: list[str]) -> int:
+    """The counting process's SCHED_FIFO: below the twin's (the instrument must not take the
+    twin's core), above every normal process (or normal, with a normal-priority twin)."""
+    return max(int(twin_priority[-1]) - 5, 1) if twin_priority else 0
+
+
 def _counter(env: dict[str, str], seconds: float, priority: int) -> subprocess.Popen[str]:
     pipe = subprocess.PIPE
     command = [sys.executable, "-c", COUNTER, str(seconds), str(priority)]
@@ -197,7 +204,7 @@ def _twin_alone(
     """The twin of ``robot`` with nothing but the counting process subscribed."""
     twin = _twin(robot, env, priority)
     try:
-        counter = _counter(env, seconds, int(priority[-1]) if priority else 0)
+        counter = _counter(env, seconds, counter_priority(priority))
         rates = json.loads(counter.communicate(timeout=seconds + 600)[0])
     finally:
         summary = _stop(twin)
@@ -211,11 +218,16 @@ def _twin_alone(
 
 
 def _measure(
-    env: dict[str, str], tmp: Path, seconds: float, rate_hz: float, mocap_priority: str
+    env: dict[str, str],
+    tmp: Path,
+    seconds: float,
+    rate_hz: float,
+    mocap_priority: str,
+    twin_priority: list[str],
 ) -> dict[str, float]:
     from teleoplab.runtime.session import SessionConfig, build_devices, run_session
 
-    counter = _counter(env, 0.0, int(mocap_priority))  # the twin's topics, counted apart
+    counter = _counter(env, 0.0, counter_priority(twin_priority))  # the twin's topics, apart
     assert counter.stdin is not None and counter.stdout is not None
     counter.stdout.readline()  # "ready": the twin serves, the counter is subscribed
     settle_s = 20.0  # the session builds its devices (MuJoCo, numba kernels) before tick 0
