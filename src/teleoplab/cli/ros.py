@@ -60,6 +60,13 @@ def twin(
         str,
         typer.Option(help="ROS 2: every topic under this namespace (ROS 1: ROS_NAMESPACE)."),
     ] = "",
+    rt_priority: Annotated[
+        int | None,
+        typer.Option(
+            help="Run the twin (its tick and its transport's threads) under SCHED_FIFO at this "
+            "priority (Linux, root), as the PR2 runs its controllers."
+        ),
+    ] = None,
 ) -> None:
     """Serve the PR2's topics from teleoplab's MuJoCo PR2 (an arm, the gripper scene) at the
     PR2's rates: joint_states, the arm's controller (r_arm_controller/command, or
@@ -72,6 +79,8 @@ def twin(
     link = _link(ros2, namespace)  # before anything is built: say how to install ROS
     if foxglove is not None and not 0 <= foxglove < 65536:
         raise typer.BadParameter(f"a port in [0, 65535], got {foxglove}", param_hint="--foxglove")
+    if rt_priority is not None and not 1 <= rt_priority <= 99:
+        raise typer.BadParameter(f"in 1..99, got {rt_priority}", param_hint="--rt-priority")
     if robot not in TWIN_ARMS:
         raise typer.BadParameter(
             f"one of {', '.join(TWIN_ARMS)}, got {robot!r}", param_hint="--robot"
@@ -85,6 +94,7 @@ def twin(
         robot=robot,
         foxglove_port=foxglove,
         link=link,
+        rt_priority=rt_priority,
     )
     typer.echo(f"PR2 twin: serving the PR2's topics over {link.name} at 1 kHz (Ctrl-C stops)",
                err=True)  # fmt: skip
@@ -99,7 +109,9 @@ def twin(
         f"PR2 twin: {stats.ticks} ticks, {stats.late_ticks} over a period late "
         f"(worst {stats.worst_late_s * 1e3:.2f} ms), {stats.skipped_ticks} skipped, "
         f"{stats.arm_commands} arm and "
-        f"{stats.gripper_commands} gripper commands, {stats.pressure_frames} pressure frames",
+        f"{stats.gripper_commands} gripper commands, {stats.pressure_frames} pressure frames; "
+        f"{stats.ticks / max(stats.elapsed_s, 1e-9):.1f} ticks/s over {stats.elapsed_s:.1f} s, "
+        f"{stats.missed_messages} messages a subscriber could not take",
         err=True,
     )
 

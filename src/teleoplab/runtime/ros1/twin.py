@@ -19,6 +19,12 @@ runtime.backends.sim_grasp.SimGripper`) and serves, at the PR2's rates
   ``pressure/r_gripper_motor`` at each new fingertip frame (24.4 Hz), in raw counts
   (:data:`~teleoplab.runtime.backends.pr2_gripper.TWIN_N_PER_COUNT` N each).
 
+Each message is built once and refilled every tick; over ROS 1 the state topics go out through
+:class:`~teleoplab.runtime.ros1.loop_publisher.LoopPublisher` in the tick's own thread
+(rospy's queued publisher cost 0.55 ms a tick in thread hand-offs; a subscriber whose socket
+is full misses a message rather than stopping the twin). With ``rt_priority`` the twin runs
+under ``SCHED_FIFO``, as the PR2's controllers do.
+
 With ``foxglove_port`` the twin's scene is served live to a Foxglove viewer on the loopback
 (:mod:`.twin_view`, the session's 3-D view).
 
@@ -43,6 +49,7 @@ from teleoplab.runtime.backends.pr2_gripper import pressure_counts
 from teleoplab.runtime.backends.sim_grasp import SimGripper
 from teleoplab.runtime.clock import WallClock
 from teleoplab.runtime.devices import GripperCommand
+from teleoplab.runtime.realtime import realtime_process
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.ros1.twin_arms import TWIN_ARMS
 from teleoplab.runtime.ros1.twin_link import Ros1Link, TwinLink
@@ -62,6 +69,8 @@ class TwinStats:
     gripper_commands: int = 0
     skipped_ticks: int = 0
     pressure_frames: int = 0
+    elapsed_s: float = 0.0  # from tick 0 to the end of the last tick
+    missed_messages: int = 0  # state messages a subscriber's full socket could not take
     lateness_s: collections.deque[float] = field(
         default_factory=lambda: collections.deque(maxlen=600_000)
     )  # the last 10 minutes
@@ -82,6 +91,7 @@ class PR2Twin:
         robot: str = "planar",
         foxglove_port: int | None = None,
         link: TwinLink | None = None,
+        rt_priority: int | None = None,
     ) -> None:
         if robot not in TWIN_ARMS:
             raise ConfigError(f"the twin's robot is one of {sorted(TWIN_ARMS)}, got {robot!r}")
@@ -89,6 +99,9 @@ class PR2Twin:
         self.link: TwinLink = link if link is not None else Ros1Link()
         self.period_s = float(period_s)
         self.spin_s = float(spin_s)  # the wall clock's spin before each deadline
+        if rt_priority is not None and not 1 <= rt_priority <= 99:
+            raise ConfigError(f"rt_priority must be None or in 1..99, got {rt_priority!r}")
+        self.rt_priority = rt_priority
         self.arm = TWIN_ARMS[robot](context)  # first: the gripper's station finds it
         self.gripper = SimGripper(context, object_name=object_name)
         self.publish_accel, self.publish_pressure = bool(accelerometer), bool(pressure)
@@ -128,7 +141,13 @@ class PR2Twin:
         self.arm.connect(link)
         self.arm.device.connect()
         self.gripper.connect()
+        # each message built once, its fields set every tick (each is sent before the next tick)
         self._joint_msg = m.JointState(name=[*self.arm.joint_names, topics.GRIPPER_JOINT])
+        self._gripper_msg = m.JointControllerState(
+            time_step=self.period_s, p=PR2_GRIPPER_KP_N_PER_M, d=PR2_GRIPPER_KD_N_S_PER_M
+        )
+        self._accel_msg = m.AccelerometerState()
+        self._pressure_msg = m.PressureState()
 
     def _close(self) -> None:
         self.link.close()
@@ -138,7 +157,16 @@ class PR2Twin:
             self.view.close()
 
     def run(self, duration_s: float | None = None) -> TwinStats:
-        """Serve the topics at 1 kHz on the wall clock (until ``duration_s``, if given)."""
+        """Serve the topics at 1 kHz on the wall clock (until ``duration_s``, if given); with
+        ``rt_priority``, under ``SCHED_FIFO`` (:func:`~teleoplab.runtime.realtime.
+        realtime_process`: no garbage-collector pauses, memory locked; the transport's threads,
+        started inside, inherit the policy; no core held out of halt)."""
+        if self.rt_priority is None:
+            return self._serve(duration_s)
+        with realtime_process(self.rt_priority, poll_idle=False):
+            return self._serve(duration_s)
+
+    def _serve(self, duration_s: float | None) -> TwinStats:
         self._connect()
         clock = WallClock(spin_s=self.spin_s)
         clock.start()
@@ -160,6 +188,8 @@ class PR2Twin:
                     self.stats.skipped_ticks += max(now_k - k, 0)
                     k = max(k, now_k)
         finally:
+            self.stats.elapsed_s = clock.now_s()
+            self.stats.missed_messages = int(getattr(self.link, "missed", 0))
             self._close()
         return self.stats
 
@@ -215,30 +245,28 @@ class PR2Twin:
         self._pubs["joints"].publish(msg)
 
     def _publish_gripper(self, stamp: Any, grip: Any) -> None:
-        m = self.messages
-        state = m.JointControllerState(
-            set_point=self._grip_target[0],
-            process_value=float(grip.aperture_m),
-            process_value_dot=float(grip.velocity_m_s),
-            error=float(grip.aperture_m - self._grip_target[0]),
-            time_step=self.period_s,
-            command=float(grip.effort_n),
-            p=PR2_GRIPPER_KP_N_PER_M,
-            d=PR2_GRIPPER_KD_N_S_PER_M,
-        )
+        state, set_point = self._gripper_msg, self._grip_target[0]
         state.header.stamp = stamp
+        state.set_point = set_point
+        state.process_value = float(grip.aperture_m)
+        state.process_value_dot = float(grip.velocity_m_s)
+        state.error = float(grip.aperture_m - set_point)
+        state.command = float(grip.effort_n)
         self._pubs["gripper"].publish(state)
         if self.publish_accel:
+            accel = self._accel_msg
             rows = grip.accel_m_s2.tolist()
-            accel = m.AccelerometerState(samples=[m.Vector3(*row) for row in rows])
+            if len(accel.samples) != len(rows):
+                accel.samples = [self.messages.Vector3() for _ in rows]
+            for sample, (x, y, z) in zip(accel.samples, rows, strict=True):
+                sample.x, sample.y, sample.z = x, y, z
             accel.header.stamp = stamp
             self._pubs["accel"].publish(accel)
 
     def _publish_pressure(self, grip: Any) -> None:
-        msg = self.messages.PressureState(
-            l_finger_tip=pressure_counts(grip.pressure_left_n),
-            r_finger_tip=pressure_counts(grip.pressure_right_n),
-        )
+        msg = self._pressure_msg
+        msg.l_finger_tip = pressure_counts(grip.pressure_left_n)
+        msg.r_finger_tip = pressure_counts(grip.pressure_right_n)
         msg.header.stamp = self.link.now()
         self._pubs["pressure"].publish(msg)
         self.stats.pressure_frames += 1

@@ -317,10 +317,21 @@ class PR2ArmTwinArm:
         self._ticks += 1
         if (self._ticks - 1) % JT_STATE_EVERY_TICKS:
             return
-        jt = self.jt
-        desi = self._in_root(jt.pos_des, Rotation.from_quat(jt.quat_des, scalar_first=True))
-        filtered = self._in_root(jt.pos_f, Rotation.from_quat(jt.quat_f, scalar_first=True))
-        self._state.publish(stamp, self.state_x(), desi, filtered, list(self.efforts))
+        # the tool frame, the setpoint and its filtered value into the root frame as one stack
+        # (:meth:`_in_root`'s arithmetic, element by element): scipy's rotations cost
+        # ~0.1 ms a call on this machine, three calls each, and a tick has 1 ms
+        jt, d = self.jt, self.device.station.scene.data
+        rots = Rotation.concatenate(
+            [
+                Rotation.from_matrix(d.site_xmat[self._site].reshape(3, 3)),
+                Rotation.from_quat(np.stack([jt.quat_des, jt.quat_f]), scalar_first=True),
+            ]
+        )
+        inv = self._root.inv()
+        pos = inv.apply(np.stack([d.site_xpos[self._site], jt.pos_des, jt.pos_f]) - self._root_pos)
+        quat = (inv * rots).as_quat(canonical=True, scalar_first=True)
+        x, desi, filtered = ((pos[i], quat[i]) for i in range(3))
+        self._state.publish(stamp, x, desi, filtered, list(self.efforts))
 
     def close(self) -> None:
         self.device.close()  # the link leaves the topics

@@ -14,9 +14,10 @@ from __future__ import annotations
 import io
 from collections.abc import Callable
 from types import SimpleNamespace
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
-QUEUE = 8  # messages a slow subscriber may fall behind before it loses the oldest
+if TYPE_CHECKING:
+    from teleoplab.runtime.ros1.loop_publisher import LoopPublisher
 
 
 class TwinLink(Protocol):
@@ -29,7 +30,8 @@ class TwinLink(Protocol):
         """Join the ROS graph (and load :attr:`msgs`)."""
 
     def publisher(self, topic: str, cls: Any) -> Any:
-        """A handle whose ``publish(msg)`` sends on ``topic`` (a state topic: queued)."""
+        """A handle whose ``publish(msg)`` sends on ``topic`` (a state topic: a subscriber that
+        stops reading loses messages, it never blocks the tick)."""
 
     def subscribe(self, topic: str, cls: Any, callback: Callable[[Any], None]) -> None:
         """Call ``callback(msg)`` with each message on ``topic`` (the newest, at least)."""
@@ -58,6 +60,7 @@ class Ros1Link:
     def __init__(self) -> None:
         self.msgs: Any = None
         self._handles: list[Any] = []
+        self._publishers: list[LoopPublisher] = []
 
     def open(self) -> None:
         from geometry_msgs.msg import PoseStamped, Vector3
@@ -80,11 +83,19 @@ class Ros1Link:
         )
 
     def publisher(self, topic: str, cls: Any) -> Any:
-        from teleoplab.runtime.ros1.node import publisher
+        """A :class:`~teleoplab.runtime.ros1.loop_publisher.LoopPublisher`: written in the
+        tick's thread; a subscriber whose socket is full misses the message (:attr:`missed`)."""
+        from teleoplab.runtime.ros1.loop_publisher import LoopPublisher
 
-        handle = publisher(topic, cls, QUEUE)
+        handle = LoopPublisher(topic, cls)
+        self._publishers.append(handle)
         self._handles.append(handle)
         return handle
+
+    @property
+    def missed(self) -> int:
+        """State messages a subscriber's full socket could not take, on every topic."""
+        return sum(p.missed for p in self._publishers)
 
     def subscribe(self, topic: str, cls: Any, callback: Callable[[Any], None]) -> None:
         from teleoplab.runtime.ros1.node import subscriber
@@ -116,4 +127,4 @@ class Ros1Link:
         self._handles = []
 
 
-__all__ = ["QUEUE", "Ros1Link", "TwinLink"]
+__all__ = ["Ros1Link", "TwinLink"]
