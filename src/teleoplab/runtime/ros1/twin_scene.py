@@ -11,14 +11,15 @@ stands the object back up. The twin serves the same (:mod:`teleoplab.arm.pr2_top
   model (:class:`teleoplab.sim.sensors.PlatformSensors`: the load cell tared at rest, the two
   ADXL321s), :data:`PLATFORM_EVERY_TICKS` rows a message, each row
   :data:`~teleoplab.arm.pr2_topics.PLATFORM_COLUMNS` (the stamp, seconds since the epoch, the
-  tick's); the layout's two dimensions are named ``samples`` and the columns;
+  tick's), row after row;
 * ``teleoplab/reset_object`` (``geometry_msgs/PoseStamped``, frame ``table`` or empty) in: the
   experimenter's hands — the object is put at that pose, at rest, at the next tick (on a PR2 a
   person does it when asked). A pose that is not finite, or in another frame, is refused and
   counted.
 
 The gripper's scene is the twin's :class:`~teleoplab.runtime.backends.grasp_station.
-GraspStation` (the ``sim`` gripper's); the table frame is its MuJoCo world frame.
+GraspStation` (the ``sim`` gripper's); the table frame is its MuJoCo world frame. The topics
+go out on the twin's link (:class:`~teleoplab.runtime.ros1.twin_link.TwinLink`: ROS 1 or 2).
 """
 
 from __future__ import annotations
@@ -29,15 +30,21 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from teleoplab.arm import pr2_topics as topics
-from teleoplab.runtime.ros1.node import publisher, subscriber
 from teleoplab.sim.sensors import PlatformSensors
 
 if TYPE_CHECKING:
     from teleoplab.runtime.backends.grasp_station import GraspStation
+    from teleoplab.runtime.ros1.twin_link import TwinLink
 
 OBJECT_POSE_EVERY_TICKS = 10  # 100 Hz
 PLATFORM_EVERY_TICKS = 10  # 10 rows of 1 kHz samples a message
-QUEUE = 8
+
+
+def epoch_s(stamp: Any) -> float:
+    """A ROS 1 (``secs``, ``nsecs``) or ROS 2 (``sec``, ``nanosec``) stamp in seconds."""
+    if hasattr(stamp, "nanosec"):
+        return float(stamp.sec) + 1e-9 * float(stamp.nanosec)
+    return float(stamp.secs) + 1e-9 * float(stamp.nsecs)
 
 
 class SceneTopics:
@@ -55,27 +62,19 @@ class SceneTopics:
         self._n = 0
         self._ticks = 0
         self._pubs: dict[str, Any] = {}
-        self._subs: list[Any] = []
 
-    def connect(self) -> None:
-        from geometry_msgs.msg import PoseStamped
-        from std_msgs.msg import Float64MultiArray, MultiArrayDimension
-
+    def connect(self, link: TwinLink) -> None:
+        m = link.msgs
         sd = self.station.scene.data.sensordata
         self.platform.tare(float(sd[self.station.scene.sensors.loadcell]))  # at rest, as set up
         self._pubs = {
-            "pose": publisher(topics.OBJECT_POSE, PoseStamped, QUEUE),
-            "platform": publisher(topics.PLATFORM, Float64MultiArray, QUEUE),
+            "pose": link.publisher(topics.OBJECT_POSE, m.PoseStamped),
+            "platform": link.publisher(topics.PLATFORM, m.Float64MultiArray),
         }
-        self._subs = [subscriber(topics.RESET_OBJECT, PoseStamped, self._on_reset)]
-        self._pose = PoseStamped()
+        link.subscribe(topics.RESET_OBJECT, m.PoseStamped, self._on_reset)
+        self._pose = m.PoseStamped()
         self._pose.header.frame_id = topics.TABLE_FRAME
-        cols = len(topics.PLATFORM_COLUMNS)
-        self._block = Float64MultiArray()
-        self._block.layout.dim = [
-            MultiArrayDimension("samples", PLATFORM_EVERY_TICKS, PLATFORM_EVERY_TICKS * cols),
-            MultiArrayDimension(",".join(topics.PLATFORM_COLUMNS), cols, cols),
-        ]
+        self._block = m.Float64MultiArray()
 
     def _on_reset(self, msg: Any) -> None:
         p, o = msg.pose.position, msg.pose.orientation
@@ -95,7 +94,7 @@ class SceneTopics:
             (pos, quat), self._reset = self._reset, None
             self._place(pos, quat)
         row = self._raw[self._n]
-        row[0] = stamp.to_sec()
+        row[0] = epoch_s(stamp)
         row[1:] = self.station.scene.data.sensordata[self._cells]
         self._n += 1
         if self._n == PLATFORM_EVERY_TICKS:
@@ -129,9 +128,5 @@ class SceneTopics:
         o.w, o.x, o.y, o.z = w, qx, qy, qz
         self._pubs["pose"].publish(msg)
 
-    def close(self) -> None:
-        for handle in (*self._subs, *self._pubs.values()):
-            handle.unregister()
 
-
-__all__ = ["OBJECT_POSE_EVERY_TICKS", "PLATFORM_EVERY_TICKS", "SceneTopics"]
+__all__ = ["OBJECT_POSE_EVERY_TICKS", "PLATFORM_EVERY_TICKS", "SceneTopics", "epoch_s"]
