@@ -21,7 +21,9 @@ from .ros1_world import RosWorld, ros_env
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
-TRIAL_S = 7.0  # the simulated person (seed 0) lifts the block at 4.7 s on the sim chain
+#: the simulated person (seed 0) lifts the block at 4.7 s on the sim chain, at 7.2 s against
+#: the twin here (the JT arm lagging over ROS; 2026-12-25, load average 4)
+TRIAL_S = 9.0
 SESSION = f"""
 import sys
 from teleoplab.haptics import HapticModes
@@ -30,9 +32,9 @@ from teleoplab.studies.pick_and_place.live import RuntimeTrials, run_pick_and_pl
 spec = RuntimeTrials(modes=HapticModes(grip=True, contact=False, vibration=False), trials=1,
                      max_trial_s={TRIAL_S}, seed=0, robot="pr2-arm", link="ros1")
 patient = {{"stale_after_s": 5.0}}  # a busy test machine delays the twin's ticks by tens of ms
-# normal priority: a SCHED_FIFO session (its loop spinning on one of two cores) starved the
-# twin process here to a few ticks a second; this one's ticks may be late instead
-_, protocol = run_pick_and_place_session(spec, sys.argv[1], clock="wall",
+# SCHED_FIFO (as CI runs, as root): at normal priority a busy machine's late ticks made the
+# person's samples drop out and the supervisor stop the robot
+_, protocol = run_pick_and_place_session(spec, sys.argv[1], clock="wall", rt_priority=20,
                                          options={{"robot": patient, "gripper": patient}})
 assert protocol.done
 """

@@ -7,9 +7,9 @@ Where each part of :class:`~teleoplab.studies.pick_and_place.seen.SceneSeen` com
 * the object: ``object_pose`` (``geometry_msgs/PoseStamped`` of a motion-capture rigid body
   on it, table frame): its position, tilt, heading and lift above the surface under it; it
   stands on a support while its base is less than :data:`ON_SUPPORT_M` above it;
-* the hand and the jaw: the JT Cartesian controller's ``r_cart/state/x`` (the tool frame's
-  pose in the controller's root frame; the root's position in the table frame from the ROS
-  parameter ``r_cart/root_in_table_m``; the jaw across the tool frame's y);
+* the hand and the jaw: the JT Cartesian controller's state ``r_cart/state`` (its ``x``: the
+  tool frame's pose in the controller's root frame; the root's position in the table frame
+  from the ROS parameter ``r_cart/root_in_table_m``; the jaw across the tool frame's y);
 * the gripper's opening: ``r_gripper_controller/state`` (``process_value``), each finger half
   of it (the PR2's jaw is symmetric);
 * how hard the fingers press: the fingertip arrays as the session's haptic renderer tared
@@ -64,7 +64,7 @@ class TwinScene:
         object_topic: str = topics.OBJECT_POSE,
         platform_topic: str = topics.PLATFORM,
         reset_topic: str = topics.RESET_OBJECT,
-        state_topic: str = topics.CART_STATE_X,
+        state_topic: str = topics.CART_STATE,
         gripper_state_topic: str = topics.GRIPPER_STATE,
         root_in_table_param: str = topics.CART_ROOT_IN_TABLE_PARAM,
         timeout_s: float = 5.0,
@@ -81,6 +81,7 @@ class TwinScene:
 
         from teleoplab.runtime.ros1.messages import pr2_messages
 
+        m = pr2_messages()
         self.world = world
         self.timeout_s = float(timeout_s)
         self._object, self._hand, self._gripper = _Latest(), _Latest(), _Latest()
@@ -91,14 +92,14 @@ class TwinScene:
         self.resets = 0
         self._handles = [
             subscriber(object_topic, PoseStamped, self._object),
-            subscriber(state_topic, PoseStamped, self._hand),
-            subscriber(gripper_state_topic, pr2_messages().JointControllerState, self._gripper),
+            subscriber(state_topic, m.JTCartesianControllerState, self._hand),
+            subscriber(gripper_state_topic, m.JointControllerState, self._gripper),
             subscriber(platform_topic, Float64MultiArray, self._on_platform, queue_size=64),
         ]
         self._reset = publisher(reset_topic, PoseStamped)
         self._handles.append(self._reset)
         self._object.wait(self.timeout_s, f"geometry_msgs/PoseStamped on {object_topic}")
-        self._hand.wait(self.timeout_s, f"geometry_msgs/PoseStamped on {state_topic}")
+        self._hand.wait(self.timeout_s, f"JTCartesianControllerState on {state_topic}")
         self._gripper.wait(self.timeout_s, f"JointControllerState on {gripper_state_topic}")
         root = rospy.get_param(root_in_table_param, None)
         try:
@@ -158,12 +159,12 @@ class TwinScene:
         return Look(hand, obj, tilt_rad(w, x, y, z), (0.0, 0.0), lift, yaw_rad(w, x, y, z))
 
     def hand_pos_m(self) -> np.ndarray:
-        p = self._hand.msg.pose.position
+        p = self._hand.msg.x.pose.position
         hand: np.ndarray = np.array([p.x, p.y, p.z], dtype=float) + self._root_m
         return hand
 
     def _jaw_axis(self) -> np.ndarray:
-        o = self._hand.msg.pose.orientation
+        o = self._hand.msg.x.pose.orientation
         axis: np.ndarray = Rotation.from_quat([o.x, o.y, o.z, o.w]).as_matrix()[:, 1]
         return axis
 
