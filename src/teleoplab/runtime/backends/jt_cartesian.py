@@ -17,7 +17,10 @@ the attitude it had when the session started.
 Frame (option ``frame``): ``start`` (the default, §5.2.3's frame as ``robot.pr2-arm``'s):
 positions are metres from the hand's first ``x``, so a tracker centred at the hand's
 initial position (``--tracker sim`` for a 3-D robot) moves the hand from where it is;
-``controller``: the root frame itself (a tracker already in it).
+``controller``: the root frame itself (a tracker already in it); ``table``: the lab's table
+frame, the root's position in it stated by the transport (ROS 1: the parameter
+``r_cart/root_in_table_m``, which the twin sets; a person who works in the table frame, the
+pick-and-place study's).
 """
 
 from __future__ import annotations
@@ -63,8 +66,9 @@ CARTESIAN_OPTIONS = (
         str,
         "start",
         "start: metres from the hand's first state (5.2.3, as robot.pr2-arm); "
-        "controller: the controller's root frame itself",
-        choices=("start", "controller"),
+        "controller: the controller's root frame itself; table: the lab's table frame (the "
+        "root's position in it as the transport states it; ROS 1: root_in_table_param)",
+        choices=("start", "controller", "table"),
     ),
 )
 
@@ -119,8 +123,8 @@ class JTCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         super().__init__()
         self.topics = (command_topic, posture_topic, state_topic)
         self.posture_rad = parse_posture(posture_rad)
-        if frame not in ("start", "controller"):
-            raise ConfigError(f"frame is start or controller, got {frame!r}")
+        if frame not in ("start", "controller", "table"):
+            raise ConfigError(f"frame is start, controller or table, got {frame!r}")
         self.frame = frame
         self.origin_m = (0.0, 0.0, 0.0)  # the root frame's point the session's 0 is at
         context.shared["robot_dims"] = 3  # a simulated operator gives 3-D hands (sim.py)
@@ -167,6 +171,26 @@ class JTCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         """Why the link is down though messages are fresh ("" if it is up)."""
         return ""
 
+    def _root_in_table(self) -> Any:
+        """The controller root's position ``[x, y, z]`` in the table frame (m; its axes the
+        table's), as the transport states it (frame ``table``)."""
+        raise ConfigError(f"frame=table is not available over {type(self).__name__}'s transport")
+
+    def _table_origin(self) -> tuple[float, float, float]:
+        """The root frame's point at the table frame's origin: minus the root's position."""
+        root = self._root_in_table()
+        try:
+            x, y, z = (float(v) for v in root)
+            if not all(math.isfinite(v) for v in (x, y, z)):
+                raise ValueError("not finite")
+        except (TypeError, ValueError) as exc:
+            raise DeviceError(
+                f"the controller root's position in the table frame must be [x, y, z] in "
+                f"metres ({exc}, got {root!r}); set it from the lab's calibration of the robot "
+                "against the motion capture, or run the twin"
+            ) from None
+        return (-x, -y, -z)
+
     # -- the device ------------------------------------------------------------------------
     def controller(self) -> CartesianController:
         """The servo box, read the first time (the session asks before it connects the
@@ -174,6 +198,8 @@ class JTCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         if self._ctrl is None:
             if self.frame == "start":
                 self._first_state()
+            elif self.frame == "table":
+                self.origin_m = self._table_origin()
             box = self._workspace_box()
             try:
                 self._ctrl = CartesianController(self._shifted(box))
@@ -250,7 +276,8 @@ class JTCartesianArm(RobotArm[CartesianCommand, CartesianState]):
         self._write_pose(now_s, xyz, self._hold_quat)
 
     def _shifted(self, box: Any) -> Any:
-        """The root frame's box in the session's frame (``start``: less the origin)."""
+        """The root frame's box in the session's frame (``start``, ``table``: less the
+        origin)."""
         if box is None or self.frame == "controller":
             return box
         origin = self.origin_m

@@ -45,6 +45,13 @@ class RosCartesianArm(JTCartesianArm):
                 "the ROS parameter holding the box commands are clamped to",
             ),
             *CARTESIAN_OPTIONS,
+            Option(
+                "root_in_table_param",
+                str,
+                topics.CART_ROOT_IN_TABLE_PARAM,
+                "the ROS parameter holding the controller root's position [x, y, z] in the "
+                "table frame (m; frame=table)",
+            ),
             STALE,
             WAIT,
         ),
@@ -63,6 +70,7 @@ class RosCartesianArm(JTCartesianArm):
         workspace_param: str = topics.CART_WORKSPACE_PARAM,
         posture_rad: str = "",
         frame: str = "start",
+        root_in_table_param: str = topics.CART_ROOT_IN_TABLE_PARAM,
         stale_after_s: float = 0.1,
         connect_timeout_s: float = 5.0,
     ) -> None:
@@ -77,6 +85,7 @@ class RosCartesianArm(JTCartesianArm):
             connect_timeout_s=connect_timeout_s,
         )
         self.workspace_param = workspace_param
+        self.root_in_table_param = root_in_table_param
         self.workspace_hint = f"set ROS parameter {workspace_param} (rosparam set) or run the twin"
         self._state = _Latest()
         self._master = MasterWatch()
@@ -96,6 +105,12 @@ class RosCartesianArm(JTCartesianArm):
 
     def _newest_state(self) -> Any:
         return self._state.msg.x
+
+    def _root_in_table(self) -> Any:
+        ensure_node()
+        import rospy
+
+        return rospy.get_param(self.root_in_table_param, None)
 
     def _workspace_box(self) -> Any:
         ensure_node()

@@ -17,7 +17,10 @@ runtime.backends.sim_grasp.SimGripper`) and serves, at the PR2's rates
   ``max_effort``;
 * ``accelerometer/r_gripper_motor`` every tick with that tick's three 3 kHz samples;
   ``pressure/r_gripper_motor`` at each new fingertip frame (24.4 Hz), in raw counts
-  (:data:`~teleoplab.runtime.backends.pr2_gripper.TWIN_N_PER_COUNT` N each).
+  (:data:`~teleoplab.runtime.backends.pr2_gripper.TWIN_N_PER_COUNT` N each);
+* the scene as a lab observes it (:mod:`.twin_scene`): ``object_pose`` (a mocap rigid body on
+  the object) and ``platform`` (the load-cell platform's DAQ) out, ``teleoplab/reset_object``
+  (the experimenter's hands) in.
 
 Each message is built once and refilled every tick; over ROS 1 the state topics go out through
 :class:`~teleoplab.runtime.ros1.loop_publisher.LoopPublisher` in the tick's own thread
@@ -53,6 +56,7 @@ from teleoplab.runtime.realtime import realtime_process
 from teleoplab.runtime.registry import BackendContext
 from teleoplab.runtime.ros1.twin_arms import TWIN_ARMS
 from teleoplab.runtime.ros1.twin_link import Ros1Link, TwinLink
+from teleoplab.runtime.ros1.twin_scene import SceneTopics
 from teleoplab.runtime.ros1.twin_view import TwinView
 
 SKIP_AFTER_S = 0.01  # a tick this late: the ticks missed meanwhile are skipped, not caught up
@@ -104,6 +108,7 @@ class PR2Twin:
         self.rt_priority = rt_priority
         self.arm = TWIN_ARMS[robot](context)  # first: the gripper's station finds it
         self.gripper = SimGripper(context, object_name=object_name)
+        self.scene = SceneTopics(self.gripper.station, seed=seed)  # object pose, platform
         self.publish_accel, self.publish_pressure = bool(accelerometer), bool(pressure)
         self.stats = TwinStats()
         self._stop = threading.Event()
@@ -141,6 +146,7 @@ class PR2Twin:
         self.arm.connect(link)
         self.arm.device.connect()
         self.gripper.connect()
+        self.scene.connect(link)
         # each message built once, its fields set every tick (each is sent before the next tick)
         self._joint_msg = m.JointState(name=[*self.arm.joint_names, topics.GRIPPER_JOINT])
         self._gripper_msg = m.JointControllerState(
@@ -219,6 +225,7 @@ class PR2Twin:
         self._publish_joints(stamp, arm_q, grip.aperture_m, grip.effort_n)
         self.arm.publish(stamp)
         self._publish_gripper(stamp, grip)
+        self.scene.tick(stamp)
         if self.view is not None:
             scene = self.gripper.station.scene
             self.view.tick(t, self.arm.device.read(t), grip, scene.object_pos_m())

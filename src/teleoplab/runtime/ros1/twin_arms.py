@@ -175,6 +175,7 @@ class CartesianTwinArm:
     def connect(self, link: TwinLink) -> None:
         box = [[float(v) for v in a] for a in self.device.workspace]
         self._state.connect(link, box, self._on_pose, self._on_posture)
+        link.set_param(topics.CART_ROOT_IN_TABLE_PARAM, [0.0, 0.0, 0.0])  # the root: table
 
     def step(self, t: float) -> list[float]:
         if self._target is not None:
@@ -271,6 +272,7 @@ class PR2ArmTwinArm:
             [float(lo - o), float(hi - o)] for (lo, hi), o in zip(TABLE_BOX_M, root, strict=True)
         ]
         self._state.connect(link, box, self._on_pose, self._on_posture)
+        link.set_param(topics.CART_ROOT_IN_TABLE_PARAM, [float(v) for v in root])
 
     def _apply(self, t: float) -> None:
         """The newest pose target and posture, from the root frame to the table frame."""

@@ -35,6 +35,7 @@ reproduces the session's robot, gripper and haptic commands bit for bit.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from contextlib import ExitStack
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -42,7 +43,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from teleoplab.errors import FileFormatError, SimulationError
+from teleoplab.errors import ConfigError, FileFormatError, SimulationError
 from teleoplab.haptics import HapticModes
 from teleoplab.operator.grasp_traits import GraspTraits, draw_grasp_traits
 from teleoplab.operator.grasping import Experience, GraspMemory, PickAndPlaceOperator
@@ -64,6 +65,7 @@ from teleoplab.sim.scene import PickPlaceScene, target_surface_m
 from teleoplab.studies.pick_and_place import trial as trial_steps
 from teleoplab.studies.pick_and_place.events import EventTally
 from teleoplab.studies.pick_and_place.felt import FeltCoils
+from teleoplab.studies.pick_and_place.seen import LocalScene, Look, SceneSeen
 from teleoplab.studies.pick_and_place.survey import rate_block
 from teleoplab.studies.pick_and_place.trial import (
     TrialRecord,
@@ -106,6 +108,7 @@ class RuntimeTrials:
     label: str = "condition 1"  # what the experimenters see (blinded, §5.3)
     log_wrist: bool = False  # also log the 3 kHz wrist accelerometer (``wrist_accel``)
     robot: str = "slides"  # what carries the gripper: its slides, or the PR2 arm ("pr2-arm")
+    link: str = "sim"  # "ros1": the robot, its gripper and its scene over ROS 1 (docs/ros.md)
 
 
 class GraspingTracker(HandTracker):
@@ -213,6 +216,7 @@ class PickPlaceOnRuntime:
         *,
         start_s: float = 0.0,
         resume_after_problem: bool = False,
+        seen: Callable[[PickPlaceWorld], SceneSeen] | None = None,
     ) -> None:
         self.spec, self.traits, self.rng = spec, traits, rng
         self.resume_after_problem = resume_after_problem
@@ -220,10 +224,16 @@ class PickPlaceOnRuntime:
         self.world = world_from_recipe(self.recipe)
         # §4.3.2's finger assignment at the start (the log's, so that a replay renders alike)
         self.recipe["index_is_left"] = self.world.index_is_left()
+        #: the robot's scene as the person and the experimenter see it (:mod:`.seen`): the
+        #: world's own scene, or ``seen(world)`` (a robot's over ROS, :mod:`.seen_ros1`)
+        self.seen: SceneSeen = (
+            LocalScene(self.world.scene, self.world) if seen is None else seen(self.world)
+        )
         self.memory = GraspMemory()
         self.felt = FeltCoils()
         self.aperture_m = float(self.world.scene.aperture_m())
-        self.hand = self.world.scene.hand_pos_m()
+        # the person's hand starts where the robot's is seen (a remote robot's may not be home)
+        self.hand = self.world.scene.hand_pos_m() if seen is None else self.seen.hand_pos_m()
         self.yaw_rad = 0.0  # the hand's heading (table frame): the robot's at the start, 5.2.3
         self.index = 0  # the trial running or next
         self.person: PickAndPlaceOperator | None = None
@@ -242,7 +252,7 @@ class PickPlaceOnRuntime:
         self.ratings: dict[str, float] = {}  # the presence survey, once the block is done
         self.end_s = start_s  # the block's last tick (the survey's)
         self.done = False
-        self._look: trial_steps.Look | None = None  # the scene as seen at decision tick
+        self._look: Look | None = None  # the scene as seen at decision tick
         self._look_ms = -1  # ... this one (ms)
 
     # -- the tracker's side -------------------------------------------------------------------
@@ -255,9 +265,9 @@ class PickPlaceOnRuntime:
         if self.person is not None:
             # nothing moves the scene between this and the tick's on_tick (the physics stepped
             # to t_s before): the person and the experimenter see one look
-            look = self._look = trial_steps.look_at(self.world.scene)
+            look = self._look = self.seen.look()
             self._look_ms = _ms(t_s)
-            stimuli = trial_steps.person_stimuli(self.world, t_s, self.felt, look)
+            stimuli = trial_steps.person_stimuli(self.world, self.seen, t_s, self.felt, look)
             command = self.person.step(stimuli)
             self.hand, self.aperture_m = command.hand_m, float(command.aperture_m)
             self.yaw_rad = command.yaw_rad
@@ -273,7 +283,7 @@ class PickPlaceOnRuntime:
             object_width_m=2 * sc.object.half_width_m,
             start_surface_m=target_surface_m(start),
             goal_surface_m=target_surface_m(goal),
-            hand_m=sc.hand_pos_m(),
+            hand_m=self.seen.hand_pos_m(),
             memory=self.memory,
             hand_yaw_rad=self.yaw_rad,
             object_period_rad=jaw_period_rad(sc),
@@ -288,10 +298,11 @@ class PickPlaceOnRuntime:
         log = self.log
         if not self.opened:
             self.opened = True
+            self.seen.on_start(runtime.clock)
             _block_start(log, self.spec, t_s)
-        self.world.queue_platform(t_s)  # logged in blocks, at decision ticks (_log_platform)
+        self.seen.queue_platform(t_s)  # logged in blocks, at decision ticks (_log_platform)
         if self.spec.log_wrist:  # the tick's three 3 kHz samples
-            packet = self._station(runtime).packet
+            packet = runtime.gripper_reading.accel_m_s2
             log.write_block("wrist_accel", t_s + _WRIST_OFFSETS_S, packet)
         chain = runtime.haptics
         out = chain.last_output if chain is not None else None
@@ -305,19 +316,20 @@ class PickPlaceOnRuntime:
             return
         assert self.tally is not None and self.trial is not None
         look = self._look if self._look_ms == _ms(t_s) else None
-        self.tally.observe(world_view(self.world.scene, t_s, look))
-        problem = self._station(runtime).physics_problem
+        self.tally.observe(world_view(self.seen, t_s, look))
+        problem = _physics_problem(runtime)
         self.lost_at = trial_steps.experimenter_resets(
-            self.world, self.person, self.tally, self.trial, t_s, self.lost_at
+            self.seen, self.person, self.tally, self.trial, t_s, self.lost_at
         )
-        log.write("gripper", t_s, trial_steps.gripper_row(self.world, t_s, self.person.phase)[1:])
+        row = trial_steps.gripper_row(self.world, self.seen, t_s, self.person.phase)
+        log.write("gripper", t_s, row[1:])
         timed_out = _ms(t_s) - _ms(self.t_start) >= _ms(self.trial.max_time_s)
         if problem is not None or self.person.phase == "done" or timed_out:
             self._end_trial(runtime, t_s, problem)
 
     def _log_platform(self) -> None:
         """The platform's samples of the ticks since the last call, as one block."""
-        t, values = self.world.platform_block()
+        t, values = self.seen.platform_block()
         if len(t):
             self.log.write_block("platform", t, values)
 
@@ -334,7 +346,7 @@ class PickPlaceOnRuntime:
     def _end_trial(self, runtime: Runtime, t_s: float, problem: str | None) -> None:
         assert self.person is not None and self.tally is not None and self.trial is not None
         tally, spec, log = self.tally, self.trial, self.log
-        tally.finish(world_view(self.world.scene, t_s))
+        tally.finish(world_view(self.seen, t_s))
         for t, kind, data in tally.events:
             log.event(t, kind, {"block": self.spec.block, "trial": spec.index, **data})
         if problem is not None:
@@ -355,7 +367,7 @@ class PickPlaceOnRuntime:
             problem,
             completed=completed,
         )
-        trial_steps.tidy_after_trial(self.world, spec, record)
+        trial_steps.tidy_after_trial(self.seen, spec, record)
         log.event(
             t_s,
             "trial_end",
@@ -416,10 +428,12 @@ class PickPlaceOnRuntime:
         self.done = True
         runtime.stop()
 
-    @staticmethod
-    def _station(runtime: Runtime) -> GraspStation:
-        station: GraspStation = runtime.devices.robot.station  # type: ignore[union-attr]
-        return station
+
+def _physics_problem(runtime: Runtime) -> str | None:
+    """Why the session's simulated robot scene can no longer be trusted (its physics guard),
+    or None; a robot that is not simulated here (over ROS) has no such guard in this process."""
+    station = getattr(runtime.devices.robot, "station", None)
+    return station.physics_problem if isinstance(station, GraspStation) else None
 
 
 GraspingTracker.SPEC = BackendSpec(
@@ -435,21 +449,38 @@ def session_config(
     clock: str = "sim",
     rt_priority: int | None = None,
     limits: SafetyLimits | None = None,
+    options: dict[str, dict[str, object]] | None = None,
 ) -> SessionConfig:
     """The chain a block of trials runs on, for a live session and the study alike: the
-    ``grasping`` person as tracker, the ``cartesian`` arm, the ``sim`` gripper and device on
-    the protocol's world, the supervisor's ``limits``, the block's feedback modalities."""
+    ``grasping`` person as tracker, the ``cartesian`` (or ``pr2-arm``) arm, the ``sim``
+    gripper and device on the protocol's world, the supervisor's ``limits``, the block's
+    feedback modalities. With ``spec.link == "ros1"`` the arm is ``ros1_cartesian`` in the
+    table frame and the gripper ``ros1`` (the robot or its twin over ROS 1); the device stays
+    the person's, on the world. ``options``: more backend options by kind (``robot``,
+    ``gripper``), e.g. ``stale_after_s``."""
     spec, traits = protocol.spec, protocol.traits
     modalities = [
         m for m, on in zip(("grip", "contact", "accel"), _flags(spec.modes), strict=True) if on
     ]
+    if spec.link == "ros1":  # the robot's arm and gripper over ROS, on its own clock
+        robot, gripper = "ros1_cartesian", "ros1"
+        robot_options: dict[str, object] = {"frame": "table"}
+        gripper_options: dict[str, object] = {}
+    elif spec.link == "sim":
+        robot, gripper = ("cartesian" if spec.robot == "slides" else "pr2-arm"), "sim"
+        robot_options = {"object_name": spec.object_name, **_ROBOT_OPTIONS[spec.robot]}
+        gripper_options = {"object_name": spec.object_name}
+    else:
+        raise ConfigError(f"the task's link to the robot is sim or ros1, got {spec.link!r}")
+    extra = options or {}
     return SessionConfig(
         tracker="grasping",
-        robot="cartesian" if spec.robot == "slides" else "pr2-arm",
+        robot=robot,
+        gripper=gripper,
         options={
             "tracker": {"protocol": protocol},
-            "robot": {"object_name": spec.object_name, **_ROBOT_OPTIONS[spec.robot]},
-            "gripper": {"object_name": spec.object_name},
+            "robot": {**robot_options, **extra.get("robot", {})},
+            "gripper": {**gripper_options, **extra.get("gripper", {})},
             "haptic": {
                 "finger_stiffness_n_per_m": traits.finger_stiffness_n_per_m,
                 "finger_damping_ns_per_m": traits.finger_damping_ns_per_m,
@@ -484,13 +515,43 @@ def run_pick_and_place_session(
     clock: str = "sim",
     rt_priority: int | None = None,
     limits: SafetyLimits | None = None,
+    options: dict[str, dict[str, object]] | None = None,
 ) -> tuple[RunResult, PickPlaceOnRuntime]:
     """Run ``spec.trials`` trials through :func:`run_session` and log them (see the module
-    docstring); the subject's traits are drawn from ``spec.seed``."""
+    docstring); the subject's traits are drawn from ``spec.seed``. With ``spec.link ==
+    "ros1"`` (and ``clock="wall"``) the robot is a PR2 or its twin over ROS 1 and the scene
+    is seen over its topics (:class:`~teleoplab.studies.pick_and_place.seen_ros1.TwinScene`);
+    ``options["scene"]``: that scene's topic names."""
     rng = np.random.default_rng(spec.seed)
     traits = draw_grasp_traits(rng)
-    protocol = PickPlaceOnRuntime(spec, traits, rng)
-    config = session_config(protocol, clock=clock, rt_priority=rt_priority, limits=limits)
+    seen = None
+    if spec.link == "ros1":
+        from teleoplab.studies.pick_and_place.seen_ros1 import TwinScene
+
+        scene_options = dict((options or {}).get("scene", {}))
+
+        def seen(world: PickPlaceWorld) -> SceneSeen:
+            return TwinScene(world, **scene_options)  # type: ignore[arg-type]
+
+    protocol = PickPlaceOnRuntime(spec, traits, rng, seen=seen)
+    try:
+        return _run_session(spec, protocol, log_path, clock, rt_priority, limits, options)
+    finally:
+        protocol.seen.close()
+
+
+def _run_session(
+    spec: RuntimeTrials,
+    protocol: PickPlaceOnRuntime,
+    log_path: str | Path,
+    clock: str,
+    rt_priority: int | None,
+    limits: SafetyLimits | None,
+    options: dict[str, dict[str, object]] | None,
+) -> tuple[RunResult, PickPlaceOnRuntime]:
+    config = session_config(
+        protocol, clock=clock, rt_priority=rt_priority, limits=limits, options=options
+    )
     devices = chain_devices(config, protocol)
 
     def on_tick(runtime: Runtime, t_s: float) -> None:
