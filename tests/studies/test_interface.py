@@ -4,7 +4,7 @@ Every registered study has the same shape; ``teleoplab study`` lists exactly the
 studies (a plug-in included, without a line of CLI code); a bad setting gives the same
 ConfigError text from Python as from the command line (exit 2, no traceback); OUT is never
 written over silently; ``--quick`` runs each study, and ``--logs`` re-analyzes its logs to the
-same numbers.
+same numbers (the targeting study's: tests/studies/targeting/test_logs.py).
 """
 
 from __future__ import annotations
@@ -260,8 +260,11 @@ def test_nothing_is_written_over_silently(count_app: typer.Typer, tmp_path: Path
 # -- every study's --quick, and --logs giving the same numbers -----------------------------------
 
 
+# The targeting study's run and its --logs re-read (byte-equal results.json, nothing run) are
+# tests/studies/targeting/test_logs.py's, on the package's one short study (its --quick preset
+# with four targets a set), which the targeting tests share instead of simulating it again.
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["mimicry", "targeting", "pick-and-place"])
+@pytest.mark.parametrize("name", ["mimicry", "pick-and-place"])
 def test_quick_runs_each_study_and_its_logs_give_the_same_results(
     tmp_path: Path, name: str
 ) -> None:
@@ -270,7 +273,7 @@ def test_quick_runs_each_study_and_its_logs_give_the_same_results(
     out, again = tmp_path / "run", tmp_path / "again"
     run = CliRunner().invoke(app, ["study", name, "--quick", "--workers", "0", "--out", str(out)])
     assert run.exit_code == 0, run.output
-    logs = {"mimicry": "recordings", "targeting": "subjects", "pick-and-place": "logs"}[name]
+    logs = {"mimicry": "recordings", "pick-and-place": "logs"}[name]
     reread = CliRunner().invoke(
         app, ["study", name, "--logs", str(out / logs), "--out", str(again)]
     )

@@ -29,7 +29,8 @@ from teleoplab.studies.targeting.logs import (
     analyze_targeting_logs,
     write_logs_report,
 )
-from teleoplab.studies.targeting.study import STUDY, TargetingStudyConfig
+
+from .short_study import ShortStudy
 
 # every test reads one simulated study of two subjects (5-10 s on a busy machine)
 pytestmark = pytest.mark.slow
@@ -39,21 +40,10 @@ SAME_IN_CONSOLE = ("mappings", "subjects", "trials", "metrics", "mapping_means",
                    "preferences", "geometry", "common_workspace")  # fmt: skip
 
 
-@pytest.fixture(scope="module")
-def study(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("study")
-    config = TargetingStudyConfig(
-        subjects=2,
-        seed=3,
-        sets=1,
-        targets_per_set=4,
-        calibration_loops=3,
-        washout_loops=2,
-        workers=0,
-        progress=False,
-    )
-    STUDY.report(STUDY.analyze(STUDY.run(config, out), config), out)
-    return out
+@pytest.fixture
+def study(short_study: ShortStudy) -> Path:
+    """The package's one short simulated study (conftest.short_study), its --out folder."""
+    return short_study.out
 
 
 def _analyze(inputs: list[Path], out: Path, **options: Any) -> TargetingAnalysis:
@@ -139,6 +129,9 @@ def test_the_simulated_studys_logs_give_exactly_its_results(
     assert _cli(monkeypatch, str(study), "--out", str(out)) == 0
     assert "2 subjects from 2 targeting logs (16 other logs skipped)" in capsys.readouterr().out
     assert _results(out) == _results(study)  # every number, from the logs alone
+    # byte for byte, too (was test_interface's --quick/--logs check for this study)
+    assert (out / "results.json").read_bytes() == (study / "results.json").read_bytes()
+    assert not list(out.rglob("*.mcap")), "--logs analyzes; it runs nothing"
     for table in ("trials", "subject_means", "tlx", "washout"):
         assert (out / f"{table}.csv").read_text() == (study / f"{table}.csv").read_text()
     logs = json.loads((out / "logs.json").read_text())
