@@ -185,7 +185,9 @@ def test_unstable_physics_is_marked_not_kept(tmp_path: Path) -> None:
 def test_a_study_block_sets_the_world_up_again_after_unstable_physics(tmp_path: Path) -> None:
     """In the study the block stops at the trial that went unstable; the caller sets the
     scene up again (:meth:`PickPlaceOnRuntime.resume`) and the block goes on."""
-    protocol, _ = _block(tmp_path / "s.mcap", HapticModes(False, False, False),
+    # the second trial only has to run and end (a 3 s cap ends it unfinished): what is tested
+    # is that the block goes on in a settled scene, not the person's grasp
+    protocol, _ = _block(tmp_path / "s.mcap", HapticModes(False, False, False), max_trial_s=3.0,
                          setup=_nan_object, resume=True, trials=2)  # fmt: skip
     assert not protocol.done and protocol.restart_s is not None and protocol.index == 1
     protocol.resume()
