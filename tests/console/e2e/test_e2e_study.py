@@ -392,7 +392,8 @@ def test_flow_ran_without_browser_errors(study: StudyRun) -> None:
     fail_on_errors(BrowserErrors(messages=study.errors))
     assert study.seconds["calibration"] < 60 and study.seconds["targeting"] < FLOW_TIMEOUT_S
     assert study.seconds["results"] < RESULTS_TIMEOUT_S
-    assert study.seconds["washout"] < 3 * 12.0  # three washouts of one 8 s segment
+    # (the washouts' length: their recordings, in the washout test below; a restarted washout
+    # makes the wall clock's washout time longer than three segments on a busy machine)
 
 
 def test_calibration_showed_progress_and_a_fit(study: StudyRun) -> None:
@@ -509,12 +510,17 @@ def test_a_washout_followed_each_mappings_surveys_and_was_recorded(study: StudyR
     from teleoplab.calibration.preprocess import TRIM_WASHOUT, preprocess
     from teleoplab.calibration.recording import read_recording
 
-    labels = [b["mapping_label"] for b in study.washout_banners if b.get("note") is None]
+    # a washout the robot stopped in (a dropout: the page went silent on a busy machine)
+    # starts again, with its banner shown again: one label per washout, once restarts are
+    # folded, and one restart per washout_spoilt in the log
+    starts = [b["mapping_label"] for b in study.washout_banners if b.get("note") is None]
+    labels = [label for i, label in enumerate(starts) if i == 0 or starts[i - 1] != label]
     assert labels == ["mapping 1", "mapping 2", "mapping 3"], study.washout_banners
     log, files = washout_logs(study)
     session = read_session(log)
     kinds = [kind for _, kind, _ in session.events]
     assert kinds.count("washout_end") == 3 and kinds.count("washout_saved") == 3
+    assert len(starts) - len(labels) == kinds.count("washout_spoilt"), study.washout_banners
     order = session.metadata["mapping_order"]
     assert [f.name for f in files] == [f"{log.stem.replace('targeting', 'washout')}-{m}-1.mcap"
                                        for m in (1, 2, 3)]  # fmt: skip
@@ -524,6 +530,8 @@ def test_a_washout_followed_each_mappings_surveys_and_was_recorded(study: StudyR
         assert rec.metadata.extra["tested_before"] == tested
         assert 0.0 <= preprocess(rec, trim=TRIM_WASHOUT).report.lag_s < 0.5  # a look, a move
         assert len(washout_recording(rec).human_xy_m) > 500  # 3.4.3's alignment takes it
+        span_s = float(rec.robot.t_s[-1] - rec.robot.t_s[0])  # START_OPTIONS' one 8 s segment
+        assert span_s < 2 * MIN_VIEWING_S, span_s  # (the protocol's own: a minute each)
 
 
 def test_the_results_page_shows_the_washout(study: StudyRun) -> None:
