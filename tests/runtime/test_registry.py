@@ -199,6 +199,7 @@ def test_an_installed_plug_in_is_declared_and_passes_the_conformance_suite(
         SessionConfig(tracker="still", options={"tracker": {"x_m": 2.0}})
 
 
+@pytest.mark.slow  # two `teleoplab run` subprocesses (5-12 s)
 def test_a_plug_in_appears_in_run_help_and_runs(lab_plugin: Path, tmp_path: Path):
     env = {
         **os.environ,

@@ -39,6 +39,7 @@ def test_every_model_is_compared_on_all_four_tests(recordings) -> None:
     assert t1["warp"] < t1["cartesian"] and t1["variable-similarity"] < t1["cartesian"]
 
 
+@pytest.mark.slow  # the CLI fits every model again (the fit itself: the test above)
 def test_cli_compares_study_folders_and_imported_recordings(recordings, tmp_path) -> None:
     out = tmp_path / "a"
     args = ["--out", str(out), "--workers", "0", "--models", "cartesian,affine,warp"]
