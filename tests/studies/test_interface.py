@@ -271,7 +271,9 @@ def test_quick_runs_each_study_and_its_logs_give_the_same_results(
     from teleoplab.cli import app
 
     out, again = tmp_path / "run", tmp_path / "again"
-    run = CliRunner().invoke(app, ["study", name, "--quick", "--workers", "0", "--out", str(out)])
+    # the default executor, as a person runs it: one process per subject up to one per core
+    # (the subjects' logs do not depend on where they ran: tests/studies/mimicry/test_study.py)
+    run = CliRunner().invoke(app, ["study", name, "--quick", "--out", str(out)])
     assert run.exit_code == 0, run.output
     logs = {"mimicry": "recordings", "pick-and-place": "logs"}[name]
     reread = CliRunner().invoke(
