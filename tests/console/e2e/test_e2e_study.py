@@ -10,6 +10,7 @@ test adds to the page's `start` message (in the page) as an experimenter configu
 
 from __future__ import annotations
 
+import base64
 import json
 import re
 import time
@@ -95,17 +96,27 @@ class StudyRun:
 # pointer stream keeps its timing): (1) the page's `start` messages get START_OPTIONS (the
 # page itself offers only what a person chooses: mapping, tracker, arm length); (2) every
 # target the page is sent is noted, as a person sees each 0.25 s flash even when the test's
-# polling (a look every few tens of ms, slower on a busy machine) would miss one.
+# polling (a look every few tens of ms, slower on a busy machine) would miss one; (3) the view
+# canvas is copied (its PNG) two frames after each new target, in the page.
 PAGE_HOOKS_JS = """options => {
   const Native = window.WebSocket;
   const seen = window.__e2e_targets = [];
+  const views = window.__e2e_views = [];
   window.WebSocket = class extends Native {
     constructor(...args) {
       super(...args);
       this.addEventListener("message", (ev) => {
         if (typeof ev.data !== "string" || !ev.data.includes('"target_m":[')) return;
         const t = JSON.parse(ev.data).target_m, last = seen[seen.length - 1];
-        if (!last || last[0] !== t[0] || last[1] !== t[1]) seen.push(t);
+        if (!last || last[0] !== t[0] || last[1] !== t[1]) {
+          seen.push(t);
+          // (3) the view as drawn two frames later, taken in the page: a screenshot through
+          // Playwright can come after the 0.25 s target has gone on a busy machine
+          requestAnimationFrame(() => requestAnimationFrame(() => {
+            const canvas = document.querySelector('[data-testid="view-canvas"]');
+            if (canvas) views.push(canvas.toDataURL("image/png"));
+          }));
+        }
       });
     }
     send(data) {
@@ -335,6 +346,10 @@ def targeting_run(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
         run.reached += person.reach(new[-1], radius_m)
     else:
         raise AssertionError(f"targeting did not reach the results in time: {run.seconds}")
+    for i, url in enumerate(page.evaluate("() => window.__e2e_views")):
+        shot = tmp / f"target_view{i}.png"
+        shot.write_bytes(base64.b64decode(url.split(",", 1)[1]))
+        run.target_shots.append(shot)
     run.seconds["results"] = time.monotonic() - t0 - run.seconds["targeting"]
 
 
