@@ -1,9 +1,10 @@
 """A person's whole console session in a real browser: calibrate, targeting, surveys, washout,
 results.
 
-One run of the flow (module fixture `study`) feeds several checks: the page as drawn (a
-screenshot's pixels), the session logs in --out (read with the session-log reader and scored
-with the study's analysis), and the results page. The protocol is shortened only through the
+One run of the flow (module fixture `study`) feeds several checks: the page as drawn (the
+pixels of screenshots and of the view canvas copied in the page), the session logs in --out
+(read with the session-log reader and scored with the study's analysis), and the results
+page. The protocol is shortened only through the
 activities' own `start` options (fewer, shorter motions and trials, short rests), which the
 test adds to the page's `start` message (in the page) as an experimenter configures a session.
 """
