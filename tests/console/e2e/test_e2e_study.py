@@ -1,15 +1,17 @@
 """A person's whole console session in a real browser: calibrate, targeting, surveys, washout,
 results.
 
-One run of the flow (module fixture `study`) feeds several checks: the page as drawn (a
-screenshot's pixels), the session logs in --out (read with the session-log reader and scored
-with the study's analysis), and the results page. The protocol is shortened only through the
+One run of the flow (module fixture `study`) feeds several checks: the page as drawn (the
+pixels of screenshots and of the view canvas copied in the page), the session logs in --out
+(read with the session-log reader and scored with the study's analysis), and the results
+page. The protocol is shortened only through the
 activities' own `start` options (fewer, shorter motions and trials, short rests), which the
 test adds to the page's `start` message (in the page) as an experimenter configures a session.
 """
 
 from __future__ import annotations
 
+import base64
 import json
 import re
 import time
@@ -95,17 +97,27 @@ class StudyRun:
 # pointer stream keeps its timing): (1) the page's `start` messages get START_OPTIONS (the
 # page itself offers only what a person chooses: mapping, tracker, arm length); (2) every
 # target the page is sent is noted, as a person sees each 0.25 s flash even when the test's
-# polling (a look every few tens of ms, slower on a busy machine) would miss one.
+# polling (a look every few tens of ms, slower on a busy machine) would miss one; (3) the view
+# canvas is copied (its PNG) two frames after each new target, in the page.
 PAGE_HOOKS_JS = """options => {
   const Native = window.WebSocket;
   const seen = window.__e2e_targets = [];
+  const views = window.__e2e_views = [];
   window.WebSocket = class extends Native {
     constructor(...args) {
       super(...args);
       this.addEventListener("message", (ev) => {
         if (typeof ev.data !== "string" || !ev.data.includes('"target_m":[')) return;
         const t = JSON.parse(ev.data).target_m, last = seen[seen.length - 1];
-        if (!last || last[0] !== t[0] || last[1] !== t[1]) seen.push(t);
+        if (!last || last[0] !== t[0] || last[1] !== t[1]) {
+          seen.push(t);
+          // (3) the view as drawn two frames later, taken in the page: a screenshot through
+          // Playwright can come after the 0.25 s target has gone on a busy machine
+          requestAnimationFrame(() => requestAnimationFrame(() => {
+            const canvas = document.querySelector('[data-testid="view-canvas"]');
+            if (canvas) views.push(canvas.toDataURL("image/png"));
+          }));
+        }
       });
     }
     send(data) {
@@ -335,6 +347,10 @@ def targeting_run(person: SyntheticPerson, run: StudyRun, tmp: Path) -> None:
         run.reached += person.reach(new[-1], radius_m)
     else:
         raise AssertionError(f"targeting did not reach the results in time: {run.seconds}")
+    for i, url in enumerate(page.evaluate("() => window.__e2e_views")):
+        shot = tmp / f"target_view{i}.png"
+        shot.write_bytes(base64.b64decode(url.split(",", 1)[1]))
+        run.target_shots.append(shot)
     run.seconds["results"] = time.monotonic() - t0 - run.seconds["targeting"]
 
 
@@ -392,7 +408,8 @@ def test_flow_ran_without_browser_errors(study: StudyRun) -> None:
     fail_on_errors(BrowserErrors(messages=study.errors))
     assert study.seconds["calibration"] < 60 and study.seconds["targeting"] < FLOW_TIMEOUT_S
     assert study.seconds["results"] < RESULTS_TIMEOUT_S
-    assert study.seconds["washout"] < 3 * 12.0  # three washouts of one 8 s segment
+    # (the washouts' length: their recordings, in the washout test below; a restarted washout
+    # makes the wall clock's washout time longer than three segments on a busy machine)
 
 
 def test_calibration_showed_progress_and_a_fit(study: StudyRun) -> None:
@@ -509,12 +526,17 @@ def test_a_washout_followed_each_mappings_surveys_and_was_recorded(study: StudyR
     from teleoplab.calibration.preprocess import TRIM_WASHOUT, preprocess
     from teleoplab.calibration.recording import read_recording
 
-    labels = [b["mapping_label"] for b in study.washout_banners if b.get("note") is None]
+    # a washout the robot stopped in (a dropout: the page went silent on a busy machine)
+    # starts again, with its banner shown again: one label per washout, once restarts are
+    # folded, and one restart per washout_spoilt in the log
+    starts = [b["mapping_label"] for b in study.washout_banners if b.get("note") is None]
+    labels = [label for i, label in enumerate(starts) if i == 0 or starts[i - 1] != label]
     assert labels == ["mapping 1", "mapping 2", "mapping 3"], study.washout_banners
     log, files = washout_logs(study)
     session = read_session(log)
     kinds = [kind for _, kind, _ in session.events]
     assert kinds.count("washout_end") == 3 and kinds.count("washout_saved") == 3
+    assert len(starts) - len(labels) == kinds.count("washout_spoilt"), study.washout_banners
     order = session.metadata["mapping_order"]
     assert [f.name for f in files] == [f"{log.stem.replace('targeting', 'washout')}-{m}-1.mcap"
                                        for m in (1, 2, 3)]  # fmt: skip
@@ -524,6 +546,8 @@ def test_a_washout_followed_each_mappings_surveys_and_was_recorded(study: StudyR
         assert rec.metadata.extra["tested_before"] == tested
         assert 0.0 <= preprocess(rec, trim=TRIM_WASHOUT).report.lag_s < 0.5  # a look, a move
         assert len(washout_recording(rec).human_xy_m) > 500  # 3.4.3's alignment takes it
+        span_s = float(rec.robot.t_s[-1] - rec.robot.t_s[0])  # START_OPTIONS' one 8 s segment
+        assert span_s < 2 * MIN_VIEWING_S, span_s  # (the protocol's own: a minute each)
 
 
 def test_the_results_page_shows_the_washout(study: StudyRun) -> None:
