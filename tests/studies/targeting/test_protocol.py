@@ -57,3 +57,33 @@ def test_a_given_mapping_that_folds_is_refused_unless_allowed(tmp_path) -> None:
                       population_file=path)[0]  # fmt: skip
     with pytest.raises(FitError, match="folds"):
         run_subject(plan)
+
+
+def test_the_individual_fit_cuts_no_segment_across_two_calibration_recordings(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The calibration recordings are stacked for the fit; each keeps its own label, so no
+    variable-similarity segment spans the join of two of them (2.4)."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from teleoplab.operator.capture import CaptureSettings
+    from teleoplab.studies.targeting.protocol import _fit_mappings
+    from tests.operator.test_mimic_fit import _ideal_person, _preprocessed
+
+    pre = _preprocessed(_ideal_person(), CaptureSettings().quiet())
+    labels: list[np.ndarray] = []
+    fit = VariableSimilarity.fit
+
+    def spy(self, human, robot, **kwargs):  # type: ignore[no-untyped-def]
+        labels.append(np.asarray(kwargs["recording_ids"]))
+        return fit(self, human, robot, **kwargs)
+
+    monkeypatch.setattr(VariableSimilarity, "fit", spy)
+    plan = SimpleNamespace(population_file=None, allow_fold=True, allow_folded_fit=True)
+    _fit_mappings(plan, [pre, pre], 0.62)  # type: ignore[arg-type]
+    (ids,) = labels
+    n = len(pre)
+    assert len(ids) == 2 * n
+    assert set(ids[:n].tolist()).isdisjoint(ids[n:].tolist())

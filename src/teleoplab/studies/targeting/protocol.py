@@ -31,6 +31,7 @@ from teleoplab.arm import PR2_RIGHT_ARM
 from teleoplab.calibration.preprocess import TRIM_CH2, Preprocessed, preprocess
 from teleoplab.calibration.recording import write_recording
 from teleoplab.calibration.trajectories import CHAPTER3_MOTIONS, WASHOUT_MOTION, Motion
+from teleoplab.calibration.validation import TrainingSet
 from teleoplab.errors import ConfigError
 from teleoplab.io.sessionlog import SessionLogWriter
 from teleoplab.mapping import (
@@ -264,15 +265,14 @@ def _fit_mappings(
     that fold are returned. A given mapping that folds is refused unless ``allow_fold``; a
     folded individual fit unless ``allow_folded_fit``.
     """
-    human = np.vstack([m.human_xy_m for m in matched])
-    robot = np.vstack([m.robot_xy_m for m in matched])
+    training = TrainingSet.stack(matched)  # labelled so no segment straddles two recordings
+    human, robot = training.human_xy_m, training.robot_xy_m
     cart = CartesianScaling(
         human_arm_length_m=arm_length_m, robot_arm_length_m=PR2_RIGHT_ARM.reach_m
     ).fit(human, robot)
-    rate = matched[0].report.hand_rate_hz
     individual = VariableSimilarity(
-        rate_hz=rate, allow_fold=True, workspace_radius_m=arm_length_m
-    ).fit(human, robot)
+        rate_hz=training.rate_hz, allow_fold=True, workspace_radius_m=arm_length_m
+    ).fit(human, robot, recording_ids=training.recording_ids)
     given = load_mapping(plan.population_file) if plan.population_file else None
     mappings = {CARTESIAN: cart, POPULATION: given or population_mapping(), INDIVIDUAL: individual}
     allowed = {
