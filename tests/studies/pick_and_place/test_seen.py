@@ -59,3 +59,12 @@ def test_the_experimenters_hands_move_the_object_and_the_platform_needs_its_worl
     assert seen.look().lift_m == pytest.approx(0.0005) and math.isclose(seen.look().tilt_rad, 0)
     with pytest.raises(ConfigError, match="platform"):
         seen.platform_block()
+
+
+def test_the_cup_is_refused_against_the_twin() -> None:
+    """Its wall cannot be seen over ROS (no motion capture on it): refused before any node."""
+    from teleoplab.studies.pick_and_place.seen_ros1 import TwinScene
+    from teleoplab.studies.pick_and_place.world import PickPlaceWorld
+
+    with pytest.raises(ConfigError, match="the cup's wall is not seen over ROS"):
+        TwinScene(PickPlaceWorld("cup"))
